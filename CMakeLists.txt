@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+project(rotorguard VERSION 0.1.0 LANGUAGES CXX)
+
+# Fast DDS 2.9's fastddsgen output (and -typeobject code) is C++17; the whole
+# project uses one standard so generated headers and our code agree.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ROTORGUARD_BUILD_TESTS "Build unit and integration tests" ON)
+option(ROTORGUARD_BUILD_BENCH "Build benchmarks" ON)
+option(ROTORGUARD_SANITIZE "Sanitizers to enable (e.g. address,undefined or thread)" "")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(RotorguardTarget)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Source and install locations of the shipped configuration, compiled in so that
+# binaries find config/ from the build tree and from an installed prefix.
+set(ROTORGUARD_SOURCE_CONFIG_DIR ${CMAKE_SOURCE_DIR}/config)
+
+if(ROTORGUARD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(services)
+add_subdirectory(tools)
+
+if(ROTORGUARD_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(ROTORGUARD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

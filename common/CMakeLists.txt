@@ -1,0 +1,5 @@
+add_subdirectory(config)
+add_subdirectory(util)
+add_subdirectory(dynamics)
+add_subdirectory(control)
+add_subdirectory(dds)

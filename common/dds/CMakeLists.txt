@@ -1,0 +1,4 @@
+add_library(rotorguard_dds STATIC participant.cpp)
+rotorguard_target(rotorguard_dds)
+target_include_directories(rotorguard_dds PUBLIC ${CMAKE_SOURCE_DIR}/common)
+target_link_libraries(rotorguard_dds PUBLIC rotorguard_idl rotorguard_util fastrtps fastcdr)

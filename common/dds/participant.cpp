@@ -1,0 +1,101 @@
+#include "dds/participant.hpp"
+
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include <cstdlib>
+#include <mutex>
+#include <thread>
+
+#include "util/app.hpp"
+
+namespace rotorguard::dds {
+namespace {
+
+void load_profiles(const std::string& requested) {
+  static std::mutex mu;
+  static std::string loaded;
+  std::lock_guard<std::mutex> lock(mu);
+  const std::string file = util::resolve_shipped(requested.empty() ? "config/dds/rotorguard.xml" : requested);
+  if (loaded == file) return;
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot load Fast DDS profiles from '" + file + "'");
+  }
+  loaded = file;
+}
+
+}  // namespace
+
+int default_domain_id() {
+  const char* env = std::getenv("ROTORGUARD_DOMAIN_ID");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) {
+    throw std::runtime_error(std::string("ROTORGUARD_DOMAIN_ID='") + env + "' is not a domain id in 0..232");
+  }
+  return static_cast<int>(v);
+}
+
+Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+  load_profiles(options.profiles_file);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile::kParticipant, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(std::string("Fast DDS profile '") + profile::kParticipant + "' not found");
+  }
+  qos.name(options.name);
+  participant_ = factory->create_participant(domain_id_, qos);
+  if (!participant_) throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(domain_id_));
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::register_topic(const std::string& name, fdds::TypeSupport type) {
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot register DDS type " + type.get_type_name());
+  }
+  fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (!t) throw std::runtime_error("cannot create DDS topic " + name);
+  topics_[name] = t;
+  return t;
+}
+
+fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos_profile) {
+  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, qos_profile);
+  if (!w) {
+    throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + " with profile '" +
+                             qos_profile + "'");
+  }
+  return w;
+}
+
+fdds::DataReader* Participant::create_reader(fdds::Topic* topic, const char* qos_profile,
+                                             fdds::DataReaderListener* listener) {
+  fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, qos_profile, listener);
+  if (!r) {
+    throw std::runtime_error("cannot create DDS reader on " + topic->get_name() + " with profile '" +
+                             qos_profile + "'");
+  }
+  return r;
+}
+
+bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                const std::atomic<bool>* abort) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (abort && abort->load()) return false;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+}  // namespace rotorguard::dds

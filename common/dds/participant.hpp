@@ -1,0 +1,155 @@
+// Thin RAII layer over Fast DDS 2.x: one DomainParticipant per process (or per
+// service object), QoS taken from named profiles in config/dds/rotorguard.xml, typed
+// writers and readers. Entity creation fails loudly (exceptions at start-up only);
+// write() and the reader callbacks are the per-sample path.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "dds/topics.hpp"
+
+namespace rotorguard::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+// QoS profile names in config/dds/rotorguard.xml.
+namespace profile {
+inline constexpr const char* kParticipant = "rotorguard_participant";
+inline constexpr const char* kStreamWriter = "stream_writer";        // reliable keep-last, non-blocking
+inline constexpr const char* kStreamReaderReliable = "stream_reader_reliable";
+inline constexpr const char* kStreamReaderBestEffort = "stream_reader_best_effort";
+inline constexpr const char* kCommandWriter = "command_writer";      // reliable
+inline constexpr const char* kCommandReader = "command_reader";
+inline constexpr const char* kLatchedWriter = "latched_writer";      // reliable, transient-local
+inline constexpr const char* kLatchedReader = "latched_reader";
+}  // namespace profile
+
+struct ParticipantOptions {
+  int domain_id = 0;             // DDS domain; fleets on one network use different ids
+  std::string name = "rotorguard";
+  std::string profiles_file;     // empty: the shipped config/dds/rotorguard.xml
+};
+
+// Domain id default: $ROTORGUARD_DOMAIN_ID, else 0.
+int default_domain_id();
+
+class Participant;
+
+template <class T>
+struct TypeTraits;  // specialised in types.hpp: PubSubType
+
+template <class T>
+class Writer {
+ public:
+  Writer() = default;
+  Writer(fdds::DataWriter* w) : w_(w) {}
+  // Per-sample path: no exceptions; false when DDS refused the sample.
+  bool write(const T& sample) noexcept { return w_->write(const_cast<T*>(&sample)); }
+  int matched() const {
+    fdds::PublicationMatchedStatus st;
+    w_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+  fdds::DataWriter* raw() const noexcept { return w_; }
+  explicit operator bool() const noexcept { return w_ != nullptr; }
+
+ private:
+  fdds::DataWriter* w_ = nullptr;
+};
+
+// A reader whose callback runs on Fast DDS's listener thread for every valid sample.
+template <class T>
+class Reader : public fdds::DataReaderListener {
+ public:
+  using Callback = std::function<void(const T&, const fdds::SampleInfo&)>;
+  explicit Reader(Callback cb) : cb_(std::move(cb)) {}
+
+  void on_data_available(fdds::DataReader* reader) override {
+    while (reader->take_next_sample(&sample_, &info_) == ReturnCode_t::RETCODE_OK) {
+      if (info_.valid_data) cb_(sample_, info_);
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
+    matched_.store(st.current_count, std::memory_order_relaxed);
+  }
+  int matched() const noexcept { return matched_.load(std::memory_order_relaxed); }
+  fdds::DataReader* raw() const noexcept { return r_; }
+  void attach(fdds::DataReader* r) noexcept { r_ = r; }
+
+ private:
+  Callback cb_;
+  T sample_{};
+  fdds::SampleInfo info_{};
+  std::atomic<int> matched_{0};
+  fdds::DataReader* r_ = nullptr;
+};
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class T>
+  Writer<T> writer(const char* stream_name, const char* qos_profile) {
+    return Writer<T>(create_writer(topic<T>(stream_name), qos_profile));
+  }
+
+  // The reader object must outlive this participant's entities; keep it in a
+  // unique_ptr owned next to the participant and destroy the participant first.
+  template <class T>
+  std::unique_ptr<Reader<T>> reader(const char* stream_name, const char* qos_profile,
+                                    typename Reader<T>::Callback cb) {
+    auto r = std::make_unique<Reader<T>>(std::move(cb));
+    r->attach(create_reader(topic<T>(stream_name), qos_profile, r.get()));
+    return r;
+  }
+
+  fdds::DomainParticipant* raw() const noexcept { return participant_; }
+  int domain_id() const noexcept { return domain_id_; }
+
+ private:
+  template <class T>
+  fdds::Topic* topic(const char* stream_name) {
+    const std::string name = topic_name(stream_name);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new typename TypeTraits<T>::PubSub());
+    return register_topic(name, type);
+  }
+  fdds::Topic* register_topic(const std::string& name, fdds::TypeSupport type);
+  fdds::DataWriter* create_writer(fdds::Topic* topic, const char* qos_profile);
+  fdds::DataReader* create_reader(fdds::Topic* topic, const char* qos_profile,
+                                  fdds::DataReaderListener* listener);
+
+  int domain_id_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+};
+
+// Waits until pred() or timeout; polls every 5 ms. True if pred() held.
+bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                const std::atomic<bool>* abort = nullptr);
+
+}  // namespace rotorguard::dds

@@ -1,0 +1,23 @@
+// The one place where rotorguard's topic names are fixed. Every topic is
+// "<prefix><stream>" with the prefix "rotorguard/" (DESIGN.md); plain DDS names, no
+// ROS 2 mangling, so any DDS tool can subscribe.
+#pragma once
+
+#include <string>
+
+namespace rotorguard::dds {
+
+inline constexpr const char* kTopicPrefix = "rotorguard/";
+
+namespace stream {
+inline constexpr const char* kImu = "imu";                  // ImuSample, IMU rate
+inline constexpr const char* kState = "state";              // VehicleState, control rate
+inline constexpr const char* kMotorCommand = "motor_command";  // MotorCommand, control rate
+inline constexpr const char* kSetpoint = "setpoint";        // Setpoint, on change
+inline constexpr const char* kMission = "mission";          // Mission, latched
+inline constexpr const char* kVehicleEvent = "vehicle_event";  // VehicleEvent, latched
+}  // namespace stream
+
+inline std::string topic_name(const char* stream_name) { return std::string(kTopicPrefix) + stream_name; }
+
+}  // namespace rotorguard::dds

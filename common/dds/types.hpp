@@ -1,0 +1,29 @@
+// Binds the fastddsgen-generated types (idl/) to the participant templates.
+#pragma once
+
+#include "Imu.h"
+#include "ImuPubSubTypes.h"
+#include "Mission.h"
+#include "MissionPubSubTypes.h"
+#include "MotorCommand.h"
+#include "MotorCommandPubSubTypes.h"
+#include "VehicleEvent.h"
+#include "VehicleEventPubSubTypes.h"
+#include "VehicleState.h"
+#include "VehicleStatePubSubTypes.h"
+#include "dds/participant.hpp"
+
+namespace rotorguard::dds {
+
+#define ROTORGUARD_TYPE(T) \
+  template <>              \
+  struct TypeTraits<::rotorguard::T> { using PubSub = ::rotorguard::T##PubSubType; }
+ROTORGUARD_TYPE(ImuSample);
+ROTORGUARD_TYPE(VehicleState);
+ROTORGUARD_TYPE(MotorCommand);
+ROTORGUARD_TYPE(Mission);
+ROTORGUARD_TYPE(Setpoint);
+ROTORGUARD_TYPE(VehicleEvent);
+#undef ROTORGUARD_TYPE
+
+}  // namespace rotorguard::dds

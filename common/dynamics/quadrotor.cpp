@@ -1,0 +1,106 @@
+#include "dynamics/quadrotor.hpp"
+
+#include <algorithm>
+
+namespace rotorguard::dynamics {
+
+QuadrotorModel::QuadrotorModel(const VehicleParams& params) : p_(params) {
+  inertia_inv_ = p_.inertia.cwiseInverse();
+  for (int i = 0; i < kRotors; ++i) {
+    const Eigen::Vector3d& r = p_.rotors[i].position;
+    // Thrust (0, 0, -T) at r gives r x F = (-r_y T, r_x T, 0); the rotor's drag
+    // reaction is dir * km * T about body z.
+    torque_per_thrust_.col(i) << -r.y(), r.x(), p_.rotors[i].direction * p_.moment_constant;
+  }
+}
+
+double QuadrotorModel::total_thrust(const double* y) const noexcept {
+  double t = 0;
+  for (int i = 0; i < kRotors; ++i) {
+    const double w = std::max(0.0, y[idx::kRotor + i]);
+    t += p_.thrust_constant * w * w;
+  }
+  return t;
+}
+
+Eigen::Vector3d QuadrotorModel::rotor_torque(const double* w) const noexcept {
+  Eigen::Vector4d thrust;
+  for (int i = 0; i < kRotors; ++i) {
+    const double wi = std::max(0.0, w[i]);
+    thrust[i] = p_.thrust_constant * wi * wi;
+  }
+  return torque_per_thrust_ * thrust;
+}
+
+void QuadrotorModel::derivatives(const double* y, const QuadrotorInputs& in, double* ydot,
+                                 Eigen::Vector3d* accel_world) const noexcept {
+  // Motors: first-order lag towards command * max speed, faster up than down.
+  for (int i = 0; i < kRotors; ++i) {
+    const double target = std::clamp(in.command[i], 0.0, 1.0) * p_.max_rotor_speed;
+    const double w = y[idx::kRotor + i];
+    const double tau = target > w ? p_.motor_tau_up : p_.motor_tau_down;
+    ydot[idx::kRotor + i] = (target - w) / tau;
+  }
+
+  if (in.pinned_to_ground) {
+    std::fill(ydot, ydot + idx::kRotor, 0.0);
+    if (accel_world) accel_world->setZero();
+    return;
+  }
+
+  const Eigen::Map<const Eigen::Vector3d> v(y + idx::kVel);
+  const Eigen::Quaterniond q(y[idx::kQuat], y[idx::kQuat + 1], y[idx::kQuat + 2], y[idx::kQuat + 3]);
+  const Eigen::Map<const Eigen::Vector3d> omega(y + idx::kRate);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // body -> world
+
+  const Eigen::Vector3d v_body = R.transpose() * v;
+  Eigen::Vector3d f_body(0, 0, -total_thrust(y));
+  f_body -= p_.linear_drag.cwiseProduct(v_body);
+  const Eigen::Vector3d accel =
+      Eigen::Vector3d(0, 0, kGravity) + (R * f_body + in.external_force) / p_.mass;
+
+  const Eigen::Vector3d torque = rotor_torque(y + idx::kRotor);
+  const Eigen::Vector3d i_omega = p_.inertia.cwiseProduct(omega);
+  const Eigen::Vector3d omega_dot = inertia_inv_.cwiseProduct(torque - omega.cross(i_omega));
+
+  // q' = 1/2 q (x) (0, omega) + lambda (1 - |q|^2) q
+  const double norm_err = kQuatNormGain * (1.0 - q.squaredNorm());
+  const double qw = q.w(), qx = q.x(), qy = q.y(), qz = q.z();
+  const double p = omega.x(), r = omega.z(), qq = omega.y();
+  ydot[idx::kQuat + 0] = 0.5 * (-qx * p - qy * qq - qz * r) + norm_err * qw;
+  ydot[idx::kQuat + 1] = 0.5 * (qw * p + qy * r - qz * qq) + norm_err * qx;
+  ydot[idx::kQuat + 2] = 0.5 * (qw * qq - qx * r + qz * p) + norm_err * qy;
+  ydot[idx::kQuat + 3] = 0.5 * (qw * r + qx * qq - qy * p) + norm_err * qz;
+
+  for (int k = 0; k < 3; ++k) {
+    ydot[idx::kPos + k] = v[k];
+    ydot[idx::kVel + k] = accel[k];
+    ydot[idx::kRate + k] = omega_dot[k];
+  }
+  if (accel_world) *accel_world = accel;
+}
+
+void QuadrotorModel::pack(const RigidBodyState& s, double* y) noexcept {
+  for (int k = 0; k < 3; ++k) {
+    y[idx::kPos + k] = s.position[k];
+    y[idx::kVel + k] = s.velocity[k];
+    y[idx::kRate + k] = s.angular_velocity[k];
+  }
+  y[idx::kQuat + 0] = s.attitude.w();
+  y[idx::kQuat + 1] = s.attitude.x();
+  y[idx::kQuat + 2] = s.attitude.y();
+  y[idx::kQuat + 3] = s.attitude.z();
+  for (int i = 0; i < kRotors; ++i) y[idx::kRotor + i] = s.rotor_speed[i];
+}
+
+void QuadrotorModel::unpack(const double* y, RigidBodyState& s) noexcept {
+  for (int k = 0; k < 3; ++k) {
+    s.position[k] = y[idx::kPos + k];
+    s.velocity[k] = y[idx::kVel + k];
+    s.angular_velocity[k] = y[idx::kRate + k];
+  }
+  s.attitude = Eigen::Quaterniond(y[idx::kQuat], y[idx::kQuat + 1], y[idx::kQuat + 2], y[idx::kQuat + 3]);
+  for (int i = 0; i < kRotors; ++i) s.rotor_speed[i] = y[idx::kRotor + i];
+}
+
+}  // namespace rotorguard::dynamics

@@ -1,0 +1,27 @@
+// Plain state and command structs shared by the plant, the controller and their
+// tests, with no DDS dependency. World NED, body FRD, SI units.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+
+namespace rotorguard::dynamics {
+
+enum class Phase : std::uint8_t { kLanded, kAirborne, kCrashed, kFinished };
+
+struct RigidBodyState {
+  Eigen::Vector3d position{0, 0, 0};          // NED [m]; ground z = 0, airborne z < 0
+  Eigen::Vector3d velocity{0, 0, 0};          // NED [m/s]
+  Eigen::Quaterniond attitude{1, 0, 0, 0};    // body FRD -> world NED
+  Eigen::Vector3d angular_velocity{0, 0, 0};  // body FRD [rad/s]
+  std::array<double, 4> rotor_speed{};        // [rad/s]
+  Phase phase = Phase::kLanded;
+};
+
+// Normalised motor commands, rotors 1..4: 0 stopped, 1 maximum speed.
+using MotorCommands = std::array<double, 4>;
+
+}  // namespace rotorguard::dynamics

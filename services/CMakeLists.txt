@@ -1,0 +1,2 @@
+add_subdirectory(plant)
+add_subdirectory(controller)

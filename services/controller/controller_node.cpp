@@ -1,0 +1,203 @@
+#include "controller/controller_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <thread>
+
+namespace rotorguard::controller {
+
+using config::Schema;
+
+Schema controller_schema() {
+  Schema per_vehicle = Schema::Map("a mission for one vehicle")
+                           .required("id", Schema::Integer(0, 4294967295LL, "vehicle id"))
+                           .required("mission", Schema::Any("mission (see control/mission.hpp)"));
+  Schema missions =
+      Schema::Map("missions by vehicle")
+          .optional("default", Schema::Any("mission of every vehicle not listed"))
+          .optional("waypoints_relative_to_start", Schema::Bool("shift waypoints by each vehicle's start"),
+                    YAML::Node(true))
+          .optional("vehicles", Schema::List(per_vehicle, 0, 4096, "per-vehicle missions"));
+  return Schema::Map("controller service")
+      .optional("vehicle", Schema::Path(true, "vehicle YAML the controller assumes"),
+                YAML::Node("../vehicles/iris.yaml"))
+      .optional("gains", Schema::Path(true, "gains YAML"), YAML::Node("../gains/paper_table1.yaml"))
+      .optional("control_rate", Schema::Number("Hz", 10, 10000, "nominal control rate"), YAML::Node(250.0))
+      .optional("peer_timeout", Schema::Number("s", 0, 86400, "longest wait for a plant (0: forever)"),
+                YAML::Node(30.0))
+      .optional("missions", missions, YAML::Node(YAML::NodeType::Map));
+}
+
+ControllerConfig load_controller_config(const std::string& path) {
+  // Defaults name shipped files relative to config/controller/.
+  config::Document doc = config::load(path, controller_schema());
+  const YAML::Node& r = doc.root;
+  ControllerConfig c;
+  c.vehicle = dynamics::load_vehicle(r["vehicle"].as<std::string>());
+  c.gains = control::load_gains(r["gains"].as<std::string>());
+  c.control_rate_hz = r["control_rate"].as<double>();
+  c.peer_timeout_s = r["peer_timeout"].as<double>();
+  const YAML::Node m = r["missions"];
+  c.waypoints_relative_to_start = m["waypoints_relative_to_start"].as<bool>();
+  if (m["default"]) c.default_mission = control::parse_mission(m["default"], doc.file, "missions.default");
+  if (m["vehicles"]) {
+    for (std::size_t i = 0; i < m["vehicles"].size(); ++i) {
+      const YAML::Node v = m["vehicles"][i];
+      const auto id = v["id"].as<std::uint32_t>();
+      const std::string key = "missions.vehicles[" + std::to_string(i) + "]";
+      if (c.missions.count(id)) throw doc.error_at(v["id"], key + ".id", "vehicle " + std::to_string(id) + " listed twice");
+      c.missions[id] = control::parse_mission(v["mission"], doc.file, key + ".mission");
+    }
+  }
+  return c;
+}
+
+namespace {
+dynamics::RigidBodyState from_idl(const rotorguard::VehicleState& s) {
+  dynamics::RigidBodyState r;
+  r.position = {s.position()[0], s.position()[1], s.position()[2]};
+  r.velocity = {s.velocity()[0], s.velocity()[1], s.velocity()[2]};
+  r.attitude = Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]);
+  r.angular_velocity = {s.angular_velocity()[0], s.angular_velocity()[1], s.angular_velocity()[2]};
+  r.rotor_speed = s.rotor_speed();
+  switch (s.phase()) {
+    case rotorguard::PHASE_LANDED: r.phase = dynamics::Phase::kLanded; break;
+    case rotorguard::PHASE_AIRBORNE: r.phase = dynamics::Phase::kAirborne; break;
+    case rotorguard::PHASE_CRASHED: r.phase = dynamics::Phase::kCrashed; break;
+    case rotorguard::PHASE_FINISHED: r.phase = dynamics::Phase::kFinished; break;
+  }
+  return r;
+}
+
+double yaw_of(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+}  // namespace
+
+ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const control::MissionConfig& mission,
+                                 const Eigen::Vector3d& start, double yaw, std::uint64_t t0)
+    : controller(cfg.vehicle, cfg.gains),
+      planner(mission, start, yaw),
+      t0_ns(t0),
+      last_stamp_ns(t0) {}
+
+ControllerNode::ControllerNode(const ControllerConfig& config, const dds::ParticipantOptions& dds_options)
+    : config_(config) {
+  participant_ = std::make_unique<dds::Participant>(dds_options);
+  command_writer_ = participant_->writer<rotorguard::MotorCommand>(dds::stream::kMotorCommand, dds::profile::kCommandWriter);
+  setpoint_writer_ = participant_->writer<rotorguard::Setpoint>(dds::stream::kSetpoint, dds::profile::kLatchedWriter);
+  mission_writer_ = participant_->writer<rotorguard::Mission>(dds::stream::kMission, dds::profile::kLatchedWriter);
+  state_reader_ = participant_->reader<rotorguard::VehicleState>(
+      dds::stream::kState, dds::profile::kStreamReaderReliable,
+      [this](const rotorguard::VehicleState& s, const dds::fdds::SampleInfo&) { on_state(s); });
+}
+
+ControllerNode::~ControllerNode() { participant_.reset(); }
+
+ControllerNode::Vehicle& ControllerNode::vehicle_for(const rotorguard::VehicleState& s) {
+  auto it = vehicles_.find(s.vehicle_id());
+  if (it != vehicles_.end()) return *it->second;
+  // First sight of a vehicle: its mission starts where and when it is now.
+  auto found = config_.missions.find(s.vehicle_id());
+  control::MissionConfig mission = found != config_.missions.end() ? found->second : config_.default_mission;
+  const Eigen::Vector3d start(s.position()[0], s.position()[1], s.position()[2]);
+  if (config_.waypoints_relative_to_start && mission.type == control::MissionType::kWaypoints) {
+    for (auto& w : mission.waypoints) w.position += Eigen::Vector3d(start.x(), start.y(), 0.0);
+  }
+  const double yaw = yaw_of(Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]));
+  auto v = std::make_unique<Vehicle>(config_, mission, start, yaw, s.stamp_ns());
+  Vehicle& ref = *v;
+  vehicles_.emplace(s.vehicle_id(), std::move(v));
+  ++stats_.vehicles;
+  publish_mission(s.vehicle_id(), ref);
+  spdlog::info("vehicle {}: new, mission with {} target(s) from N {:.2f} E {:.2f}", s.vehicle_id(),
+               ref.planner.targets().size(), start.x(), start.y());
+  return ref;
+}
+
+std::optional<dynamics::MotorCommands> ControllerNode::control(const rotorguard::VehicleState& s) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s.phase() == rotorguard::PHASE_FINISHED || s.phase() == rotorguard::PHASE_CRASHED) {
+    auto it = vehicles_.find(s.vehicle_id());
+    if (it != vehicles_.end() && !it->second->done) {
+      it->second->done = true;
+      ++stats_.finished;
+    }
+    return std::nullopt;
+  }
+  Vehicle& v = vehicle_for(s);
+  if (v.done) return std::nullopt;
+  const double dt = s.stamp_ns() > v.last_stamp_ns ? static_cast<double>(s.stamp_ns() - v.last_stamp_ns) * 1e-9
+                                                   : 1.0 / config_.control_rate_hz;
+  v.last_stamp_ns = s.stamp_ns();
+  const double t = static_cast<double>(s.stamp_ns() - v.t0_ns) * 1e-9;
+  const control::Setpoint sp = v.planner.setpoint(t);
+  const std::size_t index = v.planner.waypoint_index(t);
+  if (index != v.waypoint) {
+    v.waypoint = index;
+    publish_setpoint(s.vehicle_id(), s.stamp_ns(), sp, index);
+  }
+  ++stats_.states;
+  return v.controller.update(from_idl(s), sp, dt);
+}
+
+void ControllerNode::on_state(const rotorguard::VehicleState& s) {
+  const auto u = control(s);
+  if (!u) return;
+  command_msg_.vehicle_id(s.vehicle_id());
+  command_msg_.stamp_ns(s.stamp_ns());
+  command_msg_.command(*u);
+  if (!command_writer_.write(command_msg_)) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++stats_.commands_failed;
+  }
+}
+
+void ControllerNode::publish_mission(std::uint32_t id, const Vehicle& v) {
+  rotorguard::Mission m;
+  m.vehicle_id(id);
+  m.stamp_ns(v.t0_ns);
+  m.cruise_speed(config_.default_mission.cruise_speed);
+  std::vector<rotorguard::Waypoint> wps;
+  for (const auto& w : v.planner.targets()) {
+    rotorguard::Waypoint x;
+    x.position({w.position.x(), w.position.y(), w.position.z()});
+    x.yaw(w.yaw);
+    x.hold_s(w.hold_s);
+    wps.push_back(x);
+  }
+  m.waypoints(wps);
+  mission_writer_.write(m);
+}
+
+void ControllerNode::publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp,
+                                      std::size_t index) {
+  rotorguard::Setpoint m;
+  m.vehicle_id(id);
+  m.stamp_ns(stamp);
+  m.position({sp.position.x(), sp.position.y(), sp.position.z()});
+  m.velocity({sp.velocity.x(), sp.velocity.y(), sp.velocity.z()});
+  m.acceleration({sp.acceleration.x(), sp.acceleration.y(), sp.acceleration.z()});
+  m.yaw(sp.yaw);
+  m.waypoint_index(static_cast<std::uint32_t>(index));
+  setpoint_writer_.write(m);
+}
+
+ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
+  if (config_.peer_timeout_s > 0) {
+    const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.peer_timeout_s * 1000));
+    if (!dds::wait_until([&] { return state_reader_->matched() > 0; }, timeout, &stop) && !stop.load()) {
+      throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "
+                                           "start rotorguard-plant or raise peer_timeout",
+                                           participant_->domain_id(), config_.peer_timeout_s,
+                                           dds::topic_name(dds::stream::kState)));
+    }
+  }
+  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::lock_guard<std::mutex> lock(mu_);
+  return stats_;
+}
+
+}  // namespace rotorguard::controller

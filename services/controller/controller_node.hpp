@@ -1,0 +1,81 @@
+// The controller service: takes rotorguard/state, flies each vehicle's mission
+// with the cascaded PID controller (common/control) and answers every state with
+// a motor command of the same stamp, so that a lockstep plant can step.
+// Publishes the active mission (latched) and the setpoint whenever the target
+// waypoint changes. One process controls any number of vehicles (keyed by id).
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "control/cascade.hpp"
+#include "control/mission.hpp"
+#include "dds/types.hpp"
+
+namespace rotorguard::controller {
+
+struct ControllerConfig {
+  dynamics::VehicleParams vehicle = dynamics::VehicleParams::iris();  // the model the controller assumes
+  control::ControllerGains gains{};
+  double control_rate_hz = 250.0;   // dt of the first step of a vehicle
+  double peer_timeout_s = 30.0;     // longest wait for a plant to appear (0: forever)
+  bool waypoints_relative_to_start = true;  // shift waypoint missions by each vehicle's start
+  control::MissionConfig default_mission{};
+  std::map<std::uint32_t, control::MissionConfig> missions;  // per-vehicle overrides
+};
+
+config::Schema controller_schema();
+ControllerConfig load_controller_config(const std::string& path);
+
+struct ControllerStats {
+  std::uint64_t states = 0;     // states answered
+  std::uint64_t commands_failed = 0;
+  std::size_t vehicles = 0;
+  std::size_t finished = 0;
+};
+
+class ControllerNode {
+ public:
+  ControllerNode(const ControllerConfig& config, const dds::ParticipantOptions& dds);
+  ~ControllerNode();
+
+  // Serves until *stop; throws if no plant appears within peer_timeout.
+  ControllerStats run(const std::atomic<bool>& stop);
+  // Controls one state (the DDS callback; public for tests): nullopt when the
+  // vehicle is not flying (crashed, finished).
+  std::optional<dynamics::MotorCommands> control(const rotorguard::VehicleState& state);
+
+ private:
+  struct Vehicle {
+    Vehicle(const ControllerConfig& cfg, const control::MissionConfig& mission, const Eigen::Vector3d& start,
+            double yaw, std::uint64_t t0_ns);
+    control::CascadedController controller;
+    control::MissionPlanner planner;
+    std::uint64_t t0_ns;
+    std::uint64_t last_stamp_ns;
+    std::size_t waypoint = static_cast<std::size_t>(-1);
+    bool done = false;
+  };
+  void on_state(const rotorguard::VehicleState& state);
+  Vehicle& vehicle_for(const rotorguard::VehicleState& state);
+  void publish_mission(std::uint32_t id, const Vehicle& v);
+  void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
+
+  ControllerConfig config_;
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Writer<rotorguard::MotorCommand> command_writer_;
+  dds::Writer<rotorguard::Setpoint> setpoint_writer_;
+  dds::Writer<rotorguard::Mission> mission_writer_;
+  std::unique_ptr<dds::Reader<rotorguard::VehicleState>> state_reader_;
+
+  std::mutex mu_;  // vehicles_ and stats_: the DDS listener thread vs run()
+  std::map<std::uint32_t, std::unique_ptr<Vehicle>> vehicles_;
+  ControllerStats stats_;
+  rotorguard::MotorCommand command_msg_;
+};
+
+}  // namespace rotorguard::controller

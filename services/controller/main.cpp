@@ -1,0 +1,39 @@
+// rotorguard-controller: the cascaded PID flight controller as a DDS service.
+#include <spdlog/spdlog.h>
+
+#include "controller/controller_node.hpp"
+#include "util/app.hpp"
+
+using namespace rotorguard;
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-controller: the paper's cascaded PID controller (position and altitude loops, "
+               "P attitude loops, PI rate loops, PID yaw loop, quad-X mixer) as a DDS service. Takes "
+               "rotorguard/state, answers each state with rotorguard/motor_command of the same stamp, and "
+               "publishes rotorguard/mission and rotorguard/setpoint."};
+  util::CommonOptions common;
+  util::add_common_options(app, common);
+  std::string config_path = "config/controller/default.yaml";
+  std::string gains;
+  rotorguard::dds::ParticipantOptions dds_options;
+  dds_options.domain_id = -1;
+  app.add_option("-c,--config", config_path, "Controller YAML (vehicle, gains, missions)")->capture_default_str();
+  app.add_option("--gains", gains, "Override the gains YAML (e.g. config/gains/paper_table2.yaml)");
+  app.add_option("--domain", dds_options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--dds-profiles", dds_options.profiles_file, "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
+  return util::run_main(app, argc, argv, [&] {
+    util::init_logging("controller", common.log_level);
+    auto& stop = util::install_stop_signals();
+    controller::ControllerConfig config = controller::load_controller_config(util::resolve_shipped(config_path));
+    if (!gains.empty()) config.gains = control::load_gains(util::resolve_shipped(gains));
+    if (dds_options.domain_id < 0) dds_options.domain_id = rotorguard::dds::default_domain_id();
+    dds_options.name = "rotorguard-controller";
+    controller::ControllerNode node(config, dds_options);
+    spdlog::info("gains '{}', serving on DDS domain {}", config.gains.name, dds_options.domain_id);
+    const controller::ControllerStats s = node.run(stop);
+    spdlog::info("done: {} vehicle(s), {} finished, {} states answered{}", s.vehicles, s.finished, s.states,
+                 s.commands_failed ? fmt::format(", {} commands failed", s.commands_failed) : "");
+    return 0;
+  });
+}

@@ -1,0 +1,13 @@
+# Core (no DDS): what unit tests and benchmarks drive.
+add_library(rotorguard_plant_core STATIC plant.cpp)
+rotorguard_target(rotorguard_plant_core)
+target_include_directories(rotorguard_plant_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
+target_link_libraries(rotorguard_plant_core PUBLIC rotorguard_dynamics rotorguard_config)
+
+add_library(rotorguard_plant_node STATIC plant_node.cpp)
+rotorguard_target(rotorguard_plant_node)
+target_link_libraries(rotorguard_plant_node PUBLIC rotorguard_plant_core rotorguard_dds spdlog::spdlog)
+
+add_executable(rotorguard-plant main.cpp)
+rotorguard_target(rotorguard-plant)
+target_link_libraries(rotorguard-plant PRIVATE rotorguard_plant_node rotorguard_util)

@@ -1,0 +1,54 @@
+// rotorguard-plant: integrates the vehicles of a plant YAML and serves them over DDS.
+#include <spdlog/spdlog.h>
+
+#include "plant/plant_node.hpp"
+#include "util/app.hpp"
+
+using namespace rotorguard;
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-plant: quadrotor plant (CVODE rigid-body and motor dynamics, IMU model) as a DDS "
+               "service. Publishes rotorguard/imu, rotorguard/state and rotorguard/vehicle_event; takes "
+               "rotorguard/motor_command. In lockstep the run is deterministic for a seed and goes as fast as "
+               "the controller answers; in realtime it paces to the wall clock."};
+  util::CommonOptions common;
+  util::add_common_options(app, common);
+  std::string config_path = "config/plant/hover.yaml";
+  plant::PlantNodeOptions options;
+  options.dds.domain_id = -1;
+  std::string clock;
+  double duration = -1;
+  long long seed = -1;
+  app.add_option("-c,--config", config_path, "Plant YAML (clock, duration, rates, vehicles)")->capture_default_str();
+  app.add_option("--clock", clock, "Override the clock mode")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--duration", duration, "Override the simulated duration [s]")->check(CLI::Range(0.0, 1e7));
+  app.add_option("--seed", seed, "Override the IMU noise seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--domain", options.dds.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--dds-profiles", options.dds.profiles_file, "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
+  app.add_option("--wait-readers", options.wait_readers,
+                 "Lockstep: before the first step, also wait for this many observers reading imu and state")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
+      ->capture_default_str();
+  return util::run_main(app, argc, argv, [&] {
+    util::init_logging("plant", common.log_level);
+    auto& stop = util::install_stop_signals();
+    plant::PlantConfig config = plant::load_plant_config(util::resolve_shipped(config_path));
+    if (!clock.empty()) config.clock = clock == "realtime" ? plant::ClockMode::kRealtime : plant::ClockMode::kLockstep;
+    if (duration >= 0) config.duration_s = duration;
+    if (seed >= 0) config.seed = static_cast<std::uint64_t>(seed);
+    if (config.clock == plant::ClockMode::kLockstep && config.duration_s <= 0) {
+      throw std::runtime_error("lockstep needs a finite --duration");
+    }
+    if (options.dds.domain_id < 0) options.dds.domain_id = rotorguard::dds::default_domain_id();
+    options.dds.name = "rotorguard-plant";
+    plant::PlantNode node(config, options);
+    const plant::RunStats s = node.run(stop);
+    spdlog::info("done: {:.2f} s simulated in {:.2f} s wall ({:.1f}x real time), {} steps, {} IMU samples{}{}",
+                 s.sim_seconds, s.wall_seconds, s.wall_seconds > 0 ? s.sim_seconds / s.wall_seconds : 0.0, s.steps,
+                 s.imu_samples, s.crashed ? fmt::format(", {} crashed", s.crashed) : "",
+                 s.overruns ? fmt::format(", {} overruns", s.overruns) : "");
+    return 0;
+  });
+}

@@ -1,0 +1,187 @@
+#include "plant/plant.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace rotorguard::plant {
+
+using config::Schema;
+using dynamics::RigidBodyState;
+
+namespace {
+constexpr double kNsPerS = 1e9;
+double to_s(std::uint64_t ns) { return static_cast<double>(ns) / kNsPerS; }
+}  // namespace
+
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Schema plant_schema() {
+  YAML::Node origin;
+  for (int i = 0; i < 3; ++i) origin.push_back(0.0);
+  Schema group =
+      Schema::Map("a group of identical vehicles on a grid")
+          .required("model", Schema::Path(true, "vehicle YAML"))
+          .optional("id", Schema::Integer(0, 4294967295LL, "id of the first vehicle"), YAML::Node(1))
+          .optional("count", Schema::Integer(1, 4096, "vehicles in this group"), YAML::Node(1))
+          .optional("position", Schema::Vector(3, "m", -1e5, 0, "start of the first vehicle, NED"), origin)
+          .optional("spacing", Schema::Number("m", 0.5, 1000, "grid spacing between vehicles"), YAML::Node(4.0))
+          .optional("yaw", Schema::Number("rad", -M_PI, M_PI, "start heading"), YAML::Node(0.0));
+  return Schema::Map("plant service")
+      .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (DESIGN.md)"),
+                YAML::Node("lockstep"))
+      .optional("duration", Schema::Number("s", 0, 1e7, "simulated time to fly; 0 = until stopped"),
+                YAML::Node(30.0))
+      .optional("seed", Schema::Integer(0, 9007199254740991LL, "IMU noise seed"), YAML::Node(1))
+      .optional("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), YAML::Node(250.0))
+      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU sample rate"), YAML::Node(500.0))
+      .optional("peer_timeout", Schema::Number("s", 0.1, 3600, "lockstep: longest wait for commands"),
+                YAML::Node(10.0))
+      .required("vehicles", Schema::List(group, 1, 1024, "vehicle groups"));
+}
+
+PlantConfig load_plant_config(const std::string& path) {
+  const config::Document doc = config::load(path, plant_schema());
+  const YAML::Node& r = doc.root;
+  PlantConfig c;
+  c.clock = r["clock"].as<std::string>() == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  c.duration_s = r["duration"].as<double>();
+  c.seed = r["seed"].as<std::uint64_t>();
+  c.control_rate_hz = r["control_rate"].as<double>();
+  c.imu_rate_hz = r["imu_rate"].as<double>();
+  c.peer_timeout_s = r["peer_timeout"].as<double>();
+  if (c.clock == ClockMode::kLockstep && c.duration_s == 0) {
+    throw doc.error_at(r["duration"], "duration", "lockstep needs a finite duration");
+  }
+  std::set<std::uint32_t> ids;
+  for (const YAML::Node& g : r["vehicles"]) {
+    const dynamics::VehicleParams params = dynamics::load_vehicle(g["model"].as<std::string>());
+    const auto first = g["id"].as<std::uint32_t>();
+    const int count = g["count"].as<int>();
+    const int side = static_cast<int>(std::ceil(std::sqrt(count)));
+    const double spacing = g["spacing"].as<double>();
+    const Eigen::Vector3d p0(g["position"][0].as<double>(), g["position"][1].as<double>(),
+                             g["position"][2].as<double>());
+    for (int i = 0; i < count; ++i) {
+      VehicleSpec v;
+      v.id = first + static_cast<std::uint32_t>(i);
+      if (!ids.insert(v.id).second) {
+        throw doc.error_at(g["id"], "vehicles.id", "vehicle id " + std::to_string(v.id) + " used twice");
+      }
+      v.params = params;
+      v.start_position = p0 + Eigen::Vector3d((i / side) * spacing, (i % side) * spacing, 0);
+      v.start_yaw = g["yaw"].as<double>();
+      c.vehicles.push_back(v);
+    }
+  }
+  return c;
+}
+
+Plant::Plant(const PlantConfig& config, PlantOutput& out)
+    : config_(config),
+      out_(out),
+      control_period_ns_(static_cast<std::uint64_t>(std::llround(kNsPerS / config.control_rate_hz))),
+      imu_period_ns_(static_cast<std::uint64_t>(std::llround(kNsPerS / config.imu_rate_hz))),
+      next_imu_ns_(imu_period_ns_) {
+  vehicles_.reserve(config.vehicles.size());
+  for (const VehicleSpec& spec : config.vehicles) {
+    RigidBodyState s;
+    s.position = spec.start_position;
+    s.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(spec.start_yaw, Eigen::Vector3d::UnitZ()));
+    s.phase = spec.start_position.z() < 0 ? dynamics::Phase::kAirborne : dynamics::Phase::kLanded;
+    if (s.phase == dynamics::Phase::kAirborne) {
+      // Spawned in the air: rotors already at hover speed, so it does not drop.
+      const double w = std::sqrt(spec.params.hover_thrust_per_rotor() / spec.params.thrust_constant);
+      s.rotor_speed.fill(w);
+    }
+    vehicles_.push_back({spec.id, std::make_unique<dynamics::VehicleSimulator>(spec.params, s, 0.0),
+                         dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(config.seed, spec.id)),
+                         0});
+    if (s.phase == dynamics::Phase::kAirborne) {
+      const double u = s.rotor_speed[0] / spec.params.max_rotor_speed;
+      vehicles_.back().sim->set_command({u, u, u, u});
+    }
+  }
+}
+
+std::optional<std::size_t> Plant::slot_of(std::uint32_t vehicle_id) const noexcept {
+  // Vehicles are few per plant and ids usually dense: a linear scan beats a map.
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (vehicles_[i].id == vehicle_id) return i;
+  }
+  return std::nullopt;
+}
+
+std::size_t Plant::flying_count() const noexcept {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) n += flying(i) ? 1 : 0;
+  return n;
+}
+
+bool Plant::duration_elapsed() const noexcept {
+  return config_.duration_s > 0 && to_s(now_ns_) >= config_.duration_s - 1e-12;
+}
+
+void Plant::set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept {
+  vehicles_[slot].sim->set_command(u);
+}
+
+void Plant::start() {
+  for (Vehicle& v : vehicles_) {
+    out_.on_event(v.id, 0, EventKind::kSpawned, 0.0, "");
+    out_.on_state(v.id, 0, v.sim->state());
+  }
+}
+
+void Plant::emit_contact_events(Vehicle& v) {
+  for (const dynamics::ContactEvent& e : v.sim->take_events()) {
+    const auto stamp = static_cast<std::uint64_t>(std::llround(e.t * kNsPerS));
+    switch (e.kind) {
+      case dynamics::ContactEvent::Kind::kTookOff:
+        out_.on_event(v.id, stamp, EventKind::kTookOff, 0.0, "");
+        break;
+      case dynamics::ContactEvent::Kind::kLanded:
+        out_.on_event(v.id, stamp, EventKind::kLanded, e.impact_speed, "");
+        break;
+      case dynamics::ContactEvent::Kind::kCrashed:
+        out_.on_event(v.id, stamp, EventKind::kCrashed, e.impact_speed,
+                      "impact " + std::to_string(e.impact_speed) + " m/s, tilt " + std::to_string(e.tilt) + " rad");
+        break;
+    }
+  }
+}
+
+void Plant::step() {
+  const std::uint64_t end = now_ns_ + control_period_ns_;
+  for (Vehicle& v : vehicles_) {
+    if (v.sim->crashed()) continue;
+    for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
+      v.sim->advance_to(to_s(t));
+      if (v.sim->crashed()) break;
+      const dynamics::ImuReading r = v.imu.sample(v.sim->state().angular_velocity, v.sim->specific_force());
+      out_.on_imu(v.id, t, v.imu_seq++, r);
+    }
+    v.sim->advance_to(to_s(end));
+    emit_contact_events(v);
+    // A vehicle that crashed in this step reports its final (crashed) state once.
+    out_.on_state(v.id, end, v.sim->state());
+  }
+  while (next_imu_ns_ <= end) next_imu_ns_ += imu_period_ns_;
+  now_ns_ = end;
+}
+
+void Plant::finish() {
+  for (Vehicle& v : vehicles_) {
+    if (v.sim->crashed()) continue;
+    RigidBodyState s = v.sim->state();
+    s.phase = dynamics::Phase::kFinished;
+    out_.on_state(v.id, now_ns_, s);
+    out_.on_event(v.id, now_ns_, EventKind::kFinished, 0.0, "");
+  }
+}
+
+}  // namespace rotorguard::plant

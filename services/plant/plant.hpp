@@ -1,0 +1,105 @@
+// The plant: integrates one or many vehicles together on a shared simulation
+// clock, samples their IMUs and reports states and contact events through a
+// PlantOutput. No DDS here: the service adapter (plant_node) owns the DDS side and
+// tests drive this class directly.
+//
+// Time is integer nanoseconds so that every service stamps samples identically:
+// control step k ends at k * control_period_ns, IMU sample j at j * imu_period_ns.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/schema.hpp"
+#include "dynamics/imu.hpp"
+#include "dynamics/vehicle_sim.hpp"
+
+namespace rotorguard::plant {
+
+enum class ClockMode { kLockstep, kRealtime };
+
+struct VehicleSpec {
+  std::uint32_t id = 1;
+  dynamics::VehicleParams params = dynamics::VehicleParams::iris();
+  Eigen::Vector3d start_position{0, 0, 0};  // NED [m], on the ground (z = 0) or above
+  double start_yaw = 0.0;                   // [rad]
+};
+
+struct PlantConfig {
+  ClockMode clock = ClockMode::kLockstep;
+  double duration_s = 30.0;       // simulated time to fly; 0 = until stopped
+  std::uint64_t seed = 1;         // IMU noise; each vehicle derives its own stream
+  double control_rate_hz = 250.0;
+  double imu_rate_hz = 500.0;
+  double peer_timeout_s = 10.0;   // lockstep: longest wait for the controller
+  std::vector<VehicleSpec> vehicles;
+};
+
+config::Schema plant_schema();
+// Loads a plant YAML; throws config::ConfigError.
+PlantConfig load_plant_config(const std::string& path);
+
+enum class EventKind { kSpawned, kTookOff, kLanded, kCrashed, kFinished };
+
+class PlantOutput {
+ public:
+  virtual ~PlantOutput() = default;
+  virtual void on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
+                      const dynamics::ImuReading& reading) = 0;
+  virtual void on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns,
+                        const dynamics::RigidBodyState& state) = 0;
+  virtual void on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind,
+                        double impact_speed, const std::string& detail) = 0;
+};
+
+class Plant {
+ public:
+  Plant(const PlantConfig& config, PlantOutput& out);
+
+  // Emits SPAWNED events and every vehicle's state at t = 0.
+  void start();
+  // Integrates every flying vehicle over one control period with its held command,
+  // emitting IMU samples in time order, contact events, then the states at the new
+  // time. Crashed vehicles stay where they fell and emit nothing more.
+  void step();
+  // Emits FINISHED events and final states (phase finished) for vehicles still flying.
+  void finish();
+
+  std::uint64_t now_ns() const noexcept { return now_ns_; }
+  std::uint64_t control_period_ns() const noexcept { return control_period_ns_; }
+  bool duration_elapsed() const noexcept;
+
+  std::size_t size() const noexcept { return vehicles_.size(); }
+  std::uint32_t id(std::size_t slot) const noexcept { return vehicles_[slot].id; }
+  std::optional<std::size_t> slot_of(std::uint32_t vehicle_id) const noexcept;
+  // A vehicle that still needs commands (not crashed).
+  bool flying(std::size_t slot) const noexcept { return !vehicles_[slot].sim->crashed(); }
+  std::size_t flying_count() const noexcept;
+  void set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept;
+  const dynamics::VehicleSimulator& simulator(std::size_t slot) const noexcept { return *vehicles_[slot].sim; }
+
+ private:
+  struct Vehicle {
+    std::uint32_t id;
+    std::unique_ptr<dynamics::VehicleSimulator> sim;
+    dynamics::ImuModel imu;
+    std::uint64_t imu_seq = 0;
+  };
+  void emit_contact_events(Vehicle& v);
+
+  PlantConfig config_;
+  PlantOutput& out_;
+  std::vector<Vehicle> vehicles_;
+  std::uint64_t control_period_ns_;
+  std::uint64_t imu_period_ns_;
+  std::uint64_t now_ns_ = 0;
+  std::uint64_t next_imu_ns_;
+};
+
+// Seeds for independent per-vehicle random streams (splitmix64 of seed and id).
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) noexcept;
+
+}  // namespace rotorguard::plant

@@ -1,0 +1,241 @@
+#include "plant/plant_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace rotorguard::plant {
+namespace {
+
+rotorguard::FlightPhase to_idl(dynamics::Phase p) {
+  switch (p) {
+    case dynamics::Phase::kLanded: return rotorguard::PHASE_LANDED;
+    case dynamics::Phase::kAirborne: return rotorguard::PHASE_AIRBORNE;
+    case dynamics::Phase::kCrashed: return rotorguard::PHASE_CRASHED;
+    case dynamics::Phase::kFinished: return rotorguard::PHASE_FINISHED;
+  }
+  return rotorguard::PHASE_AIRBORNE;
+}
+
+const char* event_name(EventKind k) {
+  switch (k) {
+    case EventKind::kSpawned: return "spawned";
+    case EventKind::kTookOff: return "took off";
+    case EventKind::kLanded: return "landed";
+    case EventKind::kCrashed: return "CRASHED";
+    case EventKind::kFinished: return "finished";
+  }
+  return "?";
+}
+
+double ns_to_s(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+}  // namespace
+
+PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
+    : config_(config), options_(options) {
+  participant_ = std::make_unique<dds::Participant>(options.dds);
+  imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, dds::profile::kStreamWriter);
+  state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, dds::profile::kStreamWriter);
+  event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
+  plant_ = std::make_unique<Plant>(config_, *this);
+  commands_.resize(plant_->size());
+  command_reader_ = participant_->reader<rotorguard::MotorCommand>(
+      dds::stream::kMotorCommand, dds::profile::kCommandReader,
+      [this](const rotorguard::MotorCommand& c, const dds::fdds::SampleInfo&) { on_command(c); });
+}
+
+PlantNode::~PlantNode() {
+  // Delete DDS entities (and so the listener thread's use of this object) first.
+  participant_.reset();
+}
+
+void PlantNode::on_command(const rotorguard::MotorCommand& cmd) {
+  const auto slot = plant_->slot_of(cmd.vehicle_id());
+  if (!slot) return;  // another plant's vehicle
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    CommandSlot& s = commands_[*slot];
+    if (s.valid && cmd.stamp_ns() < s.stamp_ns) return;  // stale
+    s.stamp_ns = cmd.stamp_ns();
+    s.valid = true;
+    for (int i = 0; i < 4; ++i) s.u[i] = cmd.command()[i];
+  }
+  cv_.notify_one();
+}
+
+void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
+                       const dynamics::ImuReading& r) {
+  imu_msg_.vehicle_id(vehicle_id);
+  imu_msg_.stamp_ns(stamp_ns);
+  imu_msg_.seq(seq);
+  imu_msg_.gyro({r.gyro.x(), r.gyro.y(), r.gyro.z()});
+  imu_msg_.specific_force({r.specific_force.x(), r.specific_force.y(), r.specific_force.z()});
+  if (!imu_writer_.write(imu_msg_)) ++write_failures_;
+  ++imu_published_;
+}
+
+void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s) {
+  state_msg_.vehicle_id(vehicle_id);
+  state_msg_.stamp_ns(stamp_ns);
+  state_msg_.position({s.position.x(), s.position.y(), s.position.z()});
+  state_msg_.velocity({s.velocity.x(), s.velocity.y(), s.velocity.z()});
+  state_msg_.attitude({s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z()});
+  state_msg_.angular_velocity({s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z()});
+  state_msg_.rotor_speed(s.rotor_speed);
+  state_msg_.phase(to_idl(s.phase));
+  if (!state_writer_.write(state_msg_)) ++write_failures_;
+}
+
+void PlantNode::on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind, double impact_speed,
+                         const std::string& detail) {
+  rotorguard::VehicleEvent e;
+  e.vehicle_id(vehicle_id);
+  e.stamp_ns(stamp_ns);
+  e.kind(static_cast<rotorguard::VehicleEventKind>(static_cast<int>(kind)));
+  e.impact_speed(impact_speed);
+  e.detail(detail);
+  event_writer_.write(e);
+  if (kind == EventKind::kCrashed) {
+    spdlog::warn("t={:.3f}s vehicle {} CRASHED: {}", ns_to_s(stamp_ns), vehicle_id, detail);
+  } else if (kind != EventKind::kSpawned) {
+    spdlog::info("t={:.3f}s vehicle {} {}{}", ns_to_s(stamp_ns), vehicle_id, event_name(kind),
+                 kind == EventKind::kLanded ? fmt::format(" at {:.2f} m/s", impact_speed) : "");
+  }
+}
+
+RunStats PlantNode::run(const std::atomic<bool>& stop) {
+  RunStats stats;
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (config_.clock == ClockMode::kLockstep) {
+    run_lockstep(stop, stats);
+  } else {
+    run_realtime(stop, stats);
+  }
+  plant_->finish();
+  stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  stats.sim_seconds = ns_to_s(plant_->now_ns());
+  stats.imu_samples = imu_published_;
+  stats.crashed = plant_->size() - plant_->flying_count();
+  if (write_failures_ > 0) spdlog::warn("{} samples could not be written", write_failures_);
+  // Give reliable readers a moment to acknowledge the last samples.
+  imu_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  state_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  event_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  return stats;
+}
+
+bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop) {
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(config_.peer_timeout_s));
+  std::unique_lock<std::mutex> lock(mu_);
+  auto all_there = [&] {
+    for (std::size_t i = 0; i < commands_.size(); ++i) {
+      if (plant_->flying(i) && !(commands_[i].valid && commands_[i].stamp_ns == stamp_ns)) return false;
+    }
+    return true;
+  };
+  while (!all_there()) {
+    if (stop.load()) return false;
+    if (std::chrono::steady_clock::now() >= deadline) {
+      std::string missing;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < commands_.size(); ++i) {
+        if (plant_->flying(i) && !(commands_[i].valid && commands_[i].stamp_ns == stamp_ns)) {
+          if (n++ < 8) missing += (missing.empty() ? "" : ", ") + std::to_string(plant_->id(i));
+        }
+      }
+      throw std::runtime_error(fmt::format(
+          "lockstep: no motor command for t={:.3f}s from vehicle(s) {}{} within {:.1f} s "
+          "(is rotorguard-controller running on DDS domain {}?)",
+          ns_to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id()));
+    }
+    cv_.wait_for(lock, std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+void PlantNode::apply_commands() {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (std::size_t i = 0; i < commands_.size(); ++i) {
+    if (commands_[i].valid) plant_->set_command(i, commands_[i].u);
+  }
+}
+
+void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
+  // Samples written before the controller matched would be lost: wait for it.
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.peer_timeout_s * 1000));
+  if (!dds::wait_until([&] { return state_writer_.matched() > 0 && command_reader_->matched() > 0; }, timeout,
+                       &stop)) {
+    if (stop.load()) return;
+    throw std::runtime_error(fmt::format(
+        "lockstep: no controller found on DDS domain {} within {:.1f} s (nothing matched {} and {}); "
+        "start rotorguard-controller or raise peer_timeout",
+        participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kState),
+        dds::topic_name(dds::stream::kMotorCommand)));
+  }
+  const int observers = options_.wait_readers;
+  if (observers > 0 &&
+      !dds::wait_until([&] { return imu_writer_.matched() >= observers && state_writer_.matched() >= observers + 1; },
+                       timeout, &stop)) {
+    if (stop.load()) return;
+    throw std::runtime_error(fmt::format("lockstep: {} of {} observer(s) of {} found on DDS domain {} within {:.1f} s",
+                                         imu_writer_.matched(), observers, dds::topic_name(dds::stream::kImu),
+                                         participant_->domain_id(), config_.peer_timeout_s));
+  }
+  spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
+               config_.duration_s, config_.control_rate_hz, config_.imu_rate_hz);
+  plant_->start();
+  while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
+    if (!wait_for_commands(plant_->now_ns(), stop)) break;
+    apply_commands();
+    plant_->step();
+    ++stats.steps;
+    log_status();
+  }
+}
+
+void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
+  spdlog::info("realtime: {} vehicle(s), {} at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
+               config_.duration_s > 0 ? fmt::format("{:.1f} s", config_.duration_s) : std::string("until stopped"),
+               config_.control_rate_hz, config_.imu_rate_hz);
+  const auto wall0 = std::chrono::steady_clock::now();
+  bool warned = false;
+  plant_->start();
+  while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
+    apply_commands();  // hold the last command received, whatever its stamp
+    plant_->step();
+    ++stats.steps;
+    log_status();
+    const auto due = wall0 + std::chrono::nanoseconds(plant_->now_ns());
+    if (std::chrono::steady_clock::now() > due) ++stats.overruns;
+    std::this_thread::sleep_until(due);
+    if (!warned && ns_to_s(plant_->now_ns()) > config_.peer_timeout_s && command_reader_->matched() == 0) {
+      spdlog::warn("realtime: no controller matched {} after {:.1f} s; vehicles stay on the ground",
+                   dds::topic_name(dds::stream::kMotorCommand), config_.peer_timeout_s);
+      warned = true;
+    }
+  }
+}
+
+void PlantNode::log_status() {
+  if (options_.status_period_s <= 0 || plant_->now_ns() < next_status_ns_) return;
+  next_status_ns_ = plant_->now_ns() + static_cast<std::uint64_t>(options_.status_period_s * 1e9);
+  const std::size_t n = std::min(options_.status_vehicles, plant_->size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const dynamics::RigidBodyState& s = plant_->simulator(i).state();
+    const Eigen::Matrix3d R = s.attitude.toRotationMatrix();
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    spdlog::info("t={:6.2f}s v{} {:8s} N {:7.2f} E {:7.2f} alt {:6.2f} m | speed {:5.2f} m/s | yaw {:6.1f} deg | rotors {:4.0f} {:4.0f} {:4.0f} {:4.0f} rad/s",
+                 ns_to_s(plant_->now_ns()), plant_->id(i),
+                 s.phase == dynamics::Phase::kLanded ? "landed" : s.phase == dynamics::Phase::kCrashed ? "crashed" : "airborne",
+                 s.position.x(), s.position.y(), -s.position.z(), s.velocity.norm(), yaw * 180 / M_PI,
+                 s.rotor_speed[0], s.rotor_speed[1], s.rotor_speed[2], s.rotor_speed[3]);
+  }
+  if (plant_->size() > n) spdlog::info("          ... and {} more vehicle(s)", plant_->size() - n);
+}
+
+}  // namespace rotorguard::plant

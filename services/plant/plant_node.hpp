@@ -1,0 +1,84 @@
+// The plant service's DDS side: publishes IMU, state and vehicle events, takes
+// motor commands, and runs the clock — lockstep (step k+1 only after every flying
+// vehicle's command for step k arrived) or realtime (paced to the wall clock,
+// holding the last command).
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "dds/types.hpp"
+#include "plant/plant.hpp"
+
+namespace rotorguard::plant {
+
+struct PlantNodeOptions {
+  dds::ParticipantOptions dds;
+  double status_period_s = 1.0;   // log a line per vehicle every this much sim time (0: off)
+  std::size_t status_vehicles = 4;  // at most this many vehicles in the status log
+  // Lockstep: also wait for this many observers (readers of both imu and state,
+  // e.g. recorders) before the first step, so that they see the whole run.
+  int wait_readers = 0;
+};
+
+struct RunStats {
+  std::uint64_t steps = 0;
+  double sim_seconds = 0;
+  double wall_seconds = 0;
+  std::uint64_t imu_samples = 0;
+  std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
+  std::size_t crashed = 0;
+};
+
+class PlantNode : public PlantOutput {
+ public:
+  PlantNode(const PlantConfig& config, const PlantNodeOptions& options);
+  ~PlantNode() override;
+
+  // Runs until the duration elapses or *stop becomes true. Throws on a lockstep
+  // peer that does not answer within peer_timeout.
+  RunStats run(const std::atomic<bool>& stop);
+
+  void on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
+              const dynamics::ImuReading& reading) override;
+  void on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& state) override;
+  void on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind, double impact_speed,
+                const std::string& detail) override;
+
+ private:
+  void on_command(const rotorguard::MotorCommand& cmd);
+  void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
+  void run_realtime(const std::atomic<bool>& stop, RunStats& stats);
+  bool wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop);
+  void apply_commands();
+  void log_status();
+
+  PlantConfig config_;
+  PlantNodeOptions options_;
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Writer<rotorguard::ImuSample> imu_writer_;
+  dds::Writer<rotorguard::VehicleState> state_writer_;
+  dds::Writer<rotorguard::VehicleEvent> event_writer_;
+  std::unique_ptr<dds::Reader<rotorguard::MotorCommand>> command_reader_;
+  std::unique_ptr<Plant> plant_;
+
+  struct CommandSlot {
+    std::uint64_t stamp_ns = 0;
+    bool valid = false;
+    dynamics::MotorCommands u{};
+  };
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<CommandSlot> commands_;  // by plant slot, guarded by mu_
+
+  rotorguard::ImuSample imu_msg_;
+  rotorguard::VehicleState state_msg_;
+  std::uint64_t imu_published_ = 0;
+  std::uint64_t next_status_ns_ = 0;
+  std::uint64_t write_failures_ = 0;
+};
+
+}  // namespace rotorguard::plant

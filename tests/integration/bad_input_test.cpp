@@ -1,0 +1,102 @@
+// Bad input never hangs: each case exits non-zero with a message that names the
+// file, line and key (or the missing peer).
+#include <gtest/gtest.h>
+
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+ExitStatus run_cmd(const std::vector<std::string>& argv, const TempDir& dir, std::string* log) {
+  Child c(argv, dir.path("out.log"));
+  ExitStatus st = c.wait(std::chrono::seconds(30));
+  *log = c.log();
+  return st;
+}
+
+std::string plant_cfg(const std::string& extra) {
+  return "clock: lockstep\nduration: 1.0\n" + extra + "vehicles:\n  - model: " + source("config/vehicles/iris.yaml") + "\n";
+}
+
+TEST(BadInput, UnknownKeyNamesFileLineAndKey) {
+  TempDir dir;
+  const std::string p = dir.file("plant.yaml", plant_cfg("colour: red\n"));
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--config", p, "--domain", "51"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find(p + ":3: colour: unknown key"), std::string::npos) << log;
+}
+
+TEST(BadInput, WrongTypeNamesFileLineAndKey) {
+  TempDir dir;
+  const std::string p = dir.file("plant.yaml", "clock: lockstep\nduration: soon\nvehicles:\n  - model: " +
+                                                   source("config/vehicles/iris.yaml") + "\n");
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--config", p, "--domain", "51"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find(p + ":2: duration: expected a number"), std::string::npos) << log;
+}
+
+TEST(BadInput, OutOfRangeInNestedVehicleFile) {
+  TempDir dir;
+  const std::string v = dir.file("heavy.yaml",
+                                 "name: brick\nmass: -1.0\ninertia: [0.03, 0.03, 0.05]\nrotors: []\n"
+                                 "thrust_constant: 5.84e-6\nmoment_constant: 0.06\nmotor_tau_up: 0.0125\n"
+                                 "motor_tau_down: 0.025\nmax_rotor_speed: 1100\n");
+  const std::string p = dir.file("plant.yaml", "vehicles:\n  - model: " + v + "\n");
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--config", p, "--domain", "51"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find(v + ":2: mass:"), std::string::npos) << log;
+}
+
+TEST(BadInput, MissingFileIsNamed) {
+  TempDir dir;
+  std::string log;
+  const std::string missing = dir.path("nope.yaml");
+  for (const char* binary : {"rotorguard-plant", "rotorguard-controller", "rotorguard-launch"}) {
+    std::vector<std::string> argv{bin(binary)};
+    if (std::string(binary) == "rotorguard-launch") argv.push_back(missing);
+    else argv.insert(argv.end(), {"--config", missing});
+    const ExitStatus st = run_cmd(argv, dir, &log);
+    ASSERT_FALSE(st.timed_out) << binary;
+    EXPECT_NE(st.code, 0) << binary << ": " << log;
+    EXPECT_NE(log.find(missing), std::string::npos) << binary << ": " << log;
+    EXPECT_NE(log.find("cannot open"), std::string::npos) << binary << ": " << log;
+  }
+}
+
+TEST(BadInput, UnreachableControllerGivesClearErrorNotHang) {
+  TempDir dir;
+  const std::string p = dir.file("plant.yaml", plant_cfg("peer_timeout: 1.0\n"));
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--config", p, "--domain", "52"}, dir, &log);
+  ASSERT_FALSE(st.timed_out) << "the plant hung without a controller";
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find("no controller found on DDS domain 52"), std::string::npos) << log;
+}
+
+TEST(BadInput, UnreachablePlantGivesClearErrorNotHang) {
+  TempDir dir;
+  const std::string c = dir.file("controller.yaml", "peer_timeout: 1.0\n");
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-controller"), "--config", c, "--domain", "53"}, dir, &log);
+  ASSERT_FALSE(st.timed_out) << "the controller hung without a plant";
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find("no plant found on DDS domain 53"), std::string::npos) << log;
+}
+
+TEST(BadInput, BadCommandLineIsRefused) {
+  TempDir dir;
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--clock", "sometimes"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_NE(st.code, 0);
+  EXPECT_NE(log.find("--clock"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

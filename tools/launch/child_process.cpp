@@ -1,0 +1,125 @@
+#include "launch/child_process.hpp"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
+#include <sstream>
+#include <system_error>
+
+namespace rotorguard::launch {
+namespace {
+
+[[noreturn]] void throw_errno(const std::string& what) { throw std::system_error(errno, std::generic_category(), what); }
+
+std::vector<char*> c_strings(const std::vector<std::string>& items) {
+  std::vector<char*> out;
+  for (const auto& s : items) out.push_back(const_cast<char*>(s.c_str()));
+  out.push_back(nullptr);
+  return out;
+}
+
+// Runs in the forked child: only async-signal-safe calls until execve.
+[[noreturn]] void exec_child(const SpawnRequest& req, char* const* argv, char* const* envp, pid_t parent,
+                             int out_fd, int devnull_fd, int error_fd) {
+  setpgid(0, 0);
+  if (req.kill_with_parent) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // the launcher died before prctl took effect
+  }
+  // A clean signal state: the launcher ignores SIGPIPE and may block signals.
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGPIPE, SIGHUP, SIGQUIT, SIGCHLD}) sigaction(sig, &dfl, nullptr);
+  sigset_t none;
+  sigemptyset(&none);
+  sigprocmask(SIG_SETMASK, &none, nullptr);
+  if (dup2(out_fd, STDOUT_FILENO) < 0 || dup2(out_fd, STDERR_FILENO) < 0 || dup2(devnull_fd, STDIN_FILENO) < 0) {
+    const int e = errno;
+    (void)!write(error_fd, &e, sizeof e);
+    _exit(127);
+  }
+  execve(req.path.c_str(), argv, envp);
+  const int e = errno;
+  (void)!write(error_fd, &e, sizeof e);
+  _exit(127);
+}
+
+}  // namespace
+
+SpawnedChild spawn_child(const SpawnRequest& req) {
+  // Everything the child needs exists before fork(): it may not allocate.
+  const std::vector<char*> argv = c_strings(req.argv);
+  const std::vector<char*> envp = c_strings(req.env);
+  // Close-on-exec everywhere, so that no child inherits another's pipe (which would
+  // keep that pipe open after its owner exited).
+  int out[2];
+  int err[2];
+  if (pipe2(out, O_CLOEXEC) != 0) throw_errno("pipe");
+  if (pipe2(err, O_CLOEXEC) != 0) {
+    const int e = errno;
+    close(out[0]);
+    close(out[1]);
+    throw std::system_error(e, std::generic_category(), "pipe");
+  }
+  const int devnull = open("/dev/null", O_RDONLY | O_CLOEXEC);
+  const pid_t parent = getpid();
+  const pid_t pid = devnull < 0 ? -1 : fork();
+  if (pid == 0) exec_child(req, argv.data(), envp.data(), parent, out[1], devnull, err[1]);
+  const int fork_errno = errno;
+  close(out[1]);
+  close(err[1]);
+  if (devnull >= 0) close(devnull);
+  if (pid < 0) {
+    close(out[0]);
+    close(err[0]);
+    throw std::system_error(fork_errno, std::generic_category(), devnull < 0 ? "open /dev/null" : "fork");
+  }
+  // Also from here, so the group exists whichever side runs first (EACCES once the
+  // child has exec'd is harmless: it did it itself).
+  setpgid(pid, pid);
+  int exec_errno = 0;
+  ssize_t n;
+  do {
+    n = read(err[0], &exec_errno, sizeof exec_errno);
+  } while (n < 0 && errno == EINTR);
+  close(err[0]);
+  if (n == static_cast<ssize_t>(sizeof exec_errno)) {
+    int status;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    close(out[0]);
+    throw std::system_error(exec_errno, std::generic_category(), "exec " + req.path);
+  }
+  fcntl(out[0], F_SETFL, fcntl(out[0], F_GETFL) | O_NONBLOCK);
+  return {pid, out[0]};
+}
+
+namespace {
+bool is_executable_file(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(path.c_str(), X_OK) == 0;
+}
+}  // namespace
+
+std::string find_executable(const std::string& exec, const std::vector<std::string>& first_dirs) {
+  if (exec.empty()) return "";
+  if (exec.find('/') != std::string::npos) return is_executable_file(exec) ? exec : "";
+  std::vector<std::string> dirs = first_dirs;
+  const char* path_env = std::getenv("PATH");
+  std::istringstream path(path_env ? path_env : "/usr/local/bin:/usr/bin:/bin");
+  for (std::string dir; std::getline(path, dir, ':');) dirs.push_back(dir.empty() ? "." : dir);
+  for (const auto& dir : dirs) {
+    const std::string candidate = dir + "/" + exec;
+    if (is_executable_file(candidate)) return candidate;
+  }
+  return "";
+}
+
+}  // namespace rotorguard::launch

@@ -1,0 +1,106 @@
+#include "launch/launch_config.hpp"
+
+#include <map>
+#include <regex>
+
+namespace rotorguard::launch {
+
+using config::Schema;
+
+config::Schema launch_schema() {
+  Schema service = Schema::Map("one service (a process, or N copies of it)");
+  service.required("name", Schema::String("output prefix [name]; unique; letters, digits, _ and -"))
+      .required("exec", Schema::String("executable: bare name (next to rotorguard-launch, then PATH) or path"))
+      .optional("args", Schema::List(Schema::String(), 0, 1024, "arguments"),
+                YAML::Node(YAML::NodeType::Sequence))
+      .optional("ends_run", Schema::Bool("the run is over when every ends_run process exited 0"),
+                YAML::Node(false))
+      .optional("instances", Schema::Integer(1, 256, "copies, named name.0 .. name.N-1"), YAML::Node(1))
+      .optional("env", Schema::Any("map of extra environment variables"), YAML::Node(YAML::NodeType::Map))
+      .optional("delay_s", Schema::Number("s", 0, 3600, "start delay after the run starts"),
+                YAML::Node(0.0));
+  Schema root = Schema::Map("rotorguard-launch file: the services of one run");
+  root.required("name", Schema::String("run name, used in the launcher's messages"))
+      .optional("stop_timeout_s", Schema::Number("s", 0, 600, "SIGTERM -> wait -> SIGKILL"), YAML::Node(5.0))
+      .required("services", Schema::List(service, 1, 256, "started in this order"));
+  return root;
+}
+
+namespace {
+
+const std::regex kServiceName("[A-Za-z0-9_-]+");
+const std::regex kEnvName("[A-Za-z_][A-Za-z0-9_]*");
+
+int line_of(const YAML::Node& n) { return n.Mark().is_null() ? 0 : n.Mark().line + 1; }
+
+std::vector<std::pair<std::string, std::string>> parse_env(const config::Document& doc,
+                                                           const YAML::Node& env, const std::string& key) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (env.IsNull()) return out;
+  if (!env.IsMap()) throw doc.error_at(env, key, "expected a map of NAME: value, got a list or scalar");
+  for (auto it = env.begin(); it != env.end(); ++it) {
+    const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+    const std::string path = key + "." + name;
+    if (!std::regex_match(name, kEnvName)) {
+      throw doc.error_at(it->first, key, "'" + name + "' is not a valid environment variable name");
+    }
+    if (!it->second.IsScalar()) {
+      throw doc.error_at(it->first, path, "expected a string, number or bool, got a list or map");
+    }
+    out.emplace_back(name, it->second.Scalar());
+  }
+  return out;
+}
+
+ServiceConfig parse_service(const config::Document& doc, const YAML::Node& node, const std::string& key) {
+  ServiceConfig s;
+  s.name = node["name"].as<std::string>();
+  if (!std::regex_match(s.name, kServiceName)) {
+    throw doc.error_at(node["name"], key + ".name",
+                       "'" + s.name + "' is not a valid service name (letters, digits, '_' and '-'; "
+                       "'.' is reserved for instances)");
+  }
+  s.exec = node["exec"].as<std::string>();
+  if (s.exec.empty()) throw doc.error_at(node["exec"], key + ".exec", "must not be empty");
+  s.exec_origin = {doc.file, line_of(node["exec"]), key + ".exec"};
+  for (const auto& a : node["args"]) s.args.push_back(a.Scalar());
+  s.ends_run = node["ends_run"].as<bool>();
+  s.instances = node["instances"].as<int>();
+  s.env = parse_env(doc, node["env"], key + ".env");
+  s.delay_s = node["delay_s"].as<double>();
+  return s;
+}
+
+// Instances are named name.0 ..: a service "plant" with 2 instances and one named
+// "plant" cannot collide, since '.' is not allowed in names.
+void check_unique(const config::Document& doc, const YAML::Node& services,
+                  const std::vector<ServiceConfig>& parsed) {
+  std::map<std::string, int> first_line;
+  for (std::size_t i = 0; i < parsed.size(); ++i) {
+    const YAML::Node name = services[i]["name"];
+    auto [it, inserted] = first_line.emplace(parsed[i].name, line_of(name));
+    if (!inserted) {
+      throw doc.error_at(name, "services[" + std::to_string(i) + "].name",
+                         "duplicate service name '" + parsed[i].name + "' (first at line " +
+                             std::to_string(it->second) + ")");
+    }
+  }
+}
+
+}  // namespace
+
+LaunchConfig load_launch_config(const std::string& path) {
+  const config::Document doc = config::load(path, launch_schema());
+  LaunchConfig cfg;
+  cfg.name = doc.root["name"].as<std::string>();
+  if (cfg.name.empty()) throw doc.error_at(doc.root["name"], "name", "must not be empty");
+  cfg.stop_timeout_s = doc.root["stop_timeout_s"].as<double>();
+  const YAML::Node services = doc.root["services"];
+  for (std::size_t i = 0; i < services.size(); ++i) {
+    cfg.services.push_back(parse_service(doc, services[i], "services[" + std::to_string(i) + "]"));
+  }
+  check_unique(doc, services, cfg.services);
+  return cfg;
+}
+
+}  // namespace rotorguard::launch

@@ -2,7 +2,10 @@
 <!-- rotorguard's Fast DDS 2.x QoS profiles (one host: the default SHM + UDP
      transports, UDP kept so any DDS tool on the network can watch the topics).
      Services pick these by name; a user file in FASTRTPS_DEFAULT_PROFILES_FILE
-     can override or add profiles. -->
+     can override or add profiles.
+     Resource limits: Fast DDS allows 10 instances (vehicles) per reader/writer by
+     default; rotorguard lifts that (0 = unlimited) and bounds memory by the
+     keep-last depth per vehicle instead. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <participant profile_name="rotorguard_participant">
@@ -22,6 +25,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
@@ -33,6 +37,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
       </topic>
     </data_reader>
     <data_reader profile_name="stream_reader_best_effort">
@@ -41,6 +46,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>100</max_samples_per_instance></resourceLimitsQos>
       </topic>
     </data_reader>
 
@@ -52,6 +58,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>100</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
@@ -63,6 +70,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>100</max_samples_per_instance></resourceLimitsQos>
       </topic>
     </data_reader>
 
@@ -74,6 +82,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
       </topic>
     </data_writer>
     <data_reader profile_name="latched_reader">
@@ -83,6 +92,7 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
       </topic>
     </data_reader>
   </profiles>

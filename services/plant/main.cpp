@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
                  s.sim_seconds, s.wall_seconds, s.wall_seconds > 0 ? s.sim_seconds / s.wall_seconds : 0.0, s.steps,
                  s.imu_samples, s.crashed ? fmt::format(", {} crashed", s.crashed) : "",
                  s.overruns ? fmt::format(", {} overruns", s.overruns) : "");
+    spdlog::info("profile: step {:.3f} s (DDS write {:.3f} s, integration+IMU+control-free rest {:.3f} s), "
+                 "waiting {:.3f} s, other {:.3f} s",
+                 s.step_seconds, s.publish_seconds, s.step_seconds - s.publish_seconds, s.wait_seconds,
+                 s.wall_seconds - s.step_seconds - s.wait_seconds);
     return 0;
   });
 }

@@ -55,15 +55,17 @@ PlantNode::~PlantNode() {
 void PlantNode::on_command(const rotorguard::MotorCommand& cmd) {
   const auto slot = plant_->slot_of(cmd.vehicle_id());
   if (!slot) return;  // another plant's vehicle
+  bool wake = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
     CommandSlot& s = commands_[*slot];
-    if (s.valid && cmd.stamp_ns() < s.stamp_ns) return;  // stale
+    if (s.valid && cmd.stamp_ns() <= s.stamp_ns) return;  // stale or duplicate
     s.stamp_ns = cmd.stamp_ns();
     s.valid = true;
     for (int i = 0; i < 4; ++i) s.u[i] = cmd.command()[i];
+    if (outstanding_ > 0 && cmd.stamp_ns() == awaited_stamp_ns_) wake = --outstanding_ == 0;
   }
-  cv_.notify_one();
+  if (wake) cv_.notify_one();
 }
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
@@ -73,7 +75,9 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
   imu_msg_.seq(seq);
   imu_msg_.gyro({r.gyro.x(), r.gyro.y(), r.gyro.z()});
   imu_msg_.specific_force({r.specific_force.x(), r.specific_force.y(), r.specific_force.z()});
+  const auto t0 = std::chrono::steady_clock::now();
   if (!imu_writer_.write(imu_msg_)) ++write_failures_;
+  publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++imu_published_;
 }
 
@@ -86,7 +90,9 @@ void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const
   state_msg_.angular_velocity({s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z()});
   state_msg_.rotor_speed(s.rotor_speed);
   state_msg_.phase(to_idl(s.phase));
+  const auto t0 = std::chrono::steady_clock::now();
   if (!state_writer_.write(state_msg_)) ++write_failures_;
+  publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void PlantNode::on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind, double impact_speed,
@@ -108,14 +114,13 @@ void PlantNode::on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, Event
 
 RunStats PlantNode::run(const std::atomic<bool>& stop) {
   RunStats stats;
-  const auto wall0 = std::chrono::steady_clock::now();
   if (config_.clock == ClockMode::kLockstep) {
     run_lockstep(stop, stats);
   } else {
     run_realtime(stop, stats);
   }
   plant_->finish();
-  stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  stats.publish_seconds = publish_seconds_;
   stats.sim_seconds = ns_to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
   stats.crashed = plant_->size() - plant_->flying_count();
@@ -132,28 +137,26 @@ bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool
                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                             std::chrono::duration<double>(config_.peer_timeout_s));
   std::unique_lock<std::mutex> lock(mu_);
-  auto all_there = [&] {
-    for (std::size_t i = 0; i < commands_.size(); ++i) {
-      if (plant_->flying(i) && !(commands_[i].valid && commands_[i].stamp_ns == stamp_ns)) return false;
-    }
-    return true;
+  auto owes = [&](std::size_t i) {
+    return plant_->flying(i) && !(commands_[i].valid && commands_[i].stamp_ns == stamp_ns);
   };
-  while (!all_there()) {
+  awaited_stamp_ns_ = stamp_ns;
+  outstanding_ = 0;
+  for (std::size_t i = 0; i < commands_.size(); ++i) outstanding_ += owes(i) ? 1 : 0;
+  while (outstanding_ > 0) {
     if (stop.load()) return false;
     if (std::chrono::steady_clock::now() >= deadline) {
       std::string missing;
       std::size_t n = 0;
       for (std::size_t i = 0; i < commands_.size(); ++i) {
-        if (plant_->flying(i) && !(commands_[i].valid && commands_[i].stamp_ns == stamp_ns)) {
-          if (n++ < 8) missing += (missing.empty() ? "" : ", ") + std::to_string(plant_->id(i));
-        }
+        if (owes(i) && n++ < 8) missing += (missing.empty() ? "" : ", ") + std::to_string(plant_->id(i));
       }
       throw std::runtime_error(fmt::format(
           "lockstep: no motor command for t={:.3f}s from vehicle(s) {}{} within {:.1f} s "
           "(is rotorguard-controller running on DDS domain {}?)",
           ns_to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id()));
     }
-    cv_.wait_for(lock, std::chrono::milliseconds(20));
+    cv_.wait_for(lock, std::chrono::milliseconds(50));
   }
   return true;
 }
@@ -188,31 +191,44 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
   }
   spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
                config_.duration_s, config_.control_rate_hz, config_.imu_rate_hz);
+  using clock = std::chrono::steady_clock;
+  const auto wall0 = clock::now();
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
+    const auto t0 = clock::now();
     if (!wait_for_commands(plant_->now_ns(), stop)) break;
+    const auto t1 = clock::now();
     apply_commands();
     plant_->step();
+    stats.wait_seconds += std::chrono::duration<double>(t1 - t0).count();
+    stats.step_seconds += std::chrono::duration<double>(clock::now() - t1).count();
     ++stats.steps;
     log_status();
   }
+  stats.wall_seconds = std::chrono::duration<double>(clock::now() - wall0).count();
 }
 
 void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
   spdlog::info("realtime: {} vehicle(s), {} at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
                config_.duration_s > 0 ? fmt::format("{:.1f} s", config_.duration_s) : std::string("until stopped"),
                config_.control_rate_hz, config_.imu_rate_hz);
-  const auto wall0 = std::chrono::steady_clock::now();
+  using clock = std::chrono::steady_clock;
+  const auto wall0 = clock::now();
   bool warned = false;
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
+    const auto t0 = clock::now();
     apply_commands();  // hold the last command received, whatever its stamp
     plant_->step();
     ++stats.steps;
     log_status();
+    const auto t1 = clock::now();
+    stats.step_seconds += std::chrono::duration<double>(t1 - t0).count();
     const auto due = wall0 + std::chrono::nanoseconds(plant_->now_ns());
-    if (std::chrono::steady_clock::now() > due) ++stats.overruns;
+    if (t1 > due) ++stats.overruns;
     std::this_thread::sleep_until(due);
+    stats.wait_seconds += std::chrono::duration<double>(clock::now() - t1).count();
+    stats.wall_seconds = std::chrono::duration<double>(clock::now() - wall0).count();
     if (!warned && ns_to_s(plant_->now_ns()) > config_.peer_timeout_s && command_reader_->matched() == 0) {
       spdlog::warn("realtime: no controller matched {} after {:.1f} s; vehicles stay on the ground",
                    dds::topic_name(dds::stream::kMotorCommand), config_.peer_timeout_s);

@@ -31,6 +31,10 @@ struct RunStats {
   std::uint64_t imu_samples = 0;
   std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
   std::size_t crashed = 0;
+  // Where the wall time of the stepping loop went (the profile of issue 2):
+  double step_seconds = 0;     // plant step: integration, IMU model and publishing
+  double publish_seconds = 0;  // of which inside DDS write() (serialisation, transport)
+  double wait_seconds = 0;     // waiting for the controller's commands (lockstep) or the clock (realtime)
 };
 
 class PlantNode : public PlantOutput {
@@ -73,12 +77,18 @@ class PlantNode : public PlantOutput {
   std::mutex mu_;
   std::condition_variable cv_;
   std::vector<CommandSlot> commands_;  // by plant slot, guarded by mu_
+  // Lockstep: stamp the plant waits for and how many flying vehicles still owe a
+  // command for it (guarded by mu_): the listener wakes the plant once, when the
+  // last one arrives, not once per command.
+  std::uint64_t awaited_stamp_ns_ = 0;
+  std::size_t outstanding_ = 0;
 
   rotorguard::ImuSample imu_msg_;
   rotorguard::VehicleState state_msg_;
   std::uint64_t imu_published_ = 0;
   std::uint64_t next_status_ns_ = 0;
   std::uint64_t write_failures_ = 0;
+  double publish_seconds_ = 0;
 };
 
 }  // namespace rotorguard::plant

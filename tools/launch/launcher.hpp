@@ -98,7 +98,7 @@ class Launcher {
   std::chrono::milliseconds next_timeout() const;
   bool any_running() const;
   Process* find(pid_t pid);
-  void signal_groups(int sig, bool only_running);
+  void signal_groups(int sig);
 
   LaunchConfig config_;
   LaunchOptions options_;

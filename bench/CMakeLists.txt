@@ -1,0 +1,10 @@
+add_executable(rotorguard-bench-sim sim_bench.cpp)
+rotorguard_target(rotorguard-bench-sim)
+target_include_directories(rotorguard-bench-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rotorguard-bench-sim PRIVATE rotorguard_plant_core rotorguard_control benchmark::benchmark)
+
+add_executable(rotorguard-bench-lockstep lockstep_bench.cpp)
+rotorguard_target(rotorguard-bench-lockstep)
+target_include_directories(rotorguard-bench-lockstep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rotorguard-bench-lockstep PRIVATE rotorguard_plant_core rotorguard_control rotorguard_util)
+add_dependencies(rotorguard-bench-lockstep rotorguard-plant rotorguard-controller)

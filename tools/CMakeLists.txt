@@ -1,3 +1,2 @@
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/launch/CMakeLists.txt)
-  add_subdirectory(launch)
-endif()
+add_subdirectory(launch)
+add_subdirectory(echo)

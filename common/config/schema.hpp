@@ -96,6 +96,10 @@ struct Document {
 Document load(const std::string& path, const Schema& schema);
 // Validates an in-memory node (e.g. a sub-document of kind Any) as if it came
 // from file; base_dir resolves Path fields.
+// (Implementation note: Path fields resolve against the directory of `file`. The
+// check works in place, like load(): defaults are added to and paths rewritten in
+// `node` itself, and the returned node is `node` — so yaml-cpp's line marks stay
+// valid for Document::error_at(). It is idempotent.)
 YAML::Node validate(const YAML::Node& node, const Schema& schema, const std::string& file,
                     const std::string& key_prefix = {});
 

@@ -18,10 +18,10 @@
 // so a gain set means the same closed loop on any vehicle. alpha_ref is the YAML
 // key `torque_unit_angular_accel`. The defaults, for the paper's Table 1:
 //  - roll, pitch: 1000 rad/s^2. The rate loop is then p' = 1000 * 0.04 * e_p, a
-//    crossover of 40 rad/s: 4.7x the outer attitude loop (8.5 rad/s), and with the
-//    Iris motor lag (12.5 ms up) plus the 2 ms hold of a 250 Hz loop the phase
-//    margin is 180 - 90 - atan(40*0.0125) - atan(1/40) - 40*0.002 = 57 deg
-//    (39 deg with the 25 ms spin-down lag).
+//    crossover of Kp*alpha_ref = 40 rad/s (36 rad/s once the 12.5 ms motor lag
+//    is counted): 4.7x the outer attitude loop (8.5 rad/s). Phase margin with the
+//    Iris motor lag and the 2 ms half-sample hold of a 250 Hz loop: 60 deg (46 deg
+//    with the 25 ms spin-down lag).
 //  - yaw: 2.5 rad/s^2. The yaw PID closes s^3 + Kd*a s^2 + Kp*a s + Ki*a. With
 //    Kp = Ki = Kd (Table 1) its dominant pair tends to s^2 + s + 1 (zeta 0.5,
 //    wn 1 rad/s) for any a >= 2, so no choice of a removes the overshoot of the
@@ -39,6 +39,10 @@
 #include "config/schema.hpp"
 
 namespace rotorguard::control {
+
+// The default gain set, relative to the repository/install root
+// (for util::resolve_shipped): the paper's Table 1.
+inline constexpr const char* kDefaultGainsFile = "config/gains/paper_table1.yaml";
 
 // PI(D) gains of one axis. The integral term is stored in output units, so a
 // gain switch at run time does not make the output jump.

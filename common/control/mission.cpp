@@ -87,6 +87,8 @@ config::Schema mission_schema() {
              YAML::Node(d.altitude_m));
   m.optional("takeoff_speed", Schema::Number("m/s", 0.05, 10.0, "vertical speed of the take-off"),
              YAML::Node(d.takeoff_speed));
+  m.optional("land_speed", Schema::Number("m/s", 0.05, 3.0, "descent speed to a waypoint on the ground"),
+             YAML::Node(d.land_speed));
   m.optional("waypoints", Schema::List(waypoint, 0, 100000, "targets of a waypoints mission"));
   m.optional("cruise_speed", Schema::Number("m/s", 0.05, 30.0, "default segment speed"),
              YAML::Node(d.cruise_speed));
@@ -110,6 +112,7 @@ MissionConfig parse_mission(const YAML::Node& node, const std::string& file, con
                                : MissionType::kHover;
   c.altitude_m = num(v, "altitude_m", d.altitude_m);
   c.takeoff_speed = num(v, "takeoff_speed", d.takeoff_speed);
+  c.land_speed = num(v, "land_speed", d.land_speed);
   c.cruise_speed = num(v, "cruise_speed", d.cruise_speed);
   c.max_accel = num(v, "max_accel", d.max_accel);
   c.loop = v["loop"] ? v["loop"].as<bool>() : d.loop;
@@ -154,9 +157,10 @@ MissionConfig parse_mission(const YAML::Node& node, const std::string& file, con
 }
 
 MissionPlanner::MissionPlanner(const MissionConfig& config, const Eigen::Vector3d& start, double start_yaw)
-    : config_(config) {
-  if (!(config.cruise_speed > 0.0) || !(config.max_accel > 0.0) || !(config.takeoff_speed > 0.0)) {
-    throw std::invalid_argument("MissionPlanner: cruise_speed, takeoff_speed and max_accel must be > 0");
+    : config_(config), ground_z_(start.z()) {
+  if (!(config.cruise_speed > 0.0) || !(config.max_accel > 0.0) || !(config.takeoff_speed > 0.0) ||
+      !(config.land_speed > 0.0)) {
+    throw std::invalid_argument("MissionPlanner: cruise_speed, takeoff/land_speed and max_accel must be > 0");
   }
   Waypoint takeoff;
   takeoff.position = start - Eigen::Vector3d(0.0, 0.0, config.altitude_m);
@@ -215,8 +219,19 @@ MissionPlanner::Leg MissionPlanner::make_leg(std::size_t from, std::size_t to, d
   leg.length = d.norm();
   if (leg.length < 1e-9) return leg;  // turn on the spot: heading steps, then hold
   leg.direction = d / leg.length;
-  const double v = b.speed > 0.0 ? b.speed : config_.cruise_speed;
   leg.accel = config_.max_accel;
+  // A descent onto the start's ground level: touch down at land_speed.
+  leg.landing = b.position.z() >= ground_z_ - 1e-9 && d.z() > 0.0;
+  if (leg.landing) {
+    const double v = std::min(config_.land_speed, b.speed > 0.0 ? b.speed : config_.cruise_speed);
+    const double d_accel = 0.5 * v * v / leg.accel;
+    leg.peak_speed = leg.length >= d_accel ? v : std::sqrt(2.0 * leg.accel * leg.length);
+    leg.t_accel = leg.peak_speed / leg.accel;
+    leg.t_cruise = leg.length >= d_accel ? (leg.length - d_accel) / v : 0.0;
+    leg.t_move = leg.t_accel + leg.t_cruise;  // no deceleration
+    return leg;
+  }
+  const double v = b.speed > 0.0 ? b.speed : config_.cruise_speed;
   if (leg.length >= v * v / leg.accel) {  // trapezoid: reaches cruise speed
     leg.peak_speed = v;
     leg.t_accel = v / leg.accel;
@@ -263,7 +278,7 @@ Setpoint MissionPlanner::evaluate(const Leg& leg, double tau, const Waypoint& ta
   } else if (tau < leg.t_accel + leg.t_cruise) {
     s = 0.5 * leg.accel * leg.t_accel * leg.t_accel + leg.peak_speed * (tau - leg.t_accel);
     v = leg.peak_speed;
-  } else if (tau < leg.t_move) {
+  } else if (tau < leg.t_move && !leg.landing) {
     const double left = leg.t_move - tau;
     s = leg.length - 0.5 * leg.accel * left * left;
     v = leg.accel * left;
@@ -279,7 +294,11 @@ Setpoint MissionPlanner::evaluate(const Leg& leg, double tau, const Waypoint& ta
   sp.velocity = leg.direction * v;
   sp.acceleration = leg.direction * a;
   sp.yaw = wrap_pi(leg.yaw_from + leg.yaw_delta * std::clamp(s / leg.length, 0.0, 1.0));
-  if (tau >= leg.t_move) sp.position = target.position;  // exactly, during the hold
+  if (tau >= leg.t_move) {
+    sp.position = target.position;  // exactly, during the hold
+    // On the ground: keep asking for the touchdown descent, which the ground stops.
+    if (leg.landing) sp.velocity = Eigen::Vector3d(0.0, 0.0, leg.peak_speed);
+  }
   return sp;
 }
 

@@ -9,7 +9,11 @@
 //               the waypoint's or the mission's speed, decelerate to a stop at the
 //               corner), hold hold_s there, turn the heading linearly with the
 //               progress along the segment; after the last waypoint hold it, or
-//               with `loop` fly back to the first and repeat forever;
+//               with `loop` fly back to the first and repeat forever. A waypoint
+//               not above the start (z >= start z: the ground it took off from)
+//               is a landing: that segment runs at land_speed without the final
+//               deceleration and then keeps a land_speed descent feed-forward,
+//               so the vehicle touches down and the controller stops the motors;
 //  - random:    waypoints drawn from `random.seed` (std::mt19937_64) inside a box
 //               around the start, at random altitudes above it, speeds, headings
 //               and hold times, then flown as `waypoints`.
@@ -55,13 +59,14 @@ struct MissionConfig {
   double altitude_m = 5.0;      // take-off altitude above the start [m]
   double takeoff_speed = 1.0;   // vertical cruise speed of the take-off [m/s]
   std::vector<Waypoint> waypoints;  // NED, absolute (type waypoints)
+  double land_speed = 0.7;      // descent speed of a landing segment [m/s] (PX4 MPC_LAND_SPEED)
   double cruise_speed = 2.0;    // default segment speed [m/s]
   double max_accel = 1.0;       // trapezoid acceleration [m/s^2]
   bool loop = false;
   RandomMissionConfig random{};
 };
 
-// Schema of a mission node: {type, altitude_m, takeoff_speed, waypoints:
+// Schema of a mission node: {type, altitude_m, takeoff_speed, land_speed, waypoints:
 // [{position, yaw, hold_s, speed}], cruise_speed, max_accel, loop,
 // random: {seed, count, box_m, min_alt, max_alt, min_speed, max_speed, max_hold_s}}.
 config::Schema mission_schema();
@@ -99,6 +104,7 @@ class MissionPlanner {
     double accel = 0.0, peak_speed = 0.0;    // [m/s^2], [m/s]
     double t_accel = 0.0, t_cruise = 0.0, t_move = 0.0, t_hold = 0.0;  // [s]
     double t_start = 0.0;                // mission time the leg starts [s]
+    bool landing = false;                // ends on the ground: no deceleration, then descend
     std::size_t target = 0;              // index into targets_
     double duration() const noexcept { return t_move + t_hold; }
   };
@@ -108,6 +114,7 @@ class MissionPlanner {
   static Setpoint evaluate(const Leg& leg, double tau, const Waypoint& target) noexcept;
 
   MissionConfig config_;
+  double ground_z_ = 0.0;  // the start's z: targets at or below it are landings [m]
   std::vector<Waypoint> targets_;
   std::vector<Leg> prefix_;  // take-off, then start -> ... -> last target
   std::vector<Leg> cycle_;   // with loop: last -> first -> ... -> last, repeated

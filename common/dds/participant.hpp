@@ -11,6 +11,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -33,7 +34,8 @@ namespace fdds = eprosima::fastdds::dds;
 // QoS profile names in config/dds/rotorguard.xml.
 namespace profile {
 inline constexpr const char* kParticipant = "rotorguard_participant";
-inline constexpr const char* kStreamWriter = "stream_writer";        // reliable keep-last, non-blocking
+inline constexpr const char* kStreamWriter = "stream_writer";        // lockstep: reliable keep-all, back-pressure
+inline constexpr const char* kStreamWriterRealtime = "stream_writer_realtime";  // reliable keep-last, never blocks
 inline constexpr const char* kStreamReaderReliable = "stream_reader_reliable";
 inline constexpr const char* kStreamReaderBestEffort = "stream_reader_best_effort";
 inline constexpr const char* kCommandWriter = "command_writer";      // reliable
@@ -82,9 +84,15 @@ class Reader : public fdds::DataReaderListener {
   using Callback = std::function<void(const T&, const fdds::SampleInfo&)>;
   explicit Reader(Callback cb) : cb_(std::move(cb)) {}
 
+  // Takes everything available in batches on loan. take_next_sample() looks for
+  // the next sample from the start of the reader's history each time, which is
+  // quadratic in the backlog: a reader that fell behind never caught up.
   void on_data_available(fdds::DataReader* reader) override {
-    while (reader->take_next_sample(&sample_, &info_) == ReturnCode_t::RETCODE_OK) {
-      if (info_.valid_data) cb_(sample_, info_);
+    while (reader->take(data_, infos_, kBatch) == ReturnCode_t::RETCODE_OK) {
+      for (fdds::LoanableCollection::size_type i = 0; i < data_.length(); ++i) {
+        if (infos_[i].valid_data) cb_(data_[i], infos_[i]);
+      }
+      reader->return_loan(data_, infos_);
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
@@ -95,9 +103,10 @@ class Reader : public fdds::DataReaderListener {
   void attach(fdds::DataReader* r) noexcept { r_ = r; }
 
  private:
+  static constexpr std::int32_t kBatch = 256;
   Callback cb_;
-  T sample_{};
-  fdds::SampleInfo info_{};
+  fdds::LoanableSequence<T> data_;
+  fdds::SampleInfoSeq infos_;
   std::atomic<int> matched_{0};
   fdds::DataReader* r_ = nullptr;
 };

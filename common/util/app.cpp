@@ -57,7 +57,7 @@ std::string executable_dir() {
 
 std::string resolve_shipped(const std::string& rel) {
   namespace fs = std::filesystem;
-  if (fs::exists(rel)) return rel;
+  if (fs::exists(rel)) return fs::absolute(rel).lexically_normal().string();
   if (fs::path(rel).is_absolute()) return rel;
   const fs::path exe = executable_dir();
   for (const fs::path& candidate : {exe / ".." / ".." / rel, exe / ".." / "share" / "rotorguard" / rel}) {

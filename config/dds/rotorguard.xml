@@ -8,27 +8,74 @@
      keep-last depth per vehicle instead. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- The same two transports as Fast DDS's defaults (shared memory for this
+         host, UDPv4 for everything else), with a deeper shared-memory queue: the
+         default 512 KB segment and 512-message port overflowed when a lockstep
+         plant published a burst for 16 vehicles, and every overflow cost a
+         reliable repair. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>rotorguard_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>8388608</segment_size>
+        <port_queue_capacity>8192</port_queue_capacity>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>rotorguard_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
     <participant profile_name="rotorguard_participant">
       <rtps>
         <name>rotorguard</name>
+        <userTransports>
+          <transport_id>rotorguard_shm</transport_id>
+          <transport_id>rotorguard_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
-    <!-- High-rate streams (IMU, state): reliable writer so that reliable readers
-         (recorder, lockstep) lose nothing, best-effort readers may still match;
-         keep-last per vehicle so the writer never blocks the plant. -->
+    <!-- High-rate streams (IMU, state), lockstep: reliable and keep-all, so that
+         every reliable reader (controller, recorder) gets every sample and a slow
+         one holds the plant back (write() blocks while the history is full)
+         instead of losing data. Keep-all also keeps the history free of holes:
+         Fast DDS 2.9 computes GAPs for every hole at every heartbeat, which with a
+         deep keep-last history over many vehicles ate the writer's time.
+         Best-effort readers still match. Limits: 256 vehicles per writer, 1000
+         unacknowledged samples per vehicle (~1 s of IMU) before write() waits. -->
     <data_writer profile_name="stream_writer">
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>30</sec><nanosec>0</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos><max_samples>256000</max_samples><max_instances>256</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <!-- High-rate streams, realtime: the plant never waits for a reader; a reader
+         that falls more than a few samples behind loses the oldest. -->
+    <data_writer profile_name="stream_writer_realtime">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
-        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>8</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
     <data_reader profile_name="stream_reader_reliable">
@@ -50,15 +97,20 @@
       </topic>
     </data_reader>
 
-    <!-- Commands (motor commands): reliable. -->
+    <!-- Commands (motor commands): reliable and transient-local. Discovery is
+         asymmetric: the plant's reader may match the controller's writer before
+         the writer matches the reader, and a volatile writer would drop the
+         commands written in between (the lockstep's first step then never comes).
+         Transient-local hands the last commands per vehicle to a late match. -->
     <data_writer profile_name="command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
-        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>100</max_samples_per_instance></resourceLimitsQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>4</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
@@ -67,6 +119,7 @@
     <data_reader profile_name="command_reader">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>

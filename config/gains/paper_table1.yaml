@@ -27,9 +27,9 @@ yaw:                 # Table 1 row 5 "PID control for yaw", Kp = Ki = Kd = 4.28
 
 # Unit mapping of the paper's dimensionless torque (not in the paper; gains.hpp):
 # one unit of normalised torque about axis j = I_jj * alpha_ref_j [N m].
-# roll/pitch 1000 rad/s^2: rate-loop crossover Kp*alpha_ref = 40 rad/s, 4.7x the
-#   8.5 rad/s attitude loop, ~57 deg phase margin with the 12.5 ms motor lag and a
-#   250 Hz loop.
+# roll/pitch 1000 rad/s^2: rate-loop crossover Kp*alpha_ref = 40 rad/s (36 with
+#   the motor lag), 4.7x the 8.5 rad/s attitude loop, 60 deg phase margin with the
+#   12.5 ms motor lag and a 250 Hz loop (46 deg with the 25 ms spin-down lag).
 # yaw 2.5 rad/s^2: the yaw loop s^3 + Kd a s^2 + Kp a s + Ki a has its real pole
 #   at 9.7 rad/s and a dominant pair with zeta 0.47 (Kp = Ki = Kd caps zeta at
 #   0.5 for any a: ~35% overshoot to a yaw step is the paper's own gains);

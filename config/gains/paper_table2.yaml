@@ -15,8 +15,11 @@ attitude:
 rate:
   roll:              # Table 2 row 4, Kp = 0.52, Ki = 0.03
     p: 0.52          # [1/(rad/s)] 13x Table 1: crossover ~200 rad/s with the
-                     # 1000 rad/s^2 mapping, past the motor bandwidth: a roll
-                     # limit cycle is this gain set's expected, faulty behaviour
+                     # 1000 rad/s^2 mapping, past the motor bandwidth. On the
+                     # Iris this is a ~31 Hz bang-bang roll limit cycle (motors
+                     # 0 <-> full, +-0.3 rad/s, +-0.002 rad of roll) that the
+                     # vehicle survives: the faulty behaviour this set stands for
+                     # (common/control/tests/closed_loop_test.cpp)
     i: 0.03          # [1/rad]
     integrator_limit: 0.05
   pitch:             # Table 2 row 2 reads "Ki=0.05, Ki" in the source: the Kp

@@ -12,4 +12,4 @@ services:
     ends_run: true
   - name: controller
     exec: rotorguard-controller
-    args: [--config, config/controller/hover.yaml]
+    args: [--config, config/controller/default.yaml]

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <thread>
 
+#include "util/app.hpp"
+
 namespace rotorguard::controller {
 
 using config::Schema;
@@ -20,9 +22,8 @@ Schema controller_schema() {
                     YAML::Node(true))
           .optional("vehicles", Schema::List(per_vehicle, 0, 4096, "per-vehicle missions"));
   return Schema::Map("controller service")
-      .optional("vehicle", Schema::Path(true, "vehicle YAML the controller assumes"),
-                YAML::Node("../vehicles/iris.yaml"))
-      .optional("gains", Schema::Path(true, "gains YAML"), YAML::Node("../gains/paper_table1.yaml"))
+      .optional("vehicle", Schema::Path(true, "vehicle YAML the controller assumes (default: the shipped Iris)"))
+      .optional("gains", Schema::Path(true, "gains YAML (default: the shipped paper Table 1 set)"))
       .optional("control_rate", Schema::Number("Hz", 10, 10000, "nominal control rate"), YAML::Node(250.0))
       .optional("peer_timeout", Schema::Number("s", 0, 86400, "longest wait for a plant (0: forever)"),
                 YAML::Node(30.0))
@@ -30,12 +31,14 @@ Schema controller_schema() {
 }
 
 ControllerConfig load_controller_config(const std::string& path) {
-  // Defaults name shipped files relative to config/controller/.
   config::Document doc = config::load(path, controller_schema());
   const YAML::Node& r = doc.root;
   ControllerConfig c;
-  c.vehicle = dynamics::load_vehicle(r["vehicle"].as<std::string>());
-  c.gains = control::load_gains(r["gains"].as<std::string>());
+  // Absent files default to the shipped ones, wherever this YAML lives.
+  c.vehicle = dynamics::load_vehicle(r["vehicle"] ? r["vehicle"].as<std::string>()
+                                                  : util::resolve_shipped("config/vehicles/iris.yaml"));
+  c.gains = control::load_gains(r["gains"] ? r["gains"].as<std::string>()
+                                           : util::resolve_shipped("config/gains/paper_table1.yaml"));
   c.control_rate_hz = r["control_rate"].as<double>();
   c.peer_timeout_s = r["peer_timeout"].as<double>();
   const YAML::Node m = r["missions"];

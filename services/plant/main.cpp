@@ -26,9 +26,12 @@ int main(int argc, char** argv) {
   app.add_option("--domain", options.dds.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--dds-profiles", options.dds.profiles_file, "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
-  app.add_option("--wait-readers", options.wait_readers,
-                 "Lockstep: before the first step, also wait for this many observers reading imu and state")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--wait-imu-readers", options.wait_imu_readers,
+                 "Lockstep: before the first step, wait for this many readers of rotorguard/imu")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--wait-state-readers", options.wait_state_readers,
+                 "Lockstep: ... and this many readers of rotorguard/state (the controller is one)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();
   return util::run_main(app, argc, argv, [&] {

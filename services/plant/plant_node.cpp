@@ -37,8 +37,10 @@ double ns_to_s(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
     : config_(config), options_(options) {
   participant_ = std::make_unique<dds::Participant>(options.dds);
-  imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, dds::profile::kStreamWriter);
-  state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, dds::profile::kStreamWriter);
+  const char* stream_profile = config.clock == ClockMode::kLockstep ? dds::profile::kStreamWriter
+                                                                    : dds::profile::kStreamWriterRealtime;
+  imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, stream_profile);
+  state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, stream_profile);
   event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
   plant_ = std::make_unique<Plant>(config_, *this);
   commands_.resize(plant_->size());
@@ -125,10 +127,16 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   stats.imu_samples = imu_published_;
   stats.crashed = plant_->size() - plant_->flying_count();
   if (write_failures_ > 0) spdlog::warn("{} samples could not be written", write_failures_);
-  // Give reliable readers a moment to acknowledge the last samples.
+  // Give reliable readers a moment to acknowledge the last samples, then drop the
+  // stream histories in one go: deleting a writer with a deep history releases
+  // samples one at a time while its heartbeat event recomputes the GAPs of every
+  // hole left behind, which in Fast DDS 2.9 takes minutes for 10^5 samples.
   imu_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   state_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   event_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  std::size_t removed = 0;
+  imu_writer_.raw()->clear_history(&removed);
+  state_writer_.raw()->clear_history(&removed);
   return stats;
 }
 
@@ -180,14 +188,14 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
         participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kState),
         dds::topic_name(dds::stream::kMotorCommand)));
   }
-  const int observers = options_.wait_readers;
-  if (observers > 0 &&
-      !dds::wait_until([&] { return imu_writer_.matched() >= observers && state_writer_.matched() >= observers + 1; },
+  const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers;
+  if (!dds::wait_until([&] { return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers; },
                        timeout, &stop)) {
     if (stop.load()) return;
-    throw std::runtime_error(fmt::format("lockstep: {} of {} observer(s) of {} found on DDS domain {} within {:.1f} s",
-                                         imu_writer_.matched(), observers, dds::topic_name(dds::stream::kImu),
-                                         participant_->domain_id(), config_.peer_timeout_s));
+    throw std::runtime_error(fmt::format(
+        "lockstep: expected {} reader(s) of {} and {} of {} on DDS domain {}, found {} and {} within {:.1f} s",
+        imu_readers, dds::topic_name(dds::stream::kImu), state_readers, dds::topic_name(dds::stream::kState),
+        participant_->domain_id(), imu_writer_.matched(), state_writer_.matched(), config_.peer_timeout_s));
   }
   spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
                config_.duration_s, config_.control_rate_hz, config_.imu_rate_hz);

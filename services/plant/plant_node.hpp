@@ -19,9 +19,11 @@ struct PlantNodeOptions {
   dds::ParticipantOptions dds;
   double status_period_s = 1.0;   // log a line per vehicle every this much sim time (0: off)
   std::size_t status_vehicles = 4;  // at most this many vehicles in the status log
-  // Lockstep: also wait for this many observers (readers of both imu and state,
-  // e.g. recorders) before the first step, so that they see the whole run.
-  int wait_readers = 0;
+  // Lockstep: before the first step also wait for this many readers of imu and of
+  // state (the controller counts as one state reader), so that observers such as
+  // recorders see the whole run.
+  int wait_imu_readers = 0;
+  int wait_state_readers = 1;
 };
 
 struct RunStats {

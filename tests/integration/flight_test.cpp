@@ -1,55 +1,64 @@
 // Real processes over Fast DDS in lockstep: rotorguard-plant and
-// rotorguard-controller fly, and this test watches rotorguard/state and
-// rotorguard/imu as any other DDS tool would.
+// rotorguard-controller fly, and rotorguard-echo processes record what
+// rotorguard/state and rotorguard/imu carried, as any other DDS tool would.
+// Doubles are printed with 17 significant digits, so equality is bitwise.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
-#include <mutex>
 #include <vector>
 
-#include "dds/types.hpp"
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <fstream>
 #include "process.hpp"
 
 namespace rotorguard::testing {
 namespace {
 
-struct Observed {
-  std::mutex mu;
-  std::map<std::uint32_t, std::vector<rotorguard::VehicleState>> states;
-  std::map<std::uint32_t, std::vector<rotorguard::ImuSample>> imu;
-};
+// rotorguard::FlightPhase as echo prints it (idl/VehicleState.idl order).
+constexpr int kPhaseFinished = 3;
 
-// A DDS observer on one domain: subscribes before the services start.
-class Observer {
- public:
-  explicit Observer(int domain) {
-    dds::ParticipantOptions o;
-    o.domain_id = domain;
-    o.name = "test-observer";
-    o.profiles_file = source("config/dds/rotorguard.xml");
-    participant_ = std::make_unique<dds::Participant>(o);
-    state_ = participant_->reader<rotorguard::VehicleState>(
-        dds::stream::kState, dds::profile::kStreamReaderReliable,
-        [this](const rotorguard::VehicleState& s, const dds::fdds::SampleInfo&) {
-          std::lock_guard<std::mutex> l(data.mu);
-          data.states[s.vehicle_id()].push_back(s);
-        });
-    imu_ = participant_->reader<rotorguard::ImuSample>(
-        dds::stream::kImu, dds::profile::kStreamReaderReliable,
-        [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo&) {
-          std::lock_guard<std::mutex> l(data.mu);
-          data.imu[s.vehicle_id()].push_back(s);
-        });
+struct StateRow {
+  std::uint64_t stamp_ns;
+  std::array<double, 3> position;
+  int phase;
+};
+struct ImuRow {
+  std::uint64_t stamp_ns, seq;
+  std::array<double, 3> gyro, specific_force;
+  bool operator==(const ImuRow& o) const {
+    return stamp_ns == o.stamp_ns && seq == o.seq && gyro == o.gyro && specific_force == o.specific_force;
   }
-  ~Observer() { participant_.reset(); }
-  Observed data;
-
- private:
-  std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Reader<rotorguard::VehicleState>> state_;
-  std::unique_ptr<dds::Reader<rotorguard::ImuSample>> imu_;
 };
+
+// What DDS showed: rotorguard-echo processes subscribed (reliable) before the
+// services started, one per topic, as any DDS tool would.
+struct Observed {
+  std::map<std::uint32_t, std::vector<StateRow>> states;
+  std::map<std::uint32_t, std::vector<ImuRow>> imu;
+};
+
+template <class F>
+void each_line(const std::string& path, F f) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty()) f(nlohmann::json::parse(line));
+  }
+}
+
+Observed read_observed(const std::string& state_file, const std::string& imu_file) {
+  Observed o;
+  each_line(state_file, [&](const nlohmann::json& j) {
+    o.states[j["vehicle_id"]].push_back({j["stamp_ns"], j["position"], j["phase"]});
+  });
+  each_line(imu_file, [&](const nlohmann::json& j) {
+    o.imu[j["vehicle_id"]].push_back({j["stamp_ns"], j["seq"], j["gyro"], j["specific_force"]});
+  });
+  return o;
+}
 
 std::string plant_yaml(double duration, int count, std::uint64_t seed) {
   return "clock: lockstep\nduration: " + std::to_string(duration) + "\nseed: " + std::to_string(seed) +
@@ -62,57 +71,63 @@ std::string controller_yaml(const std::string& mission) {
          "\nmissions:\n  default: " + mission + "\n";
 }
 
-// Runs controller + plant to completion on `domain`; returns the plant's exit.
+// Runs controller + plant to completion on `domain`, watched by two echo processes.
 struct Run {
   TempDir dir;
-  std::unique_ptr<Observer> observer;
+  Observed observed;
   std::string plant_log, controller_log;
   ExitStatus plant_exit, controller_exit;
 };
 
-std::unique_ptr<Run> fly(int domain, const std::string& plant_cfg, const std::string& controller_cfg,
-                         int observers = 1) {
+std::unique_ptr<Run> fly(int domain, const std::string& plant_cfg, const std::string& controller_cfg) {
   auto run = std::make_unique<Run>();
-  run->observer = std::make_unique<Observer>(domain);
   const std::string p = run->dir.file("plant.yaml", plant_cfg);
   const std::string c = run->dir.file("controller.yaml", controller_cfg);
   const std::string d = std::to_string(domain);
   {
+    Child state_echo({bin("rotorguard-echo"), "state", "--reliable", "--domain", d, "--out", run->dir.path("state.jsonl")},
+                     run->dir.path("echo-state.log"));
+    Child imu_echo({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", run->dir.path("imu.jsonl")},
+                   run->dir.path("echo-imu.log"));
     Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
                      run->dir.path("controller.log"));
     Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
-                 "--wait-readers", std::to_string(observers)},
+                 "--wait-imu-readers", "1", "--wait-state-readers", "2"},
                 run->dir.path("plant.log"));
     run->plant_exit = plant.wait(std::chrono::seconds(240));
     controller.signal(SIGTERM);
     run->controller_exit = controller.wait(std::chrono::seconds(10));
+    state_echo.signal(SIGINT);
+    imu_echo.signal(SIGINT);
+    EXPECT_EQ(state_echo.wait(std::chrono::seconds(10)).code, 0) << state_echo.log();
+    EXPECT_EQ(imu_echo.wait(std::chrono::seconds(10)).code, 0) << imu_echo.log();
     run->plant_log = plant.log();
     run->controller_log = controller.log();
   }
+  run->observed = read_observed(run->dir.path("state.jsonl"), run->dir.path("imu.jsonl"));
   return run;
 }
 
-double horizontal_distance(const rotorguard::VehicleState& s, double n, double e) {
-  return std::hypot(s.position()[0] - n, s.position()[1] - e);
+double horizontal_distance(const StateRow& s, double n, double e) {
+  return std::hypot(s.position[0] - n, s.position[1] - e);
 }
 
 TEST(Flight, HoverThirtySecondsHoldsPositionWithinFiveCentimetres) {
   auto run = fly(41, plant_yaml(30.0, 1, 7), controller_yaml("{type: hover, altitude_m: 5.0}"));
   ASSERT_TRUE(run->plant_exit.exited && run->plant_exit.code == 0) << run->plant_log;
   EXPECT_TRUE(run->controller_exit.exited && run->controller_exit.code == 0) << run->controller_log;
-  std::lock_guard<std::mutex> l(run->observer->data.mu);
-  const auto& states = run->observer->data.states[1];
+    const auto& states = run->observed.states[1];
   ASSERT_GE(states.size(), 7000u);  // 30 s at 250 Hz
   // Settled: from 10 s on (take-off and climb to 5 m take under 8 s).
   double worst = 0;
   for (const auto& s : states) {
-    if (s.stamp_ns() < 10'000'000'000ull) continue;
-    const double err = std::sqrt(std::pow(s.position()[0], 2) + std::pow(s.position()[1], 2) +
-                                 std::pow(s.position()[2] + 5.0, 2));
+    if (s.stamp_ns < 10'000'000'000ull) continue;
+    const double err = std::sqrt(std::pow(s.position[0], 2) + std::pow(s.position[1], 2) +
+                                 std::pow(s.position[2] + 5.0, 2));
     worst = std::max(worst, err);
   }
   EXPECT_LT(worst, 0.05) << "worst 3-D position error after settling: " << worst << " m";
-  EXPECT_EQ(states.back().phase(), rotorguard::PHASE_FINISHED);
+  EXPECT_EQ(states.back().phase, kPhaseFinished);
 }
 
 TEST(Flight, SquareOfWaypointsWithinHalfAMetre) {
@@ -123,13 +138,12 @@ TEST(Flight, SquareOfWaypointsWithinHalfAMetre) {
       "{position: [0, 10, -5]}, {position: [0, 0, -5]}]}";
   auto run = fly(42, plant_yaml(45.0, 1, 3), controller_yaml(mission));
   ASSERT_TRUE(run->plant_exit.exited && run->plant_exit.code == 0) << run->plant_log;
-  std::lock_guard<std::mutex> l(run->observer->data.mu);
-  const auto& states = run->observer->data.states[1];
+    const auto& states = run->observed.states[1];
   ASSERT_GE(states.size(), 10000u);
   const double corners[5][2] = {{0, 0}, {10, 0}, {10, 10}, {0, 10}, {0, 0}};
   // Distance from the square's outline, once at altitude (after the first corner).
-  auto off_path = [&](const rotorguard::VehicleState& s) {
-    const double n = s.position()[0], e = s.position()[1];
+  auto off_path = [&](const StateRow& s) {
+    const double n = s.position[0], e = s.position[1];
     double best = 1e9;
     for (int k = 0; k < 4; ++k) {
       const double an = corners[k][0], ae = corners[k][1], bn = corners[k + 1][0], be = corners[k + 1][1];
@@ -137,14 +151,14 @@ TEST(Flight, SquareOfWaypointsWithinHalfAMetre) {
       const double t = std::clamp(((n - an) * dn + (e - ae) * de) / (dn * dn + de * de), 0.0, 1.0);
       best = std::min(best, std::hypot(n - an - t * dn, e - ae - t * de));
     }
-    return std::hypot(best, s.position()[2] + 5.0);
+    return std::hypot(best, s.position[2] + 5.0);
   };
   double worst = 0;
   bool airborne_at_5 = false;
   int next_corner = 1;
   for (const auto& s : states) {
     if (!airborne_at_5) {
-      airborne_at_5 = std::abs(s.position()[2] + 5.0) < 0.1 && horizontal_distance(s, 0, 0) < 0.1;
+      airborne_at_5 = std::abs(s.position[2] + 5.0) < 0.1 && horizontal_distance(s, 0, 0) < 0.1;
       continue;
     }
     worst = std::max(worst, off_path(s));
@@ -157,27 +171,15 @@ TEST(Flight, SquareOfWaypointsWithinHalfAMetre) {
   EXPECT_LT(worst, 0.5) << "worst distance from the square: " << worst << " m";
 }
 
-std::vector<rotorguard::ImuSample> imu_of(Run& run, std::uint32_t id) {
-  std::lock_guard<std::mutex> l(run.observer->data.mu);
-  return run.observer->data.imu[id];
-}
+std::vector<ImuRow> imu_of(Run& run, std::uint32_t id) { return run.observed.imu[id]; }
 
-bool same_stream(const std::vector<rotorguard::ImuSample>& a, const std::vector<rotorguard::ImuSample>& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i].stamp_ns() != b[i].stamp_ns() || a[i].seq() != b[i].seq() || a[i].gyro() != b[i].gyro() ||
-        a[i].specific_force() != b[i].specific_force()) {
-      return false;
-    }
-  }
-  return true;
-}
+bool same_stream(const std::vector<ImuRow>& a, const std::vector<ImuRow>& b) { return a == b; }
 
 TEST(Flight, SameSeedGivesBitIdenticalImuStreams) {
   const std::string mission = "{type: random, random: {seed: 5, count: 4}}";
   auto first = fly(43, plant_yaml(8.0, 2, 11), controller_yaml(mission));
-  auto second = fly(43, plant_yaml(8.0, 2, 11), controller_yaml(mission));
-  auto other = fly(43, plant_yaml(8.0, 2, 12), controller_yaml(mission));
+  auto second = fly(45, plant_yaml(8.0, 2, 11), controller_yaml(mission));
+  auto other = fly(46, plant_yaml(8.0, 2, 12), controller_yaml(mission));
   ASSERT_EQ(first->plant_exit.code, 0) << first->plant_log;
   ASSERT_EQ(second->plant_exit.code, 0) << second->plant_log;
   ASSERT_EQ(other->plant_exit.code, 0) << other->plant_log;
@@ -192,14 +194,13 @@ TEST(Flight, SameSeedGivesBitIdenticalImuStreams) {
 TEST(Flight, SixteenVehiclesInOnePlantAllFly) {
   auto run = fly(44, plant_yaml(10.0, 16, 1), controller_yaml("{type: hover, altitude_m: 3.0}"));
   ASSERT_TRUE(run->plant_exit.exited && run->plant_exit.code == 0) << run->plant_log;
-  std::lock_guard<std::mutex> l(run->observer->data.mu);
-  ASSERT_EQ(run->observer->data.states.size(), 16u);
-  for (const auto& [id, states] : run->observer->data.states) {
-    ASSERT_GE(states.size(), 2400u) << "vehicle " << id;
+    ASSERT_EQ(run->observed.states.size(), 16u);
+  for (const auto& [id, states] : run->observed.states) {
+    ASSERT_GE(states.size(), 2400u) << "vehicle " << id << "\n" << run->plant_log;
     const auto& last = states.back();
-    EXPECT_EQ(last.phase(), rotorguard::PHASE_FINISHED) << "vehicle " << id;
-    EXPECT_NEAR(last.position()[2], -3.0, 0.05) << "vehicle " << id << " is not at 3 m";
-    EXPECT_EQ(run->observer->data.imu[id].size(), 5000u) << "vehicle " << id;
+    EXPECT_EQ(last.phase, kPhaseFinished) << "vehicle " << id;
+    EXPECT_NEAR(last.position[2], -3.0, 0.05) << "vehicle " << id << " is not at 3 m";
+    EXPECT_EQ(run->observed.imu[id].size(), 5000u) << "vehicle " << id;
   }
 }
 

@@ -15,6 +15,7 @@
 #include <functional>
 
 #include "control/cascade.hpp"
+#include "control/mission.hpp"
 #include "iris_params.hpp"
 
 namespace rotorguard::control {
@@ -185,14 +186,14 @@ TEST_F(ClosedLoop, RollStepSettles) {
   fly(3.0, [&] { return controller.update_attitude(plant.state, sp, kControlDt); },
       [&] { roll.emplace_back(t, roll_of(plant.state.attitude)); });
   const StepResponse r = measure(roll, 0.0, 0.2);
-  RecordProperty("roll_rise_s", std::to_string(r.rise_time));
-  RecordProperty("roll_overshoot", std::to_string(r.overshoot));
-  RecordProperty("roll_settling_s", std::to_string(r.settling_time));
   std::printf("roll step 0.2 rad: rise %.3f s, overshoot %.1f%%, 2%% settling %.3f s, final error %.2e rad\n",
               r.rise_time, 100.0 * r.overshoot, r.settling_time, r.final_error);
+  // Measured on this mock: rise 0.19 s, no overshoot, 2% settling 0.38 s (a pure
+  // first-order outer loop would give 0.26 s and 0.46 s). Bounds: about 2x margin,
+  // and any overshoot above 10% would mean the inner loop is not fast enough.
   EXPECT_GT(r.rise_time, 0.1);   // not faster than the outer loop allows
   EXPECT_LT(r.rise_time, 0.4);
-  EXPECT_LT(r.overshoot, 0.10);  // a sound cascade: inner loop 4.7x the outer
+  EXPECT_LT(r.overshoot, 0.10);
   EXPECT_LT(r.settling_time, 1.0);
   EXPECT_LT(r.final_error, 0.002);
   EXPECT_FALSE(controller.status().mixer.saturation.roll.positive);
@@ -214,6 +215,7 @@ TEST_F(ClosedLoop, AltitudeStepSettles) {
   const StepResponse r = measure(z, -5.0, -6.0);
   std::printf("altitude step 1 m: rise %.3f s, overshoot %.1f%%, 2%% settling %.3f s, final error %.2e m\n",
               r.rise_time, 100.0 * r.overshoot, r.settling_time, r.final_error);
+  // Measured: rise 1.53 s, no overshoot, 2% (2 cm) settling 3.7 s. Bounds ~1.4x.
   EXPECT_LT(r.rise_time, 2.5);
   EXPECT_LT(r.overshoot, 0.10);
   EXPECT_LT(r.settling_time, 5.0);
@@ -234,6 +236,7 @@ TEST_F(ClosedLoop, YawStepIsThePapersLoop) {
   const StepResponse r = measure(yaw, 0.0, 0.5);
   std::printf("yaw step 0.5 rad: rise %.3f s, overshoot %.1f%%, 2%% settling %.3f s, final error %.2e rad\n",
               r.rise_time, 100.0 * r.overshoot, r.settling_time, r.final_error);
+  // Measured: overshoot 34.7%, 2% settling 7.3 s, as the linear model predicts.
   EXPECT_GT(r.overshoot, 0.25);
   EXPECT_LT(r.overshoot, 0.45);
   EXPECT_LT(r.settling_time, 10.0);
@@ -308,6 +311,59 @@ TEST_F(ClosedLoop, OnGroundIdleAndTakeOff) {
   fly(8.0, hold(up));
   EXPECT_EQ(plant.state.phase, Phase::kAirborne);
   EXPECT_LT((plant.state.position - up.position).norm(), 0.05);
+}
+
+TEST_F(ClosedLoop, FliesAWaypointMissionFromTheGround) {
+  // Take off from the ground and fly a 10 m square at 2 m/s with feed-forward:
+  // the trapezoids stay far inside the tilt and speed limits, so the tracking error
+  // is only the velocity loop's lag.
+  MissionConfig c;
+  c.type = MissionType::kWaypoints;
+  c.altitude_m = 3.0;
+  c.cruise_speed = 2.0;
+  c.max_accel = 1.0;
+  c.waypoints = {{{10.0, 0.0, -3.0}, 0.0, 1.0, 0.0},
+                 {{10.0, 10.0, -3.0}, 1.0, 1.0, 0.0},
+                 {{0.0, 10.0, -4.0}, -1.0, 1.0, 0.0},
+                 {{0.0, 0.0, -3.0}, 0.0, 3.0, 0.0}};
+  const MissionPlanner mission(c, plant.state.position, 0.0);
+  plant.state.phase = Phase::kLanded;
+  double worst = 0.0;
+  fly(mission.duration() + 2.0, [&] { return controller.update(plant.state, mission.setpoint(t), kControlDt); },
+      [&] { worst = std::max(worst, (plant.state.position - mission.setpoint(t).position).norm()); });
+  std::printf("square mission: worst tracking error %.3f m, final error %.3f m\n", worst,
+              (plant.state.position - c.waypoints.back().position).norm());
+  // Measured: worst 0.15 m, final 0.01 m. Bounds 2x and 5x.
+  EXPECT_TRUE(mission.done(t));
+  EXPECT_LT(worst, 0.3);
+  EXPECT_LT((plant.state.position - c.waypoints.back().position).norm(), 0.05);
+}
+
+TEST_F(ClosedLoop, TakesOffFliesAndLands) {
+  // The demo's shape: take off to 3 m, out 5 m and back, land on the start.
+  // Touchdown must be gentle (land_speed 0.7 m/s; the plant's crash speed is
+  // 2 m/s) and the motors must stop once down.
+  MissionConfig c;
+  c.type = MissionType::kWaypoints;
+  c.altitude_m = 3.0;
+  c.waypoints = {{{5.0, 0.0, -3.0}, 0.0, 1.0, 0.0}, {{0.0, 0.0, -3.0}, 0.0, 1.0, 0.0}, {{0.0, 0.0, 0.0}, 0.0, 0.0, 0.0}};
+  const MissionPlanner mission(c, plant.state.position, 0.0);
+  plant.state.phase = Phase::kLanded;
+  double touchdown_speed = 0.0;
+  bool airborne = false;
+  fly(mission.duration() + 3.0, [&] { return controller.update(plant.state, mission.setpoint(t), kControlDt); },
+      [&] {
+        airborne = airborne || plant.state.phase == Phase::kAirborne;
+        if (plant.state.position.z() > -0.3) touchdown_speed = std::max(touchdown_speed, plant.state.velocity.z());
+      });
+  std::printf("land: touchdown speed %.3f m/s, final position %.3f %.3f %.3f\n", touchdown_speed,
+              plant.state.position.x(), plant.state.position.y(), plant.state.position.z());
+  EXPECT_TRUE(airborne);
+  EXPECT_EQ(plant.state.phase, Phase::kLanded);
+  EXPECT_TRUE(controller.status().idle);
+  for (double u : controller.status().mixer.command) EXPECT_EQ(u, 0.0);
+  EXPECT_LT(touchdown_speed, 1.0);
+  EXPECT_LT(plant.state.position.head<2>().norm(), 0.1);
 }
 
 TEST_F(ClosedLoop, DtGuard) {

@@ -94,6 +94,27 @@ TEST(Mission, CruiseAndCornerLimitsForEverySpeed) {
   }
 }
 
+TEST(Mission, LandingSegmentTouchesDownAtLandSpeed) {
+  // A waypoint on the start's ground level is a landing: descend at land_speed
+  // with no final deceleration, then keep a land_speed descent feed-forward.
+  MissionConfig c;
+  c.type = MissionType::kWaypoints;
+  c.waypoints = {{{0.0, 0.0, -5.0}, 0.0, 1.0, 0.0}, {{2.0, 0.0, 0.0}, 0.0, 0.0, 0.0}};
+  const MissionPlanner m(c, Eigen::Vector3d::Zero());
+  double max_speed_landing = 0.0;
+  for (double t = 0.0; t <= m.duration() + 5.0; t += kStep) {
+    const Setpoint sp = m.setpoint(t);
+    if (m.waypoint_index(t) == 2) max_speed_landing = std::max(max_speed_landing, sp.velocity.norm());
+    EXPECT_LE(sp.acceleration.norm(), c.max_accel + 1e-9);
+  }
+  EXPECT_NEAR(max_speed_landing, c.land_speed, 1e-9);
+  EXPECT_TRUE(m.done(m.duration()));
+  const Setpoint end = m.setpoint(m.duration() + 100.0);
+  EXPECT_TRUE(end.position.isApprox(Eigen::Vector3d(2.0, 0.0, 0.0)));
+  EXPECT_TRUE(end.velocity.isApprox(Eigen::Vector3d(0.0, 0.0, c.land_speed)));  // down, NED
+  EXPECT_TRUE(end.acceleration.isZero());
+}
+
 TEST(Mission, DeterministicInTime) {
   const MissionPlanner a(square_mission(), Eigen::Vector3d::Zero());
   const MissionPlanner b(square_mission(), Eigen::Vector3d::Zero());

@@ -1,0 +1,142 @@
+// rotorguard-echo: subscribe to one rotorguard topic as any DDS tool would and
+// print its samples (JSON lines) or per-vehicle counts.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "dds/types.hpp"
+#include "util/app.hpp"
+
+namespace rgdds = rotorguard::dds;
+
+namespace {
+
+struct Counts {
+  std::mutex mu;
+  std::map<std::uint32_t, std::uint64_t> per_vehicle;
+  std::map<std::uint32_t, std::uint64_t> last_stamp;
+  std::uint64_t out_of_order = 0;
+};
+
+template <class T>
+void print_json(const T&);
+template <>
+void print_json(const rotorguard::ImuSample& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"gyro\":[%.17g,%.17g,%.17g],\"specific_force\":[%.17g,%.17g,%.17g]}\n",
+              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
+              s.gyro()[0], s.gyro()[1], s.gyro()[2], s.specific_force()[0], s.specific_force()[1], s.specific_force()[2]);
+}
+template <>
+void print_json(const rotorguard::VehicleState& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.17g,%.17g,%.17g],\"velocity\":[%.17g,%.17g,%.17g],"
+              "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d}\n",
+              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), s.position()[0], s.position()[1],
+              s.position()[2], s.velocity()[0], s.velocity()[1], s.velocity()[2], s.attitude()[0], s.attitude()[1],
+              s.attitude()[2], s.attitude()[3], static_cast<int>(s.phase()));
+}
+template <>
+void print_json(const rotorguard::MotorCommand& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"command\":[%.17g,%.17g,%.17g,%.17g]}\n", s.vehicle_id(),
+              static_cast<unsigned long long>(s.stamp_ns()), s.command()[0], s.command()[1], s.command()[2],
+              s.command()[3]);
+}
+template <>
+void print_json(const rotorguard::VehicleEvent& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"kind\":%d,\"impact_speed\":%.3f,\"detail\":\"%s\"}\n",
+              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<int>(s.kind()),
+              s.impact_speed(), s.detail().c_str());
+}
+template <>
+void print_json(const rotorguard::Setpoint& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.3f,%.3f,%.3f],\"yaw\":%.3f,\"waypoint\":%u}\n",
+              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), s.position()[0], s.position()[1],
+              s.position()[2], s.yaw(), s.waypoint_index());
+}
+template <>
+void print_json(const rotorguard::Mission& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"waypoints\":%zu}\n", s.vehicle_id(),
+              static_cast<unsigned long long>(s.stamp_ns()), s.waypoints().size());
+}
+
+template <class T>
+int echo(rgdds::Participant& p, const char* stream, const char* profile, bool count_only, double seconds) {
+  Counts counts;
+  auto reader = p.reader<T>(stream, profile, [&](const T& s, const rgdds::fdds::SampleInfo&) {
+    if (!count_only) {
+      print_json(s);
+    }
+    std::lock_guard<std::mutex> l(counts.mu);
+    ++counts.per_vehicle[s.vehicle_id()];
+    auto& last = counts.last_stamp[s.vehicle_id()];
+    if (s.stamp_ns() < last) ++counts.out_of_order;
+    last = s.stamp_ns();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!rotorguard::util::stop_requested() &&
+         (seconds <= 0 || std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(seconds))) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  p.raw()->delete_contained_entities();  // stop callbacks before `counts` goes away
+  std::fflush(stdout);
+  if (count_only) {
+    std::lock_guard<std::mutex> l(counts.mu);
+    std::uint64_t total = 0;
+    for (const auto& [id, n] : counts.per_vehicle) {
+      std::printf("vehicle %u: %llu samples\n", id, static_cast<unsigned long long>(n));
+      total += n;
+    }
+    std::printf("total: %llu samples, %llu out of order\n", static_cast<unsigned long long>(total),
+                static_cast<unsigned long long>(counts.out_of_order));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-echo: print the samples of one rotorguard topic (one JSON object per line), or count "
+               "them per vehicle. Subscribes like any other DDS tool."};
+  rotorguard::util::CommonOptions common;
+  rotorguard::util::add_common_options(app, common);
+  std::string topic = "state";
+  bool reliable = false, count_only = false;
+  double seconds = 0;
+  rgdds::ParticipantOptions options;
+  options.domain_id = -1;
+  app.add_option("topic", topic, "Stream: imu, state, motor_command, setpoint, mission, vehicle_event")
+      ->check(CLI::IsMember({"imu", "state", "motor_command", "setpoint", "mission", "vehicle_event"}))
+      ->capture_default_str();
+  app.add_flag("--reliable", reliable, "Subscribe reliable (lossless in lockstep) instead of best effort");
+  app.add_flag("--count", count_only, "Print per-vehicle counts at exit instead of every sample");
+  app.add_option("--seconds", seconds, "Stop after this many wall seconds (0: on Ctrl-C)");
+  std::string out;
+  app.add_option("-o,--out", out, "Write the samples to this file instead of stdout");
+  app.add_option("--domain", options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--dds-profiles", options.profiles_file, "Fast DDS XML profiles");
+  return rotorguard::util::run_main(app, argc, argv, [&] {
+    rotorguard::util::init_logging("echo", common.log_level);
+    rotorguard::util::install_stop_signals();
+    if (!out.empty() && !std::freopen(out.c_str(), "w", stdout)) {
+      throw std::runtime_error("cannot open '" + out + "' for writing");
+    }
+    if (options.domain_id < 0) options.domain_id = rgdds::default_domain_id();
+    options.name = "rotorguard-echo";
+    rgdds::Participant p(options);
+    const char* stream_profile =
+        reliable ? rgdds::profile::kStreamReaderReliable : rgdds::profile::kStreamReaderBestEffort;
+    if (topic == "imu") return echo<rotorguard::ImuSample>(p, rgdds::stream::kImu, stream_profile, count_only, seconds);
+    if (topic == "state") return echo<rotorguard::VehicleState>(p, rgdds::stream::kState, stream_profile, count_only, seconds);
+    if (topic == "motor_command")
+      return echo<rotorguard::MotorCommand>(p, rgdds::stream::kMotorCommand, rgdds::profile::kCommandReader, count_only, seconds);
+    if (topic == "setpoint")
+      return echo<rotorguard::Setpoint>(p, rgdds::stream::kSetpoint, rgdds::profile::kLatchedReader, count_only, seconds);
+    if (topic == "mission")
+      return echo<rotorguard::Mission>(p, rgdds::stream::kMission, rgdds::profile::kLatchedReader, count_only, seconds);
+    return echo<rotorguard::VehicleEvent>(p, rgdds::stream::kVehicleEvent, rgdds::profile::kLatchedReader, count_only, seconds);
+  });
+}

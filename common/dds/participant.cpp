@@ -68,8 +68,9 @@ fdds::Topic* Participant::register_topic(const std::string& name, fdds::TypeSupp
   return t;
 }
 
-fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos_profile) {
-  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, qos_profile);
+fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos_profile,
+                                             fdds::DataWriterListener* listener) {
+  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, qos_profile, listener);
   if (!w) {
     throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + " with profile '" +
                              qos_profile + "'");

@@ -58,11 +58,24 @@ class Participant;
 template <class T>
 struct TypeTraits;  // specialised in types.hpp: PubSubType
 
+// Counts matched readers as discovery reports them, so that the per-sample path
+// can ask "is anyone listening?" with one atomic load.
+class MatchCounter : public fdds::DataWriterListener {
+ public:
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& st) override {
+    readers_.store(st.current_count, std::memory_order_relaxed);
+  }
+  int readers() const noexcept { return readers_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<int> readers_{0};
+};
+
 template <class T>
 class Writer {
  public:
   Writer() = default;
-  Writer(fdds::DataWriter* w) : w_(w) {}
+  explicit Writer(fdds::DataWriter* w) : w_(w) {}
   // Per-sample path: no exceptions; false when DDS refused the sample.
   bool write(const T& sample) noexcept { return w_->write(const_cast<T*>(&sample)); }
   int matched() const {
@@ -119,8 +132,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   template <class T>
-  Writer<T> writer(const char* stream_name, const char* qos_profile) {
-    return Writer<T>(create_writer(topic<T>(stream_name), qos_profile));
+  Writer<T> writer(const char* stream_name, const char* qos_profile, fdds::DataWriterListener* listener = nullptr) {
+    return Writer<T>(create_writer(topic<T>(stream_name), qos_profile, listener));
   }
 
   // The reader object must outlive this participant's entities; keep it in a
@@ -146,7 +159,7 @@ class Participant {
     return register_topic(name, type);
   }
   fdds::Topic* register_topic(const std::string& name, fdds::TypeSupport type);
-  fdds::DataWriter* create_writer(fdds::Topic* topic, const char* qos_profile);
+  fdds::DataWriter* create_writer(fdds::Topic* topic, const char* qos_profile, fdds::DataWriterListener* listener);
   fdds::DataReader* create_reader(fdds::Topic* topic, const char* qos_profile,
                                   fdds::DataReaderListener* listener);
 

@@ -48,9 +48,10 @@ int main(int argc, char** argv) {
     options.dds.name = "rotorguard-plant";
     plant::PlantNode node(config, options);
     const plant::RunStats s = node.run(stop);
-    spdlog::info("done: {:.2f} s simulated in {:.2f} s wall ({:.1f}x real time), {} steps, {} IMU samples{}{}",
+    spdlog::info("done: {:.2f} s simulated in {:.2f} s wall ({:.1f}x real time), {} steps, {} IMU samples{}{}{}",
                  s.sim_seconds, s.wall_seconds, s.wall_seconds > 0 ? s.sim_seconds / s.wall_seconds : 0.0, s.steps,
-                 s.imu_samples, s.crashed ? fmt::format(", {} crashed", s.crashed) : "",
+                 s.imu_samples, s.imu_unheard ? fmt::format(" ({} with no reader)", s.imu_unheard) : "",
+                 s.crashed ? fmt::format(", {} crashed", s.crashed) : "",
                  s.overruns ? fmt::format(", {} overruns", s.overruns) : "");
     spdlog::info("profile: step {:.3f} s (DDS write {:.3f} s, integration+IMU+control-free rest {:.3f} s), "
                  "waiting {:.3f} s, other {:.3f} s",

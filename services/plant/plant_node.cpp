@@ -39,7 +39,7 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   participant_ = std::make_unique<dds::Participant>(options.dds);
   const char* stream_profile = config.clock == ClockMode::kLockstep ? dds::profile::kStreamWriter
                                                                     : dds::profile::kStreamWriterRealtime;
-  imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, stream_profile);
+  imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, stream_profile, &imu_readers_);
   state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, stream_profile);
   event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
   plant_ = std::make_unique<Plant>(config_, *this);
@@ -72,6 +72,13 @@ void PlantNode::on_command(const rotorguard::MotorCommand& cmd) {
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
                        const dynamics::ImuReading& r) {
+  ++imu_published_;
+  // Nobody subscribed: skip serialisation. A reader that joins later gets the
+  // samples from then on, as it would from any volatile writer.
+  if (imu_readers_.readers() == 0) {
+    ++imu_unheard_;
+    return;
+  }
   imu_msg_.vehicle_id(vehicle_id);
   imu_msg_.stamp_ns(stamp_ns);
   imu_msg_.seq(seq);
@@ -80,7 +87,6 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
   const auto t0 = std::chrono::steady_clock::now();
   if (!imu_writer_.write(imu_msg_)) ++write_failures_;
   publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ++imu_published_;
 }
 
 void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s) {
@@ -125,6 +131,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   stats.publish_seconds = publish_seconds_;
   stats.sim_seconds = ns_to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
+  stats.imu_unheard = imu_unheard_;
   stats.crashed = plant_->size() - plant_->flying_count();
   if (write_failures_ > 0) spdlog::warn("{} samples could not be written", write_failures_);
   // Give reliable readers a moment to acknowledge the last samples, then drop the

@@ -31,6 +31,7 @@ struct RunStats {
   double sim_seconds = 0;
   double wall_seconds = 0;
   std::uint64_t imu_samples = 0;
+  std::uint64_t imu_unheard = 0;  // IMU samples not serialised: no reader was matched
   std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
   std::size_t crashed = 0;
   // Where the wall time of the stepping loop went (the profile of issue 2):
@@ -64,6 +65,7 @@ class PlantNode : public PlantOutput {
 
   PlantConfig config_;
   PlantNodeOptions options_;
+  dds::MatchCounter imu_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::ImuSample> imu_writer_;
   dds::Writer<rotorguard::VehicleState> state_writer_;
@@ -88,6 +90,7 @@ class PlantNode : public PlantOutput {
   rotorguard::ImuSample imu_msg_;
   rotorguard::VehicleState state_msg_;
   std::uint64_t imu_published_ = 0;
+  std::uint64_t imu_unheard_ = 0;
   std::uint64_t next_status_ns_ = 0;
   std::uint64_t write_failures_ = 0;
   double publish_seconds_ = 0;

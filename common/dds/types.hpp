@@ -3,6 +3,8 @@
 
 #include "Imu.h"
 #include "ImuPubSubTypes.h"
+#include "Lockstep.h"
+#include "LockstepPubSubTypes.h"
 #include "Mission.h"
 #include "MissionPubSubTypes.h"
 #include "MotorCommand.h"
@@ -24,6 +26,8 @@ ROTORGUARD_TYPE(MotorCommand);
 ROTORGUARD_TYPE(Mission);
 ROTORGUARD_TYPE(Setpoint);
 ROTORGUARD_TYPE(VehicleEvent);
+ROTORGUARD_TYPE(StateBatch);
+ROTORGUARD_TYPE(CommandBatch);
 #undef ROTORGUARD_TYPE
 
 }  // namespace rotorguard::dds

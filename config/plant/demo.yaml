@@ -1,6 +1,6 @@
-# Demo: one Iris in real time for 45 s.
+# Demo: one Iris in real time for 55 s.
 clock: realtime
-duration: 45.0          # [s]
+duration: 55.0          # [s]
 seed: 1
 control_rate: 250.0     # [Hz]
 imu_rate: 500.0         # [Hz]

@@ -89,12 +89,14 @@ ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const control::Mis
 ControllerNode::ControllerNode(const ControllerConfig& config, const dds::ParticipantOptions& dds_options)
     : config_(config) {
   participant_ = std::make_unique<dds::Participant>(dds_options);
-  command_writer_ = participant_->writer<rotorguard::MotorCommand>(dds::stream::kMotorCommand, dds::profile::kCommandWriter);
+  command_writer_ = participant_->writer<rotorguard::MotorCommand>(dds::stream::kMotorCommand,
+                                                                   dds::profile::kCommandWriter, &command_readers_);
+  batch_writer_ = participant_->writer<rotorguard::CommandBatch>(dds::stream::kCommandBatch, dds::profile::kCommandWriter);
   setpoint_writer_ = participant_->writer<rotorguard::Setpoint>(dds::stream::kSetpoint, dds::profile::kLatchedWriter);
   mission_writer_ = participant_->writer<rotorguard::Mission>(dds::stream::kMission, dds::profile::kLatchedWriter);
-  state_reader_ = participant_->reader<rotorguard::VehicleState>(
-      dds::stream::kState, dds::profile::kStreamReaderReliable,
-      [this](const rotorguard::VehicleState& s, const dds::fdds::SampleInfo&) { on_state(s); });
+  state_reader_ = participant_->reader<rotorguard::StateBatch>(
+      dds::stream::kStateBatch, dds::profile::kCommandReader,
+      [this](const rotorguard::StateBatch& b, const dds::fdds::SampleInfo&) { on_batch(b); });
 }
 
 ControllerNode::~ControllerNode() { participant_.reset(); }
@@ -146,13 +148,25 @@ std::optional<dynamics::MotorCommands> ControllerNode::control(const rotorguard:
   return v.controller.update(from_idl(s), sp, dt);
 }
 
-void ControllerNode::on_state(const rotorguard::VehicleState& s) {
-  const auto u = control(s);
-  if (!u) return;
-  command_msg_.vehicle_id(s.vehicle_id());
-  command_msg_.stamp_ns(s.stamp_ns());
-  command_msg_.command(*u);
-  if (!command_writer_.write(command_msg_)) {
+void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {
+  batch_msg_.plant_id(batch.plant_id());
+  batch_msg_.stamp_ns(batch.stamp_ns());
+  batch_msg_.commands().clear();
+  const bool per_vehicle = command_readers_.readers() > 0;
+  for (const rotorguard::VehicleState& s : batch.states()) {
+    const auto u = control(s);
+    if (!u) continue;
+    command_msg_.vehicle_id(s.vehicle_id());
+    command_msg_.stamp_ns(s.stamp_ns());
+    command_msg_.command(*u);
+    batch_msg_.commands().push_back(command_msg_);
+    if (per_vehicle && !command_writer_.write(command_msg_)) {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++stats_.commands_failed;
+    }
+  }
+  if (batch_msg_.commands().empty()) return;  // nothing flies: the plant waits for nobody
+  if (!batch_writer_.write(batch_msg_)) {
     std::lock_guard<std::mutex> lock(mu_);
     ++stats_.commands_failed;
   }
@@ -195,7 +209,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "
                                            "start rotorguard-plant or raise peer_timeout",
                                            participant_->domain_id(), config_.peer_timeout_s,
-                                           dds::topic_name(dds::stream::kState)));
+                                           dds::topic_name(dds::stream::kStateBatch)));
     }
   }
   while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));

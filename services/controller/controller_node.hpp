@@ -1,6 +1,8 @@
-// The controller service: takes rotorguard/state, flies each vehicle's mission
-// with the cascaded PID controller (common/control) and answers every state with
-// a motor command of the same stamp, so that a lockstep plant can step.
+// The controller service: takes each plant's rotorguard/control/state_batch,
+// flies each vehicle's mission with the cascaded PID controller (common/control)
+// and answers every batch with a command batch of the same stamp, so that a
+// lockstep plant can step; the commands also go out per vehicle on
+// rotorguard/motor_command when anyone subscribes.
 // Publishes the active mission (latched) and the setpoint whenever the target
 // waypoint changes. One process controls any number of vehicles (keyed by id).
 #pragma once
@@ -60,22 +62,25 @@ class ControllerNode {
     std::size_t waypoint = static_cast<std::size_t>(-1);
     bool done = false;
   };
-  void on_state(const rotorguard::VehicleState& state);
+  void on_batch(const rotorguard::StateBatch& batch);
   Vehicle& vehicle_for(const rotorguard::VehicleState& state);
   void publish_mission(std::uint32_t id, const Vehicle& v);
   void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
 
   ControllerConfig config_;
+  dds::MatchCounter command_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::MotorCommand> command_writer_;
+  dds::Writer<rotorguard::CommandBatch> batch_writer_;
   dds::Writer<rotorguard::Setpoint> setpoint_writer_;
   dds::Writer<rotorguard::Mission> mission_writer_;
-  std::unique_ptr<dds::Reader<rotorguard::VehicleState>> state_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::StateBatch>> state_reader_;
 
   std::mutex mu_;  // vehicles_ and stats_: the DDS listener thread vs run()
   std::map<std::uint32_t, std::unique_ptr<Vehicle>> vehicles_;
   ControllerStats stats_;
   rotorguard::MotorCommand command_msg_;
+  rotorguard::CommandBatch batch_msg_;  // listener thread only
 };
 
 }  // namespace rotorguard::controller

@@ -8,9 +8,9 @@ using namespace rotorguard;
 
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-controller: the paper's cascaded PID controller (position and altitude loops, "
-               "P attitude loops, PI rate loops, PID yaw loop, quad-X mixer) as a DDS service. Takes "
-               "rotorguard/state, answers each state with rotorguard/motor_command of the same stamp, and "
-               "publishes rotorguard/mission and rotorguard/setpoint."};
+               "P attitude loops, PI rate loops, PID yaw loop, quad-X mixer) as a DDS service. Takes each "
+               "plant's rotorguard/control/state_batch and answers with a command_batch of the same stamp (also "
+               "per vehicle on rotorguard/motor_command), and publishes rotorguard/mission and rotorguard/setpoint."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   std::string config_path = "config/controller/default.yaml";

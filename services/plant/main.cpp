@@ -8,8 +8,8 @@ using namespace rotorguard;
 
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-plant: quadrotor plant (CVODE rigid-body and motor dynamics, IMU model) as a DDS "
-               "service. Publishes rotorguard/imu, rotorguard/state and rotorguard/vehicle_event; takes "
-               "rotorguard/motor_command. In lockstep the run is deterministic for a seed and goes as fast as "
+               "service. Publishes rotorguard/imu, rotorguard/state and rotorguard/vehicle_event, and "
+               "exchanges one rotorguard/control/state_batch and command_batch per step with the controller. In lockstep the run is deterministic for a seed and goes as fast as "
                "the controller answers; in realtime it paces to the wall clock."};
   util::CommonOptions common;
   util::add_common_options(app, common);
@@ -30,8 +30,8 @@ int main(int argc, char** argv) {
                  "Lockstep: before the first step, wait for this many readers of rotorguard/imu")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-state-readers", options.wait_state_readers,
-                 "Lockstep: ... and this many readers of rotorguard/state (the controller is one)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+                 "Lockstep: ... and this many readers of rotorguard/state")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();
   return util::run_main(app, argc, argv, [&] {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <thread>
 
+#include <unistd.h>
+
 namespace rotorguard::plant {
 namespace {
 
@@ -40,13 +42,18 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   const char* stream_profile = config.clock == ClockMode::kLockstep ? dds::profile::kStreamWriter
                                                                     : dds::profile::kStreamWriterRealtime;
   imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, stream_profile, &imu_readers_);
-  state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, stream_profile);
+  state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, stream_profile, &state_readers_);
+  batch_writer_ = participant_->writer<rotorguard::StateBatch>(dds::stream::kStateBatch, dds::profile::kCommandWriter);
   event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
   plant_ = std::make_unique<Plant>(config_, *this);
   commands_.resize(plant_->size());
-  command_reader_ = participant_->reader<rotorguard::MotorCommand>(
-      dds::stream::kMotorCommand, dds::profile::kCommandReader,
-      [this](const rotorguard::MotorCommand& c, const dds::fdds::SampleInfo&) { on_command(c); });
+  // One plant process per id on a domain: its pid tells its batches apart.
+  plant_id_ = static_cast<std::uint32_t>(::getpid());
+  batch_msg_.plant_id(plant_id_);
+  batch_msg_.states().reserve(plant_->size());
+  command_reader_ = participant_->reader<rotorguard::CommandBatch>(
+      dds::stream::kCommandBatch, dds::profile::kCommandReader,
+      [this](const rotorguard::CommandBatch& b, const dds::fdds::SampleInfo&) { on_command_batch(b); });
 }
 
 PlantNode::~PlantNode() {
@@ -54,20 +61,31 @@ PlantNode::~PlantNode() {
   participant_.reset();
 }
 
-void PlantNode::on_command(const rotorguard::MotorCommand& cmd) {
-  const auto slot = plant_->slot_of(cmd.vehicle_id());
-  if (!slot) return;  // another plant's vehicle
+void PlantNode::on_command_batch(const rotorguard::CommandBatch& batch) {
+  if (batch.plant_id() != plant_id_) return;  // another plant's answer
   bool wake = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    CommandSlot& s = commands_[*slot];
-    if (s.valid && cmd.stamp_ns() <= s.stamp_ns) return;  // stale or duplicate
-    s.stamp_ns = cmd.stamp_ns();
-    s.valid = true;
-    for (int i = 0; i < 4; ++i) s.u[i] = cmd.command()[i];
-    if (outstanding_ > 0 && cmd.stamp_ns() == awaited_stamp_ns_) wake = --outstanding_ == 0;
+    for (const rotorguard::MotorCommand& cmd : batch.commands()) {
+      const auto slot = plant_->slot_of(cmd.vehicle_id());
+      if (!slot) continue;
+      CommandSlot& s = commands_[*slot];
+      if (s.valid && cmd.stamp_ns() <= s.stamp_ns) continue;  // stale or duplicate
+      s.stamp_ns = cmd.stamp_ns();
+      s.valid = true;
+      for (int i = 0; i < 4; ++i) s.u[i] = cmd.command()[i];
+      if (outstanding_ > 0 && cmd.stamp_ns() == awaited_stamp_ns_) wake = --outstanding_ == 0;
+    }
   }
   if (wake) cv_.notify_one();
+}
+
+void PlantNode::publish_batch() {
+  batch_msg_.stamp_ns(plant_->now_ns());
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!batch_writer_.write(batch_msg_)) ++write_failures_;
+  publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  batch_msg_.states().clear();
 }
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
@@ -98,6 +116,8 @@ void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const
   state_msg_.angular_velocity({s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z()});
   state_msg_.rotor_speed(s.rotor_speed);
   state_msg_.phase(to_idl(s.phase));
+  batch_msg_.states().push_back(state_msg_);  // capacity reserved: no allocation
+  if (state_readers_.readers() == 0) return;
   const auto t0 = std::chrono::steady_clock::now();
   if (!state_writer_.write(state_msg_)) ++write_failures_;
   publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -128,6 +148,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
     run_realtime(stop, stats);
   }
   plant_->finish();
+  publish_batch();  // the final (finished) states tell the controller the run is over
   stats.publish_seconds = publish_seconds_;
   stats.sim_seconds = ns_to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
@@ -186,14 +207,14 @@ void PlantNode::apply_commands() {
 void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
   // Samples written before the controller matched would be lost: wait for it.
   const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.peer_timeout_s * 1000));
-  if (!dds::wait_until([&] { return state_writer_.matched() > 0 && command_reader_->matched() > 0; }, timeout,
+  if (!dds::wait_until([&] { return batch_writer_.matched() > 0 && command_reader_->matched() > 0; }, timeout,
                        &stop)) {
     if (stop.load()) return;
     throw std::runtime_error(fmt::format(
         "lockstep: no controller found on DDS domain {} within {:.1f} s (nothing matched {} and {}); "
         "start rotorguard-controller or raise peer_timeout",
-        participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kState),
-        dds::topic_name(dds::stream::kMotorCommand)));
+        participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kStateBatch),
+        dds::topic_name(dds::stream::kCommandBatch)));
   }
   const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers;
   if (!dds::wait_until([&] { return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers; },
@@ -209,12 +230,14 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   plant_->start();
+  publish_batch();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
     if (!wait_for_commands(plant_->now_ns(), stop)) break;
     const auto t1 = clock::now();
     apply_commands();
     plant_->step();
+    publish_batch();
     stats.wait_seconds += std::chrono::duration<double>(t1 - t0).count();
     stats.step_seconds += std::chrono::duration<double>(clock::now() - t1).count();
     ++stats.steps;
@@ -231,6 +254,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
   const auto wall0 = clock::now();
   bool warned = false;
   plant_->start();
+  publish_batch();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
     apply_commands();  // hold the last command received, whatever its stamp
@@ -246,7 +270,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
     stats.wall_seconds = std::chrono::duration<double>(clock::now() - wall0).count();
     if (!warned && ns_to_s(plant_->now_ns()) > config_.peer_timeout_s && command_reader_->matched() == 0) {
       spdlog::warn("realtime: no controller matched {} after {:.1f} s; vehicles stay on the ground",
-                   dds::topic_name(dds::stream::kMotorCommand), config_.peer_timeout_s);
+                   dds::topic_name(dds::stream::kCommandBatch), config_.peer_timeout_s);
       warned = true;
     }
   }

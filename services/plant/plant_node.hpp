@@ -20,10 +20,9 @@ struct PlantNodeOptions {
   double status_period_s = 1.0;   // log a line per vehicle every this much sim time (0: off)
   std::size_t status_vehicles = 4;  // at most this many vehicles in the status log
   // Lockstep: before the first step also wait for this many readers of imu and of
-  // state (the controller counts as one state reader), so that observers such as
-  // recorders see the whole run.
+  // state, so that observers such as recorders see the whole run.
   int wait_imu_readers = 0;
-  int wait_state_readers = 1;
+  int wait_state_readers = 0;
 };
 
 struct RunStats {
@@ -56,7 +55,8 @@ class PlantNode : public PlantOutput {
                 const std::string& detail) override;
 
  private:
-  void on_command(const rotorguard::MotorCommand& cmd);
+  void on_command_batch(const rotorguard::CommandBatch& batch);
+  void publish_batch();
   void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
   void run_realtime(const std::atomic<bool>& stop, RunStats& stats);
   bool wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop);
@@ -65,12 +65,13 @@ class PlantNode : public PlantOutput {
 
   PlantConfig config_;
   PlantNodeOptions options_;
-  dds::MatchCounter imu_readers_;  // must outlive participant_
+  dds::MatchCounter imu_readers_, state_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::ImuSample> imu_writer_;
   dds::Writer<rotorguard::VehicleState> state_writer_;
   dds::Writer<rotorguard::VehicleEvent> event_writer_;
-  std::unique_ptr<dds::Reader<rotorguard::MotorCommand>> command_reader_;
+  dds::Writer<rotorguard::StateBatch> batch_writer_;
+  std::unique_ptr<dds::Reader<rotorguard::CommandBatch>> command_reader_;
   std::unique_ptr<Plant> plant_;
 
   struct CommandSlot {
@@ -89,6 +90,8 @@ class PlantNode : public PlantOutput {
 
   rotorguard::ImuSample imu_msg_;
   rotorguard::VehicleState state_msg_;
+  rotorguard::StateBatch batch_msg_;  // states of the current step, sent as one sample
+  std::uint32_t plant_id_;
   std::uint64_t imu_published_ = 0;
   std::uint64_t imu_unheard_ = 0;
   std::uint64_t next_status_ns_ = 0;

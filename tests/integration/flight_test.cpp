@@ -92,7 +92,7 @@ std::unique_ptr<Run> fly(int domain, const std::string& plant_cfg, const std::st
     Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
                      run->dir.path("controller.log"));
     Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
-                 "--wait-imu-readers", "1", "--wait-state-readers", "2"},
+                 "--wait-imu-readers", "1", "--wait-state-readers", "1"},
                 run->dir.path("plant.log"));
     run->plant_exit = plant.wait(std::chrono::seconds(240));
     controller.signal(SIGTERM);

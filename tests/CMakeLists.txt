@@ -20,3 +20,7 @@ rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp
   LIBS rotorguard_test_support)
 add_dependencies(bad_input_test rotorguard-plant rotorguard-controller rotorguard-launch)
+
+rotorguard_gtest(step_response_test
+  SOURCES step_response_test.cpp
+  LIBS rotorguard_plant_core rotorguard_control)

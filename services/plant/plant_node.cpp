@@ -259,6 +259,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
     const auto t0 = clock::now();
     apply_commands();  // hold the last command received, whatever its stamp
     plant_->step();
+    publish_batch();
     ++stats.steps;
     log_status();
     const auto t1 = clock::now();

@@ -206,3 +206,40 @@ TEST(Flight, SixteenVehiclesInOnePlantAllFly) {
 
 }  // namespace
 }  // namespace rotorguard::testing
+
+namespace rotorguard::testing {
+namespace {
+
+// The demo's path: rotorguard-launch starts controller, realtime plant and an
+// observer; the vehicle takes off in wall-clock time and the launcher stops all.
+TEST(Flight, RealtimeRunThroughLaunchTakesOffAndStopsCleanly) {
+  TempDir dir;
+  const std::string plant = dir.file("plant.yaml", "clock: realtime\nduration: 6.0\nvehicles:\n  - model: " +
+                                                       source("config/vehicles/iris.yaml") + "\n");
+  const std::string controller = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 5.0}"));
+  const std::string states = dir.path("state.jsonl");
+  const std::string launch = dir.file(
+      "run.yaml", "name: realtime-test\nstop_timeout_s: 5\nservices:\n"
+                  "  - {name: echo, exec: rotorguard-echo, args: [state, --domain, '47', --out, " + states + "]}\n"
+                  "  - {name: controller, exec: rotorguard-controller, args: [--config, " + controller +
+                  ", --domain, '47']}\n"
+                  "  - {name: plant, exec: rotorguard-plant, args: [--config, " + plant +
+                  ", --domain, '47'], ends_run: true, delay_s: 0.5}\n");
+  Child run({bin("rotorguard-launch"), launch}, dir.path("launch.log"));
+  const ExitStatus st = run.wait(std::chrono::seconds(60));
+  ASSERT_FALSE(st.timed_out) << run.log();
+  EXPECT_EQ(st.code, 0) << run.log();
+  double max_alt = 0;
+  std::size_t n = 0;
+  each_line(states, [&](const nlohmann::json& j) {
+    max_alt = std::max(max_alt, -j["position"][2].get<double>());
+    ++n;
+  });
+  // 6 s of wall time at 250 Hz; best effort may drop a few.
+  EXPECT_GT(n, 1200u);
+  // Climbing at 1 m/s after take-off: well above 2 m by the end.
+  EXPECT_GT(max_alt, 2.0) << run.log();
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

@@ -8,18 +8,18 @@ function(rotorguard_target target)
   endif()
 endfunction()
 
-# rotorguard_gtest(<name> SOURCES a.cpp ... LIBS lib ...): a GoogleTest binary
+# rotorguard_gtest(<name> SOURCES a.cpp ... LIBS lib ... [PROPERTIES k v ...]): a GoogleTest binary
 # registered with ctest (one ctest entry per TEST). Unit tests live beside their
 # code in <lib>/tests/.
 function(rotorguard_gtest name)
   if(NOT ROTORGUARD_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   rotorguard_target(${name})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 30
-                       TEST_PREFIX "${name}.")
+                       TEST_PREFIX "${name}." PROPERTIES ${T_PROPERTIES})
 endfunction()

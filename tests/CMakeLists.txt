@@ -7,14 +7,14 @@ target_compile_definitions(rotorguard_test_support INTERFACE
   ROTORGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 find_package(nlohmann_json 3 REQUIRED)
+# Each flight starts four processes; on a 2-core CI machine two flights (or a
+# flight and other tests) at once starve each other's lockstep and real-time
+# loops, so they run one at a time.
 rotorguard_gtest(flight_integration_test
   SOURCES integration/flight_test.cpp
-  LIBS rotorguard_test_support nlohmann_json::nlohmann_json)
+  LIBS rotorguard_test_support nlohmann_json::nlohmann_json
+  PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(flight_integration_test rotorguard-plant rotorguard-controller rotorguard-echo)
-# Each flight starts four processes; on a 2-core CI machine two flights at once
-# starve each other's lockstep (and slow readers make the plant wait), so they
-# run one at a time.
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/serial_flights.cmake)
 
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp

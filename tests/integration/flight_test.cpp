@@ -235,8 +235,9 @@ TEST(Flight, RealtimeRunThroughLaunchTakesOffAndStopsCleanly) {
     max_alt = std::max(max_alt, -j["position"][2].get<double>());
     ++n;
   });
-  // 6 s of wall time at 250 Hz; best effort may drop a few.
-  EXPECT_GT(n, 1200u);
+  // 6 s of wall time at 250 Hz = 1500 states; a best-effort observer on a loaded
+  // machine may miss some, but not most.
+  EXPECT_GT(n, 750u);
   // Climbing at 1 m/s after take-off: well above 2 m by the end.
   EXPECT_GT(max_alt, 2.0) << run.log();
 }

@@ -1,10 +1,12 @@
 #include "dynamics/quadrotor.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rotorguard::dynamics {
 
-QuadrotorModel::QuadrotorModel(const VehicleParams& params) : p_(params) {
+QuadrotorModel::QuadrotorModel(const VehicleParams& params)
+    : p_(params), hover_speed_(std::sqrt(params.hover_thrust_per_rotor() / params.thrust_constant)) {
   inertia_inv_ = p_.inertia.cwiseInverse();
   for (int i = 0; i < kRotors; ++i) {
     const Eigen::Vector3d& r = p_.rotors[i].position;
@@ -32,8 +34,23 @@ Eigen::Vector3d QuadrotorModel::rotor_torque(const double* w) const noexcept {
   return torque_per_thrust_ * thrust;
 }
 
-void QuadrotorModel::derivatives(const double* y, const QuadrotorInputs& in, double* ydot,
+Eigen::Vector4d QuadrotorModel::rotor_thrusts(double t, const double* y, const QuadrotorInputs& in) const noexcept {
+  Eigen::Vector4d thrust;
+  for (int i = 0; i < kRotors; ++i) {
+    const double w = std::max(0.0, y[idx::kRotor + i]);
+    thrust[i] = p_.thrust_constant * w * w;
+    if (in.faults) {
+      double ripple = 0, vibration = 0;
+      in.faults->imbalance(i, t, ripple, vibration);
+      thrust[i] *= in.faults->effectiveness(i, t) * (1.0 + ripple * std::sin(y[idx::kAngle + i]));
+    }
+  }
+  return thrust;
+}
+
+void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInputs& in, double* ydot,
                                  Eigen::Vector3d* accel_world) const noexcept {
+  for (int i = 0; i < kRotors; ++i) ydot[idx::kAngle + i] = std::max(0.0, y[idx::kRotor + i]);
   // Motors: first-order lag towards command * max speed, faster up than down.
   for (int i = 0; i < kRotors; ++i) {
     const double target = std::clamp(in.command[i], 0.0, 1.0) * p_.max_rotor_speed;
@@ -43,7 +60,7 @@ void QuadrotorModel::derivatives(const double* y, const QuadrotorInputs& in, dou
   }
 
   if (in.pinned_to_ground) {
-    std::fill(ydot, ydot + idx::kRotor, 0.0);
+    std::fill(ydot, ydot + idx::kRotor, 0.0);  // rotor speeds and angles still evolve
     if (accel_world) accel_world->setZero();
     return;
   }
@@ -54,12 +71,27 @@ void QuadrotorModel::derivatives(const double* y, const QuadrotorInputs& in, dou
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // body -> world
 
   const Eigen::Vector3d v_body = R.transpose() * v;
-  Eigen::Vector3d f_body(0, 0, -total_thrust(y));
+  const Eigen::Vector4d thrust = rotor_thrusts(t, y, in);
+  Eigen::Vector3d f_body(0, 0, -thrust.sum());
   f_body -= p_.linear_drag.cwiseProduct(v_body);
+  Eigen::Vector3d torque = torque_per_thrust_ * thrust;
+  if (in.faults) {
+    // Imbalance of a damaged propeller: a force in the rotor plane turning with
+    // it, growing with the square of its speed, applied at the hub.
+    for (int i = 0; i < kRotors; ++i) {
+      double ripple = 0, vibration = 0;
+      in.faults->imbalance(i, t, ripple, vibration);
+      if (vibration == 0) continue;
+      const double w = std::max(0.0, y[idx::kRotor + i]) / hover_speed_;
+      const double a = y[idx::kAngle + i];
+      const Eigen::Vector3d f(vibration * w * w * std::cos(a), vibration * w * w * std::sin(a), 0.0);
+      f_body += f;
+      torque += p_.rotors[i].position.cross(f);
+    }
+  }
   const Eigen::Vector3d accel =
       Eigen::Vector3d(0, 0, kGravity) + (R * f_body + in.external_force) / p_.mass;
 
-  const Eigen::Vector3d torque = rotor_torque(y + idx::kRotor);
   const Eigen::Vector3d i_omega = p_.inertia.cwiseProduct(omega);
   const Eigen::Vector3d omega_dot = inertia_inv_.cwiseProduct(torque - omega.cross(i_omega));
 
@@ -90,7 +122,10 @@ void QuadrotorModel::pack(const RigidBodyState& s, double* y) noexcept {
   y[idx::kQuat + 1] = s.attitude.x();
   y[idx::kQuat + 2] = s.attitude.y();
   y[idx::kQuat + 3] = s.attitude.z();
-  for (int i = 0; i < kRotors; ++i) y[idx::kRotor + i] = s.rotor_speed[i];
+  for (int i = 0; i < kRotors; ++i) {
+    y[idx::kRotor + i] = s.rotor_speed[i];
+    y[idx::kAngle + i] = s.rotor_angle[i];
+  }
 }
 
 void QuadrotorModel::unpack(const double* y, RigidBodyState& s) noexcept {
@@ -100,7 +135,10 @@ void QuadrotorModel::unpack(const double* y, RigidBodyState& s) noexcept {
     s.angular_velocity[k] = y[idx::kRate + k];
   }
   s.attitude = Eigen::Quaterniond(y[idx::kQuat], y[idx::kQuat + 1], y[idx::kQuat + 2], y[idx::kQuat + 3]);
-  for (int i = 0; i < kRotors; ++i) s.rotor_speed[i] = y[idx::kRotor + i];
+  for (int i = 0; i < kRotors; ++i) {
+    s.rotor_speed[i] = y[idx::kRotor + i];
+    s.rotor_angle[i] = y[idx::kAngle + i];
+  }
 }
 
 }  // namespace rotorguard::dynamics

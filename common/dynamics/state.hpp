@@ -18,6 +18,7 @@ struct RigidBodyState {
   Eigen::Quaterniond attitude{1, 0, 0, 0};    // body FRD -> world NED
   Eigen::Vector3d angular_velocity{0, 0, 0};  // body FRD [rad/s]
   std::array<double, 4> rotor_speed{};        // [rad/s]
+  std::array<double, 4> rotor_angle{};        // propeller angle [rad] (drives imbalance faults)
   Phase phase = Phase::kLanded;
 };
 

@@ -42,6 +42,7 @@ VehicleSimulator::VehicleSimulator(const VehicleParams& params, const RigidBodyS
   for (int k = 0; k < kStateSize; ++k) a[k] = tol.atol_position;
   for (int k = 0; k < 4; ++k) a[idx::kQuat + k] = tol.atol_quaternion;
   for (int k = 0; k < kRotors; ++k) a[idx::kRotor + k] = tol.atol_rotor;
+  for (int k = 0; k < kRotors; ++k) a[idx::kAngle + k] = tol.atol_angle;
 
   cvode_ = CVodeCreate(CV_ADAMS, ctx_);
   if (!cvode_) throw std::runtime_error("CVODE: CVodeCreate failed");
@@ -66,19 +67,19 @@ VehicleSimulator::~VehicleSimulator() {
   if (ctx_) SUNContext_Free(&ctx_);
 }
 
-int VehicleSimulator::rhs(double /*t*/, N_Vector y, N_Vector ydot, void* user) noexcept {
+int VehicleSimulator::rhs(double t, N_Vector y, N_Vector ydot, void* user) noexcept {
   auto* self = static_cast<VehicleSimulator*>(user);
-  self->model_.derivatives(N_VGetArrayPointer(y), self->inputs_, N_VGetArrayPointer(ydot));
+  self->model_.derivatives(t, N_VGetArrayPointer(y), self->inputs_, N_VGetArrayPointer(ydot));
   return 0;
 }
 
-int VehicleSimulator::root(double /*t*/, N_Vector yv, double* g, void* user) noexcept {
+int VehicleSimulator::root(double t, N_Vector yv, double* g, void* user) noexcept {
   auto* self = static_cast<VehicleSimulator*>(user);
   const double* y = N_VGetArrayPointer(yv);
   if (self->inputs_.pinned_to_ground) {
     // Lift-off: vertical component of thrust exceeds the weight.
     const Eigen::Quaterniond q(y[idx::kQuat], y[idx::kQuat + 1], y[idx::kQuat + 2], y[idx::kQuat + 3]);
-    const double up = self->model_.total_thrust(y) * q.normalized().toRotationMatrix()(2, 2);
+    const double up = self->model_.rotor_thrusts(t, y, self->inputs_).sum() * q.normalized().toRotationMatrix()(2, 2);
     g[0] = up - self->model_.params().mass * kGravity;
   } else {
     g[0] = y[idx::kPos + 2];  // z (down): crosses 0 upwards at touchdown
@@ -86,7 +87,33 @@ int VehicleSimulator::root(double /*t*/, N_Vector yv, double* g, void* user) noe
   return 0;
 }
 
+void VehicleSimulator::set_command(const MotorCommands& u, double dt) noexcept {
+  inputs_.command = u;
+  if (faults_.empty()) return;
+  for (int i = 0; i < kRotors; ++i) {
+    if (faults_.signal_lost(i, t_, dt)) inputs_.command[i] = 0.0;
+  }
+}
+
+void VehicleSimulator::set_faults(FaultSchedule faults) {
+  faults_ = std::move(faults);
+  inputs_.faults = faults_.empty() ? nullptr : &faults_;
+}
+
 void VehicleSimulator::advance_to(double t) {
+  if (crashed() || t <= t_) return;
+  // A fault onset or end that steps the dynamics: integrate up to it and
+  // restart the multistep method there (CVodeReInit only at real jumps).
+  while (!crashed()) {
+    const std::optional<double> jump = faults_.next_jump(t_, t);
+    if (!jump || *jump >= t) break;
+    integrate_to(*jump);
+    if (!crashed()) reinit(t_);
+  }
+  integrate_to(t);
+}
+
+void VehicleSimulator::integrate_to(double t) {
   if (crashed() || t <= t_) return;
   check(CVodeSetStopTime(cvode_, t), "CVodeSetStopTime");
   while (t_ < t && !crashed()) {
@@ -148,7 +175,7 @@ Eigen::Vector3d VehicleSimulator::specific_force() const noexcept {
   double y[kStateSize];
   QuadrotorModel::pack(state_, y);
   Eigen::Vector3d accel;
-  model_.derivatives(y, inputs_, ydot, &accel);
+  model_.derivatives(t_, y, inputs_, ydot, &accel);
   const Eigen::Matrix3d R = state_.attitude.toRotationMatrix();
   return R.transpose() * (accel - Eigen::Vector3d(0, 0, kGravity));
 }

@@ -14,6 +14,7 @@
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
+#include <utility>
 #include <vector>
 
 #include "dynamics/quadrotor.hpp"
@@ -32,6 +33,7 @@ struct IntegratorTolerances {
   double atol_position = 1e-6;  // [m]; velocity and rates use the same figure in SI
   double atol_quaternion = 1e-8;
   double atol_rotor = 1e-4;     // [rad/s]
+  double atol_angle = 1e-2;     // propeller angle [rad]: only the phase of a ripple
 };
 
 class VehicleSimulator {
@@ -43,6 +45,12 @@ class VehicleSimulator {
   VehicleSimulator& operator=(const VehicleSimulator&) = delete;
 
   void set_command(const MotorCommands& u) noexcept { inputs_.command = u; }
+  // The command of one control step of dt as the ESCs receive it: a rotor whose
+  // signal is lost (loss_signal fault) gets none for this step.
+  void set_command(const MotorCommands& u, double dt) noexcept;
+  // Rotor faults of this vehicle (replaces any before).
+  void set_faults(FaultSchedule faults);
+  FaultLabel label(double t) const noexcept { return faults_.label(t); }
   void set_external_force(const Eigen::Vector3d& f_world) noexcept { inputs_.external_force = f_world; }
   const MotorCommands& command() const noexcept { return inputs_.command; }
 
@@ -67,6 +75,7 @@ class VehicleSimulator {
  private:
   static int rhs(double t, N_Vector y, N_Vector ydot, void* user) noexcept;
   static int root(double t, N_Vector y, double* g, void* user) noexcept;
+  void integrate_to(double t);
   void on_root(double t);
   void reinit(double t);
   void sync_state() noexcept;
@@ -81,6 +90,7 @@ class VehicleSimulator {
   SUNNonlinearSolver nls_ = nullptr;
   void* cvode_ = nullptr;
   std::vector<ContactEvent> events_;
+  FaultSchedule faults_;
 };
 
 }  // namespace rotorguard::dynamics

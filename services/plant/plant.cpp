@@ -105,6 +105,7 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       const double u = s.rotor_speed[0] / spec.params.max_rotor_speed;
       vehicles_.back().sim->set_command({u, u, u, u});
     }
+    if (!spec.faults.empty()) vehicles_.back().sim->set_faults(dynamics::FaultSchedule(spec.faults));
   }
 }
 
@@ -127,7 +128,7 @@ bool Plant::duration_elapsed() const noexcept {
 }
 
 void Plant::set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept {
-  vehicles_[slot].sim->set_command(u);
+  vehicles_[slot].sim->set_command(u, static_cast<double>(control_period_ns_) * 1e-9);
 }
 
 void Plant::start() {

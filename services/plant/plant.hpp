@@ -26,6 +26,7 @@ struct VehicleSpec {
   dynamics::VehicleParams params = dynamics::VehicleParams::iris();
   Eigen::Vector3d start_position{0, 0, 0};  // NED [m], on the ground (z = 0) or above
   double start_yaw = 0.0;                   // [rad]
+  std::vector<dynamics::RotorFault> faults; // rotor faults of this flight
 };
 
 struct PlantConfig {
@@ -80,6 +81,10 @@ class Plant {
   std::size_t flying_count() const noexcept;
   void set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept;
   const dynamics::VehicleSimulator& simulator(std::size_t slot) const noexcept { return *vehicles_[slot].sim; }
+  // Ground truth of vehicle `slot` at t_ns: the fault condition active then.
+  dynamics::FaultLabel label(std::size_t slot, std::uint64_t t_ns) const noexcept {
+    return vehicles_[slot].sim->label(static_cast<double>(t_ns) * 1e-9);
+  }
 
  private:
   struct Vehicle {

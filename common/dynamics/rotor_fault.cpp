@@ -21,6 +21,39 @@ std::optional<FaultCondition> parse_condition(const std::string& name) noexcept 
   return std::nullopt;
 }
 
+config::Schema rotor_fault_schema() {
+  using config::Schema;
+  const RotorFault d;
+  return Schema::Map("one rotor fault (DESIGN.md taxonomy)")
+      .required("condition", Schema::Enum({"stabilize", "abrupt", "destabilize", "loss_signal", "failure"},
+                                          "fault condition"))
+      .required("rotor", Schema::Integer(1, 4, "rotor, PX4 quad-X numbering"))
+      .optional("severity", Schema::Number("1", 0.0, 1.0, "lost effectiveness / ripple / drop-out fraction"),
+                YAML::Node(0.3))
+      .required("onset", Schema::Number("s", 0.0, 1e7, "simulation time the fault starts"))
+      .optional("duration", Schema::Number("s", 0.0, 1e7, "how long it lasts; 0 = to the end"), YAML::Node(0.0))
+      .optional("ramp", Schema::Number("s", 0.0, 1e4, "stabilize: time to reach the severity"), YAML::Node(d.ramp_s))
+      .optional("vibration_force", Schema::Number("N", 0.0, 100.0, "destabilize: imbalance force at hover speed"),
+                YAML::Node(d.vibration_force))
+      .optional("dropout_mean", Schema::Number("s", 0.001, 10.0, "loss_signal: mean drop-out length"),
+                YAML::Node(d.dropout_mean_s))
+      .optional("seed", Schema::Integer(0, 9007199254740991LL, "loss_signal: drop-out draws"), YAML::Node(1));
+}
+
+RotorFault rotor_fault_from(const YAML::Node& n) {
+  RotorFault f;
+  f.condition = *parse_condition(n["condition"].as<std::string>());
+  f.rotor = n["rotor"].as<int>();
+  f.severity = n["severity"].as<double>();
+  f.onset_s = n["onset"].as<double>();
+  f.duration_s = n["duration"].as<double>();
+  f.ramp_s = n["ramp"].as<double>();
+  f.vibration_force = n["vibration_force"].as<double>();
+  f.dropout_mean_s = n["dropout_mean"].as<double>();
+  f.seed = n["seed"].as<std::uint64_t>();
+  return f;
+}
+
 FaultSchedule::FaultSchedule(std::vector<RotorFault> faults) : faults_(std::move(faults)) {
   for (int i = 0; i < 4; ++i) {
     std::uint64_t seed = 0x5EEDull + static_cast<std::uint64_t>(i);

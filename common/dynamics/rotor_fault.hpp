@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "config/schema.hpp"
+
 namespace rotorguard::dynamics {
 
 enum class FaultCondition : std::uint8_t { kHover, kStabilize, kAbrupt, kDestabilize, kLossSignal, kFailure };
@@ -45,6 +47,13 @@ struct RotorFault {
 
   bool active(double t) const noexcept { return t >= onset_s && (duration_s <= 0 || t < onset_s + duration_s); }
 };
+
+// Schema of one fault in YAML (scenarios, plant files):
+//   {condition: abrupt, rotor: 3, severity: 0.4, onset: 10.0, duration: 0,
+//    ramp: 5.0, vibration_force: 2.0, dropout_mean: 0.05, seed: 1}
+config::Schema rotor_fault_schema();
+// A validated node (of rotor_fault_schema()) as a RotorFault.
+RotorFault rotor_fault_from(const YAML::Node& node);
 
 // The ground-truth label of a sample: the condition active at its time.
 struct FaultLabel {

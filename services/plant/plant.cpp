@@ -30,7 +30,8 @@ Schema plant_schema() {
           .optional("count", Schema::Integer(1, 4096, "vehicles in this group"), YAML::Node(1))
           .optional("position", Schema::Vector(3, "m", -1e5, 0, "start of the first vehicle, NED"), origin)
           .optional("spacing", Schema::Number("m", 0.5, 1000, "grid spacing between vehicles"), YAML::Node(4.0))
-          .optional("yaw", Schema::Number("rad", -M_PI, M_PI, "start heading"), YAML::Node(0.0));
+          .optional("yaw", Schema::Number("rad", -M_PI, M_PI, "start heading"), YAML::Node(0.0))
+          .optional("faults", Schema::List(dynamics::rotor_fault_schema(), 0, 64, "rotor faults of every vehicle in the group"));
   return Schema::Map("plant service")
       .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (DESIGN.md)"),
                 YAML::Node("lockstep"))
@@ -75,6 +76,9 @@ PlantConfig load_plant_config(const std::string& path) {
       v.params = params;
       v.start_position = p0 + Eigen::Vector3d((i / side) * spacing, (i % side) * spacing, 0);
       v.start_yaw = g["yaw"].as<double>();
+      if (g["faults"]) {
+        for (const YAML::Node& f : g["faults"]) v.faults.push_back(dynamics::rotor_fault_from(f));
+      }
       c.vehicles.push_back(v);
     }
   }

@@ -100,3 +100,33 @@ TEST(BadInput, BadCommandLineIsRefused) {
 
 }  // namespace
 }  // namespace rotorguard::testing
+
+namespace rotorguard::testing {
+namespace {
+
+// A fault on a rotor the vehicle does not have, a negative severity or an
+// unknown condition is refused at start-up with file:line: key.
+TEST(BadInput, BadFaultsAreRefusedWithFileLineAndKey) {
+  struct Case {
+    const char* fault;
+    const char* expect;
+  } cases[] = {
+      {"{condition: abrupt, rotor: 5, severity: 0.4, onset: 1.0}", "vehicles[0].faults[0].rotor:"},
+      {"{condition: abrupt, rotor: 2, severity: -0.1, onset: 1.0}", "vehicles[0].faults[0].severity:"},
+      {"{condition: wobble, rotor: 2, severity: 0.4, onset: 1.0}", "vehicles[0].faults[0].condition:"},
+  };
+  for (const Case& c : cases) {
+    TempDir dir;
+    const std::string p = dir.file("plant.yaml", "duration: 1.0\nvehicles:\n  - model: " +
+                                                     source("config/vehicles/iris.yaml") + "\n    faults:\n      - " +
+                                                     c.fault + "\n");
+    std::string log;
+    const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--config", p, "--domain", "54"}, dir, &log);
+    ASSERT_FALSE(st.timed_out);
+    EXPECT_EQ(st.code, 1) << log;
+    EXPECT_NE(log.find(p + ":5: " + c.expect), std::string::npos) << c.fault << "\n" << log;
+  }
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

@@ -49,7 +49,7 @@ class InProcessSim : public plant::PlantOutput {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
-  void on_imu(std::uint32_t, std::uint64_t, std::uint64_t, const dynamics::ImuReading& r) override {
+  void on_imu(std::uint32_t, std::uint64_t, std::uint64_t, const dynamics::ImuReading& r, const dynamics::FaultLabel&) override {
     imu_checksum_ += r.gyro.x();
     ++imu_samples_;
   }

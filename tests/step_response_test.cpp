@@ -27,7 +27,7 @@ namespace {
 struct Trace : plant::PlantOutput {
   std::vector<double> t;
   std::vector<dynamics::RigidBodyState> s;
-  void on_imu(std::uint32_t, std::uint64_t, std::uint64_t, const dynamics::ImuReading&) override {}
+  void on_imu(std::uint32_t, std::uint64_t, std::uint64_t, const dynamics::ImuReading&, const dynamics::FaultLabel&) override {}
   void on_state(std::uint32_t, std::uint64_t ns, const dynamics::RigidBodyState& st) override {
     t.push_back(ns * 1e-9);
     s.push_back(st);

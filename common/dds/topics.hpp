@@ -11,6 +11,7 @@ inline constexpr const char* kTopicPrefix = "rotorguard/";
 
 namespace stream {
 inline constexpr const char* kImu = "imu";                  // ImuSample, IMU rate
+inline constexpr const char* kGroundTruth = "ground_truth";  // GroundTruth, one per IMU sample
 inline constexpr const char* kState = "state";              // VehicleState, control rate
 inline constexpr const char* kMotorCommand = "motor_command";  // MotorCommand, control rate
 inline constexpr const char* kSetpoint = "setpoint";        // Setpoint, on change

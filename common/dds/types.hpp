@@ -1,6 +1,8 @@
 // Binds the fastddsgen-generated types (idl/) to the participant templates.
 #pragma once
 
+#include "GroundTruth.h"
+#include "GroundTruthPubSubTypes.h"
 #include "Imu.h"
 #include "ImuPubSubTypes.h"
 #include "Lockstep.h"
@@ -27,6 +29,7 @@ ROTORGUARD_TYPE(Mission);
 ROTORGUARD_TYPE(Setpoint);
 ROTORGUARD_TYPE(VehicleEvent);
 ROTORGUARD_TYPE(StateBatch);
+ROTORGUARD_TYPE(GroundTruth);
 ROTORGUARD_TYPE(CommandBatch);
 #undef ROTORGUARD_TYPE
 

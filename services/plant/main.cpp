@@ -8,7 +8,7 @@ using namespace rotorguard;
 
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-plant: quadrotor plant (CVODE rigid-body and motor dynamics, IMU model) as a DDS "
-               "service. Publishes rotorguard/imu, rotorguard/state and rotorguard/vehicle_event, and "
+               "service. Publishes rotorguard/imu, rotorguard/ground_truth (the fault label of every IMU sample), rotorguard/state and rotorguard/vehicle_event, and "
                "exchanges one rotorguard/control/state_batch and command_batch per step with the controller. In lockstep the run is deterministic for a seed and goes as fast as "
                "the controller answers; in realtime it paces to the wall clock."};
   util::CommonOptions common;
@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-state-readers", options.wait_state_readers,
                  "Lockstep: ... and this many readers of rotorguard/state")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--wait-truth-readers", options.wait_truth_readers,
+                 "Lockstep: ... and this many readers of rotorguard/ground_truth")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();

@@ -168,7 +168,7 @@ void Plant::step() {
       v.sim->advance_to(to_s(t));
       if (v.sim->crashed()) break;
       const dynamics::ImuReading r = v.imu.sample(v.sim->state().angular_velocity, v.sim->specific_force());
-      out_.on_imu(v.id, t, v.imu_seq++, r);
+      out_.on_imu(v.id, t, v.imu_seq++, r, v.sim->label(to_s(t)));
     }
     v.sim->advance_to(to_s(end));
     emit_contact_events(v);

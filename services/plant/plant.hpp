@@ -48,8 +48,9 @@ enum class EventKind { kSpawned, kTookOff, kLanded, kCrashed, kFinished };
 class PlantOutput {
  public:
   virtual ~PlantOutput() = default;
+  // One IMU sample and its ground-truth label (the fault active at its stamp).
   virtual void on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
-                      const dynamics::ImuReading& reading) = 0;
+                      const dynamics::ImuReading& reading, const dynamics::FaultLabel& label) = 0;
   virtual void on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns,
                         const dynamics::RigidBodyState& state) = 0;
   virtual void on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind,

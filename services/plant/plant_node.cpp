@@ -34,6 +34,10 @@ const char* event_name(EventKind k) {
 
 double ns_to_s(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
+// The IDL enum and the dynamics' enum list the conditions in DESIGN.md's order.
+static_assert(static_cast<int>(rotorguard::CONDITION_FAILURE) == static_cast<int>(dynamics::FaultCondition::kFailure) &&
+              static_cast<int>(rotorguard::CONDITION_LOSS_SIGNAL) == static_cast<int>(dynamics::FaultCondition::kLossSignal));
+
 }  // namespace
 
 PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
@@ -43,6 +47,7 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
                                                                     : dds::profile::kStreamWriterRealtime;
   imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, stream_profile, &imu_readers_);
   state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, stream_profile, &state_readers_);
+  truth_writer_ = participant_->writer<rotorguard::GroundTruth>(dds::stream::kGroundTruth, stream_profile, &truth_readers_);
   batch_writer_ = participant_->writer<rotorguard::StateBatch>(dds::stream::kStateBatch, dds::profile::kCommandWriter);
   event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
   plant_ = std::make_unique<Plant>(config_, *this);
@@ -89,8 +94,17 @@ void PlantNode::publish_batch() {
 }
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
-                       const dynamics::ImuReading& r) {
+                       const dynamics::ImuReading& r, const dynamics::FaultLabel& label) {
   ++imu_published_;
+  if (truth_readers_.readers() > 0) {
+    truth_msg_.vehicle_id(vehicle_id);
+    truth_msg_.stamp_ns(stamp_ns);
+    truth_msg_.seq(seq);
+    truth_msg_.condition(static_cast<rotorguard::FaultCondition>(static_cast<int>(label.condition)));
+    truth_msg_.rotor(static_cast<std::uint8_t>(label.rotor));
+    truth_msg_.severity(label.severity);
+    if (!truth_writer_.write(truth_msg_)) ++write_failures_;
+  }
   // Nobody subscribed: skip serialisation. A reader that joins later gets the
   // samples from then on, as it would from any volatile writer.
   if (imu_readers_.readers() == 0) {
@@ -162,8 +176,10 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   imu_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   state_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   event_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  truth_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   std::size_t removed = 0;
   imu_writer_.raw()->clear_history(&removed);
+  truth_writer_.raw()->clear_history(&removed);
   state_writer_.raw()->clear_history(&removed);
   return stats;
 }
@@ -216,14 +232,19 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
         participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kStateBatch),
         dds::topic_name(dds::stream::kCommandBatch)));
   }
-  const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers;
-  if (!dds::wait_until([&] { return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers; },
-                       timeout, &stop)) {
+  const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers,
+            truth_readers = options_.wait_truth_readers;
+  if (!dds::wait_until([&] {
+        return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers &&
+               truth_writer_.matched() >= truth_readers;
+      }, timeout, &stop)) {
     if (stop.load()) return;
     throw std::runtime_error(fmt::format(
-        "lockstep: expected {} reader(s) of {} and {} of {} on DDS domain {}, found {} and {} within {:.1f} s",
+        "lockstep: expected {} reader(s) of {}, {} of {} and {} of {} on DDS domain {}, found {}, {} and {} within "
+        "{:.1f} s",
         imu_readers, dds::topic_name(dds::stream::kImu), state_readers, dds::topic_name(dds::stream::kState),
-        participant_->domain_id(), imu_writer_.matched(), state_writer_.matched(), config_.peer_timeout_s));
+        truth_readers, dds::topic_name(dds::stream::kGroundTruth), participant_->domain_id(), imu_writer_.matched(),
+        state_writer_.matched(), truth_writer_.matched(), config_.peer_timeout_s));
   }
   spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
                config_.duration_s, config_.control_rate_hz, config_.imu_rate_hz);

@@ -23,6 +23,7 @@ struct PlantNodeOptions {
   // state, so that observers such as recorders see the whole run.
   int wait_imu_readers = 0;
   int wait_state_readers = 0;
+  int wait_truth_readers = 0;
 };
 
 struct RunStats {
@@ -49,7 +50,7 @@ class PlantNode : public PlantOutput {
   RunStats run(const std::atomic<bool>& stop);
 
   void on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
-              const dynamics::ImuReading& reading) override;
+              const dynamics::ImuReading& reading, const dynamics::FaultLabel& label) override;
   void on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& state) override;
   void on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind, double impact_speed,
                 const std::string& detail) override;
@@ -65,10 +66,11 @@ class PlantNode : public PlantOutput {
 
   PlantConfig config_;
   PlantNodeOptions options_;
-  dds::MatchCounter imu_readers_, state_readers_;  // must outlive participant_
+  dds::MatchCounter imu_readers_, state_readers_, truth_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::ImuSample> imu_writer_;
   dds::Writer<rotorguard::VehicleState> state_writer_;
+  dds::Writer<rotorguard::GroundTruth> truth_writer_;
   dds::Writer<rotorguard::VehicleEvent> event_writer_;
   dds::Writer<rotorguard::StateBatch> batch_writer_;
   std::unique_ptr<dds::Reader<rotorguard::CommandBatch>> command_reader_;
@@ -90,6 +92,7 @@ class PlantNode : public PlantOutput {
 
   rotorguard::ImuSample imu_msg_;
   rotorguard::VehicleState state_msg_;
+  rotorguard::GroundTruth truth_msg_;
   rotorguard::StateBatch batch_msg_;  // states of the current step, sent as one sample
   std::uint32_t plant_id_;
   std::uint64_t imu_published_ = 0;

@@ -244,3 +244,56 @@ TEST(Flight, RealtimeRunThroughLaunchTakesOffAndStopsCleanly) {
 
 }  // namespace
 }  // namespace rotorguard::testing
+
+namespace rotorguard::testing {
+namespace {
+
+// A scripted abrupt fault on rotor 3: the plant's ground truth labels every IMU
+// sample, and the label changes on the exact sample of onset.
+TEST(Flight, GroundTruthLabelsEveryImuSampleAndChangesOnTheOnsetSample) {
+  TempDir dir;
+  const std::string p = dir.file(
+      "plant.yaml", "duration: 4.0\npeer_timeout: 20\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+                        "\n    faults:\n      - {condition: abrupt, rotor: 3, severity: 0.25, onset: 2.0}\n");
+  const std::string c = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 3.0}"));
+  const std::string d = "48";
+  {
+    Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
+                dir.path("echo-truth.log"));
+    Child imu({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", dir.path("imu.jsonl")},
+              dir.path("echo-imu.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    // The echo processes read imu and ground_truth; wait for both readers.
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-imu-readers", "1",
+                 "--wait-truth-readers", "1"},
+                dir.path("plant.log"));
+    ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    truth.signal(SIGINT);
+    imu.signal(SIGINT);
+    truth.wait(std::chrono::seconds(10));
+    imu.wait(std::chrono::seconds(10));
+  }
+  std::vector<std::uint64_t> imu_stamps;
+  each_line(dir.path("imu.jsonl"), [&](const nlohmann::json& j) { imu_stamps.push_back(j["stamp_ns"]); });
+  std::vector<std::uint64_t> truth_stamps;
+  std::uint64_t first_fault = 0;
+  bool consistent = true;
+  each_line(dir.path("truth.jsonl"), [&](const nlohmann::json& j) {
+    const std::uint64_t t = j["stamp_ns"];
+    truth_stamps.push_back(t);
+    const bool faulty = j["condition"] == 2;  // CONDITION_ABRUPT
+    if (faulty && first_fault == 0) first_fault = t;
+    consistent = consistent && (faulty == (t >= 2'000'000'000ull)) &&
+                 (!faulty || (j["rotor"] == 3 && j["severity"] == 0.25)) && (faulty || j["rotor"] == 0);
+  });
+  ASSERT_EQ(imu_stamps.size(), 2000u);  // 4 s at 500 Hz
+  EXPECT_EQ(truth_stamps, imu_stamps);  // one label per sample, same stamps, same order
+  EXPECT_EQ(first_fault, 2'000'000'000ull);
+  EXPECT_TRUE(consistent);
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

@@ -31,6 +31,12 @@ void print_json(const rotorguard::ImuSample& s) {
               s.gyro()[0], s.gyro()[1], s.gyro()[2], s.specific_force()[0], s.specific_force()[1], s.specific_force()[2]);
 }
 template <>
+void print_json(const rotorguard::GroundTruth& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"condition\":%d,\"rotor\":%d,\"severity\":%.17g}\n",
+              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
+              static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.severity());
+}
+template <>
 void print_json(const rotorguard::VehicleState& s) {
   std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.17g,%.17g,%.17g],\"velocity\":[%.17g,%.17g,%.17g],"
               "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d}\n",
@@ -107,8 +113,8 @@ int main(int argc, char** argv) {
   double seconds = 0;
   rgdds::ParticipantOptions options;
   options.domain_id = -1;
-  app.add_option("topic", topic, "Stream: imu, state, motor_command, setpoint, mission, vehicle_event")
-      ->check(CLI::IsMember({"imu", "state", "motor_command", "setpoint", "mission", "vehicle_event"}))
+  app.add_option("topic", topic, "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event")
+      ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event"}))
       ->capture_default_str();
   app.add_flag("--reliable", reliable, "Subscribe reliable (lossless in lockstep) instead of best effort");
   app.add_flag("--count", count_only, "Print per-vehicle counts at exit instead of every sample");
@@ -130,6 +136,8 @@ int main(int argc, char** argv) {
     const char* stream_profile =
         reliable ? rgdds::profile::kStreamReaderReliable : rgdds::profile::kStreamReaderBestEffort;
     if (topic == "imu") return echo<rotorguard::ImuSample>(p, rgdds::stream::kImu, stream_profile, count_only, seconds);
+    if (topic == "ground_truth")
+      return echo<rotorguard::GroundTruth>(p, rgdds::stream::kGroundTruth, stream_profile, count_only, seconds);
     if (topic == "state") return echo<rotorguard::VehicleState>(p, rgdds::stream::kState, stream_profile, count_only, seconds);
     if (topic == "motor_command")
       return echo<rotorguard::MotorCommand>(p, rgdds::stream::kMotorCommand, rgdds::profile::kCommandReader, count_only, seconds);

@@ -1,2 +1,3 @@
 add_subdirectory(plant)
 add_subdirectory(controller)
+add_subdirectory(fault_injector)

@@ -14,7 +14,8 @@ rotorguard_gtest(flight_integration_test
   SOURCES integration/flight_test.cpp
   LIBS rotorguard_test_support nlohmann_json::nlohmann_json
   PROPERTIES RUN_SERIAL TRUE)
-add_dependencies(flight_integration_test rotorguard-plant rotorguard-controller rotorguard-echo)
+add_dependencies(flight_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
+  rotorguard-fault-injector rotorguard-launch)
 
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp

@@ -1,6 +1,8 @@
 // Binds the fastddsgen-generated types (idl/) to the participant templates.
 #pragma once
 
+#include "FaultCommand.h"
+#include "FaultCommandPubSubTypes.h"
 #include "GroundTruth.h"
 #include "GroundTruthPubSubTypes.h"
 #include "Imu.h"
@@ -30,6 +32,7 @@ ROTORGUARD_TYPE(Setpoint);
 ROTORGUARD_TYPE(VehicleEvent);
 ROTORGUARD_TYPE(StateBatch);
 ROTORGUARD_TYPE(GroundTruth);
+ROTORGUARD_TYPE(FaultCommand);
 ROTORGUARD_TYPE(CommandBatch);
 #undef ROTORGUARD_TYPE
 

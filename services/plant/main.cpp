@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--wait-truth-readers", options.wait_truth_readers,
                  "Lockstep: ... and this many readers of rotorguard/ground_truth")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_flag("--wait-injector", options.wait_injector,
+               "Lockstep: before the first step, wait for a fault injector's complete scenario");
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();
   return util::run_main(app, argc, argv, [&] {

@@ -109,6 +109,7 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       const double u = s.rotor_speed[0] / spec.params.max_rotor_speed;
       vehicles_.back().sim->set_command({u, u, u, u});
     }
+    vehicles_.back().faults = spec.faults;
     if (!spec.faults.empty()) vehicles_.back().sim->set_faults(dynamics::FaultSchedule(spec.faults));
   }
 }
@@ -133,6 +134,13 @@ bool Plant::duration_elapsed() const noexcept {
 
 void Plant::set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept {
   vehicles_[slot].sim->set_command(u, static_cast<double>(control_period_ns_) * 1e-9);
+}
+
+bool Plant::add_fault(std::size_t slot, const dynamics::RotorFault& fault) {
+  Vehicle& v = vehicles_[slot];
+  v.faults.push_back(fault);
+  v.sim->set_faults(dynamics::FaultSchedule(v.faults));
+  return fault.onset_s >= to_s(now_ns_);
 }
 
 void Plant::start() {

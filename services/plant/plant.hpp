@@ -81,6 +81,9 @@ class Plant {
   bool flying(std::size_t slot) const noexcept { return !vehicles_[slot].sim->crashed(); }
   std::size_t flying_count() const noexcept;
   void set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept;
+  // Adds a rotor fault to vehicle `slot` (between steps). Returns false if its
+  // onset has already passed: it then acts from now on.
+  bool add_fault(std::size_t slot, const dynamics::RotorFault& fault);
   const dynamics::VehicleSimulator& simulator(std::size_t slot) const noexcept { return *vehicles_[slot].sim; }
   // Ground truth of vehicle `slot` at t_ns: the fault condition active then.
   dynamics::FaultLabel label(std::size_t slot, std::uint64_t t_ns) const noexcept {
@@ -93,6 +96,7 @@ class Plant {
     std::unique_ptr<dynamics::VehicleSimulator> sim;
     dynamics::ImuModel imu;
     std::uint64_t imu_seq = 0;
+    std::vector<dynamics::RotorFault> faults;
   };
   void emit_contact_events(Vehicle& v);
 

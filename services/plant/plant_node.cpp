@@ -56,6 +56,9 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   plant_id_ = static_cast<std::uint32_t>(::getpid());
   batch_msg_.plant_id(plant_id_);
   batch_msg_.states().reserve(plant_->size());
+  fault_reader_ = participant_->reader<rotorguard::FaultCommand>(
+      dds::stream::kFaultCommand, dds::profile::kLatchedReader,
+      [this](const rotorguard::FaultCommand& c, const dds::fdds::SampleInfo&) { on_fault(c); });
   command_reader_ = participant_->reader<rotorguard::CommandBatch>(
       dds::stream::kCommandBatch, dds::profile::kCommandReader,
       [this](const rotorguard::CommandBatch& b, const dds::fdds::SampleInfo&) { on_command_batch(b); });
@@ -83,6 +86,47 @@ void PlantNode::on_command_batch(const rotorguard::CommandBatch& batch) {
     }
   }
   if (wake) cv_.notify_one();
+}
+
+void PlantNode::on_fault(const rotorguard::FaultCommand& cmd) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!seen_faults_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;  // a repeat
+  scenario_events_ = cmd.event_count();
+  if (plant_->slot_of(cmd.vehicle_id())) pending_faults_.push_back(cmd);
+}
+
+// Between steps, on the plant's thread: the integrator never sees a fault
+// change in the middle of a step.
+void PlantNode::apply_faults() {
+  std::vector<rotorguard::FaultCommand> pending;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (pending_faults_.empty()) return;
+    pending.swap(pending_faults_);
+  }
+  for (const auto& c : pending) {
+    dynamics::RotorFault f;
+    f.condition = static_cast<dynamics::FaultCondition>(static_cast<int>(c.condition()));
+    f.rotor = c.rotor();
+    f.severity = c.severity();
+    f.onset_s = ns_to_s(c.onset_ns());
+    f.duration_s = ns_to_s(c.duration_ns());
+    f.ramp_s = c.ramp_s();
+    f.vibration_force = c.vibration_force();
+    f.dropout_mean_s = c.dropout_mean_s();
+    f.seed = c.seed();
+    const auto slot = plant_->slot_of(c.vehicle_id());
+    if (!slot) continue;
+    if (f.rotor < 1 || f.rotor > 4 || !(f.severity >= 0 && f.severity <= 1)) {
+      spdlog::error("vehicle {}: fault event {} refused (rotor {}, severity {})", c.vehicle_id(), c.event_id(),
+                    f.rotor, f.severity);
+      continue;
+    }
+    const bool on_time = plant_->add_fault(*slot, f);
+    spdlog::info("vehicle {}: {} on rotor {} (severity {:.2f}) scheduled at t={:.3f}s{}", c.vehicle_id(),
+                 dynamics::condition_name(f.condition), f.rotor, f.severity, f.onset_s,
+                 on_time ? "" : fmt::format(" (arrived late, acts from t={:.3f}s)", ns_to_s(plant_->now_ns())));
+  }
 }
 
 void PlantNode::publish_batch() {
@@ -246,6 +290,16 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
         truth_readers, dds::topic_name(dds::stream::kGroundTruth), participant_->domain_id(), imu_writer_.matched(),
         state_writer_.matched(), truth_writer_.matched(), config_.peer_timeout_s));
   }
+  if (options_.wait_injector &&
+      !dds::wait_until([&] {
+        std::lock_guard<std::mutex> lock(mu_);
+        return scenario_events_ > 0 && seen_faults_.size() >= scenario_events_;
+      }, timeout, &stop)) {
+    if (stop.load()) return;
+    throw std::runtime_error(fmt::format("lockstep: no complete fault scenario on {} within {:.1f} s",
+                                         dds::topic_name(dds::stream::kFaultCommand), config_.peer_timeout_s));
+  }
+  apply_faults();
   spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
                config_.duration_s, config_.control_rate_hz, config_.imu_rate_hz);
   using clock = std::chrono::steady_clock;
@@ -257,6 +311,7 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
     if (!wait_for_commands(plant_->now_ns(), stop)) break;
     const auto t1 = clock::now();
     apply_commands();
+    apply_faults();
     plant_->step();
     publish_batch();
     stats.wait_seconds += std::chrono::duration<double>(t1 - t0).count();
@@ -279,6 +334,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
     apply_commands();  // hold the last command received, whatever its stamp
+    apply_faults();
     plant_->step();
     publish_batch();
     ++stats.steps;

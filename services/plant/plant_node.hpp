@@ -8,6 +8,8 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include "dds/types.hpp"
@@ -24,6 +26,9 @@ struct PlantNodeOptions {
   int wait_imu_readers = 0;
   int wait_state_readers = 0;
   int wait_truth_readers = 0;
+  // Lockstep: before the first step, wait until a fault injector's whole scenario
+  // (every event of it) has arrived, so that a run with faults is deterministic.
+  bool wait_injector = false;
 };
 
 struct RunStats {
@@ -57,6 +62,8 @@ class PlantNode : public PlantOutput {
 
  private:
   void on_command_batch(const rotorguard::CommandBatch& batch);
+  void on_fault(const rotorguard::FaultCommand& cmd);
+  void apply_faults();
   void publish_batch();
   void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
   void run_realtime(const std::atomic<bool>& stop, RunStats& stats);
@@ -74,6 +81,7 @@ class PlantNode : public PlantOutput {
   dds::Writer<rotorguard::VehicleEvent> event_writer_;
   dds::Writer<rotorguard::StateBatch> batch_writer_;
   std::unique_ptr<dds::Reader<rotorguard::CommandBatch>> command_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::FaultCommand>> fault_reader_;
   std::unique_ptr<Plant> plant_;
 
   struct CommandSlot {
@@ -87,6 +95,9 @@ class PlantNode : public PlantOutput {
   // Lockstep: stamp the plant waits for and how many flying vehicles still owe a
   // command for it (guarded by mu_): the listener wakes the plant once, when the
   // last one arrives, not once per command.
+  std::vector<rotorguard::FaultCommand> pending_faults_;  // guarded by mu_
+  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_faults_;  // (vehicle, event), guarded by mu_
+  std::uint32_t scenario_events_ = 0;                      // guarded by mu_
   std::uint64_t awaited_stamp_ns_ = 0;
   std::size_t outstanding_ = 0;
 

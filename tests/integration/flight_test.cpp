@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <thread>
 #include <fstream>
 #include "process.hpp"
 
@@ -293,6 +294,72 @@ TEST(Flight, GroundTruthLabelsEveryImuSampleAndChangesOnTheOnsetSample) {
   EXPECT_EQ(truth_stamps, imu_stamps);  // one label per sample, same stamps, same order
   EXPECT_EQ(first_fault, 2'000'000'000ull);
   EXPECT_TRUE(consistent);
+}
+
+}  // namespace
+}  // namespace rotorguard::testing
+
+namespace rotorguard::testing {
+namespace {
+
+// The fault injector publishes a scenario before the plant exists; the plant
+// joins late, still gets every event (transient-local), and the scripted fault
+// on rotor 3 starts on the exact IMU sample of its onset.
+TEST(Flight, LateJoiningPlantGetsTheInjectorsScenario) {
+  TempDir dir;
+  const std::string scenario = dir.file(
+      "scenario.yaml", "name: rotor3\nevents:\n"
+                       "  - {vehicle: 1, fault: {condition: stabilize, rotor: 3, severity: 0.3, onset: 1.5, ramp: 2}}\n"
+                       "  - {vehicle: 1, fault: {condition: abrupt, rotor: 1, severity: 0.2, onset: 3.0}}\n"
+                       "  - {vehicle: 7, fault: {condition: failure, rotor: 2, onset: 1.0}}\n");
+  const std::string p = dir.file("plant.yaml", "duration: 4.0\npeer_timeout: 20\nvehicles:\n  - model: " +
+                                                   source("config/vehicles/iris.yaml") + "\n");
+  const std::string c = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 3.0}"));
+  const std::string d = "49";
+  {
+    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},
+                   dir.path("injector.log"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the plant joins later
+    Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
+                dir.path("echo-truth.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
+                 "--wait-truth-readers", "1", "--wait-injector"},
+                dir.path("plant.log"));
+    ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
+    EXPECT_NE(plant.log().find("stabilize on rotor 3"), std::string::npos) << plant.log();
+    EXPECT_EQ(plant.log().find("failure on rotor 2"), std::string::npos) << "vehicle 7 is not this plant's";
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    truth.signal(SIGINT);
+    truth.wait(std::chrono::seconds(10));
+    injector.signal(SIGTERM);
+    EXPECT_EQ(injector.wait(std::chrono::seconds(10)).code, 0) << injector.log();
+  }
+  std::size_t n = 0;
+  bool consistent = true;
+  each_line(dir.path("truth.jsonl"), [&](const nlohmann::json& j) {
+    const std::uint64_t t = j["stamp_ns"];
+    ++n;
+    // Labels: hover before 1.5 s, stabilize on rotor 3 from 1.5 s (the first
+    // listed active fault wins while both are on).
+    const int want = t < 1'500'000'000ull ? 0 : 1;
+    consistent = consistent && j["condition"] == want && j["rotor"] == (want ? 3 : 0);
+  });
+  EXPECT_EQ(n, 2000u);
+  EXPECT_TRUE(consistent);
+}
+
+TEST(Flight, InjectorRefusesABadScenarioWithFileLineAndKey) {
+  TempDir dir;
+  const std::string scenario = dir.file(
+      "scenario.yaml", "events:\n  - {vehicle: 1, fault: {condition: abrupt, rotor: 5, severity: 0.2, onset: 3.0}}\n");
+  Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", "50"}, dir.path("injector.log"));
+  const ExitStatus st = injector.wait(std::chrono::seconds(20));
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(injector.log().find(scenario + ":2: events[0].fault.rotor:"), std::string::npos) << injector.log();
 }
 
 }  // namespace

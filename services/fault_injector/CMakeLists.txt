@@ -1,0 +1,8 @@
+add_library(rotorguard_fault_injector_core STATIC scenario.cpp)
+rotorguard_target(rotorguard_fault_injector_core)
+target_include_directories(rotorguard_fault_injector_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
+target_link_libraries(rotorguard_fault_injector_core PUBLIC rotorguard_dynamics rotorguard_config)
+
+add_executable(rotorguard-fault-injector main.cpp)
+rotorguard_target(rotorguard-fault-injector)
+target_link_libraries(rotorguard-fault-injector PRIVATE rotorguard_fault_injector_core rotorguard_dds rotorguard_util)

@@ -110,7 +110,21 @@ config::Schema gains_schema() {
 
 ControllerGains load_gains(const std::string& path) {
   const config::Document doc = config::load(path, gains_schema());
-  const YAML::Node& r = doc.root;
+  return gains_from(doc.root, doc.file);
+}
+
+ControllerGains parse_gains(const std::string& yaml_text, const std::string& origin) {
+  YAML::Node node;
+  try {
+    node = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw config::ConfigError(origin, e.mark.line + 1, "", e.msg);
+  }
+  return gains_from(config::validate(node, gains_schema(), origin), origin);
+}
+
+ControllerGains gains_from(const YAML::Node& r, const std::string& file) {
+  const config::Document doc{r, file};
   const ControllerGains d;
   ControllerGains g;
   if (r["name"]) g.name = r["name"].as<std::string>();

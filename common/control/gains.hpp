@@ -100,5 +100,10 @@ config::Schema gains_schema();
 // Loads and validates a gains YAML file; throws config::ConfigError
 // ("file:line: key: what") on any problem.
 ControllerGains load_gains(const std::string& path);
+// The same from YAML text (e.g. a gain switch received over DDS); `origin`
+// names it in errors.
+ControllerGains parse_gains(const std::string& yaml_text, const std::string& origin);
+// A node already validated against gains_schema() (from `file`) as gains.
+ControllerGains gains_from(const YAML::Node& validated_root, const std::string& file);
 
 }  // namespace rotorguard::control

@@ -18,6 +18,7 @@ inline constexpr const char* kSetpoint = "setpoint";        // Setpoint, on chan
 inline constexpr const char* kMission = "mission";          // Mission, latched
 inline constexpr const char* kVehicleEvent = "vehicle_event";  // VehicleEvent, latched
 inline constexpr const char* kFaultCommand = "fault_command";  // FaultCommand, latched
+inline constexpr const char* kGainCommand = "gain_command";    // GainCommand, latched
 inline constexpr const char* kStateBatch = "control/state_batch";      // StateBatch, one per plant and step
 inline constexpr const char* kCommandBatch = "control/command_batch";  // CommandBatch, answers a StateBatch
 }  // namespace stream

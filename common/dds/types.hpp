@@ -3,6 +3,8 @@
 
 #include "FaultCommand.h"
 #include "FaultCommandPubSubTypes.h"
+#include "GainCommand.h"
+#include "GainCommandPubSubTypes.h"
 #include "GroundTruth.h"
 #include "GroundTruthPubSubTypes.h"
 #include "Imu.h"
@@ -33,6 +35,7 @@ ROTORGUARD_TYPE(VehicleEvent);
 ROTORGUARD_TYPE(StateBatch);
 ROTORGUARD_TYPE(GroundTruth);
 ROTORGUARD_TYPE(FaultCommand);
+ROTORGUARD_TYPE(GainCommand);
 ROTORGUARD_TYPE(CommandBatch);
 #undef ROTORGUARD_TYPE
 

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -94,6 +95,9 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const dds::Partic
   batch_writer_ = participant_->writer<rotorguard::CommandBatch>(dds::stream::kCommandBatch, dds::profile::kCommandWriter);
   setpoint_writer_ = participant_->writer<rotorguard::Setpoint>(dds::stream::kSetpoint, dds::profile::kLatchedWriter);
   mission_writer_ = participant_->writer<rotorguard::Mission>(dds::stream::kMission, dds::profile::kLatchedWriter);
+  gain_reader_ = participant_->reader<rotorguard::GainCommand>(
+      dds::stream::kGainCommand, dds::profile::kLatchedReader,
+      [this](const rotorguard::GainCommand& c, const dds::fdds::SampleInfo&) { on_gains(c); });
   state_reader_ = participant_->reader<rotorguard::StateBatch>(
       dds::stream::kStateBatch, dds::profile::kCommandReader,
       [this](const rotorguard::StateBatch& b, const dds::fdds::SampleInfo&) { on_batch(b); });
@@ -114,6 +118,10 @@ ControllerNode::Vehicle& ControllerNode::vehicle_for(const rotorguard::VehicleSt
   const double yaw = yaw_of(Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]));
   auto v = std::make_unique<Vehicle>(config_, mission, start, yaw, s.stamp_ns());
   Vehicle& ref = *v;
+  if (auto early = early_gains_.find(s.vehicle_id()); early != early_gains_.end()) {
+    ref.gain_switches = std::move(early->second);
+    early_gains_.erase(early);
+  }
   vehicles_.emplace(s.vehicle_id(), std::move(v));
   ++stats_.vehicles;
   publish_mission(s.vehicle_id(), ref);
@@ -134,6 +142,12 @@ std::optional<dynamics::MotorCommands> ControllerNode::control(const rotorguard:
   }
   Vehicle& v = vehicle_for(s);
   if (v.done) return std::nullopt;
+  while (!v.gain_switches.empty() && v.gain_switches.front().first <= s.stamp_ns()) {
+    v.controller.set_gains(v.gain_switches.front().second);
+    spdlog::info("vehicle {}: t={:.3f}s switched to gains '{}'", s.vehicle_id(), s.stamp_ns() * 1e-9,
+                 v.gain_switches.front().second.name);
+    v.gain_switches.erase(v.gain_switches.begin());
+  }
   const double dt = s.stamp_ns() > v.last_stamp_ns ? static_cast<double>(s.stamp_ns() - v.last_stamp_ns) * 1e-9
                                                    : 1.0 / config_.control_rate_hz;
   v.last_stamp_ns = s.stamp_ns();
@@ -146,6 +160,23 @@ std::optional<dynamics::MotorCommands> ControllerNode::control(const rotorguard:
   }
   ++stats_.states;
   return v.controller.update(from_idl(s), sp, dt);
+}
+
+void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
+  control::ControllerGains gains;
+  try {
+    gains = control::parse_gains(cmd.gains_yaml(), dds::topic_name(dds::stream::kGainCommand) + "[" +
+                                                       std::to_string(cmd.event_id()) + "]");
+  } catch (const std::exception& e) {
+    spdlog::error("vehicle {}: gain switch refused: {}", cmd.vehicle_id(), e.what());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = vehicles_.find(cmd.vehicle_id());
+  auto& list = it != vehicles_.end() ? it->second->gain_switches : early_gains_[cmd.vehicle_id()];
+  list.emplace_back(cmd.at_ns(), gains);
+  std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  spdlog::info("vehicle {}: gains '{}' at t={:.3f}s", cmd.vehicle_id(), gains.name, cmd.at_ns() * 1e-9);
 }
 
 void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {

@@ -13,6 +13,8 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "control/cascade.hpp"
 #include "control/mission.hpp"
@@ -61,8 +63,11 @@ class ControllerNode {
     std::uint64_t last_stamp_ns;
     std::size_t waypoint = static_cast<std::size_t>(-1);
     bool done = false;
+    // Gain switches not yet due, by time (listener thread only).
+    std::vector<std::pair<std::uint64_t, control::ControllerGains>> gain_switches;
   };
   void on_batch(const rotorguard::StateBatch& batch);
+  void on_gains(const rotorguard::GainCommand& cmd);
   Vehicle& vehicle_for(const rotorguard::VehicleState& state);
   void publish_mission(std::uint32_t id, const Vehicle& v);
   void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
@@ -75,6 +80,9 @@ class ControllerNode {
   dds::Writer<rotorguard::Setpoint> setpoint_writer_;
   dds::Writer<rotorguard::Mission> mission_writer_;
   std::unique_ptr<dds::Reader<rotorguard::StateBatch>> state_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
+  // Switches for vehicles not seen yet (guarded by mu_).
+  std::map<std::uint32_t, std::vector<std::pair<std::uint64_t, control::ControllerGains>>> early_gains_;
 
   std::mutex mu_;  // vehicles_ and stats_: the DDS listener thread vs run()
   std::map<std::uint32_t, std::unique_ptr<Vehicle>> vehicles_;

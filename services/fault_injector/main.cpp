@@ -19,7 +19,8 @@ std::uint64_t to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-fault-injector: publishes the timed rotor faults of a scenario YAML on "
                "rotorguard/fault_command (reliable, transient-local: a plant that joins later still gets them), "
-               "then stays up until stopped so that late joiners are served."};
+               "and its gain switches on rotorguard/gain_command (the paper's controller faults), then stays up until "
+               "stopped so that late joiners are served."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   std::string scenario_path;
@@ -59,7 +60,21 @@ int main(int argc, char** argv) {
                    dynamics::condition_name(e.fault.condition), e.fault.rotor, e.fault.severity, e.fault.onset_s,
                    e.fault.duration_s > 0 ? fmt::format(" for {:.3f}s", e.fault.duration_s) : "");
     }
-    spdlog::info("scenario '{}': {} event(s) published; serving late joiners until stopped", scenario.name, count);
+    auto gain_writer = participant.writer<rotorguard::GainCommand>(rgdds::stream::kGainCommand,
+                                                                   rgdds::profile::kLatchedWriter);
+    for (std::uint32_t i = 0; i < scenario.gains.size(); ++i) {
+      const auto& g = scenario.gains[i];
+      rotorguard::GainCommand c;
+      c.vehicle_id(g.vehicle_id);
+      c.event_id(i);
+      c.at_ns(to_ns(g.at_s));
+      c.name(g.name);
+      c.gains_yaml(g.gains_yaml);
+      if (!gain_writer.write(c)) throw std::runtime_error("cannot publish gain switch " + std::to_string(i));
+      spdlog::info("vehicle {}: gains '{}' at t={:.3f}s", g.vehicle_id, g.name, g.at_s);
+    }
+    spdlog::info("scenario '{}': {} fault(s) and {} gain switch(es) published; serving late joiners until stopped",
+                 scenario.name, count, scenario.gains.size());
     while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     return 0;
   });

@@ -2,7 +2,10 @@
 //   events:
 //     - vehicle: 1
 //       fault: {condition: abrupt, rotor: 3, severity: 0.4, onset: 10.0}
-// The fault keys are dynamics::rotor_fault_schema()'s.
+//   gains:
+//     - {vehicle: 1, at: 10.0, file: ../gains/paper_table2.yaml}
+// The fault keys are dynamics::rotor_fault_schema()'s; gain files are
+// validated here, so a bad one stops the injector, not the controller.
 #pragma once
 
 #include <cstdint>
@@ -19,9 +22,18 @@ struct ScenarioEvent {
   dynamics::RotorFault fault;
 };
 
+// A controller gain switch: the paper's way of injecting a fault.
+struct GainSwitch {
+  std::uint32_t vehicle_id = 1;
+  double at_s = 0.0;
+  std::string name;        // the gain set's name
+  std::string gains_yaml;  // the gain file's text, validated at load
+};
+
 struct Scenario {
   std::string name;
   std::vector<ScenarioEvent> events;
+  std::vector<GainSwitch> gains;
 };
 
 config::Schema scenario_schema();

@@ -364,3 +364,42 @@ TEST(Flight, InjectorRefusesABadScenarioWithFileLineAndKey) {
 
 }  // namespace
 }  // namespace rotorguard::testing
+
+namespace rotorguard::testing {
+namespace {
+
+// The paper's controller fault: the injector switches vehicle 1 to Table 2 at
+// 2 s, and the controller switches on exactly that step. (The gyro does not show
+// the switch in a still hover on the CVODE plant; see the closing note.)
+TEST(Flight, InjectedTable2GainSwitchHappensOnTheScheduledStep) {
+  TempDir dir;
+  const std::string scenario = dir.file("scenario.yaml", "events: []\ngains:\n  - {vehicle: 1, at: 2.0, file: " +
+                                                             source("config/gains/paper_table2.yaml") + "}\n");
+  const std::string p = dir.file("plant.yaml", "duration: 3.0\npeer_timeout: 20\nvehicles:\n  - model: " +
+                                                   source("config/vehicles/iris.yaml") + "\n    position: [0, 0, -3]\n");
+  const std::string c = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 0}"));
+  const std::string d = "55";
+  std::string controller_log;
+  {
+    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
+    Child imu({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", dir.path("imu.jsonl")},
+              dir.path("echo-imu.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d}, dir.path("controller.log"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the switch reaches the controller first
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-imu-readers", "1"},
+                dir.path("plant.log"));
+    ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    imu.signal(SIGINT);
+    imu.wait(std::chrono::seconds(10));
+    controller_log = controller.log();
+  }
+  EXPECT_NE(controller_log.find("t=2.000s switched to gains 'paper_table2'"), std::string::npos) << controller_log;
+  std::size_t samples = 0;
+  each_line(dir.path("imu.jsonl"), [&](const nlohmann::json&) { ++samples; });
+  EXPECT_EQ(samples, 1500u);  // the run went on after the switch
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

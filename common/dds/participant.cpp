@@ -37,6 +37,18 @@ int default_domain_id() {
   return static_cast<int>(v);
 }
 
+void add_dds_options(CLI::App& app, ParticipantOptions& options) {
+  options.domain_id = -1;
+  app.add_option("--domain", options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--dds-profiles", options.profiles_file,
+                 "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
+}
+
+void resolve_domain(ParticipantOptions& options) {
+  if (options.domain_id < 0) options.domain_id = default_domain_id();
+}
+
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
   load_profiles(options.profiles_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();

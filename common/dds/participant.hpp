@@ -17,6 +17,8 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <CLI/CLI.hpp>
+
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -52,6 +54,11 @@ struct ParticipantOptions {
 
 // Domain id default: $ROTORGUARD_DOMAIN_ID, else 0.
 int default_domain_id();
+
+// Adds --domain and --dds-profiles (every DDS binary has them) to app, writing
+// into options; call resolve_domain() after parsing to apply the default.
+void add_dds_options(CLI::App& app, ParticipantOptions& options);
+void resolve_domain(ParticipantOptions& options);
 
 class Participant;
 

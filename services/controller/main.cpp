@@ -16,18 +16,15 @@ int main(int argc, char** argv) {
   std::string config_path = "config/controller/default.yaml";
   std::string gains;
   rotorguard::dds::ParticipantOptions dds_options;
-  dds_options.domain_id = -1;
   app.add_option("-c,--config", config_path, "Controller YAML (vehicle, gains, missions)")->capture_default_str();
   app.add_option("--gains", gains, "Override the gains YAML (e.g. config/gains/paper_table2.yaml)");
-  app.add_option("--domain", dds_options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
-      ->check(CLI::Range(0, 232));
-  app.add_option("--dds-profiles", dds_options.profiles_file, "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
+  rotorguard::dds::add_dds_options(app, dds_options);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("controller", common.log_level);
     auto& stop = util::install_stop_signals();
     controller::ControllerConfig config = controller::load_controller_config(util::resolve_shipped(config_path));
     if (!gains.empty()) config.gains = control::load_gains(util::resolve_shipped(gains));
-    if (dds_options.domain_id < 0) dds_options.domain_id = rotorguard::dds::default_domain_id();
+    rotorguard::dds::resolve_domain(dds_options);
     dds_options.name = "rotorguard-controller";
     controller::ControllerNode node(config, dds_options);
     spdlog::info("gains '{}', serving on DDS domain {}", config.gains.name, dds_options.domain_id);

@@ -25,16 +25,13 @@ int main(int argc, char** argv) {
   util::add_common_options(app, common);
   std::string scenario_path;
   rgdds::ParticipantOptions options;
-  options.domain_id = -1;
   app.add_option("-s,--scenario", scenario_path, "Scenario YAML (events: vehicle + fault)")->required();
-  app.add_option("--domain", options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
-      ->check(CLI::Range(0, 232));
-  app.add_option("--dds-profiles", options.profiles_file, "Fast DDS XML profiles");
+  rotorguard::dds::add_dds_options(app, options);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("fault-injector", common.log_level);
     auto& stop = util::install_stop_signals();
     const fault_injector::Scenario scenario = fault_injector::load_scenario(util::resolve_shipped(scenario_path));
-    if (options.domain_id < 0) options.domain_id = rgdds::default_domain_id();
+    rotorguard::dds::resolve_domain(options);
     options.name = "rotorguard-fault-injector";
     rgdds::Participant participant(options);
     auto writer = participant.writer<rotorguard::FaultCommand>(rgdds::stream::kFaultCommand,

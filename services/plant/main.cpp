@@ -15,7 +15,6 @@ int main(int argc, char** argv) {
   util::add_common_options(app, common);
   std::string config_path = "config/plant/hover.yaml";
   plant::PlantNodeOptions options;
-  options.dds.domain_id = -1;
   std::string clock;
   double duration = -1;
   long long seed = -1;
@@ -23,9 +22,7 @@ int main(int argc, char** argv) {
   app.add_option("--clock", clock, "Override the clock mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "Override the simulated duration [s]")->check(CLI::Range(0.0, 1e7));
   app.add_option("--seed", seed, "Override the IMU noise seed")->check(CLI::NonNegativeNumber);
-  app.add_option("--domain", options.dds.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
-      ->check(CLI::Range(0, 232));
-  app.add_option("--dds-profiles", options.dds.profiles_file, "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
+  rotorguard::dds::add_dds_options(app, options.dds);
   app.add_option("--wait-imu-readers", options.wait_imu_readers,
                  "Lockstep: before the first step, wait for this many readers of rotorguard/imu")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -49,7 +46,7 @@ int main(int argc, char** argv) {
     if (config.clock == plant::ClockMode::kLockstep && config.duration_s <= 0) {
       throw std::runtime_error("lockstep needs a finite --duration");
     }
-    if (options.dds.domain_id < 0) options.dds.domain_id = rotorguard::dds::default_domain_id();
+    rotorguard::dds::resolve_domain(options.dds);
     options.dds.name = "rotorguard-plant";
     plant::PlantNode node(config, options);
     const plant::RunStats s = node.run(stop);

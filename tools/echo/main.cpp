@@ -112,7 +112,6 @@ int main(int argc, char** argv) {
   bool reliable = false, count_only = false;
   double seconds = 0;
   rgdds::ParticipantOptions options;
-  options.domain_id = -1;
   app.add_option("topic", topic, "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event")
       ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event"}))
       ->capture_default_str();
@@ -121,16 +120,14 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "Stop after this many wall seconds (0: on Ctrl-C)");
   std::string out;
   app.add_option("-o,--out", out, "Write the samples to this file instead of stdout");
-  app.add_option("--domain", options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
-      ->check(CLI::Range(0, 232));
-  app.add_option("--dds-profiles", options.profiles_file, "Fast DDS XML profiles");
+  rotorguard::dds::add_dds_options(app, options);
   return rotorguard::util::run_main(app, argc, argv, [&] {
     rotorguard::util::init_logging("echo", common.log_level);
     rotorguard::util::install_stop_signals();
     if (!out.empty() && !std::freopen(out.c_str(), "w", stdout)) {
       throw std::runtime_error("cannot open '" + out + "' for writing");
     }
-    if (options.domain_id < 0) options.domain_id = rgdds::default_domain_id();
+    rotorguard::dds::resolve_domain(options);
     options.name = "rotorguard-echo";
     rgdds::Participant p(options);
     const char* stream_profile =

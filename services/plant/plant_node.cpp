@@ -365,7 +365,7 @@ void PlantNode::log_status() {
     spdlog::info("t={:6.2f}s v{} {:8s} N {:7.2f} E {:7.2f} alt {:6.2f} m | speed {:5.2f} m/s | yaw {:6.1f} deg | rotors {:4.0f} {:4.0f} {:4.0f} {:4.0f} rad/s",
                  ns_to_s(plant_->now_ns()), plant_->id(i),
                  s.phase == dynamics::Phase::kLanded ? "landed" : s.phase == dynamics::Phase::kCrashed ? "crashed" : "airborne",
-                 s.position.x(), s.position.y(), -s.position.z(), s.velocity.norm(), yaw * 180 / M_PI,
+                 s.position.x() + 0.0, s.position.y() + 0.0, 0.0 - s.position.z(), s.velocity.norm(), yaw * 180 / M_PI + 0.0,
                  s.rotor_speed[0], s.rotor_speed[1], s.rotor_speed[2], s.rotor_speed[3]);
   }
   if (plant_->size() > n) spdlog::info("          ... and {} more vehicle(s)", plant_->size() - n);

@@ -37,11 +37,12 @@ struct Trace : plant::PlantOutput {
 
 // Flies `seconds` from a hover at 5 m; control(state, t) returns the commands.
 template <class Control>
-Trace fly(double seconds, Control control) {
+Trace fly(double seconds, Control control, const dynamics::WindParams& wind = {}) {
   plant::PlantConfig cfg;
   cfg.duration_s = seconds;
   plant::VehicleSpec v;
   v.start_position = {0, 0, -5};
+  v.wind = wind;
   cfg.vehicles.push_back(v);
   Trace trace;
   plant::Plant p(cfg, trace);
@@ -114,6 +115,47 @@ TEST(StepResponse, AltitudeAndNorthSteps) {
     EXPECT_LT(peak - 2.0, 0.30);
     EXPECT_LT(last_out, 8.0);
     EXPECT_LT(worst_alt, 0.05);
+  }
+}
+
+// Wind acts through drag: in a 5 m/s wind from the north with moderate
+// turbulence the controller holds the point by leaning into the wind (nose
+// down: the drag pushes south), and the turbulence shows as motion.
+TEST(Wind, HoverInSteadyWindLeansIntoItAndHoldsPosition) {
+  const auto params = dynamics::VehicleParams::iris();
+  dynamics::WindParams wind;
+  wind.speed = 5.0;
+  wind.direction = 0.0;  // from the north
+  for (double w20 : {0.0, 8.0}) {
+    wind.turbulence_w20 = w20;
+    control::CascadedController c(params, control::ControllerGains{});
+    control::Setpoint sp;
+    sp.position = {0, 0, -5};
+    const Trace tr = fly(30.0, [&](const dynamics::RigidBodyState& s, double) { return c.update(s, sp, 0.004); }, wind);
+    double pitch_sum = 0, worst = 0, speed_sq = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+      if (tr.t[i] < 15.0) continue;  // settled
+      const Eigen::Matrix3d R = tr.s[i].attitude.toRotationMatrix();
+      pitch_sum += std::asin(-R(2, 0));
+      worst = std::max(worst, (tr.s[i].position - Eigen::Vector3d(0, 0, -5)).norm());
+      speed_sq += tr.s[i].velocity.squaredNorm();
+      ++n;
+    }
+    const double pitch = pitch_sum / n;
+    std::printf("wind 5 m/s, W20 %.0f: mean pitch %.3f rad, worst position error %.3f m, rms speed %.3f m/s\n", w20,
+                pitch, worst, std::sqrt(speed_sq / n));
+    // Drag 0.1 N s/m x 5 m/s against 14.7 N of weight: 0.034 rad of lean in a
+    // steady wind; gusts (sigma_u ~ 1 m/s here, correlated over ~10 s) move the
+    // 15 s mean, so with turbulence only the sign and scale are checked.
+    if (w20 == 0) {
+      EXPECT_NEAR(pitch, -0.034, 0.003);
+    } else {
+      EXPECT_LT(pitch, -0.005);
+      EXPECT_GT(pitch, -0.08);
+    }
+    EXPECT_LT(worst, w20 > 0 ? 0.5 : 0.05) << "W20 " << w20;
+    if (w20 > 0) EXPECT_GT(std::sqrt(speed_sq / n), 0.01);
   }
 }
 

@@ -70,7 +70,7 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
   const Eigen::Map<const Eigen::Vector3d> omega(y + idx::kRate);
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // body -> world
 
-  const Eigen::Vector3d v_body = R.transpose() * v;
+  const Eigen::Vector3d v_body = R.transpose() * (v - in.wind);  // airspeed in body axes
   const Eigen::Vector4d thrust = rotor_thrusts(t, y, in);
   Eigen::Vector3d f_body(0, 0, -thrust.sum());
   f_body -= p_.linear_drag.cwiseProduct(v_body);

@@ -26,7 +26,8 @@ inline constexpr int kPos = 0, kVel = 3, kQuat = 6, kRate = 10, kRotor = 13, kAn
 // control steps (the plant holds the inputs).
 struct QuadrotorInputs {
   MotorCommands command{};              // normalised 0..1
-  Eigen::Vector3d external_force{0, 0, 0};   // world NED [N], e.g. wind (later)
+  Eigen::Vector3d external_force{0, 0, 0};   // world NED [N]
+  Eigen::Vector3d wind{0, 0, 0};             // air velocity, world NED [m/s]: drag acts on v - wind
   bool pinned_to_ground = false;        // landed: body held, motors still spin
   const FaultSchedule* faults = nullptr;  // rotor faults, or none
 };

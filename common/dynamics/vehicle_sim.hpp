@@ -52,6 +52,9 @@ class VehicleSimulator {
   void set_faults(FaultSchedule faults);
   FaultLabel label(double t) const noexcept { return faults_.label(t); }
   void set_external_force(const Eigen::Vector3d& f_world) noexcept { inputs_.external_force = f_world; }
+  // Air velocity around the vehicle (mean wind plus gust), world NED [m/s].
+  void set_wind(const Eigen::Vector3d& wind_world) noexcept { inputs_.wind = wind_world; }
+  const Eigen::Vector3d& wind() const noexcept { return inputs_.wind; }
   const MotorCommands& command() const noexcept { return inputs_.command; }
 
   // Integrates to t >= time(). Stops early, at the impact, when the vehicle

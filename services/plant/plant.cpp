@@ -31,7 +31,11 @@ Schema plant_schema() {
           .optional("position", Schema::Vector(3, "m", -1e5, 0, "start of the first vehicle, NED"), origin)
           .optional("spacing", Schema::Number("m", 0.5, 1000, "grid spacing between vehicles"), YAML::Node(4.0))
           .optional("yaw", Schema::Number("rad", -M_PI, M_PI, "start heading"), YAML::Node(0.0))
-          .optional("faults", Schema::List(dynamics::rotor_fault_schema(), 0, 64, "rotor faults of every vehicle in the group"));
+          .optional("faults", Schema::List(dynamics::rotor_fault_schema(), 0, 64, "rotor faults of every vehicle in the group"))
+          .optional("wind", Schema::Map("steady wind plus Dryden turbulence (MIL-F-8785C)")
+                                .optional("speed", Schema::Number("m/s", 0, 40, "mean wind"), YAML::Node(0.0))
+                                .optional("direction", Schema::Number("rad", -7, 7, "blowing from, clockwise from north"), YAML::Node(0.0))
+                                .optional("turbulence_w20", Schema::Number("m/s", 0, 40, "wind at 20 ft for the turbulence intensity; 0 = none"), YAML::Node(0.0)));
   return Schema::Map("plant service")
       .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (DESIGN.md)"),
                 YAML::Node("lockstep"))
@@ -76,6 +80,11 @@ PlantConfig load_plant_config(const std::string& path) {
       v.params = params;
       v.start_position = p0 + Eigen::Vector3d((i / side) * spacing, (i % side) * spacing, 0);
       v.start_yaw = g["yaw"].as<double>();
+      if (g["wind"]) {
+        v.wind.speed = g["wind"]["speed"].as<double>();
+        v.wind.direction = g["wind"]["direction"].as<double>();
+        v.wind.turbulence_w20 = g["wind"]["turbulence_w20"].as<double>();
+      }
       if (g["faults"]) {
         for (const YAML::Node& f : g["faults"]) v.faults.push_back(dynamics::rotor_fault_from(f));
       }
@@ -110,6 +119,10 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       vehicles_.back().sim->set_command({u, u, u, u});
     }
     vehicles_.back().faults = spec.faults;
+    if (spec.wind.speed > 0 || spec.wind.turbulence_w20 > 0) {
+      vehicles_.back().turbulence = std::make_unique<dynamics::DrydenTurbulence>(
+          spec.wind, derive_seed(config.seed ^ 0x57494E44ull, spec.id));
+    }
     if (!spec.faults.empty()) vehicles_.back().sim->set_faults(dynamics::FaultSchedule(spec.faults));
   }
 }
@@ -172,6 +185,12 @@ void Plant::step() {
   const std::uint64_t end = now_ns_ + control_period_ns_;
   for (Vehicle& v : vehicles_) {
     if (v.sim->crashed()) continue;
+    if (v.turbulence) {
+      // Wind held over the control step, like the commands.
+      const dynamics::RigidBodyState& s = v.sim->state();
+      const double airspeed = (s.velocity - v.sim->wind()).norm();
+      v.sim->set_wind(v.turbulence->step(to_s(control_period_ns_), -s.position.z(), airspeed));
+    }
     for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
       v.sim->advance_to(to_s(t));
       if (v.sim->crashed()) break;

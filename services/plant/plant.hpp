@@ -16,6 +16,7 @@
 #include "config/schema.hpp"
 #include "dynamics/imu.hpp"
 #include "dynamics/vehicle_sim.hpp"
+#include "dynamics/wind.hpp"
 
 namespace rotorguard::plant {
 
@@ -27,6 +28,7 @@ struct VehicleSpec {
   Eigen::Vector3d start_position{0, 0, 0};  // NED [m], on the ground (z = 0) or above
   double start_yaw = 0.0;                   // [rad]
   std::vector<dynamics::RotorFault> faults; // rotor faults of this flight
+  dynamics::WindParams wind{};               // steady wind and turbulence
 };
 
 struct PlantConfig {
@@ -97,6 +99,7 @@ class Plant {
     dynamics::ImuModel imu;
     std::uint64_t imu_seq = 0;
     std::vector<dynamics::RotorFault> faults;
+    std::unique_ptr<dynamics::DrydenTurbulence> turbulence;  // null in still air
   };
   void emit_contact_events(Vehicle& v);
 

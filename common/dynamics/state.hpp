@@ -20,6 +20,8 @@ struct RigidBodyState {
   std::array<double, 4> rotor_speed{};        // [rad/s]
   std::array<double, 4> rotor_angle{};        // propeller angle [rad] (drives imbalance faults)
   Phase phase = Phase::kLanded;
+  double battery_voltage = 0.0;  // [V], filled by the plant
+  double battery_current = 0.0;  // [A]
 };
 
 // Normalised motor commands, rotors 1..4: 0 stopped, 1 maximum speed.

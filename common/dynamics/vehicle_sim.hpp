@@ -66,6 +66,12 @@ class VehicleSimulator {
   // True specific force (a - g) in body FRD at time() [m/s^2].
   Eigen::Vector3d specific_force() const noexcept;
   bool crashed() const noexcept { return state_.phase == Phase::kCrashed; }
+  // Rotor thrusts at time() with faults [N].
+  Eigen::Vector4d rotor_thrusts() const noexcept {
+    double y[kStateSize];
+    QuadrotorModel::pack(state_, y);
+    return model_.rotor_thrusts(t_, y, inputs_);
+  }
 
   // Contact events since the last call.
   std::vector<ContactEvent> take_events() { return std::exchange(events_, {}); }

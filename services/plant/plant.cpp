@@ -159,7 +159,10 @@ bool Plant::add_fault(std::size_t slot, const dynamics::RotorFault& fault) {
 void Plant::start() {
   for (Vehicle& v : vehicles_) {
     out_.on_event(v.id, 0, EventKind::kSpawned, 0.0, "");
-    out_.on_state(v.id, 0, v.sim->state());
+    dynamics::RigidBodyState s = v.sim->state();
+    s.battery_voltage = v.battery.open_circuit_voltage();  // nothing drawn yet
+    s.battery_current = 0.0;
+    out_.on_state(v.id, 0, s);
   }
 }
 
@@ -200,7 +203,11 @@ void Plant::step() {
     v.sim->advance_to(to_s(end));
     emit_contact_events(v);
     // A vehicle that crashed in this step reports its final (crashed) state once.
-    out_.on_state(v.id, end, v.sim->state());
+    v.battery.step(v.sim->rotor_thrusts(), to_s(control_period_ns_));
+    dynamics::RigidBodyState s = v.sim->state();
+    s.battery_voltage = v.battery.voltage();
+    s.battery_current = v.battery.current();
+    out_.on_state(v.id, end, s);
   }
   while (next_imu_ns_ <= end) next_imu_ns_ += imu_period_ns_;
   now_ns_ = end;
@@ -211,6 +218,8 @@ void Plant::finish() {
     if (v.sim->crashed()) continue;
     RigidBodyState s = v.sim->state();
     s.phase = dynamics::Phase::kFinished;
+    s.battery_voltage = v.battery.voltage();
+    s.battery_current = v.battery.current();
     out_.on_state(v.id, now_ns_, s);
     out_.on_event(v.id, now_ns_, EventKind::kFinished, 0.0, "");
   }

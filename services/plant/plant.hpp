@@ -17,6 +17,7 @@
 #include "dynamics/imu.hpp"
 #include "dynamics/vehicle_sim.hpp"
 #include "dynamics/wind.hpp"
+#include "dynamics/battery.hpp"
 
 namespace rotorguard::plant {
 
@@ -100,6 +101,7 @@ class Plant {
     std::uint64_t imu_seq = 0;
     std::vector<dynamics::RotorFault> faults;
     std::unique_ptr<dynamics::DrydenTurbulence> turbulence;  // null in still air
+    dynamics::Battery battery{};
   };
   void emit_contact_events(Vehicle& v);
 

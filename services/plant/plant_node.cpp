@@ -174,6 +174,8 @@ void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const
   state_msg_.angular_velocity({s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z()});
   state_msg_.rotor_speed(s.rotor_speed);
   state_msg_.phase(to_idl(s.phase));
+  state_msg_.battery_voltage(s.battery_voltage);
+  state_msg_.battery_current(s.battery_current);
   batch_msg_.states().push_back(state_msg_);  // capacity reserved: no allocation
   if (state_readers_.readers() == 0) return;
   const auto t0 = std::chrono::steady_clock::now();

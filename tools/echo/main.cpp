@@ -39,10 +39,10 @@ void print_json(const rotorguard::GroundTruth& s) {
 template <>
 void print_json(const rotorguard::VehicleState& s) {
   std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.17g,%.17g,%.17g],\"velocity\":[%.17g,%.17g,%.17g],"
-              "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d}\n",
+              "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d,\"battery_voltage\":%.17g,\"battery_current\":%.17g}\n",
               s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), s.position()[0], s.position()[1],
               s.position()[2], s.velocity()[0], s.velocity()[1], s.velocity()[2], s.attitude()[0], s.attitude()[1],
-              s.attitude()[2], s.attitude()[3], static_cast<int>(s.phase()));
+              s.attitude()[2], s.attitude()[3], static_cast<int>(s.phase()), s.battery_voltage(), s.battery_current());
 }
 template <>
 void print_json(const rotorguard::MotorCommand& s) {

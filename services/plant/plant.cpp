@@ -164,6 +164,7 @@ void Plant::start() {
     s.battery_current = 0.0;
     out_.on_state(v.id, 0, s);
   }
+  out_.on_states_done(0);
 }
 
 void Plant::emit_contact_events(Vehicle& v) {
@@ -211,6 +212,7 @@ void Plant::step() {
   }
   while (next_imu_ns_ <= end) next_imu_ns_ += imu_period_ns_;
   now_ns_ = end;
+  out_.on_states_done(now_ns_);
 }
 
 void Plant::finish() {
@@ -223,6 +225,7 @@ void Plant::finish() {
     out_.on_state(v.id, now_ns_, s);
     out_.on_event(v.id, now_ns_, EventKind::kFinished, 0.0, "");
   }
+  out_.on_states_done(now_ns_);
 }
 
 }  // namespace rotorguard::plant

@@ -58,6 +58,8 @@ class PlantOutput {
                         const dynamics::RigidBodyState& state) = 0;
   virtual void on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, EventKind kind,
                         double impact_speed, const std::string& detail) = 0;
+  // After start(), every step() and finish(): every state of stamp_ns is out.
+  virtual void on_states_done(std::uint64_t /*stamp_ns*/) {}
 };
 
 class Plant {

@@ -129,8 +129,8 @@ void PlantNode::apply_faults() {
   }
 }
 
-void PlantNode::publish_batch() {
-  batch_msg_.stamp_ns(plant_->now_ns());
+void PlantNode::on_states_done(std::uint64_t stamp_ns) {
+  batch_msg_.stamp_ns(stamp_ns);
   const auto t0 = std::chrono::steady_clock::now();
   if (!batch_writer_.write(batch_msg_)) ++write_failures_;
   publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -207,8 +207,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   } else {
     run_realtime(stop, stats);
   }
-  plant_->finish();
-  publish_batch();  // the final (finished) states tell the controller the run is over
+  plant_->finish();  // its final (finished) states tell the controller the run is over
   stats.publish_seconds = publish_seconds_;
   stats.sim_seconds = ns_to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
@@ -307,7 +306,6 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   plant_->start();
-  publish_batch();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
     if (!wait_for_commands(plant_->now_ns(), stop)) break;
@@ -315,7 +313,6 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
     apply_commands();
     apply_faults();
     plant_->step();
-    publish_batch();
     stats.wait_seconds += std::chrono::duration<double>(t1 - t0).count();
     stats.step_seconds += std::chrono::duration<double>(clock::now() - t1).count();
     ++stats.steps;
@@ -332,13 +329,11 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
   const auto wall0 = clock::now();
   bool warned = false;
   plant_->start();
-  publish_batch();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
     apply_commands();  // hold the last command received, whatever its stamp
     apply_faults();
     plant_->step();
-    publish_batch();
     ++stats.steps;
     log_status();
     const auto t1 = clock::now();

@@ -64,7 +64,8 @@ class PlantNode : public PlantOutput {
   void on_command_batch(const rotorguard::CommandBatch& batch);
   void on_fault(const rotorguard::FaultCommand& cmd);
   void apply_faults();
-  void publish_batch();
+  // Sends the step's StateBatch: every state of a step goes out as one sample.
+  void on_states_done(std::uint64_t stamp_ns) override;
   void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
   void run_realtime(const std::atomic<bool>& stop, RunStats& stats);
   bool wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop);

@@ -27,6 +27,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(SQLiteCpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Source and install locations of the shipped configuration, compiled in so that
 # binaries find config/ from the build tree and from an installed prefix.

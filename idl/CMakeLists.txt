@@ -1,7 +1,7 @@
 # Every sample type is defined once here and generated into the build tree by
 # fastddsgen at build time; nothing generated is committed.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
-set(IDL_FILES Imu VehicleState MotorCommand Mission VehicleEvent Lockstep GroundTruth FaultCommand GainCommand)
+set(IDL_FILES Imu VehicleState MotorCommand Mission VehicleEvent Lockstep GroundTruth FaultCommand GainCommand Record Scenario)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(GEN_SOURCES)
 foreach(name ${IDL_FILES})
@@ -13,7 +13,7 @@ foreach(name ${IDL_FILES})
     COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_DIR}
     COMMAND ${FASTDDSGEN} -replace -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${GEN_DIR} ${idl} > ${GEN_DIR}/${name}.log
     DEPENDS ${idl} ${CMAKE_CURRENT_SOURCE_DIR}/VehicleState.idl ${CMAKE_CURRENT_SOURCE_DIR}/MotorCommand.idl
-            ${CMAKE_CURRENT_SOURCE_DIR}/GroundTruth.idl
+            ${CMAKE_CURRENT_SOURCE_DIR}/GroundTruth.idl ${CMAKE_CURRENT_SOURCE_DIR}/Imu.idl
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
   list(APPEND GEN_SOURCES ${GEN_DIR}/${name}.cxx ${GEN_DIR}/${name}PubSubTypes.cxx)

@@ -1,3 +1,4 @@
 add_subdirectory(plant)
 add_subdirectory(controller)
 add_subdirectory(fault_injector)
+add_subdirectory(recorder)

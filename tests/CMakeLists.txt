@@ -17,6 +17,13 @@ rotorguard_gtest(flight_integration_test
 add_dependencies(flight_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
   rotorguard-fault-injector rotorguard-launch)
 
+rotorguard_gtest(recording_integration_test
+  SOURCES integration/recording_test.cpp
+  LIBS rotorguard_test_support nlohmann_json::nlohmann_json SQLiteCpp
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(recording_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
+  rotorguard-fault-injector rotorguard-recorder)
+
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp
   LIBS rotorguard_test_support)

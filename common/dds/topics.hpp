@@ -19,6 +19,10 @@ inline constexpr const char* kMission = "mission";          // Mission, latched
 inline constexpr const char* kVehicleEvent = "vehicle_event";  // VehicleEvent, latched
 inline constexpr const char* kFaultCommand = "fault_command";  // FaultCommand, latched
 inline constexpr const char* kGainCommand = "gain_command";    // GainCommand, latched
+inline constexpr const char* kWindCommand = "wind_command";    // WindCommand, latched
+inline constexpr const char* kScenario = "scenario";            // ScenarioManifest, latched
+inline constexpr const char* kRecordStep = "record/step";       // RecordBatch, one per plant and step, keep-all
+inline constexpr const char* kRecordFlight = "record/flight";   // FlightInfo, latched
 inline constexpr const char* kStateBatch = "control/state_batch";      // StateBatch, one per plant and step
 inline constexpr const char* kCommandBatch = "control/command_batch";  // CommandBatch, answers a StateBatch
 }  // namespace stream

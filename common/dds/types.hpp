@@ -19,6 +19,10 @@
 #include "VehicleEventPubSubTypes.h"
 #include "VehicleState.h"
 #include "VehicleStatePubSubTypes.h"
+#include "Record.h"
+#include "RecordPubSubTypes.h"
+#include "Scenario.h"
+#include "ScenarioPubSubTypes.h"
 #include "dds/participant.hpp"
 
 namespace rotorguard::dds {
@@ -37,6 +41,10 @@ ROTORGUARD_TYPE(GroundTruth);
 ROTORGUARD_TYPE(FaultCommand);
 ROTORGUARD_TYPE(GainCommand);
 ROTORGUARD_TYPE(CommandBatch);
+ROTORGUARD_TYPE(RecordBatch);
+ROTORGUARD_TYPE(FlightInfo);
+ROTORGUARD_TYPE(WindCommand);
+ROTORGUARD_TYPE(ScenarioManifest);
 #undef ROTORGUARD_TYPE
 
 }  // namespace rotorguard::dds

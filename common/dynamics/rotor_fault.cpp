@@ -14,6 +14,13 @@ double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) *
 
 const char* condition_name(FaultCondition c) noexcept { return kNames[static_cast<int>(c)]; }
 
+std::string label_name(FaultCondition c, int rotor) {
+  if (c == FaultCondition::kHover) return "hover";
+  std::string name = condition_name(c);
+  for (char& ch : name) ch = ch == '_' ? ' ' : ch;  // the paper writes "loss signal"
+  return "rotor " + std::to_string(rotor) + " " + name;
+}
+
 std::optional<FaultCondition> parse_condition(const std::string& name) noexcept {
   for (int i = 0; i < 6; ++i) {
     if (name == kNames[i]) return static_cast<FaultCondition>(i);

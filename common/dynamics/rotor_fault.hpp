@@ -33,6 +33,9 @@ enum class FaultCondition : std::uint8_t { kHover, kStabilize, kAbrupt, kDestabi
 // DESIGN.md's names: hover, stabilize, abrupt, destabilize, loss_signal, failure.
 const char* condition_name(FaultCondition c) noexcept;
 std::optional<FaultCondition> parse_condition(const std::string& name) noexcept;
+// One of the 21 labels as the paper writes it: "hover", "rotor 2 failure",
+// "rotor 3 loss signal", ...
+std::string label_name(FaultCondition c, int rotor);
 
 struct RotorFault {
   FaultCondition condition = FaultCondition::kHover;

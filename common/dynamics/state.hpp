@@ -22,6 +22,7 @@ struct RigidBodyState {
   Phase phase = Phase::kLanded;
   double battery_voltage = 0.0;  // [V], filled by the plant
   double battery_current = 0.0;  // [A]
+  Eigen::Vector3d wind{0, 0, 0};  // air velocity at the vehicle, NED [m/s], filled by the plant
 };
 
 // Normalised motor commands, rotors 1..4: 0 stopped, 1 maximum speed.

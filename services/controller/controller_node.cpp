@@ -87,9 +87,9 @@ ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const control::Mis
       t0_ns(t0),
       last_stamp_ns(t0) {}
 
-ControllerNode::ControllerNode(const ControllerConfig& config, const dds::ParticipantOptions& dds_options)
-    : config_(config) {
-  participant_ = std::make_unique<dds::Participant>(dds_options);
+ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerOptions& options)
+    : config_(config), options_(options) {
+  participant_ = std::make_unique<dds::Participant>(options.dds);
   command_writer_ = participant_->writer<rotorguard::MotorCommand>(dds::stream::kMotorCommand,
                                                                    dds::profile::kCommandWriter, &command_readers_);
   batch_writer_ = participant_->writer<rotorguard::CommandBatch>(dds::stream::kCommandBatch, dds::profile::kCommandWriter);
@@ -98,9 +98,26 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const dds::Partic
   gain_reader_ = participant_->reader<rotorguard::GainCommand>(
       dds::stream::kGainCommand, dds::profile::kLatchedReader,
       [this](const rotorguard::GainCommand& c, const dds::fdds::SampleInfo&) { on_gains(c); });
+  manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
+      dds::stream::kScenario, dds::profile::kLatchedReader,
+      [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(mu_);
+        manifest_ = m;
+      });
+  if (!options_.wait_injector) subscribe_states();
+}
+
+// A plant waits until its state batches have a reader: subscribing late holds
+// the plant's first step back.
+void ControllerNode::subscribe_states() {
   state_reader_ = participant_->reader<rotorguard::StateBatch>(
       dds::stream::kStateBatch, dds::profile::kCommandReader,
       [this](const rotorguard::StateBatch& b, const dds::fdds::SampleInfo&) { on_batch(b); });
+}
+
+bool ControllerNode::scenario_complete() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return manifest_ && seen_gains_.size() >= manifest_->gain_events();
 }
 
 ControllerNode::~ControllerNode() { participant_.reset(); }
@@ -172,6 +189,7 @@ void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
     return;
   }
   std::lock_guard<std::mutex> lock(mu_);
+  if (!seen_gains_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;  // a repeat
   auto it = vehicles_.find(cmd.vehicle_id());
   auto& list = it != vehicles_.end() ? it->second->gain_switches : early_gains_[cmd.vehicle_id()];
   list.emplace_back(cmd.at_ns(), gains);
@@ -180,6 +198,7 @@ void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
 }
 
 void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {
+  if (options_.plant_id != 0 && batch.plant_id() != options_.plant_id) return;  // another controller's plant
   batch_msg_.plant_id(batch.plant_id());
   batch_msg_.stamp_ns(batch.stamp_ns());
   batch_msg_.commands().clear();
@@ -234,8 +253,21 @@ void ControllerNode::publish_setpoint(std::uint32_t id, std::uint64_t stamp, con
 }
 
 ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
+  const auto timeout = std::chrono::milliseconds(
+      config_.peer_timeout_s > 0 ? static_cast<long>(config_.peer_timeout_s * 1000) : 86400000L);
+  if (options_.wait_injector) {
+    if (!dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
+      if (stop.load()) return stats_;
+      std::lock_guard<std::mutex> lock(mu_);
+      throw std::runtime_error(
+          manifest_ ? fmt::format("scenario '{}' incomplete: {} of {} gain switches within {:.1f} s", manifest_->name(),
+                                  seen_gains_.size(), manifest_->gain_events(), config_.peer_timeout_s)
+                    : fmt::format("no fault injector's manifest on {} within {:.1f} s",
+                                  dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
+    }
+    subscribe_states();
+  }
   if (config_.peer_timeout_s > 0) {
-    const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.peer_timeout_s * 1000));
     if (!dds::wait_until([&] { return state_reader_->matched() > 0; }, timeout, &stop) && !stop.load()) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "
                                            "start rotorguard-plant or raise peer_timeout",

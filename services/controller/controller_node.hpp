@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +33,17 @@ struct ControllerConfig {
   std::map<std::uint32_t, control::MissionConfig> missions;  // per-vehicle overrides
 };
 
+struct ControllerOptions {
+  dds::ParticipantOptions dds;
+  // Serve only the plant of this id (rotorguard-plant --plant-id); 0: every plant.
+  // Two controllers on one domain must each serve their own plant.
+  std::uint32_t plant_id = 0;
+  // Lockstep: subscribe to the plant's states only once a fault injector's whole
+  // scenario (manifest and every gain switch) has arrived, so that gain switches
+  // act on the same step in every run.
+  bool wait_injector = false;
+};
+
 config::Schema controller_schema();
 ControllerConfig load_controller_config(const std::string& path);
 
@@ -44,7 +56,7 @@ struct ControllerStats {
 
 class ControllerNode {
  public:
-  ControllerNode(const ControllerConfig& config, const dds::ParticipantOptions& dds);
+  ControllerNode(const ControllerConfig& config, const ControllerOptions& options);
   ~ControllerNode();
 
   // Serves until *stop; throws if no plant appears within peer_timeout.
@@ -68,6 +80,8 @@ class ControllerNode {
   };
   void on_batch(const rotorguard::StateBatch& batch);
   void on_gains(const rotorguard::GainCommand& cmd);
+  bool scenario_complete();
+  void subscribe_states();
   Vehicle& vehicle_for(const rotorguard::VehicleState& state);
   void publish_mission(std::uint32_t id, const Vehicle& v);
   void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
@@ -81,6 +95,10 @@ class ControllerNode {
   dds::Writer<rotorguard::Mission> mission_writer_;
   std::unique_ptr<dds::Reader<rotorguard::StateBatch>> state_reader_;
   std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
+  ControllerOptions options_;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_gains_;  // (vehicle, event), guarded by mu_
+  std::optional<rotorguard::ScenarioManifest> manifest_;            // guarded by mu_
   // Switches for vehicles not seen yet (guarded by mu_).
   std::map<std::uint32_t, std::vector<std::pair<std::uint64_t, control::ControllerGains>>> early_gains_;
 

@@ -15,9 +15,15 @@ int main(int argc, char** argv) {
   util::add_common_options(app, common);
   std::string config_path = "config/controller/default.yaml";
   std::string gains;
-  rotorguard::dds::ParticipantOptions dds_options;
+  controller::ControllerOptions options;
+  rotorguard::dds::ParticipantOptions& dds_options = options.dds;
   app.add_option("-c,--config", config_path, "Controller YAML (vehicle, gains, missions)")->capture_default_str();
   app.add_option("--gains", gains, "Override the gains YAML (e.g. config/gains/paper_table2.yaml)");
+  app.add_option("--plant-id", options.plant_id,
+                 "Serve only the plant started with this --plant-id (0: every plant on the domain)")
+      ->capture_default_str();
+  app.add_flag("--wait-injector", options.wait_injector,
+               "Lockstep: serve the plant only once a fault injector's whole scenario (every gain switch) arrived");
   rotorguard::dds::add_dds_options(app, dds_options);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("controller", common.log_level);
@@ -26,7 +32,7 @@ int main(int argc, char** argv) {
     if (!gains.empty()) config.gains = control::load_gains(util::resolve_shipped(gains));
     rotorguard::dds::resolve_domain(dds_options);
     dds_options.name = "rotorguard-controller";
-    controller::ControllerNode node(config, dds_options);
+    controller::ControllerNode node(config, options);
     spdlog::info("gains '{}', serving on DDS domain {}", config.gains.name, dds_options.domain_id);
     const controller::ControllerStats s = node.run(stop);
     spdlog::info("done: {} vehicle(s), {} finished, {} states answered{}", s.vehicles, s.finished, s.states,

@@ -1,7 +1,7 @@
-add_library(rotorguard_fault_injector_core STATIC scenario.cpp)
+add_library(rotorguard_fault_injector_core STATIC scenario.cpp campaign.cpp)
 rotorguard_target(rotorguard_fault_injector_core)
 target_include_directories(rotorguard_fault_injector_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
-target_link_libraries(rotorguard_fault_injector_core PUBLIC rotorguard_dynamics rotorguard_control rotorguard_config)
+target_link_libraries(rotorguard_fault_injector_core PUBLIC rotorguard_dynamics rotorguard_control rotorguard_config rotorguard_util)
 
 add_executable(rotorguard-fault-injector main.cpp)
 rotorguard_target(rotorguard-fault-injector)

@@ -17,10 +17,23 @@ Schema scenario_schema() {
                      .required("vehicle", Schema::Integer(0, 4294967295LL, "vehicle id"))
                      .required("at", Schema::Number("s", 0.0, 1e7, "simulation time of the switch"))
                      .required("file", Schema::Path(true, "gains YAML"));
+  Schema wind = Schema::Map("a wind change")
+                    .required("vehicle", Schema::Integer(0, 4294967295LL, "vehicle id"))
+                    .required("at", Schema::Number("s", 0.0, 1e7, "simulation time of the change"))
+                    .required("wind", dynamics::wind_schema());
   return Schema::Map("fault scenario")
       .optional("name", Schema::String("scenario name"), YAML::Node("scenario"))
       .optional("events", Schema::List(event, 0, 100000, "timed faults"), YAML::Node(YAML::NodeType::Sequence))
-      .optional("gains", Schema::List(gains, 0, 100000, "controller gain switches"), YAML::Node(YAML::NodeType::Sequence));
+      .optional("gains", Schema::List(gains, 0, 100000, "controller gain switches"), YAML::Node(YAML::NodeType::Sequence))
+      .optional("winds", Schema::List(wind, 0, 100000, "wind changes"), YAML::Node(YAML::NodeType::Sequence));
+}
+
+GainSwitch gain_switch_from_file(std::uint32_t vehicle_id, double at_s, const std::string& file) {
+  const control::ControllerGains parsed = control::load_gains(file);  // refuses a bad file here
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {vehicle_id, at_s, parsed.name, text.str()};
 }
 
 Scenario load_scenario(const std::string& path) {
@@ -31,12 +44,11 @@ Scenario load_scenario(const std::string& path) {
     s.events.push_back({e["vehicle"].as<std::uint32_t>(), dynamics::rotor_fault_from(e["fault"])});
   }
   for (const YAML::Node& g : doc.root["gains"]) {
-    const std::string file = g["file"].as<std::string>();
-    const control::ControllerGains parsed = control::load_gains(file);  // refuses a bad file here
-    std::ifstream in(file);
-    std::stringstream text;
-    text << in.rdbuf();
-    s.gains.push_back({g["vehicle"].as<std::uint32_t>(), g["at"].as<double>(), parsed.name, text.str()});
+    s.gains.push_back(gain_switch_from_file(g["vehicle"].as<std::uint32_t>(), g["at"].as<double>(),
+                                            g["file"].as<std::string>()));
+  }
+  for (const YAML::Node& w : doc.root["winds"]) {
+    s.winds.push_back({w["vehicle"].as<std::uint32_t>(), w["at"].as<double>(), dynamics::wind_from(w["wind"])});
   }
   return s;
 }

@@ -8,7 +8,8 @@ using namespace rotorguard;
 
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-plant: quadrotor plant (CVODE rigid-body and motor dynamics, IMU model) as a DDS "
-               "service. Publishes rotorguard/imu, rotorguard/ground_truth (the fault label of every IMU sample), rotorguard/state and rotorguard/vehicle_event, and "
+               "service. Publishes rotorguard/imu, rotorguard/ground_truth (the fault label of every IMU sample), rotorguard/state and rotorguard/vehicle_event, "
+               "one rotorguard/record/step per step for recorders, rotorguard/record/flight per vehicle, and "
                "exchanges one rotorguard/control/state_batch and command_batch per step with the controller. In lockstep the run is deterministic for a seed and goes as fast as "
                "the controller answers; in realtime it paces to the wall clock."};
   util::CommonOptions common;
@@ -23,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "Override the simulated duration [s]")->check(CLI::Range(0.0, 1e7));
   app.add_option("--seed", seed, "Override the IMU noise seed")->check(CLI::NonNegativeNumber);
   rotorguard::dds::add_dds_options(app, options.dds);
+  app.add_option("--plant-id", options.plant_id,
+                 "Id of this plant's batches, for rotorguard-controller --plant-id (0: the process id)")
+      ->capture_default_str();
   app.add_option("--wait-imu-readers", options.wait_imu_readers,
                  "Lockstep: before the first step, wait for this many readers of rotorguard/imu")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -32,8 +36,12 @@ int main(int argc, char** argv) {
   app.add_option("--wait-truth-readers", options.wait_truth_readers,
                  "Lockstep: ... and this many readers of rotorguard/ground_truth")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--wait-recorders", options.wait_recorders,
+                 "Lockstep: ... and this many recorders (readers of rotorguard/record/step)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--wait-injector", options.wait_injector,
-               "Lockstep: before the first step, wait for a fault injector's complete scenario");
+               "Lockstep: before the first step, wait for a fault injector's complete scenario (its manifest, "
+               "fault and wind events)");
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();
   return util::run_main(app, argc, argv, [&] {

@@ -32,10 +32,9 @@ Schema plant_schema() {
           .optional("spacing", Schema::Number("m", 0.5, 1000, "grid spacing between vehicles"), YAML::Node(4.0))
           .optional("yaw", Schema::Number("rad", -M_PI, M_PI, "start heading"), YAML::Node(0.0))
           .optional("faults", Schema::List(dynamics::rotor_fault_schema(), 0, 64, "rotor faults of every vehicle in the group"))
-          .optional("wind", Schema::Map("steady wind plus Dryden turbulence (MIL-F-8785C)")
-                                .optional("speed", Schema::Number("m/s", 0, 40, "mean wind"), YAML::Node(0.0))
-                                .optional("direction", Schema::Number("rad", -7, 7, "blowing from, clockwise from north"), YAML::Node(0.0))
-                                .optional("turbulence_w20", Schema::Number("m/s", 0, 40, "wind at 20 ft for the turbulence intensity; 0 = none"), YAML::Node(0.0)));
+          .optional("wind", dynamics::wind_schema())
+          .optional("payload", Schema::Number("kg", 0, 100, "payload at the centre of gravity"), YAML::Node(0.0))
+          .optional("tag", Schema::String("free text recorded with each flight"), YAML::Node(""));
   return Schema::Map("plant service")
       .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (DESIGN.md)"),
                 YAML::Node("lockstep"))
@@ -78,13 +77,12 @@ PlantConfig load_plant_config(const std::string& path) {
         throw doc.error_at(g["id"], "vehicles.id", "vehicle id " + std::to_string(v.id) + " used twice");
       }
       v.params = params;
+      v.payload_kg = g["payload"].as<double>();
+      v.params.mass += v.payload_kg;
+      v.tag = g["tag"].as<std::string>();
       v.start_position = p0 + Eigen::Vector3d((i / side) * spacing, (i % side) * spacing, 0);
       v.start_yaw = g["yaw"].as<double>();
-      if (g["wind"]) {
-        v.wind.speed = g["wind"]["speed"].as<double>();
-        v.wind.direction = g["wind"]["direction"].as<double>();
-        v.wind.turbulence_w20 = g["wind"]["turbulence_w20"].as<double>();
-      }
+      if (g["wind"]) v.wind = dynamics::wind_from(g["wind"]);
       if (g["faults"]) {
         for (const YAML::Node& f : g["faults"]) v.faults.push_back(dynamics::rotor_fault_from(f));
       }
@@ -119,10 +117,9 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       vehicles_.back().sim->set_command({u, u, u, u});
     }
     vehicles_.back().faults = spec.faults;
-    if (spec.wind.speed > 0 || spec.wind.turbulence_w20 > 0) {
-      vehicles_.back().turbulence = std::make_unique<dynamics::DrydenTurbulence>(
-          spec.wind, derive_seed(config.seed ^ 0x57494E44ull, spec.id));
-    }
+    // Always there, even in still air, so that a scenario can change the wind.
+    vehicles_.back().turbulence = std::make_unique<dynamics::DrydenTurbulence>(
+        spec.wind, derive_seed(config.seed ^ 0x57494E44ull, spec.id));
     if (!spec.faults.empty()) vehicles_.back().sim->set_faults(dynamics::FaultSchedule(spec.faults));
   }
 }
@@ -156,12 +153,17 @@ bool Plant::add_fault(std::size_t slot, const dynamics::RotorFault& fault) {
   return fault.onset_s >= to_s(now_ns_);
 }
 
+void Plant::set_wind(std::size_t slot, const dynamics::WindParams& wind) {
+  vehicles_[slot].turbulence->set_params(wind);
+}
+
 void Plant::start() {
   for (Vehicle& v : vehicles_) {
     out_.on_event(v.id, 0, EventKind::kSpawned, 0.0, "");
     dynamics::RigidBodyState s = v.sim->state();
     s.battery_voltage = v.battery.open_circuit_voltage();  // nothing drawn yet
     s.battery_current = 0.0;
+    s.wind = v.sim->wind();
     out_.on_state(v.id, 0, s);
   }
   out_.on_states_done(0);
@@ -189,7 +191,7 @@ void Plant::step() {
   const std::uint64_t end = now_ns_ + control_period_ns_;
   for (Vehicle& v : vehicles_) {
     if (v.sim->crashed()) continue;
-    if (v.turbulence) {
+    {
       // Wind held over the control step, like the commands.
       const dynamics::RigidBodyState& s = v.sim->state();
       const double airspeed = (s.velocity - v.sim->wind()).norm();
@@ -208,6 +210,7 @@ void Plant::step() {
     dynamics::RigidBodyState s = v.sim->state();
     s.battery_voltage = v.battery.voltage();
     s.battery_current = v.battery.current();
+    s.wind = v.sim->wind();
     out_.on_state(v.id, end, s);
   }
   while (next_imu_ns_ <= end) next_imu_ns_ += imu_period_ns_;
@@ -222,6 +225,7 @@ void Plant::finish() {
     s.phase = dynamics::Phase::kFinished;
     s.battery_voltage = v.battery.voltage();
     s.battery_current = v.battery.current();
+    s.wind = v.sim->wind();
     out_.on_state(v.id, now_ns_, s);
     out_.on_event(v.id, now_ns_, EventKind::kFinished, 0.0, "");
   }

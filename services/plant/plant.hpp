@@ -29,7 +29,9 @@ struct VehicleSpec {
   Eigen::Vector3d start_position{0, 0, 0};  // NED [m], on the ground (z = 0) or above
   double start_yaw = 0.0;                   // [rad]
   std::vector<dynamics::RotorFault> faults; // rotor faults of this flight
-  dynamics::WindParams wind{};               // steady wind and turbulence
+  dynamics::WindParams wind{};               // steady wind, turbulence and gusts
+  double payload_kg = 0.0;                   // carried at the centre of gravity: adds mass only
+  std::string tag;                           // free text recorded with the flight
 };
 
 struct PlantConfig {
@@ -89,7 +91,13 @@ class Plant {
   // Adds a rotor fault to vehicle `slot` (between steps). Returns false if its
   // onset has already passed: it then acts from now on.
   bool add_fault(std::size_t slot, const dynamics::RotorFault& fault);
+  // Replaces vehicle `slot`'s wind (steady, turbulence, gusts) from the next step
+  // on; the turbulence filters keep their state, so the change has no jump beyond
+  // the one asked for.
+  void set_wind(std::size_t slot, const dynamics::WindParams& wind);
   const dynamics::VehicleSimulator& simulator(std::size_t slot) const noexcept { return *vehicles_[slot].sim; }
+  const VehicleSpec& spec(std::size_t slot) const noexcept { return config_.vehicles[slot]; }
+  const PlantConfig& config() const noexcept { return config_; }
   // Ground truth of vehicle `slot` at t_ns: the fault condition active then.
   dynamics::FaultLabel label(std::size_t slot, std::uint64_t t_ns) const noexcept {
     return vehicles_[slot].sim->label(static_cast<double>(t_ns) * 1e-9);
@@ -102,7 +110,7 @@ class Plant {
     dynamics::ImuModel imu;
     std::uint64_t imu_seq = 0;
     std::vector<dynamics::RotorFault> faults;
-    std::unique_ptr<dynamics::DrydenTurbulence> turbulence;  // null in still air
+    std::unique_ptr<dynamics::DrydenTurbulence> turbulence;  // steady wind, turbulence, gusts
     dynamics::Battery battery{};
   };
   void emit_contact_events(Vehicle& v);

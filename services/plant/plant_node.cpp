@@ -50,12 +50,29 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   truth_writer_ = participant_->writer<rotorguard::GroundTruth>(dds::stream::kGroundTruth, stream_profile, &truth_readers_);
   batch_writer_ = participant_->writer<rotorguard::StateBatch>(dds::stream::kStateBatch, dds::profile::kCommandWriter);
   event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
+  // Recorders get the whole step in one sample; keep-all reliable in lockstep, so
+  // a slow recorder slows the run down instead of losing samples.
+  record_writer_ = participant_->writer<rotorguard::RecordBatch>(dds::stream::kRecordStep, stream_profile, &record_readers_);
+  flight_writer_ = participant_->writer<rotorguard::FlightInfo>(dds::stream::kRecordFlight, dds::profile::kLatchedWriter);
   plant_ = std::make_unique<Plant>(config_, *this);
   commands_.resize(plant_->size());
-  // One plant process per id on a domain: its pid tells its batches apart.
-  plant_id_ = static_cast<std::uint32_t>(::getpid());
+  // One plant process per id on a domain: its pid, unless told, tells its batches apart.
+  plant_id_ = options.plant_id != 0 ? options.plant_id : static_cast<std::uint32_t>(::getpid());
   batch_msg_.plant_id(plant_id_);
   batch_msg_.states().reserve(plant_->size());
+  record_msg_.plant_id(plant_id_);
+  const std::size_t imu_per_step =
+      static_cast<std::size_t>(std::ceil(config.imu_rate_hz / config.control_rate_hz)) + 1;
+  record_msg_.imu().reserve(plant_->size() * imu_per_step);
+  record_msg_.truth().reserve(plant_->size() * imu_per_step);
+  record_msg_.states().reserve(plant_->size());
+  record_msg_.commands().reserve(plant_->size());
+  wind_reader_ = participant_->reader<rotorguard::WindCommand>(
+      dds::stream::kWindCommand, dds::profile::kLatchedReader,
+      [this](const rotorguard::WindCommand& c, const dds::fdds::SampleInfo&) { on_wind(c); });
+  manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
+      dds::stream::kScenario, dds::profile::kLatchedReader,
+      [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) { on_manifest(m); });
   fault_reader_ = participant_->reader<rotorguard::FaultCommand>(
       dds::stream::kFaultCommand, dds::profile::kLatchedReader,
       [this](const rotorguard::FaultCommand& c, const dds::fdds::SampleInfo&) { on_fault(c); });
@@ -91,8 +108,69 @@ void PlantNode::on_command_batch(const rotorguard::CommandBatch& batch) {
 void PlantNode::on_fault(const rotorguard::FaultCommand& cmd) {
   std::lock_guard<std::mutex> lock(mu_);
   if (!seen_faults_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;  // a repeat
-  scenario_events_ = cmd.event_count();
   if (plant_->slot_of(cmd.vehicle_id())) pending_faults_.push_back(cmd);
+}
+
+void PlantNode::on_wind(const rotorguard::WindCommand& cmd) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!seen_winds_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;
+  if (plant_->slot_of(cmd.vehicle_id())) pending_winds_.push_back(cmd);
+}
+
+void PlantNode::on_manifest(const rotorguard::ScenarioManifest& m) {
+  std::lock_guard<std::mutex> lock(mu_);
+  manifest_ = m;
+}
+
+bool PlantNode::scenario_complete() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return manifest_ && seen_faults_.size() >= manifest_->fault_events() && seen_winds_.size() >= manifest_->wind_events();
+}
+
+// Wind changes act from the first step that starts at or after their time.
+void PlantNode::apply_winds() {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto it = pending_winds_.begin(); it != pending_winds_.end();) {
+    if (it->at_ns() > plant_->now_ns()) {
+      ++it;
+      continue;
+    }
+    dynamics::WindParams w;
+    w.speed = it->speed();
+    w.direction = it->direction();
+    w.turbulence_w20 = it->turbulence_w20();
+    for (const rotorguard::Gust& g : it->gusts()) {
+      w.gusts.push_back({g.onset(), g.duration(), g.amplitude(), g.direction(), g.down()});
+    }
+    plant_->set_wind(*plant_->slot_of(it->vehicle_id()), w);
+    spdlog::info("t={:.3f}s vehicle {}: wind {:.1f} m/s from {:.0f} deg, turbulence W20 {:.1f} m/s, {} gust(s)",
+                 ns_to_s(plant_->now_ns()), it->vehicle_id(), w.speed, w.direction * 180 / M_PI, w.turbulence_w20,
+                 w.gusts.size());
+    it = pending_winds_.erase(it);
+  }
+}
+
+void PlantNode::publish_flights() {
+  for (std::size_t i = 0; i < plant_->size(); ++i) {
+    const VehicleSpec& v = plant_->spec(i);
+    rotorguard::FlightInfo f;
+    f.vehicle_id(v.id);
+    f.plant_id(plant_id_);
+    f.run_seed(config_.seed);
+    f.model(v.params.name);
+    f.mass(v.params.mass);
+    f.payload(v.payload_kg);
+    f.wind_speed(v.wind.speed);
+    f.wind_direction(v.wind.direction);
+    f.turbulence_w20(v.wind.turbulence_w20);
+    f.gusts(static_cast<std::uint32_t>(v.wind.gusts.size()));
+    f.start_position({v.start_position.x(), v.start_position.y(), v.start_position.z()});
+    f.duration(config_.duration_s);
+    f.control_rate(config_.control_rate_hz);
+    f.imu_rate(config_.imu_rate_hz);
+    f.tag(v.tag);
+    if (!flight_writer_.write(f)) ++write_failures_;
+  }
 }
 
 // Between steps, on the plant's thread: the integrator never sees a fault
@@ -133,25 +211,49 @@ void PlantNode::on_states_done(std::uint64_t stamp_ns) {
   batch_msg_.stamp_ns(stamp_ns);
   const auto t0 = std::chrono::steady_clock::now();
   if (!batch_writer_.write(batch_msg_)) ++write_failures_;
+  if (recording_) {
+    record_msg_.step(record_step_);
+    record_msg_.stamp_ns(stamp_ns);
+    record_msg_.states() = batch_msg_.states();  // capacity reserved: no allocation
+    if (record_writer_.write(record_msg_)) {
+      ++record_batches_;
+    } else {
+      ++write_failures_;
+    }
+  }
   publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   batch_msg_.states().clear();
+  begin_record_step();
+}
+
+// Decided once per step, so that a recorder gets whole steps only.
+void PlantNode::begin_record_step() {
+  ++record_step_;
+  record_msg_.imu().clear();
+  record_msg_.truth().clear();
+  record_msg_.states().clear();
+  record_msg_.commands().clear();
+  recording_ = record_readers_.readers() > 0;
 }
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
                        const dynamics::ImuReading& r, const dynamics::FaultLabel& label) {
   ++imu_published_;
-  if (truth_readers_.readers() > 0) {
+  const bool truth_heard = truth_readers_.readers() > 0;
+  if (truth_heard || recording_) {
     truth_msg_.vehicle_id(vehicle_id);
     truth_msg_.stamp_ns(stamp_ns);
     truth_msg_.seq(seq);
     truth_msg_.condition(static_cast<rotorguard::FaultCondition>(static_cast<int>(label.condition)));
     truth_msg_.rotor(static_cast<std::uint8_t>(label.rotor));
     truth_msg_.severity(label.severity);
-    if (!truth_writer_.write(truth_msg_)) ++write_failures_;
+    if (truth_heard && !truth_writer_.write(truth_msg_)) ++write_failures_;
+    if (recording_) record_msg_.truth().push_back(truth_msg_);
   }
   // Nobody subscribed: skip serialisation. A reader that joins later gets the
   // samples from then on, as it would from any volatile writer.
-  if (imu_readers_.readers() == 0) {
+  const bool imu_heard = imu_readers_.readers() > 0;
+  if (!imu_heard && !recording_) {
     ++imu_unheard_;
     return;
   }
@@ -160,6 +262,8 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
   imu_msg_.seq(seq);
   imu_msg_.gyro({r.gyro.x(), r.gyro.y(), r.gyro.z()});
   imu_msg_.specific_force({r.specific_force.x(), r.specific_force.y(), r.specific_force.z()});
+  if (recording_) record_msg_.imu().push_back(imu_msg_);
+  if (!imu_heard) return;
   const auto t0 = std::chrono::steady_clock::now();
   if (!imu_writer_.write(imu_msg_)) ++write_failures_;
   publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -176,6 +280,7 @@ void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const
   state_msg_.phase(to_idl(s.phase));
   state_msg_.battery_voltage(s.battery_voltage);
   state_msg_.battery_current(s.battery_current);
+  state_msg_.wind_velocity({s.wind.x(), s.wind.y(), s.wind.z()});
   batch_msg_.states().push_back(state_msg_);  // capacity reserved: no allocation
   if (state_readers_.readers() == 0) return;
   const auto t0 = std::chrono::steady_clock::now();
@@ -212,6 +317,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   stats.sim_seconds = ns_to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
   stats.imu_unheard = imu_unheard_;
+  stats.record_batches = record_batches_;
   stats.crashed = plant_->size() - plant_->flying_count();
   if (write_failures_ > 0) spdlog::warn("{} samples could not be written", write_failures_);
   // Give reliable readers a moment to acknowledge the last samples, then drop the
@@ -222,7 +328,17 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   state_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   event_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   truth_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  flight_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  // A recorder holds the run's data: give it as long as a lockstep peer, unless
+  // the run was stopped (a dead recorder would hold the exit up).
+  const double ack_wait_s = stop.load() ? 2.0 : config_.peer_timeout_s;
+  if (record_batches_ > 0 &&
+      record_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(ack_wait_s)) !=
+          ReturnCode_t::RETCODE_OK) {
+    spdlog::warn("not every recorder acknowledged the last steps within {:.1f} s", ack_wait_s);
+  }
   std::size_t removed = 0;
+  record_writer_.raw()->clear_history(&removed);
   imu_writer_.raw()->clear_history(&removed);
   truth_writer_.raw()->clear_history(&removed);
   state_writer_.raw()->clear_history(&removed);
@@ -260,8 +376,16 @@ bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool
 
 void PlantNode::apply_commands() {
   std::lock_guard<std::mutex> lock(mu_);
+  rotorguard::MotorCommand held;
+  held.stamp_ns(plant_->now_ns());
   for (std::size_t i = 0; i < commands_.size(); ++i) {
-    if (commands_[i].valid) plant_->set_command(i, commands_[i].u);
+    if (!commands_[i].valid) continue;
+    plant_->set_command(i, commands_[i].u);
+    if (recording_ && plant_->flying(i)) {
+      held.vehicle_id(plant_->id(i));
+      held.command(commands_[i].u);
+      record_msg_.commands().push_back(held);
+    }
   }
 }
 
@@ -278,33 +402,39 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
         dds::topic_name(dds::stream::kCommandBatch)));
   }
   const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers,
-            truth_readers = options_.wait_truth_readers;
+            truth_readers = options_.wait_truth_readers, recorders = options_.wait_recorders;
   if (!dds::wait_until([&] {
         return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers &&
-               truth_writer_.matched() >= truth_readers;
+               truth_writer_.matched() >= truth_readers && record_writer_.matched() >= recorders;
       }, timeout, &stop)) {
     if (stop.load()) return;
     throw std::runtime_error(fmt::format(
-        "lockstep: expected {} reader(s) of {}, {} of {} and {} of {} on DDS domain {}, found {}, {} and {} within "
-        "{:.1f} s",
+        "lockstep: expected {} reader(s) of {}, {} of {}, {} of {} and {} of {} on DDS domain {}, found {}, {}, {} "
+        "and {} within {:.1f} s",
         imu_readers, dds::topic_name(dds::stream::kImu), state_readers, dds::topic_name(dds::stream::kState),
-        truth_readers, dds::topic_name(dds::stream::kGroundTruth), participant_->domain_id(), imu_writer_.matched(),
-        state_writer_.matched(), truth_writer_.matched(), config_.peer_timeout_s));
+        truth_readers, dds::topic_name(dds::stream::kGroundTruth), recorders, dds::topic_name(dds::stream::kRecordStep),
+        participant_->domain_id(), imu_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
+        record_writer_.matched(), config_.peer_timeout_s));
   }
-  if (options_.wait_injector &&
-      !dds::wait_until([&] {
-        std::lock_guard<std::mutex> lock(mu_);
-        return scenario_events_ > 0 && seen_faults_.size() >= scenario_events_;
-      }, timeout, &stop)) {
+  if (options_.wait_injector && !dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
     if (stop.load()) return;
-    throw std::runtime_error(fmt::format("lockstep: no complete fault scenario on {} within {:.1f} s",
-                                         dds::topic_name(dds::stream::kFaultCommand), config_.peer_timeout_s));
+    std::lock_guard<std::mutex> lock(mu_);
+    throw std::runtime_error(
+        manifest_ ? fmt::format("lockstep: scenario '{}' incomplete within {:.1f} s: {} of {} fault and {} of {} wind events",
+                                manifest_->name(), config_.peer_timeout_s, seen_faults_.size(), manifest_->fault_events(),
+                                seen_winds_.size(), manifest_->wind_events())
+                  : fmt::format("lockstep: no fault injector's manifest on {} within {:.1f} s",
+                                dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
   }
   apply_faults();
+  apply_winds();
   spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
                config_.duration_s, config_.control_rate_hz, config_.imu_rate_hz);
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
+  publish_flights();
+  record_step_ = 0;
+  recording_ = record_readers_.readers() > 0;
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
@@ -312,6 +442,7 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
     const auto t1 = clock::now();
     apply_commands();
     apply_faults();
+    apply_winds();
     plant_->step();
     stats.wait_seconds += std::chrono::duration<double>(t1 - t0).count();
     stats.step_seconds += std::chrono::duration<double>(clock::now() - t1).count();
@@ -328,11 +459,15 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   bool warned = false;
+  publish_flights();
+  record_step_ = 0;
+  recording_ = record_readers_.readers() > 0;
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
     apply_commands();  // hold the last command received, whatever its stamp
     apply_faults();
+    apply_winds();
     plant_->step();
     ++stats.steps;
     log_status();

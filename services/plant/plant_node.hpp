@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -19,6 +20,8 @@ namespace rotorguard::plant {
 
 struct PlantNodeOptions {
   dds::ParticipantOptions dds;
+  // Tells this plant's batches apart from other plants' on the domain; 0: the pid.
+  std::uint32_t plant_id = 0;
   double status_period_s = 1.0;   // log a line per vehicle every this much sim time (0: off)
   std::size_t status_vehicles = 4;  // at most this many vehicles in the status log
   // Lockstep: before the first step also wait for this many readers of imu and of
@@ -26,8 +29,11 @@ struct PlantNodeOptions {
   int wait_imu_readers = 0;
   int wait_state_readers = 0;
   int wait_truth_readers = 0;
+  // Lockstep: ... and this many recorders (readers of rotorguard/record/step).
+  int wait_recorders = 0;
   // Lockstep: before the first step, wait until a fault injector's whole scenario
-  // (every event of it) has arrived, so that a run with faults is deterministic.
+  // (its manifest and every fault and wind event of it) has arrived, so that a
+  // run with faults is deterministic.
   bool wait_injector = false;
 };
 
@@ -37,6 +43,7 @@ struct RunStats {
   double wall_seconds = 0;
   std::uint64_t imu_samples = 0;
   std::uint64_t imu_unheard = 0;  // IMU samples not serialised: no reader was matched
+  std::uint64_t record_batches = 0;  // RecordBatch samples written (0: no recorder)
   std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
   std::size_t crashed = 0;
   // Where the wall time of the stepping loop went (the profile of issue 2):
@@ -63,7 +70,13 @@ class PlantNode : public PlantOutput {
  private:
   void on_command_batch(const rotorguard::CommandBatch& batch);
   void on_fault(const rotorguard::FaultCommand& cmd);
+  void on_wind(const rotorguard::WindCommand& cmd);
+  void on_manifest(const rotorguard::ScenarioManifest& m);
+  bool scenario_complete();
   void apply_faults();
+  void apply_winds();
+  void publish_flights();
+  void begin_record_step();
   // Sends the step's StateBatch: every state of a step goes out as one sample.
   void on_states_done(std::uint64_t stamp_ns) override;
   void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
@@ -74,15 +87,19 @@ class PlantNode : public PlantOutput {
 
   PlantConfig config_;
   PlantNodeOptions options_;
-  dds::MatchCounter imu_readers_, state_readers_, truth_readers_;  // must outlive participant_
+  dds::MatchCounter imu_readers_, state_readers_, truth_readers_, record_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::ImuSample> imu_writer_;
   dds::Writer<rotorguard::VehicleState> state_writer_;
   dds::Writer<rotorguard::GroundTruth> truth_writer_;
   dds::Writer<rotorguard::VehicleEvent> event_writer_;
   dds::Writer<rotorguard::StateBatch> batch_writer_;
+  dds::Writer<rotorguard::RecordBatch> record_writer_;
+  dds::Writer<rotorguard::FlightInfo> flight_writer_;
   std::unique_ptr<dds::Reader<rotorguard::CommandBatch>> command_reader_;
   std::unique_ptr<dds::Reader<rotorguard::FaultCommand>> fault_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::WindCommand>> wind_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
   std::unique_ptr<Plant> plant_;
 
   struct CommandSlot {
@@ -98,7 +115,9 @@ class PlantNode : public PlantOutput {
   // last one arrives, not once per command.
   std::vector<rotorguard::FaultCommand> pending_faults_;  // guarded by mu_
   std::set<std::pair<std::uint32_t, std::uint32_t>> seen_faults_;  // (vehicle, event), guarded by mu_
-  std::uint32_t scenario_events_ = 0;                      // guarded by mu_
+  std::vector<rotorguard::WindCommand> pending_winds_;              // guarded by mu_
+  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_winds_;   // guarded by mu_
+  std::optional<rotorguard::ScenarioManifest> manifest_;            // guarded by mu_
   std::uint64_t awaited_stamp_ns_ = 0;
   std::size_t outstanding_ = 0;
 
@@ -106,6 +125,10 @@ class PlantNode : public PlantOutput {
   rotorguard::VehicleState state_msg_;
   rotorguard::GroundTruth truth_msg_;
   rotorguard::StateBatch batch_msg_;  // states of the current step, sent as one sample
+  rotorguard::RecordBatch record_msg_;  // everything of the current step, for recorders
+  bool recording_ = false;              // a recorder is matched: fill record_msg_ this step
+  std::uint64_t record_step_ = 0;
+  std::uint64_t record_batches_ = 0;
   std::uint32_t plant_id_;
   std::uint64_t imu_published_ = 0;
   std::uint64_t imu_unheard_ = 0;

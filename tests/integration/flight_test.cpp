@@ -13,6 +13,7 @@
 #include <array>
 #include <thread>
 #include <fstream>
+#include "jsonl.hpp"
 #include "process.hpp"
 
 namespace rotorguard::testing {
@@ -40,15 +41,6 @@ struct Observed {
   std::map<std::uint32_t, std::vector<StateRow>> states;
   std::map<std::uint32_t, std::vector<ImuRow>> imu;
 };
-
-template <class F>
-void each_line(const std::string& path, F f) {
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty()) f(nlohmann::json::parse(line));
-  }
-}
 
 Observed read_observed(const std::string& state_file, const std::string& imu_file) {
   Observed o;
@@ -352,14 +344,26 @@ TEST(Flight, LateJoiningPlantGetsTheInjectorsScenario) {
 }
 
 TEST(Flight, InjectorRefusesABadScenarioWithFileLineAndKey) {
-  TempDir dir;
-  const std::string scenario = dir.file(
-      "scenario.yaml", "events:\n  - {vehicle: 1, fault: {condition: abrupt, rotor: 5, severity: 0.2, onset: 3.0}}\n");
-  Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", "50"}, dir.path("injector.log"));
-  const ExitStatus st = injector.wait(std::chrono::seconds(20));
-  ASSERT_FALSE(st.timed_out);
-  EXPECT_EQ(st.code, 1);
-  EXPECT_NE(injector.log().find(scenario + ":2: events[0].fault.rotor:"), std::string::npos) << injector.log();
+  struct Case {
+    const char* fault;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"{condition: abrupt, rotor: 5, severity: 0.2, onset: 3.0}", "events[0].fault.rotor:"},
+      {"{condition: abrupt, rotor: 2, severity: -0.1, onset: 3.0}", "events[0].fault.severity:"},
+      {"{condition: melted, rotor: 2, severity: 0.2, onset: 3.0}", "events[0].fault.condition:"},
+  };
+  for (const Case& c : cases) {
+    TempDir dir;
+    const std::string scenario =
+        dir.file("scenario.yaml", std::string("events:\n  - {vehicle: 1, fault: ") + c.fault + "}\n");
+    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", "50"},
+                   dir.path("injector.log"));
+    const ExitStatus st = injector.wait(std::chrono::seconds(20));
+    ASSERT_FALSE(st.timed_out);
+    EXPECT_EQ(st.code, 1) << c.fault;
+    EXPECT_NE(injector.log().find(scenario + ":2: " + c.key), std::string::npos) << injector.log();
+  }
 }
 
 }  // namespace

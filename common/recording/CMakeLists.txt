@@ -1,0 +1,5 @@
+add_library(rotorguard_recording STATIC recording.cpp)
+rotorguard_target(rotorguard_recording)
+target_include_directories(rotorguard_recording PUBLIC ${CMAKE_SOURCE_DIR}/common)
+target_link_libraries(rotorguard_recording PUBLIC rotorguard_idl rotorguard_dynamics SQLiteCpp nlohmann_json::nlohmann_json)
+rotorguard_gtest(recording_test SOURCES tests/recording_test.cpp LIBS rotorguard_recording)

@@ -1,0 +1,379 @@
+#include "recording/recording.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <stdexcept>
+
+#include "dynamics/rotor_fault.hpp"
+
+namespace rotorguard::recording {
+namespace {
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
+CREATE TABLE flights(
+  flight INTEGER PRIMARY KEY, plant_id INTEGER, seed INTEGER, model TEXT, mass REAL, payload REAL,
+  wind_speed REAL, wind_direction REAL, turbulence_w20 REAL, gusts INTEGER,
+  start_n REAL, start_e REAL, start_d REAL, duration REAL, control_rate REAL, imu_rate REAL, tag TEXT,
+  scenario TEXT, label TEXT NOT NULL DEFAULT 'hover', gains TEXT, gains_at REAL,
+  outcome TEXT NOT NULL DEFAULT 'unknown', end_time REAL, impact_speed REAL, detail TEXT);
+CREATE TABLE imu(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
+  gyro_x REAL, gyro_y REAL, gyro_z REAL, accel_x REAL, accel_y REAL, accel_z REAL);
+CREATE TABLE ground_truth(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
+  condition TEXT, rotor INTEGER, severity REAL);
+CREATE TABLE state(flight INTEGER, stamp_ns INTEGER,
+  position_n REAL, position_e REAL, position_d REAL, velocity_n REAL, velocity_e REAL, velocity_d REAL,
+  qw REAL, qx REAL, qy REAL, qz REAL, p REAL, q REAL, r REAL,
+  rotor_speed_1 REAL, rotor_speed_2 REAL, rotor_speed_3 REAL, rotor_speed_4 REAL,
+  phase TEXT, battery_voltage REAL, battery_current REAL, wind_n REAL, wind_e REAL, wind_d REAL);
+CREATE TABLE motor_command(flight INTEGER, stamp_ns INTEGER, u1 REAL, u2 REAL, u3 REAL, u4 REAL);
+CREATE TABLE events(flight INTEGER, stamp_ns INTEGER, kind TEXT, impact_speed REAL, detail TEXT);
+CREATE TABLE faults(flight INTEGER, event_id INTEGER, condition TEXT, rotor INTEGER, severity REAL,
+  onset REAL, duration REAL, ramp REAL, vibration_force REAL, dropout_mean REAL, seed INTEGER,
+  PRIMARY KEY(flight, event_id));
+CREATE TABLE gain_switches(flight INTEGER, event_id INTEGER, at REAL, name TEXT, gains_yaml TEXT,
+  PRIMARY KEY(flight, event_id));
+CREATE TABLE wind_changes(flight INTEGER, event_id INTEGER, at REAL, speed REAL, direction REAL,
+  turbulence_w20 REAL, gusts TEXT, PRIMARY KEY(flight, event_id));
+CREATE TABLE scenarios(injector_id INTEGER PRIMARY KEY, name TEXT, seed INTEGER,
+  fault_events INTEGER, gain_events INTEGER, wind_events INTEGER);
+CREATE TABLE commits(id INTEGER PRIMARY KEY, wall_time TEXT, imu INTEGER, ground_truth INTEGER, state INTEGER,
+  motor_command INTEGER, last_stamp_ns INTEGER);
+)sql";
+
+constexpr const char* kIndices = R"sql(
+CREATE INDEX IF NOT EXISTS imu_by_flight ON imu(flight, seq);
+CREATE INDEX IF NOT EXISTS ground_truth_by_flight ON ground_truth(flight, seq);
+CREATE INDEX IF NOT EXISTS state_by_flight ON state(flight, stamp_ns);
+CREATE INDEX IF NOT EXISTS motor_command_by_flight ON motor_command(flight, stamp_ns);
+)sql";
+
+const char* phase_name(rotorguard::FlightPhase p) {
+  switch (p) {
+    case rotorguard::PHASE_LANDED: return "landed";
+    case rotorguard::PHASE_AIRBORNE: return "airborne";
+    case rotorguard::PHASE_CRASHED: return "crashed";
+    case rotorguard::PHASE_FINISHED: return "finished";
+  }
+  return "?";
+}
+
+const char* event_name(rotorguard::VehicleEventKind k) {
+  switch (k) {
+    case rotorguard::EVENT_SPAWNED: return "spawned";
+    case rotorguard::EVENT_TOOK_OFF: return "took_off";
+    case rotorguard::EVENT_LANDED: return "landed";
+    case rotorguard::EVENT_CRASHED: return "crashed";
+    case rotorguard::EVENT_FINISHED: return "finished";
+  }
+  return "?";
+}
+
+const char* condition(rotorguard::FaultCondition c) {
+  return dynamics::condition_name(static_cast<dynamics::FaultCondition>(static_cast<int>(c)));
+}
+
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+double ns_to_s(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
+std::int64_t i64(std::uint64_t v) { return static_cast<std::int64_t>(v); }
+
+}  // namespace
+
+RecordingWriter::RecordingWriter(const std::string& path, const std::string& recorder) : path_(path) {
+  if (std::filesystem::exists(path)) {
+    throw std::runtime_error(path + ": exists; a recording is never overwritten (choose another --out)");
+  }
+  db_ = std::make_unique<SQLite::Database>(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  db_->exec("PRAGMA journal_mode=WAL");
+  // WAL with synchronous=NORMAL: a committed transaction survives the process
+  // being killed; only a power cut can lose the last ones, never the file.
+  db_->exec("PRAGMA synchronous=NORMAL");
+  {
+    SQLite::Transaction tx(*db_);
+    db_->exec(kSchema);
+    SQLite::Statement meta(*db_, "INSERT INTO meta VALUES(?, ?)");
+    for (const auto& [k, v] : {std::pair<std::string, std::string>{"format", std::to_string(kFormatVersion)},
+                               {"created", now_utc()}, {"recorder", recorder}, {"complete", "0"}}) {
+      meta.bind(1, k);
+      meta.bind(2, v);
+      meta.exec();
+      meta.reset();
+    }
+    tx.commit();
+  }
+  auto prep = [&](const char* sql) { return std::make_unique<SQLite::Statement>(*db_, sql); };
+  imu_ = prep("INSERT INTO imu VALUES(?,?,?,?,?,?,?,?,?)");
+  truth_ = prep("INSERT INTO ground_truth VALUES(?,?,?,?,?,?)");
+  state_ = prep("INSERT INTO state VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
+  event_ = prep("INSERT INTO events VALUES(?,?,?,?,?)");
+  fault_ = prep("INSERT OR REPLACE INTO faults VALUES(?,?,?,?,?,?,?,?,?,?,?)");
+  gain_ = prep("INSERT OR REPLACE INTO gain_switches VALUES(?,?,?,?,?)");
+  wind_ = prep("INSERT OR REPLACE INTO wind_changes VALUES(?,?,?,?,?,?,?)");
+  scenario_ = prep("INSERT OR REPLACE INTO scenarios VALUES(?,?,?,?,?,?)");
+  flight_new_ = prep("INSERT OR IGNORE INTO flights(flight) VALUES(?)");
+  flight_info_ = prep(
+      "UPDATE flights SET plant_id=?2, seed=?3, model=?4, mass=?5, payload=?6, wind_speed=?7, wind_direction=?8, "
+      "turbulence_w20=?9, gusts=?10, start_n=?11, start_e=?12, start_d=?13, duration=?14, control_rate=?15, "
+      "imu_rate=?16, tag=?17 WHERE flight=?1");
+  // The flight's label is its first fault's (by onset).
+  flight_label_ = prep(
+      "UPDATE flights SET label=(SELECT CASE WHEN condition='hover' THEN 'hover' ELSE "
+      "'rotor ' || rotor || ' ' || replace(condition, '_', ' ') END FROM faults WHERE flight=?1 "
+      "ORDER BY onset, event_id LIMIT 1) WHERE flight=?1");
+  flight_gains_ = prep(
+      "UPDATE flights SET gains=(SELECT name FROM gain_switches WHERE flight=?1 ORDER BY at LIMIT 1), "
+      "gains_at=(SELECT min(at) FROM gain_switches WHERE flight=?1) WHERE flight=?1");
+  flight_outcome_ = prep("UPDATE flights SET outcome=?2, end_time=?3, impact_speed=?4, detail=?5 WHERE flight=?1");
+  flight_scenario_ = prep("UPDATE flights SET scenario=?1 WHERE scenario IS NULL");
+  commit_ = prep("INSERT INTO commits(wall_time, imu, ground_truth, state, motor_command, last_stamp_ns) "
+                 "VALUES(?,?,?,?,?,?)");
+  tx_ = std::make_unique<SQLite::Transaction>(*db_);
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (closed_) return;
+  try {
+    close();
+  } catch (...) {
+    // A destructor must not throw; what was committed stays in the file.
+  }
+}
+
+void RecordingWriter::ensure_flight(std::uint32_t id) {
+  flight_new_->bind(1, static_cast<std::int64_t>(id));
+  flight_new_->exec();
+  flight_new_->reset();
+}
+
+void RecordingWriter::add(const rotorguard::RecordBatch& b) {
+  for (const rotorguard::ImuSample& s : b.imu()) {
+    SQLite::Statement& q = *imu_;
+    q.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
+    q.bind(2, i64(s.seq()));
+    q.bind(3, i64(s.stamp_ns()));
+    for (int i = 0; i < 3; ++i) q.bind(4 + i, s.gyro()[i]);
+    for (int i = 0; i < 3; ++i) q.bind(7 + i, s.specific_force()[i]);
+    q.exec();
+    q.reset();
+  }
+  for (const rotorguard::GroundTruth& t : b.truth()) {
+    SQLite::Statement& q = *truth_;
+    q.bind(1, static_cast<std::int64_t>(t.vehicle_id()));
+    q.bind(2, i64(t.seq()));
+    q.bind(3, i64(t.stamp_ns()));
+    q.bind(4, condition(t.condition()));
+    q.bind(5, static_cast<int>(t.rotor()));
+    q.bind(6, t.severity());
+    q.exec();
+    q.reset();
+  }
+  for (const rotorguard::VehicleState& s : b.states()) {
+    SQLite::Statement& q = *state_;
+    q.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
+    q.bind(2, i64(s.stamp_ns()));
+    int k = 3;
+    for (double v : s.position()) q.bind(k++, v);
+    for (double v : s.velocity()) q.bind(k++, v);
+    for (double v : s.attitude()) q.bind(k++, v);
+    for (double v : s.angular_velocity()) q.bind(k++, v);
+    for (double v : s.rotor_speed()) q.bind(k++, v);
+    q.bind(k++, phase_name(s.phase()));
+    q.bind(k++, s.battery_voltage());
+    q.bind(k++, s.battery_current());
+    for (double v : s.wind_velocity()) q.bind(k++, v);
+    q.exec();
+    q.reset();
+  }
+  for (const rotorguard::MotorCommand& c : b.commands()) {
+    SQLite::Statement& q = *command_;
+    q.bind(1, static_cast<std::int64_t>(c.vehicle_id()));
+    q.bind(2, i64(c.stamp_ns()));
+    for (int i = 0; i < 4; ++i) q.bind(3 + i, c.command()[i]);
+    q.exec();
+    q.reset();
+  }
+  open_.imu += b.imu().size();
+  open_.ground_truth += b.truth().size();
+  open_.state += b.states().size();
+  open_.motor_command += b.commands().size();
+  last_stamp_ns_ = std::max(last_stamp_ns_, b.stamp_ns());
+}
+
+void RecordingWriter::add(const rotorguard::FlightInfo& f) {
+  ensure_flight(f.vehicle_id());
+  SQLite::Statement& q = *flight_info_;
+  q.bind(1, static_cast<std::int64_t>(f.vehicle_id()));
+  q.bind(2, static_cast<std::int64_t>(f.plant_id()));
+  q.bind(3, i64(f.run_seed()));
+  q.bind(4, f.model());
+  q.bind(5, f.mass());
+  q.bind(6, f.payload());
+  q.bind(7, f.wind_speed());
+  q.bind(8, f.wind_direction());
+  q.bind(9, f.turbulence_w20());
+  q.bind(10, static_cast<std::int64_t>(f.gusts()));
+  for (int i = 0; i < 3; ++i) q.bind(11 + i, f.start_position()[i]);
+  q.bind(14, f.duration());
+  q.bind(15, f.control_rate());
+  q.bind(16, f.imu_rate());
+  q.bind(17, f.tag());
+  q.exec();
+  q.reset();
+}
+
+void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
+  ensure_flight(e.vehicle_id());
+  SQLite::Statement& q = *event_;
+  q.bind(1, static_cast<std::int64_t>(e.vehicle_id()));
+  q.bind(2, i64(e.stamp_ns()));
+  q.bind(3, event_name(e.kind()));
+  q.bind(4, e.impact_speed());
+  q.bind(5, e.detail());
+  q.exec();
+  q.reset();
+  const bool crashed = e.kind() == rotorguard::EVENT_CRASHED;
+  if (crashed || e.kind() == rotorguard::EVENT_FINISHED) {
+    SQLite::Statement& o = *flight_outcome_;
+    o.bind(1, static_cast<std::int64_t>(e.vehicle_id()));
+    o.bind(2, crashed ? "crashed" : "finished");
+    o.bind(3, ns_to_s(e.stamp_ns()));
+    o.bind(4, e.impact_speed());
+    o.bind(5, e.detail());
+    o.exec();
+    o.reset();
+  }
+}
+
+void RecordingWriter::add(const rotorguard::FaultCommand& f) {
+  ensure_flight(f.vehicle_id());
+  SQLite::Statement& q = *fault_;
+  q.bind(1, static_cast<std::int64_t>(f.vehicle_id()));
+  q.bind(2, static_cast<std::int64_t>(f.event_id()));
+  q.bind(3, condition(f.condition()));
+  q.bind(4, static_cast<int>(f.rotor()));
+  q.bind(5, f.severity());
+  q.bind(6, ns_to_s(f.onset_ns()));
+  q.bind(7, ns_to_s(f.duration_ns()));
+  q.bind(8, f.ramp_s());
+  q.bind(9, f.vibration_force());
+  q.bind(10, f.dropout_mean_s());
+  q.bind(11, i64(f.seed()));
+  q.exec();
+  q.reset();
+  flight_label_->bind(1, static_cast<std::int64_t>(f.vehicle_id()));
+  flight_label_->exec();
+  flight_label_->reset();
+}
+
+void RecordingWriter::add(const rotorguard::GainCommand& g) {
+  ensure_flight(g.vehicle_id());
+  SQLite::Statement& q = *gain_;
+  q.bind(1, static_cast<std::int64_t>(g.vehicle_id()));
+  q.bind(2, static_cast<std::int64_t>(g.event_id()));
+  q.bind(3, ns_to_s(g.at_ns()));
+  q.bind(4, g.name());
+  q.bind(5, g.gains_yaml());
+  q.exec();
+  q.reset();
+  flight_gains_->bind(1, static_cast<std::int64_t>(g.vehicle_id()));
+  flight_gains_->exec();
+  flight_gains_->reset();
+}
+
+void RecordingWriter::add(const rotorguard::WindCommand& w) {
+  ensure_flight(w.vehicle_id());
+  nlohmann::json gusts = nlohmann::json::array();
+  for (const rotorguard::Gust& g : w.gusts()) {
+    gusts.push_back({{"onset", g.onset()}, {"duration", g.duration()}, {"amplitude", g.amplitude()},
+                     {"direction", g.direction()}, {"down", g.down()}});
+  }
+  SQLite::Statement& q = *wind_;
+  q.bind(1, static_cast<std::int64_t>(w.vehicle_id()));
+  q.bind(2, static_cast<std::int64_t>(w.event_id()));
+  q.bind(3, ns_to_s(w.at_ns()));
+  q.bind(4, w.speed());
+  q.bind(5, w.direction());
+  q.bind(6, w.turbulence_w20());
+  q.bind(7, gusts.dump());
+  q.exec();
+  q.reset();
+}
+
+void RecordingWriter::add(const rotorguard::ScenarioManifest& m) {
+  SQLite::Statement& q = *scenario_;
+  q.bind(1, static_cast<std::int64_t>(m.injector_id()));
+  q.bind(2, m.name());
+  q.bind(3, i64(m.seed()));
+  q.bind(4, static_cast<std::int64_t>(m.fault_events()));
+  q.bind(5, static_cast<std::int64_t>(m.gain_events()));
+  q.bind(6, static_cast<std::int64_t>(m.wind_events()));
+  q.exec();
+  q.reset();
+  flight_scenario_->bind(1, m.name());
+  flight_scenario_->exec();
+  flight_scenario_->reset();
+}
+
+void RecordingWriter::commit() {
+  // Flights seen before the manifest arrived get its name too.
+  SQLite::Statement& c = *commit_;
+  c.bind(1, now_utc());
+  c.bind(2, i64(open_.imu));
+  c.bind(3, i64(open_.ground_truth));
+  c.bind(4, i64(open_.state));
+  c.bind(5, i64(open_.motor_command));
+  c.bind(6, i64(last_stamp_ns_));
+  c.exec();
+  c.reset();
+  tx_->commit();
+  ++commits_;
+  total_.imu += open_.imu;
+  total_.ground_truth += open_.ground_truth;
+  total_.state += open_.state;
+  total_.motor_command += open_.motor_command;
+  open_ = {};
+  tx_ = std::make_unique<SQLite::Transaction>(*db_);
+}
+
+void RecordingWriter::close() {
+  if (closed_) return;
+  commit();
+  tx_.reset();  // the empty transaction just opened rolls back
+  // Flights of a scenario that arrived after their rows: name them now.
+  db_->exec("UPDATE flights SET scenario=(SELECT name FROM scenarios ORDER BY injector_id LIMIT 1) "
+            "WHERE scenario IS NULL AND EXISTS(SELECT 1 FROM scenarios)");
+  db_->exec(kIndices);
+  db_->exec("UPDATE meta SET value='1' WHERE key='complete'");
+  db_->exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  closed_ = true;
+}
+
+std::unique_ptr<SQLite::Database> open_recording(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such recording");
+  std::unique_ptr<SQLite::Database> db;
+  try {
+    db = std::make_unique<SQLite::Database>(path, SQLite::OPEN_READONLY);
+    SQLite::Statement q(*db, "SELECT value FROM meta WHERE key='format'");
+    if (!q.executeStep()) throw std::runtime_error("no format entry in its meta table");
+    const int format = std::stoi(q.getColumn(0).getString());
+    if (format > kFormatVersion) {
+      throw std::runtime_error("format " + std::to_string(format) + " is newer than this build reads (" +
+                               std::to_string(kFormatVersion) + ")");
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": not a rotorguard recording (" + e.what() + ")");
+  }
+  return db;
+}
+
+}  // namespace rotorguard::recording

@@ -1,0 +1,92 @@
+// A recording: one SQLite file (WAL) per run with a flights table and one table
+// per stream. The writer takes the IDL samples as they come off DDS; the file is
+// usable at every committed transaction, so a recorder killed mid-run leaves a
+// valid file that holds every batch it committed (the commits table lists them).
+//
+// Tables (flight = vehicle_id; one recording is one run, vehicle ids are unique):
+//   meta(key, value)                       format, created, complete, recorder
+//   flights(flight, plant_id, seed, model, mass, payload, wind_speed, wind_direction,
+//           turbulence_w20, gusts, start_n, start_e, start_d, duration, control_rate,
+//           imu_rate, tag, scenario, label, gains, gains_at, outcome, end_time,
+//           impact_speed, detail)
+//   imu(flight, seq, stamp_ns, gyro_x..z, accel_x..z)          body FRD, SI
+//   ground_truth(flight, seq, stamp_ns, condition, rotor, severity)
+//   state(flight, stamp_ns, position_n/e/d, velocity_n/e/d, qw, qx, qy, qz, p, q, r,
+//         rotor_speed_1..4, phase, battery_voltage, battery_current, wind_n/e/d)
+//   motor_command(flight, stamp_ns, u1..u4)
+//   events(flight, stamp_ns, kind, impact_speed, detail)
+//   faults(flight, event_id, condition, rotor, severity, onset, duration, ramp,
+//          vibration_force, dropout_mean, seed)
+//   gain_switches(flight, event_id, at, name, gains_yaml)
+//   wind_changes(flight, event_id, at, speed, direction, turbulence_w20, gusts)
+//   scenarios(injector_id, name, seed, fault_events, gain_events, wind_events)
+//   commits(id, wall_time, imu, ground_truth, state, motor_command, last_stamp_ns)
+// Times in seconds (REAL) where they are settings, integer ns where they stamp samples.
+#pragma once
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "Record.h"
+#include "Scenario.h"
+#include "FaultCommand.h"
+#include "GainCommand.h"
+#include "VehicleEvent.h"
+
+namespace rotorguard::recording {
+
+inline constexpr int kFormatVersion = 1;
+
+struct RowCounts {
+  std::uint64_t imu = 0, ground_truth = 0, state = 0, motor_command = 0;
+  std::uint64_t total() const noexcept { return imu + ground_truth + state + motor_command; }
+};
+
+class RecordingWriter {
+ public:
+  // Creates the file; refuses one that exists (a recording is never overwritten
+  // or appended to). Opens the first transaction.
+  explicit RecordingWriter(const std::string& path, const std::string& recorder = "rotorguard-recorder");
+  ~RecordingWriter();
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  void add(const rotorguard::RecordBatch& batch);
+  void add(const rotorguard::FlightInfo& flight);
+  void add(const rotorguard::VehicleEvent& event);
+  void add(const rotorguard::FaultCommand& fault);
+  void add(const rotorguard::GainCommand& gains);
+  void add(const rotorguard::WindCommand& wind);
+  void add(const rotorguard::ScenarioManifest& manifest);
+
+  // Ends the open transaction with its commits row and opens the next one.
+  void commit();
+  // Commits, builds the indices and marks the recording complete.
+  void close();
+
+  const RowCounts& rows() const noexcept { return total_; }
+  std::uint64_t commits() const noexcept { return commits_; }
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  void ensure_flight(std::uint32_t id);
+
+  std::string path_;
+  std::unique_ptr<SQLite::Database> db_;
+  std::unique_ptr<SQLite::Transaction> tx_;
+  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, command_, event_, fault_, gain_, wind_, scenario_,
+      flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_;
+  RowCounts open_{}, total_{};
+  std::uint64_t last_stamp_ns_ = 0;
+  std::uint64_t commits_ = 0;
+  bool closed_ = false;
+};
+
+// Opens a recording read-only; throws std::runtime_error naming the file if it
+// is not one (no such file, not SQLite, no flights table, newer format).
+std::unique_ptr<SQLite::Database> open_recording(const std::string& path);
+
+}  // namespace rotorguard::recording

@@ -1,0 +1,306 @@
+#include "fault_injector/campaign.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "util/app.hpp"
+
+namespace rotorguard::fault_injector {
+
+using config::Schema;
+using dynamics::FaultCondition;
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+const char* const kConditionKeys[6] = {"hover", "stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
+
+YAML::Node pair(double lo, double hi) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  n.push_back(lo);
+  n.push_back(hi);
+  return n;
+}
+
+Schema range(const std::string& unit, double min, double max, const std::string& doc) {
+  return Schema::Vector(2, unit, min, max, doc + " [lo, hi], drawn uniformly");
+}
+
+// Uniform in [0, 1) from the top 53 bits: the same on every standard library,
+// unlike std::uniform_real_distribution.
+double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double draw(std::mt19937_64& rng, const Range& r) { return r.lo + (r.hi - r.lo) * unit(rng); }
+bool chance(std::mt19937_64& rng, double p) { return p > 0 && unit(rng) < p; }
+
+}  // namespace
+
+Schema campaign_schema() {
+  Schema labels = Schema::Map("weights of the conditions; a fault condition's weight is spread over `rotors`");
+  for (const char* k : kConditionKeys) labels.optional(k, Schema::Number("", 0, 1e6, "weight"), YAML::Node(1.0));
+  Schema severity = Schema::Map("severity range per condition (rotor_fault.hpp)");
+  const double sev[6][2] = {{0, 0}, {0.1, 0.4}, {0.15, 0.6}, {0.3, 1.0}, {0.1, 0.4}, {1, 1}};
+  for (int c = 1; c < 6; ++c) {
+    severity.optional(kConditionKeys[c], range("", 0, 1, "severity"), pair(sev[c][0], sev[c][1]));
+  }
+  Schema fault = Schema::Map("how faults are drawn")
+                     .optional("onset", range("s", 0, 1e6, "onset"), pair(10, 40))
+                     .optional("duration", range("s", 0, 1e6, "duration, 0 = to the end"), pair(0, 0))
+                     .optional("severity", severity, YAML::Node(YAML::NodeType::Map))
+                     .optional("ramp", range("s", 0.01, 1e4, "stabilize ramp time"), pair(3, 10))
+                     .optional("vibration_force", range("N", 0, 100, "destabilize imbalance force"), pair(1, 3))
+                     .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1));
+  Schema gain_switch = Schema::Map("the paper's controller fault: switch to another gain set")
+                           .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
+                           .optional("file", Schema::Path(true, "gains YAML switched to"))
+                           .optional("at", range("s", 0, 1e6, "switch time; absent: at the fault's onset"));
+  Schema gusts = Schema::Map("1-cosine gusts")
+                     .optional("probability", Schema::Number("", 0, 1, "share of the flights with one gust"), YAML::Node(0.0))
+                     .optional("at", range("s", 0, 1e6, "onset"), pair(5, 50))
+                     .optional("amplitude", range("m/s", 0, 40, "peak"), pair(1, 5))
+                     .optional("duration", range("s", 0.05, 600, "length"), pair(0.5, 3));
+  Schema change = Schema::Map("a mid-flight wind change, redrawn from the same ranges")
+                      .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
+                      .optional("at", range("s", 0, 1e6, "time of the change"), pair(10, 50));
+  Schema strong = Schema::Map("nominal flights in strong turbulence")
+                      .optional("share_of_hover", Schema::Number("", 0, 1, "share of the hover flights"), YAML::Node(0.0))
+                      .optional("turbulence_w20", range("m/s", 0, 40, "W20"), pair(10, 15));
+  Schema wind = Schema::Map("steady wind, Dryden turbulence and gusts")
+                    .optional("speed", range("m/s", 0, 40, "mean wind"), pair(0, 0))
+                    .optional("direction", range("rad", -7, 7, "blowing from"), pair(0, kTwoPi))
+                    .optional("turbulence_w20", range("m/s", 0, 40, "wind at 20 ft"), pair(0, 0))
+                    .optional("strong_turbulence", strong, YAML::Node(YAML::NodeType::Map))
+                    .optional("gusts", gusts, YAML::Node(YAML::NodeType::Map))
+                    .optional("change", change, YAML::Node(YAML::NodeType::Map));
+  Schema kinds = Schema::Map("weights of the mission kinds")
+                     .optional("hover", Schema::Number("", 0, 1e6, "hold the take-off point"), YAML::Node(1.0))
+                     .optional("random", Schema::Number("", 0, 1e6, "random waypoints"), YAML::Node(1.0));
+  Schema mission = Schema::Map("how missions are drawn")
+                       .optional("kinds", kinds, YAML::Node(YAML::NodeType::Map))
+                       .optional("altitude", range("m", 0, 1e4, "take-off altitude above the start"), pair(5, 10))
+                       .optional("box", Schema::Number("m", 0, 1e4, "random missions: half-width around the start"), YAML::Node(10.0))
+                       .optional("speed", range("m/s", 0.05, 30, "segment speed"), pair(0.5, 3))
+                       .optional("waypoints", Schema::Integer(1, 1000, "random missions: waypoints"), YAML::Node(5));
+  YAML::Node rotors(YAML::NodeType::Sequence);
+  for (int r = 1; r <= 4; ++r) rotors.push_back(r);
+  return Schema::Map("campaign spec")
+      .optional("name", Schema::String("campaign name"), YAML::Node("campaign"))
+      .optional("description", Schema::String("free text"), YAML::Node(""))
+      .required("flights", Schema::Integer(1, 1000000, "flights to fly"))
+      .optional("duration", Schema::Number("s", 1, 1e5, "simulated time per flight"), YAML::Node(60.0))
+      .optional("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), YAML::Node(250.0))
+      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU rate"), YAML::Node(500.0))
+      .optional("vehicle", Schema::Path(true, "vehicle YAML"))
+      .optional("gains", Schema::Path(true, "gain set before any switch"))
+      .optional("vehicles_per_plant", Schema::Integer(0, 4096, "0: flights spread over `jobs` plants"), YAML::Node(0))
+      .optional("jobs", Schema::Integer(0, 256, "plant+controller pairs at once; 0: one per core"), YAML::Node(0))
+      .optional("start_altitude", Schema::Number("m", 0, 1e4, "> 0: spawn airborne this high"), YAML::Node(0.0))
+      .optional("spacing", Schema::Number("m", 0.5, 1e4, "grid spacing of a plant's vehicles"), YAML::Node(20.0))
+      .optional("first_vehicle_id", Schema::Integer(1, 4000000000LL, "id of the first flight"), YAML::Node(1))
+      .optional("labels", labels, YAML::Node(YAML::NodeType::Map))
+      .optional("rotors", Schema::List(Schema::Integer(1, 4, "rotor 1-4"), 1, 4, "rotors faults may hit"), rotors)
+      .optional("fault", fault, YAML::Node(YAML::NodeType::Map))
+      .optional("gain_switch", gain_switch, YAML::Node(YAML::NodeType::Map))
+      .optional("wind", wind, YAML::Node(YAML::NodeType::Map))
+      .optional("payload", range("kg", 0, 100, "payload at the centre of gravity"), pair(0, 0))
+      .optional("mission", mission, YAML::Node(YAML::NodeType::Map));
+}
+
+CampaignSpec load_campaign(const std::string& path) {
+  const config::Document doc = config::load(path, campaign_schema());
+  const YAML::Node& r = doc.root;
+  auto rng_of = [&](const YAML::Node& n, const std::string& key) {
+    Range x{n[0].as<double>(), n[1].as<double>()};
+    if (x.lo > x.hi) throw doc.error_at(n, key, "range [lo, hi] has lo > hi");
+    return x;
+  };
+  CampaignSpec s;
+  s.name = r["name"].as<std::string>();
+  s.description = r["description"].as<std::string>();
+  s.flights = r["flights"].as<int>();
+  s.duration_s = r["duration"].as<double>();
+  s.control_rate_hz = r["control_rate"].as<double>();
+  s.imu_rate_hz = r["imu_rate"].as<double>();
+  s.vehicle_path = r["vehicle"] ? r["vehicle"].as<std::string>() : util::resolve_shipped("config/vehicles/iris.yaml");
+  s.gains_path = r["gains"] ? r["gains"].as<std::string>() : util::resolve_shipped("config/gains/paper_table1.yaml");
+  s.vehicles_per_plant = r["vehicles_per_plant"].as<int>();
+  s.jobs = r["jobs"].as<int>();
+  s.start_altitude = r["start_altitude"].as<double>();
+  s.spacing = r["spacing"].as<double>();
+  s.first_vehicle_id = r["first_vehicle_id"].as<std::uint32_t>();
+  double total = 0;
+  for (int c = 0; c < 6; ++c) total += s.weights[c] = r["labels"][kConditionKeys[c]].as<double>();
+  if (total <= 0) throw doc.error_at(r["labels"], "labels", "every weight is 0: no flight to draw");
+  s.rotors.clear();
+  for (const YAML::Node& n : r["rotors"]) {
+    const int k = n.as<int>();
+    if (std::find(s.rotors.begin(), s.rotors.end(), k) != s.rotors.end()) {
+      throw doc.error_at(n, "rotors", "rotor " + std::to_string(k) + " listed twice");
+    }
+    s.rotors.push_back(k);
+  }
+  const YAML::Node f = r["fault"];
+  s.onset = rng_of(f["onset"], "fault.onset");
+  s.fault_duration = rng_of(f["duration"], "fault.duration");
+  for (int c = 1; c < 6; ++c) {
+    s.severity[c] = rng_of(f["severity"][kConditionKeys[c]], std::string("fault.severity.") + kConditionKeys[c]);
+  }
+  s.ramp = rng_of(f["ramp"], "fault.ramp");
+  s.vibration_force = rng_of(f["vibration_force"], "fault.vibration_force");
+  s.dropout_mean = rng_of(f["dropout_mean"], "fault.dropout_mean");
+  const YAML::Node g = r["gain_switch"];
+  s.gain_switch_probability = g["probability"].as<double>();
+  if (g["file"]) s.gain_switch_path = g["file"].as<std::string>();
+  if (s.gain_switch_probability > 0 && s.gain_switch_path.empty()) {
+    throw doc.error_at(g, "gain_switch.file", "a gain switch probability > 0 needs a gains file");
+  }
+  if (g["at"]) s.gain_switch_at = rng_of(g["at"], "gain_switch.at");
+  const YAML::Node w = r["wind"];
+  s.wind_speed = rng_of(w["speed"], "wind.speed");
+  s.wind_direction = rng_of(w["direction"], "wind.direction");
+  s.turbulence_w20 = rng_of(w["turbulence_w20"], "wind.turbulence_w20");
+  s.strong_turbulence_share = w["strong_turbulence"]["share_of_hover"].as<double>();
+  s.strong_turbulence_w20 = rng_of(w["strong_turbulence"]["turbulence_w20"], "wind.strong_turbulence.turbulence_w20");
+  s.gust_probability = w["gusts"]["probability"].as<double>();
+  s.gust_at = rng_of(w["gusts"]["at"], "wind.gusts.at");
+  s.gust_amplitude = rng_of(w["gusts"]["amplitude"], "wind.gusts.amplitude");
+  s.gust_duration = rng_of(w["gusts"]["duration"], "wind.gusts.duration");
+  s.wind_change_probability = w["change"]["probability"].as<double>();
+  s.wind_change_at = rng_of(w["change"]["at"], "wind.change.at");
+  s.payload = rng_of(r["payload"], "payload");
+  const YAML::Node m = r["mission"];
+  s.mission_hover_weight = m["kinds"]["hover"].as<double>();
+  s.mission_random_weight = m["kinds"]["random"].as<double>();
+  if (s.mission_hover_weight + s.mission_random_weight <= 0) {
+    throw doc.error_at(m["kinds"], "mission.kinds", "every mission weight is 0");
+  }
+  s.altitude = rng_of(m["altitude"], "mission.altitude");
+  s.mission_box = m["box"].as<double>();
+  s.mission_speed = rng_of(m["speed"], "mission.speed");
+  s.mission_waypoints = m["waypoints"].as<int>();
+  return s;
+}
+
+std::string FlightPlan::label() const { return dynamics::label_name(condition, rotor); }
+
+std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t seed) {
+  // The labels, in balance: (condition, rotor) with weights.
+  struct Label {
+    FaultCondition condition;
+    int rotor;
+    double weight;
+  };
+  std::vector<Label> labels;
+  if (spec.weights[0] > 0) labels.push_back({FaultCondition::kHover, 0, spec.weights[0]});
+  for (int c = 1; c < 6; ++c) {
+    if (spec.weights[c] <= 0) continue;
+    for (int k : spec.rotors) {
+      labels.push_back({static_cast<FaultCondition>(c), k, spec.weights[c] / static_cast<double>(spec.rotors.size())});
+    }
+  }
+  double total = 0;
+  for (const Label& l : labels) total += l.weight;
+  // Largest remainder: floor shares, then the biggest fractions get one more.
+  std::vector<int> count(labels.size());
+  std::vector<std::pair<double, std::size_t>> rest;
+  int assigned = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const double exact = spec.flights * labels[i].weight / total;
+    count[i] = static_cast<int>(std::floor(exact));
+    assigned += count[i];
+    rest.emplace_back(exact - count[i], i);
+  }
+  std::stable_sort(rest.begin(), rest.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t j = 0; assigned < spec.flights; ++j, ++assigned) ++count[rest[j % rest.size()].second];
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < labels.size(); ++i) order.insert(order.end(), count[i], i);
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);  // Fisher-Yates
+
+  auto draw_wind = [&](std::mt19937_64& g, double w20) {
+    dynamics::WindParams w;
+    w.speed = draw(g, spec.wind_speed);
+    w.direction = draw(g, spec.wind_direction);
+    w.turbulence_w20 = w20 >= 0 ? w20 : draw(g, spec.turbulence_w20);
+    return w;
+  };
+
+  std::vector<FlightPlan> flights;
+  flights.reserve(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const Label& l = labels[order[i]];
+    FlightPlan p;
+    p.vehicle_id = spec.first_vehicle_id + static_cast<std::uint32_t>(i);
+    p.seed = rng();
+    std::mt19937_64 g(p.seed);  // one stream per flight: its draws do not shift the others'
+    p.condition = l.condition;
+    p.rotor = l.rotor;
+    const double onset = draw(g, spec.onset);
+    if (l.condition != FaultCondition::kHover) {
+      dynamics::RotorFault f;
+      f.condition = l.condition;
+      f.rotor = l.rotor;
+      f.severity = draw(g, spec.severity[static_cast<int>(l.condition)]);
+      f.onset_s = onset;
+      f.duration_s = draw(g, spec.fault_duration);
+      f.ramp_s = draw(g, spec.ramp);
+      f.vibration_force = draw(g, spec.vibration_force);
+      f.dropout_mean_s = draw(g, spec.dropout_mean);
+      f.seed = g() | 1;
+      p.fault = f;
+    }
+    if (chance(g, spec.gain_switch_probability)) {
+      const double at = spec.gain_switch_at ? draw(g, *spec.gain_switch_at) : onset;
+      p.gains = gain_switch_from_file(p.vehicle_id, at, spec.gain_switch_path);
+    }
+    const bool strong = l.condition == FaultCondition::kHover && chance(g, spec.strong_turbulence_share);
+    p.wind = draw_wind(g, strong ? draw(g, spec.strong_turbulence_w20) : -1.0);
+    if (chance(g, spec.gust_probability)) {
+      dynamics::WindParams::Gust gust;
+      gust.onset = draw(g, spec.gust_at);
+      gust.amplitude = draw(g, spec.gust_amplitude);
+      gust.duration = draw(g, spec.gust_duration);
+      gust.direction = draw(g, spec.wind_direction);
+      p.wind.gusts.push_back(gust);
+    }
+    if (chance(g, spec.wind_change_probability)) {
+      WindChange c;
+      c.vehicle_id = p.vehicle_id;
+      c.at_s = draw(g, spec.wind_change_at);
+      c.wind = draw_wind(g, strong ? p.wind.turbulence_w20 : -1.0);
+      c.wind.gusts = p.wind.gusts;  // gusts are absolute in time: a change keeps them
+      p.wind_change = c;
+    }
+    p.payload_kg = draw(g, spec.payload);
+    const double hover_share = spec.mission_hover_weight / (spec.mission_hover_weight + spec.mission_random_weight);
+    const bool hover = unit(g) < hover_share;
+    p.mission_kind = hover ? "hover" : "random";
+    p.mission.type = hover ? control::MissionType::kHover : control::MissionType::kRandom;
+    p.mission.altitude_m = spec.start_altitude > 0 ? 0.0 : draw(g, spec.altitude);
+    p.mission.random.seed = g();
+    p.mission.random.count = spec.mission_waypoints;
+    p.mission.random.box_m = spec.mission_box;
+    p.mission.random.min_alt = spec.start_altitude > 0 ? 0.0 : p.mission.altitude_m * 0.5;
+    p.mission.random.max_alt = spec.start_altitude > 0 ? 5.0 : p.mission.altitude_m * 1.5;
+    p.mission.random.min_speed = spec.mission_speed.lo;
+    p.mission.random.max_speed = std::max(spec.mission_speed.hi, spec.mission_speed.lo);
+    p.start = Eigen::Vector3d(0, 0, -spec.start_altitude);
+    flights.push_back(std::move(p));
+  }
+  return flights;
+}
+
+Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& name, std::uint64_t seed) {
+  Scenario s;
+  s.name = name;
+  s.seed = seed;
+  for (const FlightPlan& p : flights) {
+    if (p.fault) s.events.push_back({p.vehicle_id, *p.fault});
+    if (p.gains) s.gains.push_back(*p.gains);
+    if (p.wind_change) s.winds.push_back(*p.wind_change);
+  }
+  return s;
+}
+
+}  // namespace rotorguard::fault_injector

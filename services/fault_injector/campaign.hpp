@@ -1,0 +1,110 @@
+// A campaign spec: how to draw N randomised, labelled flights (mission, wind,
+// payload, fault condition, rotor, severity, onset, seed) from one seed. The
+// fault injector plays the drawn scenario (rotorguard-fault-injector --campaign),
+// and rotorguard-campaign flies it with the real services. Presets live in
+// config/campaigns/.
+//
+// Labels are assigned in balance, not drawn: the flights are split over the
+// enabled labels in proportion to their weights (largest remainder), then
+// shuffled with the seed. A "condition" weight is spread evenly over `rotors`, so
+// with every weight 1 and four rotors the 21 labels of DESIGN.md come out equal.
+// Every other quantity is drawn uniformly from its [lo, hi] range.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/schema.hpp"
+#include "control/mission.hpp"
+#include "dynamics/rotor_fault.hpp"
+#include "dynamics/wind.hpp"
+#include "fault_injector/scenario.hpp"
+
+namespace rotorguard::fault_injector {
+
+struct Range {
+  double lo = 0, hi = 0;
+};
+
+struct CampaignSpec {
+  std::string name = "campaign";
+  std::string description;
+  int flights = 10;
+  double duration_s = 60.0;
+  double control_rate_hz = 250.0;
+  double imu_rate_hz = 500.0;
+  std::string vehicle_path;       // vehicle YAML (resolved)
+  std::string gains_path;         // the controllers' gain set before any switch (resolved)
+  int vehicles_per_plant = 0;     // 0: spread the flights over `jobs` plants
+  int jobs = 0;                   // plant+controller pairs flying at once; 0: one per core
+  double start_altitude = 0.0;    // > 0: spawn airborne this high, missions start there
+  double spacing = 20.0;          // grid spacing of the vehicles of a plant [m]
+  std::uint32_t first_vehicle_id = 1;
+
+  std::array<double, 6> weights{1, 1, 1, 1, 1, 1};  // by dynamics::FaultCondition
+  std::vector<int> rotors{1, 2, 3, 4};
+
+  Range onset{10, 40};
+  Range fault_duration{0, 0};     // 0: to the end of the flight
+  std::array<Range, 6> severity{};  // by condition (hover unused)
+  Range ramp{3, 10};
+  Range vibration_force{1, 3};
+  Range dropout_mean{0.02, 0.1};
+
+  double gain_switch_probability = 0.0;
+  std::string gain_switch_path;   // resolved
+  std::optional<Range> gain_switch_at;  // none: at the fault's onset (hover: a draw from `onset`)
+
+  Range wind_speed{0, 0};
+  Range wind_direction{0, 6.283185307179586};
+  Range turbulence_w20{0, 0};
+  double strong_turbulence_share = 0.0;  // of the hover flights, flown in...
+  Range strong_turbulence_w20{10, 15};   // ...this turbulence instead
+  double gust_probability = 0.0;
+  Range gust_at{5, 50};
+  Range gust_amplitude{1, 5};
+  Range gust_duration{0.5, 3};
+  double wind_change_probability = 0.0;
+  Range wind_change_at{10, 50};
+
+  Range payload{0, 0};
+
+  double mission_hover_weight = 1.0;
+  double mission_random_weight = 1.0;
+  Range altitude{5, 10};          // take-off altitude above the start (ground starts)
+  double mission_box = 10.0;      // random missions: half-width around the start [m]
+  Range mission_speed{0.5, 3.0};
+  int mission_waypoints = 5;
+};
+
+config::Schema campaign_schema();
+// Throws config::ConfigError "file:line: key: what".
+CampaignSpec load_campaign(const std::string& path);
+
+struct FlightPlan {
+  std::uint32_t vehicle_id = 1;
+  std::uint64_t seed = 1;              // the flight's own seed (IMU noise, wind, missions)
+  dynamics::FaultCondition condition = dynamics::FaultCondition::kHover;
+  int rotor = 0;                       // 0 for hover
+  std::optional<dynamics::RotorFault> fault;
+  std::optional<GainSwitch> gains;     // a switch to gain_switch_path
+  dynamics::WindParams wind;
+  std::optional<WindChange> wind_change;
+  double payload_kg = 0.0;
+  control::MissionConfig mission;
+  std::string mission_kind;            // "hover" or "random"
+  Eigen::Vector3d start{0, 0, 0};      // NED, before the plant's grid offset
+  // The label DESIGN.md writes: "hover", "rotor 2 failure", ...
+  std::string label() const;
+};
+
+// The flights of spec drawn from seed: the same spec and seed give the same
+// flights on every machine.
+std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t seed);
+// The injector's part of the flights: faults, gain switches and wind changes.
+Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& name, std::uint64_t seed);
+
+}  // namespace rotorguard::fault_injector

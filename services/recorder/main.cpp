@@ -1,0 +1,38 @@
+// rotorguard-recorder: records a run into one SQLite file.
+#include <spdlog/spdlog.h>
+
+#include "recorder/recorder_node.hpp"
+#include "util/app.hpp"
+
+using namespace rotorguard;
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-recorder: subscribes to a run's rotorguard/record/step (every IMU sample, ground-truth "
+               "label, state and motor command, one sample per plant and step), rotorguard/record/flight, "
+               "rotorguard/vehicle_event and the fault injector's topics, and writes them into one SQLite file (WAL, "
+               "batched transactions): a flights table and one table per stream. In lockstep it loses nothing: when "
+               "it falls behind, the run waits. Stop it with SIGINT or SIGTERM; it then drains, commits and closes. "
+               "Killed harder, the file keeps every committed batch."};
+  util::CommonOptions common;
+  util::add_common_options(app, common);
+  recorder::RecorderOptions options;
+  app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
+  app.add_option("--commit-interval", options.commit_interval_s, "Wall time between commits [s]")
+      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+  app.add_option("--max-queue", options.max_queue, "Samples queued for the writer before DDS is held back")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
+  rotorguard::dds::add_dds_options(app, options.dds);
+  return util::run_main(app, argc, argv, [&] {
+    util::init_logging("recorder", common.log_level);
+    auto& stop = util::install_stop_signals();
+    rotorguard::dds::resolve_domain(options.dds);
+    options.dds.name = "rotorguard-recorder";
+    recorder::RecorderNode node(options);
+    const recorder::RecorderStats s = node.run(stop);
+    spdlog::info("done: {} step batches ({} steps missing), {} IMU, {} ground-truth, {} state, {} motor-command rows in "
+                 "{} commits; queue peaked at {}, DDS held back {:.2f} s",
+                 s.batches, s.step_gaps, s.rows.imu, s.rows.ground_truth, s.rows.state, s.rows.motor_command, s.commits,
+                 s.max_queue, s.blocked_s);
+    return s.step_gaps == 0 ? 0 : 3;
+  });
+}

@@ -1,0 +1,138 @@
+#include "recorder/recorder_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+namespace rotorguard::recorder {
+namespace {
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+RecorderNode::RecorderNode(const RecorderOptions& options) : options_(options), writer_(options.out) {
+  thread_ = std::thread([this] { write_loop(); });
+  participant_ = std::make_unique<dds::Participant>(options.dds);
+  auto on = [this](auto tag) {
+    using T = decltype(tag);
+    return [this](const T& s, const dds::fdds::SampleInfo&) { enqueue(s); };
+  };
+  step_reader_ = participant_->reader<rotorguard::RecordBatch>(dds::stream::kRecordStep,
+                                                               dds::profile::kStreamReaderReliable,
+                                                               on(rotorguard::RecordBatch{}));
+  flight_reader_ = participant_->reader<rotorguard::FlightInfo>(dds::stream::kRecordFlight, dds::profile::kLatchedReader,
+                                                                on(rotorguard::FlightInfo{}));
+  event_reader_ = participant_->reader<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
+                                                                 dds::profile::kLatchedReader, on(rotorguard::VehicleEvent{}));
+  fault_reader_ = participant_->reader<rotorguard::FaultCommand>(dds::stream::kFaultCommand,
+                                                                 dds::profile::kLatchedReader, on(rotorguard::FaultCommand{}));
+  gain_reader_ = participant_->reader<rotorguard::GainCommand>(dds::stream::kGainCommand, dds::profile::kLatchedReader,
+                                                               on(rotorguard::GainCommand{}));
+  wind_reader_ = participant_->reader<rotorguard::WindCommand>(dds::stream::kWindCommand, dds::profile::kLatchedReader,
+                                                               on(rotorguard::WindCommand{}));
+  manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
+      dds::stream::kScenario, dds::profile::kLatchedReader, on(rotorguard::ScenarioManifest{}));
+}
+
+RecorderNode::~RecorderNode() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    closing_ = true;
+    done_ = true;
+  }
+  has_room_.notify_all();
+  has_items_.notify_all();
+  participant_.reset();
+  if (thread_.joinable()) thread_.join();
+}
+
+template <class T>
+void RecorderNode::enqueue(const T& sample) {
+  last_arrival_ns_.store(steady_ns(), std::memory_order_relaxed);
+  std::unique_lock<std::mutex> lock(mu_);
+  if (queue_.size() >= options_.max_queue && !closing_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    has_room_.wait(lock, [&] { return queue_.size() < options_.max_queue || closing_; });
+    stats_.blocked_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  queue_.emplace_back(std::in_place_type<T>, sample);
+  stats_.max_queue = std::max(stats_.max_queue, queue_.size());
+  lock.unlock();
+  has_items_.notify_one();
+}
+
+void RecorderNode::write_loop() {
+  using clock = std::chrono::steady_clock;
+  const auto interval = std::chrono::duration_cast<clock::duration>(
+      std::chrono::duration<double>(options_.commit_interval_s));
+  auto next_commit = clock::now() + interval;
+  std::deque<Item> work;
+  for (;;) {
+    bool finished = false;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      has_items_.wait_until(lock, next_commit, [&] { return !queue_.empty() || done_; });
+      work.swap(queue_);
+      finished = done_ && work.empty();
+    }
+    has_room_.notify_all();
+    for (Item& item : work) {
+      std::visit(
+          [&](auto& s) {
+            using T = std::decay_t<decltype(s)>;
+            if constexpr (std::is_same_v<T, rotorguard::RecordBatch>) {
+              auto [it, fresh] = next_step_.try_emplace(s.plant_id(), s.step());
+              if (!fresh && s.step() > it->second) stats_.step_gaps += s.step() - it->second;
+              it->second = s.step() + 1;
+              ++stats_.batches;
+            }
+            writer_.add(s);
+          },
+          item);
+    }
+    work.clear();
+    if (clock::now() >= next_commit || finished) {
+      writer_.commit();
+      next_commit = clock::now() + interval;
+    }
+    if (finished) return;
+  }
+}
+
+RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
+  spdlog::info("recording DDS domain {} into {}", participant_->domain_id(), writer_.path());
+  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // Stopped: keep taking what DDS still holds (acknowledged samples sit in the
+  // readers' histories until taken) until nothing arrived for drain_quiet_s.
+  const auto quiet_ns = static_cast<std::int64_t>(options_.drain_quiet_s * 1e9);
+  for (;;) {
+    bool empty;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      empty = queue_.empty();
+    }
+    if (empty && steady_ns() - last_arrival_ns_.load(std::memory_order_relaxed) > quiet_ns) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    closing_ = true;
+  }
+  has_room_.notify_all();
+  participant_.reset();  // no callback runs after this
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    done_ = true;
+  }
+  has_items_.notify_all();
+  thread_.join();
+  writer_.close();
+  RecorderStats s = stats_;
+  s.rows = writer_.rows();
+  s.commits = writer_.commits();
+  return s;
+}
+
+}  // namespace rotorguard::recorder

@@ -1,0 +1,81 @@
+// The recorder service: subscribes to a run's record topics (one RecordBatch per
+// plant and step, flights, vehicle events, the injector's faults, gain switches,
+// wind changes and manifest) and writes them into one SQLite recording
+// (common/recording). DDS listener threads only copy samples into a bounded
+// queue; one writer thread inserts them and commits every commit_interval. A
+// full queue blocks the listener, so reliable keep-all DDS pushes back on the
+// plant: in lockstep nothing is lost, the run just slows down.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <variant>
+
+#include "dds/types.hpp"
+#include "recording/recording.hpp"
+
+namespace rotorguard::recorder {
+
+struct RecorderOptions {
+  dds::ParticipantOptions dds;
+  std::string out;                  // the recording to create
+  double commit_interval_s = 0.5;   // wall time between commits
+  std::size_t max_queue = 1024;     // samples waiting for the writer before DDS is held back
+  double drain_quiet_s = 0.3;       // at stop: how long no sample must arrive before closing
+};
+
+struct RecorderStats {
+  std::uint64_t batches = 0;        // RecordBatch samples written
+  std::uint64_t step_gaps = 0;      // steps missing between consecutive batches of a plant
+  recording::RowCounts rows{};
+  std::uint64_t commits = 0;
+  std::size_t max_queue = 0;        // deepest the queue got
+  double blocked_s = 0;             // time DDS listeners waited for room in the queue
+};
+
+class RecorderNode {
+ public:
+  explicit RecorderNode(const RecorderOptions& options);
+  ~RecorderNode();
+
+  // Records until *stop, then drains what DDS still delivers, commits and closes.
+  RecorderStats run(const std::atomic<bool>& stop);
+
+ private:
+  using Item = std::variant<rotorguard::RecordBatch, rotorguard::FlightInfo, rotorguard::VehicleEvent,
+                            rotorguard::FaultCommand, rotorguard::GainCommand, rotorguard::WindCommand,
+                            rotorguard::ScenarioManifest>;
+  template <class T>
+  void enqueue(const T& sample);
+  void write_loop();
+
+  RecorderOptions options_;
+  recording::RecordingWriter writer_;
+  std::mutex mu_;
+  std::condition_variable has_items_, has_room_;
+  std::deque<Item> queue_;          // guarded by mu_
+  bool closing_ = false;            // guarded by mu_: listeners stop blocking
+  bool done_ = false;               // guarded by mu_: the writer thread may finish
+  std::atomic<std::int64_t> last_arrival_ns_{0};
+  RecorderStats stats_;             // writer thread; blocked_s and max_queue under mu_
+  std::map<std::uint32_t, std::uint64_t> next_step_;  // by plant, writer thread
+  std::thread thread_;
+
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Reader<rotorguard::RecordBatch>> step_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::FlightInfo>> flight_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::VehicleEvent>> event_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::FaultCommand>> fault_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::WindCommand>> wind_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
+};
+
+}  // namespace rotorguard::recorder

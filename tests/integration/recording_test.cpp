@@ -1,0 +1,210 @@
+// The recorder as a real process: in lockstep it writes exactly what the plant
+// published (checked against rotorguard-echo processes that watched the same
+// topics, by count and bit for bit), and killed with SIGKILL it leaves a file that
+// opens, passes PRAGMA integrity_check and holds every batch it committed.
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <thread>
+#include <tuple>
+
+#include "jsonl.hpp"
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+std::string plant_yaml(double duration, int count) {
+  return "clock: lockstep\nduration: " + std::to_string(duration) +
+         "\nseed: 3\npeer_timeout: 30\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+         "\n    id: 1\n    count: " + std::to_string(count) +
+         "\n    payload: 0.2\n    wind: {speed: 4.0, direction: 1.0, turbulence_w20: 6.0}\n";
+}
+
+std::string controller_yaml() {
+  return "vehicle: " + source("config/vehicles/iris.yaml") + "\ngains: " + source("config/gains/paper_table1.yaml") +
+         "\nmissions:\n  default: {type: random, altitude_m: 4.0, random: {seed: 9, count: 3}}\n";
+}
+
+std::int64_t scalar(SQLite::Database& db, const std::string& sql) { return db.execAndGet(sql).getInt64(); }
+
+// Removes the shared-memory files a SIGKILLed participant could not: segments
+// (fastdds shm clean finds the zombies) and the port files of `domain`, whose
+// numbers are 7400 + 250 domain + offset (RTPS well-known ports).
+void clean_shm(int domain) {
+  if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
+    // Not fatal: the port files below are removed anyway.
+  }
+  const int lo = 7400 + 250 * domain, hi = lo + 250;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
+    const std::string name = e.path().filename().string();
+    std::smatch m;
+    if (std::regex_match(name, m, std::regex(R"((?:sem\.)?fastrtps_port(\d+)(?:_el|_mutex)?)"))) {
+      const int port = std::stoi(m[1]);
+      if (port >= lo && port < hi) std::filesystem::remove(e.path());
+    }
+  }
+}
+
+using ImuKey = std::pair<std::uint32_t, std::uint64_t>;  // vehicle, seq
+using ImuValue = std::tuple<std::uint64_t, std::array<double, 3>, std::array<double, 3>>;
+
+TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
+  TempDir dir;
+  const std::string d = "56";
+  const std::string rec = dir.path("run.sqlite");
+  const std::string scenario = dir.file(
+      "scenario.yaml", "name: recorded\nevents:\n"
+                       "  - {vehicle: 2, fault: {condition: abrupt, rotor: 4, severity: 0.3, onset: 2.0}}\n");
+  const std::string p = dir.file("plant.yaml", plant_yaml(5.0, 3));
+  const std::string c = dir.file("controller.yaml", controller_yaml());
+  std::string plant_log, recorder_log;
+  {
+    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
+    Child imu({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", dir.path("imu.jsonl")},
+              dir.path("echo-imu.log"));
+    Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
+                dir.path("echo-truth.log"));
+    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.1"},
+                   dir.path("recorder.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-imu-readers",
+                 "1", "--wait-truth-readers", "1", "--wait-recorders", "1", "--wait-injector"},
+                dir.path("plant.log"));
+    const ExitStatus ps = plant.wait(std::chrono::seconds(180));
+    plant_log = plant.log();
+    ASSERT_EQ(ps.code, 0) << plant_log;
+    recorder.signal(SIGINT);
+    const ExitStatus rs = recorder.wait(std::chrono::seconds(30));
+    recorder_log = recorder.log();
+    EXPECT_EQ(rs.code, 0) << recorder_log;
+    for (Child* ch : {&controller, &imu, &truth, &injector}) {
+      ch->signal(SIGINT);
+      EXPECT_EQ(ch->wait(std::chrono::seconds(10)).code, 0) << ch->log();
+    }
+  }
+  // What the echo processes saw on the per-vehicle topics.
+  std::map<ImuKey, ImuValue> echoed;
+  each_line(dir.path("imu.jsonl"), [&](const nlohmann::json& j) {
+    echoed[{j["vehicle_id"], j["seq"]}] = {j["stamp_ns"], j["gyro"], j["specific_force"]};
+  });
+  std::map<ImuKey, std::tuple<std::uint64_t, int, int, double>> echoed_truth;
+  each_line(dir.path("truth.jsonl"), [&](const nlohmann::json& j) {
+    echoed_truth[{j["vehicle_id"], j["seq"]}] = {j["stamp_ns"], j["condition"], j["rotor"], j["severity"]};
+  });
+  ASSERT_EQ(echoed.size(), 3u * 2500u);  // 3 vehicles, 5 s at 500 Hz
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(plant_log, m, std::regex(R"((\d+) IMU samples)"))) << plant_log;
+  EXPECT_EQ(std::stoul(m[1]), echoed.size());
+
+  SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
+  ASSERT_EQ(scalar(db, "SELECT count(*) FROM imu"), static_cast<std::int64_t>(echoed.size()));
+  SQLite::Statement q(db, "SELECT flight, seq, stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu");
+  std::size_t same = 0;
+  while (q.executeStep()) {
+    const ImuKey k{q.getColumn(0).getUInt(), static_cast<std::uint64_t>(q.getColumn(1).getInt64())};
+    const ImuValue v{static_cast<std::uint64_t>(q.getColumn(2).getInt64()),
+                     {q.getColumn(3).getDouble(), q.getColumn(4).getDouble(), q.getColumn(5).getDouble()},
+                     {q.getColumn(6).getDouble(), q.getColumn(7).getDouble(), q.getColumn(8).getDouble()}};
+    auto it = echoed.find(k);
+    if (it != echoed.end() && it->second == v) ++same;
+  }
+  EXPECT_EQ(same, echoed.size()) << "rows that differ from what rotorguard/imu carried";
+  ASSERT_EQ(scalar(db, "SELECT count(*) FROM ground_truth"), static_cast<std::int64_t>(echoed_truth.size()));
+  SQLite::Statement t(db, "SELECT flight, seq, stamp_ns, condition, rotor, severity FROM ground_truth");
+  const std::map<std::string, int> code = {{"hover", 0}, {"abrupt", 2}};
+  std::size_t same_truth = 0;
+  while (t.executeStep()) {
+    const ImuKey k{t.getColumn(0).getUInt(), static_cast<std::uint64_t>(t.getColumn(1).getInt64())};
+    const auto cond = code.find(t.getColumn(3).getString());
+    const std::tuple<std::uint64_t, int, int, double> v{static_cast<std::uint64_t>(t.getColumn(2).getInt64()),
+                                                        cond == code.end() ? -1 : cond->second, t.getColumn(4).getInt(),
+                                                        t.getColumn(5).getDouble()};
+    auto it = echoed_truth.find(k);
+    if (it != echoed_truth.end() && it->second == v) ++same_truth;
+  }
+  EXPECT_EQ(same_truth, echoed_truth.size());
+  // Every control step's state and command of every vehicle: 1250 steps, the
+  // states at t = 0 and the final (finished) ones.
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM state"), 3 * (1250 + 2));
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM motor_command"), 3 * 1250);
+  EXPECT_EQ(scalar(db, "SELECT count(DISTINCT stamp_ns) FROM motor_command"), 1250);
+  // The flights table: what the plant, injector and events said.
+  EXPECT_EQ(db.execAndGet("SELECT label FROM flights WHERE flight=2").getString(), "rotor 4 abrupt");
+  EXPECT_EQ(db.execAndGet("SELECT label FROM flights WHERE flight=1").getString(), "hover");
+  EXPECT_EQ(db.execAndGet("SELECT scenario FROM flights WHERE flight=3").getString(), "recorded");
+  EXPECT_DOUBLE_EQ(db.execAndGet("SELECT payload FROM flights WHERE flight=3").getDouble(), 0.2);
+  EXPECT_DOUBLE_EQ(db.execAndGet("SELECT wind_speed FROM flights WHERE flight=1").getDouble(), 4.0);
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights WHERE outcome='finished'"), 3);
+  // Wind acts: turbulence makes the recorded air velocity vary.
+  EXPECT_GT(db.execAndGet("SELECT max(wind_n) - min(wind_n) FROM state WHERE flight=1").getDouble(), 0.1);
+  EXPECT_NE(recorder_log.find("(0 steps missing)"), std::string::npos) << recorder_log;
+}
+
+TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
+  TempDir dir;
+  const std::string d = "57";
+  const std::string rec = dir.path("killed.sqlite");
+  const std::string p = dir.file("plant.yaml", plant_yaml(60.0, 8));
+  const std::string c = dir.file("controller.yaml", controller_yaml());
+  std::int64_t seen_commits = 0;
+  {
+    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.05"},
+                   dir.path("recorder.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders", "1"},
+                dir.path("plant.log"));
+    // Kill it mid-run, once it has committed a few batches with data.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      try {
+        SQLite::Database peek(rec, SQLite::OPEN_READONLY);
+        seen_commits = scalar(peek, "SELECT count(*) FROM commits WHERE imu > 0");
+      } catch (const std::exception&) {
+        continue;  // not created yet
+      }
+      if (seen_commits >= 5) break;
+    }
+    ASSERT_GE(seen_commits, 5) << recorder.log();
+    recorder.signal(SIGKILL);
+    const ExitStatus rs = recorder.wait(std::chrono::seconds(10));
+    EXPECT_EQ(rs.signal, SIGKILL);
+    plant.signal(SIGTERM);
+    controller.signal(SIGTERM);
+    plant.wait(std::chrono::seconds(60));
+    controller.wait(std::chrono::seconds(20));
+  }
+  clean_shm(57);
+  SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "0");
+  const std::int64_t commits = scalar(db, "SELECT count(*) FROM commits WHERE imu > 0");
+  EXPECT_GE(commits, seen_commits);  // every commit seen before the kill is still there
+  // Exactly the committed rows: each commit row counts what its transaction wrote.
+  for (const char* table : {"imu", "ground_truth", "state", "motor_command"}) {
+    EXPECT_EQ(scalar(db, std::string("SELECT count(*) FROM ") + table),
+              scalar(db, std::string("SELECT coalesce(sum(") + table + "), 0) FROM commits"))
+        << table;
+  }
+  // Whole steps, in order: every vehicle's IMU samples are 0..n-1 with no hole,
+  // and all vehicles stop at the same step.
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM (SELECT flight FROM imu GROUP BY flight HAVING max(seq) + 1 != count(*))"),
+            0);
+  EXPECT_EQ(scalar(db, "SELECT count(DISTINCT n) FROM (SELECT count(*) AS n FROM imu GROUP BY flight)"), 1);
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights"), 8);
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

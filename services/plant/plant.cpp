@@ -28,7 +28,7 @@ Schema plant_schema() {
           .required("model", Schema::Path(true, "vehicle YAML"))
           .optional("id", Schema::Integer(0, 4294967295LL, "id of the first vehicle"), YAML::Node(1))
           .optional("count", Schema::Integer(1, 4096, "vehicles in this group"), YAML::Node(1))
-          .optional("position", Schema::Vector(3, "m", -1e5, 0, "start of the first vehicle, NED"), origin)
+          .optional("position", Schema::Vector(3, "m", -1e5, 1e5, "start of the first vehicle, NED; z <= 0 (the ground is z = 0)"), origin)
           .optional("spacing", Schema::Number("m", 0.5, 1000, "grid spacing between vehicles"), YAML::Node(4.0))
           .optional("yaw", Schema::Number("rad", -M_PI, M_PI, "start heading"), YAML::Node(0.0))
           .optional("faults", Schema::List(dynamics::rotor_fault_schema(), 0, 64, "rotor faults of every vehicle in the group"))
@@ -70,6 +70,7 @@ PlantConfig load_plant_config(const std::string& path) {
     const double spacing = g["spacing"].as<double>();
     const Eigen::Vector3d p0(g["position"][0].as<double>(), g["position"][1].as<double>(),
                              g["position"][2].as<double>());
+    if (p0.z() > 0) throw doc.error_at(g["position"], "vehicles.position", "z > 0 is below the ground (NED: up is -z)");
     for (int i = 0; i < count; ++i) {
       VehicleSpec v;
       v.id = first + static_cast<std::uint32_t>(i);

@@ -1,0 +1,107 @@
+#include "campaign/campaign_files.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+
+namespace rotorguard::campaign {
+
+std::vector<PlantGroup> group_flights(const std::vector<fault_injector::FlightPlan>& flights,
+                                      std::size_t vehicles_per_plant) {
+  std::vector<PlantGroup> groups;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    if (i % vehicles_per_plant == 0) groups.push_back({static_cast<std::uint32_t>(groups.size() + 1), {}});
+    groups.back().flights.push_back(flights[i]);
+  }
+  return groups;
+}
+
+namespace {
+YAML::Node vec3(const Eigen::Vector3d& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (int i = 0; i < 3; ++i) n.push_back(v[i] + 0.0);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+std::string emit(const YAML::Node& root, const std::string& comment) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment(comment) << YAML::Newline << root;
+  return std::string(out.c_str()) + "\n";
+}
+}  // namespace
+
+std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed) {
+  YAML::Node root;
+  root["clock"] = "lockstep";
+  root["duration"] = spec.duration_s;
+  root["seed"] = seed * 1000003ull + group.plant_id;  // the vehicles' streams also derive from their ids
+  root["control_rate"] = spec.control_rate_hz;
+  root["imu_rate"] = spec.imu_rate_hz;
+  root["peer_timeout"] = 120.0;
+  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(group.flights.size()))));
+  for (std::size_t i = 0; i < group.flights.size(); ++i) {
+    const auto& f = group.flights[i];
+    YAML::Node v;
+    v["model"] = spec.vehicle_path;
+    v["id"] = f.vehicle_id;
+    const Eigen::Vector3d grid(static_cast<double>(i / side) * spec.spacing,
+                               static_cast<double>(i % side) * spec.spacing, 0.0);
+    v["position"] = vec3(f.start + grid);
+    v["payload"] = f.payload_kg;
+    v["tag"] = "mission=" + f.mission_kind + "; label=" + f.label();
+    YAML::Node w;
+    w["speed"] = f.wind.speed;
+    w["direction"] = f.wind.direction;
+    w["turbulence_w20"] = f.wind.turbulence_w20;
+    for (const auto& g : f.wind.gusts) {
+      YAML::Node n;
+      n["onset"] = g.onset;
+      n["duration"] = g.duration;
+      n["amplitude"] = g.amplitude;
+      n["direction"] = g.direction;
+      n["down"] = g.down;
+      n.SetStyle(YAML::EmitterStyle::Flow);
+      w["gusts"].push_back(n);
+    }
+    v["wind"] = w;
+    root["vehicles"].push_back(v);
+  }
+  return emit(root, "rotorguard-campaign '" + spec.name + "', plant " + std::to_string(group.plant_id) +
+                        " (generated; faults come from the fault injector)");
+}
+
+std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group) {
+  YAML::Node root;
+  root["vehicle"] = spec.vehicle_path;
+  root["gains"] = spec.gains_path;
+  root["control_rate"] = spec.control_rate_hz;
+  root["peer_timeout"] = 120.0;
+  root["missions"]["waypoints_relative_to_start"] = true;
+  for (const auto& f : group.flights) {
+    const control::MissionConfig& m = f.mission;
+    YAML::Node mission;
+    mission["type"] = m.type == control::MissionType::kHover ? "hover" : "random";
+    mission["altitude_m"] = m.altitude_m;
+    if (m.type == control::MissionType::kRandom) {
+      YAML::Node r;
+      r["seed"] = m.random.seed >> 1;  // the schema's integers are signed 64-bit
+      r["count"] = m.random.count;
+      r["box_m"] = m.random.box_m;
+      r["min_alt"] = m.random.min_alt;
+      r["max_alt"] = m.random.max_alt;
+      r["min_speed"] = m.random.min_speed;
+      r["max_speed"] = m.random.max_speed;
+      mission["random"] = r;
+    }
+    YAML::Node v;
+    v["id"] = f.vehicle_id;
+    v["mission"] = mission;
+    root["missions"]["vehicles"].push_back(v);
+  }
+  return emit(root, "rotorguard-campaign '" + spec.name + "', controller of plant " + std::to_string(group.plant_id) +
+                        " (generated)");
+}
+
+}  // namespace rotorguard::campaign

@@ -1,0 +1,50 @@
+// rotorguard-campaign: one command, one labelled dataset.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "campaign/runner.hpp"
+#include "util/app.hpp"
+
+using namespace rotorguard;
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-campaign: flies N randomised, labelled flights (mission, wind, payload, fault condition, "
+               "rotor, severity, onset, seed) from one campaign spec with the real services in lockstep: a fault "
+               "injector that draws the scenario from the spec and seed, a recorder, and plant+controller pairs of "
+               "many vehicles each, several pairs at once (one per core by default). The result is one SQLite "
+               "recording; rotorguard-export turns it into CSV or ARFF. Presets: config/campaigns/paper.yaml (the "
+               "paper's 100 flights) and config/campaigns/default.yaml (all 21 labels in balance)."};
+  util::CommonOptions common;
+  util::add_common_options(app, common);
+  campaign::RunnerOptions options;
+  std::string preset;
+  app.add_option("--preset", preset, "paper, default, or a campaign spec YAML file")->required();
+  app.add_option("--seed", options.seed, "Seed of the draw: the same spec and seed fly the same flights")
+      ->capture_default_str();
+  app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
+  app.add_option("-j,--jobs", options.jobs, "Plant+controller pairs flying at once (0: the spec's, else one per core)")
+      ->check(CLI::Range(0, 256))->capture_default_str();
+  app.add_option("--vehicles-per-plant", options.vehicles_per_plant,
+                 "Vehicles per plant process (0: the spec's, else the flights spread over the jobs)")
+      ->check(CLI::Range(0, 4096))->capture_default_str();
+  app.add_option("--work-dir", options.work_dir,
+                 "Keep the generated plant/controller files and every service's log here (default: a temporary "
+                 "directory, removed after a good run, kept after a failed one)");
+  app.add_option("--service-log-level", options.log_level, "Log level of the services")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))->capture_default_str();
+  app.add_flag("!--no-progress", options.progress, "No progress bar");
+  rotorguard::dds::add_dds_options(app, options.dds);
+  return util::run_main(app, argc, argv, [&] {
+    util::init_logging("campaign", common.log_level);
+    auto& stop = util::install_stop_signals();
+    options.spec_path = preset == "paper" || preset == "default"
+                            ? util::resolve_shipped("config/campaigns/" + preset + ".yaml")
+                            : std::filesystem::absolute(preset).string();
+    rotorguard::dds::resolve_domain(options.dds);
+    const campaign::CampaignResult r = campaign::run_campaign(options, stop);
+    std::fputs(r.report.c_str(), r.exit_code == 0 ? stdout : stderr);
+    return r.exit_code;
+  });
+}

@@ -1,0 +1,348 @@
+#include "campaign/runner.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <fmt/format.h>
+#include <poll.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include "campaign/campaign_files.hpp"
+#include "launch/child_process.hpp"
+#include "util/app.hpp"
+
+extern char** environ;
+
+namespace rotorguard::campaign {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// One service process; its output is copied into <work_dir>/<name>.log.
+struct Service {
+  std::string name;
+  launch::SpawnedChild child;
+  std::ofstream log;
+  bool running = true;
+  int status = 0;
+
+  bool exited_ok() const { return !running && WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+  std::string outcome() const {
+    if (running) return "running";
+    if (WIFEXITED(status)) return fmt::format("exit {}", WEXITSTATUS(status));
+    return fmt::format("signal {}", WTERMSIG(status));
+  }
+};
+
+class Supervisor {
+ public:
+  explicit Supervisor(std::string work_dir) : work_dir_(std::move(work_dir)) {
+    for (char** e = environ; *e; ++e) env_.emplace_back(*e);
+  }
+  ~Supervisor() {
+    for (auto& s : services_) {
+      if (s->running) ::kill(-s->child.pid, SIGKILL);
+    }
+    for (auto& s : services_) reap(*s, true);
+  }
+
+  Service& start(const std::string& name, const std::string& exec, std::vector<std::string> args) {
+    launch::SpawnRequest r;
+    r.path = launch::find_executable(exec, {util::executable_dir()});
+    if (r.path.empty()) throw std::runtime_error(exec + ": not found next to rotorguard-campaign nor in PATH");
+    r.argv = {r.path};
+    r.argv.insert(r.argv.end(), args.begin(), args.end());
+    r.env = env_;
+    auto s = std::make_unique<Service>();
+    s->name = name;
+    s->log.open(work_dir_ + "/" + name + ".log");
+    {
+      std::ofstream cmd(work_dir_ + "/" + name + ".cmd");
+      for (const auto& a : r.argv) cmd << a << ' ';
+      cmd << '\n';
+    }
+    s->child = launch::spawn_child(r);
+    services_.push_back(std::move(s));
+    return *services_.back();
+  }
+
+  // Copies output and reaps exits; waits up to timeout for output.
+  void poll_once(std::chrono::milliseconds timeout) {
+    std::vector<pollfd> fds;
+    std::vector<Service*> owners;
+    for (auto& s : services_) {
+      if (s->child.output_fd >= 0) {
+        fds.push_back({s->child.output_fd, POLLIN, 0});
+        owners.push_back(s.get());
+      }
+    }
+    if (fds.empty()) {
+      std::this_thread::sleep_for(timeout);
+    } else if (::poll(fds.data(), fds.size(), static_cast<int>(timeout.count())) > 0) {
+      char buf[65536];
+      for (std::size_t i = 0; i < fds.size(); ++i) {
+        if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        const ssize_t n = ::read(fds[i].fd, buf, sizeof buf);
+        if (n > 0) {
+          owners[i]->log.write(buf, n);
+          owners[i]->log.flush();
+        } else if (n == 0) {
+          ::close(owners[i]->child.output_fd);
+          owners[i]->child.output_fd = -1;
+        }
+      }
+    }
+    for (auto& s : services_) reap(*s, false);
+  }
+
+  void signal(Service& s, int sig) {
+    if (s.running) ::kill(-s.child.pid, sig);
+  }
+  bool wait(Service& s, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (s.running && Clock::now() < deadline) poll_once(std::chrono::milliseconds(20));
+    return !s.running;
+  }
+  // SIGTERM (or sig), then SIGKILL after timeout.
+  void stop(Service& s, int sig, std::chrono::milliseconds timeout) {
+    signal(s, sig);
+    if (!wait(s, timeout)) {
+      spdlog::warn("{} did not stop within {} ms: killed", s.name, timeout.count());
+      signal(s, SIGKILL);
+      wait(s, std::chrono::seconds(5));
+    }
+  }
+  std::string log_path(const Service& s) const { return work_dir_ + "/" + s.name + ".log"; }
+
+ private:
+  void reap(Service& s, bool block) {
+    if (!s.running) return;
+    int st = 0;
+    const pid_t r = ::waitpid(s.child.pid, &st, block ? 0 : WNOHANG);
+    if (r == s.child.pid) {
+      s.running = false;
+      s.status = st;
+    }
+  }
+
+  std::string work_dir_;
+  std::vector<std::string> env_;
+  std::vector<std::unique_ptr<Service>> services_;
+};
+
+std::string tail(const std::string& path, std::size_t lines) {
+  std::ifstream in(path);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(in, l);) all.push_back(l);
+  std::string out;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "    " + all[i] + "\n";
+  return out;
+}
+
+std::string hms(double s) {
+  const auto t = static_cast<long>(std::max(0.0, s) + 0.5);
+  return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60) : fmt::format("{}:{:02}", t / 60, t % 60);
+}
+
+// IMU rows committed so far (0 before the recorder created the file).
+std::uint64_t committed_imu_rows(const std::string& path) {
+  try {
+    SQLite::Database db(path, SQLite::OPEN_READONLY);
+    return static_cast<std::uint64_t>(db.execAndGet("SELECT coalesce(sum(imu), 0) FROM commits").getInt64());
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
+class Progress {
+ public:
+  Progress(bool enabled, double expected_rows, double rows_per_sim_s)
+      : enabled_(enabled), tty_(::isatty(2)), expected_(expected_rows), per_s_(rows_per_sim_s), t0_(Clock::now()) {}
+  void update(std::uint64_t rows, bool final = false) {
+    if (!enabled_) return;
+    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const double frac = expected_ > 0 ? std::min(1.0, static_cast<double>(rows) / expected_) : 1.0;
+    const int pct = static_cast<int>(frac * 100);
+    if (!tty_ && !final && pct < last_pct_ + 10) return;  // a log: a line per 10%
+    last_pct_ = pct;
+    const double sim = static_cast<double>(rows) / per_s_;
+    const double eta = frac > 0.005 ? wall * (1 - frac) / frac : 0;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(frac * kWidth);
+    fmt::print(stderr, "{}[{}{}] {:3d}%  {:.0f} of {:.0f} vehicle-s  {:.1f} vehicle-s/s  elapsed {}  ETA {}{}",
+               tty_ ? "\r" : "", std::string(filled, '#'), std::string(kWidth - filled, '.'), pct, sim,
+               expected_ / per_s_, wall > 0 ? sim / wall : 0.0, hms(wall), frac > 0.005 ? hms(eta) : "?",
+               tty_ && !final ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_, tty_;
+  double expected_, per_s_;
+  Clock::time_point t0_;
+  int last_pct_ = -10;
+};
+
+}  // namespace
+
+CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& stop) {
+  const auto wall0 = Clock::now();
+  if (fs::exists(o.out)) throw std::runtime_error(o.out + ": exists; a recording is never overwritten (choose another --out)");
+  const fault_injector::CampaignSpec spec = fault_injector::load_campaign(o.spec_path);
+  const auto flights = fault_injector::draw_campaign(spec, o.seed);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = o.jobs > 0 ? o.jobs : spec.jobs > 0 ? spec.jobs : cores;
+  const int per_plant = o.vehicles_per_plant > 0 ? o.vehicles_per_plant
+                        : spec.vehicles_per_plant > 0
+                            ? spec.vehicles_per_plant
+                            : static_cast<int>((flights.size() + static_cast<std::size_t>(jobs) - 1) / static_cast<std::size_t>(jobs));
+  const auto groups = group_flights(flights, static_cast<std::size_t>(per_plant));
+
+  // The work directory: every generated file and every service's log.
+  std::string work = o.work_dir;
+  const bool temporary = work.empty();
+  if (temporary) {
+    std::string tmpl = (fs::temp_directory_path() / "rotorguard-campaign-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a temporary directory");
+    work = tmpl;
+  } else {
+    fs::create_directories(work);
+  }
+  work = fs::absolute(work).string();
+  for (const auto& g : groups) {
+    std::ofstream(work + fmt::format("/plant-{}.yaml", g.plant_id)) << plant_yaml(spec, g, o.seed);
+    std::ofstream(work + fmt::format("/controller-{}.yaml", g.plant_id)) << controller_yaml(spec, g);
+  }
+  const std::string domain = std::to_string(o.dds.domain_id);
+  std::vector<std::string> dds_args = {"--domain", domain, "--log-level", o.log_level};
+  if (!o.dds.profiles_file.empty()) {
+    dds_args.push_back("--dds-profiles");
+    dds_args.push_back(o.dds.profiles_file);
+  }
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), dds_args.begin(), dds_args.end());
+    return a;
+  };
+  spdlog::info("campaign '{}' seed {}: {} flights of {:.0f} s, {} plant(s) of up to {} vehicles, {} at once, DDS domain {}",
+               spec.name, o.seed, flights.size(), spec.duration_s, groups.size(), per_plant, jobs, domain);
+  spdlog::info("work directory {}", work);
+
+  CampaignResult result;
+  result.flights = flights.size();
+  result.plants = groups.size();
+  Supervisor sup(work);
+  Service& injector = sup.start("injector", "rotorguard-fault-injector",
+                                with({"--campaign", o.spec_path, "--seed", std::to_string(o.seed)}));
+  Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string()}));
+  const double rows_per_vehicle_s = spec.imu_rate_hz;
+  Progress progress(o.progress, static_cast<double>(flights.size()) * spec.duration_s * spec.imu_rate_hz,
+                    rows_per_vehicle_s);
+
+  struct Pair {
+    Service* plant;
+    Service* controller;
+  };
+  std::vector<Pair> running;
+  std::size_t next = 0;
+  std::string failure;
+  auto next_progress = Clock::now();
+  while (failure.empty() && (next < groups.size() || !running.empty())) {
+    if (stop.load()) {
+      failure = "stopped on request";
+      break;
+    }
+    while (next < groups.size() && running.size() < static_cast<std::size_t>(jobs)) {
+      const auto id = std::to_string(groups[next].plant_id);
+      Service& c = sup.start("controller-" + id, "rotorguard-controller",
+                             with({"--config", work + "/controller-" + id + ".yaml", "--plant-id", id, "--wait-injector"}));
+      Service& p = sup.start("plant-" + id, "rotorguard-plant",
+                             with({"--config", work + "/plant-" + id + ".yaml", "--plant-id", id, "--wait-recorders", "1",
+                                   "--wait-injector", "--status-period", "0"}));
+      running.push_back({&p, &c});
+      ++next;
+    }
+    sup.poll_once(std::chrono::milliseconds(100));
+    for (auto it = running.begin(); it != running.end();) {
+      if (it->plant->running && it->controller->running) {
+        ++it;
+        continue;
+      }
+      Service& gone = it->plant->running ? *it->controller : *it->plant;
+      if (!gone.exited_ok() || &gone == it->controller) {
+        failure = fmt::format("{} ended ({}) before its plant finished:\n{}", gone.name, gone.outcome(),
+                              tail(sup.log_path(gone), 15));
+        break;
+      }
+      sup.stop(*it->controller, SIGTERM, std::chrono::seconds(10));
+      it = running.erase(it);
+    }
+    for (Service* s : {&injector, &recorder}) {
+      if (failure.empty() && !s->running) {
+        failure = fmt::format("{} ended ({}) during the campaign:\n{}", s->name, s->outcome(), tail(sup.log_path(*s), 15));
+      }
+    }
+    if (Clock::now() >= next_progress) {
+      progress.update(committed_imu_rows(o.out));
+      next_progress = Clock::now() + std::chrono::milliseconds(500);
+    }
+  }
+  for (const Pair& p : running) {
+    sup.stop(*p.plant, SIGTERM, std::chrono::seconds(10));
+    sup.stop(*p.controller, SIGTERM, std::chrono::seconds(10));
+  }
+  // The recorder drains what DDS still holds, commits and closes the file.
+  sup.stop(recorder, SIGINT, std::chrono::seconds(120));
+  sup.stop(injector, SIGTERM, std::chrono::seconds(10));
+  if (failure.empty() && !recorder.exited_ok()) {
+    failure = fmt::format("the recorder ended with {}:\n{}", recorder.outcome(), tail(sup.log_path(recorder), 15));
+  }
+  progress.update(committed_imu_rows(o.out), true);
+  result.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+
+  // The summary, from the recording.
+  std::string report;
+  try {
+    SQLite::Database db(o.out, SQLite::OPEN_READONLY);
+    result.simulated_s = db.execAndGet("SELECT coalesce(sum(end_time), 0) FROM flights").getDouble();
+    const auto imu = db.execAndGet("SELECT count(*) FROM imu").getInt64();
+    const auto crashed = db.execAndGet("SELECT count(*) FROM flights WHERE outcome='crashed'").getInt64();
+    report += fmt::format("{}: {} flights, {} IMU samples, {} crashed; {:.0f} vehicle-s simulated in {:.1f} s wall "
+                          "({:.1f} vehicle-s per wall second)\n",
+                          o.out, flights.size(), imu, crashed, result.simulated_s, result.wall_s,
+                          result.simulated_s / std::max(1e-9, result.wall_s));
+    SQLite::Statement q(db, "SELECT label, count(*), sum(outcome='crashed') FROM flights GROUP BY label ORDER BY label");
+    report += "  flights by label (crashed):";
+    int n = 0;
+    while (q.executeStep()) {
+      report += fmt::format("{}{} {} ({})", n++ % 4 == 0 ? "\n    " : ", ", q.getColumn(0).getString(),
+                            q.getColumn(1).getInt(), q.getColumn(2).getInt());
+    }
+    report += "\n";
+  } catch (const std::exception& e) {
+    report += fmt::format("{}: cannot read the recording: {}\n", o.out, e.what());
+    if (failure.empty()) failure = "no usable recording";
+  }
+  if (!failure.empty()) {
+    report += "campaign FAILED: " + failure + "\n  logs and generated files kept in " + work + "\n";
+    result.exit_code = 1;
+  } else if (temporary) {
+    fs::remove_all(work);
+  } else {
+    report += "  logs and generated files in " + work + "\n";
+  }
+  result.report = report;
+  return result;
+}
+
+}  // namespace rotorguard::campaign

@@ -1,0 +1,92 @@
+// rotorguard-export: a recording (recording.hpp) as one table with a row per IMU
+// sample, ordered by flight then seq, in CSV (RFC 4180) or ARFF (WEKA).
+//
+// Two column sets:
+//  - paper: the 26 columns of the paper's dataset, in its order (DESIGN.md), SI
+//    units and radians;
+//  - full:  every recorded column of the sample, its label, the latest state and
+//    motor command at its stamp and the flight's settings in force, for our tools.
+// columns() lists either set with units and meanings; describe_columns() is that
+// list as --help prints it.
+//
+// Joins, all by flight: the IMU sample's ground_truth row (same seq); the latest
+// state and motor_command with stamp_ns <= the sample's stamp_ns; the latest
+// wind_changes / gain_switches row with at <= the sample's time (at is rounded to
+// whole ns, so an event at a sample's stamp applies to that sample), else the
+// flights row's settings. Every table is read through one ordered cursor (the
+// recording's (flight, seq|stamp_ns) indices), merged in step: memory does not
+// grow with the recording.
+//
+// Missing values (no state yet, no command yet, no flights row, NULL, NaN, inf):
+// an empty CSV field, `?` in ARFF.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rotorguard::exporter {
+
+enum class Format { kCsv, kArff };
+enum class Schema { kPaper, kFull };
+
+Format parse_format(const std::string& name);  // "csv", "arff"; throws std::invalid_argument
+Schema parse_schema(const std::string& name);  // "paper", "full"; throws std::invalid_argument
+const char* schema_name(Schema s) noexcept;
+
+// How a column is declared in ARFF: numeric, nominal (closed set of values) or string.
+enum class ColumnType { kNumeric, kNominal, kString };
+
+struct Column {
+  std::string name;
+  ColumnType type = ColumnType::kNumeric;
+  std::vector<std::string> values;  // kNominal: every value it can take, in ARFF order
+  std::string unit;                 // "m/s", "rad", ...; empty for counts, ids and text
+  std::string meaning;              // one line, for --help
+};
+
+// The columns of a schema, in file order.
+std::vector<Column> columns(Schema s);
+std::vector<std::string> column_names(Schema s);
+// Both column sets with units and meanings, for --help.
+std::string describe_columns();
+
+// The 21 labels (DESIGN.md): hover, then rotor 1..4 x {stabilize, abrupt,
+// destabilize, loss signal, failure}, spelled as dynamics::label_name() does.
+const std::vector<std::string>& all_labels();
+
+struct Options {
+  std::string in;                   // recording, opened read-only
+  std::string out;                  // written as out + ".tmp", renamed to out at the end
+  Format format = Format::kCsv;
+  Schema schema = Schema::kPaper;
+  std::vector<std::uint32_t> flights;  // empty: every flight
+  std::function<bool()> stop;       // polled every few thousand rows; true aborts the export
+};
+
+struct Stats {
+  std::uint64_t rows = 0;
+  std::uint64_t flights = 0;
+  std::uint64_t duplicates = 0;     // IMU rows skipped because (flight, seq) repeated
+  bool indexed = true;              // false: the recording has no indices (never closed): slower
+  double seconds = 0;               // wall time of the export
+};
+
+// Writes the export. Throws std::runtime_error naming the file and what went
+// wrong: not a recording, no IMU rows (for the chosen flights), a flight without
+// IMU rows, unwritable output, a label outside the 21, a stop request. On any
+// error the output file is left as it was and no .tmp remains.
+Stats export_recording(const Options& options);
+
+// Value formatting shared by the writers (exposed for the tests).
+// Shortest text that reads back to the same double (std::to_chars).
+std::string format_number(double v);
+// A CSV field per RFC 4180: quoted (quotes doubled) if it holds , " CR or LF.
+std::string csv_field(const std::string& s);
+// An ARFF value or name as WEKA's Utils.quote() writes it: backslash escapes for
+// \ ' " % tab CR LF, single quotes around it if it had any of those or holds a
+// space , { } or is empty or "?".
+std::string arff_quote(const std::string& s);
+
+}  // namespace rotorguard::exporter

@@ -24,6 +24,12 @@ rotorguard_gtest(recording_integration_test
 add_dependencies(recording_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
   rotorguard-fault-injector rotorguard-recorder)
 
+rotorguard_gtest(campaign_integration_test
+  SOURCES integration/campaign_test.cpp
+  LIBS rotorguard_test_support SQLiteCpp
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(campaign_integration_test rotorguard-campaign)
+
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp
   LIBS rotorguard_test_support)

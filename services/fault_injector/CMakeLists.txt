@@ -6,3 +6,5 @@ target_link_libraries(rotorguard_fault_injector_core PUBLIC rotorguard_dynamics 
 add_executable(rotorguard-fault-injector main.cpp)
 rotorguard_target(rotorguard-fault-injector)
 target_link_libraries(rotorguard-fault-injector PRIVATE rotorguard_fault_injector_core rotorguard_dds rotorguard_util)
+
+rotorguard_gtest(campaign_spec_test SOURCES tests/campaign_test.cpp LIBS rotorguard_fault_injector_core)

@@ -1,6 +1,7 @@
 #include "fault_injector/campaign.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -185,36 +186,41 @@ CampaignSpec load_campaign(const std::string& path) {
 std::string FlightPlan::label() const { return dynamics::label_name(condition, rotor); }
 
 std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t seed) {
-  // The labels, in balance: (condition, rotor) with weights.
+  // The labels, in balance: first the conditions by their weights (largest
+  // remainder: floor shares, then the biggest fractions get one more), then each
+  // condition's flights evenly over the rotors, the odd ones going to rotors
+  // that differ from condition to condition.
+  std::vector<std::pair<double, int>> rest;
+  std::array<int, 6> per_condition{};
+  double total = 0;
+  for (double w : spec.weights) total += w;
+  int assigned = 0;
+  for (int c = 0; c < 6; ++c) {
+    const double exact = spec.flights * spec.weights[c] / total;
+    per_condition[c] = static_cast<int>(std::floor(exact));
+    assigned += per_condition[c];
+    if (spec.weights[c] > 0) rest.emplace_back(exact - per_condition[c], c);
+  }
+  std::stable_sort(rest.begin(), rest.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t j = 0; assigned < spec.flights; ++j, ++assigned) ++per_condition[rest[j % rest.size()].second];
   struct Label {
     FaultCondition condition;
     int rotor;
-    double weight;
   };
-  std::vector<Label> labels;
-  if (spec.weights[0] > 0) labels.push_back({FaultCondition::kHover, 0, spec.weights[0]});
-  for (int c = 1; c < 6; ++c) {
-    if (spec.weights[c] <= 0) continue;
-    for (int k : spec.rotors) {
-      labels.push_back({static_cast<FaultCondition>(c), k, spec.weights[c] / static_cast<double>(spec.rotors.size())});
+  std::vector<Label> order;
+  int odd = 0;  // rotates the odd flights over the rotors
+  for (int c = 0; c < 6; ++c) {
+    const auto cond = static_cast<FaultCondition>(c);
+    if (cond == FaultCondition::kHover) {
+      order.insert(order.end(), per_condition[c], Label{cond, 0});
+      continue;
+    }
+    const int n_rotors = static_cast<int>(spec.rotors.size());
+    for (int i = 0; i < per_condition[c]; ++i) {
+      const int k = i < per_condition[c] / n_rotors * n_rotors ? i % n_rotors : odd++ % n_rotors;
+      order.push_back({cond, spec.rotors[static_cast<std::size_t>(k)]});
     }
   }
-  double total = 0;
-  for (const Label& l : labels) total += l.weight;
-  // Largest remainder: floor shares, then the biggest fractions get one more.
-  std::vector<int> count(labels.size());
-  std::vector<std::pair<double, std::size_t>> rest;
-  int assigned = 0;
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    const double exact = spec.flights * labels[i].weight / total;
-    count[i] = static_cast<int>(std::floor(exact));
-    assigned += count[i];
-    rest.emplace_back(exact - count[i], i);
-  }
-  std::stable_sort(rest.begin(), rest.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  for (std::size_t j = 0; assigned < spec.flights; ++j, ++assigned) ++count[rest[j % rest.size()].second];
-  std::vector<std::size_t> order;
-  for (std::size_t i = 0; i < labels.size(); ++i) order.insert(order.end(), count[i], i);
   std::mt19937_64 rng(seed);
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);  // Fisher-Yates
 
@@ -229,7 +235,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
   std::vector<FlightPlan> flights;
   flights.reserve(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
-    const Label& l = labels[order[i]];
+    const Label& l = order[i];
     FlightPlan p;
     p.vehicle_id = spec.first_vehicle_id + static_cast<std::uint32_t>(i);
     p.seed = rng();

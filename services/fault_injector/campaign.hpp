@@ -5,9 +5,10 @@
 // config/campaigns/.
 //
 // Labels are assigned in balance, not drawn: the flights are split over the
-// enabled labels in proportion to their weights (largest remainder), then
-// shuffled with the seed. A "condition" weight is spread evenly over `rotors`, so
-// with every weight 1 and four rotors the 21 labels of DESIGN.md come out equal.
+// conditions in proportion to their weights (largest remainder), each
+// condition's flights evenly over `rotors`, then shuffled with the seed. With
+// hover weighted 1 and each fault condition 4 (config/campaigns/default.yaml),
+// the 21 labels of DESIGN.md come out equal; with all weights 1 the 6 conditions do.
 // Every other quantity is drawn uniformly from its [lo, hi] range.
 #pragma once
 

@@ -1,0 +1,123 @@
+#include "fault_injector/campaign.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "util/app.hpp"
+
+namespace fi = rotorguard::fault_injector;
+using rotorguard::dynamics::FaultCondition;
+
+namespace {
+
+std::string write_spec(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("rotorguard_campaign_" + name + ".yaml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    fi::load_campaign(path);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Campaign, DefaultPresetHasEveryOneOfThe21LabelsTwentyTimes) {
+  const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
+  const auto flights = fi::draw_campaign(spec, 1);
+  ASSERT_EQ(flights.size(), 420u);
+  std::map<std::string, int> by_label;
+  for (const auto& f : flights) ++by_label[f.label()];
+  EXPECT_EQ(by_label.size(), 21u);
+  for (const auto& [label, n] : by_label) EXPECT_EQ(n, 20) << label;
+  // Nominal flights in strong turbulence are part of it.
+  int strong = 0;
+  for (const auto& f : flights) strong += f.condition == FaultCondition::kHover && f.wind.turbulence_w20 >= 12.0;
+  EXPECT_GE(strong, 5);
+}
+
+TEST(Campaign, PaperPresetIsTheSixConditionsOfOneHundredFlights) {
+  const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/paper.yaml"));
+  const auto flights = fi::draw_campaign(spec, 3);
+  ASSERT_EQ(flights.size(), 100u);
+  std::map<FaultCondition, int> by_condition;
+  int switched = 0;
+  for (const auto& f : flights) {
+    ++by_condition[f.condition];
+    switched += f.gains.has_value();
+    EXPECT_DOUBLE_EQ(f.start.z(), -25.0);
+    EXPECT_LE(f.wind.speed, 6.0);
+    if (f.fault) {
+      EXPECT_GE(f.fault->onset_s, 10.0);
+      EXPECT_LE(f.fault->onset_s, 40.0);
+      if (f.gains) EXPECT_DOUBLE_EQ(f.gains->at_s, f.fault->onset_s);  // the paper's switch at onset
+    }
+  }
+  ASSERT_EQ(by_condition.size(), 6u);
+  for (const auto& [c, n] : by_condition) {
+    EXPECT_GE(n, 16);
+    EXPECT_LE(n, 17);
+  }
+  EXPECT_GT(switched, 30);
+  EXPECT_LT(switched, 70);
+  EXPECT_EQ(flights[0].gains ? flights[0].gains->name : "paper_table2", "paper_table2");
+}
+
+TEST(Campaign, SameSeedSameFlightsOtherSeedOthers) {
+  const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
+  const auto a = fi::draw_campaign(spec, 7), b = fi::draw_campaign(spec, 7), c = fi::draw_campaign(spec, 8);
+  ASSERT_EQ(a.size(), b.size());
+  int same_as_other = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].label(), b[i].label());
+    EXPECT_EQ(a[i].wind.speed, b[i].wind.speed);
+    EXPECT_EQ(a[i].payload_kg, b[i].payload_kg);
+    EXPECT_EQ(a[i].fault.has_value(), b[i].fault.has_value());
+    if (a[i].fault) EXPECT_EQ(a[i].fault->onset_s, b[i].fault->onset_s);
+    same_as_other += a[i].label() == c[i].label() && a[i].wind.speed == c[i].wind.speed;
+  }
+  EXPECT_LT(same_as_other, 10);
+}
+
+TEST(Campaign, ScenarioHoldsEveryFaultGainSwitchAndWindChange) {
+  const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
+  const auto flights = fi::draw_campaign(spec, 2);
+  const fi::Scenario s = fi::scenario_of(flights, spec.name, 2);
+  std::size_t faults = 0, gains = 0, winds = 0;
+  for (const auto& f : flights) {
+    faults += f.fault.has_value();
+    gains += f.gains.has_value();
+    winds += f.wind_change.has_value();
+  }
+  EXPECT_EQ(s.events.size(), faults);
+  EXPECT_EQ(faults, 400u);  // every flight but the 20 hover ones
+  EXPECT_EQ(s.gains.size(), gains);
+  EXPECT_EQ(s.winds.size(), winds);
+  EXPECT_GT(winds, 40u);
+  EXPECT_EQ(s.name, "default");
+  EXPECT_EQ(s.seed, 2u);
+}
+
+TEST(Campaign, BadSpecsAreRefusedWithFileLineAndKey) {
+  const std::string reversed = write_spec("reversed", "flights: 4\nfault:\n  onset: [30, 10]\n");
+  EXPECT_EQ(error_of(reversed), reversed + ":3: fault.onset: range [lo, hi] has lo > hi");
+  const std::string nofile = write_spec("nofile", "flights: 4\ngain_switch: {probability: 0.5}\n");
+  EXPECT_EQ(error_of(nofile), nofile + ":2: gain_switch.file: a gain switch probability > 0 needs a gains file");
+  const std::string rotor = write_spec("rotor", "flights: 4\nrotors: [1, 5]\n");
+  EXPECT_NE(error_of(rotor).find(rotor + ":2: rotors[1]:"), std::string::npos) << error_of(rotor);
+  const std::string severity = write_spec("severity", "flights: 4\nfault:\n  severity:\n    abrupt: [-0.1, 0.5]\n");
+  EXPECT_NE(error_of(severity).find(severity + ":4: fault.severity.abrupt"), std::string::npos) << error_of(severity);
+  const std::string weights = write_spec("weights", "flights: 4\nlabels: {hover: 0, stabilize: 0, abrupt: 0, "
+                                                    "destabilize: 0, loss_signal: 0, failure: 0}\n");
+  EXPECT_NE(error_of(weights).find(":2: labels: every weight is 0"), std::string::npos) << error_of(weights);
+  for (const auto& p : {reversed, nofile, rotor, severity, weights}) std::filesystem::remove(p);
+}

@@ -1,0 +1,128 @@
+// rotorguard-campaign end to end: a small spec flown with the real services (an
+// injector drawing the scenario, a recorder, three plant+controller pairs of two
+// vehicles in two waves), twice with the same seed.
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+std::string spec_yaml() {
+  return "name: small\nflights: 6\nduration: 6.0\n"
+         "labels: {hover: 1, stabilize: 1, abrupt: 1, destabilize: 1, loss_signal: 1, failure: 1}\n"
+         "fault: {onset: [2.0, 3.0], severity: {abrupt: [0.2, 0.3], loss_signal: [0.1, 0.2]}}\n"
+         "gain_switch: {probability: 0.5, file: " + source("config/gains/paper_table2.yaml") + ", at: [1.0, 2.0]}\n"
+         "wind:\n  speed: [1.0, 5.0]\n  turbulence_w20: [2.0, 6.0]\n"
+         "  gusts: {probability: 1.0, at: [3.0, 4.0], amplitude: [2.0, 4.0], duration: [0.5, 1.0]}\n"
+         "  change: {probability: 1.0, at: [4.0, 5.0]}\n"
+         "payload: [0.0, 0.4]\nstart_altitude: 10.0\n"
+         "mission: {kinds: {hover: 1, random: 1}, speed: [1.0, 2.0], waypoints: 3}\n";
+}
+
+struct CampaignRun {
+  ExitStatus status;
+  std::string log;
+};
+
+CampaignRun fly(const TempDir& dir, const std::string& spec, const std::string& out, int domain) {
+  Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "5", "--out", out, "--jobs", "2",
+           "--vehicles-per-plant", "2", "--domain", std::to_string(domain), "--no-progress",
+           "--work-dir", dir.path("work-" + std::to_string(domain))},
+          dir.path("campaign-" + std::to_string(domain) + ".log"));
+  CampaignRun r;
+  r.status = c.wait(std::chrono::seconds(240));
+  r.log = c.log();
+  return r;
+}
+
+// A digest of every IMU sample, in order: equal digests mean equal streams.
+std::size_t imu_digest(SQLite::Database& db) {
+  SQLite::Statement q(db, "SELECT flight, seq, stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu "
+                          "ORDER BY flight, seq");
+  std::size_t h = 0;
+  while (q.executeStep()) {
+    for (int i = 0; i < 9; ++i) {
+      const std::size_t v = i < 3 ? std::hash<long long>{}(q.getColumn(i).getInt64())
+                                  : std::hash<double>{}(q.getColumn(i).getDouble());
+      h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    }
+  }
+  return h;
+}
+
+TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
+  TempDir dir;
+  const std::string spec = dir.file("small.yaml", spec_yaml());
+  const std::string a = dir.path("a.sqlite"), b = dir.path("b.sqlite");
+  const CampaignRun first = fly(dir, spec, a, 58);
+  ASSERT_EQ(first.status.code, 0) << first.log;
+  EXPECT_NE(first.log.find("6 flights"), std::string::npos) << first.log;
+
+  SQLite::Database db(a, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM flights WHERE model='iris'").getInt(), 6);
+  EXPECT_EQ(db.execAndGet("SELECT count(DISTINCT plant_id) FROM flights").getInt(), 3);
+  EXPECT_EQ(db.execAndGet("SELECT count(DISTINCT label) FROM flights").getInt(), 6);  // one per condition
+  // The label the campaign planned (the plant's tag) is the label the recording got.
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM flights WHERE tag LIKE '%label=' || label").getInt(), 6);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM wind_changes").getInt(), 6);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM flights WHERE gusts = 1").getInt(), 6);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM flights WHERE scenario = 'small'").getInt(), 6);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM flights WHERE outcome IN ('finished', 'crashed')").getInt(), 6);
+  // Every flight flown to its end (or crash) with every IMU sample: 500 Hz.
+  SQLite::Statement q(db, "SELECT f.flight, f.end_time, count(i.seq), max(i.seq) FROM flights f JOIN imu i "
+                          "ON i.flight = f.flight GROUP BY f.flight");
+  int flights = 0;
+  while (q.executeStep()) {
+    ++flights;
+    const double end = q.getColumn(1).getDouble();
+    const int n = q.getColumn(2).getInt();
+    EXPECT_EQ(q.getColumn(3).getInt() + 1, n) << "flight " << q.getColumn(0).getInt() << ": a hole in its IMU samples";
+    EXPECT_NEAR(n, end * 500.0, 2.0) << "flight " << q.getColumn(0).getInt();
+  }
+  EXPECT_EQ(flights, 6);
+  // Labels change on the IMU sample of the onset: the first faulty sample is the
+  // first one at or after the fault's onset.
+  SQLite::Statement on(db, "SELECT fa.flight, fa.onset, (SELECT min(stamp_ns) FROM ground_truth g WHERE "
+                           "g.flight = fa.flight AND g.condition != 'hover') FROM faults fa");
+  int faults = 0;
+  while (on.executeStep()) {
+    ++faults;
+    const double onset = on.getColumn(1).getDouble();
+    if (on.getColumn(2).isNull()) continue;  // crashed before its onset
+    const double first = static_cast<double>(on.getColumn(2).getInt64()) * 1e-9;
+    EXPECT_GE(first, onset - 1e-9);
+    EXPECT_LT(first, onset + 0.002 + 1e-9) << "flight " << on.getColumn(0).getInt();
+  }
+  EXPECT_EQ(faults, 5);
+
+  const CampaignRun second = fly(dir, spec, b, 59);
+  ASSERT_EQ(second.status.code, 0) << second.log;
+  SQLite::Database db2(b, SQLite::OPEN_READONLY);
+  EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same spec and seed, different IMU streams";
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM state").getInt(), db2.execAndGet("SELECT count(*) FROM state").getInt());
+}
+
+TEST(Campaign, RefusesAnExistingRecording) {
+  TempDir dir;
+  const std::string out = dir.file("taken.sqlite", "not empty");
+  Child c({bin("rotorguard-campaign"), "--preset", "paper", "--out", out, "--domain", "60", "--no-progress"},
+          dir.path("campaign.log"));
+  const ExitStatus st = c.wait(std::chrono::seconds(30));
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(c.log().find(out + ": exists"), std::string::npos) << c.log();
+  std::ifstream in(out);
+  std::string content((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(content, "not empty");  // untouched
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

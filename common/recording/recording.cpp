@@ -92,7 +92,11 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   if (std::filesystem::exists(path)) {
     throw std::runtime_error(path + ": exists; a recording is never overwritten (choose another --out)");
   }
-  db_ = std::make_unique<SQLite::Database>(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  try {
+    db_ = std::make_unique<SQLite::Database>(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(path + ": cannot create the recording: " + e.what());
+  }
   db_->exec("PRAGMA journal_mode=WAL");
   // WAL with synchronous=NORMAL: a committed transaction survives the process
   // being killed; only a power cut can lose the last ones, never the file.
@@ -356,6 +360,14 @@ void RecordingWriter::close() {
   db_->exec("UPDATE meta SET value='1' WHERE key='complete'");
   db_->exec("PRAGMA wal_checkpoint(TRUNCATE)");
   closed_ = true;
+}
+
+void RecordingWriter::abandon() noexcept {
+  closed_ = true;
+  try {
+    tx_.reset();  // an uncommitted SQLite::Transaction rolls back when destroyed
+  } catch (...) {
+  }
 }
 
 std::unique_ptr<SQLite::Database> open_recording(const std::string& path) {

@@ -66,6 +66,9 @@ class RecordingWriter {
   void commit();
   // Commits, builds the indices and marks the recording complete.
   void close();
+  // After an error: rolls the open transaction back and writes nothing more; the
+  // file holds exactly the transactions committed before.
+  void abandon() noexcept;
 
   const RowCounts& rows() const noexcept { return total_; }
   std::uint64_t commits() const noexcept { return commits_; }

@@ -51,6 +51,7 @@ RecorderNode::~RecorderNode() {
 template <class T>
 void RecorderNode::enqueue(const T& sample) {
   last_arrival_ns_.store(steady_ns(), std::memory_order_relaxed);
+  if (failed_.load(std::memory_order_relaxed)) return;  // nothing is written any more
   std::unique_lock<std::mutex> lock(mu_);
   if (queue_.size() >= options_.max_queue && !closing_) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -64,6 +65,22 @@ void RecorderNode::enqueue(const T& sample) {
 }
 
 void RecorderNode::write_loop() {
+  try {
+    write_batches();
+  } catch (const std::exception& e) {
+    // The file keeps every transaction committed so far; the open one (maybe a
+    // part of a batch) is rolled back, and recording stops.
+    writer_.abandon();
+    std::lock_guard<std::mutex> lock(mu_);
+    error_ = e.what();
+    closing_ = true;
+    queue_.clear();
+    failed_.store(true);
+  }
+  has_room_.notify_all();
+}
+
+void RecorderNode::write_batches() {
   using clock = std::chrono::steady_clock;
   const auto interval = std::chrono::duration_cast<clock::duration>(
       std::chrono::duration<double>(options_.commit_interval_s));
@@ -103,7 +120,7 @@ void RecorderNode::write_loop() {
 
 RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
   spdlog::info("recording DDS domain {} into {}", participant_->domain_id(), writer_.path());
-  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!stop.load() && !failed_.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   // Stopped: keep taking what DDS still holds (acknowledged samples sit in the
   // readers' histories until taken) until nothing arrived for drain_quiet_s.
   const auto quiet_ns = static_cast<std::int64_t>(options_.drain_quiet_s * 1e9);
@@ -113,7 +130,7 @@ RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
       std::lock_guard<std::mutex> lock(mu_);
       empty = queue_.empty();
     }
-    if (empty && steady_ns() - last_arrival_ns_.load(std::memory_order_relaxed) > quiet_ns) break;
+    if (failed_.load() || (empty && steady_ns() - last_arrival_ns_.load(std::memory_order_relaxed) > quiet_ns)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   {
@@ -128,6 +145,10 @@ RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
   }
   has_items_.notify_all();
   thread_.join();
+  if (failed_.load()) {
+    throw std::runtime_error(fmt::format("{}: recording stopped at {} committed transactions: {}", writer_.path(),
+                                         writer_.commits(), error_));
+  }
   writer_.close();
   RecorderStats s = stats_;
   s.rows = writer_.rows();

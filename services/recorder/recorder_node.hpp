@@ -55,6 +55,7 @@ class RecorderNode {
   template <class T>
   void enqueue(const T& sample);
   void write_loop();
+  void write_batches();
 
   RecorderOptions options_;
   recording::RecordingWriter writer_;
@@ -64,6 +65,8 @@ class RecorderNode {
   bool closing_ = false;            // guarded by mu_: listeners stop blocking
   bool done_ = false;               // guarded by mu_: the writer thread may finish
   std::atomic<std::int64_t> last_arrival_ns_{0};
+  std::atomic<bool> failed_{false};  // the writer thread hit an error (error_, under mu_)
+  std::string error_;
   RecorderStats stats_;             // writer thread; blocked_s and max_queue under mu_
   std::map<std::uint32_t, std::uint64_t> next_step_;  // by plant, writer thread
   std::thread thread_;

@@ -2,6 +2,9 @@
 // file, line and key (or the missing peer).
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include "process.hpp"
 
 namespace rotorguard::testing {
@@ -126,6 +129,40 @@ TEST(BadInput, BadFaultsAreRefusedWithFileLineAndKey) {
     EXPECT_EQ(st.code, 1) << log;
     EXPECT_NE(log.find(p + ":5: " + c.expect), std::string::npos) << c.fault << "\n" << log;
   }
+}
+
+TEST(BadInput, RecorderRefusesAnExistingFileAndLeavesItAlone) {
+  TempDir dir;
+  const std::string out = dir.file("taken.sqlite", "someone's data");
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-recorder"), "--out", out, "--domain", "51"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find(out + ": exists"), std::string::npos) << log;
+  std::ifstream in(out);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), "someone's data");
+}
+
+TEST(BadInput, RecorderNamesAnUnwritableOutput) {
+  TempDir dir;
+  const std::string out = dir.path("no/such/dir/run.sqlite");
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-recorder"), "--out", out, "--domain", "51"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find(out), std::string::npos) << log;
+}
+
+TEST(BadInput, BadWindInAPlantFileNamesTheGustKey) {
+  TempDir dir;
+  const std::string p = dir.file(
+      "plant.yaml", "clock: lockstep\nduration: 1.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+                        "\n    wind: {speed: 3, gusts: [{onset: 1, duration: -2, amplitude: 3}]}\n");
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-plant"), "--config", p, "--domain", "51"}, dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find(p + ":5: vehicles[0].wind.gusts[0].duration:"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -154,3 +154,19 @@ TEST(Recording, OpenRefusesWhatIsNotARecording) {
   }
   remove_db(path);
 }
+
+TEST(Recording, AbandonKeepsExactlyTheCommittedTransactions) {
+  const std::string path = temp_path("abandon");
+  {
+    RecordingWriter w(path);
+    w.add(batch(0, 2));
+    w.commit();
+    w.add(batch(1, 2));  // e.g. the batch during which the disk filled up
+    w.abandon();
+  }  // the destructor must not commit it either
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  EXPECT_EQ(count(db, "imu"), 4);
+  EXPECT_EQ(db.execAndGet("SELECT sum(imu) FROM commits").getInt64(), 4);
+  EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
+  remove_db(path);
+}

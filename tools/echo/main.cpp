@@ -39,10 +39,12 @@ void print_json(const rotorguard::GroundTruth& s) {
 template <>
 void print_json(const rotorguard::VehicleState& s) {
   std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.17g,%.17g,%.17g],\"velocity\":[%.17g,%.17g,%.17g],"
-              "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d,\"battery_voltage\":%.17g,\"battery_current\":%.17g}\n",
+              "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d,\"battery_voltage\":%.17g,\"battery_current\":%.17g,"
+              "\"wind_velocity\":[%.17g,%.17g,%.17g]}\n",
               s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), s.position()[0], s.position()[1],
               s.position()[2], s.velocity()[0], s.velocity()[1], s.velocity()[2], s.attitude()[0], s.attitude()[1],
-              s.attitude()[2], s.attitude()[3], static_cast<int>(s.phase()), s.battery_voltage(), s.battery_current());
+              s.attitude()[2], s.attitude()[3], static_cast<int>(s.phase()), s.battery_voltage(), s.battery_current(),
+              s.wind_velocity()[0], s.wind_velocity()[1], s.wind_velocity()[2]);
 }
 template <>
 void print_json(const rotorguard::MotorCommand& s) {
@@ -68,6 +70,41 @@ void print_json(const rotorguard::Mission& s) {
               static_cast<unsigned long long>(s.stamp_ns()), s.waypoints().size());
 }
 
+template <>
+void print_json(const rotorguard::FaultCommand& s) {
+  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"condition\":%d,\"rotor\":%d,\"severity\":%.17g,\"onset_ns\":%llu,"
+              "\"duration_ns\":%llu}\n",
+              s.vehicle_id(), s.event_id(), static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.severity(),
+              static_cast<unsigned long long>(s.onset_ns()), static_cast<unsigned long long>(s.duration_ns()));
+}
+template <>
+void print_json(const rotorguard::GainCommand& s) {
+  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"at_ns\":%llu,\"name\":\"%s\"}\n", s.vehicle_id(), s.event_id(),
+              static_cast<unsigned long long>(s.at_ns()), s.name().c_str());
+}
+template <>
+void print_json(const rotorguard::WindCommand& s) {
+  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"at_ns\":%llu,\"speed\":%.17g,\"direction\":%.17g,"
+              "\"turbulence_w20\":%.17g,\"gusts\":%zu}\n",
+              s.vehicle_id(), s.event_id(), static_cast<unsigned long long>(s.at_ns()), s.speed(), s.direction(),
+              s.turbulence_w20(), s.gusts().size());
+}
+template <>
+void print_json(const rotorguard::FlightInfo& s) {
+  std::printf("{\"vehicle_id\":%u,\"plant_id\":%u,\"model\":\"%s\",\"mass\":%.17g,\"payload\":%.17g,\"wind_speed\":%.17g,"
+              "\"wind_direction\":%.17g,\"turbulence_w20\":%.17g,\"gusts\":%u,\"tag\":\"%s\"}\n",
+              s.vehicle_id(), s.plant_id(), s.model().c_str(), s.mass(), s.payload(), s.wind_speed(),
+              s.wind_direction(), s.turbulence_w20(), s.gusts(), s.tag().c_str());
+}
+
+// The stamp that orders a topic's samples (commands: when they act).
+template <class T>
+std::uint64_t stamp_of(const T& s) { return s.stamp_ns(); }
+std::uint64_t stamp_of(const rotorguard::FaultCommand& s) { return s.onset_ns(); }
+std::uint64_t stamp_of(const rotorguard::GainCommand& s) { return s.at_ns(); }
+std::uint64_t stamp_of(const rotorguard::WindCommand& s) { return s.at_ns(); }
+std::uint64_t stamp_of(const rotorguard::FlightInfo&) { return 0; }
+
 template <class T>
 int echo(rgdds::Participant& p, const char* stream, const char* profile, bool count_only, double seconds) {
   Counts counts;
@@ -78,8 +115,8 @@ int echo(rgdds::Participant& p, const char* stream, const char* profile, bool co
     std::lock_guard<std::mutex> l(counts.mu);
     ++counts.per_vehicle[s.vehicle_id()];
     auto& last = counts.last_stamp[s.vehicle_id()];
-    if (s.stamp_ns() < last) ++counts.out_of_order;
-    last = s.stamp_ns();
+    if (stamp_of(s) < last) ++counts.out_of_order;
+    last = stamp_of(s);
   });
   const auto t0 = std::chrono::steady_clock::now();
   while (!rotorguard::util::stop_requested() &&
@@ -112,8 +149,11 @@ int main(int argc, char** argv) {
   bool reliable = false, count_only = false;
   double seconds = 0;
   rgdds::ParticipantOptions options;
-  app.add_option("topic", topic, "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event")
-      ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event"}))
+  app.add_option("topic", topic,
+                 "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event, fault_command, "
+                 "gain_command, wind_command, record/flight")
+      ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event",
+                             "fault_command", "gain_command", "wind_command", "record/flight"}))
       ->capture_default_str();
   app.add_flag("--reliable", reliable, "Subscribe reliable (lossless in lockstep) instead of best effort");
   app.add_flag("--count", count_only, "Print per-vehicle counts at exit instead of every sample");
@@ -142,6 +182,14 @@ int main(int argc, char** argv) {
       return echo<rotorguard::Setpoint>(p, rgdds::stream::kSetpoint, rgdds::profile::kLatchedReader, count_only, seconds);
     if (topic == "mission")
       return echo<rotorguard::Mission>(p, rgdds::stream::kMission, rgdds::profile::kLatchedReader, count_only, seconds);
+    if (topic == "fault_command")
+      return echo<rotorguard::FaultCommand>(p, rgdds::stream::kFaultCommand, rgdds::profile::kLatchedReader, count_only, seconds);
+    if (topic == "gain_command")
+      return echo<rotorguard::GainCommand>(p, rgdds::stream::kGainCommand, rgdds::profile::kLatchedReader, count_only, seconds);
+    if (topic == "wind_command")
+      return echo<rotorguard::WindCommand>(p, rgdds::stream::kWindCommand, rgdds::profile::kLatchedReader, count_only, seconds);
+    if (topic == "record/flight")
+      return echo<rotorguard::FlightInfo>(p, rgdds::stream::kRecordFlight, rgdds::profile::kLatchedReader, count_only, seconds);
     return echo<rotorguard::VehicleEvent>(p, rgdds::stream::kVehicleEvent, rgdds::profile::kLatchedReader, count_only, seconds);
   });
 }

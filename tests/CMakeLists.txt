@@ -33,8 +33,12 @@ add_dependencies(campaign_integration_test rotorguard-campaign)
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp
   LIBS rotorguard_test_support)
-add_dependencies(bad_input_test rotorguard-plant rotorguard-controller rotorguard-launch)
+add_dependencies(bad_input_test rotorguard-plant rotorguard-controller rotorguard-launch rotorguard-recorder)
 
 rotorguard_gtest(step_response_test
   SOURCES step_response_test.cpp
+  LIBS rotorguard_plant_core rotorguard_control)
+
+rotorguard_gtest(fault_signature_test
+  SOURCES fault_signature_test.cpp
   LIBS rotorguard_plant_core rotorguard_control)

@@ -1,3 +1,4 @@
 add_subdirectory(launch)
 add_subdirectory(echo)
 add_subdirectory(campaign)
+add_subdirectory(export)

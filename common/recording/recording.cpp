@@ -358,7 +358,9 @@ void RecordingWriter::close() {
             "WHERE scenario IS NULL AND EXISTS(SELECT 1 FROM scenarios)");
   db_->exec(kIndices);
   db_->exec("UPDATE meta SET value='1' WHERE key='complete'");
-  db_->exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  // A finished recording is one self-contained file: readers leave no -wal or
+  // -shm beside it.
+  db_->exec("PRAGMA journal_mode=DELETE");
   closed_ = true;
 }
 

@@ -1,0 +1,495 @@
+// The export loop: one ordered cursor per table, merged in step with the IMU rows.
+#include "export/exporter.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+#include <stdexcept>
+
+#include "dynamics/rotor_fault.hpp"
+#include "export/detail.hpp"
+#include "recording/recording.hpp"
+
+namespace rotorguard::exporter {
+namespace {
+
+using detail::Source;
+namespace d = detail;
+
+constexpr double kNull = std::numeric_limits<double>::quiet_NaN();
+
+double real(const SQLite::Column& c) { return c.isNull() ? kNull : c.getDouble(); }
+
+struct StateRow {
+  std::int64_t stamp_ns = 0;
+  double v[d::kStateValues];
+  std::string phase;
+  bool has_phase = false;
+};
+
+struct CommandRow {
+  std::int64_t stamp_ns = 0;
+  double u[4];
+};
+
+struct WindRow {
+  double speed, direction, turbulence;
+};
+
+struct GainRow {
+  std::string name;
+  bool has_name = false;
+};
+
+struct FlightRow {
+  double payload = kNull, wind_speed = kNull, wind_direction = kNull, turbulence = kNull;
+  std::string outcome;
+  bool has_outcome = false;
+};
+
+// The roll, pitch, yaw (ZYX), body velocity, speed and altitude of a state.
+void derive(StateRow& s) {
+  double* v = s.v;
+  const double n = std::sqrt(v[d::kQw] * v[d::kQw] + v[d::kQx] * v[d::kQx] + v[d::kQy] * v[d::kQy] +
+                             v[d::kQz] * v[d::kQz]);
+  if (std::isfinite(n) && n > 0) {
+    const double w = v[d::kQw] / n, x = v[d::kQx] / n, y = v[d::kQy] / n, z = v[d::kQz] / n;
+    // R (body FRD -> world NED) = Rz(psi) Ry(theta) Rx(phi).
+    const double r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    v[d::kPhi] = std::atan2(r[2][1], r[2][2]);
+    v[d::kTheta] = std::asin(std::clamp(-r[2][0], -1.0, 1.0));
+    v[d::kPsi] = std::atan2(r[1][0], r[0][0]);
+    for (int i = 0; i < 3; ++i) {  // R^T v_NED
+      v[d::kBodyU + i] = r[0][i] * v[d::kVelN] + r[1][i] * v[d::kVelE] + r[2][i] * v[d::kVelD];
+    }
+  } else {
+    for (int i = d::kPhi; i <= d::kBodyW; ++i) v[i] = kNull;
+  }
+  v[d::kSpeed] = std::sqrt(v[d::kVelN] * v[d::kVelN] + v[d::kVelE] * v[d::kVelE] + v[d::kVelD] * v[d::kVelD]);
+  v[d::kAltitude] = -v[d::kPosD] + 0.0;  // + 0.0: on the ground it is 0, not -0
+}
+
+void load_state(SQLite::Statement& q, StateRow& s) {
+  s.stamp_ns = q.getColumn(1).getInt64();
+  for (int i = 0; i < d::kRecordedStateValues; ++i) s.v[i] = real(q.getColumn(2 + i));
+  const SQLite::Column phase = q.getColumn(2 + d::kRecordedStateValues);
+  s.has_phase = !phase.isNull();
+  if (s.has_phase) s.phase = phase.getString();
+  derive(s);
+}
+
+void load_command(SQLite::Statement& q, CommandRow& c) {
+  c.stamp_ns = q.getColumn(1).getInt64();
+  for (int i = 0; i < 4; ++i) c.u[i] = real(q.getColumn(2 + i));
+}
+
+void load_wind(SQLite::Statement& q, WindRow& w) {
+  w = {real(q.getColumn(2)), real(q.getColumn(3)), real(q.getColumn(4))};
+}
+
+void load_gain(SQLite::Statement& q, GainRow& g) {
+  const SQLite::Column name = q.getColumn(2);
+  g.has_name = !name.isNull();
+  if (g.has_name) g.name = name.getString();
+}
+
+// Rows of a query ordered by (flight, key) (its first two columns, integers):
+// advance(flight, key) returns the last row of `flight` with a key <= `key`, or
+// null. Calls come in (flight, key) order (IMU stamps grow with seq), so the
+// cursor only moves on and holds one row.
+template <class R>
+class Latest {
+ public:
+  using Load = void (*)(SQLite::Statement&, R&);
+  Latest(SQLite::Database& db, const std::string& sql, Load load) : q_(db, sql), load_(load) {
+    has_next_ = q_.executeStep();
+  }
+  const R* advance(std::int64_t flight, std::int64_t key) {
+    if (flight != flight_) {
+      flight_ = flight;
+      valid_ = false;
+    }
+    while (has_next_) {
+      const std::int64_t f = q_.getColumn(0).getInt64();
+      if (f > flight || (f == flight && q_.getColumn(1).getInt64() > key)) break;
+      if (f == flight) {
+        load_(q_, row_);
+        valid_ = true;
+      }
+      has_next_ = q_.executeStep();
+    }
+    return valid_ ? &row_ : nullptr;
+  }
+
+ private:
+  SQLite::Statement q_;
+  Load load_;
+  bool has_next_ = false, valid_ = false;
+  std::int64_t flight_ = std::numeric_limits<std::int64_t>::min();
+  R row_{};
+};
+
+// One joined row: the IMU sample, its label and what was in force at its stamp.
+struct Row {
+  std::int64_t flight = 0, seq = 0, stamp_ns = 0;
+  double time = 0;
+  double imu[6];
+  bool has_truth = false;
+  const char* condition = nullptr;  // canonical name; null without a ground_truth row
+  double rotor = kNull, severity = kNull;
+  const std::string* label = nullptr;
+  const FlightRow* info = nullptr;
+  double wind_speed = kNull, wind_direction = kNull, turbulence = kNull;
+  const StateRow* state = nullptr;
+  const CommandRow* command = nullptr;
+  const GainRow* gains = nullptr;
+};
+
+// A value of a row as the writers take it.
+struct Value {
+  enum class Kind : std::uint8_t { kMissing, kReal, kInteger, kText } kind = Kind::kMissing;
+  double real = 0;
+  std::int64_t integer = 0;
+  std::string_view text;
+};
+
+Value number(double v) {
+  Value out;
+  if (std::isfinite(v)) {
+    out.kind = Value::Kind::kReal;
+    out.real = v;
+  }
+  return out;
+}
+Value integer(std::int64_t v) {
+  Value out;
+  out.kind = Value::Kind::kInteger;
+  out.integer = v;
+  return out;
+}
+Value text(std::string_view s) {
+  Value out;
+  out.kind = Value::Kind::kText;
+  out.text = s;
+  return out;
+}
+
+Value get(const Row& r, const d::ColumnDef& c) {
+  switch (c.source) {
+    case Source::kFlight: return integer(r.flight);
+    case Source::kSeq: return integer(r.seq);
+    case Source::kStampNs: return integer(r.stamp_ns);
+    case Source::kTime: return number(r.time);
+    case Source::kImu: return number(r.imu[c.index]);
+    case Source::kState: return r.state ? number(r.state->v[c.index]) : Value{};
+    case Source::kStateStamp: return r.state ? integer(r.state->stamp_ns) : Value{};
+    case Source::kPhase: return r.state && r.state->has_phase ? text(r.state->phase) : Value{};
+    case Source::kCommand: return r.command ? number(r.command->u[c.index]) : Value{};
+    case Source::kCommandStamp: return r.command ? integer(r.command->stamp_ns) : Value{};
+    case Source::kCondition: return r.condition ? text(r.condition) : Value{};
+    case Source::kRotor: return std::isfinite(r.rotor) ? integer(static_cast<std::int64_t>(r.rotor)) : Value{};
+    case Source::kSeverity: return number(r.severity);
+    case Source::kLabel: return r.label ? text(*r.label) : Value{};
+    case Source::kWindSpeed: return number(r.wind_speed);
+    case Source::kWindDirection: return number(r.wind_direction);
+    case Source::kTurbulence: return number(r.turbulence);
+    case Source::kPayload: return r.info ? number(r.info->payload) : Value{};
+    case Source::kGains: return r.gains && r.gains->has_name ? text(r.gains->name) : Value{};
+    case Source::kOutcome: return r.info && r.info->has_outcome ? text(r.info->outcome) : Value{};
+  }
+  return {};
+}
+
+// Formats rows as CSV or ARFF into an OutputFile.
+class Writer {
+ public:
+  Writer(Format format, Schema schema) : format_(format), schema_(schema), columns_(d::column_defs(schema)) {}
+
+  void header(std::string& out, const std::string& source) const {
+    if (format_ == Format::kCsv) {
+      for (std::size_t i = 0; i < columns_.size(); ++i) {
+        if (i) out.push_back(',');
+        d::append_csv_field(out, columns_[i].column.name);
+      }
+      out.append("\r\n");
+      return;
+    }
+    std::string name = std::filesystem::path(source).filename().string();
+    for (char& ch : name) ch = (ch == '\n' || ch == '\r') ? ' ' : ch;
+    out += "% rotorguard-export --schema " + std::string(schema_name(schema_)) + " of " + name + "\n";
+    out += "% One instance per IMU sample, ordered by flight then seq. SI units, angles in radians;\n";
+    out += "% world frame NED, body frame FRD. ? = missing (e.g. no state yet). rotorguard-export --help\n";
+    out += "% describes every attribute.\n";
+    out += "@relation ";
+    d::append_arff_quoted(out, std::string("rotorguard-") + schema_name(schema_));
+    out += "\n\n";
+    for (const d::ColumnDef& c : columns_) {
+      out += "@attribute ";
+      d::append_arff_quoted(out, c.column.name);
+      switch (c.column.type) {
+        case ColumnType::kNumeric: out += " numeric"; break;
+        case ColumnType::kString: out += " string"; break;
+        case ColumnType::kNominal:
+          out += " {";
+          for (std::size_t i = 0; i < c.column.values.size(); ++i) {
+            if (i) out.push_back(',');
+            d::append_arff_quoted(out, c.column.values[i]);
+          }
+          out += "}";
+          break;
+      }
+      out += "\n";
+    }
+    out += "\n@data\n";
+  }
+
+  void row(std::string& out, const Row& r) const {
+    const bool csv = format_ == Format::kCsv;
+    for (std::size_t i = 0; i < columns_.size(); ++i) {
+      if (i) out.push_back(',');
+      const Value v = get(r, columns_[i]);
+      switch (v.kind) {
+        case Value::Kind::kMissing:
+          if (!csv) out.push_back('?');
+          break;
+        case Value::Kind::kReal: d::append_number(out, v.real); break;
+        case Value::Kind::kInteger: d::append_integer(out, v.integer); break;
+        case Value::Kind::kText:
+          if (csv) {
+            d::append_csv_field(out, v.text);
+          } else {
+            check_nominal(columns_[i].column, v.text, r);
+            d::append_arff_quoted(out, v.text);
+          }
+          break;
+      }
+    }
+    out.append(csv ? "\r\n" : "\n");
+  }
+
+ private:
+  static void check_nominal(const Column& c, std::string_view v, const Row& r) {
+    if (c.type != ColumnType::kNominal) return;
+    if (std::find(c.values.begin(), c.values.end(), v) != c.values.end()) return;
+    throw std::runtime_error("flight " + std::to_string(r.flight) + " seq " + std::to_string(r.seq) + ": " + c.name +
+                             " '" + std::string(v) + "' is none of the values ARFF declares for it");
+  }
+
+  Format format_;
+  Schema schema_;
+  std::vector<d::ColumnDef> columns_;
+};
+
+// The labels by (condition, rotor), and the condition names, built once.
+class Labels {
+ public:
+  Labels() {
+    labels_[0][0] = dynamics::label_name(dynamics::FaultCondition::kHover, 0);
+    for (int c = 1; c < kConditions; ++c) {
+      for (int rotor = 1; rotor <= 4; ++rotor) {
+        labels_[c][rotor] = dynamics::label_name(static_cast<dynamics::FaultCondition>(c), rotor);
+      }
+    }
+  }
+  // Sets r's condition and label from a ground_truth row; throws on a condition
+  // or rotor no label has.
+  void apply(Row& r, const std::string& condition, double rotor) const {
+    const auto c = dynamics::parse_condition(condition);
+    if (!c) fail(r, "condition '" + condition + "' is not one of DESIGN.md's");
+    const int ci = static_cast<int>(*c);
+    r.condition = dynamics::condition_name(*c);
+    if (ci == 0) {
+      r.label = &labels_[0][0];
+      return;
+    }
+    if (!(rotor >= 1 && rotor <= 4)) fail(r, "condition " + condition + " on rotor " + format_number(rotor) +
+                                                 " (rotors are 1..4)");
+    r.label = &labels_[ci][static_cast<int>(rotor)];
+  }
+
+ private:
+  [[noreturn]] static void fail(const Row& r, const std::string& what) {
+    throw std::runtime_error("ground_truth of flight " + std::to_string(r.flight) + " seq " + std::to_string(r.seq) +
+                             ": " + what);
+  }
+  static constexpr int kConditions = 6;
+  std::string labels_[kConditions][5];
+};
+
+std::string flight_filter(const std::string& column, const std::vector<std::uint32_t>& flights) {
+  if (flights.empty()) return "";
+  std::string s = " WHERE " + column + " IN (";
+  for (std::size_t i = 0; i < flights.size(); ++i) s += (i ? "," : "") + std::to_string(flights[i]);
+  return s + ")";
+}
+
+std::map<std::int64_t, FlightRow> load_flights(SQLite::Database& db) {
+  std::map<std::int64_t, FlightRow> flights;  // a row per vehicle: small
+  SQLite::Statement q(db, "SELECT flight, payload, wind_speed, wind_direction, turbulence_w20, outcome FROM flights");
+  while (q.executeStep()) {
+    FlightRow& f = flights[q.getColumn(0).getInt64()];
+    f.payload = real(q.getColumn(1));
+    f.wind_speed = real(q.getColumn(2));
+    f.wind_direction = real(q.getColumn(3));
+    f.turbulence = real(q.getColumn(4));
+    f.has_outcome = !q.getColumn(5).isNull();
+    if (f.has_outcome) f.outcome = q.getColumn(5).getString();
+  }
+  return flights;
+}
+
+bool has_indices(SQLite::Database& db) {
+  return db.execAndGet("SELECT count(*) FROM sqlite_master WHERE type='index' AND name IN "
+                       "('imu_by_flight','ground_truth_by_flight','state_by_flight','motor_command_by_flight')")
+             .getInt() == 4;
+}
+
+void check_flights(SQLite::Database& db, const std::string& path, const std::vector<std::uint32_t>& flights) {
+  SQLite::Statement q(db, "SELECT EXISTS(SELECT 1 FROM imu WHERE flight=?)");
+  for (std::uint32_t f : flights) {
+    q.bind(1, static_cast<std::int64_t>(f));
+    q.executeStep();
+    const bool found = q.getColumn(0).getInt() != 0;
+    q.reset();
+    if (found) continue;
+    std::string have;
+    SQLite::Statement all(db, "SELECT DISTINCT flight FROM imu ORDER BY flight");
+    while (all.executeStep()) have += (have.empty() ? "" : ", ") + all.getColumn(0).getString();
+    throw std::runtime_error(path + ": flight " + std::to_string(f) + " has no IMU rows (flights with IMU rows: " +
+                             (have.empty() ? "none" : have) + ")");
+  }
+}
+
+Stats run(const Options& o, SQLite::Database& db) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Stats stats;
+  // Reads through a read-only memory map (SQLite caps its size) and a bounded
+  // page cache: the joins look rows up by rowid all over the file, and a pread()
+  // per page was a third of the time. Per connection; the file is not touched.
+  // The mapped pages count in the process's RSS but are the kernel's page cache.
+  db.exec("PRAGMA mmap_size=" + std::to_string(std::int64_t{1} << 40));
+  db.exec("PRAGMA cache_size=-65536");
+  stats.indexed = has_indices(db);
+  check_flights(db, o.in, o.flights);
+  const std::map<std::int64_t, FlightRow> flights = load_flights(db);
+  const bool full = o.schema == Schema::kFull;
+
+  SQLite::Statement imu(db,
+                        "SELECT i.flight, i.seq, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, "
+                        "i.accel_z, g.condition, g.rotor, g.severity FROM imu i LEFT JOIN ground_truth g "
+                        "ON g.flight = i.flight AND g.seq = i.seq" +
+                            flight_filter("i.flight", o.flights) + " ORDER BY i.flight, i.seq");
+  if (!imu.executeStep()) {
+    throw std::runtime_error(o.in + ": no IMU rows" +
+                             (o.flights.empty() ? std::string() : " for the chosen flights") + ": nothing to export");
+  }
+  const std::string where = flight_filter("flight", o.flights);
+  Latest<StateRow> states(db,
+                          "SELECT flight, stamp_ns, position_n, position_e, position_d, velocity_n, velocity_e, "
+                          "velocity_d, qw, qx, qy, qz, p, q, r, rotor_speed_1, rotor_speed_2, rotor_speed_3, "
+                          "rotor_speed_4, battery_voltage, battery_current, wind_n, wind_e, wind_d, phase FROM state" +
+                              where + " ORDER BY flight, stamp_ns",
+                          load_state);
+  Latest<WindRow> winds(db,
+                        "SELECT flight, CAST(round(at * 1e9) AS INTEGER) AS at_ns, speed, direction, turbulence_w20 "
+                        "FROM wind_changes" + where + " ORDER BY flight, at_ns, event_id",
+                        load_wind);
+  std::optional<Latest<CommandRow>> commands;
+  std::optional<Latest<GainRow>> gains;
+  if (full) {
+    commands.emplace(db, "SELECT flight, stamp_ns, u1, u2, u3, u4 FROM motor_command" + where +
+                             " ORDER BY flight, stamp_ns", load_command);
+    gains.emplace(db, "SELECT flight, CAST(round(at * 1e9) AS INTEGER) AS at_ns, name FROM gain_switches" + where +
+                          " ORDER BY flight, at_ns, event_id", load_gain);
+  }
+
+  const Labels labels;
+  const Writer writer(o.format, o.schema);
+  d::OutputFile out(o.out);
+  std::string& buf = out.buffer();
+  writer.header(buf, o.in);
+
+  Row r;
+  std::int64_t last_flight = 0, last_seq = 0;
+  bool first = true;
+  std::string condition;
+  do {
+    r.flight = imu.getColumn(0).getInt64();
+    r.seq = imu.getColumn(1).getInt64();
+    if (!first && r.flight == last_flight && r.seq == last_seq) {
+      ++stats.duplicates;
+      continue;
+    }
+    if (first || r.flight != last_flight) {
+      ++stats.flights;
+      const auto it = flights.find(r.flight);
+      r.info = it == flights.end() ? nullptr : &it->second;
+    }
+    first = false;
+    last_flight = r.flight;
+    last_seq = r.seq;
+    r.stamp_ns = imu.getColumn(2).getInt64();
+    r.time = static_cast<double>(r.stamp_ns) * 1e-9;
+    for (int i = 0; i < 6; ++i) r.imu[i] = real(imu.getColumn(3 + i));
+    const SQLite::Column cond = imu.getColumn(9);
+    r.condition = nullptr;
+    r.label = nullptr;
+    r.rotor = real(imu.getColumn(10));
+    r.severity = real(imu.getColumn(11));
+    if (!cond.isNull()) {
+      condition.assign(cond.getText(), static_cast<std::size_t>(cond.getBytes()));
+      labels.apply(r, condition, r.rotor);
+    }
+    r.state = states.advance(r.flight, r.stamp_ns);
+    if (const WindRow* w = winds.advance(r.flight, r.stamp_ns)) {
+      r.wind_speed = w->speed;
+      r.wind_direction = w->direction;
+      r.turbulence = w->turbulence;
+    } else if (r.info) {
+      r.wind_speed = r.info->wind_speed;
+      r.wind_direction = r.info->wind_direction;
+      r.turbulence = r.info->turbulence;
+    } else {
+      r.wind_speed = r.wind_direction = r.turbulence = kNull;
+    }
+    if (full) {
+      r.command = commands->advance(r.flight, r.stamp_ns);
+      r.gains = gains->advance(r.flight, r.stamp_ns);
+    }
+    writer.row(buf, r);
+    out.maybe_flush();
+    if ((stats.rows++ & 0xfff) == 0 && o.stop && o.stop()) {
+      throw std::runtime_error("export to '" + o.out + "' interrupted; nothing written");
+    }
+  } while (imu.executeStep());
+
+  out.commit();
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return stats;
+}
+
+}  // namespace
+
+Stats export_recording(const Options& o) {
+  namespace fs = std::filesystem;
+  std::unique_ptr<SQLite::Database> db = recording::open_recording(o.in);
+  std::error_code ec;
+  if (fs::exists(o.out, ec) && fs::equivalent(o.in, o.out, ec)) {
+    throw std::runtime_error("cannot write '" + o.out + "': it is the recording being exported");
+  }
+  try {
+    return run(o, *db);
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(o.in + ": " + e.what());
+  }
+}
+
+}  // namespace rotorguard::exporter

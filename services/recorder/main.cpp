@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
                "rotorguard/vehicle_event and the fault injector's topics, and writes them into one SQLite file (WAL, "
                "batched transactions): a flights table and one table per stream. In lockstep it loses nothing: when "
                "it falls behind, the run waits. Stop it with SIGINT or SIGTERM; it then drains, commits and closes. "
-               "Killed harder, the file keeps every committed batch."};
+               "Killed harder, the file keeps every committed batch. Exit status: 0 done, 1 error (the file keeps what was "
+               "committed), 3 done but steps were missing (a real-time plant's stream the recorder could not keep up with)."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   recorder::RecorderOptions options;

@@ -28,19 +28,19 @@ int main(int argc, char** argv) {
                  "Id of this plant's batches, for rotorguard-controller --plant-id (0: the process id)")
       ->capture_default_str();
   app.add_option("--wait-imu-readers", options.wait_imu_readers,
-                 "Lockstep: before the first step, wait for this many readers of rotorguard/imu")
+                 "Before the first step (either clock), wait for this many readers of rotorguard/imu")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-state-readers", options.wait_state_readers,
-                 "Lockstep: ... and this many readers of rotorguard/state")
+                 "... and this many readers of rotorguard/state")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-truth-readers", options.wait_truth_readers,
-                 "Lockstep: ... and this many readers of rotorguard/ground_truth")
+                 "... and this many readers of rotorguard/ground_truth")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-recorders", options.wait_recorders,
-                 "Lockstep: ... and this many recorders (readers of rotorguard/record/step)")
+                 "... and this many recorders (readers of rotorguard/record/step)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--wait-injector", options.wait_injector,
-               "Lockstep: before the first step, wait for a fault injector's complete scenario (its manifest, "
+               "Before the first step, wait for a fault injector's complete scenario (its manifest, "
                "fault and wind events)");
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();

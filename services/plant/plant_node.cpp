@@ -389,6 +389,39 @@ void PlantNode::apply_commands() {
   }
 }
 
+// Before the first step, in either clock mode: the readers and the scenario
+// the options ask for. False when stopped meanwhile; throws on a timeout.
+bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.peer_timeout_s * 1000));
+  const char* mode = config_.clock == ClockMode::kLockstep ? "lockstep" : "realtime";
+  const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers,
+            truth_readers = options_.wait_truth_readers, recorders = options_.wait_recorders;
+  if (!dds::wait_until([&] {
+        return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers &&
+               truth_writer_.matched() >= truth_readers && record_writer_.matched() >= recorders;
+      }, timeout, &stop)) {
+    if (stop.load()) return false;
+    throw std::runtime_error(fmt::format(
+        "{}: expected {} reader(s) of {}, {} of {}, {} of {} and {} of {} on DDS domain {}, found {}, {}, {} "
+        "and {} within {:.1f} s",
+        mode, imu_readers, dds::topic_name(dds::stream::kImu), state_readers, dds::topic_name(dds::stream::kState),
+        truth_readers, dds::topic_name(dds::stream::kGroundTruth), recorders, dds::topic_name(dds::stream::kRecordStep),
+        participant_->domain_id(), imu_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
+        record_writer_.matched(), config_.peer_timeout_s));
+  }
+  if (options_.wait_injector && !dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
+    if (stop.load()) return false;
+    std::lock_guard<std::mutex> lock(mu_);
+    throw std::runtime_error(
+        manifest_ ? fmt::format("{}: scenario '{}' incomplete within {:.1f} s: {} of {} fault and {} of {} wind events",
+                                mode, manifest_->name(), config_.peer_timeout_s, seen_faults_.size(), manifest_->fault_events(),
+                                seen_winds_.size(), manifest_->wind_events())
+                  : fmt::format("{}: no fault injector's manifest on {} within {:.1f} s", mode,
+                                dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
+  }
+  return true;
+}
+
 void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
   // Samples written before the controller matched would be lost: wait for it.
   const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.peer_timeout_s * 1000));
@@ -401,31 +434,7 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
         participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kStateBatch),
         dds::topic_name(dds::stream::kCommandBatch)));
   }
-  const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers,
-            truth_readers = options_.wait_truth_readers, recorders = options_.wait_recorders;
-  if (!dds::wait_until([&] {
-        return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers &&
-               truth_writer_.matched() >= truth_readers && record_writer_.matched() >= recorders;
-      }, timeout, &stop)) {
-    if (stop.load()) return;
-    throw std::runtime_error(fmt::format(
-        "lockstep: expected {} reader(s) of {}, {} of {}, {} of {} and {} of {} on DDS domain {}, found {}, {}, {} "
-        "and {} within {:.1f} s",
-        imu_readers, dds::topic_name(dds::stream::kImu), state_readers, dds::topic_name(dds::stream::kState),
-        truth_readers, dds::topic_name(dds::stream::kGroundTruth), recorders, dds::topic_name(dds::stream::kRecordStep),
-        participant_->domain_id(), imu_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
-        record_writer_.matched(), config_.peer_timeout_s));
-  }
-  if (options_.wait_injector && !dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
-    if (stop.load()) return;
-    std::lock_guard<std::mutex> lock(mu_);
-    throw std::runtime_error(
-        manifest_ ? fmt::format("lockstep: scenario '{}' incomplete within {:.1f} s: {} of {} fault and {} of {} wind events",
-                                manifest_->name(), config_.peer_timeout_s, seen_faults_.size(), manifest_->fault_events(),
-                                seen_winds_.size(), manifest_->wind_events())
-                  : fmt::format("lockstep: no fault injector's manifest on {} within {:.1f} s",
-                                dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
-  }
+  if (!wait_for_peers(stop)) return;
   apply_faults();
   apply_winds();
   spdlog::info("lockstep: {} vehicle(s), {:.1f} s at {:.0f} Hz control, {:.0f} Hz IMU", plant_->size(),
@@ -458,6 +467,9 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
                config_.control_rate_hz, config_.imu_rate_hz);
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
+  if (!wait_for_peers(stop)) return;
+  apply_faults();
+  apply_winds();
   bool warned = false;
   publish_flights();
   record_step_ = 0;

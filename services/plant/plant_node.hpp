@@ -24,14 +24,14 @@ struct PlantNodeOptions {
   std::uint32_t plant_id = 0;
   double status_period_s = 1.0;   // log a line per vehicle every this much sim time (0: off)
   std::size_t status_vehicles = 4;  // at most this many vehicles in the status log
-  // Lockstep: before the first step also wait for this many readers of imu and of
-  // state, so that observers such as recorders see the whole run.
+  // Before the first step (either clock) also wait for this many readers of imu
+  // and of state, so that observers such as recorders see the whole run.
   int wait_imu_readers = 0;
   int wait_state_readers = 0;
   int wait_truth_readers = 0;
   // Lockstep: ... and this many recorders (readers of rotorguard/record/step).
   int wait_recorders = 0;
-  // Lockstep: before the first step, wait until a fault injector's whole scenario
+  // Before the first step, wait until a fault injector's whole scenario
   // (its manifest and every fault and wind event of it) has arrived, so that a
   // run with faults is deterministic.
   bool wait_injector = false;
@@ -81,6 +81,7 @@ class PlantNode : public PlantOutput {
   void on_states_done(std::uint64_t stamp_ns) override;
   void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
   void run_realtime(const std::atomic<bool>& stop, RunStats& stats);
+  bool wait_for_peers(const std::atomic<bool>& stop);
   bool wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop);
   void apply_commands();
   void log_status();

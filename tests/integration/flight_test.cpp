@@ -217,7 +217,7 @@ TEST(Flight, RealtimeRunThroughLaunchTakesOffAndStopsCleanly) {
                   "  - {name: controller, exec: rotorguard-controller, args: [--config, " + controller +
                   ", --domain, '47']}\n"
                   "  - {name: plant, exec: rotorguard-plant, args: [--config, " + plant +
-                  ", --domain, '47'], ends_run: true, delay_s: 0.5}\n");
+                  ", --domain, '47', --wait-state-readers, '1'], ends_run: true, delay_s: 0.5}\n");
   Child run({bin("rotorguard-launch"), launch}, dir.path("launch.log"));
   const ExitStatus st = run.wait(std::chrono::seconds(60));
   ASSERT_FALSE(st.timed_out) << run.log();
@@ -228,9 +228,9 @@ TEST(Flight, RealtimeRunThroughLaunchTakesOffAndStopsCleanly) {
     max_alt = std::max(max_alt, -j["position"][2].get<double>());
     ++n;
   });
-  // 6 s of wall time at 250 Hz = 1500 states; a best-effort observer on a loaded
-  // machine may miss some, but not most.
-  EXPECT_GT(n, 750u);
+  // 6 s of wall time at 250 Hz = 1500 states, the observer matched before the
+  // first (--wait-state-readers); best effort on a loaded machine may drop a few.
+  EXPECT_GT(n, 1350u);
   // Climbing at 1 m/s after take-off: well above 2 m by the end.
   EXPECT_GT(max_alt, 2.0) << run.log();
 }

@@ -155,7 +155,9 @@ TEST(Wind, HoverInSteadyWindLeansIntoItAndHoldsPosition) {
       EXPECT_GT(pitch, -0.08);
     }
     EXPECT_LT(worst, w20 > 0 ? 0.5 : 0.05) << "W20 " << w20;
-    if (w20 > 0) EXPECT_GT(std::sqrt(speed_sq / n), 0.01);
+    if (w20 > 0) {
+      EXPECT_GT(std::sqrt(speed_sq / n), 0.01);
+    }
   }
 }
 

@@ -101,6 +101,8 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   // WAL with synchronous=NORMAL: a committed transaction survives the process
   // being killed; only a power cut can lose the last ones, never the file.
   db_->exec("PRAGMA synchronous=NORMAL");
+  // Readers (an export, the campaign's progress bar) may hold a lock for a moment.
+  db_->setBusyTimeout(10000);
   {
     SQLite::Transaction tx(*db_);
     db_->exec(kSchema);
@@ -119,6 +121,7 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   truth_ = prep("INSERT INTO ground_truth VALUES(?,?,?,?,?,?)");
   state_ = prep("INSERT INTO state VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
+  state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
   event_ = prep("INSERT INTO events VALUES(?,?,?,?,?)");
   fault_ = prep("INSERT OR REPLACE INTO faults VALUES(?,?,?,?,?,?,?,?,?,?,?)");
   gain_ = prep("INSERT OR REPLACE INTO gain_switches VALUES(?,?,?,?,?)");
@@ -160,6 +163,7 @@ void RecordingWriter::ensure_flight(std::uint32_t id) {
 }
 
 void RecordingWriter::add(const rotorguard::RecordBatch& b) {
+  dirty_ = true;
   for (const rotorguard::ImuSample& s : b.imu()) {
     SQLite::Statement& q = *imu_;
     q.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
@@ -182,6 +186,16 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
     q.reset();
   }
   for (const rotorguard::VehicleState& s : b.states()) {
+    // The final batch restates the last step's states with their end phase:
+    // mark that row instead of writing a second one for the same stamp.
+    auto last = last_state_.find(s.vehicle_id());
+    if (b.last() && last != last_state_.end() && last->second.first == s.stamp_ns()) {
+      state_phase_->bind(1, last->second.second);
+      state_phase_->bind(2, phase_name(s.phase()));
+      state_phase_->exec();
+      state_phase_->reset();
+      continue;
+    }
     SQLite::Statement& q = *state_;
     q.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
     q.bind(2, i64(s.stamp_ns()));
@@ -197,6 +211,8 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
     for (double v : s.wind_velocity()) q.bind(k++, v);
     q.exec();
     q.reset();
+    last_state_[s.vehicle_id()] = {s.stamp_ns(), db_->getLastInsertRowid()};
+    ++open_.state;
   }
   for (const rotorguard::MotorCommand& c : b.commands()) {
     SQLite::Statement& q = *command_;
@@ -208,17 +224,17 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
   }
   open_.imu += b.imu().size();
   open_.ground_truth += b.truth().size();
-  open_.state += b.states().size();
   open_.motor_command += b.commands().size();
   last_stamp_ns_ = std::max(last_stamp_ns_, b.stamp_ns());
 }
 
 void RecordingWriter::add(const rotorguard::FlightInfo& f) {
+  dirty_ = true;
   ensure_flight(f.vehicle_id());
   SQLite::Statement& q = *flight_info_;
   q.bind(1, static_cast<std::int64_t>(f.vehicle_id()));
   q.bind(2, static_cast<std::int64_t>(f.plant_id()));
-  q.bind(3, i64(f.run_seed()));
+  q.bind(3, i64(f.seed()));
   q.bind(4, f.model());
   q.bind(5, f.mass());
   q.bind(6, f.payload());
@@ -236,6 +252,7 @@ void RecordingWriter::add(const rotorguard::FlightInfo& f) {
 }
 
 void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
+  dirty_ = true;
   ensure_flight(e.vehicle_id());
   SQLite::Statement& q = *event_;
   q.bind(1, static_cast<std::int64_t>(e.vehicle_id()));
@@ -259,6 +276,7 @@ void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
 }
 
 void RecordingWriter::add(const rotorguard::FaultCommand& f) {
+  dirty_ = true;
   ensure_flight(f.vehicle_id());
   SQLite::Statement& q = *fault_;
   q.bind(1, static_cast<std::int64_t>(f.vehicle_id()));
@@ -280,6 +298,7 @@ void RecordingWriter::add(const rotorguard::FaultCommand& f) {
 }
 
 void RecordingWriter::add(const rotorguard::GainCommand& g) {
+  dirty_ = true;
   ensure_flight(g.vehicle_id());
   SQLite::Statement& q = *gain_;
   q.bind(1, static_cast<std::int64_t>(g.vehicle_id()));
@@ -295,6 +314,7 @@ void RecordingWriter::add(const rotorguard::GainCommand& g) {
 }
 
 void RecordingWriter::add(const rotorguard::WindCommand& w) {
+  dirty_ = true;
   ensure_flight(w.vehicle_id());
   nlohmann::json gusts = nlohmann::json::array();
   for (const rotorguard::Gust& g : w.gusts()) {
@@ -314,6 +334,7 @@ void RecordingWriter::add(const rotorguard::WindCommand& w) {
 }
 
 void RecordingWriter::add(const rotorguard::ScenarioManifest& m) {
+  dirty_ = true;
   SQLite::Statement& q = *scenario_;
   q.bind(1, static_cast<std::int64_t>(m.injector_id()));
   q.bind(2, m.name());
@@ -329,7 +350,8 @@ void RecordingWriter::add(const rotorguard::ScenarioManifest& m) {
 }
 
 void RecordingWriter::commit() {
-  // Flights seen before the manifest arrived get its name too.
+  if (!tx_) return;  // closed or abandoned
+  if (!dirty_) return;  // nothing since the last commit: no empty transaction, no fsync
   SQLite::Statement& c = *commit_;
   c.bind(1, now_utc());
   c.bind(2, i64(open_.imu));
@@ -340,6 +362,7 @@ void RecordingWriter::commit() {
   c.exec();
   c.reset();
   tx_->commit();
+  dirty_ = false;
   ++commits_;
   total_.imu += open_.imu;
   total_.ground_truth += open_.ground_truth;
@@ -351,17 +374,25 @@ void RecordingWriter::commit() {
 
 void RecordingWriter::close() {
   if (closed_) return;
+  closed_ = true;  // whatever happens below, never again (the destructor calls close())
   commit();
   tx_.reset();  // the empty transaction just opened rolls back
-  // Flights of a scenario that arrived after their rows: name them now.
-  db_->exec("UPDATE flights SET scenario=(SELECT name FROM scenarios ORDER BY injector_id LIMIT 1) "
-            "WHERE scenario IS NULL AND EXISTS(SELECT 1 FROM scenarios)");
-  db_->exec(kIndices);
-  db_->exec("UPDATE meta SET value='1' WHERE key='complete'");
-  // A finished recording is one self-contained file: readers leave no -wal or
-  // -shm beside it.
-  db_->exec("PRAGMA journal_mode=DELETE");
-  closed_ = true;
+  {
+    SQLite::Transaction tx(*db_);
+    // Flights of a scenario that arrived after their rows: name them now.
+    db_->exec("UPDATE flights SET scenario=(SELECT name FROM scenarios ORDER BY injector_id LIMIT 1) "
+              "WHERE scenario IS NULL AND EXISTS(SELECT 1 FROM scenarios)");
+    db_->exec(kIndices);
+    db_->exec("UPDATE meta SET value='1' WHERE key='complete'");
+    tx.commit();
+  }
+  // A finished recording is one self-contained file, so that readers leave no
+  // -wal or -shm beside it. Best effort: a reader holding the file open keeps it
+  // in WAL mode, which is as valid.
+  try {
+    db_->exec("PRAGMA journal_mode=DELETE");
+  } catch (const SQLite::Exception&) {
+  }
 }
 
 void RecordingWriter::abandon() noexcept {

@@ -29,6 +29,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 #include "Record.h"
 #include "Scenario.h"
@@ -62,7 +64,8 @@ class RecordingWriter {
   void add(const rotorguard::WindCommand& wind);
   void add(const rotorguard::ScenarioManifest& manifest);
 
-  // Ends the open transaction with its commits row and opens the next one.
+  // Ends the open transaction with its commits row and opens the next one; does
+  // nothing when nothing was added since the last commit.
   void commit();
   // Commits, builds the indices and marks the recording complete.
   void close();
@@ -80,12 +83,14 @@ class RecordingWriter {
   std::string path_;
   std::unique_ptr<SQLite::Database> db_;
   std::unique_ptr<SQLite::Transaction> tx_;
-  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, command_, event_, fault_, gain_, wind_, scenario_,
+  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, fault_, gain_, wind_, scenario_,
       flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_;
   RowCounts open_{}, total_{};
+  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> last_state_;  // flight: stamp, rowid
   std::uint64_t last_stamp_ns_ = 0;
   std::uint64_t commits_ = 0;
   bool closed_ = false;
+  bool dirty_ = true;  // rows added since the last commit (the first commit records the start)
 };
 
 // Opens a recording read-only; throws std::runtime_error naming the file if it

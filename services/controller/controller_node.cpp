@@ -107,8 +107,10 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
   if (!options_.wait_injector) subscribe_states();
 }
 
-// A plant waits until its state batches have a reader: subscribing late holds
-// the plant's first step back.
+// Subscribing late holds the plant's first step back: it waits for a reader of
+// its state batches and for a controller's command batches. (With several
+// controllers on a domain another one's writer can satisfy the second; the
+// plant's batches still wait in this reader's transient-local history.)
 void ControllerNode::subscribe_states() {
   state_reader_ = participant_->reader<rotorguard::StateBatch>(
       dds::stream::kStateBatch, dds::profile::kCommandReader,
@@ -180,6 +182,11 @@ std::optional<dynamics::MotorCommands> ControllerNode::control(const rotorguard:
 }
 
 void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
+  {
+    // Counted whether or not it is valid: a refused switch is part of the scenario.
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!seen_gains_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;  // a repeat
+  }
   control::ControllerGains gains;
   try {
     gains = control::parse_gains(cmd.gains_yaml(), dds::topic_name(dds::stream::kGainCommand) + "[" +
@@ -189,7 +196,6 @@ void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
     return;
   }
   std::lock_guard<std::mutex> lock(mu_);
-  if (!seen_gains_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;  // a repeat
   auto it = vehicles_.find(cmd.vehicle_id());
   auto& list = it != vehicles_.end() ? it->second->gain_switches : early_gains_[cmd.vehicle_id()];
   list.emplace_back(cmd.at_ns(), gains);

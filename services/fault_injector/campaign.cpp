@@ -238,7 +238,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     const Label& l = order[i];
     FlightPlan p;
     p.vehicle_id = spec.first_vehicle_id + static_cast<std::uint32_t>(i);
-    p.seed = rng();
+    p.seed = rng() >> 11;  // 53 bits: exact in YAML, JSON and SQLite alike
     std::mt19937_64 g(p.seed);  // one stream per flight: its draws do not shift the others'
     p.condition = l.condition;
     p.rotor = l.rotor;
@@ -253,7 +253,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       f.ramp_s = draw(g, spec.ramp);
       f.vibration_force = draw(g, spec.vibration_force);
       f.dropout_mean_s = draw(g, spec.dropout_mean);
-      f.seed = g() | 1;
+      f.seed = (g() >> 11) | 1;
       p.fault = f;
     }
     if (chance(g, spec.gain_switch_probability)) {
@@ -284,7 +284,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     p.mission_kind = hover ? "hover" : "random";
     p.mission.type = hover ? control::MissionType::kHover : control::MissionType::kRandom;
     p.mission.altitude_m = spec.start_altitude > 0 ? 0.0 : draw(g, spec.altitude);
-    p.mission.random.seed = g();
+    p.mission.random.seed = g() >> 11;
     p.mission.random.count = spec.mission_waypoints;
     p.mission.random.box_m = spec.mission_box;
     p.mission.random.min_alt = spec.start_altitude > 0 ? 0.0 : p.mission.altitude_m * 0.5;

@@ -67,6 +67,6 @@ int main(int argc, char** argv) {
                  "waiting {:.3f} s, other {:.3f} s",
                  s.step_seconds, s.publish_seconds, s.step_seconds - s.publish_seconds, s.wait_seconds,
                  s.wall_seconds - s.step_seconds - s.wait_seconds);
-    return 0;
+    return s.record_failures > 0 ? 3 : 0;  // a recorder missed steps: the run's recording is incomplete
   });
 }

@@ -34,7 +34,9 @@ Schema plant_schema() {
           .optional("faults", Schema::List(dynamics::rotor_fault_schema(), 0, 64, "rotor faults of every vehicle in the group"))
           .optional("wind", dynamics::wind_schema())
           .optional("payload", Schema::Number("kg", 0, 100, "payload at the centre of gravity"), YAML::Node(0.0))
-          .optional("tag", Schema::String("free text recorded with each flight"), YAML::Node(""));
+          .optional("tag", Schema::String("free text recorded with each flight"), YAML::Node(""))
+          .optional("seed", Schema::Integer(0, 9007199254740991LL,
+                                            "seed of these vehicles' random streams (default: the plant's seed)"));
   return Schema::Map("plant service")
       .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (DESIGN.md)"),
                 YAML::Node("lockstep"))
@@ -81,6 +83,7 @@ PlantConfig load_plant_config(const std::string& path) {
       v.payload_kg = g["payload"].as<double>();
       v.params.mass += v.payload_kg;
       v.tag = g["tag"].as<std::string>();
+      if (g["seed"]) v.seed = g["seed"].as<std::uint64_t>();
       v.start_position = p0 + Eigen::Vector3d((i / side) * spacing, (i % side) * spacing, 0);
       v.start_yaw = g["yaw"].as<double>();
       if (g["wind"]) v.wind = dynamics::wind_from(g["wind"]);
@@ -110,17 +113,17 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       const double w = std::sqrt(spec.params.hover_thrust_per_rotor() / spec.params.thrust_constant);
       s.rotor_speed.fill(w);
     }
+    const std::uint64_t seed = spec.seed.value_or(config.seed);
     vehicles_.push_back({spec.id, std::make_unique<dynamics::VehicleSimulator>(spec.params, s, 0.0),
-                         dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(config.seed, spec.id)),
-                         0});
+                         dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(seed, spec.id)), 0,
+                         spec.faults,
+                         // Always there, even in still air, so that a scenario can change the wind.
+                         std::make_unique<dynamics::DrydenTurbulence>(spec.wind, derive_seed(seed ^ 0x57494E44ull, spec.id)),
+                         dynamics::Battery{}});
     if (s.phase == dynamics::Phase::kAirborne) {
       const double u = s.rotor_speed[0] / spec.params.max_rotor_speed;
       vehicles_.back().sim->set_command({u, u, u, u});
     }
-    vehicles_.back().faults = spec.faults;
-    // Always there, even in still air, so that a scenario can change the wind.
-    vehicles_.back().turbulence = std::make_unique<dynamics::DrydenTurbulence>(
-        spec.wind, derive_seed(config.seed ^ 0x57494E44ull, spec.id));
     if (!spec.faults.empty()) vehicles_.back().sim->set_faults(dynamics::FaultSchedule(spec.faults));
   }
 }

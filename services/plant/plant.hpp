@@ -31,6 +31,10 @@ struct VehicleSpec {
   std::vector<dynamics::RotorFault> faults; // rotor faults of this flight
   dynamics::WindParams wind{};               // steady wind, turbulence and gusts
   double payload_kg = 0.0;                   // carried at the centre of gravity: adds mass only
+  // Seed of this vehicle's random streams (IMU noise, turbulence), each derived
+  // from it and the id; none: the plant's seed. Lets a vehicle fly the same in
+  // any plant, whatever else that plant flies.
+  std::optional<std::uint64_t> seed;
   std::string tag;                           // free text recorded with the flight
 };
 

@@ -156,7 +156,7 @@ void PlantNode::publish_flights() {
     rotorguard::FlightInfo f;
     f.vehicle_id(v.id);
     f.plant_id(plant_id_);
-    f.run_seed(config_.seed);
+    f.seed(v.seed.value_or(config_.seed));
     f.model(v.params.name);
     f.mass(v.params.mass);
     f.payload(v.payload_kg);
@@ -215,10 +215,11 @@ void PlantNode::on_states_done(std::uint64_t stamp_ns) {
     record_msg_.step(record_step_);
     record_msg_.stamp_ns(stamp_ns);
     record_msg_.states() = batch_msg_.states();  // capacity reserved: no allocation
+    record_msg_.last(finishing_);
     if (record_writer_.write(record_msg_)) {
       ++record_batches_;
     } else {
-      ++write_failures_;
+      ++record_failures_;
     }
   }
   publish_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -233,8 +234,12 @@ void PlantNode::begin_record_step() {
   record_msg_.truth().clear();
   record_msg_.states().clear();
   record_msg_.commands().clear();
-  recording_ = record_readers_.readers() > 0;
+  recording_ = recorder_matched();
 }
+
+// The listener's count, or the writer's own status (updated first, which
+// --wait-recorders polls): a recorder waited for gets step 0 too.
+bool PlantNode::recorder_matched() const { return record_readers_.readers() > 0 || record_writer_.matched() > 0; }
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,
                        const dynamics::ImuReading& r, const dynamics::FaultLabel& label) {
@@ -312,12 +317,18 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   } else {
     run_realtime(stop, stats);
   }
+  finishing_ = true;
   plant_->finish();  // its final (finished) states tell the controller the run is over
   stats.publish_seconds = publish_seconds_;
   stats.sim_seconds = ns_to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
   stats.imu_unheard = imu_unheard_;
   stats.record_batches = record_batches_;
+  stats.record_failures = record_failures_;
+  if (record_failures_ > 0) {
+    spdlog::error("{} step(s) could not be sent to the recorder(s): the recording of this run is incomplete",
+                  record_failures_);
+  }
   stats.crashed = plant_->size() - plant_->flying_count();
   if (write_failures_ > 0) spdlog::warn("{} samples could not be written", write_failures_);
   // Give reliable readers a moment to acknowledge the last samples, then drop the
@@ -443,7 +454,7 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
   const auto wall0 = clock::now();
   publish_flights();
   record_step_ = 0;
-  recording_ = record_readers_.readers() > 0;
+  recording_ = recorder_matched();
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
@@ -466,14 +477,14 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
                config_.duration_s > 0 ? fmt::format("{:.1f} s", config_.duration_s) : std::string("until stopped"),
                config_.control_rate_hz, config_.imu_rate_hz);
   using clock = std::chrono::steady_clock;
-  const auto wall0 = clock::now();
   if (!wait_for_peers(stop)) return;
   apply_faults();
   apply_winds();
   bool warned = false;
   publish_flights();
   record_step_ = 0;
-  recording_ = record_readers_.readers() > 0;
+  recording_ = recorder_matched();
+  const auto wall0 = clock::now();  // the clock starts now, not while waiting for peers
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();

@@ -44,6 +44,7 @@ struct RunStats {
   std::uint64_t imu_samples = 0;
   std::uint64_t imu_unheard = 0;  // IMU samples not serialised: no reader was matched
   std::uint64_t record_batches = 0;  // RecordBatch samples written (0: no recorder)
+  std::uint64_t record_failures = 0;  // RecordBatch samples DDS refused (a recorder held it back too long)
   std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
   std::size_t crashed = 0;
   // Where the wall time of the stepping loop went (the profile of issue 2):
@@ -77,6 +78,7 @@ class PlantNode : public PlantOutput {
   void apply_winds();
   void publish_flights();
   void begin_record_step();
+  bool recorder_matched() const;
   // Sends the step's StateBatch: every state of a step goes out as one sample.
   void on_states_done(std::uint64_t stamp_ns) override;
   void run_lockstep(const std::atomic<bool>& stop, RunStats& stats);
@@ -130,6 +132,8 @@ class PlantNode : public PlantOutput {
   bool recording_ = false;              // a recorder is matched: fill record_msg_ this step
   std::uint64_t record_step_ = 0;
   std::uint64_t record_batches_ = 0;
+  std::uint64_t record_failures_ = 0;
+  bool finishing_ = false;              // finish(): the next batch is the last
   std::uint32_t plant_id_;
   std::uint64_t imu_published_ = 0;
   std::uint64_t imu_unheard_ = 0;

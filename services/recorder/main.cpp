@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
                "batched transactions): a flights table and one table per stream. In lockstep it loses nothing: when "
                "it falls behind, the run waits. Stop it with SIGINT or SIGTERM; it then drains, commits and closes. "
                "Killed harder, the file keeps every committed batch. Exit status: 0 done, 1 error (the file keeps what was "
-               "committed), 3 done but steps were missing (a real-time plant's stream the recorder could not keep up with)."};
+               "committed), 3 done but steps were missing: between batches (a real-time stream the recorder could not keep "
+               "up with) or at the end (a plant that never sent its final step)."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   recorder::RecorderOptions options;
@@ -30,10 +31,14 @@ int main(int argc, char** argv) {
     options.dds.name = "rotorguard-recorder";
     recorder::RecorderNode node(options);
     const recorder::RecorderStats s = node.run(stop);
-    spdlog::info("done: {} step batches ({} steps missing), {} IMU, {} ground-truth, {} state, {} motor-command rows in "
-                 "{} commits; queue peaked at {}, DDS held back {:.2f} s",
-                 s.batches, s.step_gaps, s.rows.imu, s.rows.ground_truth, s.rows.state, s.rows.motor_command, s.commits,
-                 s.max_queue, s.blocked_s);
-    return s.step_gaps == 0 ? 0 : 3;
+    spdlog::info("done: {} step batches of {} plant(s) ({} steps missing, {} plant(s) without their final step), {} IMU, "
+                 "{} ground-truth, {} state, {} motor-command rows in {} commits; queue peaked at {}, DDS held back {:.2f} s",
+                 s.batches, s.plants, s.step_gaps, s.unfinished_plants, s.rows.imu, s.rows.ground_truth, s.rows.state,
+                 s.rows.motor_command, s.commits, s.max_queue, s.blocked_s);
+    if (s.unfinished_plants > 0) {
+      spdlog::warn("{} plant(s) sent no final step: stopped before their end, or their last steps were lost",
+                   s.unfinished_plants);
+    }
+    return s.step_gaps == 0 && s.unfinished_plants == 0 ? 0 : 3;
   });
 }

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <filesystem>
 
 namespace rotorguard::recorder {
 namespace {
@@ -13,8 +14,21 @@ std::int64_t steady_ns() {
 }  // namespace
 
 RecorderNode::RecorderNode(const RecorderOptions& options) : options_(options), writer_(options.out) {
+  try {
+    subscribe();
+  } catch (...) {
+    // Nothing was recorded: leave no file behind that would refuse a retry.
+    participant_.reset();
+    writer_.abandon();
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(options.out + suffix);
+    throw;
+  }
+  // Samples that arrived meanwhile wait in the queue.
   thread_ = std::thread([this] { write_loop(); });
-  participant_ = std::make_unique<dds::Participant>(options.dds);
+}
+
+void RecorderNode::subscribe() {
+  participant_ = std::make_unique<dds::Participant>(options_.dds);
   auto on = [this](auto tag) {
     using T = decltype(tag);
     return [this](const T& s, const dds::fdds::SampleInfo&) { enqueue(s); };
@@ -50,9 +64,9 @@ RecorderNode::~RecorderNode() {
 
 template <class T>
 void RecorderNode::enqueue(const T& sample) {
-  last_arrival_ns_.store(steady_ns(), std::memory_order_relaxed);
   if (failed_.load(std::memory_order_relaxed)) return;  // nothing is written any more
   std::unique_lock<std::mutex> lock(mu_);
+  ++in_enqueue_;  // the drain at stop waits for listeners still inside
   if (queue_.size() >= options_.max_queue && !closing_) {
     const auto t0 = std::chrono::steady_clock::now();
     has_room_.wait(lock, [&] { return queue_.size() < options_.max_queue || closing_; });
@@ -60,6 +74,8 @@ void RecorderNode::enqueue(const T& sample) {
   }
   queue_.emplace_back(std::in_place_type<T>, sample);
   stats_.max_queue = std::max(stats_.max_queue, queue_.size());
+  --in_enqueue_;
+  last_arrival_ns_.store(steady_ns(), std::memory_order_relaxed);
   lock.unlock();
   has_items_.notify_one();
 }
@@ -104,6 +120,7 @@ void RecorderNode::write_batches() {
               if (!fresh && s.step() > it->second) stats_.step_gaps += s.step() - it->second;
               it->second = s.step() + 1;
               ++stats_.batches;
+              if (s.last()) finished_plants_.insert(s.plant_id());
             }
             writer_.add(s);
           },
@@ -128,7 +145,7 @@ RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
     bool empty;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      empty = queue_.empty();
+      empty = queue_.empty() && in_enqueue_ == 0;
     }
     if (failed_.load() || (empty && steady_ns() - last_arrival_ns_.load(std::memory_order_relaxed) > quiet_ns)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -151,6 +168,8 @@ RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
   }
   writer_.close();
   RecorderStats s = stats_;
+  s.plants = next_step_.size();
+  s.unfinished_plants = next_step_.size() - finished_plants_.size();
   s.rows = writer_.rows();
   s.commits = writer_.commits();
   return s;

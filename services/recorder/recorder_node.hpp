@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <variant>
@@ -34,6 +35,8 @@ struct RecorderOptions {
 struct RecorderStats {
   std::uint64_t batches = 0;        // RecordBatch samples written
   std::uint64_t step_gaps = 0;      // steps missing between consecutive batches of a plant
+  std::size_t plants = 0;           // plants recorded
+  std::size_t unfinished_plants = 0;  // of which the final batch never arrived (stopped early or lost)
   recording::RowCounts rows{};
   std::uint64_t commits = 0;
   std::size_t max_queue = 0;        // deepest the queue got
@@ -54,6 +57,7 @@ class RecorderNode {
                             rotorguard::ScenarioManifest>;
   template <class T>
   void enqueue(const T& sample);
+  void subscribe();
   void write_loop();
   void write_batches();
 
@@ -63,12 +67,14 @@ class RecorderNode {
   std::condition_variable has_items_, has_room_;
   std::deque<Item> queue_;          // guarded by mu_
   bool closing_ = false;            // guarded by mu_: listeners stop blocking
+  int in_enqueue_ = 0;              // guarded by mu_: listeners inside enqueue()
   bool done_ = false;               // guarded by mu_: the writer thread may finish
   std::atomic<std::int64_t> last_arrival_ns_{0};
   std::atomic<bool> failed_{false};  // the writer thread hit an error (error_, under mu_)
   std::string error_;
   RecorderStats stats_;             // writer thread; blocked_s and max_queue under mu_
   std::map<std::uint32_t, std::uint64_t> next_step_;  // by plant, writer thread
+  std::set<std::uint32_t> finished_plants_;           // plants whose last batch came, writer thread
   std::thread thread_;
 
   std::unique_ptr<dds::Participant> participant_;

@@ -1,6 +1,6 @@
 // rotorguard-campaign end to end: a small spec flown with the real services (an
 // injector drawing the scenario, a recorder, three plant+controller pairs of two
-// vehicles in two waves), twice with the same seed.
+// vehicles in two waves), and again in two plants of three: the same recording.
 #include <gtest/gtest.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -31,9 +31,10 @@ struct CampaignRun {
   std::string log;
 };
 
-CampaignRun fly(const TempDir& dir, const std::string& spec, const std::string& out, int domain) {
-  Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "5", "--out", out, "--jobs", "2",
-           "--vehicles-per-plant", "2", "--domain", std::to_string(domain), "--no-progress",
+CampaignRun fly(const TempDir& dir, const std::string& spec, const std::string& out, int domain,
+                const std::string& jobs, const std::string& per_plant) {
+  Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "5", "--out", out, "--jobs", jobs,
+           "--vehicles-per-plant", per_plant, "--domain", std::to_string(domain), "--no-progress",
            "--work-dir", dir.path("work-" + std::to_string(domain))},
           dir.path("campaign-" + std::to_string(domain) + ".log"));
   CampaignRun r;
@@ -61,7 +62,7 @@ TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
   TempDir dir;
   const std::string spec = dir.file("small.yaml", spec_yaml());
   const std::string a = dir.path("a.sqlite"), b = dir.path("b.sqlite");
-  const CampaignRun first = fly(dir, spec, a, 58);
+  const CampaignRun first = fly(dir, spec, a, 58, "2", "2");  // three plants, in two waves
   ASSERT_EQ(first.status.code, 0) << first.log;
   EXPECT_NE(first.log.find("6 flights"), std::string::npos) << first.log;
 
@@ -98,15 +99,18 @@ TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
     ++faults;
     const double onset = on.getColumn(1).getDouble();
     if (on.getColumn(2).isNull()) continue;  // crashed before its onset
-    const double first = static_cast<double>(on.getColumn(2).getInt64()) * 1e-9;
-    EXPECT_GE(first, onset - 1e-9);
-    EXPECT_LT(first, onset + 0.002 + 1e-9) << "flight " << on.getColumn(0).getInt();
+    const double first_faulty = static_cast<double>(on.getColumn(2).getInt64()) * 1e-9;
+    EXPECT_GE(first_faulty, onset - 1e-9);
+    EXPECT_LT(first_faulty, onset + 0.002 + 1e-9) << "flight " << on.getColumn(0).getInt();
   }
   EXPECT_EQ(faults, 5);
 
-  const CampaignRun second = fly(dir, spec, b, 59);
+  // The same spec and seed flown by two plants of three at once: every flight is
+  // the same (a vehicle's streams and start do not depend on its plant).
+  const CampaignRun second = fly(dir, spec, b, 59, "2", "3");
   ASSERT_EQ(second.status.code, 0) << second.log;
   SQLite::Database db2(b, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db2.execAndGet("SELECT count(DISTINCT plant_id) FROM flights").getInt(), 2);
   EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same spec and seed, different IMU streams";
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM state").getInt(), db2.execAndGet("SELECT count(*) FROM state").getInt());
 }

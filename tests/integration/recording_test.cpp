@@ -134,9 +134,11 @@ TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
     if (it != echoed_truth.end() && it->second == v) ++same_truth;
   }
   EXPECT_EQ(same_truth, echoed_truth.size());
-  // Every control step's state and command of every vehicle: 1250 steps, the
-  // states at t = 0 and the final (finished) ones.
-  EXPECT_EQ(scalar(db, "SELECT count(*) FROM state"), 3 * (1250 + 2));
+  // Every control step's state and command of every vehicle: 1250 steps and the
+  // states at t = 0; the plant's final batch marks the last ones finished.
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM state"), 3 * (1250 + 1));
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM state WHERE phase = 'finished'"), 3);
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM state WHERE phase = 'finished' AND stamp_ns = 5000000000"), 3);
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM motor_command"), 3 * 1250);
   EXPECT_EQ(scalar(db, "SELECT count(DISTINCT stamp_ns) FROM motor_command"), 1250);
   // The flights table: what the plant, injector and events said.
@@ -148,7 +150,8 @@ TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights WHERE outcome='finished'"), 3);
   // Wind acts: turbulence makes the recorded air velocity vary.
   EXPECT_GT(db.execAndGet("SELECT max(wind_n) - min(wind_n) FROM state WHERE flight=1").getDouble(), 0.1);
-  EXPECT_NE(recorder_log.find("(0 steps missing)"), std::string::npos) << recorder_log;
+  EXPECT_NE(recorder_log.find("(0 steps missing, 0 plant(s) without their final step)"), std::string::npos)
+      << recorder_log;
 }
 
 TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {

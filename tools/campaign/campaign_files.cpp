@@ -36,13 +36,15 @@ std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGrou
   YAML::Node root;
   root["clock"] = "lockstep";
   root["duration"] = spec.duration_s;
-  root["seed"] = seed * 1000003ull + group.plant_id;  // the vehicles' streams also derive from their ids
+  root["seed"] = seed & ((1ull << 53) - 1);  // unused: every vehicle has its own
   root["control_rate"] = spec.control_rate_hz;
   root["imu_rate"] = spec.imu_rate_hz;
   root["peer_timeout"] = 120.0;
-  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(group.flights.size()))));
-  for (std::size_t i = 0; i < group.flights.size(); ++i) {
-    const auto& f = group.flights[i];
+  // One grid for the whole campaign, so that a flight starts at the same place
+  // whichever plant flies it.
+  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(spec.flights))));
+  for (const auto& f : group.flights) {
+    const std::size_t i = f.vehicle_id - spec.first_vehicle_id;
     YAML::Node v;
     v["model"] = spec.vehicle_path;
     v["id"] = f.vehicle_id;
@@ -50,6 +52,7 @@ std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGrou
                                static_cast<double>(i % side) * spec.spacing, 0.0);
     v["position"] = vec3(f.start + grid);
     v["payload"] = f.payload_kg;
+    v["seed"] = f.seed;
     v["tag"] = "mission=" + f.mission_kind + "; label=" + f.label();
     YAML::Node w;
     w["speed"] = f.wind.speed;
@@ -86,7 +89,7 @@ std::string controller_yaml(const fault_injector::CampaignSpec& spec, const Plan
     mission["altitude_m"] = m.altitude_m;
     if (m.type == control::MissionType::kRandom) {
       YAML::Node r;
-      r["seed"] = m.random.seed >> 1;  // the schema's integers are signed 64-bit
+      r["seed"] = m.random.seed;
       r["count"] = m.random.count;
       r["box_m"] = m.random.box_m;
       r["min_alt"] = m.random.min_alt;

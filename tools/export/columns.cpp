@@ -42,8 +42,9 @@ std::vector<ColumnDef> paper() {
   return {
       num("flight", "", "vehicle id (flights.flight)", Source::kFlight),
       num("time", "s", "IMU sample time, imu.stamp_ns / 1e9", Source::kTime),
-      num("wind_speed", "m/s", "steady wind setting in force: flights.wind_speed, replaced by the latest "
-                               "wind_changes row with at <= time", Source::kWindSpeed),
+      num("wind_speed", "m/s", "steady wind setting in force: flights.wind_speed, replaced by a "
+                               "wind_changes row from the first control step starting at or after its `at` "
+                               "(as the plant applies it)", Source::kWindSpeed),
       num("wind_angle", "rad", "direction the wind blows from, clockwise from north, of that setting",
           Source::kWindDirection),
       num("battery_voltage", "V", "pack voltage under load" + st, Source::kState, d::kBatteryVoltage),
@@ -124,7 +125,8 @@ std::vector<ColumnDef> full() {
   c.push_back(num("rotor", "", "ground_truth.rotor: 1..4, 0 for hover", Source::kRotor));
   c.push_back(num("severity", "", "ground_truth.severity, 0..1 (meaning per condition)", Source::kSeverity));
   c.push_back(nominal("label", all_labels(), "the 21-label name, as the paper's rotors_condition", Source::kLabel));
-  c.push_back(num("wind_speed", "m/s", "steady wind setting in force (flights, then wind_changes with at <= time)",
+  c.push_back(num("wind_speed", "m/s", "steady wind setting in force (flights, then wind_changes from the step at or "
+                  "after their `at`)",
                   Source::kWindSpeed));
   c.push_back(num("wind_direction", "rad", "blowing from, clockwise from north, of that setting",
                   Source::kWindDirection));
@@ -132,8 +134,8 @@ std::vector<ColumnDef> full() {
                   Source::kTurbulence));
   c.push_back(num("payload", "kg", "flights.payload", Source::kPayload));
   c.push_back({{"gains", ColumnType::kString, {}, "",
-                "name of the gain set of the latest gain_switches row with at <= time; missing before "
-                "the first switch"},
+                "name of the gain set switched to (gain_switches), from the step the controller "
+                "switched at (the first state at or after `at`); missing before the first switch"},
                Source::kGains, 0});
   c.push_back(nominal("outcome", strings(d::kOutcomes), "flights.outcome: how the flight ended", Source::kOutcome));
   return c;

@@ -398,17 +398,25 @@ Stats run(const Options& o, SQLite::Database& db) {
                           "rotor_speed_4, battery_voltage, battery_current, wind_n, wind_e, wind_d, phase FROM state" +
                               where + " ORDER BY flight, stamp_ns",
                           load_state);
-  Latest<WindRow> winds(db,
-                        "SELECT flight, CAST(round(at * 1e9) AS INTEGER) AS at_ns, speed, direction, turbulence_w20 "
-                        "FROM wind_changes" + where + " ORDER BY flight, at_ns, event_id",
-                        load_wind);
+  // A wind change or a gain switch at `at` acts from the first control step
+  // that starts at or after it, t_k = ceil(at / T) T, on the samples after t_k
+  // (stamps in (t_k, t_k + T] belong to that step): the key below is t_k + 1 ns
+  // for the "latest at or before the stamp" merge. Without the flight's control
+  // rate, `at` itself.
+  const auto acting = [](const std::string& table, const std::string& columns, const std::string& filter) {
+    return "SELECT flight, CASE WHEN t > 0 THEN ((a + t - 1) / t) * t + 1 ELSE a END AS at_ns, " + columns +
+           " FROM (SELECT x.flight AS flight, x.event_id AS event_id, CAST(round(x.at * 1e9) AS INTEGER) AS a, "
+           "CAST(round(1e9 / f.control_rate) AS INTEGER) AS t, x.* FROM " + table +
+           " x LEFT JOIN flights f ON f.flight = x.flight" + filter + ") ORDER BY flight, at_ns, event_id";
+  };
+  const std::string where_x = flight_filter("x.flight", o.flights);
+  Latest<WindRow> winds(db, acting("wind_changes", "speed, direction, turbulence_w20", where_x), load_wind);
   std::optional<Latest<CommandRow>> commands;
   std::optional<Latest<GainRow>> gains;
   if (full) {
     commands.emplace(db, "SELECT flight, stamp_ns, u1, u2, u3, u4 FROM motor_command" + where +
                              " ORDER BY flight, stamp_ns", load_command);
-    gains.emplace(db, "SELECT flight, CAST(round(at * 1e9) AS INTEGER) AS at_ns, name FROM gain_switches" + where +
-                          " ORDER BY flight, at_ns, event_id", load_gain);
+    gains.emplace(db, acting("gain_switches", "name", where_x), load_gain);
   }
 
   const Labels labels;

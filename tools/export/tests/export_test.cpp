@@ -170,10 +170,13 @@ TEST_F(Export, PaperValuesAreTheHandComputedOnes) {
     EXPECT_DOUBLE_EQ(num(t, r, "speed"), 1.0);
     EXPECT_DOUBLE_EQ(num(t, r, "altitude"), 15.0);
   }
-  // The wind change at 12 ms applies from seq 5 (stamp 12 ms) on.
+  // The wind change at 12 ms acts from the step that starts at 12 ms, as the
+  // plant applies it: seq 5 (stamp 12 ms) ends the step before; seq 6 (14 ms) is
+  // the first sample in the new wind.
   EXPECT_DOUBLE_EQ(num(t, row(t, 1, 4), "wind_speed"), 2.0);
-  EXPECT_DOUBLE_EQ(num(t, row(t, 1, 5), "wind_speed"), 5.0);
-  EXPECT_DOUBLE_EQ(num(t, row(t, 1, 5), "wind_angle"), 3.0);
+  EXPECT_DOUBLE_EQ(num(t, row(t, 1, 5), "wind_speed"), 2.0);
+  EXPECT_DOUBLE_EQ(num(t, row(t, 1, 6), "wind_speed"), 5.0);
+  EXPECT_DOUBLE_EQ(num(t, row(t, 1, 6), "wind_angle"), 3.0);
   EXPECT_DOUBLE_EQ(num(t, row(t, 1, 19), "wind_speed"), 5.0);
   // The label changes at seq 7.
   EXPECT_EQ(str(t, row(t, 1, 6), "rotors_condition"), "hover");
@@ -218,9 +221,12 @@ TEST_F(Export, FullJoinsStateCommandGainsAndLabels) {
     EXPECT_DOUBLE_EQ(num(t, r, "rate_r"), 0.03);
     EXPECT_DOUBLE_EQ(num(t, r, "wind_d"), 3.0);
   }
-  EXPECT_EQ(str(t, row(t, 1, 5), "turbulence_w20"), "0");
-  EXPECT_EQ(str(t, row(t, 1, 6), "gains"), "");
-  EXPECT_EQ(str(t, row(t, 1, 7), "gains"), "paper table2");
+  EXPECT_DOUBLE_EQ(num(t, row(t, 1, 5), "turbulence_w20"), 1.5);
+  EXPECT_EQ(str(t, row(t, 1, 6), "turbulence_w20"), "0");
+  // The switch at 16 ms: the controller uses it from the state of 16 ms on, for
+  // the step after it (seq 8, 18 ms, onwards).
+  EXPECT_EQ(str(t, row(t, 1, 7), "gains"), "");
+  EXPECT_EQ(str(t, row(t, 1, 8), "gains"), "paper table2");
   {
     const auto& r = row(t, 1, 7);
     EXPECT_EQ(str(t, r, "condition"), "failure");

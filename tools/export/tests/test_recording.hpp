@@ -8,8 +8,10 @@
 //   Attitude A (yaw 30 deg, pitch 10 deg) with velocity NED (3, 0, -1) for k < 5,
 //   attitude B (roll 20 deg) with velocity (0, 1, 0) from k = 5 (seq 9 on).
 //   Position (0.1 k, -0.2 k, -10 - k). Label hover, then rotor 2 failure from seq 7.
-//   Wind change at 12 ms (= seq 5's stamp) to 5 m/s from 3.0 rad, no turbulence.
-//   Gain switch at 16 ms (= seq 7's stamp) to "paper table2". Finished at 40 ms.
+//   Wind change at 12 ms (= seq 5's stamp, a step boundary) to 5 m/s from 3.0 rad, no
+//   turbulence: it acts on the step after, from seq 6.
+//   Gain switch at 16 ms (= seq 7's stamp) to "paper table2", acting from seq 8.
+//   Finished at 40 ms.
 // Flight 2 (no FlightInfo: payload and wind missing): steps 1..3, labels rotor 3
 //   loss signal; states only from 8 ms (seq 3 on), commands only from 8 ms; level,
 //   at rest at (5, 5, -2). Gain set name with a quote, a comma, a double quote

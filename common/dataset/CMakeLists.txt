@@ -1,0 +1,5 @@
+add_library(rotorguard_dataset STATIC dataset.cpp)
+rotorguard_target(rotorguard_dataset)
+target_include_directories(rotorguard_dataset PUBLIC ${CMAKE_SOURCE_DIR}/common)
+target_link_libraries(rotorguard_dataset PUBLIC rotorguard_recording ZLIB::ZLIB)
+rotorguard_gtest(dataset_test SOURCES tests/dataset_test.cpp LIBS rotorguard_dataset)

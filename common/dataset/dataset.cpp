@@ -1,0 +1,225 @@
+#include "dataset/dataset.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <stdexcept>
+
+#include "dynamics/rotor_fault.hpp"
+#include "recording/recording.hpp"
+
+namespace rotorguard::dataset {
+
+int label_index(int condition, int rotor) { return condition == 0 ? 0 : 1 + 5 * (rotor - 1) + (condition - 1); }
+int condition_of(int label) { return label == 0 ? 0 : (label - 1) % 5 + 1; }
+std::string label_name(int label) {
+  if (label == 0) return "hover";
+  return dynamics::label_name(static_cast<dynamics::FaultCondition>(condition_of(label)), (label - 1) / 5 + 1);
+}
+
+namespace {
+
+int label_of_name(const std::string& path, std::uint32_t flight, const std::string& name) {
+  for (int l = 0; l < kLabels; ++l) {
+    if (label_name(l) == name) return l;
+  }
+  throw std::runtime_error(path + ": flight " + std::to_string(flight) + " has the unknown label '" + name + "'");
+}
+
+// Uniform in [0, 1) from the top 53 bits: the same on every standard library.
+double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+Recording load(const std::string& path, const WindowSpec& spec) {
+  auto db = recording::open_recording(path);
+  Recording r;
+  r.path = path;
+  r.channels = spec.channels();
+  std::map<std::uint32_t, Flight> flights;
+  {
+    SQLite::Statement q(*db, "SELECT flight, label, outcome, end_time, turbulence_w20, imu_rate FROM flights");
+    while (q.executeStep()) {
+      Flight f;
+      f.id = q.getColumn(0).getUInt();
+      f.label = label_of_name(path, f.id, q.getColumn(1).getString());
+      f.crashed = q.getColumn(2).getString() == "crashed";
+      f.flown_s = q.getColumn(3).isNull() ? 0.0 : q.getColumn(3).getDouble();
+      f.turbulence_w20 = q.getColumn(4).isNull() ? 0.0 : q.getColumn(4).getDouble();
+      if (!q.getColumn(5).isNull()) r.imu_rate_hz = q.getColumn(5).getDouble();
+      f.onset_s = std::numeric_limits<double>::quiet_NaN();
+      flights.emplace(f.id, std::move(f));
+    }
+  }
+  {
+    SQLite::Statement q(*db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");
+    while (q.executeStep()) {  // the last row per flight is its first fault
+      auto it = flights.find(q.getColumn(0).getUInt());
+      if (it == flights.end()) continue;
+      it->second.onset_s = q.getColumn(1).getDouble();
+      it->second.severity = q.getColumn(2).getDouble();
+    }
+  }
+  struct Command {
+    std::uint64_t stamp;
+    std::array<float, 4> u;
+  };
+  std::map<std::uint32_t, std::vector<Command>> commands;
+  if (spec.motor_commands) {
+    SQLite::Statement q(*db, "SELECT flight, stamp_ns, u1, u2, u3, u4 FROM motor_command ORDER BY flight, stamp_ns");
+    while (q.executeStep()) {
+      Command c{static_cast<std::uint64_t>(q.getColumn(1).getInt64()), {}};
+      for (int i = 0; i < 4; ++i) c.u[i] = static_cast<float>(q.getColumn(2 + i).getDouble());
+      commands[q.getColumn(0).getUInt()].push_back(c);
+    }
+  }
+  SQLite::Statement q(*db,
+                      "SELECT i.flight, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, i.accel_z, "
+                      "g.condition, g.rotor FROM imu i JOIN ground_truth g ON g.flight = i.flight AND g.seq = i.seq "
+                      "ORDER BY i.flight, i.seq");
+  Flight* f = nullptr;
+  std::size_t next_command = 0;
+  const std::vector<Command>* cmds = nullptr;
+  std::array<float, 4> held{};
+  std::string cond;
+  while (q.executeStep()) {
+    const std::uint32_t id = q.getColumn(0).getUInt();
+    if (!f || f->id != id) {
+      auto it = flights.find(id);
+      if (it == flights.end()) {
+        throw std::runtime_error(path + ": IMU samples of flight " + std::to_string(id) + ", which has no flights row");
+      }
+      f = &it->second;
+      next_command = 0;
+      held = {};
+      auto c = commands.find(id);
+      cmds = c == commands.end() ? nullptr : &c->second;
+    }
+    const auto stamp = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
+    f->stamp_ns.push_back(stamp);
+    for (int i = 0; i < 6; ++i) f->samples.push_back(static_cast<float>(q.getColumn(2 + i).getDouble()));
+    if (spec.motor_commands) {
+      while (cmds && next_command < cmds->size() && (*cmds)[next_command].stamp <= stamp) held = (*cmds)[next_command++].u;
+      f->samples.insert(f->samples.end(), held.begin(), held.end());
+    }
+    cond = q.getColumn(8).getString();
+    const auto c = dynamics::parse_condition(cond);
+    const int rotor = q.getColumn(9).getInt();
+    if (!c || (*c != dynamics::FaultCondition::kHover && (rotor < 1 || rotor > 4))) {
+      throw std::runtime_error(path + ": flight " + std::to_string(id) + ": invalid ground truth '" + cond +
+                               "' on rotor " + std::to_string(rotor));
+    }
+    f->truth.push_back(static_cast<std::uint8_t>(label_index(static_cast<int>(*c), rotor)));
+  }
+  for (auto& [id, fl] : flights) {
+    if (!fl.truth.empty()) r.flights.push_back(std::move(fl));
+  }
+  if (r.flights.empty()) throw std::runtime_error(path + ": no IMU samples");
+  return r;
+}
+
+void split(Recording& r, const SplitSpec& spec) {
+  std::map<int, std::vector<Flight*>> by_label;
+  for (Flight& f : r.flights) by_label[f.label].push_back(&f);
+  std::mt19937_64 rng(spec.seed);
+  for (auto& [label, list] : by_label) {
+    for (std::size_t i = list.size(); i > 1; --i) {
+      std::swap(list[i - 1], list[static_cast<std::size_t>(unit(rng) * static_cast<double>(i))]);
+    }
+    // Train and validation by rounded shares, test the rest; with three or more
+    // flights at least one in validation and one in test (taken from train).
+    const auto n = list.size();
+    auto n_train = static_cast<std::size_t>(std::llround(spec.train * static_cast<double>(n)));
+    auto n_val = static_cast<std::size_t>(std::llround(spec.validation * static_cast<double>(n)));
+    n_train = std::min(n_train, n);
+    n_val = std::min(n_val, n - n_train);
+    if (n >= 3) {
+      if (spec.validation > 0 && n_val == 0) {
+        n_val = 1;
+        n_train -= n_train + n_val > n ? 1 : 0;
+      }
+      if (spec.train + spec.validation < 1 && n_train + n_val == n) --n_train;
+    }
+    const std::size_t n_test = n - n_train - n_val;
+    for (std::size_t i = 0; i < n; ++i) {
+      list[i]->split = i < n_test ? Split::kTest : i < n_test + n_val ? Split::kValidation : Split::kTrain;
+    }
+  }
+}
+
+Normalisation normalisation(const Recording& r) {
+  const int c = r.channels;
+  std::vector<double> sum(c, 0.0), sq(c, 0.0);
+  std::size_t n = 0;
+  for (const Flight& f : r.flights) {
+    if (f.split != Split::kTrain) continue;
+    const std::size_t samples = f.truth.size();
+    for (std::size_t s = 0; s < samples; ++s) {
+      for (int k = 0; k < c; ++k) {
+        const double v = f.samples[s * c + k];
+        sum[k] += v;
+        sq[k] += v * v;
+      }
+    }
+    n += samples;
+  }
+  if (n == 0) throw std::runtime_error(r.path + ": no training flights to compute the normalisation on");
+  Normalisation out;
+  for (int k = 0; k < c; ++k) {
+    const double mean = sum[k] / static_cast<double>(n);
+    const double var = std::max(0.0, sq[k] / static_cast<double>(n) - mean * mean);
+    out.mean.push_back(static_cast<float>(mean));
+    out.stddev.push_back(static_cast<float>(std::max(std::sqrt(var), 1e-6)));
+  }
+  return out;
+}
+
+Windows windows(const Recording& r, Split which, const WindowSpec& spec, const Normalisation& norm) {
+  Windows w;
+  w.channels = r.channels;
+  w.window = spec.window;
+  const int c = r.channels, T = spec.window;
+  for (const Flight& f : r.flights) {
+    if (f.split != which) continue;
+    const auto n = static_cast<long>(f.truth.size());
+    long next_hover = T - 1, next = T - 1;
+    for (long s = T - 1; s < n; ++s) {
+      const bool hover = f.truth[s] == 0;
+      if (s < (hover ? next_hover : next)) continue;
+      next = s + spec.stride;
+      next_hover = s + spec.hover_stride;
+      w.y.push_back(f.truth[s]);
+      w.flight.push_back(f.id);
+      w.stamp_ns.push_back(f.stamp_ns[s]);
+      const std::size_t base = w.x.size();
+      w.x.resize(base + static_cast<std::size_t>(c) * T);
+      for (int t = 0; t < T; ++t) {
+        const std::size_t sample = static_cast<std::size_t>(s - (T - 1) + t);
+        for (int k = 0; k < c; ++k) {
+          w.x[base + static_cast<std::size_t>(k) * T + t] = (f.samples[sample * c + k] - norm.mean[k]) / norm.stddev[k];
+        }
+      }
+    }
+  }
+  return w;
+}
+
+std::string fingerprint(const Recording& r) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (const Flight& f : r.flights) {
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(&f.id), sizeof f.id);
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(f.samples.data()),
+                static_cast<uInt>(f.samples.size() * sizeof(float)));
+    crc = crc32(crc, f.truth.data(), static_cast<uInt>(f.truth.size()));
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "crc32:%08lx/%zu-flights", crc, r.flights.size());
+  return buf;
+}
+
+}  // namespace rotorguard::dataset

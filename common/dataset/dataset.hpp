@@ -1,0 +1,94 @@
+// IMU windows from a recording, for training and evaluating the CNN.
+//
+// A window is the W newest IMU samples of one flight up to and including sample
+// s (channel-major: gyro x, y, z, specific force x, y, z, then optionally the
+// four motor commands held at each sample), labelled with sample s's ground
+// truth: the model sees only the past, as it will live. Windows start every
+// `stride` samples; with `hover_stride` > stride the nominal windows are
+// thinned (they are most of any recording).
+//
+// Splits are by flight, never by window: the flights of each flight label are
+// shuffled with the seed and dealt into train, validation and test in the given
+// fractions, so that every label is in every split and no flight is in two.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rotorguard::dataset {
+
+inline constexpr int kLabels = 21;
+inline constexpr int kConditions = 6;
+// 0 hover; 1 + 5 (rotor - 1) + (condition - 1), condition 1 stabilize .. 5 failure.
+int label_index(int condition, int rotor);
+int condition_of(int label);
+std::string label_name(int label);  // "hover", "rotor 2 failure", ...
+
+struct WindowSpec {
+  int window = 64;            // samples per window
+  int stride = 8;             // samples between window ends
+  int hover_stride = 8;       // ... for windows labelled hover
+  bool motor_commands = false;  // add u1..u4 as channels
+  int channels() const { return motor_commands ? 10 : 6; }
+};
+
+struct SplitSpec {
+  double train = 0.7, validation = 0.15;  // the rest is test
+  std::uint64_t seed = 1;
+};
+
+enum class Split { kTrain, kValidation, kTest };
+
+struct Flight {
+  std::uint32_t id = 0;
+  int label = 0;              // the flight's fault label (flights.label)
+  double onset_s = 0;         // first fault's onset; NaN for nominal flights
+  double severity = 0;
+  double turbulence_w20 = 0;
+  double flown_s = 0;
+  bool crashed = false;
+  Split split = Split::kTrain;
+  // The flight's samples, channel-major by sample: channels floats per sample.
+  std::vector<float> samples;
+  std::vector<std::uint64_t> stamp_ns;
+  std::vector<std::uint8_t> truth;  // label index per sample
+};
+
+struct Recording {
+  std::string path;
+  double imu_rate_hz = 500;
+  int channels = 6;
+  std::vector<Flight> flights;
+};
+
+// Reads every flight with IMU samples; throws std::runtime_error naming the file.
+Recording load(const std::string& path, const WindowSpec& spec);
+// Assigns Flight::split in every flight.
+void split(Recording& r, const SplitSpec& spec);
+
+// Per-channel mean and standard deviation over the samples of the train flights.
+struct Normalisation {
+  std::vector<float> mean, stddev;
+};
+Normalisation normalisation(const Recording& r);
+
+// Windows materialised for the trainer: x is N x channels x window (sample-major,
+// then channel-major, normalised), y the labels; `flight`, `stamp_ns` say where
+// each one ends.
+struct Windows {
+  int channels = 0, window = 0;
+  std::vector<float> x;
+  std::vector<int> y;
+  std::vector<std::uint32_t> flight;
+  std::vector<std::uint64_t> stamp_ns;
+  std::size_t size() const { return y.size(); }
+};
+Windows windows(const Recording& r, Split which, const WindowSpec& spec, const Normalisation& norm);
+
+// A digest of the recording's content (flights and IMU samples) for the model
+// file: the same data gives the same fingerprint.
+std::string fingerprint(const Recording& r);
+
+}  // namespace rotorguard::dataset

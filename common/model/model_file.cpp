@@ -1,0 +1,138 @@
+#include "model/model_file.hpp"
+
+#include <zlib.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace rotorguard::model {
+namespace {
+
+constexpr char kMagic[8] = {'R', 'G', 'M', 'O', 'D', 'E', 'L', '\0'};
+
+static_assert(sizeof(float) == 4, "float32 parameters");
+
+template <class T>
+void put(std::string& out, T v) {  // little-endian on every host
+  for (std::size_t i = 0; i < sizeof(T); ++i) out.push_back(static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xff));
+}
+
+template <class T>
+T get(const std::string& in, std::size_t at) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
+  return static_cast<T>(v);
+}
+
+std::uint32_t crc_of(const std::string& bytes, std::size_t n) {
+  return static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
+                                          static_cast<uInt>(n)));
+}
+
+nlohmann::json header_of(const ModelFile& m) {
+  nlohmann::json shapes = nlohmann::json::array();
+  for (const auto& [name, shape] : m.parameter_shapes) shapes.push_back({{"name", name}, {"shape", shape}});
+  return {{"architecture", m.architecture},
+          {"input", {{"channels", m.channels}, {"channel_names", m.channel_names}, {"window", m.window},
+                     {"imu_rate_hz", m.imu_rate_hz}}},
+          {"classes", m.class_names},
+          {"normalisation", {{"mean", m.mean}, {"stddev", m.stddev}}},
+          {"training", m.training},
+          {"parameters", shapes}};
+}
+
+}  // namespace
+
+void save(const std::string& path, const ModelFile& m) {
+  const std::string header = header_of(m).dump(1);
+  std::string out(kMagic, sizeof kMagic);
+  put<std::uint32_t>(out, kModelFormat);
+  put<std::uint64_t>(out, header.size());
+  out += header;
+  put<std::uint64_t>(out, m.parameters.size());
+  for (float f : m.parameters) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    put<std::uint32_t>(out, bits);
+  }
+  put<std::uint32_t>(out, crc_of(out, out.size()));
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(path + ": cannot write the model");
+    f.write(out.data(), static_cast<std::streamsize>(out.size()));
+    if (!f.flush()) throw std::runtime_error(path + ": cannot write the model");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+ModelFile load(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(path + ": no such model file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string in = ss.str();
+  auto fail = [&](const std::string& what) { return std::runtime_error(path + ": " + what); };
+  if (in.size() < 8 || std::memcmp(in.data(), kMagic, 8) != 0) throw fail("not a rotorguard model (bad magic)");
+  if (in.size() < 20) throw fail("truncated (" + std::to_string(in.size()) + " bytes, no header)");
+  const auto version = get<std::uint32_t>(in, 8);
+  if (version != kModelFormat) {
+    throw fail("model format version " + std::to_string(version) + "; this build reads version " +
+               std::to_string(kModelFormat));
+  }
+  const auto hlen = get<std::uint64_t>(in, 12);
+  if (hlen > in.size() || 20 + hlen + 8 > in.size()) throw fail("truncated (header of " + std::to_string(hlen) + " bytes)");
+  const auto count = get<std::uint64_t>(in, 20 + hlen);
+  const std::uint64_t expected = 28 + hlen + 4 * count + 4;
+  if (count > in.size() || in.size() < expected) {
+    throw fail("truncated (" + std::to_string(in.size()) + " of " + std::to_string(expected) + " bytes)");
+  }
+  if (in.size() > expected) throw fail("trailing bytes after the checksum (" + std::to_string(in.size() - expected) + ")");
+  const auto stored = get<std::uint32_t>(in, expected - 4);
+  if (stored != crc_of(in, expected - 4)) throw fail("corrupted (CRC-32 mismatch)");
+  ModelFile m;
+  try {
+    const nlohmann::json h = nlohmann::json::parse(in.substr(20, hlen));
+    m.architecture = h.at("architecture");
+    const auto& input = h.at("input");
+    m.channels = input.at("channels").get<int>();
+    m.channel_names = input.at("channel_names").get<std::vector<std::string>>();
+    m.window = input.at("window").get<int>();
+    m.imu_rate_hz = input.at("imu_rate_hz").get<double>();
+    m.class_names = h.at("classes").get<std::vector<std::string>>();
+    m.mean = h.at("normalisation").at("mean").get<std::vector<float>>();
+    m.stddev = h.at("normalisation").at("stddev").get<std::vector<float>>();
+    m.training = h.at("training");
+    for (const auto& p : h.at("parameters")) {
+      m.parameter_shapes.emplace_back(p.at("name").get<std::string>(), p.at("shape").get<std::vector<int>>());
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw fail(std::string("bad header: ") + e.what());
+  }
+  std::uint64_t declared = 0;
+  for (const auto& [name, shape] : m.parameter_shapes) {
+    std::uint64_t n = 1;
+    for (int d : shape) n *= static_cast<std::uint64_t>(d);
+    declared += n;
+  }
+  if (declared != count) {
+    throw fail("the header's parameter shapes hold " + std::to_string(declared) + " values, the file " +
+               std::to_string(count));
+  }
+  if (static_cast<int>(m.mean.size()) != m.channels || static_cast<int>(m.stddev.size()) != m.channels ||
+      static_cast<int>(m.channel_names.size()) != m.channels) {
+    throw fail("normalisation or channel names do not match its " + std::to_string(m.channels) + " input channels");
+  }
+  if (m.class_names.empty() || m.window <= 0 || m.imu_rate_hz <= 0) throw fail("no classes, window or rate");
+  m.parameters.resize(count);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const auto bits = get<std::uint32_t>(in, 28 + hlen + 4 * i);
+    std::memcpy(&m.parameters[i], &bits, 4);
+  }
+  return m;
+}
+
+}  // namespace rotorguard::model

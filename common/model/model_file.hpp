@@ -1,0 +1,47 @@
+// The model file: one self-describing, versioned, checksummed file per trained
+// CNN.
+//
+//   offset  size  content
+//   0       8     magic "RGMODEL\0"
+//   8       4     format version (uint32 little-endian), kModelFormat
+//   12      8     header length H (uint64 LE)
+//   20      H     header: JSON (architecture, input channels and rate, window,
+//                 class names, normalisation, training command and data
+//                 fingerprint, parameter shapes)
+//   20+H    8     parameter count P (uint64 LE)
+//   28+H    4P    parameters, float32 LE, in the network's order
+//   28+H+4P 4     CRC-32 (zlib) of every byte before it
+// Loading checks each of these and says which one failed: a truncated file, a
+// flipped byte, another version, or parameters that do not fit the architecture.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rotorguard::model {
+
+inline constexpr std::uint32_t kModelFormat = 1;
+
+struct ModelFile {
+  nlohmann::json architecture;          // the network spec (common/cnn's layers, as JSON)
+  int channels = 6;                     // input channels
+  std::vector<std::string> channel_names;
+  int window = 64;                      // samples per window
+  double imu_rate_hz = 500;             // the rate the window was trained at
+  std::vector<std::string> class_names; // output order
+  std::vector<float> mean, stddev;      // per-channel normalisation (train split)
+  nlohmann::json training;              // command line, preset, seed, data fingerprint, splits, results
+  std::vector<float> parameters;        // flat, in the network's order
+  std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()
+};
+
+// Writes atomically (path.tmp, then rename). Throws std::runtime_error naming the file.
+void save(const std::string& path, const ModelFile& m);
+// Throws std::runtime_error "path: what is wrong" for a missing, truncated,
+// corrupted, wrong-version or inconsistent file.
+ModelFile load(const std::string& path);
+
+}  // namespace rotorguard::model

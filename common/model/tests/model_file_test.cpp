@@ -1,0 +1,110 @@
+#include "model/model_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+namespace m = rotorguard::model;
+
+namespace {
+
+m::ModelFile sample() {
+  m::ModelFile f;
+  f.architecture = nlohmann::json::array({{{"kind", "conv1d"}, {"filters", 2}, {"kernel", 3}}, {{"kind", "dense"}}});
+  f.channels = 2;
+  f.channel_names = {"gyro_x", "gyro_y"};
+  f.window = 16;
+  f.imu_rate_hz = 500;
+  f.class_names = {"hover", "rotor 1 failure"};
+  f.mean = {0.5f, -1.0f};
+  f.stddev = {2.0f, 3.0f};
+  f.training = {{"command", "rotorguard-train --data x.sqlite"}, {"data_fingerprint", "crc32:1234"}};
+  f.parameter_shapes = {{"conv0.w", {2, 2, 3}}, {"conv0.b", {2}}};
+  for (int i = 0; i < 14; ++i) f.parameters.push_back(0.1f * static_cast<float>(i) - 0.7f);
+  f.parameters[3] = -0.0f;
+  return f;
+}
+
+std::string temp(const char* name) {
+  return (std::filesystem::temp_directory_path() /
+          (std::string("rotorguard_model_") + name + "_" + std::to_string(::getpid()) + ".rgm")).string();
+}
+
+std::string bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+void write(const std::string& path, const std::string& b) { std::ofstream(path, std::ios::binary) << b; }
+
+std::string error_of(const std::string& path) {
+  try {
+    m::load(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ModelFile, RoundTripsExactly) {
+  const std::string p = temp("round");
+  m::save(p, sample());
+  const m::ModelFile back = m::load(p);
+  const m::ModelFile want = sample();
+  ASSERT_EQ(back.parameters.size(), want.parameters.size());
+  EXPECT_EQ(std::memcmp(back.parameters.data(), want.parameters.data(), 4 * want.parameters.size()), 0);  // bit for bit, -0 too
+  EXPECT_EQ(back.architecture, want.architecture);
+  EXPECT_EQ(back.class_names, want.class_names);
+  EXPECT_EQ(back.mean, want.mean);
+  EXPECT_EQ(back.stddev, want.stddev);
+  EXPECT_EQ(back.window, 16);
+  EXPECT_EQ(back.training["data_fingerprint"], "crc32:1234");
+  EXPECT_EQ(back.parameter_shapes, want.parameter_shapes);
+  EXPECT_FALSE(std::filesystem::exists(p + ".tmp"));
+  std::filesystem::remove(p);
+}
+
+TEST(ModelFile, EveryBadFileIsRefusedWithItsReason) {
+  const std::string p = temp("bad");
+  m::save(p, sample());
+  const std::string good = bytes(p);
+
+  EXPECT_EQ(error_of(p + ".missing"), p + ".missing: no such model file");
+
+  write(p, good.substr(0, good.size() - 9));
+  EXPECT_NE(error_of(p).find(p + ": truncated"), std::string::npos) << error_of(p);
+  write(p, good.substr(0, 15));
+  EXPECT_NE(error_of(p).find(p + ": truncated"), std::string::npos) << error_of(p);
+
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x10;
+  write(p, flipped);
+  EXPECT_EQ(error_of(p), p + ": corrupted (CRC-32 mismatch)");
+
+  std::string version = good;
+  version[8] = 2;
+  write(p, version);
+  EXPECT_EQ(error_of(p), p + ": model format version 2; this build reads version 1");
+
+  write(p, "#!/bin/sh\necho not a model\n");
+  EXPECT_EQ(error_of(p), p + ": not a rotorguard model (bad magic)");
+
+  write(p, good + "x");
+  EXPECT_NE(error_of(p).find("trailing bytes"), std::string::npos);
+
+  // Shapes that do not add up to the parameters (a well-formed, checksummed file).
+  m::ModelFile mismatched = sample();
+  mismatched.parameter_shapes[0].second = {2, 2, 4};
+  m::save(p, mismatched);
+  EXPECT_EQ(error_of(p), p + ": the header's parameter shapes hold 18 values, the file 14");
+
+  m::ModelFile channels = sample();
+  channels.mean.push_back(0.0f);
+  m::save(p, channels);
+  EXPECT_NE(error_of(p).find("do not match its 2 input channels"), std::string::npos) << error_of(p);
+  std::filesystem::remove(p);
+}

@@ -30,6 +30,12 @@ rotorguard_gtest(campaign_integration_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(campaign_integration_test rotorguard-campaign)
 
+rotorguard_gtest(train_eval_integration_test
+  SOURCES integration/train_eval_test.cpp
+  LIBS rotorguard_test_support rotorguard_recording rotorguard_model nlohmann_json::nlohmann_json
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(train_eval_integration_test rotorguard-train rotorguard-eval)
+
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp
   LIBS rotorguard_test_support)

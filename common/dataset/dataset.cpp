@@ -38,6 +38,9 @@ double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x
 
 Recording load(const std::string& path, const WindowSpec& spec) {
   auto db = recording::open_recording(path);
+  // A memory map and a larger page cache: the IMU-label join reads the whole file.
+  db->exec("PRAGMA mmap_size=" + std::to_string(std::int64_t{1} << 40));
+  db->exec("PRAGMA cache_size=-65536");
   Recording r;
   r.path = path;
   r.channels = spec.channels();

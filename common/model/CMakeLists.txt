@@ -1,5 +1,5 @@
-add_library(rotorguard_model STATIC model_file.cpp)
+add_library(rotorguard_model STATIC model_file.cpp network_json.cpp)
 rotorguard_target(rotorguard_model)
 target_include_directories(rotorguard_model PUBLIC ${CMAKE_SOURCE_DIR}/common)
-target_link_libraries(rotorguard_model PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_link_libraries(rotorguard_model PUBLIC rotorguard_cnn nlohmann_json::nlohmann_json ZLIB::ZLIB)
 rotorguard_gtest(model_file_test SOURCES tests/model_file_test.cpp LIBS rotorguard_model)

@@ -1,0 +1,26 @@
+# rotorguard_cnn: a small deterministic 1D-CNN (float32 on Eigen; a double
+# instantiation of the same code for the gradient checks) and its trainer.
+add_library(rotorguard_cnn STATIC layer_spec.cpp layers.cpp network.cpp optimizer.cpp worker_pool.cpp trainer.cpp)
+rotorguard_target(rotorguard_cnn)
+target_include_directories(rotorguard_cnn PUBLIC ${CMAKE_SOURCE_DIR}/common)
+# Eigen stays private: no public header includes it.
+target_link_libraries(rotorguard_cnn PUBLIC Threads::Threads PRIVATE Eigen3::Eigen)
+
+# The kernels with the build machine's vector instructions (AVX2/AVX-512, FMA):
+# several times faster, but the binary then needs that CPU, and results differ in
+# the last bits from a portable build (FMA contracts the sums). Eigen's float
+# kernels are instantiated only here, so no portable copy competes at link time.
+option(ROTORGUARD_CNN_NATIVE "Compile the CNN kernels with -march=native" OFF)
+if(ROTORGUARD_CNN_NATIVE)
+  target_compile_options(rotorguard_cnn PRIVATE -march=native)
+endif()
+
+rotorguard_gtest(cnn_test
+  SOURCES tests/gradient_test.cpp tests/network_test.cpp tests/trainer_test.cpp tests/allocation_test.cpp
+  LIBS rotorguard_cnn)
+
+if(ROTORGUARD_BUILD_BENCH)
+  add_executable(rotorguard-bench-cnn bench/cnn_bench.cpp)
+  rotorguard_target(rotorguard-bench-cnn)
+  target_link_libraries(rotorguard-bench-cnn PRIVATE rotorguard_cnn)
+endif()

@@ -1,0 +1,205 @@
+// Analytic gradients against central differences for every layer kind and the
+// loss. The check runs on BasicNetwork<double>, the same code as the float
+// network: with eps = 1e-6 the difference quotient's truncation error is
+// ~eps^2 |f'''| ~ 1e-12 and its rounding error ~1e-16 / eps ~ 1e-10, so a
+// tolerance of 1e-7 (absolute + relative) has three decades of margin yet catches
+// any indexing or padding slip, which is O(gradient). In float the same quotient
+// would carry ~1e-7 / eps of rounding noise. The float build is then compared with
+// the double one on the same parameters and inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <ostream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cnn/loss.hpp"
+#include "cnn/network.hpp"
+#include "test_support.hpp"
+
+namespace rotorguard::cnn {
+namespace {
+
+using test::random_labels;
+using test::random_values;
+
+constexpr double kEps = 1e-6;
+
+bool within(double analytic, double numeric, double tolerance) {
+  return std::abs(analytic - numeric) <= tolerance * (1.0 + std::abs(numeric));
+}
+
+struct GradCase {
+  std::string name;
+  NetworkSpec spec;
+  int channels = 3, window = 16, classes = 4;
+};
+
+std::vector<GradCase> cases() {
+  using L = LayerSpec;
+  return {
+      {"CausalConv", {L::conv1d(4, 3), L::flatten(), L::dense()}},
+      {"DilatedConvTanhGlobalAvgPool", {L::conv1d(4, 3, 2), L::tanh(), L::conv1d(3, 2, 3), L::global_avg_pool(), L::dense()}},
+      {"CentredEvenKernelLastStep", {L::conv1d(4, 4, 2, false), L::last_step(), L::dense()}},
+      {"DilationReachingPastTheWindow", {L::conv1d(2, 3, 8), L::flatten(), L::dense()}},
+      {"MaxPoolStride2", {L::conv1d(4, 3), L::max_pool1d(3, 2), L::flatten(), L::dense()}},
+      {"AvgPoolStride3", {L::conv1d(4, 3), L::avg_pool1d(4, 3), L::flatten(), L::dense()}},
+      {"ReLUDenseHidden", {L::conv1d(5, 3), L::relu(), L::global_avg_pool(), L::dense(6), L::relu(), L::dense()}},
+      {"DenseOnTheWindowTanh", {L::dense(5), L::tanh(), L::dense()}, 2, 5, 3},
+      {"CausalStackLastStep", {L::conv1d(4, 3, 2), L::relu(), L::conv1d(4, 3, 4), L::relu(), L::last_step(), L::dense()}},
+  };
+}
+
+// A fixed batch with sample and class weights, and the loss of a network on it.
+template <typename Scalar>
+struct Problem {
+  explicit Problem(const GradCase& c)
+      : net(c.spec, c.channels, c.window, c.classes, 7),
+        n(3),
+        x(random_values<Scalar>(std::size_t(n) * c.channels * c.window, 11)),
+        labels(random_labels(std::size_t(n), c.classes, 12)),
+        sample_weights{Scalar(0.5), Scalar(1.5), Scalar(1)},
+        class_weights(random_values<Scalar>(std::size_t(c.classes), 13, 1.0)) {
+    for (auto& w : class_weights) w = Scalar(1) + w * Scalar(0.8);  // in [0.2, 1.8): unequal, positive
+  }
+
+  double loss() {
+    const std::vector<Scalar> logits = net.forward(x.data(), n);
+    return weighted_cross_entropy(logits.data(), n, net.classes(), labels.data(), sample_weights.data(),
+                                  class_weights.data(), static_cast<Scalar*>(nullptr));
+  }
+
+  // dLoss/dparameters and dLoss/dx.
+  void gradients(std::vector<Scalar>& params, std::vector<Scalar>& input) {
+    net.zero_gradients();
+    const std::vector<Scalar> logits = net.forward(x.data(), n);
+    std::vector<Scalar> grad_logits(logits.size());
+    weighted_cross_entropy(logits.data(), n, net.classes(), labels.data(), sample_weights.data(), class_weights.data(),
+                           grad_logits.data());
+    input.assign(x.size(), Scalar(0));
+    net.backward(grad_logits.data(), input.data());
+    params.assign(net.gradients().begin(), net.gradients().end());
+  }
+
+  BasicNetwork<Scalar> net;
+  int n;
+  std::vector<Scalar> x;
+  std::vector<int> labels;
+  std::vector<Scalar> sample_weights, class_weights;
+};
+
+// Central difference of the loss in `value`.
+template <typename Scalar>
+double numeric_derivative(Problem<Scalar>& p, Scalar& value) {
+  const Scalar saved = value;
+  value = saved + Scalar(kEps);
+  const double up = p.loss();
+  value = saved - Scalar(kEps);
+  const double down = p.loss();
+  value = saved;
+  return (up - down) / (2 * kEps);
+}
+
+void PrintTo(const GradCase& c, std::ostream* os) { *os << c.name; }
+
+class GradientCheck : public ::testing::TestWithParam<GradCase> {};
+
+TEST_P(GradientCheck, ParameterAndInputGradientsMatchCentralDifferences) {
+  Problem<double> p(GetParam());
+  std::vector<double> grad_params, grad_input;
+  p.gradients(grad_params, grad_input);
+  double largest = 0;
+  for (std::size_t j = 0; j < grad_params.size(); ++j) {
+    const double numeric = numeric_derivative(p, p.net.parameter_data()[j]);
+    EXPECT_TRUE(within(grad_params[j], numeric, 1e-7))
+        << "parameter " << j << ": analytic " << grad_params[j] << ", numeric " << numeric;
+    largest = std::max(largest, std::abs(numeric));
+  }
+  for (std::size_t j = 0; j < grad_input.size(); ++j) {
+    const double numeric = numeric_derivative(p, p.x[j]);
+    EXPECT_TRUE(within(grad_input[j], numeric, 1e-7))
+        << "input " << j << ": analytic " << grad_input[j] << ", numeric " << numeric;
+  }
+  EXPECT_GT(largest, 1e-3);  // the check compared real gradients, not zeros
+}
+
+TEST_P(GradientCheck, FloatBuildAgreesWithTheDoubleBuild) {
+  Problem<float> f(GetParam());
+  Problem<double> d(GetParam());
+  // The same (float-representable) parameters, inputs and weights in both.
+  const std::vector<float> params = f.net.flat_parameters();
+  d.net.set_flat_parameters(std::vector<double>(params.begin(), params.end()));
+  d.x.assign(f.x.begin(), f.x.end());
+  d.class_weights.assign(f.class_weights.begin(), f.class_weights.end());
+  std::vector<float> gf_params, gf_input;
+  std::vector<double> gd_params, gd_input;
+  f.gradients(gf_params, gf_input);
+  d.gradients(gd_params, gd_input);
+  // float32 rounding through a few layers: ~1e-6 relative; 1e-4 of the largest gradient is loose enough.
+  double scale = 0;
+  for (double g : gd_params) scale = std::max(scale, std::abs(g));
+  for (std::size_t j = 0; j < gd_params.size(); ++j) EXPECT_NEAR(gf_params[j], gd_params[j], 1e-4 * scale) << j;
+  for (std::size_t j = 0; j < gd_input.size(); ++j) EXPECT_NEAR(gf_input[j], gd_input[j], 1e-4 * scale) << j;
+  EXPECT_NEAR(f.loss(), d.loss(), 1e-5 * d.loss());
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryLayerKind, GradientCheck, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<GradCase>& param) { return param.param.name; });
+
+TEST(GradientCheckCases, CoverEveryLayerKind) {
+  std::set<LayerKind> seen;
+  bool centred = false, dilated = false, strided = false;
+  for (const GradCase& c : cases()) {
+    for (const LayerSpec& l : c.spec) {
+      seen.insert(l.kind);
+      centred |= l.kind == LayerKind::kConv1D && !l.causal;
+      dilated |= l.kind == LayerKind::kConv1D && l.dilation > 1;
+      strided |= (l.kind == LayerKind::kMaxPool1D || l.kind == LayerKind::kAvgPool1D) && l.stride > 1 && l.stride != l.size;
+    }
+  }
+  EXPECT_EQ(seen.size(), 9u);
+  EXPECT_TRUE(centred && dilated && strided);
+}
+
+TEST(LossGradient, WeightedCrossEntropyMatchesCentralDifferences) {
+  const int n = 5, classes = 6;
+  std::vector<double> logits = random_values<double>(n * classes, 21, 4.0);
+  logits[3] = 60.0;  // a dominant logit: exp(60) would lose everything but for the max shift
+  const std::vector<int> labels = random_labels(n, classes, 22);
+  const std::vector<double> sample_weights{1.0, 0.25, 2.0, 0.0, 1.0};
+  const std::vector<double> class_weights{1.0, 3.0, 0.5, 1.0, 2.0, 0.1};
+  const auto loss = [&] {
+    return weighted_cross_entropy(logits.data(), n, classes, labels.data(), sample_weights.data(), class_weights.data(),
+                                  static_cast<double*>(nullptr));
+  };
+  std::vector<double> grad(logits.size());
+  weighted_cross_entropy(logits.data(), n, classes, labels.data(), sample_weights.data(), class_weights.data(), grad.data());
+  for (std::size_t j = 0; j < logits.size(); ++j) {
+    const double saved = logits[j];
+    logits[j] = saved + kEps;
+    const double up = loss();
+    logits[j] = saved - kEps;
+    const double down = loss();
+    logits[j] = saved;
+    EXPECT_TRUE(within(grad[j], (up - down) / (2 * kEps), 1e-7)) << j;
+  }
+  // Sample 3 has weight 0: no gradient.
+  for (int k = 0; k < classes; ++k) EXPECT_EQ(grad[3 * classes + k], 0.0);
+}
+
+TEST(LossGradient, CrossEntropyIsStableForHugeLogits) {
+  const float logits[3] = {1000.0f, -1000.0f, 999.0f};
+  float grad[3];
+  // -log(e^-1 / (1 + e^-1)) = log(1 + e) for the third class.
+  EXPECT_NEAR(cross_entropy(logits, 3, 2, grad), std::log1p(std::exp(1.0)), 1e-5);
+  EXPECT_FLOAT_EQ(grad[0], 1.0f / (1.0f + std::exp(-1.0f)));
+  EXPECT_FLOAT_EQ(grad[1], 0.0f);
+  EXPECT_NEAR(grad[2], 1.0f / (1.0f + std::exp(1.0f)) - 1.0f, 1e-6);
+  float p[3];
+  softmax(logits, 3, p);
+  EXPECT_FLOAT_EQ(p[0] + p[1] + p[2], 1.0f);
+}
+
+}  // namespace
+}  // namespace rotorguard::cnn

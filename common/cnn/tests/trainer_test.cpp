@@ -1,0 +1,169 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include "cnn/loss.hpp"
+#include "cnn/network.hpp"
+#include "cnn/trainer.hpp"
+#include "test_support.hpp"
+
+namespace rotorguard::cnn {
+namespace {
+
+using test::random_dataset;
+using test::random_values;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Class 0: 3 cycles per window, class 1: 7, random phase and amplitude 0.5..1.5,
+// in white noise of amplitude 0.3 on channel 0; channel 1 is noise alone.
+Dataset two_sines(std::size_t n, int window, std::uint64_t seed) {
+  Dataset d;
+  d.channels = 2;
+  d.window = window;
+  d.classes = 2;
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int label = static_cast<int>(i % 2);
+    const double cycles = label == 0 ? 3.0 : 7.0, phase = 2 * kPi * uniform01(rng), amplitude = 0.5 + uniform01(rng);
+    for (int t = 0; t < window; ++t)
+      d.x.push_back(float(amplitude * std::sin(2 * kPi * cycles * t / window + phase) + 0.3 * (2 * uniform01(rng) - 1)));
+    for (int t = 0; t < window; ++t) d.x.push_back(float(0.3 * (2 * uniform01(rng) - 1)));
+    d.y.push_back(label);
+  }
+  return d;
+}
+
+NetworkSpec tiny_spec() {
+  return {LayerSpec::conv1d(8, 5), LayerSpec::relu(), LayerSpec::conv1d(8, 5, 2), LayerSpec::relu(),
+          LayerSpec::global_avg_pool(), LayerSpec::dense()};
+}
+
+// Trains until the whole training set is right (at most 200 epochs).
+double learn_two_sines(const OptimizerOptions& optimizer) {
+  const Dataset data = two_sines(64, 64, 1);
+  Network net(tiny_spec(), 2, 64, 2, 2);
+  TrainerOptions options;
+  options.batch_size = 16;
+  options.epochs = 200;
+  options.optimizer = optimizer;
+  Trainer trainer(net, options);
+  const Evaluation before = trainer.evaluate(data);
+  const auto history = trainer.fit(data, [](const EpochReport& r) { return r.accuracy < 1.0; });
+  EXPECT_LT(before.accuracy, 0.75);  // it had to learn: the initial network is at chance (0.5 here)
+  EXPECT_LT(history.size(), 200u) << "never reached 100% within an epoch";
+  return trainer.evaluate(data).accuracy;
+}
+
+TEST(Learning, SgdWithMomentumSeparatesTwoSineFrequencies) {
+  EXPECT_EQ(learn_two_sines(OptimizerOptions::sgd(0.05f, 0.9f)), 1.0);
+}
+
+TEST(Learning, AdamSeparatesTwoSineFrequencies) {
+  EXPECT_EQ(learn_two_sines(OptimizerOptions::adam(0.01f)), 1.0);
+}
+
+// Parameters after two epochs of 21-class noise (6 x 64 windows, batch 16, sample weights).
+std::vector<float> train_noise(int threads, std::uint64_t shuffle_seed, int shards = 4) {
+  Dataset data = random_dataset(100, 6, 64, 21, 3);  // 100: the last batch is short
+  data.weight = random_values<float>(100, 4, 0.5);
+  for (float& w : data.weight) w += 1.0f;
+  Network net(test::representative_spec(), 6, 64, 21, 8);
+  TrainerOptions options;
+  options.batch_size = 16;
+  options.epochs = 2;
+  options.seed = shuffle_seed;
+  options.threads = threads;
+  options.shards = shards;
+  options.optimizer = OptimizerOptions::adam(1e-3f);
+  options.class_weights = random_values<float>(21, 5, 0.5);
+  for (float& w : options.class_weights) w += 1.0f;
+  Trainer trainer(net, options);
+  trainer.fit(data);
+  return net.flat_parameters();
+}
+
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+TEST(Reproducibility, SameSeedAndThreadsGiveBitIdenticalParameters) {
+  EXPECT_TRUE(same_bits(train_noise(2, 1), train_noise(2, 1)));
+  EXPECT_TRUE(same_bits(train_noise(1, 1), train_noise(1, 1)));
+}
+
+TEST(Reproducibility, OneAndTwoThreadsGiveTheSameParameters) {
+  // Gradients are summed per fixed shard, in shard order, whoever computes them.
+  EXPECT_TRUE(same_bits(train_noise(1, 1), train_noise(2, 1)));
+  EXPECT_TRUE(same_bits(train_noise(3, 1), train_noise(2, 1)));
+}
+
+TEST(Reproducibility, TheShuffleSeedAndTheShardCountMatter) {
+  const std::vector<float> reference = train_noise(2, 1);
+  EXPECT_FALSE(same_bits(reference, train_noise(2, 2)));
+  EXPECT_FALSE(same_bits(reference, train_noise(2, 1, 2)));  // another summation order: last-bit differences
+}
+
+TEST(Trainer, EvaluateIsTheWeightedMeanCrossEntropyAndPredictAllMatchesPredict) {
+  Dataset data = random_dataset(37, 6, 64, 21, 6);
+  data.weight = random_values<float>(37, 7, 1.0);
+  for (float& w : data.weight) w = std::abs(w);
+  Network net(test::representative_spec(), 6, 64, 21, 8);
+  TrainerOptions options;
+  options.batch_size = 8;
+  options.class_weights.assign(21, 1.0f);
+  options.class_weights[3] = 4.0f;
+  Trainer trainer(net, options);
+
+  const std::vector<float> logits = net.forward(data.x.data(), 37);
+  const double expected = weighted_cross_entropy(logits.data(), 37, 21, data.y.data(), data.weight.data(),
+                                                 options.class_weights.data(), static_cast<float*>(nullptr));
+  const Evaluation e = trainer.evaluate(data);
+  EXPECT_NEAR(e.loss, expected, 1e-5 * expected);
+  EXPECT_EQ(e.samples, 37u);
+
+  const std::vector<float> all = trainer.predict_all(data);
+  ASSERT_EQ(all.size(), 37u * 21);
+  std::vector<float> one(21);
+  int right = 0;
+  for (int i = 0; i < 37; ++i) {
+    net.predict(data.sample(std::size_t(i)), one.data());
+    EXPECT_EQ(std::memcmp(one.data(), all.data() + i * 21, 21 * sizeof(float)), 0) << i;
+    right += std::max_element(one.begin(), one.end()) - one.begin() == data.y[std::size_t(i)];
+  }
+  EXPECT_DOUBLE_EQ(e.accuracy, right / 37.0);
+}
+
+TEST(Trainer, TheCallbackStopsTrainingAndEpochsCountOn) {
+  const Dataset data = random_dataset(20, 6, 32, 21, 9);
+  Network net(test::representative_spec(), 6, 32, 21, 1);
+  TrainerOptions options;
+  options.epochs = 10;
+  Trainer trainer(net, options);
+  const auto first = trainer.fit(data, [](const EpochReport& r) { return r.epoch < 2; });
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_GT(first[0].loss, 0.0);
+  EXPECT_GE(first[0].seconds, 0.0);
+  const auto second = trainer.fit(data, [](const EpochReport&) { return false; });
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].epoch, 3);
+  EXPECT_EQ(trainer.optimizer().steps(), 3);  // one batch of 20 per epoch
+}
+
+TEST(Trainer, RejectsDataThatDoesNotFitTheNetwork) {
+  Network net(test::representative_spec(), 6, 32, 21, 1);
+  Trainer trainer(net, TrainerOptions{});
+  EXPECT_THROW(trainer.fit(random_dataset(4, 6, 64, 21, 1)), std::invalid_argument);  // window 64, not 32
+  Dataset bad_label = random_dataset(4, 6, 32, 21, 1);
+  bad_label.y[2] = 21;
+  EXPECT_THROW((void)trainer.evaluate(bad_label), std::invalid_argument);
+  TrainerOptions wrong_weights;
+  wrong_weights.class_weights.assign(6, 1.0f);
+  EXPECT_THROW(Trainer(net, wrong_weights), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rotorguard::cnn

@@ -1,0 +1,151 @@
+// rotorguard-train and rotorguard-eval end to end on a small recording made in
+// the test: three labels with distinct IMU signatures after a known onset.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "model/model_file.hpp"
+#include "process.hpp"
+#include "recording/recording.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+// 30 flights of 2000 samples (4 s at 500 Hz): 10 nominal, 10 rotor 1 failure, 10
+// rotor 3 abrupt, the faults from sample 1000 on; noise 0.05 on every channel.
+void make_recording(const std::string& path) {
+  recording::RecordingWriter w(path);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (std::uint32_t id = 1; id <= 30; ++id) {
+    const int kind = static_cast<int>((id - 1) % 3);  // 0 hover, 1 rotor 1 failure, 2 rotor 3 abrupt
+    FlightInfo info;
+    info.vehicle_id(id);
+    info.imu_rate(500);
+    info.control_rate(250);
+    info.turbulence_w20(kind == 0 ? 5.0 : 0.0);
+    w.add(info);
+    if (kind != 0) {
+      FaultCommand f;
+      f.vehicle_id(id);
+      f.condition(kind == 1 ? CONDITION_FAILURE : CONDITION_ABRUPT);
+      f.rotor(kind == 1 ? 1 : 3);
+      f.severity(kind == 1 ? 1.0 : 0.4);
+      f.onset_ns(2'002'000'000ull);  // the stamp of sample 1000
+      w.add(f);
+    }
+    RecordBatch b;
+    for (int s = 0; s < 2000; ++s) {
+      const bool faulty = kind != 0 && s >= 1000;
+      ImuSample x;
+      x.vehicle_id(id);
+      x.seq(s);
+      x.stamp_ns(static_cast<std::uint64_t>(s + 1) * 2'000'000);
+      x.gyro({noise(rng) + (faulty && kind == 1 ? 0.5 : faulty ? -0.8 : 0.0), noise(rng),
+              noise(rng) + (faulty && kind == 1 ? 2.0 : 0.0)});
+      x.specific_force({noise(rng), noise(rng), -9.81 + noise(rng) + (faulty && kind == 2 ? 1.0 : 0.0)});
+      b.imu().push_back(x);
+      GroundTruth t;
+      t.vehicle_id(id);
+      t.seq(s);
+      t.stamp_ns(x.stamp_ns());
+      t.condition(!faulty ? CONDITION_HOVER : kind == 1 ? CONDITION_FAILURE : CONDITION_ABRUPT);
+      t.rotor(!faulty ? 0 : kind == 1 ? 1 : 3);
+      b.truth().push_back(t);
+    }
+    w.add(b);
+    VehicleEvent e;
+    e.vehicle_id(id);
+    e.stamp_ns(4'000'000'000ull);
+    e.kind(EVENT_FINISHED);
+    w.add(e);
+  }
+  w.close();
+}
+
+const char* kPreset =
+    "name: tiny\ninput: {window: 16, stride: 8, hover_stride: 8}\nsplit: {train: 0.6, validation: 0.2, seed: 3}\n"
+    "network:\n  - {kind: conv1d, filters: 8, kernel: 3}\n  - {kind: relu}\n  - {kind: global_avg_pool}\n"
+    "  - {kind: dense}\ntraining: {optimizer: adam, learning_rate: 0.02, batch: 64, epochs: 8, patience: 0, "
+    "seed: 5, threads: 2}\n";
+
+struct ToolRun {
+  ExitStatus status;
+  std::string log;
+};
+ToolRun run(const std::vector<std::string>& argv, const std::string& log) {
+  Child c(argv, log);
+  ToolRun r;
+  r.status = c.wait(std::chrono::seconds(240));
+  r.log = c.log();
+  return r;
+}
+
+TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  const std::string preset = dir.file("tiny.yaml", kPreset);
+  const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("a.rgm"),
+                         "--no-progress"},
+                        dir.path("train-a.log"));
+  ASSERT_EQ(train.status.code, 0) << train.log;
+  const model::ModelFile m = model::load(dir.path("a.rgm"));
+  EXPECT_EQ(m.window, 16);
+  EXPECT_EQ(m.class_names.size(), 21u);
+  EXPECT_EQ(m.training["flights"]["test"].size(), 6u);  // 20% of each label's 10 flights
+  EXPECT_NE(m.training["command"].get<std::string>().find("--preset " + preset), std::string::npos);
+
+  // The same seed and threads train the same network bit for bit.
+  const ToolRun again = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("b.rgm"),
+                         "--no-progress"},
+                        dir.path("train-b.log"));
+  ASSERT_EQ(again.status.code, 0) << again.log;
+  EXPECT_EQ(model::load(dir.path("b.rgm")).parameters, m.parameters);
+
+  const ToolRun eval = run({bin("rotorguard-eval"), "--model", dir.path("a.rgm"), "--data", rec, "--report",
+                        dir.path("report"), "--stride", "4"},
+                       dir.path("eval.log"));
+  ASSERT_EQ(eval.status.code, 0) << eval.log;
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["flights"], 6);
+  EXPECT_GT(j["accuracy_6"].get<double>(), 0.9) << eval.log;
+  EXPECT_GT(j["accuracy_21"].get<double>(), 0.9) << eval.log;
+  EXPECT_EQ(j["latency_ms"]["failure"]["n"], 2);
+  EXPECT_EQ(j["latency_ms"]["failure"]["missed"], 0);
+  EXPECT_LT(j["latency_ms"]["failure"]["median"].get<double>(), 100.0);
+  EXPECT_TRUE(std::filesystem::exists(dir.path("report/index.html")));
+}
+
+TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  const std::string preset = dir.file("tiny.yaml", std::string(kPreset) + "");
+  ASSERT_EQ(run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("m.rgm"), "--epochs",
+                 "1", "--no-progress"},
+                dir.path("train.log"))
+                .status.code,
+            0);
+  std::ifstream f(dir.path("m.rgm"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(f)), {});
+  const std::string cut = dir.file("cut.rgm", bytes.substr(0, bytes.size() / 2));
+  const ToolRun r = run({bin("rotorguard-eval"), "--model", cut, "--data", rec, "--report", dir.path("r")},
+                    dir.path("eval-cut.log"));
+  EXPECT_EQ(r.status.code, 1);
+  EXPECT_NE(r.log.find(cut + ": truncated"), std::string::npos) << r.log;
+  const ToolRun p = run({bin("rotorguard-train"), "--data", rec, "--preset",
+                     dir.file("bad.yaml", "network:\n  - {kind: conv1d, filters: 4}\n"), "--out", dir.path("x.rgm")},
+                    dir.path("train-bad.log"));
+  EXPECT_EQ(p.status.code, 1);
+  EXPECT_NE(p.log.find(dir.path("bad.yaml") + ":2: network[0].kernel: a conv1d layer needs kernel"), std::string::npos)
+      << p.log;
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

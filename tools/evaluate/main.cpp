@@ -1,0 +1,167 @@
+// rotorguard-eval: a trained model on a recording's flights: metrics.json and an HTML report.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <thread>
+
+#include "dataset/dataset.hpp"
+#include "evaluate/metrics.hpp"
+#include "evaluate/report.hpp"
+#include "model/model_file.hpp"
+#include "model/network_json.hpp"
+#include "util/app.hpp"
+
+using namespace rotorguard;
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-eval: classifies every IMU window of a recording's flights with a trained model and "
+               "writes DIR/metrics.json (accuracy on the 6 conditions and the 21 labels, per-class precision, recall "
+               "and F1, confusion matrices, one-vs-rest ROC AUC, detection latency per condition and severity, false "
+               "alarms per nominal flight-hour per turbulence level) and DIR/index.html with its plots. On the "
+               "recording the model was trained on (same data fingerprint) it evaluates the model's held-out test "
+               "flights; on another recording every flight."};
+  util::CommonOptions common;
+  util::add_common_options(app, common);
+  std::string model_path, data, report;
+  std::string split = "auto";
+  int stride = 4, timelines = 6;
+  double hold_ms = 100;
+  app.add_option("--model", model_path, "Model file (rotorguard-train)")->required()->check(CLI::ExistingFile);
+  app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
+  app.add_option("--report", report, "Directory for metrics.json and index.html")->required();
+  app.add_option("--flights", split,
+                 "auto (the model's test flights on its own recording, else all), test, or all")
+      ->check(CLI::IsMember({"auto", "test", "all"}))->capture_default_str();
+  app.add_option("--stride", stride, "Samples between evaluated windows")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--hold-ms", hold_ms, "A detection counts when it holds this long (and an alarm likewise)")
+      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  app.add_option("--timelines", timelines, "Flights drawn as timelines (one per condition first)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  std::string command;
+  for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  return util::run_main(app, argc, argv, [&] {
+    util::init_logging("eval", common.log_level);
+    const model::ModelFile m = model::load(model_path);
+    if (m.class_names.size() != dataset::kLabels) {
+      throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
+                               " classes; rotorguard-eval scores the 21 labels");
+    }
+    const auto net = model::network_of(m, model_path);
+    dataset::WindowSpec spec;
+    spec.window = m.window;
+    spec.stride = stride;
+    spec.hover_stride = stride;
+    spec.motor_commands = m.channels == 10;
+    dataset::Recording rec = dataset::load(data, spec);
+    if (std::abs(rec.imu_rate_hz - m.imu_rate_hz) > 1e-6) {
+      throw std::runtime_error(data + ": IMU at " + std::to_string(rec.imu_rate_hz) + " Hz, the model was trained at " +
+                               std::to_string(m.imu_rate_hz) + " Hz");
+    }
+    const bool own = m.training.value("data_fingerprint", "") == dataset::fingerprint(rec);
+    if (split == "test" && !own) {
+      throw std::runtime_error(data + ": not the recording " + model_path + " was trained on (data fingerprint " +
+                               m.training.value("data_fingerprint", "?") + "): its test flights are unknown here");
+    }
+    const bool test_only = split == "test" || (split == "auto" && own);
+    std::set<std::uint32_t> chosen;
+    if (test_only) {
+      for (const auto& id : m.training.at("flights").at("test")) chosen.insert(id.get<std::uint32_t>());
+    }
+    for (auto& f : rec.flights) {
+      f.split = !test_only || chosen.count(f.id) ? dataset::Split::kTest : dataset::Split::kTrain;
+    }
+    const dataset::Normalisation norm{m.mean, m.stddev};
+    const dataset::Windows w = dataset::windows(rec, dataset::Split::kTest, spec, norm);
+    if (w.size() == 0) throw std::runtime_error(data + ": no windows to evaluate");
+
+    // Classify on every core, one network copy each (predict() keeps its scratch inside).
+    std::vector<evaluate::WindowPrediction> preds(w.size());
+    const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+      std::vector<std::thread> pool;
+      for (unsigned t = 0; t < threads; ++t) {
+        pool.emplace_back([&, t] {
+          cnn::Network local = *net;
+          const std::size_t n = w.size(), in = static_cast<std::size_t>(w.channels) * w.window;
+          for (std::size_t i = t * n / threads; i < (t + 1) * n / threads; ++i) {
+            evaluate::WindowPrediction& p = preds[i];
+            p.flight = w.flight[i];
+            p.stamp_ns = w.stamp_ns[i];
+            p.truth = w.y[i];
+            local.predict(w.x.data() + i * in, p.probabilities.data());
+          }
+        });
+      }
+      for (auto& th : pool) th.join();
+    }
+    const double infer_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<evaluate::FlightSummary> flights;
+    for (const auto& f : rec.flights) {
+      if (f.split != dataset::Split::kTest) continue;
+      evaluate::FlightSummary s;
+      s.flight = f.id;
+      s.label = f.label;
+      s.onset_s = f.label == 0 ? evaluate::kUndefined : f.onset_s;
+      s.severity = f.label == 0 ? 0.0 : f.severity;
+      s.turbulence_w20 = f.turbulence_w20;
+      s.flown_s = f.flown_s;
+      s.crashed = f.crashed;
+      flights.push_back(s);
+    }
+    evaluate::EvalOptions options;
+    options.hold_ms = hold_ms;
+    const evaluate::Metrics metrics = evaluate::compute_metrics(preds, flights, options);
+    std::filesystem::create_directories(report);
+    evaluate::write_metrics_json(metrics, report + "/metrics.json");
+
+    // Timelines: the first evaluated flight of each condition, then more in order.
+    std::vector<evaluate::Timeline> lines;
+    std::set<int> conditions_drawn;
+    for (int pass = 0; pass < 2 && static_cast<int>(lines.size()) < timelines; ++pass) {
+      for (const auto& f : rec.flights) {
+        if (static_cast<int>(lines.size()) >= timelines) break;
+        if (f.split != dataset::Split::kTest) continue;
+        const int c = dataset::condition_of(f.label);
+        const bool drawn = std::any_of(lines.begin(), lines.end(), [&](const auto& l) { return l.flight == f.id; });
+        if (drawn || (pass == 0 && conditions_drawn.count(c))) continue;
+        conditions_drawn.insert(c);
+        evaluate::Timeline t;
+        t.flight = f.id;
+        t.title = "flight " + std::to_string(f.id) + ": " + dataset::label_name(f.label) +
+                  (f.label ? ", severity " + std::to_string(f.severity).substr(0, 4) : "") + (f.crashed ? ", crashed" : "");
+        t.onset_s = f.label == 0 ? evaluate::kUndefined : f.onset_s;
+        const int ch = rec.channels;
+        for (std::size_t s = 0; s < f.truth.size(); ++s) {
+          t.t_s.push_back(static_cast<double>(f.stamp_ns[s]) * 1e-9);
+          std::array<float, 6> v{};
+          for (int k = 0; k < 6; ++k) v[k] = f.samples[s * ch + k];
+          t.imu.push_back(v);
+        }
+        for (const auto& p : preds) {
+          if (p.flight != f.id) continue;
+          t.window_t_s.push_back(static_cast<double>(p.stamp_ns) * 1e-9);
+          t.truth.push_back(p.truth);
+          t.predicted.push_back(evaluate::predicted_label(p.probabilities));
+          t.margin.push_back(evaluate::margin(p.probabilities));
+        }
+        lines.push_back(std::move(t));
+      }
+    }
+    evaluate::ReportInfo info;
+    info.model = m.training.value("preset", std::string("model")) + " (" + model_path + ")";
+    info.data = data;
+    info.split = test_only ? "the model's held-out test flights (" + std::to_string(flights.size()) + ")"
+                           : "every flight (" + std::to_string(flights.size()) + ")";
+    info.command_line = command;
+    evaluate::write_report(metrics, lines, info, report);
+    spdlog::info("{} windows of {} flights classified in {:.1f} s ({:.0f} windows/s on {} threads)", w.size(),
+                 flights.size(), infer_s, w.size() / std::max(infer_s, 1e-9), threads);
+    std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
+    std::printf("report: %s/index.html, metrics: %s/metrics.json\n", report.c_str(), report.c_str());
+    return 0;
+  });
+}

@@ -1,0 +1,209 @@
+// Detection latency and false alarms on hand-made flights: windows every 10 ms,
+// hold 100 ms (a run holds at window i if every window in [t_i, t_i + 100 ms],
+// 11 windows, is correct, or the data ends first).
+#include <gtest/gtest.h>
+
+#include "evaluate/metrics.hpp"
+#include "helpers.hpp"
+
+namespace rotorguard::evaluate::testing {
+namespace {
+
+constexpr int kR2Failure = label_of(2, 5);      // 10
+constexpr int kR1Failure = label_of(1, 5);      // 5
+constexpr int kR1Destabilize = label_of(1, 3);  // 3
+constexpr int kR3Failure = label_of(3, 5);      // 15
+
+const ConditionLatency& failure(const LatencyTable& t) { return t[5 - 1]; }
+const ConditionLatency& destabilize(const LatencyTable& t) { return t[3 - 1]; }
+
+TEST(Holds, ClosedIntervalAndDataEnd) {
+  const std::vector<std::uint64_t> t = {0, 10, 20, 30, 40, 50};
+  // ok over [0, 30], bad at 40, ok at 50 (the end).
+  const std::vector<bool> ok = {true, true, true, true, false, true};
+  EXPECT_EQ(detail::holds(t, ok, 30), (std::vector<bool>{true, false, false, false, false, true}));
+  EXPECT_EQ(detail::holds(t, ok, 40), (std::vector<bool>{false, false, false, false, false, true}));
+  EXPECT_EQ(detail::holds(t, ok, 0), ok);
+  // Cut at 55 (not the end of data): 50 + 30 >= 55 does not hold, 0 + 30 < 55 does.
+  EXPECT_EQ(detail::holds(t, ok, 30, 55), (std::vector<bool>{true, false, false, false, false, false}));
+  EXPECT_EQ(detail::count_alarms(t, ok, 30), 2u);
+  EXPECT_EQ(detail::count_alarms(t, ok, 30, 55), 1u);
+  EXPECT_EQ(detail::count_alarms(t, ok, 40), 1u);
+}
+
+// Flight 1: rotor 2 failure at 1.0 s, severity 0.8, windows 0..2000 ms.
+//   < 1000 hover (correct before the onset); 1000-1040 hover;
+//   1050-1070 rotor 2 failure: a 20 ms blip, does not hold;
+//   1080-1190 rotor 1 failure: condition right, rotor wrong;
+//   1200-1290 rotor 2 failure, 1300 hover: [1200, 1300] holds a wrong window: no;
+//   1310-2000 rotor 2 failure: holds: latency 310 ms.
+//   Condition only: failure from 1050 to 2000 except 1300: holds at 1050: 50 ms.
+// Flight 2: rotor 1 destabilize at 0.5 s, correct only 600-650: missed both ways.
+// Flight 3: rotor 3 failure at 1.0 s, severity 0.3, data ends at 1050 ms with
+//   1000-1050 correct: fewer than 100 ms left, all correct: detected, latency 0.
+std::vector<WindowPrediction> latency_windows() {
+  std::vector<WindowPrediction> w;
+  add_windows(w, 1, 0, 2000, 10, [](double t) { return t >= 1000 ? kR2Failure : 0; },
+              [](double t) {
+                if (t < 1045) return 0;
+                if (t < 1075) return kR2Failure;
+                if (t < 1195) return kR1Failure;
+                if (t > 1295 && t < 1305) return 0;
+                return kR2Failure;
+              });
+  add_windows(w, 2, 0, 1000, 10, [](double t) { return t >= 500 ? kR1Destabilize : 0; },
+              [](double t) { return t >= 600 && t <= 650 ? kR1Destabilize : 0; });
+  add_windows(w, 3, 0, 1050, 10, [](double t) { return t >= 1000 ? kR3Failure : 0; },
+              [](double t) { return t >= 1000 ? kR3Failure : 0; });
+  return w;
+}
+
+std::vector<FlightSummary> latency_flights() {
+  return {fault_flight(1, kR2Failure, 1.0, 0.8, 2.0), fault_flight(2, kR1Destabilize, 0.5, 0.1, 1.0),
+          fault_flight(3, kR3Failure, 1.0, 0.3, 1.05)};
+}
+
+TEST(Latency, CorrectLabelHolds) {
+  const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
+  EXPECT_EQ(m.fault_flights, 3u);
+  const ConditionLatency& f = failure(m.latency);
+  EXPECT_EQ(f.all.n, 2u);
+  EXPECT_EQ(f.all.missed, 0u);
+  ASSERT_EQ(f.all.latencies_ms.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 0.0);    // flight 3: the data ends within the hold
+  EXPECT_DOUBLE_EQ(f.all.latencies_ms[1], 310.0);  // flight 1: not the blip, not the broken run
+  EXPECT_DOUBLE_EQ(f.all.median_ms, 0.0);          // nearest rank 1 of 2
+  EXPECT_DOUBLE_EQ(f.all.p95_ms, 310.0);           // nearest rank 2 of 2
+  // By severity: flight 1 in [0.75, 1], flight 3 in [0.25, 0.5).
+  EXPECT_EQ(f.by_severity[3].n, 1u);
+  EXPECT_DOUBLE_EQ(f.by_severity[3].median_ms, 310.0);
+  EXPECT_EQ(f.by_severity[1].n, 1u);
+  EXPECT_DOUBLE_EQ(f.by_severity[1].median_ms, 0.0);
+  EXPECT_EQ(f.by_severity[0].n, 0u);
+  EXPECT_TRUE(std::isnan(f.by_severity[0].median_ms));
+}
+
+TEST(Latency, ShortBlipIsMissed) {
+  const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
+  for (const LatencyTable* t : {&m.latency, &m.detection_latency}) {
+    const ConditionLatency& d = destabilize(*t);
+    EXPECT_EQ(d.all.n, 1u);
+    EXPECT_EQ(d.all.missed, 1u);
+    EXPECT_TRUE(std::isnan(d.all.median_ms));
+    EXPECT_TRUE(std::isnan(d.all.p95_ms));
+    EXPECT_EQ(d.by_severity[0].missed, 1u);
+  }
+  // With no hold the first correct window counts: 600 - 500 ms.
+  const Metrics m0 = compute_metrics(latency_windows(), latency_flights(), EvalOptions{0});
+  EXPECT_DOUBLE_EQ(destabilize(m0.latency).all.median_ms, 100.0);
+  EXPECT_DOUBLE_EQ(failure(m0.latency).all.latencies_ms[1], 50.0);
+}
+
+TEST(Latency, DetectionIgnoresRotor) {
+  const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
+  const ConditionLatency& f = failure(m.detection_latency);
+  ASSERT_EQ(f.all.latencies_ms.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 0.0);
+  EXPECT_DOUBLE_EQ(f.all.latencies_ms[1], 50.0);
+  EXPECT_DOUBLE_EQ(f.all.p95_ms, 50.0);
+}
+
+TEST(Latency, FlightWithoutWindowsOrCorrectWindowIsMissed) {
+  std::vector<WindowPrediction> w;
+  add_windows(w, 5, 0, 3000, 10, [](double t) { return t >= 1000 ? kR2Failure : 0; }, [](double) { return 0; });
+  const Metrics m =
+      compute_metrics(w, {fault_flight(5, kR2Failure, 1.0, 0.5, 3.0), fault_flight(6, kR2Failure, 1.0, 0.5, 0.5)}, {});
+  EXPECT_EQ(failure(m.latency).all.n, 2u);
+  EXPECT_EQ(failure(m.latency).all.missed, 2u);
+  EXPECT_EQ(failure(m.latency).by_severity[2].missed, 2u);
+}
+
+TEST(Latency, UnsortedWindowsAreOrderedPerFlight) {
+  std::vector<WindowPrediction> w = latency_windows();
+  std::reverse(w.begin(), w.end());
+  const Metrics m = compute_metrics(w, latency_flights(), {});
+  EXPECT_DOUBLE_EQ(failure(m.latency).all.latencies_ms[1], 310.0);
+}
+
+// Nominal flights, hold 100 ms:
+//  10 (W20 0, 1 h): a 10-window run 500-590 (spans 90 ms: hover at 600 is within
+//     the hold): no alarm; 1000-1100 (11 windows): alarm; 2000-2500 with two labels:
+//     one alarm; 2950-3000 runs to the end of the data: alarm. 3 alarms.
+//  11 (W20 5 m/s, light, 0.5 h): one run 100-400: 1 alarm.
+//  12 (W20 7.7, moderate, 0.5 h): none.  13 (W20 20, severe, 0.25 h): none.
+std::vector<WindowPrediction> nominal_windows() {
+  std::vector<WindowPrediction> w;
+  add_windows(w, 10, 0, 3000, 10, [](double) { return 0; },
+              [](double t) {
+                if (t > 495 && t < 595) return kR1Failure;
+                if (t > 995 && t < 1105) return kR1Failure;
+                if (t > 1995 && t < 2205) return kR1Destabilize;
+                if (t > 2205 && t < 2505) return kR2Failure;
+                if (t > 2945) return kR3Failure;
+                return 0;
+              });
+  add_windows(w, 11, 0, 1000, 10, [](double) { return 0; },
+              [](double t) { return t > 95 && t < 405 ? kR2Failure : 0; });
+  add_windows(w, 12, 0, 1000, 10, [](double) { return 0; }, [](double) { return 0; });
+  add_windows(w, 13, 0, 1000, 10, [](double) { return 0; }, [](double) { return 0; });
+  return w;
+}
+
+std::vector<FlightSummary> nominal_flights() {
+  return {nominal_flight(10, 3600, 0), nominal_flight(11, 1800, 5), nominal_flight(12, 1800, 7.7),
+          nominal_flight(13, 900, 20)};
+}
+
+TEST(FalseAlarms, DebouncedRunsPerHour) {
+  const Metrics m = compute_metrics(nominal_windows(), nominal_flights(), {});
+  const FalseAlarms& fa = m.false_alarms;
+  EXPECT_EQ(m.nominal_flights, 4u);
+  EXPECT_EQ(fa.overall.alarms, 4u);
+  EXPECT_DOUBLE_EQ(fa.overall.hours, 2.25);
+  EXPECT_DOUBLE_EQ(fa.overall.per_hour(), 4 / 2.25);
+  EXPECT_EQ(fa.by_turbulence[kTurbulenceNone].alarms, 3u);
+  EXPECT_DOUBLE_EQ(fa.by_turbulence[kTurbulenceNone].per_hour(), 3.0);
+  EXPECT_EQ(fa.by_turbulence[kTurbulenceLight].alarms, 1u);
+  EXPECT_DOUBLE_EQ(fa.by_turbulence[kTurbulenceLight].per_hour(), 2.0);
+  EXPECT_EQ(fa.by_turbulence[kTurbulenceModerate].flights, 1u);
+  EXPECT_DOUBLE_EQ(fa.by_turbulence[kTurbulenceModerate].per_hour(), 0.0);
+  EXPECT_DOUBLE_EQ(fa.by_turbulence[kTurbulenceSevere].hours, 0.25);
+  EXPECT_DOUBLE_EQ(fa.by_turbulence[kTurbulenceSevere].per_hour(), 0.0);
+  EXPECT_EQ(fa.pre_onset.flights, 0u);
+  EXPECT_TRUE(std::isnan(fa.pre_onset.per_hour()));
+}
+
+TEST(FalseAlarms, BlipShorterThanHoldIsNone) {
+  std::vector<WindowPrediction> w;
+  // 1000-1090: 10 windows; the hover window at 1100 is within 100 ms of 1000.
+  add_windows(w, 20, 0, 2000, 10, [](double) { return 0; },
+              [](double t) { return t > 995 && t < 1095 ? kR2Failure : 0; });
+  Metrics m = compute_metrics(w, {nominal_flight(20, 7200, 10)}, {});
+  EXPECT_EQ(m.false_alarms.overall.alarms, 0u);
+  EXPECT_DOUBLE_EQ(m.false_alarms.by_turbulence[kTurbulenceModerate].per_hour(), 0.0);
+  // One window longer (1000-1100): it holds.
+  w.clear();
+  add_windows(w, 20, 0, 2000, 10, [](double) { return 0; },
+              [](double t) { return t > 995 && t < 1105 ? kR2Failure : 0; });
+  m = compute_metrics(w, {nominal_flight(20, 7200, 10)}, {});
+  EXPECT_EQ(m.false_alarms.overall.alarms, 1u);
+  EXPECT_DOUBLE_EQ(m.false_alarms.by_turbulence[kTurbulenceModerate].per_hour(), 0.5);
+}
+
+// Fault flight, onset 2.0 s, flown 10 s: a held run 1000-1150 before the onset is
+// an alarm; 1950-2100 starts too close to the onset to hold before it: not one.
+TEST(FalseAlarms, PreOnsetPartOfFaultFlights) {
+  std::vector<WindowPrediction> w;
+  add_windows(w, 30, 0, 3000, 10, [](double t) { return t >= 2000 ? kR2Failure : 0; },
+              [](double t) { return (t > 995 && t < 1155) || t > 1945 ? kR2Failure : 0; });
+  const Metrics m = compute_metrics(w, {fault_flight(30, kR2Failure, 2.0, 0.5, 10.0)}, {});
+  EXPECT_EQ(m.false_alarms.pre_onset.alarms, 1u);
+  EXPECT_EQ(m.false_alarms.pre_onset.flights, 1u);
+  EXPECT_DOUBLE_EQ(m.false_alarms.pre_onset.hours, 2.0 / 3600);
+  EXPECT_EQ(m.false_alarms.overall.alarms, 0u);  // nominal flights only
+  // The run from 1950 continues past the onset: detected at the onset, 0 ms.
+  EXPECT_DOUBLE_EQ(failure(m.latency).all.median_ms, 0.0);
+}
+
+}  // namespace
+}  // namespace rotorguard::evaluate::testing

@@ -1,0 +1,184 @@
+// rotorguard-train: trains the CNN on a recording's IMU windows.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
+
+#include "cnn/network.hpp"
+#include "cnn/trainer.hpp"
+#include "dataset/dataset.hpp"
+#include "model/model_file.hpp"
+#include "model/network_json.hpp"
+#include "train/train_config.hpp"
+#include "util/app.hpp"
+
+using namespace rotorguard;
+
+namespace {
+
+const char* const kChannelNames[10] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y",
+                                       "accel_z", "u1",     "u2",     "u3",      "u4"};
+
+cnn::Dataset to_cnn(const dataset::Windows& w, int classes) {
+  cnn::Dataset d;
+  d.channels = w.channels;
+  d.window = w.window;
+  d.classes = classes;
+  d.x = w.x;
+  d.y = w.y;
+  if (classes == dataset::kConditions) {
+    for (int& y : d.y) y = dataset::condition_of(y);
+  }
+  return d;
+}
+
+std::string hms(double s) {
+  const auto t = static_cast<long>(std::max(0.0, s) + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-train: trains the 1D CNN on the IMU windows of a recording (rotorguard-campaign's "
+               "output). Flights are split into train, validation and test by the preset's seed (no flight in two "
+               "splits); normalisation comes from the train flights; training stops early when the validation accuracy "
+               "has not improved for `patience` epochs and keeps the best epoch. The model file holds the "
+               "architecture, weights, normalisation, window, classes, this command line, the data fingerprint and "
+               "the split (rotorguard-eval evaluates its test flights). Presets: config/models/paper.yaml (the "
+               "paper's network and training) and config/models/default.yaml."};
+  util::CommonOptions common;
+  util::add_common_options(app, common);
+  std::string data, preset, out;
+  int epochs = 0, threads = 0;
+  bool progress = true;
+  app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
+  app.add_option("--preset", preset, "paper, default, or a training YAML")->required();
+  app.add_option("-o,--out", out, "Model file to write")->required();
+  app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
+  app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
+  app.add_flag("!--no-progress", progress, "No per-epoch progress lines");
+  std::string command;
+  for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  return util::run_main(app, argc, argv, [&] {
+    util::init_logging("train", common.log_level);
+    auto& stop = util::install_stop_signals();
+    const std::string preset_path = preset == "paper" || preset == "default"
+                                        ? util::resolve_shipped("config/models/" + preset + ".yaml")
+                                        : std::filesystem::absolute(preset).string();
+    train::TrainConfig cfg = train::load_train_config(preset_path);
+    if (epochs > 0) cfg.trainer.epochs = epochs;
+    if (threads > 0) cfg.trainer.threads = threads;
+    const int classes = cfg.classes == "6" ? dataset::kConditions : dataset::kLabels;
+    const auto t0 = std::chrono::steady_clock::now();
+
+    dataset::Recording rec = dataset::load(data, cfg.input);
+    dataset::split(rec, cfg.split);
+    const dataset::Normalisation norm = dataset::normalisation(rec);
+    const dataset::Windows train_w = dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm);
+    const dataset::Windows val_w = dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm);
+    if (train_w.size() == 0) throw std::runtime_error(data + ": no training windows (flights shorter than the window?)");
+    cnn::Dataset train_d = to_cnn(train_w, classes), val_d = to_cnn(val_w, classes);
+    std::size_t n_flights[3] = {0, 0, 0};
+    for (const auto& f : rec.flights) ++n_flights[static_cast<int>(f.split)];
+    spdlog::info("{}: {} flights ({} train, {} validation, {} test), {} train and {} validation windows of {} x {}, "
+                 "loaded in {:.1f} s",
+                 data, rec.flights.size(), n_flights[0], n_flights[1], n_flights[2], train_d.size(), val_d.size(),
+                 train_d.channels, train_d.window,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (cfg.balanced_classes) {
+      std::vector<double> count(classes, 0.0);
+      for (int y : train_d.y) count[y] += 1;
+      cfg.trainer.class_weights.assign(classes, 0.0f);
+      for (int k = 0; k < classes; ++k) {
+        if (count[k] > 0) cfg.trainer.class_weights[k] = static_cast<float>(train_d.size() / (classes * count[k]));
+      }
+    }
+    cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, cfg.trainer.seed);
+    spdlog::info("network '{}':\n{}", cfg.name, net.describe());
+    cnn::Trainer trainer(net, cfg.trainer);
+
+    double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
+    int best_epoch = 0, since_best = 0;
+    std::vector<float> best = net.flat_parameters();
+    double train_s = 0;
+    const auto on_epoch = [&](const cnn::EpochReport& e) {
+      train_s += e.seconds;
+      const cnn::Evaluation v = val_d.size() > 0 ? trainer.evaluate(val_d) : cnn::Evaluation{e.loss, e.accuracy, 0};
+      // The best epoch by validation accuracy: with balanced class weights the
+      // weighted validation loss follows the rare classes' calibration, not
+      // how often the model is right.
+      if (v.accuracy > best_acc || best_epoch == 0) {
+        best_loss = v.loss;
+        best_acc = v.accuracy;
+        best_epoch = e.epoch;
+        best = net.flat_parameters();
+        since_best = 0;
+      } else {
+        ++since_best;
+      }
+      if (progress) {
+        const double per = train_s / e.epoch;
+        std::fprintf(stderr, "epoch %3d/%d  loss %.4f  acc %.4f | validation loss %.4f  acc %.4f%s | %.1f s  ETA %s\n",
+                     e.epoch, cfg.trainer.epochs, e.loss, e.accuracy, v.loss, v.accuracy,
+                     since_best == 0 ? " *" : "  ", e.seconds, hms(per * (cfg.trainer.epochs - e.epoch)).c_str());
+      }
+      if (stop.load()) return false;
+      return cfg.patience == 0 || since_best < cfg.patience;
+    };
+    const auto reports = trainer.fit(train_d, on_epoch);
+    if (stop.load()) throw std::runtime_error("stopped on request: no model written");
+    net.set_flat_parameters(best);
+
+    model::ModelFile m;
+    m.architecture = model::to_json(cfg.network);
+    m.channels = train_d.channels;
+    m.channel_names.assign(kChannelNames, kChannelNames + m.channels);
+    m.window = train_d.window;
+    m.imu_rate_hz = rec.imu_rate_hz;
+    static const char* const kConditionNames[6] = {"hover", "stabilize", "abrupt", "destabilize", "loss signal",
+                                                   "failure"};
+    for (int k = 0; k < classes; ++k) {
+      m.class_names.push_back(classes == dataset::kLabels ? dataset::label_name(k) : std::string(kConditionNames[k]));
+    }
+    m.mean = norm.mean;
+    m.stddev = norm.stddev;
+    nlohmann::json splits = {{"train", nlohmann::json::array()}, {"validation", nlohmann::json::array()},
+                             {"test", nlohmann::json::array()}};
+    for (const auto& f : rec.flights) {
+      splits[f.split == dataset::Split::kTrain ? "train" : f.split == dataset::Split::kValidation ? "validation" : "test"]
+          .push_back(f.id);
+    }
+    m.training = {{"command", command},
+                  {"preset", cfg.name},
+                  {"preset_file", preset_path},
+                  {"data", std::filesystem::absolute(data).string()},
+                  {"data_fingerprint", dataset::fingerprint(rec)},
+                  {"input", {{"stride", cfg.input.stride}, {"hover_stride", cfg.input.hover_stride}}},
+                  {"split", {{"train", cfg.split.train}, {"validation", cfg.split.validation}, {"seed", cfg.split.seed}}},
+                  {"flights", splits},
+                  {"seed", cfg.trainer.seed},
+                  {"threads", cfg.trainer.threads},
+                  {"epochs_run", reports.size()},
+                  {"best_epoch", best_epoch},
+                  {"validation_loss", best_loss},
+                  {"validation_accuracy", best_acc},
+                  {"train_windows", train_d.size()},
+                  {"train_seconds", train_s},
+                  {"flops_per_window", net.flops_per_sample()}};
+    for (const auto& p : net.parameters()) m.parameter_shapes.emplace_back(p.name, p.shape);
+    m.parameters = net.flat_parameters();
+    model::save(out, m);
+    spdlog::info("{}: best epoch {} of {} (validation loss {:.4f}, accuracy {:.4f}), {} parameters, {:.1f} s training",
+                 out, best_epoch, reports.size(), best_loss, best_acc, m.parameters.size(), train_s);
+    return 0;
+  });
+}

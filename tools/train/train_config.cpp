@@ -1,0 +1,114 @@
+#include "train/train_config.hpp"
+
+namespace rotorguard::train {
+
+using config::Schema;
+
+Schema train_schema() {
+  Schema layer = Schema::Map("one layer (common/cnn/layer_spec.hpp)")
+                     .required("kind", Schema::Enum({"conv1d", "max_pool1d", "avg_pool1d", "global_avg_pool",
+                                                     "last_step", "flatten", "dense", "tanh", "relu"},
+                                                    "layer kind"))
+                     .optional("filters", Schema::Integer(1, 4096, "conv1d: output channels"))
+                     .optional("kernel", Schema::Integer(1, 1024, "conv1d: taps"))
+                     .optional("dilation", Schema::Integer(1, 1024, "conv1d: samples between taps"))
+                     .optional("causal", Schema::Bool("conv1d: see only the past (default true)"))
+                     .optional("size", Schema::Integer(1, 4096, "pooling window"))
+                     .optional("stride", Schema::Integer(0, 4096, "pooling step (0: size)"))
+                     .optional("units", Schema::Integer(0, 65536, "dense outputs (0: the class count)"));
+  Schema input = Schema::Map("the IMU windows")
+                     .optional("window", Schema::Integer(1, 100000, "samples per window"), YAML::Node(64))
+                     .optional("stride", Schema::Integer(1, 100000, "samples between windows"), YAML::Node(8))
+                     .optional("hover_stride", Schema::Integer(1, 100000, "samples between nominal windows"),
+                               YAML::Node(8))
+                     .optional("motor_commands", Schema::Bool("add u1..u4 as channels"), YAML::Node(false));
+  Schema split = Schema::Map("flights into train, validation and test")
+                     .optional("train", Schema::Number("", 0.05, 1, "share of each label's flights"), YAML::Node(0.7))
+                     .optional("validation", Schema::Number("", 0, 0.95, "share for validation"), YAML::Node(0.15))
+                     .optional("seed", Schema::Integer(0, 9007199254740991LL, "split seed"), YAML::Node(1));
+  Schema training =
+      Schema::Map("optimisation")
+          .optional("optimizer", Schema::Enum({"sgd", "adam"}, "update rule"), YAML::Node("adam"))
+          .optional("learning_rate", Schema::Number("", 1e-7, 10, "step size"), YAML::Node(0.001))
+          .optional("momentum", Schema::Number("", 0, 0.9999, "sgd momentum"), YAML::Node(0.9))
+          .optional("weight_decay", Schema::Number("", 0, 1, "L2 coefficient"), YAML::Node(0.0))
+          .optional("batch", Schema::Integer(1, 100000, "windows per batch"), YAML::Node(128))
+          .optional("epochs", Schema::Integer(1, 100000, "most epochs"), YAML::Node(30))
+          .optional("patience", Schema::Integer(0, 100000, "early stopping: epochs without a better validation accuracy (0: off)"),
+                    YAML::Node(5))
+          .optional("seed", Schema::Integer(0, 9007199254740991LL, "weights and shuffling"), YAML::Node(1))
+          .optional("threads", Schema::Integer(1, 256, "worker threads"), YAML::Node(2))
+          .optional("class_weights", Schema::Enum({"none", "balanced"}, "loss weight per class"),
+                    YAML::Node("balanced"));
+  return Schema::Map("training preset")
+      .optional("name", Schema::String("model name"), YAML::Node("model"))
+      .optional("description", Schema::String("free text"), YAML::Node(""))
+      .optional("classes", Schema::Enum({"21", "6"}, "the 21 labels or the 6 conditions"), YAML::Node("21"))
+      .optional("input", input, YAML::Node(YAML::NodeType::Map))
+      .optional("split", split, YAML::Node(YAML::NodeType::Map))
+      .required("network", Schema::List(layer, 1, 1000, "layers, input to logits"))
+      .optional("training", training, YAML::Node(YAML::NodeType::Map));
+}
+
+TrainConfig load_train_config(const std::string& path) {
+  const config::Document doc = config::load(path, train_schema());
+  const YAML::Node& r = doc.root;
+  TrainConfig c;
+  c.name = r["name"].as<std::string>();
+  c.description = r["description"].as<std::string>();
+  c.classes = r["classes"].as<std::string>();
+  c.input.window = r["input"]["window"].as<int>();
+  c.input.stride = r["input"]["stride"].as<int>();
+  c.input.hover_stride = r["input"]["hover_stride"].as<int>();
+  c.input.motor_commands = r["input"]["motor_commands"].as<bool>();
+  c.split.train = r["split"]["train"].as<double>();
+  c.split.validation = r["split"]["validation"].as<double>();
+  c.split.seed = r["split"]["seed"].as<std::uint64_t>();
+  if (c.split.train + c.split.validation > 1.0) {
+    throw doc.error_at(r["split"], "split", "train + validation > 1");
+  }
+  for (std::size_t i = 0; i < r["network"].size(); ++i) {
+    const YAML::Node l = r["network"][i];
+    const std::string kind = l["kind"].as<std::string>();
+    const std::string key = "network[" + std::to_string(i) + "]";
+    auto need = [&](const char* k) {
+      if (!l[k]) throw doc.error_at(l, key + "." + k, std::string("a ") + kind + " layer needs " + k);
+      return l[k].as<int>();
+    };
+    if (kind == "conv1d") {
+      c.network.push_back(cnn::LayerSpec::conv1d(need("filters"), need("kernel"), l["dilation"] ? l["dilation"].as<int>() : 1,
+                                                 l["causal"] ? l["causal"].as<bool>() : true));
+    } else if (kind == "max_pool1d" || kind == "avg_pool1d") {
+      const int size = need("size"), stride = l["stride"] ? l["stride"].as<int>() : 0;
+      c.network.push_back(kind == "max_pool1d" ? cnn::LayerSpec::max_pool1d(size, stride)
+                                               : cnn::LayerSpec::avg_pool1d(size, stride));
+    } else if (kind == "global_avg_pool") {
+      c.network.push_back(cnn::LayerSpec::global_avg_pool());
+    } else if (kind == "last_step") {
+      c.network.push_back(cnn::LayerSpec::last_step());
+    } else if (kind == "flatten") {
+      c.network.push_back(cnn::LayerSpec::flatten());
+    } else if (kind == "dense") {
+      c.network.push_back(cnn::LayerSpec::dense(l["units"] ? l["units"].as<int>() : 0));
+    } else if (kind == "tanh") {
+      c.network.push_back(cnn::LayerSpec::tanh());
+    } else {
+      c.network.push_back(cnn::LayerSpec::relu());
+    }
+  }
+  const YAML::Node t = r["training"];
+  const auto lr = t["learning_rate"].as<float>();
+  c.trainer.optimizer = t["optimizer"].as<std::string>() == "sgd"
+                            ? cnn::OptimizerOptions::sgd(lr, t["momentum"].as<float>(), t["weight_decay"].as<float>())
+                            : cnn::OptimizerOptions::adam(lr);
+  c.trainer.optimizer.weight_decay = t["weight_decay"].as<float>();
+  c.trainer.batch_size = t["batch"].as<int>();
+  c.trainer.epochs = t["epochs"].as<int>();
+  c.trainer.seed = t["seed"].as<std::uint64_t>();
+  c.trainer.threads = t["threads"].as<int>();
+  c.patience = t["patience"].as<int>();
+  c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
+  return c;
+}
+
+}  // namespace rotorguard::train

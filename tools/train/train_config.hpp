@@ -1,0 +1,39 @@
+// A training preset (config/models/*.yaml): the input windows, the split, the
+// network and the optimisation.
+//   name: default
+//   input: {window: 64, stride: 8, hover_stride: 32, motor_commands: false}
+//   split: {train: 0.7, validation: 0.15, seed: 1}
+//   network:
+//     - {kind: conv1d, filters: 16, kernel: 5, dilation: 1}
+//     - {kind: relu}
+//     - {kind: global_avg_pool}
+//     - {kind: dense}          # units 0: the class count
+//   training: {optimizer: adam, learning_rate: 0.001, batch: 128, epochs: 30,
+//              patience: 5, seed: 1, threads: 2, class_weights: balanced}
+#pragma once
+
+#include <string>
+
+#include "cnn/trainer.hpp"
+#include "config/schema.hpp"
+#include "dataset/dataset.hpp"
+
+namespace rotorguard::train {
+
+struct TrainConfig {
+  std::string name = "model";
+  std::string description;
+  dataset::WindowSpec input;
+  dataset::SplitSpec split;
+  cnn::NetworkSpec network;
+  cnn::TrainerOptions trainer;
+  int patience = 5;              // epochs without a better validation accuracy before stopping; 0: never
+  bool balanced_classes = true;  // class weights inversely proportional to the training windows per class
+  std::string classes = "21";    // "21" labels or "6" conditions
+};
+
+config::Schema train_schema();
+// Throws config::ConfigError "file:line: key: what".
+TrainConfig load_train_config(const std::string& path);
+
+}  // namespace rotorguard::train

@@ -15,13 +15,6 @@
 
 namespace rotorguard::dataset {
 
-int label_index(int condition, int rotor) { return condition == 0 ? 0 : 1 + 5 * (rotor - 1) + (condition - 1); }
-int condition_of(int label) { return label == 0 ? 0 : (label - 1) % 5 + 1; }
-std::string label_name(int label) {
-  if (label == 0) return "hover";
-  return dynamics::label_name(static_cast<dynamics::FaultCondition>(condition_of(label)), (label - 1) / 5 + 1);
-}
-
 namespace {
 
 int label_of_name(const std::string& path, std::uint32_t flight, const std::string& name) {
@@ -117,7 +110,7 @@ Recording load(const std::string& path, const WindowSpec& spec) {
       throw std::runtime_error(path + ": flight " + std::to_string(id) + ": invalid ground truth '" + cond +
                                "' on rotor " + std::to_string(rotor));
     }
-    f->truth.push_back(static_cast<std::uint8_t>(label_index(static_cast<int>(*c), rotor)));
+    f->truth.push_back(static_cast<std::uint8_t>(label_of(rotor, static_cast<int>(*c))));
   }
   for (auto& [id, fl] : flights) {
     if (!fl.truth.empty()) r.flights.push_back(std::move(fl));

@@ -17,14 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "dynamics/labels.hpp"
+
 namespace rotorguard::dataset {
 
-inline constexpr int kLabels = 21;
-inline constexpr int kConditions = 6;
-// 0 hover; 1 + 5 (rotor - 1) + (condition - 1), condition 1 stabilize .. 5 failure.
-int label_index(int condition, int rotor);
-int condition_of(int label);
-std::string label_name(int label);  // "hover", "rotor 2 failure", ...
+// Label indices and names: common/dynamics/labels.hpp.
+using namespace rotorguard::labels;
 
 struct WindowSpec {
   int window = 64;            // samples per window

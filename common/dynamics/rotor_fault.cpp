@@ -1,5 +1,7 @@
 #include "dynamics/rotor_fault.hpp"
 
+#include "dynamics/labels.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -15,10 +17,7 @@ double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) *
 const char* condition_name(FaultCondition c) noexcept { return kNames[static_cast<int>(c)]; }
 
 std::string label_name(FaultCondition c, int rotor) {
-  if (c == FaultCondition::kHover) return "hover";
-  std::string name = condition_name(c);
-  for (char& ch : name) ch = ch == '_' ? ' ' : ch;  // the paper writes "loss signal"
-  return "rotor " + std::to_string(rotor) + " " + name;
+  return labels::label_name(labels::label_of(rotor, static_cast<int>(c)));
 }
 
 std::optional<FaultCondition> parse_condition(const std::string& name) noexcept {

@@ -234,11 +234,11 @@ void PlantNode::begin_record_step() {
   record_msg_.truth().clear();
   record_msg_.states().clear();
   record_msg_.commands().clear();
-  recording_ = recorder_matched();
+  recording_ = record_readers_.readers() > 0;  // one atomic load per step
 }
 
-// The listener's count, or the writer's own status (updated first, which
-// --wait-recorders polls): a recorder waited for gets step 0 too.
+// At the start: the listener's count, or the writer's own status (updated
+// first, which --wait-recorders polls), so that a recorder waited for gets step 0.
 bool PlantNode::recorder_matched() const { return record_readers_.readers() > 0 || record_writer_.matched() > 0; }
 
 void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::uint64_t seq,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "dynamics/labels.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "export/detail.hpp"
 
@@ -180,20 +181,7 @@ Schema parse_schema(const std::string& name) {
 
 const char* schema_name(Schema s) noexcept { return s == Schema::kPaper ? "paper" : "full"; }
 
-const std::vector<std::string>& all_labels() {
-  static const std::vector<std::string> labels = [] {
-    using dynamics::FaultCondition;
-    std::vector<std::string> v{dynamics::label_name(FaultCondition::kHover, 0)};
-    for (int rotor = 1; rotor <= 4; ++rotor) {
-      for (FaultCondition c : {FaultCondition::kStabilize, FaultCondition::kAbrupt, FaultCondition::kDestabilize,
-                               FaultCondition::kLossSignal, FaultCondition::kFailure}) {
-        v.push_back(dynamics::label_name(c, rotor));
-      }
-    }
-    return v;
-  }();
-  return labels;
-}
+const std::vector<std::string>& all_labels() { return labels::label_names(); }
 
 std::vector<ColumnDef> detail::column_defs(Schema s) { return s == Schema::kPaper ? paper() : full(); }
 

@@ -144,11 +144,7 @@ int main(int argc, char** argv) {
     m.channel_names.assign(kChannelNames, kChannelNames + m.channels);
     m.window = train_d.window;
     m.imu_rate_hz = rec.imu_rate_hz;
-    static const char* const kConditionNames[6] = {"hover", "stabilize", "abrupt", "destabilize", "loss signal",
-                                                   "failure"};
-    for (int k = 0; k < classes; ++k) {
-      m.class_names.push_back(classes == dataset::kLabels ? dataset::label_name(k) : std::string(kConditionNames[k]));
-    }
+    m.class_names = classes == dataset::kLabels ? labels::label_names() : labels::condition_names();
     m.mean = norm.mean;
     m.stddev = norm.stddev;
     nlohmann::json splits = {{"train", nlohmann::json::array()}, {"validation", nlohmann::json::array()},

@@ -64,11 +64,11 @@ std::string make_recording(const std::vector<int>& labels, int samples, int onse
 }  // namespace
 
 TEST(Dataset, LabelIndicesFollowDesignMd) {
-  EXPECT_EQ(ds::label_index(0, 0), 0);
-  EXPECT_EQ(ds::label_index(1, 1), 1);   // rotor 1 stabilize
-  EXPECT_EQ(ds::label_index(5, 4), 20);  // rotor 4 failure
-  EXPECT_EQ(ds::label_name(ds::label_index(4, 3)), "rotor 3 loss signal");
-  for (int l = 0; l < ds::kLabels; ++l) EXPECT_EQ(ds::label_index(ds::condition_of(l), l == 0 ? 0 : (l - 1) / 5 + 1), l);
+  EXPECT_EQ(ds::label_of(0, 0), 0);
+  EXPECT_EQ(ds::label_of(1, 1), 1);   // rotor 1 stabilize
+  EXPECT_EQ(ds::label_of(4, 5), 20);  // rotor 4 failure
+  EXPECT_EQ(ds::label_name(ds::label_of(3, 4)), "rotor 3 loss signal");
+  for (int l = 0; l < ds::kLabels; ++l) EXPECT_EQ(ds::label_of(l == 0 ? 0 : (l - 1) / 5 + 1, ds::condition_of(l)), l);
 }
 
 TEST(Dataset, WindowsSeeOnlyThePastAndCarryTheNewestSamplesLabel) {

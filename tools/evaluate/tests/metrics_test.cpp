@@ -5,7 +5,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "dataset/dataset.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "evaluate/labels.hpp"
 #include "evaluate/metrics.hpp"
@@ -30,12 +29,6 @@ TEST(Labels, IndexFormulaAndNames) {
       // The same spelling as the recording's labels.
       EXPECT_EQ(label_name(l), dynamics::label_name(static_cast<dynamics::FaultCondition>(c), r));
     }
-  }
-  // The same indices as the windows rotorguard_dataset labels.
-  for (int l = 0; l < kLabels; ++l) {
-    EXPECT_EQ(condition_of(l), dataset::condition_of(l));
-    EXPECT_EQ(label_name(l), dataset::label_name(l));
-    EXPECT_EQ(label_of(rotor_of(l), condition_of(l)), dataset::label_index(condition_of(l), rotor_of(l)));
   }
   EXPECT_EQ(condition_of(0), 0);
   EXPECT_EQ(label_name(0), "hover");

@@ -337,7 +337,9 @@ std::vector<double> channel(const Flight& f, double t0, double t1, Channel ch) {
 // Destabilize, severity 0.5: the imbalance force (0.5 x 2 N at hover speed)
 // turns with the propeller in the rotor plane, so the accelerometer's x and y
 // carry a line at the rotor's rotation frequency, 126.3 Hz (not aliased by the
-// 500 Hz IMU), of amplitude F / m; the twin has only noise there.
+// 500 Hz IMU), of amplitude F / m. The twin's propellers carry their residual
+// imbalance (0.26-0.38 N) at the same frequencies, so the fault's own line is
+// read from faulty - twin.
 TEST_P(FaultSignature, DestabilizePutsALineAtTheRotorFrequencyInTheAccelerometer) {
   const int rotor = GetParam();
   const Flight& f = flight(FaultCondition::kDestabilize, rotor);
@@ -351,21 +353,67 @@ TEST_P(FaultSignature, DestabilizePutsALineAtTheRotorFrequencyInTheAccelerometer
     // 2 s from 1 s after the onset: 1000 samples, 0.5 Hz bins.
     const auto x = channel(f, kOnset + 1, kOnset + 3, ch);
     const auto y = channel(twin(), kOnset + 1, kOnset + 3, ch);
+    std::vector<double> d(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) d[k] = x[k] - y[k];
     double best = 0, best_hz = 0;
     for (double h = 100; h < 150; h += 0.05) {
-      const double m = line(x, h);
+      const double m = line(d, h);
       if (m > best) best = m, best_hz = h;
     }
     // Strongest line in 100-150 Hz: measured at 126.30 Hz (f_h 126.296 Hz); half
     // a bin of tolerance.
     EXPECT_NEAR(best_hz, hz, 0.5);
-    // Amplitude: measured 0.668-0.670 m/s^2 vs 0.667 expected.
-    EXPECT_NEAR(line(x, hz) / (x.size() / 4.0), amplitude, 0.1 * amplitude);
-    // Against the twin at f_h (measured 154-179 x) and the faulty stream 5 and
-    // 10 Hz away (112 x at worst): 30 x is a clear line with a factor 3.7.
-    EXPECT_GT(line(x, hz), 30 * line(y, hz));
-    for (double d : {-10.0, -5.0, 5.0, 10.0}) EXPECT_GT(line(x, hz), 30 * line(x, hz + d)) << "offset " << d;
+    // Amplitude: measured 0.578-0.676 m/s^2 vs 0.667 expected (the ripple moves
+    // the rotor's speed and phase a little, so its residual line does not cancel
+    // exactly in the difference).
+    EXPECT_NEAR(line(d, hz) / (d.size() / 4.0), amplitude, 0.2 * amplitude);
+    // Against the difference 5 and 10 Hz away: a line that stands out.
+    for (double dd : {-10.0, -5.0, 5.0, 10.0}) EXPECT_GT(line(d, hz), 30 * line(d, hz + dd)) << "offset " << dd;
   }
+}
+
+// Strongest accelerometer x line in [lo, hi) Hz, 0.05 Hz steps.
+std::pair<double, double> strongest(const std::vector<double>& x, double lo, double hi) {
+  double best = 0, best_hz = 0;
+  for (double h = lo; h < hi; h += 0.05) {
+    const double m = line(x, h);
+    if (m > best) best = m, best_hz = h;
+  }
+  return {best_hz, best / (x.size() / 4.0)};
+}
+
+// Every propeller carries its residual imbalance (config/vehicles/iris.yaml), so
+// the twin shows motor lines near 126 Hz. A 30% loss of effectiveness makes the
+// controller spin that rotor 1/sqrt(0.7) = 1.195 x faster for the same thrust:
+// its line moves to ~151 Hz, 1.43 x stronger (the square of the speed). After
+// stabilize's ramp that is the only lasting trace; abrupt's struck blade adds
+// its own imbalance (0.3 x 2 N) there, so its line is about twice as strong.
+TEST_P(FaultSignature, ALossOfEffectivenessMovesThatRotorsLineAndAStruckBladeShakesIt) {
+  const int rotor = GetParam();
+  const auto params = dynamics::VehicleParams::iris();
+  const double hz = std::sqrt(params.hover_thrust_per_rotor() / params.thrust_constant) / (2 * kPi);
+  const double moved = hz / std::sqrt(1.0 - 0.3);  // 151.0 Hz
+  const double residual = params.rotors[rotor - 1].imbalance / params.mass;
+  const double t0 = kOnset + kRamp, t1 = kFlight;  // 2 s after stabilize's ramp
+  const auto twin_x = channel(twin(), t0, t1, kFx);
+  const auto stab_x = channel(flight(FaultCondition::kStabilize, rotor), t0, t1, kFx);
+  const auto abr_x = channel(flight(FaultCondition::kAbrupt, rotor), t0, t1, kFx);
+  // The twin: its strongest line is at the hover rotor speed, nothing at 151 Hz.
+  const auto [twin_hz, twin_amp] = strongest(twin_x, 100, 170);
+  EXPECT_NEAR(twin_hz, hz, 2.0);
+  EXPECT_GT(twin_amp, 0.5 * residual);
+  // Stabilize (after its ramp) and abrupt: a line within 2% of 151 Hz, of the
+  // rotor's residual imbalance grown 1.43 x (stabilize) ...
+  const auto [stab_hz, stab_amp] = strongest(stab_x, 140, 170);
+  EXPECT_NEAR(stab_hz, moved, 0.02 * moved);
+  EXPECT_NEAR(stab_amp, residual / 0.7, 0.25 * residual / 0.7);
+  EXPECT_LT(line(twin_x, stab_hz), 0.2 * line(stab_x, stab_hz));
+  // ... and, with the struck blade's imbalance a quarter turn from the residual
+  // one, sqrt(1 + (0.6 N / residual)^2) = 1.87-2.51 x stronger (measured 1.97 on
+  // rotor 2, the least); 1.5 x at least.
+  const auto [abr_hz, abr_amp] = strongest(abr_x, 140, 170);
+  EXPECT_NEAR(abr_hz, moved, 0.02 * moved);
+  EXPECT_GT(abr_amp, 1.5 * stab_amp);
 }
 
 // Loss of signal, 30% of the time in drop-outs of 0.05 s on average: while the

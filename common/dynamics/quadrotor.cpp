@@ -75,19 +75,21 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
   Eigen::Vector3d f_body(0, 0, -thrust.sum());
   f_body -= p_.linear_drag.cwiseProduct(v_body);
   Eigen::Vector3d torque = torque_per_thrust_ * thrust;
-  if (in.faults) {
-    // Imbalance of a damaged propeller: a force in the rotor plane turning with
-    // it, growing with the square of its speed, applied at the hub.
-    for (int i = 0; i < kRotors; ++i) {
-      double ripple = 0, vibration = 0;
-      in.faults->imbalance(i, t, ripple, vibration);
-      if (vibration == 0) continue;
-      const double w = std::max(0.0, y[idx::kRotor + i]) / hover_speed_;
-      const double a = y[idx::kAngle + i];
-      const Eigen::Vector3d f(vibration * w * w * std::cos(a), vibration * w * w * std::sin(a), 0.0);
-      f_body += f;
-      torque += p_.rotors[i].position.cross(f);
-    }
+  // Propeller imbalance: a force in the rotor plane turning with the propeller
+  // (its sense is the rotor's), growing with the square of its speed, applied
+  // at the hub. Every propeller has its residual imbalance; a damaged one adds
+  // the fault's, a quarter turn further round the hub.
+  for (int i = 0; i < kRotors; ++i) {
+    double ripple = 0, vibration = 0;
+    if (in.faults) in.faults->imbalance(i, t, ripple, vibration);
+    const double residual = p_.rotors[i].imbalance;
+    if (vibration == 0 && residual == 0) continue;
+    const double w = std::max(0.0, y[idx::kRotor + i]) / hover_speed_;
+    const double a = p_.rotors[i].direction * y[idx::kAngle + i];
+    const double c = std::cos(a), s = std::sin(a);
+    const Eigen::Vector3d f = w * w * Eigen::Vector3d(residual * c - vibration * s, residual * s + vibration * c, 0.0);
+    f_body += f;
+    torque += p_.rotors[i].position.cross(f);
   }
   const Eigen::Vector3d accel =
       Eigen::Vector3d(0, 0, kGravity) + (R * f_body + in.external_force) / p_.mass;

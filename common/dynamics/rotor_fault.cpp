@@ -39,7 +39,7 @@ config::Schema rotor_fault_schema() {
       .required("onset", Schema::Number("s", 0.0, 1e7, "simulation time the fault starts"))
       .optional("duration", Schema::Number("s", 0.0, 1e7, "how long it lasts; 0 = to the end"), YAML::Node(0.0))
       .optional("ramp", Schema::Number("s", 0.0, 1e4, "stabilize: time to reach the severity"), YAML::Node(d.ramp_s))
-      .optional("vibration_force", Schema::Number("N", 0.0, 100.0, "destabilize: imbalance force at hover speed"),
+      .optional("vibration_force", Schema::Number("N", 0.0, 100.0, "destabilize, abrupt: imbalance force at hover speed per unit severity"),
                 YAML::Node(d.vibration_force))
       .optional("dropout_mean", Schema::Number("s", 0.001, 10.0, "loss_signal: mean drop-out length"),
                 YAML::Node(d.dropout_mean_s))
@@ -95,6 +95,10 @@ void FaultSchedule::imbalance(int i, double t, double& ripple, double& vibration
   const RotorFault* f = active_on(i, t);
   if (f && f->condition == FaultCondition::kDestabilize) {
     ripple = f->severity;
+    vibration = f->severity * f->vibration_force;
+  } else if (f && f->condition == FaultCondition::kAbrupt) {
+    // A blade struck or chipped: the lost part leaves the propeller unbalanced.
+    ripple = 0.0;
     vibration = f->severity * f->vibration_force;
   } else {
     ripple = 0.0;

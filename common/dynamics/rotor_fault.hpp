@@ -2,7 +2,9 @@
 // dynamics. One RotorFault is one condition on one rotor over a time window:
 //  - stabilize:   incipient loss of effectiveness, ramping linearly from 0 at onset
 //                 to `severity` over `ramp_s` (e.g. 10-40% over seconds);
-//  - abrupt:      a step loss of effectiveness of `severity` at onset (15-60%);
+//  - abrupt:      a step loss of effectiveness of `severity` at onset (15-60%):
+//                 a struck or chipped blade, so the propeller is also left
+//                 unbalanced by `vibration_force` x severity at hover speed;
 //  - destabilize: a damaged or unbalanced propeller: thrust and drag torque ripple
 //                 of relative amplitude `severity` once per revolution, plus a
 //                 rotating imbalance force (vibration) of `vibration_force` x
@@ -44,7 +46,7 @@ struct RotorFault {
   double onset_s = 0.0;           // [s] simulation time
   double duration_s = 0.0;        // [s]; 0: until the end of the flight
   double ramp_s = 5.0;            // stabilize: time to reach severity [s]
-  double vibration_force = 2.0;   // destabilize: imbalance force at hover speed, per unit severity [N]
+  double vibration_force = 2.0;   // destabilize, abrupt: imbalance force at hover speed, per unit severity [N]
   double dropout_mean_s = 0.05;   // loss_signal: mean length of one drop-out [s]
   std::uint64_t seed = 1;         // loss_signal: drop-out draws
 

@@ -8,11 +8,12 @@ using config::Schema;
 
 VehicleParams VehicleParams::iris() {
   VehicleParams p;
-  // PX4 quad-X: 1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW.
-  p.rotors[0] = {{0.13, 0.22, 0.0}, +1};
-  p.rotors[1] = {{-0.13, -0.20, 0.0}, +1};
-  p.rotors[2] = {{0.13, -0.22, 0.0}, -1};
-  p.rotors[3] = {{-0.13, 0.20, 0.0}, -1};
+  // PX4 quad-X: 1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW;
+  // residual propeller imbalance as config/vehicles/iris.yaml explains.
+  p.rotors[0] = {{0.13, 0.22, 0.0}, +1, 0.30};
+  p.rotors[1] = {{-0.13, -0.20, 0.0}, +1, 0.38};
+  p.rotors[2] = {{0.13, -0.22, 0.0}, -1, 0.26};
+  p.rotors[3] = {{-0.13, 0.20, 0.0}, -1, 0.34};
   return p;
 }
 
@@ -25,7 +26,9 @@ Schema vehicle_schema() {
   };
   Schema rotor = Schema::Map("one rotor")
                      .required("position", Schema::Vector(3, "m", -10, 10, "hub position, body FRD"))
-                     .required("direction", Schema::Enum({"ccw", "cw"}, "spin seen from above"));
+                     .required("direction", Schema::Enum({"ccw", "cw"}, "spin seen from above"))
+                     .optional("imbalance", Schema::Number("N", 0, 100, "residual propeller imbalance force at hover speed"),
+                               YAML::Node(0.0));
   Schema imu = Schema::Map("IMU noise (PX4 Gazebo IMU plugin parameters)")
                    .optional("gyro_noise_density", Schema::Number("rad/s/sqrt(Hz)", 0, 1),
                              YAML::Node(d.imu.gyro_noise_density))
@@ -68,6 +71,7 @@ VehicleParams load_vehicle(const std::string& path) {
     const YAML::Node rn = r["rotors"][i];
     p.rotors[i].position = vec3(rn["position"]);
     p.rotors[i].direction = rn["direction"].as<std::string>() == "ccw" ? +1 : -1;
+    p.rotors[i].imbalance = rn["imbalance"].as<double>();
   }
   p.thrust_constant = r["thrust_constant"].as<double>();
   p.moment_constant = r["moment_constant"].as<double>();

@@ -21,6 +21,12 @@ struct Rotor {
   // +1: spins CCW seen from above, its drag torque on the body is +z (FRD);
   // -1: CW, drag torque -z. PX4's KM sign.
   int direction = 1;
+  // Residual imbalance of the propeller as fitted: the in-plane force it makes
+  // at hover speed [N], turning with the propeller and growing with the square
+  // of its speed. No propeller is perfectly balanced; this is the motor line
+  // every flight log's IMU spectrum shows, and what makes a rotor's speed
+  // visible in the IMU.
+  double imbalance = 0.0;
 };
 
 struct ImuParams {

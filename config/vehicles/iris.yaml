@@ -3,11 +3,15 @@
 name: iris
 mass: 1.5                         # [kg]
 inertia: [0.029125, 0.029125, 0.055225]  # [kg m^2]
+# imbalance: each propeller's residual imbalance as fitted, the in-plane force
+# it makes at hover speed (793 rad/s): 0.3 N is 0.48 g mm, a propeller balanced
+# as well as a hobby balancer leaves it. It is the motor line of a real flight
+# log's IMU spectrum (0.2 m/s^2 each here) and moves with the rotor's speed.
 rotors:
-  - {position: [ 0.13,  0.22, 0.0], direction: ccw}   # 1 front-right
-  - {position: [-0.13, -0.20, 0.0], direction: ccw}   # 2 rear-left
-  - {position: [ 0.13, -0.22, 0.0], direction: cw}    # 3 front-left
-  - {position: [-0.13,  0.20, 0.0], direction: cw}    # 4 rear-right
+  - {position: [ 0.13,  0.22, 0.0], direction: ccw, imbalance: 0.30}   # 1 front-right
+  - {position: [-0.13, -0.20, 0.0], direction: ccw, imbalance: 0.38}   # 2 rear-left
+  - {position: [ 0.13, -0.22, 0.0], direction: cw,  imbalance: 0.26}   # 3 front-left
+  - {position: [-0.13,  0.20, 0.0], direction: cw,  imbalance: 0.34}   # 4 rear-right
 thrust_constant: 5.84e-6          # [N s^2], thrust = k omega^2
 moment_constant: 0.06             # [m], drag torque = km thrust
 motor_tau_up: 0.0125              # [s]

@@ -50,7 +50,7 @@ Schema campaign_schema() {
                      .optional("duration", range("s", 0, 1e6, "duration, 0 = to the end"), pair(0, 0))
                      .optional("severity", severity, YAML::Node(YAML::NodeType::Map))
                      .optional("ramp", range("s", 0.01, 1e4, "stabilize ramp time"), pair(3, 10))
-                     .optional("vibration_force", range("N", 0, 100, "destabilize imbalance force"), pair(1, 3))
+                     .optional("vibration_force", range("N", 0, 100, "destabilize and abrupt imbalance force per unit severity"), pair(1, 3))
                      .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1));
   Schema gain_switch = Schema::Map("the paper's controller fault: switch to another gain set")
                            .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))

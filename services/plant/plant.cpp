@@ -1,6 +1,7 @@
 #include "plant/plant.hpp"
 
 #include <cmath>
+#include <random>
 #include <set>
 
 namespace rotorguard::plant {
@@ -114,6 +115,11 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       s.rotor_speed.fill(w);
     }
     const std::uint64_t seed = spec.seed.value_or(config.seed);
+    {
+      // Where each propeller stands at the start (its imbalance turns with it).
+      std::mt19937_64 props(derive_seed(seed ^ 0x50524F50ull, spec.id));
+      for (double& a : s.rotor_angle) a = 2.0 * 3.14159265358979323846 * static_cast<double>(props() >> 11) * 0x1.0p-53;
+    }
     vehicles_.push_back({spec.id, std::make_unique<dynamics::VehicleSimulator>(spec.params, s, 0.0),
                          dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(seed, spec.id)), 0,
                          spec.faults,

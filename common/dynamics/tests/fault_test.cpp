@@ -15,7 +15,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 struct Hover {
-  VehicleParams p = VehicleParams::iris();
+  VehicleParams p = no_imbalance(VehicleParams::iris());
+  // The fault alone: propellers without their residual imbalance.
+  static VehicleParams no_imbalance(VehicleParams v) {
+    for (auto& r : v.rotors) r.imbalance = 0.0;
+    return v;
+  }
   double w = std::sqrt(p.hover_thrust_per_rotor() / p.thrust_constant);
   double u = w / p.max_rotor_speed;
   RigidBodyState start() const {

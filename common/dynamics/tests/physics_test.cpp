@@ -12,6 +12,7 @@ namespace {
 VehicleParams no_drag_iris() {
   VehicleParams p = VehicleParams::iris();
   p.linear_drag.setZero();
+  for (auto& r : p.rotors) r.imbalance = 0.0;  // exact equilibria below
   return p;
 }
 

@@ -15,8 +15,6 @@
 
 namespace rotorguard::dataset {
 
-namespace {
-
 int label_of_name(const std::string& path, std::uint32_t flight, const std::string& name) {
   for (int l = 0; l < kLabels; ++l) {
     if (label_name(l) == name) return l;
@@ -24,10 +22,50 @@ int label_of_name(const std::string& path, std::uint32_t flight, const std::stri
   throw std::runtime_error(path + ": flight " + std::to_string(flight) + " has the unknown label '" + name + "'");
 }
 
+namespace {
+
 // Uniform in [0, 1) from the top 53 bits: the same on every standard library.
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 }  // namespace
+
+namespace {
+
+std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::string& path, double& imu_rate_hz) {
+  std::map<std::uint32_t, Flight> flights;
+  {
+    SQLite::Statement q(db, "SELECT flight, label, outcome, end_time, turbulence_w20, imu_rate FROM flights");
+    while (q.executeStep()) {
+      Flight f;
+      f.id = q.getColumn(0).getUInt();
+      f.label = label_of_name(path, f.id, q.getColumn(1).getString());
+      f.crashed = q.getColumn(2).getString() == "crashed";
+      f.flown_s = q.getColumn(3).isNull() ? 0.0 : q.getColumn(3).getDouble();
+      f.turbulence_w20 = q.getColumn(4).isNull() ? 0.0 : q.getColumn(4).getDouble();
+      if (!q.getColumn(5).isNull()) imu_rate_hz = q.getColumn(5).getDouble();
+      f.onset_s = std::numeric_limits<double>::quiet_NaN();
+      flights.emplace(f.id, std::move(f));
+    }
+  }
+  SQLite::Statement q(db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");
+  while (q.executeStep()) {  // the last row per flight is its first fault
+    auto it = flights.find(q.getColumn(0).getUInt());
+    if (it == flights.end()) continue;
+    it->second.onset_s = q.getColumn(1).getDouble();
+    it->second.severity = q.getColumn(2).getDouble();
+  }
+  return flights;
+}
+
+}  // namespace
+
+Recording load_flights(const std::string& path) {
+  auto db = recording::open_recording(path);
+  Recording r;
+  r.path = path;
+  for (auto& [id, f] : read_flights(*db, path, r.imu_rate_hz)) r.flights.push_back(std::move(f));
+  return r;
+}
 
 Recording load(const std::string& path, const WindowSpec& spec) {
   auto db = recording::open_recording(path);
@@ -37,30 +75,7 @@ Recording load(const std::string& path, const WindowSpec& spec) {
   Recording r;
   r.path = path;
   r.channels = spec.channels();
-  std::map<std::uint32_t, Flight> flights;
-  {
-    SQLite::Statement q(*db, "SELECT flight, label, outcome, end_time, turbulence_w20, imu_rate FROM flights");
-    while (q.executeStep()) {
-      Flight f;
-      f.id = q.getColumn(0).getUInt();
-      f.label = label_of_name(path, f.id, q.getColumn(1).getString());
-      f.crashed = q.getColumn(2).getString() == "crashed";
-      f.flown_s = q.getColumn(3).isNull() ? 0.0 : q.getColumn(3).getDouble();
-      f.turbulence_w20 = q.getColumn(4).isNull() ? 0.0 : q.getColumn(4).getDouble();
-      if (!q.getColumn(5).isNull()) r.imu_rate_hz = q.getColumn(5).getDouble();
-      f.onset_s = std::numeric_limits<double>::quiet_NaN();
-      flights.emplace(f.id, std::move(f));
-    }
-  }
-  {
-    SQLite::Statement q(*db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");
-    while (q.executeStep()) {  // the last row per flight is its first fault
-      auto it = flights.find(q.getColumn(0).getUInt());
-      if (it == flights.end()) continue;
-      it->second.onset_s = q.getColumn(1).getDouble();
-      it->second.severity = q.getColumn(2).getDouble();
-    }
-  }
+  std::map<std::uint32_t, Flight> flights = read_flights(*db, path, r.imu_rate_hz);
   struct Command {
     std::uint64_t stamp;
     std::array<float, 4> u;
@@ -151,6 +166,7 @@ void split(Recording& r, const SplitSpec& spec) {
 Normalisation normalisation(const Recording& r) {
   const int c = r.channels;
   std::vector<double> sum(c, 0.0), sq(c, 0.0);
+  std::vector<std::size_t> count(c, 0);
   std::size_t n = 0;
   for (const Flight& f : r.flights) {
     if (f.split != Split::kTrain) continue;
@@ -158,8 +174,10 @@ Normalisation normalisation(const Recording& r) {
     for (std::size_t s = 0; s < samples; ++s) {
       for (int k = 0; k < c; ++k) {
         const double v = f.samples[s * c + k];
+        if (!std::isfinite(v)) continue;
         sum[k] += v;
         sq[k] += v * v;
+        ++count[k];
       }
     }
     n += samples;
@@ -167,24 +185,27 @@ Normalisation normalisation(const Recording& r) {
   if (n == 0) throw std::runtime_error(r.path + ": no training flights to compute the normalisation on");
   Normalisation out;
   for (int k = 0; k < c; ++k) {
-    const double mean = sum[k] / static_cast<double>(n);
-    const double var = std::max(0.0, sq[k] / static_cast<double>(n) - mean * mean);
+    const double m = static_cast<double>(std::max<std::size_t>(count[k], 1));
+    const double mean = sum[k] / m;
+    const double var = std::max(0.0, sq[k] / m - mean * mean);
     out.mean.push_back(static_cast<float>(mean));
     out.stddev.push_back(static_cast<float>(std::max(std::sqrt(var), 1e-6)));
   }
   return out;
 }
 
-Windows windows(const Recording& r, Split which, const WindowSpec& spec, const Normalisation& norm) {
-  Windows w;
-  w.channels = r.channels;
-  w.window = spec.window;
-  const int c = r.channels, T = spec.window;
+namespace {
+
+// Calls item(f, s) for each sample s of the `which` flights that ends an item:
+// from sample `first` on, every stride samples (hover_stride for nominal ones),
+// after recording the item's label, flight and stamp in w.
+template <class Item>
+void select(const Recording& r, Split which, const WindowSpec& spec, long first, Windows& w, Item item) {
   for (const Flight& f : r.flights) {
     if (f.split != which) continue;
     const auto n = static_cast<long>(f.truth.size());
-    long next_hover = T - 1, next = T - 1;
-    for (long s = T - 1; s < n; ++s) {
+    long next_hover = first, next = first;
+    for (long s = first; s < n; ++s) {
       const bool hover = f.truth[s] == 0;
       if (s < (hover ? next_hover : next)) continue;
       next = s + spec.stride;
@@ -192,16 +213,40 @@ Windows windows(const Recording& r, Split which, const WindowSpec& spec, const N
       w.y.push_back(f.truth[s]);
       w.flight.push_back(f.id);
       w.stamp_ns.push_back(f.stamp_ns[s]);
-      const std::size_t base = w.x.size();
-      w.x.resize(base + static_cast<std::size_t>(c) * T);
-      for (int t = 0; t < T; ++t) {
-        const std::size_t sample = static_cast<std::size_t>(s - (T - 1) + t);
-        for (int k = 0; k < c; ++k) {
-          w.x[base + static_cast<std::size_t>(k) * T + t] = (f.samples[sample * c + k] - norm.mean[k]) / norm.stddev[k];
-        }
-      }
+      item(f, static_cast<std::size_t>(s));
     }
   }
+}
+
+}  // namespace
+
+Windows windows(const Recording& r, Split which, const WindowSpec& spec, const Normalisation& norm) {
+  Windows w;
+  const int c = r.channels;
+  if (spec.rows) {
+    w.channels = 1;
+    w.window = c;
+    select(r, which, spec, 0, w, [&](const Flight& f, std::size_t s) {
+      for (int k = 0; k < c; ++k) {
+        const float v = f.samples[s * c + k];
+        w.x.push_back(std::isfinite(v) ? (v - norm.mean[k]) / norm.stddev[k] : 0.0f);
+      }
+    });
+    return w;
+  }
+  const int T = spec.window;
+  w.channels = c;
+  w.window = T;
+  select(r, which, spec, T - 1, w, [&](const Flight& f, std::size_t s) {
+    const std::size_t base = w.x.size();
+    w.x.resize(base + static_cast<std::size_t>(c) * T);
+    for (int t = 0; t < T; ++t) {
+      const std::size_t sample = s - (T - 1) + static_cast<std::size_t>(t);
+      for (int k = 0; k < c; ++k) {
+        w.x[base + static_cast<std::size_t>(k) * T + t] = (f.samples[sample * c + k] - norm.mean[k]) / norm.stddev[k];
+      }
+    }
+  });
   return w;
 }
 

@@ -29,6 +29,10 @@ struct WindowSpec {
   int stride = 8;             // samples between window ends
   int hover_stride = 8;       // ... for windows labelled hover
   bool motor_commands = false;  // add u1..u4 as channels
+  // Row-level mode (the paper's set-up): one item per IMU row of the paper's
+  // export columns, its features laid along the convolution axis (1 x F);
+  // `window` is then unused. Recording::channels is F.
+  bool rows = false;
   int channels() const { return motor_commands ? 10 : 6; }
 };
 
@@ -63,10 +67,16 @@ struct Recording {
 
 // Reads every flight with IMU samples; throws std::runtime_error naming the file.
 Recording load(const std::string& path, const WindowSpec& spec);
+// Only the flights' metadata (label, onset, severity, turbulence, outcome) and
+// the IMU rate, no samples: for loaders of other row sources.
+Recording load_flights(const std::string& path);
+// The 21-label index of a label name; throws naming the file and flight.
+int label_of_name(const std::string& path, std::uint32_t flight, const std::string& name);
 // Assigns Flight::split in every flight.
 void split(Recording& r, const SplitSpec& spec);
 
-// Per-channel mean and standard deviation over the samples of the train flights.
+// Per-channel mean and standard deviation over the samples of the train flights
+// (non-finite values, missing in a row, are left out).
 struct Normalisation {
   std::vector<float> mean, stddev;
 };
@@ -74,7 +84,8 @@ Normalisation normalisation(const Recording& r);
 
 // Windows materialised for the trainer: x is N x channels x window (sample-major,
 // then channel-major, normalised), y the labels; `flight`, `stamp_ns` say where
-// each one ends.
+// each one ends. In row mode each item is one row, 1 x F, normalised per
+// feature, a missing (non-finite) value set to the mean (0).
 struct Windows {
   int channels = 0, window = 0;
   std::vector<float> x;

@@ -36,7 +36,7 @@ nlohmann::json header_of(const ModelFile& m) {
   nlohmann::json shapes = nlohmann::json::array();
   for (const auto& [name, shape] : m.parameter_shapes) shapes.push_back({{"name", name}, {"shape", shape}});
   return {{"architecture", m.architecture},
-          {"input", {{"channels", m.channels}, {"channel_names", m.channel_names}, {"window", m.window},
+          {"input", {{"kind", m.input_kind}, {"channels", m.channels}, {"channel_names", m.channel_names}, {"window", m.window},
                      {"imu_rate_hz", m.imu_rate_hz}}},
           {"classes", m.class_names},
           {"normalisation", {{"mean", m.mean}, {"stddev", m.stddev}}},
@@ -98,6 +98,7 @@ ModelFile load(const std::string& path) {
     const nlohmann::json h = nlohmann::json::parse(in.substr(20, hlen));
     m.architecture = h.at("architecture");
     const auto& input = h.at("input");
+    m.input_kind = input.value("kind", std::string(kImuWindow));
     m.channels = input.at("channels").get<int>();
     m.channel_names = input.at("channel_names").get<std::vector<std::string>>();
     m.window = input.at("window").get<int>();
@@ -127,6 +128,10 @@ ModelFile load(const std::string& path) {
     throw fail("normalisation or channel names do not match its " + std::to_string(m.channels) + " input channels");
   }
   if (m.class_names.empty() || m.window <= 0 || m.imu_rate_hz <= 0) throw fail("no classes, window or rate");
+  if (m.input_kind != kImuWindow && m.input_kind != kPaperRows) {
+    throw fail("input kind '" + m.input_kind + "' is neither " + kImuWindow + " nor " + kPaperRows);
+  }
+  if (m.input_kind == kPaperRows && m.window != 1) throw fail("a paper_rows model has a window of 1 row");
   m.parameters.resize(count);
   for (std::uint64_t i = 0; i < count; ++i) {
     const auto bits = get<std::uint32_t>(in, 28 + hlen + 4 * i);

@@ -27,6 +27,11 @@ inline constexpr std::uint32_t kModelFormat = 1;
 
 struct ModelFile {
   nlohmann::json architecture;          // the network spec (common/cnn's layers, as JSON)
+  // What the network reads. "imu_window": `window` IMU samples of `channels`
+  // channels. "paper_rows": one row of the paper's export columns, its
+  // `channels` features (channel_names) laid along the convolution axis, so
+  // the network's input is 1 x channels; `window` is 1.
+  std::string input_kind = "imu_window";
   int channels = 6;                     // input channels
   std::vector<std::string> channel_names;
   int window = 64;                      // samples per window
@@ -37,6 +42,9 @@ struct ModelFile {
   std::vector<float> parameters;        // flat, in the network's order
   std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()
 };
+
+inline constexpr const char* kImuWindow = "imu_window";
+inline constexpr const char* kPaperRows = "paper_rows";
 
 // Writes atomically (path.tmp, then rename). Throws std::runtime_error naming the file.
 void save(const std::string& path, const ModelFile& m);

@@ -65,7 +65,8 @@ cnn::NetworkSpec spec_from_json(const nlohmann::json& j) {
 
 std::unique_ptr<cnn::Network> network_of(const ModelFile& m, const std::string& path) {
   try {
-    auto net = std::make_unique<cnn::Network>(spec_from_json(m.architecture), m.channels, m.window,
+    auto net = std::make_unique<cnn::Network>(spec_from_json(m.architecture), m.input_kind == kPaperRows ? 1 : m.channels,
+                                              m.input_kind == kPaperRows ? m.channels : m.window,
                                               static_cast<int>(m.class_names.size()), 1);
     if (net->parameter_count() != m.parameters.size()) {
       throw std::invalid_argument("the architecture has " + std::to_string(net->parameter_count()) +

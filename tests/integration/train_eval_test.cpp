@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -120,6 +121,43 @@ TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   EXPECT_EQ(j["latency_ms"]["failure"]["missed"], 0);
   EXPECT_LT(j["latency_ms"]["failure"]["median"].get<double>(), 100.0);
   EXPECT_TRUE(std::filesystem::exists(dir.path("report/index.html")));
+}
+
+// The row-level mode: each IMU row of the paper's export columns on its own.
+// The test's faults offset gyro and specific force on every row after the
+// onset, so single rows separate them; the recording has no state rows, so the
+// state columns are missing everywhere and must not poison the normalisation.
+TEST(TrainEval, RowLevelModeLearnsFromThePapersExportColumns) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  const std::string preset = dir.file(
+      "rows.yaml",
+      "name: rows\ninput: {rows: true, stride: 4, hover_stride: 4}\nsplit: {train: 0.6, validation: 0.2, seed: 3}\n"
+      "network:\n  - {kind: conv1d, filters: 3, kernel: 3}\n  - {kind: tanh}\n  - {kind: flatten}\n  - {kind: dense}\n"
+      "training: {optimizer: adam, learning_rate: 0.02, batch: 100, epochs: 6, patience: 0, seed: 5, threads: 2}\n");
+  const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("r.rgm"),
+                             "--no-progress"},
+                            dir.path("train.log"));
+  ASSERT_EQ(train.status.code, 0) << train.log;
+  const model::ModelFile m = model::load(dir.path("r.rgm"));
+  EXPECT_EQ(m.input_kind, model::kPaperRows);
+  EXPECT_EQ(m.window, 1);
+  ASSERT_EQ(m.channels, 23);
+  EXPECT_EQ(m.channel_names.front(), "wind_speed");
+  EXPECT_EQ(m.channel_names.back(), "altitude");
+  for (float s : m.stddev) EXPECT_TRUE(std::isfinite(s) && s > 0);
+  for (float x : m.mean) EXPECT_TRUE(std::isfinite(x));
+  const ToolRun eval = run({bin("rotorguard-eval"), "--model", dir.path("r.rgm"), "--data", rec, "--report",
+                            dir.path("report"), "--stride", "4"},
+                           dir.path("eval.log"));
+  ASSERT_EQ(eval.status.code, 0) << eval.log;
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["flights"], 6);
+  EXPECT_GT(j["accuracy_21"].get<double>(), 0.9) << eval.log;
+  // 2000 rows per flight, every 4th: 500 per flight.
+  EXPECT_EQ(j["windows"], 6 * 500);
 }
 
 TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {

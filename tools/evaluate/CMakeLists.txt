@@ -13,4 +13,5 @@ rotorguard_gtest(evaluate_test
 
 add_executable(rotorguard-eval main.cpp)
 rotorguard_target(rotorguard-eval)
-target_link_libraries(rotorguard-eval PRIVATE rotorguard_evaluate_core rotorguard_dataset rotorguard_model rotorguard_util)
+target_link_libraries(rotorguard-eval PRIVATE rotorguard_evaluate_core rotorguard_dataset rotorguard_model rotorguard_util
+                      rotorguard_export_core)

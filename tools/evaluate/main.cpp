@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "dataset/dataset.hpp"
+#include "export/rows.hpp"
 #include "evaluate/metrics.hpp"
 #include "evaluate/report.hpp"
 #include "model/model_file.hpp"
@@ -54,8 +55,12 @@ int main(int argc, char** argv) {
     spec.window = m.window;
     spec.stride = stride;
     spec.hover_stride = stride;
-    spec.motor_commands = m.channels == 10;
-    dataset::Recording rec = dataset::load(data, spec);
+    spec.rows = m.input_kind == model::kPaperRows;
+    spec.motor_commands = !spec.rows && m.channels == 10;
+    if (spec.rows && m.channel_names != exporter::paper_features()) {
+      throw std::runtime_error(model_path + ": a row model on other columns than the paper schema's features");
+    }
+    dataset::Recording rec = spec.rows ? exporter::load_paper_rows(data) : dataset::load(data, spec);
     if (std::abs(rec.imu_rate_hz - m.imu_rate_hz) > 1e-6) {
       throw std::runtime_error(data + ": IMU at " + std::to_string(rec.imu_rate_hz) + " Hz, the model was trained at " +
                                std::to_string(m.imu_rate_hz) + " Hz");
@@ -135,10 +140,20 @@ int main(int argc, char** argv) {
                   (f.label ? ", severity " + std::to_string(f.severity).substr(0, 4) : "") + (f.crashed ? ", crashed" : "");
         t.onset_s = f.label == 0 ? evaluate::kUndefined : f.onset_s;
         const int ch = rec.channels;
+        // The IMU's six channels: the first six of a window model, the paper
+        // columns p, q, r and linear_acceleration_x/y/z of a row model.
+        std::array<int, 6> imu_index{0, 1, 2, 3, 4, 5};
+        if (spec.rows) {
+          const char* names[6] = {"p", "q", "r", "linear_acceleration_x", "linear_acceleration_y", "linear_acceleration_z"};
+          for (int k = 0; k < 6; ++k) {
+            imu_index[k] = static_cast<int>(std::find(m.channel_names.begin(), m.channel_names.end(), names[k]) -
+                                            m.channel_names.begin());
+          }
+        }
         for (std::size_t s = 0; s < f.truth.size(); ++s) {
           t.t_s.push_back(static_cast<double>(f.stamp_ns[s]) * 1e-9);
           std::array<float, 6> v{};
-          for (int k = 0; k < 6; ++k) v[k] = f.samples[s * ch + k];
+          for (int k = 0; k < 6; ++k) v[k] = f.samples[s * ch + imu_index[k]];
           t.imu.push_back(v);
         }
         for (const auto& p : preds) {

@@ -368,7 +368,12 @@ void check_flights(SQLite::Database& db, const std::string& path, const std::vec
   }
 }
 
-Stats run(const Options& o, SQLite::Database& db) {
+// Where the rows go: the writer into the output file, or a visitor of numbers.
+struct Sink {
+  const RowVisitor* visit = nullptr;
+};
+
+Stats run(const Options& o, SQLite::Database& db, const Sink& sink) {
   const auto t0 = std::chrono::steady_clock::now();
   Stats stats;
   // Reads through a read-only memory map (SQLite caps its size) and a bounded
@@ -421,9 +426,13 @@ Stats run(const Options& o, SQLite::Database& db) {
 
   const Labels labels;
   const Writer writer(o.format, o.schema);
-  d::OutputFile out(o.out);
-  std::string& buf = out.buffer();
-  writer.header(buf, o.in);
+  std::optional<d::OutputFile> out;
+  std::string scratch;
+  if (!sink.visit) out.emplace(o.out);
+  std::string& buf = out ? out->buffer() : scratch;
+  if (out) writer.header(buf, o.in);
+  const std::vector<d::ColumnDef> defs = d::column_defs(o.schema);
+  std::vector<double> values(defs.size());
 
   Row r;
   std::int64_t last_flight = 0, last_seq = 0;
@@ -472,19 +481,39 @@ Stats run(const Options& o, SQLite::Database& db) {
       r.command = commands->advance(r.flight, r.stamp_ns);
       r.gains = gains->advance(r.flight, r.stamp_ns);
     }
-    writer.row(buf, r);
-    out.maybe_flush();
+    if (sink.visit) {
+      for (std::size_t i = 0; i < defs.size(); ++i) {
+        const Value v = get(r, defs[i]);
+        values[i] = v.kind == Value::Kind::kReal      ? v.real
+                    : v.kind == Value::Kind::kInteger ? static_cast<double>(v.integer)
+                                                      : kNull;
+      }
+      (*sink.visit)(NumericRow{r.flight, r.stamp_ns, values.data(), values.size(),
+                               r.label ? std::string_view(*r.label) : std::string_view()});
+    } else {
+      writer.row(buf, r);
+      out->maybe_flush();
+    }
     if ((stats.rows++ & 0xfff) == 0 && o.stop && o.stop()) {
       throw std::runtime_error("export to '" + o.out + "' interrupted; nothing written");
     }
   } while (imu.executeStep());
 
-  out.commit();
+  if (out) out->commit();
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return stats;
 }
 
 }  // namespace
+
+Stats visit_rows(const Options& o, const RowVisitor& visit) {
+  std::unique_ptr<SQLite::Database> db = recording::open_recording(o.in);
+  try {
+    return run(o, *db, Sink{&visit});
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(o.in + ": " + e.what());
+  }
+}
 
 Stats export_recording(const Options& o) {
   namespace fs = std::filesystem;
@@ -494,7 +523,7 @@ Stats export_recording(const Options& o) {
     throw std::runtime_error("cannot write '" + o.out + "': it is the recording being exported");
   }
   try {
-    return run(o, *db);
+    return run(o, *db, Sink{});
   } catch (const SQLite::Exception& e) {
     throw std::runtime_error(o.in + ": " + e.what());
   }

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace rotorguard::exporter {
@@ -78,6 +79,20 @@ struct Stats {
 // IMU rows, unwritable output, a label outside the 21, a stop request. On any
 // error the output file is left as it was and no .tmp remains.
 Stats export_recording(const Options& options);
+
+// The same rows as numbers, for tools that learn from them (rotorguard-train's
+// row-level mode): values[i] is column i of o.schema (NaN where the file would
+// be empty or `?`, and for text columns), label the row's 21-label name (empty
+// without ground truth). o.out and o.format are not used; nothing is written.
+struct NumericRow {
+  std::int64_t flight = 0;
+  std::int64_t stamp_ns = 0;
+  const double* values = nullptr;
+  std::size_t size = 0;
+  std::string_view label;
+};
+using RowVisitor = std::function<void(const NumericRow&)>;
+Stats visit_rows(const Options& o, const RowVisitor& visit);
 
 // Value formatting shared by the writers (exposed for the tests).
 // Shortest text that reads back to the same double (std::to_chars).

@@ -13,6 +13,7 @@
 #include "cnn/network.hpp"
 #include "cnn/trainer.hpp"
 #include "dataset/dataset.hpp"
+#include "export/rows.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
 #include "train/train_config.hpp"
@@ -54,14 +55,15 @@ int main(int argc, char** argv) {
                "has not improved for `patience` epochs and keeps the best epoch. The model file holds the "
                "architecture, weights, normalisation, window, classes, this command line, the data fingerprint and "
                "the split (rotorguard-eval evaluates its test flights). Presets: config/models/paper.yaml (the "
-               "paper's network and training) and config/models/default.yaml."};
+               "paper's network and training on 16-sample IMU windows), paper_rows.yaml (the same on single rows "
+               "of the paper's export columns, as the paper classified them) and default.yaml."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   std::string data, preset, out;
   int epochs = 0, threads = 0;
   bool progress = true;
   app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
-  app.add_option("--preset", preset, "paper, default, or a training YAML")->required();
+  app.add_option("--preset", preset, "paper, paper_rows, default, or a training YAML")->required();
   app.add_option("-o,--out", out, "Model file to write")->required();
   app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("train", common.log_level);
     auto& stop = util::install_stop_signals();
-    const std::string preset_path = preset == "paper" || preset == "default"
+    const std::string preset_path = preset == "paper" || preset == "paper_rows" || preset == "default"
                                         ? util::resolve_shipped("config/models/" + preset + ".yaml")
                                         : std::filesystem::absolute(preset).string();
     train::TrainConfig cfg = train::load_train_config(preset_path);
@@ -80,7 +82,7 @@ int main(int argc, char** argv) {
     const int classes = cfg.classes == "6" ? dataset::kConditions : dataset::kLabels;
     const auto t0 = std::chrono::steady_clock::now();
 
-    dataset::Recording rec = dataset::load(data, cfg.input);
+    dataset::Recording rec = cfg.input.rows ? exporter::load_paper_rows(data) : dataset::load(data, cfg.input);
     dataset::split(rec, cfg.split);
     const dataset::Normalisation norm = dataset::normalisation(rec);
     const dataset::Windows train_w = dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm);
@@ -140,9 +142,16 @@ int main(int argc, char** argv) {
 
     model::ModelFile m;
     m.architecture = model::to_json(cfg.network);
-    m.channels = train_d.channels;
-    m.channel_names.assign(kChannelNames, kChannelNames + m.channels);
-    m.window = train_d.window;
+    if (cfg.input.rows) {
+      m.input_kind = model::kPaperRows;
+      m.channel_names = exporter::paper_features();
+      m.channels = static_cast<int>(m.channel_names.size());
+      m.window = 1;
+    } else {
+      m.channels = train_d.channels;
+      m.channel_names.assign(kChannelNames, kChannelNames + m.channels);
+      m.window = train_d.window;
+    }
     m.imu_rate_hz = rec.imu_rate_hz;
     m.class_names = classes == dataset::kLabels ? labels::label_names() : labels::condition_names();
     m.mean = norm.mean;

@@ -21,7 +21,10 @@ Schema train_schema() {
                      .optional("stride", Schema::Integer(1, 100000, "samples between windows"), YAML::Node(8))
                      .optional("hover_stride", Schema::Integer(1, 100000, "samples between nominal windows"),
                                YAML::Node(8))
-                     .optional("motor_commands", Schema::Bool("add u1..u4 as channels"), YAML::Node(false));
+                     .optional("motor_commands", Schema::Bool("add u1..u4 as channels"), YAML::Node(false))
+                     .optional("rows", Schema::Bool("row-level mode: one row of the paper's export columns per item, "
+                                                    "its features along the convolution axis (window unused)"),
+                               YAML::Node(false));
   Schema split = Schema::Map("flights into train, validation and test")
                      .optional("train", Schema::Number("", 0.05, 1, "share of each label's flights"), YAML::Node(0.7))
                      .optional("validation", Schema::Number("", 0, 0.95, "share for validation"), YAML::Node(0.15))
@@ -61,6 +64,10 @@ TrainConfig load_train_config(const std::string& path) {
   c.input.stride = r["input"]["stride"].as<int>();
   c.input.hover_stride = r["input"]["hover_stride"].as<int>();
   c.input.motor_commands = r["input"]["motor_commands"].as<bool>();
+  c.input.rows = r["input"]["rows"].as<bool>();
+  if (c.input.rows && c.input.motor_commands) {
+    throw doc.error_at(r["input"], "input.rows", "the paper's rows have no motor commands: rows and motor_commands exclude each other");
+  }
   c.split.train = r["split"]["train"].as<double>();
   c.split.validation = r["split"]["validation"].as<double>();
   c.split.seed = r["split"]["seed"].as<std::uint64_t>();

@@ -46,6 +46,39 @@ std::string hms(double s) {
   return buf;
 }
 
+void write_raw(const std::string& path, const void* data, std::size_t bytes) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+  if (!f.flush()) throw std::runtime_error(path + ": cannot write");
+}
+
+// The train windows for another framework: raw little-endian arrays and their shapes.
+void dump_windows(const std::string& prefix, const cnn::Dataset& d, const train::TrainConfig& cfg) {
+  const cnn::OptimizerOptions& o = cfg.trainer.optimizer;
+  write_raw(prefix + ".x.f32", d.x.data(), d.x.size() * sizeof(float));
+  std::vector<std::int32_t> y(d.y.begin(), d.y.end());
+  write_raw(prefix + ".y.i32", y.data(), y.size() * sizeof(std::int32_t));
+  const nlohmann::json j = {{"windows", d.size()},
+                            {"channels", d.channels},
+                            {"window", d.window},
+                            {"classes", d.classes},
+                            {"class_weights", cfg.trainer.class_weights},
+                            {"preset", cfg.name},
+                            {"batch", cfg.trainer.batch_size},
+                            {"epochs", cfg.trainer.epochs},
+                            {"optimizer",
+                             {{"kind", o.kind == cnn::OptimizerOptions::Kind::kAdam ? "adam" : "sgd"},
+                              {"learning_rate", o.learning_rate},
+                              {"momentum", o.momentum},
+                              {"weight_decay", o.weight_decay},
+                              {"beta1", o.beta1},
+                              {"beta2", o.beta2},
+                              {"epsilon", o.epsilon}}}};
+  const std::string text = j.dump(1);
+  write_raw(prefix + ".json", text.data(), text.size());
+  spdlog::info("train windows written to {}.x.f32, {}.y.i32 and {}.json", prefix, prefix, prefix);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -60,14 +93,21 @@ int main(int argc, char** argv) {
   util::CommonOptions common;
   util::add_common_options(app, common);
   std::string data, preset, out;
-  int epochs = 0, threads = 0;
+  int epochs = 0, threads = 0, patience = -1;
   bool progress = true;
   app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
   app.add_option("--preset", preset, "paper, paper_rows, default, or a training YAML")->required();
   app.add_option("-o,--out", out, "Model file to write")->required();
   app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
+  app.add_option("--patience", patience, "Override the preset's early-stopping patience (0: run every epoch)")
+      ->check(CLI::Range(0, 100000));
   app.add_flag("!--no-progress", progress, "No per-epoch progress lines");
+  std::string dump;
+  app.add_option("--dump-windows", dump,
+                 "Also write the normalised train windows as PREFIX.x.f32 (N x channels x window float32 LE), "
+                 "PREFIX.y.i32 (labels, int32 LE) and PREFIX.json (shapes, class weights, preset), for other "
+                 "frameworks (bench/train_vs_pytorch.sh)");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
@@ -79,6 +119,7 @@ int main(int argc, char** argv) {
     train::TrainConfig cfg = train::load_train_config(preset_path);
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
+    if (patience >= 0) cfg.patience = patience;
     const int classes = cfg.classes == "6" ? dataset::kConditions : dataset::kLabels;
     const auto t0 = std::chrono::steady_clock::now();
 
@@ -104,6 +145,7 @@ int main(int argc, char** argv) {
         if (count[k] > 0) cfg.trainer.class_weights[k] = static_cast<float>(train_d.size() / (classes * count[k]));
       }
     }
+    if (!dump.empty()) dump_windows(dump, train_d, cfg);
     cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, cfg.trainer.seed);
     spdlog::info("network '{}':\n{}", cfg.name, net.describe());
     cnn::Trainer trainer(net, cfg.trainer);

@@ -26,7 +26,10 @@ fault:
     loss_signal: [0.1, 0.4]
     failure: [1.0, 1.0]
   ramp: [3.0, 10.0]
-  vibration_force: [1.0, 3.0]
+  vibration_force: [1.0, 3.0]   # destabilize: imbalance [N per unit severity at hover speed]
+  # abrupt: a struck blade's imbalance [N per unit severity]: 0.1 g lost at
+  # 0.1 m from the hub is already 6 N at hover speed (793 rad/s)
+  blade_imbalance: [5.0, 20.0]
   dropout_mean: [0.02, 0.1]
 gain_switch:
   probability: 0.15

@@ -50,7 +50,9 @@ Schema campaign_schema() {
                      .optional("duration", range("s", 0, 1e6, "duration, 0 = to the end"), pair(0, 0))
                      .optional("severity", severity, YAML::Node(YAML::NodeType::Map))
                      .optional("ramp", range("s", 0.01, 1e4, "stabilize ramp time"), pair(3, 10))
-                     .optional("vibration_force", range("N", 0, 100, "destabilize and abrupt imbalance force per unit severity"), pair(1, 3))
+                     .optional("vibration_force", range("N", 0, 100, "destabilize imbalance force per unit severity"), pair(1, 3))
+                     .optional("blade_imbalance", range("N", 0, 1000, "abrupt: the struck blade's imbalance force per unit severity"),
+                               pair(5, 20))
                      .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1));
   Schema gain_switch = Schema::Map("the paper's controller fault: switch to another gain set")
                            .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
@@ -149,6 +151,7 @@ CampaignSpec load_campaign(const std::string& path) {
   }
   s.ramp = rng_of(f["ramp"], "fault.ramp");
   s.vibration_force = rng_of(f["vibration_force"], "fault.vibration_force");
+  s.blade_imbalance = rng_of(f["blade_imbalance"], "fault.blade_imbalance");
   s.dropout_mean = rng_of(f["dropout_mean"], "fault.dropout_mean");
   const YAML::Node g = r["gain_switch"];
   s.gain_switch_probability = g["probability"].as<double>();
@@ -254,6 +257,10 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       f.vibration_force = draw(g, spec.vibration_force);
       f.dropout_mean_s = draw(g, spec.dropout_mean);
       f.seed = (g() >> 11) | 1;
+      // A struck blade's imbalance: where and how much of it broke off, not
+      // only how much thrust it lost (drawn last: the other draws stay put).
+      const double blade = draw(g, spec.blade_imbalance);
+      if (l.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
       p.fault = f;
     }
     if (chance(g, spec.gain_switch_probability)) {

@@ -52,7 +52,8 @@ struct CampaignSpec {
   Range fault_duration{0, 0};     // 0: to the end of the flight
   std::array<Range, 6> severity{};  // by condition (hover unused)
   Range ramp{3, 10};
-  Range vibration_force{1, 3};
+  Range vibration_force{1, 3};   // destabilize [N per unit severity]
+  Range blade_imbalance{5, 20};  // abrupt [N per unit severity]
   Range dropout_mean{0.02, 0.1};
 
   double gain_switch_probability = 0.0;

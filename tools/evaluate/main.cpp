@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <thread>
 
@@ -16,6 +17,25 @@
 #include "util/app.hpp"
 
 using namespace rotorguard;
+
+namespace {
+
+void write_predictions(const std::string& path, const std::vector<evaluate::WindowPrediction>& preds) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << "flight,stamp_ns,truth,predicted,margin,p_hover\n";
+    for (const auto& p : preds) {
+      f << p.flight << ',' << p.stamp_ns << ",\"" << dataset::label_name(p.truth) << "\",\""
+        << dataset::label_name(evaluate::predicted_label(p.probabilities)) << "\"," << evaluate::margin(p.probabilities)
+        << ',' << p.probabilities[0] << '\n';
+    }
+    if (!f.flush()) throw std::runtime_error(path + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-eval: classifies every IMU window of a recording's flights with a trained model and "
@@ -41,6 +61,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6))->capture_default_str();
   app.add_option("--timelines", timelines, "Flights drawn as timelines (one per condition first)")
       ->check(CLI::Range(0, 1000))->capture_default_str();
+  std::string predictions_csv;
+  app.add_option("--predictions", predictions_csv,
+                 "Also write every window's prediction as CSV: flight, stamp_ns, truth, predicted (label names), "
+                 "margin, p_hover");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
@@ -104,6 +128,7 @@ int main(int argc, char** argv) {
       for (auto& th : pool) th.join();
     }
     const double infer_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds);
     std::vector<evaluate::FlightSummary> flights;
     for (const auto& f : rec.flights) {
       if (f.split != dataset::Split::kTest) continue;

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   util::add_common_options(app, common);
   campaign::RunnerOptions options;
   std::string preset;
-  app.add_option("--preset", preset, "paper, default, or a campaign spec YAML file")->required();
+  app.add_option("--preset", preset, "paper, default, nominal (no faults: false alarms per flight-hour), or a campaign spec YAML file")->required();
   app.add_option("--seed", options.seed, "Seed of the draw: the same spec and seed fly the same flights")
       ->capture_default_str();
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("campaign", common.log_level);
     auto& stop = util::install_stop_signals();
-    options.spec_path = preset == "paper" || preset == "default"
+    options.spec_path = preset == "paper" || preset == "default" || preset == "nominal"
                             ? util::resolve_shipped("config/campaigns/" + preset + ".yaml")
                             : std::filesystem::absolute(preset).string();
     rotorguard::dds::resolve_domain(options.dds);

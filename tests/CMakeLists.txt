@@ -48,3 +48,11 @@ rotorguard_gtest(step_response_test
 rotorguard_gtest(fault_signature_test
   SOURCES fault_signature_test.cpp
   LIBS rotorguard_plant_core rotorguard_control)
+
+# The shipped model (config/models/default.rgm) against its preset and on fresh
+# flights flown by rotorguard-campaign.
+rotorguard_gtest(shipped_model_test
+  SOURCES integration/shipped_model_test.cpp
+  LIBS rotorguard_test_support rotorguard_model rotorguard_train_core nlohmann_json::nlohmann_json
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(shipped_model_test rotorguard-campaign rotorguard-eval)

@@ -1,21 +1,52 @@
-# The default model: a causal dilated 1D CNN on 128 ms of IMU (64 samples at
-# 500 Hz, gyro and specific force). Dilations 1-2-4-8 give a receptive field of
-# the whole window at four layers; a global average over the window summarises
-# it (every input is a past sample: the model sees only what it will see live);
-# balanced class weights because nominal windows are most of any recording.
+# The default model: a causal 1D CNN on 512 ms of IMU (256 samples at 500 Hz,
+# gyro and specific force; no motor commands, which not every vehicle
+# publishes). The shipped config/models/default.rgm is this preset trained on
+# the default campaign; one command regenerates it bit for bit (same seed, two
+# threads):
+#   rotorguard-campaign --preset default --seed 1 --out default.sqlite
+#   rotorguard-train --data default.sqlite --preset default --out config/models/default.rgm
+#
+# Why this network (measured on the default campaign's held-out flights; the
+# figures are in the issue-4 note and README's "The CNN"):
+#  - Full-rate front end (kernel 7, dilations 1-2-4-8: 35 samples, 70 ms): the
+#    faults that last are motor lines (each propeller's imbalance at its
+#    rotor's speed, 126 Hz in hover; a lost share of effectiveness moves one of
+#    them, a struck blade or a damaged propeller makes it strong), and telling
+#    126 Hz from 133 Hz needs that many samples at the full rate.
+#  - Then an average over 4 samples and dilations 1-16 at 125 Hz: the context
+#    of the last 512 ms (a drop-out of loss_signal, the kick of an abrupt
+#    onset) at a quarter of the cost. Against 256 ms at the full rate (dilations
+#    to 32, same cost): validation accuracy 0.899 vs 0.880.
+#  - A global average over the window, a dense layer of 64, softmax over the 21
+#    labels. 24.5k parameters (96 kB), 2.5 M multiply-adds per window.
+#  - No class weights and nominal windows as dense as faulty ones: nominal
+#    flight is most of any flight, and balanced weights bought fault recall
+#    with false alarms (hover recall 0.81 against 0.99).
+#  - Adam 0.002, batch 128; the best epoch by validation accuracy is kept.
 name: default
-description: causal dilated CNN, 64-sample window, 21 labels
+description: causal CNN, 256-sample window (full-rate front end, pooled context), 21 labels
 classes: "21"
-input: {window: 64, stride: 16, hover_stride: 64}
+input: {window: 256, stride: 32, hover_stride: 32}
 split: {train: 0.7, validation: 0.15, seed: 1}
 network:
-  - {kind: conv1d, filters: 24, kernel: 3, dilation: 1}
+  - {kind: conv1d, filters: 24, kernel: 7, dilation: 1}
+  - {kind: relu}
+  - {kind: conv1d, filters: 24, kernel: 3, dilation: 2}
+  - {kind: relu}
+  - {kind: conv1d, filters: 24, kernel: 3, dilation: 4}
+  - {kind: relu}
+  - {kind: conv1d, filters: 24, kernel: 3, dilation: 8}
+  - {kind: relu}
+  - {kind: avg_pool1d, size: 4}
+  - {kind: conv1d, filters: 32, kernel: 3, dilation: 1}
   - {kind: relu}
   - {kind: conv1d, filters: 32, kernel: 3, dilation: 2}
   - {kind: relu}
   - {kind: conv1d, filters: 32, kernel: 3, dilation: 4}
   - {kind: relu}
   - {kind: conv1d, filters: 32, kernel: 3, dilation: 8}
+  - {kind: relu}
+  - {kind: conv1d, filters: 32, kernel: 3, dilation: 16}
   - {kind: relu}
   - {kind: global_avg_pool}
   - {kind: dense, units: 64}
@@ -25,8 +56,8 @@ training:
   optimizer: adam
   learning_rate: 0.002
   batch: 128
-  epochs: 40
-  patience: 6
+  epochs: 12
+  patience: 3
   seed: 1
   threads: 2
-  class_weights: balanced
+  class_weights: none

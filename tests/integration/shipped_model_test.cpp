@@ -1,0 +1,87 @@
+// The model the repository ships (config/models/default.rgm): it is what its
+// preset says it is, and it works on flights it has never seen, flown now by
+// the real services (rotorguard-campaign) with the current physics. A change to
+// the plant, the fault models or the IMU that leaves the shipped model behind
+// fails here; regenerate it with the command in config/models/default.yaml.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+#include "dynamics/labels.hpp"
+#include "model/model_file.hpp"
+#include "model/network_json.hpp"
+#include "process.hpp"
+#include "train/train_config.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+const std::string kModel = source("config/models/default.rgm");
+
+TEST(ShippedModel, IsTheDefaultPresetsNetworkOnTheImuChannels) {
+  const model::ModelFile m = model::load(kModel);
+  const train::TrainConfig preset = train::load_train_config(source("config/models/default.yaml"));
+  EXPECT_EQ(m.architecture, model::to_json(preset.network));
+  EXPECT_EQ(m.input_kind, model::kImuWindow);
+  EXPECT_EQ(m.window, preset.input.window);
+  EXPECT_EQ(m.channels, 6);
+  EXPECT_EQ(m.channel_names, (std::vector<std::string>{"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"}));
+  EXPECT_DOUBLE_EQ(m.imu_rate_hz, 500.0);
+  EXPECT_EQ(m.class_names, labels::label_names());
+  EXPECT_EQ(m.training.at("preset"), "default");
+  EXPECT_NE(m.training.at("command").get<std::string>().find("--preset default"), std::string::npos);
+  EXPECT_EQ(m.training.at("data_fingerprint").get<std::string>().rfind("crc32:", 0), 0u);
+  EXPECT_NE(model::network_of(m, kModel), nullptr);
+  // Small enough to ship in the repository.
+  std::ifstream f(kModel, std::ios::binary | std::ios::ate);
+  EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
+}
+
+// Eight fresh flights (seed 3, never in the default campaign): two nominal, two
+// of each of abrupt, destabilize and failure on different rotors, in light
+// wind, faults at 10-14 s of 24 s.
+std::string spec_yaml() {
+  return "name: shipped-check\nflights: 8\nduration: 24.0\n"
+         "labels: {hover: 1, stabilize: 0, abrupt: 1, destabilize: 1, loss_signal: 0, failure: 1}\n"
+         "fault: {onset: [10.0, 14.0], severity: {abrupt: [0.3, 0.5], destabilize: [0.5, 1.0]}}\n"
+         "wind: {speed: [0.0, 5.0], turbulence_w20: [0.0, 5.0]}\nstart_altitude: 8.0\n"
+         "mission: {kinds: {hover: 1, random: 1}, speed: [0.5, 2.0], waypoints: 3}\n"
+         "vehicle: " + source("config/vehicles/iris.yaml") + "\ngains: " + source("config/gains/paper_table1.yaml") +
+         "\n";
+}
+
+TEST(ShippedModel, DetectsFreshFaultsFlownByTheRealServices) {
+  TempDir dir;
+  const std::string rec = dir.path("fresh.sqlite");
+  {
+    Child c({bin("rotorguard-campaign"), "--preset", dir.file("spec.yaml", spec_yaml()), "--seed", "3", "--out", rec,
+             "--domain", "61", "--no-progress", "--work-dir", dir.path("work")},
+            dir.path("campaign.log"));
+    const ExitStatus st = c.wait(std::chrono::seconds(240));
+    ASSERT_EQ(st.code, 0) << c.log();
+  }
+  Child e({bin("rotorguard-eval"), "--model", kModel, "--data", rec, "--report", dir.path("report"), "--flights",
+           "all", "--timelines", "0"},
+          dir.path("eval.log"));
+  ASSERT_EQ(e.wait(std::chrono::seconds(240)).code, 0) << e.log();
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["flights"], 8);
+  const auto& lat = j["latency_ms"];
+  SCOPED_TRACE(lat.dump());
+  // Every failure and destabilize caught, rotor and all, within 400 ms (the
+  // default model on these flights: 151 and 60 ms).
+  for (const char* c : {"failure", "destabilize"}) {
+    EXPECT_EQ(lat[c]["n"], 2) << c;
+    EXPECT_EQ(lat[c]["missed"], 0) << c;
+    EXPECT_LE(lat[c]["median"].get<double>(), 400.0) << c;
+  }
+  EXPECT_EQ(j["detection_latency_ms"]["abrupt"]["missed"], 0);
+  EXPECT_GE(j["accuracy_6"].get<double>(), 0.9);
+  EXPECT_EQ(j["false_alarms_per_hour"]["alarms"], 0);
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

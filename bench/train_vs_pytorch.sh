@@ -6,16 +6,24 @@
 #   bench/train_vs_pytorch.sh REC.sqlite [PRESET] [EPOCHS] [THREADS]
 #
 # PRESET defaults to default (config/models/default.yaml), EPOCHS to 3,
-# THREADS to 2. Needs build/bin/rotorguard-train and /usr/bin/python3 with
-# torch (apt-get install python3-torch). Prints both seconds per epoch and
-# their ratio; the windows go to a temporary directory that is removed.
+# THREADS to 2. Needs rotorguard-train (BUILD_DIR, default build/) and
+# /usr/bin/python3 with torch (apt-get install python3-torch). PyTorch picks
+# its vector kernels (AVX2, AVX-512) at run time; for the same instruction set
+# build rotorguard with them too:
+#   cmake -S . -B build-native -G Ninja -DCMAKE_BUILD_TYPE=Release -DROTORGUARD_CNN_NATIVE=ON
+#   cmake --build build-native --target rotorguard-train
+#   BUILD_DIR=build-native bench/train_vs_pytorch.sh REC.sqlite
+# Prints both seconds per epoch and their ratio; the windows go to a temporary
+# directory that is removed.
 set -eu
 rec=${1:?usage: bench/train_vs_pytorch.sh REC.sqlite [PRESET] [EPOCHS] [THREADS]}
 preset=${2:-default}
 epochs=${3:-3}
 threads=${4:-2}
 here=$(cd "$(dirname "$0")/.." && pwd)
-train=$here/build/bin/rotorguard-train
+build=${BUILD_DIR:-$here/build}
+case $build in /*) ;; *) build=$here/$build ;; esac
+train=$build/bin/rotorguard-train
 [ -x "$train" ] || { echo "$train: not built (deploy/build.sh)" >&2; exit 1; }
 /usr/bin/python3 -c "import torch" 2>/dev/null || { echo "/usr/bin/python3 has no torch: apt-get install python3-torch" >&2; exit 1; }
 tmp=$(mktemp -d)
@@ -33,8 +41,10 @@ print(f'{t["train_seconds"] / t["epochs_run"]:.3f}')
 PY
 )
 echo "== PyTorch"
-py=$(/usr/bin/python3 "$here/bench/torch_train.py" "$tmp/model.rgm" "$tmp/windows" --epochs "$epochs" \
-  --threads "$threads" | tee /dev/stderr | sed -n 's/^pytorch_seconds_per_epoch //p')
+/usr/bin/python3 "$here/bench/torch_train.py" "$tmp/model.rgm" "$tmp/windows" --epochs "$epochs" \
+  --threads "$threads" > "$tmp/torch.log"
+grep -v '^pytorch_seconds_per_epoch' "$tmp/torch.log"
+py=$(sed -n 's/^pytorch_seconds_per_epoch //p' "$tmp/torch.log")
 echo
 echo "seconds per epoch: rotorguard $cpp, pytorch $py"
 /usr/bin/python3 -c "print(f'pytorch / rotorguard = {float($py) / float($cpp):.2f}x')"

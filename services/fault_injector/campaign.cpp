@@ -258,7 +258,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       f.dropout_mean_s = draw(g, spec.dropout_mean);
       f.seed = (g() >> 11) | 1;
       // A struck blade's imbalance: where and how much of it broke off, not
-      // only how much thrust it lost (drawn last: the other draws stay put).
+      // only how much thrust it lost (drawn after the fault's other values).
       const double blade = draw(g, spec.blade_imbalance);
       if (l.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
       p.fault = f;

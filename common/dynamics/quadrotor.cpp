@@ -34,16 +34,18 @@ Eigen::Vector3d QuadrotorModel::rotor_torque(const double* w) const noexcept {
   return torque_per_thrust_ * thrust;
 }
 
-Eigen::Vector4d QuadrotorModel::rotor_thrusts(double t, const double* y, const QuadrotorInputs& in) const noexcept {
+Eigen::Vector4d QuadrotorModel::rotor_thrusts(double t, const double* y, const QuadrotorInputs& in,
+                                              Eigen::Vector4d* vibration) const noexcept {
   Eigen::Vector4d thrust;
   for (int i = 0; i < kRotors; ++i) {
     const double w = std::max(0.0, y[idx::kRotor + i]);
     thrust[i] = p_.thrust_constant * w * w;
+    double ripple = 0, vib = 0;
     if (in.faults) {
-      double ripple = 0, vibration = 0;
-      in.faults->imbalance(i, t, ripple, vibration);
+      in.faults->imbalance(i, t, ripple, vib);
       thrust[i] *= in.faults->effectiveness(i, t) * (1.0 + ripple * std::sin(y[idx::kAngle + i]));
     }
+    if (vibration) (*vibration)[i] = vib;
   }
   return thrust;
 }
@@ -71,7 +73,8 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // body -> world
 
   const Eigen::Vector3d v_body = R.transpose() * (v - in.wind);  // airspeed in body axes
-  const Eigen::Vector4d thrust = rotor_thrusts(t, y, in);
+  Eigen::Vector4d vibration;
+  const Eigen::Vector4d thrust = rotor_thrusts(t, y, in, &vibration);
   Eigen::Vector3d f_body(0, 0, -thrust.sum());
   f_body -= p_.linear_drag.cwiseProduct(v_body);
   Eigen::Vector3d torque = torque_per_thrust_ * thrust;
@@ -80,14 +83,13 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
   // at the hub. Every propeller has its residual imbalance; a damaged one adds
   // the fault's, a quarter turn further round the hub.
   for (int i = 0; i < kRotors; ++i) {
-    double ripple = 0, vibration = 0;
-    if (in.faults) in.faults->imbalance(i, t, ripple, vibration);
     const double residual = p_.rotors[i].imbalance;
-    if (vibration == 0 && residual == 0) continue;
+    if (vibration[i] == 0 && residual == 0) continue;
     const double w = std::max(0.0, y[idx::kRotor + i]) / hover_speed_;
     const double a = p_.rotors[i].direction * y[idx::kAngle + i];
     const double c = std::cos(a), s = std::sin(a);
-    const Eigen::Vector3d f = w * w * Eigen::Vector3d(residual * c - vibration * s, residual * s + vibration * c, 0.0);
+    const Eigen::Vector3d f =
+        w * w * Eigen::Vector3d(residual * c - vibration[i] * s, residual * s + vibration[i] * c, 0.0);
     f_body += f;
     torque += p_.rotors[i].position.cross(f);
   }

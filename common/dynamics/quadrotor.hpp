@@ -42,8 +42,11 @@ class QuadrotorModel {
   void derivatives(double t, const double* y, const QuadrotorInputs& in, double* ydot,
                    Eigen::Vector3d* accel_world = nullptr) const noexcept;
 
-  // Per-rotor thrust along body -z [N] at t, faults included.
-  Eigen::Vector4d rotor_thrusts(double t, const double* y, const QuadrotorInputs& in) const noexcept;
+  // Per-rotor thrust along body -z [N] at t, faults included. With vibration
+  // given, it also receives each rotor's fault imbalance force per unit speed
+  // squared (FaultSchedule::imbalance), so that derivatives() asks once.
+  Eigen::Vector4d rotor_thrusts(double t, const double* y, const QuadrotorInputs& in,
+                                Eigen::Vector4d* vibration = nullptr) const noexcept;
   // Total rotor thrust along body -z [N] for rotor speeds in y (healthy rotors).
   double total_thrust(const double* y) const noexcept;
   // Body torque [N m] from rotor speeds w.

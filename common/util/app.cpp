@@ -66,6 +66,14 @@ std::string resolve_shipped(const std::string& rel) {
   return rel;
 }
 
+std::string resolve_preset(const std::string& dir, const std::string& preset,
+                           std::initializer_list<const char*> names) {
+  for (const char* n : names) {
+    if (preset == n) return resolve_shipped(dir + "/" + preset + ".yaml");
+  }
+  return std::filesystem::absolute(preset).string();
+}
+
 int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
   try {
     app.parse(argc, argv);

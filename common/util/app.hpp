@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <functional>
+#include <initializer_list>
 #include <string>
 
 namespace rotorguard::util {
@@ -38,6 +39,10 @@ std::string executable_dir();
 // build/bin), then <exe>/../share/rotorguard/<rel> (installed). Returns the path
 // as given when none exists, so that the caller's error names it.
 std::string resolve_shipped(const std::string& rel);
+// A --preset argument: one of `names` is the shipped <dir>/<name>.yaml
+// (resolve_shipped), anything else a file, made absolute.
+std::string resolve_preset(const std::string& dir, const std::string& preset,
+                           std::initializer_list<const char*> names);
 
 // Runs body() inside the one try/catch of a main(): exceptions become one clear
 // message and exit code 1; CLI11 parse errors follow CLI11's conventions.

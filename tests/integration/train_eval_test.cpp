@@ -86,6 +86,24 @@ ToolRun run(const std::vector<std::string>& argv, const std::string& log) {
   return r;
 }
 
+// rotorguard-eval of a model on the recording at stride 4, its metrics.json.
+struct Evaluated {
+  ExitStatus status;
+  std::string log;
+  nlohmann::json metrics;
+};
+Evaluated evaluate(const TempDir& dir, const std::string& model, const std::string& rec) {
+  const ToolRun r = run({bin("rotorguard-eval"), "--model", model, "--data", rec, "--report", dir.path("report"),
+                         "--stride", "4"},
+                        dir.path("eval.log"));
+  Evaluated e{r.status, r.log, {}};
+  if (r.status.code == 0) {
+    std::ifstream in(dir.path("report/metrics.json"));
+    e.metrics = nlohmann::json::parse(in);
+  }
+  return e;
+}
+
 TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
@@ -108,12 +126,9 @@ TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   ASSERT_EQ(again.status.code, 0) << again.log;
   EXPECT_EQ(model::load(dir.path("b.rgm")).parameters, m.parameters);
 
-  const ToolRun eval = run({bin("rotorguard-eval"), "--model", dir.path("a.rgm"), "--data", rec, "--report",
-                        dir.path("report"), "--stride", "4"},
-                       dir.path("eval.log"));
+  const Evaluated eval = evaluate(dir, dir.path("a.rgm"), rec);
   ASSERT_EQ(eval.status.code, 0) << eval.log;
-  std::ifstream in(dir.path("report/metrics.json"));
-  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& j = eval.metrics;
   EXPECT_EQ(j["flights"], 6);
   EXPECT_GT(j["accuracy_6"].get<double>(), 0.9) << eval.log;
   EXPECT_GT(j["accuracy_21"].get<double>(), 0.9) << eval.log;
@@ -148,12 +163,9 @@ TEST(TrainEval, RowLevelModeLearnsFromThePapersExportColumns) {
   EXPECT_EQ(m.channel_names.back(), "altitude");
   for (float s : m.stddev) EXPECT_TRUE(std::isfinite(s) && s > 0);
   for (float x : m.mean) EXPECT_TRUE(std::isfinite(x));
-  const ToolRun eval = run({bin("rotorguard-eval"), "--model", dir.path("r.rgm"), "--data", rec, "--report",
-                            dir.path("report"), "--stride", "4"},
-                           dir.path("eval.log"));
+  const Evaluated eval = evaluate(dir, dir.path("r.rgm"), rec);
   ASSERT_EQ(eval.status.code, 0) << eval.log;
-  std::ifstream in(dir.path("report/metrics.json"));
-  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& j = eval.metrics;
   EXPECT_EQ(j["flights"], 6);
   EXPECT_GT(j["accuracy_21"].get<double>(), 0.9) << eval.log;
   // 2000 rows per flight, every 4th: 500 per flight.

@@ -39,9 +39,7 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("campaign", common.log_level);
     auto& stop = util::install_stop_signals();
-    options.spec_path = preset == "paper" || preset == "default" || preset == "nominal"
-                            ? util::resolve_shipped("config/campaigns/" + preset + ".yaml")
-                            : std::filesystem::absolute(preset).string();
+    options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "nominal"});
     rotorguard::dds::resolve_domain(options.dds);
     const campaign::CampaignResult r = campaign::run_campaign(options, stop);
     std::fputs(r.report.c_str(), r.exit_code == 0 ? stdout : stderr);

@@ -149,6 +149,16 @@ int main(int argc, char** argv) {
     evaluate::write_metrics_json(metrics, report + "/metrics.json");
 
     // Timelines: the first evaluated flight of each condition, then more in order.
+    // Their IMU: the first six channels of a window model, the paper columns p,
+    // q, r and linear_acceleration_x/y/z of a row model.
+    std::array<int, 6> imu_index{0, 1, 2, 3, 4, 5};
+    if (spec.rows) {
+      const char* names[6] = {"p", "q", "r", "linear_acceleration_x", "linear_acceleration_y", "linear_acceleration_z"};
+      for (int k = 0; k < 6; ++k) {
+        imu_index[k] = static_cast<int>(std::find(m.channel_names.begin(), m.channel_names.end(), names[k]) -
+                                        m.channel_names.begin());
+      }
+    }
     std::vector<evaluate::Timeline> lines;
     std::set<int> conditions_drawn;
     for (int pass = 0; pass < 2 && static_cast<int>(lines.size()) < timelines; ++pass) {
@@ -165,16 +175,6 @@ int main(int argc, char** argv) {
                   (f.label ? ", severity " + std::to_string(f.severity).substr(0, 4) : "") + (f.crashed ? ", crashed" : "");
         t.onset_s = f.label == 0 ? evaluate::kUndefined : f.onset_s;
         const int ch = rec.channels;
-        // The IMU's six channels: the first six of a window model, the paper
-        // columns p, q, r and linear_acceleration_x/y/z of a row model.
-        std::array<int, 6> imu_index{0, 1, 2, 3, 4, 5};
-        if (spec.rows) {
-          const char* names[6] = {"p", "q", "r", "linear_acceleration_x", "linear_acceleration_y", "linear_acceleration_z"};
-          for (int k = 0; k < 6; ++k) {
-            imu_index[k] = static_cast<int>(std::find(m.channel_names.begin(), m.channel_names.end(), names[k]) -
-                                            m.channel_names.begin());
-          }
-        }
         for (std::size_t s = 0; s < f.truth.size(); ++s) {
           t.t_s.push_back(static_cast<double>(f.stamp_ns[s]) * 1e-9);
           std::array<float, 6> v{};

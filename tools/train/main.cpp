@@ -113,9 +113,7 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("train", common.log_level);
     auto& stop = util::install_stop_signals();
-    const std::string preset_path = preset == "paper" || preset == "paper_rows" || preset == "default"
-                                        ? util::resolve_shipped("config/models/" + preset + ".yaml")
-                                        : std::filesystem::absolute(preset).string();
+    const std::string preset_path = util::resolve_preset("config/models", preset, {"paper", "paper_rows", "default"});
     train::TrainConfig cfg = train::load_train_config(preset_path);
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;

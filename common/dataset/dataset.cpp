@@ -67,6 +67,58 @@ Recording load_flights(const std::string& path) {
   return r;
 }
 
+std::vector<std::string> channel_names(const WindowSpec& spec) {
+  std::vector<std::string> n{"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
+  if (spec.vibration_products) {
+    n.insert(n.end(), {"d_gyro_z*d_accel_x", "d_gyro_z*d_accel_y", "d_gyro_x*d_accel_z", "d_gyro_y*d_accel_z"});
+  }
+  if (spec.motor_commands) n.insert(n.end(), {"u1", "u2", "u3", "u4"});
+  return n;
+}
+
+void set_channels_from_names(WindowSpec& spec, const std::vector<std::string>& names, const std::string& what) {
+  for (const bool products : {false, true}) {
+    for (const bool motors : {false, true}) {
+      WindowSpec s = spec;
+      s.vibration_products = products;
+      s.motor_commands = motors;
+      if (channel_names(s) == names) {
+        spec = s;
+        return;
+      }
+    }
+  }
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw std::runtime_error(what + ": input channels [" + list +
+                           "] are not the IMU's six, optionally followed by the vibration products and u1..u4");
+}
+
+namespace {
+
+// Inserts the vibration products after each sample's six IMU channels.
+void add_vibration_products(Flight& f, int channels_before) {
+  const std::size_t n = f.truth.size();
+  const int c = channels_before, out_c = channels_before + 4;
+  std::vector<float> out(n * static_cast<std::size_t>(out_c));
+  for (std::size_t s = 0; s < n; ++s) {
+    const float* x = &f.samples[s * c];
+    const float* prev = s > 0 ? &f.samples[(s - 1) * c] : x;
+    float* y = &out[s * out_c];
+    std::copy(x, x + 6, y);
+    const float dgx = x[0] - prev[0], dgy = x[1] - prev[1], dgz = x[2] - prev[2];
+    const float dax = x[3] - prev[3], day = x[4] - prev[4], daz = x[5] - prev[5];
+    y[6] = dgz * dax;
+    y[7] = dgz * day;
+    y[8] = dgx * daz;
+    y[9] = dgy * daz;
+    std::copy(x + 6, x + c, y + 10);
+  }
+  f.samples = std::move(out);
+}
+
+}  // namespace
+
 Recording load(const std::string& path, const WindowSpec& spec) {
   auto db = recording::open_recording(path);
   // A memory map and a larger page cache: the IMU-label join reads the whole file.
@@ -128,7 +180,9 @@ Recording load(const std::string& path, const WindowSpec& spec) {
     f->truth.push_back(static_cast<std::uint8_t>(label_of(rotor, static_cast<int>(*c))));
   }
   for (auto& [id, fl] : flights) {
-    if (!fl.truth.empty()) r.flights.push_back(std::move(fl));
+    if (fl.truth.empty()) continue;
+    if (spec.vibration_products) add_vibration_products(fl, spec.motor_commands ? 10 : 6);
+    r.flights.push_back(std::move(fl));
   }
   if (r.flights.empty()) throw std::runtime_error(path + ": no IMU samples");
   return r;
@@ -197,17 +251,24 @@ Normalisation normalisation(const Recording& r) {
 namespace {
 
 // Calls item(f, s) for each sample s of the `which` flights that ends an item:
-// from sample `first` on, every stride samples (hover_stride for nominal ones),
+// from sample `first` on, every stride samples (hover_stride for nominal ones,
+// and onset_stride in the onset_span samples from the onset on),
 // after recording the item's label, flight and stamp in w.
 template <class Item>
 void select(const Recording& r, Split which, const WindowSpec& spec, long first, Windows& w, Item item) {
   for (const Flight& f : r.flights) {
     if (f.split != which) continue;
     const auto n = static_cast<long>(f.truth.size());
+    long onset = n;
+    if (spec.onset_stride > 0) {
+      onset = static_cast<long>(std::find_if(f.truth.begin(), f.truth.end(), [](std::uint8_t t) { return t != 0; }) -
+                                f.truth.begin());
+    }
     long next_hover = first, next = first;
     for (long s = first; s < n; ++s) {
       const bool hover = f.truth[s] == 0;
-      if (s < (hover ? next_hover : next)) continue;
+      const bool dense = s >= onset && s < onset + spec.onset_span && (s - onset) % spec.onset_stride == 0;
+      if (!dense && s < (hover ? next_hover : next)) continue;
       next = s + spec.stride;
       next_hover = s + spec.hover_stride;
       w.y.push_back(f.truth[s]);

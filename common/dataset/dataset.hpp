@@ -5,7 +5,11 @@
 // four motor commands held at each sample), labelled with sample s's ground
 // truth: the model sees only the past, as it will live. Windows start every
 // `stride` samples; with `hover_stride` > stride the nominal windows are
-// thinned (they are most of any recording).
+// thinned (they are most of any recording). With onset_stride > 0, the
+// onset_span samples from a flight's fault onset on (its first sample whose
+// truth is not hover) end windows every onset_stride samples as well: what a
+// fault does in its first few hundred milliseconds decides detection latency,
+// and a stride of tens of samples leaves one or two such windows per flight.
 //
 // Splits are by flight, never by window: the flights of each flight label are
 // shuffled with the seed and dealt into train, validation and test in the given
@@ -28,13 +32,32 @@ struct WindowSpec {
   int window = 64;            // samples per window
   int stride = 8;             // samples between window ends
   int hover_stride = 8;       // ... for windows labelled hover
+  int onset_stride = 0;       // > 0: also every onset_stride samples ...
+  int onset_span = 0;         // ... in the onset_span samples from the fault's onset on
+  // Add the vibration products (after the IMU channels, before any motor
+  // commands): per sample, with d(x) = x(s) - x(s-1) (0 at a flight's first
+  // sample), d(gyro_z)*d(accel_x), d(gyro_z)*d(accel_y), d(gyro_x)*d(accel_z),
+  // d(gyro_y)*d(accel_z). A force rotating with a propeller at r on the
+  // airframe turns it about z with r x F, so over a window the means of the
+  // first two carry the sign pattern of r (which rotor vibrates); a thrust
+  // ripple at r does the same through roll and pitch with the last two. The
+  // difference is a high-pass that keeps the propeller lines and drops the
+  // manoeuvres; it shifts both factors' phase alike, so the signs survive.
+  bool vibration_products = false;
   bool motor_commands = false;  // add u1..u4 as channels
   // Row-level mode (the paper's set-up): one item per IMU row of the paper's
   // export columns, its features laid along the convolution axis (1 x F);
   // `window` is then unused. Recording::channels is F.
   bool rows = false;
-  int channels() const { return motor_commands ? 10 : 6; }
+  int channels() const { return 6 + (vibration_products ? 4 : 0) + (motor_commands ? 4 : 0); }
 };
+
+// The channel names of a window spec, in order (gyro_x .. accel_z, then
+// d_gyro_z*d_accel_x .., then u1 .. u4); the model file stores them.
+std::vector<std::string> channel_names(const WindowSpec& spec);
+// The window spec's channel options read back from such names; throws
+// std::runtime_error (naming `what`) if they are not a list channel_names() makes.
+void set_channels_from_names(WindowSpec& spec, const std::vector<std::string>& names, const std::string& what);
 
 struct SplitSpec {
   double train = 0.7, validation = 0.15;  // the rest is test

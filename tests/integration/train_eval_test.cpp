@@ -4,10 +4,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include "model/model_file.hpp"
 #include "process.hpp"
@@ -172,6 +174,59 @@ TEST(TrainEval, RowLevelModeLearnsFromThePapersExportColumns) {
   EXPECT_EQ(j["windows"], 6 * 500);
 }
 
+// The vibration products as extra channels and denser windows after the onset:
+// the model file names its ten channels, rotorguard-eval computes the same ones
+// from those names, and the validation flights' predictions come out as CSV.
+TEST(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  std::string text = kPreset;
+  const std::string from = "input: {window: 16, stride: 8, hover_stride: 8}";
+  text.replace(text.find(from), from.size(),
+               "input: {window: 16, stride: 8, hover_stride: 8, onset_stride: 2, onset_span: 40, vibration_products: true}");
+  const std::string preset = dir.file("vp.yaml", text);
+  const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("v.rgm"),
+                             "--no-progress"},
+                            dir.path("train.log"));
+  ASSERT_EQ(train.status.code, 0) << train.log;
+  const model::ModelFile m = model::load(dir.path("v.rgm"));
+  ASSERT_EQ(m.channels, 10);
+  EXPECT_EQ(m.channel_names[6], "d_gyro_z*d_accel_x");
+  EXPECT_EQ(m.channel_names[9], "d_gyro_y*d_accel_z");
+  EXPECT_EQ(m.training["input"]["onset_stride"], 2);
+  // 18 train flights (60% of each label's 10). A nominal one ends windows at
+  // samples 15, 23, .., 1999: 249. A fault one at 15, .., 999 (124), every 2nd
+  // sample in the 40 from the onset (1000, .., 1038: 20), then 1046, .., 1998 (120).
+  EXPECT_NE(train.log.find(" 4662 train and "), std::string::npos) << train.log;  // 6 x 249 + 12 x 264
+
+  const ToolRun eval = run({bin("rotorguard-eval"), "--model", dir.path("v.rgm"), "--data", rec, "--report",
+                            dir.path("report"), "--stride", "4", "--flights", "validation", "--predictions",
+                            dir.path("p.csv")},
+                           dir.path("eval.log"));
+  ASSERT_EQ(eval.status.code, 0) << eval.log;
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["flights"], 6);  // 20% of each label's 10 flights
+  EXPECT_GT(j["accuracy_21"].get<double>(), 0.9) << eval.log;
+  std::ifstream csv(dir.path("p.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("flight,stamp_ns,truth,predicted,margin,p_hover,p_rotor 1 stabilize,", 0), 0u) << header;
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 4 + 21);
+  std::set<std::string> flights;
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    flights.insert(line.substr(0, line.find(',')));
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 4 + 21) << line;
+  }
+  EXPECT_EQ(rows, j["windows"].get<std::size_t>());
+  std::set<std::string> validation;
+  for (const auto& id : m.training["flights"]["validation"]) validation.insert(std::to_string(id.get<int>()));
+  EXPECT_EQ(flights, validation);
+}
+
 TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
@@ -195,6 +250,14 @@ TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {
   EXPECT_EQ(p.status.code, 1);
   EXPECT_NE(p.log.find(dir.path("bad.yaml") + ":2: network[0].kernel: a conv1d layer needs kernel"), std::string::npos)
       << p.log;
+  const ToolRun o = run({bin("rotorguard-train"), "--data", rec, "--preset",
+                         dir.file("onset.yaml", "name: x\ninput: {window: 16, onset_stride: 4}\nnetwork:\n  - {kind: dense}\n"),
+                         "--out", dir.path("x.rgm")},
+                        dir.path("train-onset.log"));
+  EXPECT_EQ(o.status.code, 1);
+  EXPECT_NE(o.log.find(dir.path("onset.yaml") + ":2: input.onset_stride: onset_stride and onset_span go together"),
+            std::string::npos)
+      << o.log;
 }
 
 }  // namespace

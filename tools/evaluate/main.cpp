@@ -24,11 +24,14 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::trunc);
-    f << "flight,stamp_ns,truth,predicted,margin,p_hover\n";
+    f << "flight,stamp_ns,truth,predicted,margin";
+    for (int l = 0; l < dataset::kLabels; ++l) f << ",p_" << dataset::label_name(l);
+    f << '\n';
     for (const auto& p : preds) {
       f << p.flight << ',' << p.stamp_ns << ",\"" << dataset::label_name(p.truth) << "\",\""
-        << dataset::label_name(evaluate::predicted_label(p.probabilities)) << "\"," << evaluate::margin(p.probabilities)
-        << ',' << p.probabilities[0] << '\n';
+        << dataset::label_name(evaluate::predicted_label(p.probabilities)) << "\"," << evaluate::margin(p.probabilities);
+      for (float v : p.probabilities) f << ',' << v;
+      f << '\n';
     }
     if (!f.flush()) throw std::runtime_error(path + ": cannot write");
   }
@@ -54,8 +57,9 @@ int main(int argc, char** argv) {
   app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
   app.add_option("--report", report, "Directory for metrics.json and index.html")->required();
   app.add_option("--flights", split,
-                 "auto (the model's test flights on its own recording, else all), test, or all")
-      ->check(CLI::IsMember({"auto", "test", "all"}))->capture_default_str();
+                 "auto (the model's test flights on its own recording, else all), test, validation (the flights "
+                 "that chose its epoch and decision rule), or all")
+      ->check(CLI::IsMember({"auto", "test", "validation", "all"}))->capture_default_str();
   app.add_option("--stride", stride, "Samples between evaluated windows")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--hold-ms", hold_ms, "A detection counts when it holds this long (and an alarm likewise)")
       ->check(CLI::Range(0.0, 1e6))->capture_default_str();
@@ -64,7 +68,7 @@ int main(int argc, char** argv) {
   std::string predictions_csv;
   app.add_option("--predictions", predictions_csv,
                  "Also write every window's prediction as CSV: flight, stamp_ns, truth, predicted (label names), "
-                 "margin, p_hover");
+                 "margin, then p_<label> for each of the 21 labels");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
@@ -80,24 +84,25 @@ int main(int argc, char** argv) {
     spec.stride = stride;
     spec.hover_stride = stride;
     spec.rows = m.input_kind == model::kPaperRows;
-    spec.motor_commands = !spec.rows && m.channels == 10;
     if (spec.rows && m.channel_names != exporter::paper_features()) {
       throw std::runtime_error(model_path + ": a row model on other columns than the paper schema's features");
     }
+    if (!spec.rows) dataset::set_channels_from_names(spec, m.channel_names, model_path);
     dataset::Recording rec = spec.rows ? exporter::load_paper_rows(data) : dataset::load(data, spec);
     if (std::abs(rec.imu_rate_hz - m.imu_rate_hz) > 1e-6) {
       throw std::runtime_error(data + ": IMU at " + std::to_string(rec.imu_rate_hz) + " Hz, the model was trained at " +
                                std::to_string(m.imu_rate_hz) + " Hz");
     }
     const bool own = m.training.value("data_fingerprint", "") == dataset::fingerprint(rec);
-    if (split == "test" && !own) {
+    if ((split == "test" || split == "validation") && !own) {
       throw std::runtime_error(data + ": not the recording " + model_path + " was trained on (data fingerprint " +
-                               m.training.value("data_fingerprint", "?") + "): its test flights are unknown here");
+                               m.training.value("data_fingerprint", "?") + "): its " + split + " flights are unknown here");
     }
-    const bool test_only = split == "test" || (split == "auto" && own);
+    const std::string own_split = split == "validation" ? "validation" : "test";
+    const bool test_only = split == "test" || split == "validation" || (split == "auto" && own);
     std::set<std::uint32_t> chosen;
     if (test_only) {
-      for (const auto& id : m.training.at("flights").at("test")) chosen.insert(id.get<std::uint32_t>());
+      for (const auto& id : m.training.at("flights").at(own_split)) chosen.insert(id.get<std::uint32_t>());
     }
     for (auto& f : rec.flights) {
       f.split = !test_only || chosen.count(f.id) ? dataset::Split::kTest : dataset::Split::kTrain;
@@ -194,7 +199,7 @@ int main(int argc, char** argv) {
     evaluate::ReportInfo info;
     info.model = m.training.value("preset", std::string("model")) + " (" + model_path + ")";
     info.data = data;
-    info.split = test_only ? "the model's held-out test flights (" + std::to_string(flights.size()) + ")"
+    info.split = test_only ? "the model's held-out " + own_split + " flights (" + std::to_string(flights.size()) + ")"
                            : "every flight (" + std::to_string(flights.size()) + ")";
     info.command_line = command;
     evaluate::write_report(metrics, lines, info, report);

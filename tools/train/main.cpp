@@ -23,9 +23,6 @@ using namespace rotorguard;
 
 namespace {
 
-const char* const kChannelNames[10] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y",
-                                       "accel_z", "u1",     "u2",     "u3",      "u4"};
-
 cnn::Dataset to_cnn(const dataset::Windows& w, int classes) {
   cnn::Dataset d;
   d.channels = w.channels;
@@ -189,7 +186,7 @@ int main(int argc, char** argv) {
       m.window = 1;
     } else {
       m.channels = train_d.channels;
-      m.channel_names.assign(kChannelNames, kChannelNames + m.channels);
+      m.channel_names = dataset::channel_names(cfg.input);
       m.window = train_d.window;
     }
     m.imu_rate_hz = rec.imu_rate_hz;
@@ -207,7 +204,8 @@ int main(int argc, char** argv) {
                   {"preset_file", preset_path},
                   {"data", std::filesystem::absolute(data).string()},
                   {"data_fingerprint", dataset::fingerprint(rec)},
-                  {"input", {{"stride", cfg.input.stride}, {"hover_stride", cfg.input.hover_stride}}},
+                  {"input", {{"stride", cfg.input.stride}, {"hover_stride", cfg.input.hover_stride},
+                             {"onset_stride", cfg.input.onset_stride}, {"onset_span", cfg.input.onset_span}}},
                   {"split", {{"train", cfg.split.train}, {"validation", cfg.split.validation}, {"seed", cfg.split.seed}}},
                   {"flights", splits},
                   {"seed", cfg.trainer.seed},

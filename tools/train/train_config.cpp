@@ -21,6 +21,15 @@ Schema train_schema() {
                      .optional("stride", Schema::Integer(1, 100000, "samples between windows"), YAML::Node(8))
                      .optional("hover_stride", Schema::Integer(1, 100000, "samples between nominal windows"),
                                YAML::Node(8))
+                     .optional("onset_stride", Schema::Integer(0, 100000, "samples between windows just after a "
+                                                                       "fault's onset (0: no denser windows there)"),
+                               YAML::Node(0))
+                     .optional("onset_span", Schema::Integer(0, 1000000, "samples from the onset that onset_stride covers"),
+                               YAML::Node(0))
+                     .optional("vibration_products",
+                               Schema::Bool("add d(gyro_z)*d(accel_x), d(gyro_z)*d(accel_y), d(gyro_x)*d(accel_z), "
+                                            "d(gyro_y)*d(accel_z) as channels (common/dataset/dataset.hpp)"),
+                               YAML::Node(false))
                      .optional("motor_commands", Schema::Bool("add u1..u4 as channels"), YAML::Node(false))
                      .optional("rows", Schema::Bool("row-level mode: one row of the paper's export columns per item, "
                                                     "its features along the convolution axis (window unused)"),
@@ -63,8 +72,17 @@ TrainConfig load_train_config(const std::string& path) {
   c.input.window = r["input"]["window"].as<int>();
   c.input.stride = r["input"]["stride"].as<int>();
   c.input.hover_stride = r["input"]["hover_stride"].as<int>();
+  c.input.onset_stride = r["input"]["onset_stride"].as<int>();
+  c.input.onset_span = r["input"]["onset_span"].as<int>();
+  if ((c.input.onset_stride > 0) != (c.input.onset_span > 0)) {
+    throw doc.error_at(r["input"], "input.onset_stride", "onset_stride and onset_span go together: set both or neither");
+  }
   c.input.motor_commands = r["input"]["motor_commands"].as<bool>();
+  c.input.vibration_products = r["input"]["vibration_products"].as<bool>();
   c.input.rows = r["input"]["rows"].as<bool>();
+  if (c.input.rows && c.input.vibration_products) {
+    throw doc.error_at(r["input"], "input.rows", "row-level mode reads the paper's columns: rows and vibration_products exclude each other");
+  }
   if (c.input.rows && c.input.motor_commands) {
     throw doc.error_at(r["input"], "input.rows", "the paper's rows have no motor commands: rows and motor_commands exclude each other");
   }

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -17,7 +19,9 @@ namespace {
 // Flights 1..n: flight f has `samples` IMU samples; sample s has gyro_x = f * 1000 + s
 // (so a window's content says exactly which samples it holds) and the label of
 // flight f (`labels[f-1]`, from sample `onset` on; hover before).
-std::string make_recording(const std::vector<int>& labels, int samples, int onset) {
+// `imu`, if given, sets flight f's sample s instead: gyro x y z, specific force x y z.
+using ImuOf = std::function<std::array<double, 6>(std::uint32_t f, int s)>;
+std::string make_recording(const std::vector<int>& labels, int samples, int onset, const ImuOf& imu = nullptr) {
   const auto path = (std::filesystem::temp_directory_path() /
                      ("rotorguard_dataset_" + std::to_string(::getpid()) + ".sqlite")).string();
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(path + s);
@@ -45,6 +49,11 @@ std::string make_recording(const std::vector<int>& labels, int samples, int onse
       x.stamp_ns(static_cast<std::uint64_t>(s + 1) * 2000000);
       x.gyro({1000.0 * id + s, 1.0, -1.0});
       x.specific_force({0.5 * s, 0.0, -9.81});
+      if (imu) {
+        const std::array<double, 6> v = imu(id, s);
+        x.gyro({v[0], v[1], v[2]});
+        x.specific_force({v[3], v[4], v[5]});
+      }
       b.imu().push_back(x);
       rg::GroundTruth t;
       t.vehicle_id(id);
@@ -112,6 +121,113 @@ TEST(Dataset, HoverWindowsCanBeThinned) {
   EXPECT_EQ(hover, 3u);   // ends 15, 27, 39
   EXPECT_EQ(fault, 15u);  // ends 43 (first due after 39 + 4), ..., 99
   std::filesystem::remove(path);
+}
+
+TEST(Dataset, WindowsAreDenserJustAfterTheOnset) {
+  const std::string path = make_recording({5}, 100, 40);  // onset at sample 40
+  ds::WindowSpec spec;
+  spec.window = 16;
+  spec.stride = 20;
+  spec.hover_stride = 20;
+  spec.onset_stride = 2;
+  spec.onset_span = 10;
+  ds::Recording r = ds::load(path, spec);
+  ds::Normalisation identity{std::vector<float>(6, 0.0f), std::vector<float>(6, 1.0f)};
+  const ds::Windows w = ds::windows(r, ds::Split::kTrain, spec, identity);
+  std::vector<long> ends;
+  for (std::size_t i = 0; i < w.size(); ++i) ends.push_back(static_cast<long>(w.x[i * 6 * 16 + 15]) - 1000);
+  // Every 20 (15, 35), every 2 in [40, 50), then 20 after the last one (48).
+  EXPECT_EQ(ends, (std::vector<long>{15, 35, 40, 42, 44, 46, 48, 68, 88}));
+  for (std::size_t i = 0; i < w.size(); ++i) EXPECT_EQ(w.y[i], ends[i] >= 40 ? 5 : 0);
+  // A nominal flight has no onset: its windows keep the hover stride.
+  const std::string nominal = make_recording({0}, 100, 40);
+  ds::Recording rn = ds::load(nominal, spec);
+  EXPECT_EQ(ds::windows(rn, ds::Split::kTrain, spec, identity).size(), 5u);  // 15, 35, 55, 75, 95
+  std::filesystem::remove(path);
+}
+
+TEST(Dataset, VibrationProductsMultiplyFirstDifferences) {
+  // gyro = (2s, 3s, s^2), specific force = (s, -s, s^2 / 2): d(gyro_z) = 2s - 1,
+  // d(accel_x) = 1, d(accel_y) = -1, d(gyro_x) = 2, d(gyro_y) = 3, d(accel_z) = s - 1/2.
+  const std::string path = make_recording({0}, 20, 40, [](std::uint32_t, int s) {
+    const double t = s;
+    return std::array<double, 6>{2 * t, 3 * t, t * t, t, -t, t * t / 2};
+  });
+  ds::WindowSpec spec;
+  spec.window = 4;
+  spec.vibration_products = true;
+  ds::Recording r = ds::load(path, spec);
+  ASSERT_EQ(r.channels, 10);
+  const ds::Flight& f = r.flights[0];
+  ASSERT_EQ(f.samples.size(), 20u * 10u);
+  for (int k = 6; k < 10; ++k) EXPECT_EQ(f.samples[k], 0.0f) << "first sample, channel " << k;
+  for (std::size_t s = 1; s < 20; ++s) {
+    const float* x = &f.samples[s * 10];
+    const float d = 2.0f * s - 1;
+    EXPECT_FLOAT_EQ(x[2], static_cast<float>(s * s));  // the IMU channels stay in front
+    EXPECT_FLOAT_EQ(x[3], static_cast<float>(s));
+    EXPECT_FLOAT_EQ(x[6], d) << s;           // d(gyro_z) * d(accel_x)
+    EXPECT_FLOAT_EQ(x[7], -d) << s;          // d(gyro_z) * d(accel_y)
+    EXPECT_FLOAT_EQ(x[8], 2 * d / 2) << s;   // d(gyro_x) * d(accel_z)
+    EXPECT_FLOAT_EQ(x[9], 3 * d / 2) << s;   // d(gyro_y) * d(accel_z)
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Dataset, VibrationProductsOfARotatingForceTellTheRotorsApart) {
+  // A force of constant magnitude turning about z at 150 Hz, applied at rotor
+  // 1's position (front right, +x +y) in flight 1 and rotor 2's (back left) in
+  // flight 2: the yaw rate it drives follows r x F. Over the flight, the mean
+  // of each z product has the opposite sign in the two.
+  const double w0 = 2 * M_PI * 150;
+  const std::string path = make_recording({0, 0}, 512, 600, [&](std::uint32_t f, int s) {
+    const double r = f == 1 ? 1.0 : -1.0, th = w0 * s / 500.0;
+    // tau_z = rx Fy - ry Fx with F = (cos, sin); the rate is its integral over time.
+    return std::array<double, 6>{0.0, 0.0, (-r * std::cos(th) - r * std::sin(th)) / w0, std::cos(th), std::sin(th), -9.81};
+  });
+  ds::WindowSpec spec;
+  spec.window = 4;
+  spec.vibration_products = true;
+  const ds::Recording r = ds::load(path, spec);
+  ASSERT_EQ(r.flights.size(), 2u);
+  std::array<std::array<double, 2>, 2> mean{};
+  for (int k = 0; k < 2; ++k) {
+    const ds::Flight& f = r.flights[k];
+    for (std::size_t s = 0; s < f.truth.size(); ++s) {
+      for (int p = 0; p < 2; ++p) mean[k][p] += f.samples[s * 10 + 6 + p] / f.truth.size();
+    }
+  }
+  for (int p = 0; p < 2; ++p) {
+    EXPECT_GT(std::abs(mean[0][p]), 1e-6) << p;
+    EXPECT_LT(mean[0][p] * mean[1][p], 0) << "product " << p << ": " << mean[0][p] << " and " << mean[1][p];
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Dataset, ChannelNamesRoundTripAndStrangersAreRefused) {
+  for (const bool products : {false, true}) {
+    for (const bool motors : {false, true}) {
+      ds::WindowSpec spec;
+      spec.vibration_products = products;
+      spec.motor_commands = motors;
+      const auto names = ds::channel_names(spec);
+      EXPECT_EQ(static_cast<int>(names.size()), spec.channels());
+      ds::WindowSpec back;
+      back.vibration_products = !products;
+      back.motor_commands = !motors;
+      ds::set_channels_from_names(back, names, "m.rgm");
+      EXPECT_EQ(back.vibration_products, products);
+      EXPECT_EQ(back.motor_commands, motors);
+    }
+  }
+  ds::WindowSpec spec;
+  try {
+    ds::set_channels_from_names(spec, {"gyro_x", "gyro_y", "gyro_z", "mag_x"}, "m.rgm");
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.rgm: input channels [gyro_x, gyro_y, gyro_z, mag_x]"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Dataset, SplitsByFlightWithEveryLabelInEverySplit) {

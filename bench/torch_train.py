@@ -74,6 +74,10 @@ def build(arch, channels, window, classes):
             stride = spec.get("stride", 0) or size
             layers.append((nn.MaxPool1d if kind == "max_pool1d" else nn.AvgPool1d)(size, stride))
             t = (t - size) // stride + 1
+        elif kind == "multiply":
+            half = c // 2
+            layers.append(Lambda(lambda x, h=half: x[:, :h] * x[:, h:]))
+            c = half
         elif kind == "global_avg_pool":
             layers.append(Lambda(lambda x: x.mean(dim=2)))
             flat = c

@@ -33,6 +33,7 @@ LayerSpec LayerSpec::last_step() { return plain(LayerKind::kLastStep); }
 LayerSpec LayerSpec::flatten() { return plain(LayerKind::kFlatten); }
 LayerSpec LayerSpec::tanh() { return plain(LayerKind::kTanh); }
 LayerSpec LayerSpec::relu() { return plain(LayerKind::kReLU); }
+LayerSpec LayerSpec::multiply() { return plain(LayerKind::kMultiply); }
 
 LayerSpec LayerSpec::dense(int units) {
   LayerSpec s = plain(LayerKind::kDense);
@@ -56,6 +57,7 @@ const char* to_string(LayerKind kind) noexcept {
     case LayerKind::kDense: return "dense";
     case LayerKind::kTanh: return "tanh";
     case LayerKind::kReLU: return "relu";
+    case LayerKind::kMultiply: return "multiply";
   }
   return "?";
 }

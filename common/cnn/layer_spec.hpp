@@ -20,6 +20,8 @@ enum class LayerKind {
   kDense,          // fully connected on the flattened input -> [units]
   kTanh,
   kReLU,
+  kMultiply,       // [2C][T] -> [C][T]: channel c times channel c + C; after a linear conv1d, bilinear
+                   // features of two filtered inputs (their means over time: cross-spectra)
 };
 
 struct LayerSpec {
@@ -41,6 +43,7 @@ struct LayerSpec {
   static LayerSpec dense(int units = 0);
   static LayerSpec tanh();
   static LayerSpec relu();
+  static LayerSpec multiply();
 
   bool operator==(const LayerSpec& other) const noexcept;
   bool operator!=(const LayerSpec& other) const noexcept { return !(*this == other); }

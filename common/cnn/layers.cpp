@@ -324,6 +324,39 @@ class Elementwise final : public Layer<S> {
   LayerKind kind_;
 };
 
+// Channel c of the first half times channel c of the second: y[c][t] = x[c][t] x[C + c][t].
+template <typename S>
+class Multiply final : public Layer<S> {
+ public:
+  explicit Multiply(Shape in) : Layer<S>(in, {in.channels / 2, in.length}) {}
+
+  void forward(const S* params, const S* in, S* out, int n, S* scratch) const noexcept override {
+    const int half = this->out_shape().size();
+    for (int s = 0; s < n; ++s) {
+      const S* a = in + std::size_t(s) * this->in_stride();
+      const S* b = a + half;
+      S* y = out + std::size_t(s) * this->out_stride();
+      for (int i = 0; i < half; ++i) y[i] = a[i] * b[i];
+    }
+  }
+
+  void backward(const BackwardArgs<S>& a) const noexcept override {
+    if (a.grad_in == nullptr) return;
+    const int half = this->out_shape().size();
+    for (int s = 0; s < a.n; ++s) {
+      const S* xa = a.in + std::size_t(s) * this->in_stride();
+      const S* xb = xa + half;
+      const S* gy = a.grad_out + std::size_t(s) * this->out_stride();
+      S* ga = a.grad_in + std::size_t(s) * this->in_stride();
+      S* gb = ga + half;
+      for (int i = 0; i < half; ++i) {
+        ga[i] = gy[i] * xb[i];
+        gb[i] = gy[i] * xa[i];
+      }
+    }
+  }
+};
+
 // units x inputs weights on the flattened input, then the biases. Forward is one
 // matrix-vector product per sample (so a sample's logits do not depend on its
 // batch); backward is one GEMM per batch.
@@ -400,6 +433,9 @@ std::unique_ptr<Layer<S>> make_layer(const LayerSpec& spec, Shape in, int classe
     case LayerKind::kTanh:
     case LayerKind::kReLU:
       return std::make_unique<Elementwise<S>>(in, in, spec.kind);
+    case LayerKind::kMultiply:
+      if (in.channels % 2 != 0) fail("needs an even channel count (two halves to multiply)");
+      return std::make_unique<Multiply<S>>(in);
     case LayerKind::kDense: {
       const int units = spec.units > 0 ? spec.units : classes;
       if (units < 1) fail("units must be >= 1");

@@ -56,6 +56,8 @@ cnn::NetworkSpec spec_from_json(const nlohmann::json& j) {
       spec.push_back(cnn::LayerSpec::tanh());
     } else if (kind == cnn::to_string(cnn::LayerKind::kReLU)) {
       spec.push_back(cnn::LayerSpec::relu());
+    } else if (kind == cnn::to_string(cnn::LayerKind::kMultiply)) {
+      spec.push_back(cnn::LayerSpec::multiply());
     } else {
       throw std::invalid_argument("layer " + std::to_string(i) + ": unknown kind '" + kind + "'");
     }

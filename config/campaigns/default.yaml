@@ -31,9 +31,13 @@ fault:
   # 0.1 m from the hub is already 6 N at hover speed (793 rad/s)
   blade_imbalance: [5.0, 20.0]
   dropout_mean: [0.02, 0.1]
+# The paper's gain change, on its own clock: switched at the fault's onset (the
+# default without `at`), Table 2's oscillation only ever came with a fault, and
+# a model trained so called every nominal flight on those gains faulty.
 gain_switch:
   probability: 0.15
   file: ../gains/paper_table2.yaml
+  at: [5.0, 55.0]
 wind:
   speed: [0.0, 10.0]
   direction: [0.0, 6.283185307179586]

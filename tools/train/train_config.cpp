@@ -7,7 +7,7 @@ using config::Schema;
 Schema train_schema() {
   Schema layer = Schema::Map("one layer (common/cnn/layer_spec.hpp)")
                      .required("kind", Schema::Enum({"conv1d", "max_pool1d", "avg_pool1d", "global_avg_pool",
-                                                     "last_step", "flatten", "dense", "tanh", "relu"},
+                                                     "last_step", "flatten", "dense", "tanh", "relu", "multiply"},
                                                     "layer kind"))
                      .optional("filters", Schema::Integer(1, 4096, "conv1d: output channels"))
                      .optional("kernel", Schema::Integer(1, 1024, "conv1d: taps"))
@@ -117,6 +117,8 @@ TrainConfig load_train_config(const std::string& path) {
       c.network.push_back(cnn::LayerSpec::dense(l["units"] ? l["units"].as<int>() : 0));
     } else if (kind == "tanh") {
       c.network.push_back(cnn::LayerSpec::tanh());
+    } else if (kind == "multiply") {
+      c.network.push_back(cnn::LayerSpec::multiply());
     } else {
       c.network.push_back(cnn::LayerSpec::relu());
     }

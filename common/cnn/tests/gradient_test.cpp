@@ -47,6 +47,7 @@ std::vector<GradCase> cases() {
       {"AvgPoolStride3", {L::conv1d(4, 3), L::avg_pool1d(4, 3), L::flatten(), L::dense()}},
       {"ReLUDenseHidden", {L::conv1d(5, 3), L::relu(), L::global_avg_pool(), L::dense(6), L::relu(), L::dense()}},
       {"DenseOnTheWindowTanh", {L::dense(5), L::tanh(), L::dense()}, 2, 5, 3},
+      {"MultiplyHalvesAfterALinearConv", {L::conv1d(6, 3, 2), L::multiply(), L::avg_pool1d(2), L::conv1d(4, 3), L::relu(), L::global_avg_pool(), L::dense()}},
       {"CausalStackLastStep", {L::conv1d(4, 3, 2), L::relu(), L::conv1d(4, 3, 4), L::relu(), L::last_step(), L::dense()}},
   };
 }
@@ -158,7 +159,7 @@ TEST(GradientCheckCases, CoverEveryLayerKind) {
       strided |= (l.kind == LayerKind::kMaxPool1D || l.kind == LayerKind::kAvgPool1D) && l.stride > 1 && l.stride != l.size;
     }
   }
-  EXPECT_EQ(seen.size(), 9u);
+  EXPECT_EQ(seen.size(), 10u);  // every LayerKind
   EXPECT_TRUE(centred && dilated && strided);
 }
 
@@ -199,6 +200,26 @@ TEST(LossGradient, CrossEntropyIsStableForHugeLogits) {
   float p[3];
   softmax(logits, 3, p);
   EXPECT_FLOAT_EQ(p[0] + p[1] + p[2], 1.0f);
+}
+
+TEST(Multiply, MultipliesTheTwoHalvesAndRefusesAnOddChannelCount) {
+  // Input 4 x 2 straight into multiply: out[c][t] = in[c][t] * in[c + 2][t].
+  Network net({LayerSpec::multiply(), LayerSpec::flatten(), LayerSpec::dense(2)}, 4, 2, 2, 1);
+  std::vector<float> params(net.parameter_count(), 0.0f);
+  params[0] = 1.0f;  // dense output 0 = out[0][0]
+  params[1 * 4 + 3] = 1.0f;  // dense output 1 = out[1][1]
+  net.set_flat_parameters(params);
+  const std::vector<float> x{1, 2, 3, 4, 5, 6, 7, 8};  // [c][t]: c0 = (1,2), c1 = (3,4), c2 = (5,6), c3 = (7,8)
+  const std::vector<float> logits = net.forward(x.data(), 1);
+  EXPECT_FLOAT_EQ(logits[0], 1 * 5);
+  EXPECT_FLOAT_EQ(logits[1], 4 * 8);
+  try {
+    Network odd({LayerSpec::conv1d(3, 2), LayerSpec::multiply(), LayerSpec::flatten(), LayerSpec::dense()}, 2, 8, 2, 1);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("multiply on input 3 x 8: needs an even channel count"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

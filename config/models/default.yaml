@@ -1,13 +1,25 @@
 # The default model: a causal 1D CNN on 512 ms of IMU (256 samples at 500 Hz,
-# gyro and specific force; no motor commands, which not every vehicle
-# publishes). The shipped config/models/default.rgm is this preset trained on
-# the default campaign; one command regenerates it bit for bit (same seed, two
-# threads):
+# gyro and specific force and four products derived from them; no motor
+# commands, which not every vehicle publishes). The shipped
+# config/models/default.rgm is this preset trained on the default campaign;
+# one command regenerates it bit for bit (same seed, two threads):
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite
 #   rotorguard-train --data default.sqlite --preset default --out config/models/default.rgm
 #
 # Why this network (measured on the default campaign's held-out flights; the
 # figures are in the issue-4 note and README's "The CNN"):
+#  - Vibration products (input.vibration_products): d(gyro_z)*d(accel_x),
+#    d(gyro_z)*d(accel_y), d(gyro_x)*d(accel_z), d(gyro_y)*d(accel_z). A force
+#    turning with a propeller at r yaws the airframe by r x F, so the signs of
+#    the z products over a window say which rotor it is; without them the
+#    network confused the diagonal rotors (1 and 2, 3 and 4) on half of its
+#    abrupt windows, with them on 0.1% (the same recording) to 8% (the
+#    current one). Destabilize's rotor errors went from 6% to none.
+#  - Windows every 4 samples in the 500 ms after a fault's onset (besides
+#    every 32): the first 100 ms decide detection latency, and one or two
+#    windows per flight from there were not enough to learn them. With both
+#    changes, on the same recording, the median latency of failure went from
+#    96 to 27 ms and of abrupt from 74 to 16 ms.
 #  - Full-rate front end (kernel 7, dilations 1-2-4-8: 35 samples, 70 ms): the
 #    faults that last are motor lines (each propeller's imbalance at its
 #    rotor's speed, 126 Hz in hover; a lost share of effectiveness moves one of
@@ -18,15 +30,18 @@
 #    onset) at a quarter of the cost. Against 256 ms at the full rate (dilations
 #    to 32, same cost): validation accuracy 0.899 vs 0.880.
 #  - A global average over the window, a dense layer of 64, softmax over the 21
-#    labels. 24.5k parameters (96 kB), 2.5 M multiply-adds per window.
+#    labels. 25.2k parameters (107 kB), 2.7 M multiply-adds per window.
 #  - No class weights and nominal windows as dense as faulty ones: nominal
 #    flight is most of any flight, and balanced weights bought fault recall
 #    with false alarms (hover recall 0.81 against 0.99).
 #  - Adam 0.002, batch 128; the best epoch by validation accuracy is kept.
+#  - Tried and not taken: a bilinear front end (conv1d 48 then `multiply`)
+#    trained unstably at this learning rate and validated lower (0.908 against
+#    0.912).
 name: default
 description: causal CNN, 256-sample window (full-rate front end, pooled context), 21 labels
 classes: "21"
-input: {window: 256, stride: 32, hover_stride: 32}
+input: {window: 256, stride: 32, hover_stride: 32, onset_stride: 4, onset_span: 250, vibration_products: true}
 split: {train: 0.7, validation: 0.15, seed: 1}
 network:
   - {kind: conv1d, filters: 24, kernel: 7, dilation: 1}

@@ -9,6 +9,7 @@
 
 #include <fstream>
 
+#include "dataset/dataset.hpp"
 #include "dynamics/labels.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
@@ -26,8 +27,14 @@ TEST(ShippedModel, IsTheDefaultPresetsNetworkOnTheImuChannels) {
   EXPECT_EQ(m.architecture, model::to_json(preset.network));
   EXPECT_EQ(m.input_kind, model::kImuWindow);
   EXPECT_EQ(m.window, preset.input.window);
-  EXPECT_EQ(m.channels, 6);
-  EXPECT_EQ(m.channel_names, (std::vector<std::string>{"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"}));
+  // The IMU's six channels first, then what the preset derives from them; no
+  // motor commands, which not every vehicle publishes.
+  EXPECT_FALSE(preset.input.motor_commands);
+  EXPECT_EQ(m.channel_names, dataset::channel_names(preset.input));
+  EXPECT_EQ(m.channels, static_cast<int>(m.channel_names.size()));
+  ASSERT_GE(m.channel_names.size(), 6u);
+  EXPECT_EQ(std::vector<std::string>(m.channel_names.begin(), m.channel_names.begin() + 6),
+            (std::vector<std::string>{"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"}));
   EXPECT_DOUBLE_EQ(m.imu_rate_hz, 500.0);
   EXPECT_EQ(m.class_names, labels::label_names());
   EXPECT_EQ(m.training.at("preset"), "default");
@@ -71,12 +78,12 @@ TEST(ShippedModel, DetectsFreshFaultsFlownByTheRealServices) {
   EXPECT_EQ(j["flights"], 8);
   const auto& lat = j["latency_ms"];
   SCOPED_TRACE(lat.dump());
-  // Every failure and destabilize caught, rotor and all, within 400 ms (the
-  // default model on these flights: 151 and 60 ms).
+  // Every failure and destabilize caught, rotor and all, within 200 ms (the
+  // default model on these flights: 23 and 20 ms).
   for (const char* c : {"failure", "destabilize"}) {
     EXPECT_EQ(lat[c]["n"], 2) << c;
     EXPECT_EQ(lat[c]["missed"], 0) << c;
-    EXPECT_LE(lat[c]["median"].get<double>(), 400.0) << c;
+    EXPECT_LE(lat[c]["median"].get<double>(), 200.0) << c;
   }
   EXPECT_EQ(j["detection_latency_ms"]["abrupt"]["missed"], 0);
   EXPECT_GE(j["accuracy_6"].get<double>(), 0.9);

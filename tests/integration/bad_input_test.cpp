@@ -101,6 +101,20 @@ TEST(BadInput, BadCommandLineIsRefused) {
   EXPECT_NE(log.find("--clock"), std::string::npos) << log;
 }
 
+TEST(BadInput, BadHoldOfAConditionIsRefusedBeforeAnyWork) {
+  TempDir dir;
+  const std::string model = source("config/models/default.rgm");
+  for (const char* bad : {"hover=100", "loss_signal=fast", "failure", "abrupt=-5"}) {
+    std::string log;
+    const ExitStatus st = run_cmd({bin("rotorguard-eval"), "--model", model, "--data", model, "--report",
+                                   dir.path("r"), "--hold-ms-for", bad},
+                                  dir, &log);
+    ASSERT_FALSE(st.timed_out);
+    EXPECT_EQ(st.code, 1) << bad;
+    EXPECT_NE(log.find(std::string("--hold-ms-for ") + bad + ": expected COND=MS"), std::string::npos) << log;
+  }
+}
+
 }  // namespace
 }  // namespace rotorguard::testing
 

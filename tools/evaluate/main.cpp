@@ -5,10 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <thread>
 
 #include "dataset/dataset.hpp"
+#include "dynamics/rotor_fault.hpp"
 #include "export/rows.hpp"
 #include "evaluate/metrics.hpp"
 #include "evaluate/report.hpp"
@@ -52,7 +54,8 @@ int main(int argc, char** argv) {
   std::string model_path, data, report;
   std::string split = "auto";
   int stride = 4, timelines = 6;
-  double hold_ms = 100;
+  std::optional<double> hold_ms;
+  std::vector<std::string> hold_for;
   app.add_option("--model", model_path, "Model file (rotorguard-train)")->required()->check(CLI::ExistingFile);
   app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
   app.add_option("--report", report, "Directory for metrics.json and index.html")->required();
@@ -61,8 +64,13 @@ int main(int argc, char** argv) {
                  "that chose its epoch and decision rule), or all")
       ->check(CLI::IsMember({"auto", "test", "validation", "all"}))->capture_default_str();
   app.add_option("--stride", stride, "Samples between evaluated windows")->check(CLI::Range(1, 100000))->capture_default_str();
-  app.add_option("--hold-ms", hold_ms, "A detection counts when it holds this long (and an alarm likewise)")
-      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  app.add_option("--hold-ms", hold_ms,
+                 "A detection counts when it holds this long (and an alarm likewise), for every condition "
+                 "(default: 100 ms, 1000 ms for stabilize and loss_signal)")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--hold-ms-for", hold_for, "COND=MS: the hold of one condition (stabilize, abrupt, destabilize, "
+                                            "loss_signal, failure), after --hold-ms; repeatable")
+      ->take_all();
   app.add_option("--timelines", timelines, "Flights drawn as timelines (one per condition first)")
       ->check(CLI::Range(0, 1000))->capture_default_str();
   std::string predictions_csv;
@@ -73,6 +81,22 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("eval", common.log_level);
+    evaluate::EvalOptions options;
+    if (hold_ms) options = evaluate::EvalOptions::uniform(*hold_ms);
+    for (const std::string& kv : hold_for) {
+      const auto eq = kv.find('=');
+      const auto c = dynamics::parse_condition(kv.substr(0, eq));
+      char* end = nullptr;
+      const std::string ms = eq == std::string::npos ? "" : kv.substr(eq + 1);
+      const double v = std::strtod(ms.c_str(), &end);
+      if (eq == std::string::npos || !c || *c == dynamics::FaultCondition::kHover || ms.empty() || *end != '\0' ||
+          !(v >= 0 && v <= 1e6)) {
+        throw std::runtime_error("--hold-ms-for " + kv +
+                                 ": expected COND=MS with COND one of stabilize, abrupt, destabilize, loss_signal, "
+                                 "failure and MS in [0, 1e6]");
+      }
+      options.hold_ms[static_cast<int>(*c) - 1] = v;
+    }
     const model::ModelFile m = model::load(model_path);
     if (m.class_names.size() != dataset::kLabels) {
       throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
@@ -147,8 +171,6 @@ int main(int argc, char** argv) {
       s.crashed = f.crashed;
       flights.push_back(s);
     }
-    evaluate::EvalOptions options;
-    options.hold_ms = hold_ms;
     const evaluate::Metrics metrics = evaluate::compute_metrics(preds, flights, options);
     std::filesystem::create_directories(report);
     evaluate::write_metrics_json(metrics, report + "/metrics.json");

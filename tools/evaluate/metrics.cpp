@@ -178,7 +178,16 @@ struct FlightWindows {
 };
 
 // Latency of a fault flight: first window at or after the onset that is correct and holds.
-void fault_latency(const FlightSummary& f, const FlightWindows& w, std::uint64_t hold_ns, Metrics& m) {
+using Holds = std::array<std::uint64_t, kFaultConditions>;
+
+std::vector<int> conditions_of(const std::vector<int>& labels, std::size_t n) {
+  std::vector<int> c(n);
+  for (std::size_t i = 0; i < n; ++i) c[i] = condition_of(labels[i]);
+  return c;
+}
+
+void fault_latency(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, Metrics& m) {
+  const std::uint64_t hold_ns = holds_ns[condition_of(f.label) - 1];
   const std::uint64_t onset_ns = to_ns(f.onset_s);
   const int condition = condition_of(f.label);
   const std::size_t n = w.stamps.size();
@@ -200,19 +209,16 @@ void fault_latency(const FlightSummary& f, const FlightWindows& w, std::uint64_t
   // Pre-onset false alarms: windows before the onset; the onset cuts the data
   // unless the flight ended (crashed) before it.
   std::vector<std::uint64_t> pre_stamps(w.stamps.begin(), w.stamps.begin() + first);
-  std::vector<bool> alarm(static_cast<std::size_t>(first));
-  for (std::size_t i = 0; i < alarm.size(); ++i) alarm[i] = w.predicted[i] != 0;
+  const std::vector<int> predicted = conditions_of(w.predicted, static_cast<std::size_t>(first));
   const bool cut = f.flown_s > f.onset_s;
   AlarmRate& pre = m.false_alarms.pre_onset;
-  pre.alarms += detail::count_alarms(pre_stamps, alarm, hold_ns, cut ? onset_ns : detail::kNoCut);
+  pre.alarms += detail::count_alarms(pre_stamps, predicted, holds_ns, cut ? onset_ns : detail::kNoCut);
   pre.hours += std::max(0.0, std::min(f.onset_s, f.flown_s)) / 3600;
   ++pre.flights;
 }
 
-void nominal_alarms(const FlightSummary& f, const FlightWindows& w, std::uint64_t hold_ns, Metrics& m) {
-  std::vector<bool> alarm(w.predicted.size());
-  for (std::size_t i = 0; i < alarm.size(); ++i) alarm[i] = w.predicted[i] != 0;
-  const std::uint64_t alarms = detail::count_alarms(w.stamps, alarm, hold_ns);
+void nominal_alarms(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, Metrics& m) {
+  const std::uint64_t alarms = detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), holds_ns);
   const double hours = std::max(0.0, f.flown_s) / 3600;
   for (AlarmRate* r : {&m.false_alarms.overall, &m.false_alarms.by_turbulence[turbulence_level(f.turbulence_w20)]}) {
     r->alarms += alarms;
@@ -323,14 +329,25 @@ std::vector<bool> holds(const std::vector<std::uint64_t>& stamps, const std::vec
   return h;
 }
 
-std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps, const std::vector<bool>& ok,
-                           std::uint64_t hold_ns, std::uint64_t cut_ns) {
-  // Within a run the start is where holding is easiest (the breaking window and the
-  // cut are furthest away), so a run holds somewhere iff it holds at its start.
-  const std::vector<bool> h = holds(stamps, ok, hold_ns, cut_ns);
+std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps, const std::vector<int>& conditions,
+                           const std::array<std::uint64_t, kFaultConditions>& hold_ns, std::uint64_t cut_ns) {
+  const std::size_t n = conditions.size();
+  std::vector<bool> fault(n);
+  for (std::size_t i = 0; i < n; ++i) fault[i] = conditions[i] != 0;
+  // "not hover" holds at i for each distinct hold (at most five passes).
+  std::map<std::uint64_t, std::vector<bool>> held;
+  for (std::uint64_t h : hold_ns) held.try_emplace(h, holds(stamps, fault, h, cut_ns));
   std::uint64_t alarms = 0;
-  for (std::size_t i = 0; i < ok.size(); ++i) {
-    if (ok[i] && (i == 0 || !ok[i - 1]) && h[i]) ++alarms;
+  bool counted = false;  // the current run has raised its alarm
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!fault[i]) {
+      counted = false;
+      continue;
+    }
+    if (!counted && held.at(hold_ns[conditions[i] - 1])[i]) {
+      ++alarms;
+      counted = true;
+    }
   }
   return alarms;
 }
@@ -339,8 +356,12 @@ std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps, const std::
 
 Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std::vector<FlightSummary>& flights,
                         const EvalOptions& options) {
-  if (!std::isfinite(options.hold_ms) || options.hold_ms < 0) {
-    throw std::invalid_argument("hold_ms must be a finite number >= 0, not " + std::to_string(options.hold_ms));
+  for (int c = 1; c <= kFaultConditions; ++c) {
+    const double h = options.hold_for(c);
+    if (!std::isfinite(h) || h < 0) {
+      throw std::invalid_argument(std::string("hold_ms of ") + condition_name(c) + " must be a finite number >= 0, not " +
+                                  std::to_string(h));
+    }
   }
   Metrics m;
   m.options = options;
@@ -387,7 +408,10 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
     if (summaries.count(windows[i].flight)) by_flight[windows[i].flight].push_back(i);
   }
 
-  const std::uint64_t hold_ns = static_cast<std::uint64_t>(std::llround(options.hold_ms * kNsPerMs));
+  Holds hold_ns{};
+  for (int c = 1; c <= kFaultConditions; ++c) {
+    hold_ns[c - 1] = static_cast<std::uint64_t>(std::llround(options.hold_for(c) * kNsPerMs));
+  }
   for (const auto& [id, f] : summaries) {
     std::vector<std::size_t>& idx = by_flight[id];
     std::stable_sort(idx.begin(), idx.end(),
@@ -423,7 +447,9 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   j["flights"] = m.flights;
   j["fault_flights"] = m.fault_flights;
   j["nominal_flights"] = m.nominal_flights;
-  j["options"] = Json{{"hold_ms", m.options.hold_ms}};
+  Json holds = Json::object();
+  for (int c = 1; c <= kFaultConditions; ++c) holds[condition_name(c)] = m.options.hold_for(c);
+  j["options"] = Json{{"hold_ms", std::move(holds)}};
 
   Json per_class = Json::object(), macro = Json::object(), auc = Json::object(), curves = Json::object();
   for (const auto& [key, cm] : {std::pair<const char*, const ClassMetrics*>{"6", &m.conditions}, {"21", &m.labels}}) {

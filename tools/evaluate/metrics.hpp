@@ -28,6 +28,11 @@
 //    time order, window i with predicate P (e.g. "predicted label is correct")
 //    holds if P is true for every window j of the flight with
 //        stamp_i <= stamp_j <= stamp_i + hold_ms      (closed interval)
+//    hold_ms is per fault condition (EvalOptions): by default 100 ms, and 1000
+//    ms for stabilize and loss_signal. Stabilize ramps in over seconds, and a
+//    single 20-100 ms drop-out of loss_signal looks like a manoeuvre's dip of
+//    one motor; a second of them does not. A live detector confirms a condition
+//    that much later than the window at which it is counted here.
 //    A flight whose data ends within hold_ms of window i therefore holds at i if
 //    every remaining window satisfies P. (For the pre-onset part of fault flights
 //    the onset is not an end of data: see false alarms.)
@@ -37,7 +42,8 @@
 //    minus the onset [ms]. Correct: the window's truth is the flight's label (the
 //    fault is active at its newest sample) and the predicted label equals it
 //    ("latency_ms": condition and rotor) or the predicted condition equals the
-//    flight's condition ("detection_latency_ms": rotor ignored). Missed: no such
+//    flight's condition ("detection_latency_ms": rotor ignored). hold_ms is the
+//    flight's condition's. Missed: no such
 //    window before the flight's data ends (also a fault flight without windows).
 //
 //  - Percentiles are nearest-rank over the detected flights: the p-th percentile
@@ -45,10 +51,12 @@
 //    The median is the nearest-rank 50th percentile, so for even n it is the lower
 //    of the two middle values; every figure reported is an observed latency.
 //
-//  - False alarm: on a nominal flight (label 0), the first window of a maximal run
-//    of non-hover predictions (any fault label; one run is one alarm however its
-//    labels change) that holds (run of non-hover windows with no hover window
-//    within hold_ms of its start, or reaching the end of the flight's data).
+//  - False alarm: on a nominal flight (label 0), a maximal run of non-hover
+//    predictions (any fault label; one run is one alarm however its labels
+//    change) in which some window i holds "not hover" for the hold_ms of the
+//    condition predicted at i (no hover window within that time after i, or the
+//    run reaches the end of the flight's data). With one hold_ms for all
+//    conditions that is the run's first window.
 //    Flight-hours = sum of flown_s of the nominal flights / 3600. Turbulence
 //    levels by the flight's W20: none (0), light (0 < W20 < 7.7 m/s = 15 kt),
 //    moderate (7.7 <= W20 < 15.4 m/s = 30 kt), severe (>= 15.4 m/s).
@@ -90,7 +98,14 @@ struct FlightSummary {
 };
 
 struct EvalOptions {
-  double hold_ms = 100;                     // see "Holds" above; >= 0
+  // See "Holds" above; each >= 0. Index 0 = stabilize (condition 1) .. 4 = failure.
+  std::array<double, kFaultConditions> hold_ms{1000, 100, 100, 1000, 100};
+  double hold_for(int condition) const noexcept { return hold_ms[condition - 1]; }
+  static EvalOptions uniform(double ms) noexcept {
+    EvalOptions o;
+    o.hold_ms.fill(ms);
+    return o;
+  }
 };
 
 // argmax (lowest index on ties) and top minus second probability.
@@ -170,7 +185,7 @@ struct Metrics {
 };
 
 // Throws std::invalid_argument on a truth label outside 0..20, a flight label
-// outside 0..20, a repeated flight in `flights`, hold_ms < 0 or not finite, or a
+// outside 0..20, a repeated flight in `flights`, a hold_ms < 0 or not finite, or a
 // fault flight without a finite onset. Windows need not be sorted: each flight's
 // are ordered by stamp (stable). Windows of flights without a summary count in
 // the window figures only.
@@ -199,9 +214,10 @@ double nearest_rank(const std::vector<double>& sorted, double p);
 // the last window is the end of the flight's data.
 std::vector<bool> holds(const std::vector<std::uint64_t>& stamps_ns, const std::vector<bool>& ok,
                         std::uint64_t hold_ns, std::uint64_t cut_ns = kNoCut);
-// Alarms: the starts of runs of ok that hold there.
-std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps_ns, const std::vector<bool>& ok,
-                           std::uint64_t hold_ns, std::uint64_t cut_ns = kNoCut);
+// Alarms per "False alarm" above: conditions[i] is window i's predicted
+// condition (0 hover, 1..5), hold_ns[c - 1] condition c's hold.
+std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps_ns, const std::vector<int>& conditions,
+                           const std::array<std::uint64_t, kFaultConditions>& hold_ns, std::uint64_t cut_ns = kNoCut);
 }  // namespace detail
 
 }  // namespace rotorguard::evaluate

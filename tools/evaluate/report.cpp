@@ -559,7 +559,12 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   latency_severity_svg(m).save((d / "latency_severity.svg").string());
   false_alarms_svg(m.false_alarms).save((d / "false_alarms.svg").string());
 
-  const std::string hold = num(m.options.hold_ms, m.options.hold_ms == std::floor(m.options.hold_ms) ? 0 : 1);
+  std::string hold;  // "stabilize 1000, abrupt 100, ... ms"
+  for (int c = 1; c <= kFaultConditions; ++c) {
+    const double v = m.options.hold_for(c);
+    hold += std::string(c > 1 ? ", " : "") + condition_name(c) + " " + num(v, v == std::floor(v) ? 0 : 1);
+  }
+  hold += " ms";
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + h(info.title) +
                      "</title>\n<style>" + kCss + "</style>\n</head>\n<body>\n";
   html += "<h1>" + h(info.title) + "</h1>\n<table class=\"info\">\n";
@@ -572,7 +577,7 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   html += "<tr><th>windows / flights</th><td>" + std::to_string(m.windows) + " windows; " + std::to_string(m.flights) +
           " flights (" + std::to_string(m.fault_flights) + " with a fault, " + std::to_string(m.nominal_flights) +
           " nominal)</td></tr>\n";
-  html += "<tr><th>hold</th><td>" + hold + " ms</td></tr>\n</table>\n";
+  html += "<tr><th>hold</th><td>" + hold + "</td></tr>\n</table>\n";
 
   html += "<div class=\"cards\">\n" + card(ratio_text(m.conditions.accuracy), "accuracy, 6 conditions") +
           card(ratio_text(m.labels.accuracy), "accuracy, 21 labels") +
@@ -591,16 +596,14 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   html += "<h2>ROC curves</h2>\n" + figure("roc_6.svg", "ROC curves, 6 conditions") +
           figure("roc_21.svg", "ROC curves, 21 labels");
   html += "<h2>Detection latency</h2>\n<p class=\"note\">Per fault flight: from the onset to the first window (at or "
-          "after the onset) whose prediction is correct and holds: every window within the next " +
-          hold +
-          " ms is correct too (or the flight's data ends first with all of them correct). Missed: no such window. "
+          "after the onset) whose prediction is correct and holds: every window within the next hold of its "
+          "condition (" + hold + ") is correct too (or the flight's data ends first with all of them correct). Missed: no such window. "
           "Median and p95 are nearest-rank (the value at rank ⌈p·n⌉ of the detected flights' latencies).</p>\n" +
           figure("latency.svg", "Latency per condition") + figure("latency_severity.svg", "Latency per severity bin") +
           latency_table(m);
-  html += "<h2>False alarms</h2>\n<p class=\"note\">Nominal flights: an alarm is the start of a run of non-hover "
-          "predictions that holds for " +
-          hold +
-          " ms. Per flight-hour flown. Pre-onset: the same on the part of fault flights before their onset.</p>\n" +
+  html += "<h2>False alarms</h2>\n<p class=\"note\">Nominal flights: an alarm is a run of non-hover predictions in "
+          "which some window is followed by non-hover ones for the hold of the condition it predicts (" + hold +
+          "). Per flight-hour flown. Pre-onset: the same on the part of fault flights before their onset.</p>\n" +
           figure("false_alarms.svg", "False alarms per flight-hour by turbulence level") +
           "<table class=\"num\">\n<tr><th>turbulence</th><th>flights</th><th>hours</th><th>alarms</th>"
           "<th>per hour</th></tr>\n";

@@ -26,9 +26,28 @@ TEST(Holds, ClosedIntervalAndDataEnd) {
   EXPECT_EQ(detail::holds(t, ok, 0), ok);
   // Cut at 55 (not the end of data): 50 + 30 >= 55 does not hold, 0 + 30 < 55 does.
   EXPECT_EQ(detail::holds(t, ok, 30, 55), (std::vector<bool>{true, false, false, false, false, false}));
-  EXPECT_EQ(detail::count_alarms(t, ok, 30), 2u);
-  EXPECT_EQ(detail::count_alarms(t, ok, 30, 55), 1u);
-  EXPECT_EQ(detail::count_alarms(t, ok, 40), 1u);
+  // The same windows predicting one condition (1) where ok, hover elsewhere.
+  std::vector<int> c(ok.size());
+  for (std::size_t i = 0; i < ok.size(); ++i) c[i] = ok[i] ? 1 : 0;
+  auto all = [](std::uint64_t h) { return std::array<std::uint64_t, kFaultConditions>{h, h, h, h, h}; };
+  EXPECT_EQ(detail::count_alarms(t, c, all(30)), 2u);
+  EXPECT_EQ(detail::count_alarms(t, c, all(30), 55), 1u);
+  EXPECT_EQ(detail::count_alarms(t, c, all(40)), 1u);
+}
+
+TEST(Holds, EachWindowHoldsForTheConditionItPredicts) {
+  const std::vector<std::uint64_t> t = {0, 10, 20, 30, 40, 50, 60, 70};
+  // Run 1: stabilize at 0-10, then abrupt at 20-30; hover at 40; run 2: stabilize 50-70 (the end).
+  const std::vector<int> c = {1, 1, 2, 2, 0, 1, 1, 1};
+  // stabilize 50, abrupt 10: the abrupt window at 20 holds "not hover" over [20, 30]: one alarm in run 1;
+  // run 2 reaches the end of the data: it holds too.
+  EXPECT_EQ(detail::count_alarms(t, c, {50, 10, 10, 10, 10}), 2u);
+  // abrupt 20 as well: [20, 40] has hover at 40, and stabilize at 0 needs [0, 50]: run 1 raises nothing.
+  EXPECT_EQ(detail::count_alarms(t, c, {50, 20, 10, 10, 10}), 1u);
+  // One run is one alarm however many of its windows hold.
+  EXPECT_EQ(detail::count_alarms(t, c, {0, 0, 0, 0, 0}), 2u);
+  // Not the end of the data (cut at 75): run 2 needs 50 + 50 < 75.
+  EXPECT_EQ(detail::count_alarms(t, c, {50, 10, 10, 10, 10}, 75), 1u);
 }
 
 // Flight 1: rotor 2 failure at 1.0 s, severity 0.8, windows 0..2000 ms.
@@ -94,7 +113,7 @@ TEST(Latency, ShortBlipIsMissed) {
     EXPECT_EQ(d.by_severity[0].missed, 1u);
   }
   // With no hold the first correct window counts: 600 - 500 ms.
-  const Metrics m0 = compute_metrics(latency_windows(), latency_flights(), EvalOptions{0});
+  const Metrics m0 = compute_metrics(latency_windows(), latency_flights(), EvalOptions::uniform(0));
   EXPECT_DOUBLE_EQ(destabilize(m0.latency).all.median_ms, 100.0);
   EXPECT_DOUBLE_EQ(failure(m0.latency).all.latencies_ms[1], 50.0);
 }
@@ -203,6 +222,22 @@ TEST(FalseAlarms, PreOnsetPartOfFaultFlights) {
   EXPECT_EQ(m.false_alarms.overall.alarms, 0u);  // nominal flights only
   // The run from 1950 continues past the onset: detected at the onset, 0 ms.
   EXPECT_DOUBLE_EQ(failure(m.latency).all.median_ms, 0.0);
+}
+
+// A rotor 4 stabilize at 1.0 s, predicted right over 1100-1590 ms, hover at
+// 1600, right again from 1610 to the end (3000 ms): the 100 ms hold detects it
+// at 1100 ms, stabilize's 1000 ms at 1610.
+TEST(Latency, TheHoldIsTheFlightsConditions) {
+  constexpr int kR4Stabilize = label_of(4, 1);
+  std::vector<WindowPrediction> w;
+  add_windows(w, 1, 0, 3000, 10, [](double t) { return t >= 1000 ? kR4Stabilize : 0; },
+              [](double t) { return t >= 1100 && (t < 1595 || t > 1605) ? kR4Stabilize : 0; });
+  const std::vector<FlightSummary> f = {fault_flight(1, kR4Stabilize, 1.0, 0.3, 3.0)};
+  EXPECT_DOUBLE_EQ(compute_metrics(w, f, EvalOptions::uniform(100)).latency[0].all.median_ms, 100.0);
+  EXPECT_DOUBLE_EQ(compute_metrics(w, f, {}).latency[0].all.median_ms, 610.0);
+  EvalOptions bad;
+  bad.hold_ms[3] = -1;
+  EXPECT_THROW(compute_metrics(w, f, bad), std::invalid_argument);
 }
 
 }  // namespace

@@ -202,7 +202,7 @@ TEST(Bins, SeverityAndTurbulence) {
 
 TEST(Inputs, RejectsBadOnes) {
   std::vector<WindowPrediction> w = {window(1, 0, 0, 0)};
-  EXPECT_THROW(compute_metrics(w, {}, EvalOptions{-1}), std::invalid_argument);
+  EXPECT_THROW(compute_metrics(w, {}, EvalOptions::uniform(-1)), std::invalid_argument);
   EXPECT_THROW(compute_metrics(w, {nominal_flight(1, 10, 0), nominal_flight(1, 10, 0)}, {}), std::invalid_argument);
   EXPECT_THROW(compute_metrics(w, {fault_flight(1, 10, kUndefined, 0.5, 10)}, {}), std::invalid_argument);
   EXPECT_THROW(compute_metrics(w, {fault_flight(1, 21, 1, 0.5, 10)}, {}), std::invalid_argument);
@@ -229,7 +229,9 @@ TEST(MetricsJson, ParsesWithEveryKey) {
   }
   EXPECT_EQ(j["windows"], w.size());
   EXPECT_EQ(j["flights"], 2);
-  EXPECT_EQ(j["options"]["hold_ms"], 100.0);
+  EXPECT_EQ(j["options"]["hold_ms"]["failure"], 100.0);
+  EXPECT_EQ(j["options"]["hold_ms"]["stabilize"], 1000.0);
+  EXPECT_EQ(j["options"]["hold_ms"]["loss signal"], 1000.0);
   EXPECT_GE(j["accuracy_6"].get<double>(), 0.0);
   EXPECT_LE(j["accuracy_21"].get<double>(), 1.0);
   EXPECT_EQ(j["labels_6"].size(), 6u);

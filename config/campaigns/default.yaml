@@ -1,4 +1,4 @@
-# The default data set: all 21 labels of DESIGN.md in balance (20 flights each),
+# The default data set: all 21 labels of DESIGN.md in balance (40 flights each),
 # from the ground up: take-off to 5-12 m, then hover or random waypoints; steady
 # wind up to 10 m/s with Dryden turbulence, half of the nominal flights in strong
 # turbulence (W20 12-20 m/s: MIL-F-8785C's moderate to severe), 1-cosine gusts on
@@ -7,7 +7,7 @@
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite
 name: default
 description: 21 labels in balance, ground take-off, wind, gusts, strong turbulence, payloads
-flights: 420
+flights: 840
 duration: 60.0
 control_rate: 250.0
 imu_rate: 500.0

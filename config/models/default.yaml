@@ -13,8 +13,8 @@
 #    turning with a propeller at r yaws the airframe by r x F, so the signs of
 #    the z products over a window say which rotor it is; without them the
 #    network confused the diagonal rotors (1 and 2, 3 and 4) on half of its
-#    abrupt windows, with them on 0.1% (the same recording) to 8% (the
-#    current one). Destabilize's rotor errors went from 6% to none.
+#    abrupt windows; with them, on 0.1%. Stabilize's rotor errors went from
+#    17% to 9%.
 #  - Windows every 4 samples in the 500 ms after a fault's onset (besides
 #    every 32): the first 100 ms decide detection latency, and one or two
 #    windows per flight from there were not enough to learn them. With both
@@ -35,6 +35,10 @@
 #    flight is most of any flight, and balanced weights bought fault recall
 #    with false alarms (hover recall 0.81 against 0.99).
 #  - Adam 0.002, batch 128; the best epoch by validation accuracy is kept.
+#  - The default campaign's 840 flights: with 420 the network overfitted
+#    (train 0.97, validation 0.91 from the third epoch on) and scored 0.948 on
+#    the 21 labels; with 840, 0.962, and false alarms fell from 6.1 to 4.1 per
+#    nominal hour.
 #  - Tried and not taken: a bilinear front end (conv1d 48 then `multiply`)
 #    trained unstably at this learning rate and validated lower (0.908 against
 #    0.912).

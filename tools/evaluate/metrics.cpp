@@ -198,7 +198,11 @@ void fault_latency(const FlightSummary& f, const FlightWindows& w, const Holds& 
     condition_ok[i] = in_fault && condition_of(w.predicted[i]) == condition;
   }
   const auto first = std::lower_bound(w.stamps.begin(), w.stamps.end(), onset_ns) - w.stamps.begin();
+  // A flight that ended before its onset never had its fault: no latency to count.
+  const bool faulted = f.flown_s > f.onset_s;
+  if (!faulted) ++m.ended_before_onset;
   for (auto [ok, table] : {std::pair{&label_ok, &m.latency}, std::pair{&condition_ok, &m.detection_latency}}) {
+    if (!faulted) continue;
     const std::vector<bool> h = detail::holds(w.stamps, *ok, hold_ns);
     std::size_t i = static_cast<std::size_t>(first);
     while (i < n && !h[i]) ++i;
@@ -446,6 +450,7 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   j["windows"] = m.windows;
   j["flights"] = m.flights;
   j["fault_flights"] = m.fault_flights;
+  j["fault_flights_ended_before_onset"] = m.ended_before_onset;
   j["nominal_flights"] = m.nominal_flights;
   Json holds = Json::object();
   for (int c = 1; c <= kFaultConditions; ++c) holds[condition_name(c)] = m.options.hold_for(c);

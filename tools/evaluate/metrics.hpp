@@ -43,8 +43,11 @@
 //    fault is active at its newest sample) and the predicted label equals it
 //    ("latency_ms": condition and rotor) or the predicted condition equals the
 //    flight's condition ("detection_latency_ms": rotor ignored). hold_ms is the
-//    flight's condition's. Missed: no such
-//    window before the flight's data ends (also a fault flight without windows).
+//    flight's condition's. Missed: no such window before the flight's data ends
+//    (also a fault flight without windows). A fault flight that ended before
+//    its onset (flown_s <= onset_s: it crashed in nominal flight) never had its
+//    fault: it is in no latency figure, only counted (ended_before_onset), and
+//    its windows count for the pre-onset false alarms.
 //
 //  - Percentiles are nearest-rank over the detected flights: the p-th percentile
 //    of n sorted values is the value at 1-based rank ceil(p/100 * n) (at least 1).
@@ -177,6 +180,7 @@ struct Metrics {
   std::size_t windows = 0;
   std::size_t flights = 0;                  // flight summaries
   std::size_t fault_flights = 0, nominal_flights = 0;
+  std::size_t ended_before_onset = 0;       // fault flights that ended before their fault's onset
   ClassMetrics conditions;                  // 6
   ClassMetrics labels;                      // 21
   LatencyTable latency;                     // correct label (condition and rotor)

@@ -575,8 +575,9 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   for (const auto& [key, value] : rows) html += "<tr><th>" + std::string(key) + "</th><td>" + h(value) + "</td></tr>\n";
   html += "<tr><th>command line</th><td><code>" + h(info.command_line) + "</code></td></tr>\n";
   html += "<tr><th>windows / flights</th><td>" + std::to_string(m.windows) + " windows; " + std::to_string(m.flights) +
-          " flights (" + std::to_string(m.fault_flights) + " with a fault, " + std::to_string(m.nominal_flights) +
-          " nominal)</td></tr>\n";
+          " flights (" + std::to_string(m.fault_flights) + " with a fault, " +
+          (m.ended_before_onset ? std::to_string(m.ended_before_onset) + " of them ended before its onset, " : "") +
+          std::to_string(m.nominal_flights) + " nominal)</td></tr>\n";
   html += "<tr><th>hold</th><td>" + hold + "</td></tr>\n</table>\n";
 
   html += "<div class=\"cards\">\n" + card(ratio_text(m.conditions.accuracy), "accuracy, 6 conditions") +

@@ -30,18 +30,30 @@ std::string error_of(const std::string& path) {
 
 }  // namespace
 
-TEST(Campaign, DefaultPresetHasEveryOneOfThe21LabelsTwentyTimes) {
+TEST(Campaign, DefaultPresetHasEveryOneOfThe21LabelsFortyTimes) {
   const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
   const auto flights = fi::draw_campaign(spec, 1);
-  ASSERT_EQ(flights.size(), 420u);
+  ASSERT_EQ(flights.size(), 840u);
   std::map<std::string, int> by_label;
   for (const auto& f : flights) ++by_label[f.label()];
   EXPECT_EQ(by_label.size(), 21u);
-  for (const auto& [label, n] : by_label) EXPECT_EQ(n, 20) << label;
+  for (const auto& [label, n] : by_label) EXPECT_EQ(n, 40) << label;
   // Nominal flights in strong turbulence are part of it.
   int strong = 0;
   for (const auto& f : flights) strong += f.condition == FaultCondition::kHover && f.wind.turbulence_w20 >= 12.0;
   EXPECT_GE(strong, 5);
+  // The gain switch keeps its own clock: on some flights Table 2's gains fly
+  // before any fault, so that a model learns them as nominal flight.
+  int before_fault = 0, switched = 0;
+  for (const auto& f : flights) {
+    if (!f.gains) continue;
+    ++switched;
+    EXPECT_GE(f.gains->at_s, 5.0);
+    EXPECT_LE(f.gains->at_s, 55.0);
+    before_fault += !f.fault || f.gains->at_s < f.fault->onset_s;
+  }
+  EXPECT_GT(switched, 0);
+  EXPECT_GE(before_fault, switched / 4) << switched << " switches";
 }
 
 TEST(Campaign, PaperPresetIsTheSixConditionsOfOneHundredFlights) {
@@ -99,7 +111,7 @@ TEST(Campaign, ScenarioHoldsEveryFaultGainSwitchAndWindChange) {
     winds += f.wind_change.has_value();
   }
   EXPECT_EQ(s.events.size(), faults);
-  EXPECT_EQ(faults, 400u);  // every flight but the 20 hover ones
+  EXPECT_EQ(faults, 800u);  // every flight but the 40 hover ones
   EXPECT_EQ(s.gains.size(), gains);
   EXPECT_EQ(s.winds.size(), winds);
   EXPECT_GT(winds, 40u);

@@ -131,7 +131,7 @@ TEST(Latency, FlightWithoutWindowsOrCorrectWindowIsMissed) {
   std::vector<WindowPrediction> w;
   add_windows(w, 5, 0, 3000, 10, [](double t) { return t >= 1000 ? kR2Failure : 0; }, [](double) { return 0; });
   const Metrics m =
-      compute_metrics(w, {fault_flight(5, kR2Failure, 1.0, 0.5, 3.0), fault_flight(6, kR2Failure, 1.0, 0.5, 0.5)}, {});
+      compute_metrics(w, {fault_flight(5, kR2Failure, 1.0, 0.5, 3.0), fault_flight(6, kR2Failure, 1.0, 0.5, 2.0)}, {});
   EXPECT_EQ(failure(m.latency).all.n, 2u);
   EXPECT_EQ(failure(m.latency).all.missed, 2u);
   EXPECT_EQ(failure(m.latency).by_severity[2].missed, 2u);
@@ -238,6 +238,22 @@ TEST(Latency, TheHoldIsTheFlightsConditions) {
   EvalOptions bad;
   bad.hold_ms[3] = -1;
   EXPECT_THROW(compute_metrics(w, f, bad), std::invalid_argument);
+}
+
+// A fault flight that crashed at 0.8 s, before its onset at 1.0 s: not missed,
+// in no latency figure, counted apart; its windows still count as pre-onset.
+TEST(Latency, AFlightThatEndedBeforeItsOnsetIsNotAMissedFault) {
+  std::vector<WindowPrediction> w = latency_windows();
+  add_windows(w, 4, 0, 800, 10, [](double) { return 0; }, [](double t) { return t >= 300 ? kR3Failure : 0; });
+  std::vector<FlightSummary> f = latency_flights();
+  f.push_back(fault_flight(4, kR3Failure, 1.0, 1.0, 0.8));
+  const Metrics with = compute_metrics(w, f, {});
+  const Metrics without = compute_metrics(latency_windows(), latency_flights(), {});
+  EXPECT_EQ(with.fault_flights, 4u);
+  EXPECT_EQ(with.ended_before_onset, 1u);
+  EXPECT_EQ(failure(with.latency).all.n, failure(without.latency).all.n);
+  EXPECT_EQ(failure(with.latency).all.missed, failure(without.latency).all.missed);
+  EXPECT_EQ(with.false_alarms.pre_onset.alarms, without.false_alarms.pre_onset.alarms + 1);
 }
 
 }  // namespace

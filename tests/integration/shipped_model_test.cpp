@@ -79,7 +79,7 @@ TEST(ShippedModel, DetectsFreshFaultsFlownByTheRealServices) {
   const auto& lat = j["latency_ms"];
   SCOPED_TRACE(lat.dump());
   // Every failure and destabilize caught, rotor and all, within 200 ms (the
-  // default model on these flights: 23 and 20 ms).
+  // default model on these flights: 13 and 12 ms).
   for (const char* c : {"failure", "destabilize"}) {
     EXPECT_EQ(lat[c]["n"], 2) << c;
     EXPECT_EQ(lat[c]["missed"], 0) << c;

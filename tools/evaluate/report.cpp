@@ -599,6 +599,7 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   html += "<h2>Detection latency</h2>\n<p class=\"note\">Per fault flight: from the onset to the first window (at or "
           "after the onset) whose prediction is correct and holds: every window within the next hold of its "
           "condition (" + hold + ") is correct too (or the flight's data ends first with all of them correct). Missed: no such window. "
+          "A fault flight that ended before its onset had no fault and is not counted. "
           "Median and p95 are nearest-rank (the value at rank ⌈p·n⌉ of the detected flights' latencies).</p>\n" +
           figure("latency.svg", "Latency per condition") + figure("latency_severity.svg", "Latency per severity bin") +
           latency_table(m);

@@ -80,8 +80,10 @@ std::vector<EpochReport> Trainer::fit(const Dataset& data, const EpochCallback& 
     std::mt19937_64 rng(options_.seed + 0x9E3779B97F4A7C15ull * std::uint64_t(epochs_done_));
     shuffle(order, rng);
     SliceTotals epoch;
-    for (std::size_t b = 0; b < order.size(); b += std::size_t(options_.batch_size))
+    for (std::size_t b = 0; b < order.size(); b += std::size_t(options_.batch_size)) {
+      if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed)) return history;
       epoch.add(train_batch(data, order.data() + b, static_cast<int>(std::min<std::size_t>(options_.batch_size, order.size() - b))));
+    }
     ++epochs_done_;
     EpochReport report;
     report.epoch = epochs_done_;

@@ -11,6 +11,7 @@
 // Dataset::weight[i] (1 when empty) x class_weights[y_i] (1 when empty).
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -42,6 +43,9 @@ struct TrainerOptions {
   int shards = 4;                    // fixed gradient slices per batch (see above)
   OptimizerOptions optimizer;
   std::vector<float> class_weights;  // loss weight per class; empty = all 1
+  // When set and true, fit() returns after the batch in progress (the cut epoch
+  // gets no report): a SIGINT stops training within one batch, not one epoch.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct EpochReport {

@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
     if (!dump.empty()) dump_windows(dump, train_d, cfg);
     cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, cfg.trainer.seed);
     spdlog::info("network '{}':\n{}", cfg.name, net.describe());
+    cfg.trainer.stop = &stop;
     cnn::Trainer trainer(net, cfg.trainer);
 
     double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
     double train_s = 0;
     const auto on_epoch = [&](const cnn::EpochReport& e) {
       train_s += e.seconds;
+      if (stop.load()) return false;  // before the validation pass
       const cnn::Evaluation v = val_d.size() > 0 ? trainer.evaluate(val_d) : cnn::Evaluation{e.loss, e.accuracy, 0};
       // The best epoch by validation accuracy: with balanced class weights the
       // weighted validation loss follows the rare classes' calibration, not

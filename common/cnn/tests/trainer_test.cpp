@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -166,4 +168,30 @@ TEST(Trainer, RejectsDataThatDoesNotFitTheNetwork) {
 }
 
 }  // namespace
+// A stop request raised by the first epoch's callback ends fit() within the
+// next epoch's first batch: no second report, and the parameters are those
+// after one epoch (the cut epoch trained no batch).
+TEST(Trainer, AStopRequestEndsFitWithinOneBatch) {
+  Dataset data = random_dataset(64, 6, 64, 21, 3);
+  Network net(test::representative_spec(), 6, 64, 21, 8);
+  std::atomic<bool> stop{false};
+  TrainerOptions options;
+  options.batch_size = 8;
+  options.epochs = 5;
+  options.stop = &stop;
+  Trainer trainer(net, options);
+  std::vector<float> after_first;
+  const auto reports = trainer.fit(data, [&](const EpochReport&) {
+    after_first = net.flat_parameters();
+    stop = true;
+    return true;  // the callback would go on; the flag alone stops it
+  });
+  EXPECT_EQ(reports.size(), 1u);
+  EXPECT_EQ(net.flat_parameters(), after_first);
+  // Set before fit(): no batch at all.
+  const std::vector<float> before = net.flat_parameters();
+  EXPECT_TRUE(trainer.fit(data).empty());
+  EXPECT_EQ(net.flat_parameters(), before);
+}
+
 }  // namespace rotorguard::cnn

@@ -70,7 +70,9 @@ TEST(Campaign, PaperPresetIsTheSixConditionsOfOneHundredFlights) {
     if (f.fault) {
       EXPECT_GE(f.fault->onset_s, 10.0);
       EXPECT_LE(f.fault->onset_s, 40.0);
-      if (f.gains) EXPECT_DOUBLE_EQ(f.gains->at_s, f.fault->onset_s);  // the paper's switch at onset
+      if (f.gains) {
+        EXPECT_DOUBLE_EQ(f.gains->at_s, f.fault->onset_s);  // the paper's switch at onset
+      }
     }
   }
   ASSERT_EQ(by_condition.size(), 6u);
@@ -94,7 +96,9 @@ TEST(Campaign, SameSeedSameFlightsOtherSeedOthers) {
     EXPECT_EQ(a[i].wind.speed, b[i].wind.speed);
     EXPECT_EQ(a[i].payload_kg, b[i].payload_kg);
     EXPECT_EQ(a[i].fault.has_value(), b[i].fault.has_value());
-    if (a[i].fault) EXPECT_EQ(a[i].fault->onset_s, b[i].fault->onset_s);
+    if (a[i].fault) {
+      EXPECT_EQ(a[i].fault->onset_s, b[i].fault->onset_s);
+    }
     same_as_other += a[i].label() == c[i].label() && a[i].wind.speed == c[i].wind.speed;
   }
   EXPECT_LT(same_as_other, 10);

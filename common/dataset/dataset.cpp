@@ -96,25 +96,16 @@ void set_channels_from_names(WindowSpec& spec, const std::vector<std::string>& n
 
 namespace {
 
-// Inserts the vibration products after each sample's six IMU channels.
-void add_vibration_products(Flight& f, int channels_before) {
-  const std::size_t n = f.truth.size();
-  const int c = channels_before, out_c = channels_before + 4;
-  std::vector<float> out(n * static_cast<std::size_t>(out_c));
-  for (std::size_t s = 0; s < n; ++s) {
-    const float* x = &f.samples[s * c];
-    const float* prev = s > 0 ? &f.samples[(s - 1) * c] : x;
-    float* y = &out[s * out_c];
-    std::copy(x, x + 6, y);
-    const float dgx = x[0] - prev[0], dgy = x[1] - prev[1], dgz = x[2] - prev[2];
-    const float dax = x[3] - prev[3], day = x[4] - prev[4], daz = x[5] - prev[5];
-    y[6] = dgz * dax;
-    y[7] = dgz * day;
-    y[8] = dgx * daz;
-    y[9] = dgy * daz;
-    std::copy(x + 6, x + c, y + 10);
-  }
-  f.samples = std::move(out);
+// Appends the vibration products of the flight's newest sample, whose six IMU
+// channels were just appended; the previous sample starts `channels` floats
+// before them (none at the first sample: the differences are 0).
+void append_vibration_products(std::vector<float>& samples, int channels) {
+  const std::size_t at = samples.size() - 6;
+  const float* x = &samples[at];
+  const float* prev = at >= static_cast<std::size_t>(channels) ? x - channels : x;
+  const float dgx = x[0] - prev[0], dgy = x[1] - prev[1], dgz = x[2] - prev[2];
+  const float dax = x[3] - prev[3], day = x[4] - prev[4], daz = x[5] - prev[5];
+  samples.insert(samples.end(), {dgz * dax, dgz * day, dgx * daz, dgy * daz});
 }
 
 }  // namespace
@@ -166,6 +157,7 @@ Recording load(const std::string& path, const WindowSpec& spec) {
     const auto stamp = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
     f->stamp_ns.push_back(stamp);
     for (int i = 0; i < 6; ++i) f->samples.push_back(static_cast<float>(q.getColumn(2 + i).getDouble()));
+    if (spec.vibration_products) append_vibration_products(f->samples, r.channels);
     if (spec.motor_commands) {
       while (cmds && next_command < cmds->size() && (*cmds)[next_command].stamp <= stamp) held = (*cmds)[next_command++].u;
       f->samples.insert(f->samples.end(), held.begin(), held.end());
@@ -180,9 +172,7 @@ Recording load(const std::string& path, const WindowSpec& spec) {
     f->truth.push_back(static_cast<std::uint8_t>(label_of(rotor, static_cast<int>(*c))));
   }
   for (auto& [id, fl] : flights) {
-    if (fl.truth.empty()) continue;
-    if (spec.vibration_products) add_vibration_products(fl, spec.motor_commands ? 10 : 6);
-    r.flights.push_back(std::move(fl));
+    if (!fl.truth.empty()) r.flights.push_back(std::move(fl));
   }
   if (r.flights.empty()) throw std::runtime_error(path + ": no IMU samples");
   return r;

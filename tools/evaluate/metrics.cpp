@@ -187,9 +187,9 @@ std::vector<int> conditions_of(const std::vector<int>& labels, std::size_t n) {
 }
 
 void fault_latency(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, Metrics& m) {
-  const std::uint64_t hold_ns = holds_ns[condition_of(f.label) - 1];
-  const std::uint64_t onset_ns = to_ns(f.onset_s);
   const int condition = condition_of(f.label);
+  const std::uint64_t hold_ns = holds_ns[condition - 1];
+  const std::uint64_t onset_ns = to_ns(f.onset_s);
   const std::size_t n = w.stamps.size();
   std::vector<bool> label_ok(n), condition_ok(n);
   for (std::size_t i = 0; i < n; ++i) {

@@ -148,6 +148,8 @@ def main():
         dt = time.perf_counter() - t0
         total += dt
         print(f"epoch {e:3d}/{epochs}  loss {loss_sum / n:.4f}  acc {right / n:.4f} | {dt:.1f} s", flush=True)
+        for g in opt.param_groups:  # rotorguard-train's lr_decay: epoch e runs at lr x decay^(e-1)
+            g["lr"] = o["learning_rate"] * o.get("lr_decay", 1.0) ** e
     print(f"pytorch_seconds_per_epoch {total / epochs:.3f}")
 
 

@@ -227,6 +227,46 @@ TEST(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation) {
   EXPECT_EQ(flights, validation);
 }
 
+// lr_decay scales the learning rate after every epoch: the first epoch runs at
+// the preset's rate, the later ones slower, so the first epoch's line is the
+// same with and without a decay and the later ones are not; the model file
+// records the schedule.
+TEST(TrainEval, LearningRateDecaysAfterEachEpoch) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  std::string text = kPreset;
+  const std::string from = "learning_rate: 0.02,";
+  text.replace(text.find(from), from.size(), "learning_rate: 0.02, lr_decay: 0.25,");
+  // "epoch   2/3  loss 0.1234  acc 0.9876 | validation ..." without its timing.
+  const auto epoch_line = [](const std::string& log, int e) {
+    const std::size_t at = log.find("epoch " + std::string(e < 10 ? "  " : " ") + std::to_string(e) + "/");
+    return at == std::string::npos ? std::string() : log.substr(at, log.find(" | ", at) - at);
+  };
+  const auto train = [&](const std::string& preset, const std::string& out) {
+    const ToolRun r = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path(out),
+                           "--epochs", "3", "--patience", "0"},
+                          dir.path(out + ".log"));
+    EXPECT_EQ(r.status.code, 0) << r.log;
+    return r.log;
+  };
+  const std::string c = train(dir.file("constant.yaml", kPreset), "c.rgm");
+  const std::string d = train(dir.file("decayed.yaml", text), "d.rgm");
+  ASSERT_FALSE(epoch_line(c, 3).empty()) << c;
+  EXPECT_EQ(epoch_line(c, 1), epoch_line(d, 1));
+  EXPECT_NE(epoch_line(c, 2), epoch_line(d, 2));
+  EXPECT_NE(epoch_line(c, 3), epoch_line(d, 3));
+  EXPECT_DOUBLE_EQ(model::load(dir.path("d.rgm")).training["optimizer"]["lr_decay"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(model::load(dir.path("c.rgm")).training["optimizer"]["lr_decay"].get<double>(), 1.0);
+
+  const ToolRun bad = run({bin("rotorguard-train"), "--data", rec, "--preset",
+                           dir.file("bad.yaml", "name: x\ntraining: {lr_decay: 1.5}\nnetwork:\n  - {kind: dense}\n"),
+                           "--out", dir.path("x.rgm")},
+                          dir.path("bad.log"));
+  EXPECT_NE(bad.status.code, 0);
+  EXPECT_NE(bad.log.find(dir.path("bad.yaml") + ":2: training.lr_decay"), std::string::npos) << bad.log;
+}
+
 TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");

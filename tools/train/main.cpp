@@ -49,9 +49,21 @@ void write_raw(const std::string& path, const void* data, std::size_t bytes) {
   if (!f.flush()) throw std::runtime_error(path + ": cannot write");
 }
 
+// The optimisation as the model file and the windows dump record it.
+nlohmann::json optimizer_json(const train::TrainConfig& cfg) {
+  const cnn::OptimizerOptions& o = cfg.trainer.optimizer;
+  return {{"kind", o.kind == cnn::OptimizerOptions::Kind::kAdam ? "adam" : "sgd"},
+          {"learning_rate", o.learning_rate},
+          {"momentum", o.momentum},
+          {"weight_decay", o.weight_decay},
+          {"lr_decay", cfg.lr_decay},
+          {"beta1", o.beta1},
+          {"beta2", o.beta2},
+          {"epsilon", o.epsilon}};
+}
+
 // The train windows for another framework: raw little-endian arrays and their shapes.
 void dump_windows(const std::string& prefix, const cnn::Dataset& d, const train::TrainConfig& cfg) {
-  const cnn::OptimizerOptions& o = cfg.trainer.optimizer;
   write_raw(prefix + ".x.f32", d.x.data(), d.x.size() * sizeof(float));
   std::vector<std::int32_t> y(d.y.begin(), d.y.end());
   write_raw(prefix + ".y.i32", y.data(), y.size() * sizeof(std::int32_t));
@@ -63,14 +75,7 @@ void dump_windows(const std::string& prefix, const cnn::Dataset& d, const train:
                             {"preset", cfg.name},
                             {"batch", cfg.trainer.batch_size},
                             {"epochs", cfg.trainer.epochs},
-                            {"optimizer",
-                             {{"kind", o.kind == cnn::OptimizerOptions::Kind::kAdam ? "adam" : "sgd"},
-                              {"learning_rate", o.learning_rate},
-                              {"momentum", o.momentum},
-                              {"weight_decay", o.weight_decay},
-                              {"beta1", o.beta1},
-                              {"beta2", o.beta2},
-                              {"epsilon", o.epsilon}}}};
+                            {"optimizer", optimizer_json(cfg)}};
   const std::string text = j.dump(1);
   write_raw(prefix + ".json", text.data(), text.size());
   spdlog::info("train windows written to {}.x.f32, {}.y.i32 and {}.json", prefix, prefix, prefix);
@@ -173,6 +178,8 @@ int main(int argc, char** argv) {
                      since_best == 0 ? " *" : "  ", e.seconds, hms(per * (cfg.trainer.epochs - e.epoch)).c_str());
       }
       if (stop.load()) return false;
+      trainer.optimizer().set_learning_rate(cfg.trainer.optimizer.learning_rate *
+                                            static_cast<float>(std::pow(cfg.lr_decay, e.epoch)));
       return cfg.patience == 0 || since_best < cfg.patience;
     };
     const auto reports = trainer.fit(train_d, on_epoch);
@@ -210,6 +217,8 @@ int main(int argc, char** argv) {
                              {"onset_stride", cfg.input.onset_stride}, {"onset_span", cfg.input.onset_span}}},
                   {"split", {{"train", cfg.split.train}, {"validation", cfg.split.validation}, {"seed", cfg.split.seed}}},
                   {"flights", splits},
+                  {"optimizer", optimizer_json(cfg)},
+                  {"batch", cfg.trainer.batch_size},
                   {"seed", cfg.trainer.seed},
                   {"threads", cfg.trainer.threads},
                   {"epochs_run", reports.size()},

@@ -44,6 +44,8 @@ Schema train_schema() {
           .optional("learning_rate", Schema::Number("", 1e-7, 10, "step size"), YAML::Node(0.001))
           .optional("momentum", Schema::Number("", 0, 0.9999, "sgd momentum"), YAML::Node(0.9))
           .optional("weight_decay", Schema::Number("", 0, 1, "L2 coefficient"), YAML::Node(0.0))
+          .optional("lr_decay", Schema::Number("", 0.01, 1, "learning rate factor after each epoch (1: constant)"),
+                    YAML::Node(1.0))
           .optional("batch", Schema::Integer(1, 100000, "windows per batch"), YAML::Node(128))
           .optional("epochs", Schema::Integer(1, 100000, "most epochs"), YAML::Node(30))
           .optional("patience", Schema::Integer(0, 100000, "early stopping: epochs without a better validation accuracy (0: off)"),
@@ -129,6 +131,7 @@ TrainConfig load_train_config(const std::string& path) {
                             ? cnn::OptimizerOptions::sgd(lr, t["momentum"].as<float>(), t["weight_decay"].as<float>())
                             : cnn::OptimizerOptions::adam(lr);
   c.trainer.optimizer.weight_decay = t["weight_decay"].as<float>();
+  c.lr_decay = t["lr_decay"].as<float>();
   c.trainer.batch_size = t["batch"].as<int>();
   c.trainer.epochs = t["epochs"].as<int>();
   c.trainer.seed = t["seed"].as<std::uint64_t>();

@@ -9,7 +9,7 @@
 //     - {kind: global_avg_pool}
 //     - {kind: dense}          # units 0: the class count
 //   training: {optimizer: adam, learning_rate: 0.001, batch: 128, epochs: 30,
-//              patience: 5, seed: 1, threads: 2, class_weights: balanced}
+//              lr_decay: 1, patience: 5, seed: 1, threads: 2, class_weights: balanced}
 #pragma once
 
 #include <string>
@@ -27,6 +27,7 @@ struct TrainConfig {
   dataset::SplitSpec split;
   cnn::NetworkSpec network;
   cnn::TrainerOptions trainer;
+  float lr_decay = 1.0f;          // learning rate x lr_decay after every epoch: epoch e runs at lr x lr_decay^(e-1)
   int patience = 5;              // epochs without a better validation accuracy before stopping; 0: never
   bool balanced_classes = true;  // class weights inversely proportional to the training windows per class
   std::string classes = "21";    // "21" labels or "6" conditions

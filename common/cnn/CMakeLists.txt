@@ -1,6 +1,7 @@
 # rotorguard_cnn: a small deterministic 1D-CNN (float32 on Eigen; a double
 # instantiation of the same code for the gradient checks) and its trainer.
-add_library(rotorguard_cnn STATIC layer_spec.cpp layers.cpp network.cpp optimizer.cpp worker_pool.cpp trainer.cpp)
+add_library(rotorguard_cnn STATIC layer_spec.cpp layers.cpp network.cpp optimizer.cpp worker_pool.cpp trainer.cpp
+  streaming.cpp)
 rotorguard_target(rotorguard_cnn)
 target_include_directories(rotorguard_cnn PUBLIC ${CMAKE_SOURCE_DIR}/common)
 # Eigen stays private: no public header includes it.
@@ -17,6 +18,7 @@ endif()
 
 rotorguard_gtest(cnn_test
   SOURCES tests/gradient_test.cpp tests/network_test.cpp tests/trainer_test.cpp tests/allocation_test.cpp
+    tests/streaming_test.cpp
   LIBS rotorguard_cnn)
 
 if(ROTORGUARD_BUILD_BENCH)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cnn/network.hpp"
+#include "cnn/streaming.hpp"
 #include "cnn/trainer.hpp"
 #include "test_support.hpp"
 
@@ -97,6 +98,29 @@ TEST(Allocation, PredictAllocatesNothing) {
               0)
         << "window " << window;
   }
+}
+
+TEST(Allocation, StreamingPushAllocatesNothing) {
+  if (!ROTORGUARD_CNN_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  const NetworkSpec spec = {LayerSpec::conv1d(16, 5, 1), LayerSpec::relu(),       LayerSpec::conv1d(16, 3, 4),
+                            LayerSpec::relu(),           LayerSpec::avg_pool1d(4), LayerSpec::conv1d(32, 3, 8),
+                            LayerSpec::relu(),           LayerSpec::last_step(),   LayerSpec::dense(32),
+                            LayerSpec::relu(),           LayerSpec::dense()};
+  Network net(spec, 6, 256, 21, 1);
+  const StreamingNetwork stream(net);
+  StreamingNetwork::State a = stream.make_state(), b = stream.make_state();
+  const std::vector<float> x = test::random_values<float>(6 * 1000, 2);
+  std::vector<float> p(21);
+  int ready = 0;
+  EXPECT_EQ(allocations_in([&] {
+              for (int t = 0; t < 1000; ++t) {
+                ready += stream.push(a, x.data() + 6 * t, p.data());
+                ready += stream.push(b, x.data() + 6 * (999 - t), p.data());
+                if (t == 500) stream.reset(b);
+              }
+            }),
+            0);
+  EXPECT_GT(ready, 1000);
 }
 
 TEST(Allocation, TrainingAllocatesNothingPerBatchOrEpoch) {

@@ -103,9 +103,9 @@ void append_vibration_products(std::vector<float>& samples, int channels) {
   const std::size_t at = samples.size() - 6;
   const float* x = &samples[at];
   const float* prev = at >= static_cast<std::size_t>(channels) ? x - channels : x;
-  const float dgx = x[0] - prev[0], dgy = x[1] - prev[1], dgz = x[2] - prev[2];
-  const float dax = x[3] - prev[3], day = x[4] - prev[4], daz = x[5] - prev[5];
-  samples.insert(samples.end(), {dgz * dax, dgz * day, dgx * daz, dgy * daz});
+  float p[4];
+  vibration_products(x, prev, p);
+  samples.insert(samples.end(), p, p + 4);
 }
 
 }  // namespace
@@ -291,14 +291,28 @@ Windows windows(const Recording& r, Split which, const WindowSpec& spec, const N
   select(r, which, spec, T - 1, w, [&](const Flight& f, std::size_t s) {
     const std::size_t base = w.x.size();
     w.x.resize(base + static_cast<std::size_t>(c) * T);
-    for (int t = 0; t < T; ++t) {
-      const std::size_t sample = s - (T - 1) + static_cast<std::size_t>(t);
-      for (int k = 0; k < c; ++k) {
-        w.x[base + static_cast<std::size_t>(k) * T + t] = (f.samples[sample * c + k] - norm.mean[k]) / norm.stddev[k];
-      }
-    }
+    window_at(r, f, s, T, norm, w.x.data() + base);
   });
   return w;
+}
+
+void window_at(const Recording& r, const Flight& f, std::size_t s, int window, const Normalisation& norm, float* out) {
+  const int c = r.channels;
+  for (int t = 0; t < window; ++t) {
+    const std::size_t sample = s - static_cast<std::size_t>(window - 1) + static_cast<std::size_t>(t);
+    for (int k = 0; k < c; ++k) {
+      out[static_cast<std::size_t>(k) * window + t] = (f.samples[sample * c + k] - norm.mean[k]) / norm.stddev[k];
+    }
+  }
+}
+
+std::vector<WindowEnd> window_ends(const Recording& r, Split which, const WindowSpec& spec) {
+  std::vector<WindowEnd> ends;
+  Windows w;  // select() fills its labels, flights and stamps; no data
+  select(r, which, spec, spec.rows ? 0 : spec.window - 1, w, [&](const Flight& f, std::size_t s) {
+    ends.push_back({static_cast<std::size_t>(&f - r.flights.data()), s});
+  });
+  return ends;
 }
 
 std::string fingerprint(const Recording& r) {

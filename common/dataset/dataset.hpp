@@ -52,6 +52,15 @@ struct WindowSpec {
   int channels() const { return 6 + (vibration_products ? 4 : 0) + (motor_commands ? 4 : 0); }
 };
 
+// The four vibration products of one sample from its six IMU channels (gyro,
+// then specific force, as float) and the previous sample's: the windows and
+// the live service compute them with this one function.
+inline void vibration_products(const float* x, const float* prev, float* out) noexcept {
+  const float dgx = x[0] - prev[0], dgy = x[1] - prev[1], dgz = x[2] - prev[2];
+  const float dax = x[3] - prev[3], day = x[4] - prev[4], daz = x[5] - prev[5];
+  out[0] = dgz * dax, out[1] = dgz * day, out[2] = dgx * daz, out[3] = dgy * daz;
+}
+
 // The channel names of a window spec, in order (gyro_x .. accel_z, then
 // d_gyro_z*d_accel_x .., then u1 .. u4); the model file stores them.
 std::vector<std::string> channel_names(const WindowSpec& spec);
@@ -118,6 +127,17 @@ struct Windows {
   std::size_t size() const { return y.size(); }
 };
 Windows windows(const Recording& r, Split which, const WindowSpec& spec, const Normalisation& norm);
+
+// Where windows() ends its windows, without their data: the flight (index
+// into r.flights) and the sample (index into the flight's samples) of each,
+// in windows()' order.
+struct WindowEnd {
+  std::size_t flight = 0, sample = 0;
+};
+std::vector<WindowEnd> window_ends(const Recording& r, Split which, const WindowSpec& spec);
+// The normalised window of `window` samples ending at sample s of f, [c][t],
+// as windows() stores it; s >= window - 1.
+void window_at(const Recording& r, const Flight& f, std::size_t s, int window, const Normalisation& norm, float* out);
 
 // A digest of the recording's content (flights and IMU samples) for the model
 // file: the same data gives the same fingerprint.

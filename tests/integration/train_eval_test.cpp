@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 
 #include "model/model_file.hpp"
 #include "process.hpp"
@@ -265,6 +266,65 @@ TEST(TrainEval, LearningRateDecaysAfterEachEpoch) {
                           dir.path("bad.log"));
   EXPECT_NE(bad.status.code, 0);
   EXPECT_NE(bad.log.find(dir.path("bad.yaml") + ":2: training.lr_decay"), std::string::npos) << bad.log;
+}
+
+// A network that ends in last_step streams: rotorguard-eval then runs it sample
+// by sample, as the live service does, and says so; --full-windows classifies
+// each window whole. Both give the same predictions (within 1e-5) and metrics.
+TEST(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  std::string text = kPreset;
+  const std::string from = "  - {kind: global_avg_pool}\n";
+  text.replace(text.find(from), from.size(), "  - {kind: avg_pool1d, size: 2}\n  - {kind: conv1d, filters: 8, kernel: 3, "
+                                             "dilation: 2}\n  - {kind: relu}\n  - {kind: last_step}\n");
+  const std::string preset = dir.file("tcn.yaml", text);
+  ASSERT_EQ(run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("t.rgm"), "--no-progress"},
+                dir.path("train.log"))
+                .status.code,
+            0);
+  const auto eval = [&](const std::string& name, bool full) {
+    std::vector<std::string> argv = {bin("rotorguard-eval"), "--model", dir.path("t.rgm"), "--data", rec,
+                                     "--report", dir.path(name), "--stride", "4", "--predictions",
+                                     dir.path(name + ".csv")};
+    if (full) argv.push_back("--full-windows");
+    return run(argv, dir.path(name + ".log"));
+  };
+  const ToolRun streamed = eval("streamed", false), whole = eval("whole", true);
+  ASSERT_EQ(streamed.status.code, 0) << streamed.log;
+  ASSERT_EQ(whole.status.code, 0) << whole.log;
+  EXPECT_NE(streamed.log.find("streaming: one column per sample"), std::string::npos) << streamed.log;
+  EXPECT_NE(whole.log.find("one full window per evaluated sample"), std::string::npos) << whole.log;
+  const auto metrics = [&](const std::string& name) {
+    std::ifstream in(dir.path(name + "/metrics.json"));
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json a = metrics("streamed"), b = metrics("whole");
+  EXPECT_EQ(a["windows"], b["windows"]);
+  EXPECT_EQ(a["confusion_21"], b["confusion_21"]);
+  EXPECT_GT(a["accuracy_21"].get<double>(), 0.9) << streamed.log;
+  std::ifstream ca(dir.path("streamed.csv")), cb(dir.path("whole.csv"));
+  std::string la, lb;
+  std::getline(ca, la), std::getline(cb, lb);
+  double worst = 0;
+  std::size_t rows = 0;
+  while (std::getline(ca, la) && std::getline(cb, lb)) {
+    ++rows;
+    // flight, stamp, truth, predicted, margin, then the 21 probabilities.
+    std::stringstream sa(la), sb(lb);
+    std::string fa, fb;
+    for (int k = 0; k < 26; ++k) {
+      std::getline(sa, fa, ','), std::getline(sb, fb, ',');
+      if (k < 4) {
+        ASSERT_EQ(fa, fb) << la << "\n" << lb;
+      } else {
+        worst = std::max(worst, std::abs(std::stod(fa) - std::stod(fb)));
+      }
+    }
+  }
+  EXPECT_EQ(rows, a["windows"].get<std::size_t>());
+  EXPECT_LT(worst, 1e-5);
 }
 
 TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {

@@ -2,6 +2,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,7 +11,9 @@
 #include <set>
 #include <thread>
 
+#include "cnn/streaming.hpp"
 #include "dataset/dataset.hpp"
+#include "dynamics/holds.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "export/rows.hpp"
 #include "evaluate/metrics.hpp"
@@ -73,6 +77,10 @@ int main(int argc, char** argv) {
       ->take_all();
   app.add_option("--timelines", timelines, "Flights drawn as timelines (one per condition first)")
       ->check(CLI::Range(0, 1000))->capture_default_str();
+  bool full_windows = false;
+  app.add_flag("--full-windows", full_windows,
+               "Classify one full window per evaluated sample even when the network streams (it then runs sample "
+               "by sample, as rotorguard-inference runs it: the same within 1e-5, tens of times faster)");
   std::string predictions_csv;
   app.add_option("--predictions", predictions_csv,
                  "Also write every window's prediction as CSV: flight, stamp_ns, truth, predicted (label names), "
@@ -83,20 +91,7 @@ int main(int argc, char** argv) {
     util::init_logging("eval", common.log_level);
     evaluate::EvalOptions options;
     if (hold_ms) options = evaluate::EvalOptions::uniform(*hold_ms);
-    for (const std::string& kv : hold_for) {
-      const auto eq = kv.find('=');
-      const auto c = dynamics::parse_condition(kv.substr(0, eq));
-      char* end = nullptr;
-      const std::string ms = eq == std::string::npos ? "" : kv.substr(eq + 1);
-      const double v = std::strtod(ms.c_str(), &end);
-      if (eq == std::string::npos || !c || *c == dynamics::FaultCondition::kHover || ms.empty() || *end != '\0' ||
-          !(v >= 0 && v <= 1e6)) {
-        throw std::runtime_error("--hold-ms-for " + kv +
-                                 ": expected COND=MS with COND one of stabilize, abrupt, destabilize, loss_signal, "
-                                 "failure and MS in [0, 1e6]");
-      }
-      options.hold_ms[static_cast<int>(*c) - 1] = v;
-    }
+    for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
     const model::ModelFile m = model::load(model_path);
     if (m.class_names.size() != dataset::kLabels) {
       throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
@@ -132,25 +127,68 @@ int main(int argc, char** argv) {
       f.split = !test_only || chosen.count(f.id) ? dataset::Split::kTest : dataset::Split::kTrain;
     }
     const dataset::Normalisation norm{m.mean, m.stddev};
-    const dataset::Windows w = dataset::windows(rec, dataset::Split::kTest, spec, norm);
-    if (w.size() == 0) throw std::runtime_error(data + ": no windows to evaluate");
-
-    // Classify on every core, one network copy each (predict() keeps its scratch inside).
-    std::vector<evaluate::WindowPrediction> preds(w.size());
+    // Classify on every core, one flight at a time (a flight's windows only ever
+    // exist one at a time: the test split of the default campaign at stride 4 is
+    // tens of GB of windows). A network that streams exactly runs sample by
+    // sample as rotorguard-inference runs it (within 1e-5 of the full window,
+    // cnn/streaming.hpp); any other, one full window per evaluated sample.
+    const std::vector<dataset::WindowEnd> ends = dataset::window_ends(rec, dataset::Split::kTest, spec);
+    if (ends.empty()) throw std::runtime_error(data + ": no windows to evaluate");
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;  // [first, last) of each flight's windows in ends
+    for (std::size_t i = 0; i < ends.size(); ++i) {
+      if (i == 0 || ends[i].flight != ends[i - 1].flight) ranges.emplace_back(i, i);
+      ranges.back().second = i + 1;
+    }
+    std::unique_ptr<cnn::StreamingNetwork> stream;
+    if (!spec.rows && !full_windows) {
+      try {
+        stream = std::make_unique<cnn::StreamingNetwork>(*net);
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    std::vector<evaluate::WindowPrediction> preds(ends.size());
     const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
     const auto t0 = std::chrono::steady_clock::now();
     {
+      std::atomic<std::size_t> next{0};
+      const int c = rec.channels;
       std::vector<std::thread> pool;
       for (unsigned t = 0; t < threads; ++t) {
-        pool.emplace_back([&, t] {
+        pool.emplace_back([&] {
           cnn::Network local = *net;
-          const std::size_t n = w.size(), in = static_cast<std::size_t>(w.channels) * w.window;
-          for (std::size_t i = t * n / threads; i < (t + 1) * n / threads; ++i) {
-            evaluate::WindowPrediction& p = preds[i];
-            p.flight = w.flight[i];
-            p.stamp_ns = w.stamp_ns[i];
-            p.truth = w.y[i];
-            local.predict(w.x.data() + i * in, p.probabilities.data());
+          cnn::StreamingNetwork::State state = stream ? stream->make_state() : cnn::StreamingNetwork::State{};
+          std::vector<float> x(static_cast<std::size_t>(c) * (spec.rows ? 1 : spec.window));
+          std::array<float, dataset::kLabels> p{};
+          for (std::size_t r = next++; r < ranges.size(); r = next++) {
+            const auto [first, last] = ranges[r];
+            const dataset::Flight& f = rec.flights[ends[first].flight];
+            for (std::size_t i = first; i < last; ++i) {
+              preds[i].flight = f.id;
+              preds[i].stamp_ns = f.stamp_ns[ends[i].sample];
+              preds[i].truth = f.truth[ends[i].sample];
+            }
+            if (stream) {
+              stream->reset(state);
+              std::size_t i = first;
+              for (std::size_t s = 0; s <= ends[last - 1].sample; ++s) {
+                for (int k = 0; k < c; ++k) x[k] = (f.samples[s * c + k] - norm.mean[k]) / norm.stddev[k];
+                stream->push(state, x.data(), p.data());
+                if (s == ends[i].sample) preds[i++].probabilities = p;
+              }
+              continue;
+            }
+            for (std::size_t i = first; i < last; ++i) {
+              const std::size_t s = ends[i].sample;
+              if (spec.rows) {
+                for (int k = 0; k < c; ++k) {
+                  const float v = f.samples[s * c + k];
+                  x[k] = std::isfinite(v) ? (v - norm.mean[k]) / norm.stddev[k] : 0.0f;
+                }
+              } else {
+                dataset::window_at(rec, f, s, spec.window, norm, x.data());
+              }
+              local.predict(x.data(), preds[i].probabilities.data());
+            }
           }
         });
       }
@@ -225,8 +263,9 @@ int main(int argc, char** argv) {
                            : "every flight (" + std::to_string(flights.size()) + ")";
     info.command_line = command;
     evaluate::write_report(metrics, lines, info, report);
-    spdlog::info("{} windows of {} flights classified in {:.1f} s ({:.0f} windows/s on {} threads)", w.size(),
-                 flights.size(), infer_s, w.size() / std::max(infer_s, 1e-9), threads);
+    spdlog::info("{} windows of {} flights classified in {:.1f} s ({:.0f} windows/s on {} threads, {})", preds.size(),
+                 flights.size(), infer_s, preds.size() / std::max(infer_s, 1e-9), threads,
+                 stream ? "streaming: one column per sample" : "one full window per evaluated sample");
     std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
     std::printf("report: %s/index.html, metrics: %s/metrics.json\n", report.c_str(), report.c_str());
     return 0;

@@ -77,6 +77,7 @@
 #include <vector>
 
 #include "evaluate/labels.hpp"
+#include "dynamics/holds.hpp"
 
 namespace rotorguard::evaluate {
 
@@ -102,7 +103,7 @@ struct FlightSummary {
 
 struct EvalOptions {
   // See "Holds" above; each >= 0. Index 0 = stabilize (condition 1) .. 4 = failure.
-  std::array<double, kFaultConditions> hold_ms{1000, 100, 100, 1000, 100};
+  dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;
   double hold_for(int condition) const noexcept { return hold_ms[condition - 1]; }
   static EvalOptions uniform(double ms) noexcept {
     EvalOptions o;

@@ -1,0 +1,41 @@
+// How long a fault label must hold before it counts, per fault condition: the
+// one table behind rotorguard-eval's detection latency and false alarms
+// (tools/evaluate/metrics.hpp, "Holds") and rotorguard-inference's debounced
+// state. 100 ms for abrupt, destabilize and failure; 1000 ms for stabilize,
+// which ramps in over seconds, and loss_signal, whose single drop-out of
+// 20-100 ms looks like a manoeuvre's dip of one motor.
+#pragma once
+
+#include <array>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+
+namespace rotorguard::dynamics {
+
+// Index 0 = stabilize (condition 1) .. 4 = failure (condition 5) [ms].
+using HoldTable = std::array<double, 5>;
+inline constexpr HoldTable kDefaultHoldMs{1000, 100, 100, 1000, 100};
+
+// Applies one "COND=MS" (COND a fault condition's name, MS in [0, 1e6]) to
+// `table`; throws std::runtime_error naming `option` and the text otherwise.
+inline void set_hold(HoldTable& table, const std::string& kv, const std::string& option) {
+  static constexpr const char* kNames[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
+  const auto eq = kv.find('=');
+  const std::string name = kv.substr(0, eq);
+  int c = -1;
+  for (int i = 0; i < 5; ++i)
+    if (name == kNames[i]) c = i;
+  const std::string ms = eq == std::string::npos ? "" : kv.substr(eq + 1);
+  char* end = nullptr;
+  const double v = std::strtod(ms.c_str(), &end);
+  if (eq == std::string::npos || c < 0 || ms.empty() || *end != '\0' || !(v >= 0 && v <= 1e6)) {
+    throw std::runtime_error(option + " " + kv +
+                             ": expected COND=MS with COND one of stabilize, abrupt, destabilize, loss_signal, "
+                             "failure and MS in [0, 1e6]");
+  }
+  table[static_cast<std::size_t>(c)] = v;
+}
+
+}  // namespace rotorguard::dynamics

@@ -8,3 +8,7 @@ rotorguard_target(rotorguard-bench-lockstep)
 target_include_directories(rotorguard-bench-lockstep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rotorguard-bench-lockstep PRIVATE rotorguard_plant_core rotorguard_control rotorguard_util)
 add_dependencies(rotorguard-bench-lockstep rotorguard-plant rotorguard-controller)
+
+add_executable(rotorguard-bench-stream stream_bench.cpp)
+rotorguard_target(rotorguard-bench-stream)
+target_link_libraries(rotorguard-bench-stream PRIVATE rotorguard_model rotorguard_cnn)

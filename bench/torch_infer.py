@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""Times a rotorguard model's forward pass in PyTorch, batch 1, one window per
+IMU sample, with the model file's own weights (bench/inference_vs_pytorch.sh).
+
+  /usr/bin/python3 bench/torch_infer.py MODEL.rgm [--windows N] [--threads T]
+
+Prints the microseconds per window and the class probabilities of the
+all-zero window (the training mean), which rotorguard-bench-stream prints too.
+"""
+import argparse
+import struct
+import time
+
+import numpy as np
+import torch
+
+from torch_train import build, read_header
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("model")
+    ap.add_argument("--windows", type=int, default=2000)
+    ap.add_argument("--threads", type=int, default=1)
+    a = ap.parse_args()
+    torch.set_num_threads(a.threads)
+    _, header = read_header(a.model)
+    with open(a.model, "rb") as f:
+        f.seek(12)
+        (length,) = struct.unpack("<Q", f.read(8))
+        f.seek(20 + length)
+        (count,) = struct.unpack("<Q", f.read(8))
+        flat = np.frombuffer(f.read(4 * count), dtype="<f4")
+    c, w, k = header["channels"], header["window"], len(header["class_names"])
+    net = build(header["architecture"], c, w, k).eval()
+    at = 0
+    with torch.no_grad():
+        for p in net.parameters():
+            n = p.numel()
+            p.copy_(torch.from_numpy(flat[at:at + n].copy()).reshape(p.shape))
+            at += n
+    if at != count:
+        raise SystemExit(f"{a.model}: {count} parameters, the architecture takes {at}")
+    rng = np.random.default_rng(1)
+    x = torch.from_numpy(rng.standard_normal((a.windows, 1, c, w)).astype(np.float32))
+    with torch.no_grad():
+        zero = torch.softmax(net(torch.zeros(1, c, w)), 1)[0]
+        for i in range(min(50, a.windows)):  # warm-up
+            net(x[i])
+        best = 1e30
+        for _ in range(3):
+            t0 = time.perf_counter()
+            for i in range(a.windows):
+                net(x[i])
+            best = min(best, time.perf_counter() - t0)
+    top = int(zero.argmax())
+    print(f"pytorch {torch.__version__}, {a.threads} thread(s), batch 1: {c} x {w} window, {count} parameters")
+    print(f"zero_window_top_class {top} p {float(zero[top]):.6f}")
+    print(f"pytorch_us_per_window {1e6 * best / a.windows:.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -31,6 +31,7 @@ find_package(SQLite3 REQUIRED)
 find_package(SQLiteCpp REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
 
 # Source and install locations of the shipped configuration, compiled in so that
 # binaries find config/ from the build tree and from an installed prefix.

@@ -1,7 +1,8 @@
 # Every sample type is defined once here and generated into the build tree by
 # fastddsgen at build time; nothing generated is committed.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
-set(IDL_FILES Imu VehicleState MotorCommand Mission VehicleEvent Lockstep GroundTruth FaultCommand GainCommand Record Scenario)
+set(IDL_FILES Imu VehicleState MotorCommand Mission VehicleEvent Lockstep GroundTruth FaultCommand GainCommand Record Scenario
+              Detection)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(GEN_SOURCES)
 foreach(name ${IDL_FILES})

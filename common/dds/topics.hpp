@@ -25,6 +25,8 @@ inline constexpr const char* kRecordStep = "record/step";       // RecordBatch, 
 inline constexpr const char* kRecordFlight = "record/flight";   // FlightInfo, latched
 inline constexpr const char* kStateBatch = "control/state_batch";      // StateBatch, one per plant and step
 inline constexpr const char* kCommandBatch = "control/command_batch";  // CommandBatch, answers a StateBatch
+inline constexpr const char* kDetection = "detection";                 // Detection, one per IMU sample (or stride)
+inline constexpr const char* kInferenceHealth = "inference_health";    // InferenceHealth, about 1 Hz, latched
 }  // namespace stream
 
 inline std::string topic_name(const char* stream_name) { return std::string(kTopicPrefix) + stream_name; }

@@ -1,6 +1,8 @@
 // Binds the fastddsgen-generated types (idl/) to the participant templates.
 #pragma once
 
+#include "Detection.h"
+#include "DetectionPubSubTypes.h"
 #include "FaultCommand.h"
 #include "FaultCommandPubSubTypes.h"
 #include "GainCommand.h"
@@ -45,6 +47,8 @@ ROTORGUARD_TYPE(RecordBatch);
 ROTORGUARD_TYPE(FlightInfo);
 ROTORGUARD_TYPE(WindCommand);
 ROTORGUARD_TYPE(ScenarioManifest);
+ROTORGUARD_TYPE(Detection);
+ROTORGUARD_TYPE(InferenceHealth);
 #undef ROTORGUARD_TYPE
 
 }  // namespace rotorguard::dds

@@ -1,0 +1,260 @@
+#include "inference/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "dataset/dataset.hpp"
+#include "dynamics/labels.hpp"
+#include "model/network_json.hpp"
+
+namespace rotorguard::inference {
+namespace {
+
+std::unique_ptr<cnn::Network> checked_network(const model::ModelFile& m, const std::string& path,
+                                              const EngineOptions& o) {
+  const auto fail = [&](const std::string& what) { throw std::runtime_error(path + ": " + what); };
+  if (m.input_kind != model::kImuWindow)
+    fail("a '" + m.input_kind + "' model; the inference service runs IMU-window models (input_kind imu_window)");
+  if (std::abs(m.imu_rate_hz - o.imu_rate_hz) > 1e-6 * o.imu_rate_hz)
+    fail("trained on IMU samples at " + std::to_string(m.imu_rate_hz) + " Hz; the stream is at " +
+         std::to_string(o.imu_rate_hz) + " Hz (--imu-rate)");
+  dataset::WindowSpec spec;
+  dataset::set_channels_from_names(spec, m.channel_names, path);
+  if (spec.motor_commands)
+    fail("its channels include the motor commands u1..u4; the inference service reads the IMU only");
+  if (m.class_names != labels::label_names() && m.class_names != labels::condition_names())
+    fail("its classes are neither the 21 labels nor the 6 conditions");
+  if (o.max_vehicles < 1) fail("--max-vehicles must be at least 1");
+  auto net = model::network_of(m, path);
+  try {
+    cnn::StreamingNetwork probe(*net);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("the network cannot run sample by sample: ") + e.what());
+  }
+  return net;
+}
+
+std::uint64_t ns_of_ms(double ms) { return static_cast<std::uint64_t>(std::llround(ms * 1e6)); }
+
+std::size_t hash(std::uint32_t id) noexcept { return std::size_t(id) * 0x9E3779B97F4A7C15ull >> 17; }
+
+}  // namespace
+
+Engine::Engine(const model::ModelFile& m, const std::string& model_path, const EngineOptions& options)
+    : net_(checked_network(m, model_path, options)), stream_(*net_), options_(options) {
+  dataset::WindowSpec spec;
+  dataset::set_channels_from_names(spec, m.channel_names, model_path);
+  products_ = spec.vibration_products;
+  mean_ = m.mean;
+  for (float s : m.stddev) inv_std_.push_back(1.0f / s);
+  const bool six = m.class_names == labels::condition_names();
+  for (int k = 0; k < stream_.classes(); ++k) {
+    condition_of_.push_back(six ? k : labels::condition_of(k));
+    rotor_of_.push_back(six ? 0 : labels::rotor_of(k));
+  }
+  gap_ns_ = static_cast<std::uint64_t>(std::llround(options.gap_factor * 1e9 / options.imu_rate_hz));
+  slots_.resize(std::size_t(options.max_vehicles));
+  for (Slot& s : slots_) {
+    s.state = stream_.make_state();
+    s.debounce.configure(options.hold_ms, options.release_ms);
+  }
+  for (int i = options.max_vehicles - 1; i >= 0; --i) free_.push_back(i);
+  std::size_t size = 1;
+  while (size < 2 * std::size_t(options.max_vehicles)) size <<= 1;
+  table_.assign(size, 0);
+  mask_ = size - 1;
+  column_.assign(std::size_t(stream_.in_channels()), 0.0f);
+  probabilities_.assign(std::size_t(stream_.classes()), 0.0f);
+}
+
+int Engine::find(std::uint32_t id) const noexcept {
+  for (std::size_t i = hash(id) & mask_;; i = (i + 1) & mask_) {
+    const std::int32_t e = table_[i];
+    if (e == 0) return -1;
+    if (slots_[std::size_t(e - 1)].id == id) return e - 1;
+  }
+}
+
+int Engine::insert(std::uint32_t id) noexcept {
+  if (free_.empty()) return -1;
+  const int slot = free_.back();
+  free_.pop_back();
+  std::size_t i = hash(id) & mask_;
+  while (table_[i] != 0) i = (i + 1) & mask_;
+  table_[i] = slot + 1;
+  Slot& v = slots_[std::size_t(slot)];
+  v.id = id;
+  v.used = true;
+  ++vehicles_;
+  return slot;
+}
+
+// Linear probing's deletion: shift back the entries that probed past the hole.
+void Engine::erase(std::uint32_t id) noexcept {
+  std::size_t i = hash(id) & mask_;
+  while (table_[i] != 0 && slots_[std::size_t(table_[i] - 1)].id != id) i = (i + 1) & mask_;
+  if (table_[i] == 0) return;
+  const int slot = table_[i] - 1;
+  table_[i] = 0;
+  for (std::size_t j = (i + 1) & mask_; table_[j] != 0; j = (j + 1) & mask_) {
+    const std::size_t home = hash(slots_[std::size_t(table_[j] - 1)].id) & mask_;
+    // Move j into the hole at i unless its home lies cyclically in (i, j].
+    const bool stays = i <= j ? (home > i && home <= j) : (home > i || home <= j);
+    if (!stays) {
+      table_[i] = table_[j];
+      table_[j] = 0;
+      i = j;
+    }
+  }
+  slots_[std::size_t(slot)].used = false;
+  free_.push_back(slot);  // capacity reserved: max_vehicles entries
+  --vehicles_;
+}
+
+void Engine::restart(Slot& v) noexcept {
+  stream_.reset(v.state);
+  v.debounce.reset();
+}
+
+void Debouncer::configure(const dynamics::HoldTable& hold_ms, double release_ms) noexcept {
+  hold_ns_[0] = 0;
+  for (std::size_t c = 1; c < 6; ++c) hold_ns_[c] = ns_of_ms(hold_ms[c - 1]);
+  release_ns_ = ns_of_ms(release_ms);
+  reset();
+}
+
+void Debouncer::reset() noexcept {
+  in_run_ = alarm_ = hover_run_ = false;
+  due_label_ = alarm_label_ = 0;
+}
+
+void Debouncer::update(std::uint64_t stamp, int label, int condition) noexcept {
+  if (condition != 0) {
+    hover_run_ = false;
+    if (!in_run_) {
+      in_run_ = true;
+      due_ns_ = std::numeric_limits<std::uint64_t>::max();
+    }
+    // The window that will have held first: the earliest stamp + hold of its condition.
+    const std::uint64_t due = stamp + hold_ns_[std::size_t(condition)];
+    if (due < due_ns_) {
+      due_ns_ = due;
+      due_label_ = label;
+    }
+    if (!alarm_ && stamp >= due_ns_) {
+      alarm_ = true;
+      alarm_label_ = due_label_;
+    }
+    return;
+  }
+  in_run_ = false;
+  if (!alarm_) return;
+  if (!hover_run_) {
+    hover_run_ = true;
+    hover_since_ns_ = stamp;
+  }
+  if (stamp - hover_since_ns_ >= release_ns_) alarm_ = false;
+}
+
+bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept {
+  ++counters_.samples;
+  bool finite = true, plausible = true;
+  for (int i = 0; i < 3; ++i) {
+    finite = finite && std::isfinite(s.gyro[i]) && std::isfinite(s.force[i]);
+    plausible = plausible && std::abs(s.gyro[i]) <= options_.max_rate_rad_s && std::abs(s.force[i]) <= options_.max_force;
+  }
+  if (!finite) return ++counters_.non_finite, false;
+  if (!plausible) return ++counters_.implausible, false;
+  int slot = find(s.vehicle_id);
+  bool fresh = false;
+  if (slot < 0) {
+    slot = insert(s.vehicle_id);
+    if (slot < 0) return ++counters_.no_slot, false;
+    fresh = true;
+  }
+  Slot& v = slots_[std::size_t(slot)];
+  if (fresh) {
+    restart(v);
+  } else if (s.stamp_ns == v.last_stamp) {
+    return ++counters_.duplicate, false;
+  } else if (s.stamp_ns < v.last_stamp) {
+    return ++counters_.out_of_order, false;
+  } else if (s.stamp_ns - v.last_stamp > gap_ns_) {
+    ++counters_.resets;
+    restart(v);
+    fresh = true;
+  }
+  v.last_stamp = s.stamp_ns;
+  v.last_seen_ns = now_ns;
+
+  float x[6];
+  for (int i = 0; i < 3; ++i) x[i] = static_cast<float>(s.gyro[i]), x[3 + i] = static_cast<float>(s.force[i]);
+  float* col = column_.data();
+  std::copy(x, x + 6, col);
+  // The differences start at 0 with the window, as at a recording's first sample.
+  if (products_) dataset::vibration_products(x, fresh ? x : v.prev, col + 6);
+  std::copy(x, x + 6, v.prev);
+  for (std::size_t c = 0; c < column_.size(); ++c) col[c] = (col[c] - mean_[c]) * inv_std_[c];
+
+  float* p = probabilities_.data();
+  const bool ready = stream_.push(v.state, col, p);
+  out.vehicle_id(s.vehicle_id);
+  out.stamp_ns(s.stamp_ns);
+  out.seq(s.seq);
+  // Every stride-th sample since the window (re)started, warming up or not
+  // (so that a monitor sees the vehicle from its first sample).
+  const bool publish = (v.state.samples() - 1) % options_.stride == 0;
+  if (!ready) {
+    if (!publish) return false;
+    out.condition(CONDITION_HOVER);
+    out.rotor(0);
+    out.classes(static_cast<std::uint8_t>(stream_.classes()));
+    out.probabilities().fill(0.0f);
+    out.margin(0.0f);
+    out.state(DETECTION_WARMING_UP);
+    out.alarm_condition(CONDITION_HOVER);
+    out.alarm_rotor(0);
+    ++counters_.detections;
+    return true;
+  }
+  int top = 0, second = -1;
+  for (int k = 1; k < stream_.classes(); ++k) {
+    if (p[k] > p[top]) {
+      second = top;
+      top = k;
+    } else if (second < 0 || p[k] > p[second]) {
+      second = k;
+    }
+  }
+  v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
+  if (!publish) return false;
+  out.condition(static_cast<FaultCondition>(condition_of_[std::size_t(top)]));
+  out.rotor(static_cast<std::uint8_t>(rotor_of_[std::size_t(top)]));
+  out.classes(static_cast<std::uint8_t>(stream_.classes()));
+  std::copy(p, p + stream_.classes(), out.probabilities().begin());
+  std::fill(out.probabilities().begin() + stream_.classes(), out.probabilities().end(), 0.0f);
+  out.margin(p[top] - (second >= 0 ? p[second] : 0.0f));
+  const bool alarm = v.debounce.alarm();
+  const auto held = std::size_t(v.debounce.alarm_label());
+  out.state(alarm ? DETECTION_ALARM : DETECTION_NOMINAL);
+  out.alarm_condition(static_cast<FaultCondition>(alarm ? condition_of_[held] : 0));
+  out.alarm_rotor(static_cast<std::uint8_t>(alarm ? rotor_of_[held] : 0));
+  ++counters_.detections;
+  return true;
+}
+
+int Engine::forget_silent(std::int64_t now_ns, std::int64_t silent_ns) noexcept {
+  int n = 0;
+  for (Slot& v : slots_) {
+    if (v.used && now_ns - v.last_seen_ns > silent_ns) {
+      erase(v.id);
+      ++n;
+    }
+  }
+  counters_.forgotten += std::uint64_t(n);
+  return n;
+}
+
+}  // namespace rotorguard::inference

@@ -1,0 +1,131 @@
+// The inference service's consumer side, without DDS: IMU samples in, one
+// Detection per sample (or per stride) out, for many vehicles at once.
+//
+// Per vehicle a slot, made at start (--max-vehicles of them): the stream's
+// history for the streaming CNN (cnn/streaming.hpp), the previous sample (for
+// the stamp checks and the vibration products), and the debounced state.
+// Vehicles are found through an open-addressing table keyed by vehicle_id.
+//
+// A sample is dropped, counted by reason, and never reaches the CNN when its
+// gyro or specific force is NaN or infinite or beyond the IMU's range, when
+// its stamp equals (duplicate) or precedes (out of order) the vehicle's
+// previous one, or when every slot is taken. A step in the stamps longer than
+// gap_factor sample periods restarts the vehicle's window (warming up again).
+//
+// Debounced state, per vehicle, the same rule as rotorguard-eval's alarms
+// (tools/evaluate/metrics.hpp): a run of windows not labelled hover becomes an
+// ALARM once one window of it has been followed by hold_ms[its condition] of
+// the run; the alarm names that window's label and holds until release_ms of
+// hover windows in a row. rotorguard-eval counts a detection's latency at the
+// first window of the held run; the live alarm comes hold_ms after it.
+//
+// process() allocates nothing, locks nothing and logs nothing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "Detection.h"
+#include "cnn/streaming.hpp"
+#include "dynamics/holds.hpp"
+#include "model/model_file.hpp"
+
+namespace rotorguard::inference {
+
+struct EngineOptions {
+  int max_vehicles = 256;
+  double imu_rate_hz = 500;    // the stream's rate: the model's must be the same
+  double gap_factor = 2.5;     // stamp step [sample periods] that restarts a window
+  int stride = 1;              // publish every stride-th window of a vehicle (the CNN sees every sample)
+  dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;  // debounce, per fault condition [ms]
+  double release_ms = 500;     // hover windows in a row that end an alarm [ms]
+  double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
+  double max_force = 160;      // accelerometer range (16 g) [m/s^2]
+};
+
+struct ImuIn {
+  std::uint32_t vehicle_id = 0;
+  std::uint64_t seq = 0, stamp_ns = 0;
+  double gyro[3] = {}, force[3] = {};
+  std::int64_t source_wall_ns = 0;  // the writer's DDS source timestamp (wall clock)
+};
+
+struct EngineCounters {
+  std::uint64_t samples = 0, detections = 0, non_finite = 0, implausible = 0, duplicate = 0, out_of_order = 0,
+                no_slot = 0, resets = 0, forgotten = 0;
+};
+
+// The debounced state of one vehicle (the rule above), fed one window label at a time.
+class Debouncer {
+ public:
+  // hold_ms per fault condition, release_ms of hover to end an alarm.
+  void configure(const dynamics::HoldTable& hold_ms, double release_ms) noexcept;
+  // The label of the window ending at `stamp` and its condition (0: hover).
+  void update(std::uint64_t stamp_ns, int label, int condition) noexcept;
+  void reset() noexcept;
+  bool alarm() const noexcept { return alarm_; }
+  int alarm_label() const noexcept { return alarm_label_; }  // valid while alarm()
+
+ private:
+  std::array<std::uint64_t, 6> hold_ns_{};
+  std::uint64_t release_ns_ = 0;
+  bool in_run_ = false, alarm_ = false, hover_run_ = false;
+  std::uint64_t due_ns_ = 0, hover_since_ns_ = 0;
+  int due_label_ = 0, alarm_label_ = 0;
+};
+
+class Engine {
+ public:
+  // Throws std::runtime_error "model_path: ..." when the model cannot serve
+  // this stream: not an IMU-window model, another IMU rate, motor commands
+  // (the service reads the IMU only), unknown channels or classes, or a
+  // network that cannot stream exactly.
+  Engine(const model::ModelFile& m, const std::string& model_path, const EngineOptions& options);
+
+  // One IMU sample; true when `out` holds a detection to publish (latency_ns
+  // is left for the publisher to set).
+  bool process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept;
+  // Forgets vehicles whose last sample came before now_ns - silent_ns; returns how many.
+  int forget_silent(std::int64_t now_ns, std::int64_t silent_ns) noexcept;
+
+  const EngineCounters& counters() const noexcept { return counters_; }
+  int vehicles() const noexcept { return vehicles_; }
+  int receptive_field() const noexcept { return stream_.receptive_field(); }
+  int classes() const noexcept { return stream_.classes(); }
+  const cnn::StreamingNetwork& network() const noexcept { return stream_; }
+
+ private:
+  struct Slot {
+    std::uint32_t id = 0;
+    bool used = false;
+    std::uint64_t last_stamp = 0;
+    std::int64_t last_seen_ns = 0;
+    float prev[6] = {};
+    cnn::StreamingNetwork::State state;
+    Debouncer debounce;
+  };
+
+  int find(std::uint32_t id) const noexcept;  // slot index or -1
+  int insert(std::uint32_t id) noexcept;      // slot index or -1 when full
+  void erase(std::uint32_t id) noexcept;
+  void restart(Slot& v) noexcept;
+
+  std::unique_ptr<cnn::Network> net_;
+  cnn::StreamingNetwork stream_;
+  EngineOptions options_;
+  bool products_ = false;
+  std::vector<float> mean_, inv_std_;
+  std::vector<int> condition_of_, rotor_of_;  // per class
+  std::uint64_t gap_ns_ = 0;
+  std::vector<Slot> slots_;
+  std::vector<int> free_;               // free slot indices (a stack)
+  std::vector<std::int32_t> table_;     // open addressing: slot index + 1, 0 empty
+  std::size_t mask_ = 0;
+  int vehicles_ = 0;
+  std::vector<float> column_, probabilities_;
+  EngineCounters counters_;
+};
+
+}  // namespace rotorguard::inference

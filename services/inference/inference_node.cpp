@@ -1,0 +1,220 @@
+#include "inference/inference_node.hpp"
+
+#include <boost/lockfree/spsc_queue.hpp>
+#include <semaphore.h>
+#include <spdlog/spdlog.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <thread>
+
+#include "dds/types.hpp"
+#include "model/model_file.hpp"
+
+namespace rotorguard::inference {
+namespace {
+
+std::int64_t steady_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+std::int64_t wall_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Latencies in buckets 5% wide from 1 us to about 250 s: percentiles within 5%
+// without keeping the samples.
+class LatencyHistogram {
+ public:
+  void add(double us) noexcept {
+    const int b = us < 1.0 ? 0 : std::min(kBuckets - 1, 1 + static_cast<int>(std::log(us) / kLogStep));
+    ++n_[std::size_t(b)];
+    ++total_;
+  }
+  // The upper edge of the bucket that holds quantile q; 0 when empty.
+  double quantile(double q) const noexcept {
+    if (total_ == 0) return 0;
+    const auto want = static_cast<std::uint64_t>(std::ceil(q * double(total_)));
+    std::uint64_t seen = 0;
+    for (int b = 0; b < kBuckets; ++b) {
+      seen += n_[std::size_t(b)];
+      if (seen >= want) return std::exp(kLogStep * b);
+    }
+    return std::exp(kLogStep * (kBuckets - 1));
+  }
+  std::uint64_t count() const noexcept { return total_; }
+  void clear() noexcept { n_.fill(0), total_ = 0; }
+
+ private:
+  static constexpr int kBuckets = 400;
+  static constexpr double kLogStep = 0.04879016416943205;  // log(1.05)
+  std::array<std::uint64_t, kBuckets> n_{};
+  std::uint64_t total_ = 0;
+};
+
+}  // namespace
+
+struct InferenceNode::Impl {
+  explicit Impl(const InferenceOptions& options)
+      : o(options),
+        model(model::load(options.model)),
+        engine(model, options.model, options.engine),
+        ring(static_cast<std::size_t>(options.ring_capacity)) {
+    if (sem_init(&wake, 0, 0) != 0) throw std::runtime_error("inference: sem_init failed");
+    participant = std::make_unique<dds::Participant>(o.dds);
+    detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kStreamWriterRealtime);
+    health = participant->writer<rotorguard::InferenceHealth>(dds::stream::kInferenceHealth, dds::profile::kLatchedWriter);
+    imu = participant->reader<rotorguard::ImuSample>(
+        dds::stream::kImu, dds::profile::kStreamReaderReliable,
+        [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); });
+  }
+  ~Impl() {
+    participant.reset();  // no callback after this
+    sem_destroy(&wake);
+  }
+
+  // Fast DDS's listener thread: into the ring, nothing else.
+  void on_imu(const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) noexcept {
+    samples_in.fetch_add(1, std::memory_order_relaxed);
+    ImuIn in;
+    in.vehicle_id = s.vehicle_id();
+    in.seq = s.seq();
+    in.stamp_ns = s.stamp_ns();
+    for (int i = 0; i < 3; ++i) in.gyro[i] = s.gyro()[std::size_t(i)], in.force[i] = s.specific_force()[std::size_t(i)];
+    in.source_wall_ns = info.source_timestamp.to_ns();
+    if (!ring.push(in)) {
+      ring_full.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    const auto queued = static_cast<std::uint64_t>(o.ring_capacity) - ring.write_available();
+    if (queued > high_water.load(std::memory_order_relaxed)) high_water.store(queued, std::memory_order_relaxed);
+    if (sleeping.load()) {
+      sleeping.store(false);
+      sem_post(&wake);
+    }
+  }
+
+  void publish_health(std::int64_t now) {
+    const EngineCounters& c = engine.counters();
+    rotorguard::InferenceHealth h;
+    h.instance_id(o.instance_id);
+    h.wall_ns(static_cast<std::uint64_t>(wall_ns()));
+    h.samples_in(samples_in.load(std::memory_order_relaxed));
+    h.detections(published);
+    h.dropped_ring_full(ring_full.load(std::memory_order_relaxed));
+    h.dropped_non_finite(c.non_finite);
+    h.dropped_implausible(c.implausible);
+    h.dropped_duplicate(c.duplicate);
+    h.dropped_out_of_order(c.out_of_order);
+    h.dropped_no_slot(c.no_slot);
+    h.window_resets(c.resets);
+    h.vehicles_forgotten(c.forgotten);
+    h.vehicles(static_cast<std::uint32_t>(engine.vehicles()));
+    h.ring_capacity(static_cast<std::uint32_t>(o.ring_capacity));
+    h.ring_high_water(static_cast<std::uint32_t>(high_water.load(std::memory_order_relaxed)));
+    h.latency_p50_us(latency.quantile(0.5));
+    h.latency_p99_us(latency.quantile(0.99));
+    h.cnn_us_per_sample(interval_samples > 0 ? 1e-3 * double(interval_cnn_ns) / double(interval_samples) : 0.0);
+    health.write(h);
+    const std::uint64_t dropped = h.dropped_ring_full() + c.non_finite + c.implausible + c.duplicate + c.out_of_order +
+                                  c.no_slot;
+    if (dropped > last_dropped) {
+      spdlog::warn("{} samples dropped since the last report (ring full {}, non-finite {}, implausible {}, "
+                   "duplicate {}, out of order {}, no slot {})",
+                   dropped - last_dropped, h.dropped_ring_full(), c.non_finite, c.implausible, c.duplicate,
+                   c.out_of_order, c.no_slot);
+      last_dropped = dropped;
+    }
+    spdlog::debug("{} vehicles, {} samples in, {} detections, latency p50 {:.0f} us p99 {:.0f} us, CNN {:.2f} us/sample",
+                  h.vehicles(), h.samples_in(), h.detections(), h.latency_p50_us(), h.latency_p99_us(),
+                  h.cnn_us_per_sample());
+    latency.clear();
+    interval_samples = 0;
+    interval_cnn_ns = 0;
+    next_health_ns = now + static_cast<std::int64_t>(o.health_period_s * 1e9);
+  }
+
+  void periodic() {
+    const std::int64_t now = steady_ns();
+    if (now < next_health_ns) return;
+    engine.forget_silent(now, static_cast<std::int64_t>(o.forget_after_s * 1e9));
+    publish_health(now);
+  }
+
+  InferenceStats run(const std::atomic<bool>& stop) {
+    next_health_ns = steady_ns();
+    ImuIn s;
+    while (!stop.load()) {
+      int n = 0;
+      while (ring.pop(s)) {
+        const std::int64_t t0 = steady_ns();
+        const bool out = engine.process(s, t0, det);
+        interval_cnn_ns += steady_ns() - t0;
+        ++interval_samples;
+        if (out) {
+          const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - s.source_wall_ns);
+          det.latency_ns(static_cast<std::uint64_t>(latency_ns));
+          if (detections.write(det)) {
+            ++published;
+            latency.add(1e-3 * double(latency_ns));
+          } else {
+            ++write_failures;
+          }
+        }
+        if ((++n & 1023) == 0) periodic();
+      }
+      periodic();
+      for (int i = 0; i < 100 && ring.empty(); ++i) std::this_thread::yield();
+      if (!ring.empty()) continue;
+      sleeping.store(true);
+      if (ring.empty()) {
+        timespec until{};
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += 10'000'000;
+        if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
+        while (sem_timedwait(&wake, &until) != 0 && errno == EINTR && !stop.load()) {
+        }
+      }
+      sleeping.store(false);
+    }
+    publish_health(steady_ns());
+    InferenceStats st;
+    st.counters = engine.counters();
+    st.samples_in = samples_in.load();
+    st.dropped_ring_full = ring_full.load();
+    st.ring_high_water = high_water.load();
+    st.published = published;
+    st.write_failures = write_failures;
+    return st;
+  }
+
+  InferenceOptions o;
+  model::ModelFile model;
+  Engine engine;
+  boost::lockfree::spsc_queue<ImuIn> ring;
+  std::atomic<std::uint64_t> samples_in{0}, ring_full{0}, high_water{0};
+  std::atomic<bool> sleeping{false};
+  sem_t wake{};
+  // The inference thread's own.
+  rotorguard::Detection det;
+  LatencyHistogram latency;
+  std::uint64_t published = 0, write_failures = 0, last_dropped = 0;
+  std::int64_t interval_cnn_ns = 0, next_health_ns = 0;
+  std::uint64_t interval_samples = 0;
+  // DDS last: the participant goes first (its callbacks use everything above).
+  std::unique_ptr<dds::Reader<rotorguard::ImuSample>> imu;
+  std::unique_ptr<dds::Participant> participant;
+  dds::Writer<rotorguard::Detection> detections;
+  dds::Writer<rotorguard::InferenceHealth> health;
+};
+
+InferenceNode::InferenceNode(const InferenceOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+InferenceNode::~InferenceNode() = default;
+InferenceStats InferenceNode::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
+const Engine& InferenceNode::engine() const noexcept { return impl_->engine; }
+
+}  // namespace rotorguard::inference

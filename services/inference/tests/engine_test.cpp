@@ -1,0 +1,303 @@
+// The inference engine without DDS: the streaming CNN per vehicle against the
+// full-window network, the checks that drop samples, the vehicle table and
+// the debounced state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dataset/dataset.hpp"
+#include "dynamics/labels.hpp"
+#include "inference/engine.hpp"
+#include "model/network_json.hpp"
+
+namespace rotorguard::inference {
+namespace {
+
+constexpr int kWindow = 64;
+
+// A small streamable network on gyro, specific force and the vibration
+// products, 21 labels, random weights (seed), and its normalisation.
+model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, bool products = true) {
+  const cnn::NetworkSpec spec =
+      streamable ? cnn::NetworkSpec{cnn::LayerSpec::conv1d(8, 3, 1), cnn::LayerSpec::relu(),
+                                    cnn::LayerSpec::conv1d(8, 3, 2), cnn::LayerSpec::relu(),
+                                    cnn::LayerSpec::avg_pool1d(4),   cnn::LayerSpec::conv1d(8, 3, 2),
+                                    cnn::LayerSpec::relu(),          cnn::LayerSpec::last_step(),
+                                    cnn::LayerSpec::dense()}
+                 : cnn::NetworkSpec{cnn::LayerSpec::conv1d(8, 3, 1), cnn::LayerSpec::global_avg_pool(),
+                                    cnn::LayerSpec::dense()};
+  dataset::WindowSpec w;
+  w.window = kWindow;
+  w.vibration_products = products;
+  model::ModelFile m;
+  m.architecture = model::to_json(spec);
+  m.channel_names = dataset::channel_names(w);
+  m.channels = static_cast<int>(m.channel_names.size());
+  m.window = kWindow;
+  m.imu_rate_hz = 500;
+  m.class_names = labels::label_names();
+  for (int c = 0; c < m.channels; ++c) {
+    m.mean.push_back(c == 5 ? -9.8f : 0.01f * c);
+    m.stddev.push_back(c < 6 ? 0.5f : 0.05f);
+  }
+  cnn::Network net(spec, m.channels, kWindow, 21, seed);
+  m.parameters = net.flat_parameters();
+  for (const auto& p : net.parameters()) m.parameter_shapes.emplace_back(p.name, p.shape);
+  return m;
+}
+
+// Sample k of vehicle v: a hover-like signal with noise, stamp (k + 1) x 2 ms.
+ImuIn sample(std::uint32_t v, std::uint64_t k, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 0.3);
+  ImuIn s;
+  s.vehicle_id = v;
+  s.seq = k;
+  s.stamp_ns = (k + 1) * 2'000'000;
+  for (int i = 0; i < 3; ++i) s.gyro[i] = n(rng) + 0.1 * std::sin(0.05 * double(k) + v + i);
+  s.force[0] = n(rng), s.force[1] = n(rng), s.force[2] = -9.81 + n(rng);
+  return s;
+}
+
+TEST(Engine, DetectionsEqualTheFullWindowNetworkOnTheNormalisedChannels) {
+  const model::ModelFile m = small_model();
+  Engine engine(m, "small.rgm", EngineOptions{});
+  auto net = model::network_of(m, "small.rgm");
+  std::mt19937_64 rng(1);
+  // Two vehicles interleaved: each keeps its own window.
+  std::vector<std::vector<float>> columns(3);  // per vehicle: [t][c], normalised
+  std::vector<float> prev(6), full(21), window(std::size_t(m.channels) * kWindow);
+  std::vector<std::vector<float>> last_raw(3, std::vector<float>(6));
+  int compared = 0;
+  double worst = 0;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    for (std::uint32_t v = 1; v <= 2; ++v) {
+      const ImuIn s = sample(v, k, rng);
+      // The channels as the recording's windows make them (dataset.cpp).
+      float x[10];
+      for (int i = 0; i < 3; ++i) x[i] = float(s.gyro[i]), x[3 + i] = float(s.force[i]);
+      dataset::vibration_products(x, k == 0 ? x : last_raw[v].data(), x + 6);
+      std::copy(x, x + 6, last_raw[v].begin());
+      for (int c = 0; c < 10; ++c) columns[v].push_back((x[c] - m.mean[std::size_t(c)]) / m.stddev[std::size_t(c)]);
+      Detection d;
+      ASSERT_TRUE(engine.process(s, 0, d));
+      EXPECT_EQ(d.vehicle_id(), v);
+      EXPECT_EQ(d.stamp_ns(), s.stamp_ns);
+      if (int(k) + 1 < engine.receptive_field()) {
+        EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+        continue;
+      }
+      EXPECT_NE(d.state(), DETECTION_WARMING_UP);
+      if (int(k) + 1 < kWindow) continue;
+      for (int c = 0; c < 10; ++c)
+        for (int t = 0; t < kWindow; ++t)
+          window[std::size_t(c) * kWindow + t] = columns[v][(k + 1 - kWindow + t) * 10 + c];
+      net->predict(window.data(), full.data());
+      int top = 0;
+      for (int j = 0; j < 21; ++j) {
+        worst = std::max(worst, double(std::abs(full[std::size_t(j)] - d.probabilities()[std::size_t(j)])));
+        if (full[std::size_t(j)] > full[std::size_t(top)]) top = j;
+      }
+      EXPECT_EQ(int(d.condition()), labels::condition_of(top));
+      EXPECT_EQ(int(d.rotor()), labels::rotor_of(top));
+      EXPECT_EQ(d.classes(), 21);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 2 * (300 - kWindow + 1));
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_EQ(engine.vehicles(), 2);
+  EXPECT_EQ(engine.counters().samples, 600u);
+}
+
+TEST(Engine, BadSamplesAreCountedAndNeverReachTheWindow) {
+  const model::ModelFile m = small_model();
+  EngineOptions o;
+  o.max_vehicles = 2;
+  Engine engine(m, "small.rgm", o);
+  Engine clean(m, "small.rgm", o);  // the same good samples only
+  std::mt19937_64 rng(2), rng2(2);
+  Detection d, e;
+  std::uint64_t k = 0;
+  const auto good = [&] {
+    const ImuIn s = sample(7, k, rng);
+    sample(7, k, rng2);
+    ++k;
+    return s;
+  };
+  for (int i = 0; i < 100; ++i) {
+    const ImuIn s = good();
+    ASSERT_TRUE(engine.process(s, 0, d));
+    ASSERT_TRUE(clean.process(s, 0, e));
+  }
+  ImuIn bad = good();
+  const ImuIn next = bad;
+  bad.gyro[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(engine.process(bad, 0, d));
+  bad = next;
+  bad.force[2] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(engine.process(bad, 0, d));
+  bad = next;
+  bad.gyro[0] = 1e3;  // beyond 2000 deg/s
+  EXPECT_FALSE(engine.process(bad, 0, d));
+  // The good sample with that stamp, then it again (duplicate) and an older one.
+  ASSERT_TRUE(engine.process(next, 0, d));
+  ASSERT_TRUE(clean.process(next, 0, e));
+  EXPECT_FALSE(engine.process(next, 0, d));
+  ImuIn old = next;
+  old.stamp_ns -= 4'000'000;
+  EXPECT_FALSE(engine.process(old, 0, d));
+  // Two more vehicles: the third finds no slot.
+  EXPECT_TRUE(engine.process(sample(8, 0, rng), 0, d));
+  EXPECT_FALSE(engine.process(sample(9, 0, rng), 0, d));
+  for (int i = 0; i < 20; ++i) {
+    const ImuIn s = good();
+    ASSERT_TRUE(engine.process(s, 0, d));
+    ASSERT_TRUE(clean.process(s, 0, e));
+    EXPECT_EQ(d.probabilities(), e.probabilities()) << "sample " << s.seq;  // nothing bad got in
+  }
+  const EngineCounters& c = engine.counters();
+  EXPECT_EQ(c.non_finite, 2u);
+  EXPECT_EQ(c.implausible, 1u);
+  EXPECT_EQ(c.duplicate, 1u);
+  EXPECT_EQ(c.out_of_order, 1u);
+  EXPECT_EQ(c.no_slot, 1u);
+  EXPECT_EQ(c.resets, 0u);
+}
+
+TEST(Engine, AGapRestartsTheWindowAndSilentVehiclesAreForgotten) {
+  const model::ModelFile m = small_model();
+  EngineOptions o;
+  o.max_vehicles = 4;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(3);
+  Detection d;
+  for (std::uint64_t k = 0; k < 80; ++k) ASSERT_TRUE(engine.process(sample(1, k, rng), 1000, d));
+  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  // 10 ms without samples (5 periods, beyond 2.5): warming up again.
+  ASSERT_TRUE(engine.process(sample(1, 85, rng), 2000, d));
+  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(engine.counters().resets, 1u);
+  std::uint64_t k = 86;
+  for (int i = 1; i < engine.receptive_field(); ++i) ASSERT_TRUE(engine.process(sample(1, k++, rng), 2000, d));
+  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+
+  ASSERT_TRUE(engine.process(sample(2, 0, rng), 5000, d));
+  EXPECT_EQ(engine.vehicles(), 2);
+  EXPECT_EQ(engine.forget_silent(6000, 2000), 1);  // vehicle 1, last seen at 2000
+  EXPECT_EQ(engine.vehicles(), 1);
+  EXPECT_EQ(engine.counters().forgotten, 1u);
+  // Vehicle 1 comes back as a new vehicle; vehicle 2 kept its window.
+  ASSERT_TRUE(engine.process(sample(1, k++, rng), 7000, d));
+  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  for (std::uint32_t v = 10; v < 30; ++v) {  // churn the table: insert and forget many
+    engine.process(sample(v, 0, rng), 8000 + v, d);
+    engine.forget_silent(8000 + v, 0);
+  }
+  EXPECT_EQ(engine.vehicles(), 1);  // the last one only
+  ASSERT_TRUE(engine.process(sample(29, 1, rng), 9000, d));
+  EXPECT_NE(engine.counters().no_slot, 1u);
+}
+
+TEST(Engine, StrideThinsTheDetectionsNotTheWindow) {
+  const model::ModelFile m = small_model();
+  EngineOptions o;
+  o.stride = 4;
+  Engine every(m, "small.rgm", EngineOptions{}), thinned(m, "small.rgm", o);
+  std::mt19937_64 rng(4);
+  Detection a, b;
+  int published = 0;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    const ImuIn s = sample(3, k, rng);
+    ASSERT_TRUE(every.process(s, 0, a));
+    if (thinned.process(s, 0, b)) {
+      ++published;
+      EXPECT_EQ(a.probabilities(), b.probabilities());
+    }
+  }
+  EXPECT_EQ(published, 50);
+}
+
+TEST(Engine, RefusesModelsThatCannotServeTheStream) {
+  const auto refused = [](const model::ModelFile& m, const EngineOptions& o, const std::string& what) {
+    try {
+      Engine e(m, "m.rgm", o);
+      ADD_FAILURE() << "accepted; expected " << what;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("m.rgm: " + what), std::string::npos) << e.what();
+    }
+  };
+  EngineOptions fast;
+  fast.imu_rate_hz = 1000;
+  refused(small_model(), fast, "trained on IMU samples at 500");
+  refused(small_model(3, false), EngineOptions{}, "the network cannot run sample by sample: layer 1 global_avg_pool");
+  model::ModelFile rows = small_model();
+  rows.input_kind = model::kPaperRows;
+  refused(rows, EngineOptions{}, "a 'paper_rows' model");
+  model::ModelFile motors = small_model();
+  motors.channel_names.insert(motors.channel_names.end(), {"u1", "u2", "u3", "u4"});
+  refused(motors, EngineOptions{}, "its channels include the motor commands u1..u4");
+}
+
+// The debounced state alone: label sequences in, alarms out.
+TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
+  Debouncer d;
+  d.configure(dynamics::kDefaultHoldMs, 500);
+  const int abrupt_r2 = labels::label_of(2, 2), stabilize_r3 = labels::label_of(3, 1);
+  const std::uint64_t ms = 1'000'000;
+  std::uint64_t t = 0;
+  for (; t < 1000 * ms; t += 2 * ms) d.update(t, 0, 0);
+  EXPECT_FALSE(d.alarm());
+  const std::uint64_t onset = t;
+  for (; t < onset + 100 * ms; t += 2 * ms) {
+    d.update(t, abrupt_r2, 2);
+    ASSERT_FALSE(d.alarm()) << (t - onset) / ms << " ms";
+  }
+  d.update(t, abrupt_r2, 2);  // 100 ms after the run's first window
+  EXPECT_TRUE(d.alarm());
+  EXPECT_EQ(d.alarm_label(), abrupt_r2);
+  // Hover for less than the release, then a fault window: still the alarm.
+  const std::uint64_t calm = t += 2 * ms;
+  for (; t < calm + 400 * ms; t += 2 * ms) d.update(t, 0, 0);
+  d.update(t, abrupt_r2, 2);
+  EXPECT_TRUE(d.alarm());
+  const std::uint64_t quiet = t += 2 * ms;
+  for (; t <= quiet + 500 * ms; t += 2 * ms) d.update(t, 0, 0);
+  EXPECT_FALSE(d.alarm());
+
+  // Stabilize needs 1000 ms; a run broken by one hover window starts over.
+  const std::uint64_t s0 = t;
+  for (; t < s0 + 900 * ms; t += 2 * ms) d.update(t, stabilize_r3, 1);
+  d.update(t, 0, 0);
+  t += 2 * ms;
+  const std::uint64_t s1 = t;
+  for (; t < s1 + 999 * ms; t += 2 * ms) {
+    d.update(t, stabilize_r3, 1);
+    ASSERT_FALSE(d.alarm());
+  }
+  t = s1 + 1000 * ms;
+  d.update(t, stabilize_r3, 1);
+  EXPECT_TRUE(d.alarm());
+  EXPECT_EQ(d.alarm_label(), stabilize_r3);
+}
+
+TEST(Debouncer, AShortHoldLaterInARunCanFireFirst) {
+  Debouncer d;
+  d.configure(dynamics::kDefaultHoldMs, 500);
+  const std::uint64_t ms = 1'000'000;
+  const int stabilize = labels::label_of(1, 1), failure = labels::label_of(4, 5);
+  d.update(0, stabilize, 1);        // due at 1000 ms
+  d.update(200 * ms, failure, 5);   // due at 300 ms: earlier
+  d.update(299 * ms, stabilize, 1);
+  EXPECT_FALSE(d.alarm());
+  d.update(300 * ms, stabilize, 1);
+  EXPECT_TRUE(d.alarm());
+  EXPECT_EQ(d.alarm_label(), failure);
+}
+
+}  // namespace
+}  // namespace rotorguard::inference

@@ -288,6 +288,11 @@ Windows windows(const Recording& r, Split which, const WindowSpec& spec, const N
   const int T = spec.window;
   w.channels = c;
   w.window = T;
+  // Sized once: grown window by window, the data (tens of GB for a long window
+  // at a small stride) would pass through twice its size while it moves.
+  const std::size_t n = window_ends(r, which, spec).size();
+  w.x.reserve(n * static_cast<std::size_t>(c) * T);
+  w.y.reserve(n), w.flight.reserve(n), w.stamp_ns.reserve(n);
   select(r, which, spec, T - 1, w, [&](const Flight& f, std::size_t s) {
     const std::size_t base = w.x.size();
     w.x.resize(base + static_cast<std::size_t>(c) * T);

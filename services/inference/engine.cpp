@@ -128,6 +128,7 @@ void Debouncer::configure(const dynamics::HoldTable& hold_ms, double release_ms)
 void Debouncer::reset() noexcept {
   in_run_ = alarm_ = hover_run_ = false;
   due_label_ = alarm_label_ = 0;
+  votes_.fill(0);
 }
 
 void Debouncer::update(std::uint64_t stamp, int label, int condition) noexcept {
@@ -136,7 +137,9 @@ void Debouncer::update(std::uint64_t stamp, int label, int condition) noexcept {
     if (!in_run_) {
       in_run_ = true;
       due_ns_ = std::numeric_limits<std::uint64_t>::max();
+      if (!alarm_) votes_.fill(0);  // a new run; during an alarm the votes go on
     }
+    if (label >= 0 && label < static_cast<int>(votes_.size())) ++votes_[std::size_t(label)];
     // The window that will have held first: the earliest stamp + hold of its condition.
     const std::uint64_t due = stamp + hold_ns_[std::size_t(condition)];
     if (due < due_ns_) {
@@ -147,6 +150,7 @@ void Debouncer::update(std::uint64_t stamp, int label, int condition) noexcept {
       alarm_ = true;
       alarm_label_ = due_label_;
     }
+    if (alarm_ && votes_[std::size_t(label)] > votes_[std::size_t(alarm_label_)]) alarm_label_ = label;
     return;
   }
   in_run_ = false;

@@ -15,7 +15,8 @@
 // Debounced state, per vehicle, the same rule as rotorguard-eval's alarms
 // (tools/evaluate/metrics.hpp): a run of windows not labelled hover becomes an
 // ALARM once one window of it has been followed by hold_ms[its condition] of
-// the run; the alarm names that window's label and holds until release_ms of
+// the run; the alarm names the label the run's windows gave most often (so
+// far: it can change while the alarm lasts) and holds until release_ms of
 // hover windows in a row. rotorguard-eval counts a detection's latency at the
 // first window of the held run; the live alarm comes hold_ms after it.
 //
@@ -66,10 +67,13 @@ class Debouncer {
   void update(std::uint64_t stamp_ns, int label, int condition) noexcept;
   void reset() noexcept;
   bool alarm() const noexcept { return alarm_; }
-  int alarm_label() const noexcept { return alarm_label_; }  // valid while alarm()
+  // While alarm(): the label most windows of the run gave since the alarm's
+  // run began (the one that fired the alarm on a tie).
+  int alarm_label() const noexcept { return alarm_label_; }
 
  private:
   std::array<std::uint64_t, 6> hold_ns_{};
+  std::array<std::uint32_t, 21> votes_{};  // per label over the alarm's run
   std::uint64_t release_ns_ = 0;
   bool in_run_ = false, alarm_ = false, hover_run_ = false;
   std::uint64_t due_ns_ = 0, hover_since_ns_ = 0;

@@ -97,6 +97,37 @@ void print_json(const rotorguard::FlightInfo& s) {
               s.wind_direction(), s.turbulence_w20(), s.gusts(), s.tag().c_str());
 }
 
+template <>
+void print_json(const rotorguard::Detection& s) {
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"condition\":%d,\"rotor\":%d,\"margin\":%.6g,"
+              "\"state\":%d,\"alarm_condition\":%d,\"alarm_rotor\":%d,\"latency_ns\":%llu,\"probabilities\":[",
+              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
+              static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.margin(), static_cast<int>(s.state()),
+              static_cast<int>(s.alarm_condition()), static_cast<int>(s.alarm_rotor()),
+              static_cast<unsigned long long>(s.latency_ns()));
+  for (int k = 0; k < s.classes() && k < 21; ++k) std::printf("%s%.9g", k ? "," : "", s.probabilities()[std::size_t(k)]);
+  std::printf("]}\n");
+}
+template <>
+void print_json(const rotorguard::InferenceHealth& s) {
+  std::printf("{\"instance_id\":%u,\"wall_ns\":%llu,\"samples_in\":%llu,\"detections\":%llu,\"dropped_ring_full\":%llu,"
+              "\"dropped_non_finite\":%llu,\"dropped_implausible\":%llu,\"dropped_duplicate\":%llu,"
+              "\"dropped_out_of_order\":%llu,\"dropped_no_slot\":%llu,\"window_resets\":%llu,\"vehicles_forgotten\":%llu,"
+              "\"vehicles\":%u,\"ring_capacity\":%u,\"ring_high_water\":%u,\"latency_p50_us\":%.6g,"
+              "\"latency_p99_us\":%.6g,\"cnn_us_per_sample\":%.6g}\n",
+              s.instance_id(), static_cast<unsigned long long>(s.wall_ns()),
+              static_cast<unsigned long long>(s.samples_in()), static_cast<unsigned long long>(s.detections()),
+              static_cast<unsigned long long>(s.dropped_ring_full()), static_cast<unsigned long long>(s.dropped_non_finite()),
+              static_cast<unsigned long long>(s.dropped_implausible()), static_cast<unsigned long long>(s.dropped_duplicate()),
+              static_cast<unsigned long long>(s.dropped_out_of_order()), static_cast<unsigned long long>(s.dropped_no_slot()),
+              static_cast<unsigned long long>(s.window_resets()), static_cast<unsigned long long>(s.vehicles_forgotten()),
+              s.vehicles(), s.ring_capacity(), s.ring_high_water(), s.latency_p50_us(), s.latency_p99_us(),
+              s.cnn_us_per_sample());
+}
+// Counted per vehicle by their key; health by instance.
+std::uint32_t vehicle_of(const rotorguard::InferenceHealth& s) { return s.instance_id(); }
+template <class T>
+std::uint32_t vehicle_of(const T& s) { return s.vehicle_id(); }
 // The stamp that orders a topic's samples (commands: when they act).
 template <class T>
 std::uint64_t stamp_of(const T& s) { return s.stamp_ns(); }
@@ -104,6 +135,7 @@ std::uint64_t stamp_of(const rotorguard::FaultCommand& s) { return s.onset_ns();
 std::uint64_t stamp_of(const rotorguard::GainCommand& s) { return s.at_ns(); }
 std::uint64_t stamp_of(const rotorguard::WindCommand& s) { return s.at_ns(); }
 std::uint64_t stamp_of(const rotorguard::FlightInfo&) { return 0; }
+std::uint64_t stamp_of(const rotorguard::InferenceHealth& s) { return s.wall_ns(); }
 
 template <class T>
 int echo(rgdds::Participant& p, const char* stream, const char* profile, bool count_only, double seconds) {
@@ -113,8 +145,8 @@ int echo(rgdds::Participant& p, const char* stream, const char* profile, bool co
       print_json(s);
     }
     std::lock_guard<std::mutex> l(counts.mu);
-    ++counts.per_vehicle[s.vehicle_id()];
-    auto& last = counts.last_stamp[s.vehicle_id()];
+    ++counts.per_vehicle[vehicle_of(s)];
+    auto& last = counts.last_stamp[vehicle_of(s)];
     if (stamp_of(s) < last) ++counts.out_of_order;
     last = stamp_of(s);
   });
@@ -151,9 +183,10 @@ int main(int argc, char** argv) {
   rgdds::ParticipantOptions options;
   app.add_option("topic", topic,
                  "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event, fault_command, "
-                 "gain_command, wind_command, record/flight")
+                 "gain_command, wind_command, record/flight, detection, inference_health")
       ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event",
-                             "fault_command", "gain_command", "wind_command", "record/flight"}))
+                             "fault_command", "gain_command", "wind_command", "record/flight", "detection",
+                             "inference_health"}))
       ->capture_default_str();
   app.add_flag("--reliable", reliable, "Subscribe reliable (lossless in lockstep) instead of best effort");
   app.add_flag("--count", count_only, "Print per-vehicle counts at exit instead of every sample");
@@ -173,6 +206,11 @@ int main(int argc, char** argv) {
     const char* stream_profile =
         reliable ? rgdds::profile::kStreamReaderReliable : rgdds::profile::kStreamReaderBestEffort;
     if (topic == "imu") return echo<rotorguard::ImuSample>(p, rgdds::stream::kImu, stream_profile, count_only, seconds);
+    if (topic == "detection")
+      return echo<rotorguard::Detection>(p, rgdds::stream::kDetection, stream_profile, count_only, seconds);
+    if (topic == "inference_health")
+      return echo<rotorguard::InferenceHealth>(p, rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
+                                               count_only, seconds);
     if (topic == "ground_truth")
       return echo<rotorguard::GroundTruth>(p, rgdds::stream::kGroundTruth, stream_profile, count_only, seconds);
     if (topic == "state") return echo<rotorguard::VehicleState>(p, rgdds::stream::kState, stream_profile, count_only, seconds);

@@ -23,13 +23,15 @@ using namespace rotorguard;
 
 namespace {
 
-cnn::Dataset to_cnn(const dataset::Windows& w, int classes) {
+// Takes the windows' data over: a copy would double the largest allocation
+// (11 GB for the default campaign's train windows).
+cnn::Dataset to_cnn(dataset::Windows&& w, int classes) {
   cnn::Dataset d;
   d.channels = w.channels;
   d.window = w.window;
   d.classes = classes;
-  d.x = w.x;
-  d.y = w.y;
+  d.x = std::move(w.x);
+  d.y = std::move(w.y);
   if (classes == dataset::kConditions) {
     for (int& y : d.y) y = dataset::condition_of(y);
   }
@@ -126,10 +128,9 @@ int main(int argc, char** argv) {
     dataset::Recording rec = cfg.input.rows ? exporter::load_paper_rows(data) : dataset::load(data, cfg.input);
     dataset::split(rec, cfg.split);
     const dataset::Normalisation norm = dataset::normalisation(rec);
-    const dataset::Windows train_w = dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm);
-    const dataset::Windows val_w = dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm);
-    if (train_w.size() == 0) throw std::runtime_error(data + ": no training windows (flights shorter than the window?)");
-    cnn::Dataset train_d = to_cnn(train_w, classes), val_d = to_cnn(val_w, classes);
+    cnn::Dataset train_d = to_cnn(dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm), classes);
+    if (train_d.size() == 0) throw std::runtime_error(data + ": no training windows (flights shorter than the window?)");
+    cnn::Dataset val_d = to_cnn(dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm), classes);
     std::size_t n_flights[3] = {0, 0, 0};
     for (const auto& f : rec.flights) ++n_flights[static_cast<int>(f.split)];
     spdlog::info("{}: {} flights ({} train, {} validation, {} test), {} train and {} validation windows of {} x {}, "

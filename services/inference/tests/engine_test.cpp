@@ -285,18 +285,22 @@ TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
   EXPECT_EQ(d.alarm_label(), stabilize_r3);
 }
 
-TEST(Debouncer, AShortHoldLaterInARunCanFireFirst) {
+TEST(Debouncer, AShortHoldLaterInARunCanFireFirstAndTheMajorityNamesTheAlarm) {
   Debouncer d;
   d.configure(dynamics::kDefaultHoldMs, 500);
   const std::uint64_t ms = 1'000'000;
-  const int stabilize = labels::label_of(1, 1), failure = labels::label_of(4, 5);
-  d.update(0, stabilize, 1);        // due at 1000 ms
-  d.update(200 * ms, failure, 5);   // due at 300 ms: earlier
-  d.update(299 * ms, stabilize, 1);
+  const int stabilize = labels::label_of(1, 1), failure3 = labels::label_of(3, 5), failure4 = labels::label_of(4, 5);
+  d.update(0, stabilize, 1);         // due at 1000 ms
+  d.update(200 * ms, failure4, 5);   // due at 300 ms: earlier
+  d.update(299 * ms, failure3, 5);
   EXPECT_FALSE(d.alarm());
-  d.update(300 * ms, stabilize, 1);
+  d.update(300 * ms, failure3, 5);
   EXPECT_TRUE(d.alarm());
-  EXPECT_EQ(d.alarm_label(), failure);
+  EXPECT_EQ(d.alarm_label(), failure3);  // two votes against one each
+  d.update(302 * ms, failure4, 5);
+  EXPECT_EQ(d.alarm_label(), failure3);  // a tie keeps the name
+  d.update(304 * ms, failure4, 5);
+  EXPECT_EQ(d.alarm_label(), failure4);
 }
 
 }  // namespace

@@ -39,6 +39,7 @@ inline constexpr const char* kParticipant = "rotorguard_participant";
 inline constexpr const char* kStreamWriter = "stream_writer";        // lockstep: reliable keep-all, back-pressure
 inline constexpr const char* kStreamWriterRealtime = "stream_writer_realtime";  // reliable keep-last, never blocks
 inline constexpr const char* kStreamReaderReliable = "stream_reader_reliable";
+inline constexpr const char* kDetectionWriter = "detection_writer";  // reliable keep-last 1000 per vehicle, never blocks
 inline constexpr const char* kStreamReaderBestEffort = "stream_reader_best_effort";
 inline constexpr const char* kCommandWriter = "command_writer";      // reliable
 inline constexpr const char* kCommandReader = "command_reader";

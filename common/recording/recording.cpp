@@ -42,6 +42,8 @@ CREATE TABLE scenarios(injector_id INTEGER PRIMARY KEY, name TEXT, seed INTEGER,
   fault_events INTEGER, gain_events INTEGER, wind_events INTEGER);
 CREATE TABLE commits(id INTEGER PRIMARY KEY, wall_time TEXT, imu INTEGER, ground_truth INTEGER, state INTEGER,
   motor_command INTEGER, last_stamp_ns INTEGER);
+CREATE TABLE detections(flight INTEGER, seq INTEGER, stamp_ns INTEGER, label TEXT, margin REAL, state TEXT,
+  alarm TEXT, latency_ns INTEGER, probabilities BLOB);
 )sql";
 
 constexpr const char* kIndices = R"sql(
@@ -49,6 +51,7 @@ CREATE INDEX IF NOT EXISTS imu_by_flight ON imu(flight, seq);
 CREATE INDEX IF NOT EXISTS ground_truth_by_flight ON ground_truth(flight, seq);
 CREATE INDEX IF NOT EXISTS state_by_flight ON state(flight, stamp_ns);
 CREATE INDEX IF NOT EXISTS motor_command_by_flight ON motor_command(flight, stamp_ns);
+CREATE INDEX IF NOT EXISTS detections_by_flight ON detections(flight, stamp_ns);
 )sql";
 
 const char* phase_name(rotorguard::FlightPhase p) {
@@ -123,6 +126,7 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
   state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
   event_ = prep("INSERT INTO events VALUES(?,?,?,?,?)");
+  detection_ = prep("INSERT INTO detections VALUES(?,?,?,?,?,?,?,?,?)");
   fault_ = prep("INSERT OR REPLACE INTO faults VALUES(?,?,?,?,?,?,?,?,?,?,?)");
   gain_ = prep("INSERT OR REPLACE INTO gain_switches VALUES(?,?,?,?,?)");
   wind_ = prep("INSERT OR REPLACE INTO wind_changes VALUES(?,?,?,?,?,?,?)");
@@ -251,6 +255,34 @@ void RecordingWriter::add(const rotorguard::FlightInfo& f) {
   q.reset();
 }
 
+void RecordingWriter::add(const rotorguard::Detection& d) {
+  dirty_ = true;
+  ++open_.detections;
+  ensure_flight(d.vehicle_id());
+  SQLite::Statement& q = *detection_;
+  const auto name = [](rotorguard::FaultCondition c, int rotor) {
+    return dynamics::label_name(static_cast<dynamics::FaultCondition>(c), rotor);
+  };
+  q.bind(1, static_cast<std::int64_t>(d.vehicle_id()));
+  q.bind(2, i64(d.seq()));
+  q.bind(3, i64(d.stamp_ns()));
+  q.bind(4, name(d.condition(), d.rotor()));
+  q.bind(5, static_cast<double>(d.margin()));
+  q.bind(6, d.state() == rotorguard::DETECTION_WARMING_UP ? "warming_up"
+            : d.state() == rotorguard::DETECTION_ALARM   ? "alarm"
+                                                         : "nominal");
+  if (d.state() == rotorguard::DETECTION_ALARM) {
+    q.bind(7, name(d.alarm_condition(), d.alarm_rotor()));
+  } else {
+    q.bind(7);
+  }
+  q.bind(8, i64(d.latency_ns()));
+  // float32 little-endian, in the model's class order (`classes` of them).
+  q.bind(9, d.probabilities().data(), static_cast<int>(std::min<std::size_t>(d.classes(), 21) * sizeof(float)));
+  q.exec();
+  q.reset();
+}
+
 void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
   dirty_ = true;
   ensure_flight(e.vehicle_id());
@@ -368,6 +400,7 @@ void RecordingWriter::commit() {
   total_.ground_truth += open_.ground_truth;
   total_.state += open_.state;
   total_.motor_command += open_.motor_command;
+  total_.detections += open_.detections;
   open_ = {};
   tx_ = std::make_unique<SQLite::Transaction>(*db_);
 }

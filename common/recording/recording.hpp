@@ -21,6 +21,11 @@
 //   wind_changes(flight, event_id, at, speed, direction, turbulence_w20, gusts)
 //   scenarios(injector_id, name, seed, fault_events, gain_events, wind_events)
 //   commits(id, wall_time, imu, ground_truth, state, motor_command, last_stamp_ns)
+//   detections(flight, seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities)
+//                                          rotorguard-inference's, as they came; label and alarm
+//                                          as the paper writes them ("rotor 3 abrupt"), state
+//                                          warming_up|nominal|alarm, probabilities float32 LE
+//                                          in the model's class order
 // Times in seconds (REAL) where they are settings, integer ns where they stamp samples.
 #pragma once
 
@@ -32,6 +37,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "Detection.h"
 #include "Record.h"
 #include "Scenario.h"
 #include "FaultCommand.h"
@@ -43,8 +49,8 @@ namespace rotorguard::recording {
 inline constexpr int kFormatVersion = 1;
 
 struct RowCounts {
-  std::uint64_t imu = 0, ground_truth = 0, state = 0, motor_command = 0;
-  std::uint64_t total() const noexcept { return imu + ground_truth + state + motor_command; }
+  std::uint64_t imu = 0, ground_truth = 0, state = 0, motor_command = 0, detections = 0;
+  std::uint64_t total() const noexcept { return imu + ground_truth + state + motor_command + detections; }
 };
 
 class RecordingWriter {
@@ -63,6 +69,7 @@ class RecordingWriter {
   void add(const rotorguard::GainCommand& gains);
   void add(const rotorguard::WindCommand& wind);
   void add(const rotorguard::ScenarioManifest& manifest);
+  void add(const rotorguard::Detection& detection);
 
   // Ends the open transaction with its commits row and opens the next one; does
   // nothing when nothing was added since the last commit.
@@ -83,7 +90,7 @@ class RecordingWriter {
   std::string path_;
   std::unique_ptr<SQLite::Database> db_;
   std::unique_ptr<SQLite::Transaction> tx_;
-  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, fault_, gain_, wind_, scenario_,
+  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, fault_, gain_, wind_, scenario_, detection_,
       flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_;
   RowCounts open_{}, total_{};
   std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> last_state_;  // flight: stamp, rowid

@@ -62,6 +62,24 @@
         <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
+    <!-- rotorguard-inference's detections: reliable and never blocking (the
+         inference thread must not wait for a reader), with a history of 1000
+         per vehicle (2 s at 500 Hz) so that a recorder that falls behind for a
+         moment loses nothing. -->
+    <data_writer profile_name="detection_writer">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
     <!-- High-rate streams, realtime: the plant never waits for a reader; a reader
          that falls more than a few samples behind loses the oldest. -->
     <data_writer profile_name="stream_writer_realtime">

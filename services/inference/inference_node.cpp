@@ -66,8 +66,19 @@ struct InferenceNode::Impl {
         ring(static_cast<std::size_t>(options.ring_capacity)) {
     if (sem_init(&wake, 0, 0) != 0) throw std::runtime_error("inference: sem_init failed");
     participant = std::make_unique<dds::Participant>(o.dds);
-    detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kStreamWriterRealtime);
+    detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
     health = participant->writer<rotorguard::InferenceHealth>(dds::stream::kInferenceHealth, dds::profile::kLatchedWriter);
+    // In lockstep the plant starts once the IMU has its readers: the detections'
+    // readers (a recorder) must be there before the first IMU sample is taken.
+    if (o.wait_detection_readers > 0 &&
+        !dds::wait_until([&] { return detections.matched() >= o.wait_detection_readers; },
+                         std::chrono::milliseconds(static_cast<long>(o.wait_timeout_s * 1000)))) {
+      throw std::runtime_error("expected " + std::to_string(o.wait_detection_readers) + " reader(s) of " +
+                               dds::topic_name(dds::stream::kDetection) + " on DDS domain " +
+                               std::to_string(participant->domain_id()) + ", found " +
+                               std::to_string(detections.matched()) + " within " + std::to_string(o.wait_timeout_s) +
+                               " s");
+    }
     imu = participant->reader<rotorguard::ImuSample>(
         dds::stream::kImu, dds::profile::kStreamReaderReliable,
         [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); });
@@ -182,6 +193,9 @@ struct InferenceNode::Impl {
       sleeping.store(false);
     }
     publish_health(steady_ns());
+    // Reliable readers (a recorder) still owed detections get them before the
+    // writer goes: deleting it drops what was not acknowledged.
+    detections.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
     InferenceStats st;
     st.counters = engine.counters();
     st.samples_in = samples_in.load();

@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
   app.add_option("--health-period", o.health_period_s, "Between two rotorguard/inference_health samples [s]")
       ->check(CLI::Range(0.01, 3600.0))->capture_default_str();
   app.add_option("--instance", o.instance_id, "This process's id in rotorguard/inference_health")->capture_default_str();
+  app.add_option("--wait-detection-readers", o.wait_detection_readers,
+                 "Subscribe to the IMU only once this many readers of rotorguard/detection are matched (lockstep "
+                 "runs with a recorder: no detection is published before it listens)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  app.add_option("--wait-timeout", o.wait_timeout_s, "How long to wait for them [s]")
+      ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
   rotorguard::dds::add_dds_options(app, o.dds);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("inference", common.log_level);

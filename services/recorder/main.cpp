@@ -9,7 +9,7 @@ using namespace rotorguard;
 int main(int argc, char** argv) {
   CLI::App app{"rotorguard-recorder: subscribes to a run's rotorguard/record/step (every IMU sample, ground-truth "
                "label, state and motor command, one sample per plant and step), rotorguard/record/flight, "
-               "rotorguard/vehicle_event and the fault injector's topics, and writes them into one SQLite file (WAL, "
+               "rotorguard/vehicle_event, the fault injector's topics and rotorguard-inference's rotorguard/detection, and writes them into one SQLite file (WAL, "
                "batched transactions): a flights table and one table per stream. In lockstep it loses nothing: when "
                "it falls behind, the run waits. Stop it with SIGINT or SIGTERM; it then drains, commits and closes. "
                "Killed harder, the file keeps every committed batch. Exit status: 0 done, 1 error (the file keeps what was "
@@ -32,9 +32,9 @@ int main(int argc, char** argv) {
     recorder::RecorderNode node(options);
     const recorder::RecorderStats s = node.run(stop);
     spdlog::info("done: {} step batches of {} plant(s) ({} steps missing, {} plant(s) without their final step), {} IMU, "
-                 "{} ground-truth, {} state, {} motor-command rows in {} commits; queue peaked at {}, DDS held back {:.2f} s",
+                 "{} ground-truth, {} state, {} motor-command, {} detection rows in {} commits; queue peaked at {}, DDS held back {:.2f} s",
                  s.batches, s.plants, s.step_gaps, s.unfinished_plants, s.rows.imu, s.rows.ground_truth, s.rows.state,
-                 s.rows.motor_command, s.commits, s.max_queue, s.blocked_s);
+                 s.rows.motor_command, s.rows.detections, s.commits, s.max_queue, s.blocked_s);
     if (s.unfinished_plants > 0) {
       spdlog::warn("{} plant(s) sent no final step: stopped before their end, or their last steps were lost",
                    s.unfinished_plants);

@@ -48,6 +48,8 @@ void RecorderNode::subscribe() {
                                                                on(rotorguard::WindCommand{}));
   manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
       dds::stream::kScenario, dds::profile::kLatchedReader, on(rotorguard::ScenarioManifest{}));
+  detection_reader_ = participant_->reader<rotorguard::Detection>(
+      dds::stream::kDetection, dds::profile::kStreamReaderReliable, on(rotorguard::Detection{}));
 }
 
 RecorderNode::~RecorderNode() {

@@ -54,7 +54,7 @@ class RecorderNode {
  private:
   using Item = std::variant<rotorguard::RecordBatch, rotorguard::FlightInfo, rotorguard::VehicleEvent,
                             rotorguard::FaultCommand, rotorguard::GainCommand, rotorguard::WindCommand,
-                            rotorguard::ScenarioManifest>;
+                            rotorguard::ScenarioManifest, rotorguard::Detection>;
   template <class T>
   void enqueue(const T& sample);
   void subscribe();
@@ -85,6 +85,7 @@ class RecorderNode {
   std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
   std::unique_ptr<dds::Reader<rotorguard::WindCommand>> wind_reader_;
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::Detection>> detection_reader_;
 };
 
 }  // namespace rotorguard::recorder

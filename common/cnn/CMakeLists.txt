@@ -19,7 +19,7 @@ endif()
 rotorguard_gtest(cnn_test
   SOURCES tests/gradient_test.cpp tests/network_test.cpp tests/trainer_test.cpp tests/allocation_test.cpp
     tests/streaming_test.cpp
-  LIBS rotorguard_cnn)
+  LIBS rotorguard_cnn rotorguard_test_support)
 
 if(ROTORGUARD_BUILD_BENCH)
   add_executable(rotorguard-bench-cnn bench/cnn_bench.cpp)

@@ -10,4 +10,4 @@ target_link_libraries(rotorguard-inference PRIVATE rotorguard_inference_core rot
 
 rotorguard_gtest(inference_engine_test
   SOURCES tests/engine_test.cpp
-  LIBS rotorguard_inference_core)
+  LIBS rotorguard_inference_core rotorguard_test_support)

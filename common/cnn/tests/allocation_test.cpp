@@ -3,8 +3,6 @@
 // it) and counts calls while a flag is up. Not under ASan/TSan, which own malloc.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cerrno>
 #include <cstdlib>
 #include <vector>
 
@@ -13,69 +11,15 @@
 #include "cnn/trainer.hpp"
 #include "test_support.hpp"
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define ROTORGUARD_CNN_COUNT_ALLOCATIONS 0
-#else
-#define ROTORGUARD_CNN_COUNT_ALLOCATIONS 1
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void note_allocation() noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if ROTORGUARD_CNN_COUNT_ALLOCATIONS
-// glibc's own entry points, which its malloc, calloc, ... are aliases of.
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-
-void* malloc(std::size_t size) noexcept {
-  note_allocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_realloc(p, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
-  note_allocation();
-  void* p = __libc_memalign(alignment, size);
-  if (p == nullptr) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}
-#endif
+#include "allocation_counter.hpp"
 
 namespace rotorguard::cnn {
 namespace {
 
-// Allocations made by fn().
-template <typename Fn>
-long allocations_in(Fn&& fn) {
-  g_allocations = 0;
-  g_counting = true;
-  fn();
-  g_counting = false;
-  return g_allocations.load();
-}
+using rotorguard::testing::allocations_in;
 
 TEST(Allocation, TheCounterSeesAllocations) {
-  if (!ROTORGUARD_CNN_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
   EXPECT_GE(allocations_in([] {
               std::vector<float> v(1000);         // operator new
               float* volatile escape = v.data();  // volatile: the compiler may not elide the pair
@@ -87,7 +31,7 @@ TEST(Allocation, TheCounterSeesAllocations) {
 }
 
 TEST(Allocation, PredictAllocatesNothing) {
-  if (!ROTORGUARD_CNN_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
   for (int window : {128, 256}) {  // 256: im2col GEMMs past Eigen's 128 KiB stack panels without tiling
     Network net(test::representative_spec(), 6, window, 21, 1);
     const std::vector<float> x = test::random_values<float>(6 * std::size_t(window), 2);
@@ -101,7 +45,7 @@ TEST(Allocation, PredictAllocatesNothing) {
 }
 
 TEST(Allocation, StreamingPushAllocatesNothing) {
-  if (!ROTORGUARD_CNN_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
   const NetworkSpec spec = {LayerSpec::conv1d(16, 5, 1), LayerSpec::relu(),       LayerSpec::conv1d(16, 3, 4),
                             LayerSpec::relu(),           LayerSpec::avg_pool1d(4), LayerSpec::conv1d(32, 3, 8),
                             LayerSpec::relu(),           LayerSpec::last_step(),   LayerSpec::dense(32),
@@ -124,7 +68,7 @@ TEST(Allocation, StreamingPushAllocatesNothing) {
 }
 
 TEST(Allocation, TrainingAllocatesNothingPerBatchOrEpoch) {
-  if (!ROTORGUARD_CNN_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
   const Dataset data = test::random_dataset(64, 6, 64, 21, 3);
   Network net(test::representative_spec(), 6, 64, 21, 1);
   TrainerOptions options;

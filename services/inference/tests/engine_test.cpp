@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "dataset/dataset.hpp"
 #include "dynamics/labels.hpp"
 #include "inference/engine.hpp"
@@ -241,6 +242,39 @@ TEST(Engine, RefusesModelsThatCannotServeTheStream) {
   model::ModelFile motors = small_model();
   motors.channel_names.insert(motors.channel_names.end(), {"u1", "u2", "u3", "u4"});
   refused(motors, EngineOptions{}, "its channels include the motor commands u1..u4");
+}
+
+// The consumer's per-sample path: no heap allocation once the engine is made,
+// whatever the samples (good, bad, gaps, new and forgotten vehicles).
+TEST(Engine, ProcessAllocatesNothing) {
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  const model::ModelFile m = small_model();
+  EngineOptions o;
+  o.max_vehicles = 3;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(9);
+  std::vector<ImuIn> samples;
+  for (std::uint64_t k = 0; k < 400; ++k) {
+    for (std::uint32_t v = 1; v <= 4; ++v) {  // four vehicles, three slots
+      ImuIn s = sample(v, k + (k > 200 ? 10 : 0), rng);  // a gap at 200
+      if (k % 97 == 5) s.gyro[2] = std::numeric_limits<double>::quiet_NaN();
+      samples.push_back(s);
+      if (k % 89 == 7) samples.push_back(s);  // a duplicate
+    }
+  }
+  Detection d;
+  int published = 0;
+  const long n = testing::allocations_in([&] {
+    std::int64_t now = 0;
+    for (const ImuIn& s : samples) published += engine.process(s, now += 500'000, d);
+    engine.forget_silent(now + 10'000'000'000, 1'000'000'000);
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(published, 1000);
+  EXPECT_GT(engine.counters().no_slot, 0u);
+  EXPECT_GT(engine.counters().duplicate, 0u);
+  EXPECT_GT(engine.counters().non_finite, 0u);
+  EXPECT_EQ(engine.counters().forgotten, 3u);
 }
 
 // The debounced state alone: label sequences in, alarms out.

@@ -31,7 +31,7 @@ def main():
         f.seek(20 + length)
         (count,) = struct.unpack("<Q", f.read(8))
         flat = np.frombuffer(f.read(4 * count), dtype="<f4")
-    c, w, k = header["channels"], header["window"], len(header["class_names"])
+    c, w, k = header["input"]["channels"], header["input"]["window"], len(header["classes"])
     net = build(header["architecture"], c, w, k).eval()
     at = 0
     with torch.no_grad():

@@ -1,0 +1,166 @@
+// rotorguard-inference as a real process over Fast DDS, beside the plant, the
+// controller, the fault injector and the recorder, in lockstep, with the
+// shipped streaming model (config/models/tcn.rgm).
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+const std::string kModel = source("config/models/tcn.rgm");
+
+std::string controller_yaml() {
+  return "vehicle: " + source("config/vehicles/iris.yaml") + "\ngains: " + source("config/gains/paper_table1.yaml") +
+         "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n";
+}
+
+// A scripted abrupt fault on rotor 3 (40% at 8 s of 14 s): the live detector
+// names it, rotor and all, within the offline evaluation's latency on the same
+// recording, raises its alarm one hold later and never before the onset; the
+// recorder stores a detection for every IMU sample; and the offline
+// evaluation's probabilities are the live ones (within 1e-5).
+TEST(Inference, LiveDetectionsCatchAScriptedFaultAndAgreeWithTheOfflineEvaluation) {
+  TempDir dir;
+  const std::string d = "63";
+  const std::string scenario = dir.file(
+      "scenario.yaml", "name: rotor3\nevents:\n  - {vehicle: 1, fault: {condition: abrupt, rotor: 3, severity: 0.4, "
+                       "onset: 8.0}}\n");
+  const std::string plant_cfg = dir.file("plant.yaml", "duration: 14.0\npeer_timeout: 30\nvehicles:\n  - model: " +
+                                                           source("config/vehicles/iris.yaml") + "\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
+  const std::string rec = dir.path("run.sqlite");
+  std::string inference_log, recorder_log;
+  {
+    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
+    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d}, dir.path("recorder.log"));
+    Child inference({bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--wait-detection-readers", "1"},
+                    dir.path("inference.log"));
+    Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
+                 "--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector"},
+                dir.path("plant.log"));
+    ASSERT_EQ(plant.wait(std::chrono::seconds(180)).code, 0) << plant.log();
+    // The last detections are still on their way to the recorder.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    inference.signal(SIGINT);
+    EXPECT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    recorder.signal(SIGINT);
+    EXPECT_EQ(recorder.wait(std::chrono::seconds(30)).code, 0) << recorder.log();
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    injector.signal(SIGTERM);
+    injector.wait(std::chrono::seconds(10));
+    inference_log = inference.log();
+    recorder_log = recorder.log();
+  }
+  EXPECT_NE(inference_log.find("done: 7000 samples in, 7000 detections published (0 refused by DDS); dropped: ring "
+                               "full 0, non-finite 0, implausible 0, duplicate 0, out of order 0, no slot 0; 0 window "
+                               "restarts"),
+            std::string::npos)
+      << inference_log;
+
+  // Offline, the same model on the same recording, every window.
+  Child eval({bin("rotorguard-eval"), "--model", kModel, "--data", rec, "--report", dir.path("report"), "--stride",
+              "1", "--predictions", dir.path("offline.csv")},
+             dir.path("eval.log"));
+  ASSERT_EQ(eval.wait(std::chrono::seconds(120)).code, 0) << eval.log();
+  std::ifstream metrics_file(dir.path("report/metrics.json"));
+  const nlohmann::json metrics = nlohmann::json::parse(metrics_file);
+  const nlohmann::json& abrupt = metrics["latency_ms"]["abrupt"];  // condition and rotor right, held 100 ms
+  ASSERT_EQ(abrupt["n"], 1) << metrics.dump();
+  ASSERT_EQ(abrupt["missed"], 0);
+  const double eval_ms = abrupt["median"].get<double>();
+  EXPECT_LE(eval_ms, 200.0);
+
+  SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections").getInt(), 7000) << recorder_log;
+  const std::int64_t onset = 8'000'000'000;
+  // The live service named the fault, rotor and all, no later than the
+  // evaluation's latency (the first such window that then held).
+  SQLite::Statement first(db,
+                          "SELECT min(stamp_ns) FROM detections WHERE label = 'rotor 3 abrupt' AND stamp_ns >= ?");
+  first.bind(1, onset);
+  ASSERT_TRUE(first.executeStep());
+  ASSERT_FALSE(first.getColumn(0).isNull()) << "never labelled rotor 3 abrupt";
+  EXPECT_LE(double(first.getColumn(0).getInt64() - onset) * 1e-6, eval_ms + 1e-6);
+  // Its alarm came one hold (100 ms) after a run of fault labels began: not
+  // before that, and not later than one hold after the evaluation's detection.
+  SQLite::Statement alarm(db, "SELECT min(stamp_ns) FROM detections WHERE state = 'alarm'");
+  ASSERT_TRUE(alarm.executeStep());
+  ASSERT_FALSE(alarm.getColumn(0).isNull()) << "no alarm";
+  const double alarm_ms = double(alarm.getColumn(0).getInt64() - onset) * 1e-6;
+  EXPECT_GE(alarm_ms, 100.0);
+  EXPECT_LE(alarm_ms, eval_ms + 100.0 + 1e-6);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE state = 'alarm' AND stamp_ns < 8000000000").getInt(), 0);
+  // The alarm names what most of its windows said: rotor 3 abrupt, from a
+  // second after the onset to the end.
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND (state != 'alarm' OR alarm "
+                          "!= 'rotor 3 abrupt')")
+                .getInt(),
+            0);
+
+  std::map<std::int64_t, std::vector<float>> live;
+  SQLite::Statement q(db, "SELECT stamp_ns, probabilities FROM detections WHERE state != 'warming_up'");
+  while (q.executeStep()) {
+    const auto blob = q.getColumn(1);
+    std::vector<float> p(std::size_t(blob.getBytes()) / sizeof(float));
+    std::memcpy(p.data(), blob.getBlob(), p.size() * sizeof(float));
+    live[q.getColumn(0).getInt64()] = p;
+  }
+  std::ifstream csv(dir.path("offline.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::size_t compared = 0;
+  double worst = 0;
+  while (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    std::string field;
+    std::getline(ss, field, ',');  // flight
+    std::getline(ss, field, ',');
+    const auto it = live.find(std::stoll(field));
+    ASSERT_NE(it, live.end()) << "no live detection at " << field;
+    for (int k = 0; k < 3; ++k) std::getline(ss, field, ',');  // truth, predicted, margin
+    ASSERT_EQ(it->second.size(), 21u);
+    for (std::size_t k = 0; k < 21; ++k) {
+      std::getline(ss, field, ',');
+      worst = std::max(worst, std::abs(std::stod(field) - double(it->second[k])));
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 7000u - 572u);
+  EXPECT_LT(worst, 1e-5);
+}
+
+// A model that cannot serve the stream is refused at start, with the file and the
+// reason (the engine test covers the other reasons: channels, classes, layers).
+TEST(Inference, RefusesAModelForAnotherRateOrAMissingOne) {
+  TempDir dir;
+  Child rate({bin("rotorguard-inference"), "--model", kModel, "--imu-rate", "250", "--domain", "64"},
+             dir.path("rate.log"));
+  EXPECT_EQ(rate.wait(std::chrono::seconds(30)).code, 1);
+  EXPECT_NE(rate.log().find(kModel + ": trained on IMU samples at 500.000000 Hz; the stream is at 250.000000 Hz"),
+            std::string::npos)
+      << rate.log();
+  Child missing({bin("rotorguard-inference"), "--model", dir.path("none.rgm"), "--domain", "64"},
+                dir.path("missing.log"));
+  EXPECT_EQ(missing.wait(std::chrono::seconds(30)).code, 1);
+  EXPECT_NE(missing.log().find(dir.path("none.rgm")), std::string::npos) << missing.log();
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

@@ -6,16 +6,18 @@
 #
 #   bench/inference_vs_pytorch.sh [MODEL.rgm] [SAMPLES]
 #
-# MODEL defaults to the shipped config/models/default.rgm. Needs
+# MODEL defaults to the shipped streaming model, config/models/tcn.rgm. Needs
 # rotorguard-bench-stream (BUILD_DIR, default build/) and /usr/bin/python3 with
 # torch (apt-get install python3-torch).
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
-model=${1:-$here/config/models/default.rgm}
+model=${1:-$here/config/models/tcn.rgm}
 samples=${2:-200000}
 build=${BUILD_DIR:-$here/build}
 case $build in /*) ;; *) build=$here/$build ;; esac
 bench=$build/bin/rotorguard-bench-stream
+[ -f "$model" ] || { echo "$model: no such model file" >&2; exit 1; }
+model=$(cd "$(dirname "$model")" && pwd)/$(basename "$model")  # python runs from bench/
 [ -x "$bench" ] || { echo "$bench: not built (deploy/build.sh)" >&2; exit 1; }
 /usr/bin/python3 -c "import torch" 2>/dev/null || { echo "/usr/bin/python3 has no torch: apt-get install python3-torch" >&2; exit 1; }
 

@@ -12,8 +12,8 @@
 namespace rotorguard::inference {
 namespace {
 
-std::unique_ptr<cnn::Network> checked_network(const model::ModelFile& m, const std::string& path,
-                                              const EngineOptions& o) {
+// The model's network as it streams, once the model is known to fit the stream.
+cnn::StreamingNetwork checked_stream(const model::ModelFile& m, const std::string& path, const EngineOptions& o) {
   const auto fail = [&](const std::string& what) { throw std::runtime_error(path + ": " + what); };
   if (m.input_kind != model::kImuWindow)
     fail("a '" + m.input_kind + "' model; the inference service runs IMU-window models (input_kind imu_window)");
@@ -27,13 +27,11 @@ std::unique_ptr<cnn::Network> checked_network(const model::ModelFile& m, const s
   if (m.class_names != labels::label_names() && m.class_names != labels::condition_names())
     fail("its classes are neither the 21 labels nor the 6 conditions");
   if (o.max_vehicles < 1) fail("--max-vehicles must be at least 1");
-  auto net = model::network_of(m, path);
   try {
-    cnn::StreamingNetwork probe(*net);
+    return cnn::StreamingNetwork(*model::network_of(m, path));  // copies the weights it needs
   } catch (const std::invalid_argument& e) {
-    fail(std::string("the network cannot run sample by sample: ") + e.what());
+    throw std::runtime_error(path + ": the network cannot run sample by sample: " + e.what());
   }
-  return net;
 }
 
 std::uint64_t ns_of_ms(double ms) { return static_cast<std::uint64_t>(std::llround(ms * 1e6)); }
@@ -43,10 +41,9 @@ std::size_t hash(std::uint32_t id) noexcept { return std::size_t(id) * 0x9E3779B
 }  // namespace
 
 Engine::Engine(const model::ModelFile& m, const std::string& model_path, const EngineOptions& options)
-    : net_(checked_network(m, model_path, options)), stream_(*net_), options_(options) {
-  dataset::WindowSpec spec;
-  dataset::set_channels_from_names(spec, m.channel_names, model_path);
-  products_ = spec.vibration_products;
+    : stream_(checked_stream(m, model_path, options)), options_(options) {
+  // Six IMU channels, then the four vibration products when the model reads them.
+  products_ = stream_.in_channels() > 6;
   mean_ = m.mean;
   for (float s : m.stddev) inv_std_.push_back(1.0f / s);
   const bool six = m.class_names == labels::condition_names();

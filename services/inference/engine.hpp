@@ -116,7 +116,6 @@ class Engine {
   void erase(std::uint32_t id) noexcept;
   void restart(Slot& v) noexcept;
 
-  std::unique_ptr<cnn::Network> net_;
   cnn::StreamingNetwork stream_;
   EngineOptions options_;
   bool products_ = false;

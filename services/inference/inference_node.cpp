@@ -46,7 +46,6 @@ class LatencyHistogram {
     }
     return std::exp(kLogStep * (kBuckets - 1));
   }
-  std::uint64_t count() const noexcept { return total_; }
   void clear() noexcept { n_.fill(0), total_ = 0; }
 
  private:

@@ -59,7 +59,7 @@ add_dependencies(shipped_model_test rotorguard-campaign rotorguard-eval)
 
 rotorguard_gtest(inference_integration_test
   SOURCES integration/inference_test.cpp
-  LIBS rotorguard_test_support SQLiteCpp nlohmann_json::nlohmann_json
+  LIBS rotorguard_test_support rotorguard_dds SQLiteCpp nlohmann_json::nlohmann_json
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(inference_integration_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-eval)

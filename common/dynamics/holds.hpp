@@ -1,9 +1,12 @@
 // How long a fault label must hold before it counts, per fault condition: the
 // one table behind rotorguard-eval's detection latency and false alarms
 // (tools/evaluate/metrics.hpp, "Holds") and rotorguard-inference's debounced
-// state. 100 ms for abrupt, destabilize and failure; 1000 ms for stabilize,
-// which ramps in over seconds, and loss_signal, whose single drop-out of
-// 20-100 ms looks like a manoeuvre's dip of one motor.
+// state. 100 ms for abrupt, destabilize and failure; 1000 ms for loss_signal,
+// whose single drop-out of 20-100 ms looks like a manoeuvre's dip of one
+// motor; 2000 ms for stabilize, which ramps in over seconds: its first 2 s
+// after onset are under 2% loss of effectiveness, and short stabilize calls
+// on nominal flights were most of the false alarms a 1 s hold let through
+// (tcn.rgm: 9.2 -> 3.1 per hour on the 2 h nominal set, no latency changed).
 #pragma once
 
 #include <array>
@@ -16,7 +19,7 @@ namespace rotorguard::dynamics {
 
 // Index 0 = stabilize (condition 1) .. 4 = failure (condition 5) [ms].
 using HoldTable = std::array<double, 5>;
-inline constexpr HoldTable kDefaultHoldMs{1000, 100, 100, 1000, 100};
+inline constexpr HoldTable kDefaultHoldMs{2000, 100, 100, 1000, 100};
 
 // Applies one "COND=MS" (COND a fault condition's name, MS in [0, 1e6]) to
 // `table`; throws std::runtime_error naming `option` and the text otherwise.

@@ -11,3 +11,10 @@ target_link_libraries(rotorguard-inference PRIVATE rotorguard_inference_core rot
 rotorguard_gtest(inference_engine_test
   SOURCES tests/engine_test.cpp
   LIBS rotorguard_inference_core rotorguard_test_support)
+
+# No DDS, no model: the ring alone, so that a ThreadSanitizer build
+# (deploy/test.sh, -DROTORGUARD_SANITIZE=thread) needs only this target.
+rotorguard_gtest(inference_ring_test
+  SOURCES tests/ring_test.cpp
+  LIBS Boost::headers Threads::Threads)
+target_include_directories(inference_ring_test PRIVATE ${CMAKE_SOURCE_DIR}/services)

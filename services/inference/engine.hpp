@@ -31,6 +31,7 @@
 #include "Detection.h"
 #include "cnn/streaming.hpp"
 #include "dynamics/holds.hpp"
+#include "inference/imu_ring.hpp"
 #include "model/model_file.hpp"
 
 namespace rotorguard::inference {
@@ -44,13 +45,6 @@ struct EngineOptions {
   double release_ms = 500;     // hover windows in a row that end an alarm [ms]
   double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
   double max_force = 160;      // accelerometer range (16 g) [m/s^2]
-};
-
-struct ImuIn {
-  std::uint32_t vehicle_id = 0;
-  std::uint64_t seq = 0, stamp_ns = 0;
-  double gyro[3] = {}, force[3] = {};
-  std::int64_t source_wall_ns = 0;  // the writer's DDS source timestamp (wall clock)
 };
 
 struct EngineCounters {

@@ -1,14 +1,10 @@
 #include "inference/inference_node.hpp"
 
-#include <boost/lockfree/spsc_queue.hpp>
-#include <semaphore.h>
 #include <spdlog/spdlog.h>
 
 #include <array>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <thread>
 
 #include "dds/types.hpp"
@@ -63,7 +59,6 @@ struct InferenceNode::Impl {
         model(model::load(options.model)),
         engine(model, options.model, options.engine),
         ring(static_cast<std::size_t>(options.ring_capacity)) {
-    if (sem_init(&wake, 0, 0) != 0) throw std::runtime_error("inference: sem_init failed");
     participant = std::make_unique<dds::Participant>(o.dds);
     detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
     health = participant->writer<rotorguard::InferenceHealth>(dds::stream::kInferenceHealth, dds::profile::kLatchedWriter);
@@ -82,30 +77,18 @@ struct InferenceNode::Impl {
         dds::stream::kImu, dds::profile::kStreamReaderReliable,
         [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); });
   }
-  ~Impl() {
-    participant.reset();  // no callback after this
-    sem_destroy(&wake);
-  }
+  ~Impl() { participant.reset(); }  // no callback after this
 
   // Fast DDS's listener thread: into the ring, nothing else.
   void on_imu(const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) noexcept {
     samples_in.fetch_add(1, std::memory_order_relaxed);
-    ImuIn in;
+    ImuIn in;  // a full ring counts it: the DDS thread never waits
     in.vehicle_id = s.vehicle_id();
     in.seq = s.seq();
     in.stamp_ns = s.stamp_ns();
     for (int i = 0; i < 3; ++i) in.gyro[i] = s.gyro()[std::size_t(i)], in.force[i] = s.specific_force()[std::size_t(i)];
     in.source_wall_ns = info.source_timestamp.to_ns();
-    if (!ring.push(in)) {
-      ring_full.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    const auto queued = static_cast<std::uint64_t>(o.ring_capacity) - ring.write_available();
-    if (queued > high_water.load(std::memory_order_relaxed)) high_water.store(queued, std::memory_order_relaxed);
-    if (sleeping.load()) {
-      sleeping.store(false);
-      sem_post(&wake);
-    }
+    ring.push(in);
   }
 
   void publish_health(std::int64_t now) {
@@ -115,7 +98,7 @@ struct InferenceNode::Impl {
     h.wall_ns(static_cast<std::uint64_t>(wall_ns()));
     h.samples_in(samples_in.load(std::memory_order_relaxed));
     h.detections(published);
-    h.dropped_ring_full(ring_full.load(std::memory_order_relaxed));
+    h.dropped_ring_full(ring.dropped_full());
     h.dropped_non_finite(c.non_finite);
     h.dropped_implausible(c.implausible);
     h.dropped_duplicate(c.duplicate);
@@ -125,7 +108,7 @@ struct InferenceNode::Impl {
     h.vehicles_forgotten(c.forgotten);
     h.vehicles(static_cast<std::uint32_t>(engine.vehicles()));
     h.ring_capacity(static_cast<std::uint32_t>(o.ring_capacity));
-    h.ring_high_water(static_cast<std::uint32_t>(high_water.load(std::memory_order_relaxed)));
+    h.ring_high_water(static_cast<std::uint32_t>(ring.high_water()));
     h.latency_p50_us(latency.quantile(0.5));
     h.latency_p99_us(latency.quantile(0.99));
     h.cnn_us_per_sample(interval_samples > 0 ? 1e-3 * double(interval_cnn_ns) / double(interval_samples) : 0.0);
@@ -179,17 +162,7 @@ struct InferenceNode::Impl {
       }
       periodic();
       for (int i = 0; i < 100 && ring.empty(); ++i) std::this_thread::yield();
-      if (!ring.empty()) continue;
-      sleeping.store(true);
-      if (ring.empty()) {
-        timespec until{};
-        clock_gettime(CLOCK_REALTIME, &until);
-        until.tv_nsec += 10'000'000;
-        if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
-        while (sem_timedwait(&wake, &until) != 0 && errno == EINTR && !stop.load()) {
-        }
-      }
-      sleeping.store(false);
+      if (ring.empty()) ring.wait(std::chrono::milliseconds(10));
     }
     publish_health(steady_ns());
     // Reliable readers (a recorder) still owed detections get them before the
@@ -198,8 +171,8 @@ struct InferenceNode::Impl {
     InferenceStats st;
     st.counters = engine.counters();
     st.samples_in = samples_in.load();
-    st.dropped_ring_full = ring_full.load();
-    st.ring_high_water = high_water.load();
+    st.dropped_ring_full = ring.dropped_full();
+    st.ring_high_water = ring.high_water();
     st.published = published;
     st.write_failures = write_failures;
     return st;
@@ -208,10 +181,8 @@ struct InferenceNode::Impl {
   InferenceOptions o;
   model::ModelFile model;
   Engine engine;
-  boost::lockfree::spsc_queue<ImuIn> ring;
-  std::atomic<std::uint64_t> samples_in{0}, ring_full{0}, high_water{0};
-  std::atomic<bool> sleeping{false};
-  sem_t wake{};
+  ImuRing ring;
+  std::atomic<std::uint64_t> samples_in{0};
   // The inference thread's own.
   rotorguard::Detection det;
   LatencyHistogram latency;

@@ -1,16 +1,16 @@
 // rotorguard-inference's DDS side. Fast DDS's listener thread takes each
 // rotorguard/imu sample and pushes it, with its source timestamp, into a
-// lock-free single-producer single-consumer ring (boost::lockfree::spsc_queue,
-// its capacity fixed at start); nothing else happens on that thread. The
+// lock-free single-producer single-consumer ring (inference/imu_ring.hpp:
+// boost::lockfree::spsc_queue, its capacity fixed at start); nothing else
+// happens on that thread. The
 // inference thread pops, runs the Engine (streaming CNN per vehicle, checks,
 // debounce) and publishes rotorguard/detection; once a second it also forgets
 // silent vehicles and publishes rotorguard/inference_health (counters, ring
 // high-water mark, latency p50/p99), the only place where it logs.
 //
 // A full ring drops the sample and counts it (dropped_ring_full): the DDS
-// thread never waits. The inference thread sleeps on a semaphore only when
-// the ring is empty, and the DDS thread posts it only when the inference thread
-// said it was going to sleep.
+// thread never waits. The inference thread sleeps on the ring's wake-up only
+// when the ring is empty.
 #pragma once
 
 #include <atomic>

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 1e6))->capture_default_str();
   app.add_option("--hold-ms-for", hold_for,
                  "COND=MS: how long a fault label must hold before the debounced state is ALARM (defaults: "
-                 "stabilize=1000 abrupt=100 destabilize=100 loss_signal=1000 failure=100, as rotorguard-eval); "
+                 "stabilize=2000 abrupt=100 destabilize=100 loss_signal=1000 failure=100, as rotorguard-eval); "
                  "repeatable")
       ->take_all();
   app.add_option("--release-ms", o.engine.release_ms, "Hover this long ends an alarm [ms]")

@@ -7,14 +7,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <set>
+#include <thread>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "dds/participant.hpp"
+#include "dds/types.hpp"
 #include "process.hpp"
 
 namespace rotorguard::testing {
@@ -144,6 +151,133 @@ TEST(Inference, LiveDetectionsCatchAScriptedFaultAndAgreeWithTheOfflineEvaluatio
   }
   EXPECT_GE(compared, 7000u - 572u);
   EXPECT_LT(worst, 1e-5);
+}
+
+// Bad samples over DDS, from this process's own participant to a real
+// rotorguard-inference: NaN and infinite values, values beyond the IMU's
+// range, duplicate and out-of-order stamps are each counted under their
+// reason and never produce a detection; a gap restarts the window (warming up
+// again); a vehicle beyond --max-vehicles is counted as no slot; the service
+// keeps running and every detection it publishes is finite.
+TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
+  TempDir dir;
+  const int domain = 65;
+  Child inference({bin("rotorguard-inference"), "--model", kModel, "--domain", std::to_string(domain),
+                   "--max-vehicles", "1", "--health-period", "0.2"},
+                  dir.path("inference.log"));
+  std::mutex m;
+  std::vector<rotorguard::Detection> detections;
+  rotorguard::InferenceHealth last_health;
+  bool any_health = false;
+  std::uint64_t sent = 0;
+  {
+    dds::ParticipantOptions po;
+    po.domain_id = domain;
+    po.name = "bad-sample-test";
+    dds::Participant p(po);
+    auto imu = p.writer<rotorguard::ImuSample>(dds::stream::kImu, dds::profile::kStreamWriter);
+    auto det_reader = p.reader<rotorguard::Detection>(
+        dds::stream::kDetection, dds::profile::kStreamReaderReliable,
+        [&](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(m);
+          detections.push_back(d);
+        });
+    auto health_reader = p.reader<rotorguard::InferenceHealth>(
+        dds::stream::kInferenceHealth, dds::profile::kLatchedReader,
+        [&](const rotorguard::InferenceHealth& h, const dds::fdds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(m);
+          last_health = h, any_health = true;
+        });
+    ASSERT_TRUE(dds::wait_until([&] { return imu.matched() >= 1 && det_reader->matched() >= 1; },
+                                std::chrono::seconds(30)))
+        << inference.log();
+
+    const std::uint64_t period = 2'000'000;  // 500 Hz
+    std::uint64_t seq = 0, last_good = 0;
+    std::set<std::uint64_t> good_stamps;
+    auto send = [&](std::uint32_t vehicle, std::uint64_t stamp, std::array<double, 3> gyro,
+                    std::array<double, 3> force) {
+      rotorguard::ImuSample s;
+      s.vehicle_id(vehicle);
+      s.seq(seq++);
+      s.stamp_ns(stamp);
+      s.gyro(gyro);
+      s.specific_force(force);
+      ASSERT_TRUE(imu.write(s));
+      ++sent;
+    };
+    auto good = [&](std::uint64_t stamp) {
+      const double w = 0.01 * std::sin(double(stamp) * 1e-8);
+      send(7, stamp, {w, -w, 0.5 * w}, {0.1 * w, 0.05, -9.81 + w});
+      good_stamps.insert(stamp), last_good = stamp;
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    std::uint64_t i = 0;
+    for (; i < 400; ++i) good(i * period);
+    // Each bad sample takes one sample's place between two good ones: the good
+    // stamps step by two periods, under --gap-factor 2.5.
+    for (int round = 0; round < 4; ++round) {
+      send(7, i++ * period, {nan, 0, 0}, {0, 0, -9.81});
+      good(i++ * period);
+      send(7, i++ * period, {0, 0, 0}, {0, inf, -9.81});
+      good(i++ * period);
+      send(7, i++ * period, {50.0, 0, 0}, {0, 0, -9.81});  // beyond 35 rad/s
+      good(i++ * period);
+      send(7, last_good, {0, 0, 0}, {0, 0, -9.81});  // the previous good stamp again
+      ++i;
+      good(i++ * period);
+      send(7, last_good - 5 * period, {0, 0, 0}, {0, 0, -9.81});  // before it
+      ++i;
+      good(i++ * period);
+    }
+    for (const std::uint64_t end = i + 200; i < end; ++i) good(i * period);
+    const std::uint64_t before_gap = last_good;
+    i += 500;  // one second without samples
+    for (const std::uint64_t end = i + 100; i < end; ++i) good(i * period);
+    for (std::uint64_t k = 0; k < 5; ++k) send(8, k * period, {0, 0, 0}, {0, 0, -9.81});  // no slot left
+
+    ASSERT_TRUE(dds::wait_until(
+        [&] {
+          std::lock_guard<std::mutex> lock(m);
+          return any_health && last_health.samples_in() == sent && detections.size() >= good_stamps.size();
+        },
+        std::chrono::seconds(30)))
+        << inference.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // one more health period: nothing else arrives
+    std::lock_guard<std::mutex> lock(m);
+    const rotorguard::InferenceHealth& h = last_health;
+    EXPECT_EQ(h.samples_in(), sent);
+    EXPECT_EQ(h.dropped_non_finite(), 8u);
+    EXPECT_EQ(h.dropped_implausible(), 4u);
+    EXPECT_EQ(h.dropped_duplicate(), 4u);
+    EXPECT_EQ(h.dropped_out_of_order(), 4u);
+    EXPECT_EQ(h.dropped_no_slot(), 5u);
+    EXPECT_EQ(h.dropped_ring_full(), 0u);
+    EXPECT_EQ(h.window_resets(), 1u);
+    EXPECT_EQ(h.detections(), good_stamps.size());
+    EXPECT_EQ(h.vehicles(), 1u);
+    // One detection per good sample, none for a bad one or for vehicle 8.
+    ASSERT_EQ(detections.size(), good_stamps.size());
+    std::set<std::uint64_t> stamps;
+    int warming_after_gap = 0, ready_before_gap = 0;
+    for (const auto& d : detections) {
+      EXPECT_EQ(d.vehicle_id(), 7u);
+      stamps.insert(d.stamp_ns());
+      for (int k = 0; k < d.classes(); ++k) ASSERT_TRUE(std::isfinite(d.probabilities()[std::size_t(k)]));
+      ASSERT_TRUE(std::isfinite(d.margin()));
+      if (d.stamp_ns() > before_gap) warming_after_gap += d.state() == rotorguard::DETECTION_WARMING_UP;
+      if (d.stamp_ns() <= before_gap) ready_before_gap += d.state() != rotorguard::DETECTION_WARMING_UP;
+    }
+    EXPECT_EQ(stamps, good_stamps);
+    EXPECT_EQ(warming_after_gap, 100) << "the gap restarts the window: 100 samples are under the receptive field";
+    EXPECT_GT(ready_before_gap, 0) << "620 samples before the gap fill the 570-sample receptive field";
+  }
+  inference.signal(SIGINT);
+  EXPECT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
+  EXPECT_NE(inference.log().find("non-finite 8, implausible 4, duplicate 4, out of order 4, no slot 5; 1 window "
+                                 "restarts"),
+            std::string::npos)
+      << inference.log();
 }
 
 // A model that cannot serve the stream is refused at start, with the file and the

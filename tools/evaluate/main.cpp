@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   app.add_option("--stride", stride, "Samples between evaluated windows")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--hold-ms", hold_ms,
                  "A detection counts when it holds this long (and an alarm likewise), for every condition "
-                 "(default: 100 ms, 1000 ms for stabilize and loss_signal)")
+                 "(default: 100 ms, 1000 ms for loss_signal, 2000 ms for stabilize)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--hold-ms-for", hold_for, "COND=MS: the hold of one condition (stabilize, abrupt, destabilize, "
                                             "loss_signal, failure), after --hold-ms; repeatable")

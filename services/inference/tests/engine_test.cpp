@@ -303,17 +303,19 @@ TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
   for (; t <= quiet + 500 * ms; t += 2 * ms) d.update(t, 0, 0);
   EXPECT_FALSE(d.alarm());
 
-  // Stabilize needs 1000 ms; a run broken by one hover window starts over.
+  // Stabilize needs its own, longer hold; a run broken by one hover window starts over.
+  const auto hold = static_cast<std::uint64_t>(dynamics::kDefaultHoldMs[0]) * ms;
+  ASSERT_GT(hold, 100 * ms);
   const std::uint64_t s0 = t;
-  for (; t < s0 + 900 * ms; t += 2 * ms) d.update(t, stabilize_r3, 1);
+  for (; t < s0 + hold - 100 * ms; t += 2 * ms) d.update(t, stabilize_r3, 1);
   d.update(t, 0, 0);
   t += 2 * ms;
   const std::uint64_t s1 = t;
-  for (; t < s1 + 999 * ms; t += 2 * ms) {
+  for (; t < s1 + hold - ms; t += 2 * ms) {
     d.update(t, stabilize_r3, 1);
     ASSERT_FALSE(d.alarm());
   }
-  t = s1 + 1000 * ms;
+  t = s1 + hold;
   d.update(t, stabilize_r3, 1);
   EXPECT_TRUE(d.alarm());
   EXPECT_EQ(d.alarm_label(), stabilize_r3);
@@ -324,7 +326,7 @@ TEST(Debouncer, AShortHoldLaterInARunCanFireFirstAndTheMajorityNamesTheAlarm) {
   d.configure(dynamics::kDefaultHoldMs, 500);
   const std::uint64_t ms = 1'000'000;
   const int stabilize = labels::label_of(1, 1), failure3 = labels::label_of(3, 5), failure4 = labels::label_of(4, 5);
-  d.update(0, stabilize, 1);         // due at 1000 ms
+  d.update(0, stabilize, 1);         // due at its hold (2000 ms)
   d.update(200 * ms, failure4, 5);   // due at 300 ms: earlier
   d.update(299 * ms, failure3, 5);
   EXPECT_FALSE(d.alarm());

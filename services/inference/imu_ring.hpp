@@ -1,0 +1,93 @@
+// The hand-over between Fast DDS's listener thread (one producer) and the
+// inference thread (one consumer): boost::lockfree::spsc_queue, its capacity
+// fixed at start, plus a wake-up so that the consumer can sleep while the ring
+// is empty without the producer ever waiting or taking a lock.
+//
+// Wake-up protocol (Dekker's, on sequentially consistent atomics): the
+// consumer announces `sleeping`, then checks the ring once more before it
+// sleeps on a semaphore; the producer pushes, then posts the semaphore only if
+// the consumer announced it. Either the consumer sees the new sample or the
+// producer sees the announcement: no sample waits for the consumer's timeout.
+//
+// A full ring drops the newest sample and counts it: the producer never waits.
+// services/inference/tests/ring_test.cpp runs both sides on two threads (also
+// under ThreadSanitizer in CI: deploy/test.sh).
+#pragma once
+
+#include <boost/lockfree/spsc_queue.hpp>
+#include <semaphore.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <ctime>
+#include <stdexcept>
+
+namespace rotorguard::inference {
+
+struct ImuIn {
+  std::uint32_t vehicle_id = 0;
+  std::uint64_t seq = 0, stamp_ns = 0;
+  double gyro[3] = {}, force[3] = {};
+  std::int64_t source_wall_ns = 0;  // the writer's DDS source timestamp (wall clock)
+};
+
+class ImuRing {
+ public:
+  explicit ImuRing(std::size_t capacity) : capacity_(capacity), queue_(capacity) {
+    if (sem_init(&wake_, 0, 0) != 0) throw std::runtime_error("inference ring: sem_init failed");
+  }
+  ~ImuRing() { sem_destroy(&wake_); }
+  ImuRing(const ImuRing&) = delete;
+  ImuRing& operator=(const ImuRing&) = delete;
+
+  // Producer. False (and counted) when the ring is full.
+  bool push(const ImuIn& s) noexcept {
+    if (!queue_.push(s)) {
+      full_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    const std::uint64_t queued = capacity_ - queue_.write_available();
+    if (queued > high_water_.load(std::memory_order_relaxed)) high_water_.store(queued, std::memory_order_relaxed);
+    if (sleeping_.load()) {
+      sleeping_.store(false);
+      sem_post(&wake_);
+    }
+    return true;
+  }
+
+  // Consumer.
+  bool pop(ImuIn& s) noexcept { return queue_.pop(s); }
+  bool empty() const noexcept { return queue_.read_available() == 0; }
+  // Sleeps until the producer pushes or `max` passes; returns at once if the
+  // ring is not empty.
+  void wait(std::chrono::nanoseconds max) noexcept {
+    sleeping_.store(true);
+    if (empty()) {
+      timespec until{};
+      clock_gettime(CLOCK_REALTIME, &until);
+      const auto ns = static_cast<long>(max.count());
+      until.tv_sec += ns / 1'000'000'000;
+      until.tv_nsec += ns % 1'000'000'000;
+      if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
+      while (sem_timedwait(&wake_, &until) != 0 && errno == EINTR) {
+      }
+    }
+    sleeping_.store(false);
+  }
+
+  // Either side.
+  std::size_t capacity() const noexcept { return capacity_; }
+  std::uint64_t dropped_full() const noexcept { return full_.load(std::memory_order_relaxed); }
+  std::uint64_t high_water() const noexcept { return high_water_.load(std::memory_order_relaxed); }
+
+ private:
+  std::size_t capacity_;
+  boost::lockfree::spsc_queue<ImuIn> queue_;
+  std::atomic<std::uint64_t> full_{0}, high_water_{0};
+  std::atomic<bool> sleeping_{false};
+  sem_t wake_{};
+};
+
+}  // namespace rotorguard::inference

@@ -59,12 +59,18 @@ SpawnedChild spawn_child(const SpawnRequest& req) {
   const std::vector<char*> envp = c_strings(req.env);
   // Close-on-exec everywhere, so that no child inherits another's pipe (which would
   // keep that pipe open after its owner exited).
-  int out[2];
+  int out[2] = {-1, -1};
   int err[2];
-  if (pipe2(out, O_CLOEXEC) != 0) throw_errno("pipe");
+  if (req.output_to >= 0) {
+    // The child's copy must survive exec: a duplicate without close-on-exec is made in the child by dup2.
+    out[1] = fcntl(req.output_to, F_DUPFD_CLOEXEC, 3);
+    if (out[1] < 0) throw_errno("dup");
+  } else if (pipe2(out, O_CLOEXEC) != 0) {
+    throw_errno("pipe");
+  }
   if (pipe2(err, O_CLOEXEC) != 0) {
     const int e = errno;
-    close(out[0]);
+    if (out[0] >= 0) close(out[0]);
     close(out[1]);
     throw std::system_error(e, std::generic_category(), "pipe");
   }
@@ -77,7 +83,7 @@ SpawnedChild spawn_child(const SpawnRequest& req) {
   close(err[1]);
   if (devnull >= 0) close(devnull);
   if (pid < 0) {
-    close(out[0]);
+    if (out[0] >= 0) close(out[0]);
     close(err[0]);
     throw std::system_error(fork_errno, std::generic_category(), devnull < 0 ? "open /dev/null" : "fork");
   }
@@ -94,10 +100,10 @@ SpawnedChild spawn_child(const SpawnRequest& req) {
     int status;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    close(out[0]);
+    if (out[0] >= 0) close(out[0]);
     throw std::system_error(exec_errno, std::generic_category(), "exec " + req.path);
   }
-  fcntl(out[0], F_SETFL, fcntl(out[0], F_GETFL) | O_NONBLOCK);
+  if (out[0] >= 0) fcntl(out[0], F_SETFL, fcntl(out[0], F_GETFL) | O_NONBLOCK);
   return {pid, out[0]};
 }
 

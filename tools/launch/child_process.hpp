@@ -17,11 +17,14 @@ struct SpawnRequest {
   // The child gets SIGKILL if the launcher dies without stopping it (PR_SET_PDEATHSIG;
   // tied to the thread that spawns, so spawn from a thread that outlives the child).
   bool kill_with_parent = true;
+  // >= 0: the child's stdout and stderr go to this descriptor (a terminal, a
+  // log file) instead of a new pipe; SpawnedChild::output_fd is then -1.
+  int output_to = -1;
 };
 
 struct SpawnedChild {
   pid_t pid = -1;       // also its process group id
-  int output_fd = -1;   // read end of the stdout+stderr pipe, non-blocking, close-on-exec
+  int output_fd = -1;   // read end of the stdout+stderr pipe, non-blocking, close-on-exec (-1 with output_to)
 };
 
 // Forks and execs. Returns once the child has exec'd; throws std::system_error if

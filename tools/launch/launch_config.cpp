@@ -18,10 +18,17 @@ config::Schema launch_schema() {
       .optional("instances", Schema::Integer(1, 256, "copies, named name.0 .. name.N-1"), YAML::Node(1))
       .optional("env", Schema::Any("map of extra environment variables"), YAML::Node(YAML::NodeType::Map))
       .optional("delay_s", Schema::Number("s", 0, 3600, "start delay after the run starts"),
-                YAML::Node(0.0));
+                YAML::Node(0.0))
+      .optional("log", Schema::String("output into this file (appended); {run_dir} is the run directory"),
+                YAML::Node(""))
+      .optional("console", Schema::Bool("the launcher's terminal as is, unprefixed (a live display)"),
+                YAML::Node(false));
   Schema root = Schema::Map("rotorguard-launch file: the services of one run");
   root.required("name", Schema::String("run name, used in the launcher's messages"))
       .optional("stop_timeout_s", Schema::Number("s", 0, 600, "SIGTERM -> wait -> SIGKILL"), YAML::Node(5.0))
+      .optional("run_dir", Schema::String("directory made at start ({time}: YYYYmmdd-HHMMSS); "
+                                          "$ROTORGUARD_RUN_DIR replaces it; {run_dir} in args, log, env"),
+                YAML::Node(""))
       .required("services", Schema::List(service, 1, 256, "started in this order"));
   return root;
 }
@@ -68,6 +75,11 @@ ServiceConfig parse_service(const config::Document& doc, const YAML::Node& node,
   s.instances = node["instances"].as<int>();
   s.env = parse_env(doc, node["env"], key + ".env");
   s.delay_s = node["delay_s"].as<double>();
+  s.log = node["log"].as<std::string>();
+  s.console = node["console"].as<bool>();
+  if (s.console && !s.log.empty()) {
+    throw doc.error_at(node["console"], key + ".console", "a service writes either to the console or to its log");
+  }
   return s;
 }
 
@@ -95,6 +107,7 @@ LaunchConfig load_launch_config(const std::string& path) {
   cfg.name = doc.root["name"].as<std::string>();
   if (cfg.name.empty()) throw doc.error_at(doc.root["name"], "name", "must not be empty");
   cfg.stop_timeout_s = doc.root["stop_timeout_s"].as<double>();
+  cfg.run_dir = doc.root["run_dir"].as<std::string>();
   const YAML::Node services = doc.root["services"];
   for (std::size_t i = 0; i < services.size(); ++i) {
     cfg.services.push_back(parse_service(doc, services[i], "services[" + std::to_string(i) + "]"));

@@ -2,6 +2,10 @@
 //
 //   name: hover-demo            # run name, used in the launcher's messages
 //   stop_timeout_s: 5.0         # [s] SIGTERM -> wait this long -> SIGKILL (default 5)
+//   run_dir: output/demo-{time} # optional: made at start ({time}: YYYYmmdd-HHMMSS,
+//                               # local); $ROTORGUARD_RUN_DIR, when set, replaces it.
+//                               # "{run_dir}" in args, log and env values is this
+//                               # directory, and every process gets ROTORGUARD_RUN_DIR
 //   services:                   # at least one; started in this order
 //     - name: plant             # output lines are prefixed "[plant] "; unique;
 //                               # letters, digits, '_' and '-' ('.' is for instances)
@@ -17,6 +21,11 @@
 //                               # Every process also gets ROTORGUARD_INSTANCE=<i> and
 //                               # ROTORGUARD_INSTANCES=<N> (0 and 1 for a single one)
 //       delay_s: 0.0            # [s] default 0, in [0, 3600]; start delay from run start
+//       log: "{run_dir}/plant.log"  # optional: output into this file (appended), not
+//                               # the launcher's output
+//       console: false          # default false: true gives the process the launcher's
+//                               # terminal (stdout) as is, unprefixed (a live display
+//                               # such as rotorguard-monitor); not with log
 //
 // `rotorguard-launch --schema` prints the same as a table (launch_schema().describe()).
 #pragma once
@@ -45,12 +54,15 @@ struct ServiceConfig {
   int instances = 1;                                       // copies: name.0 .. name.N-1
   std::vector<std::pair<std::string, std::string>> env;    // extra environment, in order
   double delay_s = 0.0;                                    // [s] start delay after run start
+  std::string log;                                         // output file ("" : the launcher's output)
+  bool console = false;                                    // the launcher's stdout, unprefixed
   Origin exec_origin;                                      // where `exec` was written
 };
 
 struct LaunchConfig {
   std::string name = "run";                // run name, in the launcher's messages
   double stop_timeout_s = 5.0;             // [s] from SIGTERM to SIGKILL
+  std::string run_dir;                     // pattern ({time}); "" : none
   std::vector<ServiceConfig> services;     // in start order
 };
 

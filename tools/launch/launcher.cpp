@@ -9,8 +9,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
 #include <algorithm>
 #include <cerrno>
+#include <ctime>
+#include <filesystem>
 #include <csignal>
 #include <iostream>
 #include <set>
@@ -71,6 +75,22 @@ std::vector<std::string> merge_env(const std::vector<std::string>& base,
   return out;
 }
 
+// Every "{run_dir}" in `text` replaced by `dir`.
+std::string with_run_dir(std::string text, const std::string& dir) {
+  static const std::string kKey = "{run_dir}";
+  for (std::size_t at; (at = text.find(kKey)) != std::string::npos;) text.replace(at, kKey.size(), dir);
+  return text;
+}
+
+std::string local_time_stamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
 }  // namespace
 
 std::string ProcessOutcome::text() const {
@@ -93,6 +113,15 @@ Launcher::Launcher(LaunchConfig config, LaunchOptions options)
   if (!(config_.stop_timeout_s >= 0)) throw std::invalid_argument("launch: stop_timeout_s must be >= 0");
   std::vector<std::string> base_env;
   for (char** e = environ; e && *e; ++e) base_env.emplace_back(*e);
+  if (!config_.run_dir.empty()) {
+    const char* env_dir = std::getenv("ROTORGUARD_RUN_DIR");
+    run_dir_ = env_dir && *env_dir ? env_dir : config_.run_dir;
+    for (std::size_t at; (at = run_dir_.find("{time}")) != std::string::npos;) run_dir_.replace(at, 6, local_time_stamp());
+    std::error_code ec;
+    std::filesystem::create_directories(run_dir_, ec);
+    if (ec) throw std::runtime_error("launch: cannot make the run directory " + run_dir_ + ": " + ec.message());
+    base_env = merge_env(base_env, {{"ROTORGUARD_RUN_DIR", run_dir_}});
+  }
   for (const auto& s : config_.services) expand(s, base_env);
   std::set<std::string> names;
   for (const auto& p : processes_) {
@@ -120,8 +149,19 @@ void Launcher::expand(const ServiceConfig& s, const std::vector<std::string>& ba
     p.outcome.name = s.instances > 1 ? s.name + "." + std::to_string(i) : s.name;
     p.path = path;
     p.argv.push_back(s.exec);
-    p.argv.insert(p.argv.end(), s.args.begin(), s.args.end());
+    for (const auto& a : s.args) p.argv.push_back(with_run_dir(a, run_dir_));
     auto extra = s.env;
+    for (auto& kv : extra) kv.second = with_run_dir(kv.second, run_dir_);
+    p.log = with_run_dir(s.log, run_dir_);
+    if (s.instances > 1 && !p.log.empty()) {
+      const auto dot = p.log.rfind('.');
+      const auto slash = p.log.rfind('/');
+      const std::string tag = "." + std::to_string(i);
+      p.log = dot != std::string::npos && (slash == std::string::npos || dot > slash)
+                  ? p.log.substr(0, dot) + tag + p.log.substr(dot)
+                  : p.log + tag;
+    }
+    p.console = s.console;
     extra.emplace_back("ROTORGUARD_INSTANCE", std::to_string(i));
     extra.emplace_back("ROTORGUARD_INSTANCES", std::to_string(s.instances));
     p.env = merge_env(base_env, extra);
@@ -186,11 +226,28 @@ void Launcher::start_due() {
 
 void Launcher::start(Process& p) {
   try {
-    const SpawnedChild child = spawn_child({p.path, p.argv, p.env, true});
+    SpawnRequest req{p.path, p.argv, p.env, true};
+    int log_fd = -1;
+    if (!p.log.empty()) {
+      log_fd = open(p.log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+      if (log_fd < 0) throw std::system_error(errno, std::generic_category(), "open " + p.log);
+      req.output_to = log_fd;
+    } else if (p.console) {
+      req.output_to = STDOUT_FILENO;
+    }
+    SpawnedChild child;
+    try {
+      child = spawn_child(req);
+    } catch (...) {
+      if (log_fd >= 0) close(log_fd);
+      throw;
+    }
+    if (log_fd >= 0) close(log_fd);
     p.pid = child.pid;
     p.fd = child.output_fd;
     p.outcome.state = ProcessOutcome::State::kRunning;
-    spdlog::info("{}: started {} (pid {}): {}", config_.name, p.outcome.name, p.pid, quoted_command(p.path, p.argv));
+    spdlog::info("{}: started {} (pid {}): {}{}", config_.name, p.outcome.name, p.pid, quoted_command(p.path, p.argv),
+                 p.log.empty() ? "" : " > " + p.log);
   } catch (const std::system_error& e) {
     p.outcome.state = ProcessOutcome::State::kFailedToStart;
     spdlog::error("{}: cannot start {}: {}", config_.name, p.outcome.name, e.what());
@@ -413,6 +470,8 @@ std::string Launcher::plan() const {
   for (const auto& p : processes_) {
     out += p.outcome.name + ": " + quoted_command(p.path, p.argv);
     if (p.ends_run) out += "  [ends_run]";
+    if (!p.log.empty()) out += "  [log " + p.log + "]";
+    if (p.console) out += "  [console]";
     if (p.delay > Clock::duration::zero()) {
       out += fmt::format("  [delay {:g} s]", std::chrono::duration<double>(p.delay).count());
     }

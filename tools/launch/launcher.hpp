@@ -68,6 +68,8 @@ class Launcher {
   std::vector<ProcessOutcome> outcomes() const;
   // "plant exit 0, sim signal 15 (stopped)".
   std::string summary() const;
+  // The run directory (run_dir or $ROTORGUARD_RUN_DIR, made at construction); "" without.
+  const std::string& run_dir() const noexcept { return run_dir_; }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -78,6 +80,8 @@ class Launcher {
     std::vector<std::string> env;
     bool ends_run = false;
     Clock::duration delay{};
+    std::string log;       // output file, "" : the pipe
+    bool console = false;  // the launcher's stdout
     pid_t pid = -1;
     int fd = -1;
     std::string partial;  // output after the last newline
@@ -104,6 +108,7 @@ class Launcher {
   LaunchOptions options_;
   std::ostream* out_;
   std::vector<Process> processes_;
+  std::string run_dir_;
   Clock::time_point started_at_{};
   bool ran_ = false;
   bool stopping_ = false;

@@ -282,7 +282,7 @@ TEST_F(LaunchTest, BadKeyIsReportedWithFileAndLine) {
   const Result r = wait(3000ms);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, file + ":2: servics: unknown key (did you mean 'services'?); "
-                                     "allowed keys: name, stop_timeout_s, services"))
+                                     "allowed keys: name, stop_timeout_s, run_dir, services"))
       << r.err;
 }
 
@@ -348,3 +348,30 @@ TEST_F(LaunchTest, CheckPrintsThePlanAndStartsNothing) {
 }
 
 }  // namespace
+
+TEST_F(LaunchTest, RunDirLogAndConsole) {
+  // run_dir is made at start ({time} expanded), substituted in args, log and env,
+  // and exported; a `log` service writes only into its file (instances numbered);
+  // a `console` service writes to the launcher's stdout unprefixed.
+  const std::string yaml =
+      "name: dirs\nrun_dir: " + (dir_ / "out-{time}").string() + "\nservices:\n" +
+      sh_service("quiet", "echo into-log $ROTORGUARD_RUN_DIR $WHERE; echo err >&2",
+                 "    log: \"{run_dir}/quiet.log\"\n    instances: 2\n    env: {WHERE: \"{run_dir}/x\"}\n") +
+      "  - name: screen\n    exec: sh\n    args: [-c, 'echo on-console $0', '{run_dir}']\n    console: true\n";
+  const Result r = run(yaml);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::vector<fs::path> made;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    if (e.path().filename().string().rfind("out-", 0) == 0) made.push_back(e.path());
+  }
+  ASSERT_EQ(made.size(), 1u);
+  const std::string run_dir = made[0].string();
+  EXPECT_TRUE(std::regex_match(made[0].filename().string(), std::regex(R"(out-\d{8}-\d{6})"))) << run_dir;
+  for (const char* n : {"quiet.0.log", "quiet.1.log"}) {
+    const std::string log = slurp((made[0] / n).string());
+    EXPECT_EQ(log, "into-log " + run_dir + " " + run_dir + "/x\nerr\n") << n;
+  }
+  EXPECT_FALSE(contains(r.out, "into-log")) << r.out;
+  EXPECT_TRUE(contains(r.out, "on-console " + run_dir + "\n")) << r.out;
+  EXPECT_FALSE(contains(r.out, "[screen]")) << r.out;
+}

@@ -1,0 +1,210 @@
+#include "monitor/monitor.hpp"
+
+#include <algorithm>
+
+#include "dynamics/labels.hpp"
+
+namespace rotorguard::monitor {
+
+std::string label_text(int condition, int rotor) {
+  if (condition == 0) return "hover";
+  return "rotor " + std::to_string(rotor) + " " + labels::condition_name(condition);
+}
+
+namespace {
+
+double ms(std::uint64_t ns) { return 1e-6 * double(ns); }
+double s(std::uint64_t ns) { return 1e-9 * double(ns); }
+
+}  // namespace
+
+Vehicle& Monitor::vehicle(std::uint32_t id, std::int64_t now_ns) {
+  auto [it, fresh] = vehicles_.try_emplace(id);
+  Vehicle& v = it->second;
+  if (fresh) {
+    v.id = id;
+    emit({{"event", "vehicle"}, {"vehicle", id}});
+  }
+  v.last_heard_ns = now_ns;
+  v.silent = false;
+  return v;
+}
+
+const TruthIn* Monitor::truth_at(const Vehicle& v, std::uint64_t stamp_ns) {
+  const TruthIn* t = nullptr;
+  for (const TruthIn& c : v.truth_changes) {
+    if (c.stamp_ns > stamp_ns) break;
+    t = &c;
+  }
+  return t;
+}
+
+void Monitor::on_truth(const TruthIn& t, std::int64_t now_ns) {
+  Vehicle& v = vehicle(t.vehicle, now_ns);
+  v.truth_stamp_ns = std::max(v.truth_stamp_ns, t.stamp_ns);
+  const bool changed = !v.any_truth || v.truth_changes.back().condition != t.condition ||
+                       v.truth_changes.back().rotor != t.rotor;
+  v.any_truth = true;
+  if (changed && t.stamp_ns >= (v.truth_changes.empty() ? 0 : v.truth_changes.back().stamp_ns)) {
+    if (!v.faults.empty() && v.faults.back().end_ns == 0) {
+      v.faults.back().end_ns = t.stamp_ns;
+      emit({{"event", "fault_end"}, {"vehicle", v.id}, {"stamp_s", s(t.stamp_ns)},
+            {"label", label_text(v.faults.back().condition, v.faults.back().rotor)}});
+    }
+    v.truth_changes.push_back(t);
+    if (t.condition != 0) {
+      Fault f;
+      f.condition = t.condition, f.rotor = t.rotor, f.severity = t.severity, f.onset_ns = t.stamp_ns;
+      v.faults.push_back(f);
+      emit({{"event", "fault"}, {"vehicle", v.id}, {"stamp_s", s(t.stamp_ns)}, {"label", label_text(t.condition, t.rotor)},
+            {"condition", labels::condition_name(t.condition)}, {"rotor", t.rotor}, {"severity", t.severity}});
+    }
+  }
+  while (!v.pending.empty() && v.pending.front().stamp_ns <= v.truth_stamp_ns) {
+    judge(v, v.pending.front());
+    v.pending.pop_front();
+  }
+}
+
+void Monitor::judge(Vehicle& v, const DetectionIn& raise) {
+  const TruthIn* t = truth_at(v, raise.stamp_ns);
+  const std::string named = label_text(raise.alarm_condition, raise.alarm_rotor);
+  if (!t || t->condition == 0) {
+    ++v.false_alarms;
+    emit({{"event", "false_alarm"}, {"vehicle", v.id}, {"stamp_s", s(raise.stamp_ns)}, {"label", named}});
+    return;
+  }
+  Fault* f = nullptr;
+  for (Fault& c : v.faults) {
+    if (c.onset_ns <= raise.stamp_ns && (c.end_ns == 0 || c.end_ns > raise.stamp_ns)) f = &c;
+  }
+  if (f && f->condition == raise.alarm_condition && f->rotor == raise.alarm_rotor) {
+    if (!f->caught) {
+      f->caught = true;
+      f->caught_ns = raise.stamp_ns;
+      emit({{"event", "caught"}, {"vehicle", v.id}, {"stamp_s", s(raise.stamp_ns)}, {"label", named},
+            {"onset_s", s(f->onset_ns)}, {"latency_ms", f->latency_ms()}});
+    }
+    return;
+  }
+  ++v.misnamed;
+  emit({{"event", "misnamed"}, {"vehicle", v.id}, {"stamp_s", s(raise.stamp_ns)}, {"label", named},
+        {"truth", label_text(t->condition, t->rotor)}});
+}
+
+void Monitor::on_detection(const DetectionIn& d, std::int64_t now_ns) {
+  Vehicle& v = vehicle(d.vehicle, now_ns);
+  ++v.detections;
+  const double lat = ms(d.latency_ns);
+  v.latency_sum_ms += lat;
+  v.latency_max_ms = std::max(v.latency_max_ms, lat);
+  v.last = d;
+  v.any_detection = true;
+  if (d.state == 2) {
+    if (!v.in_alarm || v.alarm_condition != d.alarm_condition || v.alarm_rotor != d.alarm_rotor) {
+      v.in_alarm = true;
+      v.alarm_condition = d.alarm_condition, v.alarm_rotor = d.alarm_rotor;
+      ++v.alarms;
+      emit({{"event", "alarm"}, {"vehicle", v.id}, {"stamp_s", s(d.stamp_ns)},
+            {"label", label_text(d.alarm_condition, d.alarm_rotor)}, {"margin", d.margin}});
+      if (v.truth_stamp_ns >= d.stamp_ns) {
+        judge(v, d);
+      } else {
+        v.pending.push_back(d);
+      }
+    }
+  } else if (v.in_alarm) {
+    v.in_alarm = false;
+    emit({{"event", "clear"}, {"vehicle", v.id}, {"stamp_s", s(d.stamp_ns)},
+          {"label", label_text(v.alarm_condition, v.alarm_rotor)}});
+  }
+}
+
+void Monitor::on_imu(std::uint32_t id, std::uint64_t seq, std::int64_t now_ns) {
+  Vehicle& v = vehicle(id, now_ns);
+  ++v.imu;
+  if (v.any_imu && seq > v.last_imu_seq + 1) v.imu_lost += seq - v.last_imu_seq - 1;
+  if (!v.any_imu || seq > v.last_imu_seq) v.last_imu_seq = seq;
+  v.any_imu = true;
+}
+
+void Monitor::on_health(const HealthIn& h) {
+  health_[h.instance] = h;
+  emit({{"event", "health"}, {"instance", h.instance}, {"samples_in", h.samples_in}, {"detections", h.detections},
+        {"dropped", h.dropped()}, {"dropped_ring_full", h.dropped_ring_full}, {"dropped_non_finite", h.dropped_non_finite},
+        {"dropped_implausible", h.dropped_implausible}, {"dropped_duplicate", h.dropped_duplicate},
+        {"dropped_out_of_order", h.dropped_out_of_order}, {"dropped_no_slot", h.dropped_no_slot},
+        {"window_resets", h.window_resets}, {"vehicles", h.vehicles}, {"ring_high_water", h.ring_high_water},
+        {"ring_capacity", h.ring_capacity}, {"latency_p50_us", h.latency_p50_us}, {"latency_p99_us", h.latency_p99_us},
+        {"cnn_us_per_sample", h.cnn_us_per_sample}});
+}
+
+void Monitor::tick(std::int64_t now_ns, bool final) {
+  const double dt = last_tick_ns_ > 0 ? 1e-9 * double(now_ns - last_tick_ns_) : 0.0;
+  for (auto& [id, v] : vehicles_) {
+    if (dt > 0) {
+      v.imu_hz = double(v.imu - v.imu_mark) / dt;
+      v.detection_hz = double(v.detections - v.detection_mark) / dt;
+    }
+    v.imu_mark = v.imu, v.detection_mark = v.detections;
+    if (!v.silent && now_ns - v.last_heard_ns > silence_ns_) {
+      v.silent = true;
+      emit({{"event", "silent"}, {"vehicle", id}});
+    }
+    if (final) {
+      while (!v.pending.empty()) {
+        judge(v, v.pending.front());
+        v.pending.pop_front();
+      }
+    }
+  }
+  last_tick_ns_ = now_ns;
+}
+
+nlohmann::json Monitor::summary() const {
+  nlohmann::json faults = nlohmann::json::array();
+  std::vector<double> latencies;
+  std::uint64_t detections = 0, alarms = 0, false_alarms = 0, misnamed = 0, imu = 0, lost = 0;
+  double lat_sum = 0, lat_max = 0;
+  for (const auto& [id, v] : vehicles_) {
+    detections += v.detections, alarms += v.alarms, false_alarms += v.false_alarms, misnamed += v.misnamed;
+    imu += v.imu, lost += v.imu_lost;
+    lat_sum += v.latency_sum_ms, lat_max = std::max(lat_max, v.latency_max_ms);
+    for (const Fault& f : v.faults) {
+      nlohmann::json j{{"vehicle", id},          {"label", label_text(f.condition, f.rotor)},
+                       {"condition", labels::condition_name(f.condition)}, {"rotor", f.rotor},
+                       {"severity", f.severity}, {"onset_s", s(f.onset_ns)}, {"caught", f.caught}};
+      if (f.caught) {
+        j["latency_ms"] = f.latency_ms();
+        latencies.push_back(f.latency_ms());
+      }
+      faults.push_back(j);
+    }
+  }
+  std::sort(latencies.begin(), latencies.end());
+  nlohmann::json health = nlohmann::json::array();
+  for (const auto& [id, h] : health_) {
+    health.push_back({{"instance", id}, {"samples_in", h.samples_in}, {"detections", h.detections},
+                      {"dropped", h.dropped()}, {"ring_high_water", h.ring_high_water},
+                      {"latency_p50_us", h.latency_p50_us}, {"latency_p99_us", h.latency_p99_us}});
+  }
+  const std::size_t caught = latencies.size();
+  nlohmann::json j{{"vehicles", vehicles_.size()},
+                   {"detections", detections},
+                   {"alarms", alarms},
+                   {"faults", faults},
+                   {"faults_caught", caught},
+                   {"faults_missed", faults.size() - caught},
+                   {"false_alarms", false_alarms},
+                   {"misnamed_alarms", misnamed},
+                   {"imu_samples", imu},
+                   {"imu_lost", lost},
+                   {"publish_latency_ms", {{"mean", detections ? lat_sum / double(detections) : 0.0}, {"max", lat_max}}},
+                   {"health", health}};
+  if (caught) {
+    j["catch_latency_ms"] = {{"median", latencies[caught / 2]}, {"max", latencies.back()}};
+  }
+  return j;
+}
+
+}  // namespace rotorguard::monitor

@@ -1,0 +1,130 @@
+// rotorguard-monitor's bookkeeping, without DDS: what each vehicle's truth
+// (rotorguard/ground_truth) and detections (rotorguard/detection) say, its
+// sample rates and lost samples (rotorguard/imu), and the events a user
+// watches for:
+//   fault      the truth turns to a fault (condition, rotor, severity, onset stamp)
+//   alarm      the debounced state turns to ALARM (or the alarm's label changes)
+//   clear      the alarm ends
+//   caught     the first alarm that names a fault's condition and rotor; its
+//              latency is the alarm's stamp minus the onset's (simulation time,
+//              the hold included: what a flight stack would act on)
+//   false_alarm an alarm raised while the truth is hover
+//   misnamed   an alarm raised during a fault that names another label
+//   health     an inference instance's counters (rotorguard/inference_health)
+//   silent     nothing from a vehicle for the silence timeout
+// An alarm is judged against the truth at its own stamp: it waits until the
+// truth of that stamp has arrived (the two topics come by different paths).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace rotorguard::monitor {
+
+struct TruthIn {
+  std::uint32_t vehicle = 0;
+  std::uint64_t stamp_ns = 0;
+  int condition = 0, rotor = 0;
+  double severity = 0;
+};
+
+struct DetectionIn {
+  std::uint32_t vehicle = 0;
+  std::uint64_t stamp_ns = 0, seq = 0;
+  int condition = 0, rotor = 0;  // the window's label
+  float margin = 0;
+  int state = 0;                 // 0 warming up, 1 nominal, 2 alarm (DetectionState)
+  int alarm_condition = 0, alarm_rotor = 0;
+  std::uint64_t latency_ns = 0;
+};
+
+struct HealthIn {
+  std::uint32_t instance = 0;
+  std::uint64_t samples_in = 0, detections = 0, dropped_ring_full = 0, dropped_non_finite = 0,
+                dropped_implausible = 0, dropped_duplicate = 0, dropped_out_of_order = 0, dropped_no_slot = 0,
+                window_resets = 0;
+  std::uint32_t vehicles = 0, ring_capacity = 0, ring_high_water = 0;
+  double latency_p50_us = 0, latency_p99_us = 0, cnn_us_per_sample = 0;
+  std::uint64_t dropped() const noexcept {
+    return dropped_ring_full + dropped_non_finite + dropped_implausible + dropped_duplicate + dropped_out_of_order +
+           dropped_no_slot;
+  }
+};
+
+// One fault of one vehicle, from its onset to the truth's return to hover.
+struct Fault {
+  int condition = 0, rotor = 0;
+  double severity = 0;
+  std::uint64_t onset_ns = 0, end_ns = 0;  // end 0: still on
+  bool caught = false;
+  std::uint64_t caught_ns = 0;  // the catching alarm's stamp
+  double latency_ms() const noexcept { return 1e-6 * double(caught_ns - onset_ns); }
+};
+
+struct Vehicle {
+  std::uint32_t id = 0;
+  // Truth: its changes, in stamp order (the first one at the first truth sample).
+  std::vector<TruthIn> truth_changes;
+  std::uint64_t truth_stamp_ns = 0;  // newest truth stamp
+  bool any_truth = false;
+  std::vector<Fault> faults;
+  // Detections.
+  DetectionIn last{};
+  bool any_detection = false;
+  bool in_alarm = false;
+  int alarm_condition = 0, alarm_rotor = 0;
+  std::deque<DetectionIn> pending;  // alarm raises waiting for their stamp's truth
+  std::uint64_t detections = 0, alarms = 0, false_alarms = 0, misnamed = 0;
+  double latency_sum_ms = 0, latency_max_ms = 0;
+  // IMU.
+  std::uint64_t imu = 0, imu_lost = 0, last_imu_seq = 0;
+  bool any_imu = false;
+  // Rates over the last refresh interval [Hz].
+  double imu_hz = 0, detection_hz = 0;
+  std::uint64_t imu_mark = 0, detection_mark = 0;
+  std::int64_t last_heard_ns = 0;  // wall (steady) clock
+  bool silent = false;
+};
+
+class Monitor {
+ public:
+  using Sink = std::function<void(const nlohmann::json&)>;
+  // Events go to `sink` (one JSON object each, with "event" naming the kind).
+  explicit Monitor(Sink sink, double silence_s = 3.0) : sink_(std::move(sink)), silence_ns_(std::int64_t(silence_s * 1e9)) {}
+
+  void on_truth(const TruthIn& t, std::int64_t now_ns);
+  void on_detection(const DetectionIn& d, std::int64_t now_ns);
+  void on_imu(std::uint32_t vehicle, std::uint64_t seq, std::int64_t now_ns);
+  void on_health(const HealthIn& h);
+  // Rates since the previous tick, silent vehicles, and alarms whose truth
+  // has since arrived. `final`: judge every pending alarm on the truth known.
+  void tick(std::int64_t now_ns, bool final = false);
+
+  const std::map<std::uint32_t, Vehicle>& vehicles() const noexcept { return vehicles_; }
+  const std::map<std::uint32_t, HealthIn>& health() const noexcept { return health_; }
+  // Totals over every vehicle, faults with their latency, and the health.
+  nlohmann::json summary() const;
+
+ private:
+  Vehicle& vehicle(std::uint32_t id, std::int64_t now_ns);
+  static const TruthIn* truth_at(const Vehicle& v, std::uint64_t stamp_ns);
+  void judge(Vehicle& v, const DetectionIn& raise);
+  void emit(nlohmann::json e) { if (sink_) sink_(e); }
+
+  Sink sink_;
+  std::int64_t silence_ns_;
+  std::int64_t last_tick_ns_ = 0;
+  std::map<std::uint32_t, Vehicle> vehicles_;
+  std::map<std::uint32_t, HealthIn> health_;
+};
+
+// "rotor 3 abrupt", "hover".
+std::string label_text(int condition, int rotor);
+
+}  // namespace rotorguard::monitor

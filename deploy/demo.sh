@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the main job:
-#  1. a real-time flight of plant and controller as separate processes over
-#     Fast DDS, printing what the vehicle does (Ctrl-C ends it early);
-#  2. the paper's data set made for real: 100 labelled flights in lockstep
-#     through the fault injector, plants, controllers and the recorder into one
-#     SQLite recording, exported as WEKA ARFF with the paper's columns.
-# Output goes to output/<date-time>/ (override with ROTORGUARD_DEMO_OUT).
+# Sets up, builds and runs the main job: the live system in real time
+# (config/demo.yaml: plant, controller, fault injector, recorder, inference and
+# the monitor as separate processes over Fast DDS). Six vehicles fly; five get
+# a fault each, every condition on another rotor; the monitor shows each fault
+# being caught, then a summary. Then rotorguard-eval scores the shipped model
+# offline on the same recording and writes its HTML report.
+# Output goes to output/demo-<date-time>/ (override with ROTORGUARD_RUN_DIR).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/build.sh
-./build/bin/rotorguard-launch config/launch/demo.yaml "$@"
-out="${ROTORGUARD_DEMO_OUT:-output/$(date +%Y%m%d-%H%M%S)}"
-mkdir -p "$out"
-echo "== the paper's data set: rotorguard-campaign --preset paper -> $out/paper.sqlite"
-./build/bin/rotorguard-campaign --preset paper --seed 1 --out "$out/paper.sqlite"
-./build/bin/rotorguard-export --in "$out/paper.sqlite" --format arff --schema paper --out "$out/paper.arff"
-echo "== done: $out/paper.sqlite (SQLite recording), $out/paper.arff (WEKA)"
+export ROTORGUARD_RUN_DIR="${ROTORGUARD_RUN_DIR:-output/demo-$(date +%Y%m%d-%H%M%S)}"
+./build/bin/rotorguard-launch config/demo.yaml "$@"
+dir="$ROTORGUARD_RUN_DIR"
+echo "== offline evaluation of the same recording: rotorguard-eval -> $dir/report"
+./build/bin/rotorguard-eval --model config/models/tcn.rgm --data "$dir/demo.sqlite" --flights all --stride 1 \
+  --report "$dir/report" --log-level warn
+echo "== done"
+echo "   live summary:   $dir/monitor.json (rotorguard-monitor)"
+echo "   recording:      $dir/demo.sqlite (SQLite: IMU, truth, states, commands, live detections)"
+echo "   report:         $dir/report/index.html"
+echo "   service logs:   $dir/*.log"

@@ -63,3 +63,11 @@ rotorguard_gtest(inference_integration_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(inference_integration_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-eval)
+
+# The main job (config/demo.yaml) in real time, 34 s of flight.
+rotorguard_gtest(demo_test
+  SOURCES integration/demo_test.cpp
+  LIBS rotorguard_test_support SQLiteCpp nlohmann_json::nlohmann_json
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(demo_test rotorguard-launch rotorguard-plant rotorguard-controller rotorguard-fault-injector
+  rotorguard-recorder rotorguard-inference rotorguard-monitor)

@@ -109,9 +109,14 @@ struct InferenceNode::Impl {
     h.vehicles(static_cast<std::uint32_t>(engine.vehicles()));
     h.ring_capacity(static_cast<std::uint32_t>(o.ring_capacity));
     h.ring_high_water(static_cast<std::uint32_t>(ring.high_water()));
-    h.latency_p50_us(latency.quantile(0.5));
-    h.latency_p99_us(latency.quantile(0.99));
-    h.cnn_us_per_sample(interval_samples > 0 ? 1e-3 * double(interval_cnn_ns) / double(interval_samples) : 0.0);
+    // Over the last interval that had samples (an idle interval keeps the figures before it).
+    if (interval_samples > 0) {
+      last_p50_us = latency.quantile(0.5), last_p99_us = latency.quantile(0.99);
+      last_cnn_us = 1e-3 * double(interval_cnn_ns) / double(interval_samples);
+    }
+    h.latency_p50_us(last_p50_us);
+    h.latency_p99_us(last_p99_us);
+    h.cnn_us_per_sample(last_cnn_us);
     health.write(h);
     const std::uint64_t dropped = h.dropped_ring_full() + c.non_finite + c.implausible + c.duplicate + c.out_of_order +
                                   c.no_slot;
@@ -189,6 +194,7 @@ struct InferenceNode::Impl {
   std::uint64_t published = 0, write_failures = 0, last_dropped = 0;
   std::int64_t interval_cnn_ns = 0, next_health_ns = 0;
   std::uint64_t interval_samples = 0;
+  double last_p50_us = 0, last_p99_us = 0, last_cnn_us = 0;
   // DDS last: the participant goes first (its callbacks use everything above).
   std::unique_ptr<dds::Reader<rotorguard::ImuSample>> imu;
   std::unique_ptr<dds::Participant> participant;

@@ -142,7 +142,7 @@ void Monitor::on_health(const HealthIn& h) {
 void Monitor::tick(std::int64_t now_ns, bool final) {
   const double dt = last_tick_ns_ > 0 ? 1e-9 * double(now_ns - last_tick_ns_) : 0.0;
   for (auto& [id, v] : vehicles_) {
-    if (dt > 0) {
+    if (dt > 0 && !final) {  // the final tick keeps the last rates
       v.imu_hz = double(v.imu - v.imu_mark) / dt;
       v.detection_hz = double(v.detections - v.detection_mark) / dt;
     }
@@ -182,6 +182,8 @@ nlohmann::json Monitor::summary() const {
     }
   }
   std::sort(latencies.begin(), latencies.end());
+  const std::size_t n = latencies.size();
+  const double median = n == 0 ? 0.0 : n % 2 ? latencies[n / 2] : 0.5 * (latencies[n / 2 - 1] + latencies[n / 2]);
   nlohmann::json health = nlohmann::json::array();
   for (const auto& [id, h] : health_) {
     health.push_back({{"instance", id}, {"samples_in", h.samples_in}, {"detections", h.detections},
@@ -202,7 +204,7 @@ nlohmann::json Monitor::summary() const {
                    {"publish_latency_ms", {{"mean", detections ? lat_sum / double(detections) : 0.0}, {"max", lat_max}}},
                    {"health", health}};
   if (caught) {
-    j["catch_latency_ms"] = {{"median", latencies[caught / 2]}, {"max", latencies.back()}};
+    j["catch_latency_ms"] = {{"median", median}, {"max", latencies.back()}};
   }
   return j;
 }

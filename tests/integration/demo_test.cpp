@@ -1,0 +1,65 @@
+// The main job as the README runs it: rotorguard-launch config/demo.yaml, every
+// service a real process over Fast DDS in real time. Each scripted fault is
+// caught by the live detector with its condition and rotor, the nominal
+// vehicle raises no alarm, and the recorder keeps a detection for every IMU
+// sample it recorded.
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
+  TempDir dir;
+  const std::string run = dir.path("run");
+  Child launch({bin("rotorguard-launch"), source("config/demo.yaml")}, dir.path("launch.log"),
+               {"ROTORGUARD_DOMAIN_ID=66", "ROTORGUARD_RUN_DIR=" + run});
+  const ExitStatus st = launch.wait(std::chrono::seconds(180));
+  ASSERT_EQ(st.code, 0) << launch.log();
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("summary: 6 vehicle(s)"), std::string::npos) << log;
+
+  std::ifstream in(run + "/monitor.json");
+  ASSERT_TRUE(in) << "no monitor summary in " << run << "\n" << log;
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["vehicles"], 6);
+  EXPECT_EQ(s["false_alarms"], 0) << s.dump(2);
+  EXPECT_EQ(s["misnamed_alarms"], 0) << s.dump(2);
+  EXPECT_EQ(s["faults_missed"], 0) << s.dump(2);
+  // config/scenarios/demo.yaml: vehicle -> the fault it gets.
+  const std::map<unsigned, std::string> want{{1, "rotor 1 abrupt"},
+                                             {2, "rotor 2 destabilize"},
+                                             {3, "rotor 3 loss signal"},
+                                             {4, "rotor 4 stabilize"},
+                                             {5, "rotor 2 failure"}};
+  std::map<unsigned, std::string> got;
+  for (const auto& f : s["faults"]) {
+    got[f["vehicle"].get<unsigned>()] = f["label"].get<std::string>();
+    EXPECT_TRUE(f["caught"].get<bool>()) << f.dump();
+    // Every hold is at most 2 s; the stabilize fault ramps in over 4 s.
+    if (f["caught"].get<bool>()) {
+      EXPECT_LT(f["latency_ms"].get<double>(), 6000.0) << f.dump();
+    }
+  }
+  EXPECT_EQ(got, want);
+
+  SQLite::Database db(run + "/demo.sqlite", SQLite::OPEN_READONLY);
+  const auto count = [&](const std::string& q) { return db.execAndGet(q).getInt64(); };
+  const std::int64_t imu = count("SELECT count(*) FROM imu");
+  EXPECT_GT(imu, 6 * 30 * 500);  // six vehicles, most of 34 s at 500 Hz (one crashes)
+  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu);
+  EXPECT_EQ(count("SELECT count(*) FROM flights"), 6);
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

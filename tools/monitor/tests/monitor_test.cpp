@@ -1,0 +1,134 @@
+// The monitor's bookkeeping on crafted truth, detections and IMU: faults and
+// their catch latency, false and misnamed alarms, alarms judged against the
+// truth of their own stamp even when the detection comes first, rates and
+// lost samples, silence.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "monitor/monitor.hpp"
+
+using namespace rotorguard::monitor;
+
+namespace {
+
+constexpr std::uint64_t kMs = 1'000'000;
+
+struct Harness {
+  std::vector<nlohmann::json> events;
+  Monitor m{[this](const nlohmann::json& e) { events.push_back(e); }, 3.0};
+  std::int64_t now = 1'000'000'000;
+
+  void truth(std::uint32_t v, std::uint64_t t_ms, int condition, int rotor, double severity = 0) {
+    m.on_truth({v, t_ms * kMs, condition, rotor, severity}, now);
+  }
+  void detection(std::uint32_t v, std::uint64_t t_ms, int state, int alarm_condition = 0, int alarm_rotor = 0) {
+    DetectionIn d;
+    d.vehicle = v, d.stamp_ns = t_ms * kMs, d.state = state;
+    d.alarm_condition = alarm_condition, d.alarm_rotor = alarm_rotor;
+    d.latency_ns = 200'000;
+    m.on_detection(d, now);
+  }
+  std::vector<std::string> kinds(const std::string& only = "") const {
+    std::vector<std::string> k;
+    for (const auto& e : events)
+      if (only.empty() || e["event"] == only) k.push_back(e["event"]);
+    return k;
+  }
+  const nlohmann::json* first(const std::string& kind) const {
+    for (const auto& e : events)
+      if (e["event"] == kind) return &e;
+    return nullptr;
+  }
+};
+
+}  // namespace
+
+TEST(Monitor, AFaultIsCaughtByTheFirstAlarmThatNamesItsConditionAndRotor) {
+  Harness h;
+  for (std::uint64_t t = 0; t < 1000; t += 2) h.truth(1, t, 0, 0), h.detection(1, t, 1);
+  for (std::uint64_t t = 1000; t < 2000; t += 2) {
+    h.truth(1, t, 2, 3, 0.4);  // rotor 3 abrupt from 1000 ms
+    if (t < 1050) h.detection(1, t, 1);
+    else if (t < 1100) h.detection(1, t, 2, 2, 4);  // first an alarm naming rotor 4: misnamed
+    else h.detection(1, t, 2, 2, 3);              // then rotor 3 from 1100 ms: caught, 100 ms
+  }
+  for (std::uint64_t t = 2000; t < 3000; t += 2) h.truth(1, t, 0, 0), h.detection(1, t, 1);
+  const auto* caught = h.first("caught");
+  ASSERT_NE(caught, nullptr);
+  EXPECT_EQ((*caught)["label"], "rotor 3 abrupt");
+  EXPECT_DOUBLE_EQ((*caught)["latency_ms"].get<double>(), 100.0);
+  EXPECT_EQ(h.kinds("misnamed").size(), 1u);
+  EXPECT_EQ(h.kinds("alarm").size(), 2u);  // the label change is a new alarm
+  EXPECT_EQ(h.kinds("clear").size(), 1u);
+  EXPECT_EQ(h.kinds("fault_end").size(), 1u);
+  EXPECT_TRUE(h.kinds("false_alarm").empty());
+  const nlohmann::json s = h.m.summary();
+  EXPECT_EQ(s["faults_caught"], 1);
+  EXPECT_EQ(s["faults_missed"], 0);
+  EXPECT_EQ(s["misnamed_alarms"], 1);
+  EXPECT_EQ(s["false_alarms"], 0);
+  EXPECT_EQ(s["detections"], 1500);
+  EXPECT_DOUBLE_EQ(s["catch_latency_ms"]["median"].get<double>(), 100.0);
+  EXPECT_NEAR(s["publish_latency_ms"]["mean"].get<double>(), 0.2, 1e-9);
+}
+
+TEST(Monitor, AnAlarmDuringHoverIsAFalseAlarmAndAFaultNeverNamedIsMissed) {
+  Harness h;
+  for (std::uint64_t t = 0; t < 2000; t += 2) {
+    h.truth(2, t, t >= 1500 ? 5 : 0, t >= 1500 ? 1 : 0, 1.0);
+    h.detection(2, t, t >= 500 && t < 700 ? 2 : 1, 4, 2);  // an alarm 500-700 ms, none after the onset
+  }
+  EXPECT_EQ(h.kinds("false_alarm").size(), 1u);
+  EXPECT_EQ(h.kinds("caught").size(), 0u);
+  const nlohmann::json s = h.m.summary();
+  EXPECT_EQ(s["false_alarms"], 1);
+  EXPECT_EQ(s["faults_missed"], 1);
+  EXPECT_EQ(s["faults"][0]["label"], "rotor 1 failure");
+  EXPECT_FALSE(s["faults"][0]["caught"].get<bool>());
+  EXPECT_FALSE(s.contains("catch_latency_ms"));
+}
+
+TEST(Monitor, AnAlarmAheadOfItsTruthWaitsForIt) {
+  // The detection of 1100 ms arrives before the truth of 1100 ms: it is judged
+  // once that truth is in, as a catch, not as a false alarm on old truth.
+  Harness h;
+  for (std::uint64_t t = 0; t < 1000; t += 2) h.truth(3, t, 0, 0);
+  h.detection(3, 1100, 2, 1, 2);
+  EXPECT_TRUE(h.kinds("caught").empty());
+  EXPECT_TRUE(h.kinds("false_alarm").empty());
+  for (std::uint64_t t = 1000; t <= 1100; t += 2) h.truth(3, t, 1, 2, 0.2);
+  const auto* caught = h.first("caught");
+  ASSERT_NE(caught, nullptr);
+  EXPECT_DOUBLE_EQ((*caught)["latency_ms"].get<double>(), 100.0);
+  // At the end, an alarm whose truth never came is judged on what is known.
+  h.detection(3, 5000, 2, 3, 4);
+  h.m.tick(h.now, true);
+  EXPECT_EQ(h.kinds("misnamed").size(), 1u);
+}
+
+TEST(Monitor, RatesLostSamplesSilenceAndHealth) {
+  Harness h;
+  h.m.tick(h.now);
+  for (std::uint64_t seq = 0; seq < 500; ++seq) {
+    if (seq % 100 == 50) continue;  // 5 lost
+    h.m.on_imu(4, seq, h.now);
+  }
+  h.now += 1'000'000'000;
+  h.m.tick(h.now);
+  const Vehicle& v = h.m.vehicles().at(4);
+  EXPECT_EQ(v.imu_lost, 5u);
+  EXPECT_NEAR(v.imu_hz, 495.0, 1e-9);
+  EXPECT_FALSE(v.silent);
+  h.now += 4'000'000'000;
+  h.m.tick(h.now);
+  EXPECT_TRUE(h.m.vehicles().at(4).silent);
+  EXPECT_EQ(h.kinds("silent").size(), 1u);
+  HealthIn health;
+  health.instance = 7, health.samples_in = 1000, health.dropped_duplicate = 2, health.dropped_ring_full = 1;
+  h.m.on_health(health);
+  const auto* e = h.first("health");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ((*e)["dropped"], 3);
+  EXPECT_EQ(h.m.summary()["health"][0]["instance"], 7);
+}

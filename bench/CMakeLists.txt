@@ -12,3 +12,8 @@ add_dependencies(rotorguard-bench-lockstep rotorguard-plant rotorguard-controlle
 add_executable(rotorguard-bench-stream stream_bench.cpp)
 rotorguard_target(rotorguard-bench-stream)
 target_link_libraries(rotorguard-bench-stream PRIVATE rotorguard_model rotorguard_cnn)
+
+add_executable(rotorguard-bench-live live_bench.cpp)
+rotorguard_target(rotorguard-bench-live)
+target_link_libraries(rotorguard-bench-live PRIVATE rotorguard_dds rotorguard_util CLI11::CLI11)
+add_dependencies(rotorguard-bench-live rotorguard-inference)

@@ -166,9 +166,14 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     finite = finite && std::isfinite(s.gyro[i]) && std::isfinite(s.force[i]);
     plausible = plausible && std::abs(s.gyro[i]) <= options_.max_rate_rad_s && std::abs(s.force[i]) <= options_.max_force;
   }
+  int slot = find(s.vehicle_id);
+  if (slot >= 0) {
+    Slot& known = slots_[std::size_t(slot)];
+    if (s.seq > known.last_seq + 1) counters_.lost_upstream += s.seq - known.last_seq - 1;
+    if (s.seq > known.last_seq) known.last_seq = s.seq;
+  }
   if (!finite) return ++counters_.non_finite, false;
   if (!plausible) return ++counters_.implausible, false;
-  int slot = find(s.vehicle_id);
   bool fresh = false;
   if (slot < 0) {
     slot = insert(s.vehicle_id);
@@ -177,6 +182,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   }
   Slot& v = slots_[std::size_t(slot)];
   if (fresh) {
+    v.last_seq = s.seq;
     restart(v);
   } else if (s.stamp_ns == v.last_stamp) {
     return ++counters_.duplicate, false;

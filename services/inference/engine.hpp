@@ -50,6 +50,10 @@ struct EngineOptions {
 struct EngineCounters {
   std::uint64_t samples = 0, detections = 0, non_finite = 0, implausible = 0, duplicate = 0, out_of_order = 0,
                 no_slot = 0, resets = 0, forgotten = 0;
+  // Samples that never arrived: the jumps in a known vehicle's seq (a
+  // best-effort subscription loses them on the way; every sample that arrives
+  // counts, dropped or not, and a restarted seq counts nothing).
+  std::uint64_t lost_upstream = 0;
 };
 
 // The debounced state of one vehicle (the rule above), fed one window label at a time.
@@ -98,7 +102,7 @@ class Engine {
   struct Slot {
     std::uint32_t id = 0;
     bool used = false;
-    std::uint64_t last_stamp = 0;
+    std::uint64_t last_stamp = 0, last_seq = 0;
     std::int64_t last_seen_ns = 0;
     float prev[6] = {};
     cnn::StreamingNetwork::State state;

@@ -74,7 +74,7 @@ struct InferenceNode::Impl {
                                " s");
     }
     imu = participant->reader<rotorguard::ImuSample>(
-        dds::stream::kImu, dds::profile::kStreamReaderReliable,
+        dds::stream::kImu, o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable,
         [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); });
   }
   ~Impl() { participant.reset(); }  // no callback after this
@@ -105,6 +105,7 @@ struct InferenceNode::Impl {
     h.dropped_out_of_order(c.out_of_order);
     h.dropped_no_slot(c.no_slot);
     h.window_resets(c.resets);
+    h.lost_upstream(c.lost_upstream);
     h.vehicles_forgotten(c.forgotten);
     h.vehicles(static_cast<std::uint32_t>(engine.vehicles()));
     h.ring_capacity(static_cast<std::uint32_t>(o.ring_capacity));

@@ -27,6 +27,7 @@ struct InferenceOptions {
   std::string model;             // model file (.rgm)
   EngineOptions engine;
   int ring_capacity = 65536;     // IMU samples between the DDS thread and the inference thread
+  bool imu_best_effort = false;  // subscribe to the IMU best effort (sensor-data QoS) instead of reliable
   double forget_after_s = 5.0;   // a vehicle silent this long [wall s] is forgotten
   double health_period_s = 1.0;  // between two InferenceHealth samples [wall s]
   std::uint32_t instance_id = 1;

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--ring", o.ring_capacity, "IMU samples the ring holds between the DDS thread and the CNN")
       ->check(CLI::Range(16, 1 << 24))->capture_default_str();
+  app.add_flag("--best-effort", o.imu_best_effort,
+               "Subscribe to rotorguard/imu best effort (sensor-data QoS: a late sample is lost, never waited for) "
+               "instead of reliable (lossless; what lockstep runs need)");
   app.add_option("--gap-factor", o.engine.gap_factor, "A stamp step beyond this many sample periods restarts the window")
       ->check(CLI::Range(1.01, 1e6))->capture_default_str();
   app.add_option("--forget-after", o.forget_after_s, "Forget a vehicle silent this long [s]")
@@ -69,9 +72,9 @@ int main(int argc, char** argv) {
     const auto& c = s.counters;
     spdlog::info("done: {} samples in, {} detections published ({} refused by DDS); dropped: ring full {}, "
                  "non-finite {}, implausible {}, duplicate {}, out of order {}, no slot {}; {} window restarts, "
-                 "{} vehicles forgotten; ring high-water {} of {}",
+                 "{} vehicles forgotten; {} lost upstream; ring high-water {} of {}",
                  s.samples_in, s.published, s.write_failures, s.dropped_ring_full, c.non_finite, c.implausible,
-                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, s.ring_high_water, o.ring_capacity);
+                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, s.ring_high_water, o.ring_capacity);
     return 0;
   });
 }

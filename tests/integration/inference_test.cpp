@@ -234,6 +234,8 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
     const std::uint64_t before_gap = last_good;
     i += 500;  // one second without samples
     for (const std::uint64_t end = i + 100; i < end; ++i) good(i * period);
+    seq += 3;  // three samples lost on the way
+    good(i++ * period);
     for (std::uint64_t k = 0; k < 5; ++k) send(8, k * period, {0, 0, 0}, {0, 0, -9.81});  // no slot left
 
     ASSERT_TRUE(dds::wait_until(
@@ -254,6 +256,7 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
     EXPECT_EQ(h.dropped_no_slot(), 5u);
     EXPECT_EQ(h.dropped_ring_full(), 0u);
     EXPECT_EQ(h.window_resets(), 1u);
+    EXPECT_EQ(h.lost_upstream(), 3u);
     EXPECT_EQ(h.detections(), good_stamps.size());
     EXPECT_EQ(h.vehicles(), 1u);
     // One detection per good sample, none for a bad one or for vehicle 8.
@@ -269,13 +272,13 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
       if (d.stamp_ns() <= before_gap) ready_before_gap += d.state() != rotorguard::DETECTION_WARMING_UP;
     }
     EXPECT_EQ(stamps, good_stamps);
-    EXPECT_EQ(warming_after_gap, 100) << "the gap restarts the window: 100 samples are under the receptive field";
+    EXPECT_EQ(warming_after_gap, 101) << "the gap restarts the window: 101 samples are under the receptive field";
     EXPECT_GT(ready_before_gap, 0) << "620 samples before the gap fill the 570-sample receptive field";
   }
   inference.signal(SIGINT);
   EXPECT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
   EXPECT_NE(inference.log().find("non-finite 8, implausible 4, duplicate 4, out of order 4, no slot 5; 1 window "
-                                 "restarts"),
+                                 "restarts, 0 vehicles forgotten; 3 lost upstream"),
             std::string::npos)
       << inference.log();
 }

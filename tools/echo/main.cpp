@@ -112,7 +112,7 @@ template <>
 void print_json(const rotorguard::InferenceHealth& s) {
   std::printf("{\"instance_id\":%u,\"wall_ns\":%llu,\"samples_in\":%llu,\"detections\":%llu,\"dropped_ring_full\":%llu,"
               "\"dropped_non_finite\":%llu,\"dropped_implausible\":%llu,\"dropped_duplicate\":%llu,"
-              "\"dropped_out_of_order\":%llu,\"dropped_no_slot\":%llu,\"window_resets\":%llu,\"vehicles_forgotten\":%llu,"
+              "\"dropped_out_of_order\":%llu,\"dropped_no_slot\":%llu,\"window_resets\":%llu,\"lost_upstream\":%llu,\"vehicles_forgotten\":%llu,"
               "\"vehicles\":%u,\"ring_capacity\":%u,\"ring_high_water\":%u,\"latency_p50_us\":%.6g,"
               "\"latency_p99_us\":%.6g,\"cnn_us_per_sample\":%.6g}\n",
               s.instance_id(), static_cast<unsigned long long>(s.wall_ns()),
@@ -120,7 +120,8 @@ void print_json(const rotorguard::InferenceHealth& s) {
               static_cast<unsigned long long>(s.dropped_ring_full()), static_cast<unsigned long long>(s.dropped_non_finite()),
               static_cast<unsigned long long>(s.dropped_implausible()), static_cast<unsigned long long>(s.dropped_duplicate()),
               static_cast<unsigned long long>(s.dropped_out_of_order()), static_cast<unsigned long long>(s.dropped_no_slot()),
-              static_cast<unsigned long long>(s.window_resets()), static_cast<unsigned long long>(s.vehicles_forgotten()),
+              static_cast<unsigned long long>(s.window_resets()), static_cast<unsigned long long>(s.lost_upstream()),
+              static_cast<unsigned long long>(s.vehicles_forgotten()),
               s.vehicles(), s.ring_capacity(), s.ring_high_water(), s.latency_p50_us(), s.latency_p99_us(),
               s.cnn_us_per_sample());
 }

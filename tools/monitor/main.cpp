@@ -129,7 +129,7 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
     std::snprintf(buf, sizeof buf,
                   "inference %u: %llu samples in, %llu detections, %zu vehicles; dropped %llu (ring full %llu, "
                   "non-finite %llu, implausible %llu, duplicate %llu, out of order %llu, no slot %llu), %llu window "
-                  "restarts; ring %u of %u; latency p50 %.0f us p99 %.0f us; CNN %.2f us/sample\n",
+                  "restarts, %llu lost upstream; ring %u of %u; latency p50 %.0f us p99 %.0f us; CNN %.2f us/sample\n",
                   id, static_cast<unsigned long long>(h.samples_in), static_cast<unsigned long long>(h.detections),
                   std::size_t(h.vehicles), static_cast<unsigned long long>(h.dropped()),
                   static_cast<unsigned long long>(h.dropped_ring_full),
@@ -138,6 +138,7 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
                   static_cast<unsigned long long>(h.dropped_duplicate),
                   static_cast<unsigned long long>(h.dropped_out_of_order),
                   static_cast<unsigned long long>(h.dropped_no_slot), static_cast<unsigned long long>(h.window_resets),
+                  static_cast<unsigned long long>(h.lost_upstream),
                   h.ring_high_water, h.ring_capacity, h.latency_p50_us, h.latency_p99_us, h.cnn_us_per_sample);
     out += buf;
   }
@@ -257,7 +258,7 @@ int main(int argc, char** argv) {
             x.dropped_ring_full = h.dropped_ring_full(), x.dropped_non_finite = h.dropped_non_finite();
             x.dropped_implausible = h.dropped_implausible(), x.dropped_duplicate = h.dropped_duplicate();
             x.dropped_out_of_order = h.dropped_out_of_order(), x.dropped_no_slot = h.dropped_no_slot();
-            x.window_resets = h.window_resets(), x.vehicles = h.vehicles(), x.ring_capacity = h.ring_capacity();
+            x.window_resets = h.window_resets(), x.lost_upstream = h.lost_upstream(), x.vehicles = h.vehicles(), x.ring_capacity = h.ring_capacity();
             x.ring_high_water = h.ring_high_water(), x.latency_p50_us = h.latency_p50_us();
             x.latency_p99_us = h.latency_p99_us(), x.cnn_us_per_sample = h.cnn_us_per_sample();
             std::lock_guard<std::mutex> l(mu);

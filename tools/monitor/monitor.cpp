@@ -134,7 +134,7 @@ void Monitor::on_health(const HealthIn& h) {
         {"dropped", h.dropped()}, {"dropped_ring_full", h.dropped_ring_full}, {"dropped_non_finite", h.dropped_non_finite},
         {"dropped_implausible", h.dropped_implausible}, {"dropped_duplicate", h.dropped_duplicate},
         {"dropped_out_of_order", h.dropped_out_of_order}, {"dropped_no_slot", h.dropped_no_slot},
-        {"window_resets", h.window_resets}, {"vehicles", h.vehicles}, {"ring_high_water", h.ring_high_water},
+        {"window_resets", h.window_resets}, {"lost_upstream", h.lost_upstream}, {"vehicles", h.vehicles}, {"ring_high_water", h.ring_high_water},
         {"ring_capacity", h.ring_capacity}, {"latency_p50_us", h.latency_p50_us}, {"latency_p99_us", h.latency_p99_us},
         {"cnn_us_per_sample", h.cnn_us_per_sample}});
 }

@@ -48,7 +48,7 @@ struct HealthIn {
   std::uint32_t instance = 0;
   std::uint64_t samples_in = 0, detections = 0, dropped_ring_full = 0, dropped_non_finite = 0,
                 dropped_implausible = 0, dropped_duplicate = 0, dropped_out_of_order = 0, dropped_no_slot = 0,
-                window_resets = 0;
+                window_resets = 0, lost_upstream = 0;
   std::uint32_t vehicles = 0, ring_capacity = 0, ring_high_water = 0;
   double latency_p50_us = 0, latency_p99_us = 0, cnn_us_per_sample = 0;
   std::uint64_t dropped() const noexcept {

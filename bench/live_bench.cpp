@@ -1,0 +1,416 @@
+// rotorguard-bench-live: the live inference service measured as it runs, a
+// real rotorguard-inference process over Fast DDS fed by this one.
+//
+//   capacity  one inference process pinned to one core (taskset), V vehicles at
+//             R Hz each written by this process (pinned to another core) in
+//             real time, the CNN at every sample, detections published every
+//             --stride-th sample and read here. Per V: samples offered and
+//             taken in, drops by reason, ring high-water mark, detections
+//             published and received, the inference process's CPU use and its
+//             latency p50/p99. The largest V with zero drops is its capacity.
+//   latency   IMU write -> detection read, per sample, on this process's
+//             clock, against a plain DDS round trip of the same types, QoS and
+//             load: an echo process (this binary, `echo`) that answers each
+//             ImuSample with a Detection from its DDS callback. p50/p99 of
+//             both and their ratio.
+//
+// Not a CI test: a bench (README, "Live inference").
+#include <fcntl.h>
+#include <sched.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds/participant.hpp"
+#include "dds/types.hpp"
+#include "util/app.hpp"
+
+extern char** environ;
+
+namespace rgdds = rotorguard::dds;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+void pin_self(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0) std::perror("sched_setaffinity");
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) {
+    throw std::runtime_error("cannot start " + argv[0]);
+  }
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int stop(pid_t pid) {
+  kill(pid, SIGINT);
+  int st = 0;
+  for (int i = 0; i < 200; ++i) {
+    if (waitpid(pid, &st, WNOHANG) == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &st, 0);
+  return -1;
+}
+
+// utime + stime of a process [s] (/proc/PID/stat fields 14 and 15).
+double cpu_seconds(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const auto close = s.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream in(s.substr(close + 2));
+  std::string field;
+  double ut = 0, st = 0;
+  for (int i = 3; i <= 15 && in >> field; ++i) {
+    if (i == 14) ut = std::stod(field);
+    if (i == 15) st = std::stod(field);
+  }
+  return (ut + st) / double(sysconf(_SC_CLK_TCK));
+}
+
+// Latencies [us], exact percentiles from the kept values.
+struct Latencies {
+  std::vector<double> us;
+  double q(double p) {
+    if (us.empty()) return 0;
+    std::sort(us.begin(), us.end());
+    return us[std::min(us.size() - 1, static_cast<std::size_t>(p * double(us.size())))];
+  }
+};
+
+// Writes V vehicles' IMU samples at `rate` Hz each for `seconds`, paced to
+// the clock (absolute sleeps); on_write(i, t) just before each write, i =
+// seq * vehicles + (vehicle - first_id).
+struct Offered {
+  std::uint64_t sent = 0, late_ticks = 0;
+  double seconds = 0;
+};
+template <class OnWrite>
+Offered publish(rgdds::Writer<rotorguard::ImuSample>& w, int vehicles, double rate, double seconds,
+                std::uint32_t first_id, OnWrite&& on_write, std::int64_t first_tick = 0) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  rotorguard::ImuSample s;
+  const std::int64_t period = static_cast<std::int64_t>(1e9 / rate);
+  const auto ticks = static_cast<std::int64_t>(seconds * rate);
+  Offered o;
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const std::int64_t t0 = now_ns();
+  std::uint64_t i = static_cast<std::uint64_t>(first_tick) * static_cast<std::uint64_t>(vehicles);
+  for (std::int64_t k = first_tick; k < first_tick + ticks; ++k) {
+    for (int v = 0; v < vehicles; ++v) {
+      s.vehicle_id(first_id + std::uint32_t(v));
+      s.seq(static_cast<std::uint64_t>(k));  // per vehicle, as the plant numbers them
+      s.stamp_ns(static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(period));
+      s.gyro({0.02 * noise(rng), 0.02 * noise(rng), 0.01 * noise(rng)});
+      s.specific_force({0.3 * noise(rng), 0.3 * noise(rng), -9.81 + 0.3 * noise(rng)});
+      on_write(i, now_ns());
+      if (w.write(s)) ++o.sent;
+      ++i;
+    }
+    next.tv_nsec += period;
+    while (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) ++o.late_ticks;
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  o.seconds = 1e-9 * double(now_ns() - t0);
+  return o;
+}
+
+struct Common {
+  std::string model = "config/models/tcn.rgm";
+  int domain = 70;
+  double rate = 500, seconds = 10;
+  int inference_cpu = 1, bench_cpu = 0;
+  std::string logs = "/tmp";
+  bool best_effort = false;
+};
+
+std::vector<std::string> inference_argv(const Common& c, int vehicles, int stride, int domain) {
+  std::vector<std::string> a{"/usr/bin/taskset", "-c", std::to_string(c.inference_cpu),
+          rotorguard::util::executable_dir() + "/rotorguard-inference", "--model", c.model, "--domain",
+          std::to_string(domain), "--max-vehicles", std::to_string(std::max(16, vehicles * 2)), "--stride",
+          std::to_string(stride), "--health-period", "0.5", "--ring", "262144", "--log-level", "info"};
+  if (c.best_effort) a.push_back("--best-effort");
+  return a;
+}
+
+constexpr double kKeepingUpUs = 20'000;
+
+int capacity(const Common& c, const std::vector<int>& fleet, int stride) {
+  if (c.inference_cpu < 0) throw std::runtime_error("capacity: the service is measured on one core (--inference-cpu)");
+  if (c.bench_cpu >= 0) pin_self(c.bench_cpu);
+  std::printf("# rotorguard-inference on CPU %d (taskset), this writer on CPU %d; %g Hz per vehicle for %g s; CNN at "
+              "every sample, detections published every %d-th and read here\n",
+              c.inference_cpu, c.bench_cpu, c.rate, c.seconds, stride);
+  std::printf("%8s %10s %10s %10s %8s %8s %8s %10s %10s %7s %9s %9s %6s\n", "vehicles", "offered/s", "sent", "taken in",
+              "lost", "dropped", "ring hw", "published", "received", "cpu %", "p50 us", "p99 us", "late");
+  int best = 0;
+  for (const int v : fleet) {
+    const int domain = c.domain;
+    const std::string log = c.logs + "/bench-live-inference-" + std::to_string(v) + ".log";
+    const pid_t inf = spawn(inference_argv(c, v, stride, domain), log);
+    std::atomic<std::uint64_t> received{0};
+    rotorguard::InferenceHealth last{};
+    std::atomic<bool> have{false};
+    std::mutex mu;
+    Offered o;
+    double cpu = 0;
+    {
+      rgdds::ParticipantOptions po;
+      po.domain_id = domain;
+      po.name = "bench-live";
+      rgdds::Participant p(po);
+      auto w = p.writer<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamWriterRealtime);
+      auto det = p.reader<rotorguard::Detection>(rgdds::stream::kDetection, rgdds::profile::kStreamReaderReliable,
+                                                 [&](const rotorguard::Detection&, const rgdds::fdds::SampleInfo&) {
+                                                   received.fetch_add(1, std::memory_order_relaxed);
+                                                 });
+      auto health = p.reader<rotorguard::InferenceHealth>(
+          rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
+          [&](const rotorguard::InferenceHealth& h, const rgdds::fdds::SampleInfo&) {
+            std::lock_guard<std::mutex> l(mu);
+            last = h;
+            have = true;
+          });
+      if (!rgdds::wait_until([&] { return w.matched() >= 1 && det->matched() >= 1; }, std::chrono::seconds(30))) {
+        stop(inf);
+        throw std::runtime_error("rotorguard-inference did not match within 30 s (log: " + log + ")");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      const double cpu0 = cpu_seconds(inf);
+      const auto t0 = Clock::now();
+      o = publish(w, v, c.rate, c.seconds, 1, [](std::uint64_t, std::int64_t) {});
+      // Until the service has taken in everything sent (or stopped moving).
+      std::uint64_t seen = 0;
+      for (int i = 0; i < 40; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(250));
+        std::lock_guard<std::mutex> l(mu);
+        if (have && last.samples_in() >= o.sent && last.samples_in() == seen) break;
+        seen = have ? last.samples_in() : 0;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(600));  // one more health period
+      cpu = (cpu_seconds(inf) - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+      p.raw()->delete_contained_entities();
+    }
+    stop(inf);
+    std::lock_guard<std::mutex> l(mu);
+    const std::uint64_t dropped = last.dropped_ring_full() + last.dropped_non_finite() + last.dropped_implausible() +
+                                  last.dropped_duplicate() + last.dropped_out_of_order() + last.dropped_no_slot();
+    // Clean: nothing lost or dropped, and keeping up (p99 under kKeepingUpUs,
+    // not a backlog that a larger ring would only hide).
+    const bool clean = have && dropped == 0 && last.lost_upstream() == 0 && last.samples_in() == o.sent &&
+                       last.latency_p99_us() < kKeepingUpUs;
+    if (clean) best = std::max(best, v);
+    std::printf("%8d %10.0f %10llu %10llu %8llu %8llu %8u %10llu %10llu %7.1f %9.0f %9.0f %6llu%s\n", v,
+                double(o.sent) / o.seconds, static_cast<unsigned long long>(o.sent),
+                static_cast<unsigned long long>(last.samples_in()), static_cast<unsigned long long>(last.lost_upstream()),
+                static_cast<unsigned long long>(dropped),
+                last.ring_high_water(), static_cast<unsigned long long>(last.detections()),
+                static_cast<unsigned long long>(received.load()), 100 * cpu, last.latency_p50_us(),
+                last.latency_p99_us(), static_cast<unsigned long long>(o.late_ticks), clean ? "" : "  <- not clean");
+    std::fflush(stdout);
+  }
+  std::printf("capacity: %d vehicles at %g Hz (%g samples/s) with nothing lost or dropped and latency p99 under %.0f ms, "
+              "one inference process on one core, detections every %d-th sample\n",
+              best, c.rate, best * c.rate, 1e-3 * kKeepingUpUs, stride);
+  return 0;
+}
+
+// The echo side of the plain round trip: each ImuSample answered from the DDS
+// callback with a Detection carrying its vehicle, stamp and seq.
+int echo(int domain, bool best_effort) {
+  rgdds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "bench-live-echo";
+  auto& stop_flag = rotorguard::util::install_stop_signals();
+  rgdds::Participant p(po);
+  auto w = p.writer<rotorguard::Detection>("bench/pong", rgdds::profile::kDetectionWriter);
+  rotorguard::Detection d;
+  auto r = p.reader<rotorguard::ImuSample>("bench/ping", best_effort ? rgdds::profile::kStreamReaderBestEffort
+                                                                     : rgdds::profile::kStreamReaderReliable,
+                                           [&](const rotorguard::ImuSample& s, const rgdds::fdds::SampleInfo&) {
+                                             d.vehicle_id(s.vehicle_id());
+                                             d.stamp_ns(s.stamp_ns());
+                                             d.seq(s.seq());
+                                             w.write(d);
+                                           });
+  while (!stop_flag.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  p.raw()->delete_contained_entities();
+  return 0;
+}
+
+// Both paths at once, alternating: `rounds` times a segment to the service
+// (rotorguard/imu -> rotorguard/detection) and one to the echo (bench/ping ->
+// bench/pong), so that a change in the machine's load falls on both alike.
+// Latency per sample on this process's clock, the first second of each path
+// left out.
+int latency(const Common& c, int vehicles, int rounds) {
+  if (c.bench_cpu >= 0) pin_self(c.bench_cpu);
+  const std::string where = c.inference_cpu >= 0 ? "on CPU " + std::to_string(c.inference_cpu) : "unpinned";
+  std::printf("# IMU write -> detection read on this process's clock; %d vehicles at %g Hz, %d alternating segments "
+              "of %g s per path (the first second left out); the service and the echo %s\n",
+              vehicles, c.rate, rounds, c.seconds / rounds, where.c_str());
+  std::vector<std::string> echo_argv{rotorguard::util::executable_dir() + "/rotorguard-bench-live", "echo", "--domain",
+                                     std::to_string(c.domain)};
+  if (c.best_effort) echo_argv.push_back("--best-effort");
+  std::vector<std::string> inf_argv = inference_argv(c, vehicles, 1, c.domain);
+  if (c.inference_cpu >= 0) {
+    echo_argv.insert(echo_argv.begin(), {"/usr/bin/taskset", "-c", std::to_string(c.inference_cpu)});
+  } else {
+    inf_argv.erase(inf_argv.begin(), inf_argv.begin() + 3);
+  }
+  const pid_t inf_pid = spawn(inf_argv, c.logs + "/bench-live-latency-inference.log");
+  const pid_t echo_pid = spawn(echo_argv, c.logs + "/bench-live-latency-echo.log");
+  const auto per_segment = static_cast<std::int64_t>(c.seconds / rounds * c.rate);
+  const auto n = static_cast<std::size_t>(per_segment * rounds * vehicles) + 16;
+  struct Path {
+    std::vector<std::int64_t> written, latency;
+    std::uint64_t sent = 0;
+  };
+  Path paths[2];
+  for (auto& p : paths) p.written.assign(n, 0), p.latency.assign(n, -1);
+  auto on_answer = [&](Path& path, const rotorguard::Detection& d) {
+    const std::int64_t t = now_ns();
+    const std::uint64_t i = d.seq() * std::uint64_t(vehicles) + (d.vehicle_id() - 1);
+    if (i < n && path.latency[i] < 0) path.latency[i] = t - path.written[i];
+  };
+  {
+    rgdds::ParticipantOptions po;
+    po.domain_id = c.domain;
+    po.name = "bench-live";
+    rgdds::Participant p(po);
+    rgdds::Writer<rotorguard::ImuSample> w[2] = {
+        p.writer<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamWriterRealtime),
+        p.writer<rotorguard::ImuSample>("bench/ping", rgdds::profile::kStreamWriterRealtime)};
+    auto r0 = p.reader<rotorguard::Detection>(rgdds::stream::kDetection, rgdds::profile::kStreamReaderReliable,
+                                              [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
+                                                on_answer(paths[0], d);
+                                              });
+    auto r1 = p.reader<rotorguard::Detection>("bench/pong", rgdds::profile::kStreamReaderReliable,
+                                              [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
+                                                on_answer(paths[1], d);
+                                              });
+    if (!rgdds::wait_until([&] { return w[0].matched() >= 1 && w[1].matched() >= 1 && r0->matched() >= 1 &&
+                                        r1->matched() >= 1; },
+                           std::chrono::seconds(30))) {
+      stop(inf_pid), stop(echo_pid);
+      throw std::runtime_error("the service or the echo did not match within 30 s (logs in " + c.logs + ")");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    for (int r = 0; r < rounds; ++r) {
+      for (int k = 0; k < 2; ++k) {
+        Path& path = paths[k];
+        const Offered o = publish(w[k], vehicles, c.rate, c.seconds / rounds, 1,
+                                  [&](std::uint64_t i, std::int64_t t) {
+                                    if (i < n) path.written[i] = t;
+                                  },
+                                  per_segment * r);
+        path.sent += o.sent;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last answers of this segment
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    p.raw()->delete_contained_entities();
+  }
+  stop(inf_pid);
+  stop(echo_pid);
+  Latencies l[2];
+  const auto skip = static_cast<std::size_t>(c.rate * vehicles);
+  for (int k = 0; k < 2; ++k)
+    for (std::size_t i = skip; i < std::min<std::size_t>(n, paths[k].sent); ++i)
+      if (paths[k].latency[i] >= 0) l[k].us.push_back(1e-3 * double(paths[k].latency[i]));
+  const char* names[2] = {"IMU -> rotorguard-inference -> det", "IMU -> echo (DDS callback) -> det"};
+  std::printf("%-34s %10s %10s %10s %10s %10s\n", "path", "samples", "answered", "p50 us", "p99 us", "max us");
+  double q50[2], q99[2];
+  for (int k = 0; k < 2; ++k) {
+    q50[k] = l[k].q(0.5), q99[k] = l[k].q(0.99);
+    std::printf("%-34s %10llu %10zu %10.0f %10.0f %10.0f\n", names[k], static_cast<unsigned long long>(paths[k].sent),
+                l[k].us.size(), q50[k], q99[k], l[k].q(1.0));
+  }
+  std::printf("ratio inference / plain round trip: p50 %.2f, p99 %.2f\n", q50[0] / q50[1], q99[0] / q99[1]);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotorguard-bench-live: capacity and latency of a real rotorguard-inference process over Fast DDS "
+               "(see the file comment). Run from the repository root (the model path is relative)."};
+  Common c;
+  app.require_subcommand(1);
+  auto add_common = [&](CLI::App* s) {
+    s->add_option("--model", c.model, "Model file")->capture_default_str();
+    s->add_option("--domain", c.domain, "DDS domain")->capture_default_str();
+    s->add_option("--rate", c.rate, "IMU rate per vehicle [Hz]")->capture_default_str();
+    s->add_option("--seconds", c.seconds, "Writing time per measurement [s]")->capture_default_str();
+    s->add_option("--inference-cpu", c.inference_cpu, "CPU the service (and the echo) are pinned to (-1: not pinned)")
+        ->capture_default_str();
+    s->add_option("--bench-cpu", c.bench_cpu, "CPU this process is pinned to (-1: not pinned)")->capture_default_str();
+    s->add_option("--logs", c.logs, "Directory of the services' logs")->capture_default_str();
+    s->add_flag("--best-effort", c.best_effort, "rotorguard-inference --best-effort (and a best-effort echo reader)");
+  };
+  std::vector<int> fleet{50, 100, 150, 200};
+  int stride = 10, vehicles = 10;
+  auto* cap = app.add_subcommand("capacity", "vehicles x rate one inference process serves on one core with zero drops");
+  add_common(cap);
+  cap->add_option("--vehicles", fleet, "Fleet sizes to try")->delimiter(',')->capture_default_str();
+  cap->add_option("--stride", stride, "Detections published every N-th sample")->capture_default_str();
+  auto* lat = app.add_subcommand("latency", "IMU write -> detection read against a plain DDS round trip");
+  add_common(lat);
+  lat->add_option("--vehicles", vehicles, "Vehicles")->capture_default_str();
+  int rounds = 10;
+  lat->add_option("--rounds", rounds, "Alternating segments per path")->check(CLI::Range(1, 1000))->capture_default_str();
+  int echo_domain = 70;
+  auto* ech = app.add_subcommand("echo", "the plain round trip's other end (started by `latency`)");
+  ech->add_option("--domain", echo_domain, "DDS domain")->capture_default_str();
+  bool echo_best_effort = false;
+  ech->add_flag("--best-effort", echo_best_effort, "Read the pings best effort");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*cap) return capacity(c, fleet, stride);
+    if (*lat) return latency(c, vehicles, rounds);
+    return echo(echo_domain, echo_best_effort);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rotorguard-bench-live: %s\n", e.what());
+    return 1;
+  }
+}

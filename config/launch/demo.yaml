@@ -1,7 +1,7 @@
-# The main job (README quick start): the plant and the controller as two
-# processes over Fast DDS in real time. One Iris takes off, flies a 10 m square
-# at 5 m, comes back and lands; the plant prints what the vehicle does once a
-# second. The run ends when the plant's 55 s are up; Ctrl-C stops it earlier.
+# The smallest live run: the plant and the controller as two processes over
+# Fast DDS in real time (the main job, with every service, is config/demo.yaml).
+# One Iris takes off, flies a 10 m square at 5 m, comes back and lands; the
+# plant prints what the vehicle does once a second. The run ends when the plant's 55 s are up; Ctrl-C stops it earlier.
 #   build/bin/rotorguard-launch config/launch/demo.yaml
 name: demo
 stop_timeout_s: 5.0

@@ -56,6 +56,7 @@ Schema campaign_schema() {
                      .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1));
   Schema gain_switch = Schema::Map("the paper's controller fault: switch to another gain set")
                            .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
+                           .optional("share_of_hover", Schema::Number("", 0, 1, "share of the hover flights (default: probability)"))
                            .optional("file", Schema::Path(true, "gains YAML switched to"))
                            .optional("at", range("s", 0, 1e6, "switch time; absent: at the fault's onset"));
   Schema gusts = Schema::Map("1-cosine gusts")
@@ -155,8 +156,9 @@ CampaignSpec load_campaign(const std::string& path) {
   s.dropout_mean = rng_of(f["dropout_mean"], "fault.dropout_mean");
   const YAML::Node g = r["gain_switch"];
   s.gain_switch_probability = g["probability"].as<double>();
+  s.gain_switch_hover_probability = g["share_of_hover"] ? g["share_of_hover"].as<double>() : s.gain_switch_probability;
   if (g["file"]) s.gain_switch_path = g["file"].as<std::string>();
-  if (s.gain_switch_probability > 0 && s.gain_switch_path.empty()) {
+  if ((s.gain_switch_probability > 0 || s.gain_switch_hover_probability > 0) && s.gain_switch_path.empty()) {
     throw doc.error_at(g, "gain_switch.file", "a gain switch probability > 0 needs a gains file");
   }
   if (g["at"]) s.gain_switch_at = rng_of(g["at"], "gain_switch.at");
@@ -263,7 +265,8 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       if (l.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
       p.fault = f;
     }
-    if (chance(g, spec.gain_switch_probability)) {
+    if (chance(g, l.condition == FaultCondition::kHover ? spec.gain_switch_hover_probability
+                                                        : spec.gain_switch_probability)) {
       const double at = spec.gain_switch_at ? draw(g, *spec.gain_switch_at) : onset;
       p.gains = gain_switch_from_file(p.vehicle_id, at, spec.gain_switch_path);
     }

@@ -57,6 +57,7 @@ struct CampaignSpec {
   Range dropout_mean{0.02, 0.1};
 
   double gain_switch_probability = 0.0;
+  double gain_switch_hover_probability = 0.0;  // the same for hover flights (share_of_hover)
   std::string gain_switch_path;   // resolved
   std::optional<Range> gain_switch_at;  // none: at the fault's onset (hover: a draw from `onset`)
 

@@ -137,3 +137,28 @@ TEST(Campaign, BadSpecsAreRefusedWithFileLineAndKey) {
   EXPECT_NE(error_of(weights).find(":2: labels: every weight is 0"), std::string::npos) << error_of(weights);
   for (const auto& p : {reversed, nofile, rotor, severity, weights}) std::filesystem::remove(p);
 }
+
+TEST(Campaign, GainSwitchShareOfHoverAppliesToNominalFlightsOnly) {
+  const std::string gains = rotorguard::util::resolve_shipped("config/gains/paper_table2.yaml");
+  const std::string path = write_spec("gain_share", "flights: 2000\nlabels: {hover: 1, stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 0}\nrotors: [1]\n"
+                                                    "gain_switch: {probability: 0.1, share_of_hover: 0.8, file: " +
+                                                        gains + ", at: [5, 55]}\n");
+  const auto flights = fi::draw_campaign(fi::load_campaign(path), 1);
+  int hover = 0, hover_switched = 0, faulty = 0, faulty_switched = 0;
+  for (const auto& f : flights) {
+    const bool nominal = f.condition == FaultCondition::kHover;
+    (nominal ? hover : faulty)++;
+    if (f.gains) (nominal ? hover_switched : faulty_switched)++;
+  }
+  ASSERT_EQ(hover, 1000);
+  ASSERT_EQ(faulty, 1000);
+  EXPECT_NEAR(hover_switched / 1000.0, 0.8, 0.05);
+  EXPECT_NEAR(faulty_switched / 1000.0, 0.1, 0.03);
+  // Without it, nominal flights switch as often as the others.
+  const std::string same = write_spec("gain_same", "flights: 2000\nlabels: {hover: 1, stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 0}\nrotors: [1]\n"
+                                                   "gain_switch: {probability: 0.3, file: " + gains + "}\n");
+  hover_switched = 0;
+  for (const auto& f : fi::draw_campaign(fi::load_campaign(same), 1))
+    hover_switched += f.condition == FaultCondition::kHover && f.gains;
+  EXPECT_NEAR(hover_switched / 1000.0, 0.3, 0.05);
+}

@@ -326,7 +326,9 @@ std::vector<bool> holds(const std::vector<std::uint64_t>& stamps, const std::vec
       continue;
     }
     const std::uint64_t until = stamps[i] > kNoCut - hold_ns ? kNoCut : stamps[i] + hold_ns;
-    const bool unbroken = next_bad == n || stamps[next_bad] > until;
+    // Unbroken up to `until`, and the data reach it: a run that the flight's
+    // end cuts short never held (the live debouncer raises nothing there).
+    const bool unbroken = next_bad == n ? stamps[n - 1] >= until : stamps[next_bad] > until;
     const bool before_cut = cut_ns == kNoCut || until < cut_ns;
     h[i] = unbroken && before_cut;
   }

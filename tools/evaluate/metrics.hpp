@@ -33,9 +33,11 @@
 //    single 20-100 ms drop-out of loss_signal looks like a manoeuvre's dip of
 //    one motor; a second of them does not. A live detector confirms a condition
 //    that much later than the window at which it is counted here.
-//    A flight whose data ends within hold_ms of window i therefore holds at i if
-//    every remaining window satisfies P. (For the pre-onset part of fault flights
-//    the onset is not an end of data: see false alarms.)
+//    The flight's data must reach stamp_i + hold_ms: a flight whose data end
+//    sooner does not hold at i, as rotorguard-inference's debounced state never
+//    turns to ALARM on a run that the data cut short. (Until 2026-12 such a run
+//    held; on the 4 h nominal set 4 of the tcn model's 6 false alarms were
+//    stabilize calls in a flight's last 0.7 s.)
 //
 //  - Detection latency of a fault flight (FlightSummary::label != 0): the first
 //    window with stamp >= onset that is correct and holds; latency = its stamp
@@ -57,16 +59,16 @@
 //  - False alarm: on a nominal flight (label 0), a maximal run of non-hover
 //    predictions (any fault label; one run is one alarm however its labels
 //    change) in which some window i holds "not hover" for the hold_ms of the
-//    condition predicted at i (no hover window within that time after i, or the
-//    run reaches the end of the flight's data). With one hold_ms for all
-//    conditions that is the run's first window.
+//    condition predicted at i (no hover window within that time after i, and
+//    the flight's data last that long). With one hold_ms for all conditions
+//    that is the run's first window.
 //    Flight-hours = sum of flown_s of the nominal flights / 3600. Turbulence
 //    levels by the flight's W20: none (0), light (0 < W20 < 7.7 m/s = 15 kt),
 //    moderate (7.7 <= W20 < 15.4 m/s = 30 kt), severe (>= 15.4 m/s).
 //    Pre-onset false alarms of fault flights are counted separately the same way
 //    on their windows with stamp < onset, over min(onset_s, flown_s) of each; the
-//    onset is not an end of data there: a run only counts if it held for hold_ms
-//    before the onset (stamp + hold_ms < onset).
+//    run only counts if it held for hold_ms before the onset (stamp + hold_ms <
+//    onset).
 #pragma once
 
 #include <array>

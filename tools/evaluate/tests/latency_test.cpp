@@ -19,20 +19,24 @@ const ConditionLatency& destabilize(const LatencyTable& t) { return t[3 - 1]; }
 
 TEST(Holds, ClosedIntervalAndDataEnd) {
   const std::vector<std::uint64_t> t = {0, 10, 20, 30, 40, 50};
-  // ok over [0, 30], bad at 40, ok at 50 (the end).
+  // ok over [0, 30], bad at 40, ok at 50 (the end): the data end before 50
+  // has held for anything but 0.
   const std::vector<bool> ok = {true, true, true, true, false, true};
-  EXPECT_EQ(detail::holds(t, ok, 30), (std::vector<bool>{true, false, false, false, false, true}));
-  EXPECT_EQ(detail::holds(t, ok, 40), (std::vector<bool>{false, false, false, false, false, true}));
+  EXPECT_EQ(detail::holds(t, ok, 30), (std::vector<bool>{true, false, false, false, false, false}));
+  EXPECT_EQ(detail::holds(t, ok, 40), (std::vector<bool>{false, false, false, false, false, false}));
   EXPECT_EQ(detail::holds(t, ok, 0), ok);
+  // The data reach 50: 20 + 30 holds; 30 + 30 needs data to 60.
+  const std::vector<bool> tail = {false, false, true, true, true, true};
+  EXPECT_EQ(detail::holds(t, tail, 30), (std::vector<bool>{false, false, true, false, false, false}));
   // Cut at 55 (not the end of data): 50 + 30 >= 55 does not hold, 0 + 30 < 55 does.
   EXPECT_EQ(detail::holds(t, ok, 30, 55), (std::vector<bool>{true, false, false, false, false, false}));
   // The same windows predicting one condition (1) where ok, hover elsewhere.
   std::vector<int> c(ok.size());
   for (std::size_t i = 0; i < ok.size(); ++i) c[i] = ok[i] ? 1 : 0;
   auto all = [](std::uint64_t h) { return std::array<std::uint64_t, kFaultConditions>{h, h, h, h, h}; };
-  EXPECT_EQ(detail::count_alarms(t, c, all(30)), 2u);
+  EXPECT_EQ(detail::count_alarms(t, c, all(30)), 1u);
   EXPECT_EQ(detail::count_alarms(t, c, all(30), 55), 1u);
-  EXPECT_EQ(detail::count_alarms(t, c, all(40)), 1u);
+  EXPECT_EQ(detail::count_alarms(t, c, all(40)), 0u);
 }
 
 TEST(Holds, EachWindowHoldsForTheConditionItPredicts) {
@@ -40,14 +44,19 @@ TEST(Holds, EachWindowHoldsForTheConditionItPredicts) {
   // Run 1: stabilize at 0-10, then abrupt at 20-30; hover at 40; run 2: stabilize 50-70 (the end).
   const std::vector<int> c = {1, 1, 2, 2, 0, 1, 1, 1};
   // stabilize 50, abrupt 10: the abrupt window at 20 holds "not hover" over [20, 30]: one alarm in run 1;
-  // run 2 reaches the end of the data: it holds too.
-  EXPECT_EQ(detail::count_alarms(t, c, {50, 10, 10, 10, 10}), 2u);
+  // run 2 needs data up to 100 and they end at 70: it never held (no live alarm either).
+  EXPECT_EQ(detail::count_alarms(t, c, {50, 10, 10, 10, 10}), 1u);
+  // stabilize 20: run 2 holds at 50 (data reach 70).
+  EXPECT_EQ(detail::count_alarms(t, c, {20, 10, 10, 10, 10}), 2u);
+  // stabilize 21: it needs 71.
+  EXPECT_EQ(detail::count_alarms(t, c, {21, 10, 10, 10, 10}), 1u);
   // abrupt 20 as well: [20, 40] has hover at 40, and stabilize at 0 needs [0, 50]: run 1 raises nothing.
-  EXPECT_EQ(detail::count_alarms(t, c, {50, 20, 10, 10, 10}), 1u);
+  EXPECT_EQ(detail::count_alarms(t, c, {50, 20, 10, 10, 10}), 0u);
   // One run is one alarm however many of its windows hold.
   EXPECT_EQ(detail::count_alarms(t, c, {0, 0, 0, 0, 0}), 2u);
-  // Not the end of the data (cut at 75): run 2 needs 50 + 50 < 75.
-  EXPECT_EQ(detail::count_alarms(t, c, {50, 10, 10, 10, 10}, 75), 1u);
+  // Cut at 75 (the onset, not the end of the data): run 2 would need 50 + 20 < 75 and data to 70.
+  EXPECT_EQ(detail::count_alarms(t, c, {20, 10, 10, 10, 10}, 75), 2u);
+  EXPECT_EQ(detail::count_alarms(t, c, {20, 10, 10, 10, 10}, 70), 1u);
 }
 
 // Flight 1: rotor 2 failure at 1.0 s, severity 0.8, windows 0..2000 ms.
@@ -59,7 +68,8 @@ TEST(Holds, EachWindowHoldsForTheConditionItPredicts) {
 //   Condition only: failure from 1050 to 2000 except 1300: holds at 1050: 50 ms.
 // Flight 2: rotor 1 destabilize at 0.5 s, correct only 600-650: missed both ways.
 // Flight 3: rotor 3 failure at 1.0 s, severity 0.3, data ends at 1050 ms with
-//   1000-1050 correct: fewer than 100 ms left, all correct: detected, latency 0.
+//   1000-1050 correct: the data end before 100 ms have held: missed (no live
+//   alarm either); with no hold, latency 0.
 std::vector<WindowPrediction> latency_windows() {
   std::vector<WindowPrediction> w;
   add_windows(w, 1, 0, 2000, 10, [](double t) { return t >= 1000 ? kR2Failure : 0; },
@@ -87,17 +97,22 @@ TEST(Latency, CorrectLabelHolds) {
   EXPECT_EQ(m.fault_flights, 3u);
   const ConditionLatency& f = failure(m.latency);
   EXPECT_EQ(f.all.n, 2u);
-  EXPECT_EQ(f.all.missed, 0u);
-  ASSERT_EQ(f.all.latencies_ms.size(), 2u);
-  EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 0.0);    // flight 3: the data ends within the hold
-  EXPECT_DOUBLE_EQ(f.all.latencies_ms[1], 310.0);  // flight 1: not the blip, not the broken run
-  EXPECT_DOUBLE_EQ(f.all.median_ms, 0.0);          // nearest rank 1 of 2
-  EXPECT_DOUBLE_EQ(f.all.p95_ms, 310.0);           // nearest rank 2 of 2
+  EXPECT_EQ(f.all.missed, 1u);  // flight 3: the data end within the hold
+  ASSERT_EQ(f.all.latencies_ms.size(), 1u);
+  EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 310.0);  // flight 1: not the blip, not the broken run
+  EXPECT_DOUBLE_EQ(f.all.median_ms, 310.0);
+  EXPECT_DOUBLE_EQ(f.all.p95_ms, 310.0);
   // By severity: flight 1 in [0.75, 1], flight 3 in [0.25, 0.5).
   EXPECT_EQ(f.by_severity[3].n, 1u);
   EXPECT_DOUBLE_EQ(f.by_severity[3].median_ms, 310.0);
   EXPECT_EQ(f.by_severity[1].n, 1u);
-  EXPECT_DOUBLE_EQ(f.by_severity[1].median_ms, 0.0);
+  EXPECT_EQ(f.by_severity[1].missed, 1u);
+  EXPECT_TRUE(std::isnan(f.by_severity[1].median_ms));
+  // With no hold flight 3 is caught at its onset.
+  const Metrics m0 = compute_metrics(latency_windows(), latency_flights(), EvalOptions::uniform(0));
+  const ConditionLatency& f0 = failure(m0.latency);
+  ASSERT_EQ(f0.all.latencies_ms.size(), 2u);
+  EXPECT_DOUBLE_EQ(f0.all.latencies_ms[0], 0.0);
   EXPECT_EQ(f.by_severity[0].n, 0u);
   EXPECT_TRUE(std::isnan(f.by_severity[0].median_ms));
 }
@@ -121,9 +136,8 @@ TEST(Latency, ShortBlipIsMissed) {
 TEST(Latency, DetectionIgnoresRotor) {
   const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
   const ConditionLatency& f = failure(m.detection_latency);
-  ASSERT_EQ(f.all.latencies_ms.size(), 2u);
-  EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 0.0);
-  EXPECT_DOUBLE_EQ(f.all.latencies_ms[1], 50.0);
+  ASSERT_EQ(f.all.latencies_ms.size(), 1u);
+  EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 50.0);
   EXPECT_DOUBLE_EQ(f.all.p95_ms, 50.0);
 }
 
@@ -141,13 +155,14 @@ TEST(Latency, UnsortedWindowsAreOrderedPerFlight) {
   std::vector<WindowPrediction> w = latency_windows();
   std::reverse(w.begin(), w.end());
   const Metrics m = compute_metrics(w, latency_flights(), {});
-  EXPECT_DOUBLE_EQ(failure(m.latency).all.latencies_ms[1], 310.0);
+  EXPECT_DOUBLE_EQ(failure(m.latency).all.latencies_ms[0], 310.0);
 }
 
 // Nominal flights, hold 100 ms:
 //  10 (W20 0, 1 h): a 10-window run 500-590 (spans 90 ms: hover at 600 is within
 //     the hold): no alarm; 1000-1100 (11 windows): alarm; 2000-2500 with two labels:
-//     one alarm; 2950-3000 runs to the end of the data: alarm. 3 alarms.
+//     one alarm; 2850-3000 runs to the end of the data, which last its hold: alarm.
+//     3 alarms. (A run the data cut short is none: Holds.ClosedIntervalAndDataEnd.)
 //  11 (W20 5 m/s, light, 0.5 h): one run 100-400: 1 alarm.
 //  12 (W20 7.7, moderate, 0.5 h): none.  13 (W20 20, severe, 0.25 h): none.
 std::vector<WindowPrediction> nominal_windows() {
@@ -158,7 +173,7 @@ std::vector<WindowPrediction> nominal_windows() {
                 if (t > 995 && t < 1105) return kR1Failure;
                 if (t > 1995 && t < 2205) return kR1Destabilize;
                 if (t > 2205 && t < 2505) return kR2Failure;
-                if (t > 2945) return kR3Failure;
+                if (t > 2845) return kR3Failure;
                 return 0;
               });
   add_windows(w, 11, 0, 1000, 10, [](double) { return 0; },
@@ -225,14 +240,14 @@ TEST(FalseAlarms, PreOnsetPartOfFaultFlights) {
 }
 
 // A rotor 4 stabilize at 1.0 s, predicted right over 1100-1590 ms, hover at
-// 1600, right again from 1610 to the end (3000 ms): the 100 ms hold detects it
-// at 1100 ms, stabilize's 1000 ms at 1610.
+// 1600, right again from 1610 to the end (4000 ms): the 100 ms hold detects it
+// at 1100 ms, stabilize's 2000 ms at 1610.
 TEST(Latency, TheHoldIsTheFlightsConditions) {
   constexpr int kR4Stabilize = label_of(4, 1);
   std::vector<WindowPrediction> w;
-  add_windows(w, 1, 0, 3000, 10, [](double t) { return t >= 1000 ? kR4Stabilize : 0; },
+  add_windows(w, 1, 0, 4000, 10, [](double t) { return t >= 1000 ? kR4Stabilize : 0; },
               [](double t) { return t >= 1100 && (t < 1595 || t > 1605) ? kR4Stabilize : 0; });
-  const std::vector<FlightSummary> f = {fault_flight(1, kR4Stabilize, 1.0, 0.3, 3.0)};
+  const std::vector<FlightSummary> f = {fault_flight(1, kR4Stabilize, 1.0, 0.3, 4.0)};
   EXPECT_DOUBLE_EQ(compute_metrics(w, f, EvalOptions::uniform(100)).latency[0].all.median_ms, 100.0);
   EXPECT_DOUBLE_EQ(compute_metrics(w, f, {}).latency[0].all.median_ms, 610.0);
   EvalOptions bad;

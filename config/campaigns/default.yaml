@@ -1,13 +1,17 @@
-# The default data set: all 21 labels of DESIGN.md in balance (40 flights each),
-# from the ground up: take-off to 5-12 m, then hover or random waypoints; steady
+# The default data set: the 20 fault labels of DESIGN.md in balance (40 flights
+# each) and 80 nominal flights, from the ground up: take-off to 5-12 m, then hover or random waypoints; steady
 # wind up to 10 m/s with Dryden turbulence, half of the nominal flights in strong
 # turbulence (W20 12-20 m/s: MIL-F-8785C's moderate to severe), 1-cosine gusts on
 # a third of the flights, a mid-flight wind change on a fifth, payloads up to
-# 0.5 kg, and the paper's Table 2 gain switch on some.
+# 0.5 kg, and the paper's Table 2 gain switch on some: 15% of the fault flights
+# and half the nominal ones. With 40 nominal flights and 15% of them on Table 2
+# (6 flights), the tcn model called the Table 2 oscillation a loss of signal
+# for tens of seconds: 3.1 false alarms per hour on 2 h of nominal flight
+# (4.5 on 4 h); with these 80, half on Table 2, 0.5 on both.
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite
 name: default
 description: 21 labels in balance, ground take-off, wind, gusts, strong turbulence, payloads
-flights: 840
+flights: 880
 duration: 60.0
 control_rate: 250.0
 imu_rate: 500.0
@@ -15,7 +19,7 @@ vehicle: ../vehicles/iris.yaml
 gains: ../gains/paper_table1.yaml
 spacing: 30.0
 # hover is one label; each fault condition is four (its weight is spread over the rotors)
-labels: {hover: 1, stabilize: 4, abrupt: 4, destabilize: 4, loss_signal: 4, failure: 4}
+labels: {hover: 2, stabilize: 4, abrupt: 4, destabilize: 4, loss_signal: 4, failure: 4}
 rotors: [1, 2, 3, 4]
 fault:
   onset: [18.0, 45.0]
@@ -36,6 +40,7 @@ fault:
 # a model trained so called every nominal flight on those gains faulty.
 gain_switch:
   probability: 0.15
+  share_of_hover: 0.5
   file: ../gains/paper_table2.yaml
   at: [5.0, 55.0]
 wind:

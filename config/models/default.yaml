@@ -1,9 +1,12 @@
 # The default model: a causal 1D CNN on 512 ms of IMU (256 samples at 500 Hz,
 # gyro and specific force and four products derived from them; no motor
 # commands, which not every vehicle publishes). The shipped
-# config/models/default.rgm is this preset trained on the default campaign;
-# one command regenerates it bit for bit (same seed, two threads):
-#   rotorguard-campaign --preset default --seed 1 --out default.sqlite
+# config/models/default.rgm is this preset trained on the 840-flight version of
+# the default campaign (before it had 80 nominal flights, half of them on
+# Table 2's gains: `flights: 840`, `labels: {hover: 1, ...}` and no
+# `gain_switch.share_of_hover`); with that spec one command regenerates it bit
+# for bit (same seed, two threads):
+#   rotorguard-campaign --preset SPEC840.yaml --seed 1 --out default.sqlite
 #   rotorguard-train --data default.sqlite --preset default --out config/models/default.rgm
 #
 # Why this network (measured on the default campaign's held-out flights; the

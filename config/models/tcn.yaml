@@ -3,8 +3,8 @@
 # products derived from them; no motor commands, which not every vehicle
 # publishes). The one rotorguard-inference runs by default: it streams (below),
 # which the default preset's network (a mean over its window) cannot.
-# config/models/tcn.rgm is this preset trained on the default campaign (840
-# flights) by a -DROTORGUARD_CNN_NATIVE=ON build:
+# config/models/tcn.rgm is this preset trained on the default campaign (880
+# flights) by a -DROTORGUARD_CNN_NATIVE=ON build (16 min on 2 cores):
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite
 #   rotorguard-train --data default.sqlite --preset config/models/tcn.yaml --out config/models/tcn.rgm
 # (the file records the command as it was run, from another directory). Its

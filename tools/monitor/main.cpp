@@ -169,6 +169,12 @@ std::string summary_text(const nlohmann::json& s) {
     }
     out += buf;
   }
+  for (const auto& e : s["misnamed"]) {
+    std::snprintf(buf, sizeof buf, "  vehicle %u: alarm %s at %.3f s during %s (%s)\n", e["vehicle"].get<unsigned>(),
+                  e["label"].get<std::string>().c_str(), e["stamp_s"].get<double>(),
+                  e["truth"].get<std::string>().c_str(), e["same_rotor"].get<bool>() ? "right rotor" : "WRONG ROTOR");
+    out += buf;
+  }
   std::snprintf(buf, sizeof buf, "  sample-to-publish latency: mean %.2f ms, max %.2f ms; IMU samples seen %llu, lost %llu\n",
                 s["publish_latency_ms"]["mean"].get<double>(), s["publish_latency_ms"]["max"].get<double>(),
                 s["imu_samples"].get<unsigned long long>(), s["imu_lost"].get<unsigned long long>());

@@ -88,8 +88,10 @@ void Monitor::judge(Vehicle& v, const DetectionIn& raise) {
     return;
   }
   ++v.misnamed;
-  emit({{"event", "misnamed"}, {"vehicle", v.id}, {"stamp_s", s(raise.stamp_ns)}, {"label", named},
-        {"truth", label_text(t->condition, t->rotor)}});
+  nlohmann::json e{{"event", "misnamed"}, {"vehicle", v.id}, {"stamp_s", s(raise.stamp_ns)}, {"label", named},
+                   {"truth", label_text(t->condition, t->rotor)}, {"same_rotor", raise.alarm_rotor == t->rotor}};
+  misnamed_.push_back(e);
+  emit(e);
 }
 
 void Monitor::on_detection(const DetectionIn& d, std::int64_t now_ns) {
@@ -199,6 +201,10 @@ nlohmann::json Monitor::summary() const {
                    {"faults_missed", faults.size() - caught},
                    {"false_alarms", false_alarms},
                    {"misnamed_alarms", misnamed},
+                   {"misnamed_wrong_rotor", std::count_if(misnamed_.begin(), misnamed_.end(), [](const nlohmann::json& e) {
+                      return !e["same_rotor"].get<bool>();
+                    })},
+                   {"misnamed", misnamed_},
                    {"imu_samples", imu},
                    {"imu_lost", lost},
                    {"publish_latency_ms", {{"mean", detections ? lat_sum / double(detections) : 0.0}, {"max", lat_max}}},

@@ -9,7 +9,8 @@
 //              latency is the alarm's stamp minus the onset's (simulation time,
 //              the hold included: what a flight stack would act on)
 //   false_alarm an alarm raised while the truth is hover
-//   misnamed   an alarm raised during a fault that names another label
+//   misnamed   an alarm raised during a fault that names another label (the
+//              summary lists them, and counts those naming another rotor)
 //   health     an inference instance's counters (rotorguard/inference_health)
 //   silent     nothing from a vehicle for the silence timeout
 // An alarm is judged against the truth at its own stamp: it waits until the
@@ -122,6 +123,7 @@ class Monitor {
   std::int64_t last_tick_ns_ = 0;
   std::map<std::uint32_t, Vehicle> vehicles_;
   std::map<std::uint32_t, HealthIn> health_;
+  nlohmann::json misnamed_ = nlohmann::json::array();  // every misnamed alarm, for the summary
 };
 
 // "rotor 3 abrupt", "hover".

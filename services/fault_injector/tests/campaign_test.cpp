@@ -30,14 +30,19 @@ std::string error_of(const std::string& path) {
 
 }  // namespace
 
-TEST(Campaign, DefaultPresetHasEveryOneOfThe21LabelsFortyTimes) {
+TEST(Campaign, DefaultPresetHasEveryFaultLabelFortyTimesAndEightyNominalFlights) {
   const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
   const auto flights = fi::draw_campaign(spec, 1);
-  ASSERT_EQ(flights.size(), 840u);
+  ASSERT_EQ(flights.size(), 880u);
   std::map<std::string, int> by_label;
   for (const auto& f : flights) ++by_label[f.label()];
   EXPECT_EQ(by_label.size(), 21u);
-  for (const auto& [label, n] : by_label) EXPECT_EQ(n, 40) << label;
+  for (const auto& [label, n] : by_label) EXPECT_EQ(n, label == "hover" ? 80 : 40) << label;
+  // Half the nominal flights on Table 2's gains, some 15% of the others.
+  int hover_switched = 0;
+  for (const auto& f : flights) hover_switched += f.condition == FaultCondition::kHover && f.gains;
+  EXPECT_GE(hover_switched, 30);
+  EXPECT_LE(hover_switched, 50);
   // Nominal flights in strong turbulence are part of it.
   int strong = 0;
   for (const auto& f : flights) strong += f.condition == FaultCondition::kHover && f.wind.turbulence_w20 >= 12.0;

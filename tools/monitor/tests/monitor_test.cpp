@@ -67,6 +67,10 @@ TEST(Monitor, AFaultIsCaughtByTheFirstAlarmThatNamesItsConditionAndRotor) {
   EXPECT_EQ(s["faults_caught"], 1);
   EXPECT_EQ(s["faults_missed"], 0);
   EXPECT_EQ(s["misnamed_alarms"], 1);
+  EXPECT_EQ(s["misnamed_wrong_rotor"], 1);  // rotor 4 named during rotor 3's fault
+  ASSERT_EQ(s["misnamed"].size(), 1u);
+  EXPECT_EQ(s["misnamed"][0]["label"], "rotor 4 abrupt");
+  EXPECT_EQ(s["misnamed"][0]["truth"], "rotor 3 abrupt");
   EXPECT_EQ(s["false_alarms"], 0);
   EXPECT_EQ(s["detections"], 1500);
   EXPECT_DOUBLE_EQ(s["catch_latency_ms"]["median"].get<double>(), 100.0);

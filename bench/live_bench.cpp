@@ -224,7 +224,7 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride) {
       for (int i = 0; i < 40; ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(250));
         std::lock_guard<std::mutex> l(mu);
-        if (have && last.samples_in() >= o.sent && last.samples_in() == seen) break;
+        if (have && (last.samples_in() >= o.sent || last.samples_in() == seen)) break;
         seen = have ? last.samples_in() : 0;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(600));  // one more health period

@@ -50,9 +50,11 @@ struct EngineOptions {
 struct EngineCounters {
   std::uint64_t samples = 0, detections = 0, non_finite = 0, implausible = 0, duplicate = 0, out_of_order = 0,
                 no_slot = 0, resets = 0, forgotten = 0;
-  // Samples that never arrived: the jumps in a known vehicle's seq (a
-  // best-effort subscription loses them on the way; every sample that arrives
-  // counts, dropped or not, and a restarted seq counts nothing).
+  // Samples that never reached the engine: the jumps in a known vehicle's seq.
+  // Lost by DDS on the way (a best-effort subscription), or dropped by a full
+  // ring (InferenceStats::dropped_ring_full counts those too). Every sample
+  // that reaches the engine counts, dropped or not; a seq that restarts lower
+  // counts nothing until it passes the old one.
   std::uint64_t lost_upstream = 0;
 };
 

@@ -3,11 +3,14 @@
 // fixed at start, plus a wake-up so that the consumer can sleep while the ring
 // is empty without the producer ever waiting or taking a lock.
 //
-// Wake-up protocol (Dekker's, on sequentially consistent atomics): the
-// consumer announces `sleeping`, then checks the ring once more before it
-// sleeps on a semaphore; the producer pushes, then posts the semaphore only if
-// the consumer announced it. Either the consumer sees the new sample or the
+// Wake-up protocol (Dekker's): the consumer announces `sleeping`, then checks
+// the ring once more before it sleeps on a semaphore; the producer pushes,
+// then posts the semaphore only if the consumer announced it. A full fence on
+// each side between its store and its load (the queue's own stores are only
+// release) makes sure that either the consumer sees the new sample or the
 // producer sees the announcement: no sample waits for the consumer's timeout.
+// The timeout runs on CLOCK_MONOTONIC (sem_clockwait): a step of the wall
+// clock does not stretch it.
 //
 // A full ring drops the newest sample and counts it: the producer never waits.
 // services/inference/tests/ring_test.cpp runs both sides on two threads (also
@@ -50,6 +53,7 @@ class ImuRing {
     }
     const std::uint64_t queued = capacity_ - queue_.write_available();
     if (queued > high_water_.load(std::memory_order_relaxed)) high_water_.store(queued, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_seq_cst);  // the push before the load of sleeping_
     if (sleeping_.load()) {
       sleeping_.store(false);
       sem_post(&wake_);
@@ -64,14 +68,15 @@ class ImuRing {
   // ring is not empty.
   void wait(std::chrono::nanoseconds max) noexcept {
     sleeping_.store(true);
+    std::atomic_thread_fence(std::memory_order_seq_cst);  // the store of sleeping_ before the last look
     if (empty()) {
       timespec until{};
-      clock_gettime(CLOCK_REALTIME, &until);
+      clock_gettime(CLOCK_MONOTONIC, &until);
       const auto ns = static_cast<long>(max.count());
       until.tv_sec += ns / 1'000'000'000;
       until.tv_nsec += ns % 1'000'000'000;
       if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
-      while (sem_timedwait(&wake_, &until) != 0 && errno == EINTR) {
+      while (sem_clockwait(&wake_, CLOCK_MONOTONIC, &until) != 0 && errno == EINTR) {
       }
     }
     sleeping_.store(false);

@@ -43,6 +43,7 @@ class LatencyHistogram {
     return std::exp(kLogStep * (kBuckets - 1));
   }
   void clear() noexcept { n_.fill(0), total_ = 0; }
+  std::uint64_t count() const noexcept { return total_; }
 
  private:
   static constexpr int kBuckets = 400;
@@ -110,11 +111,9 @@ struct InferenceNode::Impl {
     h.vehicles(static_cast<std::uint32_t>(engine.vehicles()));
     h.ring_capacity(static_cast<std::uint32_t>(o.ring_capacity));
     h.ring_high_water(static_cast<std::uint32_t>(ring.high_water()));
-    // Over the last interval that had samples (an idle interval keeps the figures before it).
-    if (interval_samples > 0) {
-      last_p50_us = latency.quantile(0.5), last_p99_us = latency.quantile(0.99);
-      last_cnn_us = 1e-3 * double(interval_cnn_ns) / double(interval_samples);
-    }
+    // Over the last interval that had them (an idle interval keeps the figures before it).
+    if (latency.count() > 0) last_p50_us = latency.quantile(0.5), last_p99_us = latency.quantile(0.99);
+    if (interval_samples > 0) last_cnn_us = 1e-3 * double(interval_cnn_ns) / double(interval_samples);
     h.latency_p50_us(last_p50_us);
     h.latency_p99_us(last_p99_us);
     h.cnn_us_per_sample(last_cnn_us);

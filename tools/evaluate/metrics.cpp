@@ -328,7 +328,8 @@ std::vector<bool> holds(const std::vector<std::uint64_t>& stamps, const std::vec
     const std::uint64_t until = stamps[i] > kNoCut - hold_ns ? kNoCut : stamps[i] + hold_ns;
     // Unbroken up to `until`, and the data reach it: a run that the flight's
     // end cuts short never held (the live debouncer raises nothing there).
-    const bool unbroken = next_bad == n ? stamps[n - 1] >= until : stamps[next_bad] > until;
+    // (A cut is not an end of data: before_cut decides there.)
+    const bool unbroken = next_bad == n ? cut_ns != kNoCut || stamps[n - 1] >= until : stamps[next_bad] > until;
     const bool before_cut = cut_ns == kNoCut || until < cut_ns;
     h[i] = unbroken && before_cut;
   }

@@ -78,7 +78,9 @@ std::vector<std::string> merge_env(const std::vector<std::string>& base,
 // Every "{run_dir}" in `text` replaced by `dir`.
 std::string with_run_dir(std::string text, const std::string& dir) {
   static const std::string kKey = "{run_dir}";
-  for (std::size_t at; (at = text.find(kKey)) != std::string::npos;) text.replace(at, kKey.size(), dir);
+  for (std::size_t at = 0; (at = text.find(kKey, at)) != std::string::npos; at += dir.size()) {
+    text.replace(at, kKey.size(), dir);
+  }
   return text;
 }
 
@@ -121,6 +123,14 @@ Launcher::Launcher(LaunchConfig config, LaunchOptions options)
     std::filesystem::create_directories(run_dir_, ec);
     if (ec) throw std::runtime_error("launch: cannot make the run directory " + run_dir_ + ": " + ec.message());
     base_env = merge_env(base_env, {{"ROTORGUARD_RUN_DIR", run_dir_}});
+  }
+  if (run_dir_.empty()) {  // "{run_dir}" would silently become "" ("/x.log": the root)
+    for (const auto& s : config_.services) {
+      bool uses = s.log.find("{run_dir}") != std::string::npos;
+      for (const auto& a : s.args) uses = uses || a.find("{run_dir}") != std::string::npos;
+      for (const auto& kv : s.env) uses = uses || kv.second.find("{run_dir}") != std::string::npos;
+      if (uses) throw std::invalid_argument("launch: " + s.name + " uses {run_dir}, but the launch file has no run_dir");
+    }
   }
   for (const auto& s : config_.services) expand(s, base_env);
   std::set<std::string> names;

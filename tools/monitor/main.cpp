@@ -237,15 +237,21 @@ int main(int argc, char** argv) {
       if (!tty) std::printf("%s\n", line.c_str());
     }, silence_s);
     {
+      // The readers outlive the participant (declared first, destroyed last):
+      // no callback can reach a destroyed reader, on any path out of here.
+      std::unique_ptr<rgdds::Reader<rotorguard::GroundTruth>> truth;
+      std::unique_ptr<rgdds::Reader<rotorguard::Detection>> det;
+      std::unique_ptr<rgdds::Reader<rotorguard::InferenceHealth>> health;
+      std::unique_ptr<rgdds::Reader<rotorguard::ImuSample>> imu;
       rgdds::Participant p(options);
-      auto truth = p.reader<rotorguard::GroundTruth>(
+      truth = p.reader<rotorguard::GroundTruth>(
           rgdds::stream::kGroundTruth, rgdds::profile::kStreamReaderBestEffort,
           [&](const rotorguard::GroundTruth& g, const rgdds::fdds::SampleInfo&) {
             rotorguard::monitor::TruthIn t{g.vehicle_id(), g.stamp_ns(), int(g.condition()), int(g.rotor()), g.severity()};
             std::lock_guard<std::mutex> l(mu);
             m.on_truth(t, steady_ns());
           });
-      auto det = p.reader<rotorguard::Detection>(
+      det = p.reader<rotorguard::Detection>(
           rgdds::stream::kDetection, rgdds::profile::kStreamReaderBestEffort,
           [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
             rotorguard::monitor::DetectionIn x;
@@ -256,7 +262,7 @@ int main(int argc, char** argv) {
             std::lock_guard<std::mutex> l(mu);
             m.on_detection(x, steady_ns());
           });
-      auto health = p.reader<rotorguard::InferenceHealth>(
+      health = p.reader<rotorguard::InferenceHealth>(
           rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
           [&](const rotorguard::InferenceHealth& h, const rgdds::fdds::SampleInfo&) {
             rotorguard::monitor::HealthIn x;
@@ -270,7 +276,6 @@ int main(int argc, char** argv) {
             std::lock_guard<std::mutex> l(mu);
             m.on_health(x);
           });
-      std::unique_ptr<rgdds::Reader<rotorguard::ImuSample>> imu;
       if (!no_imu) {
         imu = p.reader<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamReaderBestEffort,
                                               [&](const rotorguard::ImuSample& s, const rgdds::fdds::SampleInfo&) {

@@ -374,4 +374,9 @@ TEST_F(LaunchTest, RunDirLogAndConsole) {
   EXPECT_FALSE(contains(r.out, "into-log")) << r.out;
   EXPECT_TRUE(contains(r.out, "on-console " + run_dir + "\n")) << r.out;
   EXPECT_FALSE(contains(r.out, "[screen]")) << r.out;
+  // {run_dir} without a run_dir is refused before anything starts (it would write to the root).
+  const Result bad = run("name: nodir\nservices:\n" + sh_service("a", "echo hi", "    log: \"{run_dir}/a.log\"\n"));
+  EXPECT_EQ(bad.exit_code, 1) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "a uses {run_dir}, but the launch file has no run_dir")) << bad.err;
+  EXPECT_FALSE(contains(bad.out, "hi"));
 }

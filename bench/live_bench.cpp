@@ -17,7 +17,6 @@
 // Not a CI test: a bench (README, "Live inference").
 #include <fcntl.h>
 #include <sched.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,9 +38,8 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "spawn.hpp"
 #include "util/app.hpp"
-
-extern char** environ;
 
 namespace rgdds = rotorguard::dds;
 using Clock = std::chrono::steady_clock;
@@ -59,21 +57,7 @@ void pin_self(int cpu) {
   if (sched_setaffinity(0, sizeof set, &set) != 0) std::perror("sched_setaffinity");
 }
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + argv[0]);
-  }
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
+using rotorguard::bench::spawn;
 
 int stop(pid_t pid) {
   kill(pid, SIGINT);
@@ -164,13 +148,19 @@ struct Common {
   bool best_effort = false;
 };
 
+// argv behind `taskset -c CPU` when the service's CPU is given (>= 0).
+std::vector<std::string> pinned(const Common& c, std::vector<std::string> argv) {
+  if (c.inference_cpu >= 0) argv.insert(argv.begin(), {"/usr/bin/taskset", "-c", std::to_string(c.inference_cpu)});
+  return argv;
+}
+
 std::vector<std::string> inference_argv(const Common& c, int vehicles, int stride, int domain) {
-  std::vector<std::string> a{"/usr/bin/taskset", "-c", std::to_string(c.inference_cpu),
-          rotorguard::util::executable_dir() + "/rotorguard-inference", "--model", c.model, "--domain",
-          std::to_string(domain), "--max-vehicles", std::to_string(std::max(16, vehicles * 2)), "--stride",
-          std::to_string(stride), "--health-period", "0.5", "--ring", "262144", "--log-level", "info"};
+  std::vector<std::string> a{rotorguard::util::executable_dir() + "/rotorguard-inference", "--model", c.model,
+                             "--domain", std::to_string(domain), "--max-vehicles",
+                             std::to_string(std::max(16, vehicles * 2)), "--stride", std::to_string(stride),
+                             "--health-period", "0.5", "--ring", "262144", "--log-level", "info"};
   if (c.best_effort) a.push_back("--best-effort");
-  return a;
+  return pinned(c, a);
 }
 
 constexpr double kKeepingUpUs = 20'000;
@@ -292,14 +282,8 @@ int latency(const Common& c, int vehicles, int rounds) {
   std::vector<std::string> echo_argv{rotorguard::util::executable_dir() + "/rotorguard-bench-live", "echo", "--domain",
                                      std::to_string(c.domain)};
   if (c.best_effort) echo_argv.push_back("--best-effort");
-  std::vector<std::string> inf_argv = inference_argv(c, vehicles, 1, c.domain);
-  if (c.inference_cpu >= 0) {
-    echo_argv.insert(echo_argv.begin(), {"/usr/bin/taskset", "-c", std::to_string(c.inference_cpu)});
-  } else {
-    inf_argv.erase(inf_argv.begin(), inf_argv.begin() + 3);
-  }
-  const pid_t inf_pid = spawn(inf_argv, c.logs + "/bench-live-latency-inference.log");
-  const pid_t echo_pid = spawn(echo_argv, c.logs + "/bench-live-latency-echo.log");
+  const pid_t inf_pid = spawn(inference_argv(c, vehicles, 1, c.domain), c.logs + "/bench-live-latency-inference.log");
+  const pid_t echo_pid = spawn(pinned(c, echo_argv), c.logs + "/bench-live-latency-echo.log");
   const auto per_segment = static_cast<std::int64_t>(c.seconds / rounds * c.rate);
   const auto n = static_cast<std::size_t>(per_segment * rounds * vehicles) + 16;
   struct Path {

@@ -3,7 +3,6 @@
 // 16 vehicles, measured in the same run; prints the ratio and the plant's profile
 // of where the time went.
 #include <CLI/CLI.hpp>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,27 +18,12 @@
 #include <vector>
 
 #include "inprocess_sim.hpp"
+#include "spawn.hpp"
 #include "util/app.hpp"
-
-extern char** environ;
 
 namespace {
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + argv[0]);
-  }
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
+using rotorguard::bench::spawn;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);

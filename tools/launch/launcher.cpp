@@ -75,9 +75,13 @@ std::vector<std::string> merge_env(const std::vector<std::string>& base,
   return out;
 }
 
-// Every "{run_dir}" in `text` replaced by `dir`.
-std::string with_run_dir(std::string text, const std::string& dir) {
+// Every "{run_dir}" in `text` (of service `service`) replaced by `dir`; without
+// a run directory it would silently become "" ("/x.log": the root): refused.
+std::string with_run_dir(std::string text, const std::string& dir, const std::string& service) {
   static const std::string kKey = "{run_dir}";
+  if (dir.empty() && text.find(kKey) != std::string::npos) {
+    throw std::invalid_argument("launch: " + service + " uses {run_dir}, but the launch file has no run_dir");
+  }
   for (std::size_t at = 0; (at = text.find(kKey, at)) != std::string::npos; at += dir.size()) {
     text.replace(at, kKey.size(), dir);
   }
@@ -124,14 +128,6 @@ Launcher::Launcher(LaunchConfig config, LaunchOptions options)
     if (ec) throw std::runtime_error("launch: cannot make the run directory " + run_dir_ + ": " + ec.message());
     base_env = merge_env(base_env, {{"ROTORGUARD_RUN_DIR", run_dir_}});
   }
-  if (run_dir_.empty()) {  // "{run_dir}" would silently become "" ("/x.log": the root)
-    for (const auto& s : config_.services) {
-      bool uses = s.log.find("{run_dir}") != std::string::npos;
-      for (const auto& a : s.args) uses = uses || a.find("{run_dir}") != std::string::npos;
-      for (const auto& kv : s.env) uses = uses || kv.second.find("{run_dir}") != std::string::npos;
-      if (uses) throw std::invalid_argument("launch: " + s.name + " uses {run_dir}, but the launch file has no run_dir");
-    }
-  }
   for (const auto& s : config_.services) expand(s, base_env);
   std::set<std::string> names;
   for (const auto& p : processes_) {
@@ -159,10 +155,10 @@ void Launcher::expand(const ServiceConfig& s, const std::vector<std::string>& ba
     p.outcome.name = s.instances > 1 ? s.name + "." + std::to_string(i) : s.name;
     p.path = path;
     p.argv.push_back(s.exec);
-    for (const auto& a : s.args) p.argv.push_back(with_run_dir(a, run_dir_));
+    for (const auto& a : s.args) p.argv.push_back(with_run_dir(a, run_dir_, s.name));
     auto extra = s.env;
-    for (auto& kv : extra) kv.second = with_run_dir(kv.second, run_dir_);
-    p.log = with_run_dir(s.log, run_dir_);
+    for (auto& kv : extra) kv.second = with_run_dir(kv.second, run_dir_, s.name);
+    p.log = with_run_dir(s.log, run_dir_, s.name);
     if (s.instances > 1 && !p.log.empty()) {
       const auto dot = p.log.rfind('.');
       const auto slash = p.log.rfind('/');

@@ -283,17 +283,16 @@ int main(int argc, char** argv) {
                                                 m.on_imu(s.vehicle_id(), s.seq(), steady_ns());
                                               });
       }
-      const auto t0 = std::chrono::steady_clock::now();
-      auto next = t0;
+      auto next = started;
       while (!rotorguard::util::stop_requested() &&
-             (seconds <= 0 || std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(seconds))) {
+             (seconds <= 0 || std::chrono::steady_clock::now() - started < std::chrono::duration<double>(seconds))) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         if (std::chrono::steady_clock::now() < next) continue;
         next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(refresh_s));
         std::lock_guard<std::mutex> l(mu);
         m.tick(steady_ns());
         if (tty) {
-          const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
           const std::string screen = render(m, events, style, options.domain_id, elapsed, max_rows);
           std::printf("\033[H\033[J%s", screen.c_str());
           std::fflush(stdout);

@@ -46,6 +46,12 @@ bool intact(const ImuIn& s) {
 struct Received {
   std::uint64_t count = 0, out_of_order = 0, torn = 0, last = 0;
   bool any = false;
+  void take(const ImuIn& s) {
+    if (any && s.seq <= last) ++out_of_order;
+    if (!intact(s)) ++torn;
+    last = s.seq, any = true;
+    ++count;
+  }
 };
 Received consume(ImuRing& ring, const std::atomic<bool>& producer_done, std::uint64_t n, bool sleep) {
   Received r;
@@ -54,10 +60,7 @@ Received consume(ImuRing& ring, const std::atomic<bool>& producer_done, std::uin
     bool got = false;
     while (ring.pop(s)) {
       got = true;
-      if (r.any && s.seq <= r.last) ++r.out_of_order;
-      if (!intact(s)) ++r.torn;
-      r.last = s.seq, r.any = true;
-      ++r.count;
+      r.take(s);
     }
     if (r.count == n) break;
     if (!got && producer_done.load() && ring.empty()) break;
@@ -110,10 +113,7 @@ TEST(ImuRing, AFullRingDropsOnlyWhatItCounts) {
   ImuIn s;
   for (;;) {
     if (ring.pop(s)) {
-      if (r.any && s.seq <= r.last) ++r.out_of_order;
-      if (!intact(s)) ++r.torn;
-      r.last = s.seq, r.any = true;
-      ++r.count;
+      r.take(s);
       for (volatile int spin = 0; spin < 200; ++spin) {
       }
       continue;

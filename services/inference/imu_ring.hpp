@@ -5,10 +5,11 @@
 //
 // Wake-up protocol (Dekker's): the consumer announces `sleeping`, then checks
 // the ring once more before it sleeps on a semaphore; the producer pushes,
-// then posts the semaphore only if the consumer announced it. A full fence on
-// each side between its store and its load (the queue's own stores are only
-// release) makes sure that either the consumer sees the new sample or the
-// producer sees the announcement: no sample waits for the consumer's timeout.
+// then posts the semaphore only if the consumer announced it. Each side's
+// access to `sleeping_` is a sequentially consistent read-modify-write (a full
+// barrier: the queue's own stores are only release, and ThreadSanitizer does
+// not model standalone fences), so either the consumer sees the new sample or
+// the producer sees the announcement: no sample waits for the timeout.
 // The timeout runs on CLOCK_MONOTONIC (sem_clockwait): a step of the wall
 // clock does not stretch it.
 //
@@ -53,11 +54,7 @@ class ImuRing {
     }
     const std::uint64_t queued = capacity_ - queue_.write_available();
     if (queued > high_water_.load(std::memory_order_relaxed)) high_water_.store(queued, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_seq_cst);  // the push before the load of sleeping_
-    if (sleeping_.load()) {
-      sleeping_.store(false);
-      sem_post(&wake_);
-    }
+    if (sleeping_.exchange(false)) sem_post(&wake_);
     return true;
   }
 
@@ -67,8 +64,7 @@ class ImuRing {
   // Sleeps until the producer pushes or `max` passes; returns at once if the
   // ring is not empty.
   void wait(std::chrono::nanoseconds max) noexcept {
-    sleeping_.store(true);
-    std::atomic_thread_fence(std::memory_order_seq_cst);  // the store of sleeping_ before the last look
+    sleeping_.exchange(true);  // before the last look at the ring
     if (empty()) {
       timespec until{};
       clock_gettime(CLOCK_MONOTONIC, &until);

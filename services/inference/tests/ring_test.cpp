@@ -98,19 +98,23 @@ TEST(ImuRing, TwoThreadsLoseAndDuplicateNothingWhenTheProducerRetries) {
 TEST(ImuRing, AFullRingDropsOnlyWhatItCounts) {
   // A producer that never waits (the DDS thread) against a consumer slowed
   // down: what arrives is in order and intact, and arrived + dropped = pushed.
+  // The consumer starts only after 200 pushes, so the ring has filled at least
+  // once whatever the threads' timing (ThreadSanitizer changes it a lot).
   ImuRing ring(64);
-  std::atomic<bool> done{false};
+  std::atomic<bool> done{false}, go{false};
   std::uint64_t refused = 0;
   constexpr std::uint64_t n = kSamples / 10;
   std::thread producer([&] {
     for (std::uint64_t i = 0; i < n; ++i) {
       if (!ring.push(sample(i))) ++refused;
+      if (i == 200) go.store(true);
       if (i % 4096 == 0) std::this_thread::yield();
     }
     done.store(true);
   });
   Received r;
   ImuIn s;
+  while (!go.load()) std::this_thread::yield();
   for (;;) {
     if (ring.pop(s)) {
       r.take(s);

@@ -45,9 +45,10 @@ int main(int argc, char** argv) try {
   }
   const int samples = argc > 2 ? std::atoi(argv[2]) : 200000;
   const model::ModelFile m = model::load(argv[1]);
-  const auto net = model::network_of(m, argv[1]);
-  const cnn::StreamingNetwork stream(*net);
-  const int c = net->in_channels(), w = net->window(), k = net->classes();
+  const auto nets = model::networks_of(m, argv[1]);
+  const cnn::StreamingNetwork stream(model::pointers(nets));
+  cnn::Network& net = *nets.front();  // the full-window figures run every member, the zero window the first
+  const int c = net.in_channels(), w = net.window(), k = net.classes();
   // Normalised input: zero mean, unit variance, as the model sees it.
   std::mt19937_64 rng(1);
   std::normal_distribution<float> normal;
@@ -71,20 +72,24 @@ int main(int argc, char** argv) try {
   const double full_s = best_of_three([&] {
     for (int i = 0; i < windows; ++i) {
       x[std::size_t(i % c) * w] += 1e-3f;  // not the same window twice
-      net->predict(x.data(), p.data());
-      sink += p[0];
+      for (const auto& n : nets) {
+        n->predict(x.data(), p.data());
+        sink += p[0];
+      }
     }
   });
   const double stream_us = 1e6 * stream_s / samples, full_us = 1e6 * full_s / windows;
   std::vector<float> zero(std::size_t(c) * w, 0.0f);
-  net->predict(zero.data(), p.data());
+  net.predict(zero.data(), p.data());
   const int top = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
   std::printf("model %s: %d channels x %d samples, %d classes, receptive field %d samples\n", argv[1], c, w, k,
               stream.receptive_field());
   std::printf("streaming_us_per_sample %.3f   (%lld multiply-adds per sample, %zu floats of state per stream)\n",
               stream_us, static_cast<long long>(stream.multiply_adds_per_sample()), stream.state_floats());
-  std::printf("full_window_us_per_sample %.3f   (%lld multiply-adds per window)\n", full_us,
-              static_cast<long long>(net->flops_per_sample()));
+  long long flops = 0;
+  for (const auto& n : nets) flops += static_cast<long long>(n->flops_per_sample());
+  std::printf("full_window_us_per_sample %.3f   (%lld multiply-adds per window, %d network(s))\n", full_us, flops,
+              stream.members());
   std::printf("full_window_over_streaming %.1f\n", full_us / stream_us);
   std::printf("zero_window_top_class %d p %.6f\n", top, p[std::size_t(top)]);
   return sink == 12345.0f ? 3 : 0;

@@ -125,6 +125,13 @@ void BasicNetwork<S>::predict(const S* window, S* probabilities) noexcept {
 }
 
 template <typename S>
+void BasicNetwork<S>::predict_logits(const S* window, S* logits) noexcept {
+  std::copy(window, window + input_size(), predict_ws_.input(0));
+  forward(predict_ws_, 1);
+  std::copy(predict_ws_.logits(0), predict_ws_.logits(0) + classes_, logits);
+}
+
+template <typename S>
 BasicWorkspace<S> BasicNetwork<S>::make_workspace(int capacity) const {
   Workspace ws;
   ws.capacity_ = capacity;

@@ -114,6 +114,8 @@ class BasicNetwork {
   // in_channels x window scalars [c][t] -> classes scalars. Allocates nothing;
   // uses this instance's scratch, so one instance per thread.
   void predict(const Scalar* window, Scalar* probabilities) noexcept;
+  // The same window's logits (before the softmax).
+  void predict_logits(const Scalar* window, Scalar* logits) noexcept;
 
   // Batched passes on an explicit workspace (the trainer: one per thread).
   [[nodiscard]] Workspace make_workspace(int capacity) const;

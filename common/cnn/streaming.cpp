@@ -20,12 +20,39 @@ using Vector = Eigen::Matrix<float, Eigen::Dynamic, 1>;
 
 }  // namespace
 
-StreamingNetwork::StreamingNetwork(const Network& net)
-    : in_channels_(net.in_channels()), classes_(net.classes()), window_(net.window()) {
+StreamingNetwork::StreamingNetwork(const Network& net) : StreamingNetwork(std::vector<const Network*>{&net}) {}
+
+StreamingNetwork::StreamingNetwork(const std::vector<const Network*>& members) {
+  if (members.empty()) throw std::invalid_argument("streaming: no network");
+  const Network& first = *members.front();
+  in_channels_ = first.in_channels();
+  classes_ = first.classes();
+  window_ = first.window();
+  series_.push_back({in_channels_, 1, 0});  // the input, shared by every member
+  std::vector<float> weights;
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const Network& net = *members[m];
+    if (net.in_channels() != in_channels_ || net.classes() != classes_ || net.window() != window_) {
+      throw std::invalid_argument("streaming: ensemble member " + std::to_string(m + 1) + " reads " +
+                                  std::to_string(net.in_channels()) + " x " + std::to_string(net.window()) + " into " +
+                                  std::to_string(net.classes()) + " classes, the first " +
+                                  std::to_string(in_channels_) + " x " + std::to_string(window_) + " into " +
+                                  std::to_string(classes_));
+    }
+    add_member(net, weights);
+  }
+  for (Series& s : series_) {
+    s.offset = ring_floats_;
+    ring_floats_ += padded_stride(s.channels * s.history);
+  }
+  weights_.assign(weights.begin(), weights.end());
+}
+
+void StreamingNetwork::add_member(const Network& net, std::vector<float>& weights) {
   const NetworkSpec& spec = net.spec();
   const float* params = net.parameter_data();
-  std::vector<float> weights;
-  series_.push_back({in_channels_, 1, 0});
+  const std::size_t first_op = ops_.size();
+  int receptive_field = 1;
   bool has_time = true;
   std::int64_t period = 1;  // input samples between two columns of the current series
   std::size_t param_at = 0;
@@ -33,13 +60,13 @@ StreamingNetwork::StreamingNetwork(const Network& net)
     const LayerSpec& l = spec[static_cast<std::size_t>(i)];
     const Shape in = i == 0 ? Shape{in_channels_, window_} : net.output_shape(i - 1);
     const Shape out = net.output_shape(i);
-    const int from = static_cast<int>(series_.size()) - 1;
+    const int from = i == 0 ? 0 : static_cast<int>(series_.size()) - 1;
     Op op{};
     op.in = from;
     const auto reads_back = [&](std::int64_t lag) {
       Series& s = series_[static_cast<std::size_t>(from)];
       s.history = static_cast<int>(std::max<std::int64_t>(s.history, lag + 1));
-      receptive_field_ += static_cast<int>(lag);
+      receptive_field += static_cast<int>(lag);
     };
     switch (l.kind) {
       case LayerKind::kConv1D: {
@@ -105,7 +132,7 @@ StreamingNetwork::StreamingNetwork(const Network& net)
       case LayerKind::kReLU:
       case LayerKind::kTanh: {
         const Activation a = l.kind == LayerKind::kReLU ? Activation::kReLU : Activation::kTanh;
-        if (!ops_.empty() && (ops_.back().kind == OpKind::kConv || ops_.back().kind == OpKind::kDense) &&
+        if (ops_.size() > first_op && (ops_.back().kind == OpKind::kConv || ops_.back().kind == OpKind::kDense) &&
             ops_.back().activation == Activation::kNone) {
           ops_.back().activation = a;  // in place on the column the conv1d or dense just wrote
           continue;
@@ -123,15 +150,12 @@ StreamingNetwork::StreamingNetwork(const Network& net)
   }
   if (param_at != net.parameter_count()) throw std::logic_error("streaming: parameters not all consumed");
   if (has_time) refuse(static_cast<int>(spec.size()) - 1, spec.back(), "the network does not end its time axis");
-  if (receptive_field_ > window_)
-    throw std::invalid_argument("cannot stream exactly: the receptive field (" + std::to_string(receptive_field_) +
+  if (receptive_field > window_)
+    throw std::invalid_argument("cannot stream exactly: the receptive field (" + std::to_string(receptive_field) +
                                 " samples) is longer than the window (" + std::to_string(window_) +
                                 "): the window's padding would reach the output");
-  for (Series& s : series_) {
-    s.offset = ring_floats_;
-    ring_floats_ += padded_stride(s.channels * s.history);
-  }
-  weights_.assign(weights.begin(), weights.end());
+  receptive_field_ = std::max(receptive_field_, receptive_field);
+  outputs_.push_back(static_cast<int>(series_.size()) - 1);
 }
 
 StreamingNetwork::State StreamingNetwork::make_state() const {
@@ -218,11 +242,20 @@ bool StreamingNetwork::push(State& s, const float* input, float* probabilities) 
   }
   const bool ready = s.t_ + 1 >= receptive_field_;
   if (ready) {
-    const float* z = column(s, static_cast<int>(series_.size()) - 1, 0);
+    // The members' mean logits, then their softmax.
+    float* z = probabilities;
+    const float* z0 = column(s, outputs_.front(), 0);
+    std::copy(z0, z0 + classes_, z);
+    for (std::size_t m = 1; m < outputs_.size(); ++m) {
+      const float* zm = column(s, outputs_[m], 0);
+      for (int k = 0; k < classes_; ++k) z[k] += zm[k];
+    }
+    if (outputs_.size() > 1)
+      for (int k = 0; k < classes_; ++k) z[k] /= static_cast<float>(outputs_.size());
     const float top = *std::max_element(z, z + classes_);
     float sum = 0;
-    for (int k = 0; k < classes_; ++k) sum += probabilities[k] = std::exp(z[k] - top);
-    for (int k = 0; k < classes_; ++k) probabilities[k] /= sum;
+    for (int k = 0; k < classes_; ++k) sum += z[k] = std::exp(z[k] - top);
+    for (int k = 0; k < classes_; ++k) z[k] /= sum;
   }
   ++s.t_;
   return ready;

@@ -24,6 +24,10 @@
 //    samples.
 // Construction checks all of it and names the layer that breaks it.
 //
+// An ensemble (several networks on the same input) streams as one: each member
+// keeps its own series, and the output is the softmax of the members' mean
+// logits.
+//
 // push() allocates nothing, takes no lock and is noexcept: one State per stream
 // (vehicle), any number of States per StreamingNetwork, one thread per State.
 #pragma once
@@ -57,12 +61,17 @@ class StreamingNetwork {
   // std::invalid_argument, naming the layer, when the network cannot stream
   // exactly (see above).
   explicit StreamingNetwork(const Network& net);
+  // An ensemble: every member must read the same input channels and window and
+  // give the same classes, and each must stream exactly.
+  explicit StreamingNetwork(const std::vector<const Network*>& members);
 
   int in_channels() const noexcept { return in_channels_; }
   int classes() const noexcept { return classes_; }
   int window() const noexcept { return window_; }
   // Input samples the newest output depends on (<= window()).
   int receptive_field() const noexcept { return receptive_field_; }
+  // Networks it runs (1, or an ensemble's members).
+  int members() const noexcept { return static_cast<int>(outputs_.size()); }
   // Multiply-adds per pushed sample (conv1d and dense).
   std::int64_t multiply_adds_per_sample() const noexcept { return multiply_adds_; }
   // Floats one State holds.
@@ -94,12 +103,14 @@ class StreamingNetwork {
     Activation activation = Activation::kNone;
   };
 
+  void add_member(const Network& net, std::vector<float>& weights);
   const float* column(const State& s, int series, std::int64_t lag) const noexcept;
   float* newest(State& s, int series) const noexcept;
 
   int in_channels_ = 0, classes_ = 0, window_ = 0, receptive_field_ = 1;
   std::int64_t multiply_adds_ = 0;
   std::vector<Series> series_;
+  std::vector<int> outputs_;  // each member's logits series
   std::vector<Op> ops_;
   AlignedVector<float> weights_;
   std::size_t ring_floats_ = 0, gather_floats_ = 0;

@@ -32,16 +32,47 @@ std::uint32_t crc_of(const std::string& bytes, std::size_t n) {
                                           static_cast<uInt>(n)));
 }
 
+using Shapes = std::vector<std::pair<std::string, std::vector<int>>>;
+
+nlohmann::json shapes_json(const Shapes& shapes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [name, shape] : shapes) out.push_back({{"name", name}, {"shape", shape}});
+  return out;
+}
+
+Shapes shapes_of(const nlohmann::json& j) {
+  Shapes out;
+  for (const auto& p : j) out.emplace_back(p.at("name").get<std::string>(), p.at("shape").get<std::vector<int>>());
+  return out;
+}
+
+std::uint64_t values_of(const Shapes& shapes) {
+  std::uint64_t total = 0;
+  for (const auto& [name, shape] : shapes) {
+    std::uint64_t n = 1;
+    for (int d : shape) n *= static_cast<std::uint64_t>(d);
+    total += n;
+  }
+  return total;
+}
+
 nlohmann::json header_of(const ModelFile& m) {
-  nlohmann::json shapes = nlohmann::json::array();
-  for (const auto& [name, shape] : m.parameter_shapes) shapes.push_back({{"name", name}, {"shape", shape}});
-  return {{"architecture", m.architecture},
+  nlohmann::json h = {{"architecture", m.architecture},
           {"input", {{"kind", m.input_kind}, {"channels", m.channels}, {"channel_names", m.channel_names}, {"window", m.window},
                      {"imu_rate_hz", m.imu_rate_hz}}},
           {"classes", m.class_names},
           {"normalisation", {{"mean", m.mean}, {"stddev", m.stddev}}},
           {"training", m.training},
-          {"parameters", shapes}};
+          {"parameters", shapes_json(m.parameter_shapes)}};
+  if (!m.members.empty()) {
+    nlohmann::json members = nlohmann::json::array();
+    for (const ModelMember& mm : m.members) {
+      members.push_back(
+          {{"architecture", mm.architecture}, {"training", mm.training}, {"parameters", shapes_json(mm.parameter_shapes)}});
+    }
+    h["members"] = members;
+  }
+  return h;
 }
 
 }  // namespace
@@ -49,15 +80,21 @@ nlohmann::json header_of(const ModelFile& m) {
 void save(const std::string& path, const ModelFile& m) {
   const std::string header = header_of(m).dump(1);
   std::string out(kMagic, sizeof kMagic);
-  put<std::uint32_t>(out, kModelFormat);
+  put<std::uint32_t>(out, m.members.empty() ? kModelFormat : kEnsembleModelFormat);
   put<std::uint64_t>(out, header.size());
   out += header;
-  put<std::uint64_t>(out, m.parameters.size());
-  for (float f : m.parameters) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, 4);
-    put<std::uint32_t>(out, bits);
-  }
+  std::uint64_t count = m.parameters.size();
+  for (const ModelMember& mm : m.members) count += mm.parameters.size();
+  put<std::uint64_t>(out, count);
+  const auto put_all = [&](const std::vector<float>& values) {
+    for (float f : values) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, 4);
+      put<std::uint32_t>(out, bits);
+    }
+  };
+  put_all(m.parameters);
+  for (const ModelMember& mm : m.members) put_all(mm.parameters);
   put<std::uint32_t>(out, crc_of(out, out.size()));
   const std::string tmp = path + ".tmp";
   {
@@ -79,9 +116,9 @@ ModelFile load(const std::string& path) {
   if (in.size() < 8 || std::memcmp(in.data(), kMagic, 8) != 0) throw fail("not a rotorguard model (bad magic)");
   if (in.size() < 20) throw fail("truncated (" + std::to_string(in.size()) + " bytes, no header)");
   const auto version = get<std::uint32_t>(in, 8);
-  if (version != kModelFormat) {
-    throw fail("model format version " + std::to_string(version) + "; this build reads version " +
-               std::to_string(kModelFormat));
+  if (version != kModelFormat && version != kEnsembleModelFormat) {
+    throw fail("model format version " + std::to_string(version) + "; this build reads versions " +
+               std::to_string(kModelFormat) + " and " + std::to_string(kEnsembleModelFormat));
   }
   const auto hlen = get<std::uint64_t>(in, 12);
   if (hlen > in.size() || 20 + hlen + 8 > in.size()) throw fail("truncated (header of " + std::to_string(hlen) + " bytes)");
@@ -107,18 +144,26 @@ ModelFile load(const std::string& path) {
     m.mean = h.at("normalisation").at("mean").get<std::vector<float>>();
     m.stddev = h.at("normalisation").at("stddev").get<std::vector<float>>();
     m.training = h.at("training");
-    for (const auto& p : h.at("parameters")) {
-      m.parameter_shapes.emplace_back(p.at("name").get<std::string>(), p.at("shape").get<std::vector<int>>());
+    m.parameter_shapes = shapes_of(h.at("parameters"));
+    if (h.contains("members") != (version == kEnsembleModelFormat)) {
+      throw fail(version == kEnsembleModelFormat ? "format version 2 (an ensemble) without members"
+                                                 : "members in a format version 1 file");
+    }
+    if (h.contains("members")) {
+      for (const auto& j : h.at("members")) {
+        ModelMember mm;
+        mm.architecture = j.at("architecture");
+        mm.training = j.at("training");
+        mm.parameter_shapes = shapes_of(j.at("parameters"));
+        m.members.push_back(std::move(mm));
+      }
+      if (m.members.empty()) throw fail("an ensemble without members");
     }
   } catch (const nlohmann::json::exception& e) {
     throw fail(std::string("bad header: ") + e.what());
   }
-  std::uint64_t declared = 0;
-  for (const auto& [name, shape] : m.parameter_shapes) {
-    std::uint64_t n = 1;
-    for (int d : shape) n *= static_cast<std::uint64_t>(d);
-    declared += n;
-  }
+  std::uint64_t declared = values_of(m.parameter_shapes);
+  for (const ModelMember& mm : m.members) declared += values_of(mm.parameter_shapes);
   if (declared != count) {
     throw fail("the header's parameter shapes hold " + std::to_string(declared) + " values, the file " +
                std::to_string(count));
@@ -132,11 +177,16 @@ ModelFile load(const std::string& path) {
     throw fail("input kind '" + m.input_kind + "' is neither " + kImuWindow + " nor " + kPaperRows);
   }
   if (m.input_kind == kPaperRows && m.window != 1) throw fail("a paper_rows model has a window of 1 row");
-  m.parameters.resize(count);
-  for (std::uint64_t i = 0; i < count; ++i) {
-    const auto bits = get<std::uint32_t>(in, 28 + hlen + 4 * i);
-    std::memcpy(&m.parameters[i], &bits, 4);
-  }
+  std::uint64_t at = 28 + hlen;
+  const auto take = [&](std::vector<float>& values, std::uint64_t n) {
+    values.resize(n);
+    for (std::uint64_t i = 0; i < n; ++i, at += 4) {
+      const auto bits = get<std::uint32_t>(in, at);
+      std::memcpy(&values[i], &bits, 4);
+    }
+  };
+  take(m.parameters, values_of(m.parameter_shapes));
+  for (ModelMember& mm : m.members) take(mm.parameters, values_of(mm.parameter_shapes));
   return m;
 }
 

@@ -3,13 +3,16 @@
 //
 //   offset  size  content
 //   0       8     magic "RGMODEL\0"
-//   8       4     format version (uint32 little-endian), kModelFormat
+//   8       4     format version (uint32 little-endian): 1 for one network,
+//                 2 for an ensemble (the header's "members" lists the networks
+//                 after the first); this build reads both
 //   12      8     header length H (uint64 LE)
 //   20      H     header: JSON (architecture, input channels and rate, window,
 //                 class names, normalisation, training command and data
 //                 fingerprint, parameter shapes)
 //   20+H    8     parameter count P (uint64 LE)
-//   28+H    4P    parameters, float32 LE, in the network's order
+//   28+H    4P    parameters, float32 LE, in the network's order (an
+//                 ensemble: the first network's, then each member's)
 //   28+H+4P 4     CRC-32 (zlib) of every byte before it
 // Loading checks each of these and says which one failed: a truncated file, a
 // flipped byte, another version, or parameters that do not fit the architecture.
@@ -23,7 +26,17 @@
 
 namespace rotorguard::model {
 
-inline constexpr std::uint32_t kModelFormat = 1;
+inline constexpr std::uint32_t kModelFormat = 1;          // one network
+inline constexpr std::uint32_t kEnsembleModelFormat = 2;  // several on the same input
+
+// A further network of an ensemble: its own architecture, weights and training
+// record (seed, best epoch, validation figures).
+struct ModelMember {
+  nlohmann::json architecture;
+  std::vector<float> parameters;
+  std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;
+  nlohmann::json training;
+};
 
 struct ModelFile {
   nlohmann::json architecture;          // the network spec (common/cnn's layers, as JSON)
@@ -41,6 +54,11 @@ struct ModelFile {
   nlohmann::json training;              // command line, preset, seed, data fingerprint, splits, results
   std::vector<float> parameters;        // flat, in the network's order
   std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()
+  // An ensemble: the networks besides the one above, on the same input,
+  // normalisation and classes. The model's logits are the mean of all the
+  // networks' logits, so its probabilities are the normalised geometric mean
+  // of theirs. Empty: one network (format version 1).
+  std::vector<ModelMember> members;
 };
 
 inline constexpr const char* kImuWindow = "imu_window";

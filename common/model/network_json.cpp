@@ -65,27 +65,55 @@ cnn::NetworkSpec spec_from_json(const nlohmann::json& j) {
   return spec;
 }
 
-std::unique_ptr<cnn::Network> network_of(const ModelFile& m, const std::string& path) {
+namespace {
+
+std::unique_ptr<cnn::Network> build(const ModelFile& m, const nlohmann::json& architecture,
+                                    const std::vector<float>& parameters,
+                                    const std::vector<std::pair<std::string, std::vector<int>>>& shapes,
+                                    const std::string& path, const std::string& which) {
   try {
-    auto net = std::make_unique<cnn::Network>(spec_from_json(m.architecture), m.input_kind == kPaperRows ? 1 : m.channels,
+    auto net = std::make_unique<cnn::Network>(spec_from_json(architecture), m.input_kind == kPaperRows ? 1 : m.channels,
                                               m.input_kind == kPaperRows ? m.channels : m.window,
                                               static_cast<int>(m.class_names.size()), 1);
-    if (net->parameter_count() != m.parameters.size()) {
+    if (net->parameter_count() != parameters.size()) {
       throw std::invalid_argument("the architecture has " + std::to_string(net->parameter_count()) +
-                                  " parameters, the file " + std::to_string(m.parameters.size()));
+                                  " parameters, the file " + std::to_string(parameters.size()));
     }
     const auto& info = net->parameters();
-    if (info.size() != m.parameter_shapes.size()) throw std::invalid_argument("parameter tensors do not match");
+    if (info.size() != shapes.size()) throw std::invalid_argument("parameter tensors do not match");
     for (std::size_t i = 0; i < info.size(); ++i) {
-      if (info[i].name != m.parameter_shapes[i].first || info[i].shape != m.parameter_shapes[i].second) {
-        throw std::invalid_argument("parameter " + m.parameter_shapes[i].first + " does not match " + info[i].name);
+      if (info[i].name != shapes[i].first || info[i].shape != shapes[i].second) {
+        throw std::invalid_argument("parameter " + shapes[i].first + " does not match " + info[i].name);
       }
     }
-    net->set_flat_parameters(m.parameters);
+    net->set_flat_parameters(parameters);
     return net;
   } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": model does not fit its architecture: " + e.what());
+    throw std::runtime_error(path + ": " + which + " does not fit its architecture: " + e.what());
   }
+}
+
+}  // namespace
+
+std::unique_ptr<cnn::Network> network_of(const ModelFile& m, const std::string& path) {
+  return build(m, m.architecture, m.parameters, m.parameter_shapes, path, "model");
+}
+
+std::vector<const cnn::Network*> pointers(const std::vector<std::unique_ptr<cnn::Network>>& nets) {
+  std::vector<const cnn::Network*> out;
+  for (const auto& n : nets) out.push_back(n.get());
+  return out;
+}
+
+std::vector<std::unique_ptr<cnn::Network>> networks_of(const ModelFile& m, const std::string& path) {
+  std::vector<std::unique_ptr<cnn::Network>> out;
+  out.push_back(network_of(m, path));
+  for (std::size_t i = 0; i < m.members.size(); ++i) {
+    const ModelMember& mm = m.members[i];
+    out.push_back(build(m, mm.architecture, mm.parameters, mm.parameter_shapes, path,
+                        "ensemble member " + std::to_string(i + 2)));
+  }
+  return out;
 }
 
 }  // namespace rotorguard::model

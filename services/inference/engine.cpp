@@ -28,7 +28,8 @@ cnn::StreamingNetwork checked_stream(const model::ModelFile& m, const std::strin
     fail("its classes are neither the 21 labels nor the 6 conditions");
   if (o.max_vehicles < 1) fail("--max-vehicles must be at least 1");
   try {
-    return cnn::StreamingNetwork(*model::network_of(m, path));  // copies the weights it needs
+    const auto nets = model::networks_of(m, path);        // one, or an ensemble's members
+    return cnn::StreamingNetwork(model::pointers(nets));  // copies the weights it needs
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path + ": the network cannot run sample by sample: " + e.what());
   }

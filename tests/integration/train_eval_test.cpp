@@ -327,6 +327,95 @@ TEST(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
   EXPECT_LT(worst, 1e-5);
 }
 
+// --members 2 trains the networks --combine would join, bit for bit; the
+// ensemble streams in rotorguard-eval exactly as its full windows average.
+TEST(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  std::string text = kPreset;
+  const std::string from = "  - {kind: global_avg_pool}\n";
+  text.replace(text.find(from), from.size(), "  - {kind: last_step}\n");
+  const std::string seed5 = dir.file("s5.yaml", text);
+  std::string six = text;
+  six.replace(six.find("seed: 5"), 7, "seed: 6");
+  const std::string seed6 = dir.file("s6.yaml", six);
+  const auto train = [&](const std::string& preset, const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> argv = {bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path(out),
+                                     "--no-progress"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return run(argv, dir.path(out + ".log"));
+  };
+  ToolRun r = train(seed5, "e.rgm", {"--members", "2"});
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  ASSERT_EQ((r = train(seed5, "a.rgm", {})).status.code, 0) << r.log;
+  ASSERT_EQ((r = train(seed6, "b.rgm", {})).status.code, 0) << r.log;
+  r = run({bin("rotorguard-train"), "--combine", dir.path("a.rgm"), dir.path("b.rgm"), "--out", dir.path("c.rgm")},
+          dir.path("combine.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  const model::ModelFile e = model::load(dir.path("e.rgm")), c = model::load(dir.path("c.rgm"));
+  const model::ModelFile a = model::load(dir.path("a.rgm")), b = model::load(dir.path("b.rgm"));
+  ASSERT_EQ(e.members.size(), 1u);
+  ASSERT_EQ(c.members.size(), 1u);
+  EXPECT_EQ(e.parameters, a.parameters);
+  EXPECT_EQ(e.members[0].parameters, b.parameters);
+  EXPECT_EQ(c.parameters, a.parameters);
+  EXPECT_EQ(c.members[0].parameters, b.parameters);
+  EXPECT_NE(a.parameters, b.parameters);
+  EXPECT_EQ(e.members[0].training["seed"], 6);
+  EXPECT_EQ(e.training["members"], 2);
+
+  const auto eval = [&](const std::string& model, const std::string& name, bool full) {
+    std::vector<std::string> argv = {bin("rotorguard-eval"), "--model", dir.path(model), "--data", rec,
+                                     "--report", dir.path(name), "--stride", "4", "--predictions",
+                                     dir.path(name + ".csv")};
+    if (full) argv.push_back("--full-windows");
+    return run(argv, dir.path(name + ".log"));
+  };
+  const ToolRun streamed = eval("e.rgm", "streamed", false), whole = eval("e.rgm", "whole", true),
+                first = eval("a.rgm", "first", false);
+  ASSERT_EQ(streamed.status.code, 0) << streamed.log;
+  ASSERT_EQ(whole.status.code, 0) << whole.log;
+  ASSERT_EQ(first.status.code, 0) << first.log;
+  const auto probabilities = [&](const std::string& name) {
+    std::ifstream in(dir.path(name + ".csv"));
+    std::string line;
+    std::getline(in, line);
+    std::vector<double> p;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string f;
+      for (int k = 0; k < 26; ++k) {
+        std::getline(ss, f, ',');
+        if (k >= 5) p.push_back(std::stod(f));
+      }
+    }
+    return p;
+  };
+  const std::vector<double> ps = probabilities("streamed"), pw = probabilities("whole"), pa = probabilities("first");
+  ASSERT_EQ(ps.size(), pw.size());
+  ASSERT_EQ(ps.size(), pa.size());
+  ASSERT_GT(ps.size(), 0u);
+  double worst = 0, apart = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    worst = std::max(worst, std::abs(ps[i] - pw[i]));
+    apart = std::max(apart, std::abs(ps[i] - pa[i]));
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(apart, 1e-3);  // the ensemble, not its first network
+
+  // Models of another split cannot join.
+  std::string other = text;
+  other.replace(other.find("seed: 3"), 7, "seed: 4");
+  ASSERT_EQ((r = train(dir.file("o.yaml", other), "o.rgm", {})).status.code, 0) << r.log;
+  r = run({bin("rotorguard-train"), "--combine", dir.path("a.rgm"), dir.path("o.rgm"), "--out", dir.path("x.rgm")},
+          dir.path("combine-bad.log"));
+  EXPECT_EQ(r.status.code, 1) << r.log;
+  EXPECT_NE(r.log.find("o.rgm: cannot join"), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find("another recording or split"), std::string::npos) << r.log;
+  EXPECT_FALSE(std::filesystem::exists(dir.path("x.rgm")));
+}
+
 TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");

@@ -11,6 +11,7 @@
 #include <set>
 #include <thread>
 
+#include "cnn/loss.hpp"
 #include "cnn/streaming.hpp"
 #include "dataset/dataset.hpp"
 #include "dynamics/holds.hpp"
@@ -97,7 +98,7 @@ int main(int argc, char** argv) {
       throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
                                " classes; rotorguard-eval scores the 21 labels");
     }
-    const auto net = model::network_of(m, model_path);
+    const auto nets = model::networks_of(m, model_path);  // one, or an ensemble's members
     dataset::WindowSpec spec;
     spec.window = m.window;
     spec.stride = stride;
@@ -142,7 +143,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<cnn::StreamingNetwork> stream;
     if (!spec.rows && !full_windows) {
       try {
-        stream = std::make_unique<cnn::StreamingNetwork>(*net);
+        stream = std::make_unique<cnn::StreamingNetwork>(model::pointers(nets));
       } catch (const std::invalid_argument&) {
       }
     }
@@ -155,7 +156,9 @@ int main(int argc, char** argv) {
       std::vector<std::thread> pool;
       for (unsigned t = 0; t < threads; ++t) {
         pool.emplace_back([&] {
-          cnn::Network local = *net;
+          std::vector<cnn::Network> local;
+          for (const auto& n : nets) local.push_back(*n);
+          std::vector<float> z(dataset::kLabels), zm(dataset::kLabels);
           cnn::StreamingNetwork::State state = stream ? stream->make_state() : cnn::StreamingNetwork::State{};
           std::vector<float> x(static_cast<std::size_t>(c) * (spec.rows ? 1 : spec.window));
           std::array<float, dataset::kLabels> p{};
@@ -187,7 +190,17 @@ int main(int argc, char** argv) {
               } else {
                 dataset::window_at(rec, f, s, spec.window, norm, x.data());
               }
-              local.predict(x.data(), preds[i].probabilities.data());
+              if (local.size() == 1) {
+                local.front().predict(x.data(), preds[i].probabilities.data());
+                continue;
+              }
+              // An ensemble: the softmax of the members' mean logits, as it streams.
+              std::fill(z.begin(), z.end(), 0.0f);
+              for (auto& n : local) {
+                n.predict_logits(x.data(), zm.data());
+                for (int k = 0; k < dataset::kLabels; ++k) z[k] += zm[k] / static_cast<float>(local.size());
+              }
+              cnn::softmax(z.data(), dataset::kLabels, preds[i].probabilities.data());
             }
           }
         });

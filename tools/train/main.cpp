@@ -83,6 +83,32 @@ void dump_windows(const std::string& prefix, const cnn::Dataset& d, const train:
   spdlog::info("train windows written to {}.x.f32, {}.y.i32 and {}.json", prefix, prefix, prefix);
 }
 
+// Trained models that can make one ensemble: one recording, split, input,
+// normalisation and classes. The first model's training record stays the
+// ensemble's; each further network keeps its own.
+model::ModelFile combine_models(const std::vector<std::string>& paths, const std::string& command) {
+  model::ModelFile out = model::load(paths.front());
+  const auto fail = [&](const std::string& path, const std::string& what) {
+    return std::runtime_error(path + ": cannot join " + paths.front() + " in an ensemble: " + what);
+  };
+  for (std::size_t i = 1; i < paths.size(); ++i) {
+    model::ModelFile m = model::load(paths[i]);
+    if (m.input_kind != out.input_kind || m.channel_names != out.channel_names || m.window != out.window ||
+        m.imu_rate_hz != out.imu_rate_hz)
+      throw fail(paths[i], "another input (kind, channels, window or rate)");
+    if (m.class_names != out.class_names) throw fail(paths[i], "other classes");
+    if (m.training.value("data_fingerprint", "") != out.training.value("data_fingerprint", "") ||
+        m.training.value("flights", nlohmann::json()) != out.training.value("flights", nlohmann::json()))
+      throw fail(paths[i], "another recording or split");
+    if (m.mean != out.mean || m.stddev != out.stddev) throw fail(paths[i], "another normalisation");
+    out.members.push_back({m.architecture, std::move(m.parameters), m.parameter_shapes, m.training});
+    for (auto& mm : m.members) out.members.push_back(std::move(mm));
+  }
+  out.training["members"] = 1 + out.members.size();
+  out.training["ensemble_command"] = command;
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -99,13 +125,23 @@ int main(int argc, char** argv) {
   std::string data, preset, out;
   int epochs = 0, threads = 0, patience = -1;
   bool progress = true;
-  app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
-  app.add_option("--preset", preset, "paper, paper_rows, default, or a training YAML")->required();
+  std::vector<std::string> combine;
+  int members = 0;
+  app.add_option("--data", data, "Recording (.sqlite); required unless --combine")->check(CLI::ExistingFile);
+  app.add_option("--preset", preset, "paper, paper_rows, default, or a training YAML; required unless --combine");
   app.add_option("-o,--out", out, "Model file to write")->required();
   app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
   app.add_option("--patience", patience, "Override the preset's early-stopping patience (0: run every epoch)")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--members", members,
+                 "Override the preset's members: networks trained with seeds seed, seed+1, ..; more than one make an "
+                 "ensemble (its logits are their mean)")
+      ->check(CLI::Range(1, 16));
+  app.add_option("--combine", combine,
+                 "Instead of training: join these trained models (same recording, split, input, normalisation and "
+                 "classes) into one ensemble in --out; the same as training them with --members")
+      ->check(CLI::ExistingFile)->expected(2, 16);
   app.add_flag("!--no-progress", progress, "No per-epoch progress lines");
   std::string dump;
   app.add_option("--dump-windows", dump,
@@ -116,12 +152,20 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("train", common.log_level);
+    if (!combine.empty()) {
+      if (!data.empty() || !preset.empty()) throw std::runtime_error("--combine trains nothing: no --data or --preset");
+      model::save(out, combine_models(combine, command));
+      spdlog::info("{}: an ensemble of {} networks", out, 1 + model::load(out).members.size());
+      return 0;
+    }
+    if (data.empty() || preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");
     auto& stop = util::install_stop_signals();
     const std::string preset_path = util::resolve_preset("config/models", preset, {"paper", "paper_rows", "default"});
     train::TrainConfig cfg = train::load_train_config(preset_path);
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
     if (patience >= 0) cfg.patience = patience;
+    if (members > 0) cfg.members = members;
     const int classes = cfg.classes == "6" ? dataset::kConditions : dataset::kLabels;
     const auto t0 = std::chrono::steady_clock::now();
 
@@ -147,45 +191,70 @@ int main(int argc, char** argv) {
       }
     }
     if (!dump.empty()) dump_windows(dump, train_d, cfg);
-    cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, cfg.trainer.seed);
-    spdlog::info("network '{}':\n{}", cfg.name, net.describe());
-    cfg.trainer.stop = &stop;
-    cnn::Trainer trainer(net, cfg.trainer);
-
-    double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
-    int best_epoch = 0, since_best = 0;
-    std::vector<float> best = net.flat_parameters();
-    double train_s = 0;
-    const auto on_epoch = [&](const cnn::EpochReport& e) {
-      train_s += e.seconds;
-      if (stop.load()) return false;  // before the validation pass
-      const cnn::Evaluation v = val_d.size() > 0 ? trainer.evaluate(val_d) : cnn::Evaluation{e.loss, e.accuracy, 0};
-      // The best epoch by validation accuracy: with balanced class weights the
-      // weighted validation loss follows the rare classes' calibration, not
-      // how often the model is right.
-      if (v.accuracy > best_acc || best_epoch == 0) {
-        best_loss = v.loss;
-        best_acc = v.accuracy;
-        best_epoch = e.epoch;
-        best = net.flat_parameters();
-        since_best = 0;
-      } else {
-        ++since_best;
-      }
-      if (progress) {
-        const double per = train_s / e.epoch;
-        std::fprintf(stderr, "epoch %3d/%d  loss %.4f  acc %.4f | validation loss %.4f  acc %.4f%s | %.1f s  ETA %s\n",
-                     e.epoch, cfg.trainer.epochs, e.loss, e.accuracy, v.loss, v.accuracy,
-                     since_best == 0 ? " *" : "  ", e.seconds, hms(per * (cfg.trainer.epochs - e.epoch)).c_str());
-      }
-      if (stop.load()) return false;
-      trainer.optimizer().set_learning_rate(cfg.trainer.optimizer.learning_rate *
-                                            static_cast<float>(std::pow(cfg.lr_decay, e.epoch)));
-      return cfg.patience == 0 || since_best < cfg.patience;
+    // One network per seed (seed, seed+1, ..) on the same windows; more than
+    // one make an ensemble, whose logits are their mean.
+    struct Trained {
+      std::vector<float> parameters;
+      std::vector<std::pair<std::string, std::vector<int>>> shapes;
+      nlohmann::json record;  // seed, epochs, best epoch, validation figures
     };
-    const auto reports = trainer.fit(train_d, on_epoch);
-    if (stop.load()) throw std::runtime_error("stopped on request: no model written");
-    net.set_flat_parameters(best);
+    const auto train_one = [&](std::uint64_t seed) {
+      cnn::TrainerOptions options = cfg.trainer;
+      options.seed = seed;
+      options.stop = &stop;
+      cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, seed);
+      if (seed == cfg.trainer.seed) spdlog::info("network '{}':\n{}", cfg.name, net.describe());
+      cnn::Trainer trainer(net, options);
+      double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
+      int best_epoch = 0, since_best = 0;
+      std::vector<float> best = net.flat_parameters();
+      double train_s = 0;
+      const auto on_epoch = [&](const cnn::EpochReport& e) {
+        train_s += e.seconds;
+        if (stop.load()) return false;  // before the validation pass
+        const cnn::Evaluation v = val_d.size() > 0 ? trainer.evaluate(val_d) : cnn::Evaluation{e.loss, e.accuracy, 0};
+        // The best epoch by validation accuracy: with balanced class weights the
+        // weighted validation loss follows the rare classes' calibration, not
+        // how often the model is right.
+        if (v.accuracy > best_acc || best_epoch == 0) {
+          best_loss = v.loss;
+          best_acc = v.accuracy;
+          best_epoch = e.epoch;
+          best = net.flat_parameters();
+          since_best = 0;
+        } else {
+          ++since_best;
+        }
+        if (progress) {
+          const double per = train_s / e.epoch;
+          std::fprintf(stderr, "%sepoch %3d/%d  loss %.4f  acc %.4f | validation loss %.4f  acc %.4f%s | %.1f s  ETA %s\n",
+                       cfg.members > 1 ? fmt::format("seed {}  ", seed).c_str() : "", e.epoch, cfg.trainer.epochs,
+                       e.loss, e.accuracy, v.loss, v.accuracy, since_best == 0 ? " *" : "  ", e.seconds,
+                       hms(per * (cfg.trainer.epochs - e.epoch)).c_str());
+        }
+        if (stop.load()) return false;
+        trainer.optimizer().set_learning_rate(cfg.trainer.optimizer.learning_rate *
+                                              static_cast<float>(std::pow(cfg.lr_decay, e.epoch)));
+        return cfg.patience == 0 || since_best < cfg.patience;
+      };
+      const auto reports = trainer.fit(train_d, on_epoch);
+      if (stop.load()) throw std::runtime_error("stopped on request: no model written");
+      Trained t;
+      t.parameters = best;
+      for (const auto& p : net.parameters()) t.shapes.emplace_back(p.name, p.shape);
+      t.record = {{"seed", seed},
+                  {"epochs_run", reports.size()},
+                  {"best_epoch", best_epoch},
+                  {"validation_loss", best_loss},
+                  {"validation_accuracy", best_acc},
+                  {"train_seconds", train_s},
+                  {"flops_per_window", net.flops_per_sample()}};
+      spdlog::info("seed {}: best epoch {} of {} (validation loss {:.4f}, accuracy {:.4f}), {} parameters, {:.1f} s "
+                   "training", seed, best_epoch, reports.size(), best_loss, best_acc, t.parameters.size(), train_s);
+      return t;
+    };
+    std::vector<Trained> trained;
+    for (int k = 0; k < cfg.members; ++k) trained.push_back(train_one(cfg.trainer.seed + static_cast<std::uint64_t>(k)));
 
     model::ModelFile m;
     m.architecture = model::to_json(cfg.network);
@@ -220,20 +289,17 @@ int main(int argc, char** argv) {
                   {"flights", splits},
                   {"optimizer", optimizer_json(cfg)},
                   {"batch", cfg.trainer.batch_size},
-                  {"seed", cfg.trainer.seed},
                   {"threads", cfg.trainer.threads},
-                  {"epochs_run", reports.size()},
-                  {"best_epoch", best_epoch},
-                  {"validation_loss", best_loss},
-                  {"validation_accuracy", best_acc},
-                  {"train_windows", train_d.size()},
-                  {"train_seconds", train_s},
-                  {"flops_per_window", net.flops_per_sample()}};
-    for (const auto& p : net.parameters()) m.parameter_shapes.emplace_back(p.name, p.shape);
-    m.parameters = net.flat_parameters();
+                  {"members", cfg.members},
+                  {"train_windows", train_d.size()}};
+    m.training.update(trained.front().record);
+    m.parameter_shapes = trained.front().shapes;
+    m.parameters = std::move(trained.front().parameters);
+    for (std::size_t k = 1; k < trained.size(); ++k) {
+      m.members.push_back({m.architecture, std::move(trained[k].parameters), trained[k].shapes, trained[k].record});
+    }
     model::save(out, m);
-    spdlog::info("{}: best epoch {} of {} (validation loss {:.4f}, accuracy {:.4f}), {} parameters, {:.1f} s training",
-                 out, best_epoch, reports.size(), best_loss, best_acc, m.parameters.size(), train_s);
+    spdlog::info("{}: {} network(s), {} parameters each", out, trained.size(), m.parameters.size());
     return 0;
   });
 }

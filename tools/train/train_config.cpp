@@ -51,6 +51,8 @@ Schema train_schema() {
           .optional("patience", Schema::Integer(0, 100000, "early stopping: epochs without a better validation accuracy (0: off)"),
                     YAML::Node(5))
           .optional("seed", Schema::Integer(0, 9007199254740991LL, "weights and shuffling"), YAML::Node(1))
+          .optional("members", Schema::Integer(1, 16, "networks trained (seeds seed, seed+1, ..): an ensemble "
+                                                      "when more than one"), YAML::Node(1))
           .optional("threads", Schema::Integer(1, 256, "worker threads"), YAML::Node(2))
           .optional("class_weights", Schema::Enum({"none", "balanced"}, "loss weight per class"),
                     YAML::Node("balanced"));
@@ -136,6 +138,7 @@ TrainConfig load_train_config(const std::string& path) {
   c.trainer.epochs = t["epochs"].as<int>();
   c.trainer.seed = t["seed"].as<std::uint64_t>();
   c.trainer.threads = t["threads"].as<int>();
+  c.members = t["members"].as<int>();
   c.patience = t["patience"].as<int>();
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
   return c;

@@ -9,7 +9,8 @@
 //     - {kind: global_avg_pool}
 //     - {kind: dense}          # units 0: the class count
 //   training: {optimizer: adam, learning_rate: 0.001, batch: 128, epochs: 30,
-//              lr_decay: 1, patience: 5, seed: 1, threads: 2, class_weights: balanced}
+//              lr_decay: 1, patience: 5, seed: 1, members: 1, threads: 2,
+//              class_weights: balanced}
 #pragma once
 
 #include <string>
@@ -31,6 +32,7 @@ struct TrainConfig {
   int patience = 5;              // epochs without a better validation accuracy before stopping; 0: never
   bool balanced_classes = true;  // class weights inversely proportional to the training windows per class
   std::string classes = "21";    // "21" labels or "6" conditions
+  int members = 1;               // networks trained with seeds seed .. seed+members-1; > 1: an ensemble
 };
 
 config::Schema train_schema();

@@ -125,5 +125,53 @@ TEST(Streaming, RefusesWhatCannotStreamExactlyAndSaysWhy) {
                  32, "the receptive field (49 samples) is longer than the window (32)");
 }
 
+
+// An ensemble streams as the softmax of its members' mean logits, each member
+// computed on the full window; it is ready once its widest member is.
+TEST(Streaming, AnEnsembleIsTheSoftmaxOfItsMembersMeanLogits) {
+  const int window = 64;
+  Network a(every_streaming_layer(), kChannels, window, kClasses, 11);
+  Network b({LayerSpec::conv1d(4, 5, 1), LayerSpec::relu(), LayerSpec::last_step(), LayerSpec::dense()}, kChannels,
+            window, kClasses, 12);
+  const StreamingNetwork stream({&a, &b});
+  EXPECT_EQ(stream.members(), 2);
+  EXPECT_EQ(stream.receptive_field(), std::max(StreamingNetwork(a).receptive_field(), StreamingNetwork(b).receptive_field()));
+  EXPECT_EQ(stream.multiply_adds_per_sample(),
+            StreamingNetwork(a).multiply_adds_per_sample() + StreamingNetwork(b).multiply_adds_per_sample());
+  const int samples = 300;
+  const std::vector<float> x = test::random_values<float>(std::size_t(samples) * kChannels, 4, 2.0);
+  StreamingNetwork::State state = stream.make_state();
+  std::vector<float> live(kClasses), za(kClasses), zb(kClasses), want(kClasses), alone(kClasses);
+  double worst = 0, apart = 0;
+  for (int t = 0; t < samples; ++t) {
+    const bool ready = stream.push(state, x.data() + std::size_t(t) * kChannels, live.data());
+    EXPECT_EQ(ready, t + 1 >= stream.receptive_field());
+    if (t + 1 < window) continue;
+    const std::vector<float> w = window_at(x, t, window);
+    a.predict_logits(w.data(), za.data());
+    b.predict_logits(w.data(), zb.data());
+    float top = -1e30f, sum = 0;
+    for (int k = 0; k < kClasses; ++k) top = std::max(top, want[k] = 0.5f * (za[k] + zb[k]));
+    for (int k = 0; k < kClasses; ++k) sum += want[k] = std::exp(want[k] - top);
+    a.predict(w.data(), alone.data());
+    for (int k = 0; k < kClasses; ++k) {
+      worst = std::max(worst, double(std::abs(live[k] - want[k] / sum)));
+      apart = std::max(apart, double(std::abs(live[k] - alone[k])));
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(apart, 1e-3);  // not simply the first member
+}
+
+TEST(Streaming, RefusesAnEnsembleOfMembersOnAnotherInput) {
+  Network a(every_streaming_layer(), kChannels, 64, kClasses, 11);
+  Network b({LayerSpec::conv1d(4, 5, 1), LayerSpec::last_step(), LayerSpec::dense()}, kChannels, 64, kClasses + 1, 12);
+  try {
+    StreamingNetwork s({&a, &b});
+    ADD_FAILURE() << "accepted members with different classes";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ensemble member 2"), std::string::npos) << e.what();
+  }
+}
 }  // namespace
 }  // namespace rotorguard::cnn

@@ -86,9 +86,9 @@ TEST(ModelFile, EveryBadFileIsRefusedWithItsReason) {
   EXPECT_EQ(error_of(p), p + ": corrupted (CRC-32 mismatch)");
 
   std::string version = good;
-  version[8] = 2;
+  version[8] = 3;
   write(p, version);
-  EXPECT_EQ(error_of(p), p + ": model format version 2; this build reads version 1");
+  EXPECT_EQ(error_of(p), p + ": model format version 3; this build reads versions 1 and 2");
 
   write(p, "#!/bin/sh\necho not a model\n");
   EXPECT_EQ(error_of(p), p + ": not a rotorguard model (bad magic)");
@@ -106,5 +106,35 @@ TEST(ModelFile, EveryBadFileIsRefusedWithItsReason) {
   channels.mean.push_back(0.0f);
   m::save(p, channels);
   EXPECT_NE(error_of(p).find("do not match its 2 input channels"), std::string::npos) << error_of(p);
+  std::filesystem::remove(p);
+}
+
+TEST(ModelFile, AnEnsembleRoundTripsWithEveryMember) {
+  const std::string p = temp("ensemble");
+  m::ModelFile want = sample();
+  m::ModelMember second;
+  second.architecture = want.architecture;
+  second.parameter_shapes = {{"conv0.w", {2, 2, 3}}, {"conv0.b", {2}}, {"dense.w", {1, 1}}};
+  for (int i = 0; i < 15; ++i) second.parameters.push_back(1.5f - 0.25f * static_cast<float>(i));
+  second.training = {{"seed", 2}};
+  want.members.push_back(second);
+  m::save(p, want);
+  EXPECT_EQ(bytes(p)[8], 2);  // format version 2: an ensemble
+  const m::ModelFile back = m::load(p);
+  EXPECT_EQ(back.parameters, want.parameters);
+  ASSERT_EQ(back.members.size(), 1u);
+  EXPECT_EQ(back.members[0].parameters, second.parameters);
+  EXPECT_EQ(back.members[0].parameter_shapes, second.parameter_shapes);
+  EXPECT_EQ(back.members[0].training, second.training);
+
+  // One network stays format version 1, which this build reads as before.
+  m::save(p, sample());
+  EXPECT_EQ(bytes(p)[8], 1);
+  EXPECT_TRUE(m::load(p).members.empty());
+
+  // A member whose shapes do not add up to the file's values.
+  want.members[0].parameter_shapes.back().second = {1, 2};
+  m::save(p, want);
+  EXPECT_EQ(error_of(p), p + ": the header's parameter shapes hold 30 values, the file 29");
   std::filesystem::remove(p);
 }

@@ -71,3 +71,11 @@ rotorguard_gtest(demo_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(demo_test rotorguard-launch rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-monitor)
+
+# Two inference processes and two recorders split 32 vehicles (content filters).
+rotorguard_gtest(shared_work_integration_test
+  SOURCES integration/shared_work_test.cpp
+  LIBS rotorguard_test_support rotorguard_dds SQLiteCpp
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(shared_work_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
+  rotorguard-inference)

@@ -1,4 +1,6 @@
-add_library(rotorguard_dds STATIC participant.cpp)
+add_library(rotorguard_dds STATIC participant.cpp vehicle_filter.cpp vehicle_set.cpp)
 rotorguard_target(rotorguard_dds)
 target_include_directories(rotorguard_dds PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(rotorguard_dds PUBLIC rotorguard_idl rotorguard_util fastrtps fastcdr)
+
+rotorguard_gtest(dds_vehicle_set_test SOURCES tests/vehicle_set_test.cpp LIBS rotorguard_dds)

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "dds/vehicle_filter.hpp"
 #include "util/app.hpp"
 
 namespace rotorguard::dds {
@@ -24,7 +25,26 @@ void load_profiles(const std::string& requested) {
   loaded = file;
 }
 
+std::string& prefix_storage() {
+  static std::string prefix = [] {
+    const char* env = std::getenv(kTopicPrefixVariable);
+    if (!env || !*env) return std::string(kDefaultTopicPrefix);
+    const std::string error = topic_prefix_error(env);
+    if (!error.empty()) throw std::invalid_argument(std::string("$") + kTopicPrefixVariable + ": " + error);
+    return std::string(env);
+  }();
+  return prefix;
+}
+
 }  // namespace
+
+const std::string& topic_prefix() { return prefix_storage(); }
+
+void set_topic_prefix(const std::string& prefix, const std::string& origin) {
+  const std::string error = topic_prefix_error(prefix);
+  if (!error.empty()) throw std::invalid_argument(origin + ": " + error);
+  prefix_storage() = prefix;
+}
 
 int default_domain_id() {
   const char* env = std::getenv("ROTORGUARD_DOMAIN_ID");
@@ -41,12 +61,34 @@ void add_dds_options(CLI::App& app, ParticipantOptions& options) {
   options.domain_id = -1;
   app.add_option("--domain", options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
       ->check(CLI::Range(0, 232));
+  app.add_option("--topic-prefix", options.topic_prefix,
+                 std::string("Prefix of every topic name (default $") + kTopicPrefixVariable + " or " +
+                     kDefaultTopicPrefix + ")");
   app.add_option("--dds-profiles", options.profiles_file,
                  "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
 }
 
 void resolve_domain(ParticipantOptions& options) {
   if (options.domain_id < 0) options.domain_id = default_domain_id();
+  if (!options.topic_prefix.empty()) set_topic_prefix(options.topic_prefix);
+  options.topic_prefix = topic_prefix();
+}
+
+void add_vehicle_options(CLI::App& app, VehicleShareOptions& options, const std::string& what) {
+  app.add_option("--vehicles", options.vehicles,
+                 "The vehicle ids " + what + " (the others' samples are never sent to it): all, or ids and ranges "
+                 "such as 0-15,32")
+      ->capture_default_str();
+  app.add_option("--share", options.share,
+                 "I/N: only the I-th (from 0) of N equal parts of --vehicles, in id order (N instances, one per share, "
+                 "handle every vehicle once)");
+}
+
+VehicleSet resolve_vehicles(const VehicleShareOptions& options) {
+  const VehicleSet set = VehicleSet::parse(options.vehicles, "--vehicles");
+  if (options.share.empty()) return set;
+  const auto [index, count] = VehicleSet::parse_share(options.share, "--share");
+  return set.share(index, count, "--share");
 }
 
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
@@ -59,6 +101,10 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   qos.name(options.name);
   participant_ = factory->create_participant(domain_id_, qos);
   if (!participant_) throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(domain_id_));
+  if (participant_->register_content_filter_factory(kVehicleFilterClass, &vehicle_filter_factory()) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(std::string("cannot register the content filter class ") + kVehicleFilterClass);
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -82,7 +128,16 @@ fdds::Topic* Participant::register_topic(const std::string& name, fdds::TypeSupp
 
 fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos_profile,
                                              fdds::DataWriterListener* listener) {
-  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, qos_profile, listener);
+  fdds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(qos_profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + ": no profile '" + qos_profile + "'");
+  }
+  // Readers' content filters (a share of the vehicles) are evaluated by the
+  // readers: with Fast DDS 2.9 evaluating them on the writer's side, a lockstep
+  // plant of 32 vehicles with two filtered IMU readers ran at 0.1x real time
+  // (its writes waiting), against 0.7x when each reader filters what arrives.
+  qos.writer_resource_limits().reader_filters_allocation = {0, 0, 0};
+  fdds::DataWriter* w = publisher_->create_datawriter(topic, qos, listener);
   if (!w) {
     throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + " with profile '" +
                              qos_profile + "'");
@@ -90,7 +145,19 @@ fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos
   return w;
 }
 
-fdds::DataReader* Participant::create_reader(fdds::Topic* topic, const char* qos_profile,
+fdds::TopicDescription* Participant::filtered(fdds::Topic* topic, const VehicleSet& vehicles) {
+  if (vehicles.all()) return topic;
+  const std::string name = topic->get_name() + "/vehicles-" + std::to_string(++filtered_topics_);
+  fdds::ContentFilteredTopic* t =
+      participant_->create_contentfilteredtopic(name, topic, vehicles.text(), {}, kVehicleFilterClass);
+  if (!t) {
+    throw std::runtime_error("cannot create the content-filtered topic " + name + " (vehicles " + vehicles.text() +
+                             ")");
+  }
+  return t;
+}
+
+fdds::DataReader* Participant::create_reader(fdds::TopicDescription* topic, const char* qos_profile,
                                              fdds::DataReaderListener* listener) {
   fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, qos_profile, listener);
   if (!r) {

@@ -14,6 +14,7 @@
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -28,6 +29,7 @@
 #include <string>
 
 #include "dds/topics.hpp"
+#include "dds/vehicle_set.hpp"
 
 namespace rotorguard::dds {
 
@@ -51,15 +53,27 @@ struct ParticipantOptions {
   int domain_id = 0;             // DDS domain; fleets on one network use different ids
   std::string name = "rotorguard";
   std::string profiles_file;     // empty: the shipped config/dds/rotorguard.xml
+  std::string topic_prefix;      // empty: topic_prefix() as it is
 };
 
 // Domain id default: $ROTORGUARD_DOMAIN_ID, else 0.
 int default_domain_id();
 
-// Adds --domain and --dds-profiles (every DDS binary has them) to app, writing
-// into options; call resolve_domain() after parsing to apply the default.
+// Adds --domain, --topic-prefix and --dds-profiles (every DDS binary has them)
+// to app, writing into options; call resolve_domain() after parsing to apply
+// the defaults and the topic prefix.
 void add_dds_options(CLI::App& app, ParticipantOptions& options);
 void resolve_domain(ParticipantOptions& options);
+
+// A service's share of the vehicles on its command line: --vehicles LIST and
+// --share I/N (the I-th of N parts of that list).
+struct VehicleShareOptions {
+  std::string vehicles = "all";
+  std::string share;
+};
+void add_vehicle_options(CLI::App& app, VehicleShareOptions& options, const std::string& what);
+// Throws std::invalid_argument naming the option.
+VehicleSet resolve_vehicles(const VehicleShareOptions& options);
 
 class Participant;
 
@@ -146,11 +160,14 @@ class Participant {
 
   // The reader object must outlive this participant's entities; keep it in a
   // unique_ptr owned next to the participant and destroy the participant first.
+  // With a set of vehicles other than all, the reader subscribes to a
+  // content-filtered topic on the type's vehicle_id key (vehicle_filter.hpp):
+  // the writers send it only those vehicles' samples.
   template <class T>
   std::unique_ptr<Reader<T>> reader(const char* stream_name, const char* qos_profile,
-                                    typename Reader<T>::Callback cb) {
+                                    typename Reader<T>::Callback cb, const VehicleSet& vehicles = {}) {
     auto r = std::make_unique<Reader<T>>(std::move(cb));
-    r->attach(create_reader(topic<T>(stream_name), qos_profile, r.get()));
+    r->attach(create_reader(filtered(topic<T>(stream_name), vehicles), qos_profile, r.get()));
     return r;
   }
 
@@ -167,8 +184,9 @@ class Participant {
     return register_topic(name, type);
   }
   fdds::Topic* register_topic(const std::string& name, fdds::TypeSupport type);
+  fdds::TopicDescription* filtered(fdds::Topic* topic, const VehicleSet& vehicles);
   fdds::DataWriter* create_writer(fdds::Topic* topic, const char* qos_profile, fdds::DataWriterListener* listener);
-  fdds::DataReader* create_reader(fdds::Topic* topic, const char* qos_profile,
+  fdds::DataReader* create_reader(fdds::TopicDescription* topic, const char* qos_profile,
                                   fdds::DataReaderListener* listener);
 
   int domain_id_;
@@ -176,6 +194,7 @@ class Participant {
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
+  int filtered_topics_ = 0;
 };
 
 // Waits until pred() or timeout; polls every 5 ms. True if pred() held.

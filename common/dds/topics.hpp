@@ -1,13 +1,17 @@
 // The one place where rotorguard's topic names are fixed. Every topic is
-// "<prefix><stream>" with the prefix "rotorguard/" (DESIGN.md); plain DDS names, no
-// ROS 2 mangling, so any DDS tool can subscribe.
+// "<prefix><stream>", the prefix "rotorguard/" by default (DESIGN.md); plain DDS
+// names, no ROS 2 mangling, so any DDS tool can subscribe. Another prefix
+// (--topic-prefix, $ROTORGUARD_TOPIC_PREFIX) or another domain lets two fleets
+// share a network without seeing each other's topics.
 #pragma once
 
+#include <regex>
 #include <string>
 
 namespace rotorguard::dds {
 
-inline constexpr const char* kTopicPrefix = "rotorguard/";
+inline constexpr const char* kDefaultTopicPrefix = "rotorguard/";
+inline constexpr const char* kTopicPrefixVariable = "ROTORGUARD_TOPIC_PREFIX";
 
 namespace stream {
 inline constexpr const char* kImu = "imu";                  // ImuSample, IMU rate
@@ -29,6 +33,22 @@ inline constexpr const char* kDetection = "detection";                 // Detect
 inline constexpr const char* kInferenceHealth = "inference_health";    // InferenceHealth, about 1 Hz, latched
 }  // namespace stream
 
-inline std::string topic_name(const char* stream_name) { return std::string(kTopicPrefix) + stream_name; }
+// This process's topic prefix: the last set_topic_prefix(), else
+// $ROTORGUARD_TOPIC_PREFIX, else "rotorguard/". Set it at start-up, before any
+// participant exists.
+const std::string& topic_prefix();
+// Throws std::invalid_argument naming `origin` unless topic_prefix_error() is empty.
+void set_topic_prefix(const std::string& prefix, const std::string& origin = "--topic-prefix");
+
+// Empty for a valid prefix (1-200 letters, digits, '_', '-', '.' and '/',
+// starting with a letter or digit), else what is wrong.
+inline std::string topic_prefix_error(const std::string& prefix) {
+  static const std::regex valid("[A-Za-z0-9][A-Za-z0-9_./-]{0,199}");
+  if (std::regex_match(prefix, valid)) return {};
+  return "'" + prefix + "' is not a topic prefix: 1-200 letters, digits, '_', '-', '.' and '/', starting with a "
+         "letter or digit";
+}
+
+inline std::string topic_name(const char* stream_name) { return topic_prefix() + stream_name; }
 
 }  // namespace rotorguard::dds

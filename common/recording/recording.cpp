@@ -381,6 +381,15 @@ void RecordingWriter::add(const rotorguard::ScenarioManifest& m) {
   flight_scenario_->reset();
 }
 
+void RecordingWriter::set_meta(const std::string& key, const std::string& value) {
+  if (!tx_) throw std::logic_error(path_ + ": set_meta() after close() or abandon()");
+  SQLite::Statement s(*db_, "INSERT OR REPLACE INTO meta VALUES(?, ?)");
+  s.bind(1, key);
+  s.bind(2, value);
+  s.exec();
+  dirty_ = true;
+}
+
 void RecordingWriter::commit() {
   if (!tx_) return;  // closed or abandoned
   if (!dirty_) return;  // nothing since the last commit: no empty transaction, no fsync

@@ -71,6 +71,9 @@ class RecordingWriter {
   void add(const rotorguard::ScenarioManifest& manifest);
   void add(const rotorguard::Detection& detection);
 
+  // A meta row (key, value), written with the next commit; replaces the key's value.
+  void set_meta(const std::string& key, const std::string& value);
+
   // Ends the open transaction with its commits row and opens the next one; does
   // nothing when nothing was added since the last commit.
   void commit();

@@ -57,6 +57,7 @@ class LatencyHistogram {
 struct InferenceNode::Impl {
   explicit Impl(const InferenceOptions& options)
       : o(options),
+        vehicles_text(options.vehicles.text()),
         model(model::load(options.model)),
         engine(model, options.model, options.engine),
         ring(static_cast<std::size_t>(options.ring_capacity)) {
@@ -76,7 +77,7 @@ struct InferenceNode::Impl {
     }
     imu = participant->reader<rotorguard::ImuSample>(
         dds::stream::kImu, o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable,
-        [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); });
+        [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); }, o.vehicles);
   }
   ~Impl() { participant.reset(); }  // no callback after this
 
@@ -96,6 +97,7 @@ struct InferenceNode::Impl {
     const EngineCounters& c = engine.counters();
     rotorguard::InferenceHealth h;
     h.instance_id(o.instance_id);
+    h.vehicle_ids(vehicles_text);
     h.wall_ns(static_cast<std::uint64_t>(wall_ns()));
     h.samples_in(samples_in.load(std::memory_order_relaxed));
     h.detections(published);
@@ -184,6 +186,7 @@ struct InferenceNode::Impl {
   }
 
   InferenceOptions o;
+  std::string vehicles_text;  // health's copy: made once, not per publish
   model::ModelFile model;
   Engine engine;
   ImuRing ring;

@@ -31,6 +31,7 @@ struct InferenceOptions {
   double forget_after_s = 5.0;   // a vehicle silent this long [wall s] is forgotten
   double health_period_s = 1.0;  // between two InferenceHealth samples [wall s]
   std::uint32_t instance_id = 1;
+  dds::VehicleSet vehicles;      // the share of the vehicles it subscribes to (content-filtered IMU)
   int wait_detection_readers = 0;  // subscribe to the IMU only once this many readers of the detections matched
   double wait_timeout_s = 30.0;
   dds::ParticipantOptions dds;

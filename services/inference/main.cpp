@@ -49,7 +49,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e7))->capture_default_str();
   app.add_option("--health-period", o.health_period_s, "Between two rotorguard/inference_health samples [s]")
       ->check(CLI::Range(0.01, 3600.0))->capture_default_str();
-  app.add_option("--instance", o.instance_id, "This process's id in rotorguard/inference_health")->capture_default_str();
+  app.add_option("--instance", o.instance_id,
+                 "This process's id in rotorguard/inference_health (default: $ROTORGUARD_INSTANCE + 1 under "
+                 "rotorguard-launch, else 1)");
+  rotorguard::dds::VehicleShareOptions share;
+  rotorguard::dds::add_vehicle_options(app, share, "it classifies");
   app.add_option("--wait-detection-readers", o.wait_detection_readers,
                  "Subscribe to the IMU only once this many readers of rotorguard/detection are matched (lockstep "
                  "runs with a recorder: no detection is published before it listens)")
@@ -61,13 +65,19 @@ int main(int argc, char** argv) {
     util::init_logging("inference", common.log_level);
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
     o.model = util::resolve_shipped(o.model);
+    o.vehicles = rotorguard::dds::resolve_vehicles(share);
+    if (app.count("--instance") == 0) {
+      if (const char* i = std::getenv("ROTORGUARD_INSTANCE"); i && *i) o.instance_id = std::stoul(i) + 1;
+    }
     auto& stop = util::install_stop_signals();
     rotorguard::dds::resolve_domain(o.dds);
     o.dds.name = "rotorguard-inference";
     inference::InferenceNode node(o);
-    spdlog::info("{}: {} classes, receptive field {} samples, {} multiply-adds per sample; up to {} vehicles",
-                 o.model, node.engine().classes(), node.engine().receptive_field(),
-                 node.engine().network().multiply_adds_per_sample(), o.engine.max_vehicles);
+    spdlog::info("{}: {} classes, {} network(s), receptive field {} samples, {} multiply-adds per sample; up to {} "
+                 "vehicles at once, vehicle ids {}; instance {}",
+                 o.model, node.engine().classes(), node.engine().network().members(), node.engine().receptive_field(),
+                 node.engine().network().multiply_adds_per_sample(), o.engine.max_vehicles, o.vehicles.text(),
+                 o.instance_id);
     const inference::InferenceStats s = node.run(stop);
     const auto& c = s.counters;
     spdlog::info("done: {} samples in, {} detections published ({} refused by DDS); dropped: ring full {}, "

@@ -23,12 +23,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
   app.add_option("--max-queue", options.max_queue, "Samples queued for the writer before DDS is held back")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
+  rotorguard::dds::VehicleShareOptions share;
+  rotorguard::dds::add_vehicle_options(app, share, "it records");
   rotorguard::dds::add_dds_options(app, options.dds);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("recorder", common.log_level);
     auto& stop = util::install_stop_signals();
     rotorguard::dds::resolve_domain(options.dds);
     options.dds.name = "rotorguard-recorder";
+    options.vehicles = rotorguard::dds::resolve_vehicles(share);
     recorder::RecorderNode node(options);
     const recorder::RecorderStats s = node.run(stop);
     spdlog::info("done: {} step batches of {} plant(s) ({} steps missing, {} plant(s) without their final step), {} IMU, "

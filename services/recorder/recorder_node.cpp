@@ -7,6 +7,24 @@
 
 namespace rotorguard::recorder {
 namespace {
+// The batch with only the samples of `vehicles`.
+rotorguard::RecordBatch only_vehicles(const rotorguard::RecordBatch& in, const dds::VehicleSet& vehicles) {
+  rotorguard::RecordBatch out;
+  out.plant_id(in.plant_id());
+  out.step(in.step());
+  out.stamp_ns(in.stamp_ns());
+  out.last(in.last());
+  const auto keep = [&](const auto& from, auto& to) {
+    for (const auto& x : from)
+      if (vehicles.contains(x.vehicle_id())) to.push_back(x);
+  };
+  keep(in.imu(), out.imu());
+  keep(in.truth(), out.truth());
+  keep(in.states(), out.states());
+  keep(in.commands(), out.commands());
+  return out;
+}
+
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -14,6 +32,7 @@ std::int64_t steady_ns() {
 }  // namespace
 
 RecorderNode::RecorderNode(const RecorderOptions& options) : options_(options), writer_(options.out) {
+  writer_.set_meta("vehicles", options.vehicles.text());
   try {
     subscribe();
   } catch (...) {
@@ -33,23 +52,30 @@ void RecorderNode::subscribe() {
     using T = decltype(tag);
     return [this](const T& s, const dds::fdds::SampleInfo&) { enqueue(s); };
   };
-  step_reader_ = participant_->reader<rotorguard::RecordBatch>(dds::stream::kRecordStep,
-                                                               dds::profile::kStreamReaderReliable,
-                                                               on(rotorguard::RecordBatch{}));
+  const dds::VehicleSet& v = options_.vehicles;
+  // A step batch carries all of its plant's vehicles (its key is the plant):
+  // this recorder's are kept, the step itself always (gaps and the plant's
+  // final step are counted per plant).
+  step_reader_ = participant_->reader<rotorguard::RecordBatch>(
+      dds::stream::kRecordStep, dds::profile::kStreamReaderReliable,
+      [this](const rotorguard::RecordBatch& s, const dds::fdds::SampleInfo&) {
+        if (options_.vehicles.all()) return enqueue(s);
+        enqueue(only_vehicles(s, options_.vehicles));
+      });
   flight_reader_ = participant_->reader<rotorguard::FlightInfo>(dds::stream::kRecordFlight, dds::profile::kLatchedReader,
-                                                                on(rotorguard::FlightInfo{}));
+                                                                on(rotorguard::FlightInfo{}), v);
   event_reader_ = participant_->reader<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
-                                                                 dds::profile::kLatchedReader, on(rotorguard::VehicleEvent{}));
+                                                                 dds::profile::kLatchedReader, on(rotorguard::VehicleEvent{}), v);
   fault_reader_ = participant_->reader<rotorguard::FaultCommand>(dds::stream::kFaultCommand,
-                                                                 dds::profile::kLatchedReader, on(rotorguard::FaultCommand{}));
+                                                                 dds::profile::kLatchedReader, on(rotorguard::FaultCommand{}), v);
   gain_reader_ = participant_->reader<rotorguard::GainCommand>(dds::stream::kGainCommand, dds::profile::kLatchedReader,
-                                                               on(rotorguard::GainCommand{}));
+                                                               on(rotorguard::GainCommand{}), v);
   wind_reader_ = participant_->reader<rotorguard::WindCommand>(dds::stream::kWindCommand, dds::profile::kLatchedReader,
-                                                               on(rotorguard::WindCommand{}));
+                                                               on(rotorguard::WindCommand{}), v);
   manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
       dds::stream::kScenario, dds::profile::kLatchedReader, on(rotorguard::ScenarioManifest{}));
   detection_reader_ = participant_->reader<rotorguard::Detection>(
-      dds::stream::kDetection, dds::profile::kStreamReaderReliable, on(rotorguard::Detection{}));
+      dds::stream::kDetection, dds::profile::kStreamReaderReliable, on(rotorguard::Detection{}), v);
 }
 
 RecorderNode::~RecorderNode() {
@@ -138,7 +164,8 @@ void RecorderNode::write_batches() {
 }
 
 RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
-  spdlog::info("recording DDS domain {} into {}", participant_->domain_id(), writer_.path());
+  spdlog::info("recording DDS domain {}, vehicles {}, into {}", participant_->domain_id(), options_.vehicles.text(),
+               writer_.path());
   while (!stop.load() && !failed_.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   // Stopped: keep taking what DDS still holds (acknowledged samples sit in the
   // readers' histories until taken) until nothing arrived for drain_quiet_s.

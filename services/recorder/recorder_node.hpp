@@ -30,6 +30,8 @@ struct RecorderOptions {
   double commit_interval_s = 0.5;   // wall time between commits
   std::size_t max_queue = 1024;     // samples waiting for the writer before DDS is held back
   double drain_quiet_s = 0.3;       // at stop: how long no sample must arrive before closing
+  dds::VehicleSet vehicles;         // the vehicles it records (content-filtered topics; the plants'
+                                    // step batches, one per plant, are filtered on arrival)
 };
 
 struct RecorderStats {

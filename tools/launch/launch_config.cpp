@@ -3,6 +3,8 @@
 #include <map>
 #include <regex>
 
+#include "dds/topics.hpp"
+
 namespace rotorguard::launch {
 
 using config::Schema;
@@ -23,12 +25,18 @@ config::Schema launch_schema() {
                 YAML::Node(""))
       .optional("console", Schema::Bool("the launcher's terminal as is, unprefixed (a live display)"),
                 YAML::Node(false));
+  Schema dds = Schema::Map("the run's DDS settings, given to every service as its environment");
+  dds.optional("domain", Schema::Integer(0, 232, "DDS domain id ($ROTORGUARD_DOMAIN_ID)"))
+      .optional("topic_prefix", Schema::String("prefix of every topic ($ROTORGUARD_TOPIC_PREFIX)"))
+      .optional("profiles", Schema::String("Fast DDS XML profiles, e.g. config/dds/multi-host.xml "
+                                           "($FASTRTPS_DEFAULT_PROFILES_FILE)"));
   Schema root = Schema::Map("rotorguard-launch file: the services of one run");
   root.required("name", Schema::String("run name, used in the launcher's messages"))
       .optional("stop_timeout_s", Schema::Number("s", 0, 600, "SIGTERM -> wait -> SIGKILL"), YAML::Node(5.0))
       .optional("run_dir", Schema::String("directory made at start ({time}: YYYYmmdd-HHMMSS); "
                                           "$ROTORGUARD_RUN_DIR replaces it; {run_dir} in args, log, env"),
                 YAML::Node(""))
+      .optional("dds", dds)
       .required("services", Schema::List(service, 1, 256, "started in this order"));
   return root;
 }
@@ -108,6 +116,16 @@ LaunchConfig load_launch_config(const std::string& path) {
   if (cfg.name.empty()) throw doc.error_at(doc.root["name"], "name", "must not be empty");
   cfg.stop_timeout_s = doc.root["stop_timeout_s"].as<double>();
   cfg.run_dir = doc.root["run_dir"].as<std::string>();
+  if (const YAML::Node dds = doc.root["dds"]) {
+    if (dds["domain"]) cfg.env.emplace_back("ROTORGUARD_DOMAIN_ID", dds["domain"].Scalar());
+    if (dds["topic_prefix"]) {
+      const std::string prefix = dds["topic_prefix"].as<std::string>();
+      const std::string error = rotorguard::dds::topic_prefix_error(prefix);
+      if (!error.empty()) throw doc.error_at(dds["topic_prefix"], "dds.topic_prefix", error);
+      cfg.env.emplace_back("ROTORGUARD_TOPIC_PREFIX", prefix);
+    }
+    if (dds["profiles"]) cfg.env.emplace_back("FASTRTPS_DEFAULT_PROFILES_FILE", dds["profiles"].as<std::string>());
+  }
   const YAML::Node services = doc.root["services"];
   for (std::size_t i = 0; i < services.size(); ++i) {
     cfg.services.push_back(parse_service(doc, services[i], "services[" + std::to_string(i) + "]"));

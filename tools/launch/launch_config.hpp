@@ -6,6 +6,11 @@
 //                               # local); $ROTORGUARD_RUN_DIR, when set, replaces it.
 //                               # "{run_dir}" in args, log and env values is this
 //                               # directory, and every process gets ROTORGUARD_RUN_DIR
+//   dds:                        # optional: the run's DDS settings, given to every
+//     domain: 7                 # service as $ROTORGUARD_DOMAIN_ID,
+//     topic_prefix: fleet-a/    # $ROTORGUARD_TOPIC_PREFIX and
+//     profiles: config/dds/multi-host.xml  # $FASTRTPS_DEFAULT_PROFILES_FILE (a
+//                               # service's own env overrides them)
 //   services:                   # at least one; started in this order
 //     - name: plant             # output lines are prefixed "[plant] "; unique;
 //                               # letters, digits, '_' and '-' ('.' is for instances)
@@ -16,13 +21,17 @@
 //                               # the working directory's (the launcher's)
 //       ends_run: true          # default false; the run is over when every ends_run
 //                               # process has exited 0: the others are stopped, exit 0
-//       instances: 1            # default 1, in [1, 256]; N > 1 starts plant.0 .. plant.N-1
+//       instances: 1            # default 1, in [1, 256]; N > 1 starts plant.0 .. plant.N-1;
+//                               # "{instance}" (0 .. N-1) and "{instances}" (N) in args,
+//                               # log and env values are the instance's, e.g.
+//                               # [--vehicles, 1-32, --share, "{instance}/{instances}"]
 //       env: {KEY: value}       # default {}; added to the launcher's environment.
 //                               # Every process also gets ROTORGUARD_INSTANCE=<i> and
 //                               # ROTORGUARD_INSTANCES=<N> (0 and 1 for a single one)
 //       delay_s: 0.0            # [s] default 0, in [0, 3600]; start delay from run start
 //       log: "{run_dir}/plant.log"  # optional: output into this file (appended), not
-//                               # the launcher's output
+//                               # the launcher's output; with N instances and no
+//                               # {instance} in it, plant.0.log .. plant.N-1.log
 //       console: false          # default false: true gives the process the launcher's
 //                               # terminal (stdout) as is, unprefixed (a live display
 //                               # such as rotorguard-monitor); not with log
@@ -63,6 +72,7 @@ struct LaunchConfig {
   std::string name = "run";                // run name, in the launcher's messages
   double stop_timeout_s = 5.0;             // [s] from SIGTERM to SIGKILL
   std::string run_dir;                     // pattern ({time}); "" : none
+  std::vector<std::pair<std::string, std::string>> env;  // from `dds`: every service's environment
   std::vector<ServiceConfig> services;     // in start order
 };
 

@@ -88,6 +88,17 @@ std::string with_run_dir(std::string text, const std::string& dir, const std::st
   return text;
 }
 
+// "{instance}" and "{instances}" in `text` replaced by the instance's index and count.
+std::string with_instance(std::string text, int index, int count) {
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"{instance}", std::to_string(index)},
+                                   {"{instances}", std::to_string(count)}}) {
+    for (std::size_t at = 0; (at = text.find(key, at)) != std::string::npos; at += value.size()) {
+      text.replace(at, key.size(), value);
+    }
+  }
+  return text;
+}
+
 std::string local_time_stamp() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -128,6 +139,7 @@ Launcher::Launcher(LaunchConfig config, LaunchOptions options)
     if (ec) throw std::runtime_error("launch: cannot make the run directory " + run_dir_ + ": " + ec.message());
     base_env = merge_env(base_env, {{"ROTORGUARD_RUN_DIR", run_dir_}});
   }
+  base_env = merge_env(base_env, config_.env);
   for (const auto& s : config_.services) expand(s, base_env);
   std::set<std::string> names;
   for (const auto& p : processes_) {
@@ -155,11 +167,11 @@ void Launcher::expand(const ServiceConfig& s, const std::vector<std::string>& ba
     p.outcome.name = s.instances > 1 ? s.name + "." + std::to_string(i) : s.name;
     p.path = path;
     p.argv.push_back(s.exec);
-    for (const auto& a : s.args) p.argv.push_back(with_run_dir(a, run_dir_, s.name));
+    for (const auto& a : s.args) p.argv.push_back(with_instance(with_run_dir(a, run_dir_, s.name), i, s.instances));
     auto extra = s.env;
-    for (auto& kv : extra) kv.second = with_run_dir(kv.second, run_dir_, s.name);
-    p.log = with_run_dir(s.log, run_dir_, s.name);
-    if (s.instances > 1 && !p.log.empty()) {
+    for (auto& kv : extra) kv.second = with_instance(with_run_dir(kv.second, run_dir_, s.name), i, s.instances);
+    p.log = with_instance(with_run_dir(s.log, run_dir_, s.name), i, s.instances);
+    if (s.instances > 1 && !p.log.empty() && s.log.find("{instance}") == std::string::npos) {
       const auto dot = p.log.rfind('.');
       const auto slash = p.log.rfind('/');
       const std::string tag = "." + std::to_string(i);

@@ -184,6 +184,26 @@ TEST_F(LaunchTest, InstancesGetNumberedNamesAndEnvironment) {
   EXPECT_TRUE(contains(r.err, "summary: w.0 exit 0, w.1 exit 0, w.2 exit 0 -> exit 0")) << r.err;
 }
 
+// The run's dds block reaches every service as its environment; {instance}
+// and {instances} in args are each instance's share.
+TEST_F(LaunchTest, DdsSettingsAndInstanceSharesReachEveryService) {
+  const Result r = run("name: fleet\ndds: {domain: 17, topic_prefix: fleet-a/, profiles: config/dds/multi-host.xml}\n"
+                       "services:\n" +
+                       sh_service("w", "echo $ROTORGUARD_DOMAIN_ID $ROTORGUARD_TOPIC_PREFIX $FASTRTPS_DEFAULT_PROFILES_FILE $0",
+                                  "    instances: 2\n") +
+                       "  - name: s\n    exec: sh\n    args: [-c, 'echo share $0 of $1', '{instance}', '{instances}']\n"
+                       "    instances: 2\n    env: {ROTORGUARD_DOMAIN_ID: '18'}\n");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "[w.0] 17 fleet-a/ config/dds/multi-host.xml sh\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[w.1] 17 fleet-a/ config/dds/multi-host.xml sh\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[s.0] share 0 of 2\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[s.1] share 1 of 2\n")) << r.out;
+
+  const Result bad = run("name: fleet\ndds: {topic_prefix: 'no spaces'}\nservices:\n" + sh_service("w", "true"));
+  EXPECT_EQ(bad.exit_code, 1) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "run.yaml:2: dds.topic_prefix: 'no spaces' is not a topic prefix")) << bad.err;
+}
+
 TEST_F(LaunchTest, EndsRunExitZeroStopsLongRunningSibling) {
   const Result r = run("name: ends\nservices:\n" + sh_service("main", "sleep 0.2; exit 0", "    ends_run: true\n") +
                        sh_service("sibling", "echo pid=$$; exec sleep 30"));
@@ -282,7 +302,7 @@ TEST_F(LaunchTest, BadKeyIsReportedWithFileAndLine) {
   const Result r = wait(3000ms);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, file + ":2: servics: unknown key (did you mean 'services'?); "
-                                     "allowed keys: name, stop_timeout_s, run_dir, services"))
+                                     "allowed keys: name, stop_timeout_s, run_dir, dds, services"))
       << r.err;
 }
 

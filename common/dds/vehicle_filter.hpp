@@ -1,0 +1,26 @@
+// The content filter behind a reader's share of the vehicles (VehicleSet):
+// the filter class "ROTORGUARD_VEHICLES", whose expression is the set as
+// VehicleSet::parse() reads it ("1-16,40"). Every rotorguard participant
+// registers it, and each reader drops the other vehicles' samples as they
+// arrive, reading only the key.
+//
+// Why not the DDS-SQL filter ("vehicle_id BETWEEN 1 AND 16", Fast DDS's
+// built-in): it turns every sample into a DynamicData for every reader's
+// filter. A lockstep plant with 32 vehicles and two filtered IMU readers ran
+// at 0.04x real time against 0.6x unfiltered (both with writer-side
+// filtering, which is off now: participant.cpp). This one reads the key from the
+// serialized sample: vehicle_id is the first member of every type it filters
+// (checked when the filter is made), a uint32 right after the 4-byte CDR
+// encapsulation header.
+#pragma once
+
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
+
+namespace rotorguard::dds {
+
+inline constexpr const char* kVehicleFilterClass = "ROTORGUARD_VEHICLES";
+
+// The process's one factory (stateless apart from its filters).
+eprosima::fastdds::dds::IContentFilterFactory& vehicle_filter_factory();
+
+}  // namespace rotorguard::dds

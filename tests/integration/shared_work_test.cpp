@@ -1,0 +1,176 @@
+// Shared work: two rotorguard-inference and two rotorguard-recorder processes
+// split 32 vehicles by content-filtered topics (--vehicles, --share), in
+// lockstep with a real plant and controller. Every vehicle is classified by
+// exactly one inference process and recorded by exactly one recorder; one
+// inference process stopped and started again leaves a gap in its own
+// vehicles' detections and nowhere else.
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <atomic>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds/participant.hpp"
+#include "dds/types.hpp"
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+const std::string kModel = source("config/models/tcn.rgm");
+constexpr int kVehicles = 32;
+constexpr double kDuration = 16.0;  // [s] of flight
+constexpr int kImuPerVehicle = 8000;  // 16 s at 500 Hz
+
+struct VehicleRows {
+  std::vector<std::int64_t> detection_seqs;  // in seq order
+  std::int64_t imu = 0;
+};
+
+// Per vehicle: the detections' seqs and the IMU rows of one recording.
+std::map<std::uint32_t, VehicleRows> rows_of(const std::string& path) {
+  std::map<std::uint32_t, VehicleRows> out;
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  SQLite::Statement d(db, "SELECT flight, seq FROM detections ORDER BY flight, seq");
+  while (d.executeStep()) out[static_cast<std::uint32_t>(d.getColumn(0).getInt64())].detection_seqs.push_back(d.getColumn(1).getInt64());
+  SQLite::Statement i(db, "SELECT flight, count(*) FROM imu GROUP BY flight");
+  while (i.executeStep()) out[static_cast<std::uint32_t>(i.getColumn(0).getInt64())].imu = i.getColumn(1).getInt64();
+  return out;
+}
+
+// Runs of consecutive seqs: [first, last] each.
+std::vector<std::pair<std::int64_t, std::int64_t>> runs(const std::vector<std::int64_t>& seqs) {
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  for (std::int64_t s : seqs) {
+    if (!out.empty() && s == out.back().second + 1) {
+      out.back().second = s;
+    } else {
+      out.emplace_back(s, s);
+    }
+  }
+  return out;
+}
+
+TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsOnlyItsOwn) {
+  TempDir dir;
+  const int domain = 68;
+  const std::string d = std::to_string(domain);
+  const std::string plant_cfg = dir.file(
+      "plant.yaml", "duration: " + std::to_string(kDuration) + "\npeer_timeout: 30\nvehicles:\n  - model: " +
+                        source("config/vehicles/iris.yaml") + "\n    id: 1\n    count: " + std::to_string(kVehicles) +
+                        "\n    spacing: 4.0\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", "vehicle: " + source("config/vehicles/iris.yaml") +
+                                                              "\ngains: " + source("config/gains/paper_table1.yaml") +
+                                                              "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n");
+  // The recorders split otherwise than the inference processes: the union of
+  // their files must still hold every vehicle once.
+  const std::vector<std::string> recorder_sets = {"1-8,17-24", "9-16,25-32"};
+  const auto inference = [&](int share, const std::string& log) {
+    return std::make_unique<Child>(
+        std::vector<std::string>{bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--vehicles", "1-32",
+                                 "--share", std::to_string(share) + "/2", "--instance", std::to_string(share + 1),
+                                 "--wait-detection-readers", "2", "--max-vehicles", "16"},
+        dir.path(log));
+  };
+
+  // The test's own reader: how far the run has come (the newest detection's
+  // stamp of vehicle 1, which inference share 0 handles).
+  dds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "shared-work-test";
+  std::atomic<std::uint64_t> newest_ns{0}, others_after_stop{0}, own_after_stop{0};
+  std::atomic<bool> stopped{false};
+  auto p = std::make_unique<dds::Participant>(po);
+  auto watch = p->reader<rotorguard::Detection>(
+      dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
+      [&](const rotorguard::Detection& det, const dds::fdds::SampleInfo&) {
+        if (det.vehicle_id() == 1) newest_ns.store(det.stamp_ns());
+        if (stopped.load()) (det.vehicle_id() <= 16 ? own_after_stop : others_after_stop).fetch_add(1);
+      });
+
+  std::string logs;
+  std::uint64_t stopped_at = 0;
+  {
+    Child r0({bin("rotorguard-recorder"), "--out", dir.path("r0.sqlite"), "--domain", d, "--vehicles", recorder_sets[0]},
+             dir.path("r0.log"));
+    Child r1({bin("rotorguard-recorder"), "--out", dir.path("r1.sqlite"), "--domain", d, "--vehicles", recorder_sets[1]},
+             dir.path("r1.log"));
+    auto i0 = inference(0, "i0.log");
+    auto i1 = inference(1, "i1.log");
+    Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
+                 "--wait-imu-readers", "2", "--wait-recorders", "2"},
+                dir.path("plant.log"));
+    // Stop inference share 0 (vehicles 1-16) 4 s into the flight, start it
+    // again once it is gone.
+    ASSERT_TRUE(dds::wait_until([&] { return newest_ns.load() >= 4'000'000'000ull; }, std::chrono::seconds(120)))
+        << plant.log();
+    i0->signal(SIGINT);
+    ASSERT_EQ(i0->wait(std::chrono::seconds(20)).code, 0) << i0->log();
+    stopped.store(true);
+    stopped_at = newest_ns.load();
+    logs += i0->log();
+    // While it is down, the other instance's vehicles go on.
+    ASSERT_TRUE(dds::wait_until([&] { return others_after_stop.load() > 2000; }, std::chrono::seconds(60)));
+    EXPECT_EQ(own_after_stop.load(), 0u);
+    i0 = inference(0, "i0-again.log");
+    ASSERT_EQ(plant.wait(std::chrono::seconds(240)).code, 0) << plant.log();
+    EXPECT_LT(stopped_at, static_cast<std::uint64_t>(kDuration * 0.5e9)) << "the restart came too late to be seen";
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    for (auto* c : {i0.get(), i1.get()}) {
+      c->signal(SIGINT);
+      EXPECT_EQ(c->wait(std::chrono::seconds(20)).code, 0) << c->log();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    for (auto* c : {&r0, &r1}) {
+      c->signal(SIGINT);
+      EXPECT_EQ(c->wait(std::chrono::seconds(30)).code, 0) << c->log();
+    }
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    logs += i0->log() + i1->log() + r0.log() + r1.log();
+  }
+  watch.reset();
+  p.reset();
+
+  // Each recorder holds its own vehicles and no other; together, all 32 once,
+  // with every IMU sample.
+  const auto a = rows_of(dir.path("r0.sqlite")), b = rows_of(dir.path("r1.sqlite"));
+  const dds::VehicleSet sa = dds::VehicleSet::parse(recorder_sets[0]), sb = dds::VehicleSet::parse(recorder_sets[1]);
+  for (const auto& [id, r] : a) EXPECT_TRUE(sa.contains(id)) << "recorder 0 has vehicle " << id;
+  for (const auto& [id, r] : b) EXPECT_TRUE(sb.contains(id)) << "recorder 1 has vehicle " << id;
+  ASSERT_EQ(a.size() + b.size(), static_cast<std::size_t>(kVehicles)) << logs;
+  {
+    SQLite::Database db(dir.path("r0.sqlite"), SQLite::OPEN_READONLY);
+    EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key = 'vehicles'").getString(), "1-8,17-24");
+  }
+  for (std::uint32_t id = 1; id <= kVehicles; ++id) {
+    const VehicleRows& r = sa.contains(id) ? a.at(id) : b.at(id);
+    EXPECT_EQ(r.imu, kImuPerVehicle) << "vehicle " << id;
+    const auto rs = runs(r.detection_seqs);
+    ASSERT_FALSE(rs.empty()) << "no detections of vehicle " << id << "\n" << logs;
+    // The window is full from the receptive field on; from there on every
+    // sample has its detection.
+    EXPECT_EQ(rs.back().second, kImuPerVehicle - 1) << "vehicle " << id;
+    if (id > 16) {
+      // The instance that ran throughout: one unbroken run.
+      EXPECT_EQ(rs.size(), 1u) << "vehicle " << id;
+      EXPECT_LT(rs.front().first, 1000) << "vehicle " << id;
+    } else {
+      // The restarted instance: exactly one gap, around the stop.
+      ASSERT_EQ(rs.size(), 2u) << "vehicle " << id;
+      const std::int64_t gap_from = rs[0].second + 1, gap_to = rs[1].first;
+      EXPECT_NEAR(double(gap_from), double(stopped_at) / 2e6, 500.0) << "vehicle " << id;
+      EXPECT_GT(gap_to - gap_from, 500) << "vehicle " << id;  // down, then a window to fill again
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

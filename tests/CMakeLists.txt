@@ -79,3 +79,11 @@ rotorguard_gtest(shared_work_integration_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(shared_work_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
   rotorguard-inference)
+
+# Plant, controller, inference and recorder on four network namespaces (root).
+rotorguard_gtest(multi_host_integration_test
+  SOURCES integration/multi_host_test.cpp
+  LIBS rotorguard_test_support SQLiteCpp
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(multi_host_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
+  rotorguard-inference)

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "dds/vehicle_filter.hpp"
@@ -12,17 +13,39 @@
 namespace rotorguard::dds {
 namespace {
 
+// Fast DDS 2.x's own profile files first (./DEFAULT_FASTRTPS_PROFILES.xml and
+// $FASTRTPS_DEFAULT_PROFILES_FILE, which the factory loads itself), then the
+// service's --dds-profiles file, then the shipped readers' and writers' QoS
+// (config/dds/rotorguard.xml), and the one-host participant
+// (config/dds/one-host.xml) unless a file before defined the participant.
 void load_profiles(const std::string& requested) {
   static std::mutex mu;
-  static std::string loaded;
+  static std::optional<std::string> loaded;
   std::lock_guard<std::mutex> lock(mu);
-  const std::string file = util::resolve_shipped(requested.empty() ? "config/dds/rotorguard.xml" : requested);
-  if (loaded == file) return;
-  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("cannot load Fast DDS profiles from '" + file + "'");
+  if (loaded) {
+    if (*loaded != requested) {
+      throw std::runtime_error("Fast DDS profiles of this process were loaded from '" + *loaded +
+                               "', not '" + requested + "'");
+    }
+    return;
   }
-  loaded = file;
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  factory->load_profiles();
+  const auto load = [&](const std::string& file, const std::string& why) {
+    if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot load Fast DDS profiles from '" + file + "' (" + why + ")");
+    }
+  };
+  if (!requested.empty()) load(util::resolve_shipped(requested), "--dds-profiles");
+  load(util::resolve_shipped("config/dds/rotorguard.xml"),
+       "the readers' and writers' QoS; a file loaded before it must not define profiles of the same names");
+  eprosima::fastrtps::ParticipantAttributes attributes;
+  if (eprosima::fastrtps::xmlparser::XMLProfileManager::fillParticipantAttributes(profile::kParticipant, attributes,
+                                                                                  false) !=
+      eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
+    load(util::resolve_shipped("config/dds/one-host.xml"), "the participant on one host");
+  }
+  loaded = requested;
 }
 
 std::string& prefix_storage() {
@@ -65,7 +88,9 @@ void add_dds_options(CLI::App& app, ParticipantOptions& options) {
                  std::string("Prefix of every topic name (default $") + kTopicPrefixVariable + " or " +
                      kDefaultTopicPrefix + ")");
   app.add_option("--dds-profiles", options.profiles_file,
-                 "Fast DDS XML profiles (default config/dds/rotorguard.xml)");
+                 "Fast DDS XML profiles loaded besides $FASTRTPS_DEFAULT_PROFILES_FILE, e.g. config/dds/multi-host.xml "
+                 "or discovery-server.xml: the participant profile 'rotorguard_participant' (default: "
+                 "config/dds/one-host.xml); the readers' and writers' QoS are config/dds/rotorguard.xml's");
 }
 
 void resolve_domain(ParticipantOptions& options) {

@@ -52,7 +52,7 @@ inline constexpr const char* kLatchedReader = "latched_reader";
 struct ParticipantOptions {
   int domain_id = 0;             // DDS domain; fleets on one network use different ids
   std::string name = "rotorguard";
-  std::string profiles_file;     // empty: the shipped config/dds/rotorguard.xml
+  std::string profiles_file;     // besides $FASTRTPS_DEFAULT_PROFILES_FILE: a file with the participant profile
   std::string topic_prefix;      // empty: topic_prefix() as it is
 };
 

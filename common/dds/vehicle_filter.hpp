@@ -5,13 +5,12 @@
 // arrive, reading only the key.
 //
 // Why not the DDS-SQL filter ("vehicle_id BETWEEN 1 AND 16", Fast DDS's
-// built-in): it turns every sample into a DynamicData for every reader's
-// filter. A lockstep plant with 32 vehicles and two filtered IMU readers ran
-// at 0.04x real time against 0.6x unfiltered (both with writer-side
-// filtering, which is off now: participant.cpp). This one reads the key from the
-// serialized sample: vehicle_id is the first member of every type it filters
-// (checked when the filter is made), a uint32 right after the 4-byte CDR
-// encapsulation header.
+// built-in class): it needs every type's TypeObject (fastddsgen -typeobject,
+// registered in every process) and evaluates each sample through a
+// DynamicData built from it. This one reads the key from the serialized
+// sample: vehicle_id is the first member of every type it filters (checked
+// when the filter is made), a uint32 right after the 4-byte CDR encapsulation
+// header.
 #pragma once
 
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>

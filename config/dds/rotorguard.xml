@@ -1,42 +1,19 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- rotorguard's Fast DDS 2.x QoS profiles (one host: the default SHM + UDP
-     transports, UDP kept so any DDS tool on the network can watch the topics).
-     Services pick these by name; a user file in FASTRTPS_DEFAULT_PROFILES_FILE
-     can override or add profiles.
+<!-- rotorguard's Fast DDS 2.x QoS profiles for its readers and writers, which
+     services pick by name. Every service loads this file; the participant's
+     profile (transports and discovery) comes from another one:
+       one-host.xml          the default: shared memory + UDP on one host
+       multi-host.xml        several hosts, UDP unicast to listed peers
+       discovery-server.xml  clients of a Fast DDS Discovery Server
+     chosen as Fast DDS 2.x chooses profiles, by
+     FASTRTPS_DEFAULT_PROFILES_FILE=config/dds/multi-host.xml (or a service's
+     dds-profiles option); a file of your own may define the participant
+     profile "rotorguard_participant" and any profiles of other names.
      Resource limits: Fast DDS allows 10 instances (vehicles) per reader/writer by
      default; rotorguard lifts that (0 = unlimited) and bounds memory by the
      keep-last depth per vehicle instead. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <!-- The same two transports as Fast DDS's defaults (shared memory for this
-         host, UDPv4 for everything else), with a deeper shared-memory queue: the
-         default 512 KB segment and 512-message port overflowed when a lockstep
-         plant published a burst for 16 vehicles, and every overflow cost a
-         reliable repair. -->
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>rotorguard_shm</transport_id>
-        <type>SHM</type>
-        <segment_size>8388608</segment_size>
-        <port_queue_capacity>8192</port_queue_capacity>
-      </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>rotorguard_udp</transport_id>
-        <type>UDPv4</type>
-      </transport_descriptor>
-    </transport_descriptors>
-
-    <participant profile_name="rotorguard_participant">
-      <rtps>
-        <name>rotorguard</name>
-        <userTransports>
-          <transport_id>rotorguard_shm</transport_id>
-          <transport_id>rotorguard_udp</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
-
     <!-- High-rate streams (IMU, state), lockstep: reliable and keep-all, so that
          every reliable reader (controller, recorder) gets every sample and a slow
          one holds the plant back (write() blocks while the history is full)

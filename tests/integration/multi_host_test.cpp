@@ -1,0 +1,175 @@
+// The plant, the controller, rotorguard-inference and the recorder on four
+// hosts: network namespaces, each joined by a veth pair to a bridge in a fifth,
+// on the private addresses 10.77.0.1-4/24, all made and removed by the test.
+// Fast DDS runs over UDP only, with the shipped config/dds/multi-host.xml
+// (unicast to the listed peers; without a route there is no multicast) or
+// config/dds/discovery-server.xml (a Fast DDS Discovery Server on host 1),
+// selected as Fast DDS users select profiles: FASTRTPS_DEFAULT_PROFILES_FILE.
+// Needs root (CAP_NET_ADMIN) and iproute2; skipped without them.
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "process.hpp"
+
+namespace rotorguard::testing {
+namespace {
+
+int sh(const std::string& command) { return std::system((command + " >/dev/null 2>&1").c_str()); }
+
+// Four hosts on one bridge; every namespace (and so every link) goes with it.
+class Hosts {
+ public:
+  Hosts() : prefix_("rg" + std::to_string(::getpid() % 100000)) {
+    ok_ = ::geteuid() == 0 && sh("ip netns add " + ns("hub")) == 0;
+    if (!ok_) return;
+    made_.push_back(ns("hub"));
+    ok_ = sh("ip -n " + ns("hub") + " link add br0 type bridge") == 0 &&
+          sh("ip -n " + ns("hub") + " link set br0 up") == 0;
+    for (int i = 1; ok_ && i <= 4; ++i) {
+      const std::string host = ns("h" + std::to_string(i)), end = prefix_ + "v" + std::to_string(i),
+                        port = prefix_ + "b" + std::to_string(i);
+      ok_ = sh("ip netns add " + host) == 0;
+      if (ok_) made_.push_back(host);
+      ok_ = ok_ && sh("ip link add " + end + " netns " + host + " type veth peer name " + port + " netns " + ns("hub")) == 0 &&
+            sh("ip -n " + ns("hub") + " link set " + port + " master br0 up") == 0 &&
+            sh("ip -n " + host + " addr add " + address(i) + "/24 dev " + end) == 0 &&
+            sh("ip -n " + host + " link set " + end + " up") == 0 && sh("ip -n " + host + " link set lo up") == 0;
+    }
+  }
+  ~Hosts() {
+    for (const auto& n : made_) sh("ip netns del " + n);
+  }
+  bool ok() const { return ok_; }
+  std::string host(int i) const { return ns("h" + std::to_string(i)); }
+  static std::string address(int i) { return "10.77.0." + std::to_string(i); }
+
+  // argv run inside host i.
+  std::vector<std::string> on(int i, std::vector<std::string> argv) const {
+    argv.insert(argv.begin(), {"ip", "netns", "exec", host(i)});
+    argv[0] = "/usr/sbin/ip";
+    return argv;
+  }
+
+ private:
+  std::string ns(const std::string& name) const { return prefix_ + name; }
+  std::string prefix_;
+  bool ok_ = false;
+  std::vector<std::string> made_;
+};
+
+// One lockstep run with one vehicle over the four hosts; the recording's IMU
+// and detection counts.
+struct HostsRun {
+  int plant = -1, recorder = -1, inference = -1;
+  long long imu = 0, detections = 0, flights = 0;
+  std::string logs;
+};
+
+HostsRun run_over_hosts(const Hosts& hosts, const TempDir& dir, const std::string& profile, bool discovery_server) {
+  const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/" + profile),
+                                        "ROTORGUARD_DOMAIN_ID=70"};
+  const std::string plant_cfg = dir.file("plant.yaml", "duration: 4.0\npeer_timeout: 30\nvehicles:\n  - model: " +
+                                                           source("config/vehicles/iris.yaml") + "\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", "vehicle: " + source("config/vehicles/iris.yaml") +
+                                                              "\ngains: " + source("config/gains/paper_table1.yaml") +
+                                                              "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n");
+  const std::string rec = dir.path(profile + ".sqlite");
+  HostsRun r;
+  std::unique_ptr<Child> server;
+  if (discovery_server) {
+    server = std::make_unique<Child>(
+        hosts.on(1, {"/usr/bin/fast-discovery-server", "-i", "0", "-l", Hosts::address(1), "-p", "11811"}),
+        dir.path("server.log"));
+  }
+  {
+    Child recorder(hosts.on(4, {bin("rotorguard-recorder"), "--out", rec}), dir.path("recorder.log"), env);
+    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/tcn.rgm"),
+                                 "--wait-detection-readers", "1"}),
+                    dir.path("inference.log"), env);
+    Child controller(hosts.on(2, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
+                     dir.path("controller.log"), env);
+    Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0",
+                             "--wait-imu-readers", "1", "--wait-recorders", "1"}),
+                dir.path("plant.log"), env);
+    r.plant = plant.wait(std::chrono::seconds(120)).code;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    inference.signal(SIGINT);
+    r.inference = inference.wait(std::chrono::seconds(20)).code;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    recorder.signal(SIGINT);
+    r.recorder = recorder.wait(std::chrono::seconds(30)).code;
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    r.logs = plant.log() + controller.log() + inference.log() + recorder.log();
+  }
+  if (server) {
+    server->signal(SIGINT);
+    server->wait(std::chrono::seconds(10));
+    r.logs += server->log();
+  }
+  if (r.recorder == 0) {
+    SQLite::Database db(rec, SQLite::OPEN_READONLY);
+    r.imu = db.execAndGet("SELECT count(*) FROM imu").getInt64();
+    r.detections = db.execAndGet("SELECT count(*) FROM detections").getInt64();
+    r.flights = db.execAndGet("SELECT count(*) FROM flights").getInt64();
+  }
+  return r;
+}
+
+void expect_complete(const HostsRun& r) {
+  EXPECT_EQ(r.plant, 0) << r.logs;
+  EXPECT_EQ(r.inference, 0) << r.logs;
+  EXPECT_EQ(r.recorder, 0) << r.logs;
+  EXPECT_EQ(r.flights, 1);
+  EXPECT_EQ(r.imu, 2000) << r.logs;         // 4 s at 500 Hz, every sample over the hosts
+  EXPECT_EQ(r.detections, 2000) << r.logs;  // one detection per IMU sample, from host 3 to host 4
+}
+
+TEST(MultiHost, FourHostsOverUnicastPeers) {
+  Hosts hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "needs root and iproute2 to make network namespaces";
+  TempDir dir;
+  expect_complete(run_over_hosts(hosts, dir, "multi-host.xml", false));
+}
+
+TEST(MultiHost, FourHostsThroughADiscoveryServer) {
+  Hosts hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "needs root and iproute2 to make network namespaces";
+  TempDir dir;
+  expect_complete(run_over_hosts(hosts, dir, "discovery-server.xml", true));
+}
+
+// Without its server a client finds nobody: the plant waits for its readers
+// and gives up, which shows that the discovery above went through the server.
+TEST(MultiHost, DiscoveryServerClientsFindNobodyWithoutTheServer) {
+  Hosts hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "needs root and iproute2 to make network namespaces";
+  TempDir dir;
+  const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/discovery-server.xml"),
+                                        "ROTORGUARD_DOMAIN_ID=70"};
+  const std::string plant_cfg = dir.file("plant.yaml", "duration: 1.0\npeer_timeout: 3\nvehicles:\n  - model: " +
+                                                           source("config/vehicles/iris.yaml") + "\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", "vehicle: " + source("config/vehicles/iris.yaml") +
+                                                              "\ngains: " + source("config/gains/paper_table1.yaml") +
+                                                              "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n");
+  Child controller(hosts.on(2, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
+                   dir.path("controller.log"), env);
+  Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0"}),
+              dir.path("plant.log"), env);
+  const ExitStatus st = plant.wait(std::chrono::seconds(60));
+  EXPECT_NE(st.code, 0) << plant.log();
+  EXPECT_NE(plant.log().find("controller"), std::string::npos) << plant.log();
+  controller.signal(SIGTERM);
+  controller.wait(std::chrono::seconds(10));
+}
+
+}  // namespace
+}  // namespace rotorguard::testing

@@ -155,19 +155,19 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
     EXPECT_EQ(r.imu, kImuPerVehicle) << "vehicle " << id;
     const auto rs = runs(r.detection_seqs);
     ASSERT_FALSE(rs.empty()) << "no detections of vehicle " << id << "\n" << logs;
-    // The window is full from the receptive field on; from there on every
-    // sample has its detection.
+    // A detection for every sample the instance saw (warming up at first),
+    // to the last.
     EXPECT_EQ(rs.back().second, kImuPerVehicle - 1) << "vehicle " << id;
     if (id > 16) {
       // The instance that ran throughout: one unbroken run.
       EXPECT_EQ(rs.size(), 1u) << "vehicle " << id;
-      EXPECT_LT(rs.front().first, 1000) << "vehicle " << id;
+      EXPECT_EQ(rs.front().first, 0) << "vehicle " << id;
     } else {
       // The restarted instance: exactly one gap, around the stop.
       ASSERT_EQ(rs.size(), 2u) << "vehicle " << id;
       const std::int64_t gap_from = rs[0].second + 1, gap_to = rs[1].first;
       EXPECT_NEAR(double(gap_from), double(stopped_at) / 2e6, 500.0) << "vehicle " << id;
-      EXPECT_GT(gap_to - gap_from, 500) << "vehicle " << id;  // down, then a window to fill again
+      EXPECT_GT(gap_to - gap_from, 50) << "vehicle " << id;  // down for a while, not one lost sample
     }
   }
 }

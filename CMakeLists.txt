@@ -51,6 +51,35 @@ add_subdirectory(tools)
 if(ROTORGUARD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# cmake --install: the binaries, the shipped configuration (models, profiles,
+# vehicles, scenarios) where the binaries look for it (<prefix>/share/rotorguard,
+# util::resolve_shipped), systemd units (templated: one instance per share of
+# the vehicles) and their environment file. cpack -G DEB makes the package.
+include(GNUInstallDirs)
+set(ROTORGUARD_PROGRAMS rotorguard-plant rotorguard-controller rotorguard-fault-injector rotorguard-recorder
+    rotorguard-inference rotorguard-launch rotorguard-echo rotorguard-monitor rotorguard-campaign rotorguard-export
+    rotorguard-train rotorguard-eval)
+install(TARGETS ${ROTORGUARD_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorguard/config)
+file(GLOB ROTORGUARD_UNITS deploy/systemd/*.service deploy/systemd/*.target)
+install(FILES ${ROTORGUARD_UNITS} DESTINATION lib/systemd/system)
+install(FILES deploy/systemd/rotorguard.sysusers DESTINATION lib/sysusers.d RENAME rotorguard.conf)
+# The units read /etc/rotorguard/rotorguard.env; the package's postinst puts
+# this template there when there is none (copy it by hand after cmake --install).
+install(FILES deploy/systemd/rotorguard.env DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorguard)
+
+set(CPACK_PACKAGE_NAME rotorguard)
+set(CPACK_PACKAGE_CONTACT "rotorguard developers <rotorguard@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Real-time rotor fault detection for quadcopters from IMU data (Fast DDS, 1D CNN)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fastdds-tools")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_SOURCE_DIR}/deploy/systemd/postinst)
+set(CPACK_GENERATOR DEB)
+include(CPack)
 if(ROTORGUARD_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -87,3 +87,7 @@ rotorguard_gtest(multi_host_integration_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(multi_host_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
   rotorguard-inference)
+
+# The Debian package's contents against what its units and configs name.
+add_test(NAME package_test COMMAND ${CMAKE_SOURCE_DIR}/tests/package/package_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(package_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)

@@ -7,7 +7,6 @@ target_link_libraries(rotorguard_export_core PUBLIC rotorguard_recording rotorgu
 add_executable(rotorguard-export main.cpp)
 rotorguard_target(rotorguard-export)
 target_link_libraries(rotorguard-export PRIVATE rotorguard_export_core rotorguard_util)
-install(TARGETS rotorguard-export RUNTIME DESTINATION bin)
 
 # Unit tests on a hand-made recording, and the binary end to end. The speed test
 # (export_test.ExportSpeed.*) only runs with ROTORGUARD_EXPORT_BENCH_ROWS set.

@@ -7,7 +7,6 @@ target_link_libraries(rotorguard_launch_core PUBLIC rotorguard_config rotorguard
 add_executable(rotorguard-launch main.cpp)
 rotorguard_target(rotorguard-launch)
 target_link_libraries(rotorguard-launch PRIVATE rotorguard_launch_core)
-install(TARGETS rotorguard-launch RUNTIME DESTINATION bin)
 
 # The tests run the real binary with small shell scripts as services.
 rotorguard_gtest(launch_test SOURCES tests/launch_test.cpp tests/launch_config_test.cpp

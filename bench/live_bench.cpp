@@ -1,13 +1,21 @@
 // rotorguard-bench-live: the live inference service measured as it runs, a
 // real rotorguard-inference process over Fast DDS fed by this one.
 //
-//   capacity  one inference process pinned to one core (taskset), V vehicles at
-//             R Hz each written by this process (pinned to another core) in
-//             real time, the CNN at every sample, detections published every
-//             --stride-th sample and read here. Per V: samples offered and
-//             taken in, drops by reason, ring high-water mark, detections
-//             published and received, the inference process's CPU use and its
-//             latency p50/p99. The largest V with zero drops is its capacity.
+//   capacity  K inference processes (--instances, default 1), each pinned to
+//             its core (taskset; --inference-cpus), splitting the vehicles by
+//             --vehicles 1-V --share i/K; V vehicles at R Hz each written by
+//             this process (pinned to --bench-cpu) in real time, the CNN at
+//             every sample, detections published every --stride-th sample and
+//             read here. Per V: samples offered and taken in, drops by reason,
+//             ring high-water mark, detections published and received, the
+//             inference processes' CPU use and their worst latency p50/p99. The
+//             largest V with zero drops is the capacity.
+//   discovery N processes (this binary, `discovery-peer`), each with a writer
+//             and a reader of one topic, started at once; the time from the
+//             start to the moment every one has matched the N-1 others'
+//             writers and readers. Plain (multicast, one-host.xml) and through a
+//             Fast DDS Discovery Server on this host (fast-discovery-server,
+//             the participants its clients by ROS_DISCOVERY_SERVER).
 //   latency   IMU write -> detection read, per sample, on this process's
 //             clock, against a plain DDS round trip of the same types, QoS and
 //             load: an echo process (this binary, `echo`) that answers each
@@ -29,6 +37,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <random>
 #include <sstream>
@@ -144,6 +153,7 @@ struct Common {
   int domain = 70;
   double rate = 500, seconds = 10;
   int inference_cpu = 1, bench_cpu = 0;
+  std::vector<int> inference_cpus;  // capacity with --instances K: one CPU per instance (default all inference_cpu)
   std::string logs = "/tmp";
   bool best_effort = false;
 };
@@ -165,21 +175,36 @@ std::vector<std::string> inference_argv(const Common& c, int vehicles, int strid
 
 constexpr double kKeepingUpUs = 20'000;
 
-int capacity(const Common& c, const std::vector<int>& fleet, int stride) {
+int capacity(const Common& c, const std::vector<int>& fleet, int stride, int instances) {
   if (c.inference_cpu < 0) throw std::runtime_error("capacity: the service is measured on one core (--inference-cpu)");
+  std::vector<int> cpus = c.inference_cpus;
+  if (cpus.empty()) cpus.assign(std::size_t(instances), c.inference_cpu);
+  if (static_cast<int>(cpus.size()) != instances) throw std::runtime_error("capacity: one --inference-cpus per instance");
   if (c.bench_cpu >= 0) pin_self(c.bench_cpu);
-  std::printf("# rotorguard-inference on CPU %d (taskset), this writer on CPU %d; %g Hz per vehicle for %g s; CNN at "
-              "every sample, detections published every %d-th and read here\n",
-              c.inference_cpu, c.bench_cpu, c.rate, c.seconds, stride);
+  std::string where;
+  for (int i = 0; i < instances; ++i) where += (i ? ", " : "") + std::to_string(cpus[std::size_t(i)]);
+  std::printf("# %d rotorguard-inference process(es) on CPU %s (taskset), this writer on CPU %d; %g Hz per vehicle for "
+              "%g s; CNN at every sample, detections published every %d-th and read here\n",
+              instances, where.c_str(), c.bench_cpu, c.rate, c.seconds, stride);
   std::printf("%8s %10s %10s %10s %8s %8s %8s %10s %10s %7s %9s %9s %6s\n", "vehicles", "offered/s", "sent", "taken in",
               "lost", "dropped", "ring hw", "published", "received", "cpu %", "p50 us", "p99 us", "late");
   int best = 0;
   for (const int v : fleet) {
     const int domain = c.domain;
     const std::string log = c.logs + "/bench-live-inference-" + std::to_string(v) + ".log";
-    const pid_t inf = spawn(inference_argv(c, v, stride, domain), log);
+    std::vector<pid_t> infs;
+    for (int i = 0; i < instances; ++i) {
+      Common ci = c;
+      ci.inference_cpu = cpus[std::size_t(i)];
+      std::vector<std::string> argv = inference_argv(ci, v, stride, domain);
+      if (instances > 1) {
+        argv.insert(argv.end(), {"--vehicles", "1-" + std::to_string(v), "--share",
+                                 std::to_string(i) + "/" + std::to_string(instances), "--instance", std::to_string(i + 1)});
+      }
+      infs.push_back(spawn(argv, instances > 1 ? log + "." + std::to_string(i) : log));
+    }
     std::atomic<std::uint64_t> received{0};
-    rotorguard::InferenceHealth last{};
+    std::map<std::uint32_t, rotorguard::InferenceHealth> healths;  // by instance
     std::atomic<bool> have{false};
     std::mutex mu;
     Offered o;
@@ -198,15 +223,26 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride) {
           rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
           [&](const rotorguard::InferenceHealth& h, const rgdds::fdds::SampleInfo&) {
             std::lock_guard<std::mutex> l(mu);
-            last = h;
-            have = true;
+            healths[h.instance_id()] = h;
+            have = static_cast<int>(healths.size()) >= instances;
           });
-      if (!rgdds::wait_until([&] { return w.matched() >= 1 && det->matched() >= 1; }, std::chrono::seconds(30))) {
-        stop(inf);
+      if (!rgdds::wait_until([&] { return w.matched() >= instances && det->matched() >= instances; },
+                             std::chrono::seconds(30))) {
+        for (pid_t inf : infs) stop(inf);
         throw std::runtime_error("rotorguard-inference did not match within 30 s (log: " + log + ")");
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      const double cpu0 = cpu_seconds(inf);
+      const auto all_cpu = [&] {
+        double t = 0;
+        for (pid_t inf : infs) t += cpu_seconds(inf);
+        return t;
+      };
+      const auto taken_in = [&] {
+        std::uint64_t n = 0;
+        for (const auto& [id, h] : healths) n += h.samples_in();
+        return n;
+      };
+      const double cpu0 = all_cpu();
       const auto t0 = Clock::now();
       o = publish(w, v, c.rate, c.seconds, 1, [](std::uint64_t, std::int64_t) {});
       // Until the service has taken in everything sent (or stopped moving).
@@ -214,15 +250,31 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride) {
       for (int i = 0; i < 40; ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(250));
         std::lock_guard<std::mutex> l(mu);
-        if (have && (last.samples_in() >= o.sent || last.samples_in() == seen)) break;
-        seen = have ? last.samples_in() : 0;
+        if (have && (taken_in() >= o.sent || taken_in() == seen)) break;
+        seen = have ? taken_in() : 0;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(600));  // one more health period
-      cpu = (cpu_seconds(inf) - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+      cpu = (all_cpu() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
       p.raw()->delete_contained_entities();
     }
-    stop(inf);
+    for (pid_t inf : infs) stop(inf);
     std::lock_guard<std::mutex> l(mu);
+    // The instances' counters summed, their worst latency.
+    rotorguard::InferenceHealth last{};
+    for (const auto& [id, h] : healths) {
+      last.samples_in(last.samples_in() + h.samples_in());
+      last.detections(last.detections() + h.detections());
+      last.dropped_ring_full(last.dropped_ring_full() + h.dropped_ring_full());
+      last.dropped_non_finite(last.dropped_non_finite() + h.dropped_non_finite());
+      last.dropped_implausible(last.dropped_implausible() + h.dropped_implausible());
+      last.dropped_duplicate(last.dropped_duplicate() + h.dropped_duplicate());
+      last.dropped_out_of_order(last.dropped_out_of_order() + h.dropped_out_of_order());
+      last.dropped_no_slot(last.dropped_no_slot() + h.dropped_no_slot());
+      last.lost_upstream(last.lost_upstream() + h.lost_upstream());
+      last.ring_high_water(std::max(last.ring_high_water(), h.ring_high_water()));
+      last.latency_p50_us(std::max(last.latency_p50_us(), h.latency_p50_us()));
+      last.latency_p99_us(std::max(last.latency_p99_us(), h.latency_p99_us()));
+    }
     const std::uint64_t dropped = last.dropped_ring_full() + last.dropped_non_finite() + last.dropped_implausible() +
                                   last.dropped_duplicate() + last.dropped_out_of_order() + last.dropped_no_slot();
     // Clean: nothing lost or dropped, and keeping up (p99 under kKeepingUpUs,
@@ -240,8 +292,8 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride) {
     std::fflush(stdout);
   }
   std::printf("capacity: %d vehicles at %g Hz (%g samples/s) with nothing lost or dropped and latency p99 under %.0f ms, "
-              "one inference process on one core, detections every %d-th sample\n",
-              best, c.rate, best * c.rate, 1e-3 * kKeepingUpUs, stride);
+              "%d inference process(es), one core each, detections every %d-th sample\n",
+              best, c.rate, best * c.rate, 1e-3 * kKeepingUpUs, instances, stride);
   return 0;
 }
 
@@ -354,6 +406,87 @@ int latency(const Common& c, int vehicles, int rounds) {
   return 0;
 }
 
+// One peer of `discovery`: its writer and reader matched by the n-1 others,
+// then it prints the time since t0 (CLOCK_MONOTONIC ns, from the parent) and
+// stays until SIGINT/SIGTERM, so that the others can match it.
+int discovery_peer(int domain, int n, std::int64_t t0) {
+  rgdds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "bench-discovery";
+  rgdds::Participant p(po);
+  auto w = p.writer<rotorguard::ImuSample>("bench/discovery", rgdds::profile::kCommandWriter);
+  auto r = p.reader<rotorguard::ImuSample>("bench/discovery", rgdds::profile::kCommandReader,
+                                           [](const rotorguard::ImuSample&, const rgdds::fdds::SampleInfo&) {});
+  // Its own writer and reader match each other too: n of each.
+  const bool all = rgdds::wait_until([&] { return w.matched() >= n && r->matched() >= n; }, std::chrono::seconds(120));
+  std::printf("matched %d %.3f\n", all ? 1 : 0, 1e-6 * double(now_ns() - t0));
+  std::fflush(stdout);
+  static std::atomic<bool> done{false};
+  std::signal(SIGINT, [](int) { done = true; });
+  std::signal(SIGTERM, [](int) { done = true; });
+  while (!done) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  return 0;
+}
+
+// The slowest peer's time to full discovery [ms], in one run of n peers.
+double discovery_run(const Common& c, int n, const std::string& tag) {
+  const std::int64_t t0 = now_ns();
+  std::vector<pid_t> peers;
+  std::vector<std::string> logs;
+  for (int i = 0; i < n; ++i) {
+    logs.push_back(c.logs + "/bench-discovery-" + tag + "-" + std::to_string(i) + ".log");
+    peers.push_back(spawn({rotorguard::util::executable_dir() + "/rotorguard-bench-live", "discovery-peer", "--domain",
+                           std::to_string(c.domain), "--peers", std::to_string(n), "--t0", std::to_string(t0)},
+                          logs.back()));
+  }
+  double worst = 0;
+  for (int i = 0; i < n; ++i) {
+    double ms = -1;
+    for (int k = 0; k < 1300 && ms < 0; ++k) {
+      std::ifstream f(logs[std::size_t(i)]);
+      std::string word;
+      int ok = 0;
+      double t = 0;
+      while (f >> word) {
+        if (word == "matched" && f >> ok >> t) ms = ok ? t : 1e9;
+      }
+      if (ms < 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    worst = std::max(worst, ms < 0 ? 1e9 : ms);
+  }
+  for (pid_t pid : peers) stop(pid);
+  return worst;
+}
+
+int discovery(Common c, int n, int runs) {
+  std::printf("# %d processes, each a participant with a writer and a reader of one topic, all started at once; time "
+              "until the slowest has matched every writer and reader [ms], %d runs each\n", n, runs);
+  for (const bool server : {false, true}) {
+    pid_t ds = -1;
+    if (server) {
+      ds = spawn({"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", "11811"},
+                 c.logs + "/bench-discovery-server.log");
+      setenv("ROS_DISCOVERY_SERVER", "127.0.0.1:11811", 1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    std::vector<double> t;
+    for (int i = 0; i < runs; ++i) {
+      t.push_back(discovery_run(c, n, server ? "server" : "simple"));
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    }
+    if (server) {
+      unsetenv("ROS_DISCOVERY_SERVER");
+      stop(ds);
+    }
+    std::sort(t.begin(), t.end());
+    std::printf("%-36s median %8.0f ms   min %8.0f   max %8.0f\n",
+                server ? "discovery server (fast-discovery-server)" : "simple discovery (multicast)",
+                t[t.size() / 2], t.front(), t.back());
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -373,9 +506,13 @@ int main(int argc, char** argv) {
     s->add_flag("--best-effort", c.best_effort, "rotorguard-inference --best-effort (and a best-effort echo reader)");
   };
   std::vector<int> fleet{50, 100, 150, 200};
-  int stride = 10, vehicles = 10;
-  auto* cap = app.add_subcommand("capacity", "vehicles x rate one inference process serves on one core with zero drops");
+  int stride = 10, vehicles = 10, instances = 1;
+  auto* cap = app.add_subcommand("capacity", "vehicles x rate K inference processes serve, one core each, with zero drops");
   add_common(cap);
+  cap->add_option("--instances", instances, "Inference processes sharing the vehicles (--share i/K)")
+      ->check(CLI::Range(1, 64))->capture_default_str();
+  cap->add_option("--inference-cpus", c.inference_cpus, "CPU of each instance (default: all on --inference-cpu)")
+      ->delimiter(',');
   cap->add_option("--vehicles", fleet, "Fleet sizes to try")->delimiter(',')->capture_default_str();
   cap->add_option("--stride", stride, "Detections published every N-th sample")->capture_default_str();
   auto* lat = app.add_subcommand("latency", "IMU write -> detection read against a plain DDS round trip");
@@ -388,9 +525,23 @@ int main(int argc, char** argv) {
   ech->add_option("--domain", echo_domain, "DDS domain")->capture_default_str();
   bool echo_best_effort = false;
   ech->add_flag("--best-effort", echo_best_effort, "Read the pings best effort");
+  int peers = 10, runs = 5;
+  std::int64_t t0 = 0;
+  auto* disc = app.add_subcommand("discovery", "time until N processes have all discovered each other, without and "
+                                               "with a Discovery Server");
+  disc->add_option("--domain", c.domain, "DDS domain")->capture_default_str();
+  disc->add_option("--peers", peers, "Processes")->check(CLI::Range(2, 200))->capture_default_str();
+  disc->add_option("--runs", runs, "Runs of each kind")->check(CLI::Range(1, 100))->capture_default_str();
+  disc->add_option("--logs", c.logs, "Directory of the peers' logs")->capture_default_str();
+  auto* peer = app.add_subcommand("discovery-peer", "one process of `discovery`");
+  peer->add_option("--domain", c.domain)->required();
+  peer->add_option("--peers", peers)->required();
+  peer->add_option("--t0", t0)->required();
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*cap) return capacity(c, fleet, stride);
+    if (*disc) return discovery(c, peers, runs);
+    if (*peer) return discovery_peer(c.domain, peers, t0);
+    if (*cap) return capacity(c, fleet, stride, instances);
     if (*lat) return latency(c, vehicles, rounds);
     return echo(echo_domain, echo_best_effort);
   } catch (const std::exception& e) {

@@ -6,6 +6,7 @@
 #   bench/train_vs_pytorch.sh REC.sqlite [PRESET] [EPOCHS] [THREADS]
 #
 # PRESET defaults to default (config/models/default.yaml), EPOCHS to 3,
+# one network (an ensemble preset's members each cost the same),
 # THREADS to 2. Needs rotorguard-train (BUILD_DIR, default build/) and
 # /usr/bin/python3 with torch (apt-get install python3-torch). PyTorch picks
 # its vector kernels (AVX2, AVX-512) at run time; for the same instruction set
@@ -30,7 +31,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT INT TERM
 
 echo "== rotorguard-train ($preset, $epochs epochs, $threads threads)"
-"$train" --data "$rec" --preset "$preset" --epochs "$epochs" --patience 0 --threads "$threads" \
+"$train" --data "$rec" --preset "$preset" --epochs "$epochs" --patience 0 --threads "$threads" --members 1 \
   --out "$tmp/model.rgm" --dump-windows "$tmp/windows" 2>&1 | grep -E "^epoch|windows of|best epoch"
 cpp=$(/usr/bin/python3 - "$tmp/model.rgm" <<'PY'
 import json, struct, sys

@@ -91,3 +91,10 @@ add_dependencies(multi_host_integration_test rotorguard-plant rotorguard-control
 # The Debian package's contents against what its units and configs name.
 add_test(NAME package_test COMMAND ${CMAKE_SOURCE_DIR}/tests/package/package_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(package_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
+# Two fleets on one domain, separated by the topic prefix.
+rotorguard_gtest(naming_integration_test
+  SOURCES integration/naming_test.cpp
+  LIBS rotorguard_test_support
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(naming_integration_test rotorguard-fault-injector rotorguard-echo)

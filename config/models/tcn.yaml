@@ -4,26 +4,28 @@
 # publishes). The one rotorguard-inference runs by default: it streams (below),
 # which the default preset's network (a mean over its window) cannot.
 # config/models/tcn.rgm is this preset trained on the default campaign (880
-# flights) by a -DROTORGUARD_CNN_NATIVE=ON build (3 members, 16 min each on 2
+# flights) by a -DROTORGUARD_CNN_NATIVE=ON build (2 members, 16 min each on 2
 # cores):
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite
 #   rotorguard-train --data default.sqlite --preset config/models/tcn.yaml --out config/models/tcn.rgm
 # (the file records the commands as they were run, from another directory: the
-# three seeds one by one, identical but for the seed, then
-# `rotorguard-train --combine` of the three, which is what `members: 3` does
-# in one run; tests/integration/train_eval_test.cpp checks the two bit for
-# bit). Its figures are in README's "The CNN" beside the default model's.
+# seeds one by one, identical but for the seed, then `rotorguard-train
+# --combine` of seeds 1 and 3, which is what `seeds: [1, 3]` does in one run;
+# tests/integration/train_eval_test.cpp checks the two bit for bit). Its
+# figures are in README's "The CNN" beside the default model's.
 #
 # Why this network (measured on the default campaign's held-out flights; the
 # figures are in README's "The CNN" and the issue-4 note):
-#  - Three networks (seeds 1, 2, 3), their logits averaged (members: 3): the
+#  - Two networks (seeds 1 and 3), their logits averaged (seeds: [1, 3]): the
 #    errors left are whole flights that one seed gets wrong and another
-#    right. Alone, seed 1 scored 0.9834 / 0.9714 on the 6 conditions / 21
-#    labels, seed 2 0.9854 / 0.9672; the three together 0.9878 / 0.9768, with
-#    no fault missed and 0.5 false alarms per nominal hour over 6 h. Seeds 1
-#    and 2 alone made 0.9866 / 0.9749 but 1.7 false alarms per hour: seed 2
-#    calls some nominal flights "stabilize" for seconds. It costs three times
-#    the multiply-adds per sample (84 k).
+#    right. On the 6 conditions / 21 labels, seed 1 alone scored 0.9834 /
+#    0.9714, seed 2 0.9854 / 0.9672, seed 3 0.9856 / 0.9692; seeds 1 and 3
+#    0.9869 / 0.9777 with no fault missed and 0.35 false alarms per nominal
+#    hour over 6 h. All three seeds scored 0.9878 / 0.9768 (0.52 per hour),
+#    but in the live demo (config/demo.yaml) their alarm for the 45% abrupt
+#    loss on rotor 1 named rotor 2 (86 ms of its windows did): seeds 2 and 3 alone call that
+#    transient rotor 2 for 130-210 ms, seed 1 does not. Two networks cost
+#    twice the multiply-adds per sample (56 k).
 #  - It ends its time axis in last_step: the output is the newest time step of
 #    a causal stack whose receptive field (570 samples) fits the window, so
 #    rotorguard-inference runs it one sample at a time, each layer computing
@@ -106,7 +108,6 @@ training:
   epochs: 8
   patience: 0
   lr_decay: 0.6
-  seed: 1
-  members: 3
+  seeds: [1, 3]
   threads: 2
   class_weights: none

@@ -364,6 +364,20 @@ TEST(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
   EXPECT_NE(a.parameters, b.parameters);
   EXPECT_EQ(e.members[0].training["seed"], 6);
   EXPECT_EQ(e.training["members"], 2);
+  // seeds: [5, 6] in the preset is the same ensemble; seeds with another
+  // members count is refused.
+  std::string listed = text;
+  listed.replace(listed.find("seed: 5"), 7, "seeds: [5, 6]");
+  ASSERT_EQ((r = train(dir.file("s56.yaml", listed), "l.rgm", {})).status.code, 0) << r.log;
+  const model::ModelFile l = model::load(dir.path("l.rgm"));
+  ASSERT_EQ(l.members.size(), 1u);
+  EXPECT_EQ(l.parameters, a.parameters);
+  EXPECT_EQ(l.members[0].parameters, b.parameters);
+  std::string both = text;
+  both.replace(both.find("seed: 5"), 7, "seeds: [5, 6], members: 3");
+  r = train(dir.file("both.yaml", both), "x.rgm", {});
+  EXPECT_EQ(r.status.code, 1) << r.log;
+  EXPECT_NE(r.log.find("training.seeds: both seeds and members"), std::string::npos) << r.log;
 
   const auto eval = [&](const std::string& model, const std::string& name, bool full) {
     std::vector<std::string> argv = {bin("rotorguard-eval"), "--model", dir.path(model), "--data", rec,

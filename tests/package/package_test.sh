@@ -66,7 +66,7 @@ for _ in $(seq 100); do
 done
 kill -INT "$pid" 2>/dev/null || true
 wait "$pid" || fail "inference exited non-zero: $(cat "$work/inference.log")"
-grep -q "$root/usr/share/rotorguard/config/models/tcn.rgm: 21 classes, 3 network(s)" "$work/inference.log" ||
+grep -qE "$root/usr/share/rotorguard/config/models/tcn.rgm: 21 classes, [0-9]+ network\(s\)" "$work/inference.log" ||
   fail "inference did not load the packaged model: $(cat "$work/inference.log")"
 "$root/usr/bin/rotorguard-launch" --check "$share/demo.yaml" >"$work/launch.log" 2>&1 ||
   fail "rotorguard-launch --check of the packaged demo: $(cat "$work/launch.log")"

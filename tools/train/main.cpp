@@ -165,7 +165,11 @@ int main(int argc, char** argv) {
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
     if (patience >= 0) cfg.patience = patience;
-    if (members > 0) cfg.members = members;
+    if (members > 0) {
+      cfg.members = members;
+      cfg.seeds.clear();
+      for (int k = 0; k < members; ++k) cfg.seeds.push_back(cfg.trainer.seed + static_cast<std::uint64_t>(k));
+    }
     const int classes = cfg.classes == "6" ? dataset::kConditions : dataset::kLabels;
     const auto t0 = std::chrono::steady_clock::now();
 
@@ -203,7 +207,7 @@ int main(int argc, char** argv) {
       options.seed = seed;
       options.stop = &stop;
       cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, seed);
-      if (seed == cfg.trainer.seed) spdlog::info("network '{}':\n{}", cfg.name, net.describe());
+      if (seed == cfg.seeds.front()) spdlog::info("network '{}':\n{}", cfg.name, net.describe());
       cnn::Trainer trainer(net, options);
       double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
       int best_epoch = 0, since_best = 0;
@@ -254,7 +258,7 @@ int main(int argc, char** argv) {
       return t;
     };
     std::vector<Trained> trained;
-    for (int k = 0; k < cfg.members; ++k) trained.push_back(train_one(cfg.trainer.seed + static_cast<std::uint64_t>(k)));
+    for (const std::uint64_t seed : cfg.seeds) trained.push_back(train_one(seed));
 
     model::ModelFile m;
     m.architecture = model::to_json(cfg.network);

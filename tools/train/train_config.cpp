@@ -51,6 +51,9 @@ Schema train_schema() {
           .optional("patience", Schema::Integer(0, 100000, "early stopping: epochs without a better validation accuracy (0: off)"),
                     YAML::Node(5))
           .optional("seed", Schema::Integer(0, 9007199254740991LL, "weights and shuffling"), YAML::Node(1))
+          .optional("seeds", Schema::List(Schema::Integer(0, 9007199254740991LL), 1, 16,
+                                          "one network per seed (replaces seed and members): an ensemble when more "
+                                          "than one"))
           .optional("members", Schema::Integer(1, 16, "networks trained (seeds seed, seed+1, ..): an ensemble "
                                                       "when more than one"), YAML::Node(1))
           .optional("threads", Schema::Integer(1, 256, "worker threads"), YAML::Node(2))
@@ -139,6 +142,16 @@ TrainConfig load_train_config(const std::string& path) {
   c.trainer.seed = t["seed"].as<std::uint64_t>();
   c.trainer.threads = t["threads"].as<int>();
   c.members = t["members"].as<int>();
+  for (int k = 0; k < c.members; ++k) c.seeds.push_back(c.trainer.seed + static_cast<std::uint64_t>(k));
+  if (t["seeds"]) {
+    if (t["members"].as<int>() != 1 && t["members"].as<int>() != static_cast<int>(t["seeds"].size())) {
+      throw doc.error_at(t["seeds"], "training.seeds", "both seeds and members: give one of them");
+    }
+    c.seeds.clear();
+    for (const auto& v : t["seeds"]) c.seeds.push_back(v.as<std::uint64_t>());
+    c.trainer.seed = c.seeds.front();
+    c.members = static_cast<int>(c.seeds.size());
+  }
   c.patience = t["patience"].as<int>();
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
   return c;

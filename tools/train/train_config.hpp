@@ -10,10 +10,11 @@
 //     - {kind: dense}          # units 0: the class count
 //   training: {optimizer: adam, learning_rate: 0.001, batch: 128, epochs: 30,
 //              lr_decay: 1, patience: 5, seed: 1, members: 1, threads: 2,
-//              class_weights: balanced}
+//              class_weights: balanced}   # or seeds: [1, 3] for an ensemble of those
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "cnn/trainer.hpp"
 #include "config/schema.hpp"
@@ -33,6 +34,7 @@ struct TrainConfig {
   bool balanced_classes = true;  // class weights inversely proportional to the training windows per class
   std::string classes = "21";    // "21" labels or "6" conditions
   int members = 1;               // networks trained with seeds seed .. seed+members-1; > 1: an ensemble
+  std::vector<std::uint64_t> seeds;  // the members' seeds (training.seeds, else seed .. seed+members-1)
 };
 
 config::Schema train_schema();

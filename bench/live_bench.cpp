@@ -279,8 +279,11 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
                                   last.dropped_duplicate() + last.dropped_out_of_order() + last.dropped_no_slot();
     // Clean: nothing lost or dropped, and keeping up (p99 under kKeepingUpUs,
     // not a backlog that a larger ring would only hide).
+    // And the fleet was really offered: this writer kept its pace (within 2%),
+    // not a slower stream that the services could follow.
+    const bool paced = double(o.sent) / o.seconds >= 0.98 * v * c.rate;
     const bool clean = have && dropped == 0 && last.lost_upstream() == 0 && last.samples_in() == o.sent &&
-                       last.latency_p99_us() < kKeepingUpUs;
+                       last.latency_p99_us() < kKeepingUpUs && paced;
     if (clean) best = std::max(best, v);
     std::printf("%8d %10.0f %10llu %10llu %8llu %8llu %8u %10llu %10llu %7.1f %9.0f %9.0f %6llu%s\n", v,
                 double(o.sent) / o.seconds, static_cast<unsigned long long>(o.sent),
@@ -288,7 +291,8 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
                 static_cast<unsigned long long>(dropped),
                 last.ring_high_water(), static_cast<unsigned long long>(last.detections()),
                 static_cast<unsigned long long>(received.load()), 100 * cpu, last.latency_p50_us(),
-                last.latency_p99_us(), static_cast<unsigned long long>(o.late_ticks), clean ? "" : "  <- not clean");
+                last.latency_p99_us(), static_cast<unsigned long long>(o.late_ticks),
+                clean ? "" : paced ? "  <- not clean" : "  <- not clean: the writer fell behind its pace");
     std::fflush(stdout);
   }
   std::printf("capacity: %d vehicles at %g Hz (%g samples/s) with nothing lost or dropped and latency p99 under %.0f ms, "

@@ -15,6 +15,7 @@
 #include <fstream>
 #include "jsonl.hpp"
 #include "process.hpp"
+#include "run_configs.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -53,16 +54,6 @@ Observed read_observed(const std::string& state_file, const std::string& imu_fil
   return o;
 }
 
-std::string plant_yaml(double duration, int count, std::uint64_t seed) {
-  return "clock: lockstep\nduration: " + std::to_string(duration) + "\nseed: " + std::to_string(seed) +
-         "\npeer_timeout: 20\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
-         "\n    id: 1\n    count: " + std::to_string(count) + "\n    spacing: 4.0\n";
-}
-
-std::string controller_yaml(const std::string& mission) {
-  return "vehicle: " + source("config/vehicles/iris.yaml") + "\ngains: " + source("config/gains/paper_table1.yaml") +
-         "\nmissions:\n  default: " + mission + "\n";
-}
 
 // Runs controller + plant to completion on `domain`, watched by two echo processes.
 struct Run {

@@ -23,16 +23,12 @@
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
 #include "process.hpp"
+#include "run_configs.hpp"
 
 namespace rotorguard::testing {
 namespace {
 
 const std::string kModel = source("config/models/tcn.rgm");
-
-std::string controller_yaml() {
-  return "vehicle: " + source("config/vehicles/iris.yaml") + "\ngains: " + source("config/gains/paper_table1.yaml") +
-         "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n";
-}
 
 // A scripted abrupt fault on rotor 3 (40% at 8 s of 14 s): the live detector
 // names it, rotor and all, within the offline evaluation's latency on the same

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "process.hpp"
+#include "run_configs.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -65,6 +66,11 @@ class Hosts {
   std::vector<std::string> made_;
 };
 
+// The environment that selects a shipped participant profile, on domain 70.
+std::vector<std::string> profile_env(const std::string& profile) {
+  return {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/" + profile), "ROTORGUARD_DOMAIN_ID=70"};
+}
+
 // One lockstep run with one vehicle over the four hosts; the recording's IMU
 // and detection counts.
 struct HostsRun {
@@ -74,13 +80,9 @@ struct HostsRun {
 };
 
 HostsRun run_over_hosts(const Hosts& hosts, const TempDir& dir, const std::string& profile, bool discovery_server) {
-  const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/" + profile),
-                                        "ROTORGUARD_DOMAIN_ID=70"};
-  const std::string plant_cfg = dir.file("plant.yaml", "duration: 4.0\npeer_timeout: 30\nvehicles:\n  - model: " +
-                                                           source("config/vehicles/iris.yaml") + "\n");
-  const std::string ctl_cfg = dir.file("controller.yaml", "vehicle: " + source("config/vehicles/iris.yaml") +
-                                                              "\ngains: " + source("config/gains/paper_table1.yaml") +
-                                                              "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n");
+  const std::vector<std::string> env = profile_env(profile);
+  const std::string plant_cfg = dir.file("plant.yaml", plant_yaml(4.0, 1, 1, 30));
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
   const std::string rec = dir.path(profile + ".sqlite");
   HostsRun r;
   std::unique_ptr<Child> server;
@@ -153,13 +155,9 @@ TEST(MultiHost, DiscoveryServerClientsFindNobodyWithoutTheServer) {
   Hosts hosts;
   if (!hosts.ok()) GTEST_SKIP() << "needs root and iproute2 to make network namespaces";
   TempDir dir;
-  const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/discovery-server.xml"),
-                                        "ROTORGUARD_DOMAIN_ID=70"};
-  const std::string plant_cfg = dir.file("plant.yaml", "duration: 1.0\npeer_timeout: 3\nvehicles:\n  - model: " +
-                                                           source("config/vehicles/iris.yaml") + "\n");
-  const std::string ctl_cfg = dir.file("controller.yaml", "vehicle: " + source("config/vehicles/iris.yaml") +
-                                                              "\ngains: " + source("config/gains/paper_table1.yaml") +
-                                                              "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n");
+  const std::vector<std::string> env = profile_env("discovery-server.xml");
+  const std::string plant_cfg = dir.file("plant.yaml", plant_yaml(1.0, 1, 1, 3));
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
   Child controller(hosts.on(2, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
                    dir.path("controller.log"), env);
   Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0"}),

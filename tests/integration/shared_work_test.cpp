@@ -18,6 +18,7 @@
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
 #include "process.hpp"
+#include "run_configs.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -60,13 +61,8 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
   TempDir dir;
   const int domain = 68;
   const std::string d = std::to_string(domain);
-  const std::string plant_cfg = dir.file(
-      "plant.yaml", "duration: " + std::to_string(kDuration) + "\npeer_timeout: 30\nvehicles:\n  - model: " +
-                        source("config/vehicles/iris.yaml") + "\n    id: 1\n    count: " + std::to_string(kVehicles) +
-                        "\n    spacing: 4.0\n");
-  const std::string ctl_cfg = dir.file("controller.yaml", "vehicle: " + source("config/vehicles/iris.yaml") +
-                                                              "\ngains: " + source("config/gains/paper_table1.yaml") +
-                                                              "\nmissions:\n  default: {type: hover, altitude_m: 5.0}\n");
+  const std::string plant_cfg = dir.file("plant.yaml", plant_yaml(kDuration, kVehicles, 1, 30));
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
   // The recorders split otherwise than the inference processes: the union of
   // their files must still hold every vehicle once.
   const std::vector<std::string> recorder_sets = {"1-8,17-24", "9-16,25-32"};

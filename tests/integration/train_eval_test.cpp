@@ -107,6 +107,16 @@ Evaluated evaluate(const TempDir& dir, const std::string& model, const std::stri
   return e;
 }
 
+// rotorguard-eval of dir/model at stride 4 into dir/name (report), name.csv
+// (every window's prediction) and name.log; --full-windows when `full`.
+ToolRun evaluate_with_predictions(const TempDir& dir, const std::string& model, const std::string& rec,
+                                  const std::string& name, bool full) {
+  std::vector<std::string> argv = {bin("rotorguard-eval"), "--model", dir.path(model), "--data", rec, "--report",
+                                   dir.path(name), "--stride", "4", "--predictions", dir.path(name + ".csv")};
+  if (full) argv.push_back("--full-windows");
+  return run(argv, dir.path(name + ".log"));
+}
+
 TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
@@ -284,14 +294,8 @@ TEST(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
                 dir.path("train.log"))
                 .status.code,
             0);
-  const auto eval = [&](const std::string& name, bool full) {
-    std::vector<std::string> argv = {bin("rotorguard-eval"), "--model", dir.path("t.rgm"), "--data", rec,
-                                     "--report", dir.path(name), "--stride", "4", "--predictions",
-                                     dir.path(name + ".csv")};
-    if (full) argv.push_back("--full-windows");
-    return run(argv, dir.path(name + ".log"));
-  };
-  const ToolRun streamed = eval("streamed", false), whole = eval("whole", true);
+  const ToolRun streamed = evaluate_with_predictions(dir, "t.rgm", rec, "streamed", false),
+                whole = evaluate_with_predictions(dir, "t.rgm", rec, "whole", true);
   ASSERT_EQ(streamed.status.code, 0) << streamed.log;
   ASSERT_EQ(whole.status.code, 0) << whole.log;
   EXPECT_NE(streamed.log.find("streaming: one column per sample"), std::string::npos) << streamed.log;
@@ -379,15 +383,9 @@ TEST(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
   EXPECT_EQ(r.status.code, 1) << r.log;
   EXPECT_NE(r.log.find("training.seeds: both seeds and members"), std::string::npos) << r.log;
 
-  const auto eval = [&](const std::string& model, const std::string& name, bool full) {
-    std::vector<std::string> argv = {bin("rotorguard-eval"), "--model", dir.path(model), "--data", rec,
-                                     "--report", dir.path(name), "--stride", "4", "--predictions",
-                                     dir.path(name + ".csv")};
-    if (full) argv.push_back("--full-windows");
-    return run(argv, dir.path(name + ".log"));
-  };
-  const ToolRun streamed = eval("e.rgm", "streamed", false), whole = eval("e.rgm", "whole", true),
-                first = eval("a.rgm", "first", false);
+  const ToolRun streamed = evaluate_with_predictions(dir, "e.rgm", rec, "streamed", false),
+                whole = evaluate_with_predictions(dir, "e.rgm", rec, "whole", true),
+                first = evaluate_with_predictions(dir, "a.rgm", rec, "first", false);
   ASSERT_EQ(streamed.status.code, 0) << streamed.log;
   ASSERT_EQ(whole.status.code, 0) << whole.log;
   ASSERT_EQ(first.status.code, 0) << first.log;

@@ -154,8 +154,9 @@ int main(int argc, char** argv) {
     util::init_logging("train", common.log_level);
     if (!combine.empty()) {
       if (!data.empty() || !preset.empty()) throw std::runtime_error("--combine trains nothing: no --data or --preset");
-      model::save(out, combine_models(combine, command));
-      spdlog::info("{}: an ensemble of {} networks", out, 1 + model::load(out).members.size());
+      const model::ModelFile m = combine_models(combine, command);
+      model::save(out, m);
+      spdlog::info("{}: an ensemble of {} networks", out, 1 + m.members.size());
       return 0;
     }
     if (data.empty() || preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");

@@ -70,7 +70,8 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
     return std::make_unique<Child>(
         std::vector<std::string>{bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--vehicles", "1-32",
                                  "--share", std::to_string(share) + "/2", "--instance", std::to_string(share + 1),
-                                 "--wait-detection-readers", "2", "--max-vehicles", "16"},
+                                 // both recorders and this test's own reader
+                                 "--wait-detection-readers", "3", "--max-vehicles", "16"},
         dir.path(log));
   };
 

@@ -160,25 +160,53 @@ void StreamingNetwork::add_member(const Network& net, std::vector<float>& weight
 
 StreamingNetwork::State StreamingNetwork::make_state() const {
   State s;
-  s.rings_.assign(ring_floats_, 0.0f);
+  s.own_.assign(std::max<std::size_t>(ring_floats_, 1), 0.0f);
+  s.rings_ = s.own_.data();  // a moved vector keeps its buffer
+  s.gather_.assign(std::max<std::size_t>(gather_floats_, 1), 0.0f);
+  return s;
+}
+
+StreamingNetwork::State StreamingNetwork::make_state(float* storage) const {
+  State s;
+  s.rings_ = storage;
+  std::fill(storage, storage + ring_floats_, 0.0f);
   s.gather_.assign(std::max<std::size_t>(gather_floats_, 1), 0.0f);
   return s;
 }
 
 void StreamingNetwork::reset(State& s) const noexcept {
-  std::fill(s.rings_.begin(), s.rings_.end(), 0.0f);
+  std::fill(s.rings_, s.rings_ + ring_floats_, 0.0f);
   s.t_ = 0;
 }
 
 const float* StreamingNetwork::column(const State& s, int series, std::int64_t lag) const noexcept {
   const Series& r = series_[static_cast<std::size_t>(series)];
   const std::int64_t slot = ((s.t_ - lag) % r.history + r.history) % r.history;
-  return s.rings_.data() + r.offset + std::size_t(slot) * r.channels;
+  return s.rings_ + r.offset + std::size_t(slot) * r.channels;
 }
 
 float* StreamingNetwork::newest(State& s, int series) const noexcept {
   const Series& r = series_[static_cast<std::size_t>(series)];
-  return s.rings_.data() + r.offset + std::size_t(s.t_ % r.history) * r.channels;
+  return s.rings_ + r.offset + std::size_t(s.t_ % r.history) * r.channels;
+}
+
+namespace {
+void prefetch_floats(const float* p, int n) noexcept {
+  const char* b = reinterpret_cast<const char*>(p);
+  const char* e = reinterpret_cast<const char*>(p + n);
+  for (; b < e; b += 64) __builtin_prefetch(b, 0, 3);
+  __builtin_prefetch(e - 1, 0, 3);
+}
+}  // namespace
+
+void StreamingNetwork::prefetch(const State& s) const noexcept {
+  for (const Op& op : ops_) {
+    const int cin = series_[static_cast<std::size_t>(op.in)].channels;
+    const int cout = series_[static_cast<std::size_t>(op.out)].channels;
+    const int taps = op.kind == OpKind::kDense ? 1 : op.taps;
+    for (int k = 0; k < taps; ++k) prefetch_floats(column(s, op.in, std::int64_t(k) * op.lag), cin);
+    prefetch_floats(column(s, op.out, 0), cout);  // the column this push writes
+  }
 }
 
 bool StreamingNetwork::push(State& s, const float* input, float* probabilities) const noexcept {

@@ -47,12 +47,17 @@ class StreamingNetwork {
   class State {
    public:
     State() = default;
+    State(State&&) noexcept = default;
+    State& operator=(State&&) noexcept = default;
+    State(const State&) = delete;  // rings_ may point into own_
+    State& operator=(const State&) = delete;
     // Input columns pushed since the last reset.
     std::int64_t samples() const noexcept { return t_; }
 
    private:
     friend class StreamingNetwork;
-    AlignedVector<float> rings_;
+    float* rings_ = nullptr;    // ring_floats() floats: own_'s, or the caller's storage
+    AlignedVector<float> own_;
     AlignedVector<float> gather_;
     std::int64_t t_ = 0;
   };
@@ -78,6 +83,11 @@ class StreamingNetwork {
   std::size_t state_floats() const noexcept { return ring_floats_ + gather_floats_; }
 
   [[nodiscard]] State make_state() const;
+  // The same, its rings in the caller's `storage` of ring_floats() floats,
+  // 64-byte aligned, which must outlive the state (one arena for many
+  // streams: see inference::Engine).
+  [[nodiscard]] State make_state(float* storage) const;
+  std::size_t ring_floats() const noexcept { return ring_floats_; }
   // Forgets the history: the next receptive_field() pushes warm the stream up again.
   void reset(State& s) const noexcept;
   // One input column (in_channels() scalars, normalised as the model's windows).
@@ -85,6 +95,11 @@ class StreamingNetwork {
   // receptive_field() columns have been pushed since the reset; before that it
   // returns false and leaves `probabilities` alone.
   bool push(State& s, const float* column, float* probabilities) const noexcept;
+  // Asks the CPU to bring into cache the columns the next push(s) reads and
+  // writes, and nothing else: a caller with many streams calls it for the next
+  // stream while it pushes the current one, so that the next push does not wait
+  // on memory (a fleet's states do not fit in the caches).
+  void prefetch(const State& s) const noexcept;
 
  private:
   enum class OpKind { kConv, kAvgPool, kMaxPool, kReLU, kTanh, kMultiply, kLastStep, kDense };

@@ -15,6 +15,7 @@ inline constexpr const char* kTopicPrefixVariable = "ROTORGUARD_TOPIC_PREFIX";
 
 namespace stream {
 inline constexpr const char* kImu = "imu";                  // ImuSample, IMU rate
+inline constexpr const char* kImuBatch = "imu/batch";       // ImuBatch, one per plant and step
 inline constexpr const char* kGroundTruth = "ground_truth";  // GroundTruth, one per IMU sample
 inline constexpr const char* kState = "state";              // VehicleState, control rate
 inline constexpr const char* kMotorCommand = "motor_command";  // MotorCommand, control rate

@@ -33,6 +33,7 @@ namespace rotorguard::dds {
   template <>              \
   struct TypeTraits<::rotorguard::T> { using PubSub = ::rotorguard::T##PubSubType; }
 ROTORGUARD_TYPE(ImuSample);
+ROTORGUARD_TYPE(ImuBatch);
 ROTORGUARD_TYPE(VehicleState);
 ROTORGUARD_TYPE(MotorCommand);
 ROTORGUARD_TYPE(Mission);

@@ -1,7 +1,11 @@
 #include "inference/engine.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -41,8 +45,27 @@ std::size_t hash(std::uint32_t id) noexcept { return std::size_t(id) * 0x9E3779B
 
 }  // namespace
 
+Engine::StateArena::StateArena(std::size_t slots, std::size_t floats_per_slot)
+    : stride_((std::max<std::size_t>(floats_per_slot, 1) + 15) / 16 * 16) {
+  constexpr std::size_t kHuge = std::size_t(2) << 20;
+  bytes_ = (slots * stride_ * sizeof(float) + kHuge - 1) / kHuge * kHuge;
+  void* p = ::mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) {
+    throw std::runtime_error("inference: cannot map " + std::to_string(bytes_ >> 20) + " MiB for " +
+                             std::to_string(slots) + " vehicles' windows (--max-vehicles): " + std::strerror(errno));
+  }
+  ::madvise(p, bytes_, MADV_HUGEPAGE);  // a hint: without THP it stays on 4 kB pages
+  base_ = static_cast<float*>(p);
+}
+
+Engine::StateArena::~StateArena() {
+  if (base_) ::munmap(base_, bytes_);
+}
+
 Engine::Engine(const model::ModelFile& m, const std::string& model_path, const EngineOptions& options)
-    : stream_(checked_stream(m, model_path, options)), options_(options) {
+    : stream_(checked_stream(m, model_path, options)),
+      options_(options),
+      arena_(std::size_t(options.max_vehicles), stream_.ring_floats()) {
   // Six IMU channels, then the four vibration products when the model reads them.
   products_ = stream_.in_channels() > 6;
   mean_ = m.mean;
@@ -54,8 +77,9 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
   }
   gap_ns_ = static_cast<std::uint64_t>(std::llround(options.gap_factor * 1e9 / options.imu_rate_hz));
   slots_.resize(std::size_t(options.max_vehicles));
-  for (Slot& s : slots_) {
-    s.state = stream_.make_state();
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    Slot& s = slots_[i];
+    s.state = stream_.make_state(arena_.slot(i));
     s.debounce.configure(options.hold_ms, options.release_ms);
   }
   for (int i = options.max_vehicles - 1; i >= 0; --i) free_.push_back(i);
@@ -158,6 +182,14 @@ void Debouncer::update(std::uint64_t stamp, int label, int condition) noexcept {
     hover_since_ns_ = stamp;
   }
   if (stamp - hover_since_ns_ >= release_ns_) alarm_ = false;
+}
+
+void Engine::prefetch(std::uint32_t vehicle_id) const noexcept {
+  const int slot = find(vehicle_id);
+  if (slot < 0) return;
+  const Slot& v = slots_[std::size_t(slot)];
+  __builtin_prefetch(&v);
+  stream_.prefetch(v.state);
 }
 
 bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept {

@@ -91,6 +91,9 @@ class Engine {
   // One IMU sample; true when `out` holds a detection to publish (latency_ns
   // is left for the publisher to set).
   bool process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept;
+  // The sample after this one is of `vehicle_id`: start loading its window
+  // into cache (StreamingNetwork::prefetch) while this one runs.
+  void prefetch(std::uint32_t vehicle_id) const noexcept;
   // Forgets vehicles whose last sample came before now_ns - silent_ns; returns how many.
   int forget_silent(std::int64_t now_ns, std::int64_t silent_ns) noexcept;
 
@@ -116,8 +119,26 @@ class Engine {
   void erase(std::uint32_t id) noexcept;
   void restart(Slot& v) noexcept;
 
+  // Every slot's CNN state in one mapping, on transparent huge pages where the
+  // kernel allows (madvise): a fleet's states (146 kB each for the shipped
+  // model) span hundreds of 4 kB pages, and a TLB miss per layer and sample
+  // cost more than the layer's arithmetic.
+  class StateArena {
+   public:
+    StateArena(std::size_t slots, std::size_t floats_per_slot);
+    ~StateArena();
+    StateArena(const StateArena&) = delete;
+    StateArena& operator=(const StateArena&) = delete;
+    float* slot(std::size_t i) const noexcept { return base_ + i * stride_; }
+
+   private:
+    float* base_ = nullptr;
+    std::size_t bytes_ = 0, stride_ = 0;  // stride_ in floats, a multiple of 16 (64 bytes)
+  };
+
   cnn::StreamingNetwork stream_;
   EngineOptions options_;
+  StateArena arena_;
   bool products_ = false;
   std::vector<float> mean_, inv_std_;
   std::vector<int> condition_of_, rotor_of_;  // per class

@@ -60,6 +60,8 @@ class ImuRing {
 
   // Consumer.
   bool pop(ImuIn& s) noexcept { return queue_.pop(s); }
+  // The sample the next pop() returns, or nullptr when there is none yet.
+  const ImuIn* peek() noexcept { return queue_.read_available() > 0 ? &queue_.front() : nullptr; }
   bool empty() const noexcept { return queue_.read_available() == 0; }
   // Sleeps until the producer pushes or `max` passes; returns at once if the
   // ring is not empty.

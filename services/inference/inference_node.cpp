@@ -75,21 +75,46 @@ struct InferenceNode::Impl {
                                std::to_string(detections.matched()) + " within " + std::to_string(o.wait_timeout_s) +
                                " s");
     }
-    imu = participant->reader<rotorguard::ImuSample>(
-        dds::stream::kImu, o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable,
-        [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); }, o.vehicles);
+    const char* imu_profile =
+        o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable;
+    if (o.imu_batch) {
+      // A batch holds every vehicle of its plant: no DDS filter on it; this
+      // process's share is picked out in the callback.
+      imu_batches = participant->reader<rotorguard::ImuBatch>(
+          dds::stream::kImuBatch, imu_profile,
+          [this](const rotorguard::ImuBatch& b, const dds::fdds::SampleInfo& info) { on_imu_batch(b, info); });
+    } else {
+      imu = participant->reader<rotorguard::ImuSample>(
+          dds::stream::kImu, imu_profile,
+          [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); }, o.vehicles);
+    }
   }
   ~Impl() { participant.reset(); }  // no callback after this
 
   // Fast DDS's listener thread: into the ring, nothing else.
   void on_imu(const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) noexcept {
     samples_in.fetch_add(1, std::memory_order_relaxed);
+    push(s, info.source_timestamp.to_ns());
+  }
+  // The same for the samples of this share in a plant's step; the others are
+  // not this process's and not counted.
+  void on_imu_batch(const rotorguard::ImuBatch& b, const dds::fdds::SampleInfo& info) noexcept {
+    const std::int64_t source_ns = info.source_timestamp.to_ns();
+    std::uint64_t n = 0;
+    for (const rotorguard::ImuSample& s : b.imu()) {
+      if (!o.vehicles.contains(s.vehicle_id())) continue;
+      push(s, source_ns);
+      ++n;
+    }
+    samples_in.fetch_add(n, std::memory_order_relaxed);
+  }
+  void push(const rotorguard::ImuSample& s, std::int64_t source_wall_ns) noexcept {
     ImuIn in;  // a full ring counts it: the DDS thread never waits
     in.vehicle_id = s.vehicle_id();
     in.seq = s.seq();
     in.stamp_ns = s.stamp_ns();
     for (int i = 0; i < 3; ++i) in.gyro[i] = s.gyro()[std::size_t(i)], in.force[i] = s.specific_force()[std::size_t(i)];
-    in.source_wall_ns = info.source_timestamp.to_ns();
+    in.source_wall_ns = source_wall_ns;
     ring.push(in);
   }
 
@@ -151,6 +176,7 @@ struct InferenceNode::Impl {
     while (!stop.load()) {
       int n = 0;
       while (ring.pop(s)) {
+        if (const ImuIn* next = ring.peek()) engine.prefetch(next->vehicle_id);
         const std::int64_t t0 = steady_ns();
         const bool out = engine.process(s, t0, det);
         interval_cnn_ns += steady_ns() - t0;
@@ -200,6 +226,7 @@ struct InferenceNode::Impl {
   double last_p50_us = 0, last_p99_us = 0, last_cnn_us = 0;
   // DDS last: the participant goes first (its callbacks use everything above).
   std::unique_ptr<dds::Reader<rotorguard::ImuSample>> imu;
+  std::unique_ptr<dds::Reader<rotorguard::ImuBatch>> imu_batches;
   std::unique_ptr<dds::Participant> participant;
   dds::Writer<rotorguard::Detection> detections;
   dds::Writer<rotorguard::InferenceHealth> health;

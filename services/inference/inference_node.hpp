@@ -1,5 +1,7 @@
 // rotorguard-inference's DDS side. Fast DDS's listener thread takes each
-// rotorguard/imu sample and pushes it, with its source timestamp, into a
+// rotorguard/imu sample (or, with imu_batch, each rotorguard/imu/batch sample
+// and in it the samples of its own vehicles) and pushes it, with its source
+// timestamp, into a
 // lock-free single-producer single-consumer ring (inference/imu_ring.hpp:
 // boost::lockfree::spsc_queue, its capacity fixed at start); nothing else
 // happens on that thread. The
@@ -28,10 +30,12 @@ struct InferenceOptions {
   EngineOptions engine;
   int ring_capacity = 65536;     // IMU samples between the DDS thread and the inference thread
   bool imu_best_effort = false;  // subscribe to the IMU best effort (sensor-data QoS) instead of reliable
+  bool imu_batch = false;        // read rotorguard/imu/batch (one sample per plant step) instead of rotorguard/imu
   double forget_after_s = 5.0;   // a vehicle silent this long [wall s] is forgotten
   double health_period_s = 1.0;  // between two InferenceHealth samples [wall s]
   std::uint32_t instance_id = 1;
-  dds::VehicleSet vehicles;      // the share of the vehicles it subscribes to (content-filtered IMU)
+  dds::VehicleSet vehicles;      // the share of the vehicles it classifies (content-filtered IMU, or picked
+                                 // out of each batch)
   int wait_detection_readers = 0;  // subscribe to the IMU only once this many readers of the detections matched
   double wait_timeout_s = 30.0;
   dds::ParticipantOptions dds;

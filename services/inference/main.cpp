@@ -9,7 +9,8 @@ using namespace rotorguard;
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "rotorguard-inference: subscribes to rotorguard/imu (every vehicle, keyed by vehicle_id), pushes each sample "
+      "rotorguard-inference: subscribes to rotorguard/imu (every vehicle, keyed by vehicle_id; or rotorguard/imu/batch "
+      "with --imu-batch), pushes each sample "
       "from the DDS callback into a lock-free ring, and on its own thread runs the CNN sample by sample (each causal "
       "layer computes only its newest output) with one window per vehicle. Publishes rotorguard/detection for every "
       "sample (or every --stride-th): the label of the window ending there, class probabilities, margin, a debounced "
@@ -36,6 +37,11 @@ int main(int argc, char** argv) {
   app.add_flag("--best-effort", o.imu_best_effort,
                "Subscribe to rotorguard/imu best effort (sensor-data QoS: a late sample is lost, never waited for) "
                "instead of reliable (lossless; what lockstep runs need)");
+  app.add_flag("--imu-batch", o.imu_batch,
+               "Subscribe to rotorguard/imu/batch instead: one sample per plant and control step with every "
+               "vehicle's IMU samples of that step, this process's --vehicles picked out of it. DDS then carries "
+               "one sample per step instead of one per vehicle and IMU tick (the way to serve large simulated "
+               "fleets); a step's samples arrive together at its end");
   app.add_option("--gap-factor", o.engine.gap_factor, "A stamp step beyond this many sample periods restarts the window")
       ->check(CLI::Range(1.01, 1e6))->capture_default_str();
   app.add_option("--forget-after", o.forget_after_s, "Forget a vehicle silent this long [s]")
@@ -74,9 +80,11 @@ int main(int argc, char** argv) {
     o.dds.name = "rotorguard-inference";
     inference::InferenceNode node(o);
     spdlog::info("{}: {} classes, {} network(s), receptive field {} samples, {} multiply-adds per sample; up to {} "
-                 "vehicles at once, vehicle ids {}; instance {}",
+                 "vehicles at once, vehicle ids {} from {}; instance {}",
                  o.model, node.engine().classes(), node.engine().network().members(), node.engine().receptive_field(),
                  node.engine().network().multiply_adds_per_sample(), o.engine.max_vehicles, o.vehicles.text(),
+                 rotorguard::dds::topic_name(o.imu_batch ? rotorguard::dds::stream::kImuBatch
+                                                         : rotorguard::dds::stream::kImu),
                  o.instance_id);
     const inference::InferenceStats s = node.run(stop);
     const auto& c = s.counters;

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
                  "Id of this plant's batches, for rotorguard-controller --plant-id (0: the process id)")
       ->capture_default_str();
   app.add_option("--wait-imu-readers", options.wait_imu_readers,
-                 "Before the first step (either clock), wait for this many readers of rotorguard/imu")
+                 "Before the first step (either clock), wait for this many readers of rotorguard/imu and rotorguard/imu/batch together")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--wait-state-readers", options.wait_state_readers,
                  "... and this many readers of rotorguard/state")

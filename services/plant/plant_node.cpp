@@ -46,6 +46,8 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   const char* stream_profile = config.clock == ClockMode::kLockstep ? dds::profile::kStreamWriter
                                                                     : dds::profile::kStreamWriterRealtime;
   imu_writer_ = participant_->writer<rotorguard::ImuSample>(dds::stream::kImu, stream_profile, &imu_readers_);
+  imu_batch_writer_ =
+      participant_->writer<rotorguard::ImuBatch>(dds::stream::kImuBatch, stream_profile, &imu_batch_readers_);
   state_writer_ = participant_->writer<rotorguard::VehicleState>(dds::stream::kState, stream_profile, &state_readers_);
   truth_writer_ = participant_->writer<rotorguard::GroundTruth>(dds::stream::kGroundTruth, stream_profile, &truth_readers_);
   batch_writer_ = participant_->writer<rotorguard::StateBatch>(dds::stream::kStateBatch, dds::profile::kCommandWriter);
@@ -64,6 +66,8 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   const std::size_t imu_per_step =
       static_cast<std::size_t>(std::ceil(config.imu_rate_hz / config.control_rate_hz)) + 1;
   record_msg_.imu().reserve(plant_->size() * imu_per_step);
+  imu_batch_msg_.plant_id(plant_id_);
+  imu_batch_msg_.imu().reserve(plant_->size() * imu_per_step);
   record_msg_.truth().reserve(plant_->size() * imu_per_step);
   record_msg_.states().reserve(plant_->size());
   record_msg_.commands().reserve(plant_->size());
@@ -211,6 +215,10 @@ void PlantNode::on_states_done(std::uint64_t stamp_ns) {
   batch_msg_.stamp_ns(stamp_ns);
   const auto t0 = std::chrono::steady_clock::now();
   if (!batch_writer_.write(batch_msg_)) ++write_failures_;
+  if (imu_batching_ && !imu_batch_msg_.imu().empty()) {
+    imu_batch_msg_.step(record_step_);
+    if (!imu_batch_writer_.write(imu_batch_msg_)) ++write_failures_;
+  }
   if (recording_) {
     record_msg_.step(record_step_);
     record_msg_.stamp_ns(stamp_ns);
@@ -234,7 +242,9 @@ void PlantNode::begin_record_step() {
   record_msg_.truth().clear();
   record_msg_.states().clear();
   record_msg_.commands().clear();
+  imu_batch_msg_.imu().clear();
   recording_ = record_readers_.readers() > 0;  // one atomic load per step
+  imu_batching_ = imu_batch_readers_.readers() > 0;
 }
 
 // At the start: the listener's count, or the writer's own status (updated
@@ -258,7 +268,7 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
   // Nobody subscribed: skip serialisation. A reader that joins later gets the
   // samples from then on, as it would from any volatile writer.
   const bool imu_heard = imu_readers_.readers() > 0;
-  if (!imu_heard && !recording_) {
+  if (!imu_heard && !recording_ && !imu_batching_) {
     ++imu_unheard_;
     return;
   }
@@ -268,6 +278,7 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
   imu_msg_.gyro({r.gyro.x(), r.gyro.y(), r.gyro.z()});
   imu_msg_.specific_force({r.specific_force.x(), r.specific_force.y(), r.specific_force.z()});
   if (recording_) record_msg_.imu().push_back(imu_msg_);
+  if (imu_batching_) imu_batch_msg_.imu().push_back(imu_msg_);  // capacity reserved: no allocation
   if (!imu_heard) return;
   const auto t0 = std::chrono::steady_clock::now();
   if (!imu_writer_.write(imu_msg_)) ++write_failures_;
@@ -336,6 +347,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   // samples one at a time while its heartbeat event recomputes the GAPs of every
   // hole left behind, which in Fast DDS 2.9 takes minutes for 10^5 samples.
   imu_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  imu_batch_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   state_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   event_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   truth_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
@@ -351,6 +363,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   std::size_t removed = 0;
   record_writer_.raw()->clear_history(&removed);
   imu_writer_.raw()->clear_history(&removed);
+  imu_batch_writer_.raw()->clear_history(&removed);
   truth_writer_.raw()->clear_history(&removed);
   state_writer_.raw()->clear_history(&removed);
   return stats;
@@ -408,16 +421,16 @@ bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
   const int imu_readers = options_.wait_imu_readers, state_readers = options_.wait_state_readers,
             truth_readers = options_.wait_truth_readers, recorders = options_.wait_recorders;
   if (!dds::wait_until([&] {
-        return imu_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers &&
+        return imu_writer_.matched() + imu_batch_writer_.matched() >= imu_readers && state_writer_.matched() >= state_readers &&
                truth_writer_.matched() >= truth_readers && record_writer_.matched() >= recorders;
       }, timeout, &stop)) {
     if (stop.load()) return false;
     throw std::runtime_error(fmt::format(
-        "{}: expected {} reader(s) of {}, {} of {}, {} of {} and {} of {} on DDS domain {}, found {}, {}, {} "
+        "{}: expected {} reader(s) of {} or {}, {} of {}, {} of {} and {} of {} on DDS domain {}, found {}, {}, {} "
         "and {} within {:.1f} s",
-        mode, imu_readers, dds::topic_name(dds::stream::kImu), state_readers, dds::topic_name(dds::stream::kState),
+        mode, imu_readers, dds::topic_name(dds::stream::kImu), dds::topic_name(dds::stream::kImuBatch), state_readers, dds::topic_name(dds::stream::kState),
         truth_readers, dds::topic_name(dds::stream::kGroundTruth), recorders, dds::topic_name(dds::stream::kRecordStep),
-        participant_->domain_id(), imu_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
+        participant_->domain_id(), imu_writer_.matched() + imu_batch_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
         record_writer_.matched(), config_.peer_timeout_s));
   }
   if (options_.wait_injector && !dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {

@@ -90,9 +90,10 @@ class PlantNode : public PlantOutput {
 
   PlantConfig config_;
   PlantNodeOptions options_;
-  dds::MatchCounter imu_readers_, state_readers_, truth_readers_, record_readers_;  // must outlive participant_
+  dds::MatchCounter imu_readers_, imu_batch_readers_, state_readers_, truth_readers_, record_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::ImuSample> imu_writer_;
+  dds::Writer<rotorguard::ImuBatch> imu_batch_writer_;
   dds::Writer<rotorguard::VehicleState> state_writer_;
   dds::Writer<rotorguard::GroundTruth> truth_writer_;
   dds::Writer<rotorguard::VehicleEvent> event_writer_;
@@ -125,6 +126,8 @@ class PlantNode : public PlantOutput {
   std::size_t outstanding_ = 0;
 
   rotorguard::ImuSample imu_msg_;
+  rotorguard::ImuBatch imu_batch_msg_;  // every vehicle's IMU samples of the current step
+  bool imu_batching_ = false;          // a reader of rotorguard/imu/batch is matched: fill it this step
   rotorguard::VehicleState state_msg_;
   rotorguard::GroundTruth truth_msg_;
   rotorguard::StateBatch batch_msg_;  // states of the current step, sent as one sample

@@ -35,7 +35,12 @@ const std::string kModel = source("config/models/tcn.rgm");
 // recording, raises its alarm one hold later and never before the onset; the
 // recorder stores a detection for every IMU sample; and the offline
 // evaluation's probabilities are the live ones (within 1e-5).
-TEST(Inference, LiveDetectionsCatchAScriptedFaultAndAgreeWithTheOfflineEvaluation) {
+// Either way in: one rotorguard/imu sample per IMU tick, or the plant's
+// rotorguard/imu/batch of each step (--imu-batch); the detections are the same.
+class LiveInference : public ::testing::TestWithParam<bool> {};
+
+TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
+  const bool imu_batch = GetParam();
   TempDir dir;
   const std::string d = "63";
   const std::string scenario = dir.file(
@@ -49,8 +54,10 @@ TEST(Inference, LiveDetectionsCatchAScriptedFaultAndAgreeWithTheOfflineEvaluatio
   {
     Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
     Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d}, dir.path("recorder.log"));
-    Child inference({bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--wait-detection-readers", "1"},
-                    dir.path("inference.log"));
+    std::vector<std::string> inference_argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d,
+                                            "--wait-detection-readers", "1"};
+    if (imu_batch) inference_argv.push_back("--imu-batch");
+    Child inference(inference_argv, dir.path("inference.log"));
     Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
                      dir.path("controller.log"));
     Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
@@ -71,6 +78,9 @@ TEST(Inference, LiveDetectionsCatchAScriptedFaultAndAgreeWithTheOfflineEvaluatio
     inference_log = inference.log();
     recorder_log = recorder.log();
   }
+  EXPECT_NE(inference_log.find(std::string("vehicle ids all from rotorguard/") + (imu_batch ? "imu/batch;" : "imu;")),
+            std::string::npos)
+      << inference_log;
   EXPECT_NE(inference_log.find("done: 7000 samples in, 7000 detections published (0 refused by DDS); dropped: ring "
                                "full 0, non-finite 0, implausible 0, duplicate 0, out of order 0, no slot 0; 0 window "
                                "restarts"),
@@ -148,6 +158,9 @@ TEST(Inference, LiveDetectionsCatchAScriptedFaultAndAgreeWithTheOfflineEvaluatio
   EXPECT_GE(compared, 7000u - 572u);
   EXPECT_LT(worst, 1e-5);
 }
+
+INSTANTIATE_TEST_SUITE_P(Inference, LiveInference, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "ImuBatch" : "ImuSamples"; });
 
 // Bad samples over DDS, from this process's own participant to a real
 // rotorguard-inference: NaN and infinite values, values beyond the IMU's

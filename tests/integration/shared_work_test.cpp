@@ -1,6 +1,7 @@
 // Shared work: two rotorguard-inference and two rotorguard-recorder processes
-// split 32 vehicles by content-filtered topics (--vehicles, --share), in
-// lockstep with a real plant and controller. Every vehicle is classified by
+// split 32 vehicles (--vehicles, --share; one inference process by a
+// content-filtered rotorguard/imu, the other out of the plant's
+// rotorguard/imu/batch), in lockstep with a real plant and controller. Every vehicle is classified by
 // exactly one inference process and recorded by exactly one recorder; one
 // inference process stopped and started again leaves a gap in its own
 // vehicles' detections and nowhere else.
@@ -66,13 +67,15 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
   // The recorders split otherwise than the inference processes: the union of
   // their files must still hold every vehicle once.
   const std::vector<std::string> recorder_sets = {"1-8,17-24", "9-16,25-32"};
+  // Share 0 reads rotorguard/imu through its content filter, share 1 picks
+  // its vehicles out of the plant's rotorguard/imu/batch: both ways split alike.
   const auto inference = [&](int share, const std::string& log) {
-    return std::make_unique<Child>(
-        std::vector<std::string>{bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--vehicles", "1-32",
-                                 "--share", std::to_string(share) + "/2", "--instance", std::to_string(share + 1),
-                                 // both recorders and this test's own reader
-                                 "--wait-detection-readers", "3", "--max-vehicles", "16"},
-        dir.path(log));
+    std::vector<std::string> argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--vehicles", "1-32",
+                                  "--share", std::to_string(share) + "/2", "--instance", std::to_string(share + 1),
+                                  // both recorders and this test's own reader
+                                  "--wait-detection-readers", "3", "--max-vehicles", "16"};
+    if (share == 1) argv.push_back("--imu-batch");
+    return std::make_unique<Child>(argv, dir.path(log));
   };
 
   // The test's own reader: how far the run has come (the newest detection's

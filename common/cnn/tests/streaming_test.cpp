@@ -93,6 +93,44 @@ TEST(Streaming, ResetStartsTheWarmUpAgainAndForgetsTheHistory) {
   }
 }
 
+// Many streams side by side, as rotorguard-inference keeps a fleet: states in
+// the caller's storage give what states of their own give, bit for bit, and
+// prefetching the next stream's columns before each push changes nothing.
+TEST(Streaming, StatesInTheCallersStorageAndPrefetchingChangeNothing) {
+  Network net(every_streaming_layer(), kChannels, 56, kClasses, 11);
+  const StreamingNetwork stream(net);
+  constexpr int kStreams = 3, kSamples = 150;
+  const std::size_t stride = (stream.ring_floats() + 15) / 16 * 16;
+  AlignedVector<float> storage(stride * kStreams, 123.0f);  // make_state(storage) clears it
+  std::vector<StreamingNetwork::State> own, outside;
+  for (int i = 0; i < kStreams; ++i) {
+    own.push_back(stream.make_state());
+    outside.push_back(stream.make_state(storage.data() + std::size_t(i) * stride));
+  }
+  const std::vector<float> x = test::random_values<float>(std::size_t(kStreams) * kSamples * kChannels, 8);
+  std::vector<float> p(kClasses), q(kClasses);
+  int compared = 0;
+  for (int t = 0; t < kSamples; ++t) {
+    for (int i = 0; i < kStreams; ++i) {
+      const float* col = x.data() + (std::size_t(t) * kStreams + std::size_t(i)) * kChannels;
+      stream.prefetch(outside[std::size_t((i + 1) % kStreams)]);
+      const bool r1 = stream.push(own[std::size_t(i)], col, p.data());
+      const bool r2 = stream.push(outside[std::size_t(i)], col, q.data());
+      ASSERT_EQ(r1, r2);
+      if (r1) {
+        ASSERT_EQ(p, q) << "stream " << i << " sample " << t;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, kStreams * (kSamples - stream.receptive_field() + 1));
+  // A moved state keeps its rings.
+  StreamingNetwork::State moved = std::move(own[0]);
+  EXPECT_TRUE(stream.push(moved, x.data(), p.data()));
+  EXPECT_TRUE(stream.push(outside[0], x.data(), q.data()));
+  EXPECT_EQ(p, q);
+}
+
 TEST(Streaming, CountsItsCost) {
   Network net(every_streaming_layer(), kChannels, 56, kClasses, 11);
   const StreamingNetwork stream(net);

@@ -6,10 +6,13 @@
 //             --vehicles 1-V --share i/K; V vehicles at R Hz each written by
 //             this process (pinned to --bench-cpu) in real time, the CNN at
 //             every sample, detections published every --stride-th sample and
-//             read here. Per V: samples offered and taken in, drops by reason,
+//             read here, after --warmup seconds of the same, not measured
+//             (a fleet's first samples make its DDS instances). Per V:
+//             samples offered and taken in, drops by reason,
 //             ring high-water mark, detections published and received, the
 //             inference processes' CPU use and their worst latency p50/p99. The
-//             largest V with zero drops is the capacity.
+//             largest V with zero drops is the capacity. With --imu-batch,
+//             each tick's samples go out as one ImuBatch (as a plant's step).
 //   discovery N processes (this binary, `discovery-peer`), each with a writer
 //             and a reader of one topic, started at once; the time from the
 //             start to the moment every one has matched the N-1 others'
@@ -108,36 +111,53 @@ struct Latencies {
 
 // Writes V vehicles' IMU samples at `rate` Hz each for `seconds`, paced to
 // the clock (absolute sleeps); on_write(i, t) just before each write, i =
-// seq * vehicles + (vehicle - first_id).
+// seq * vehicles + (vehicle - first_id). With a batch writer, as a plant's
+// control steps: every `ticks_per_batch` ticks one ImuBatch with those ticks'
+// samples of every vehicle, each vehicle's together (the plant integrates one
+// vehicle's step, then the next's), written at the end of the step.
 struct Offered {
   std::uint64_t sent = 0, late_ticks = 0;
   double seconds = 0;
 };
 template <class OnWrite>
 Offered publish(rgdds::Writer<rotorguard::ImuSample>& w, int vehicles, double rate, double seconds,
-                std::uint32_t first_id, OnWrite&& on_write, std::int64_t first_tick = 0) {
+                std::uint32_t first_id, OnWrite&& on_write, std::int64_t first_tick = 0,
+                rgdds::Writer<rotorguard::ImuBatch>* batch_writer = nullptr, int ticks_per_batch = 1) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 1.0);
   rotorguard::ImuSample s;
+  rotorguard::ImuBatch batch;
+  batch.plant_id(1);
+  const int group = batch_writer ? std::max(1, ticks_per_batch) : 1;
+  batch.imu().reserve(std::size_t(vehicles) * std::size_t(group));
   const std::int64_t period = static_cast<std::int64_t>(1e9 / rate);
-  const auto ticks = static_cast<std::int64_t>(seconds * rate);
+  const auto ticks = static_cast<std::int64_t>(seconds * rate) / group * group;
   Offered o;
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   const std::int64_t t0 = now_ns();
-  std::uint64_t i = static_cast<std::uint64_t>(first_tick) * static_cast<std::uint64_t>(vehicles);
-  for (std::int64_t k = first_tick; k < first_tick + ticks; ++k) {
+  for (std::int64_t k0 = first_tick; k0 < first_tick + ticks; k0 += group) {
+    batch.imu().clear();
     for (int v = 0; v < vehicles; ++v) {
-      s.vehicle_id(first_id + std::uint32_t(v));
-      s.seq(static_cast<std::uint64_t>(k));  // per vehicle, as the plant numbers them
-      s.stamp_ns(static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(period));
-      s.gyro({0.02 * noise(rng), 0.02 * noise(rng), 0.01 * noise(rng)});
-      s.specific_force({0.3 * noise(rng), 0.3 * noise(rng), -9.81 + 0.3 * noise(rng)});
-      on_write(i, now_ns());
-      if (w.write(s)) ++o.sent;
-      ++i;
+      for (std::int64_t k = k0; k < k0 + group; ++k) {
+        s.vehicle_id(first_id + std::uint32_t(v));
+        s.seq(static_cast<std::uint64_t>(k));  // per vehicle, as the plant numbers them
+        s.stamp_ns(static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(period));
+        s.gyro({0.02 * noise(rng), 0.02 * noise(rng), 0.01 * noise(rng)});
+        s.specific_force({0.3 * noise(rng), 0.3 * noise(rng), -9.81 + 0.3 * noise(rng)});
+        on_write(static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(vehicles) + std::uint64_t(v), now_ns());
+        if (batch_writer) {
+          batch.imu().push_back(s);
+        } else if (w.write(s)) {
+          ++o.sent;
+        }
+      }
     }
-    next.tv_nsec += period;
+    if (batch_writer) {
+      batch.step(static_cast<std::uint64_t>(k0 / group) + 1);
+      if (batch_writer->write(batch)) o.sent += batch.imu().size();
+    }
+    next.tv_nsec += period * group;
     while (next.tv_nsec >= 1'000'000'000) next.tv_nsec -= 1'000'000'000, ++next.tv_sec;
     timespec now{};
     clock_gettime(CLOCK_MONOTONIC, &now);
@@ -152,10 +172,13 @@ struct Common {
   std::string model = "config/models/tcn.rgm";
   int domain = 70;
   double rate = 500, seconds = 10;
+  double warmup = 2;  // capacity: written first and not measured [s]
   int inference_cpu = 1, bench_cpu = 0;
   std::vector<int> inference_cpus;  // capacity with --instances K: one CPU per instance (default all inference_cpu)
   std::string logs = "/tmp";
   bool best_effort = false;
+  bool imu_batch = false;  // capacity: ImuBatch samples (rotorguard-inference --imu-batch)
+  int ticks_per_batch = 2;  // IMU ticks per batch: a plant's IMU rate over its control rate
 };
 
 // argv behind `taskset -c CPU` when the service's CPU is given (>= 0).
@@ -170,6 +193,7 @@ std::vector<std::string> inference_argv(const Common& c, int vehicles, int strid
                              std::to_string(std::max(16, vehicles * 2)), "--stride", std::to_string(stride),
                              "--health-period", "0.5", "--ring", "262144", "--log-level", "info"};
   if (c.best_effort) a.push_back("--best-effort");
+  if (c.imu_batch) a.push_back("--imu-batch");
   return pinned(c, a);
 }
 
@@ -184,10 +208,14 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
   std::string where;
   for (int i = 0; i < instances; ++i) where += (i ? ", " : "") + std::to_string(cpus[std::size_t(i)]);
   std::printf("# %d rotorguard-inference process(es) on CPU %s (taskset), this writer on CPU %d; %g Hz per vehicle for "
-              "%g s; CNN at every sample, detections published every %d-th and read here\n",
-              instances, where.c_str(), c.bench_cpu, c.rate, c.seconds, stride);
-  std::printf("%8s %10s %10s %10s %8s %8s %8s %10s %10s %7s %9s %9s %6s\n", "vehicles", "offered/s", "sent", "taken in",
-              "lost", "dropped", "ring hw", "published", "received", "cpu %", "p50 us", "p99 us", "late");
+              "%g s (%s); CNN at every sample, detections published every %d-th and read here\n",
+              instances, where.c_str(), c.bench_cpu, c.rate, c.seconds,
+              c.imu_batch ? ("one rotorguard/imu/batch sample per " + std::to_string(c.ticks_per_batch) + " ticks").c_str()
+                          : "one rotorguard/imu sample per vehicle and tick",
+              stride);
+  std::printf("%8s %10s %10s %10s %8s %8s %8s %10s %10s %7s %9s %9s %9s %6s\n", "vehicles", "offered/s", "sent",
+              "taken in", "lost", "dropped", "ring hw", "published", "received", "cpu %", "p50 us", "p99 us", "max us",
+              "late");
   int best = 0;
   for (const int v : fleet) {
     const int domain = c.domain;
@@ -204,10 +232,14 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
       infs.push_back(spawn(argv, instances > 1 ? log + "." + std::to_string(i) : log));
     }
     std::atomic<std::uint64_t> received{0};
+    Latencies latencies;  // of every detection received after the warm-up (one listener thread writes it)
+    std::atomic<std::uint64_t> measured_from_ns{~0ull};  // stamp of the first measured tick
+    latencies.us.reserve(std::size_t(c.seconds * c.rate * v / stride) + 1024);
     std::map<std::uint32_t, rotorguard::InferenceHealth> healths;  // by instance
     std::atomic<bool> have{false};
     std::mutex mu;
     Offered o;
+    std::uint64_t sent_total = 0;  // warm-up included
     double cpu = 0;
     {
       rgdds::ParticipantOptions po;
@@ -215,9 +247,12 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
       po.name = "bench-live";
       rgdds::Participant p(po);
       auto w = p.writer<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamWriterRealtime);
+      auto wb = p.writer<rotorguard::ImuBatch>(rgdds::stream::kImuBatch, rgdds::profile::kStreamWriterRealtime);
       auto det = p.reader<rotorguard::Detection>(rgdds::stream::kDetection, rgdds::profile::kStreamReaderReliable,
-                                                 [&](const rotorguard::Detection&, const rgdds::fdds::SampleInfo&) {
+                                                 [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
                                                    received.fetch_add(1, std::memory_order_relaxed);
+                                                   if (d.stamp_ns() >= measured_from_ns.load(std::memory_order_relaxed))
+                                                     latencies.us.push_back(1e-3 * double(d.latency_ns()));
                                                  });
       auto health = p.reader<rotorguard::InferenceHealth>(
           rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
@@ -226,7 +261,8 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
             healths[h.instance_id()] = h;
             have = static_cast<int>(healths.size()) >= instances;
           });
-      if (!rgdds::wait_until([&] { return w.matched() >= instances && det->matched() >= instances; },
+      if (!rgdds::wait_until([&] { return (c.imu_batch ? wb.matched() : w.matched()) >= instances &&
+                                          det->matched() >= instances; },
                              std::chrono::seconds(30))) {
         for (pid_t inf : infs) stop(inf);
         throw std::runtime_error("rotorguard-inference did not match within 30 s (log: " + log + ")");
@@ -242,15 +278,24 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
         for (const auto& [id, h] : healths) n += h.samples_in();
         return n;
       };
+      // Warm-up, not measured: every vehicle's first detections make its
+      // DDS instances on both sides, a one-off cost of a fleet's start.
+      const Offered warm = publish(w, v, c.rate, c.warmup, 1, [](std::uint64_t, std::int64_t) {}, 0,
+                                   c.imu_batch ? &wb : nullptr, c.ticks_per_batch);
+      const std::int64_t group = c.imu_batch ? c.ticks_per_batch : 1;
+      const std::int64_t warm_ticks = static_cast<std::int64_t>(c.warmup * c.rate) / group * group;
+      measured_from_ns.store(std::uint64_t(warm_ticks) * std::uint64_t(1e9 / c.rate));
       const double cpu0 = all_cpu();
       const auto t0 = Clock::now();
-      o = publish(w, v, c.rate, c.seconds, 1, [](std::uint64_t, std::int64_t) {});
+      o = publish(w, v, c.rate, c.seconds, 1, [](std::uint64_t, std::int64_t) {}, warm_ticks,
+                  c.imu_batch ? &wb : nullptr, c.ticks_per_batch);
+      sent_total = warm.sent + o.sent;
       // Until the service has taken in everything sent (or stopped moving).
       std::uint64_t seen = 0;
       for (int i = 0; i < 40; ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(250));
         std::lock_guard<std::mutex> l(mu);
-        if (have && (taken_in() >= o.sent || taken_in() == seen)) break;
+        if (have && (taken_in() >= sent_total || taken_in() == seen)) break;
         seen = have ? taken_in() : 0;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(600));  // one more health period
@@ -259,7 +304,7 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
     }
     for (pid_t inf : infs) stop(inf);
     std::lock_guard<std::mutex> l(mu);
-    // The instances' counters summed, their worst latency.
+    // The instances' counters summed.
     rotorguard::InferenceHealth last{};
     for (const auto& [id, h] : healths) {
       last.samples_in(last.samples_in() + h.samples_in());
@@ -272,27 +317,37 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
       last.dropped_no_slot(last.dropped_no_slot() + h.dropped_no_slot());
       last.lost_upstream(last.lost_upstream() + h.lost_upstream());
       last.ring_high_water(std::max(last.ring_high_water(), h.ring_high_water()));
-      last.latency_p50_us(std::max(last.latency_p50_us(), h.latency_p50_us()));
-      last.latency_p99_us(std::max(last.latency_p99_us(), h.latency_p99_us()));
     }
     const std::uint64_t dropped = last.dropped_ring_full() + last.dropped_non_finite() + last.dropped_implausible() +
                                   last.dropped_duplicate() + last.dropped_out_of_order() + last.dropped_no_slot();
-    // Clean: nothing lost or dropped, and keeping up (p99 under kKeepingUpUs,
-    // not a backlog that a larger ring would only hide).
+    // Latency over the whole run, from every detection read here (the
+    // services' health covers its last second only).
+    // Where it fell behind, if it did: the first detection later than
+    // kKeepingUpUs, as a fraction of the run (detections arrive in order).
+    const auto first_late = std::find_if(latencies.us.begin(), latencies.us.end(),
+                                         [](double us) { return us >= kKeepingUpUs; });
+    const double behind_from = latencies.us.empty() || first_late == latencies.us.end()
+                                   ? -1.0
+                                   : double(first_late - latencies.us.begin()) / double(latencies.us.size());
+    const double p50 = latencies.q(0.5), p99 = latencies.q(0.99), worst = latencies.q(1.0);
+    // Clean: nothing lost or dropped, and keeping up (p99 of the run under
+    // kKeepingUpUs, not a backlog that a larger ring would only hide).
     // And the fleet was really offered: this writer kept its pace (within 2%),
     // not a slower stream that the services could follow.
     const bool paced = double(o.sent) / o.seconds >= 0.98 * v * c.rate;
-    const bool clean = have && dropped == 0 && last.lost_upstream() == 0 && last.samples_in() == o.sent &&
-                       last.latency_p99_us() < kKeepingUpUs && paced;
+    const bool clean = have && dropped == 0 && last.lost_upstream() == 0 && last.samples_in() == sent_total &&
+                       p99 < kKeepingUpUs && paced;
     if (clean) best = std::max(best, v);
-    std::printf("%8d %10.0f %10llu %10llu %8llu %8llu %8u %10llu %10llu %7.1f %9.0f %9.0f %6llu%s\n", v,
-                double(o.sent) / o.seconds, static_cast<unsigned long long>(o.sent),
+    std::printf("%8d %10.0f %10llu %10llu %8llu %8llu %8u %10llu %10llu %7.1f %9.0f %9.0f %9.0f %6llu%s\n", v,
+                double(o.sent) / o.seconds, static_cast<unsigned long long>(sent_total),
                 static_cast<unsigned long long>(last.samples_in()), static_cast<unsigned long long>(last.lost_upstream()),
                 static_cast<unsigned long long>(dropped),
                 last.ring_high_water(), static_cast<unsigned long long>(last.detections()),
-                static_cast<unsigned long long>(received.load()), 100 * cpu, last.latency_p50_us(),
-                last.latency_p99_us(), static_cast<unsigned long long>(o.late_ticks),
+                static_cast<unsigned long long>(received.load()), 100 * cpu, p50, p99, worst,
+                static_cast<unsigned long long>(o.late_ticks),
                 clean ? "" : paced ? "  <- not clean" : "  <- not clean: the writer fell behind its pace");
+    if (behind_from >= 0) std::printf("         (the first detection over %.0f ms came %.0f%% into the run)\n",
+                                      1e-3 * kKeepingUpUs, 100 * behind_from);
     std::fflush(stdout);
   }
   std::printf("capacity: %d vehicles at %g Hz (%g samples/s) with nothing lost or dropped and latency p99 under %.0f ms, "
@@ -503,6 +558,8 @@ int main(int argc, char** argv) {
     s->add_option("--domain", c.domain, "DDS domain")->capture_default_str();
     s->add_option("--rate", c.rate, "IMU rate per vehicle [Hz]")->capture_default_str();
     s->add_option("--seconds", c.seconds, "Writing time per measurement [s]")->capture_default_str();
+    s->add_option("--warmup", c.warmup, "capacity: writing time before each measurement, not measured [s]")
+        ->check(CLI::Range(0.0, 600.0))->capture_default_str();
     s->add_option("--inference-cpu", c.inference_cpu, "CPU the service (and the echo) are pinned to (-1: not pinned)")
         ->capture_default_str();
     s->add_option("--bench-cpu", c.bench_cpu, "CPU this process is pinned to (-1: not pinned)")->capture_default_str();
@@ -519,6 +576,13 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   cap->add_option("--vehicles", fleet, "Fleet sizes to try")->delimiter(',')->capture_default_str();
   cap->add_option("--stride", stride, "Detections published every N-th sample")->capture_default_str();
+  cap->add_flag("--imu-batch", c.imu_batch,
+                "Write rotorguard/imu/batch samples as a plant's steps (every --ticks-per-batch IMU ticks, every "
+                "vehicle's samples of them), read by rotorguard-inference --imu-batch, instead of one "
+                "rotorguard/imu sample per vehicle and tick");
+  cap->add_option("--ticks-per-batch", c.ticks_per_batch,
+                  "With --imu-batch: IMU ticks per batch (a plant's IMU rate over its control rate: 500 / 250 Hz)")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
   auto* lat = app.add_subcommand("latency", "IMU write -> detection read against a plain DDS round trip");
   add_common(lat);
   lat->add_option("--vehicles", vehicles, "Vehicles")->capture_default_str();

@@ -220,7 +220,15 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   } else if (s.stamp_ns == v.last_stamp) {
     return ++counters_.duplicate, false;
   } else if (s.stamp_ns < v.last_stamp) {
-    return ++counters_.out_of_order, false;
+    v.behind = v.behind > 0 && s.stamp_ns > v.behind_stamp ? v.behind + 1 : 1;
+    v.behind_stamp = s.stamp_ns;
+    if (v.behind < options_.restart_after) return ++counters_.out_of_order, false;
+    // The stream went back in time and goes on from there: a new stream.
+    ++counters_.resets;
+    ++counters_.stream_restarts;
+    v.last_seq = s.seq;
+    restart(v);
+    fresh = true;
   } else if (s.stamp_ns - v.last_stamp > gap_ns_) {
     ++counters_.resets;
     restart(v);
@@ -228,6 +236,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   }
   v.last_stamp = s.stamp_ns;
   v.last_seen_ns = now_ns;
+  v.behind = 0;
 
   float x[6];
   for (int i = 0; i < 3; ++i) x[i] = static_cast<float>(s.gyro[i]), x[3 + i] = static_cast<float>(s.force[i]);

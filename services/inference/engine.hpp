@@ -11,6 +11,12 @@
 // its stamp equals (duplicate) or precedes (out of order) the vehicle's
 // previous one, or when every slot is taken. A step in the stamps longer than
 // gap_factor sample periods restarts the vehicle's window (warming up again).
+// So does a stream that has gone back in time: restart_after samples in a row
+// behind the previous stamp, each later than the one before (a restarted plant
+// or vehicle numbering from 0 again; or, after one forged sample stamped far
+// in the future, the real stream going on): the window restarts at the last
+// of them instead of dropping the vehicle's samples as out of order until it
+// is forgotten.
 //
 // Debounced state, per vehicle, the same rule as rotorguard-eval's alarms
 // (tools/evaluate/metrics.hpp): a run of windows not labelled hover becomes an
@@ -40,6 +46,7 @@ struct EngineOptions {
   int max_vehicles = 256;
   double imu_rate_hz = 500;    // the stream's rate: the model's must be the same
   double gap_factor = 2.5;     // stamp step [sample periods] that restarts a window
+  int restart_after = 8;       // samples in a row behind the last stamp, in order, that restart the stream
   int stride = 1;              // publish every stride-th window of a vehicle (the CNN sees every sample)
   dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;  // debounce, per fault condition [ms]
   double release_ms = 500;     // hover windows in a row that end an alarm [ms]
@@ -50,6 +57,7 @@ struct EngineOptions {
 struct EngineCounters {
   std::uint64_t samples = 0, detections = 0, non_finite = 0, implausible = 0, duplicate = 0, out_of_order = 0,
                 no_slot = 0, resets = 0, forgotten = 0;
+  std::uint64_t stream_restarts = 0;  // of resets: a stream gone back in time (restart_after)
   // Samples that never reached the engine: the jumps in a known vehicle's seq.
   // Lost by DDS on the way (a best-effort subscription), or dropped by a full
   // ring (InferenceStats::dropped_ring_full counts those too). Every sample
@@ -110,6 +118,8 @@ class Engine {
     std::uint64_t last_stamp = 0, last_seq = 0;
     std::int64_t last_seen_ns = 0;
     float prev[6] = {};
+    int behind = 0;                     // samples in a row before last_stamp, each after the one before
+    std::uint64_t behind_stamp = 0;     // the newest of them
     cnn::StreamingNetwork::State state;
     Debouncer debounce;
   };

@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
                "fleets); a step's samples arrive together at its end");
   app.add_option("--gap-factor", o.engine.gap_factor, "A stamp step beyond this many sample periods restarts the window")
       ->check(CLI::Range(1.01, 1e6))->capture_default_str();
+  app.add_option("--restart-after", o.engine.restart_after,
+                 "This many samples in a row behind a vehicle's last stamp, each later than the one before, restart "
+                 "its window (a restarted plant, or the stream after a sample stamped far ahead); fewer are dropped "
+                 "as out of order")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
   app.add_option("--forget-after", o.forget_after_s, "Forget a vehicle silent this long [s]")
       ->check(CLI::Range(0.01, 1e6))->capture_default_str();
   app.add_option("--hold-ms-for", hold_for,

@@ -204,6 +204,57 @@ TEST(Engine, AGapRestartsTheWindowAndSilentVehiclesAreForgotten) {
   EXPECT_NE(engine.counters().no_slot, 1u);
 }
 
+// A stream that went back in time: after one forged sample stamped far in
+// the future, and after a plant restarted from stamp 0, the vehicle's window
+// restarts once restart_after samples in a row came behind its last stamp, in
+// order; a stale sample, or the same old one again and again, never does.
+TEST(Engine, AStreamGoneBackInTimeRestartsItsWindowAndStaleSamplesDoNot) {
+  const model::ModelFile m = small_model();
+  EngineOptions o;
+  o.max_vehicles = 4;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(5);
+  Detection d;
+  const int rf = engine.receptive_field();
+  std::uint64_t k = 0;
+  for (; k < 80; ++k) ASSERT_TRUE(engine.process(sample(1, k, rng), 1000, d));
+  ASSERT_EQ(d.state(), DETECTION_NOMINAL);
+
+  // Stale samples: one old one, then the same old one 20 times. Dropped, no restart.
+  ImuIn old = sample(1, 10, rng);
+  for (int i = 0; i < 21; ++i) EXPECT_FALSE(engine.process(old, 1000, d));
+  EXPECT_EQ(engine.counters().out_of_order, 21u);
+  ASSERT_TRUE(engine.process(sample(1, k++, rng), 1000, d));
+  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(engine.counters().resets, 0u);
+
+  // A forged sample a day ahead: a gap, so the window restarts there...
+  ImuIn forged = sample(1, k, rng);
+  forged.stamp_ns += 86'400'000'000'000ull;
+  ASSERT_TRUE(engine.process(forged, 1000, d));
+  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  // ... and the real stream, behind it, restarts it at its 8th sample.
+  for (int i = 1; i < o.restart_after; ++i) EXPECT_FALSE(engine.process(sample(1, k++, rng), 1000, d)) << i;
+  EXPECT_EQ(engine.counters().out_of_order, 21u + std::uint64_t(o.restart_after - 1));
+  ASSERT_TRUE(engine.process(sample(1, k++, rng), 1000, d));
+  EXPECT_EQ(engine.counters().stream_restarts, 1u);
+  EXPECT_EQ(engine.counters().resets, 2u);  // the gap to the forged sample, and this
+  for (int i = 1; i < rf; ++i) ASSERT_TRUE(engine.process(sample(1, k++, rng), 1000, d));
+  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+
+  // A plant restarted: the same vehicle from seq 0 and stamp 2 ms again.
+  for (std::uint64_t j = 0; j + 1 < std::uint64_t(o.restart_after); ++j)
+    EXPECT_FALSE(engine.process(sample(1, j, rng), 1000, d));
+  ASSERT_TRUE(engine.process(sample(1, std::uint64_t(o.restart_after) - 1, rng), 1000, d));
+  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(engine.counters().stream_restarts, 2u);
+  const std::uint64_t lost = engine.counters().lost_upstream;
+  for (std::uint64_t j = std::uint64_t(o.restart_after); j < std::uint64_t(o.restart_after + rf); ++j)
+    ASSERT_TRUE(engine.process(sample(1, j, rng), 1000, d));
+  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(engine.counters().lost_upstream, lost);  // its seqs count from the restart on
+}
+
 TEST(Engine, StrideThinsTheDetectionsNotTheWindow) {
   const model::ModelFile m = small_model();
   EngineOptions o;

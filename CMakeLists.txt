@@ -15,6 +15,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(ROTORGUARD_BUILD_TESTS "Build unit and integration tests" ON)
 option(ROTORGUARD_BUILD_BENCH "Build benchmarks" ON)
 option(ROTORGUARD_SANITIZE "Sanitizers to enable (e.g. address,undefined or thread)" "")
+# libFuzzer targets (fuzz/): needs clang (CC=clang CXX=clang++); every target is
+# then built with coverage instrumentation (-fsanitize=fuzzer-no-link).
+option(ROTORGUARD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(ROTORGUARD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "ROTORGUARD_FUZZ needs clang: configure with CC=clang CXX=clang++ (Debian package clang)")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(RotorguardTarget)
@@ -50,6 +56,8 @@ add_subdirectory(tools)
 
 if(ROTORGUARD_BUILD_TESTS)
   add_subdirectory(tests)
+  get_property(ROTORGUARD_UNIT_TESTS GLOBAL PROPERTY ROTORGUARD_UNIT_TESTS)
+  add_custom_target(unit_tests DEPENDS ${ROTORGUARD_UNIT_TESTS})
 endif()
 
 # cmake --install: the binaries, the shipped configuration (models, profiles,
@@ -83,4 +91,7 @@ include(CPack)
 if(ROTORGUARD_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(ROTORGUARD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -5,8 +5,8 @@
 set -euo pipefail
 
 PACKAGES=(
-  # toolchain
-  build-essential cmake ninja-build pkg-config git ca-certificates
+  # toolchain; clang and its runtimes for the sanitizer and libFuzzer builds
+  build-essential cmake ninja-build pkg-config git ca-certificates clang libclang-rt-14-dev
   # middleware: Fast DDS 2.9 + IDL generator (needs a JRE) + CLI tools
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # numerics

@@ -1,13 +1,37 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite (unit and integration) with
-# ctest; first the inference ring's two-thread stress test built with
-# ThreadSanitizer in its own tree (build-tsan/, only that target: seconds).
+# ctest, then the sanitizer and fuzzing runs, each in its own tree:
+#  - build-san/ (clang): every unit test (ctest label `unit`) with
+#    AddressSanitizer and UndefinedBehaviorSanitizer (any report fails), and
+#    the libFuzzer targets (fuzz/), each run for FUZZ_SECONDS (default 60)
+#    from the corpus in fuzz/corpus (deploy/fuzz.sh);
+#  - build-tsan/ (gcc): the threaded code with ThreadSanitizer: the inference
+#    ring's two-thread stress test, and the CNN trainer's worker threads.
+# Extra arguments go to the first ctest run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/build.sh
-cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROTORGUARD_SANITIZE=thread \
-  -DROTORGUARD_BUILD_BENCH=OFF >/dev/null
-cmake --build build-tsan --target inference_ring_test
-echo "== ThreadSanitizer: build-tsan/tests/inference_ring_test"
-TSAN_OPTIONS="halt_on_error=1 exitcode=66" ./build-tsan/tests/inference_ring_test
 ctest --test-dir build --output-on-failure --parallel "$(nproc)" --timeout 600 "$@"
+
+configure() {  # DIR CMAKE_ARGS...
+  local dir=$1
+  shift
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" \
+    -DROTORGUARD_BUILD_BENCH=OFF "$@" >/dev/null
+}
+
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer: the unit tests (build-san/)"
+CC=clang CXX=clang++ configure build-san -DROTORGUARD_SANITIZE=address,undefined -DROTORGUARD_FUZZ=ON
+cmake --build build-san --parallel "$(nproc)" --target unit_tests fuzzers
+ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
+  ctest --test-dir build-san -L unit --output-on-failure --parallel "$(nproc)" --timeout 900
+
+echo "== libFuzzer: the YAML, scenario, model and sample decoders (build-san/fuzz/)"
+./deploy/fuzz.sh build-san
+
+echo "== ThreadSanitizer: the ring and the trainer's threads (build-tsan/)"
+configure build-tsan -DROTORGUARD_SANITIZE=thread
+cmake --build build-tsan --parallel "$(nproc)" --target inference_ring_test cnn_test
+export TSAN_OPTIONS="halt_on_error=1 exitcode=66"
+./build-tsan/tests/inference_ring_test
+./build-tsan/tests/cnn_test --gtest_filter='Reproducibility.*:Trainer.*:Learning.*'

@@ -8,7 +8,13 @@
 #include <cerrno>
 #include <cstdlib>
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// gcc says so with __SANITIZE_*__, clang with __has_feature.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define ROTORGUARD_SANITIZED_BUILD 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(ROTORGUARD_SANITIZED_BUILD)
 #define ROTORGUARD_COUNT_ALLOCATIONS 0
 #else
 #define ROTORGUARD_COUNT_ALLOCATIONS 1

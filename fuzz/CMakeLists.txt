@@ -1,0 +1,25 @@
+# libFuzzer targets (ROTORGUARD_FUZZ=ON, clang): the YAML configuration and
+# scenario loaders, the model loader and every sample decoder. Their seed
+# corpora are fuzz/corpus/<target>/; deploy/fuzz.sh runs each for a bounded time.
+function(rotorguard_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  rotorguard_target(${name})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  set_property(GLOBAL APPEND PROPERTY ROTORGUARD_FUZZERS ${name})
+endfunction()
+
+rotorguard_fuzzer(fuzz_config rotorguard_plant_core rotorguard_control rotorguard_dynamics
+                  rotorguard_fault_injector_core rotorguard_launch_core)
+rotorguard_fuzzer(fuzz_scenario rotorguard_fault_injector_core)
+rotorguard_fuzzer(fuzz_model rotorguard_model ZLIB::ZLIB)
+rotorguard_fuzzer(fuzz_samples rotorguard_dds rotorguard_idl)
+get_property(fuzzers GLOBAL PROPERTY ROTORGUARD_FUZZERS)
+add_custom_target(fuzzers DEPENDS ${fuzzers})
+
+# Regenerates fuzz_samples' seeds (see its file comment); not a fuzzer.
+add_executable(make_sample_seeds make_sample_seeds.cpp)
+rotorguard_target(make_sample_seeds)
+target_link_libraries(make_sample_seeds PRIVATE rotorguard_dds rotorguard_idl)
+set_target_properties(make_sample_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)

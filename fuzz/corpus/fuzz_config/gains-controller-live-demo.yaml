@@ -1,0 +1,19 @@
+# The live demo's controller (config/demo.yaml): every vehicle takes off and
+# holds 6 m above its start; vehicle 6 flies a 6 m square instead.
+vehicle: ../vehicles/iris.yaml
+gains: ../gains/paper_table1.yaml
+peer_timeout: 30.0
+missions:
+  default: {type: hover, altitude_m: 6.0}
+  waypoints_relative_to_start: true
+  vehicles:
+    - id: 6
+      mission:
+        type: waypoints
+        cruise_speed: 1.5          # [m/s]
+        waypoints:                 # NED relative to the start [m]
+          - {position: [0, 0, -6], hold_s: 2.0}
+          - {position: [6, 0, -6]}
+          - {position: [6, 6, -6]}
+          - {position: [0, 6, -6]}
+          - {position: [0, 0, -6]}

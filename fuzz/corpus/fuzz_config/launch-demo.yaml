@@ -1,0 +1,41 @@
+# The main job (README quick start, deploy/demo.sh): the whole live system in
+# real time, every service its own process over Fast DDS. Six Iris take off;
+# the fault injector strikes five of them, each with another fault condition on
+# another rotor (config/scenarios/demo.yaml); rotorguard-inference runs the
+# shipped CNN (config/models/tcn.rgm) on every IMU sample; the recorder keeps
+# everything, detections included; rotorguard-monitor shows each vehicle live
+# and each fault being caught, then a summary. The run ends with the plant's
+# 34 s; Ctrl-C stops every process cleanly. Logs and the recording go to the
+# run directory.
+#   build/bin/rotorguard-launch config/demo.yaml
+name: demo
+run_dir: output/demo-{time}
+stop_timeout_s: 10.0
+services:
+  - name: injector
+    exec: rotorguard-fault-injector
+    args: [--scenario, config/scenarios/demo.yaml]
+    log: "{run_dir}/injector.log"
+  - name: recorder
+    exec: rotorguard-recorder
+    args: [--out, "{run_dir}/demo.sqlite"]
+    log: "{run_dir}/recorder.log"
+  - name: inference
+    exec: rotorguard-inference
+    args: [--model, config/models/tcn.rgm, --wait-detection-readers, "2"]
+    log: "{run_dir}/inference.log"
+  - name: monitor
+    exec: rotorguard-monitor
+    args: [--summary, "{run_dir}/monitor.json", --silence, "5"]
+    console: true
+  - name: controller
+    exec: rotorguard-controller
+    args: [--config, config/controller/live-demo.yaml, --log-level, warn]
+    log: "{run_dir}/controller.log"
+  - name: plant
+    exec: rotorguard-plant
+    args: [--config, config/plant/live-demo.yaml, --status-period, "0", --wait-imu-readers, "2",
+           --wait-truth-readers, "1", --wait-recorders, "1", --wait-injector]
+    log: "{run_dir}/plant.log"
+    ends_run: true
+    delay_s: 1.0

@@ -98,3 +98,10 @@ rotorguard_gtest(naming_integration_test
   LIBS rotorguard_test_support
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(naming_integration_test rotorguard-fault-injector rotorguard-echo)
+
+# A stalled and a dead controller against the plant's failsafe, in real time.
+rotorguard_gtest(process_faults_integration_test
+  SOURCES integration/process_faults_test.cpp
+  LIBS rotorguard_test_support rotorguard_dds
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(process_faults_integration_test rotorguard-plant rotorguard-controller)

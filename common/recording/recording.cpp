@@ -71,6 +71,8 @@ const char* event_name(rotorguard::VehicleEventKind k) {
     case rotorguard::EVENT_LANDED: return "landed";
     case rotorguard::EVENT_CRASHED: return "crashed";
     case rotorguard::EVENT_FINISHED: return "finished";
+    case rotorguard::EVENT_FAILSAFE: return "failsafe";
+    case rotorguard::EVENT_COMMANDS_BACK: return "commands_back";
   }
   return "?";
 }

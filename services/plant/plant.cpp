@@ -48,6 +48,10 @@ Schema plant_schema() {
       .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU sample rate"), YAML::Node(500.0))
       .optional("peer_timeout", Schema::Number("s", 0.1, 3600, "lockstep: longest wait for commands"),
                 YAML::Node(10.0))
+      .optional("command_hold",
+                Schema::Number("s", 0.01, 60, "realtime: longest a vehicle flies on its last motor command; then "
+                                              "the failsafe cuts its motors until commands come again"),
+                YAML::Node(0.5))
       .required("vehicles", Schema::List(group, 1, 1024, "vehicle groups"));
 }
 
@@ -61,6 +65,7 @@ PlantConfig load_plant_config(const std::string& path) {
   c.control_rate_hz = r["control_rate"].as<double>();
   c.imu_rate_hz = r["imu_rate"].as<double>();
   c.peer_timeout_s = r["peer_timeout"].as<double>();
+  c.command_hold_s = r["command_hold"].as<double>();
   if (c.clock == ClockMode::kLockstep && c.duration_s == 0) {
     throw doc.error_at(r["duration"], "duration", "lockstep needs a finite duration");
   }

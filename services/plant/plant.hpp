@@ -45,6 +45,9 @@ struct PlantConfig {
   double control_rate_hz = 250.0;
   double imu_rate_hz = 500.0;
   double peer_timeout_s = 10.0;   // lockstep: longest wait for the controller
+  // realtime: longest a vehicle flies on its last motor command; then the
+  // failsafe cuts its motors (flight termination) until commands come again.
+  double command_hold_s = 0.5;
   std::vector<VehicleSpec> vehicles;
 };
 
@@ -52,7 +55,7 @@ config::Schema plant_schema();
 // Loads a plant YAML; throws config::ConfigError.
 PlantConfig load_plant_config(const std::string& path);
 
-enum class EventKind { kSpawned, kTookOff, kLanded, kCrashed, kFinished };
+enum class EventKind { kSpawned, kTookOff, kLanded, kCrashed, kFinished, kFailsafe, kCommandsBack };
 
 class PlantOutput {
  public:

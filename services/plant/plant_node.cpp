@@ -28,6 +28,8 @@ const char* event_name(EventKind k) {
     case EventKind::kLanded: return "landed";
     case EventKind::kCrashed: return "CRASHED";
     case EventKind::kFinished: return "finished";
+    case EventKind::kFailsafe: return "FAILSAFE";
+    case EventKind::kCommandsBack: return "commands back";
   }
   return "?";
 }
@@ -102,6 +104,7 @@ void PlantNode::on_command_batch(const rotorguard::CommandBatch& batch) {
       if (s.valid && cmd.stamp_ns() <= s.stamp_ns) continue;  // stale or duplicate
       s.stamp_ns = cmd.stamp_ns();
       s.valid = true;
+      s.received = std::chrono::steady_clock::now();
       for (int i = 0; i < 4; ++i) s.u[i] = cmd.command()[i];
       if (outstanding_ > 0 && cmd.stamp_ns() == awaited_stamp_ns_) wake = --outstanding_ == 0;
     }
@@ -313,8 +316,10 @@ void PlantNode::on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, Event
   e.impact_speed(impact_speed);
   e.detail(detail);
   event_writer_.write(e);
-  if (kind == EventKind::kCrashed) {
-    spdlog::warn("t={:.3f}s vehicle {} CRASHED: {}", ns_to_s(stamp_ns), vehicle_id, detail);
+  if (kind == EventKind::kCrashed || kind == EventKind::kFailsafe) {
+    spdlog::warn("t={:.3f}s vehicle {} {}: {}", ns_to_s(stamp_ns), vehicle_id, event_name(kind), detail);
+  } else if (kind == EventKind::kCommandsBack) {
+    spdlog::info("t={:.3f}s vehicle {} {}", ns_to_s(stamp_ns), vehicle_id, detail);
   } else if (kind != EventKind::kSpawned) {
     spdlog::info("t={:.3f}s vehicle {} {}{}", ns_to_s(stamp_ns), vehicle_id, event_name(kind),
                  kind == EventKind::kLanded ? fmt::format(" at {:.2f} m/s", impact_speed) : "");
@@ -398,12 +403,31 @@ bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool
   return true;
 }
 
-void PlantNode::apply_commands() {
-  std::lock_guard<std::mutex> lock(mu_);
+void PlantNode::apply_commands(bool failsafe) {
+  std::unique_lock<std::mutex> lock(mu_);
   rotorguard::MotorCommand held;
   held.stamp_ns(plant_->now_ns());
+  const auto now = std::chrono::steady_clock::now();
+  const auto hold = std::chrono::duration<double>(config_.command_hold_s);
   for (std::size_t i = 0; i < commands_.size(); ++i) {
-    if (!commands_[i].valid) continue;
+    CommandSlot& c = commands_[i];
+    if (!c.valid) continue;
+    if (failsafe && plant_->flying(i)) {
+      const bool stale = now - c.received > hold;
+      if (stale != c.failsafe) {
+        c.failsafe = stale;
+        failsafe_changes_.push_back({i, stale, std::chrono::duration<double>(now - c.received).count()});
+      }
+      if (stale) {
+        plant_->set_command(i, dynamics::MotorCommands{});  // motors off
+        if (recording_) {
+          held.vehicle_id(plant_->id(i));
+          held.command({0.0, 0.0, 0.0, 0.0});
+          record_msg_.commands().push_back(held);
+        }
+        continue;
+      }
+    }
     plant_->set_command(i, commands_[i].u);
     if (recording_ && plant_->flying(i)) {
       held.vehicle_id(plant_->id(i));
@@ -411,6 +435,15 @@ void PlantNode::apply_commands() {
       record_msg_.commands().push_back(held);
     }
   }
+  lock.unlock();
+  // Only this thread touches failsafe_changes_; rare, so told here.
+  for (const FailsafeChange& f : failsafe_changes_) {
+    on_event(plant_->id(f.slot), plant_->now_ns(), f.on ? EventKind::kFailsafe : EventKind::kCommandsBack, 0.0,
+             f.on ? fmt::format("no motor command for {:.3f} s (command_hold {:.3f} s): motors off", f.silent_s,
+                                config_.command_hold_s)
+                  : std::string("motor commands again: flying on them"));
+  }
+  failsafe_changes_.clear();
 }
 
 // Before the first step, in either clock mode: the readers and the scenario
@@ -501,7 +534,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
   plant_->start();
   while (!stop.load() && !plant_->duration_elapsed() && plant_->flying_count() > 0) {
     const auto t0 = clock::now();
-    apply_commands();  // hold the last command received, whatever its stamp
+    apply_commands(true);  // the last command received, whatever its stamp, for up to command_hold
     apply_faults();
     apply_winds();
     plant_->step();

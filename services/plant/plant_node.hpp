@@ -85,7 +85,10 @@ class PlantNode : public PlantOutput {
   void run_realtime(const std::atomic<bool>& stop, RunStats& stats);
   bool wait_for_peers(const std::atomic<bool>& stop);
   bool wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop);
-  void apply_commands();
+  // Sets every vehicle's motor command from the newest received. In realtime
+  // (failsafe true) a command older than config command_hold is replaced by
+  // motors off, once per silence, and said so (log, VehicleEvent).
+  void apply_commands(bool failsafe = false);
   void log_status();
 
   PlantConfig config_;
@@ -110,7 +113,16 @@ class PlantNode : public PlantOutput {
     std::uint64_t stamp_ns = 0;
     bool valid = false;
     dynamics::MotorCommands u{};
+    std::chrono::steady_clock::time_point received{};  // when the newest arrived
+    bool failsafe = false;                              // realtime: held too long, motors cut
   };
+  // A vehicle entering or leaving the failsafe in apply_commands(), told after the lock.
+  struct FailsafeChange {
+    std::size_t slot;
+    bool on;
+    double silent_s;
+  };
+  std::vector<FailsafeChange> failsafe_changes_;
   std::mutex mu_;
   std::condition_variable cv_;
   std::vector<CommandSlot> commands_;  // by plant slot, guarded by mu_

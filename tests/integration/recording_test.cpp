@@ -17,6 +17,7 @@
 
 #include "jsonl.hpp"
 #include "process.hpp"
+#include "shm_clean.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -34,24 +35,6 @@ std::string controller_yaml() {
 }
 
 std::int64_t scalar(SQLite::Database& db, const std::string& sql) { return db.execAndGet(sql).getInt64(); }
-
-// Removes the shared-memory files a SIGKILLed participant could not: segments
-// (fastdds shm clean finds the zombies) and the port files of `domain`, whose
-// numbers are 7400 + 250 domain + offset (RTPS well-known ports).
-void clean_shm(int domain) {
-  if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
-    // Not fatal: the port files below are removed anyway.
-  }
-  const int lo = 7400 + 250 * domain, hi = lo + 250;
-  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
-    const std::string name = e.path().filename().string();
-    std::smatch m;
-    if (std::regex_match(name, m, std::regex(R"((?:sem\.)?fastrtps_port(\d+)(?:_el|_mutex)?)"))) {
-      const int port = std::stoi(m[1]);
-      if (port >= lo && port < hi) std::filesystem::remove(e.path());
-    }
-  }
-}
 
 using ImuKey = std::pair<std::uint32_t, std::uint64_t>;  // vehicle, seq
 using ImuValue = std::tuple<std::uint64_t, std::array<double, 3>, std::array<double, 3>>;

@@ -409,29 +409,24 @@ void PlantNode::apply_commands(bool failsafe) {
   held.stamp_ns(plant_->now_ns());
   const auto now = std::chrono::steady_clock::now();
   const auto hold = std::chrono::duration<double>(config_.command_hold_s);
+  static const dynamics::MotorCommands kMotorsOff{};
   for (std::size_t i = 0; i < commands_.size(); ++i) {
     CommandSlot& c = commands_[i];
     if (!c.valid) continue;
-    if (failsafe && plant_->flying(i)) {
+    const bool flying = plant_->flying(i);
+    const dynamics::MotorCommands* u = &c.u;
+    if (failsafe && flying) {
       const bool stale = now - c.received > hold;
       if (stale != c.failsafe) {
         c.failsafe = stale;
         failsafe_changes_.push_back({i, stale, std::chrono::duration<double>(now - c.received).count()});
       }
-      if (stale) {
-        plant_->set_command(i, dynamics::MotorCommands{});  // motors off
-        if (recording_) {
-          held.vehicle_id(plant_->id(i));
-          held.command({0.0, 0.0, 0.0, 0.0});
-          record_msg_.commands().push_back(held);
-        }
-        continue;
-      }
+      if (stale) u = &kMotorsOff;
     }
-    plant_->set_command(i, commands_[i].u);
-    if (recording_ && plant_->flying(i)) {
+    plant_->set_command(i, *u);
+    if (recording_ && flying) {
       held.vehicle_id(plant_->id(i));
-      held.command(commands_[i].u);
+      held.command(*u);
       record_msg_.commands().push_back(held);
     }
   }

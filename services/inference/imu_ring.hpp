@@ -13,7 +13,10 @@
 // The timeout runs on CLOCK_MONOTONIC (sem_clockwait): a step of the wall
 // clock does not stretch it.
 //
-// A full ring drops the newest sample and counts it: the producer never waits.
+// A full ring drops the newest sample and counts it: the producer never waits
+// (push). try_push leaves the choice to the caller: the node's lossless mode
+// (--when-full wait, lockstep runs) retries it, so that back-pressure reaches
+// the plant's keep-all writer instead of a sample being lost.
 // services/inference/tests/ring_test.cpp runs both sides on two threads (also
 // under ThreadSanitizer in CI: deploy/test.sh).
 #pragma once
@@ -48,10 +51,13 @@ class ImuRing {
 
   // Producer. False (and counted) when the ring is full.
   bool push(const ImuIn& s) noexcept {
-    if (!queue_.push(s)) {
-      full_.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
+    if (try_push(s)) return true;
+    full_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  // Producer. False, and not counted, when the ring is full.
+  bool try_push(const ImuIn& s) noexcept {
+    if (!queue_.push(s)) return false;
     const std::uint64_t queued = capacity_ - queue_.write_available();
     if (queued > high_water_.load(std::memory_order_relaxed)) high_water_.store(queued, std::memory_order_relaxed);
     if (sleeping_.exchange(false)) sem_post(&wake_);

@@ -115,7 +115,21 @@ struct InferenceNode::Impl {
     in.stamp_ns = s.stamp_ns();
     for (int i = 0; i < 3; ++i) in.gyro[i] = s.gyro()[std::size_t(i)], in.force[i] = s.specific_force()[std::size_t(i)];
     in.source_wall_ns = source_wall_ns;
-    ring.push(in);
+    if (!o.wait_when_full) {
+      ring.push(in);
+      return;
+    }
+    // Lossless: wait for the inference thread to make room, unless it has
+    // stopped (then the sample is dropped and counted, so that the
+    // participant's deletion is not held up by this callback).
+    while (!ring.try_push(in)) {
+      if (closing.load(std::memory_order_relaxed)) {
+        ring.push(in);
+        return;
+      }
+      ring_full_waits.fetch_add(1, std::memory_order_relaxed);
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
   }
 
   void publish_health(std::int64_t now) {
@@ -175,7 +189,8 @@ struct InferenceNode::Impl {
     ImuIn s;
     while (!stop.load()) {
       int n = 0;
-      while (ring.pop(s)) {
+      // A process that is behind still stops: the backlog is not worked off.
+      while (!stop.load(std::memory_order_relaxed) && ring.pop(s)) {
         if (const ImuIn* next = ring.peek()) engine.prefetch(next->vehicle_id);
         const std::int64_t t0 = steady_ns();
         const bool out = engine.process(s, t0, det);
@@ -197,6 +212,7 @@ struct InferenceNode::Impl {
       for (int i = 0; i < 100 && ring.empty(); ++i) std::this_thread::yield();
       if (ring.empty()) ring.wait(std::chrono::milliseconds(10));
     }
+    closing.store(true);  // a DDS thread waiting for room (--when-full wait) goes
     publish_health(steady_ns());
     // Reliable readers (a recorder) still owed detections get them before the
     // writer goes: deleting it drops what was not acknowledged.
@@ -205,6 +221,7 @@ struct InferenceNode::Impl {
     st.counters = engine.counters();
     st.samples_in = samples_in.load();
     st.dropped_ring_full = ring.dropped_full();
+    st.ring_full_waits = ring_full_waits.load();
     st.ring_high_water = ring.high_water();
     st.published = published;
     st.write_failures = write_failures;
@@ -216,7 +233,8 @@ struct InferenceNode::Impl {
   model::ModelFile model;
   Engine engine;
   ImuRing ring;
-  std::atomic<std::uint64_t> samples_in{0};
+  std::atomic<std::uint64_t> samples_in{0}, ring_full_waits{0};
+  std::atomic<bool> closing{false};
   // The inference thread's own.
   rotorguard::Detection det;
   LatencyHistogram latency;

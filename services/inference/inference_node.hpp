@@ -31,6 +31,8 @@ struct InferenceOptions {
   int ring_capacity = 65536;     // IMU samples between the DDS thread and the inference thread
   bool imu_best_effort = false;  // subscribe to the IMU best effort (sensor-data QoS) instead of reliable
   bool imu_batch = false;        // read rotorguard/imu/batch (one sample per plant step) instead of rotorguard/imu
+  bool wait_when_full = false;   // a full ring makes the DDS thread wait for room (lossless, for lockstep runs:
+                                 // the plant's keep-all writer then waits too) instead of dropping the sample
   double forget_after_s = 5.0;   // a vehicle silent this long [wall s] is forgotten
   double health_period_s = 1.0;  // between two InferenceHealth samples [wall s]
   std::uint32_t instance_id = 1;
@@ -43,7 +45,7 @@ struct InferenceOptions {
 
 struct InferenceStats {
   EngineCounters counters;
-  std::uint64_t samples_in = 0, dropped_ring_full = 0, ring_high_water = 0, published = 0, write_failures = 0;
+  std::uint64_t samples_in = 0, dropped_ring_full = 0, ring_full_waits = 0, ring_high_water = 0, published = 0, write_failures = 0;
 };
 
 class InferenceNode {

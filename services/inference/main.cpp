@@ -37,6 +37,11 @@ int main(int argc, char** argv) {
   app.add_flag("--best-effort", o.imu_best_effort,
                "Subscribe to rotorguard/imu best effort (sensor-data QoS: a late sample is lost, never waited for) "
                "instead of reliable (lossless; what lockstep runs need)");
+  std::string when_full = "drop";
+  app.add_option("--when-full", when_full,
+                 "A full ring: drop the newest sample and count it (real time: the DDS thread never waits), or wait "
+                 "for room (lossless lockstep runs with a reliable IMU reader: the plant's writer waits in turn)")
+      ->check(CLI::IsMember({"drop", "wait"}))->capture_default_str();
   app.add_flag("--imu-batch", o.imu_batch,
                "Subscribe to rotorguard/imu/batch instead: one sample per plant and control step with every "
                "vehicle's IMU samples of that step, this process's --vehicles picked out of it. DDS then carries "
@@ -76,6 +81,11 @@ int main(int argc, char** argv) {
     util::init_logging("inference", common.log_level);
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
     o.model = util::resolve_shipped(o.model);
+    o.wait_when_full = when_full == "wait";
+    if (o.wait_when_full && o.imu_best_effort) {
+      throw std::runtime_error("--when-full wait needs the reliable IMU reader: a best-effort writer (--best-effort) "
+                               "does not wait for this process, so waiting would only move the loss into DDS");
+    }
     o.vehicles = rotorguard::dds::resolve_vehicles(share);
     if (app.count("--instance") == 0) {
       if (const char* i = std::getenv("ROTORGUARD_INSTANCE"); i && *i) o.instance_id = std::stoul(i) + 1;
@@ -95,9 +105,10 @@ int main(int argc, char** argv) {
     const auto& c = s.counters;
     spdlog::info("done: {} samples in, {} detections published ({} refused by DDS); dropped: ring full {}, "
                  "non-finite {}, implausible {}, duplicate {}, out of order {}, no slot {}; {} window restarts, "
-                 "{} vehicles forgotten; {} lost upstream; ring high-water {} of {}",
+                 "{} vehicles forgotten; {} lost upstream; ring high-water {} of {}, {} waits for room",
                  s.samples_in, s.published, s.write_failures, s.dropped_ring_full, c.non_finite, c.implausible,
-                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, s.ring_high_water, o.ring_capacity);
+                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, s.ring_high_water, o.ring_capacity,
+                 s.ring_full_waits);
     return 0;
   });
 }

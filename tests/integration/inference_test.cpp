@@ -55,7 +55,7 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
     Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d}, dir.path("recorder.log"));
     std::vector<std::string> inference_argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d,
-                                            "--wait-detection-readers", "1"};
+                                            "--wait-detection-readers", "1", "--when-full", "wait"};
     if (imu_batch) inference_argv.push_back("--imu-batch");
     Child inference(inference_argv, dir.path("inference.log"));
     Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},

@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <map>
+#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -20,6 +21,7 @@
 #include "dds/types.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
+#include "shm_clean.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -61,6 +63,7 @@ std::vector<std::pair<std::int64_t, std::int64_t>> runs(const std::vector<std::i
 TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsOnlyItsOwn) {
   TempDir dir;
   const int domain = 68;
+  const ShmCleanup cleanup(domain);  // also after a failed ASSERT
   const std::string d = std::to_string(domain);
   const std::string plant_cfg = dir.file("plant.yaml", plant_yaml(kDuration, kVehicles, 1, 30));
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
@@ -73,8 +76,14 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
     std::vector<std::string> argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d, "--vehicles", "1-32",
                                   "--share", std::to_string(share) + "/2", "--instance", std::to_string(share + 1),
                                   // both recorders and this test's own reader
-                                  "--wait-detection-readers", "3", "--max-vehicles", "16"};
-    if (share == 1) argv.push_back("--imu-batch");
+                                  "--wait-detection-readers", "3", "--max-vehicles", "16",
+                                  // lockstep: a process that falls behind slows the plant, loses nothing
+                                  "--when-full", "wait"};
+    if (share == 1) {
+      // A step's batch holds 32 of its samples: a ring of 16 is full on every
+      // batch, and the DDS thread must wait for room without losing one.
+      for (const char* a : {"--imu-batch", "--ring", "16"}) argv.push_back(a);
+    }
     return std::make_unique<Child>(argv, dir.path(log));
   };
 
@@ -135,6 +144,11 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
     controller.signal(SIGTERM);
     controller.wait(std::chrono::seconds(10));
     logs += i0->log() + i1->log() + r0.log() + r1.log();
+    std::smatch m;
+    const std::string i1_log = i1->log();
+    ASSERT_TRUE(std::regex_search(i1_log, m, std::regex(R"(ring full (\d+),.* (\d+) waits for room)"))) << i1_log;
+    EXPECT_EQ(m[1].str(), "0") << i1_log;
+    EXPECT_GT(std::stoull(m[2].str()), 0u) << i1_log;
   }
   watch.reset();
   p.reset();

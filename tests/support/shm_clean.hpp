@@ -26,4 +26,18 @@ inline void clean_shm(int domain) {
   }
 }
 
+// Declared before a test's processes: when the test ends, passed or failed
+// (an ASSERT returns early, the processes are killed by their handles), what
+// they left of `domain` goes too.
+class ShmCleanup {
+ public:
+  explicit ShmCleanup(int domain) : domain_(domain) {}
+  ~ShmCleanup() { clean_shm(domain_); }
+  ShmCleanup(const ShmCleanup&) = delete;
+  ShmCleanup& operator=(const ShmCleanup&) = delete;
+
+ private:
+  int domain_;
+};
+
 }  // namespace rotorguard::testing

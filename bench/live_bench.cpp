@@ -12,7 +12,9 @@
 //             ring high-water mark, detections published and received, the
 //             inference processes' CPU use and their worst latency p50/p99. The
 //             largest V with zero drops is the capacity. With --imu-batch,
-//             each tick's samples go out as one ImuBatch (as a plant's step).
+//             each tick's samples go out as one ImuBatch (as a plant's step);
+//             --inference-nice starts the services at a nice value (the
+//             shipped unit's -5). Also this process's own CPU (bench %).
 //   discovery N processes (this binary, `discovery-peer`), each with a writer
 //             and a reader of one topic, started at once; the time from the
 //             start to the moment every one has matched the N-1 others'
@@ -84,6 +86,13 @@ int stop(pid_t pid) {
 }
 
 // utime + stime of a process [s] (/proc/PID/stat fields 14 and 15).
+// This process's CPU time, all its threads (the writer, Fast DDS's).
+double own_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 double cpu_seconds(pid_t pid) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
   std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -179,11 +188,13 @@ struct Common {
   bool best_effort = false;
   bool imu_batch = false;  // capacity: ImuBatch samples (rotorguard-inference --imu-batch)
   int ticks_per_batch = 2;  // IMU ticks per batch: a plant's IMU rate over its control rate
+  int inference_nice = 0;   // capacity: the services' nice value (negative: before this process's threads)
 };
 
 // argv behind `taskset -c CPU` when the service's CPU is given (>= 0).
 std::vector<std::string> pinned(const Common& c, std::vector<std::string> argv) {
   if (c.inference_cpu >= 0) argv.insert(argv.begin(), {"/usr/bin/taskset", "-c", std::to_string(c.inference_cpu)});
+  if (c.inference_nice != 0) argv.insert(argv.begin(), {"/usr/bin/nice", "-n", std::to_string(c.inference_nice)});
   return argv;
 }
 
@@ -213,9 +224,9 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
               c.imu_batch ? ("one rotorguard/imu/batch sample per " + std::to_string(c.ticks_per_batch) + " ticks").c_str()
                           : "one rotorguard/imu sample per vehicle and tick",
               stride);
-  std::printf("%8s %10s %10s %10s %8s %8s %8s %10s %10s %7s %9s %9s %9s %6s\n", "vehicles", "offered/s", "sent",
+  std::printf("%8s %10s %10s %10s %8s %8s %8s %10s %10s %7s %9s %9s %9s %6s %7s\n", "vehicles", "offered/s", "sent",
               "taken in", "lost", "dropped", "ring hw", "published", "received", "cpu %", "p50 us", "p99 us", "max us",
-              "late");
+              "late", "bench %");
   int best = 0;
   for (const int v : fleet) {
     const int domain = c.domain;
@@ -240,7 +251,7 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
     std::mutex mu;
     Offered o;
     std::uint64_t sent_total = 0;  // warm-up included
-    double cpu = 0;
+    double cpu = 0, self_cpu = 0;  // the services', this process's (writer and detection reader)
     {
       rgdds::ParticipantOptions po;
       po.domain_id = domain;
@@ -248,7 +259,11 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
       rgdds::Participant p(po);
       auto w = p.writer<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamWriterRealtime);
       auto wb = p.writer<rotorguard::ImuBatch>(rgdds::stream::kImuBatch, rgdds::profile::kStreamWriterRealtime);
-      auto det = p.reader<rotorguard::Detection>(rgdds::stream::kDetection, rgdds::profile::kStreamReaderReliable,
+      // With --best-effort the detections are read best effort too, as a
+      // monitor does: no acknowledgements into the services' writers.
+      const char* det_profile =
+          c.best_effort ? rgdds::profile::kStreamReaderBestEffort : rgdds::profile::kStreamReaderReliable;
+      auto det = p.reader<rotorguard::Detection>(rgdds::stream::kDetection, det_profile,
                                                  [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
                                                    received.fetch_add(1, std::memory_order_relaxed);
                                                    if (d.stamp_ns() >= measured_from_ns.load(std::memory_order_relaxed))
@@ -285,7 +300,7 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
       const std::int64_t group = c.imu_batch ? c.ticks_per_batch : 1;
       const std::int64_t warm_ticks = static_cast<std::int64_t>(c.warmup * c.rate) / group * group;
       measured_from_ns.store(std::uint64_t(warm_ticks) * std::uint64_t(1e9 / c.rate));
-      const double cpu0 = all_cpu();
+      const double cpu0 = all_cpu(), self0 = own_cpu_seconds();
       const auto t0 = Clock::now();
       o = publish(w, v, c.rate, c.seconds, 1, [](std::uint64_t, std::int64_t) {}, warm_ticks,
                   c.imu_batch ? &wb : nullptr, c.ticks_per_batch);
@@ -299,7 +314,9 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
         seen = have ? taken_in() : 0;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(600));  // one more health period
-      cpu = (all_cpu() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+      cpu = (all_cpu() - cpu0) / wall;
+      self_cpu = (own_cpu_seconds() - self0) / wall;
       p.raw()->delete_contained_entities();
     }
     for (pid_t inf : infs) stop(inf);
@@ -338,13 +355,13 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
     const bool clean = have && dropped == 0 && last.lost_upstream() == 0 && last.samples_in() == sent_total &&
                        p99 < kKeepingUpUs && paced;
     if (clean) best = std::max(best, v);
-    std::printf("%8d %10.0f %10llu %10llu %8llu %8llu %8u %10llu %10llu %7.1f %9.0f %9.0f %9.0f %6llu%s\n", v,
+    std::printf("%8d %10.0f %10llu %10llu %8llu %8llu %8u %10llu %10llu %7.1f %9.0f %9.0f %9.0f %6llu %7.1f%s\n", v,
                 double(o.sent) / o.seconds, static_cast<unsigned long long>(sent_total),
                 static_cast<unsigned long long>(last.samples_in()), static_cast<unsigned long long>(last.lost_upstream()),
                 static_cast<unsigned long long>(dropped),
                 last.ring_high_water(), static_cast<unsigned long long>(last.detections()),
                 static_cast<unsigned long long>(received.load()), 100 * cpu, p50, p99, worst,
-                static_cast<unsigned long long>(o.late_ticks),
+                static_cast<unsigned long long>(o.late_ticks), 100 * self_cpu,
                 clean ? "" : paced ? "  <- not clean" : "  <- not clean: the writer fell behind its pace");
     if (behind_from >= 0) std::printf("         (the first detection over %.0f ms came %.0f%% into the run)\n",
                                       1e-3 * kKeepingUpUs, 100 * behind_from);
@@ -583,6 +600,10 @@ int main(int argc, char** argv) {
   cap->add_option("--ticks-per-batch", c.ticks_per_batch,
                   "With --imu-batch: IMU ticks per batch (a plant's IMU rate over its control rate: 500 / 250 Hz)")
       ->check(CLI::Range(1, 1000))->capture_default_str();
+  cap->add_option("--inference-nice", c.inference_nice,
+                  "Start the services at this nice value (nice -n; negative: their threads before this process's "
+                  "writer and reader on a shared core)")
+      ->check(CLI::Range(-20, 19))->capture_default_str();
   auto* lat = app.add_subcommand("latency", "IMU write -> detection read against a plain DDS round trip");
   add_common(lat);
   lat->add_option("--vehicles", vehicles, "Vehicles")->capture_default_str();

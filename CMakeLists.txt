@@ -76,6 +76,10 @@ install(FILES deploy/systemd/rotorguard.sysusers DESTINATION lib/sysusers.d RENA
 # The units read /etc/rotorguard/rotorguard.env; the package's postinst puts
 # this template there when there is none (copy it by hand after cmake --install).
 install(FILES deploy/systemd/rotorguard.env DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorguard)
+# DDS Security: the script that makes a CA, the identities, the signed
+# governance and permissions, and the table of who may do what.
+install(PROGRAMS deploy/security/make_pki.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorguard/security)
+install(FILES deploy/security/permissions.tsv DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorguard/security)
 
 set(CPACK_PACKAGE_NAME rotorguard)
 set(CPACK_PACKAGE_CONTACT "rotorguard developers <rotorguard@localhost>")
@@ -84,7 +88,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "fastdds-tools")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fastdds-tools, openssl")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_SOURCE_DIR}/deploy/systemd/postinst)
 set(CPACK_GENERATOR DEB)
 include(CPack)

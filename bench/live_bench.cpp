@@ -25,7 +25,9 @@
 //             clock, against a plain DDS round trip of the same types, QoS and
 //             load: an echo process (this binary, `echo`) that answers each
 //             ImuSample with a Detection from its DDS callback. p50/p99 of
-//             both and their ratio.
+//             both and their ratio. With --security DIR the second path is
+//             the same service with DDS Security instead (on the next
+//             domain), in alternating segments: Security's cost.
 //
 // Not a CI test: a bench (README, "Live inference").
 #include <fcntl.h>
@@ -189,6 +191,7 @@ struct Common {
   bool imu_batch = false;  // capacity: ImuBatch samples (rotorguard-inference --imu-batch)
   int ticks_per_batch = 2;  // IMU ticks per batch: a plant's IMU rate over its control rate
   int inference_nice = 0;   // capacity: the services' nice value (negative: before this process's threads)
+  std::string security;     // latency: the second path is the service with DDS Security from this directory
 };
 
 // argv behind `taskset -c CPU` when the service's CPU is given (>= 0).
@@ -410,8 +413,15 @@ int latency(const Common& c, int vehicles, int rounds) {
   std::vector<std::string> echo_argv{rotorguard::util::executable_dir() + "/rotorguard-bench-live", "echo", "--domain",
                                      std::to_string(c.domain)};
   if (c.best_effort) echo_argv.push_back("--best-effort");
+  // With --security the second path is the same service with DDS Security,
+  // on the next domain (its own participants: the secure and the plain never
+  // meet); else the echo.
+  const bool secure = !c.security.empty();
+  std::vector<std::string> secure_argv = inference_argv(c, vehicles, 1, c.domain + 1);
+  secure_argv.insert(secure_argv.end(), {"--security", c.security});
   const pid_t inf_pid = spawn(inference_argv(c, vehicles, 1, c.domain), c.logs + "/bench-live-latency-inference.log");
-  const pid_t echo_pid = spawn(pinned(c, echo_argv), c.logs + "/bench-live-latency-echo.log");
+  const pid_t echo_pid = secure ? spawn(secure_argv, c.logs + "/bench-live-latency-inference-secure.log")
+                                : spawn(pinned(c, echo_argv), c.logs + "/bench-live-latency-echo.log");
   const auto per_segment = static_cast<std::int64_t>(c.seconds / rounds * c.rate);
   const auto n = static_cast<std::size_t>(per_segment * rounds * vehicles) + 16;
   struct Path {
@@ -430,17 +440,27 @@ int latency(const Common& c, int vehicles, int rounds) {
     po.domain_id = c.domain;
     po.name = "bench-live";
     rgdds::Participant p(po);
+    // The secure path's participant: the plant's identity (it may write the
+    // IMU and read the detections).
+    rgdds::ParticipantOptions spo = po;
+    spo.domain_id = c.domain + 1;
+    spo.security_dir = c.security;
+    spo.identity = "plant";
+    std::unique_ptr<rgdds::Participant> sp = secure ? std::make_unique<rgdds::Participant>(spo) : nullptr;
+    rgdds::Participant& p1 = secure ? *sp : p;
+    const char* ping = secure ? rgdds::stream::kImu : "bench/ping";
+    const char* pong = secure ? rgdds::stream::kDetection : "bench/pong";
     rgdds::Writer<rotorguard::ImuSample> w[2] = {
         p.writer<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamWriterRealtime),
-        p.writer<rotorguard::ImuSample>("bench/ping", rgdds::profile::kStreamWriterRealtime)};
+        p1.writer<rotorguard::ImuSample>(ping, rgdds::profile::kStreamWriterRealtime)};
     auto r0 = p.reader<rotorguard::Detection>(rgdds::stream::kDetection, rgdds::profile::kStreamReaderReliable,
                                               [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
                                                 on_answer(paths[0], d);
                                               });
-    auto r1 = p.reader<rotorguard::Detection>("bench/pong", rgdds::profile::kStreamReaderReliable,
-                                              [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
-                                                on_answer(paths[1], d);
-                                              });
+    auto r1 = p1.reader<rotorguard::Detection>(pong, rgdds::profile::kStreamReaderReliable,
+                                               [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
+                                                 on_answer(paths[1], d);
+                                               });
     if (!rgdds::wait_until([&] { return w[0].matched() >= 1 && w[1].matched() >= 1 && r0->matched() >= 1 &&
                                         r1->matched() >= 1; },
                            std::chrono::seconds(30))) {
@@ -462,6 +482,7 @@ int latency(const Common& c, int vehicles, int rounds) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     p.raw()->delete_contained_entities();
+    if (sp) sp->raw()->delete_contained_entities();
   }
   stop(inf_pid);
   stop(echo_pid);
@@ -470,7 +491,8 @@ int latency(const Common& c, int vehicles, int rounds) {
   for (int k = 0; k < 2; ++k)
     for (std::size_t i = skip; i < std::min<std::size_t>(n, paths[k].sent); ++i)
       if (paths[k].latency[i] >= 0) l[k].us.push_back(1e-3 * double(paths[k].latency[i]));
-  const char* names[2] = {"IMU -> rotorguard-inference -> det", "IMU -> echo (DDS callback) -> det"};
+  const char* names[2] = {"IMU -> rotorguard-inference -> det",
+                          secure ? "the same with DDS Security" : "IMU -> echo (DDS callback) -> det"};
   std::printf("%-34s %10s %10s %10s %10s %10s\n", "path", "samples", "answered", "p50 us", "p99 us", "max us");
   double q50[2], q99[2];
   for (int k = 0; k < 2; ++k) {
@@ -478,7 +500,12 @@ int latency(const Common& c, int vehicles, int rounds) {
     std::printf("%-34s %10llu %10zu %10.0f %10.0f %10.0f\n", names[k], static_cast<unsigned long long>(paths[k].sent),
                 l[k].us.size(), q50[k], q99[k], l[k].q(1.0));
   }
-  std::printf("ratio inference / plain round trip: p50 %.2f, p99 %.2f\n", q50[0] / q50[1], q99[0] / q99[1]);
+  if (secure) {
+    std::printf("DDS Security adds: p50 %+.0f us (%.2fx), p99 %+.0f us (%.2fx)\n", q50[1] - q50[0], q50[1] / q50[0],
+                q99[1] - q99[0], q99[1] / q99[0]);
+  } else {
+    std::printf("ratio inference / plain round trip: p50 %.2f, p99 %.2f\n", q50[0] / q50[1], q99[0] / q99[1]);
+  }
   return 0;
 }
 
@@ -609,6 +636,9 @@ int main(int argc, char** argv) {
   lat->add_option("--vehicles", vehicles, "Vehicles")->capture_default_str();
   int rounds = 10;
   lat->add_option("--rounds", rounds, "Alternating segments per path")->check(CLI::Range(1, 1000))->capture_default_str();
+  lat->add_option("--security", c.security,
+                  "Measure DDS Security's cost instead of the plain round trip: the second path is the same service "
+                  "with --security DIR (deploy/security/make_pki.sh), on --domain + 1");
   int echo_domain = 70;
   auto* ech = app.add_subcommand("echo", "the plain round trip's other end (started by `latency`)");
   ech->add_option("--domain", echo_domain, "DDS domain")->capture_default_str();

@@ -17,8 +17,9 @@ PACKAGES=(
   libsqlite3-dev sqlite3 libsqlitecpp-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # process tooling used by tests (pgrep, ip)
-  procps iproute2
+  # process tooling used by tests (pgrep, ip, tc); openssl makes DDS Security's
+  # certificates (deploy/security/make_pki.sh)
+  procps iproute2 openssl
 )
 
 missing=()

@@ -105,3 +105,11 @@ rotorguard_gtest(process_faults_integration_test
   LIBS rotorguard_test_support rotorguard_dds
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(process_faults_integration_test rotorguard-plant rotorguard-controller)
+
+# DDS Security: certificates made by deploy/security/make_pki.sh (openssl);
+# intruders without a certificate, from another CA, or without the permission.
+rotorguard_gtest(security_integration_test
+  SOURCES integration/security_test.cpp
+  LIBS rotorguard_test_support rotorguard_dds
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(security_integration_test rotorguard-plant rotorguard-controller rotorguard-fault-injector)

@@ -3,6 +3,7 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -80,6 +81,31 @@ int default_domain_id() {
   return static_cast<int>(v);
 }
 
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir,
+                                                                     const std::string& identity) {
+  const std::filesystem::path d = std::filesystem::absolute(dir);
+  const auto file = [&](const std::string& name) {
+    const std::filesystem::path f = d / name;
+    if (!std::filesystem::is_regular_file(f)) {
+      throw std::runtime_error("DDS Security: no " + f.string() + " (identity '" + identity +
+                               "'; deploy/security/make_pki.sh makes a directory of them, --identity picks another)");
+    }
+    return "file://" + f.string();  // Fast DDS wants file:// and the path
+  };
+  const std::string ca = file("ca.cert.pem");
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", ca},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file(identity + ".cert.pem")},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", file(identity + ".key.pem")},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", ca},
+      {"dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s")},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", file(identity + ".permissions.p7s")},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+}
+
 void add_dds_options(CLI::App& app, ParticipantOptions& options) {
   options.domain_id = -1;
   app.add_option("--domain", options.domain_id, "DDS domain id (default $ROTORGUARD_DOMAIN_ID or 0)")
@@ -91,6 +117,15 @@ void add_dds_options(CLI::App& app, ParticipantOptions& options) {
                  "Fast DDS XML profiles loaded besides $FASTRTPS_DEFAULT_PROFILES_FILE, e.g. config/dds/multi-host.xml "
                  "or discovery-server.xml: the participant profile 'rotorguard_participant' (default: "
                  "config/dds/one-host.xml); the readers' and writers' QoS are config/dds/rotorguard.xml's");
+  app.add_option("--security", options.security_dir,
+                 std::string("DDS Security with the certificates, governance and permissions in this directory "
+                             "(deploy/security/make_pki.sh): peers authenticate (PKI-DH), each topic's writers and "
+                             "readers are checked against the signed permissions, and the data are encrypted. "
+                             "Default $") +
+                     kSecurityDirVariable + "; empty: off");
+  app.add_option("--identity", options.identity,
+                 "The identity in --security's directory (NAME.cert.pem, NAME.key.pem, NAME.permissions.p7s); "
+                 "default: this program's (plant, controller, fault-injector, recorder, inference, monitor, echo)");
 }
 
 void resolve_domain(ParticipantOptions& options) {
@@ -124,8 +159,29 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     throw std::runtime_error(std::string("Fast DDS profile '") + profile::kParticipant + "' not found");
   }
   qos.name(options.name);
+  std::string security_dir = options.security_dir;
+  if (security_dir.empty()) {
+    if (const char* env = std::getenv(kSecurityDirVariable)) security_dir = env;
+  }
+  if (!security_dir.empty()) {
+    std::string identity = options.identity;
+    if (identity.empty()) {
+      identity = options.name;
+      if (identity.rfind("rotorguard-", 0) == 0) identity.erase(0, std::string("rotorguard-").size());
+    }
+    for (auto& [name, value] : security_properties(security_dir, identity)) {
+      qos.properties().properties().emplace_back(name, value);
+    }
+  }
   participant_ = factory->create_participant(domain_id_, qos);
-  if (!participant_) throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(domain_id_));
+  if (!participant_) {
+    throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(domain_id_) +
+                             (security_dir.empty() ? std::string()
+                                                   : " with DDS Security from " + security_dir +
+                                                         " (a certificate, key, governance or permissions file that "
+                                                         "does not verify against ca.cert.pem, or a domain the "
+                                                         "permissions do not grant; Fast DDS's log says which)"));
+  }
   if (participant_->register_content_filter_factory(kVehicleFilterClass, &vehicle_filter_factory()) !=
       ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error(std::string("cannot register the content filter class ") + kVehicleFilterClass);

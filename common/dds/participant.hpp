@@ -27,6 +27,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "dds/topics.hpp"
 #include "dds/vehicle_set.hpp"
@@ -54,7 +56,21 @@ struct ParticipantOptions {
   std::string name = "rotorguard";
   std::string profiles_file;     // besides $FASTRTPS_DEFAULT_PROFILES_FILE: a file with the participant profile
   std::string topic_prefix;      // empty: topic_prefix() as it is
+  // DDS Security (authentication PKI-DH, access control with signed
+  // governance and permissions, AES-GCM-GMAC encryption) with the files of a
+  // directory made by deploy/security/make_pki.sh; empty: $ROTORGUARD_SECURITY_DIR,
+  // and off when that is empty too.
+  std::string security_dir;
+  std::string identity;          // its NAME.cert.pem, NAME.key.pem, NAME.permissions.p7s; empty: `name`
+                                 // without "rotorguard-" (plant, inference, ...)
 };
+
+inline constexpr const char* kSecurityDirVariable = "ROTORGUARD_SECURITY_DIR";
+
+// The participant properties that turn DDS Security on for `identity` with
+// the files in `dir`. Throws std::runtime_error naming the first file missing.
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir,
+                                                                     const std::string& identity);
 
 // Domain id default: $ROTORGUARD_DOMAIN_ID, else 0.
 int default_domain_id();

@@ -41,6 +41,14 @@ for u in "${units[@]}"; do
   fi
 done
 [ -f "$root/usr/lib/systemd/system/rotorguard.target" ] || fail "no rotorguard.target"
+# DDS Security: the script, its table, and every program of a unit an identity in it.
+sec="$root/usr/share/rotorguard/security"
+[ -x "$sec/make_pki.sh" ] && [ -f "$sec/permissions.tsv" ] || fail "no security/make_pki.sh and permissions.tsv"
+grep -q openssl <<<"$depends" || fail "Depends lacks openssl (make_pki.sh): $depends"
+for u in "${units[@]}"; do
+  prog=$(grep -o 'rotorguard-[a-z-]*' <<<"$(grep '^ExecStart=' "$u")" | head -n 1)
+  grep -q "^${prog#rotorguard-}"$'\t' "$sec/permissions.tsv" || fail "$u: no identity ${prog#rotorguard-} in permissions.tsv"
+done
 
 # Every relative path inside the shipped configurations resolves in the package.
 share="$root/usr/share/rotorguard/config"

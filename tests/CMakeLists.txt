@@ -19,7 +19,7 @@ add_dependencies(flight_integration_test rotorguard-plant rotorguard-controller 
 
 rotorguard_gtest(recording_integration_test
   SOURCES integration/recording_test.cpp
-  LIBS rotorguard_test_support nlohmann_json::nlohmann_json SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_dds nlohmann_json::nlohmann_json SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(recording_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
   rotorguard-fault-injector rotorguard-recorder)
@@ -104,7 +104,8 @@ rotorguard_gtest(process_faults_integration_test
   SOURCES integration/process_faults_test.cpp
   LIBS rotorguard_test_support rotorguard_dds
   PROPERTIES RUN_SERIAL TRUE)
-add_dependencies(process_faults_integration_test rotorguard-plant rotorguard-controller)
+add_dependencies(process_faults_integration_test rotorguard-plant rotorguard-controller rotorguard-inference
+  rotorguard-monitor)
 
 # DDS Security: certificates made by deploy/security/make_pki.sh (openssl);
 # intruders without a certificate, from another CA, or without the permission.

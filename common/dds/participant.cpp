@@ -173,7 +173,9 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
       qos.properties().properties().emplace_back(name, value);
     }
   }
-  participant_ = factory->create_participant(domain_id_, qos);
+  // The listener only learns the peers' names: no status of its own (the
+  // readers and writers have their listeners).
+  participant_ = factory->create_participant(domain_id_, qos, &peers_, fdds::StatusMask::none());
   if (!participant_) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(domain_id_) +
                              (security_dir.empty() ? std::string()
@@ -195,6 +197,30 @@ Participant::~Participant() {
   if (!participant_) return;
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::uint32_t vehicle_of_instance(const fdds::InstanceHandle_t& h) noexcept {
+  if (!h.isDefined()) return 0;
+  const auto& v = h.value;
+  return (std::uint32_t(v[0]) << 24) | (std::uint32_t(v[1]) << 16) | (std::uint32_t(v[2]) << 8) | std::uint32_t(v[3]);
+}
+
+void Participant::Peers::on_participant_discovery(fdds::DomainParticipant*,
+                                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  std::lock_guard<std::mutex> lock(mu_);
+  names_[info.info.m_guid.guidPrefix] = info.info.m_participantName.to_string();
+}
+
+std::string Participant::Peers::name(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = names_.find(prefix);
+  return it == names_.end() ? "?" : it->second;
+}
+
+std::string Participant::peer_name(const fdds::InstanceHandle_t& writer) const {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  eprosima::fastrtps::rtps::iHandle2GUID(guid, writer);
+  return peers_.name(guid.guidPrefix);
 }
 
 fdds::Topic* Participant::register_topic(const std::string& name, fdds::TypeSupport type) {

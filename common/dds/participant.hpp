@@ -6,6 +6,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -25,6 +26,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -48,7 +50,11 @@ inline constexpr const char* kStreamReaderBestEffort = "stream_reader_best_effor
 inline constexpr const char* kCommandWriter = "command_writer";      // reliable
 inline constexpr const char* kCommandReader = "command_reader";
 inline constexpr const char* kLatchedWriter = "latched_writer";      // reliable, transient-local
+inline constexpr const char* kHealthWriter = "health_writer";        // latched, its liveliness asserted by each sample
 inline constexpr const char* kLatchedReader = "latched_reader";
+// Request the writers' liveliness lease and deadline (ReaderStatus events).
+inline constexpr const char* kMonitorStreamReader = "monitor_stream_reader";    // best effort
+inline constexpr const char* kMonitorLatchedReader = "monitor_latched_reader";  // reliable, transient-local
 }  // namespace profile
 
 struct ParticipantOptions {
@@ -129,11 +135,27 @@ class Writer {
 };
 
 // A reader whose callback runs on Fast DDS's listener thread for every valid sample.
+// What a reader's QoS contracts report, when its profile requests them (a
+// finite liveliness lease, a deadline: monitor_stream_reader,
+// monitor_latched_reader). Called on Fast DDS's listener thread.
+struct ReaderStatus {
+  // A matched writer turned alive or not alive; `writer` is its handle
+  // (SampleInfo::publication_handle of its samples).
+  std::function<void(const fdds::LivelinessChangedStatus&, const fdds::InstanceHandle_t& writer)> liveliness;
+  // An instance had no new sample for the deadline: its vehicle_id (the
+  // topics' only key, read out of the instance handle), 0 if unknown.
+  std::function<void(const fdds::RequestedDeadlineMissedStatus&, std::uint32_t vehicle_id)> deadline;
+};
+
+// The vehicle_id of an instance of a type keyed by it alone: a key of at most
+// 16 bytes is its own handle (big-endian CDR, fastddsgen's getKey), no hash.
+std::uint32_t vehicle_of_instance(const fdds::InstanceHandle_t& h) noexcept;
+
 template <class T>
 class Reader : public fdds::DataReaderListener {
  public:
   using Callback = std::function<void(const T&, const fdds::SampleInfo&)>;
-  explicit Reader(Callback cb) : cb_(std::move(cb)) {}
+  explicit Reader(Callback cb, ReaderStatus status = {}) : cb_(std::move(cb)), status_(std::move(status)) {}
 
   // Takes everything available in batches on loan. take_next_sample() looks for
   // the next sample from the start of the reader's history each time, which is
@@ -149,6 +171,12 @@ class Reader : public fdds::DataReaderListener {
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
     matched_.store(st.current_count, std::memory_order_relaxed);
   }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& st) override {
+    if (status_.liveliness) status_.liveliness(st, st.last_publication_handle);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& st) override {
+    if (status_.deadline) status_.deadline(st, vehicle_of_instance(st.last_instance_handle));
+  }
   int matched() const noexcept { return matched_.load(std::memory_order_relaxed); }
   fdds::DataReader* raw() const noexcept { return r_; }
   void attach(fdds::DataReader* r) noexcept { r_ = r; }
@@ -156,6 +184,7 @@ class Reader : public fdds::DataReaderListener {
  private:
   static constexpr std::int32_t kBatch = 256;
   Callback cb_;
+  ReaderStatus status_;
   fdds::LoanableSequence<T> data_;
   fdds::SampleInfoSeq infos_;
   std::atomic<int> matched_{0};
@@ -181,14 +210,18 @@ class Participant {
   // the writers send it only those vehicles' samples.
   template <class T>
   std::unique_ptr<Reader<T>> reader(const char* stream_name, const char* qos_profile,
-                                    typename Reader<T>::Callback cb, const VehicleSet& vehicles = {}) {
-    auto r = std::make_unique<Reader<T>>(std::move(cb));
+                                    typename Reader<T>::Callback cb, const VehicleSet& vehicles = {},
+                                    ReaderStatus status = {}) {
+    auto r = std::make_unique<Reader<T>>(std::move(cb), std::move(status));
     r->attach(create_reader(filtered(topic<T>(stream_name), vehicles), qos_profile, r.get()));
     return r;
   }
 
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
   int domain_id() const noexcept { return domain_id_; }
+  // The name of the participant a writer belongs to (its handle, e.g. from
+  // ReaderStatus::liveliness), as discovered: "rotorguard-plant"; "?" if unknown.
+  std::string peer_name(const fdds::InstanceHandle_t& writer) const;
 
  private:
   template <class T>
@@ -205,7 +238,19 @@ class Participant {
   fdds::DataReader* create_reader(fdds::TopicDescription* topic, const char* qos_profile,
                                   fdds::DataReaderListener* listener);
 
+  // Discovered participants' names by GUID prefix.
+  class Peers : public fdds::DomainParticipantListener {
+   public:
+    void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+    std::string name(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+
+   private:
+    mutable std::mutex mu_;
+    std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> names_;
+  };
+
   int domain_id_;
+  Peers peers_;  // before the participant: it outlives its callbacks
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -46,6 +46,14 @@ CREATE TABLE detections(flight INTEGER, seq INTEGER, stamp_ns INTEGER, label TEX
   alarm TEXT, latency_ns INTEGER, probabilities BLOB);
 )sql";
 
+// Samples a recording lacks inside a flight: a recorder killed and restarted
+// with --resume (reason 'recorder restart'). from/to: the missing seqs;
+// after/before: the stamps of the samples either side.
+constexpr const char* kGaps = R"sql(
+CREATE TABLE IF NOT EXISTS gaps(flight INTEGER, from_seq INTEGER, to_seq INTEGER, after_stamp_ns INTEGER,
+  before_stamp_ns INTEGER, reason TEXT, wall_time TEXT);
+)sql";
+
 constexpr const char* kIndices = R"sql(
 CREATE INDEX IF NOT EXISTS imu_by_flight ON imu(flight, seq);
 CREATE INDEX IF NOT EXISTS ground_truth_by_flight ON ground_truth(flight, seq);
@@ -93,33 +101,15 @@ std::int64_t i64(std::uint64_t v) { return static_cast<std::int64_t>(v); }
 
 }  // namespace
 
-RecordingWriter::RecordingWriter(const std::string& path, const std::string& recorder) : path_(path) {
+RecordingWriter::RecordingWriter(const std::string& path, const std::string& recorder, bool resume) : path_(path) {
   if (std::filesystem::exists(path)) {
-    throw std::runtime_error(path + ": exists; a recording is never overwritten (choose another --out)");
-  }
-  try {
-    db_ = std::make_unique<SQLite::Database>(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
-  } catch (const SQLite::Exception& e) {
-    throw std::runtime_error(path + ": cannot create the recording: " + e.what());
-  }
-  db_->exec("PRAGMA journal_mode=WAL");
-  // WAL with synchronous=NORMAL: a committed transaction survives the process
-  // being killed; only a power cut can lose the last ones, never the file.
-  db_->exec("PRAGMA synchronous=NORMAL");
-  // Readers (an export, the campaign's progress bar) may hold a lock for a moment.
-  db_->setBusyTimeout(10000);
-  {
-    SQLite::Transaction tx(*db_);
-    db_->exec(kSchema);
-    SQLite::Statement meta(*db_, "INSERT INTO meta VALUES(?, ?)");
-    for (const auto& [k, v] : {std::pair<std::string, std::string>{"format", std::to_string(kFormatVersion)},
-                               {"created", now_utc()}, {"recorder", recorder}, {"complete", "0"}}) {
-      meta.bind(1, k);
-      meta.bind(2, v);
-      meta.exec();
-      meta.reset();
+    if (!resume) {
+      throw std::runtime_error(path + ": exists; a recording is never overwritten (choose another --out, or "
+                               "--resume to append to it)");
     }
-    tx.commit();
+    open_existing(recorder);
+  } else {
+    create(recorder);
   }
   auto prep = [&](const char* sql) { return std::make_unique<SQLite::Statement>(*db_, sql); };
   imu_ = prep("INSERT INTO imu VALUES(?,?,?,?,?,?,?,?,?)");
@@ -127,7 +117,9 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   state_ = prep("INSERT INTO state VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
   state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
-  event_ = prep("INSERT INTO events VALUES(?,?,?,?,?)");
+  // Latched events come again to a restarted recorder: once each.
+  event_ = prep("INSERT INTO events SELECT ?1,?2,?3,?4,?5 WHERE NOT EXISTS "
+                "(SELECT 1 FROM events WHERE flight=?1 AND stamp_ns=?2 AND kind=?3)");
   detection_ = prep("INSERT INTO detections VALUES(?,?,?,?,?,?,?,?,?)");
   fault_ = prep("INSERT OR REPLACE INTO faults VALUES(?,?,?,?,?,?,?,?,?,?,?)");
   gain_ = prep("INSERT OR REPLACE INTO gain_switches VALUES(?,?,?,?,?)");
@@ -150,7 +142,77 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   flight_scenario_ = prep("UPDATE flights SET scenario=?1 WHERE scenario IS NULL");
   commit_ = prep("INSERT INTO commits(wall_time, imu, ground_truth, state, motor_command, last_stamp_ns) "
                  "VALUES(?,?,?,?,?,?)");
+  gap_ = prep("INSERT INTO gaps VALUES(?,?,?,?,?,'recorder restart',?)");
   tx_ = std::make_unique<SQLite::Transaction>(*db_);
+}
+
+void RecordingWriter::open_existing(const std::string& recorder) {
+  try {
+    db_ = std::make_unique<SQLite::Database>(path_, SQLite::OPEN_READWRITE);
+    db_->setBusyTimeout(10000);
+    SQLite::Statement q(*db_, "SELECT value FROM meta WHERE key='format'");
+    if (!q.executeStep()) throw std::runtime_error("no format entry in its meta table");
+    const int format = std::stoi(q.getColumn(0).getString());
+    if (format != kFormatVersion) {
+      throw std::runtime_error("format " + std::to_string(format) + ", this build appends to format " +
+                               std::to_string(kFormatVersion) + " only");
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path_ + ": cannot resume it: not a rotorguard recording (" + e.what() + ")");
+  }
+  db_->exec("PRAGMA journal_mode=WAL");
+  db_->exec("PRAGMA synchronous=NORMAL");
+  SQLite::Transaction tx(*db_);
+  db_->exec(kGaps);
+  db_->exec("UPDATE meta SET value='0' WHERE key='complete'");
+  db_->exec("INSERT INTO meta VALUES('resumed', '0') ON CONFLICT(key) DO NOTHING");
+  db_->exec("UPDATE meta SET value=CAST(value AS INTEGER) + 1 WHERE key='resumed'");
+  SQLite::Statement who(*db_, "INSERT OR REPLACE INTO meta VALUES('last_resume', ?)");
+  who.bind(1, now_utc() + " by " + recorder);
+  who.exec();
+  tx.commit();
+  // Where each flight's IMU stopped, and its last state row (the final
+  // batch marks it).
+  SQLite::Statement last(*db_, "SELECT flight, max(seq), max(stamp_ns) FROM imu GROUP BY flight");
+  while (last.executeStep()) {
+    resume_from_[static_cast<std::uint32_t>(last.getColumn(0).getInt64())] = {
+        static_cast<std::uint64_t>(last.getColumn(1).getInt64()), static_cast<std::uint64_t>(last.getColumn(2).getInt64())};
+  }
+  SQLite::Statement st(*db_, "SELECT flight, stamp_ns, max(rowid) FROM state GROUP BY flight");
+  while (st.executeStep()) {
+    last_state_[static_cast<std::uint32_t>(st.getColumn(0).getInt64())] = {
+        static_cast<std::uint64_t>(st.getColumn(1).getInt64()), st.getColumn(2).getInt64()};
+  }
+  resumed_ = true;
+}
+
+void RecordingWriter::create(const std::string& recorder) {
+  const std::string& path = path_;
+  try {
+    db_ = std::make_unique<SQLite::Database>(path, SQLite::OPEN_READWRITE | SQLite::OPEN_CREATE);
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(path + ": cannot create the recording: " + e.what());
+  }
+  db_->exec("PRAGMA journal_mode=WAL");
+  // WAL with synchronous=NORMAL: a committed transaction survives the process
+  // being killed; only a power cut can lose the last ones, never the file.
+  db_->exec("PRAGMA synchronous=NORMAL");
+  // Readers (an export, the campaign's progress bar) may hold a lock for a moment.
+  db_->setBusyTimeout(10000);
+  {
+    SQLite::Transaction tx(*db_);
+    db_->exec(kSchema);
+    db_->exec(kGaps);
+    SQLite::Statement meta(*db_, "INSERT INTO meta VALUES(?, ?)");
+    for (const auto& [k, v] : {std::pair<std::string, std::string>{"format", std::to_string(kFormatVersion)},
+                               {"created", now_utc()}, {"recorder", recorder}, {"complete", "0"}}) {
+      meta.bind(1, k);
+      meta.bind(2, v);
+      meta.exec();
+      meta.reset();
+    }
+    tx.commit();
+  }
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -171,6 +233,27 @@ void RecordingWriter::ensure_flight(std::uint32_t id) {
 void RecordingWriter::add(const rotorguard::RecordBatch& b) {
   dirty_ = true;
   for (const rotorguard::ImuSample& s : b.imu()) {
+    if (!resume_from_.empty()) {
+      // The first sample of a flight since the restart: the samples between
+      // are a gap, said so in the file.
+      const auto it = resume_from_.find(s.vehicle_id());
+      if (it != resume_from_.end()) {
+        const auto [last_seq, last_stamp] = it->second;
+        if (s.seq() > last_seq + 1) {
+          SQLite::Statement& g = *gap_;
+          g.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
+          g.bind(2, i64(last_seq + 1));
+          g.bind(3, i64(s.seq() - 1));
+          g.bind(4, i64(last_stamp));
+          g.bind(5, i64(s.stamp_ns()));
+          g.bind(6, now_utc());
+          g.exec();
+          g.reset();
+          ++gaps_;
+        }
+        resume_from_.erase(it);
+      }
+    }
     SQLite::Statement& q = *imu_;
     q.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
     q.bind(2, i64(s.seq()));

@@ -55,9 +55,15 @@ struct RowCounts {
 
 class RecordingWriter {
  public:
-  // Creates the file; refuses one that exists (a recording is never overwritten
-  // or appended to). Opens the first transaction.
-  explicit RecordingWriter(const std::string& path, const std::string& recorder = "rotorguard-recorder");
+  // Creates the file; refuses one that exists (a recording is never
+  // overwritten). With `resume`, an existing recording of this format is
+  // opened instead and appended to (a recorder restarted after it was
+  // killed): its every committed row stays; each flight's first IMU sample
+  // after the restart that is not the next one (by seq) writes a `gaps` row
+  // (flight, the missing seqs and their stamps' bounds), and a vehicle event
+  // delivered again is not written twice. Opens the first transaction.
+  explicit RecordingWriter(const std::string& path, const std::string& recorder = "rotorguard-recorder",
+                           bool resume = false);
   ~RecordingWriter();
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
@@ -84,17 +90,26 @@ class RecordingWriter {
   void abandon() noexcept;
 
   const RowCounts& rows() const noexcept { return total_; }
+  bool resumed() const noexcept { return resumed_; }
+  std::uint64_t gaps() const noexcept { return gaps_; }  // gaps rows written by this writer
   std::uint64_t commits() const noexcept { return commits_; }
   const std::string& path() const noexcept { return path_; }
 
  private:
   void ensure_flight(std::uint32_t id);
+  void open_existing(const std::string& recorder);
+  void create(const std::string& recorder);
 
   std::string path_;
   std::unique_ptr<SQLite::Database> db_;
   std::unique_ptr<SQLite::Transaction> tx_;
   std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, fault_, gain_, wind_, scenario_, detection_,
-      flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_;
+      flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_, gap_;
+  // Resumed: each flight's last committed IMU sample (seq, stamp), until its
+  // first sample after the restart.
+  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::uint64_t>> resume_from_;
+  bool resumed_ = false;
+  std::uint64_t gaps_ = 0;
   RowCounts open_{}, total_{};
   std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> last_state_;  // flight: stamp, rowid
   std::uint64_t last_stamp_ns_ = 0;

@@ -30,6 +30,11 @@
         </reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>500000000</nanosec></period></deadline>
       </qos>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -48,6 +53,11 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>500000000</nanosec></period></deadline>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
@@ -64,6 +74,11 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>500000000</nanosec></period></deadline>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
@@ -133,10 +148,71 @@
         <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
       </topic>
     </data_writer>
+    <!-- rotorguard-inference's health (about 1 Hz): latched, and asserting
+         its writer's liveliness with every sample, so that a reader that asks
+         (monitor_latched_reader) learns within 3 s that the process died or
+         stopped. -->
+    <data_writer profile_name="health_writer">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>3</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+    </data_writer>
     <data_reader profile_name="latched_reader">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+    </data_reader>
+
+    <!-- rotorguard-monitor's readers: they request what the writers above
+         offer, so that a dead or stalled peer becomes an event within a
+         bounded time. Liveliness is MANUAL_BY_TOPIC: each writer asserts its
+         own by writing (the streams at 250-500 Hz per vehicle, the health
+         about once a second), and a reader learns that a writer is not alive
+         when nothing came from it for the lease: 1 s for streams, 3 s for the
+         health (a process killed or stopped, or one that stopped publishing).
+         Not AUTOMATIC: with Fast DDS 2.9 one live participant's automatic
+         assertions keep every other participant's automatic writers alive on
+         the reader's side (eProsima/Fast-DDS#4373, fixed in 2.10+), so a dead
+         process was never reported. Deadline: a vehicle with no new sample
+         for 0.5 s on a stream. A reader may only request a lease and a
+         deadline at least as long as the writer offers; readers that request
+         none (the services') match too. -->
+    <data_reader profile_name="monitor_stream_reader">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>500000000</nanosec></period></deadline>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>100</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+    </data_reader>
+    <data_reader profile_name="monitor_latched_reader">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>3</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>

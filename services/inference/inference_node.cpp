@@ -63,7 +63,7 @@ struct InferenceNode::Impl {
         ring(static_cast<std::size_t>(options.ring_capacity)) {
     participant = std::make_unique<dds::Participant>(o.dds);
     detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
-    health = participant->writer<rotorguard::InferenceHealth>(dds::stream::kInferenceHealth, dds::profile::kLatchedWriter);
+    health = participant->writer<rotorguard::InferenceHealth>(dds::stream::kInferenceHealth, dds::profile::kHealthWriter);
     // In lockstep the plant starts once the IMU has its readers: the detections'
     // readers (a recorder) must be there before the first IMU sample is taken.
     if (o.wait_detection_readers > 0 &&

@@ -13,12 +13,16 @@ int main(int argc, char** argv) {
                "batched transactions): a flights table and one table per stream. In lockstep it loses nothing: when "
                "it falls behind, the run waits. Stop it with SIGINT or SIGTERM; it then drains, commits and closes. "
                "Killed harder, the file keeps every committed batch. Exit status: 0 done, 1 error (the file keeps what was "
-               "committed), 3 done but steps were missing: between batches (a real-time stream the recorder could not keep "
+               "committed), 3 done but steps were missing: marked gaps of a resumed recording, between batches (a real-time stream the recorder could not keep "
                "up with) or at the end (a plant that never sent its final step)."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   recorder::RecorderOptions options;
-  app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
+  app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused unless --resume")
+      ->required();
+  app.add_flag("--resume", options.resume,
+               "Append to --out if it exists (a recorder restarted after a crash; the systemd unit passes it): every "
+               "committed row stays, and each flight's samples missed meanwhile are marked in its gaps table");
   app.add_option("--commit-interval", options.commit_interval_s, "Wall time between commits [s]")
       ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
   app.add_option("--max-queue", options.max_queue, "Samples queued for the writer before DDS is held back")
@@ -38,10 +42,14 @@ int main(int argc, char** argv) {
                  "{} ground-truth, {} state, {} motor-command, {} detection rows in {} commits; queue peaked at {}, DDS held back {:.2f} s",
                  s.batches, s.plants, s.step_gaps, s.unfinished_plants, s.rows.imu, s.rows.ground_truth, s.rows.state,
                  s.rows.motor_command, s.rows.detections, s.commits, s.max_queue, s.blocked_s);
+    if (s.resumed && s.gaps > 0) {
+      spdlog::warn("resumed recording: {} flight(s) lost samples while no recorder ran (the gaps table says which)",
+                   s.gaps);
+    }
     if (s.unfinished_plants > 0) {
       spdlog::warn("{} plant(s) sent no final step: stopped before their end, or their last steps were lost",
                    s.unfinished_plants);
     }
-    return s.step_gaps == 0 && s.unfinished_plants == 0 ? 0 : 3;
+    return s.step_gaps == 0 && s.unfinished_plants == 0 && s.gaps == 0 ? 0 : 3;
   });
 }

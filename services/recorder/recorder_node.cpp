@@ -31,15 +31,19 @@ std::int64_t steady_ns() {
 }
 }  // namespace
 
-RecorderNode::RecorderNode(const RecorderOptions& options) : options_(options), writer_(options.out) {
+RecorderNode::RecorderNode(const RecorderOptions& options)
+    : options_(options), writer_(options.out, "rotorguard-recorder", options.resume) {
   writer_.set_meta("vehicles", options.vehicles.text());
   try {
     subscribe();
   } catch (...) {
-    // Nothing was recorded: leave no file behind that would refuse a retry.
     participant_.reset();
     writer_.abandon();
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(options.out + suffix);
+    // Nothing was recorded: leave no file behind that would refuse a retry
+    // (a resumed recording keeps what it had).
+    if (!writer_.resumed()) {
+      for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(options.out + suffix);
+    }
     throw;
   }
   // Samples that arrived meanwhile wait in the queue.
@@ -164,8 +168,8 @@ void RecorderNode::write_batches() {
 }
 
 RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
-  spdlog::info("recording DDS domain {}, vehicles {}, into {}", participant_->domain_id(), options_.vehicles.text(),
-               writer_.path());
+  spdlog::info("recording DDS domain {}, vehicles {}, into {}{}", participant_->domain_id(), options_.vehicles.text(),
+               writer_.path(), writer_.resumed() ? " (resumed: appending after its last commit)" : "");
   while (!stop.load() && !failed_.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   // Stopped: keep taking what DDS still holds (acknowledged samples sit in the
   // readers' histories until taken) until nothing arrived for drain_quiet_s.
@@ -201,6 +205,8 @@ RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
   s.unfinished_plants = next_step_.size() - finished_plants_.size();
   s.rows = writer_.rows();
   s.commits = writer_.commits();
+  s.resumed = writer_.resumed();
+  s.gaps = writer_.gaps();
   return s;
 }
 

@@ -27,6 +27,7 @@ namespace rotorguard::recorder {
 struct RecorderOptions {
   dds::ParticipantOptions dds;
   std::string out;                  // the recording to create
+  bool resume = false;              // append to `out` if it exists (a restart), marking each flight's gap
   double commit_interval_s = 0.5;   // wall time between commits
   std::size_t max_queue = 1024;     // samples waiting for the writer before DDS is held back
   double drain_quiet_s = 0.3;       // at stop: how long no sample must arrive before closing
@@ -41,6 +42,8 @@ struct RecorderStats {
   std::size_t unfinished_plants = 0;  // of which the final batch never arrived (stopped early or lost)
   recording::RowCounts rows{};
   std::uint64_t commits = 0;
+  bool resumed = false;             // appended to an existing recording
+  std::uint64_t gaps = 0;           // flights whose samples since the previous recorder's last commit are missing
   std::size_t max_queue = 0;        // deepest the queue got
   double blocked_s = 0;             // time DDS listeners waited for room in the queue
 };

@@ -3,11 +3,15 @@
 // on its last motor command for command_hold, then applies its failsafe
 // (motors off) and says so (log, rotorguard/vehicle_event FAILSAFE); commands
 // that come again end it (COMMANDS_BACK); and the plant itself keeps running
-// until its vehicle is down, then ends normally.
+// until its vehicle is down, then ends normally. And rotorguard-monitor
+// turning a stalled, killed or restarted inference process and a killed plant
+// into QoS events (deadline, liveliness) within their bounds.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <mutex>
+#include <sstream>
+#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
@@ -117,6 +121,150 @@ TEST(ProcessFaults, AStalledOrDeadControllerMeetsThePlantsFailsafe) {
   state_reader.reset();
   event_reader.reset();
   clean_shm(domain);  // what the SIGKILLed controller left
+}
+
+// Polls `child`'s log until a line holds every one of `parts`; the seconds
+// it took from `since`, or a negative value after `timeout`.
+double seconds_until_line(const Child& child, const std::vector<std::string>& parts,
+                          std::chrono::steady_clock::time_point since, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::istringstream log(child.log());
+    for (std::string line; std::getline(log, line);) {
+      bool all = true;
+      for (const std::string& p : parts) all = all && line.find(p) != std::string::npos;
+      if (all) return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
+}
+
+bool running(Child& c) { return c.wait(std::chrono::milliseconds(0)).timed_out; }
+
+// In real time: the inference process stalled (SIGSTOP), then killed
+// (SIGKILL) and started again, then the plant killed. rotorguard-monitor
+// shows each as a QoS event within its bound (deadline 0.5 s, liveliness
+// lease 1 s for the streams, 3 s for the health); the restarted inference
+// classifies again within one receptive field; the other services keep
+// running through it all.
+TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithinAWindow) {
+  TempDir dir;
+  const int domain = 79;
+  const ShmCleanup cleanup(domain);
+  const std::string d = std::to_string(domain);
+  const std::string model = source("config/models/tcn.rgm");
+  const std::string plant_cfg = dir.file(
+      "plant.yaml", "clock: realtime\nduration: 60.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+                        "\n    id: 1\n    count: 2\n    spacing: 4.0\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
+
+  // This test's own view of the detections: the newest seq, and the first
+  // classified (not warming up) detection after the restart.
+  dds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "process-faults-test";
+  std::atomic<std::uint64_t> newest_seq{0}, detections{0};
+  std::atomic<bool> restarted{false};
+  std::atomic<std::int64_t> first_classified_ns{0}, first_after_restart_ns{0};
+  std::atomic<std::uint64_t> first_seq_after_restart{0};
+  const auto now_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+  auto p = std::make_unique<dds::Participant>(po);
+  auto det_reader = p->reader<rotorguard::Detection>(
+      dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
+      [&](const rotorguard::Detection& det, const dds::fdds::SampleInfo&) {
+        if (det.vehicle_id() != 1) return;
+        detections.fetch_add(1);
+        if (restarted.load()) {
+          std::int64_t zero = 0;
+          if (first_after_restart_ns.compare_exchange_strong(zero, now_ns())) first_seq_after_restart.store(det.seq());
+          zero = 0;
+          if (det.state() != rotorguard::DETECTION_WARMING_UP) first_classified_ns.compare_exchange_strong(zero, now_ns());
+        } else {
+          newest_seq.store(det.seq());
+        }
+      });
+
+  Child monitor({bin("rotorguard-monitor"), "--json", "--domain", d, "--no-imu"}, dir.path("monitor.log"));
+  Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
+                   dir.path("controller.log"));
+  auto inference = std::make_unique<Child>(
+      std::vector<std::string>{bin("rotorguard-inference"), "--model", model, "--domain", d}, dir.path("inference.log"));
+  Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
+               "--wait-imu-readers", "1"},
+              dir.path("plant.log"));
+  ASSERT_TRUE(dds::wait_until([&] { return newest_seq.load() > 1500; }, std::chrono::seconds(30))) << plant.log();
+  const auto forever = std::chrono::seconds(10);
+
+  // Stalled: its detections miss their deadline, then its writers their lease.
+  auto t = std::chrono::steady_clock::now();
+  inference->signal(SIGSTOP);
+  const double deadline_s =
+      seconds_until_line(monitor, {"\"deadline\"", "rotorguard/detection", "\"vehicle\":1"}, t, forever);
+  const double not_alive_s =
+      seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/detection", "rotorguard-inference"}, t, forever);
+  const double health_s =
+      seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/inference_health", "rotorguard-inference"}, t, forever);
+  std::printf("stalled inference: deadline event after %.2f s, detections not alive after %.2f s, health not alive "
+              "after %.2f s\n", deadline_s, not_alive_s, health_s);
+  EXPECT_GE(deadline_s, 0.4);
+  EXPECT_LE(deadline_s, 1.0);
+  EXPECT_GE(not_alive_s, 0.9);
+  EXPECT_LE(not_alive_s, 1.6);
+  EXPECT_GE(health_s, 2.0);
+  EXPECT_LE(health_s, 3.6);
+  t = std::chrono::steady_clock::now();
+  inference->signal(SIGCONT);
+  const double back_s =
+      seconds_until_line(monitor, {"\"alive_again\"", "rotorguard/detection", "rotorguard-inference"}, t, forever);
+  EXPECT_GE(back_s, 0.0);
+  EXPECT_LE(back_s, 1.0);
+
+  // Killed and started again: the others run on; it classifies again
+  // within one receptive field (570 samples, 1.14 s at 500 Hz) of its start.
+  const std::uint64_t seq_before_kill = newest_seq.load();
+  inference->signal(SIGKILL);
+  inference->wait(std::chrono::seconds(5));
+  const auto killed = std::chrono::steady_clock::now();
+  EXPECT_GE(seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/detection"}, killed, forever), 0.0);
+  EXPECT_TRUE(running(plant) && running(controller) && running(monitor)) << "a service died with inference";
+  restarted.store(true);
+  const std::int64_t restart_ns = now_ns();
+  inference = std::make_unique<Child>(
+      std::vector<std::string>{bin("rotorguard-inference"), "--model", model, "--domain", d},
+      dir.path("inference-again.log"));
+  ASSERT_TRUE(dds::wait_until([&] { return first_classified_ns.load() != 0; }, std::chrono::seconds(20)))
+      << inference->log();
+  const double first_s = 1e-9 * double(first_after_restart_ns.load() - restart_ns);
+  const double classified_s = 1e-9 * double(first_classified_ns.load() - restart_ns);
+  const std::uint64_t lost = first_seq_after_restart.load() - seq_before_kill - 1;
+  std::printf("inference restarted: first detection %.2f s after its start, first classified %.2f s after (%.2f s "
+              "after the first); %llu samples of vehicle 1 without a detection\n",
+              first_s, classified_s, classified_s - first_s, static_cast<unsigned long long>(lost));
+  EXPECT_LE(classified_s - first_s, 1.14 + 0.2) << "more than one receptive field to classify again";
+  EXPECT_LE(classified_s, 5.0);
+
+  // The plant killed: its streams miss their deadline and lease; the
+  // controller, inference and monitor run on.
+  t = std::chrono::steady_clock::now();
+  plant.signal(SIGKILL);
+  plant.wait(std::chrono::seconds(5));
+  const double plant_s = seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/ground_truth", "rotorguard-plant"},
+                                            t, forever);
+  std::printf("plant killed: not alive after %.2f s\n", plant_s);
+  EXPECT_GE(plant_s, 0.9);
+  EXPECT_LE(plant_s, 1.6);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_TRUE(running(controller) && running(*inference) && running(monitor));
+  for (Child* c : {inference.get(), &controller, &monitor}) {
+    c->signal(SIGINT);
+    EXPECT_EQ(c->wait(std::chrono::seconds(10)).code, 0) << c->log();
+  }
+  p.reset();
+  det_reader.reset();
 }
 
 }  // namespace

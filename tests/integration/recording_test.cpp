@@ -1,13 +1,16 @@
 // The recorder as a real process: in lockstep it writes exactly what the plant
 // published (checked against rotorguard-echo processes that watched the same
 // topics, by count and bit for bit), and killed with SIGKILL it leaves a file that
-// opens, passes PRAGMA integrity_check and holds every batch it committed.
+// opens, passes PRAGMA integrity_check and holds every batch it committed;
+// started again with --resume it appends to that file and marks the gap.
 #include <gtest/gtest.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cstdio>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,6 +18,7 @@
 #include <thread>
 #include <tuple>
 
+#include "dds/participant.hpp"
 #include "jsonl.hpp"
 #include "process.hpp"
 #include "shm_clean.hpp"
@@ -190,6 +194,94 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
             0);
   EXPECT_EQ(scalar(db, "SELECT count(DISTINCT n) FROM (SELECT count(*) AS n FROM imu GROUP BY flight)"), 1);
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights"), 8);
+}
+
+// In real time, the recorder SIGKILLed and started again with --resume on
+// the same file: every committed row stays, each flight has exactly one hole
+// in its IMU seqs and a gaps row that names it, nothing is missing outside
+// it, and the latched vehicle events that came again are not written twice.
+TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
+  TempDir dir;
+  const int domain = 80;
+  const ShmCleanup cleanup(domain);
+  const std::string d = std::to_string(domain);
+  const std::string rec = dir.path("run.sqlite");
+  const std::string p = dir.file(
+      "plant.yaml", "clock: realtime\nduration: 9.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+                        "\n    id: 1\n    count: 2\n    spacing: 4.0\n");
+  const std::string c = dir.file("controller.yaml", controller_yaml());
+  const auto committed_imu = [&] {
+    try {
+      SQLite::Database peek(rec, SQLite::OPEN_READONLY);
+      return scalar(peek, "SELECT count(*) FROM imu");
+    } catch (const std::exception&) {
+      return std::int64_t{0};
+    }
+  };
+  const std::vector<std::string> recorder_argv{bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--resume",
+                                               "--commit-interval", "0.2"};
+  double down_s = 0, first_row_s = 0;
+  std::string logs;
+  {
+    auto recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders",
+                 "1"},
+                dir.path("plant.log"));
+    ASSERT_TRUE(dds::wait_until([&] { return committed_imu() > 2000; }, std::chrono::seconds(30))) << recorder->log();
+    recorder->signal(SIGKILL);
+    EXPECT_EQ(recorder->wait(std::chrono::seconds(10)).signal, SIGKILL);
+    const std::int64_t before = committed_imu();
+    const auto killed = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    EXPECT_TRUE(plant.wait(std::chrono::milliseconds(0)).timed_out) << "the plant stopped with its recorder";
+    recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder-again.log"));
+    ASSERT_TRUE(dds::wait_until([&] { return committed_imu() > before; }, std::chrono::seconds(20))) << recorder->log();
+    first_row_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+    const auto pr = plant.wait(std::chrono::seconds(60));
+    EXPECT_TRUE(pr.exited && pr.code == 0) << plant.log();
+    recorder->signal(SIGINT);
+    const auto rr = recorder->wait(std::chrono::seconds(20));
+    // Done, but a resumed recording with gaps says so: exit 3.
+    EXPECT_TRUE(rr.exited && rr.code == 3) << recorder->log();
+    controller.signal(SIGTERM);
+    controller.wait(std::chrono::seconds(10));
+    logs = recorder->log();
+  }
+  SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='resumed'").getString(), "1");
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights"), 2);
+  // One gap per flight, and it is the only hole: the rows are the seqs 0 to
+  // the last, less exactly the gap's.
+  ASSERT_EQ(scalar(db, "SELECT count(*) FROM gaps"), 2) << logs;
+  SQLite::Statement g(db, "SELECT flight, from_seq, to_seq, after_stamp_ns, before_stamp_ns FROM gaps ORDER BY flight");
+  while (g.executeStep()) {
+    const std::int64_t flight = g.getColumn(0).getInt64(), from = g.getColumn(1).getInt64(),
+                       to = g.getColumn(2).getInt64();
+    const std::string f = std::to_string(flight);
+    EXPECT_GT(to, from) << "flight " << f;
+    EXPECT_EQ(scalar(db, "SELECT count(*) FROM imu WHERE flight=" + f + " AND seq BETWEEN " + std::to_string(from) +
+                             " AND " + std::to_string(to)),
+              0);
+    EXPECT_EQ(scalar(db, "SELECT max(seq) + 1 - count(*) FROM imu WHERE flight=" + f), to - from + 1)
+        << "a hole outside the marked gap, flight " << f;
+    EXPECT_EQ(scalar(db, "SELECT count(DISTINCT seq) FROM imu WHERE flight=" + f),
+              scalar(db, "SELECT count(*) FROM imu WHERE flight=" + f));
+    const double gap_s = 1e-9 * double(g.getColumn(4).getInt64() - g.getColumn(3).getInt64());
+    down_s = std::max(down_s, gap_s);
+    std::printf("flight %s: gap of seqs %lld-%lld (%lld samples, %.2f s of flight)\n", f.c_str(),
+                static_cast<long long>(from), static_cast<long long>(to), static_cast<long long>(to - from + 1), gap_s);
+  }
+  std::printf("recorder killed -> first new row committed: %.2f s (1 s of it down on purpose)\n", first_row_s);
+  EXPECT_GE(down_s, 1.0);  // at least the second it was down
+  EXPECT_LE(down_s, 6.0);
+  // The latched events came again to the new recorder: each once.
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM (SELECT 1 FROM events GROUP BY flight, stamp_ns, kind HAVING count(*) > 1)"),
+            0);
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM events WHERE kind='took_off'"), 2);
 }
 
 }  // namespace

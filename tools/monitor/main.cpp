@@ -71,6 +71,17 @@ std::string event_line(const nlohmann::json& e) {
                   e.value("stamp_s", 0.0));
   } else if (kind == "silent") {
     std::snprintf(buf, sizeof buf, "%s: silent", veh().c_str());
+  } else if (kind == "not_alive") {
+    std::snprintf(buf, sizeof buf, "%s on %s: NOT ALIVE (liveliness lease missed; %d alive, %d not)",
+                  e.value("writer", "?").c_str(), e.value("topic", "").c_str(), e.value("alive", 0),
+                  e.value("not_alive", 0));
+  } else if (kind == "alive_again") {
+    std::snprintf(buf, sizeof buf, "%s on %s: alive again", e.value("writer", "?").c_str(),
+                  e.value("topic", "").c_str());
+  } else if (kind == "deadline") {
+    std::snprintf(buf, sizeof buf, "%s: no %s for its deadline (stalled)", veh().c_str(), e.value("topic", "").c_str());
+  } else if (kind == "resumed") {
+    std::snprintf(buf, sizeof buf, "%s: %s again", veh().c_str(), e.value("topic", "").c_str());
   } else if (kind == "vehicle") {
     std::snprintf(buf, sizeof buf, "%s: new", veh().c_str());
   } else {
@@ -179,6 +190,12 @@ std::string summary_text(const nlohmann::json& s) {
                 s["publish_latency_ms"]["mean"].get<double>(), s["publish_latency_ms"]["max"].get<double>(),
                 s["imu_samples"].get<unsigned long long>(), s["imu_lost"].get<unsigned long long>());
   out += buf;
+  const auto& q = s["qos"];
+  std::snprintf(buf, sizeof buf, "  QoS: %llu writer(s) turned not alive, %llu alive again; %llu deadline(s) missed, "
+                "%zu stream(s) still stalled\n",
+                q["not_alive"].get<unsigned long long>(), q["alive_again"].get<unsigned long long>(),
+                q["deadlines_missed"].get<unsigned long long>(), q["stalled_now"].get<std::size_t>());
+  out += buf;
   return out;
 }
 
@@ -190,7 +207,9 @@ int main(int argc, char** argv) {
       "rotorguard/inference_health as any other DDS tool would, and shows per vehicle, refreshing in place: the "
       "truth, the detection (label, margin, debounced state, alarm), how long after its onset each fault was caught, "
       "the sample-to-publish latency, IMU and detection rates and lost IMU samples; then each inference instance's "
-      "counters and the latest events (faults, alarms, catches, false alarms). A fault is caught by the first alarm "
+      "counters and the latest events (faults, alarms, catches, false alarms; a writer whose process died or stopped: "
+      "not alive after its 1 s liveliness lease; a vehicle with no new sample on a topic for 0.5 s: deadline). A fault "
+      "is caught by the first alarm "
       "that names its condition and rotor; an alarm while the truth is hover is a false alarm. --json prints one "
       "JSON object per event instead. At exit (Ctrl-C, SIGTERM, --seconds) it prints a summary."};
   rotorguard::util::CommonOptions common;
@@ -230,7 +249,8 @@ int main(int argc, char** argv) {
       const std::string line = event_line(e);
       if (line.empty()) return;
       const std::string k = e.value("event", "");
-      const char* c = k == "caught" ? style.green() : k == "false_alarm" || k == "alarm" ? style.red()
+      const char* c = k == "caught" ? style.green()
+                      : k == "false_alarm" || k == "alarm" || k == "not_alive" || k == "deadline" ? style.red()
                       : k == "misnamed" || k == "fault" ? style.yellow() : "";
       events.push_back(c + line + style.off());
       while (events.size() > std::size_t(max_events)) events.pop_front();
@@ -244,15 +264,38 @@ int main(int argc, char** argv) {
       std::unique_ptr<rgdds::Reader<rotorguard::InferenceHealth>> health;
       std::unique_ptr<rgdds::Reader<rotorguard::ImuSample>> imu;
       rgdds::Participant p(options);
+      // Liveliness and deadlines of each watched topic: a dead or stopped
+      // writer's process, a stalled vehicle (monitor_*_reader profiles).
+      const auto watch = [&](const char* stream) {
+        const std::string topic = rgdds::topic_name(stream);
+        rgdds::ReaderStatus st;
+        st.liveliness = [&m, &mu, &p, topic](const rgdds::fdds::LivelinessChangedStatus& s,
+                                             const rgdds::fdds::InstanceHandle_t& writer) {
+          const std::string name = p.peer_name(writer);
+          std::lock_guard<std::mutex> l(mu);
+          m.on_liveliness(topic, name, s.alive_count_change, s.not_alive_count_change, s.alive_count,
+                          s.not_alive_count);
+        };
+        st.deadline = [&m, &mu, topic](const rgdds::fdds::RequestedDeadlineMissedStatus&, std::uint32_t vehicle) {
+          std::lock_guard<std::mutex> l(mu);
+          m.on_deadline(topic, vehicle);
+        };
+        return st;
+      };
+      const std::string truth_topic = rgdds::topic_name(rgdds::stream::kGroundTruth),
+                        det_topic = rgdds::topic_name(rgdds::stream::kDetection),
+                        imu_topic = rgdds::topic_name(rgdds::stream::kImu);
       truth = p.reader<rotorguard::GroundTruth>(
-          rgdds::stream::kGroundTruth, rgdds::profile::kStreamReaderBestEffort,
+          rgdds::stream::kGroundTruth, rgdds::profile::kMonitorStreamReader,
           [&](const rotorguard::GroundTruth& g, const rgdds::fdds::SampleInfo&) {
             rotorguard::monitor::TruthIn t{g.vehicle_id(), g.stamp_ns(), int(g.condition()), int(g.rotor()), g.severity()};
             std::lock_guard<std::mutex> l(mu);
+            m.on_sample(truth_topic, g.vehicle_id());
             m.on_truth(t, steady_ns());
-          });
+          },
+          {}, watch(rgdds::stream::kGroundTruth));
       det = p.reader<rotorguard::Detection>(
-          rgdds::stream::kDetection, rgdds::profile::kStreamReaderBestEffort,
+          rgdds::stream::kDetection, rgdds::profile::kMonitorStreamReader,
           [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
             rotorguard::monitor::DetectionIn x;
             x.vehicle = d.vehicle_id(), x.stamp_ns = d.stamp_ns(), x.seq = d.seq();
@@ -260,10 +303,12 @@ int main(int argc, char** argv) {
             x.state = int(d.state()), x.alarm_condition = int(d.alarm_condition()), x.alarm_rotor = int(d.alarm_rotor());
             x.latency_ns = d.latency_ns();
             std::lock_guard<std::mutex> l(mu);
+            m.on_sample(det_topic, d.vehicle_id());
             m.on_detection(x, steady_ns());
-          });
+          },
+          {}, watch(rgdds::stream::kDetection));
       health = p.reader<rotorguard::InferenceHealth>(
-          rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
+          rgdds::stream::kInferenceHealth, rgdds::profile::kMonitorLatchedReader,
           [&](const rotorguard::InferenceHealth& h, const rgdds::fdds::SampleInfo&) {
             rotorguard::monitor::HealthIn x;
             x.instance = h.instance_id(), x.samples_in = h.samples_in(), x.detections = h.detections();
@@ -275,13 +320,16 @@ int main(int argc, char** argv) {
             x.latency_p99_us = h.latency_p99_us(), x.cnn_us_per_sample = h.cnn_us_per_sample();
             std::lock_guard<std::mutex> l(mu);
             m.on_health(x);
-          });
+          },
+          {}, watch(rgdds::stream::kInferenceHealth));
       if (!no_imu) {
-        imu = p.reader<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kStreamReaderBestEffort,
+        imu = p.reader<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kMonitorStreamReader,
                                               [&](const rotorguard::ImuSample& s, const rgdds::fdds::SampleInfo&) {
                                                 std::lock_guard<std::mutex> l(mu);
+                                                m.on_sample(imu_topic, s.vehicle_id());
                                                 m.on_imu(s.vehicle_id(), s.seq(), steady_ns());
-                                              });
+                                              },
+                                              {}, watch(rgdds::stream::kImu));
       }
       auto next = started;
       while (!rotorguard::util::stop_requested() &&

@@ -163,6 +163,28 @@ void Monitor::tick(std::int64_t now_ns, bool final) {
   last_tick_ns_ = now_ns;
 }
 
+void Monitor::on_liveliness(const std::string& topic, const std::string& writer, int alive_change,
+                            int not_alive_change, int alive, int not_alive) {
+  if (not_alive_change > 0) {
+    ++not_alive_;
+    emit({{"event", "not_alive"}, {"topic", topic}, {"writer", writer}, {"alive", alive}, {"not_alive", not_alive}});
+  } else if (alive_change > 0 && not_alive_change < 0) {
+    ++alive_again_;
+    emit({{"event", "alive_again"}, {"topic", topic}, {"writer", writer}, {"alive", alive}, {"not_alive", not_alive}});
+  }
+}
+
+void Monitor::on_deadline(const std::string& topic, std::uint32_t vehicle) {
+  if (!stalled_.insert({topic, vehicle}).second) return;  // said once, until it resumes
+  ++deadlines_;
+  emit({{"event", "deadline"}, {"topic", topic}, {"vehicle", vehicle}});
+}
+
+void Monitor::resume(const std::string& topic, std::uint32_t vehicle) {
+  if (stalled_.erase({topic, vehicle}) == 0) return;
+  emit({{"event", "resumed"}, {"topic", topic}, {"vehicle", vehicle}});
+}
+
 nlohmann::json Monitor::summary() const {
   nlohmann::json faults = nlohmann::json::array();
   std::vector<double> latencies;
@@ -208,7 +230,9 @@ nlohmann::json Monitor::summary() const {
                    {"imu_samples", imu},
                    {"imu_lost", lost},
                    {"publish_latency_ms", {{"mean", detections ? lat_sum / double(detections) : 0.0}, {"max", lat_max}}},
-                   {"health", health}};
+                   {"health", health},
+                   {"qos", {{"not_alive", not_alive_}, {"alive_again", alive_again_}, {"deadlines_missed", deadlines_},
+                            {"stalled_now", stalled_.size()}}}};
   if (caught) {
     j["catch_latency_ms"] = {{"median", median}, {"max", latencies.back()}};
   }

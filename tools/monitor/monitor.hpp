@@ -13,6 +13,12 @@
 //              summary lists them, and counts those naming another rotor)
 //   health     an inference instance's counters (rotorguard/inference_health)
 //   silent     nothing from a vehicle for the silence timeout
+//   not_alive  a writer of a watched topic missed its liveliness lease (its
+//              process died or stopped): the topic and the writer's participant
+//   alive_again that writer asserted its liveliness again
+//   deadline   a vehicle had no new sample on a watched topic for its deadline
+//              (once, until its next sample there)
+//   resumed    that vehicle's next sample on the topic, after a deadline
 // An alarm is judged against the truth at its own stamp: it waits until the
 // truth of that stamp has arrived (the two topics come by different paths).
 #pragma once
@@ -23,7 +29,9 @@
 #include <deque>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rotorguard::monitor {
@@ -103,6 +111,16 @@ class Monitor {
   void on_detection(const DetectionIn& d, std::int64_t now_ns);
   void on_imu(std::uint32_t vehicle, std::uint64_t seq, std::int64_t now_ns);
   void on_health(const HealthIn& h);
+  // QoS contracts: a liveliness change of one of `topic`'s writers (the
+  // counts' changes as DDS reports them), a deadline missed by `vehicle` on
+  // `topic`. Data of a topic whose vehicle had missed its deadline there
+  // ends it (call on_sample).
+  void on_liveliness(const std::string& topic, const std::string& writer, int alive_change, int not_alive_change,
+                     int alive, int not_alive);
+  void on_deadline(const std::string& topic, std::uint32_t vehicle);
+  void on_sample(const std::string& topic, std::uint32_t vehicle) {
+    if (!stalled_.empty()) resume(topic, vehicle);
+  }
   // Rates since the previous tick, silent vehicles, and alarms whose truth
   // has since arrived. `final`: judge every pending alarm on the truth known.
   void tick(std::int64_t now_ns, bool final = false);
@@ -117,6 +135,7 @@ class Monitor {
   static const TruthIn* truth_at(const Vehicle& v, std::uint64_t stamp_ns);
   void judge(Vehicle& v, const DetectionIn& raise);
   void emit(nlohmann::json e) { if (sink_) sink_(e); }
+  void resume(const std::string& topic, std::uint32_t vehicle);
 
   Sink sink_;
   std::int64_t silence_ns_;
@@ -124,6 +143,8 @@ class Monitor {
   std::map<std::uint32_t, Vehicle> vehicles_;
   std::map<std::uint32_t, HealthIn> health_;
   nlohmann::json misnamed_ = nlohmann::json::array();  // every misnamed alarm, for the summary
+  std::set<std::pair<std::string, std::uint32_t>> stalled_;  // (topic, vehicle) past its deadline
+  std::uint64_t not_alive_ = 0, alive_again_ = 0, deadlines_ = 0;
 };
 
 // "rotor 3 abrupt", "hover".

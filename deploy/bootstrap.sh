@@ -17,9 +17,10 @@ PACKAGES=(
   libsqlite3-dev sqlite3 libsqlitecpp-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # process tooling used by tests (pgrep, ip, tc); openssl makes DDS Security's
-  # certificates (deploy/security/make_pki.sh)
-  procps iproute2 openssl
+  # process tooling used by tests (pgrep, ip, tc; nft drops packets on the
+  # network-fault test's links); openssl makes DDS Security's certificates
+  # (deploy/security/make_pki.sh)
+  procps iproute2 nftables openssl
 )
 
 missing=()

@@ -114,3 +114,12 @@ rotorguard_gtest(security_integration_test
   LIBS rotorguard_test_support rotorguard_dds
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(security_integration_test rotorguard-plant rotorguard-controller rotorguard-fault-injector)
+
+# Lossy links between four network namespaces (nftables, or tc netem where the
+# kernel has it): reliable topics lose nothing, inference accuracy measured.
+rotorguard_gtest(network_faults_integration_test
+  SOURCES integration/network_faults_test.cpp
+  LIBS rotorguard_test_support SQLiteCpp
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(network_faults_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
+  rotorguard-inference rotorguard-fault-injector)

@@ -76,6 +76,7 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
     rotor_of_.push_back(six ? 0 : labels::rotor_of(k));
   }
   gap_ns_ = static_cast<std::uint64_t>(std::llround(options.gap_factor * 1e9 / options.imu_rate_hz));
+  period_ns_ = static_cast<std::uint64_t>(std::llround(1e9 / options.imu_rate_hz));
   slots_.resize(std::size_t(options.max_vehicles));
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     Slot& s = slots_[i];
@@ -133,6 +134,14 @@ void Engine::erase(std::uint32_t id) noexcept {
   slots_[std::size_t(slot)].used = false;
   free_.push_back(slot);  // capacity reserved: max_vehicles entries
   --vehicles_;
+}
+
+const float* Engine::column(const float* x, const float* prev) noexcept {
+  float* col = column_.data();
+  std::copy(x, x + 6, col);
+  if (products_) dataset::vibration_products(x, prev, col + 6);
+  for (std::size_t c = 0; c < column_.size(); ++c) col[c] = (col[c] - mean_[c]) * inv_std_[c];
+  return col;
 }
 
 void Engine::restart(Slot& v) noexcept {
@@ -229,23 +238,41 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     v.last_seq = s.seq;
     restart(v);
     fresh = true;
-  } else if (s.stamp_ns - v.last_stamp > gap_ns_) {
-    ++counters_.resets;
-    restart(v);
-    fresh = true;
+  }
+  float x[6];
+  for (int i = 0; i < 3; ++i) x[i] = static_cast<float>(s.gyro[i]), x[3 + i] = static_cast<float>(s.force[i]);
+  if (!fresh) {
+    // Samples missing in between: a few are filled in on the straight line
+    // from the last sample to this one (so the differences the vibration
+    // products see stay those of one period), more beyond gap_factor
+    // restart the window.
+    const std::uint64_t step = s.stamp_ns - v.last_stamp;
+    const std::uint64_t missing = (step + period_ns_ / 2) / period_ns_ - 1;
+    if (missing >= 1 && missing <= std::uint64_t(options_.fill_max)) {
+      float* p = probabilities_.data();
+      float prev[6], mid[6];
+      std::copy(v.prev, v.prev + 6, prev);
+      for (std::uint64_t k = 1; k <= missing; ++k) {
+        const float f = float(k) / float(missing + 1);
+        for (int i = 0; i < 6; ++i) mid[i] = v.prev[i] + f * (x[i] - v.prev[i]);
+        stream_.push(v.state, column(mid, prev), p);
+        std::copy(mid, mid + 6, prev);
+      }
+      std::copy(prev, prev + 6, v.prev);
+      counters_.filled += missing;
+    } else if (step > gap_ns_) {
+      ++counters_.resets;
+      restart(v);
+      fresh = true;
+    }
   }
   v.last_stamp = s.stamp_ns;
   v.last_seen_ns = now_ns;
   v.behind = 0;
 
-  float x[6];
-  for (int i = 0; i < 3; ++i) x[i] = static_cast<float>(s.gyro[i]), x[3 + i] = static_cast<float>(s.force[i]);
-  float* col = column_.data();
-  std::copy(x, x + 6, col);
   // The differences start at 0 with the window, as at a recording's first sample.
-  if (products_) dataset::vibration_products(x, fresh ? x : v.prev, col + 6);
+  const float* col = column(x, fresh ? x : v.prev);
   std::copy(x, x + 6, v.prev);
-  for (std::size_t c = 0; c < column_.size(); ++c) col[c] = (col[c] - mean_[c]) * inv_std_[c];
 
   float* p = probabilities_.data();
   const bool ready = stream_.push(v.state, col, p);

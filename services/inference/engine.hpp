@@ -9,8 +9,11 @@
 // A sample is dropped, counted by reason, and never reaches the CNN when its
 // gyro or specific force is NaN or infinite or beyond the IMU's range, when
 // its stamp equals (duplicate) or precedes (out of order) the vehicle's
-// previous one, or when every slot is taken. A step in the stamps longer than
-// gap_factor sample periods restarts the vehicle's window (warming up again).
+// previous one, or when every slot is taken. Up to fill_max samples missing
+// between two (lost on a lossy network, best effort) are filled in on the
+// straight line between them, so that the window keeps its time axis and one
+// lost packet does not cost a warm-up; a longer step in the stamps, beyond
+// gap_factor sample periods, restarts the vehicle's window (warming up again).
 // So does a stream that has gone back in time: restart_after samples in a row
 // behind the previous stamp, each later than the one before (a restarted plant
 // or vehicle numbering from 0 again; or, after one forged sample stamped far
@@ -45,7 +48,8 @@ namespace rotorguard::inference {
 struct EngineOptions {
   int max_vehicles = 256;
   double imu_rate_hz = 500;    // the stream's rate: the model's must be the same
-  double gap_factor = 2.5;     // stamp step [sample periods] that restarts a window
+  double gap_factor = 2.5;     // stamp step [sample periods] that restarts a window (beyond fill_max)
+  int fill_max = 8;            // missing samples filled in (interpolated) instead of a restart
   int restart_after = 8;       // samples in a row behind the last stamp, in order, that restart the stream
   int stride = 1;              // publish every stride-th window of a vehicle (the CNN sees every sample)
   dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;  // debounce, per fault condition [ms]
@@ -58,6 +62,7 @@ struct EngineCounters {
   std::uint64_t samples = 0, detections = 0, non_finite = 0, implausible = 0, duplicate = 0, out_of_order = 0,
                 no_slot = 0, resets = 0, forgotten = 0;
   std::uint64_t stream_restarts = 0;  // of resets: a stream gone back in time (restart_after)
+  std::uint64_t filled = 0;           // missing samples filled in (fill_max)
   // Samples that never reached the engine: the jumps in a known vehicle's seq.
   // Lost by DDS on the way (a best-effort subscription), or dropped by a full
   // ring (InferenceStats::dropped_ring_full counts those too). Every sample
@@ -128,6 +133,8 @@ class Engine {
   int insert(std::uint32_t id) noexcept;      // slot index or -1 when full
   void erase(std::uint32_t id) noexcept;
   void restart(Slot& v) noexcept;
+  // The vehicle's normalised input column of raw sample x (after `prev`).
+  const float* column(const float* x, const float* prev) noexcept;
 
   // Every slot's CNN state in one mapping, on transparent huge pages where the
   // kernel allows (madvise): a fleet's states (146 kB each for the shipped
@@ -152,7 +159,7 @@ class Engine {
   bool products_ = false;
   std::vector<float> mean_, inv_std_;
   std::vector<int> condition_of_, rotor_of_;  // per class
-  std::uint64_t gap_ns_ = 0;
+  std::uint64_t gap_ns_ = 0, period_ns_ = 0;
   std::vector<Slot> slots_;
   std::vector<int> free_;               // free slot indices (a stack)
   std::vector<std::int32_t> table_;     // open addressing: slot index + 1, 0 empty

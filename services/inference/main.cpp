@@ -47,8 +47,14 @@ int main(int argc, char** argv) {
                "vehicle's IMU samples of that step, this process's --vehicles picked out of it. DDS then carries "
                "one sample per step instead of one per vehicle and IMU tick (the way to serve large simulated "
                "fleets); a step's samples arrive together at its end");
-  app.add_option("--gap-factor", o.engine.gap_factor, "A stamp step beyond this many sample periods restarts the window")
+  app.add_option("--gap-factor", o.engine.gap_factor,
+                 "A stamp step beyond this many sample periods restarts the window, unless --fill-max covers it")
       ->check(CLI::Range(1.01, 1e6))->capture_default_str();
+  app.add_option("--fill-max", o.engine.fill_max,
+                 "Up to this many missing samples in a row (lost on the network) are filled in, on the straight line "
+                 "between the samples either side, instead of restarting the window (0: every gap beyond "
+                 "--gap-factor restarts it)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   app.add_option("--restart-after", o.engine.restart_after,
                  "This many samples in a row behind a vehicle's last stamp, each later than the one before, restart "
                  "its window (a restarted plant, or the stream after a sample stamped far ahead); fewer are dropped "
@@ -105,9 +111,9 @@ int main(int argc, char** argv) {
     const auto& c = s.counters;
     spdlog::info("done: {} samples in, {} detections published ({} refused by DDS); dropped: ring full {}, "
                  "non-finite {}, implausible {}, duplicate {}, out of order {}, no slot {}; {} window restarts, "
-                 "{} vehicles forgotten; {} lost upstream; ring high-water {} of {}, {} waits for room",
+                 "{} vehicles forgotten; {} lost upstream, {} filled in; ring high-water {} of {}, {} waits for room",
                  s.samples_in, s.published, s.write_failures, s.dropped_ring_full, c.non_finite, c.implausible,
-                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, s.ring_high_water, o.ring_capacity,
+                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, c.filled, s.ring_high_water, o.ring_capacity,
                  s.ring_full_waits);
     return 0;
   });

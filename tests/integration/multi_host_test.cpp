@@ -17,54 +17,12 @@
 #include <thread>
 #include <vector>
 
+#include "hosts.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 
 namespace rotorguard::testing {
 namespace {
-
-int sh(const std::string& command) { return std::system((command + " >/dev/null 2>&1").c_str()); }
-
-// Four hosts on one bridge; every namespace (and so every link) goes with it.
-class Hosts {
- public:
-  Hosts() : prefix_("rg" + std::to_string(::getpid() % 100000)) {
-    ok_ = ::geteuid() == 0 && sh("ip netns add " + ns("hub")) == 0;
-    if (!ok_) return;
-    made_.push_back(ns("hub"));
-    ok_ = sh("ip -n " + ns("hub") + " link add br0 type bridge") == 0 &&
-          sh("ip -n " + ns("hub") + " link set br0 up") == 0;
-    for (int i = 1; ok_ && i <= 4; ++i) {
-      const std::string host = ns("h" + std::to_string(i)), end = prefix_ + "v" + std::to_string(i),
-                        port = prefix_ + "b" + std::to_string(i);
-      ok_ = sh("ip netns add " + host) == 0;
-      if (ok_) made_.push_back(host);
-      ok_ = ok_ && sh("ip link add " + end + " netns " + host + " type veth peer name " + port + " netns " + ns("hub")) == 0 &&
-            sh("ip -n " + ns("hub") + " link set " + port + " master br0 up") == 0 &&
-            sh("ip -n " + host + " addr add " + address(i) + "/24 dev " + end) == 0 &&
-            sh("ip -n " + host + " link set " + end + " up") == 0 && sh("ip -n " + host + " link set lo up") == 0;
-    }
-  }
-  ~Hosts() {
-    for (const auto& n : made_) sh("ip netns del " + n);
-  }
-  bool ok() const { return ok_; }
-  std::string host(int i) const { return ns("h" + std::to_string(i)); }
-  static std::string address(int i) { return "10.77.0." + std::to_string(i); }
-
-  // argv run inside host i.
-  std::vector<std::string> on(int i, std::vector<std::string> argv) const {
-    argv.insert(argv.begin(), {"ip", "netns", "exec", host(i)});
-    argv[0] = "/usr/sbin/ip";
-    return argv;
-  }
-
- private:
-  std::string ns(const std::string& name) const { return prefix_ + name; }
-  std::string prefix_;
-  bool ok_ = false;
-  std::vector<std::string> made_;
-};
 
 // The environment that selects a shipped participant profile, on domain 70.
 std::vector<std::string> profile_env(const std::string& profile) {

@@ -179,11 +179,13 @@ TEST(Engine, AGapRestartsTheWindowAndSilentVehiclesAreForgotten) {
   Detection d;
   for (std::uint64_t k = 0; k < 80; ++k) ASSERT_TRUE(engine.process(sample(1, k, rng), 1000, d));
   EXPECT_EQ(d.state(), DETECTION_NOMINAL);
-  // 10 ms without samples (5 periods, beyond 2.5): warming up again.
-  ASSERT_TRUE(engine.process(sample(1, 85, rng), 2000, d));
+  // 30 ms without samples (14 missing, beyond fill_max 8 and 2.5 periods):
+  // warming up again.
+  ASSERT_TRUE(engine.process(sample(1, 95, rng), 2000, d));
   EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
   EXPECT_EQ(engine.counters().resets, 1u);
-  std::uint64_t k = 86;
+  EXPECT_EQ(engine.counters().filled, 0u);
+  std::uint64_t k = 96;
   for (int i = 1; i < engine.receptive_field(); ++i) ASSERT_TRUE(engine.process(sample(1, k++, rng), 2000, d));
   EXPECT_EQ(d.state(), DETECTION_NOMINAL);
 
@@ -293,6 +295,57 @@ TEST(Engine, RefusesModelsThatCannotServeTheStream) {
   model::ModelFile motors = small_model();
   motors.channel_names.insert(motors.channel_names.end(), {"u1", "u2", "u3", "u4"});
   refused(motors, EngineOptions{}, "its channels include the motor commands u1..u4");
+}
+
+// A few samples lost in between: filled in on the straight line between the
+// samples either side, so the window goes on (no warm-up) and says what it
+// says when those samples arrive; beyond fill_max the window restarts.
+TEST(Engine, AFewMissingSamplesAreFilledInAndMoreRestartTheWindow) {
+  const model::ModelFile m = small_model();
+  EngineOptions o;
+  o.max_vehicles = 2;
+  Engine lossy(m, "small.rgm", o), whole(m, "small.rgm", o);
+  std::mt19937_64 rng(11);
+  Detection a, b;
+  std::uint64_t k = 0;
+  ImuIn last;
+  for (; k < 80; ++k) {
+    last = sample(1, k, rng);
+    ASSERT_TRUE(lossy.process(last, 1000, a));
+    ASSERT_TRUE(whole.process(last, 1000, b));
+  }
+  // Three lost: `whole` gets them, on the line from the last to the next.
+  k += 3;
+  const ImuIn next = sample(1, k, rng);
+  for (std::uint64_t j = 1; j <= 3; ++j) {
+    const float f = float(j) / 4.0f;
+    ImuIn mid = last;
+    mid.seq = last.seq + j;
+    mid.stamp_ns = last.stamp_ns + j * 2'000'000;
+    for (int i = 0; i < 3; ++i) {
+      const float g0 = float(last.gyro[i]), g1 = float(next.gyro[i]), a0 = float(last.force[i]), a1 = float(next.force[i]);
+      mid.gyro[i] = g0 + f * (g1 - g0);
+      mid.force[i] = a0 + f * (a1 - a0);
+    }
+    ASSERT_TRUE(whole.process(mid, 1000, b));
+  }
+  for (int i = 0; i < 20; ++i, ++k) {
+    const ImuIn s = i == 0 ? next : sample(1, k, rng);
+    ASSERT_TRUE(lossy.process(s, 1000, a));
+    ASSERT_TRUE(whole.process(s, 1000, b));
+    EXPECT_EQ(a.state(), DETECTION_NOMINAL);
+    for (std::size_t c = 0; c < a.probabilities().size(); ++c)
+      EXPECT_NEAR(a.probabilities()[c], b.probabilities()[c], 1e-5) << "sample " << k << " class " << c;
+  }
+  EXPECT_EQ(lossy.counters().filled, 3u);
+  EXPECT_EQ(lossy.counters().resets, 0u);
+  EXPECT_EQ(lossy.counters().lost_upstream, 3u);
+  // Nine lost (fill_max 8): a restart.
+  k += 9;
+  ASSERT_TRUE(lossy.process(sample(1, k, rng), 1000, a));
+  EXPECT_EQ(a.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(lossy.counters().resets, 1u);
+  EXPECT_EQ(lossy.counters().filled, 3u);
 }
 
 // The consumer's per-sample path: no heap allocation once the engine is made,

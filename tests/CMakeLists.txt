@@ -105,6 +105,7 @@ rotorguard_gtest(process_faults_integration_test
   LIBS rotorguard_test_support rotorguard_dds
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(process_faults_integration_test rotorguard-plant rotorguard-controller rotorguard-inference
+  rotorguard-fault-injector
   rotorguard-monitor)
 
 # DDS Security: certificates made by deploy/security/make_pki.sh (openssl);

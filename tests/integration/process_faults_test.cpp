@@ -267,5 +267,116 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
   det_reader.reset();
 }
 
+// In real time: the fault injector killed (SIGKILL) and started again with
+// its scenario: the plant applies no fault twice; then the plant killed and
+// started again: the controller flies the new plant's vehicle, inference
+// takes the new stream (gone back to stamp 0) and classifies it again within
+// a receptive field, and nobody else stopped.
+TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsAppliedTwice) {
+  TempDir dir;
+  const int domain = 82;
+  const ShmCleanup cleanup(domain);
+  const std::string d = std::to_string(domain);
+  const std::string plant_cfg = dir.file(
+      "plant.yaml", "clock: realtime\nduration: 40.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+                        "\n    id: 1\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
+  const std::string scenario = dir.file(
+      "scenario.yaml", "name: once\nevents:\n  - {vehicle: 1, fault: {condition: abrupt, rotor: 2, severity: 0.3, onset: 2.0}}\n");
+  dds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "process-faults-test";
+  const auto now_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+  std::atomic<std::uint64_t> newest_stamp{0};
+  std::atomic<bool> plant_restarted{false};
+  std::atomic<std::int64_t> first_new_ns{0}, first_new_classified_ns{0};
+  std::atomic<int> took_off{0};
+  auto p = std::make_unique<dds::Participant>(po);
+  auto det_reader = p->reader<rotorguard::Detection>(
+      dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
+      [&](const rotorguard::Detection& det, const dds::fdds::SampleInfo&) {
+        newest_stamp.store(det.stamp_ns());
+        if (!plant_restarted.load() || det.stamp_ns() > 3'000'000'000ull) return;  // the old plant's
+        std::int64_t zero = 0;
+        first_new_ns.compare_exchange_strong(zero, now_ns());
+        zero = 0;
+        if (det.state() != rotorguard::DETECTION_WARMING_UP) first_new_classified_ns.compare_exchange_strong(zero, now_ns());
+      });
+  auto event_reader = p->reader<rotorguard::VehicleEvent>(
+      dds::stream::kVehicleEvent, dds::profile::kLatchedReader,
+      [&](const rotorguard::VehicleEvent& e, const dds::fdds::SampleInfo&) {
+        if (e.kind() == rotorguard::EVENT_TOOK_OFF) took_off.fetch_add(1);
+      });
+  const auto scheduled = [](const std::string& log) {
+    std::size_t n = 0;
+    for (std::size_t at = log.find("scheduled at"); at != std::string::npos; at = log.find("scheduled at", at + 1)) ++n;
+    return n;
+  };
+
+  Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
+                   dir.path("controller.log"));
+  Child inference({bin("rotorguard-inference"), "--model", source("config/models/tcn.rgm"), "--domain", d},
+                  dir.path("inference.log"));
+  auto injector = std::make_unique<Child>(
+      std::vector<std::string>{bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},
+      dir.path("injector.log"));
+  auto plant = std::make_unique<Child>(
+      std::vector<std::string>{bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
+                               "--wait-imu-readers", "1", "--wait-injector"},
+      dir.path("plant.log"));
+  ASSERT_TRUE(dds::wait_until([&] { return newest_stamp.load() > 3'000'000'000ull; }, std::chrono::seconds(30)))
+      << plant->log();
+  EXPECT_EQ(scheduled(plant->log()), 1u) << plant->log();
+
+  // The injector killed and started again: its scenario comes again, latched;
+  // the plant knows the event and applies nothing twice.
+  injector->signal(SIGKILL);
+  injector->wait(std::chrono::seconds(5));
+  injector = std::make_unique<Child>(
+      std::vector<std::string>{bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},
+      dir.path("injector-again.log"));
+  ASSERT_TRUE(dds::wait_until([&] { return injector->log().find("published") != std::string::npos; },
+                              std::chrono::seconds(20)))
+      << injector->log();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_EQ(scheduled(plant->log()), 1u) << "a fault applied twice\n" << plant->log();
+  EXPECT_TRUE(running(*plant) && running(controller) && running(inference));
+
+  // The plant killed and started again.
+  plant->signal(SIGKILL);
+  plant->wait(std::chrono::seconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_TRUE(running(controller) && running(inference) && running(*injector)) << "a service died with the plant";
+  const int took_off_before = took_off.load();
+  plant_restarted.store(true);
+  const std::int64_t restart_ns = now_ns();
+  plant = std::make_unique<Child>(
+      std::vector<std::string>{bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
+                               "--wait-imu-readers", "1", "--wait-injector"},
+      dir.path("plant-again.log"));
+  ASSERT_TRUE(dds::wait_until([&] { return first_new_classified_ns.load() != 0; }, std::chrono::seconds(30)))
+      << plant->log() << inference.log();
+  const double first_s = 1e-9 * double(first_new_ns.load() - restart_ns);
+  const double classified_s = 1e-9 * double(first_new_classified_ns.load() - restart_ns);
+  std::printf("plant restarted: its first detection %.2f s after its start, the first classified %.2f s after (%.2f s "
+              "after the first)\n", first_s, classified_s, classified_s - first_s);
+  EXPECT_LE(classified_s - first_s, 1.14 + 0.3) << "more than one receptive field to classify the new stream";
+  EXPECT_TRUE(dds::wait_until([&] { return took_off.load() > took_off_before; }, std::chrono::seconds(10)))
+      << "the controller did not fly the new plant's vehicle";
+  // The new run is served its scenario once too.
+  EXPECT_TRUE(dds::wait_until([&] { return scheduled(plant->log()) == 1; }, std::chrono::seconds(5))) << plant->log();
+  for (Child* c : {plant.get(), injector.get(), &inference, &controller}) {
+    c->signal(SIGINT);
+    const auto r = c->wait(std::chrono::seconds(20));
+    EXPECT_TRUE(r.exited) << c->log();
+  }
+  p.reset();
+  det_reader.reset();
+  event_reader.reset();
+}
+
 }  // namespace
 }  // namespace rotorguard::testing

@@ -184,25 +184,28 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                                                          "does not verify against ca.cert.pem, or a domain the "
                                                          "permissions do not grant; Fast DDS's log says which)"));
   }
-  if (participant_->register_content_filter_factory(kVehicleFilterClass, &vehicle_filter_factory()) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error(std::string("cannot register the content filter class ") + kVehicleFilterClass);
+  try {
+    if (participant_->register_content_filter_factory(kVehicleFilterClass, &vehicle_filter_factory()) !=
+        ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(std::string("cannot register the content filter class ") + kVehicleFilterClass);
+    }
+    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+  } catch (...) {
+    // No destructor runs for a constructor that throws: the participant (and
+    // its listener, peers_, about to go) must not outlive this.
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    participant_ = nullptr;
+    throw;
   }
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
 }
 
 Participant::~Participant() {
   if (!participant_) return;
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-}
-
-std::uint32_t vehicle_of_instance(const fdds::InstanceHandle_t& h) noexcept {
-  if (!h.isDefined()) return 0;
-  const auto& v = h.value;
-  return (std::uint32_t(v[0]) << 24) | (std::uint32_t(v[1]) << 16) | (std::uint32_t(v[2]) << 8) | std::uint32_t(v[3]);
 }
 
 void Participant::Peers::on_participant_discovery(fdds::DomainParticipant*,

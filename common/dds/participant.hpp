@@ -142,14 +142,11 @@ struct ReaderStatus {
   // A matched writer turned alive or not alive; `writer` is its handle
   // (SampleInfo::publication_handle of its samples).
   std::function<void(const fdds::LivelinessChangedStatus&, const fdds::InstanceHandle_t& writer)> liveliness;
-  // An instance had no new sample for the deadline: its vehicle_id (the
-  // topics' only key, read out of the instance handle), 0 if unknown.
-  std::function<void(const fdds::RequestedDeadlineMissedStatus&, std::uint32_t vehicle_id)> deadline;
+  // An instance had no new sample for the deadline: its handle (the
+  // SampleInfo::instance_handle of its samples; a hash of the key when DDS
+  // Security protects it, so the caller maps handles to vehicles itself).
+  std::function<void(const fdds::RequestedDeadlineMissedStatus&, const fdds::InstanceHandle_t& instance)> deadline;
 };
-
-// The vehicle_id of an instance of a type keyed by it alone: a key of at most
-// 16 bytes is its own handle (big-endian CDR, fastddsgen's getKey), no hash.
-std::uint32_t vehicle_of_instance(const fdds::InstanceHandle_t& h) noexcept;
 
 template <class T>
 class Reader : public fdds::DataReaderListener {
@@ -175,7 +172,7 @@ class Reader : public fdds::DataReaderListener {
     if (status_.liveliness) status_.liveliness(st, st.last_publication_handle);
   }
   void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& st) override {
-    if (status_.deadline) status_.deadline(st, vehicle_of_instance(st.last_instance_handle));
+    if (status_.deadline) status_.deadline(st, st.last_instance_handle);
   }
   int matched() const noexcept { return matched_.load(std::memory_order_relaxed); }
   fdds::DataReader* raw() const noexcept { return r_; }

@@ -47,8 +47,9 @@ CREATE TABLE detections(flight INTEGER, seq INTEGER, stamp_ns INTEGER, label TEX
 )sql";
 
 // Samples a recording lacks inside a flight: a recorder killed and restarted
-// with --resume (reason 'recorder restart'). from/to: the missing seqs;
-// after/before: the stamps of the samples either side.
+// with --resume ('recorder restart'), or steps of a real-time stream that
+// never arrived ('not received'). from/to: the missing seqs; after/before:
+// the stamps of the samples either side.
 constexpr const char* kGaps = R"sql(
 CREATE TABLE IF NOT EXISTS gaps(flight INTEGER, from_seq INTEGER, to_seq INTEGER, after_stamp_ns INTEGER,
   before_stamp_ns INTEGER, reason TEXT, wall_time TEXT);
@@ -142,7 +143,7 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   flight_scenario_ = prep("UPDATE flights SET scenario=?1 WHERE scenario IS NULL");
   commit_ = prep("INSERT INTO commits(wall_time, imu, ground_truth, state, motor_command, last_stamp_ns) "
                  "VALUES(?,?,?,?,?,?)");
-  gap_ = prep("INSERT INTO gaps VALUES(?,?,?,?,?,'recorder restart',?)");
+  gap_ = prep("INSERT INTO gaps VALUES(?,?,?,?,?,?,?)");
   tx_ = std::make_unique<SQLite::Transaction>(*db_);
 }
 
@@ -175,8 +176,10 @@ void RecordingWriter::open_existing(const std::string& recorder) {
   // batch marks it).
   SQLite::Statement last(*db_, "SELECT flight, max(seq), max(stamp_ns) FROM imu GROUP BY flight");
   while (last.executeStep()) {
-    resume_from_[static_cast<std::uint32_t>(last.getColumn(0).getInt64())] = {
-        static_cast<std::uint64_t>(last.getColumn(1).getInt64()), static_cast<std::uint64_t>(last.getColumn(2).getInt64())};
+    const auto flight = static_cast<std::uint32_t>(last.getColumn(0).getInt64());
+    last_imu_[flight] = {static_cast<std::uint64_t>(last.getColumn(1).getInt64()),
+                         static_cast<std::uint64_t>(last.getColumn(2).getInt64())};
+    resuming_.insert(flight);
   }
   SQLite::Statement st(*db_, "SELECT flight, stamp_ns, max(rowid) FROM state GROUP BY flight");
   while (st.executeStep()) {
@@ -233,25 +236,28 @@ void RecordingWriter::ensure_flight(std::uint32_t id) {
 void RecordingWriter::add(const rotorguard::RecordBatch& b) {
   dirty_ = true;
   for (const rotorguard::ImuSample& s : b.imu()) {
-    if (!resume_from_.empty()) {
-      // The first sample of a flight since the restart: the samples between
-      // are a gap, said so in the file.
-      const auto it = resume_from_.find(s.vehicle_id());
-      if (it != resume_from_.end()) {
-        const auto [last_seq, last_stamp] = it->second;
-        if (s.seq() > last_seq + 1) {
+    {
+      // A hole in the flight's seqs, its first ones included (a reader that
+      // matched late): said so in the file.
+      const auto it = last_imu_.find(s.vehicle_id());
+      const bool known = it != last_imu_.end();
+      const bool after_resume = !resuming_.empty() && resuming_.erase(s.vehicle_id()) > 0;
+      if (!known || s.seq() > it->second.first) {
+        const std::uint64_t from_seq = known ? it->second.first + 1 : 0, after_stamp = known ? it->second.second : 0;
+        if (s.seq() > from_seq) {
           SQLite::Statement& g = *gap_;
           g.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
-          g.bind(2, i64(last_seq + 1));
+          g.bind(2, i64(from_seq));
           g.bind(3, i64(s.seq() - 1));
-          g.bind(4, i64(last_stamp));
+          g.bind(4, i64(after_stamp));
           g.bind(5, i64(s.stamp_ns()));
-          g.bind(6, now_utc());
+          g.bind(6, after_resume ? "recorder restart" : "not received");
+          g.bind(7, now_utc());
           g.exec();
           g.reset();
-          ++gaps_;
+          if (after_resume) ++gaps_;
         }
-        resume_from_.erase(it);
+        last_imu_[s.vehicle_id()] = {s.seq(), s.stamp_ns()};
       }
     }
     SQLite::Statement& q = *imu_;

@@ -35,6 +35,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "Detection.h"
@@ -58,10 +59,12 @@ class RecordingWriter {
   // Creates the file; refuses one that exists (a recording is never
   // overwritten). With `resume`, an existing recording of this format is
   // opened instead and appended to (a recorder restarted after it was
-  // killed): its every committed row stays; each flight's first IMU sample
-  // after the restart that is not the next one (by seq) writes a `gaps` row
-  // (flight, the missing seqs and their stamps' bounds), and a vehicle event
-  // delivered again is not written twice. Opens the first transaction.
+  // killed): its every committed row stays, and a vehicle event delivered
+  // again is not written twice. Every hole in a flight's IMU seqs is marked
+  // by a `gaps` row (flight, the missing seqs, the stamps either side, and
+  // why: 'recorder restart' for the first after a resume, else 'not
+  // received': steps a real-time stream lost on the way). Opens the first
+  // transaction.
   explicit RecordingWriter(const std::string& path, const std::string& recorder = "rotorguard-recorder",
                            bool resume = false);
   ~RecordingWriter();
@@ -91,7 +94,9 @@ class RecordingWriter {
 
   const RowCounts& rows() const noexcept { return total_; }
   bool resumed() const noexcept { return resumed_; }
-  std::uint64_t gaps() const noexcept { return gaps_; }  // gaps rows written by this writer
+  // 'recorder restart' gaps rows written by this writer (the others are steps
+  // a real-time stream lost, which the recorder counts itself)
+  std::uint64_t gaps() const noexcept { return gaps_; }
   std::uint64_t commits() const noexcept { return commits_; }
   const std::string& path() const noexcept { return path_; }
 
@@ -105,9 +110,10 @@ class RecordingWriter {
   std::unique_ptr<SQLite::Transaction> tx_;
   std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, fault_, gain_, wind_, scenario_, detection_,
       flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_, gap_;
-  // Resumed: each flight's last committed IMU sample (seq, stamp), until its
-  // first sample after the restart.
-  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::uint64_t>> resume_from_;
+  // Each flight's newest IMU sample (seq, stamp): a resumed file's from its
+  // rows; and the flights whose first sample since the resume is to come.
+  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::uint64_t>> last_imu_;
+  std::unordered_set<std::uint32_t> resuming_;
   bool resumed_ = false;
   std::uint64_t gaps_ = 0;
   RowCounts open_{}, total_{};

@@ -92,7 +92,7 @@ while IFS=$'\t' read -r name publishes reads_imu; do
   if [[ $reads_imu != yes ]]; then
     deny="      <deny_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
-        <subscribe><topics><topic>*imu</topic><topic>*imu/*</topic></topics></subscribe>
+        <subscribe><topics><topic>*imu</topic><topic>*imu/batch</topic></topics></subscribe>
       </deny_rule>"
   fi
   publish=""

@@ -247,7 +247,8 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     // products see stay those of one period), more beyond gap_factor
     // restart the window.
     const std::uint64_t step = s.stamp_ns - v.last_stamp;
-    const std::uint64_t missing = (step + period_ns_ / 2) / period_ns_ - 1;
+    const std::uint64_t periods = (step + period_ns_ / 2) / period_ns_;  // the step in whole periods
+    const std::uint64_t missing = periods > 1 ? periods - 1 : 0;
     if (missing >= 1 && missing <= std::uint64_t(options_.fill_max)) {
       float* p = probabilities_.data();
       float prev[6], mid[6];

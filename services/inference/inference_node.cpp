@@ -89,7 +89,10 @@ struct InferenceNode::Impl {
           [this](const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) { on_imu(s, info); }, o.vehicles);
     }
   }
-  ~Impl() { participant.reset(); }  // no callback after this
+  ~Impl() {
+    closing.store(true);  // a DDS thread waiting for room (--when-full wait) goes, also if run() never ran
+    participant.reset();  // no callback after this
+  }
 
   // Fast DDS's listener thread: into the ring, nothing else.
   void on_imu(const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) noexcept {

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
                  "Up to this many missing samples in a row (lost on the network) are filled in, on the straight line "
                  "between the samples either side, instead of restarting the window (0: every gap beyond "
                  "--gap-factor restarts it)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
+      ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--restart-after", o.engine.restart_after,
                  "This many samples in a row behind a vehicle's last stamp, each later than the one before, restart "
                  "its window (a restarted plant, or the stream after a sample stamped far ahead); fewer are dropped "
@@ -69,8 +69,10 @@ int main(int argc, char** argv) {
       ->take_all();
   app.add_option("--release-ms", o.engine.release_ms, "Hover this long ends an alarm [ms]")
       ->check(CLI::Range(0.0, 1e7))->capture_default_str();
-  app.add_option("--health-period", o.health_period_s, "Between two rotorguard/inference_health samples [s]")
-      ->check(CLI::Range(0.01, 3600.0))->capture_default_str();
+  app.add_option("--health-period", o.health_period_s,
+                 "Between two rotorguard/inference_health samples [s]; each asserts the health writer's liveliness, "
+                 "whose lease is 3 s (config/dds/rotorguard.xml), hence at most 2.5")
+      ->check(CLI::Range(0.01, 2.5))->capture_default_str();
   app.add_option("--instance", o.instance_id,
                  "This process's id in rotorguard/inference_health (default: $ROTORGUARD_INSTANCE + 1 under "
                  "rotorguard-launch, else 1)");
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--wait-detection-readers", o.wait_detection_readers,
                  "Subscribe to the IMU only once this many readers of rotorguard/detection are matched (lockstep "
                  "runs with a recorder: no detection is published before it listens)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
+      ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--wait-timeout", o.wait_timeout_s, "How long to wait for them [s]")
       ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
   rotorguard::dds::add_dds_options(app, o.dds);

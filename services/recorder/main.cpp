@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused unless --resume")
       ->required();
   app.add_flag("--resume", options.resume,
-               "Append to --out if it exists (a recorder restarted after a crash; the systemd unit passes it): every "
+               "Append to --out if it exists (a recorder restarted after a crash, started with the same --out): every "
                "committed row stays, and each flight's samples missed meanwhile are marked in its gaps table");
   app.add_option("--commit-interval", options.commit_interval_s, "Wall time between commits [s]")
       ->check(CLI::Range(0.001, 3600.0))->capture_default_str();

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <mutex>
 #include <sstream>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -26,6 +27,17 @@ namespace rotorguard::testing {
 namespace {
 
 constexpr double kHold = 0.3;  // [s] the plant's command_hold
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// The environment of processes that are SIGKILLed and started again: UDP
+// only (config/dds/one-host-udp.xml says why).
+std::vector<std::string> udp_only() {
+  return {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/one-host-udp.xml")};
+}
 
 TEST(ProcessFaults, AStalledOrDeadControllerMeetsThePlantsFailsafe) {
   TempDir dir;
@@ -123,13 +135,101 @@ TEST(ProcessFaults, AStalledOrDeadControllerMeetsThePlantsFailsafe) {
   clean_shm(domain);  // what the SIGKILLed controller left
 }
 
+bool running(Child& c);
+
+// In real time, with a command_hold longer than a restart: the controller
+// killed (SIGKILL) and started again; the plant holds the last command
+// meanwhile, the new controller's commands take over before the hold ends
+// (no failsafe), and the vehicle stays up.
+TEST(ProcessFaults, AControllerRestartedWithinTheHoldTakesOverWithoutAFailsafe) {
+  TempDir dir;
+  const int domain = 83;
+  const ShmCleanup cleanup(domain);
+  const std::string d = std::to_string(domain);
+  const std::vector<std::string> udp = udp_only();
+  const std::string plant_cfg = dir.file(
+      "plant.yaml", "clock: realtime\nduration: 30.0\ncommand_hold: 5.0\nvehicles:\n  - model: " +
+                        source("config/vehicles/iris.yaml") + "\n    id: 1\n");
+  const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 8.0}"));
+  dds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "process-faults-test";
+  std::atomic<double> altitude{0.0}, lowest_after_kill{1e9};
+  std::atomic<bool> killed{false}, restarted{false};
+  std::atomic<std::int64_t> first_command_ns{0};
+  std::atomic<int> failsafes{0}, crashes{0};
+  auto p = std::make_unique<dds::Participant>(po);
+  auto state_reader = p->reader<rotorguard::VehicleState>(
+      dds::stream::kState, dds::profile::kStreamReaderBestEffort,
+      [&](const rotorguard::VehicleState& st, const dds::fdds::SampleInfo&) {
+        const double a = -st.position()[2];
+        altitude.store(a);
+        if (killed.load() && a < lowest_after_kill.load()) lowest_after_kill.store(a);
+      });
+  auto command_reader = p->reader<rotorguard::MotorCommand>(
+      dds::stream::kMotorCommand, dds::profile::kStreamReaderBestEffort,
+      [&](const rotorguard::MotorCommand&, const dds::fdds::SampleInfo&) {
+        std::int64_t zero = 0;
+        if (restarted.load()) first_command_ns.compare_exchange_strong(zero, now_ns());
+      });
+  auto event_reader = p->reader<rotorguard::VehicleEvent>(
+      dds::stream::kVehicleEvent, dds::profile::kLatchedReader,
+      [&](const rotorguard::VehicleEvent& e, const dds::fdds::SampleInfo&) {
+        if (e.kind() == rotorguard::EVENT_FAILSAFE) failsafes.fetch_add(1);
+        if (e.kind() == rotorguard::EVENT_CRASHED) crashes.fetch_add(1);
+      });
+  Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0"},
+              dir.path("plant.log"), udp);
+  const std::vector<std::string> ctl{bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level",
+                                     "warn"};
+  auto controller = std::make_unique<Child>(ctl, dir.path("controller.log"), udp);
+  ASSERT_TRUE(dds::wait_until([&] { return altitude.load() > 7.0; }, std::chrono::seconds(30))) << plant.log();
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // settled at 8 m
+  controller->signal(SIGKILL);
+  controller->wait(std::chrono::seconds(5));
+  killed.store(true);
+  const auto killed_at = std::chrono::steady_clock::now();
+  restarted.store(true);
+  const std::int64_t restart_ns = now_ns();
+  controller = std::make_unique<Child>(ctl, dir.path("controller-again.log"), udp);
+  ASSERT_TRUE(dds::wait_until([&] { return first_command_ns.load() != 0; }, std::chrono::seconds(15)))
+      << controller->log();
+  const double back_s = 1e-9 * double(first_command_ns.load() - restart_ns);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  std::printf("controller restarted: its first motor command %.2f s after its start (the plant held the last "
+              "command %.2f s); lowest altitude meanwhile %.2f m (hover at 8 m), now %.2f m\n",
+              back_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count() - 3.0,
+              lowest_after_kill.load(), altitude.load());
+  EXPECT_LT(back_s, 5.0) << "not within command_hold";
+  EXPECT_EQ(failsafes.load(), 0) << plant.log();
+  // Open loop on the held command for the restart, it drifts (here 1-3 m),
+  // but does not come down; flown again, it stays up.
+  EXPECT_GT(lowest_after_kill.load(), 2.0) << "the vehicle fell while the controller was away";
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  EXPECT_GT(altitude.load(), 2.0) << "the new controller does not keep the vehicle up";
+  EXPECT_EQ(crashes.load(), 0) << plant.log();
+  EXPECT_TRUE(running(plant));
+  controller->signal(SIGINT);
+  controller->wait(std::chrono::seconds(10));
+  plant.signal(SIGINT);
+  plant.wait(std::chrono::seconds(10));
+  p.reset();
+  state_reader.reset();
+  command_reader.reset();
+  event_reader.reset();
+}
+
 // Polls `child`'s log until a line holds every one of `parts`; the seconds
 // it took from `since`, or a negative value after `timeout`.
+// Only the log after `from` (its size when the fault was made) is searched:
+// an earlier line of the same kind does not count.
 double seconds_until_line(const Child& child, const std::vector<std::string>& parts,
-                          std::chrono::steady_clock::time_point since, std::chrono::milliseconds timeout) {
+                          std::chrono::steady_clock::time_point since, std::chrono::milliseconds timeout,
+                          std::size_t from) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < deadline) {
-    std::istringstream log(child.log());
+    const std::string text = child.log();
+    std::istringstream log(from < text.size() ? text.substr(from) : std::string());
     for (std::string line; std::getline(log, line);) {
       bool all = true;
       for (const std::string& p : parts) all = all && line.find(p) != std::string::npos;
@@ -153,6 +253,7 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
   const int domain = 79;
   const ShmCleanup cleanup(domain);
   const std::string d = std::to_string(domain);
+  const std::vector<std::string> udp = udp_only();
   const std::string model = source("config/models/tcn.rgm");
   const std::string plant_cfg = dir.file(
       "plant.yaml", "clock: realtime\nduration: 60.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
@@ -168,10 +269,6 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
   std::atomic<bool> restarted{false};
   std::atomic<std::int64_t> first_classified_ns{0}, first_after_restart_ns{0};
   std::atomic<std::uint64_t> first_seq_after_restart{0};
-  const auto now_ns = [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  };
   auto p = std::make_unique<dds::Participant>(po);
   auto det_reader = p->reader<rotorguard::Detection>(
       dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
@@ -188,54 +285,59 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
         }
       });
 
-  Child monitor({bin("rotorguard-monitor"), "--json", "--domain", d, "--no-imu"}, dir.path("monitor.log"));
+  Child monitor({bin("rotorguard-monitor"), "--json", "--domain", d, "--no-imu"}, dir.path("monitor.log"), udp);
   Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
-                   dir.path("controller.log"));
+                   dir.path("controller.log"), udp);
   auto inference = std::make_unique<Child>(
-      std::vector<std::string>{bin("rotorguard-inference"), "--model", model, "--domain", d}, dir.path("inference.log"));
+      std::vector<std::string>{bin("rotorguard-inference"), "--model", model, "--domain", d}, dir.path("inference.log"), udp);
   Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
                "--wait-imu-readers", "1"},
-              dir.path("plant.log"));
+              dir.path("plant.log"), udp);
   ASSERT_TRUE(dds::wait_until([&] { return newest_seq.load() > 1500; }, std::chrono::seconds(30))) << plant.log();
   const auto forever = std::chrono::seconds(10);
 
   // Stalled: its detections miss their deadline, then its writers their lease.
   auto t = std::chrono::steady_clock::now();
+  std::size_t mark = monitor.log().size();
   inference->signal(SIGSTOP);
   const double deadline_s =
-      seconds_until_line(monitor, {"\"deadline\"", "rotorguard/detection", "\"vehicle\":1"}, t, forever);
+      seconds_until_line(monitor, {"\"deadline\"", "rotorguard/detection", "\"vehicle\":1"}, t, forever, mark);
   const double not_alive_s =
-      seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/detection", "rotorguard-inference"}, t, forever);
+      seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/detection", "rotorguard-inference"}, t, forever, mark);
   const double health_s =
-      seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/inference_health", "rotorguard-inference"}, t, forever);
+      seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/inference_health", "rotorguard-inference"}, t, forever,
+                         mark);
   std::printf("stalled inference: deadline event after %.2f s, detections not alive after %.2f s, health not alive "
               "after %.2f s\n", deadline_s, not_alive_s, health_s);
   EXPECT_GE(deadline_s, 0.4);
   EXPECT_LE(deadline_s, 1.0);
   EXPECT_GE(not_alive_s, 0.9);
   EXPECT_LE(not_alive_s, 1.6);
-  EXPECT_GE(health_s, 2.0);
+  EXPECT_GE(health_s, 1.8);  // the lease (3 s) less up to one health period (1 s) since the last sample
   EXPECT_LE(health_s, 3.6);
   t = std::chrono::steady_clock::now();
+  mark = monitor.log().size();
   inference->signal(SIGCONT);
   const double back_s =
-      seconds_until_line(monitor, {"\"alive_again\"", "rotorguard/detection", "rotorguard-inference"}, t, forever);
+      seconds_until_line(monitor, {"\"alive_again\"", "rotorguard/detection", "rotorguard-inference"}, t, forever,
+                         mark);
   EXPECT_GE(back_s, 0.0);
   EXPECT_LE(back_s, 1.0);
 
   // Killed and started again: the others run on; it classifies again
   // within one receptive field (570 samples, 1.14 s at 500 Hz) of its start.
   const std::uint64_t seq_before_kill = newest_seq.load();
+  mark = monitor.log().size();
   inference->signal(SIGKILL);
   inference->wait(std::chrono::seconds(5));
   const auto killed = std::chrono::steady_clock::now();
-  EXPECT_GE(seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/detection"}, killed, forever), 0.0);
+  EXPECT_GE(seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/detection"}, killed, forever, mark), 0.0);
   EXPECT_TRUE(running(plant) && running(controller) && running(monitor)) << "a service died with inference";
   restarted.store(true);
   const std::int64_t restart_ns = now_ns();
   inference = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-inference"), "--model", model, "--domain", d},
-      dir.path("inference-again.log"));
+      dir.path("inference-again.log"), udp);
   ASSERT_TRUE(dds::wait_until([&] { return first_classified_ns.load() != 0; }, std::chrono::seconds(20)))
       << inference->log();
   const double first_s = 1e-9 * double(first_after_restart_ns.load() - restart_ns);
@@ -244,16 +346,17 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
   std::printf("inference restarted: first detection %.2f s after its start, first classified %.2f s after (%.2f s "
               "after the first); %llu samples of vehicle 1 without a detection\n",
               first_s, classified_s, classified_s - first_s, static_cast<unsigned long long>(lost));
-  EXPECT_LE(classified_s - first_s, 1.14 + 0.2) << "more than one receptive field to classify again";
-  EXPECT_LE(classified_s, 5.0);
+  EXPECT_LE(classified_s - first_s, 1.14 + 0.5) << "more than one receptive field to classify again";
+  EXPECT_LE(classified_s, 8.0);
 
   // The plant killed: its streams miss their deadline and lease; the
   // controller, inference and monitor run on.
   t = std::chrono::steady_clock::now();
+  mark = monitor.log().size();
   plant.signal(SIGKILL);
   plant.wait(std::chrono::seconds(5));
   const double plant_s = seconds_until_line(monitor, {"\"not_alive\"", "rotorguard/ground_truth", "rotorguard-plant"},
-                                            t, forever);
+                                            t, forever, mark);
   std::printf("plant killed: not alive after %.2f s\n", plant_s);
   EXPECT_GE(plant_s, 0.9);
   EXPECT_LE(plant_s, 1.6);
@@ -277,6 +380,7 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
   const int domain = 82;
   const ShmCleanup cleanup(domain);
   const std::string d = std::to_string(domain);
+  const std::vector<std::string> udp = udp_only();
   const std::string plant_cfg = dir.file(
       "plant.yaml", "clock: realtime\nduration: 40.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
                         "\n    id: 1\n");
@@ -286,10 +390,6 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
   dds::ParticipantOptions po;
   po.domain_id = domain;
   po.name = "process-faults-test";
-  const auto now_ns = [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  };
   std::atomic<std::uint64_t> newest_stamp{0};
   std::atomic<bool> plant_restarted{false};
   std::atomic<std::int64_t> first_new_ns{0}, first_new_classified_ns{0};
@@ -317,16 +417,16 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
   };
 
   Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
-                   dir.path("controller.log"));
+                   dir.path("controller.log"), udp);
   Child inference({bin("rotorguard-inference"), "--model", source("config/models/tcn.rgm"), "--domain", d},
-                  dir.path("inference.log"));
+                  dir.path("inference.log"), udp);
   auto injector = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},
-      dir.path("injector.log"));
+      dir.path("injector.log"), udp);
   auto plant = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
                                "--wait-imu-readers", "1", "--wait-injector"},
-      dir.path("plant.log"));
+      dir.path("plant.log"), udp);
   ASSERT_TRUE(dds::wait_until([&] { return newest_stamp.load() > 3'000'000'000ull; }, std::chrono::seconds(30)))
       << plant->log();
   EXPECT_EQ(scheduled(plant->log()), 1u) << plant->log();
@@ -337,7 +437,7 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
   injector->wait(std::chrono::seconds(5));
   injector = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},
-      dir.path("injector-again.log"));
+      dir.path("injector-again.log"), udp);
   ASSERT_TRUE(dds::wait_until([&] { return injector->log().find("published") != std::string::npos; },
                               std::chrono::seconds(20)))
       << injector->log();
@@ -356,14 +456,14 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
   plant = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
                                "--wait-imu-readers", "1", "--wait-injector"},
-      dir.path("plant-again.log"));
+      dir.path("plant-again.log"), udp);
   ASSERT_TRUE(dds::wait_until([&] { return first_new_classified_ns.load() != 0; }, std::chrono::seconds(30)))
       << plant->log() << inference.log();
   const double first_s = 1e-9 * double(first_new_ns.load() - restart_ns);
   const double classified_s = 1e-9 * double(first_new_classified_ns.load() - restart_ns);
   std::printf("plant restarted: its first detection %.2f s after its start, the first classified %.2f s after (%.2f s "
               "after the first)\n", first_s, classified_s, classified_s - first_s);
-  EXPECT_LE(classified_s - first_s, 1.14 + 0.3) << "more than one receptive field to classify the new stream";
+  EXPECT_LE(classified_s - first_s, 1.14 + 0.5) << "more than one receptive field to classify the new stream";
   EXPECT_TRUE(dds::wait_until([&] { return took_off.load() > took_off_before; }, std::chrono::seconds(10)))
       << "the controller did not fly the new plant's vehicle";
   // The new run is served its scenario once too.

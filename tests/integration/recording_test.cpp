@@ -197,17 +197,20 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
 }
 
 // In real time, the recorder SIGKILLed and started again with --resume on
-// the same file: every committed row stays, each flight has exactly one hole
-// in its IMU seqs and a gaps row that names it, nothing is missing outside
-// it, and the latched vehicle events that came again are not written twice.
+// the same file: every committed row stays, each flight has a gaps row for
+// the restart, every other hole in its IMU seqs (steps a real-time stream
+// lost) has one too, and the latched vehicle events that came again are not
+// written twice.
 TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
   TempDir dir;
   const int domain = 80;
   const ShmCleanup cleanup(domain);
   const std::string d = std::to_string(domain);
+  // A SIGKILLed process started again: UDP only (config/dds/one-host-udp.xml says why).
+  const std::vector<std::string> udp = {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/one-host-udp.xml")};
   const std::string rec = dir.path("run.sqlite");
   const std::string p = dir.file(
-      "plant.yaml", "clock: realtime\nduration: 9.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+      "plant.yaml", "clock: realtime\nduration: 20.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
                         "\n    id: 1\n    count: 2\n    spacing: 4.0\n");
   const std::string c = dir.file("controller.yaml", controller_yaml());
   const auto committed_imu = [&] {
@@ -223,12 +226,12 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
   double down_s = 0, first_row_s = 0;
   std::string logs;
   {
-    auto recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder.log"));
+    auto recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder.log"), udp);
     Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
+                     dir.path("controller.log"), udp);
     Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders",
                  "1"},
-                dir.path("plant.log"));
+                dir.path("plant.log"), udp);
     ASSERT_TRUE(dds::wait_until([&] { return committed_imu() > 2000; }, std::chrono::seconds(30))) << recorder->log();
     recorder->signal(SIGKILL);
     EXPECT_EQ(recorder->wait(std::chrono::seconds(10)).signal, SIGKILL);
@@ -236,7 +239,7 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
     const auto killed = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     EXPECT_TRUE(plant.wait(std::chrono::milliseconds(0)).timed_out) << "the plant stopped with its recorder";
-    recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder-again.log"));
+    recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder-again.log"), udp);
     ASSERT_TRUE(dds::wait_until([&] { return committed_imu() > before; }, std::chrono::seconds(20))) << recorder->log();
     first_row_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
     const auto pr = plant.wait(std::chrono::seconds(60));
@@ -254,10 +257,11 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='resumed'").getString(), "1");
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights"), 2);
-  // One gap per flight, and it is the only hole: the rows are the seqs 0 to
-  // the last, less exactly the gap's.
-  ASSERT_EQ(scalar(db, "SELECT count(*) FROM gaps"), 2) << logs;
-  SQLite::Statement g(db, "SELECT flight, from_seq, to_seq, after_stamp_ns, before_stamp_ns FROM gaps ORDER BY flight");
+  // Every hole in a flight's seqs is a gaps row: one for the restart, and
+  // any steps the real-time stream lost on the way ('not received').
+  ASSERT_EQ(scalar(db, "SELECT count(*) FROM gaps WHERE reason = 'recorder restart'"), 2) << logs;
+  SQLite::Statement g(db, "SELECT flight, from_seq, to_seq, after_stamp_ns, before_stamp_ns FROM gaps "
+                          "WHERE reason = 'recorder restart' ORDER BY flight");
   while (g.executeStep()) {
     const std::int64_t flight = g.getColumn(0).getInt64(), from = g.getColumn(1).getInt64(),
                        to = g.getColumn(2).getInt64();
@@ -266,18 +270,27 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
     EXPECT_EQ(scalar(db, "SELECT count(*) FROM imu WHERE flight=" + f + " AND seq BETWEEN " + std::to_string(from) +
                              " AND " + std::to_string(to)),
               0);
-    EXPECT_EQ(scalar(db, "SELECT max(seq) + 1 - count(*) FROM imu WHERE flight=" + f), to - from + 1)
-        << "a hole outside the marked gap, flight " << f;
+    EXPECT_EQ(scalar(db, "SELECT max(seq) + 1 - count(*) FROM imu WHERE flight=" + f),
+              scalar(db, "SELECT coalesce(sum(to_seq - from_seq + 1), 0) FROM gaps WHERE flight=" + f))
+        << "a hole not marked, flight " << f;
     EXPECT_EQ(scalar(db, "SELECT count(DISTINCT seq) FROM imu WHERE flight=" + f),
               scalar(db, "SELECT count(*) FROM imu WHERE flight=" + f));
     const double gap_s = 1e-9 * double(g.getColumn(4).getInt64() - g.getColumn(3).getInt64());
     down_s = std::max(down_s, gap_s);
-    std::printf("flight %s: gap of seqs %lld-%lld (%lld samples, %.2f s of flight)\n", f.c_str(),
-                static_cast<long long>(from), static_cast<long long>(to), static_cast<long long>(to - from + 1), gap_s);
+    std::printf("flight %s: restart gap of seqs %lld-%lld (%lld samples, %.2f s of flight); %lld more samples in "
+                "%lld gap(s) not received\n",
+                f.c_str(), static_cast<long long>(from), static_cast<long long>(to),
+                static_cast<long long>(to - from + 1), gap_s,
+                static_cast<long long>(scalar(db, "SELECT coalesce(sum(to_seq - from_seq + 1), 0) FROM gaps WHERE "
+                                                  "reason = 'not received' AND flight=" + f)),
+                static_cast<long long>(scalar(db, "SELECT count(*) FROM gaps WHERE reason = 'not received' AND "
+                                                  "flight=" + f)));
   }
   std::printf("recorder killed -> first new row committed: %.2f s (1 s of it down on purpose)\n", first_row_s);
   EXPECT_GE(down_s, 1.0);  // at least the second it was down
-  EXPECT_LE(down_s, 6.0);
+  // At most the time from the kill to the first new committed row (and a
+  // commit interval of the old recorder's before the kill).
+  EXPECT_LE(down_s, first_row_s + 0.5);
   // The latched events came again to the new recorder: each once.
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM (SELECT 1 FROM events GROUP BY flight, stamp_ns, kind HAVING count(*) > 1)"),
             0);

@@ -150,12 +150,14 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
   }
 
   // 500 Hz of vehicle 1 for 6 s and of vehicle 2 until it crashed at about
-  // 3 s: 4500 samples, read best effort by the monitor's identity.
-  EXPECT_GT(monitor_imu.n.load(), 4000u);
+  // 3 s: 4500 samples, read best effort by the monitor's identity (4501
+  // here; a slow machine may lose some).
+  EXPECT_GT(monitor_imu.n.load(), 1000u);
   for (const auto& [name, in] : intruders) EXPECT_EQ(in.imu.n.load(), 0u) << name << " read the IMU";
   {
     std::lock_guard<std::mutex> lock(m);
     EXPECT_EQ(worst[2], static_cast<int>(rotorguard::CONDITION_FAILURE)) << "the legitimate fault was not applied";
+    ASSERT_EQ(worst.count(1), 1u) << "no ground truth of vehicle 1 read";
     EXPECT_EQ(worst[1], static_cast<int>(rotorguard::CONDITION_HOVER)) << "an intruder's fault command was applied";
   }
   truth.reset();

@@ -51,11 +51,13 @@ class Hosts {
   // host i (kernels without netem have it). False if nft refused it.
   bool drop_udp(int i, int every) const {
     const std::string in = "ip netns exec " + host(i) + " nft ";
+    // On the link only: the host's own loopback traffic is not the network's.
     const std::string rule = " meta l4proto udp numgen random mod " + std::to_string(every) + " == 0 drop";
     return sh(in + "add table inet rgloss") == 0 &&
            sh(in + "'add chain inet rgloss out { type filter hook output priority 0; policy accept; }'") == 0 &&
            sh(in + "'add chain inet rgloss in { type filter hook input priority 0; policy accept; }'") == 0 &&
-           sh(in + "'add rule inet rgloss out" + rule + "'") == 0 && sh(in + "'add rule inet rgloss in" + rule + "'") == 0;
+           sh(in + "'add rule inet rgloss out oifname != \"lo\"" + rule + "'") == 0 &&
+           sh(in + "'add rule inet rgloss in iifname != \"lo\"" + rule + "'") == 0;
   }
   std::string host(int i) const { return ns("h" + std::to_string(i)); }
   static std::string address(int i) { return "10.77.0." + std::to_string(i); }

@@ -5,7 +5,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <array>
+#include <cstring>
 #include <deque>
+#include <map>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -257,6 +260,20 @@ int main(int argc, char** argv) {
       if (!tty) std::printf("%s\n", line.c_str());
     }, silence_s);
     {
+      // Liveliness and deadlines of each watched topic: a dead or stopped
+      // writer's process, a stalled vehicle (monitor_*_reader profiles). A
+      // deadline names an instance by its handle: each topic's data tell
+      // which vehicle a handle is (under DDS Security it is a hash of the key).
+      using Handles = std::map<std::array<unsigned char, 16>, std::uint32_t>;
+      const auto key_of = [](const rgdds::fdds::InstanceHandle_t& h) {
+        std::array<unsigned char, 16> k{};
+        std::memcpy(k.data(), h.value, k.size());
+        return k;
+      };
+      Handles truth_handles, det_handles, imu_handles, health_handles;  // guarded by mu (health: none needed)
+      const auto note = [&key_of](Handles& hs, const rgdds::fdds::SampleInfo& info, std::uint32_t vehicle) {
+        if (hs.size() < 100000) hs.emplace(key_of(info.instance_handle), vehicle);
+      };
       // The readers outlive the participant (declared first, destroyed last):
       // no callback can reach a destroyed reader, on any path out of here.
       std::unique_ptr<rgdds::Reader<rotorguard::GroundTruth>> truth;
@@ -264,9 +281,7 @@ int main(int argc, char** argv) {
       std::unique_ptr<rgdds::Reader<rotorguard::InferenceHealth>> health;
       std::unique_ptr<rgdds::Reader<rotorguard::ImuSample>> imu;
       rgdds::Participant p(options);
-      // Liveliness and deadlines of each watched topic: a dead or stopped
-      // writer's process, a stalled vehicle (monitor_*_reader profiles).
-      const auto watch = [&](const char* stream) {
+      const auto watch = [&](const char* stream, Handles& handles) {
         const std::string topic = rgdds::topic_name(stream);
         rgdds::ReaderStatus st;
         st.liveliness = [&m, &mu, &p, topic](const rgdds::fdds::LivelinessChangedStatus& s,
@@ -276,9 +291,11 @@ int main(int argc, char** argv) {
           m.on_liveliness(topic, name, s.alive_count_change, s.not_alive_count_change, s.alive_count,
                           s.not_alive_count);
         };
-        st.deadline = [&m, &mu, topic](const rgdds::fdds::RequestedDeadlineMissedStatus&, std::uint32_t vehicle) {
+        st.deadline = [&m, &mu, &handles, key_of, topic](const rgdds::fdds::RequestedDeadlineMissedStatus&,
+                                                         const rgdds::fdds::InstanceHandle_t& instance) {
           std::lock_guard<std::mutex> l(mu);
-          m.on_deadline(topic, vehicle);
+          const auto it = handles.find(key_of(instance));
+          m.on_deadline(topic, it == handles.end() ? 0 : it->second);
         };
         return st;
       };
@@ -287,26 +304,28 @@ int main(int argc, char** argv) {
                         imu_topic = rgdds::topic_name(rgdds::stream::kImu);
       truth = p.reader<rotorguard::GroundTruth>(
           rgdds::stream::kGroundTruth, rgdds::profile::kMonitorStreamReader,
-          [&](const rotorguard::GroundTruth& g, const rgdds::fdds::SampleInfo&) {
+          [&](const rotorguard::GroundTruth& g, const rgdds::fdds::SampleInfo& info) {
             rotorguard::monitor::TruthIn t{g.vehicle_id(), g.stamp_ns(), int(g.condition()), int(g.rotor()), g.severity()};
             std::lock_guard<std::mutex> l(mu);
+            note(truth_handles, info, g.vehicle_id());
             m.on_sample(truth_topic, g.vehicle_id());
             m.on_truth(t, steady_ns());
           },
-          {}, watch(rgdds::stream::kGroundTruth));
+          {}, watch(rgdds::stream::kGroundTruth, truth_handles));
       det = p.reader<rotorguard::Detection>(
           rgdds::stream::kDetection, rgdds::profile::kMonitorStreamReader,
-          [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo&) {
+          [&](const rotorguard::Detection& d, const rgdds::fdds::SampleInfo& info) {
             rotorguard::monitor::DetectionIn x;
             x.vehicle = d.vehicle_id(), x.stamp_ns = d.stamp_ns(), x.seq = d.seq();
             x.condition = int(d.condition()), x.rotor = int(d.rotor()), x.margin = d.margin();
             x.state = int(d.state()), x.alarm_condition = int(d.alarm_condition()), x.alarm_rotor = int(d.alarm_rotor());
             x.latency_ns = d.latency_ns();
             std::lock_guard<std::mutex> l(mu);
+            note(det_handles, info, d.vehicle_id());
             m.on_sample(det_topic, d.vehicle_id());
             m.on_detection(x, steady_ns());
           },
-          {}, watch(rgdds::stream::kDetection));
+          {}, watch(rgdds::stream::kDetection, det_handles));
       health = p.reader<rotorguard::InferenceHealth>(
           rgdds::stream::kInferenceHealth, rgdds::profile::kMonitorLatchedReader,
           [&](const rotorguard::InferenceHealth& h, const rgdds::fdds::SampleInfo&) {
@@ -321,15 +340,16 @@ int main(int argc, char** argv) {
             std::lock_guard<std::mutex> l(mu);
             m.on_health(x);
           },
-          {}, watch(rgdds::stream::kInferenceHealth));
+          {}, watch(rgdds::stream::kInferenceHealth, health_handles));
       if (!no_imu) {
         imu = p.reader<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kMonitorStreamReader,
-                                              [&](const rotorguard::ImuSample& s, const rgdds::fdds::SampleInfo&) {
+                                              [&](const rotorguard::ImuSample& s, const rgdds::fdds::SampleInfo& info) {
                                                 std::lock_guard<std::mutex> l(mu);
+                                                note(imu_handles, info, s.vehicle_id());
                                                 m.on_sample(imu_topic, s.vehicle_id());
                                                 m.on_imu(s.vehicle_id(), s.seq(), steady_ns());
                                               },
-                                              {}, watch(rgdds::stream::kImu));
+                                              {}, watch(rgdds::stream::kImu, imu_handles));
       }
       auto next = started;
       while (!rotorguard::util::stop_requested() &&

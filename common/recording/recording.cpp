@@ -196,12 +196,15 @@ void RecordingWriter::create(const std::string& recorder) {
   } catch (const SQLite::Exception& e) {
     throw std::runtime_error(path + ": cannot create the recording: " + e.what());
   }
+  // Readers (an export, the campaign's progress bar, a test peeking) may hold
+  // a lock for a moment: wait for it, also for the journal mode's change
+  // just below, which a reader that opened the new file would otherwise
+  // make fail at once ("database is locked", seen in CI).
+  db_->setBusyTimeout(10000);
   db_->exec("PRAGMA journal_mode=WAL");
   // WAL with synchronous=NORMAL: a committed transaction survives the process
   // being killed; only a power cut can lose the last ones, never the file.
   db_->exec("PRAGMA synchronous=NORMAL");
-  // Readers (an export, the campaign's progress bar) may hold a lock for a moment.
-  db_->setBusyTimeout(10000);
   {
     SQLite::Transaction tx(*db_);
     db_->exec(kSchema);

@@ -49,7 +49,7 @@ struct EngineOptions {
   int max_vehicles = 256;
   double imu_rate_hz = 500;    // the stream's rate: the model's must be the same
   double gap_factor = 2.5;     // stamp step [sample periods] that restarts a window (beyond fill_max)
-  int fill_max = 8;            // missing samples filled in (interpolated) instead of a restart
+  int fill_max = 0;            // missing samples filled in (interpolated) instead of a restart; 0: none
   int restart_after = 8;       // samples in a row behind the last stamp, in order, that restart the stream
   int stride = 1;              // publish every stride-th window of a vehicle (the CNN sees every sample)
   dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;  // debounce, per fault condition [ms]

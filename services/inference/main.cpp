@@ -53,7 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--fill-max", o.engine.fill_max,
                  "Up to this many missing samples in a row (lost on the network) are filled in, on the straight line "
                  "between the samples either side, instead of restarting the window (0: every gap beyond "
-                 "--gap-factor restarts it)")
+                 "--gap-factor restarts it). For best-effort links that lose samples: at 10% loss 8 keeps the "
+                 "windows classifying (accuracy about 0.8 against 0.99 without loss) where every two losses in a "
+                 "row would restart them; off by default, since the filled-in windows are the less accurate ones")
       ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--restart-after", o.engine.restart_after,
                  "This many samples in a row behind a vehicle's last stamp, each later than the one before, restart "

@@ -179,8 +179,8 @@ TEST(Engine, AGapRestartsTheWindowAndSilentVehiclesAreForgotten) {
   Detection d;
   for (std::uint64_t k = 0; k < 80; ++k) ASSERT_TRUE(engine.process(sample(1, k, rng), 1000, d));
   EXPECT_EQ(d.state(), DETECTION_NOMINAL);
-  // 30 ms without samples (14 missing, beyond fill_max 8 and 2.5 periods):
-  // warming up again.
+  // 30 ms without samples (14 missing, beyond 2.5 periods; nothing filled in
+  // by default): warming up again.
   ASSERT_TRUE(engine.process(sample(1, 95, rng), 2000, d));
   EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
   EXPECT_EQ(engine.counters().resets, 1u);
@@ -304,6 +304,7 @@ TEST(Engine, AFewMissingSamplesAreFilledInAndMoreRestartTheWindow) {
   const model::ModelFile m = small_model();
   EngineOptions o;
   o.max_vehicles = 2;
+  o.fill_max = 8;
   Engine lossy(m, "small.rgm", o), whole(m, "small.rgm", o);
   std::mt19937_64 rng(11);
   Detection a, b;

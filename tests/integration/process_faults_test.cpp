@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <cmath>
@@ -27,6 +28,14 @@ namespace rotorguard::testing {
 namespace {
 
 constexpr double kHold = 0.3;  // [s] the plant's command_hold
+
+// This test's own participant on `domain`.
+std::unique_ptr<dds::Participant> test_participant(int domain) {
+  dds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "process-faults-test";
+  return std::make_unique<dds::Participant>(po);
+}
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -48,14 +57,11 @@ TEST(ProcessFaults, AStalledOrDeadControllerMeetsThePlantsFailsafe) {
                         "\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") + "\n    id: 1\n");
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 8.0}"));
 
-  dds::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "process-faults-test";
   std::mutex m;
   std::vector<rotorguard::VehicleEvent> events;
   std::atomic<std::uint64_t> newest_state_ns{0};
   std::atomic<double> altitude{0.0};
-  auto p = std::make_unique<dds::Participant>(po);
+  auto p = test_participant(domain);
   auto event_reader = p->reader<rotorguard::VehicleEvent>(
       dds::stream::kVehicleEvent, dds::profile::kLatchedReader,
       [&](const rotorguard::VehicleEvent& e, const dds::fdds::SampleInfo&) {
@@ -151,14 +157,11 @@ TEST(ProcessFaults, AControllerRestartedWithinTheHoldTakesOverWithoutAFailsafe) 
       "plant.yaml", "clock: realtime\nduration: 30.0\ncommand_hold: 5.0\nvehicles:\n  - model: " +
                         source("config/vehicles/iris.yaml") + "\n    id: 1\n");
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 8.0}"));
-  dds::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "process-faults-test";
   std::atomic<double> altitude{0.0}, lowest_after_kill{1e9};
   std::atomic<bool> killed{false}, restarted{false};
   std::atomic<std::int64_t> first_command_ns{0};
   std::atomic<int> failsafes{0}, crashes{0};
-  auto p = std::make_unique<dds::Participant>(po);
+  auto p = test_participant(domain);
   auto state_reader = p->reader<rotorguard::VehicleState>(
       dds::stream::kState, dds::profile::kStreamReaderBestEffort,
       [&](const rotorguard::VehicleState& st, const dds::fdds::SampleInfo&) {
@@ -262,14 +265,11 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
 
   // This test's own view of the detections: the newest seq, and the first
   // classified (not warming up) detection after the restart.
-  dds::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "process-faults-test";
   std::atomic<std::uint64_t> newest_seq{0}, detections{0};
   std::atomic<bool> restarted{false};
   std::atomic<std::int64_t> first_classified_ns{0}, first_after_restart_ns{0};
   std::atomic<std::uint64_t> first_seq_after_restart{0};
-  auto p = std::make_unique<dds::Participant>(po);
+  auto p = test_participant(domain);
   auto det_reader = p->reader<rotorguard::Detection>(
       dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
       [&](const rotorguard::Detection& det, const dds::fdds::SampleInfo&) {
@@ -387,14 +387,11 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
   const std::string scenario = dir.file(
       "scenario.yaml", "name: once\nevents:\n  - {vehicle: 1, fault: {condition: abrupt, rotor: 2, severity: 0.3, onset: 2.0}}\n");
-  dds::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "process-faults-test";
   std::atomic<std::uint64_t> newest_stamp{0};
   std::atomic<bool> plant_restarted{false};
   std::atomic<std::int64_t> first_new_ns{0}, first_new_classified_ns{0};
   std::atomic<int> took_off{0};
-  auto p = std::make_unique<dds::Participant>(po);
+  auto p = test_participant(domain);
   auto det_reader = p->reader<rotorguard::Detection>(
       dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
       [&](const rotorguard::Detection& det, const dds::fdds::SampleInfo&) {

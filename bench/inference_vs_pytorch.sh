@@ -6,12 +6,12 @@
 #
 #   bench/inference_vs_pytorch.sh [MODEL.rgm] [SAMPLES]
 #
-# MODEL defaults to the shipped streaming model, config/models/tcn.rgm. Needs
+# MODEL defaults to the shipped streaming model, config/models/default.rgm. Needs
 # rotorguard-bench-stream (BUILD_DIR, default build/) and /usr/bin/python3 with
 # torch (apt-get install python3-torch).
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
-model=${1:-$here/config/models/tcn.rgm}
+model=${1:-$here/config/models/default.rgm}
 samples=${2:-200000}
 build=${BUILD_DIR:-$here/build}
 case $build in /*) ;; *) build=$here/$build ;; esac

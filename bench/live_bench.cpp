@@ -180,7 +180,7 @@ Offered publish(rgdds::Writer<rotorguard::ImuSample>& w, int vehicles, double ra
 }
 
 struct Common {
-  std::string model = "config/models/tcn.rgm";
+  std::string model = "config/models/default.rgm";
   int domain = 70;
   double rate = 500, seconds = 10;
   double warmup = 2;  // capacity: written first and not measured [s]

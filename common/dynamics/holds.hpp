@@ -6,7 +6,7 @@
 // motor; 2000 ms for stabilize, which ramps in over seconds: its first 2 s
 // after onset are under 2% loss of effectiveness, and short stabilize calls
 // on nominal flights were most of the false alarms a 1 s hold let through
-// (tcn.rgm: 9.2 -> 3.1 per hour on the 2 h nominal set, no latency changed).
+// (the single-network TCN: 9.2 -> 3.1 per hour on the 2 h nominal set, no latency changed).
 #pragma once
 
 #include <array>

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   util::CommonOptions common;
   util::add_common_options(app, common);
   inference::InferenceOptions o;
-  o.model = "config/models/tcn.rgm";
+  o.model = "config/models/default.rgm";
   std::vector<std::string> hold_for;
   app.add_option("--model", o.model, "Model file (rotorguard-train); it must end its time axis in last_step")
       ->capture_default_str();

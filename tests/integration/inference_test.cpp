@@ -1,6 +1,6 @@
 // rotorguard-inference as a real process over Fast DDS, beside the plant, the
 // controller, the fault injector and the recorder, in lockstep, with the
-// shipped streaming model (config/models/tcn.rgm).
+// shipped streaming model (config/models/default.rgm).
 #include <gtest/gtest.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -28,7 +28,7 @@
 namespace rotorguard::testing {
 namespace {
 
-const std::string kModel = source("config/models/tcn.rgm");
+const std::string kModel = source("config/models/default.rgm");
 
 // A scripted abrupt fault on rotor 3 (40% at 8 s of 14 s): the live detector
 // names it, rotor and all, within the offline evaluation's latency on the same

@@ -51,7 +51,7 @@ HostsRun run_over_hosts(const Hosts& hosts, const TempDir& dir, const std::strin
   }
   {
     Child recorder(hosts.on(4, {bin("rotorguard-recorder"), "--out", rec}), dir.path("recorder.log"), env);
-    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/tcn.rgm"),
+    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/default.rgm"),
                                  "--wait-detection-readers", "1", "--when-full", "wait"}),
                     dir.path("inference.log"), env);
     Child controller(hosts.on(2, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),

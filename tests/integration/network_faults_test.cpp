@@ -51,7 +51,7 @@ LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name
   LinkRun r;
   {
     Child recorder(hosts.on(3, {bin("rotorguard-recorder"), "--out", rec}), dir.path(name + "-recorder.log"), env);
-    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/tcn.rgm"),
+    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/default.rgm"),
                                  "--best-effort", "--fill-max", "8", "--wait-detection-readers", "1"}),
                     dir.path(name + "-inference.log"), env);
     Child injector(hosts.on(2, {bin("rotorguard-fault-injector"), "--scenario", scenario}),

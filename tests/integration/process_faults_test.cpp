@@ -257,7 +257,7 @@ TEST(ProcessFaults, TheMonitorShowsADeadOrStalledPeerAndInferenceComesBackWithin
   const ShmCleanup cleanup(domain);
   const std::string d = std::to_string(domain);
   const std::vector<std::string> udp = udp_only();
-  const std::string model = source("config/models/tcn.rgm");
+  const std::string model = source("config/models/default.rgm");
   const std::string plant_cfg = dir.file(
       "plant.yaml", "clock: realtime\nduration: 60.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
                         "\n    id: 1\n    count: 2\n    spacing: 4.0\n");
@@ -415,7 +415,7 @@ TEST(ProcessFaults, AKilledInjectorOrPlantStartedAgainIsServedAgainAndNothingIsA
 
   Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
                    dir.path("controller.log"), udp);
-  Child inference({bin("rotorguard-inference"), "--model", source("config/models/tcn.rgm"), "--domain", d},
+  Child inference({bin("rotorguard-inference"), "--model", source("config/models/default.rgm"), "--domain", d},
                   dir.path("inference.log"), udp);
   auto injector = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},

@@ -26,7 +26,7 @@
 namespace rotorguard::testing {
 namespace {
 
-const std::string kModel = source("config/models/tcn.rgm");
+const std::string kModel = source("config/models/default.rgm");
 constexpr int kVehicles = 32;
 constexpr double kDuration = 16.0;  // [s] of flight
 constexpr int kImuPerVehicle = 8000;  // 16 s at 500 Hz

@@ -1,8 +1,9 @@
-// The model the repository ships (config/models/default.rgm): it is what its
-// preset says it is, and it works on flights it has never seen, flown now by
-// the real services (rotorguard-campaign) with the current physics. A change to
-// the plant, the fault models or the IMU that leaves the shipped model behind
-// fails here; regenerate it with the command in config/models/default.yaml.
+// The model the repository ships (config/models/default.rgm), the one
+// rotorguard-inference runs by default: it is what its preset says it is, and
+// it works on flights it has never seen, flown now by the real services
+// (rotorguard-campaign) with the current physics. A change to the plant, the
+// fault models or the IMU that leaves the shipped model behind fails here;
+// regenerate it with the command in config/models/default.yaml.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -21,7 +22,7 @@ namespace {
 
 const std::string kModel = source("config/models/default.rgm");
 
-TEST(ShippedModel, IsTheDefaultPresetsNetworkOnTheImuChannels) {
+TEST(ShippedModel, IsTheDefaultPresetsNetworksOnTheImuChannels) {
   const model::ModelFile m = model::load(kModel);
   const train::TrainConfig preset = train::load_train_config(source("config/models/default.yaml"));
   EXPECT_EQ(m.architecture, model::to_json(preset.network));
@@ -37,8 +38,27 @@ TEST(ShippedModel, IsTheDefaultPresetsNetworkOnTheImuChannels) {
             (std::vector<std::string>{"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"}));
   EXPECT_DOUBLE_EQ(m.imu_rate_hz, 500.0);
   EXPECT_EQ(m.class_names, labels::label_names());
-  EXPECT_EQ(m.training.at("preset"), "default");
-  EXPECT_NE(m.training.at("command").get<std::string>().find("--preset default"), std::string::npos);
+  // Trained as the preset says: its input windows, optimiser and seeds, one
+  // network per seed. (The file was trained when the preset was named tcn;
+  // the name is not compared, what it trains is.)
+  const nlohmann::json& t = m.training;
+  EXPECT_EQ(t.at("input").at("stride"), preset.input.stride);
+  EXPECT_EQ(t.at("input").at("hover_stride"), preset.input.hover_stride);
+  EXPECT_EQ(t.at("input").at("onset_stride"), preset.input.onset_stride);
+  EXPECT_EQ(t.at("input").at("onset_span"), preset.input.onset_span);
+  EXPECT_EQ(t.at("batch"), preset.trainer.batch_size);
+  EXPECT_FLOAT_EQ(t.at("optimizer").at("learning_rate").get<float>(), preset.trainer.optimizer.learning_rate);
+  EXPECT_FLOAT_EQ(t.at("optimizer").at("lr_decay").get<float>(), preset.lr_decay);
+  if (preset.patience == 0) {
+    EXPECT_EQ(t.at("epochs_run"), preset.trainer.epochs);
+  }
+  ASSERT_EQ(preset.seeds.size(), m.members.size() + 1);
+  EXPECT_EQ(t.at("seed"), preset.seeds[0]);
+  for (std::size_t i = 0; i < m.members.size(); ++i) {
+    EXPECT_EQ(m.members[i].architecture, m.architecture) << i;
+    EXPECT_EQ(m.members[i].training.at("seed"), preset.seeds[i + 1]) << i;
+    EXPECT_EQ(m.members[i].training.at("data_fingerprint"), t.at("data_fingerprint")) << i;
+  }
   EXPECT_EQ(m.training.at("data_fingerprint").get<std::string>().rfind("crc32:", 0), 0u);
   EXPECT_NE(model::network_of(m, kModel), nullptr);
   // Small enough to ship in the repository.

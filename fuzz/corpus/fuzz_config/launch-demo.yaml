@@ -2,7 +2,7 @@
 # real time, every service its own process over Fast DDS. Six Iris take off;
 # the fault injector strikes five of them, each with another fault condition on
 # another rotor (config/scenarios/demo.yaml); rotorguard-inference runs the
-# shipped CNN (config/models/tcn.rgm) on every IMU sample; the recorder keeps
+# shipped CNN (config/models/default.rgm) on every IMU sample; the recorder keeps
 # everything, detections included; rotorguard-monitor shows each vehicle live
 # and each fault being caught, then a summary. The run ends with the plant's
 # 34 s; Ctrl-C stops every process cleanly. Logs and the recording go to the
@@ -22,7 +22,7 @@ services:
     log: "{run_dir}/recorder.log"
   - name: inference
     exec: rotorguard-inference
-    args: [--model, config/models/tcn.rgm, --wait-detection-readers, "2"]
+    args: [--model, config/models/default.rgm, --wait-detection-readers, "2"]
     log: "{run_dir}/inference.log"
   - name: monitor
     exec: rotorguard-monitor

@@ -9,11 +9,10 @@
 # one network (an ensemble preset's members each cost the same),
 # THREADS to 2. Needs rotorguard-train (BUILD_DIR, default build/) and
 # /usr/bin/python3 with torch (apt-get install python3-torch). PyTorch picks
-# its vector kernels (AVX2, AVX-512) at run time; for the same instruction set
-# build rotorguard with them too:
-#   cmake -S . -B build-native -G Ninja -DCMAKE_BUILD_TYPE=Release -DROTORGUARD_CNN_NATIVE=ON
-#   cmake --build build-native --target rotorguard-train
-#   BUILD_DIR=build-native bench/train_vs_pytorch.sh REC.sqlite
+# its vector kernels (AVX2, AVX-512) at run time; rotorguard's CNN kernels are
+# built for the build machine's (ROTORGUARD_CNN_NATIVE, on by default), so both
+# use the same instruction set. A portable build (-DROTORGUARD_CNN_NATIVE=OFF)
+# is measured by pointing BUILD_DIR at it.
 # Prints both seconds per epoch and their ratio; the windows go to a temporary
 # directory that is removed.
 set -eu

@@ -8,12 +8,18 @@ target_include_directories(rotorguard_cnn PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(rotorguard_cnn PUBLIC Threads::Threads PRIVATE Eigen3::Eigen)
 
 # The kernels with the build machine's vector instructions (AVX2/AVX-512, FMA):
-# several times faster, but the binary then needs that CPU, and results differ in
-# the last bits from a portable build (FMA contracts the sums). Eigen's float
-# kernels are instantiated only here, so no portable copy competes at link time.
-option(ROTORGUARD_CNN_NATIVE "Compile the CNN kernels with -march=native" OFF)
+# training runs about 2.4x faster (README, "The CNN"), and PyTorch picks the same
+# instructions at run time. On by default for a build that runs where it was
+# built (deploy/build.sh, deploy/test.sh); a package for other machines is
+# configured with -DROTORGUARD_CNN_NATIVE=OFF. Results differ in the last bits
+# between the two (FMA contracts the sums), so a seed reproduces a model bit for
+# bit within one kind of build. Eigen's float kernels are instantiated only
+# here, so no portable copy competes at link time.
+option(ROTORGUARD_CNN_NATIVE "Compile the CNN kernels with -march=native (OFF for a portable package)" ON)
 if(ROTORGUARD_CNN_NATIVE)
   target_compile_options(rotorguard_cnn PRIVATE -march=native)
+  message(STATUS "rotorguard: CNN kernels for this machine's CPU (-march=native); "
+                 "-DROTORGUARD_CNN_NATIVE=OFF for a package that runs on any x86-64")
 endif()
 
 rotorguard_gtest(cnn_test

@@ -39,7 +39,8 @@ add_dependencies(train_eval_integration_test rotorguard-train rotorguard-eval)
 rotorguard_gtest(bad_input_test
   SOURCES integration/bad_input_test.cpp
   LIBS rotorguard_test_support)
-add_dependencies(bad_input_test rotorguard-plant rotorguard-controller rotorguard-launch rotorguard-recorder)
+add_dependencies(bad_input_test rotorguard-plant rotorguard-controller rotorguard-launch rotorguard-recorder
+  rotorguard-inference rotorguard-eval)
 
 rotorguard_gtest(step_response_test
   SOURCES step_response_test.cpp

@@ -52,11 +52,20 @@ class LatencyHistogram {
   std::uint64_t total_ = 0;
 };
 
+// Options that cannot work together, refused before anything is built.
+const InferenceOptions& checked(const InferenceOptions& o) {
+  if (o.wait_when_full && o.imu_best_effort) {
+    throw std::invalid_argument("--when-full wait needs the reliable IMU reader: a best-effort writer (--best-effort) "
+                                "does not wait for this process, so waiting would only move the loss into DDS");
+  }
+  return o;
+}
+
 }  // namespace
 
 struct InferenceNode::Impl {
   explicit Impl(const InferenceOptions& options)
-      : o(options),
+      : o(checked(options)),
         vehicles_text(options.vehicles.text()),
         model(model::load(options.model)),
         engine(model, options.model, options.engine),

@@ -91,11 +91,7 @@ int main(int argc, char** argv) {
     util::init_logging("inference", common.log_level);
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
     o.model = util::resolve_shipped(o.model);
-    o.wait_when_full = when_full == "wait";
-    if (o.wait_when_full && o.imu_best_effort) {
-      throw std::runtime_error("--when-full wait needs the reliable IMU reader: a best-effort writer (--best-effort) "
-                               "does not wait for this process, so waiting would only move the loss into DDS");
-    }
+    o.wait_when_full = when_full == "wait";  // with --best-effort refused by InferenceNode
     o.vehicles = rotorguard::dds::resolve_vehicles(share);
     if (app.count("--instance") == 0) {
       if (const char* i = std::getenv("ROTORGUARD_INSTANCE"); i && *i) o.instance_id = std::stoul(i) + 1;

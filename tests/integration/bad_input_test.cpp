@@ -101,6 +101,18 @@ TEST(BadInput, BadCommandLineIsRefused) {
   EXPECT_NE(log.find("--clock"), std::string::npos) << log;
 }
 
+// Waiting for room in the ring only works against a reliable writer; with a
+// best-effort reader it is refused by the node itself, before any DDS entity.
+TEST(BadInput, WaitingWhenFullOnABestEffortReaderIsRefused) {
+  TempDir dir;
+  std::string log;
+  const ExitStatus st = run_cmd({bin("rotorguard-inference"), "--best-effort", "--when-full", "wait", "--domain", "53"},
+                                dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(log.find("--when-full wait needs the reliable IMU reader"), std::string::npos) << log;
+}
+
 TEST(BadInput, BadHoldOfAConditionIsRefusedBeforeAnyWork) {
   TempDir dir;
   const std::string model = source("config/models/default.rgm");

@@ -80,9 +80,21 @@ std::vector<EpochReport> Trainer::fit(const Dataset& data, const EpochCallback& 
     std::mt19937_64 rng(options_.seed + 0x9E3779B97F4A7C15ull * std::uint64_t(epochs_done_));
     shuffle(order, rng);
     SliceTotals epoch;
-    for (std::size_t b = 0; b < order.size(); b += std::size_t(options_.batch_size)) {
+    const std::size_t batch = std::size_t(options_.batch_size);
+    BatchReport progress;
+    progress.epoch = epochs_done_ + 1;
+    progress.batches = static_cast<int>((order.size() + batch - 1) / batch);
+    for (std::size_t b = 0; b < order.size(); b += batch) {
       if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed)) return history;
-      epoch.add(train_batch(data, order.data() + b, static_cast<int>(std::min<std::size_t>(options_.batch_size, order.size() - b))));
+      const int n = static_cast<int>(std::min(batch, order.size() - b));
+      epoch.add(train_batch(data, order.data() + b, n));
+      if (options_.on_batch) {
+        ++progress.batch;
+        progress.loss = epoch.weight > 0 ? epoch.loss / epoch.weight : 0.0;
+        progress.accuracy = double(epoch.correct) / double(b + std::size_t(n));
+        progress.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        options_.on_batch(progress);
+      }
     }
     ++epochs_done_;
     EpochReport report;

@@ -35,6 +35,19 @@ struct Dataset {
   const float* sample(std::size_t i) const noexcept { return x.data() + i * std::size_t(channels) * window; }
 };
 
+// Where an epoch is, after each of its batches (for a progress display).
+struct BatchReport {
+  int epoch = 0;          // 1-based, as EpochReport
+  int batch = 0;          // batches done in this epoch, 1..batches
+  int batches = 0;        // batches per epoch
+  double loss = 0;        // weighted mean loss of the epoch so far
+  double accuracy = 0;    // fraction right of the epoch's samples so far
+  double seconds = 0;     // wall time of the epoch so far
+};
+
+// Called on fit()'s thread after every batch: keep it cheap.
+using BatchCallback = std::function<void(const BatchReport&)>;
+
 struct TrainerOptions {
   int batch_size = 32;
   int epochs = 10;
@@ -46,6 +59,7 @@ struct TrainerOptions {
   // When set and true, fit() returns after the batch in progress (the cut epoch
   // gets no report): a SIGINT stops training within one batch, not one epoch.
   const std::atomic<bool>* stop = nullptr;
+  BatchCallback on_batch;  // optional; it only observes, so results do not depend on it
 };
 
 struct EpochReport {

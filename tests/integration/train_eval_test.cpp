@@ -11,6 +11,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "model/model_file.hpp"
 #include "process.hpp"
@@ -76,6 +77,14 @@ const char* kPreset =
     "network:\n  - {kind: conv1d, filters: 8, kernel: 3}\n  - {kind: relu}\n  - {kind: global_avg_pool}\n"
     "  - {kind: dense}\ntraining: {optimizer: adam, learning_rate: 0.02, batch: 64, epochs: 8, patience: 0, "
     "seed: 5, threads: 2}\n";
+
+// kPreset with its text `from` replaced by `to` (from must be there).
+std::string preset_with(const std::string& from, const std::string& to) {
+  std::string text = kPreset;
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("kPreset has no '" + from + "'");
+  return text.replace(at, from.size(), to);
+}
 
 struct ToolRun {
   ExitStatus status;
@@ -192,10 +201,9 @@ TEST(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
   make_recording(rec);
-  std::string text = kPreset;
-  const std::string from = "input: {window: 16, stride: 8, hover_stride: 8}";
-  text.replace(text.find(from), from.size(),
-               "input: {window: 16, stride: 8, hover_stride: 8, onset_stride: 2, onset_span: 40, vibration_products: true}");
+  const std::string text = preset_with(
+      "input: {window: 16, stride: 8, hover_stride: 8}",
+      "input: {window: 16, stride: 8, hover_stride: 8, onset_stride: 2, onset_span: 40, vibration_products: true}");
   const std::string preset = dir.file("vp.yaml", text);
   const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("v.rgm"),
                              "--no-progress"},
@@ -246,9 +254,7 @@ TEST(TrainEval, LearningRateDecaysAfterEachEpoch) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
   make_recording(rec);
-  std::string text = kPreset;
-  const std::string from = "learning_rate: 0.02,";
-  text.replace(text.find(from), from.size(), "learning_rate: 0.02, lr_decay: 0.25,");
+  const std::string text = preset_with("learning_rate: 0.02,", "learning_rate: 0.02, lr_decay: 0.25,");
   // "epoch   2/3  loss 0.1234  acc 0.9876 | validation ..." without its timing.
   const auto epoch_line = [](const std::string& log, int e) {
     const std::size_t at = log.find("epoch " + std::string(e < 10 ? "  " : " ") + std::to_string(e) + "/");
@@ -278,6 +284,171 @@ TEST(TrainEval, LearningRateDecaysAfterEachEpoch) {
   EXPECT_NE(bad.log.find(dir.path("bad.yaml") + ":2: training.lr_decay"), std::string::npos) << bad.log;
 }
 
+// Early stopping: with patience P, training stops once P epochs in a row have
+// not beaten the best validation accuracy, and the file keeps the best epoch's
+// weights. The tiny task levels off within a few epochs, so 40 epochs with
+// patience 2 stop long before the last. Each epoch run prints its line with an
+// ETA.
+TEST(TrainEval, EarlyStoppingKeepsTheBestEpoch) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  const std::string text = preset_with("epochs: 8, patience: 0,", "epochs: 40, patience: 2,");
+  const std::string preset = dir.file("early.yaml", text);
+  const ToolRun r = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("e.rgm")},
+                        dir.path("e.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  const model::ModelFile m = model::load(dir.path("e.rgm"));
+  const int run_epochs = m.training["epochs_run"], best = m.training["best_epoch"];
+  EXPECT_LT(run_epochs, 40);
+  EXPECT_EQ(run_epochs, best + 2);
+  EXPECT_NE(r.log.find("stopped early after epoch " + std::to_string(run_epochs) + ": validation accuracy not better "
+                       "than epoch " + std::to_string(best) + "'s for 2 epoch(s)"),
+            std::string::npos)
+      << r.log;
+  std::istringstream lines(r.log);
+  int epoch_lines = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("/40  loss ") == std::string::npos) continue;
+    ++epoch_lines;
+    EXPECT_NE(line.find(" | validation loss "), std::string::npos) << line;
+    EXPECT_NE(line.find("  ETA "), std::string::npos) << line;
+  }
+  EXPECT_EQ(epoch_lines, run_epochs);
+  // The best epoch's weights: the same seed trained for exactly that many
+  // epochs ends with the same parameters, bit for bit.
+  const ToolRun exact = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("b.rgm"),
+                             "--epochs", std::to_string(best), "--patience", "0", "--no-progress"},
+                            dir.path("b.log"));
+  ASSERT_EQ(exact.status.code, 0) << exact.log;
+  EXPECT_EQ(model::load(dir.path("b.rgm")).parameters, m.parameters);
+}
+
+// rotorguard-eval --scores on the recording made here: a crafted prediction
+// set, every figure of it worked out by hand from metrics.hpp's definitions.
+// Flights 1 (nominal, W20 5 m/s), 2 (rotor 1 failure) and 3 (rotor 3 abrupt,
+// severity 0.4), both faults from stamp 2.002 s; a window every 50 samples,
+// stamps 100, 200, .., 4000 ms: 40 per flight, 120 in all. Each window gives its
+// predicted label 0.8 and the other twenty 0.01.
+//  - flight 1: hover, but rotor 2 failure at 1000 and 1100 ms: one false alarm
+//    (the run holds 100 ms) in its 4 s;
+//  - flight 2: hover to 2000 ms; then right at 2100, hover at 2200, right from
+//    2300: the first right window that holds 100 ms is 2300 (latency 298 ms);
+//  - flight 3: hover to 2000 ms; then rotor 4 abrupt (the right condition, the
+//    wrong rotor) to 2900, right (rotor 3 abrupt) from 3000: latency 998 ms,
+//    by condition 98 ms.
+TEST(TrainEval, ScoresACraftedPredictionSetAsComputedByHand) {
+  TempDir dir;
+  const std::string rec = dir.path("tiny.sqlite");
+  make_recording(rec);
+  constexpr int kHover = 0, kR1Failure = 5, kR2Failure = 10, kR3Abrupt = 12, kR4Abrupt = 17;
+  std::ostringstream csv;
+  csv << "flight,stamp_ns,comment";
+  const char* names[21] = {"hover", "rotor 1 stabilize", "rotor 1 abrupt", "rotor 1 destabilize", "rotor 1 loss signal",
+                           "rotor 1 failure", "rotor 2 stabilize", "rotor 2 abrupt", "rotor 2 destabilize",
+                           "rotor 2 loss signal", "rotor 2 failure", "rotor 3 stabilize", "rotor 3 abrupt",
+                           "rotor 3 destabilize", "rotor 3 loss signal", "rotor 3 failure", "rotor 4 stabilize",
+                           "rotor 4 abrupt", "rotor 4 destabilize", "rotor 4 loss signal", "rotor 4 failure"};
+  for (int l = 20; l >= 0; --l) csv << ",p_" << names[l];  // any column order
+  csv << "\n";
+  for (int flight = 1; flight <= 3; ++flight) {
+    for (int ms = 100; ms <= 4000; ms += 100) {
+      int predicted = kHover;
+      if (flight == 1 && (ms == 1000 || ms == 1100)) predicted = kR2Failure;
+      if (flight == 2 && ms > 2000 && ms != 2200) predicted = kR1Failure;
+      if (flight == 3 && ms > 2000) predicted = ms < 3000 ? kR4Abrupt : kR3Abrupt;
+      csv << flight << ',' << ms * 1'000'000ull << ",\"crafted, by hand\"";
+      for (int l = 20; l >= 0; --l) csv << ',' << (l == predicted ? "0.8" : "0.01");
+      csv << "\n";
+    }
+  }
+  const std::string scores = dir.file("scores.csv", csv.str());
+  const ToolRun r = run({bin("rotorguard-eval"), "--scores", scores, "--data", rec, "--report", dir.path("report")},
+                        dir.path("eval.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["windows"], 120);
+  EXPECT_EQ(j["flights"], 3);
+  // Truth: 80 hover windows (40 + 20 + 20), 20 rotor 1 failure, 20 rotor 3 abrupt.
+  const auto& c21 = j["confusion_21"];
+  EXPECT_EQ(c21[kHover][kHover], 78);
+  EXPECT_EQ(c21[kHover][kR2Failure], 2);
+  EXPECT_EQ(c21[kR1Failure][kR1Failure], 19);
+  EXPECT_EQ(c21[kR1Failure][kHover], 1);
+  EXPECT_EQ(c21[kR3Abrupt][kR3Abrupt], 11);
+  EXPECT_EQ(c21[kR3Abrupt][kR4Abrupt], 9);
+  std::uint64_t total = 0;
+  for (const auto& row : c21) {
+    for (const auto& v : row) total += v.get<std::uint64_t>();
+  }
+  EXPECT_EQ(total, 120u);
+  EXPECT_DOUBLE_EQ(j["accuracy_21"].get<double>(), 108.0 / 120);
+  // Conditions: rotor 2 failure on flight 1 is still a failure; rotor 4 abrupt is abrupt.
+  const auto& c6 = j["confusion_6"];
+  EXPECT_EQ(c6[0][0], 78);
+  EXPECT_EQ(c6[0][5], 2);
+  EXPECT_EQ(c6[5][5], 19);
+  EXPECT_EQ(c6[5][0], 1);
+  EXPECT_EQ(c6[2][2], 20);
+  EXPECT_DOUBLE_EQ(j["accuracy_6"].get<double>(), 117.0 / 120);
+  // F1 = 2TP / (2TP + FP + FN).
+  const auto cls = [&](int l) -> const nlohmann::json& { return j["per_class"]["21"].at(names[l]); };
+  EXPECT_DOUBLE_EQ(cls(kHover)["precision"].get<double>(), 78.0 / 79);
+  EXPECT_DOUBLE_EQ(cls(kHover)["recall"].get<double>(), 78.0 / 80);
+  EXPECT_DOUBLE_EQ(cls(kHover)["f1"].get<double>(), 156.0 / 159);
+  EXPECT_DOUBLE_EQ(cls(kR1Failure)["f1"].get<double>(), 38.0 / 39);
+  EXPECT_DOUBLE_EQ(cls(kR3Abrupt)["recall"].get<double>(), 11.0 / 20);
+  EXPECT_DOUBLE_EQ(cls(kR3Abrupt)["f1"].get<double>(), 22.0 / 31);
+  EXPECT_DOUBLE_EQ(cls(kR2Failure)["precision"].get<double>(), 0.0);
+  EXPECT_TRUE(cls(kR2Failure)["recall"].is_null());  // no support
+  // AUC, ties half: rotor 1 failure's 20 positives, 19 at 0.8 and 1 at 0.01,
+  // against 100 negatives all at 0.01: (19 x 100 + 0.5 x 100) / 2000. Hover's
+  // 80 positives (78 at 0.8, 2 at 0.01) against 40 negatives (1 at 0.8, 39 at
+  // 0.01): (78 x 39 + 0.5 x 78 + 0.5 x 78) / 3200.
+  EXPECT_DOUBLE_EQ(j["roc_auc"]["21"][names[kR1Failure]].get<double>(), 1950.0 / 2000);
+  EXPECT_DOUBLE_EQ(j["roc_auc"]["21"][names[kHover]].get<double>(), 3120.0 / 3200);
+  // Latency from the onset at 2002 ms.
+  const auto& lat = j["latency_ms"];
+  EXPECT_EQ(lat["failure"]["n"], 1);
+  EXPECT_NEAR(lat["failure"]["median"].get<double>(), 298.0, 1e-9);
+  EXPECT_NEAR(lat["abrupt"]["median"].get<double>(), 998.0, 1e-9);
+  EXPECT_NEAR(lat["abrupt"]["by_severity"]["0.25-0.50"]["median"].get<double>(), 998.0, 1e-9);
+  EXPECT_NEAR(lat["abrupt"]["severity_at_least_0.30"]["median"].get<double>(), 998.0, 1e-9);
+  EXPECT_EQ(lat["abrupt"]["missed"], 0);
+  EXPECT_NEAR(j["detection_latency_ms"]["abrupt"]["median"].get<double>(), 98.0, 1e-9);
+  EXPECT_EQ(lat["destabilize"]["n"], 0);
+  // One false alarm in flight 1's 4 s (light turbulence); none before the onsets.
+  const auto& fa = j["false_alarms_per_hour"];
+  EXPECT_EQ(fa["alarms"], 1);
+  EXPECT_EQ(fa["flights"], 1);
+  EXPECT_NEAR(fa["overall"].get<double>(), 900.0, 1e-6);
+  EXPECT_EQ(fa["by_turbulence_detail"]["light"]["alarms"], 1);
+  EXPECT_NEAR(fa["by_turbulence"]["light"].get<double>(), 900.0, 1e-6);
+  EXPECT_EQ(fa["pre_onset"]["alarms"], 0);
+
+  // Bad score files are refused with file:line and what is wrong.
+  const auto refused = [&](const std::string& name, const std::string& text, const std::string& expect) {
+    const std::string f = dir.file(name, text);
+    const ToolRun bad = run({bin("rotorguard-eval"), "--scores", f, "--data", rec, "--report", dir.path("bad")},
+                            dir.path(name + ".log"));
+    EXPECT_EQ(bad.status.code, 1) << name;
+    EXPECT_NE(bad.log.find(f + expect), std::string::npos) << bad.log;
+  };
+  const std::string header = csv.str().substr(0, csv.str().find('\n') + 1);
+  const std::string row = [&] {
+    std::string line = "1,100000000,x";
+    for (int l = 0; l < 21; ++l) line += l == 0 ? ",0.8" : ",0.01";
+    return line + "\n";
+  }();
+  refused("unknown-flight.csv", header + "99" + row.substr(1), ":2: flight 99 is not in ");
+  refused("no-sample.csv", header + "1,100000001" + row.substr(row.find(",x")), ":2: flight 1 has no IMU sample at");
+  refused("nan.csv", header + row + "1,200000000,x,nan" + row.substr(row.find(",x") + 6), ":3: p_rotor 4 failure: 'nan'");
+  refused("short.csv", header + "1,100000000\n", ":2: 2 cells, the header has 24");
+  refused("twice.csv", header + row + row, ": flight 1, stamp_ns 100000000 twice");
+  refused("label.csv", "flight,stamp_ns,p_rotor 5 failure\n", ":1: column 'p_rotor 5 failure': no such label");
+}
+
 // A network that ends in last_step streams: rotorguard-eval then runs it sample
 // by sample, as the live service does, and says so; --full-windows classifies
 // each window whole. Both give the same predictions (within 1e-5) and metrics.
@@ -285,10 +456,9 @@ TEST(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
   make_recording(rec);
-  std::string text = kPreset;
-  const std::string from = "  - {kind: global_avg_pool}\n";
-  text.replace(text.find(from), from.size(), "  - {kind: avg_pool1d, size: 2}\n  - {kind: conv1d, filters: 8, kernel: 3, "
-                                             "dilation: 2}\n  - {kind: relu}\n  - {kind: last_step}\n");
+  const std::string text = preset_with("  - {kind: global_avg_pool}\n",
+                                       "  - {kind: avg_pool1d, size: 2}\n  - {kind: conv1d, filters: 8, kernel: 3, "
+                                       "dilation: 2}\n  - {kind: relu}\n  - {kind: last_step}\n");
   const std::string preset = dir.file("tcn.yaml", text);
   ASSERT_EQ(run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("t.rgm"), "--no-progress"},
                 dir.path("train.log"))
@@ -337,9 +507,7 @@ TEST(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
   make_recording(rec);
-  std::string text = kPreset;
-  const std::string from = "  - {kind: global_avg_pool}\n";
-  text.replace(text.find(from), from.size(), "  - {kind: last_step}\n");
+  const std::string text = preset_with("  - {kind: global_avg_pool}\n", "  - {kind: last_step}\n");
   const std::string seed5 = dir.file("s5.yaml", text);
   std::string six = text;
   six.replace(six.find("seed: 5"), 7, "seed: 6");

@@ -1,7 +1,11 @@
-// rotorguard-eval: a trained model on a recording's flights: metrics.json and an HTML report.
+// rotorguard-eval: a trained model (or another classifier's predictions) on a
+// recording's flights: metrics.json and an HTML report.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <unordered_map>
 #include <atomic>
 #include <memory>
 #include <cmath>
@@ -45,11 +49,120 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
   std::filesystem::rename(tmp, path);
 }
 
+// One CSV line's cells; double quotes group a cell (they are dropped).
+std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (const char ch : line) {
+    if (ch == '"') {
+      quoted = !quoted;
+    } else if (ch == ',' && !quoted) {
+      out.emplace_back();
+    } else if (ch != '\r') {
+      out.back() += ch;
+    }
+  }
+  return out;
+}
+
+// --scores: another classifier's window predictions, keyed by flight and the
+// stamp of an IMU sample of that flight; the truth is the recording's at that
+// sample. The flights the file names become the evaluated ones (kTest).
+std::vector<evaluate::WindowPrediction> read_scores(const std::string& path, dataset::Recording& rec) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty; expected a header flight,stamp_ns,p_<label>,..");
+  const std::vector<std::string> header = csv_cells(line);
+  int flight_col = -1, stamp_col = -1;
+  std::array<int, dataset::kLabels> p_col;
+  p_col.fill(-1);
+  for (int i = 0; i < static_cast<int>(header.size()); ++i) {
+    const std::string& h = header[i];
+    if (h == "flight") flight_col = i;
+    if (h == "stamp_ns") stamp_col = i;
+    if (h.rfind("p_", 0) != 0) continue;
+    int label = -1;
+    for (int l = 0; l < dataset::kLabels; ++l) {
+      if (h.substr(2) == dataset::label_name(l)) label = l;
+    }
+    if (label < 0) throw std::runtime_error(path + ":1: column '" + h + "': no such label");
+    p_col[label] = i;
+  }
+  if (flight_col < 0 || stamp_col < 0) throw std::runtime_error(path + ":1: the header needs columns flight and stamp_ns");
+  for (int l = 0; l < dataset::kLabels; ++l) {
+    if (p_col[l] < 0) throw std::runtime_error(path + ":1: no column 'p_" + std::string(dataset::label_name(l)) + "'");
+  }
+  std::unordered_map<std::uint32_t, std::size_t> index;
+  for (std::size_t i = 0; i < rec.flights.size(); ++i) index[rec.flights[i].id] = i;
+  std::vector<bool> named(rec.flights.size(), false);
+  std::vector<evaluate::WindowPrediction> preds;
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (line.empty() || line == "\r") continue;
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    const std::vector<std::string> cells = csv_cells(line);
+    if (cells.size() != header.size()) {
+      throw std::runtime_error(where + std::to_string(cells.size()) + " cells, the header has " +
+                               std::to_string(header.size()));
+    }
+    const auto integer = [&](int col) {
+      const std::string& c = cells[col];
+      char* end = nullptr;
+      errno = 0;
+      const unsigned long long v = std::strtoull(c.c_str(), &end, 10);
+      if (c.empty() || c[0] == '-' || *end != '\0' || errno != 0) {
+        throw std::runtime_error(where + header[col] + ": '" + c + "' is not a non-negative integer");
+      }
+      return v;
+    };
+    const unsigned long long id = integer(flight_col);
+    const auto it = index.find(static_cast<std::uint32_t>(id));
+    if (id > 0xffffffffull || it == index.end()) {
+      throw std::runtime_error(where + "flight " + cells[flight_col] + " is not in " + rec.path);
+    }
+    const dataset::Flight& f = rec.flights[it->second];
+    evaluate::WindowPrediction p;
+    p.flight = f.id;
+    p.stamp_ns = integer(stamp_col);
+    const auto at = std::lower_bound(f.stamp_ns.begin(), f.stamp_ns.end(), p.stamp_ns);
+    if (at == f.stamp_ns.end() || *at != p.stamp_ns) {
+      throw std::runtime_error(where + "flight " + std::to_string(f.id) + " has no IMU sample at stamp_ns " +
+                               cells[stamp_col]);
+    }
+    p.truth = f.truth[static_cast<std::size_t>(at - f.stamp_ns.begin())];
+    for (int l = 0; l < dataset::kLabels; ++l) {
+      const std::string& c = cells[p_col[l]];
+      char* end = nullptr;
+      const float v = std::strtof(c.c_str(), &end);
+      if (c.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
+        throw std::runtime_error(where + header[p_col[l]] + ": '" + c + "' is not a probability (finite, >= 0)");
+      }
+      p.probabilities[l] = v;
+    }
+    named[it->second] = true;
+    preds.push_back(p);
+  }
+  if (preds.empty()) throw std::runtime_error(path + ": no predictions after the header");
+  std::stable_sort(preds.begin(), preds.end(), [](const auto& a, const auto& b) {
+    return a.flight != b.flight ? a.flight < b.flight : a.stamp_ns < b.stamp_ns;
+  });
+  for (std::size_t i = 1; i < preds.size(); ++i) {
+    if (preds[i].flight == preds[i - 1].flight && preds[i].stamp_ns == preds[i - 1].stamp_ns) {
+      throw std::runtime_error(path + ": flight " + std::to_string(preds[i].flight) + ", stamp_ns " +
+                               std::to_string(preds[i].stamp_ns) + " twice");
+    }
+  }
+  for (std::size_t i = 0; i < rec.flights.size(); ++i) {
+    rec.flights[i].split = named[i] ? dataset::Split::kTest : dataset::Split::kTrain;
+  }
+  return preds;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"rotorguard-eval: classifies every IMU window of a recording's flights with a trained model and "
-               "writes DIR/metrics.json (accuracy on the 6 conditions and the 21 labels, per-class precision, recall "
+  CLI::App app{"rotorguard-eval: classifies every IMU window of a recording's flights with a trained model (or "
+               "reads another classifier's predictions of them, --scores) and writes DIR/metrics.json (accuracy on the 6 conditions and the 21 labels, per-class precision, recall "
                "and F1, confusion matrices, one-vs-rest ROC AUC, detection latency per condition and severity, false "
                "alarms per nominal flight-hour per turbulence level) and DIR/index.html with its plots. On the "
                "recording the model was trained on (same data fingerprint) it evaluates the model's held-out test "
@@ -61,7 +174,16 @@ int main(int argc, char** argv) {
   int stride = 4, timelines = 6;
   std::optional<double> hold_ms;
   std::vector<std::string> hold_for;
-  app.add_option("--model", model_path, "Model file (rotorguard-train)")->required()->check(CLI::ExistingFile);
+  std::string scores_path;
+  auto* model_opt = app.add_option("--model", model_path, "Model file (rotorguard-train) to classify the windows with")
+                        ->check(CLI::ExistingFile);
+  app.add_option("--scores", scores_path,
+                 "Instead of --model: score the predictions of another classifier (PyTorch, WEKA, ...): a CSV with "
+                 "columns flight, stamp_ns (of an IMU sample of that flight in --data) and p_<label> for each of the "
+                 "21 labels (any order; other columns, such as --predictions' truth, predicted and margin, are "
+                 "ignored). The truth comes from the recording; the flights are those the file names")
+      ->check(CLI::ExistingFile)
+      ->excludes(model_opt);
   app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
   app.add_option("--report", report, "Directory for metrics.json and index.html")->required();
   app.add_option("--flights", split,
@@ -93,121 +215,144 @@ int main(int argc, char** argv) {
     evaluate::EvalOptions options;
     if (hold_ms) options = evaluate::EvalOptions::uniform(*hold_ms);
     for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
-    const model::ModelFile m = model::load(model_path);
-    if (m.class_names.size() != dataset::kLabels) {
-      throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
-                               " classes; rotorguard-eval scores the 21 labels");
+    if (model_path.empty() == scores_path.empty()) {
+      throw std::runtime_error("give --model (a model to run) or --scores (predictions to score), one of them");
     }
-    const auto nets = model::networks_of(m, model_path);  // one, or an ensemble's members
+    model::ModelFile m;
     dataset::WindowSpec spec;
-    spec.window = m.window;
-    spec.stride = stride;
-    spec.hover_stride = stride;
-    spec.rows = m.input_kind == model::kPaperRows;
-    if (spec.rows && m.channel_names != exporter::paper_features()) {
-      throw std::runtime_error(model_path + ": a row model on other columns than the paper schema's features");
-    }
-    if (!spec.rows) dataset::set_channels_from_names(spec, m.channel_names, model_path);
-    dataset::Recording rec = spec.rows ? exporter::load_paper_rows(data) : dataset::load(data, spec);
-    if (std::abs(rec.imu_rate_hz - m.imu_rate_hz) > 1e-6) {
-      throw std::runtime_error(data + ": IMU at " + std::to_string(rec.imu_rate_hz) + " Hz, the model was trained at " +
-                               std::to_string(m.imu_rate_hz) + " Hz");
-    }
-    const bool own = m.training.value("data_fingerprint", "") == dataset::fingerprint(rec);
-    if ((split == "test" || split == "validation") && !own) {
-      throw std::runtime_error(data + ": not the recording " + model_path + " was trained on (data fingerprint " +
-                               m.training.value("data_fingerprint", "?") + "): its " + split + " flights are unknown here");
-    }
-    const std::string own_split = split == "validation" ? "validation" : "test";
-    const bool test_only = split == "test" || split == "validation" || (split == "auto" && own);
-    std::set<std::uint32_t> chosen;
-    if (test_only) {
-      for (const auto& id : m.training.at("flights").at(own_split)) chosen.insert(id.get<std::uint32_t>());
-    }
-    for (auto& f : rec.flights) {
-      f.split = !test_only || chosen.count(f.id) ? dataset::Split::kTest : dataset::Split::kTrain;
-    }
-    const dataset::Normalisation norm{m.mean, m.stddev};
-    // Classify on every core, one flight at a time (a flight's windows only ever
-    // exist one at a time: the test split of the default campaign at stride 4 is
-    // tens of GB of windows). A network that streams exactly runs sample by
-    // sample as rotorguard-inference runs it (within 1e-5 of the full window,
-    // cnn/streaming.hpp); any other, one full window per evaluated sample.
-    const std::vector<dataset::WindowEnd> ends = dataset::window_ends(rec, dataset::Split::kTest, spec);
-    if (ends.empty()) throw std::runtime_error(data + ": no windows to evaluate");
-    std::vector<std::pair<std::size_t, std::size_t>> ranges;  // [first, last) of each flight's windows in ends
-    for (std::size_t i = 0; i < ends.size(); ++i) {
-      if (i == 0 || ends[i].flight != ends[i - 1].flight) ranges.emplace_back(i, i);
-      ranges.back().second = i + 1;
-    }
+    dataset::Recording rec;
+    std::vector<evaluate::WindowPrediction> preds;
+    bool test_only = false;
+    std::string own_split = "test", how;
     std::unique_ptr<cnn::StreamingNetwork> stream;
-    if (!spec.rows && !full_windows) {
-      try {
-        stream = std::make_unique<cnn::StreamingNetwork>(model::pointers(nets));
-      } catch (const std::invalid_argument&) {
-      }
-    }
-    std::vector<evaluate::WindowPrediction> preds(ends.size());
     const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-    const auto t0 = std::chrono::steady_clock::now();
-    {
-      std::atomic<std::size_t> next{0};
-      const int c = rec.channels;
-      std::vector<std::thread> pool;
-      for (unsigned t = 0; t < threads; ++t) {
-        pool.emplace_back([&] {
-          std::vector<cnn::Network> local;
-          for (const auto& n : nets) local.push_back(*n);
-          std::vector<float> z(dataset::kLabels), zm(dataset::kLabels);
-          cnn::StreamingNetwork::State state = stream ? stream->make_state() : cnn::StreamingNetwork::State{};
-          std::vector<float> x(static_cast<std::size_t>(c) * (spec.rows ? 1 : spec.window));
-          std::array<float, dataset::kLabels> p{};
-          for (std::size_t r = next++; r < ranges.size(); r = next++) {
-            const auto [first, last] = ranges[r];
-            const dataset::Flight& f = rec.flights[ends[first].flight];
-            for (std::size_t i = first; i < last; ++i) {
-              preds[i].flight = f.id;
-              preds[i].stamp_ns = f.stamp_ns[ends[i].sample];
-              preds[i].truth = f.truth[ends[i].sample];
-            }
-            if (stream) {
-              stream->reset(state);
-              std::size_t i = first;
-              for (std::size_t s = 0; s <= ends[last - 1].sample; ++s) {
-                for (int k = 0; k < c; ++k) x[k] = (f.samples[s * c + k] - norm.mean[k]) / norm.stddev[k];
-                stream->push(state, x.data(), p.data());
-                if (s == ends[i].sample) preds[i++].probabilities = p;
+    double infer_s = 0;
+    if (!scores_path.empty()) {
+      if (split == "test" || split == "validation") {
+        throw std::runtime_error("--flights " + split + " names a model's split; --scores scores the flights it has");
+      }
+      if (full_windows) throw std::runtime_error("--full-windows is how a model classifies; --scores brings the predictions");
+      spec.window = 1;
+      rec = dataset::load(data, spec);
+      preds = read_scores(scores_path, rec);
+      how = "read from " + scores_path;
+    } else {
+      m = model::load(model_path);
+      if (m.class_names.size() != dataset::kLabels) {
+        throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
+                                 " classes; rotorguard-eval scores the 21 labels");
+      }
+      const auto nets = model::networks_of(m, model_path);  // one, or an ensemble's members
+      spec.window = m.window;
+      spec.stride = stride;
+      spec.hover_stride = stride;
+      spec.rows = m.input_kind == model::kPaperRows;
+      if (spec.rows && m.channel_names != exporter::paper_features()) {
+        throw std::runtime_error(model_path + ": a row model on other columns than the paper schema's features");
+      }
+      if (!spec.rows) dataset::set_channels_from_names(spec, m.channel_names, model_path);
+      rec = spec.rows ? exporter::load_paper_rows(data) : dataset::load(data, spec);
+      if (std::abs(rec.imu_rate_hz - m.imu_rate_hz) > 1e-6) {
+        throw std::runtime_error(data + ": IMU at " + std::to_string(rec.imu_rate_hz) + " Hz, the model was trained at " +
+                                 std::to_string(m.imu_rate_hz) + " Hz");
+      }
+      const bool own = m.training.value("data_fingerprint", "") == dataset::fingerprint(rec);
+      if ((split == "test" || split == "validation") && !own) {
+        throw std::runtime_error(data + ": not the recording " + model_path + " was trained on (data fingerprint " +
+                                 m.training.value("data_fingerprint", "?") + "): its " + split + " flights are unknown here");
+      }
+      own_split = split == "validation" ? "validation" : "test";
+      test_only = split == "test" || split == "validation" || (split == "auto" && own);
+      std::set<std::uint32_t> chosen;
+      if (test_only) {
+        for (const auto& id : m.training.at("flights").at(own_split)) chosen.insert(id.get<std::uint32_t>());
+      }
+      for (auto& f : rec.flights) {
+        f.split = !test_only || chosen.count(f.id) ? dataset::Split::kTest : dataset::Split::kTrain;
+      }
+      const dataset::Normalisation norm{m.mean, m.stddev};
+      // Classify on every core, one flight at a time (a flight's windows only ever
+      // exist one at a time: the test split of the default campaign at stride 4 is
+      // tens of GB of windows). A network that streams exactly runs sample by
+      // sample as rotorguard-inference runs it (within 1e-5 of the full window,
+      // cnn/streaming.hpp); any other, one full window per evaluated sample.
+      const std::vector<dataset::WindowEnd> ends = dataset::window_ends(rec, dataset::Split::kTest, spec);
+      if (ends.empty()) throw std::runtime_error(data + ": no windows to evaluate");
+      std::vector<std::pair<std::size_t, std::size_t>> ranges;  // [first, last) of each flight's windows in ends
+      for (std::size_t i = 0; i < ends.size(); ++i) {
+        if (i == 0 || ends[i].flight != ends[i - 1].flight) ranges.emplace_back(i, i);
+        ranges.back().second = i + 1;
+      }
+      if (!spec.rows && !full_windows) {
+        try {
+          stream = std::make_unique<cnn::StreamingNetwork>(model::pointers(nets));
+        } catch (const std::invalid_argument&) {
+        }
+      }
+      preds.resize(ends.size());
+      const auto t0 = std::chrono::steady_clock::now();
+      {
+        std::atomic<std::size_t> next{0};
+        const int c = rec.channels;
+        std::vector<std::thread> pool;
+        for (unsigned t = 0; t < threads; ++t) {
+          pool.emplace_back([&] {
+            std::vector<cnn::Network> local;
+            for (const auto& n : nets) local.push_back(*n);
+            std::vector<float> z(dataset::kLabels), zm(dataset::kLabels);
+            cnn::StreamingNetwork::State state = stream ? stream->make_state() : cnn::StreamingNetwork::State{};
+            std::vector<float> x(static_cast<std::size_t>(c) * (spec.rows ? 1 : spec.window));
+            std::array<float, dataset::kLabels> p{};
+            for (std::size_t r = next++; r < ranges.size(); r = next++) {
+              const auto [first, last] = ranges[r];
+              const dataset::Flight& f = rec.flights[ends[first].flight];
+              for (std::size_t i = first; i < last; ++i) {
+                preds[i].flight = f.id;
+                preds[i].stamp_ns = f.stamp_ns[ends[i].sample];
+                preds[i].truth = f.truth[ends[i].sample];
               }
-              continue;
-            }
-            for (std::size_t i = first; i < last; ++i) {
-              const std::size_t s = ends[i].sample;
-              if (spec.rows) {
-                for (int k = 0; k < c; ++k) {
-                  const float v = f.samples[s * c + k];
-                  x[k] = std::isfinite(v) ? (v - norm.mean[k]) / norm.stddev[k] : 0.0f;
+              if (stream) {
+                stream->reset(state);
+                std::size_t i = first;
+                for (std::size_t s = 0; s <= ends[last - 1].sample; ++s) {
+                  for (int k = 0; k < c; ++k) x[k] = (f.samples[s * c + k] - norm.mean[k]) / norm.stddev[k];
+                  stream->push(state, x.data(), p.data());
+                  if (s == ends[i].sample) preds[i++].probabilities = p;
                 }
-              } else {
-                dataset::window_at(rec, f, s, spec.window, norm, x.data());
-              }
-              if (local.size() == 1) {
-                local.front().predict(x.data(), preds[i].probabilities.data());
                 continue;
               }
-              // An ensemble: the softmax of the members' mean logits, as it streams.
-              std::fill(z.begin(), z.end(), 0.0f);
-              for (auto& n : local) {
-                n.predict_logits(x.data(), zm.data());
-                for (int k = 0; k < dataset::kLabels; ++k) z[k] += zm[k] / static_cast<float>(local.size());
+              for (std::size_t i = first; i < last; ++i) {
+                const std::size_t s = ends[i].sample;
+                if (spec.rows) {
+                  for (int k = 0; k < c; ++k) {
+                    const float v = f.samples[s * c + k];
+                    x[k] = std::isfinite(v) ? (v - norm.mean[k]) / norm.stddev[k] : 0.0f;
+                  }
+                } else {
+                  dataset::window_at(rec, f, s, spec.window, norm, x.data());
+                }
+                if (local.size() == 1) {
+                  local.front().predict(x.data(), preds[i].probabilities.data());
+                  continue;
+                }
+                // An ensemble: the softmax of the members' mean logits, as it streams.
+                std::fill(z.begin(), z.end(), 0.0f);
+                for (auto& n : local) {
+                  n.predict_logits(x.data(), zm.data());
+                  for (int k = 0; k < dataset::kLabels; ++k) z[k] += zm[k] / static_cast<float>(local.size());
+                }
+                cnn::softmax(z.data(), dataset::kLabels, preds[i].probabilities.data());
               }
-              cnn::softmax(z.data(), dataset::kLabels, preds[i].probabilities.data());
             }
-          }
-        });
+          });
+        }
+        for (auto& th : pool) th.join();
       }
-      for (auto& th : pool) th.join();
+      infer_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      how = fmt::format("classified in {:.1f} s ({:.0f} windows/s on {} threads, {})", infer_s,
+                        preds.size() / std::max(infer_s, 1e-9), threads,
+                        stream ? "streaming: one column per sample" : "one full window per evaluated sample");
     }
-    const double infer_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!predictions_csv.empty()) write_predictions(predictions_csv, preds);
     std::vector<evaluate::FlightSummary> flights;
     for (const auto& f : rec.flights) {
@@ -270,15 +415,14 @@ int main(int argc, char** argv) {
       }
     }
     evaluate::ReportInfo info;
-    info.model = m.training.value("preset", std::string("model")) + " (" + model_path + ")";
+    info.model = scores_path.empty() ? m.training.value("preset", std::string("model")) + " (" + model_path + ")"
+                                     : "predictions from " + scores_path;
     info.data = data;
     info.split = test_only ? "the model's held-out " + own_split + " flights (" + std::to_string(flights.size()) + ")"
                            : "every flight (" + std::to_string(flights.size()) + ")";
     info.command_line = command;
     evaluate::write_report(metrics, lines, info, report);
-    spdlog::info("{} windows of {} flights classified in {:.1f} s ({:.0f} windows/s on {} threads, {})", preds.size(),
-                 flights.size(), infer_s, preds.size() / std::max(infer_s, 1e-9), threads,
-                 stream ? "streaming: one column per sample" : "one full window per evaluated sample");
+    spdlog::info("{} windows of {} flights {}", preds.size(), flights.size(), how);
     std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
     std::printf("report: %s/index.html, metrics: %s/metrics.json\n", report.c_str(), report.c_str());
     return 0;

@@ -159,7 +159,9 @@ void finish(LatencyStats& s) {
 // Records one fault flight's outcome (latency or missed) in its condition and bin.
 void record(LatencyTable& table, const FlightSummary& f, bool detected, double latency_ms) {
   ConditionLatency& c = table[condition_of(f.label) - 1];
-  for (LatencyStats* s : {&c.all, &c.by_severity[severity_bin(f.severity)]}) {
+  for (LatencyStats* s : {&c.all, &c.by_severity[severity_bin(f.severity)],
+                          f.severity >= kFloorSeverity ? &c.at_least_floor : nullptr}) {
+    if (s == nullptr) continue;
     ++s->n;
     if (detected) {
       s->latencies_ms.push_back(latency_ms);
@@ -246,6 +248,7 @@ Json latency_table_json(const LatencyTable& table) {
     Json bins = Json::object();
     for (int b = 0; b < kSeverityBins; ++b) bins[severity_bin_name(b)] = latency_json(cl.by_severity[b]);
     e["by_severity"] = std::move(bins);
+    e["severity_at_least_0.30"] = latency_json(cl.at_least_floor);
     j[condition_name(c)] = std::move(e);
   }
   return j;
@@ -441,6 +444,7 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
     for (ConditionLatency& c : *t) {
       finish(c.all);
       for (LatencyStats& s : c.by_severity) finish(s);
+      finish(c.at_least_floor);
     }
   }
   return m;

@@ -28,15 +28,17 @@
 //    time order, window i with predicate P (e.g. "predicted label is correct")
 //    holds if P is true for every window j of the flight with
 //        stamp_i <= stamp_j <= stamp_i + hold_ms      (closed interval)
-//    hold_ms is per fault condition (EvalOptions): by default 100 ms, and 1000
-//    ms for stabilize and loss_signal. Stabilize ramps in over seconds, and a
-//    single 20-100 ms drop-out of loss_signal looks like a manoeuvre's dip of
-//    one motor; a second of them does not. A live detector confirms a condition
+//    hold_ms is per fault condition (EvalOptions; the table is
+//    dynamics::kDefaultHoldMs in common/dynamics/holds.hpp): by default 100 ms
+//    for abrupt, destabilize and failure, 1000 ms for loss_signal and 2000 ms
+//    for stabilize. Stabilize ramps in over seconds, and a single 20-100 ms
+//    drop-out of loss_signal looks like a manoeuvre's dip of one motor; a
+//    second of them does not. A live detector confirms a condition
 //    that much later than the window at which it is counted here.
 //    The flight's data must reach stamp_i + hold_ms: a flight whose data end
 //    sooner does not hold at i, as rotorguard-inference's debounced state never
 //    turns to ALARM on a run that the data cut short. (Until 2026-12 such a run
-//    held; on the 4 h nominal set 4 of the tcn model's 6 false alarms were
+//    held; on the 4 h nominal set 4 of the default model's (then a single TCN) 6 false alarms were
 //    stabilize calls in a flight's last 0.7 s.)
 //
 //  - Detection latency of a fault flight (FlightSummary::label != 0): the first
@@ -151,9 +153,13 @@ inline constexpr int kSeverityBins = 4;
 const char* severity_bin_name(int bin);     // "0.00-0.25", ..., "0.75-1.00"
 int severity_bin(double severity) noexcept;  // 0..3 (clamped)
 
+// The severity from which issue 4's latency floor holds for abrupt (30%).
+inline constexpr double kFloorSeverity = 0.3;
+
 struct ConditionLatency {
   LatencyStats all;
   std::array<LatencyStats, kSeverityBins> by_severity;
+  LatencyStats at_least_floor;  // the flights of severity >= kFloorSeverity
 };
 // Index 0 = stabilize (condition 1) .. 4 = failure (condition 5).
 using LatencyTable = std::array<ConditionLatency, kFaultConditions>;

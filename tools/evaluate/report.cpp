@@ -472,10 +472,12 @@ std::string latency_table(const Metrics& m) {
   for (int c = 1; c <= kFaultConditions; ++c) {
     for (int b = 0; b < kSeverityBins; ++b) {
       s += "<tr>";
-      if (b == 0) s += "<td rowspan=\"4\">" + h(condition_name(c)) + "</td>";
+      if (b == 0) s += "<td rowspan=\"5\">" + h(condition_name(c)) + "</td>";
       s += "<td>" + std::string(severity_bin_name(b)) + "</td>" + latency_cells(m.latency[c - 1].by_severity[b]) +
            latency_cells(m.detection_latency[c - 1].by_severity[b]) + "</tr>\n";
     }
+    s += "<tr><td>&ge; " + num(kFloorSeverity, 2) + "</td>" + latency_cells(m.latency[c - 1].at_least_floor) +
+         latency_cells(m.detection_latency[c - 1].at_least_floor) + "</tr>\n";
   }
   s += "</table>\n";
   return s;
@@ -559,7 +561,7 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   latency_severity_svg(m).save((d / "latency_severity.svg").string());
   false_alarms_svg(m.false_alarms).save((d / "false_alarms.svg").string());
 
-  std::string hold;  // "stabilize 1000, abrupt 100, ... ms"
+  std::string hold;  // "stabilize 2000, abrupt 100, ... ms"
   for (int c = 1; c <= kFaultConditions; ++c) {
     const double v = m.options.hold_for(c);
     hold += std::string(c > 1 ? ", " : "") + condition_name(c) + " " + num(v, v == std::floor(v) ? 0 : 1);

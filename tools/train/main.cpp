@@ -45,6 +45,70 @@ std::string hms(double s) {
   return buf;
 }
 
+// Progress of a whole run (every member's epochs): on a terminal a bar
+// redrawn within each epoch, and a line per epoch either way. The ETA counts
+// the run's remaining batches at the rate measured so far, plus a validation
+// pass per remaining epoch; early stopping can only make it shorter.
+class Progress {
+ public:
+  using Clock = std::chrono::steady_clock;
+  Progress(bool enabled, int members, int epochs)
+      : enabled_(enabled), tty_(::isatty(2) == 1), members_(members), epochs_(epochs) {}
+
+  void member(int index, std::uint64_t seed) {
+    member_ = index;
+    label_ = members_ > 1 ? fmt::format("seed {} ({}/{})  ", seed, index + 1, members_) : std::string();
+  }
+
+  void batch(const rotorguard::cnn::BatchReport& b) {
+    batches_ = b.batches;
+    rate_now_ = b.seconds / b.batch;
+    if (!enabled_ || !tty_) return;
+    const auto now = Clock::now();
+    if (now < next_draw_ && b.batch != b.batches) return;
+    next_draw_ = now + std::chrono::milliseconds(250);
+    const double frac = double(b.batch) / b.batches;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(frac * kWidth);
+    fmt::print(stderr, "\r\033[K{}epoch {}/{} [{}{}] {:3d}%  loss {:.4f}  acc {:.4f} | {:.0f} s  ETA {}", label_,
+               b.epoch, epochs_, std::string(filled, '#'), std::string(kWidth - filled, '.'),
+               static_cast<int>(frac * 100), b.loss, b.accuracy, b.seconds,
+               hms(eta(b.epoch - 1, b.batches - b.batch)));
+    std::fflush(stderr);
+  }
+
+  void epoch(const rotorguard::cnn::EpochReport& e, double validation_s, const rotorguard::cnn::Evaluation& v,
+             bool best) {
+    train_s_ += e.seconds;
+    validation_s_ += validation_s;
+    epochs_seen_ += 1;
+    batches_seen_ += batches_;
+    if (!enabled_) return;
+    fmt::print(stderr, "{}{}epoch {:3d}/{}  loss {:.4f}  acc {:.4f} | validation loss {:.4f}  acc {:.4f}{} | {:.1f} s  ETA {}\n",
+               tty_ ? "\r\033[K" : "", label_, e.epoch, epochs_, e.loss, e.accuracy, v.loss, v.accuracy,
+               best ? " *" : "  ", e.seconds + validation_s, hms(eta(e.epoch, 0)));
+    std::fflush(stderr);
+  }
+
+ private:
+  // Seconds left when this member has finished `done` epochs and has
+  // `batches_left` batches left of the next.
+  double eta(int done, int batches_left) const {
+    const double per_batch = batches_seen_ > 0 ? train_s_ / batches_seen_ : rate_now_;
+    const double per_validation = epochs_seen_ > 0 ? validation_s_ / epochs_seen_ : 0.0;
+    const int epochs_left = (epochs_ - done - (batches_left > 0 ? 1 : 0)) + (members_ - member_ - 1) * epochs_;
+    return per_batch * (batches_left + double(epochs_left) * batches_) +
+           per_validation * (epochs_left + (batches_left > 0 ? 1 : 0));
+  }
+
+  bool enabled_, tty_;
+  int members_, epochs_, member_ = 0, batches_ = 0;
+  std::string label_;
+  double train_s_ = 0, validation_s_ = 0, rate_now_ = 0;
+  long epochs_seen_ = 0, batches_seen_ = 0;
+  Clock::time_point next_draw_{};
+};
+
 void write_raw(const std::string& path, const void* data, std::size_t bytes) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
@@ -119,7 +183,7 @@ int main(int argc, char** argv) {
                "architecture, weights, normalisation, window, classes, this command line, the data fingerprint and "
                "the split (rotorguard-eval evaluates its test flights). Presets: config/models/paper.yaml (the "
                "paper's network and training on 16-sample IMU windows), paper_rows.yaml (the same on single rows "
-               "of the paper's export columns, as the paper classified them) and default.yaml."};
+               "of the paper's export columns, as the paper classified them), default.yaml (the streaming network rotorguard-inference runs by default) and pooled.yaml (a mean over a 512 ms window, the earlier default)."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   std::string data, preset, out;
@@ -128,7 +192,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> combine;
   int members = 0;
   app.add_option("--data", data, "Recording (.sqlite); required unless --combine")->check(CLI::ExistingFile);
-  app.add_option("--preset", preset, "paper, paper_rows, default, or a training YAML; required unless --combine");
+  app.add_option("--preset", preset, "paper, paper_rows, default, pooled, or a training YAML; required unless --combine");
   app.add_option("-o,--out", out, "Model file to write")->required();
   app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
@@ -142,7 +206,7 @@ int main(int argc, char** argv) {
                  "Instead of training: join these trained models (same recording, split, input, normalisation and "
                  "classes) into one ensemble in --out; the same as training them with --members")
       ->check(CLI::ExistingFile)->expected(2, 16);
-  app.add_flag("!--no-progress", progress, "No per-epoch progress lines");
+  app.add_flag("!--no-progress", progress, "No progress bar (on a terminal) and no line per epoch");
   std::string dump;
   app.add_option("--dump-windows", dump,
                  "Also write the normalised train windows as PREFIX.x.f32 (N x channels x window float32 LE), "
@@ -161,7 +225,7 @@ int main(int argc, char** argv) {
     }
     if (data.empty() || preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");
     auto& stop = util::install_stop_signals();
-    const std::string preset_path = util::resolve_preset("config/models", preset, {"paper", "paper_rows", "default"});
+    const std::string preset_path = util::resolve_preset("config/models", preset, {"paper", "paper_rows", "default", "pooled"});
     train::TrainConfig cfg = train::load_train_config(preset_path);
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
@@ -203,10 +267,12 @@ int main(int argc, char** argv) {
       std::vector<std::pair<std::string, std::vector<int>>> shapes;
       nlohmann::json record;  // seed, epochs, best epoch, validation figures
     };
+    Progress bar(progress, static_cast<int>(cfg.seeds.size()), cfg.trainer.epochs);
     const auto train_one = [&](std::uint64_t seed) {
       cnn::TrainerOptions options = cfg.trainer;
       options.seed = seed;
       options.stop = &stop;
+      options.on_batch = [&bar](const cnn::BatchReport& b) { bar.batch(b); };
       cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, seed);
       if (seed == cfg.seeds.front()) spdlog::info("network '{}':\n{}", cfg.name, net.describe());
       cnn::Trainer trainer(net, options);
@@ -217,7 +283,9 @@ int main(int argc, char** argv) {
       const auto on_epoch = [&](const cnn::EpochReport& e) {
         train_s += e.seconds;
         if (stop.load()) return false;  // before the validation pass
+        const auto v0 = std::chrono::steady_clock::now();
         const cnn::Evaluation v = val_d.size() > 0 ? trainer.evaluate(val_d) : cnn::Evaluation{e.loss, e.accuracy, 0};
+        const double validation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - v0).count();
         // The best epoch by validation accuracy: with balanced class weights the
         // weighted validation loss follows the rare classes' calibration, not
         // how often the model is right.
@@ -230,17 +298,16 @@ int main(int argc, char** argv) {
         } else {
           ++since_best;
         }
-        if (progress) {
-          const double per = train_s / e.epoch;
-          std::fprintf(stderr, "%sepoch %3d/%d  loss %.4f  acc %.4f | validation loss %.4f  acc %.4f%s | %.1f s  ETA %s\n",
-                       cfg.members > 1 ? fmt::format("seed {}  ", seed).c_str() : "", e.epoch, cfg.trainer.epochs,
-                       e.loss, e.accuracy, v.loss, v.accuracy, since_best == 0 ? " *" : "  ", e.seconds,
-                       hms(per * (cfg.trainer.epochs - e.epoch)).c_str());
-        }
+        bar.epoch(e, validation_s, v, since_best == 0);
         if (stop.load()) return false;
         trainer.optimizer().set_learning_rate(cfg.trainer.optimizer.learning_rate *
                                               static_cast<float>(std::pow(cfg.lr_decay, e.epoch)));
-        return cfg.patience == 0 || since_best < cfg.patience;
+        const bool go_on = cfg.patience == 0 || since_best < cfg.patience;
+        if (!go_on && e.epoch < cfg.trainer.epochs) {
+          spdlog::info("seed {}: stopped early after epoch {}: validation accuracy not better than epoch {}'s for {} "
+                       "epoch(s) (patience {})", seed, e.epoch, best_epoch, since_best, cfg.patience);
+        }
+        return go_on;
       };
       const auto reports = trainer.fit(train_d, on_epoch);
       if (stop.load()) throw std::runtime_error("stopped on request: no model written");
@@ -259,7 +326,10 @@ int main(int argc, char** argv) {
       return t;
     };
     std::vector<Trained> trained;
-    for (const std::uint64_t seed : cfg.seeds) trained.push_back(train_one(seed));
+    for (std::size_t k = 0; k < cfg.seeds.size(); ++k) {
+      bar.member(static_cast<int>(k), cfg.seeds[k]);
+      trained.push_back(train_one(cfg.seeds[k]));
+    }
 
     model::ModelFile m;
     m.architecture = model::to_json(cfg.network);

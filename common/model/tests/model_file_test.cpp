@@ -1,4 +1,5 @@
 #include "model/model_file.hpp"
+#include "model/network_json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -136,5 +137,47 @@ TEST(ModelFile, AnEnsembleRoundTripsWithEveryMember) {
   want.members[0].parameter_shapes.back().second = {1, 2};
   m::save(p, want);
   EXPECT_EQ(error_of(p), p + ": the header's parameter shapes hold 30 values, the file 29");
+  std::filesystem::remove(p);
+}
+
+// A well-formed, checksummed file whose architecture is not the network its
+// weights belong to: refused when the network is built, naming which network.
+TEST(ModelFile, AnArchitectureThatDoesNotFitItsWeightsIsRefused) {
+  const std::string p = temp("arch");
+  m::ModelFile f = sample();
+  // conv1d 2 x 2 x 3 + 2, then global_avg_pool and a dense 2 x 2 + 2: 20 values; the file has 14.
+  f.architecture = nlohmann::json::array({{{"kind", "conv1d"}, {"filters", 2}, {"kernel", 3}},
+                                          {{"kind", "global_avg_pool"}},
+                                          {{"kind", "dense"}}});
+  m::save(p, f);
+  const m::ModelFile loaded = m::load(p);
+  try {
+    m::network_of(loaded, p);
+    ADD_FAILURE() << "built a network from weights that do not fit it";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), (p + ": model does not fit its architecture: the architecture has 20 parameters, the file 14")
+                               .c_str());
+  }
+  // The same for a member of an ensemble, named by its place.
+  m::ModelFile ens = sample();
+  // The first network fits (conv1d 2 x 2 x 3 + 2, then the mean: 2 logits), the
+  // second has three filters on the same 14 values.
+  ens.architecture = nlohmann::json::array({{{"kind", "conv1d"}, {"filters", 2}, {"kernel", 3}},
+                                            {{"kind", "global_avg_pool"}}});
+  ens.parameter_shapes = {{"0.conv1d.weight", {2, 2, 3}}, {"0.conv1d.bias", {2}}};
+  m::ModelMember second;
+  second.architecture = nlohmann::json::array({{{"kind", "conv1d"}, {"filters", 3}, {"kernel", 3}},
+                                               {{"kind", "global_avg_pool"}}});
+  second.parameter_shapes = ens.parameter_shapes;
+  second.parameters = ens.parameters;
+  ens.members.push_back(second);
+  m::save(p, ens);
+  try {
+    m::networks_of(m::load(p), p);
+    ADD_FAILURE() << "built an ensemble whose second member does not fit its weights";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(p + ": ensemble member 2 does not fit its architecture"), std::string::npos)
+        << e.what();
+  }
   std::filesystem::remove(p);
 }

@@ -107,6 +107,10 @@ TEST(Latency, CorrectLabelHolds) {
   EXPECT_DOUBLE_EQ(f.by_severity[3].median_ms, 310.0);
   EXPECT_EQ(f.by_severity[1].n, 1u);
   EXPECT_EQ(f.by_severity[1].missed, 1u);
+  // Severity 0.3 or more: both (0.3 is in).
+  EXPECT_EQ(f.at_least_floor.n, 2u);
+  EXPECT_EQ(f.at_least_floor.missed, 1u);
+  EXPECT_DOUBLE_EQ(f.at_least_floor.median_ms, 310.0);
   EXPECT_TRUE(std::isnan(f.by_severity[1].median_ms));
   // With no hold flight 3 is caught at its onset.
   const Metrics m0 = compute_metrics(latency_windows(), latency_flights(), EvalOptions::uniform(0));

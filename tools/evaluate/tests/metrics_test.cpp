@@ -256,7 +256,9 @@ TEST(MetricsJson, ParsesWithEveryKey) {
   for (const char* table : {"latency_ms", "detection_latency_ms"}) {
     for (const char* c : {"stabilize", "abrupt", "destabilize", "loss signal", "failure"}) {
       ASSERT_TRUE(j[table].contains(c)) << table << c;
-      for (const char* k : {"median", "p95", "missed", "n", "by_severity"}) EXPECT_TRUE(j[table][c].contains(k));
+      for (const char* k : {"median", "p95", "missed", "n", "by_severity", "severity_at_least_0.30"}) {
+        EXPECT_TRUE(j[table][c].contains(k)) << k;
+      }
       for (const char* bin : {"0.00-0.25", "0.25-0.50", "0.50-0.75", "0.75-1.00"}) {
         EXPECT_TRUE(j[table][c]["by_severity"].contains(bin));
       }

@@ -3,16 +3,18 @@
 # products derived from them; no motor commands, which not every vehicle
 # publishes). rotorguard-inference runs it by default: it streams (below).
 # config/models/default.rgm is this preset trained on the default campaign (880
-# flights) by a -DROTORGUARD_CNN_NATIVE=ON build (2 members, 13 min each on 2
-# cores when nothing else runs; the portable build takes about 2.4x longer):
+# flights) by a -DROTORGUARD_CNN_NATIVE=ON build (the default; 2 members, 13-16
+# min each on 2 cores when nothing else runs; a portable build takes about 2.4x
+# longer), with these two commands from a fresh clone:
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite
 #   rotorguard-train --data default.sqlite --preset default --out config/models/default.rgm
-# The file records the commands as they were run: this preset was then named
-# `tcn` (config/models/tcn.yaml), with the same content; the seeds were trained
-# one by one, identical but for the seed, then joined by `rotorguard-train
-# --combine` of seeds 1 and 3, which is what `seeds: [1, 3]` does in one run
-# (tests/integration/train_eval_test.cpp checks the two bit for bit). Its
-# figures are in README's "The CNN" beside the other presets'. The earlier
+# Done so on 2026-12-14 on a fresh 2-core VM: the recording had the data
+# fingerprint of the one first trained on, and the weights came out bit for bit
+# those of the first file, which had been made as seeds 1 and 3 trained one by
+# one (when this preset was named `tcn`) and joined by `rotorguard-train
+# --combine` (tests/integration/train_eval_test.cpp checks that the two ways
+# agree). Results differ in the last bits on another CPU or a portable build.
+# Its figures are in README's "The CNN" beside the other presets'. The earlier
 # default network, a mean over a 512 ms window that cannot stream, is the
 # `pooled` preset (config/models/pooled.yaml).
 #

@@ -38,10 +38,11 @@ TEST(ShippedModel, IsTheDefaultPresetsNetworksOnTheImuChannels) {
             (std::vector<std::string>{"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"}));
   EXPECT_DOUBLE_EQ(m.imu_rate_hz, 500.0);
   EXPECT_EQ(m.class_names, labels::label_names());
-  // Trained as the preset says: its input windows, optimiser and seeds, one
-  // network per seed. (The file was trained when the preset was named tcn;
-  // the name is not compared, what it trains is.)
+  // Trained by the preset, as the command in its comment says, and as the
+  // preset says: its input windows, optimiser and seeds, one network per seed.
   const nlohmann::json& t = m.training;
+  EXPECT_EQ(t.at("preset"), "default");
+  EXPECT_NE(t.at("command").get<std::string>().find("--preset default"), std::string::npos);
   EXPECT_EQ(t.at("input").at("stride"), preset.input.stride);
   EXPECT_EQ(t.at("input").at("hover_stride"), preset.input.hover_stride);
   EXPECT_EQ(t.at("input").at("onset_stride"), preset.input.onset_stride);
@@ -57,7 +58,7 @@ TEST(ShippedModel, IsTheDefaultPresetsNetworksOnTheImuChannels) {
   for (std::size_t i = 0; i < m.members.size(); ++i) {
     EXPECT_EQ(m.members[i].architecture, m.architecture) << i;
     EXPECT_EQ(m.members[i].training.at("seed"), preset.seeds[i + 1]) << i;
-    EXPECT_EQ(m.members[i].training.at("data_fingerprint"), t.at("data_fingerprint")) << i;
+    EXPECT_NE(m.members[i].parameters, m.parameters) << i;  // another network, not a copy
   }
   EXPECT_EQ(m.training.at("data_fingerprint").get<std::string>().rfind("crc32:", 0), 0u);
   EXPECT_NE(model::network_of(m, kModel), nullptr);

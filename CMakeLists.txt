@@ -91,6 +91,11 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "fastdds-tools, openssl")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_SOURCE_DIR}/deploy/systemd/postinst)
 set(CPACK_GENERATOR DEB)
+# cpack warns when it packages CNN kernels built for this machine's CPU
+# (ROTORGUARD_CNN_NATIVE, on by default): such a package may stop with an
+# illegal instruction on another x86-64.
+set(CPACK_ROTORGUARD_CNN_NATIVE ${ROTORGUARD_CNN_NATIVE})
+set(CPACK_PROJECT_CONFIG_FILE ${CMAKE_SOURCE_DIR}/cmake/cpack_project.cmake)
 include(CPack)
 if(ROTORGUARD_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -32,7 +32,8 @@ struct InferenceOptions {
   bool imu_best_effort = false;  // subscribe to the IMU best effort (sensor-data QoS) instead of reliable
   bool imu_batch = false;        // read rotorguard/imu/batch (one sample per plant step) instead of rotorguard/imu
   bool wait_when_full = false;   // a full ring makes the DDS thread wait for room (lossless, for lockstep runs:
-                                 // the plant's keep-all writer then waits too) instead of dropping the sample
+                                 // the plant's keep-all writer then waits too) instead of dropping the sample;
+                                 // needs the reliable reader (not with imu_best_effort)
   double forget_after_s = 5.0;   // a vehicle silent this long [wall s] is forgotten
   double health_period_s = 1.0;  // between two InferenceHealth samples [wall s]
   std::uint32_t instance_id = 1;
@@ -50,8 +51,10 @@ struct InferenceStats {
 
 class InferenceNode {
  public:
-  // Throws std::runtime_error when the model cannot serve the stream (the
-  // message names the file) or a DDS entity cannot be made.
+  // Throws std::invalid_argument for options that cannot work together
+  // (wait_when_full with imu_best_effort), before anything is built;
+  // std::runtime_error when the model cannot serve the stream (the message
+  // names the file) or a DDS entity cannot be made.
   explicit InferenceNode(const InferenceOptions& options);
   ~InferenceNode();
   InferenceNode(const InferenceNode&) = delete;

@@ -99,8 +99,8 @@ TEST(ShippedModel, DetectsFreshFaultsFlownByTheRealServices) {
   EXPECT_EQ(j["flights"], 8);
   const auto& lat = j["latency_ms"];
   SCOPED_TRACE(lat.dump());
-  // Every failure and destabilize caught, rotor and all, within 200 ms (the
-  // default model on these flights: 13 and 12 ms).
+  // Every failure and destabilize caught, rotor and all, within 200 ms (on the
+  // default campaign's test flights the model's medians are 13 and 17 ms).
   for (const char* c : {"failure", "destabilize"}) {
     EXPECT_EQ(lat[c]["n"], 2) << c;
     EXPECT_EQ(lat[c]["missed"], 0) << c;

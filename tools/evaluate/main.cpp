@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <optional>
 #include <set>
 #include <thread>
@@ -35,6 +36,7 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::trunc);
+    f << std::setprecision(9);  // a float's probabilities read back exactly (rotorguard-eval --scores)
     f << "flight,stamp_ns,truth,predicted,margin";
     for (int l = 0; l < dataset::kLabels; ++l) f << ",p_" << dataset::label_name(l);
     f << '\n';
@@ -49,7 +51,8 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
   std::filesystem::rename(tmp, path);
 }
 
-// One CSV line's cells; double quotes group a cell (they are dropped).
+// One CSV line's cells; double quotes group a cell and are dropped (an escaped
+// "" inside one is dropped too: the cells read here are numbers and names).
 std::vector<std::string> csv_cells(const std::string& line) {
   std::vector<std::string> out(1);
   bool quoted = false;
@@ -73,7 +76,13 @@ std::vector<evaluate::WindowPrediction> read_scores(const std::string& path, dat
   if (!in) throw std::runtime_error(path + ": cannot read");
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty; expected a header flight,stamp_ns,p_<label>,..");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte order mark (spreadsheets write one)
   const std::vector<std::string> header = csv_cells(line);
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k) {
+      if (header[k] == header[i]) throw std::runtime_error(path + ":1: column '" + header[i] + "' twice");
+    }
+  }
   int flight_col = -1, stamp_col = -1;
   std::array<int, dataset::kLabels> p_col;
   p_col.fill(-1);
@@ -180,8 +189,9 @@ int main(int argc, char** argv) {
   app.add_option("--scores", scores_path,
                  "Instead of --model: score the predictions of another classifier (PyTorch, WEKA, ...): a CSV with "
                  "columns flight, stamp_ns (of an IMU sample of that flight in --data) and p_<label> for each of the "
-                 "21 labels (any order; other columns, such as --predictions' truth, predicted and margin, are "
-                 "ignored). The truth comes from the recording; the flights are those the file names")
+                 "21 labels (any order; a p_ column must name a label; other columns, such as --predictions' truth, "
+                 "predicted and margin, are ignored). The truth comes from the recording; the flights are those the "
+                 "file names")
       ->check(CLI::ExistingFile)
       ->excludes(model_opt);
   app.add_option("--data", data, "Recording (.sqlite)")->required()->check(CLI::ExistingFile);
@@ -418,8 +428,10 @@ int main(int argc, char** argv) {
     info.model = scores_path.empty() ? m.training.value("preset", std::string("model")) + " (" + model_path + ")"
                                      : "predictions from " + scores_path;
     info.data = data;
-    info.split = test_only ? "the model's held-out " + own_split + " flights (" + std::to_string(flights.size()) + ")"
-                           : "every flight (" + std::to_string(flights.size()) + ")";
+    info.split = !scores_path.empty() ? "the flights " + scores_path + " scores (" + std::to_string(flights.size()) +
+                                            " of " + std::to_string(rec.flights.size()) + ")"
+                 : test_only ? "the model's held-out " + own_split + " flights (" + std::to_string(flights.size()) + ")"
+                             : "every flight (" + std::to_string(flights.size()) + ")";
     info.command_line = command;
     evaluate::write_report(metrics, lines, info, report);
     spdlog::info("{} windows of {} flights {}", preds.size(), flights.size(), how);

@@ -2,6 +2,7 @@
 #include "evaluate/metrics.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <numeric>
@@ -248,7 +249,7 @@ Json latency_table_json(const LatencyTable& table) {
     Json bins = Json::object();
     for (int b = 0; b < kSeverityBins; ++b) bins[severity_bin_name(b)] = latency_json(cl.by_severity[b]);
     e["by_severity"] = std::move(bins);
-    e["severity_at_least_0.30"] = latency_json(cl.at_least_floor);
+    e[severity_floor_key()] = latency_json(cl.at_least_floor);
     j[condition_name(c)] = std::move(e);
   }
   return j;
@@ -275,6 +276,12 @@ float margin(const std::array<float, kLabels>& p) noexcept {
     }
   }
   return top - second;
+}
+
+std::string severity_floor_key() {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "severity_at_least_%.2f", kFloorSeverity);
+  return buf;
 }
 
 const char* severity_bin_name(int bin) {

@@ -161,6 +161,8 @@ struct ConditionLatency {
   std::array<LatencyStats, kSeverityBins> by_severity;
   LatencyStats at_least_floor;  // the flights of severity >= kFloorSeverity
 };
+// Its key in metrics.json under each condition: "severity_at_least_0.30".
+std::string severity_floor_key();
 // Index 0 = stabilize (condition 1) .. 4 = failure (condition 5).
 using LatencyTable = std::array<ConditionLatency, kFaultConditions>;
 

@@ -1,6 +1,7 @@
 // rotorguard-train: trains the CNN on a recording's IMU windows.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include "cnn/network.hpp"
@@ -54,10 +56,17 @@ class Progress {
   using Clock = std::chrono::steady_clock;
   Progress(bool enabled, int members, int epochs)
       : enabled_(enabled), tty_(::isatty(2) == 1), members_(members), epochs_(epochs) {}
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  // A bar left on the terminal (training stopped or failed mid-epoch) ends its
+  // line, so that what is printed next starts on its own.
+  ~Progress() {
+    if (drawn_) std::fputc('\n', stderr);
+  }
 
   void member(int index, std::uint64_t seed) {
     member_ = index;
-    label_ = members_ > 1 ? fmt::format("seed {} ({}/{})  ", seed, index + 1, members_) : std::string();
+    label_ = members_ > 1 ? fmt::format("seed {} ({}/{}) ", seed, index + 1, members_) : std::string();
   }
 
   void batch(const rotorguard::cnn::BatchReport& b) {
@@ -68,13 +77,19 @@ class Progress {
     if (now < next_draw_ && b.batch != b.batches) return;
     next_draw_ = now + std::chrono::milliseconds(250);
     const double frac = double(b.batch) / b.batches;
-    constexpr int kWidth = 30;
-    const int filled = static_cast<int>(frac * kWidth);
-    fmt::print(stderr, "\r\033[K{}epoch {}/{} [{}{}] {:3d}%  loss {:.4f}  acc {:.4f} | {:.0f} s  ETA {}", label_,
-               b.epoch, epochs_, std::string(filled, '#'), std::string(kWidth - filled, '.'),
-               static_cast<int>(frac * 100), b.loss, b.accuracy, b.seconds,
-               hms(eta(b.epoch - 1, b.batches - b.batch)));
+    const std::string head = fmt::format("{}epoch {}/{} [", label_, b.epoch, epochs_);
+    const std::string tail =
+        fmt::format("] {:3d}% loss {:.4f} acc {:.4f} {:.0f}s ETA {}", static_cast<int>(frac * 100), b.loss,
+                    b.accuracy, b.seconds, hms(eta(b.epoch - 1, b.batches - b.batch, true)));
+    // The bar takes what the terminal's width leaves (a line that wraps would
+    // leave a copy behind at every redraw), 5 to 30 characters.
+    winsize ws{};
+    const int columns = ::ioctl(2, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0 ? ws.ws_col : 80;
+    const int width = std::clamp(columns - 1 - static_cast<int>(head.size() + tail.size()), 5, 30);
+    const int filled = static_cast<int>(frac * width);
+    fmt::print(stderr, "\r\033[K{}{}{}{}", head, std::string(filled, '#'), std::string(width - filled, '.'), tail);
     std::fflush(stderr);
+    drawn_ = true;
   }
 
   void epoch(const rotorguard::cnn::EpochReport& e, double validation_s, const rotorguard::cnn::Evaluation& v,
@@ -86,22 +101,24 @@ class Progress {
     if (!enabled_) return;
     fmt::print(stderr, "{}{}epoch {:3d}/{}  loss {:.4f}  acc {:.4f} | validation loss {:.4f}  acc {:.4f}{} | {:.1f} s  ETA {}\n",
                tty_ ? "\r\033[K" : "", label_, e.epoch, epochs_, e.loss, e.accuracy, v.loss, v.accuracy,
-               best ? " *" : "  ", e.seconds + validation_s, hms(eta(e.epoch, 0)));
+               best ? " *" : "  ", e.seconds + validation_s, hms(eta(e.epoch, 0, false)));
     std::fflush(stderr);
+    drawn_ = false;
   }
 
  private:
-  // Seconds left when this member has finished `done` epochs and has
-  // `batches_left` batches left of the next.
-  double eta(int done, int batches_left) const {
+  // Seconds left when this member has finished `done` epochs and, when
+  // `in_epoch`, has `batches_left` batches and the validation pass left of the
+  // next one.
+  double eta(int done, int batches_left, bool in_epoch) const {
     const double per_batch = batches_seen_ > 0 ? train_s_ / batches_seen_ : rate_now_;
     const double per_validation = epochs_seen_ > 0 ? validation_s_ / epochs_seen_ : 0.0;
-    const int epochs_left = (epochs_ - done - (batches_left > 0 ? 1 : 0)) + (members_ - member_ - 1) * epochs_;
-    return per_batch * (batches_left + double(epochs_left) * batches_) +
-           per_validation * (epochs_left + (batches_left > 0 ? 1 : 0));
+    const int current = in_epoch ? 1 : 0;
+    const int epochs_left = (epochs_ - done - current) + (members_ - member_ - 1) * epochs_;
+    return per_batch * (batches_left + double(epochs_left) * batches_) + per_validation * (epochs_left + current);
   }
 
-  bool enabled_, tty_;
+  bool enabled_, tty_, drawn_ = false;
   int members_, epochs_, member_ = 0, batches_ = 0;
   std::string label_;
   double train_s_ = 0, validation_s_ = 0, rate_now_ = 0;
@@ -304,8 +321,9 @@ int main(int argc, char** argv) {
                                               static_cast<float>(std::pow(cfg.lr_decay, e.epoch)));
         const bool go_on = cfg.patience == 0 || since_best < cfg.patience;
         if (!go_on && e.epoch < cfg.trainer.epochs) {
-          spdlog::info("seed {}: stopped early after epoch {}: validation accuracy not better than epoch {}'s for {} "
-                       "epoch(s) (patience {})", seed, e.epoch, best_epoch, since_best, cfg.patience);
+          spdlog::info("seed {}: stopped early after epoch {}: {} accuracy not better than epoch {}'s for {} "
+                       "epoch(s) (patience {})", seed, e.epoch, val_d.size() > 0 ? "validation" : "training (no validation flights)",
+                       best_epoch, since_best, cfg.patience);
         }
         return go_on;
       };

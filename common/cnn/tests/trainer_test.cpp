@@ -155,6 +155,42 @@ TEST(Trainer, TheCallbackStopsTrainingAndEpochsCountOn) {
   EXPECT_EQ(trainer.optimizer().steps(), 3);  // one batch of 20 per epoch
 }
 
+// on_batch reports every batch of every epoch; its last report of an epoch is
+// that epoch's report; and it only observes: the parameters are the same bits
+// with it and without it.
+TEST(Trainer, TheBatchCallbackReportsEveryBatchAndChangesNothing) {
+  Dataset data = random_dataset(100, 6, 64, 21, 3);  // batch 16: 7 batches, the last of 4
+  const auto train = [&](bool observe, std::vector<BatchReport>* seen, std::vector<EpochReport>* epochs) {
+    Network net(test::representative_spec(), 6, 64, 21, 8);
+    TrainerOptions options;
+    options.batch_size = 16;
+    options.epochs = 2;
+    options.optimizer = OptimizerOptions::adam(1e-3f);
+    if (observe) options.on_batch = [seen](const BatchReport& b) { seen->push_back(b); };
+    Trainer trainer(net, options);
+    *epochs = trainer.fit(data);
+    return net.flat_parameters();
+  };
+  std::vector<BatchReport> seen;
+  std::vector<EpochReport> epochs, unobserved_epochs;
+  const std::vector<float> observed = train(true, &seen, &epochs);
+  EXPECT_TRUE(same_bits(observed, train(false, nullptr, &unobserved_epochs)));
+  ASSERT_EQ(epochs.size(), 2u);
+  ASSERT_EQ(seen.size(), 14u);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].epoch, static_cast<int>(i / 7) + 1) << i;
+    EXPECT_EQ(seen[i].batch, static_cast<int>(i % 7) + 1) << i;
+    EXPECT_EQ(seen[i].batches, 7) << i;
+    EXPECT_GE(seen[i].seconds, 0.0) << i;
+  }
+  for (int e = 0; e < 2; ++e) {
+    const BatchReport& last = seen[static_cast<std::size_t>(e) * 7 + 6];
+    EXPECT_DOUBLE_EQ(last.loss, epochs[static_cast<std::size_t>(e)].loss) << e;
+    EXPECT_DOUBLE_EQ(last.accuracy, epochs[static_cast<std::size_t>(e)].accuracy) << e;
+    EXPECT_LE(last.seconds, epochs[static_cast<std::size_t>(e)].seconds) << e;
+  }
+}
+
 TEST(Trainer, RejectsDataThatDoesNotFitTheNetwork) {
   Network net(test::representative_spec(), 6, 32, 21, 1);
   Trainer trainer(net, TrainerOptions{});

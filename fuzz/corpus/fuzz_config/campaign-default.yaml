@@ -5,7 +5,7 @@
 # a third of the flights, a mid-flight wind change on a fifth, payloads up to
 # 0.5 kg, and the paper's Table 2 gain switch on some: 15% of the fault flights
 # and half the nominal ones. With 40 nominal flights and 15% of them on Table 2
-# (6 flights), the tcn model called the Table 2 oscillation a loss of signal
+# (6 flights), the single-network TCN called the Table 2 oscillation a loss of signal
 # for tens of seconds: 3.1 false alarms per hour on 2 h of nominal flight
 # (4.5 on 4 h); with these 80, half on Table 2, 0.5 on both.
 #   rotorguard-campaign --preset default --seed 1 --out default.sqlite

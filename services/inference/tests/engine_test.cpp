@@ -14,6 +14,7 @@
 #include "dataset/dataset.hpp"
 #include "dynamics/labels.hpp"
 #include "inference/engine.hpp"
+#include "inference/inference_node.hpp"
 #include "model/network_json.hpp"
 
 namespace rotorguard::inference {
@@ -442,6 +443,29 @@ TEST(Debouncer, AShortHoldLaterInARunCanFireFirstAndTheMajorityNamesTheAlarm) {
   EXPECT_EQ(d.alarm_label(), failure3);  // a tie keeps the name
   d.update(304 * ms, failure4, 5);
   EXPECT_EQ(d.alarm_label(), failure4);
+}
+
+}  // namespace
+}  // namespace rotorguard::inference
+
+namespace rotorguard::inference {
+namespace {
+
+// Waiting for room in the ring with a best-effort IMU reader is refused by the
+// node itself, before the model is read or a DDS entity made (the model path
+// here does not exist, and that is not what is reported).
+TEST(InferenceNodeOptions, WaitingWhenFullNeedsTheReliableReader) {
+  InferenceOptions o;
+  o.model = "/nonexistent/model.rgm";
+  o.imu_best_effort = true;
+  o.wait_when_full = true;
+  try {
+    InferenceNode node(o);
+    ADD_FAILURE() << "built a node that waits for a best-effort writer";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--when-full wait needs the reliable IMU reader"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

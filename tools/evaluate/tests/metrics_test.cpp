@@ -256,6 +256,7 @@ TEST(MetricsJson, ParsesWithEveryKey) {
   for (const char* table : {"latency_ms", "detection_latency_ms"}) {
     for (const char* c : {"stabilize", "abrupt", "destabilize", "loss signal", "failure"}) {
       ASSERT_TRUE(j[table].contains(c)) << table << c;
+      EXPECT_EQ(severity_floor_key(), "severity_at_least_0.30");
       for (const char* k : {"median", "p95", "missed", "n", "by_severity", "severity_at_least_0.30"}) {
         EXPECT_TRUE(j[table][c].contains(k)) << k;
       }

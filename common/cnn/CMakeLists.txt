@@ -18,6 +18,14 @@ target_link_libraries(rotorguard_cnn PUBLIC Threads::Threads PRIVATE Eigen3::Eig
 option(ROTORGUARD_CNN_NATIVE "Compile the CNN kernels with -march=native (OFF for a portable package)" ON)
 if(ROTORGUARD_CNN_NATIVE)
   target_compile_options(rotorguard_cnn PRIVATE -march=native)
+  # GCC 12's AVX-512 intrinsics (avx512fintrin.h: `__Y`, an "undefined" register
+  # its _mm512_undefined_* helpers leave unset on purpose) set off hundreds of
+  # false (maybe-)uninitialized warnings in Eigen's packet code (GCC bug
+  # 105593, fixed in later releases). clang's own checks still cover this
+  # code in the sanitizer build.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(rotorguard_cnn PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
+  endif()
   message(STATUS "rotorguard: CNN kernels for this machine's CPU (-march=native); "
                  "-DROTORGUARD_CNN_NATIVE=OFF for a package that runs on any x86-64")
 endif()

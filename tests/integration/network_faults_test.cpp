@@ -38,6 +38,17 @@ struct LinkRun {
   double accuracy() const { return classified ? double(correct) / double(classified) : 0.0; }
 };
 
+// Rows of the faults table of a recording being written; 0 while it cannot be read.
+long long recorded_faults(const std::string& path) {
+  try {
+    SQLite::Database db(path, SQLite::OPEN_READONLY);
+    db.setBusyTimeout(1000);
+    return db.execAndGet("SELECT count(*) FROM faults").getInt64();
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name) {
   const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" + source("config/dds/multi-host.xml"),
                                         "ROTORGUARD_DOMAIN_ID=81"};
@@ -52,7 +63,11 @@ LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name
   {
     Child recorder(hosts.on(3, {bin("rotorguard-recorder"), "--out", rec}), dir.path(name + "-recorder.log"), env);
     Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/default.rgm"),
-                                 "--best-effort", "--fill-max", "8", "--wait-detection-readers", "1"}),
+                                 "--best-effort", "--fill-max", "8", "--wait-detection-readers", "1",
+                                 // In lockstep the stream stops while the recorder's reliable reader
+                                 // catches up over its lossy link (seconds, now and then): that is the
+                                 // clock waiting, not a vehicle gone, so it is not forgotten.
+                                 "--forget-after", "60"}),
                     dir.path(name + "-inference.log"), env);
     Child injector(hosts.on(2, {bin("rotorguard-fault-injector"), "--scenario", scenario}),
                    dir.path(name + "-injector.log"), env);
@@ -63,6 +78,13 @@ LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name
                 dir.path(name + "-plant.log"), env);
     r.plant = plant.wait(std::chrono::seconds(240)).code;
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the last retransmissions
+    // Reliable means delivered, not delivered in time: over two lossy links the
+    // recorder can match the injector's transient-local writer only after the
+    // flights (discovery packets are lost too). Wait for the two fault commands
+    // in its file (it commits every 0.5 s), up to 30 s, before stopping it.
+    for (int i = 0; i < 120 && recorded_faults(rec) < 2; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
     inference.signal(SIGINT);
     r.inference = inference.wait(std::chrono::seconds(20)).code;
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));

@@ -126,10 +126,15 @@ ToolRun evaluate_with_predictions(const TempDir& dir, const std::string& model, 
   return run(argv, dir.path(name + ".log"));
 }
 
-TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
+// Every test: its own directory and the small recording in it.
+class TrainEval : public ::testing::Test {
+ protected:
+  void SetUp() override { make_recording(rec); }
   TempDir dir;
   const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+};
+
+TEST_F(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   const std::string preset = dir.file("tiny.yaml", kPreset);
   const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("a.rgm"),
                          "--no-progress"},
@@ -164,10 +169,7 @@ TEST(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
 // The test's faults offset gyro and specific force on every row after the
 // onset, so single rows separate them; the recording has no state rows, so the
 // state columns are missing everywhere and must not poison the normalisation.
-TEST(TrainEval, RowLevelModeLearnsFromThePapersExportColumns) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, RowLevelModeLearnsFromThePapersExportColumns) {
   const std::string preset = dir.file(
       "rows.yaml",
       "name: rows\ninput: {rows: true, stride: 4, hover_stride: 4}\nsplit: {train: 0.6, validation: 0.2, seed: 3}\n"
@@ -197,10 +199,7 @@ TEST(TrainEval, RowLevelModeLearnsFromThePapersExportColumns) {
 // The vibration products as extra channels and denser windows after the onset:
 // the model file names its ten channels, rotorguard-eval computes the same ones
 // from those names, and the validation flights' predictions come out as CSV.
-TEST(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation) {
   const std::string text = preset_with(
       "input: {window: 16, stride: 8, hover_stride: 8}",
       "input: {window: 16, stride: 8, hover_stride: 8, onset_stride: 2, onset_span: 40, vibration_products: true}");
@@ -250,10 +249,7 @@ TEST(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation) {
 // the preset's rate, the later ones slower, so the first epoch's line is the
 // same with and without a decay and the later ones are not; the model file
 // records the schedule.
-TEST(TrainEval, LearningRateDecaysAfterEachEpoch) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, LearningRateDecaysAfterEachEpoch) {
   const std::string text = preset_with("learning_rate: 0.02,", "learning_rate: 0.02, lr_decay: 0.25,");
   // "epoch   2/3  loss 0.1234  acc 0.9876 | validation ..." without its timing.
   const auto epoch_line = [](const std::string& log, int e) {
@@ -289,10 +285,7 @@ TEST(TrainEval, LearningRateDecaysAfterEachEpoch) {
 // weights. The tiny task levels off within a few epochs, so 40 epochs with
 // patience 2 stop long before the last. Each epoch run prints its line with an
 // ETA.
-TEST(TrainEval, EarlyStoppingKeepsTheBestEpoch) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, EarlyStoppingKeepsTheBestEpoch) {
   const std::string text = preset_with("epochs: 8, patience: 0,", "epochs: 40, patience: 2,");
   const std::string preset = dir.file("early.yaml", text);
   const ToolRun r = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("e.rgm")},
@@ -337,10 +330,7 @@ TEST(TrainEval, EarlyStoppingKeepsTheBestEpoch) {
 //  - flight 3: hover to 2000 ms; then rotor 4 abrupt (the right condition, the
 //    wrong rotor) to 2900, right (rotor 3 abrupt) from 3000: latency 998 ms,
 //    by condition 98 ms.
-TEST(TrainEval, ScoresACraftedPredictionSetAsComputedByHand) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, ScoresACraftedPredictionSetAsComputedByHand) {
   constexpr int kHover = 0, kR1Failure = 5, kR2Failure = 10, kR3Abrupt = 12, kR4Abrupt = 17;
   std::ostringstream csv;
   csv << "flight,stamp_ns,comment";
@@ -452,10 +442,7 @@ TEST(TrainEval, ScoresACraftedPredictionSetAsComputedByHand) {
 // A network that ends in last_step streams: rotorguard-eval then runs it sample
 // by sample, as the live service does, and says so; --full-windows classifies
 // each window whole. Both give the same predictions (within 1e-5) and metrics.
-TEST(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
   const std::string text = preset_with("  - {kind: global_avg_pool}\n",
                                        "  - {kind: avg_pool1d, size: 2}\n  - {kind: conv1d, filters: 8, kernel: 3, "
                                        "dilation: 2}\n  - {kind: relu}\n  - {kind: last_step}\n");
@@ -503,10 +490,7 @@ TEST(TrainEval, AStreamingNetworkIsEvaluatedSampleBySampleAsItIsWhole) {
 
 // --members 2 trains the networks --combine would join, bit for bit; the
 // ensemble streams in rotorguard-eval exactly as its full windows average.
-TEST(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
   const std::string text = preset_with("  - {kind: global_avg_pool}\n", "  - {kind: last_step}\n");
   const std::string seed5 = dir.file("s5.yaml", text);
   std::string six = text;
@@ -596,10 +580,7 @@ TEST(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
   EXPECT_FALSE(std::filesystem::exists(dir.path("x.rgm")));
 }
 
-TEST(TrainEval, BadModelsAndMismatchedDataAreRefused) {
-  TempDir dir;
-  const std::string rec = dir.path("tiny.sqlite");
-  make_recording(rec);
+TEST_F(TrainEval, BadModelsAndMismatchedDataAreRefused) {
   const std::string preset = dir.file("tiny.yaml", std::string(kPreset) + "");
   ASSERT_EQ(run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("m.rgm"), "--epochs",
                  "1", "--no-progress"},

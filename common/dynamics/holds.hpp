@@ -21,6 +21,23 @@ namespace rotorguard::dynamics {
 using HoldTable = std::array<double, 5>;
 inline constexpr HoldTable kDefaultHoldMs{2000, 100, 100, 1000, 100};
 
+// The label a window's probabilities name (p[0] hover, then the fault
+// labels): their argmax (the lowest index on ties), except that a fault label
+// holding less than min_fault_probability of the probability counts as
+// hover. 0 is plain argmax. 0.5 asks a fault label to be more likely than
+// every other label together: a window torn between faults, or between a
+// fault and hover, stays hover, which is most of what a turbulent nominal
+// flight shows a single-network model (the px4-250 model: README, "The
+// models for autopilot streams"). The one rule behind rotorguard-eval's
+// predicted labels and rotorguard-inference's detections; a model file
+// carries its own (model::ModelFile::min_fault_probability).
+inline int decide_label(const float* p, int n, double min_fault_probability) noexcept {
+  int top = 0;
+  for (int k = 1; k < n; ++k)
+    if (p[k] > p[top]) top = k;
+  return top != 0 && static_cast<double>(p[top]) < min_fault_probability ? 0 : top;
+}
+
 // Applies one "COND=MS" (COND a fault condition's name, MS in [0, 1e6]) to
 // `table`; throws std::runtime_error naming `option` and the text otherwise.
 inline void set_hold(HoldTable& table, const std::string& kv, const std::string& option) {

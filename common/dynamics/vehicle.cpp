@@ -37,7 +37,9 @@ Schema vehicle_schema() {
                    .optional("accel_noise_density", Schema::Number("m/s^2/sqrt(Hz)", 0, 10),
                              YAML::Node(d.imu.accel_noise_density))
                    .optional("accel_random_walk", Schema::Number("m/s^3/sqrt(Hz)", 0, 10),
-                             YAML::Node(d.imu.accel_random_walk));
+                             YAML::Node(d.imu.accel_random_walk))
+                   .optional("pipeline", Schema::Path(true, "the autopilot's IMU pipeline profile (config/imu/*.yaml); "
+                                                            "none: the truth point-sampled at the plant's imu_rate"));
   return Schema::Map("quadrotor vehicle")
       .required("name", Schema::String("vehicle model name"))
       .required("mass", Schema::Number("kg", 0.01, 1000, "total mass"))
@@ -86,6 +88,7 @@ VehicleParams load_vehicle(const std::string& path) {
   p.imu.gyro_random_walk = imu["gyro_random_walk"].as<double>();
   p.imu.accel_noise_density = imu["accel_noise_density"].as<double>();
   p.imu.accel_random_walk = imu["accel_random_walk"].as<double>();
+  if (imu["pipeline"]) p.imu_pipeline = load_imu_pipeline(imu["pipeline"].as<std::string>());
   // A quad must be able to lift itself: otherwise every flight is a silent failure.
   if (p.max_thrust_per_rotor() * kRotors <= p.mass * kGravity) {
     throw doc.error_at(r["max_rotor_speed"], "max_rotor_speed",

@@ -7,9 +7,11 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include "config/schema.hpp"
+#include "dynamics/imu_pipeline_params.hpp"
 
 namespace rotorguard::dynamics {
 
@@ -50,6 +52,9 @@ struct VehicleParams {
   double crash_speed = 2.0;           // touchdown vertical speed above this is a crash [m/s]
   double crash_tilt = 1.0;            // touchdown tilt above this is a crash [rad]
   ImuParams imu{};
+  // The autopilot's IMU pipeline the stream comes through (imu.pipeline, a
+  // profile in config/imu/); none: the truth point-sampled at the plant's imu_rate.
+  std::optional<ImuPipelineParams> imu_pipeline;
 
   // PX4 Iris geometry and constants (DESIGN.md).
   static VehicleParams iris();

@@ -475,6 +475,21 @@ void RecordingWriter::add(const rotorguard::ScenarioManifest& m) {
   flight_scenario_->reset();
 }
 
+void RecordingWriter::add_gap(std::uint32_t flight, std::uint64_t from_seq, std::uint64_t to_seq,
+                              std::uint64_t after_stamp_ns, std::uint64_t before_stamp_ns, const std::string& reason) {
+  SQLite::Statement& g = *gap_;
+  g.bind(1, static_cast<std::int64_t>(flight));
+  g.bind(2, i64(from_seq));
+  g.bind(3, static_cast<std::int64_t>(to_seq));
+  g.bind(4, i64(after_stamp_ns));
+  g.bind(5, i64(before_stamp_ns));
+  g.bind(6, reason);
+  g.bind(7, now_utc());
+  g.exec();
+  g.reset();
+  dirty_ = true;
+}
+
 void RecordingWriter::set_meta(const std::string& key, const std::string& value) {
   if (!tx_) throw std::logic_error(path_ + ": set_meta() after close() or abandon()");
   SQLite::Statement s(*db_, "INSERT OR REPLACE INTO meta VALUES(?, ?)");

@@ -80,6 +80,13 @@ class RecordingWriter {
   void add(const rotorguard::ScenarioManifest& manifest);
   void add(const rotorguard::Detection& detection);
 
+  // A gaps row that the writer cannot see in the seqs: time a log lost
+  // (rotorguard-import: a logger dropout, a step far longer than the rate's).
+  // from_seq..to_seq are the seqs missing (to_seq = from_seq - 1 when the
+  // source numbered its samples without a hole), the stamps those either side.
+  void add_gap(std::uint32_t flight, std::uint64_t from_seq, std::uint64_t to_seq, std::uint64_t after_stamp_ns,
+               std::uint64_t before_stamp_ns, const std::string& reason);
+
   // A meta row (key, value), written with the next commit; replaces the key's value.
   void set_meta(const std::string& key, const std::string& value);
 

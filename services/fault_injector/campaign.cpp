@@ -6,6 +6,7 @@
 #include <numeric>
 #include <random>
 
+#include "dynamics/imu_pipeline_params.hpp"
 #include "util/app.hpp"
 
 namespace rotorguard::fault_injector {
@@ -94,8 +95,11 @@ Schema campaign_schema() {
       .required("flights", Schema::Integer(1, 1000000, "flights to fly"))
       .optional("duration", Schema::Number("s", 1, 1e5, "simulated time per flight"), YAML::Node(60.0))
       .optional("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), YAML::Node(250.0))
-      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU rate"), YAML::Node(500.0))
+      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU rate (with an IMU pipeline: its output_rate)"),
+                YAML::Node(500.0))
       .optional("vehicle", Schema::Path(true, "vehicle YAML"))
+      .optional("imu_pipeline", Schema::Path(true, "every flight's autopilot IMU pipeline (config/imu/*.yaml), "
+                                                   "instead of the vehicle file's"))
       .optional("gains", Schema::Path(true, "gain set before any switch"))
       .optional("vehicles_per_plant", Schema::Integer(0, 4096, "0: flights spread over `jobs` plants"), YAML::Node(0))
       .optional("jobs", Schema::Integer(0, 256, "plant+controller pairs at once; 0: one per core"), YAML::Node(0))
@@ -127,6 +131,15 @@ CampaignSpec load_campaign(const std::string& path) {
   s.control_rate_hz = r["control_rate"].as<double>();
   s.imu_rate_hz = r["imu_rate"].as<double>();
   s.vehicle_path = r["vehicle"] ? r["vehicle"].as<std::string>() : util::resolve_shipped("config/vehicles/iris.yaml");
+  if (r["imu_pipeline"]) {
+    s.imu_pipeline_path = r["imu_pipeline"].as<std::string>();
+    const dynamics::ImuPipelineParams pipe = dynamics::load_imu_pipeline(s.imu_pipeline_path);
+    if (std::abs(pipe.output_rate_hz - s.imu_rate_hz) > 1e-9 * s.imu_rate_hz) {
+      throw doc.error_at(r["imu_rate"], "imu_rate",
+                         std::to_string(s.imu_rate_hz) + " Hz, but the IMU pipeline '" + pipe.name + "' outputs " +
+                             std::to_string(pipe.output_rate_hz) + " Hz: set imu_rate to that");
+    }
+  }
   s.gains_path = r["gains"] ? r["gains"].as<std::string>() : util::resolve_shipped("config/gains/paper_table1.yaml");
   s.vehicles_per_plant = r["vehicles_per_plant"].as<int>();
   s.jobs = r["jobs"].as<int>();

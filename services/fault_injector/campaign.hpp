@@ -38,6 +38,7 @@ struct CampaignSpec {
   double control_rate_hz = 250.0;
   double imu_rate_hz = 500.0;
   std::string vehicle_path;       // vehicle YAML (resolved)
+  std::string imu_pipeline_path;  // every flight's IMU pipeline profile (resolved); empty: the vehicle file's
   std::string gains_path;         // the controllers' gain set before any switch (resolved)
   int vehicles_per_plant = 0;     // 0: spread the flights over `jobs` plants
   int jobs = 0;                   // plant+controller pairs flying at once; 0: one per core

@@ -4,6 +4,8 @@
 #include <random>
 #include <set>
 
+#include <fmt/format.h>
+
 namespace rotorguard::plant {
 
 using config::Schema;
@@ -45,7 +47,10 @@ Schema plant_schema() {
                 YAML::Node(30.0))
       .optional("seed", Schema::Integer(0, 9007199254740991LL, "IMU noise seed"), YAML::Node(1))
       .optional("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), YAML::Node(250.0))
-      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU sample rate"), YAML::Node(500.0))
+      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU stream rate (with an IMU pipeline: its output_rate)"),
+                YAML::Node(500.0))
+      .optional("imu_pipeline", Schema::Path(true, "every vehicle's autopilot IMU pipeline (config/imu/*.yaml), "
+                                                   "instead of its vehicle file's"))
       .optional("peer_timeout", Schema::Number("s", 0.1, 3600, "lockstep: longest wait for commands"),
                 YAML::Node(10.0))
       .optional("command_hold",
@@ -66,6 +71,7 @@ PlantConfig load_plant_config(const std::string& path) {
   c.imu_rate_hz = r["imu_rate"].as<double>();
   c.peer_timeout_s = r["peer_timeout"].as<double>();
   c.command_hold_s = r["command_hold"].as<double>();
+  if (r["imu_pipeline"]) c.imu_pipeline = dynamics::load_imu_pipeline(r["imu_pipeline"].as<std::string>());
   if (c.clock == ClockMode::kLockstep && c.duration_s == 0) {
     throw doc.error_at(r["duration"], "duration", "lockstep needs a finite duration");
   }
@@ -86,6 +92,13 @@ PlantConfig load_plant_config(const std::string& path) {
         throw doc.error_at(g["id"], "vehicles.id", "vehicle id " + std::to_string(v.id) + " used twice");
       }
       v.params = params;
+      if (c.imu_pipeline) v.params.imu_pipeline = c.imu_pipeline;
+      if (const auto& pipe = v.params.imu_pipeline;
+          pipe && std::abs(pipe->output_rate_hz - c.imu_rate_hz) > 1e-9 * c.imu_rate_hz) {
+        throw doc.error_at(r["imu_rate"], "imu_rate",
+                           fmt::format("{} Hz, but vehicle {}'s IMU pipeline '{}' outputs {} Hz: set imu_rate: {}",
+                                       c.imu_rate_hz, v.id, pipe->name, pipe->output_rate_hz, pipe->output_rate_hz));
+      }
       v.payload_kg = g["payload"].as<double>();
       v.params.mass += v.payload_kg;
       v.tag = g["tag"].as<std::string>();
@@ -126,7 +139,12 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       for (double& a : s.rotor_angle) a = 2.0 * 3.14159265358979323846 * static_cast<double>(props() >> 11) * 0x1.0p-53;
     }
     vehicles_.push_back({spec.id, std::make_unique<dynamics::VehicleSimulator>(spec.params, s, 0.0),
-                         dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(seed, spec.id)), 0,
+                         dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(seed, spec.id)),
+                         spec.params.imu_pipeline ? std::make_unique<dynamics::ImuPipeline>(
+                                                        *spec.params.imu_pipeline, spec.params.imu,
+                                                        derive_seed(seed, spec.id))
+                                                  : nullptr,
+                         0,
                          spec.faults,
                          // Always there, even in still air, so that a scenario can change the wind.
                          std::make_unique<dynamics::DrydenTurbulence>(spec.wind, derive_seed(seed ^ 0x57494E44ull, spec.id)),
@@ -212,11 +230,23 @@ void Plant::step() {
       const double airspeed = (s.velocity - v.sim->wind()).norm();
       v.sim->set_wind(v.turbulence->step(to_s(control_period_ns_), -s.position.z(), airspeed));
     }
-    for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
-      v.sim->advance_to(to_s(t));
-      if (v.sim->crashed()) break;
-      const dynamics::ImuReading r = v.imu.sample(v.sim->state().angular_velocity, v.sim->specific_force());
-      out_.on_imu(v.id, t, v.imu_seq++, r, v.sim->label(to_s(t)));
+    if (v.pipeline) {
+      // The autopilot's pipeline: the truth at the sensor's raw rate, out at the stream's.
+      dynamics::PipelineSample p;
+      for (std::uint64_t t = v.pipeline->next_raw_ns(); t <= end && !v.sim->crashed(); t = v.pipeline->next_raw_ns()) {
+        v.sim->advance_to(to_s(t));
+        if (v.sim->crashed()) break;
+        if (v.pipeline->push(v.sim->state().angular_velocity, v.sim->specific_force(), p)) {
+          out_.on_imu(v.id, p.stamp_ns, v.imu_seq++, p.reading, v.sim->label(to_s(p.stamp_ns)));
+        }
+      }
+    } else {
+      for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
+        v.sim->advance_to(to_s(t));
+        if (v.sim->crashed()) break;
+        const dynamics::ImuReading r = v.imu.sample(v.sim->state().angular_velocity, v.sim->specific_force());
+        out_.on_imu(v.id, t, v.imu_seq++, r, v.sim->label(to_s(t)));
+      }
     }
     v.sim->advance_to(to_s(end));
     emit_contact_events(v);

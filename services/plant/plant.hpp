@@ -15,6 +15,7 @@
 
 #include "config/schema.hpp"
 #include "dynamics/imu.hpp"
+#include "dynamics/imu_pipeline.hpp"
 #include "dynamics/vehicle_sim.hpp"
 #include "dynamics/wind.hpp"
 #include "dynamics/battery.hpp"
@@ -43,7 +44,11 @@ struct PlantConfig {
   double duration_s = 30.0;       // simulated time to fly; 0 = until stopped
   std::uint64_t seed = 1;         // IMU noise; each vehicle derives its own stream
   double control_rate_hz = 250.0;
-  double imu_rate_hz = 500.0;
+  double imu_rate_hz = 500.0;      // the IMU stream's rate: an IMU pipeline's output_rate
+  // Every vehicle's IMU comes through this autopilot pipeline (imu_pipeline:
+  // a profile in config/imu/), whatever its vehicle file says; none: each
+  // vehicle's own (imu.pipeline), or the truth point-sampled at imu_rate.
+  std::optional<dynamics::ImuPipelineParams> imu_pipeline;
   double peer_timeout_s = 10.0;   // lockstep: longest wait for the controller
   // realtime: longest a vehicle flies on its last motor command; then the
   // failsafe cuts its motors (flight termination) until commands come again.
@@ -115,6 +120,7 @@ class Plant {
     std::uint32_t id;
     std::unique_ptr<dynamics::VehicleSimulator> sim;
     dynamics::ImuModel imu;
+    std::unique_ptr<dynamics::ImuPipeline> pipeline;  // null: point sampling at imu_rate
     std::uint64_t imu_seq = 0;
     std::vector<dynamics::RotorFault> faults;
     std::unique_ptr<dynamics::DrydenTurbulence> turbulence;  // steady wind, turbulence, gusts

@@ -351,26 +351,33 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   // stream histories in one go: deleting a writer with a deep history releases
   // samples one at a time while its heartbeat event recomputes the GAPs of every
   // hole left behind, which in Fast DDS 2.9 takes minutes for 10^5 samples.
-  imu_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  imu_batch_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  state_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  event_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  truth_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  flight_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  // In lockstep the IMU's reliable readers (a lossless inference service) are
+  // peers of the run: they get as long as a lockstep peer for the last samples.
+  const double imu_wait_s =
+      (config_.clock == ClockMode::kLockstep && !stop.load()) ? config_.peer_timeout_s : 2.0;
+  imu_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(imu_wait_s));
+  imu_batch_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(imu_wait_s));
+  state_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  truth_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   // A recorder holds the run's data: give it as long as a lockstep peer, unless
-  // the run was stopped (a dead recorder would hold the exit up).
+  // the run was stopped (a dead recorder would hold the exit up). The events
+  // (a flight's end among them) and the flights are the run's facts: the same.
   const double ack_wait_s = stop.load() ? 2.0 : config_.peer_timeout_s;
+  if (event_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(ack_wait_s)) != ReturnCode_t::RETCODE_OK ||
+      flight_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(ack_wait_s)) != ReturnCode_t::RETCODE_OK) {
+    spdlog::warn("not every reader acknowledged the last vehicle events and flights within {:.1f} s", ack_wait_s);
+  }
   if (record_batches_ > 0 &&
-      record_writer_.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(ack_wait_s)) !=
+      record_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(ack_wait_s)) !=
           ReturnCode_t::RETCODE_OK) {
     spdlog::warn("not every recorder acknowledged the last steps within {:.1f} s", ack_wait_s);
   }
   std::size_t removed = 0;
-  record_writer_.raw()->clear_history(&removed);
-  imu_writer_.raw()->clear_history(&removed);
-  imu_batch_writer_.raw()->clear_history(&removed);
-  truth_writer_.raw()->clear_history(&removed);
-  state_writer_.raw()->clear_history(&removed);
+  record_writer_.clear_history(&removed);
+  imu_writer_.clear_history(&removed);
+  imu_batch_writer_.clear_history(&removed);
+  truth_writer_.clear_history(&removed);
+  state_writer_.clear_history(&removed);
   return stats;
 }
 

@@ -47,7 +47,7 @@ struct RunStats {
   std::uint64_t record_failures = 0;  // RecordBatch samples DDS refused (a recorder held it back too long)
   std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
   std::size_t crashed = 0;
-  // Where the wall time of the stepping loop went (the profile of issue 2):
+  // Where the wall time of the stepping loop went (the stepping profile):
   double step_seconds = 0;     // plant step: integration, IMU model and publishing
   double publish_seconds = 0;  // of which inside DDS write() (serialisation, transport)
   double wait_seconds = 0;     // waiting for the controller's commands (lockstep) or the clock (realtime)

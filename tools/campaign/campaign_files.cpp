@@ -39,6 +39,7 @@ std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGrou
   root["seed"] = seed & ((1ull << 53) - 1);  // unused: every vehicle has its own
   root["control_rate"] = spec.control_rate_hz;
   root["imu_rate"] = spec.imu_rate_hz;
+  if (!spec.imu_pipeline_path.empty()) root["imu_pipeline"] = spec.imu_pipeline_path;
   root["peer_timeout"] = 120.0;
   // One grid for the whole campaign, so that a flight starts at the same place
   // whichever plant flies it.

@@ -4,3 +4,7 @@ target_include_directories(rotorguard_dds PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(rotorguard_dds PUBLIC rotorguard_idl rotorguard_util fastrtps fastcdr)
 
 rotorguard_gtest(dds_vehicle_set_test SOURCES tests/vehicle_set_test.cpp LIBS rotorguard_dds)
+
+# ROS 2 names of the topics (--ros2-names): ros2_names.hpp.
+target_sources(rotorguard_dds PRIVATE ros2_names.cpp)
+rotorguard_gtest(dds_ros2_names_test SOURCES tests/ros2_names_test.cpp LIBS rotorguard_dds)

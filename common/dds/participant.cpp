@@ -126,12 +126,31 @@ void add_dds_options(CLI::App& app, ParticipantOptions& options) {
   app.add_option("--identity", options.identity,
                  "The identity in --security's directory (NAME.cert.pem, NAME.key.pem, NAME.permissions.p7s); "
                  "default: this program's (plant, controller, fault-injector, recorder, inference, monitor, echo)");
+  app.add_option("--ros2-names", options.ros2_names,
+                 std::string("Topics also (or only) under their ROS 2 names, for ROS 2 tools with the package "
+                             "ros2/rotorguard_msgs built: DDS topic rt/<prefix><stream> (ROS 2 topic "
+                             "/<prefix><stream>) of keyless type rotorguard_msgs::msg::dds_::<Type>_. also: "
+                             "writers publish under both names, readers read rotorguard's own; only: writers and "
+                             "readers use the ROS 2 names alone (every process of a fleet then needs only, or "
+                             "writers also). Default $") +
+                     kRos2NamesVariable + " or off")
+      ->check(CLI::IsMember({"off", "also", "only"}));
 }
 
 void resolve_domain(ParticipantOptions& options) {
   if (options.domain_id < 0) options.domain_id = default_domain_id();
   if (!options.topic_prefix.empty()) set_topic_prefix(options.topic_prefix);
   options.topic_prefix = topic_prefix();
+  const Ros2Names names = resolve_ros2_names(options.ros2_names);
+  options.ros2_names = to_string(names);
+  if (names != Ros2Names::kOff) {
+    // Every stream name is a ROS 2 name: the prefix decides (checked with a token after it).
+    const std::string error = ros2_topic_error(options.topic_prefix + "x");
+    if (!error.empty()) {
+      throw std::invalid_argument("--ros2-names " + options.ros2_names + ": the topic prefix '" +
+                                  options.topic_prefix + "' cannot be part of a ROS 2 name (" + error + ")");
+    }
+  }
 }
 
 void add_vehicle_options(CLI::App& app, VehicleShareOptions& options, const std::string& what) {
@@ -151,7 +170,8 @@ VehicleSet resolve_vehicles(const VehicleShareOptions& options) {
   return set.share(index, count, "--share");
 }
 
-Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+Participant::Participant(const ParticipantOptions& options)
+    : domain_id_(options.domain_id), ros2_names_(resolve_ros2_names(options.ros2_names)) {
   load_profiles(options.profiles_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
@@ -175,6 +195,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   }
   // The listener only learns the peers' names: no status of its own (the
   // readers and writers have their listeners).
+  peers_.follow_writers(options.on_writer_discovered);
   participant_ = factory->create_participant(domain_id_, qos, &peers_, fdds::StatusMask::none());
   if (!participant_) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(domain_id_) +
@@ -188,6 +209,11 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
     if (participant_->register_content_filter_factory(kVehicleFilterClass, &vehicle_filter_factory()) !=
         ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error(std::string("cannot register the content filter class ") + kVehicleFilterClass);
+    }
+    if (ros2_names_ == Ros2Names::kOnly &&
+        participant_->register_content_filter_factory(kRos2VehicleFilterClass, &ros2_vehicle_filter_factory()) !=
+            ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(std::string("cannot register the content filter class ") + kRos2VehicleFilterClass);
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -226,6 +252,13 @@ std::string Participant::peer_name(const fdds::InstanceHandle_t& writer) const {
   return peers_.name(guid.guidPrefix);
 }
 
+std::string Participant::ros2_topic_checked(const char* stream_name) const {
+  const std::string name = topic_name(stream_name);
+  const std::string error = ros2_topic_error(name);
+  if (!error.empty()) throw std::invalid_argument("--ros2-names " + std::string(to_string(ros2_names_)) + ": " + error);
+  return ros2_dds_topic(name);
+}
+
 fdds::Topic* Participant::register_topic(const std::string& name, fdds::TypeSupport type) {
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("cannot register DDS type " + type.get_type_name());
@@ -237,11 +270,12 @@ fdds::Topic* Participant::register_topic(const std::string& name, fdds::TypeSupp
 }
 
 fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos_profile,
-                                             fdds::DataWriterListener* listener) {
+                                             fdds::DataWriterListener* listener, bool keyless_twin) {
   fdds::DataWriterQos qos;
   if (publisher_->get_datawriter_qos_from_profile(qos_profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + ": no profile '" + qos_profile + "'");
   }
+  if (keyless_twin) widen_for_keyless(qos.history(), qos.resource_limits());
   // Readers' content filters (a share of the vehicles) are evaluated by the
   // readers: with Fast DDS 2.9 evaluating them on the writer's side, a lockstep
   // plant of 32 vehicles with two filtered IMU readers ran at 0.1x real time
@@ -255,11 +289,11 @@ fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos
   return w;
 }
 
-fdds::TopicDescription* Participant::filtered(fdds::Topic* topic, const VehicleSet& vehicles) {
+fdds::TopicDescription* Participant::filtered(fdds::Topic* topic, const VehicleSet& vehicles, bool keyless_twin) {
   if (vehicles.all()) return topic;
   const std::string name = topic->get_name() + "/vehicles-" + std::to_string(++filtered_topics_);
-  fdds::ContentFilteredTopic* t =
-      participant_->create_contentfilteredtopic(name, topic, vehicles.text(), {}, kVehicleFilterClass);
+  fdds::ContentFilteredTopic* t = participant_->create_contentfilteredtopic(
+      name, topic, vehicles.text(), {}, keyless_twin ? kRos2VehicleFilterClass : kVehicleFilterClass);
   if (!t) {
     throw std::runtime_error("cannot create the content-filtered topic " + name + " (vehicles " + vehicles.text() +
                              ")");
@@ -268,13 +302,43 @@ fdds::TopicDescription* Participant::filtered(fdds::Topic* topic, const VehicleS
 }
 
 fdds::DataReader* Participant::create_reader(fdds::TopicDescription* topic, const char* qos_profile,
-                                             fdds::DataReaderListener* listener) {
-  fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, qos_profile, listener);
+                                             fdds::DataReaderListener* listener, bool keyless_twin) {
+  fdds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(qos_profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot create DDS reader on " + topic->get_name() + ": no profile '" + qos_profile + "'");
+  }
+  if (keyless_twin) widen_for_keyless(qos.history(), qos.resource_limits());
+  fdds::DataReader* r = subscriber_->create_datareader(topic, qos, listener);
   if (!r) {
     throw std::runtime_error("cannot create DDS reader on " + topic->get_name() + " with profile '" +
                              qos_profile + "'");
   }
   return r;
+}
+
+void Participant::Peers::on_publisher_discovery(fdds::DomainParticipant*,
+                                                eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
+  if (!on_writer_ || info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+  on_writer_(DiscoveredWriter{info.info.topicName().to_string(), info.info.typeName().to_string()});
+}
+
+fdds::DataReader* Participant::create_absolute_reader(fdds::Topic* topic, const char* qos_profile,
+                                                      fdds::DataReaderListener* listener) {
+  fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, qos_profile, listener);
+  if (!r) {
+    throw std::runtime_error("cannot create DDS reader on " + topic->get_name() + " (" + topic->get_type_name() +
+                             ") with profile '" + qos_profile + "'");
+  }
+  return r;
+}
+
+fdds::DataWriter* Participant::create_absolute_writer(fdds::Topic* topic, const char* qos_profile) {
+  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, qos_profile, nullptr);
+  if (!w) {
+    throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + " (" + topic->get_type_name() +
+                             ") with profile '" + qos_profile + "'");
+  }
+  return w;
 }
 
 bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout,

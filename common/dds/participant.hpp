@@ -32,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "dds/ros2_names.hpp"
 #include "dds/topics.hpp"
 #include "dds/vehicle_set.hpp"
 
@@ -57,11 +58,23 @@ inline constexpr const char* kMonitorStreamReader = "monitor_stream_reader";    
 inline constexpr const char* kMonitorLatchedReader = "monitor_latched_reader";  // reliable, transient-local
 }  // namespace profile
 
+// A writer of another participant, as discovery announced it: for services
+// that follow topics they cannot name in advance (rotorguard-inference
+// --source px4: a reader per discovered rt/<ns>/fmu/out/sensor_combined).
+struct DiscoveredWriter {
+  std::string topic;
+  std::string type;
+};
+
 struct ParticipantOptions {
   int domain_id = 0;             // DDS domain; fleets on one network use different ids
   std::string name = "rotorguard";
   std::string profiles_file;     // besides $FASTRTPS_DEFAULT_PROFILES_FILE: a file with the participant profile
   std::string topic_prefix;      // empty: topic_prefix() as it is
+  // Called on Fast DDS's discovery thread for each remote writer discovered
+  // (not when it changes or goes): only hand it on, to a thread of your own
+  // that makes any entity. Empty: not called.
+  std::function<void(const DiscoveredWriter&)> on_writer_discovered;
   // DDS Security (authentication PKI-DH, access control with signed
   // governance and permissions, AES-GCM-GMAC encryption) with the files of a
   // directory made by deploy/security/make_pki.sh; empty: $ROTORGUARD_SECURITY_DIR,
@@ -69,6 +82,9 @@ struct ParticipantOptions {
   std::string security_dir;
   std::string identity;          // its NAME.cert.pem, NAME.key.pem, NAME.permissions.p7s; empty: `name`
                                  // without "rotorguard-" (plant, inference, ...)
+  // ROS 2 names of the topics (ros2_names.hpp): "off", "also" or "only";
+  // empty: $ROTORGUARD_ROS2_NAMES, and off when that is empty too.
+  std::string ros2_names;
 };
 
 inline constexpr const char* kSecurityDirVariable = "ROTORGUARD_SECURITY_DIR";
@@ -81,9 +97,10 @@ std::vector<std::pair<std::string, std::string>> security_properties(const std::
 // Domain id default: $ROTORGUARD_DOMAIN_ID, else 0.
 int default_domain_id();
 
-// Adds --domain, --topic-prefix and --dds-profiles (every DDS binary has them)
-// to app, writing into options; call resolve_domain() after parsing to apply
-// the defaults and the topic prefix.
+// Adds --domain, --topic-prefix, --dds-profiles, --security, --identity and
+// --ros2-names (every DDS binary has them) to app, writing into options; call
+// resolve_domain() after parsing to apply the defaults and the topic prefix
+// (it throws std::invalid_argument for ROS 2 names the prefix cannot have).
 void add_dds_options(CLI::App& app, ParticipantOptions& options);
 void resolve_domain(ParticipantOptions& options);
 
@@ -103,11 +120,12 @@ template <class T>
 struct TypeTraits;  // specialised in types.hpp: PubSubType
 
 // Counts matched readers as discovery reports them, so that the per-sample path
-// can ask "is anyone listening?" with one atomic load.
+// can ask "is anyone listening?" with one atomic load. It may listen to
+// several writers (a stream and its ROS-named twin): it sums their readers.
 class MatchCounter : public fdds::DataWriterListener {
  public:
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& st) override {
-    readers_.store(st.current_count, std::memory_order_relaxed);
+    readers_.fetch_add(st.current_count_change, std::memory_order_relaxed);
   }
   int readers() const noexcept { return readers_.load(std::memory_order_relaxed); }
 
@@ -115,23 +133,53 @@ class MatchCounter : public fdds::DataWriterListener {
   std::atomic<int> readers_{0};
 };
 
+// One stream's writer: one DataWriter, or with --ros2-names also two, the
+// stream's and its ROS-named twin's, both written with the same sample.
 template <class T>
 class Writer {
  public:
   Writer() = default;
-  explicit Writer(fdds::DataWriter* w) : w_(w) {}
-  // Per-sample path: no exceptions; false when DDS refused the sample.
-  bool write(const T& sample) noexcept { return w_->write(const_cast<T*>(&sample)); }
-  int matched() const {
-    fdds::PublicationMatchedStatus st;
-    w_->get_publication_matched_status(st);
-    return st.current_count;
+  explicit Writer(fdds::DataWriter* w, fdds::DataWriter* twin = nullptr) : w_(w), twin_(twin) {}
+  // Per-sample path: no exceptions, no allocation or lock of its own (each
+  // DataWriter::write takes its writer's); false when DDS refused the sample
+  // under either name.
+  bool write(const T& sample) noexcept {
+    bool ok = w_->write(const_cast<T*>(&sample));
+    if (twin_ != nullptr) ok = twin_->write(const_cast<T*>(&sample)) && ok;
+    return ok;
   }
+  // The readers of the stream under either name.
+  int matched() const { return matched(w_) + (twin_ != nullptr ? matched(twin_) : 0); }
+  // Both writers': OK when every reader of either acknowledged everything.
+  ReturnCode_t wait_for_acknowledgments(const eprosima::fastrtps::Duration_t& max_wait) {
+    const ReturnCode_t rc = w_->wait_for_acknowledgments(max_wait);
+    if (twin_ == nullptr) return rc;
+    const ReturnCode_t twin_rc = twin_->wait_for_acknowledgments(max_wait);
+    return rc == ReturnCode_t::RETCODE_OK ? twin_rc : rc;
+  }
+  // Both writers' histories; `removed` counts the samples of both.
+  ReturnCode_t clear_history(std::size_t* removed) {
+    const ReturnCode_t rc = w_->clear_history(removed);
+    if (twin_ == nullptr) return rc;
+    std::size_t twin_removed = 0;
+    const ReturnCode_t twin_rc = twin_->clear_history(&twin_removed);
+    if (removed != nullptr) *removed += twin_removed;
+    return rc == ReturnCode_t::RETCODE_OK ? twin_rc : rc;
+  }
+  // The stream's own DataWriter (with --ros2-names only: the ROS-named one).
   fdds::DataWriter* raw() const noexcept { return w_; }
+  // With --ros2-names also: the ROS-named twin; else null.
+  fdds::DataWriter* raw_twin() const noexcept { return twin_; }
   explicit operator bool() const noexcept { return w_ != nullptr; }
 
  private:
+  static int matched(fdds::DataWriter* w) {
+    fdds::PublicationMatchedStatus st;
+    w->get_publication_matched_status(st);
+    return st.current_count;
+  }
   fdds::DataWriter* w_ = nullptr;
+  fdds::DataWriter* twin_ = nullptr;
 };
 
 // A reader whose callback runs on Fast DDS's listener thread for every valid sample.
@@ -195,9 +243,17 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
+  // With --ros2-names also, the writer writes each sample under both names,
+  // and `listener` hears both DataWriters (a MatchCounter sums their
+  // readers); with only, under the ROS 2 name alone.
   template <class T>
   Writer<T> writer(const char* stream_name, const char* qos_profile, fdds::DataWriterListener* listener = nullptr) {
-    return Writer<T>(create_writer(topic<T>(stream_name), qos_profile, listener));
+    if (ros2_names_ == Ros2Names::kOnly) {
+      return Writer<T>(create_writer(ros2_topic<T>(stream_name), qos_profile, listener, true));
+    }
+    fdds::DataWriter* w = create_writer(topic<T>(stream_name), qos_profile, listener, false);
+    if (ros2_names_ == Ros2Names::kOff) return Writer<T>(w);
+    return Writer<T>(w, create_writer(ros2_topic<T>(stream_name), qos_profile, listener, true));
   }
 
   // The reader object must outlive this participant's entities; keep it in a
@@ -205,13 +261,36 @@ class Participant {
   // With a set of vehicles other than all, the reader subscribes to a
   // content-filtered topic on the type's vehicle_id key (vehicle_filter.hpp):
   // the writers send it only those vehicles' samples.
+  // It reads one name, so that no sample comes twice: rotorguard's own, or
+  // with --ros2-names only the ROS 2 name (its SampleInfo then has no
+  // instance handle: the ROS-named topics are keyless).
   template <class T>
   std::unique_ptr<Reader<T>> reader(const char* stream_name, const char* qos_profile,
                                     typename Reader<T>::Callback cb, const VehicleSet& vehicles = {},
                                     ReaderStatus status = {}) {
     auto r = std::make_unique<Reader<T>>(std::move(cb), std::move(status));
-    r->attach(create_reader(filtered(topic<T>(stream_name), vehicles), qos_profile, r.get()));
+    const bool ros2 = ros2_names_ == Ros2Names::kOnly;
+    fdds::Topic* t = ros2 ? ros2_topic<T>(stream_name) : topic<T>(stream_name);
+    r->attach(create_reader(filtered(t, vehicles, ros2), qos_profile, r.get(), ros2));
     return r;
+  }
+
+  // Which names this participant's topics go by.
+  Ros2Names ros2_names() const noexcept { return ros2_names_; }
+
+  // A reader or writer of a topic named as given, not under topic_prefix()
+  // nor renamed for ROS 2: another system's topic ("rt/fmu/out/sensor_combined",
+  // type px4_msgs::msg::dds_::SensorCombined_). No content filter.
+  template <class T>
+  std::unique_ptr<Reader<T>> reader_absolute(const std::string& topic_name, const char* qos_profile,
+                                             typename Reader<T>::Callback cb) {
+    auto r = std::make_unique<Reader<T>>(std::move(cb));
+    r->attach(create_absolute_reader(absolute_topic<T>(topic_name), qos_profile, r.get()));
+    return r;
+  }
+  template <class T>
+  Writer<T> writer_absolute(const std::string& topic_name, const char* qos_profile) {
+    return Writer<T>(create_absolute_writer(absolute_topic<T>(topic_name), qos_profile));
   }
 
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
@@ -229,24 +308,52 @@ class Participant {
     fdds::TypeSupport type(new typename TypeTraits<T>::PubSub());
     return register_topic(name, type);
   }
+  // The stream's ROS-named twin: topic "rt/<prefix><stream>", keyless type
+  // rotorguard_msgs::msg::dds_::<Name>_.
+  template <class T>
+  fdds::Topic* ros2_topic(const char* stream_name) {
+    const std::string name = ros2_topic_checked(stream_name);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new Ros2TwinType<typename TypeTraits<T>::PubSub>());
+    return register_topic(name, type);
+  }
+  std::string ros2_topic_checked(const char* stream_name) const;  // throws for a name ROS 2 cannot have
   fdds::Topic* register_topic(const std::string& name, fdds::TypeSupport type);
-  fdds::TopicDescription* filtered(fdds::Topic* topic, const VehicleSet& vehicles);
-  fdds::DataWriter* create_writer(fdds::Topic* topic, const char* qos_profile, fdds::DataWriterListener* listener);
+  fdds::TopicDescription* filtered(fdds::Topic* topic, const VehicleSet& vehicles, bool keyless_twin);
+  fdds::DataWriter* create_writer(fdds::Topic* topic, const char* qos_profile, fdds::DataWriterListener* listener,
+                                  bool keyless_twin);
   fdds::DataReader* create_reader(fdds::TopicDescription* topic, const char* qos_profile,
-                                  fdds::DataReaderListener* listener);
+                                  fdds::DataReaderListener* listener, bool keyless_twin);
 
-  // Discovered participants' names by GUID prefix.
+  template <class T>
+  fdds::Topic* absolute_topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new typename TypeTraits<T>::PubSub());
+    return register_topic(name, type);
+  }
+  fdds::DataReader* create_absolute_reader(fdds::Topic* topic, const char* qos_profile,
+                                           fdds::DataReaderListener* listener);
+  fdds::DataWriter* create_absolute_writer(fdds::Topic* topic, const char* qos_profile);
+
+  // Discovered participants' names by GUID prefix (and, when asked, their writers).
   class Peers : public fdds::DomainParticipantListener {
    public:
     void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
     std::string name(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+    void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+    // Before the participant exists: Fast DDS calls the listener from then on.
+    void follow_writers(std::function<void(const DiscoveredWriter&)> f) { on_writer_ = std::move(f); }
 
    private:
     mutable std::mutex mu_;
     std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> names_;
+    std::function<void(const DiscoveredWriter&)> on_writer_;
   };
 
   int domain_id_;
+  Ros2Names ros2_names_;
   Peers peers_;  // before the participant: it outlives its callbacks
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;

@@ -32,6 +32,7 @@ inline constexpr const char* kStateBatch = "control/state_batch";      // StateB
 inline constexpr const char* kCommandBatch = "control/command_batch";  // CommandBatch, answers a StateBatch
 inline constexpr const char* kDetection = "detection";                 // Detection, one per IMU sample (or stride)
 inline constexpr const char* kInferenceHealth = "inference_health";    // InferenceHealth, about 1 Hz, latched
+inline constexpr const char* kFaultStatus = "fault_status";            // FaultStatus, on change and each 100 ms, latched
 }  // namespace stream
 
 // This process's topic prefix: the last set_topic_prefix(), else

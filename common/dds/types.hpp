@@ -5,6 +5,8 @@
 #include "DetectionPubSubTypes.h"
 #include "FaultCommand.h"
 #include "FaultCommandPubSubTypes.h"
+#include "FaultStatus.h"
+#include "FaultStatusPubSubTypes.h"
 #include "GainCommand.h"
 #include "GainCommandPubSubTypes.h"
 #include "GroundTruth.h"
@@ -50,6 +52,7 @@ ROTORGUARD_TYPE(WindCommand);
 ROTORGUARD_TYPE(ScenarioManifest);
 ROTORGUARD_TYPE(Detection);
 ROTORGUARD_TYPE(InferenceHealth);
+ROTORGUARD_TYPE(FaultStatus);
 #undef ROTORGUARD_TYPE
 
 }  // namespace rotorguard::dds

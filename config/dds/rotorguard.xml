@@ -137,7 +137,11 @@
       </topic>
     </data_reader>
 
-    <!-- Low-rate facts a late joiner must still see (missions, events). -->
+    <!-- Low-rate facts a late joiner must still see (missions, events). A
+         sample lost on the way (a reader's full shared-memory port) is sent
+         again at the next heartbeat: every 100 ms rather than Fast DDS's 3 s,
+         so that the last events of a run reach every reader while the plant
+         waits for their acknowledgements before it exits. -->
     <data_writer profile_name="latched_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -147,6 +151,9 @@
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
         <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
       </topic>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <!-- rotorguard-inference's health (about 1 Hz): latched, and asserting
          its writer's liveliness with every sample, so that a reader that asks

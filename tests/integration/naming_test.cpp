@@ -1,11 +1,23 @@
 // Two fleets on one DDS domain, told apart by their topic prefix alone: a
 // fault command published under one prefix reaches that fleet's readers and
 // no other's (real processes: rotorguard-fault-injector, rotorguard-echo).
+// And what rotorguard-echo prints of a topic a test writer publishes: the
+// fault status as JSON lines with its fields and per-vehicle counts, and text
+// that JSON must escape.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "dds/participant.hpp"
+#include "dds/types.hpp"
+#include "jsonl.hpp"
 #include "process.hpp"
+#include "shm_clean.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -46,6 +58,115 @@ TEST(Naming, ATopicPrefixSeparatesTwoFleetsOnOneDomain) {
             dir.path("bad.log"));
   EXPECT_EQ(bad.wait(std::chrono::seconds(10)).code, 1);
   EXPECT_NE(bad.log().find("--topic-prefix: 'no spaces' is not a topic prefix"), std::string::npos) << bad.log();
+}
+
+// A participant of this process on `domain`, as a service's.
+dds::ParticipantOptions writer_options(int domain) {
+  dds::ParticipantOptions o;
+  o.domain_id = domain;
+  o.name = "echo-test-writer";
+  return o;
+}
+
+// rotorguard-echo fault_status reads it latched (reliable, transient-local):
+// it gets each vehicle's latest written before it started, then what follows,
+// every field as written; --count counts them per vehicle.
+TEST(Echo, PrintsTheFaultStatusAsJsonLinesWithItsFieldsAndCountsIt) {
+  constexpr int kDomain = 73;
+  ShmCleanup cleanup(kDomain);
+  TempDir dir;
+  dds::Participant p(writer_options(kDomain));
+  dds::Writer<FaultStatus> w = p.writer<FaultStatus>(dds::stream::kFaultStatus, dds::profile::kLatchedWriter);
+  EXPECT_EQ(w.raw()->get_topic()->get_name(), "rotorguard/fault_status");
+  FaultStatus alarm;  // vehicle 3: motor 2 failed, held
+  alarm.vehicle_id(3), alarm.timestamp(987'654'321), alarm.stamp_ns(7'000'000'000), alarm.seq(3500);
+  alarm.motor_failure_mask(0x2);
+  alarm.rotor_condition({CONDITION_HOVER, CONDITION_FAILURE, CONDITION_HOVER, CONDITION_HOVER});
+  alarm.rotor_confidence({0.0125f, 0.96875f, 0.015f, 0.004f});
+  alarm.state(DETECTION_ALARM), alarm.alarm_condition(CONDITION_FAILURE), alarm.alarm_rotor(2), alarm.changed(true);
+  FaultStatus nominal;  // vehicle 5: nominal, the periodic one
+  nominal.vehicle_id(5), nominal.timestamp(6'500'000), nominal.stamp_ns(6'500'000'000), nominal.seq(3250);
+  nominal.rotor_confidence({0.001f, 0.002f, 0.003f, 0.004f});
+  nominal.state(DETECTION_NOMINAL), nominal.changed(false);
+  FaultStatus odd;  // vehicle 7: a confidence that is no number still makes valid JSON (null)
+  odd.vehicle_id(7), odd.rotor_confidence({std::numeric_limits<float>::quiet_NaN(), 0, 0, 0});
+  ASSERT_TRUE(w.write(alarm));
+  ASSERT_TRUE(w.write(nominal));
+  ASSERT_TRUE(w.write(odd));
+
+  const std::string d = std::to_string(kDomain), out = dir.path("fault_status.jsonl");
+  Child json({bin("rotorguard-echo"), "fault_status", "--seconds", "4", "--domain", d, "--out", out},
+             dir.path("echo.log"));
+  Child count({bin("rotorguard-echo"), "fault_status", "--count", "--seconds", "4", "--domain", d},
+              dir.path("count.log"));
+  ASSERT_TRUE(dds::wait_until([&] { return w.matched() == 2; }, std::chrono::seconds(10))) << w.matched();
+  FaultStatus later = nominal;  // vehicle 5, 100 ms on: live, after what the readers got as late joiners
+  later.timestamp(6'600'000), later.stamp_ns(6'600'000'000), later.seq(3300);
+  ASSERT_TRUE(w.write(later));
+  EXPECT_EQ(json.wait(std::chrono::seconds(30)).code, 0) << json.log();
+  EXPECT_EQ(count.wait(std::chrono::seconds(30)).code, 0) << count.log();
+
+  std::map<std::pair<std::uint32_t, std::uint64_t>, nlohmann::json> by_key;  // (vehicle, seq)
+  std::vector<std::uint64_t> seqs_of_5;
+  each_line(out, [&](const nlohmann::json& j) {  // throws on a line that is not JSON
+    by_key[{j.at("vehicle_id").get<std::uint32_t>(), j.at("seq").get<std::uint64_t>()}] = j;
+    if (j["vehicle_id"] == 5) seqs_of_5.push_back(j["seq"]);
+  });
+  ASSERT_EQ(by_key.size(), 4u) << json.log();
+  ASSERT_EQ(by_key.count({3, 3500}), 1u);
+  const nlohmann::json& a = by_key.at({3, 3500});
+  EXPECT_EQ(a["timestamp"], 987'654'321u);
+  EXPECT_EQ(a["stamp_ns"], 7'000'000'000u);
+  EXPECT_EQ(a["motor_failure_mask"], 2);
+  EXPECT_EQ(a["rotor_condition"], nlohmann::json::array({0, 5, 0, 0}));  // CONDITION_FAILURE on motor 2
+  ASSERT_EQ(a["rotor_confidence"].size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(a["rotor_confidence"][k].get<float>(), alarm.rotor_confidence()[k]) << "motor " << k + 1;
+  }
+  EXPECT_EQ(a["state"], 2);  // DETECTION_ALARM
+  EXPECT_EQ(a["alarm_condition"], 5);
+  EXPECT_EQ(a["alarm_rotor"], 2);
+  EXPECT_EQ(a["changed"], true);
+  ASSERT_EQ(by_key.count({5, 3250}), 1u);
+  const nlohmann::json& n = by_key.at({5, 3250});
+  EXPECT_EQ(n["motor_failure_mask"], 0);
+  EXPECT_EQ(n["rotor_condition"], nlohmann::json::array({0, 0, 0, 0}));
+  EXPECT_EQ(n["state"], 1);
+  EXPECT_EQ(n["alarm_rotor"], 0);
+  EXPECT_EQ(n["changed"], false);
+  EXPECT_EQ(by_key.count({5, 3300}), 1u);
+  EXPECT_EQ(seqs_of_5, (std::vector<std::uint64_t>{3250, 3300})) << "a vehicle's in order";
+  ASSERT_EQ(by_key.count({7, 0}), 1u);
+  EXPECT_TRUE(by_key.at({7, 0})["rotor_confidence"][0].is_null());
+
+  const std::string c = count.log();
+  EXPECT_NE(c.find("vehicle 3: 1 samples"), std::string::npos) << c;
+  EXPECT_NE(c.find("vehicle 5: 2 samples"), std::string::npos) << c;
+  EXPECT_NE(c.find("vehicle 7: 1 samples"), std::string::npos) << c;
+  EXPECT_NE(c.find("total: 4 samples, 0 out of order"), std::string::npos) << c;
+}
+
+// Text a sample carries (a vehicle event's detail) with quotes, a backslash,
+// a line break and a byte that is not UTF-8 still makes one JSON line.
+TEST(Echo, EscapesTheTextASampleCarries) {
+  constexpr int kDomain = 74;
+  ShmCleanup cleanup(kDomain);
+  TempDir dir;
+  dds::Participant p(writer_options(kDomain));
+  dds::Writer<VehicleEvent> w = p.writer<VehicleEvent>(dds::stream::kVehicleEvent, dds::profile::kLatchedWriter);
+  VehicleEvent e;
+  e.vehicle_id(4), e.stamp_ns(123), e.detail("hit \"the\" wall\\\n\tat 3 m/s \xff");
+  ASSERT_TRUE(w.write(e));
+  const std::string out = dir.path("event.jsonl");
+  Child echo({bin("rotorguard-echo"), "vehicle_event", "--seconds", "3", "--domain", std::to_string(kDomain), "--out",
+              out},
+             dir.path("echo.log"));
+  EXPECT_EQ(echo.wait(std::chrono::seconds(30)).code, 0) << echo.log();
+  std::vector<nlohmann::json> lines;
+  each_line(out, [&](const nlohmann::json& j) { lines.push_back(j); });
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0]["vehicle_id"], 4);
+  EXPECT_EQ(lines[0]["detail"], "hit \"the\" wall\\\n\tat 3 m/s \xef\xbf\xbd");  // the stray byte: U+FFFD
 }
 
 }  // namespace

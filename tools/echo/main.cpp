@@ -1,11 +1,14 @@
 // rotorguard-echo: subscribe to one rotorguard topic as any DDS tool would and
 // print its samples (JSON lines) or per-vehicle counts.
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "dds/types.hpp"
@@ -21,6 +24,13 @@ struct Counts {
   std::map<std::uint32_t, std::uint64_t> last_stamp;
   std::uint64_t out_of_order = 0;
 };
+
+// A string as a JSON string (quotes, backslashes and control characters
+// escaped, invalid UTF-8 replaced), so that every line parses whatever text a
+// sample carries.
+std::string json_string(const std::string& s) {
+  return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 template <class T>
 void print_json(const T&);
@@ -54,9 +64,9 @@ void print_json(const rotorguard::MotorCommand& s) {
 }
 template <>
 void print_json(const rotorguard::VehicleEvent& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"kind\":%d,\"impact_speed\":%.3f,\"detail\":\"%s\"}\n",
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"kind\":%d,\"impact_speed\":%.3f,\"detail\":%s}\n",
               s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<int>(s.kind()),
-              s.impact_speed(), s.detail().c_str());
+              s.impact_speed(), json_string(s.detail()).c_str());
 }
 template <>
 void print_json(const rotorguard::Setpoint& s) {
@@ -79,8 +89,8 @@ void print_json(const rotorguard::FaultCommand& s) {
 }
 template <>
 void print_json(const rotorguard::GainCommand& s) {
-  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"at_ns\":%llu,\"name\":\"%s\"}\n", s.vehicle_id(), s.event_id(),
-              static_cast<unsigned long long>(s.at_ns()), s.name().c_str());
+  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"at_ns\":%llu,\"name\":%s}\n", s.vehicle_id(), s.event_id(),
+              static_cast<unsigned long long>(s.at_ns()), json_string(s.name()).c_str());
 }
 template <>
 void print_json(const rotorguard::WindCommand& s) {
@@ -91,10 +101,10 @@ void print_json(const rotorguard::WindCommand& s) {
 }
 template <>
 void print_json(const rotorguard::FlightInfo& s) {
-  std::printf("{\"vehicle_id\":%u,\"plant_id\":%u,\"model\":\"%s\",\"mass\":%.17g,\"payload\":%.17g,\"wind_speed\":%.17g,"
-              "\"wind_direction\":%.17g,\"turbulence_w20\":%.17g,\"gusts\":%u,\"tag\":\"%s\"}\n",
-              s.vehicle_id(), s.plant_id(), s.model().c_str(), s.mass(), s.payload(), s.wind_speed(),
-              s.wind_direction(), s.turbulence_w20(), s.gusts(), s.tag().c_str());
+  std::printf("{\"vehicle_id\":%u,\"plant_id\":%u,\"model\":%s,\"mass\":%.17g,\"payload\":%.17g,\"wind_speed\":%.17g,"
+              "\"wind_direction\":%.17g,\"turbulence_w20\":%.17g,\"gusts\":%u,\"tag\":%s}\n",
+              s.vehicle_id(), s.plant_id(), json_string(s.model()).c_str(), s.mass(), s.payload(), s.wind_speed(),
+              s.wind_direction(), s.turbulence_w20(), s.gusts(), json_string(s.tag()).c_str());
 }
 
 template <>
@@ -124,6 +134,32 @@ void print_json(const rotorguard::InferenceHealth& s) {
               static_cast<unsigned long long>(s.vehicles_forgotten()),
               s.vehicles(), s.ring_capacity(), s.ring_high_water(), s.latency_p50_us(), s.latency_p99_us(),
               s.cnn_us_per_sample());
+}
+// Enums as their numbers (FaultCondition, DetectionState), as for Detection;
+// a confidence that is not finite as null. One printf per line.
+template <>
+void print_json(const rotorguard::FaultStatus& s) {
+  std::string confidence;
+  char buf[32];
+  for (std::size_t k = 0; k < 4; ++k) {
+    const float c = s.rotor_confidence()[k];
+    if (k) confidence += ",";
+    if (std::isfinite(c)) {
+      std::snprintf(buf, sizeof buf, "%.9g", c);
+      confidence += buf;
+    } else {
+      confidence += "null";
+    }
+  }
+  std::printf("{\"vehicle_id\":%u,\"timestamp\":%llu,\"stamp_ns\":%llu,\"seq\":%llu,\"motor_failure_mask\":%u,"
+              "\"rotor_condition\":[%d,%d,%d,%d],\"rotor_confidence\":[%s],\"state\":%d,\"alarm_condition\":%d,"
+              "\"alarm_rotor\":%d,\"changed\":%s}\n",
+              s.vehicle_id(), static_cast<unsigned long long>(s.timestamp()),
+              static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
+              static_cast<unsigned>(s.motor_failure_mask()), static_cast<int>(s.rotor_condition()[0]),
+              static_cast<int>(s.rotor_condition()[1]), static_cast<int>(s.rotor_condition()[2]),
+              static_cast<int>(s.rotor_condition()[3]), confidence.c_str(), static_cast<int>(s.state()),
+              static_cast<int>(s.alarm_condition()), static_cast<int>(s.alarm_rotor()), s.changed() ? "true" : "false");
 }
 // Counted per vehicle by their key; health by instance.
 std::uint32_t vehicle_of(const rotorguard::InferenceHealth& s) { return s.instance_id(); }
@@ -184,10 +220,10 @@ int main(int argc, char** argv) {
   rgdds::ParticipantOptions options;
   app.add_option("topic", topic,
                  "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event, fault_command, "
-                 "gain_command, wind_command, record/flight, detection, inference_health")
+                 "gain_command, wind_command, record/flight, detection, inference_health, fault_status")
       ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event",
                              "fault_command", "gain_command", "wind_command", "record/flight", "detection",
-                             "inference_health"}))
+                             "inference_health", "fault_status"}))
       ->capture_default_str();
   app.add_flag("--reliable", reliable, "Subscribe reliable (lossless in lockstep) instead of best effort");
   app.add_flag("--count", count_only, "Print per-vehicle counts at exit instead of every sample");
@@ -212,6 +248,9 @@ int main(int argc, char** argv) {
     if (topic == "inference_health")
       return echo<rotorguard::InferenceHealth>(p, rgdds::stream::kInferenceHealth, rgdds::profile::kLatchedReader,
                                                count_only, seconds);
+    if (topic == "fault_status")
+      return echo<rotorguard::FaultStatus>(p, rgdds::stream::kFaultStatus, rgdds::profile::kLatchedReader, count_only,
+                                           seconds);
     if (topic == "ground_truth")
       return echo<rotorguard::GroundTruth>(p, rgdds::stream::kGroundTruth, stream_profile, count_only, seconds);
     if (topic == "state") return echo<rotorguard::VehicleState>(p, rgdds::stream::kState, stream_profile, count_only, seconds);

@@ -17,3 +17,12 @@ add_executable(rotorguard-bench-live live_bench.cpp)
 rotorguard_target(rotorguard-bench-live)
 target_link_libraries(rotorguard-bench-live PRIVATE rotorguard_dds rotorguard_util CLI11::CLI11)
 add_dependencies(rotorguard-bench-live rotorguard-inference)
+
+# PX4 sensor_combined -> rotorguard-inference --source px4 -> detection read,
+# against the plain DDS delivery of the same samples, in one run.
+add_executable(rotorguard-bench-px4-latency px4_latency_bench.cpp)
+rotorguard_target(rotorguard-bench-px4-latency)
+target_include_directories(rotorguard-bench-px4-latency PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/services)
+target_link_libraries(rotorguard-bench-px4-latency PRIVATE rotorguard_dds rotorguard_foreign_idl rotorguard_model
+                      rotorguard_util CLI11::CLI11)
+add_dependencies(rotorguard-bench-px4-latency rotorguard-inference)

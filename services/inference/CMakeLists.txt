@@ -1,15 +1,15 @@
-add_library(rotorguard_inference_core STATIC engine.cpp inference_node.cpp)
+add_library(rotorguard_inference_core STATIC engine.cpp foreign.cpp inference_node.cpp)
 rotorguard_target(rotorguard_inference_core)
 target_include_directories(rotorguard_inference_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
 target_link_libraries(rotorguard_inference_core PUBLIC rotorguard_cnn rotorguard_model rotorguard_dataset rotorguard_dds
-                      Boost::headers Threads::Threads)
+                      rotorguard_foreign_idl Boost::headers Threads::Threads)
 
 add_executable(rotorguard-inference main.cpp)
 rotorguard_target(rotorguard-inference)
 target_link_libraries(rotorguard-inference PRIVATE rotorguard_inference_core rotorguard_util)
 
 rotorguard_gtest(inference_engine_test
-  SOURCES tests/engine_test.cpp
+  SOURCES tests/engine_test.cpp tests/foreign_test.cpp
   LIBS rotorguard_inference_core rotorguard_test_support)
 
 # No DDS, no model: the ring alone, so that a ThreadSanitizer build

@@ -21,9 +21,14 @@ cnn::StreamingNetwork checked_stream(const model::ModelFile& m, const std::strin
   const auto fail = [&](const std::string& what) { throw std::runtime_error(path + ": " + what); };
   if (m.input_kind != model::kImuWindow)
     fail("a '" + m.input_kind + "' model; the inference service runs IMU-window models (input_kind imu_window)");
-  if (std::abs(m.imu_rate_hz - o.imu_rate_hz) > 1e-6 * o.imu_rate_hz)
+  if (std::abs(m.imu_rate_hz - o.imu_rate_hz) > 1e-6 * o.imu_rate_hz) {
+    // Both rates, where the stream's came from, and what to run instead: a
+    // CNN's filters are tuned to a sample period, so another rate is another
+    // model (and another campaign to train it on).
     fail("trained on IMU samples at " + std::to_string(m.imu_rate_hz) + " Hz; the stream is at " +
-         std::to_string(o.imu_rate_hz) + " Hz (--imu-rate)");
+         std::to_string(o.imu_rate_hz) + " Hz (" + o.rate_origin + "): " +
+         (o.rate_remedy.empty() ? model_remedy(o.source, o.imu_rate_hz, {}) : o.rate_remedy));
+  }
   dataset::WindowSpec spec;
   dataset::set_channels_from_names(spec, m.channel_names, path);
   if (spec.motor_commands)
@@ -77,6 +82,8 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
   }
   gap_ns_ = static_cast<std::uint64_t>(std::llround(options.gap_factor * 1e9 / options.imu_rate_hz));
   period_ns_ = static_cast<std::uint64_t>(std::llround(1e9 / options.imu_rate_hz));
+  status_period_ns_ = ns_of_ms(options.status_period_ms);
+  min_fault_probability_ = options.min_fault_probability >= 0.0 ? options.min_fault_probability : m.min_fault_probability;
   slots_.resize(std::size_t(options.max_vehicles));
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     Slot& s = slots_[i];
@@ -110,6 +117,7 @@ int Engine::insert(std::uint32_t id) noexcept {
   Slot& v = slots_[std::size_t(slot)];
   v.id = id;
   v.used = true;
+  v.status_key = -1;
   ++vehicles_;
   return slot;
 }
@@ -201,7 +209,46 @@ void Engine::prefetch(std::uint32_t vehicle_id) const noexcept {
   stream_.prefetch(v.state);
 }
 
+void Engine::note_status(Slot& v, const ImuIn& s, DetectionState state, int held, const float* p) noexcept {
+  const int key = int(state) * 64 + held + 1;
+  const bool changed = key != v.status_key;
+  // Periodic in stream time; a stream gone back in time is due at once.
+  if (!changed && s.stamp_ns >= v.status_stamp && s.stamp_ns - v.status_stamp < status_period_ns_) return;
+  v.status_key = key;
+  v.status_stamp = s.stamp_ns;
+  FaultStatus& f = status_;
+  f.vehicle_id(s.vehicle_id);
+  f.timestamp(s.stamp_ns / 1000);
+  f.stamp_ns(s.stamp_ns);
+  f.seq(s.seq);
+  f.state(state);
+  f.changed(changed);
+  const int rotor = held >= 0 ? rotor_of_[std::size_t(held)] : 0;
+  const int condition = held >= 0 ? condition_of_[std::size_t(held)] : 0;
+  f.alarm_condition(static_cast<FaultCondition>(condition));
+  f.alarm_rotor(static_cast<std::uint8_t>(rotor));
+  f.motor_failure_mask(static_cast<std::uint16_t>(rotor >= 1 && rotor <= 4 ? 1u << (rotor - 1) : 0u));
+  f.rotor_condition().fill(CONDITION_HOVER);
+  if (rotor >= 1 && rotor <= 4) f.rotor_condition()[std::size_t(rotor - 1)] = static_cast<FaultCondition>(condition);
+  f.rotor_confidence().fill(0.0f);
+  if (p) {
+    for (int k = 0; k < stream_.classes(); ++k) {
+      const int r = rotor_of_[std::size_t(k)];
+      if (r >= 1 && r <= 4) f.rotor_confidence()[std::size_t(r - 1)] += p[k];
+    }
+  }
+  status_pending_ = true;
+}
+
+bool Engine::fault_status(FaultStatus& out) noexcept {
+  if (!status_pending_) return false;
+  out = status_;
+  status_pending_ = false;
+  return true;
+}
+
 bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept {
+  status_pending_ = false;
   ++counters_.samples;
   bool finite = true, plausible = true;
   for (int i = 0; i < 3; ++i) {
@@ -239,6 +286,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     restart(v);
     fresh = true;
   }
+  if (s.clipped != 0) ++counters_.clipped;
   float x[6];
   for (int i = 0; i < 3; ++i) x[i] = static_cast<float>(s.gyro[i]), x[3 + i] = static_cast<float>(s.force[i]);
   if (!fresh) {
@@ -284,6 +332,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   // (so that a monitor sees the vehicle from its first sample).
   const bool publish = (v.state.samples() - 1) % options_.stride == 0;
   if (!ready) {
+    note_status(v, s, DETECTION_WARMING_UP, -1, nullptr);
     if (!publish) return false;
     out.condition(CONDITION_HOVER);
     out.rotor(0);
@@ -305,16 +354,21 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
       second = k;
     }
   }
+  const float margin = p[top] - (second >= 0 ? p[second] : 0.0f);
+  // The model's decision rule (dynamics::decide_label): a fault label below
+  // min_fault_probability is hover.
+  if (top != 0 && double(p[top]) < min_fault_probability_) top = 0;
   v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
+  const bool alarm = v.debounce.alarm();
+  const auto held = std::size_t(v.debounce.alarm_label());
+  note_status(v, s, alarm ? DETECTION_ALARM : DETECTION_NOMINAL, alarm ? int(held) : -1, p);
   if (!publish) return false;
   out.condition(static_cast<FaultCondition>(condition_of_[std::size_t(top)]));
   out.rotor(static_cast<std::uint8_t>(rotor_of_[std::size_t(top)]));
   out.classes(static_cast<std::uint8_t>(stream_.classes()));
   std::copy(p, p + stream_.classes(), out.probabilities().begin());
   std::fill(out.probabilities().begin() + stream_.classes(), out.probabilities().end(), 0.0f);
-  out.margin(p[top] - (second >= 0 ? p[second] : 0.0f));
-  const bool alarm = v.debounce.alarm();
-  const auto held = std::size_t(v.debounce.alarm_label());
+  out.margin(margin);
   out.state(alarm ? DETECTION_ALARM : DETECTION_NOMINAL);
   out.alarm_condition(static_cast<FaultCondition>(alarm ? condition_of_[held] : 0));
   out.alarm_rotor(static_cast<std::uint8_t>(alarm ? rotor_of_[held] : 0));

@@ -21,6 +21,22 @@
 // of them instead of dropping the vehicle's samples as out of order until it
 // is forgotten.
 //
+// Streams of other systems (inference/foreign.hpp: PX4, ArduPilot) are served
+// as they come, not only as a perfect grid of the model's period:
+// - stamps on any clock and from any start (PX4's microseconds since boot,
+//   ArduPilot's UTC): only differences between a vehicle's stamps count;
+// - irregular spacing: a step is rounded to whole periods, so any step under
+//   1.5 periods is one step (PX4's 100 Hz uXRCE-DDS limit forwards the newest
+//   250 Hz sample every 10 ms: steps of 8 and 12 ms are one 10 ms step each;
+//   AP_DDS's 6-7 ms are one 6 ms step); 1.5-2.5 periods is one sample
+//   missing, and so on (a 250 Hz stream's occasional 8 ms step);
+// - lost samples: fill_max of them are filled in (the node enables 2 for
+//   foreign sources by default), more beyond gap_factor restart the window;
+// - a clipped sample (flagged by its source, ImuIn::clipped) sits at the
+//   sensor's range, as the autopilot's own estimator gets it: it is kept and
+//   classified as it is, and counted (EngineCounters::clipped); a value
+//   beyond max_rate_rad_s / max_force is still dropped as implausible.
+//
 // Debounced state, per vehicle, the same rule as rotorguard-eval's alarms
 // (tools/evaluate/metrics.hpp): a run of windows not labelled hover becomes an
 // ALARM once one window of it has been followed by hold_ms[its condition] of
@@ -28,6 +44,11 @@
 // far: it can change while the alarm lasts) and holds until release_ms of
 // hover windows in a row. rotorguard-eval counts a detection's latency at the
 // first window of the held run; the live alarm comes hold_ms after it.
+//
+// Fault status, per vehicle (FaultStatus.idl): one whenever the debounced
+// state (warming up, nominal, alarm and what it names) changes, and one every
+// status_period_ms of stream time otherwise; fault_status() hands it out
+// after the process() that made it.
 //
 // process() allocates nothing, locks nothing and logs nothing.
 #pragma once
@@ -38,8 +59,10 @@
 #include <vector>
 
 #include "Detection.h"
+#include "FaultStatus.h"
 #include "cnn/streaming.hpp"
 #include "dynamics/holds.hpp"
+#include "inference/foreign.hpp"
 #include "inference/imu_ring.hpp"
 #include "model/model_file.hpp"
 
@@ -54,8 +77,18 @@ struct EngineOptions {
   int stride = 1;              // publish every stride-th window of a vehicle (the CNN sees every sample)
   dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;  // debounce, per fault condition [ms]
   double release_ms = 500;     // hover windows in a row that end an alarm [ms]
+  // A fault label below this probability is hover (dynamics::decide_label);
+  // negative: the model file's own rule.
+  double min_fault_probability = -1.0;
   double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
   double max_force = 160;      // accelerometer range (16 g) [m/s^2]
+  double status_period_ms = 100;  // between two FaultStatus of a vehicle whose state holds [stream ms]
+  // Only for the message that refuses a model of another rate: the source
+  // (which campaign preset makes a model for it), where the stream's rate came
+  // from, and what to run instead (empty: the campaign and training commands).
+  Source source = Source::kRotorguard;
+  std::string rate_origin = "--imu-rate";
+  std::string rate_remedy;
 };
 
 struct EngineCounters {
@@ -69,6 +102,7 @@ struct EngineCounters {
   // that reaches the engine counts, dropped or not; a seq that restarts lower
   // counts nothing until it passes the old one.
   std::uint64_t lost_upstream = 0;
+  std::uint64_t clipped = 0;  // samples that reached the window flagged clipped by their source (kept)
 };
 
 // The debounced state of one vehicle (the rule above), fed one window label at a time.
@@ -104,6 +138,10 @@ class Engine {
   // One IMU sample; true when `out` holds a detection to publish (latency_ns
   // is left for the publisher to set).
   bool process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept;
+  // After process(): true when that sample's vehicle owes a FaultStatus (its
+  // state changed, or status_period_ms passed), which `out` then holds; false
+  // once it was handed out, and after a dropped sample.
+  bool fault_status(FaultStatus& out) noexcept;
   // The sample after this one is of `vehicle_id`: start loading its window
   // into cache (StreamingNetwork::prefetch) while this one runs.
   void prefetch(std::uint32_t vehicle_id) const noexcept;
@@ -115,6 +153,8 @@ class Engine {
   int receptive_field() const noexcept { return stream_.receptive_field(); }
   int classes() const noexcept { return stream_.classes(); }
   const cnn::StreamingNetwork& network() const noexcept { return stream_; }
+  // The decision rule in force: a fault label below it is hover.
+  double min_fault_probability() const noexcept { return min_fault_probability_; }
 
  private:
   struct Slot {
@@ -127,12 +167,17 @@ class Engine {
     std::uint64_t behind_stamp = 0;     // the newest of them
     cnn::StreamingNetwork::State state;
     Debouncer debounce;
+    int status_key = -1;              // the state of the last FaultStatus (-1: none yet)
+    std::uint64_t status_stamp = 0;   // its stamp
   };
 
   int find(std::uint32_t id) const noexcept;  // slot index or -1
   int insert(std::uint32_t id) noexcept;      // slot index or -1 when full
   void erase(std::uint32_t id) noexcept;
   void restart(Slot& v) noexcept;
+  // Notes the sample's debounced state for the FaultStatus (`held`: the
+  // alarm's label, -1 for none; p: the probabilities, nullptr while warming up).
+  void note_status(Slot& v, const ImuIn& s, DetectionState state, int held, const float* p) noexcept;
   // The vehicle's normalised input column of raw sample x (after `prev`).
   const float* column(const float* x, const float* prev) noexcept;
 
@@ -159,7 +204,10 @@ class Engine {
   bool products_ = false;
   std::vector<float> mean_, inv_std_;
   std::vector<int> condition_of_, rotor_of_;  // per class
-  std::uint64_t gap_ns_ = 0, period_ns_ = 0;
+  std::uint64_t gap_ns_ = 0, period_ns_ = 0, status_period_ns_ = 0;
+  double min_fault_probability_ = 0.0;
+  FaultStatus status_;
+  bool status_pending_ = false;
   std::vector<Slot> slots_;
   std::vector<int> free_;               // free slot indices (a stack)
   std::vector<std::int32_t> table_;     // open addressing: slot index + 1, 0 empty

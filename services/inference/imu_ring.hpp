@@ -38,6 +38,7 @@ struct ImuIn {
   std::uint64_t seq = 0, stamp_ns = 0;
   double gyro[3] = {}, force[3] = {};
   std::int64_t source_wall_ns = 0;  // the writer's DDS source timestamp (wall clock)
+  std::uint8_t clipped = 0;         // axes its source flagged clipped: gyro x, y, z in bits 0-2, accelerometer 3-5
 };
 
 class ImuRing {

@@ -2,12 +2,21 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <set>
 #include <thread>
+#include <utility>
 
 #include "dds/types.hpp"
+#include "inference/foreign_dds.hpp"
+#include "inference/mpsc_ring.hpp"
 #include "model/model_file.hpp"
 
 namespace rotorguard::inference {
@@ -58,7 +67,43 @@ const InferenceOptions& checked(const InferenceOptions& o) {
     throw std::invalid_argument("--when-full wait needs the reliable IMU reader: a best-effort writer (--best-effort) "
                                 "does not wait for this process, so waiting would only move the loss into DDS");
   }
+  if (o.source != Source::kRotorguard) {
+    if (o.wait_when_full) {
+      throw std::invalid_argument(std::string("--when-full wait needs a reliable IMU writer; --source ") +
+                                  to_string(o.source) + " writes best effort, so waiting would only move the loss "
+                                  "into DDS");
+    }
+    if (o.imu_batch) throw std::invalid_argument("--imu-batch reads rotorguard's own batches: only with --source rotorguard");
+    if (o.source == Source::kPx4 && o.px4_topic != "sensor_combined" && o.px4_topic != "vehicle_imu") {
+      throw std::invalid_argument("--px4-topic: '" + o.px4_topic + "' is neither sensor_combined nor vehicle_imu");
+    }
+    if (o.ardupilot_frame != "auto" && o.ardupilot_frame != "flu" && o.ardupilot_frame != "frd") {
+      throw std::invalid_argument("--ardupilot-frame: '" + o.ardupilot_frame + "' is not auto, flu or frd");
+    }
+  }
+  if (o.model.empty() && o.shipped.empty()) {
+    throw std::invalid_argument(std::string("no model: --source ") + to_string(o.source) +
+                                " ships none yet (config/models/" + to_string(o.source) +
+                                "[-*].rgm); pass --model, or " +
+                                model_remedy(o.source, o.imu_rate_auto ? default_rate_hz(o.source) : o.engine.imu_rate_hz,
+                                             {}));
+  }
   return o;
+}
+
+// Foreign sources: readers (vehicle topics) at most, each with its own lane of
+// the ring. Not --max-vehicles: readers stay when the engine forgets their
+// vehicle, and a vehicle beyond that is counted (no slot), not left unread.
+constexpr std::size_t kMaxForeignReaders = 1024;
+
+// The foreign topic a source reads, after "rt/[<ns>/]", and its DDS type.
+struct ForeignStream {
+  std::string suffix, type;
+};
+ForeignStream foreign_stream(const InferenceOptions& o) {
+  if (o.source == Source::kArdupilot) return {"ap/imu/experimental/data", "sensor_msgs::msg::dds_::Imu_"};
+  if (o.px4_topic == "vehicle_imu") return {"fmu/out/vehicle_imu", "px4_msgs::msg::dds_::VehicleImu_"};
+  return {"fmu/out/sensor_combined", "px4_msgs::msg::dds_::SensorCombined_"};
 }
 
 }  // namespace
@@ -67,12 +112,32 @@ struct InferenceNode::Impl {
   explicit Impl(const InferenceOptions& options)
       : o(checked(options)),
         vehicles_text(options.vehicles.text()),
-        model(model::load(options.model)),
-        engine(model, options.model, options.engine),
-        ring(static_cast<std::size_t>(options.ring_capacity)) {
-    participant = std::make_unique<dds::Participant>(o.dds);
+        stream(foreign_stream(options)),
+        namespaces(options.namespaces.empty()
+                       ? VehicleNamespaces(options.vehicle_id)
+                       : VehicleNamespaces::parse(options.namespaces, options.vehicle_id)),
+        rate(static_cast<std::size_t>(options.rate_samples)) {
+    // One ring, one producer (rotorguard's reader); or one lane per foreign
+    // reader, each with the ring's capacity (mpsc_ring.hpp).
+    if (foreign()) {
+      lanes.emplace(static_cast<std::size_t>(o.ring_capacity), kMaxForeignReaders);
+    } else {
+      ring.emplace(static_cast<std::size_t>(o.ring_capacity));
+    }
+    if (!o.model.empty()) model = model::load(o.model);  // a missing or broken file fails now, not at the first sample
+    if (!o.imu_rate_auto) {
+      make_engine(o.engine.imu_rate_hz, "--imu-rate");
+    } else {
+      pending.reserve(static_cast<std::size_t>(o.ring_capacity));
+    }
+    dds::ParticipantOptions po = o.dds;
+    if (foreign()) po.on_writer_discovered = [this](const dds::DiscoveredWriter& w) { on_writer(w); };
+    participant = std::make_unique<dds::Participant>(po);
     detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
     health = participant->writer<rotorguard::InferenceHealth>(dds::stream::kInferenceHealth, dds::profile::kHealthWriter);
+    if (o.fault_status) {
+      statuses = participant->writer<rotorguard::FaultStatus>(dds::stream::kFaultStatus, dds::profile::kLatchedWriter);
+    }
     // In lockstep the plant starts once the IMU has its readers: the detections'
     // readers (a recorder) must be there before the first IMU sample is taken.
     if (o.wait_detection_readers > 0 &&
@@ -83,6 +148,19 @@ struct InferenceNode::Impl {
                                std::to_string(participant->domain_id()) + ", found " +
                                std::to_string(detections.matched()) + " within " + std::to_string(o.wait_timeout_s) +
                                " s");
+    }
+    if (foreign()) {
+      spdlog::info("source {}: {} ({}), best effort; vehicles {}", to_string(o.source),
+                   foreign_topic(namespaces.listed() ? "<ns>" : "[<ns>]", stream.suffix), stream.type,
+                   namespaces.listed() ? "as listed (--namespaces " + o.namespaces + ")"
+                                       : "as their writers are discovered (id: the namespace's trailing integer; "
+                                         "without a namespace " + std::to_string(o.vehicle_id) + ")");
+      if (namespaces.listed()) {
+        for (const auto& [ns, id] : namespaces.assigned()) subscribe(foreign_topic(ns, stream.suffix), ns, id);
+      }
+      // Discovered writers queued so far, and all later ones, are this thread's.
+      follower = std::thread([this] { follow(); });
+      return;
     }
     const char* imu_profile =
         o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable;
@@ -99,8 +177,209 @@ struct InferenceNode::Impl {
     }
   }
   ~Impl() {
+    {
+      std::lock_guard<std::mutex> lock(follow_mu);
+      follow_stop = true;
+    }
+    follow_cv.notify_one();
+    if (follower.joinable()) follower.join();  // no reader is made after this
     closing.store(true);  // a DDS thread waiting for room (--when-full wait) goes, also if run() never ran
     participant.reset();  // no callback after this
+  }
+
+  bool foreign() const noexcept { return o.source != Source::kRotorguard; }
+
+  // The model for a stream at stream_hz and the engine that runs it: at start,
+  // or (imu_rate_auto) once the rate is measured, before any sample is
+  // classified. Throws std::runtime_error when no model fits.
+  void make_engine(double stream_hz, const std::string& origin) {
+    std::string path = o.model;
+    if (path.empty()) {
+      const int fit = choose_model(o.shipped, stream_hz);
+      if (fit < 0) {
+        throw std::runtime_error(std::string("--source ") + to_string(o.source) + ": the stream is at " +
+                                 std::to_string(stream_hz) + " Hz (" + origin + "): " +
+                                 model_remedy(o.source, stream_hz, o.shipped));
+      }
+      path = o.shipped[std::size_t(fit)].path;
+      model = model::load(path);
+    }
+    if (foreign() || o.imu_rate_auto) {
+      spdlog::info("the stream is at {:.2f} Hz ({}): {}{}, trained at {:.2f} Hz", stream_hz, origin,
+                   o.model.empty() ? "the shipped model " : "", path, model->imu_rate_hz);
+    }
+    EngineOptions e = o.engine;
+    e.source = o.source;
+    e.rate_origin = origin;
+    e.imu_rate_hz = stream_hz;
+    // A foreign stream's rate is nominal (jittery stamps, a measured median):
+    // within 15% it is the model's, whose period then rounds the steps.
+    if (foreign() && rates_match(model->imu_rate_hz, stream_hz)) e.imu_rate_hz = model->imu_rate_hz;
+    e.rate_remedy = model_remedy(o.source, stream_hz, o.shipped);
+    engine.emplace(*model, path, e);
+    model_path = path;
+    const std::string from =
+        foreign() ? foreign_topic(namespaces.listed() ? "<ns>" : "[<ns>]", stream.suffix)
+                  : dds::topic_name(o.imu_batch ? dds::stream::kImuBatch : dds::stream::kImu);
+    spdlog::info("{}: {} classes, {} network(s), receptive field {} samples, {} multiply-adds per sample{}; up to {} "
+                 "vehicles at once, vehicle ids {} from {}; instance {}",
+                 path, engine->classes(), engine->network().members(), engine->receptive_field(),
+                 engine->network().multiply_adds_per_sample(),
+                 engine->min_fault_probability() > 0.0
+                     ? fmt::format(", a fault label below p {:.2f} is hover", engine->min_fault_probability())
+                     : std::string(),
+                 o.engine.max_vehicles, o.vehicles.text(), from, o.instance_id);
+  }
+
+  // ---- Foreign topics: discovery (Fast DDS's thread) and the follower thread.
+
+  // Fast DDS's discovery thread: queue it, nothing else.
+  void on_writer(const dds::DiscoveredWriter& w) {
+    if (!topic_namespace(w.topic, stream.suffix)) return;
+    {
+      std::lock_guard<std::mutex> lock(follow_mu);
+      discovered.push_back(w);
+    }
+    follow_cv.notify_one();
+  }
+
+  // The follower thread: a reader per new topic of a discovered writer.
+  void follow() {
+    std::set<std::string> refused;  // topics said once not to be read
+    for (;;) {
+      dds::DiscoveredWriter w;
+      {
+        std::unique_lock<std::mutex> lock(follow_mu);
+        follow_cv.wait(lock, [&] { return follow_stop || !discovered.empty(); });
+        if (follow_stop) return;
+        w = std::move(discovered.front());
+        discovered.pop_front();
+      }
+      if (subscribed.count(w.topic)) continue;
+      const auto refuse = [&](const std::string& why) {
+        if (refused.insert(w.topic + "\n" + w.type).second) spdlog::warn("{} ({}): not read: {}", w.topic, w.type, why);
+      };
+      if (w.type != stream.type) {
+        refuse("its type is not " + stream.type);
+        continue;
+      }
+      const std::string ns = *topic_namespace(w.topic, stream.suffix);
+      const auto a = namespaces.assign(ns);
+      if (!a) {
+        refuse("namespace '" + ns + "' is not in --namespaces " + o.namespaces);
+        continue;
+      }
+      if (a->fresh && !a->preferred) {
+        spdlog::warn("{}: its namespace names no free vehicle id (no trailing integer, or one taken): vehicle {}",
+                     w.topic, a->id);
+      }
+      try {
+        subscribe(w.topic, ns, a->id);
+      } catch (const std::exception& e) {
+        refuse(e.what());
+      }
+    }
+  }
+
+  // A reader of one vehicle's topic (the constructor, or the follower thread).
+  void subscribe(const std::string& topic, const std::string& ns, std::uint32_t id) {
+    if (!o.vehicles.contains(id)) {
+      spdlog::info("{}: vehicle {}, not among --vehicles {}: not read", topic, id, vehicles_text);
+      subscribed.insert(topic);
+      return;
+    }
+    // The reader's own lane, before its first callback; one a failed reader
+    // took waits for the next.
+    MpscRing::Producer lane = std::exchange(spare_lane, {});
+    if (!lane) lane = lanes->add_lane();
+    if (!lane) {
+      throw std::runtime_error(topic + ": vehicle " + std::to_string(id) + " not read: " +
+                               std::to_string(lanes->max_lanes()) + " topics are read already");
+    }
+    spare_lane = lane;  // until the reader is made
+    const char* qos = dds::profile::kStreamReaderBestEffort;
+    if (o.source == Source::kArdupilot) {
+      ap_readers.push_back(participant->reader_absolute<sensor_msgs::msg::dds_::Imu_>(
+          topic, qos, [this, id, lane](const sensor_msgs::msg::dds_::Imu_& m, const dds::fdds::SampleInfo& info) {
+            on_ros_imu(m, info, id, lane);
+          }));
+    } else if (o.px4_topic == "vehicle_imu") {
+      vehicle_imu_readers.push_back(participant->reader_absolute<px4_msgs::msg::dds_::VehicleImu_>(
+          topic, qos, [this, id, lane](const px4_msgs::msg::dds_::VehicleImu_& m, const dds::fdds::SampleInfo& info) {
+            on_vehicle_imu(m, info, id, lane);
+          }));
+    } else {
+      sensor_combined_readers.push_back(participant->reader_absolute<px4_msgs::msg::dds_::SensorCombined_>(
+          topic, qos,
+          [this, id, lane](const px4_msgs::msg::dds_::SensorCombined_& m, const dds::fdds::SampleInfo& info) {
+            on_sensor_combined(m, info, id, lane);
+          }));
+    }
+    spare_lane = {};
+    subscribed.insert(topic);
+    spdlog::info("vehicle {}: {}{}", id, topic, ns.empty() ? " (no namespace)" : " (namespace " + ns + ")");
+  }
+
+  // ---- Fast DDS's listener threads: into the ring, nothing else.
+
+  static std::uint64_t writer_seq(const dds::fdds::SampleInfo& info) noexcept {
+    return static_cast<std::uint64_t>(info.sample_identity.sequence_number().to64long());
+  }
+  void on_sensor_combined(const px4_msgs::msg::dds_::SensorCombined_& m, const dds::fdds::SampleInfo& info,
+                          std::uint32_t id, MpscRing::Producer lane) noexcept {
+    Px4SensorCombined x;
+    x.timestamp_us = m.timestamp();
+    for (int i = 0; i < 3; ++i) {
+      x.gyro_rad[i] = m.gyro_rad()[std::size_t(i)];
+      x.accelerometer_m_s2[i] = m.accelerometer_m_s2()[std::size_t(i)];
+    }
+    x.gyro_clipping = m.gyro_clipping();
+    x.accelerometer_clipping = m.accelerometer_clipping();
+    ImuIn in;
+    to_imu(x, in);
+    push_foreign(in, info, id, lane);
+  }
+  void on_vehicle_imu(const px4_msgs::msg::dds_::VehicleImu_& m, const dds::fdds::SampleInfo& info,
+                      std::uint32_t id, MpscRing::Producer lane) noexcept {
+    Px4VehicleImu x;
+    x.timestamp_sample_us = m.timestamp_sample();
+    for (int i = 0; i < 3; ++i) {
+      x.delta_angle[i] = m.delta_angle()[std::size_t(i)];
+      x.delta_velocity[i] = m.delta_velocity()[std::size_t(i)];
+    }
+    x.delta_angle_dt_us = m.delta_angle_dt();
+    x.delta_velocity_dt_us = m.delta_velocity_dt();
+    x.delta_angle_clipping = m.delta_angle_clipping();
+    x.delta_velocity_clipping = m.delta_velocity_clipping();
+    ImuIn in;
+    to_imu(x, in);
+    push_foreign(in, info, id, lane);
+  }
+  void on_ros_imu(const sensor_msgs::msg::dds_::Imu_& m, const dds::fdds::SampleInfo& info, std::uint32_t id,
+                  MpscRing::Producer lane) noexcept {
+    RosImu x;
+    x.sec = m.header().stamp().sec();
+    x.nanosec = m.header().stamp().nanosec();
+    x.frame = o.ardupilot_frame == "flu"   ? BodyFrame::kFlu
+              : o.ardupilot_frame == "frd" ? BodyFrame::kFrd
+                                           : frame_of(m.header().frame_id());
+    const auto& w = m.angular_velocity();
+    const auto& a = m.linear_acceleration();
+    x.angular_velocity[0] = w.x(), x.angular_velocity[1] = w.y(), x.angular_velocity[2] = w.z();
+    x.linear_acceleration[0] = a.x(), x.linear_acceleration[1] = a.y(), x.linear_acceleration[2] = a.z();
+    ImuIn in;
+    to_imu(x, in);
+    push_foreign(in, info, id, lane);
+  }
+  // Readers of several topics, on one or more Fast DDS threads: each pushes
+  // into its own lane, never waiting for another reader (a full lane drops
+  // the sample and counts it).
+  void push_foreign(ImuIn& in, const dds::fdds::SampleInfo& info, std::uint32_t id, MpscRing::Producer lane) noexcept {
+    in.vehicle_id = id;
+    in.seq = writer_seq(info);
+    in.source_wall_ns = info.source_timestamp.to_ns();
+    samples_in.fetch_add(1, std::memory_order_relaxed);
+    lanes->push(lane, in);
   }
 
   // Fast DDS's listener thread: into the ring, nothing else.
@@ -128,15 +407,15 @@ struct InferenceNode::Impl {
     for (int i = 0; i < 3; ++i) in.gyro[i] = s.gyro()[std::size_t(i)], in.force[i] = s.specific_force()[std::size_t(i)];
     in.source_wall_ns = source_wall_ns;
     if (!o.wait_when_full) {
-      ring.push(in);
+      ring->push(in);
       return;
     }
     // Lossless: wait for the inference thread to make room, unless it has
     // stopped (then the sample is dropped and counted, so that the
     // participant's deletion is not held up by this callback).
-    while (!ring.try_push(in)) {
+    while (!ring->try_push(in)) {
       if (closing.load(std::memory_order_relaxed)) {
-        ring.push(in);
+        ring->push(in);
         return;
       }
       ring_full_waits.fetch_add(1, std::memory_order_relaxed);
@@ -145,14 +424,15 @@ struct InferenceNode::Impl {
   }
 
   void publish_health(std::int64_t now) {
-    const EngineCounters& c = engine.counters();
+    static const EngineCounters none;
+    const EngineCounters& c = engine ? engine->counters() : none;
     rotorguard::InferenceHealth h;
     h.instance_id(o.instance_id);
     h.vehicle_ids(vehicles_text);
     h.wall_ns(static_cast<std::uint64_t>(wall_ns()));
     h.samples_in(samples_in.load(std::memory_order_relaxed));
     h.detections(published);
-    h.dropped_ring_full(ring.dropped_full());
+    h.dropped_ring_full(dropped_ring_full());
     h.dropped_non_finite(c.non_finite);
     h.dropped_implausible(c.implausible);
     h.dropped_duplicate(c.duplicate);
@@ -161,15 +441,16 @@ struct InferenceNode::Impl {
     h.window_resets(c.resets);
     h.lost_upstream(c.lost_upstream);
     h.vehicles_forgotten(c.forgotten);
-    h.vehicles(static_cast<std::uint32_t>(engine.vehicles()));
+    h.vehicles(static_cast<std::uint32_t>(engine ? engine->vehicles() : 0));
     h.ring_capacity(static_cast<std::uint32_t>(o.ring_capacity));
-    h.ring_high_water(static_cast<std::uint32_t>(ring.high_water()));
+    h.ring_high_water(static_cast<std::uint32_t>(ring_high_water()));
     // Over the last interval that had them (an idle interval keeps the figures before it).
     if (latency.count() > 0) last_p50_us = latency.quantile(0.5), last_p99_us = latency.quantile(0.99);
     if (interval_samples > 0) last_cnn_us = 1e-3 * double(interval_cnn_ns) / double(interval_samples);
     h.latency_p50_us(last_p50_us);
     h.latency_p99_us(last_p99_us);
     h.cnn_us_per_sample(last_cnn_us);
+    h.clipped(c.clipped);
     health.write(h);
     const std::uint64_t dropped = h.dropped_ring_full() + c.non_finite + c.implausible + c.duplicate + c.out_of_order +
                                   c.no_slot;
@@ -192,63 +473,128 @@ struct InferenceNode::Impl {
   void periodic() {
     const std::int64_t now = steady_ns();
     if (now < next_health_ns) return;
-    engine.forget_silent(now, static_cast<std::int64_t>(o.forget_after_s * 1e9));
+    if (engine) engine->forget_silent(now, static_cast<std::int64_t>(o.forget_after_s * 1e9));
     publish_health(now);
   }
 
-  InferenceStats run(const std::atomic<bool>& stop) {
-    next_health_ns = steady_ns();
+  // One sample through the engine; its detection and fault status out.
+  void handle(const ImuIn& s) {
+    const std::int64_t t0 = steady_ns();
+    const bool out = engine->process(s, t0, det);
+    interval_cnn_ns += steady_ns() - t0;
+    ++interval_samples;
+    if (out) {
+      const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - s.source_wall_ns);
+      det.latency_ns(static_cast<std::uint64_t>(latency_ns));
+      if (detections.write(det)) {
+        ++published;
+        latency.add(1e-3 * double(latency_ns));
+      } else {
+        ++write_failures;
+      }
+    }
+    if (statuses && engine->fault_status(status)) {
+      if (statuses.write(status)) ++fault_statuses;
+      else ++write_failures;
+    }
+  }
+
+  // --imu-rate auto: keeps the sample until the first vehicle's stamps have
+  // measured the rate, then builds the engine and works off what it kept.
+  void measure(const ImuIn& s) {
+    if (!first_vehicle) first_vehicle = s.vehicle_id;
+    if (s.vehicle_id == *first_vehicle) rate.add(s.stamp_ns);
+    pending.push_back(s);  // reserved for a full ring's worth
+    if (!rate.ready() && pending.size() < pending.capacity()) return;
+    if (rate.count() < 5) {
+      throw std::runtime_error("--imu-rate auto: " + std::to_string(pending.size()) + " samples held, only " +
+                               std::to_string(rate.count()) + " of them vehicle " + std::to_string(*first_vehicle) +
+                               "'s in stamp order: no rate to measure; give --imu-rate");
+    }
+    make_engine(rate.rate_hz(), "measured over the first " + std::to_string(rate.count()) + " samples of vehicle " +
+                                    std::to_string(*first_vehicle));
+    for (const ImuIn& held : pending) handle(held);
+    pending.clear();
+    pending.shrink_to_fit();
+  }
+
+  // Either ring's counters (a sample a lane refused as contended is dropped
+  // too, and counted with the full ones; none with Fast DDS's readers).
+  std::uint64_t dropped_ring_full() const noexcept {
+    return ring ? ring->dropped_full() : lanes->dropped_full() + lanes->dropped_contended();
+  }
+  std::uint64_t ring_high_water() const noexcept { return ring ? ring->high_water() : lanes->high_water(); }
+
+  // The inference thread's loop, on either ring (ImuRing or MpscRing: the same calls).
+  template <class Ring>
+  void drain(Ring& r, const std::atomic<bool>& stop) {
     ImuIn s;
     while (!stop.load()) {
       int n = 0;
       // A process that is behind still stops: the backlog is not worked off.
-      while (!stop.load(std::memory_order_relaxed) && ring.pop(s)) {
-        if (const ImuIn* next = ring.peek()) engine.prefetch(next->vehicle_id);
-        const std::int64_t t0 = steady_ns();
-        const bool out = engine.process(s, t0, det);
-        interval_cnn_ns += steady_ns() - t0;
-        ++interval_samples;
-        if (out) {
-          const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - s.source_wall_ns);
-          det.latency_ns(static_cast<std::uint64_t>(latency_ns));
-          if (detections.write(det)) {
-            ++published;
-            latency.add(1e-3 * double(latency_ns));
-          } else {
-            ++write_failures;
-          }
+      while (!stop.load(std::memory_order_relaxed) && r.pop(s)) {
+        if (!engine) {
+          measure(s);
+          continue;
         }
+        if (const ImuIn* next = r.peek()) engine->prefetch(next->vehicle_id);
+        handle(s);
         if ((++n & 1023) == 0) periodic();
       }
       periodic();
-      for (int i = 0; i < 100 && ring.empty(); ++i) std::this_thread::yield();
-      if (ring.empty()) ring.wait(std::chrono::milliseconds(10));
+      for (int i = 0; i < 100 && r.empty(); ++i) std::this_thread::yield();
+      if (r.empty()) r.wait(std::chrono::milliseconds(10));
     }
+  }
+
+  InferenceStats run(const std::atomic<bool>& stop) {
+    next_health_ns = steady_ns();
+    if (ring) drain(*ring, stop);
+    else drain(*lanes, stop);
     closing.store(true);  // a DDS thread waiting for room (--when-full wait) goes
     publish_health(steady_ns());
     // Reliable readers (a recorder) still owed detections get them before the
     // writer goes: deleting it drops what was not acknowledged.
     detections.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+    if (statuses) statuses.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
     InferenceStats st;
-    st.counters = engine.counters();
+    if (engine) st.counters = engine->counters();
     st.samples_in = samples_in.load();
-    st.dropped_ring_full = ring.dropped_full();
+    st.dropped_ring_full = dropped_ring_full();
     st.ring_full_waits = ring_full_waits.load();
-    st.ring_high_water = ring.high_water();
+    st.ring_high_water = ring_high_water();
     st.published = published;
     st.write_failures = write_failures;
+    st.fault_statuses = fault_statuses;
     return st;
   }
 
   InferenceOptions o;
   std::string vehicles_text;  // health's copy: made once, not per publish
-  model::ModelFile model;
-  Engine engine;
-  ImuRing ring;
+  ForeignStream stream;
+  VehicleNamespaces namespaces;  // the follower thread's (and the constructor's)
+  std::optional<model::ModelFile> model;
+  std::string model_path;
+  std::optional<Engine> engine;  // made once, before the first sample is classified
+  RateEstimator rate;
+  std::optional<std::uint32_t> first_vehicle;
+  std::vector<ImuIn> pending;    // held while the rate is measured
+  std::optional<ImuRing> ring;     // source rotorguard: its one reader's
+  std::optional<MpscRing> lanes;   // foreign sources: a lane per reader
+  MpscRing::Producer spare_lane;   // the follower thread's (and the constructor's): a lane no reader has
   std::atomic<std::uint64_t> samples_in{0}, ring_full_waits{0};
   std::atomic<bool> closing{false};
+  // Discovered writers, from Fast DDS's discovery thread to the follower thread.
+  std::mutex follow_mu;
+  std::condition_variable follow_cv;
+  std::deque<dds::DiscoveredWriter> discovered;
+  bool follow_stop = false;
+  std::set<std::string> subscribed;  // the follower thread's: topics with a reader
+  std::thread follower;
   // The inference thread's own.
   rotorguard::Detection det;
+  rotorguard::FaultStatus status;
+  std::uint64_t fault_statuses = 0;
   LatencyHistogram latency;
   std::uint64_t published = 0, write_failures = 0, last_dropped = 0;
   std::int64_t interval_cnn_ns = 0, next_health_ns = 0;
@@ -257,14 +603,18 @@ struct InferenceNode::Impl {
   // DDS last: the participant goes first (its callbacks use everything above).
   std::unique_ptr<dds::Reader<rotorguard::ImuSample>> imu;
   std::unique_ptr<dds::Reader<rotorguard::ImuBatch>> imu_batches;
+  std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::SensorCombined_>>> sensor_combined_readers;
+  std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::VehicleImu_>>> vehicle_imu_readers;
+  std::vector<std::unique_ptr<dds::Reader<sensor_msgs::msg::dds_::Imu_>>> ap_readers;
   std::unique_ptr<dds::Participant> participant;
   dds::Writer<rotorguard::Detection> detections;
   dds::Writer<rotorguard::InferenceHealth> health;
+  dds::Writer<rotorguard::FaultStatus> statuses;
 };
 
 InferenceNode::InferenceNode(const InferenceOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 InferenceNode::~InferenceNode() = default;
 InferenceStats InferenceNode::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
-const Engine& InferenceNode::engine() const noexcept { return impl_->engine; }
+const Engine* InferenceNode::engine() const noexcept { return impl_->engine ? &*impl_->engine : nullptr; }
 
 }  // namespace rotorguard::inference

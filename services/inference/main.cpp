@@ -15,19 +15,66 @@ int main(int argc, char** argv) {
       "layer computes only its newest output) with one window per vehicle. Publishes rotorguard/detection for every "
       "sample (or every --stride-th): the label of the window ending there, class probabilities, margin, a debounced "
       "state (ALARM once a fault label held for its condition's hold, cleared after --release-ms of hover), and the "
-      "sample-to-publish latency; and rotorguard/inference_health about once a second: samples in, drops by reason, "
+      "sample-to-publish latency; rotorguard/fault_status per vehicle when its debounced state changes and every "
+      "--status-period otherwise (PX4's motor_failure_mask, per-rotor condition and confidence); and "
+      "rotorguard/inference_health about once a second: samples in, drops by reason, "
       "ring high-water mark, latency p50/p99. Non-finite, implausible, duplicate and out-of-order samples are dropped "
       "and counted; a gap in a vehicle's stamps restarts its window; a vehicle silent for --forget-after is "
-      "forgotten. Stop it with SIGINT or SIGTERM."};
+      "forgotten. With --source px4 or ardupilot it reads the autopilot's own IMU topic instead (see --source). "
+      "Stop it with SIGINT or SIGTERM."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   inference::InferenceOptions o;
-  o.model = "config/models/default.rgm";
   std::vector<std::string> hold_for;
-  app.add_option("--model", o.model, "Model file (rotorguard-train); it must end its time axis in last_step")
-      ->capture_default_str();
-  app.add_option("--imu-rate", o.engine.imu_rate_hz, "The IMU stream's rate [Hz]; the model must be trained at it")
-      ->check(CLI::Range(1.0, 100000.0))->capture_default_str();
+  std::string source = "rotorguard", imu_rate;
+  app.add_option("--source", source,
+                 "Whose IMU stream: rotorguard (rotorguard/imu, keyed by vehicle_id), px4 (PX4's uXRCE-DDS "
+                 "rt/[<ns>/]fmu/out/sensor_combined, px4_msgs::msg::dds_::SensorCombined_) or ardupilot (AP_DDS's "
+                 "rt/[<ns>/]ap/imu/experimental/data, sensor_msgs::msg::dds_::Imu_, FLU converted to FRD); the "
+                 "foreign ones best effort, one reader per vehicle's namespace")
+      ->check(CLI::IsMember({"rotorguard", "px4", "ardupilot"}))->capture_default_str();
+  app.add_option("--model", o.model,
+                 "Model file (rotorguard-train); it must end its time axis in last_step. Default: "
+                 "config/models/default.rgm for --source rotorguard; for px4 and ardupilot the shipped "
+                 "config/models/<source>[-*].rgm whose IMU rate is within 15% of the stream's");
+  app.add_option("--imu-rate", imu_rate,
+                 "The IMU stream's rate [Hz], or auto: the median spacing of the first vehicle's first 64 samples "
+                 "(held meanwhile, none lost). The model must be trained at it (foreign sources: within 15%). "
+                 "Default 500 for rotorguard, auto for px4 and ardupilot")
+      ->check([](const std::string& v) -> std::string {
+        if (v == "auto") return {};
+        try {
+          const double r = std::stod(v);
+          if (r >= 1.0 && r <= 100000.0) return {};
+        } catch (const std::exception&) {
+        }
+        return "'" + v + "' is neither auto nor a rate in 1..100000 Hz";
+      });
+  app.add_option("--px4-topic", o.px4_topic,
+                 "--source px4: sensor_combined (rt/[<ns>/]fmu/out/sensor_combined) or vehicle_imu "
+                 "(rt/[<ns>/]fmu/out/vehicle_imu: delta angle and velocity over their periods; add it to PX4's "
+                 "dds_topics.yaml)")
+      ->check(CLI::IsMember({"sensor_combined", "vehicle_imu"}))->capture_default_str();
+  app.add_option("--namespaces", o.namespaces,
+                 "Foreign sources: read these namespaces only, as NS=ID,... (uav_1=1,uav_2=2; =ID for the topic "
+                 "without one). Default: every namespace whose writer is discovered, its id the namespace's "
+                 "trailing integer (px4_3 is 3), else the next free id (logged)");
+  app.add_option("--vehicle-id", o.vehicle_id, "Foreign sources: the vehicle id of the topic without a namespace")
+      ->check(CLI::Range(0u, 0xffffffffu))->capture_default_str();
+  app.add_option("--ardupilot-frame", o.ardupilot_frame,
+                 "--source ardupilot: the body frame of the IMU's values: auto (from header.frame_id: FRD for "
+                 "base_link_ned or *_frd, else ROS REP 103's FLU, converted to FRD), flu or frd")
+      ->check(CLI::IsMember({"auto", "flu", "frd"}))->capture_default_str();
+  app.add_option("--gyro-range", o.engine.max_rate_rad_s,
+                 "Gyro range [rad/s]: beyond it a value is dropped as implausible; a clipped sample at the range is "
+                 "kept (and counted when flagged)")
+      ->check(CLI::Range(0.1, 1000.0))->capture_default_str();
+  app.add_option("--accel-range", o.engine.max_force, "Accelerometer range [m/s^2], as --gyro-range")
+      ->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  app.add_option("--status-period", o.engine.status_period_ms,
+                 "rotorguard/fault_status: between two samples of a vehicle whose state holds [ms of stream time]; "
+                 "a change of the debounced state is published at once")
+      ->check(CLI::Range(1.0, 1e6))->capture_default_str();
   app.add_option("--stride", o.engine.stride, "Publish every N-th detection of a vehicle (the CNN sees every sample)")
       ->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--max-vehicles", o.engine.max_vehicles, "Vehicles at once (their windows are made at start)")
@@ -71,6 +118,10 @@ int main(int argc, char** argv) {
       ->take_all();
   app.add_option("--release-ms", o.engine.release_ms, "Hover this long ends an alarm [ms]")
       ->check(CLI::Range(0.0, 1e7))->capture_default_str();
+  app.add_option("--min-fault-probability", o.engine.min_fault_probability,
+                 "A fault label below this probability counts as hover (0: argmax); default: the model file's own "
+                 "rule (rotorguard-train's decision.min_fault_probability)")
+      ->check(CLI::Range(0.0, 0.99));
   app.add_option("--health-period", o.health_period_s,
                  "Between two rotorguard/inference_health samples [s]; each asserts the health writer's liveliness, "
                  "whose lease is 3 s (config/dds/rotorguard.xml), hence at most 2.5")
@@ -90,7 +141,19 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("inference", common.log_level);
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
-    o.model = util::resolve_shipped(o.model);
+    o.source = inference::parse_source(source);
+    const bool foreign = o.source != inference::Source::kRotorguard;
+    // Foreign streams lose samples on best-effort links and their timing is
+    // the autopilot's: an isolated lost sample is filled in unless told otherwise.
+    if (foreign && app.count("--fill-max") == 0) o.engine.fill_max = 2;
+    if (imu_rate.empty()) imu_rate = foreign ? "auto" : "500";
+    o.imu_rate_auto = imu_rate == "auto";
+    if (!o.imu_rate_auto) o.engine.imu_rate_hz = std::stod(imu_rate);
+    if (o.model.empty() && !foreign) o.model = "config/models/default.rgm";
+    if (!o.model.empty()) o.model = util::resolve_shipped(o.model);
+    // The shipped models for this source: the choice without --model, and
+    // what a refused --model is told to run instead.
+    if (foreign) o.shipped = inference::shipped_models(o.source, util::resolve_shipped("config/models"));
     o.wait_when_full = when_full == "wait";  // with --best-effort refused by InferenceNode
     o.vehicles = rotorguard::dds::resolve_vehicles(share);
     if (app.count("--instance") == 0) {
@@ -100,21 +163,15 @@ int main(int argc, char** argv) {
     rotorguard::dds::resolve_domain(o.dds);
     o.dds.name = "rotorguard-inference";
     inference::InferenceNode node(o);
-    spdlog::info("{}: {} classes, {} network(s), receptive field {} samples, {} multiply-adds per sample; up to {} "
-                 "vehicles at once, vehicle ids {} from {}; instance {}",
-                 o.model, node.engine().classes(), node.engine().network().members(), node.engine().receptive_field(),
-                 node.engine().network().multiply_adds_per_sample(), o.engine.max_vehicles, o.vehicles.text(),
-                 rotorguard::dds::topic_name(o.imu_batch ? rotorguard::dds::stream::kImuBatch
-                                                         : rotorguard::dds::stream::kImu),
-                 o.instance_id);
     const inference::InferenceStats s = node.run(stop);
     const auto& c = s.counters;
     spdlog::info("done: {} samples in, {} detections published ({} refused by DDS); dropped: ring full {}, "
                  "non-finite {}, implausible {}, duplicate {}, out of order {}, no slot {}; {} window restarts, "
-                 "{} vehicles forgotten; {} lost upstream, {} filled in; ring high-water {} of {}, {} waits for room",
+                 "{} vehicles forgotten; {} lost upstream, {} filled in, {} clipped; ring high-water {} of {}, {} waits for "
+                 "room; {} fault statuses",
                  s.samples_in, s.published, s.write_failures, s.dropped_ring_full, c.non_finite, c.implausible,
-                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, c.filled, s.ring_high_water, o.ring_capacity,
-                 s.ring_full_waits);
+                 c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, c.filled, c.clipped,
+                 s.ring_high_water, o.ring_capacity, s.ring_full_waits, s.fault_statuses);
     return 0;
   });
 }

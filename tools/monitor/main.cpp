@@ -100,9 +100,9 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
   std::snprintf(buf, sizeof buf, "%srotorguard-monitor%s  domain %d  %.0f s  %zu vehicle(s)\n", st.bold(), st.off(),
                 domain, elapsed_s, m.vehicles().size());
   out += buf;
-  std::snprintf(buf, sizeof buf, "%s%7s  %-24s %-22s %6s  %-10s %-22s %10s %8s %7s %7s %6s%s\n", st.dim(), "vehicle",
-                "truth", "detection", "margin", "state", "alarm", "caught", "lat ms", "imu Hz", "det Hz", "lost",
-                st.off());
+  std::snprintf(buf, sizeof buf, "%s%7s  %-24s %-22s %6s  %-10s %-22s %-8s %10s %8s %7s %7s %6s%s\n", st.dim(),
+                "vehicle", "truth", "detection", "margin", "state", "alarm", "PX4 mask", "caught", "lat ms", "imu Hz",
+                "det Hz", "lost", st.off());
   out += buf;
   int rows = 0;
   for (const auto& [id, v] : m.vehicles()) {
@@ -120,6 +120,8 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
     }
     const std::string det = v.any_detection ? label_text(v.last.condition, v.last.rotor) : "-";
     const std::string alarm = v.in_alarm ? label_text(v.alarm_condition, v.alarm_rotor) : "-";
+    char mask[8] = "-";
+    if (v.any_fault_status) std::snprintf(mask, sizeof mask, "0x%x", unsigned(v.px4_mask));
     std::string caught = "-";
     if (!v.faults.empty()) {
       const auto& f = v.faults.back();
@@ -131,9 +133,9 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
       }
     }
     const char* color = v.silent ? st.dim() : v.in_alarm ? st.red() : "";
-    std::snprintf(buf, sizeof buf, "%s%7u  %-24s %-22s %6.2f  %-10s %-22s %s%10s%s%s %8.2f %7.0f %7.0f %6llu%s\n", color,
-                  id, truth.c_str(), det.c_str(), v.any_detection ? v.last.margin : 0.0f,
-                  v.any_detection ? state_text(v.last.state) : "-", alarm.c_str(),
+    std::snprintf(buf, sizeof buf, "%s%7u  %-24s %-22s %6.2f  %-10s %-22s %-8s %s%10s%s%s %8.2f %7.0f %7.0f %6llu%s\n",
+                  color, id, truth.c_str(), det.c_str(), v.any_detection ? v.last.margin : 0.0f,
+                  v.any_detection ? state_text(v.last.state) : "-", alarm.c_str(), mask,
                   caught[0] == '+' ? st.green() : "", caught.c_str(), caught[0] == '+' ? st.off() : "", color,
                   v.any_detection ? 1e-6 * double(v.last.latency_ns) : 0.0, v.imu_hz, v.detection_hz,
                   static_cast<unsigned long long>(v.imu_lost), st.off());
@@ -206,9 +208,10 @@ std::string summary_text(const nlohmann::json& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "rotorguard-monitor: subscribes to rotorguard/ground_truth, rotorguard/detection, rotorguard/imu and "
-      "rotorguard/inference_health as any other DDS tool would, and shows per vehicle, refreshing in place: the "
-      "truth, the detection (label, margin, debounced state, alarm), how long after its onset each fault was caught, "
+      "rotorguard-monitor: subscribes to rotorguard/ground_truth, rotorguard/detection, rotorguard/fault_status, "
+      "rotorguard/imu and rotorguard/inference_health as any other DDS tool would, and shows per vehicle, refreshing "
+      "in place: the truth, the detection (label, margin, debounced state, alarm), the latest fault status's PX4 "
+      "motor_failure_mask (PX4 mask: bit i for motor i+1), how long after its onset each fault was caught, "
       "the sample-to-publish latency, IMU and detection rates and lost IMU samples; then each inference instance's "
       "counters and the latest events (faults, alarms, catches, false alarms; a writer whose process died or stopped: "
       "not alive after its 1 s liveliness lease; a vehicle with no new sample on a topic for 0.5 s: deadline). A fault "
@@ -279,6 +282,7 @@ int main(int argc, char** argv) {
       std::unique_ptr<rgdds::Reader<rotorguard::GroundTruth>> truth;
       std::unique_ptr<rgdds::Reader<rotorguard::Detection>> det;
       std::unique_ptr<rgdds::Reader<rotorguard::InferenceHealth>> health;
+      std::unique_ptr<rgdds::Reader<rotorguard::FaultStatus>> status;
       std::unique_ptr<rgdds::Reader<rotorguard::ImuSample>> imu;
       rgdds::Participant p(options);
       const auto watch = [&](const char* stream, Handles& handles) {
@@ -341,6 +345,15 @@ int main(int argc, char** argv) {
             m.on_health(x);
           },
           {}, watch(rgdds::stream::kInferenceHealth, health_handles));
+      // The fault status, for its PX4 mask: the plain latched reader, since
+      // its writer (latched_writer) offers no liveliness lease and a reader
+      // that requests one (monitor_latched_reader) would not match it.
+      status = p.reader<rotorguard::FaultStatus>(
+          rgdds::stream::kFaultStatus, rgdds::profile::kLatchedReader,
+          [&](const rotorguard::FaultStatus& f, const rgdds::fdds::SampleInfo&) {
+            std::lock_guard<std::mutex> l(mu);
+            m.on_fault_status(f.vehicle_id(), f.motor_failure_mask(), steady_ns());
+          });
       if (!no_imu) {
         imu = p.reader<rotorguard::ImuSample>(rgdds::stream::kImu, rgdds::profile::kMonitorStreamReader,
                                               [&](const rotorguard::ImuSample& s, const rgdds::fdds::SampleInfo& info) {

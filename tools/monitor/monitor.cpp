@@ -130,6 +130,12 @@ void Monitor::on_imu(std::uint32_t id, std::uint64_t seq, std::int64_t now_ns) {
   v.any_imu = true;
 }
 
+void Monitor::on_fault_status(std::uint32_t id, std::uint16_t motor_failure_mask, std::int64_t now_ns) {
+  Vehicle& v = vehicle(id, now_ns);
+  v.px4_mask = motor_failure_mask;
+  v.any_fault_status = true;
+}
+
 void Monitor::on_health(const HealthIn& h) {
   health_[h.instance] = h;
   emit({{"event", "health"}, {"instance", h.instance}, {"samples_in", h.samples_in}, {"detections", h.detections},

@@ -1,5 +1,6 @@
 // rotorguard-monitor's bookkeeping, without DDS: what each vehicle's truth
-// (rotorguard/ground_truth) and detections (rotorguard/detection) say, its
+// (rotorguard/ground_truth) and detections (rotorguard/detection) say, the
+// latest fault status's PX4 motor_failure_mask (rotorguard/fault_status), its
 // sample rates and lost samples (rotorguard/imu), and the events a user
 // watches for:
 //   fault      the truth turns to a fault (condition, rotor, severity, onset stamp)
@@ -91,6 +92,9 @@ struct Vehicle {
   std::deque<DetectionIn> pending;  // alarm raises waiting for their stamp's truth
   std::uint64_t detections = 0, alarms = 0, false_alarms = 0, misnamed = 0;
   double latency_sum_ms = 0, latency_max_ms = 0;
+  // Fault status: the latest one's motor_failure_mask (bit i: motor i+1).
+  std::uint16_t px4_mask = 0;
+  bool any_fault_status = false;
   // IMU.
   std::uint64_t imu = 0, imu_lost = 0, last_imu_seq = 0;
   bool any_imu = false;
@@ -110,6 +114,7 @@ class Monitor {
   void on_truth(const TruthIn& t, std::int64_t now_ns);
   void on_detection(const DetectionIn& d, std::int64_t now_ns);
   void on_imu(std::uint32_t vehicle, std::uint64_t seq, std::int64_t now_ns);
+  void on_fault_status(std::uint32_t vehicle, std::uint16_t motor_failure_mask, std::int64_t now_ns);
   void on_health(const HealthIn& h);
   // QoS contracts: a liveliness change of one of `topic`'s writers (the
   // counts' changes as DDS reports them), a deadline missed by `vehicle` on

@@ -24,7 +24,8 @@ constexpr int kWindow = 64;
 
 // A small streamable network on gyro, specific force and the vibration
 // products, 21 labels, random weights (seed), and its normalisation.
-model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, bool products = true) {
+model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, bool products = true,
+                             double imu_rate_hz = 500) {
   const cnn::NetworkSpec spec =
       streamable ? cnn::NetworkSpec{cnn::LayerSpec::conv1d(8, 3, 1), cnn::LayerSpec::relu(),
                                     cnn::LayerSpec::conv1d(8, 3, 2), cnn::LayerSpec::relu(),
@@ -41,7 +42,7 @@ model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, boo
   m.channel_names = dataset::channel_names(w);
   m.channels = static_cast<int>(m.channel_names.size());
   m.window = kWindow;
-  m.imu_rate_hz = 500;
+  m.imu_rate_hz = imu_rate_hz;
   m.class_names = labels::label_names();
   for (int c = 0; c < m.channels; ++c) {
     m.mean.push_back(c == 5 ? -9.8f : 0.01f * c);
@@ -114,6 +115,45 @@ TEST(Engine, DetectionsEqualTheFullWindowNetworkOnTheNormalisedChannels) {
   EXPECT_LT(worst, 1e-5);
   EXPECT_EQ(engine.vehicles(), 2);
   EXPECT_EQ(engine.counters().samples, 600u);
+}
+
+// The decision rule: a fault label below the model's min_fault_probability
+// is hover, in the published condition and in what the debouncer sees; the
+// probabilities and the margin stay the network's. An option overrides the
+// model's rule (0: argmax).
+TEST(Engine, AFaultLabelBelowTheModelsMinimumProbabilityIsHover) {
+  model::ModelFile m = small_model(5);
+  m.min_fault_probability = 0.2;
+  for (const double option : {-1.0, 0.0, 0.6}) {
+    EngineOptions o;
+    o.min_fault_probability = option;
+    Engine engine(m, "small.rgm", o);
+    const double rule = option < 0.0 ? 0.2 : option;
+    EXPECT_EQ(engine.min_fault_probability(), rule);
+    std::mt19937_64 rng(2);
+    int fault_tops = 0, made_hover = 0, compared = 0;
+    for (std::uint64_t k = 0; k < 400; ++k) {
+      Detection d;
+      ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
+      if (d.state() == DETECTION_WARMING_UP) continue;
+      const float* p = d.probabilities().data();
+      const int argmax = dynamics::decide_label(p, 21, 0.0);
+      const int decided = dynamics::decide_label(p, 21, rule);
+      EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
+      EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
+      float second = -1.0f;
+      for (int j = 0; j < 21; ++j)
+        if (j != argmax) second = std::max(second, p[j]);
+      EXPECT_NEAR(d.margin(), p[argmax] - second, 1e-6);
+      fault_tops += argmax != 0;
+      made_hover += argmax != 0 && decided == 0;
+      ++compared;
+    }
+    EXPECT_GT(compared, 300);
+    EXPECT_GT(fault_tops, 0) << "the random network never tops a fault label: the test shows nothing";
+    if (rule == 0.0) EXPECT_EQ(made_hover, 0);
+    if (rule == 0.6) EXPECT_EQ(made_hover, fault_tops) << "a random network is never that sure";
+  }
 }
 
 TEST(Engine, BadSamplesAreCountedAndNeverReachTheWindow) {
@@ -289,6 +329,22 @@ TEST(Engine, RefusesModelsThatCannotServeTheStream) {
   EngineOptions fast;
   fast.imu_rate_hz = 1000;
   refused(small_model(), fast, "trained on IMU samples at 500");
+  // Both rates, where the stream's came from, and what to run instead.
+  refused(small_model(), fast,
+          "trained on IMU samples at 500.000000 Hz; the stream is at 1000.000000 Hz (--imu-rate): make one at 1000 "
+          "Hz: copy config/campaigns/default.yaml with imu_rate: 1000");
+  EngineOptions px4;
+  px4.imu_rate_hz = 250;
+  px4.source = Source::kPx4;
+  px4.rate_origin = "measured over the first 65 samples of vehicle 1";
+  refused(small_model(), px4,
+          "trained on IMU samples at 500.000000 Hz; the stream is at 250.000000 Hz (measured over the first 65 "
+          "samples of vehicle 1): make one: rotorguard-campaign --preset px4 --seed 1 --out px4.sqlite, then "
+          "rotorguard-train --data px4.sqlite --preset px4-250 --out px4-250.rgm, and run it with --model px4-250.rgm");
+  px4.rate_remedy = "run the shipped model for 250 Hz instead: --model config/models/px4-250.rgm";
+  refused(small_model(), px4,
+          "trained on IMU samples at 500.000000 Hz; the stream is at 250.000000 Hz (measured over the first 65 "
+          "samples of vehicle 1): run the shipped model for 250 Hz instead: --model config/models/px4-250.rgm");
   refused(small_model(3, false), EngineOptions{}, "the network cannot run sample by sample: layer 1 global_avg_pool");
   model::ModelFile rows = small_model();
   rows.input_kind = model::kPaperRows;
@@ -360,6 +416,8 @@ TEST(Engine, ProcessAllocatesNothing) {
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(9);
   std::vector<ImuIn> samples;
+  FaultStatus status;
+  int statuses = 0;
   for (std::uint64_t k = 0; k < 400; ++k) {
     for (std::uint32_t v = 1; v <= 4; ++v) {  // four vehicles, three slots
       ImuIn s = sample(v, k + (k > 200 ? 10 : 0), rng);  // a gap at 200
@@ -372,15 +430,240 @@ TEST(Engine, ProcessAllocatesNothing) {
   int published = 0;
   const long n = testing::allocations_in([&] {
     std::int64_t now = 0;
-    for (const ImuIn& s : samples) published += engine.process(s, now += 500'000, d);
+    for (const ImuIn& s : samples) {
+      published += engine.process(s, now += 500'000, d);
+      statuses += engine.fault_status(status);
+    }
     engine.forget_silent(now + 10'000'000'000, 1'000'000'000);
   });
   EXPECT_EQ(n, 0);
   EXPECT_GT(published, 1000);
+  EXPECT_GT(statuses, 10);
   EXPECT_GT(engine.counters().no_slot, 0u);
   EXPECT_GT(engine.counters().duplicate, 0u);
   EXPECT_GT(engine.counters().non_finite, 0u);
   EXPECT_EQ(engine.counters().forgotten, 3u);
+}
+
+// ---- Streams of autopilots (PX4, ArduPilot): clocks, spacing, clipping.
+
+// Sample k of a stream stamped at `stamp_ns`, the signal of sample() (so that
+// two streams with other stamps carry the same values).
+ImuIn sample_at(std::uint32_t v, std::uint64_t k, std::uint64_t stamp_ns, std::mt19937_64& rng) {
+  ImuIn s = sample(v, k, rng);
+  s.stamp_ns = stamp_ns;
+  return s;
+}
+
+// PX4 stamps in microseconds since boot, from wherever the autopilot was when
+// the service started (here 1234.5678 s after boot), and ArduPilot's UTC:
+// the same samples give the same detections and the same alarm as the same
+// stream stamped from 2 ms: only a vehicle's differences count.
+TEST(Engine, StampsOnAnyClockFromAnyStartGiveTheSameDetections) {
+  const model::ModelFile m = small_model();
+  Engine grid(m, "small.rgm", EngineOptions{}), boot(m, "small.rgm", EngineOptions{}), utc(m, "small.rgm", EngineOptions{});
+  std::mt19937_64 a(21), b(21), c(21);
+  const std::uint64_t boot0 = 1'234'567'800'000ull, utc0 = 1'767'225'600'000'000'000ull;
+  Detection x, y, z;
+  FaultStatus fx, fy;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    ASSERT_TRUE(grid.process(sample(1, k, a), 0, x));
+    ASSERT_TRUE(boot.process(sample_at(1, k, boot0 + k * 2'000'000, b), 0, y));
+    ASSERT_TRUE(utc.process(sample_at(1, k, utc0 + k * 2'000'000, c), 0, z));
+    EXPECT_EQ(x.probabilities(), y.probabilities()) << k;
+    EXPECT_EQ(x.probabilities(), z.probabilities()) << k;
+    EXPECT_EQ(x.state(), y.state());
+    EXPECT_EQ(y.stamp_ns(), boot0 + k * 2'000'000);  // PX4's clock kept: us x 1000
+    ASSERT_EQ(grid.fault_status(fx), boot.fault_status(fy)) << k;
+  }
+  EXPECT_EQ(fy.timestamp(), fy.stamp_ns() / 1000);  // PX4's microseconds again
+  for (const Engine* e : {&grid, &boot, &utc}) {
+    EXPECT_EQ(e->counters().resets, 0u);
+    EXPECT_EQ(e->counters().filled, 0u);
+  }
+}
+
+// A 250 Hz stream (PX4's IMU_INTEG_RATE 250, sensor_combined forwarded at
+// 250) with a 250 Hz model: a lost sample is an 8 ms step, two periods, one
+// sample missing: filled in (fill_max 2, the foreign sources' default), no
+// restart; what the window says afterwards is what it says with that sample
+// on the line between its neighbours. Three lost in a row restart it.
+TEST(Engine, A250HzStreamsOccasional8msStepIsOneSampleFilledIn) {
+  const model::ModelFile m = small_model(3, true, true, 250);
+  EngineOptions o;
+  o.imu_rate_hz = 250;
+  o.fill_max = 2;
+  Engine lossy(m, "px4-250.rgm", o), whole(m, "px4-250.rgm", o);
+  std::mt19937_64 rng(31);
+  const std::uint64_t t0 = 77'000'000'000ull, period = 4'000'000;
+  Detection a, b;
+  std::vector<ImuIn> s;
+  for (std::uint64_t k = 0; k < 200; ++k) s.push_back(sample_at(1, k, t0 + k * period, rng));
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    ImuIn x = s[k];
+    if (k % 25 == 12) {  // lost: `whole` gets the straight line between its neighbours
+      for (int i = 0; i < 3; ++i) {
+        x.gyro[i] = double(float(s[k - 1].gyro[i]) + 0.5f * (float(s[k + 1].gyro[i]) - float(s[k - 1].gyro[i])));
+        x.force[i] = double(float(s[k - 1].force[i]) + 0.5f * (float(s[k + 1].force[i]) - float(s[k - 1].force[i])));
+      }
+      ASSERT_TRUE(whole.process(x, 0, b));
+      continue;
+    }
+    ASSERT_TRUE(lossy.process(x, 0, a));
+    ASSERT_TRUE(whole.process(x, 0, b));
+    for (std::size_t c = 0; c < 21; ++c) ASSERT_NEAR(a.probabilities()[c], b.probabilities()[c], 1e-5) << k;
+    EXPECT_EQ(a.state(), b.state());
+  }
+  EXPECT_EQ(lossy.counters().filled, 8u);
+  EXPECT_EQ(lossy.counters().resets, 0u);
+  EXPECT_EQ(lossy.counters().lost_upstream, 8u);  // their seqs jumped
+  // 16 ms: three missing, beyond fill_max: the window restarts.
+  ASSERT_TRUE(lossy.process(sample_at(1, 204, t0 + 203 * period, rng), 0, a));
+  EXPECT_EQ(a.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(lossy.counters().resets, 1u);
+}
+
+// PX4's stock uXRCE-DDS rate limit (100 Hz) on a 250 Hz sensor_combined
+// forwards the newest sample every 10 ms: stamps step 8 and 12 ms. With a
+// model of 100 Hz (px4-100.rgm, trained on that pattern) each step is one
+// step: 0.8 and 1.2 periods round to one, nothing filled, nothing restarted,
+// one detection per sample, and the window says what the same samples on a
+// 10 ms grid make it say. Jitter up to 14 ms (1.4 periods) is still one step.
+TEST(Engine, PX4s8And12msStepsAt100HzAreOneStepEach) {
+  const model::ModelFile m = small_model(3, true, true, 100);
+  EngineOptions o;
+  o.imu_rate_hz = 100;
+  o.fill_max = 2;
+  Engine px4(m, "px4-100.rgm", o), grid(m, "px4-100.rgm", o);
+  std::mt19937_64 a(41), b(41);
+  std::uint64_t t = 5'000'000'000ull;
+  Detection x, y;
+  int published = 0;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    t += k == 150 ? 14'000'000 : k % 2 ? 12'000'000 : 8'000'000;
+    published += px4.process(sample_at(2, k, t, a), 0, x);
+    ASSERT_TRUE(grid.process(sample_at(2, k, 5'000'000'000ull + k * 10'000'000, b), 0, y));
+    EXPECT_EQ(x.probabilities(), y.probabilities()) << k;
+  }
+  EXPECT_EQ(published, 300);
+  EXPECT_EQ(px4.counters().filled, 0u);
+  EXPECT_EQ(px4.counters().resets, 0u);
+  EXPECT_EQ(px4.counters().detections, 300u);
+  EXPECT_NE(x.state(), DETECTION_WARMING_UP);
+}
+
+// ArduPilot's AP_DDS: 6 ms (its strict 5 ms gate on a 1 ms loop), sometimes
+// 7 ms; a 12-13 ms step is one sample missing (filled in).
+TEST(Engine, ArdupilotsJitteredSixMsSteps) {
+  const model::ModelFile m = small_model(3, true, true, 1000.0 / 6.0);
+  EngineOptions o;
+  o.imu_rate_hz = 1000.0 / 6.0;
+  o.fill_max = 2;
+  Engine ap(m, "ardupilot.rgm", o);
+  std::mt19937_64 rng(51);
+  std::uint64_t t = 1'767'225'600'000'000'000ull;
+  Detection d;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    t += k % 7 == 3 ? 7'000'000 : 6'000'000;
+    if (k == 100) t += 6'000'000;  // one lost: a 12 ms step
+    ASSERT_TRUE(ap.process(sample_at(1, k, t, rng), 0, d));
+  }
+  EXPECT_EQ(ap.counters().filled, 1u);
+  EXPECT_EQ(ap.counters().resets, 0u);
+  EXPECT_NE(d.state(), DETECTION_WARMING_UP);
+}
+
+// A gyro clips at its range (2000 deg/s = 34.9 rad/s): PX4 holds the sample
+// at the range and flags it (gyro_clipping), and so does its estimator. The
+// engine keeps it as it is and counts it; the window says what the same
+// value unflagged makes it say. A value beyond the sensor's range cannot come
+// from the sensor: dropped as implausible, as before.
+TEST(Engine, ClippedSamplesAreKeptAtTheRangeAndCounted) {
+  const model::ModelFile m = small_model();
+  Engine flagged(m, "small.rgm", EngineOptions{}), plain(m, "small.rgm", EngineOptions{});
+  std::mt19937_64 a(61), b(61);
+  const double range = 2000.0 * 3.14159265358979323846 / 180.0;
+  Detection x, y;
+  int clipped = 0;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    ImuIn s = sample(1, k, a), t = sample(1, k, b);
+    if (k >= 120 && k < 140) {  // a spin beyond the range, as the sensor reports it
+      s.gyro[2] = t.gyro[2] = range;
+      s.clipped = 4 << kGyroClippedShift;  // CLIPPING_Z
+      ++clipped;
+    }
+    ASSERT_TRUE(flagged.process(s, 0, x));
+    ASSERT_TRUE(plain.process(t, 0, y));
+    EXPECT_EQ(x.probabilities(), y.probabilities()) << k;
+  }
+  EXPECT_EQ(flagged.counters().clipped, std::uint64_t(clipped));
+  EXPECT_EQ(plain.counters().clipped, 0u);
+  EXPECT_EQ(flagged.counters().implausible, 0u);
+  ImuIn beyond = sample(1, 200, a);
+  beyond.gyro[0] = 40.0;  // beyond the 35 rad/s the engine accepts
+  beyond.clipped = 1;
+  EXPECT_FALSE(flagged.process(beyond, 0, x));
+  EXPECT_EQ(flagged.counters().implausible, 1u);
+  EXPECT_EQ(flagged.counters().clipped, std::uint64_t(clipped));
+}
+
+// The FaultStatus: one when the debounced state changes (warming up ->
+// nominal -> alarm), one every status_period_ms of stream time otherwise;
+// an alarm sets its rotor's bit in PX4's motor_failure_mask (bit i: motor
+// i+1) and its condition in rotor_condition; each rotor's confidence is the
+// window's probability mass on that rotor's faults.
+TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
+  model::ModelFile m = small_model();
+  // A bias on the last layer that names "rotor 3 failure" for every window.
+  const int failure3 = labels::label_of(3, 5);
+  ASSERT_EQ(m.parameter_shapes.back().second, std::vector<int>{21});  // the dense layer's bias, last
+  m.parameters[m.parameters.size() - 21 + std::size_t(failure3)] += 50.0f;
+  EngineOptions o;
+  o.hold_ms = dynamics::kDefaultHoldMs;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(71);
+  Detection d;
+  FaultStatus f;
+  std::vector<FaultStatus> out;
+  const std::uint64_t t0 = 3'000'000'000ull;
+  for (std::uint64_t k = 0; k < 400; ++k) {
+    ASSERT_TRUE(engine.process(sample_at(9, k, t0 + k * 2'000'000, rng), 0, d));
+    if (engine.fault_status(f)) out.push_back(f);
+    EXPECT_FALSE(engine.fault_status(f));  // handed out once
+  }
+  ASSERT_GE(out.size(), 4u);
+  EXPECT_EQ(out[0].state(), DETECTION_WARMING_UP);
+  EXPECT_TRUE(out[0].changed());
+  EXPECT_EQ(out[0].stamp_ns(), t0);
+  EXPECT_EQ(out[0].timestamp(), t0 / 1000);
+  EXPECT_EQ(out[0].motor_failure_mask(), 0);
+  const int rf = engine.receptive_field();
+  std::size_t alarm = 0;
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    const FaultStatus& s = out[i];
+    const std::uint64_t since = s.stamp_ns() - out[i - 1].stamp_ns();
+    if (s.changed()) {
+      EXPECT_NE(s.state() * 64 + s.alarm_rotor(), out[i - 1].state() * 64 + out[i - 1].alarm_rotor());
+    } else {
+      EXPECT_EQ(since, 100'000'000u) << i;  // periodic: every 100 ms of stream time
+      EXPECT_EQ(s.state(), out[i - 1].state());
+    }
+    if (s.state() == DETECTION_ALARM && !alarm) alarm = i;
+  }
+  ASSERT_GT(alarm, 0u) << "no alarm";
+  const FaultStatus& a = out[alarm];
+  EXPECT_TRUE(a.changed());
+  // The first window names rotor 3 failure at sample rf-1; its hold is 100 ms.
+  EXPECT_EQ(a.stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
+  EXPECT_EQ(a.motor_failure_mask(), 1 << 2);
+  EXPECT_EQ(a.alarm_rotor(), 3);
+  EXPECT_EQ(a.alarm_condition(), CONDITION_FAILURE);
+  EXPECT_EQ(a.rotor_condition()[2], CONDITION_FAILURE);
+  EXPECT_EQ(a.rotor_condition()[0], CONDITION_HOVER);
+  EXPECT_GT(a.rotor_confidence()[2], 0.99f);
+  EXPECT_LT(a.rotor_confidence()[0], 0.01f);
+  EXPECT_EQ(out[1].state(), DETECTION_NOMINAL);  // ready, before the hold
+  EXPECT_EQ(out[1].stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000);
 }
 
 // The debounced state alone: label sequences in, alarms out.

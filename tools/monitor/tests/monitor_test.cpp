@@ -1,7 +1,7 @@
 // The monitor's bookkeeping on crafted truth, detections and IMU: faults and
 // their catch latency, false and misnamed alarms, alarms judged against the
 // truth of their own stamp even when the detection comes first, rates and
-// lost samples, silence.
+// lost samples, silence; the latest fault status's PX4 mask.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -135,4 +135,20 @@ TEST(Monitor, RatesLostSamplesSilenceAndHealth) {
   ASSERT_NE(e, nullptr);
   EXPECT_EQ((*e)["dropped"], 3);
   EXPECT_EQ(h.m.summary()["health"][0]["instance"], 7);
+}
+
+TEST(Monitor, KeepsEachVehiclesLatestPx4MaskFromItsFaultStatus) {
+  Harness h;
+  h.detection(2, 0, 1);
+  EXPECT_FALSE(h.m.vehicles().at(2).any_fault_status) << "no fault status yet: the column shows -";
+  h.m.on_fault_status(2, 0x0, h.now);
+  h.m.on_fault_status(2, 0x2, h.now);  // motor 2
+  h.m.on_fault_status(5, 0x8, h.now);  // a vehicle first heard of by its fault status
+  EXPECT_TRUE(h.m.vehicles().at(2).any_fault_status);
+  EXPECT_EQ(h.m.vehicles().at(2).px4_mask, 0x2);
+  EXPECT_EQ(h.m.vehicles().at(5).px4_mask, 0x8);
+  EXPECT_EQ(h.kinds("vehicle").size(), 2u);
+  h.m.on_fault_status(2, 0x0, h.now);  // cleared
+  EXPECT_EQ(h.m.vehicles().at(2).px4_mask, 0x0);
+  EXPECT_TRUE(h.m.vehicles().at(2).any_fault_status);
 }

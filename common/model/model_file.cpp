@@ -64,6 +64,7 @@ nlohmann::json header_of(const ModelFile& m) {
           {"normalisation", {{"mean", m.mean}, {"stddev", m.stddev}}},
           {"training", m.training},
           {"parameters", shapes_json(m.parameter_shapes)}};
+  if (m.min_fault_probability > 0.0) h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
   if (!m.members.empty()) {
     nlohmann::json members = nlohmann::json::array();
     for (const ModelMember& mm : m.members) {
@@ -145,6 +146,7 @@ ModelFile load(const std::string& path) {
     m.stddev = h.at("normalisation").at("stddev").get<std::vector<float>>();
     m.training = h.at("training");
     m.parameter_shapes = shapes_of(h.at("parameters"));
+    if (h.contains("decision")) m.min_fault_probability = h.at("decision").at("min_fault_probability").get<double>();
     if (h.contains("members") != (version == kEnsembleModelFormat)) {
       throw fail(version == kEnsembleModelFormat ? "format version 2 (an ensemble) without members"
                                                  : "members in a format version 1 file");
@@ -173,6 +175,9 @@ ModelFile load(const std::string& path) {
     throw fail("normalisation or channel names do not match its " + std::to_string(m.channels) + " input channels");
   }
   if (m.class_names.empty() || m.window <= 0 || m.imu_rate_hz <= 0) throw fail("no classes, window or rate");
+  if (!(m.min_fault_probability >= 0.0 && m.min_fault_probability < 1.0)) {
+    throw fail("decision.min_fault_probability " + std::to_string(m.min_fault_probability) + " is not in [0, 1)");
+  }
   if (m.input_kind != kImuWindow && m.input_kind != kPaperRows) {
     throw fail("input kind '" + m.input_kind + "' is neither " + kImuWindow + " nor " + kPaperRows);
   }

@@ -51,6 +51,10 @@ struct ModelFile {
   double imu_rate_hz = 500;             // the rate the window was trained at
   std::vector<std::string> class_names; // output order
   std::vector<float> mean, stddev;      // per-channel normalisation (train split)
+  // The decision rule (dynamics::decide_label): a fault label below this
+  // probability counts as hover; 0 (the default, and every file without a
+  // "decision" in its header) is plain argmax. In [0, 1).
+  double min_fault_probability = 0.0;
   nlohmann::json training;              // command line, preset, seed, data fingerprint, splits, results
   std::vector<float> parameters;        // flat, in the network's order
   std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()

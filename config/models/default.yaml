@@ -19,7 +19,7 @@
 # `pooled` preset (config/models/pooled.yaml).
 #
 # Why this network (measured on the default campaign's held-out flights; the
-# figures are in README's "The CNN" and the issue-4 note):
+# figures are in README's "The CNN"):
 #  - Two networks (seeds 1 and 3), their logits averaged (seeds: [1, 3]): the
 #    errors left are whole flights that one seed gets wrong and another
 #    right. On the 6 conditions / 21 labels, seed 1 alone scored 0.9834 /

@@ -12,7 +12,7 @@
 #   rotorguard-train --data default840.sqlite --preset pooled --out pooled.rgm
 #
 # Why this network (measured on the default campaign's held-out flights; the
-# figures are in the issue-4 note and README's "The CNN"):
+# figures are in README's "The CNN"):
 #  - Vibration products (input.vibration_products): d(gyro_z)*d(accel_x),
 #    d(gyro_z)*d(accel_y), d(gyro_x)*d(accel_z), d(gyro_y)*d(accel_z). A force
 #    turning with a propeller at r yaws the airframe by r x F, so the signs of

@@ -67,6 +67,26 @@ TEST(ShippedModel, IsTheDefaultPresetsNetworksOnTheImuChannels) {
   EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
 }
 
+// The models for autopilot streams are their presets' too: network, input,
+// rate, seeds (one network per seed) and decision rule.
+TEST(ShippedModel, TheAutopilotModelsAreTheirPresets) {
+  const std::pair<const char*, double> models[] = {{"px4-250", 250.0}, {"px4-100", 100.0}, {"ardupilot", 166.66666666666666}};
+  for (const auto& [name, rate] : models) {
+    SCOPED_TRACE(name);
+    const std::string path = source(std::string("config/models/") + name + ".rgm");
+    const model::ModelFile m = model::load(path);
+    const train::TrainConfig preset = train::load_train_config(source(std::string("config/models/") + name + ".yaml"));
+    EXPECT_EQ(m.architecture, model::to_json(preset.network));
+    EXPECT_EQ(m.window, preset.input.window);
+    EXPECT_EQ(m.channel_names, dataset::channel_names(preset.input));
+    EXPECT_NEAR(m.imu_rate_hz, rate, 0.01);
+    EXPECT_EQ(m.min_fault_probability, preset.min_fault_probability);
+    ASSERT_EQ(preset.seeds.size(), m.members.size() + 1);
+    EXPECT_EQ(m.training.at("seed"), preset.seeds[0]);
+    for (std::size_t i = 0; i < m.members.size(); ++i) EXPECT_EQ(m.members[i].training.at("seed"), preset.seeds[i + 1]);
+  }
+}
+
 // Eight fresh flights (seed 3, never in the default campaign): two nominal, two
 // of each of abrupt, destabilize and failure on different rotors, in light
 // wind, faults at 10-14 s of 24 s.

@@ -165,6 +165,64 @@ TEST_F(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   EXPECT_TRUE(std::filesystem::exists(dir.path("report/index.html")));
 }
 
+// Fine-tuning: --init starts from a model's weights and keeps its network,
+// window, channels and normalisation; a fine-tuning preset has no network of
+// its own; a preset whose network differs, or a model of other classes, is
+// refused.
+TEST_F(TrainEval, FineTuningStartsFromTheModelAndKeepsItsInput) {
+  const std::string preset = dir.file("tiny.yaml", kPreset);
+  ASSERT_EQ(run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("base.rgm"),
+                 "--no-progress"},
+                dir.path("base.log"))
+                .status.code,
+            0);
+  const model::ModelFile base = model::load(dir.path("base.rgm"));
+  // One epoch at a learning rate of 1e-7: the weights stay the base model's.
+  const std::string frozen = dir.file(
+      "frozen.yaml",
+      "name: ft\ninput: {stride: 8, hover_stride: 8}\nsplit: {train: 0.6, validation: 0.2, seed: 3}\n"
+      "training: {optimizer: sgd, learning_rate: 1e-7, momentum: 0, batch: 64, epochs: 1, patience: 0, seed: 9, "
+      "threads: 1}\n");
+  ToolRun r = run({bin("rotorguard-train"), "--init", dir.path("base.rgm"), "--data", rec, "--preset", frozen, "--out",
+                   dir.path("ft0.rgm"), "--no-progress"},
+                  dir.path("ft0.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  const model::ModelFile ft0 = model::load(dir.path("ft0.rgm"));
+  EXPECT_EQ(ft0.architecture, base.architecture);
+  EXPECT_EQ(ft0.window, base.window);
+  EXPECT_EQ(ft0.channel_names, base.channel_names);
+  EXPECT_EQ(ft0.mean, base.mean);
+  EXPECT_EQ(ft0.stddev, base.stddev);
+  ASSERT_EQ(ft0.parameters.size(), base.parameters.size());
+  double moved = 0.0;
+  for (std::size_t i = 0; i < base.parameters.size(); ++i)
+    moved = std::max(moved, double(std::abs(ft0.parameters[i] - base.parameters[i])));
+  EXPECT_LT(moved, 1e-4) << "a step of 1e-7 from the base model";
+  EXPECT_EQ(ft0.training["init"]["model"], std::filesystem::absolute(dir.path("base.rgm")).string());
+  // The shipped fine-tuning preset trains on, and the model still works.
+  r = run({bin("rotorguard-train"), "--init", dir.path("base.rgm"), "--data", rec, "--preset",
+           source("config/models/finetune.yaml"), "--epochs", "2", "--out", dir.path("ft.rgm"), "--no-progress"},
+          dir.path("ft.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  const model::ModelFile ft = model::load(dir.path("ft.rgm"));
+  EXPECT_EQ(ft.members.size(), 1u) << "finetune.yaml trains two networks";
+  EXPECT_NE(ft.parameters, base.parameters);
+  const Evaluated eval = evaluate(dir, dir.path("ft.rgm"), rec);
+  ASSERT_EQ(eval.status.code, 0) << eval.log;
+  EXPECT_GT(eval.metrics["accuracy_6"].get<double>(), 0.9) << eval.log;
+  // Refusals: no network and no --init; another network than the model's.
+  r = run({bin("rotorguard-train"), "--data", rec, "--preset", frozen, "--out", dir.path("x.rgm")}, dir.path("x.log"));
+  EXPECT_EQ(r.status.code, 1);
+  EXPECT_NE(r.log.find("no network: a fine-tuning preset, for --init MODEL"), std::string::npos) << r.log;
+  const std::string other = dir.file("other.yaml", preset_with("filters: 8", "filters: 4"));
+  r = run({bin("rotorguard-train"), "--init", dir.path("base.rgm"), "--data", rec, "--preset", other, "--out",
+           dir.path("y.rgm")},
+          dir.path("y.log"));
+  EXPECT_EQ(r.status.code, 1);
+  EXPECT_NE(r.log.find("its network is not"), std::string::npos) << r.log;
+  EXPECT_FALSE(std::filesystem::exists(dir.path("x.rgm")) || std::filesystem::exists(dir.path("y.rgm")));
+}
+
 // The row-level mode: each IMU row of the paper's export columns on its own.
 // The test's faults offset gyro and specific force on every row after the
 // onset, so single rows separate them; the recording has no state rows, so the

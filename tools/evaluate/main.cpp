@@ -32,7 +32,8 @@ using namespace rotorguard;
 
 namespace {
 
-void write_predictions(const std::string& path, const std::vector<evaluate::WindowPrediction>& preds) {
+void write_predictions(const std::string& path, const std::vector<evaluate::WindowPrediction>& preds,
+                       double min_fault_probability) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::trunc);
@@ -42,7 +43,8 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
     f << '\n';
     for (const auto& p : preds) {
       f << p.flight << ',' << p.stamp_ns << ",\"" << dataset::label_name(p.truth) << "\",\""
-        << dataset::label_name(evaluate::predicted_label(p.probabilities)) << "\"," << evaluate::margin(p.probabilities);
+        << dataset::label_name(evaluate::predicted_label(p.probabilities, min_fault_probability)) << "\","
+        << evaluate::margin(p.probabilities);
       for (float v : p.probabilities) f << ',' << v;
       f << '\n';
     }
@@ -181,7 +183,7 @@ int main(int argc, char** argv) {
   std::string model_path, data, report;
   std::string split = "auto";
   int stride = 4, timelines = 6;
-  std::optional<double> hold_ms;
+  std::optional<double> hold_ms, min_fault_probability;
   std::vector<std::string> hold_for;
   std::string scores_path;
   auto* model_opt = app.add_option("--model", model_path, "Model file (rotorguard-train) to classify the windows with")
@@ -201,6 +203,10 @@ int main(int argc, char** argv) {
                  "that chose its epoch and decision rule), or all")
       ->check(CLI::IsMember({"auto", "test", "validation", "all"}))->capture_default_str();
   app.add_option("--stride", stride, "Samples between evaluated windows")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--min-fault-probability", min_fault_probability,
+                 "A window's fault label below this probability is predicted hover (0: argmax); default: the model "
+                 "file's own rule, 0 with --scores")
+      ->check(CLI::Range(0.0, 0.99));
   app.add_option("--hold-ms", hold_ms,
                  "A detection counts when it holds this long (and an alarm likewise), for every condition "
                  "(default: 100 ms, 1000 ms for loss_signal, 2000 ms for stabilize)")
@@ -224,6 +230,7 @@ int main(int argc, char** argv) {
     util::init_logging("eval", common.log_level);
     evaluate::EvalOptions options;
     if (hold_ms) options = evaluate::EvalOptions::uniform(*hold_ms);
+    if (min_fault_probability) options.min_fault_probability = *min_fault_probability;
     for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
     if (model_path.empty() == scores_path.empty()) {
       throw std::runtime_error("give --model (a model to run) or --scores (predictions to score), one of them");
@@ -248,6 +255,7 @@ int main(int argc, char** argv) {
       how = "read from " + scores_path;
     } else {
       m = model::load(model_path);
+      if (!min_fault_probability) options.min_fault_probability = m.min_fault_probability;
       if (m.class_names.size() != dataset::kLabels) {
         throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
                                  " classes; rotorguard-eval scores the 21 labels");
@@ -363,7 +371,7 @@ int main(int argc, char** argv) {
                         preds.size() / std::max(infer_s, 1e-9), threads,
                         stream ? "streaming: one column per sample" : "one full window per evaluated sample");
     }
-    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds);
+    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds, options.min_fault_probability);
     std::vector<evaluate::FlightSummary> flights;
     for (const auto& f : rec.flights) {
       if (f.split != dataset::Split::kTest) continue;
@@ -418,7 +426,7 @@ int main(int argc, char** argv) {
           if (p.flight != f.id) continue;
           t.window_t_s.push_back(static_cast<double>(p.stamp_ns) * 1e-9);
           t.truth.push_back(p.truth);
-          t.predicted.push_back(evaluate::predicted_label(p.probabilities));
+          t.predicted.push_back(evaluate::predicted_label(p.probabilities, options.min_fault_probability));
           t.margin.push_back(evaluate::margin(p.probabilities));
         }
         lines.push_back(std::move(t));

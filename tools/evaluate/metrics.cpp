@@ -261,8 +261,8 @@ Json rate_json(const AlarmRate& r) {
 
 }  // namespace
 
-int predicted_label(const std::array<float, kLabels>& p) noexcept {
-  return static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
+int predicted_label(const std::array<float, kLabels>& p, double min_fault_probability) noexcept {
+  return dynamics::decide_label(p.data(), kLabels, min_fault_probability);
 }
 
 float margin(const std::array<float, kLabels>& p) noexcept {
@@ -394,7 +394,7 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
                                   "): truth label " + std::to_string(w.truth) + " is not one of the 21");
     }
     truth21[i] = w.truth;
-    pred21[i] = predicted_label(w.probabilities);
+    pred21[i] = predicted_label(w.probabilities, options.min_fault_probability);
     truth6[i] = condition_of(truth21[i]);
     pred6[i] = condition_of(pred21[i]);
   }
@@ -468,7 +468,7 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   j["nominal_flights"] = m.nominal_flights;
   Json holds = Json::object();
   for (int c = 1; c <= kFaultConditions; ++c) holds[condition_name(c)] = m.options.hold_for(c);
-  j["options"] = Json{{"hold_ms", std::move(holds)}};
+  j["options"] = Json{{"hold_ms", std::move(holds)}, {"min_fault_probability", m.options.min_fault_probability}};
 
   Json per_class = Json::object(), macro = Json::object(), auc = Json::object(), curves = Json::object();
   for (const auto& [key, cm] : {std::pair<const char*, const ClassMetrics*>{"6", &m.conditions}, {"21", &m.labels}}) {

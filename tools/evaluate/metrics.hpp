@@ -5,7 +5,8 @@
 // Definitions (every figure below uses them):
 //
 //  - Predicted label of a window: argmax of its probabilities (the lowest index
-//    on ties). Condition figures (6 classes) map truth and prediction through
+//    on ties); with a decision rule (EvalOptions::min_fault_probability, from
+//    the model file) a fault label below that probability is hover. Condition figures (6 classes) map truth and prediction through
 //    condition_of() (labels.hpp).
 //
 //  - Precision / recall / F1 of class k from the confusion counts:
@@ -109,6 +110,9 @@ struct EvalOptions {
   // See "Holds" above; each >= 0. Index 0 = stabilize (condition 1) .. 4 = failure.
   dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;
   double hold_for(int condition) const noexcept { return hold_ms[condition - 1]; }
+  // The decision rule (dynamics::decide_label): a fault label below this
+  // probability is predicted hover; 0 is argmax.
+  double min_fault_probability = 0.0;
   static EvalOptions uniform(double ms) noexcept {
     EvalOptions o;
     o.hold_ms.fill(ms);
@@ -116,8 +120,9 @@ struct EvalOptions {
   }
 };
 
-// argmax (lowest index on ties) and top minus second probability.
-int predicted_label(const std::array<float, kLabels>& probabilities) noexcept;
+// argmax (lowest index on ties), a fault label below min_fault_probability
+// taken as hover (dynamics::decide_label); and top minus second probability.
+int predicted_label(const std::array<float, kLabels>& probabilities, double min_fault_probability = 0.0) noexcept;
 float margin(const std::array<float, kLabels>& probabilities) noexcept;
 
 struct ClassStats {
@@ -153,7 +158,7 @@ inline constexpr int kSeverityBins = 4;
 const char* severity_bin_name(int bin);     // "0.00-0.25", ..., "0.75-1.00"
 int severity_bin(double severity) noexcept;  // 0..3 (clamped)
 
-// The severity from which issue 4's latency floor holds for abrupt (30%).
+// The severity from which the abrupt latency floor holds (30%).
 inline constexpr double kFloorSeverity = 0.3;
 
 struct ConditionLatency {

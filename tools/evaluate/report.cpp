@@ -580,7 +580,12 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
           " flights (" + std::to_string(m.fault_flights) + " with a fault, " +
           (m.ended_before_onset ? std::to_string(m.ended_before_onset) + " of them ended before its onset, " : "") +
           std::to_string(m.nominal_flights) + " nominal)</td></tr>\n";
-  html += "<tr><th>hold</th><td>" + hold + "</td></tr>\n</table>\n";
+  html += "<tr><th>hold</th><td>" + hold + "</td></tr>\n";
+  html += "<tr><th>decision</th><td>" +
+          (m.options.min_fault_probability > 0.0
+               ? "a fault label below probability " + num(m.options.min_fault_probability, 2) + " is hover"
+               : std::string("argmax")) +
+          "</td></tr>\n</table>\n";
 
   html += "<div class=\"cards\">\n" + card(ratio_text(m.conditions.accuracy), "accuracy, 6 conditions") +
           card(ratio_text(m.labels.accuracy), "accuracy, 21 labels") +

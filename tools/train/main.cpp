@@ -167,8 +167,10 @@ void dump_windows(const std::string& prefix, const cnn::Dataset& d, const train:
 // Trained models that can make one ensemble: one recording, split, input,
 // normalisation and classes. The first model's training record stays the
 // ensemble's; each further network keeps its own.
-model::ModelFile combine_models(const std::vector<std::string>& paths, const std::string& command) {
+model::ModelFile combine_models(const std::vector<std::string>& paths, const std::string& command,
+                                double min_fault_probability) {
   model::ModelFile out = model::load(paths.front());
+  if (min_fault_probability >= 0.0) out.min_fault_probability = min_fault_probability;
   const auto fail = [&](const std::string& path, const std::string& what) {
     return std::runtime_error(path + ": cannot join " + paths.front() + " in an ensemble: " + what);
   };
@@ -209,7 +211,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> combine;
   int members = 0;
   app.add_option("--data", data, "Recording (.sqlite); required unless --combine")->check(CLI::ExistingFile);
-  app.add_option("--preset", preset, "paper, paper_rows, default, pooled, or a training YAML; required unless --combine");
+  app.add_option("--preset", preset, "paper, paper_rows, default, pooled, px4-250, px4-100, ardupilot (for autopilot IMU streams), finetune (with --init), or a training YAML; required unless --combine");
   app.add_option("-o,--out", out, "Model file to write")->required();
   app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
@@ -223,6 +225,17 @@ int main(int argc, char** argv) {
                  "Instead of training: join these trained models (same recording, split, input, normalisation and "
                  "classes) into one ensemble in --out; the same as training them with --members")
       ->check(CLI::ExistingFile)->expected(2, 16);
+  std::string init_path;
+  app.add_option("--init", init_path,
+                 "Fine-tune: start every network from this model's weights (member k from its member k) and keep "
+                 "its network, input window, channels and normalisation; the preset gives the training (a "
+                 "fine-tuning preset such as config/models/finetune.yaml has no network of its own)")
+      ->check(CLI::ExistingFile);
+  double min_fault_probability = -1.0;
+  app.add_option("--min-fault-probability", min_fault_probability,
+                 "Override the preset's decision.min_fault_probability (with --combine: the first model's): a fault "
+                 "label below this probability counts as hover; 0 is argmax")
+      ->check(CLI::Range(0.0, 0.99));
   app.add_flag("!--no-progress", progress, "No progress bar (on a terminal) and no line per epoch");
   std::string dump;
   app.add_option("--dump-windows", dump,
@@ -235,29 +248,56 @@ int main(int argc, char** argv) {
     util::init_logging("train", common.log_level);
     if (!combine.empty()) {
       if (!data.empty() || !preset.empty()) throw std::runtime_error("--combine trains nothing: no --data or --preset");
-      const model::ModelFile m = combine_models(combine, command);
+      const model::ModelFile m = combine_models(combine, command, min_fault_probability);
       model::save(out, m);
       spdlog::info("{}: an ensemble of {} networks", out, 1 + m.members.size());
       return 0;
     }
     if (data.empty() || preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");
     auto& stop = util::install_stop_signals();
-    const std::string preset_path = util::resolve_preset("config/models", preset, {"paper", "paper_rows", "default", "pooled"});
+    const std::string preset_path = util::resolve_preset(
+        "config/models", preset, {"paper", "paper_rows", "default", "pooled", "px4-250", "px4-100", "ardupilot", "finetune"});
     train::TrainConfig cfg = train::load_train_config(preset_path);
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
     if (patience >= 0) cfg.patience = patience;
+    if (min_fault_probability >= 0.0) cfg.min_fault_probability = min_fault_probability;
     if (members > 0) {
       cfg.members = members;
       cfg.seeds.clear();
       for (int k = 0; k < members; ++k) cfg.seeds.push_back(cfg.trainer.seed + static_cast<std::uint64_t>(k));
     }
     const int classes = cfg.classes == "6" ? dataset::kConditions : dataset::kLabels;
+    model::ModelFile init;
+    if (!init_path.empty()) {
+      init = model::load(init_path);
+      if (init.input_kind != model::kImuWindow) throw std::runtime_error(init_path + ": fine-tunes IMU-window models only");
+      if (!cfg.network.empty() && model::to_json(cfg.network) != init.architecture) {
+        throw std::runtime_error(preset_path + ": its network is not " + init_path +
+                                 "'s; a fine-tuning preset has none (config/models/finetune.yaml)");
+      }
+      if (static_cast<int>(init.class_names.size()) != classes) {
+        throw std::runtime_error(fmt::format("{}: {} classes, the preset trains {}", init_path, init.class_names.size(),
+                                             classes));
+      }
+      cfg.network = model::spec_from_json(init.architecture);
+      cfg.input.window = init.window;
+      dataset::set_channels_from_names(cfg.input, init.channel_names, init_path);
+      if (min_fault_probability < 0.0) cfg.min_fault_probability = init.min_fault_probability;
+    } else if (cfg.network.empty()) {
+      throw std::runtime_error(preset_path + ": no network: a fine-tuning preset, for --init MODEL");
+    }
     const auto t0 = std::chrono::steady_clock::now();
 
     dataset::Recording rec = cfg.input.rows ? exporter::load_paper_rows(data) : dataset::load(data, cfg.input);
     dataset::split(rec, cfg.split);
-    const dataset::Normalisation norm = dataset::normalisation(rec);
+    // A fine-tuned network keeps the scale it learned on.
+    const dataset::Normalisation norm =
+        init_path.empty() ? dataset::normalisation(rec) : dataset::Normalisation{init.mean, init.stddev};
+    if (!init_path.empty() && std::abs(rec.imu_rate_hz - init.imu_rate_hz) > 1e-6) {
+      spdlog::warn("{}: IMU at {:.2f} Hz, {} was trained at {:.2f} Hz: the model written is for {:.2f} Hz", data,
+                   rec.imu_rate_hz, init_path, init.imu_rate_hz, rec.imu_rate_hz);
+    }
     cnn::Dataset train_d = to_cnn(dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm), classes);
     if (train_d.size() == 0) throw std::runtime_error(data + ": no training windows (flights shorter than the window?)");
     cnn::Dataset val_d = to_cnn(dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm), classes);
@@ -285,12 +325,21 @@ int main(int argc, char** argv) {
       nlohmann::json record;  // seed, epochs, best epoch, validation figures
     };
     Progress bar(progress, static_cast<int>(cfg.seeds.size()), cfg.trainer.epochs);
+    std::size_t member_index = 0;
     const auto train_one = [&](std::uint64_t seed) {
       cnn::TrainerOptions options = cfg.trainer;
       options.seed = seed;
       options.stop = &stop;
       options.on_batch = [&bar](const cnn::BatchReport& b) { bar.batch(b); };
       cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, seed);
+      if (!init_path.empty()) {
+        // Member k of the ensemble starts from the init model's member k (its
+        // first network, then its members, round).
+        const std::size_t k = member_index;
+        const std::size_t n = 1 + init.members.size();
+        const std::vector<float>& from = k % n == 0 ? init.parameters : init.members[k % n - 1].parameters;
+        net.set_flat_parameters(from);
+      }
       if (seed == cfg.seeds.front()) spdlog::info("network '{}':\n{}", cfg.name, net.describe());
       cnn::Trainer trainer(net, options);
       double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
@@ -346,6 +395,7 @@ int main(int argc, char** argv) {
     std::vector<Trained> trained;
     for (std::size_t k = 0; k < cfg.seeds.size(); ++k) {
       bar.member(static_cast<int>(k), cfg.seeds[k]);
+      member_index = k;
       trained.push_back(train_one(cfg.seeds[k]));
     }
 
@@ -362,6 +412,7 @@ int main(int argc, char** argv) {
       m.window = train_d.window;
     }
     m.imu_rate_hz = rec.imu_rate_hz;
+    m.min_fault_probability = cfg.min_fault_probability;
     m.class_names = classes == dataset::kLabels ? labels::label_names() : labels::condition_names();
     m.mean = norm.mean;
     m.stddev = norm.stddev;
@@ -386,6 +437,12 @@ int main(int argc, char** argv) {
                   {"members", cfg.members},
                   {"train_windows", train_d.size()}};
     m.training.update(trained.front().record);
+    if (!init_path.empty()) {
+      m.training["init"] = {{"model", std::filesystem::absolute(init_path).string()},
+                            {"preset", init.training.value("preset", "")},
+                            {"data_fingerprint", init.training.value("data_fingerprint", "")},
+                            {"imu_rate_hz", init.imu_rate_hz}};
+    }
     m.parameter_shapes = trained.front().shapes;
     m.parameters = std::move(trained.front().parameters);
     for (std::size_t k = 1; k < trained.size(); ++k) {

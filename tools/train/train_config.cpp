@@ -65,8 +65,17 @@ Schema train_schema() {
       .optional("classes", Schema::Enum({"21", "6"}, "the 21 labels or the 6 conditions"), YAML::Node("21"))
       .optional("input", input, YAML::Node(YAML::NodeType::Map))
       .optional("split", split, YAML::Node(YAML::NodeType::Map))
-      .required("network", Schema::List(layer, 1, 1000, "layers, input to logits"))
-      .optional("training", training, YAML::Node(YAML::NodeType::Map));
+      .optional("network", Schema::List(layer, 1, 1000,
+                                        "layers, input to logits; absent in a fine-tuning preset, whose network "
+                                        "is the --init model's"))
+      .optional("training", training, YAML::Node(YAML::NodeType::Map))
+      .optional("decision",
+                Schema::Map("the rule from probabilities to a label, written into the model file")
+                    .optional("min_fault_probability",
+                              Schema::Number("", 0, 0.99,
+                                             "a fault label below this probability counts as hover (0: argmax)"),
+                              YAML::Node(0.0)),
+                YAML::Node(YAML::NodeType::Map));
 }
 
 TrainConfig load_train_config(const std::string& path) {
@@ -99,7 +108,7 @@ TrainConfig load_train_config(const std::string& path) {
   if (c.split.train + c.split.validation > 1.0) {
     throw doc.error_at(r["split"], "split", "train + validation > 1");
   }
-  for (std::size_t i = 0; i < r["network"].size(); ++i) {
+  for (std::size_t i = 0; r["network"] && i < r["network"].size(); ++i) {
     const YAML::Node l = r["network"][i];
     const std::string kind = l["kind"].as<std::string>();
     const std::string key = "network[" + std::to_string(i) + "]";
@@ -154,6 +163,7 @@ TrainConfig load_train_config(const std::string& path) {
   }
   c.patience = t["patience"].as<int>();
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
+  c.min_fault_probability = r["decision"]["min_fault_probability"].as<double>();
   return c;
 }
 

@@ -11,6 +11,7 @@
 //   training: {optimizer: adam, learning_rate: 0.001, batch: 128, epochs: 30,
 //              lr_decay: 1, patience: 5, seed: 1, members: 1, threads: 2,
 //              class_weights: balanced}   # or seeds: [1, 3] for an ensemble of those
+//   decision: {min_fault_probability: 0}  # a fault label below it counts as hover
 #pragma once
 
 #include <string>
@@ -27,7 +28,7 @@ struct TrainConfig {
   std::string description;
   dataset::WindowSpec input;
   dataset::SplitSpec split;
-  cnn::NetworkSpec network;
+  cnn::NetworkSpec network;  // empty: a fine-tuning preset (the network is the --init model's)
   cnn::TrainerOptions trainer;
   float lr_decay = 1.0f;          // learning rate x lr_decay after every epoch: epoch e runs at lr x lr_decay^(e-1)
   int patience = 5;              // epochs without a better validation accuracy before stopping; 0: never
@@ -35,6 +36,7 @@ struct TrainConfig {
   std::string classes = "21";    // "21" labels or "6" conditions
   int members = 1;               // networks trained with seeds seed .. seed+members-1; > 1: an ensemble
   std::vector<std::uint64_t> seeds;  // the members' seeds (training.seeds, else seed .. seed+members-1)
+  double min_fault_probability = 0.0;  // decision.min_fault_probability: see dynamics::decide_label
 };
 
 config::Schema train_schema();

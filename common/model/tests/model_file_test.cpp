@@ -69,6 +69,28 @@ TEST(ModelFile, RoundTripsExactly) {
   std::filesystem::remove(p);
 }
 
+// The decision rule travels with the model; a file without one is argmax,
+// and one outside [0, 1) is refused.
+TEST(ModelFile, KeepsItsDecisionRule) {
+  const std::string p = temp("decision");
+  m::ModelFile with = sample();
+  EXPECT_EQ(with.min_fault_probability, 0.0);
+  m::save(p, with);
+  EXPECT_EQ(m::load(p).min_fault_probability, 0.0);
+  with.min_fault_probability = 0.5;
+  m::save(p, with);
+  EXPECT_EQ(m::load(p).min_fault_probability, 0.5);
+  with.min_fault_probability = 1.5;
+  m::save(p, with);
+  try {
+    (void)m::load(p);
+    FAIL() << "a rule of 1.5 was loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("decision.min_fault_probability"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(p);
+}
+
 TEST(ModelFile, EveryBadFileIsRefusedWithItsReason) {
   const std::string p = temp("bad");
   m::save(p, sample());

@@ -51,6 +51,31 @@ TEST(Predictions, ArgmaxAndMargin) {
   EXPECT_FLOAT_EQ(margin(p), 0.0f);
 }
 
+// With a decision rule, a fault label below the minimum is hover; hover
+// itself and a fault above it stay.
+TEST(Predictions, AFaultLabelBelowTheMinimumIsHover) {
+  std::array<float, kLabels> p{};
+  p[0] = 0.3f;
+  p[3] = 0.45f;
+  p[9] = 0.25f;
+  EXPECT_EQ(predicted_label(p, 0.0), 3);
+  EXPECT_EQ(predicted_label(p, 0.4), 3);
+  EXPECT_EQ(predicted_label(p, 0.5), 0);
+  p[0] = 0.6f, p[3] = 0.3f, p[9] = 0.1f;
+  EXPECT_EQ(predicted_label(p, 0.5), 0);
+  // And in the figures: a window's fault call below the rule is a hover call.
+  std::vector<WindowPrediction> w = {window(1, 10, 0, 0), window(1, 20, 0, 5)};
+  w[1].probabilities.fill(0.0f);
+  w[1].probabilities[5] = 0.4f, w[1].probabilities[0] = 0.35f, w[1].probabilities[1] = 0.25f;
+  EvalOptions o;
+  EXPECT_EQ(compute_metrics(w, {}, o).labels.confusion[0][5], 1u);
+  o.min_fault_probability = 0.5;
+  const Metrics m = compute_metrics(w, {}, o);
+  EXPECT_EQ(m.labels.confusion[0][5], 0u);
+  EXPECT_EQ(m.labels.confusion[0][0], 2u);
+  EXPECT_DOUBLE_EQ(m.labels.accuracy, 1.0);
+}
+
 // Ten windows (truth -> predicted): 0->0 x3, 0->1, 1->1 x2, 1->6, 6->6, 10->5 x2.
 std::vector<WindowPrediction> confusion_windows() {
   std::vector<WindowPrediction> w;

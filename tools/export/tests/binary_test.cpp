@@ -10,17 +10,11 @@
 namespace rotorguard::exporter::testing {
 namespace {
 
-using rotorguard::testing::bin;
-using rotorguard::testing::Child;
 using rotorguard::testing::ExitStatus;
 using rotorguard::testing::TempDir;
 
 ExitStatus run_export(const TempDir& dir, std::vector<std::string> args, std::string* log) {
-  args.insert(args.begin(), bin("rotorguard-export"));
-  Child c(args, dir.path("export.log"));
-  const ExitStatus st = c.wait(std::chrono::seconds(60));
-  *log = c.log();
-  return st;
+  return rotorguard::testing::run_tool(dir, "rotorguard-export", std::move(args), log);
 }
 
 TEST(ExportBinary, RunsEndToEnd) {

@@ -1,5 +1,6 @@
 # libFuzzer targets (ROTORGUARD_FUZZ=ON, clang): the YAML configuration and
-# scenario loaders, the model loader and every sample decoder. Their seed
+# scenario loaders, the model loader, every sample decoder and the readers of
+# other systems' flight logs. Their seed
 # corpora are fuzz/corpus/<target>/; deploy/fuzz.sh runs each for a bounded time.
 function(rotorguard_fuzzer name)
   add_executable(${name} ${name}.cpp)
@@ -15,8 +16,17 @@ rotorguard_fuzzer(fuzz_config rotorguard_plant_core rotorguard_control rotorguar
 rotorguard_fuzzer(fuzz_scenario rotorguard_fault_injector_core)
 rotorguard_fuzzer(fuzz_model rotorguard_model ZLIB::ZLIB)
 rotorguard_fuzzer(fuzz_samples rotorguard_dds rotorguard_idl)
+rotorguard_fuzzer(fuzz_ulog rotorguard_logs)
+rotorguard_fuzzer(fuzz_dataflash rotorguard_logs)
+rotorguard_fuzzer(fuzz_import rotorguard_import_core)
+# Writes fuzz_ulog's and fuzz_dataflash's seeds (built logs, not kept in the
+# repository); deploy/fuzz.sh runs it.
+add_executable(make_log_seeds make_log_seeds.cpp)
+rotorguard_target(make_log_seeds)
+target_include_directories(make_log_seeds PRIVATE ${CMAKE_SOURCE_DIR}/common)
+set_target_properties(make_log_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 get_property(fuzzers GLOBAL PROPERTY ROTORGUARD_FUZZERS)
-add_custom_target(fuzzers DEPENDS ${fuzzers})
+add_custom_target(fuzzers DEPENDS ${fuzzers} make_log_seeds)
 
 # Regenerates fuzz_samples' seeds (see its file comment); not a fuzzer.
 add_executable(make_sample_seeds make_sample_seeds.cpp)

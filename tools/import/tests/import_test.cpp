@@ -1,0 +1,274 @@
+// rotorguard-import on logs made here (a PX4 ULog with a rotor failure and a
+// dropout, an ArduPilot DataFlash log, a CSV in FLU), through the recording
+// and back out of it as the trainer and evaluator read it; the binary's
+// refusals; and, where ../shared/data is present, PX4 and ArduPilot logs
+// rotorguard did not write.
+#include <gtest/gtest.h>
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "dataset/dataset.hpp"
+#include "import/import.hpp"
+#include "logs/tests/builders.hpp"
+#include "process.hpp"
+
+namespace rotorguard::import {
+namespace {
+
+using logs::testing::DfBuilder;
+using logs::testing::UlogBuilder;
+using rotorguard::testing::ExitStatus;
+using rotorguard::testing::TempDir;
+
+void write(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// 4 s of PX4 sensor_combined at 250 Hz from 10 s since boot, a 100 ms dropout
+// at 11 s, motor outputs at 50 Hz; gyro x steps to 2 rad/s at 12 s.
+std::vector<std::uint8_t> px4_log() {
+  UlogBuilder b(10'000'000);
+  b.info("char[9] ver_hw", "PX4_SITL");
+  b.format(
+      "sensor_combined:uint64_t timestamp;float[3] gyro_rad;uint32_t gyro_integral_dt;"
+      "int32_t accelerometer_timestamp_relative;float[3] accelerometer_m_s2;uint32_t accelerometer_integral_dt;"
+      "uint8_t accelerometer_clipping;uint8_t[3] _padding0;");
+  b.format("actuator_outputs:uint64_t timestamp;uint32_t noutputs;float[16] output;uint8_t[4] _padding0;");
+  b.parameter_int("IMU_INTEG_RATE", 250);
+  b.parameter_int("SYS_AUTOSTART", 4001);
+  b.parameter_float("IMU_GYRO_CUTOFF", 40.0f);
+  b.subscribe(0, 1, "sensor_combined");
+  b.subscribe(0, 2, "actuator_outputs");
+  for (int i = 0; i < 1000; ++i) {
+    const std::uint64_t t = 10'000'000 + 4000u * std::uint64_t(i);
+    if (t > 11'000'000 && t <= 11'100'000) {
+      if (t == 11'004'000) b.dropout(100);
+      continue;
+    }
+    std::vector<std::uint8_t> p;
+    UlogBuilder::put(p, t);
+    for (float g : {t >= 12'000'000 ? 2.0f : 0.0f, 0.1f, -0.1f}) UlogBuilder::put(p, g);
+    UlogBuilder::put(p, std::uint32_t(4000));
+    UlogBuilder::put(p, std::int32_t(0));
+    for (float a : {0.0f, 0.0f, -9.81f}) UlogBuilder::put(p, a);
+    UlogBuilder::put(p, std::uint32_t(4000));
+    p.push_back(0);
+    b.data(1, p);
+    if (i % 5 == 0) {
+      std::vector<std::uint8_t> o;
+      UlogBuilder::put(o, t);
+      UlogBuilder::put(o, std::uint32_t(4));
+      for (int k = 0; k < 16; ++k) UlogBuilder::put(o, k < 4 ? 1500.0f : 900.0f);
+      b.data(2, o);
+    }
+  }
+  return b.bytes();
+}
+
+TEST(Import, APx4LogBecomesALabelledFlightWithItsGapsAndMeta) {
+  TempDir dir;
+  const std::string ulg = dir.path("crash.ulg");
+  write(ulg, px4_log());
+  ImportedLog log = from_ulog(ulg);
+  EXPECT_EQ(log.imu.size(), 975u);
+  EXPECT_NEAR(log.median_rate_hz, 250.0, 1e-6);
+  ASSERT_EQ(log.gaps.size(), 2u);  // the 104 ms step, and the logger's dropout
+  EXPECT_NE(log.gaps[0].why.find("log gap"), std::string::npos);
+  EXPECT_NE(log.gaps[1].why.find("dropout"), std::string::npos);
+  EXPECT_EQ(log.meta.at("param_IMU_INTEG_RATE"), "250");
+  EXPECT_EQ(log.meta.at("airframe"), "PX4 SYS_AUTOSTART 4001");
+  ASSERT_EQ(log.commands.size(), 195u);
+  EXPECT_DOUBLE_EQ(log.commands[0].u[0], 0.5);
+  log.label = Label{false, 5, 1, 1.0, 12.0};  // rotor 1 failure at 12 s since boot
+  const std::string rec = dir.path("crash.sqlite");
+  write_recording(rec, {log}, "test");
+  EXPECT_THROW(write_recording(rec, {log}, "test"), std::runtime_error) << "never overwritten";
+
+  // As the trainer and evaluator read it.
+  dataset::WindowSpec spec;
+  spec.window = 16;
+  const dataset::Recording r = dataset::load(rec, spec);
+  ASSERT_EQ(r.flights.size(), 1u);
+  const dataset::Flight& f = r.flights[0];
+  EXPECT_NEAR(r.imu_rate_hz, 250.0, 1e-6);
+  EXPECT_EQ(f.label, 1 + 0 * 5 + 4);  // rotor 1 failure
+  EXPECT_NEAR(f.onset_s, 12.0, 1e-9);
+  ASSERT_EQ(f.truth.size(), 975u);
+  std::size_t faulty = 0;
+  for (std::size_t i = 0; i < f.truth.size(); ++i) {
+    const bool after = f.stamp_ns[i] >= 12'000'000'000u;
+    EXPECT_EQ(f.truth[i] != 0, after) << i;
+    faulty += after;
+  }
+  EXPECT_EQ(faulty, 500u);
+  SQLite::Database db(rec);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM gaps WHERE flight=1").getInt(), 2);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM motor_command WHERE flight=1").getInt(), 195);
+  EXPECT_EQ(db.execAndGet("SELECT label FROM flights").getString(), "rotor 1 failure");
+  EXPECT_EQ(db.execAndGet("SELECT outcome FROM flights").getString(), "finished");
+  EXPECT_NEAR(db.execAndGet("SELECT end_time FROM flights").getDouble(), 13.996, 1e-9);
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='flight 1 param_IMU_GYRO_CUTOFF'").getString(), "40");
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
+}
+
+TEST(Import, ResamplingPutsTheStreamOnAGridAndSaysSo) {
+  TempDir dir;
+  const std::string ulg = dir.path("a.ulg");
+  write(ulg, px4_log());
+  ImportedLog log = from_ulog(ulg);
+  const std::size_t made = resample(log, 500.0);
+  EXPECT_GT(made, 900u);
+  EXPECT_NEAR(median_rate(log.imu), 500.0, 1e-6);
+  // None across the gap, every step one period otherwise.
+  for (std::size_t i = 1; i < log.imu.size(); ++i) {
+    const auto step = log.imu[i].stamp_ns - log.imu[i - 1].stamp_ns;
+    EXPECT_TRUE(step == 2'000'000 || step > 90'000'000) << i << ": " << step;
+  }
+  // Interpolated between 0 and 2 rad/s around the step at 12 s.
+  const auto mid = std::find_if(log.imu.begin(), log.imu.end(),
+                                [](const ImuRow& r) { return r.stamp_ns == 11'998'000'000u; });
+  ASSERT_NE(mid, log.imu.end());
+  EXPECT_NEAR(mid->gyro[0], 1.0, 1e-6);
+  EXPECT_NE(log.meta.at("resampled").find("at 500.00 Hz"), std::string::npos) << log.meta.at("resampled");
+}
+
+TEST(Import, ADataflashLogAndAFluCsv) {
+  TempDir dir;
+  DfBuilder d;
+  d.fmt(51, 54, "IMU", "QBffffffIIfBBHH", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz");
+  d.fmt(70, 19, "RCOU", "QHHHH", "TimeUS,C1,C2,C3,C4");
+  for (int i = 0; i < 100; ++i) {
+    for (std::uint8_t inst : {0, 1}) {
+      std::vector<std::uint8_t> b;
+      DfBuilder::put(b, std::uint64_t(5'000'000 + 40'000 * i));
+      b.push_back(inst);
+      for (float v : {inst == 0 ? 0.5f : 9.0f, 0.0f, 0.0f, 0.0f, 0.0f, -9.81f}) DfBuilder::put(b, v);
+      b.insert(b.end(), 4 + 4 + 4 + 1 + 1 + 2 + 2, 0);
+      d.message(51, b);
+    }
+    std::vector<std::uint8_t> r;
+    DfBuilder::put(r, std::uint64_t(5'000'000 + 40'000 * i));
+    for (std::uint16_t c : {1000, 1250, 1500, 2000}) DfBuilder::put(r, c);
+    d.message(70, r);
+  }
+  const std::string bin_path = dir.path("flight.bin");
+  write(bin_path, d.bytes);
+  const ImportedLog a = from_dataflash(bin_path, 0);
+  ASSERT_EQ(a.imu.size(), 100u);
+  EXPECT_DOUBLE_EQ(a.imu[3].gyro[0], 0.5) << "instance 0 only";
+  EXPECT_NEAR(a.median_rate_hz, 25.0, 1e-9);
+  ASSERT_EQ(a.commands.size(), 100u);
+  EXPECT_DOUBLE_EQ(a.commands[0].u[1], 0.25);
+  EXPECT_DOUBLE_EQ(from_dataflash(bin_path, 1).imu[0].gyro[0], 9.0);
+  EXPECT_THROW(from_dataflash(bin_path, 2), std::runtime_error);
+
+  // A CSV in FLU, time in ms: y and z change sign.
+  const std::string csv = dir.file("imu.csv", "t,gx,gy,gz,ax,ay,az\n0,0.1,0.2,0.3,1,2,9.81\n2,0.1,0.2,0.3,1,2,9.81\n4,0.1,0.2,0.3,1,2,9.81\n");
+  const ImportedLog c = from_csv(csv, parse_csv_map("time=t,time_unit=ms,gyro_x=gx,gyro_y=gy,gyro_z=gz,accel_x=ax,"
+                                                    "accel_y=ay,accel_z=az,frame=flu"));
+  ASSERT_EQ(c.imu.size(), 3u);
+  EXPECT_EQ(c.imu[1].stamp_ns, 2'000'000u);
+  EXPECT_DOUBLE_EQ(c.imu[0].gyro[1], -0.2);
+  EXPECT_DOUBLE_EQ(c.imu[0].force[2], -9.81);
+  EXPECT_NEAR(c.median_rate_hz, 500.0, 1e-9);
+  // Bad CSVs name file:line and the column.
+  const std::string bad = dir.file("bad.csv", "t,gx,gy,gz,ax,ay,az\n0,0.1,0.2,0.3,1,2,9.81\n2,0.1,oops,0.3,1,2,9.81\n");
+  try {
+    (void)from_csv(bad, parse_csv_map("time=t,gyro_x=gx,gyro_y=gy,gyro_z=gz,accel_x=ax,accel_y=ay,accel_z=az"));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3: column 'gy': 'oops' is not a finite number"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(from_csv(bad, CsvMap{}), std::runtime_error);  // no column 'time'
+  EXPECT_THROW(parse_csv_map("gyro_w=x"), std::runtime_error);
+}
+
+TEST(Import, LabelsAreValidatedWithFileLineAndKey) {
+  TempDir dir;
+  const std::string good = dir.file("labels.yaml", "a.ulg: {condition: failure, rotor: 2, onset: 34.2}\nb.bin: nominal\n");
+  const auto l = load_labels(good);
+  ASSERT_EQ(l.size(), 2u);
+  EXPECT_FALSE(l.at("a.ulg").nominal);
+  EXPECT_EQ(l.at("a.ulg").condition, 5);
+  EXPECT_EQ(l.at("a.ulg").rotor, 2);
+  EXPECT_DOUBLE_EQ(l.at("a.ulg").severity, 1.0);
+  EXPECT_TRUE(l.at("b.bin").nominal);
+  const std::string bad = dir.file("bad.yaml", "a.ulg: nominal\nb.ulg:\n  condition: failure\n  rotor: 5\n  onset: 1\n");
+  try {
+    (void)load_labels(bad);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rotor"), std::string::npos) << e.what();
+  }
+}
+
+ExitStatus run_import(const TempDir& dir, std::vector<std::string> args, std::string* log) {
+  return rotorguard::testing::run_tool(dir, "rotorguard-import", std::move(args), log);
+}
+
+TEST(ImportBinary, ImportsOrRefusesNamingTheByteAndLeavesNoFile) {
+  TempDir dir;
+  const std::string ulg = dir.path("crash.ulg");
+  write(ulg, px4_log());
+  const std::string labels = dir.file("labels.yaml", "crash.ulg: {condition: failure, rotor: 1, onset: 12.0}\n");
+  std::string log;
+  const std::string rec = dir.path("out.sqlite");
+  ExitStatus st = run_import(dir, {"--format", "ulog", ulg, "--labels", labels, "--out", rec}, &log);
+  EXPECT_EQ(st.code, 0) << log;
+  EXPECT_NE(log.find("975 IMU samples at a median 250.00 Hz"), std::string::npos) << log;
+  EXPECT_TRUE(std::filesystem::exists(rec));
+  // A DataFlash file given as ULog: refused at byte 0, nothing written.
+  std::vector<std::uint8_t> df = DfBuilder().bytes;
+  const std::string fake = dir.path("fake.ulg");
+  write(fake, df);
+  const std::string rec2 = dir.path("none.sqlite");
+  st = run_import(dir, {"--format", "ulog", fake, "--out", rec2}, &log);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find("fake.ulg: byte 0: not a ULog file"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(rec2));
+  // The same output again: refused, the first recording intact.
+  st = run_import(dir, {"--format", "ulog", ulg, "--out", rec}, &log);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_NE(log.find("exists"), std::string::npos) << log;
+  SQLite::Database db(rec);
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM imu").getInt(), 975);
+}
+
+// The public logs (../shared/data/README.md): every one imports, at its
+// logged rate, with its parameters.
+TEST(Import, RealPx4AndArdupilotLogs) {
+  const std::filesystem::path data = std::filesystem::path("..") / "shared" / "data";
+  if (!std::filesystem::is_directory(data)) GTEST_SKIP() << data << " is absent: real logs not imported";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(data / "px4-rflymad")) {
+    if (e.path().extension() != ".ulg") continue;
+    const ImportedLog log = from_ulog(e.path().string());
+    EXPECT_GT(log.median_rate_hz, 240.0) << e.path();
+    EXPECT_LT(log.median_rate_hz, 260.0) << e.path();
+    EXPECT_TRUE(log.meta.count("param_IMU_GYRO_CUTOFF")) << e.path();
+    EXPECT_FALSE(log.commands.empty()) << e.path();
+    ++n;
+  }
+  for (const auto& e : std::filesystem::directory_iterator(data / "ardupilot-rrc")) {
+    if (e.path().extension() != ".bin") continue;
+    const ImportedLog log = from_dataflash(e.path().string(), 0);
+    EXPECT_NEAR(log.median_rate_hz, 25.0, 0.5) << e.path();
+    EXPECT_EQ(log.meta.at("param_INS_GYRO_FILTER"), "20") << e.path();
+    EXPECT_EQ(log.meta.at("firmware").rfind("ArduCopter V4.", 0), 0u) << e.path();
+    ++n;
+  }
+  EXPECT_EQ(n, 8);
+}
+
+}  // namespace
+}  // namespace rotorguard::import

@@ -5,10 +5,21 @@
 set -euo pipefail
 
 PACKAGES=(
-  # toolchain; clang and its runtimes for the sanitizer and libFuzzer builds
-  build-essential cmake ninja-build pkg-config git ca-certificates clang libclang-rt-14-dev
+  # toolchain; clang and its runtimes for the sanitizer and libFuzzer builds;
+  # libomp-14-dev: SUNDIALS' CMake config asks for OpenMP, which gcc has in
+  # libgomp but clang finds only with LLVM's libomp ("Could NOT find OpenMP_CXX"
+  # when deploy/test.sh configures build-san/ with clang)
+  build-essential cmake ninja-build pkg-config git ca-certificates clang libclang-rt-14-dev libomp-14-dev
+  # file: CPack's DEB generator (package_test) looks at every packaged file
+  # with it for dpkg-shlibdeps ("CPackDeb: file utility is not available")
+  file
   # middleware: Fast DDS 2.9 + IDL generator (needs a JRE) + CLI tools
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  # (fastdds, a python3 script: `fastdds shm clean` after the tests' SIGKILLs;
+  # fast-discovery-server for the multi-host test)
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools python3
+  # Cyclone DDS 0.10 (C API and its IDL compiler /usr/bin/idlc, C generator
+  # only), another vendor's DDS on the same wire
+  cyclonedds-dev cyclonedds-tools
   # numerics
   libsundials-dev libeigen3-dev
   # config, logging, CLI, JSON, containers
@@ -17,9 +28,10 @@ PACKAGES=(
   libsqlite3-dev sqlite3 libsqlitecpp-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # process tooling used by tests (pgrep, ip, tc; nft drops packets on the
-  # network-fault test's links); openssl makes DDS Security's certificates
-  # (deploy/security/make_pki.sh)
+  # process tooling used by tests: ip (network namespaces) and tc (netem) of
+  # iproute2; nft drops packets on the network-fault test's links; openssl
+  # makes DDS Security's certificates (deploy/security/make_pki.sh); procps
+  # (ps, pgrep) to look at a run's processes, which a minimal Debian lacks
   procps iproute2 nftables openssl
 )
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer target of a ROTORGUARD_FUZZ build for a bounded time,
 # two at a time, from the seed corpus kept in the repository (fuzz/corpus/<target>,
-# read only: new inputs go to a temporary directory), and prints, per target,
+# read only: new inputs go to a temporary directory) and, for the flight-log
+# readers, the small logs make_log_seeds builds, and prints, per target,
 # the executions, their rate, the coverage reached (libFuzzer's cov: edges and
 # ft: features) and the inputs it added. Any crash, sanitizer report, leak,
 # timeout (10 s per input) or out-of-memory (2 GB) fails the run; the input
@@ -16,18 +17,24 @@ mkdir -p "$artifacts"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
+# The flight-log readers' seeds are built logs (make_log_seeds), not kept in
+# the repository.
+"$build/fuzz/make_log_seeds" "$work/seeds"
+
 run() {  # TARGET
   local t=$1
+  local corpora=()
   mkdir -p "$work/$t"
+  for c in "fuzz/corpus/$t" "$work/seeds/$t"; do [ -d "$c" ] && corpora+=("$c"); done
   if "$build/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-       -artifact_prefix="$artifacts/$t-" "$work/$t" "fuzz/corpus/$t" >"$work/$t.log" 2>&1; then
+       -artifact_prefix="$artifacts/$t-" "$work/$t" "${corpora[@]}" >"$work/$t.log" 2>&1; then
     echo ok >"$work/$t.status"
   else
     echo failed >"$work/$t.status"
   fi
 }
 
-targets=(fuzz_config fuzz_scenario fuzz_model fuzz_samples)
+targets=(fuzz_config fuzz_scenario fuzz_model fuzz_samples fuzz_ulog fuzz_dataflash fuzz_import)
 for ((i = 0; i < ${#targets[@]}; i += 2)); do
   run "${targets[i]}" &
   [ $((i + 1)) -lt ${#targets[@]} ] && run "${targets[i + 1]}" &

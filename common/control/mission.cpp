@@ -157,13 +157,18 @@ MissionConfig parse_mission(const YAML::Node& node, const std::string& file, con
 }
 
 MissionPlanner::MissionPlanner(const MissionConfig& config, const Eigen::Vector3d& start, double start_yaw)
-    : config_(config), ground_z_(start.z()) {
+    : MissionPlanner(config, start, start_yaw, start.z()) {}
+
+MissionPlanner::MissionPlanner(const MissionConfig& config, const Eigen::Vector3d& start, double start_yaw,
+                               double ground_z)
+    : config_(config), ground_z_(ground_z) {
+  const Eigen::Vector3d ground(start.x(), start.y(), ground_z);
   if (!(config.cruise_speed > 0.0) || !(config.max_accel > 0.0) || !(config.takeoff_speed > 0.0) ||
       !(config.land_speed > 0.0)) {
     throw std::invalid_argument("MissionPlanner: cruise_speed, takeoff/land_speed and max_accel must be > 0");
   }
   Waypoint takeoff;
-  takeoff.position = start - Eigen::Vector3d(0.0, 0.0, config.altitude_m);
+  takeoff.position = ground - Eigen::Vector3d(0.0, 0.0, config.altitude_m);
   takeoff.yaw = start_yaw;
   takeoff.speed = config.takeoff_speed;
   targets_.push_back(takeoff);
@@ -171,7 +176,7 @@ MissionPlanner::MissionPlanner(const MissionConfig& config, const Eigen::Vector3
     if (config.waypoints.empty()) throw std::invalid_argument("MissionPlanner: no waypoints");
     targets_.insert(targets_.end(), config.waypoints.begin(), config.waypoints.end());
   } else if (config.type == MissionType::kRandom) {
-    const std::vector<Waypoint> drawn = draw_random_waypoints(config.random, start);
+    const std::vector<Waypoint> drawn = draw_random_waypoints(config.random, ground);
     targets_.insert(targets_.end(), drawn.begin(), drawn.end());
   }
 

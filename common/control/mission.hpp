@@ -78,9 +78,15 @@ MissionConfig parse_mission(const YAML::Node& node, const std::string& file,
 
 class MissionPlanner {
  public:
-  // start: where the vehicle stands [NED m]; start_yaw: its heading [rad].
-  // Throws std::invalid_argument on an inconsistent config (no waypoints, speeds <= 0).
+  // start: where the vehicle is [NED m]; start_yaw: its heading [rad].
+  // Altitudes (the take-off altitude, a random mission's) count from the
+  // ground below the start: start.z() for a vehicle standing there, or
+  // ground_z for one taken over in the air (a restarted controller), which
+  // then flies from where it is to the mission's altitude, not that much
+  // higher. Throws std::invalid_argument on an inconsistent config (no
+  // waypoints, speeds <= 0).
   MissionPlanner(const MissionConfig& config, const Eigen::Vector3d& start, double start_yaw = 0.0);
+  MissionPlanner(const MissionConfig& config, const Eigen::Vector3d& start, double start_yaw, double ground_z);
 
   // The setpoint at mission time t [s] (t < 0 holds the start).
   [[nodiscard]] Setpoint setpoint(double t) const noexcept;

@@ -81,9 +81,9 @@ double yaw_of(const Eigen::Quaterniond& q) {
 }  // namespace
 
 ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const control::MissionConfig& mission,
-                                 const Eigen::Vector3d& start, double yaw, std::uint64_t t0)
+                                 const Eigen::Vector3d& start, double yaw, double ground_z, std::uint64_t t0)
     : controller(cfg.vehicle, cfg.gains),
-      planner(mission, start, yaw),
+      planner(mission, start, yaw, ground_z),
       t0_ns(t0),
       last_stamp_ns(t0) {}
 
@@ -135,7 +135,13 @@ ControllerNode::Vehicle& ControllerNode::vehicle_for(const rotorguard::VehicleSt
     for (auto& w : mission.waypoints) w.position += Eigen::Vector3d(start.x(), start.y(), 0.0);
   }
   const double yaw = yaw_of(Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]));
-  auto v = std::make_unique<Vehicle>(config_, mission, start, yaw, s.stamp_ns());
+  // Already in the air after the run's start (this controller took over from
+  // one that stopped): the mission's altitudes count from the ground below,
+  // not from here. A vehicle the plant spawns in the air (a campaign's
+  // start_altitude) is first seen at stamp 0: its mission starts where it is.
+  const bool taken_over = s.phase() == rotorguard::PHASE_AIRBORNE && s.stamp_ns() > 0;
+  const double ground_z = taken_over ? 0.0 : start.z();
+  auto v = std::make_unique<Vehicle>(config_, mission, start, yaw, ground_z, s.stamp_ns());
   Vehicle& ref = *v;
   if (auto early = early_gains_.find(s.vehicle_id()); early != early_gains_.end()) {
     ref.gain_switches = std::move(early->second);

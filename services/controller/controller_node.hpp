@@ -68,7 +68,7 @@ class ControllerNode {
  private:
   struct Vehicle {
     Vehicle(const ControllerConfig& cfg, const control::MissionConfig& mission, const Eigen::Vector3d& start,
-            double yaw, std::uint64_t t0_ns);
+            double yaw, double ground_z, std::uint64_t t0_ns);
     control::CascadedController controller;
     control::MissionPlanner planner;
     std::uint64_t t0_ns;

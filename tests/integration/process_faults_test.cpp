@@ -107,11 +107,18 @@ TEST(ProcessFaults, AStalledOrDeadControllerMeetsThePlantsFailsafe) {
   const rotorguard::VehicleEvent back = *first(rotorguard::EVENT_COMMANDS_BACK);
   EXPECT_EQ(failsafe.vehicle_id(), 1u);
   EXPECT_NE(failsafe.detail().find("motors off"), std::string::npos) << failsafe.detail();
-  // Not before command_hold, and within a few control steps and DDS hops of it
-  // (the newest state seen here runs a little behind the plant).
+  // The plant's rule, on its own (wall) clock: not before command_hold, and
+  // within a few control steps of it.
+  double silent_s = -1.0;
+  EXPECT_EQ(std::sscanf(failsafe.detail().c_str(), "no motor command for %lf s", &silent_s), 1) << failsafe.detail();
+  EXPECT_GE(silent_s, kHold) << failsafe.detail();
+  EXPECT_LE(silent_s, kHold + 0.25) << failsafe.detail();
+  // In simulated time, from the newest state seen here when the controller
+  // stopped: about as long (the newest state runs a little behind the plant,
+  // and a loaded plant catching up on the wall clock steps a little faster).
   const double failsafe_after = 1e-9 * double(failsafe.stamp_ns() - stopped_ns);
-  EXPECT_GE(failsafe_after, kHold - 0.05);
-  EXPECT_LE(failsafe_after, kHold + 0.25);
+  EXPECT_GE(failsafe_after, kHold - 0.15);
+  EXPECT_LE(failsafe_after, kHold + 0.4);
   EXPECT_GT(back.stamp_ns(), failsafe.stamp_ns());
   EXPECT_NE(plant.log().find("FAILSAFE"), std::string::npos) << plant.log();
 
@@ -158,6 +165,9 @@ TEST(ProcessFaults, AControllerRestartedWithinTheHoldTakesOverWithoutAFailsafe) 
                         source("config/vehicles/iris.yaml") + "\n    id: 1\n");
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 8.0}"));
   std::atomic<double> altitude{0.0}, lowest_after_kill{1e9};
+  // Since when (steady ns) the vehicle has hovered at 8 m without climbing or
+  // sinking; 0 while it does not.
+  std::atomic<std::int64_t> hovering_since{0};
   std::atomic<bool> killed{false}, restarted{false};
   std::atomic<std::int64_t> first_command_ns{0};
   std::atomic<int> failsafes{0}, crashes{0};
@@ -168,6 +178,11 @@ TEST(ProcessFaults, AControllerRestartedWithinTheHoldTakesOverWithoutAFailsafe) 
         const double a = -st.position()[2];
         altitude.store(a);
         if (killed.load() && a < lowest_after_kill.load()) lowest_after_kill.store(a);
+        if (std::abs(a - 8.0) > 0.2 || std::abs(st.velocity()[2]) > 0.1) {
+          hovering_since.store(0);
+        } else if (hovering_since.load() == 0) {
+          hovering_since.store(now_ns());
+        }
       });
   auto command_reader = p->reader<rotorguard::MotorCommand>(
       dds::stream::kMotorCommand, dds::profile::kStreamReaderBestEffort,
@@ -186,8 +201,16 @@ TEST(ProcessFaults, AControllerRestartedWithinTheHoldTakesOverWithoutAFailsafe) 
   const std::vector<std::string> ctl{bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level",
                                      "warn"};
   auto controller = std::make_unique<Child>(ctl, dir.path("controller.log"), udp);
-  ASSERT_TRUE(dds::wait_until([&] { return altitude.load() > 7.0; }, std::chrono::seconds(30))) << plant.log();
-  std::this_thread::sleep_for(std::chrono::seconds(2));  // settled at 8 m
+  // Settled at 8 m (a second in the band, not a fixed time after the climb:
+  // a plant behind the wall clock has flown less of it), so that the command
+  // the plant holds is a hover's.
+  ASSERT_TRUE(dds::wait_until(
+      [&] {
+        const std::int64_t since = hovering_since.load();
+        return since != 0 && now_ns() - since > 1'000'000'000;
+      },
+      std::chrono::seconds(60)))
+      << "no steady hover at 8 m; now at " << altitude.load() << " m\n" << plant.log();
   controller->signal(SIGKILL);
   controller->wait(std::chrono::seconds(5));
   killed.store(true);
@@ -209,7 +232,9 @@ TEST(ProcessFaults, AControllerRestartedWithinTheHoldTakesOverWithoutAFailsafe) 
   // but does not come down; flown again, it stays up.
   EXPECT_GT(lowest_after_kill.load(), 2.0) << "the vehicle fell while the controller was away";
   std::this_thread::sleep_for(std::chrono::seconds(2));
-  EXPECT_GT(altitude.load(), 2.0) << "the new controller does not keep the vehicle up";
+  // The new controller takes the mission over in the air: back to 8 m above
+  // the ground, not 8 m above where it found the vehicle.
+  EXPECT_NEAR(altitude.load(), 8.0, 1.0) << "the new controller does not hold the mission's altitude";
   EXPECT_EQ(crashes.load(), 0) << plant.log();
   EXPECT_TRUE(running(plant));
   controller->signal(SIGINT);

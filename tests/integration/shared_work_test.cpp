@@ -10,6 +10,8 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <map>
 #include <regex>
 #include <set>
@@ -30,6 +32,10 @@ const std::string kModel = source("config/models/default.rgm");
 constexpr int kVehicles = 32;
 constexpr double kDuration = 16.0;  // [s] of flight
 constexpr int kImuPerVehicle = 8000;  // 16 s at 500 Hz
+// How long a service may take to exit once asked: a stopping inference process
+// waits up to 5 s for its readers' acknowledgements, then deletes its DDS
+// entities; with a recorder starved of the CPU that took more than 20 s here.
+constexpr std::chrono::seconds kExitWait{60};
 
 struct VehicleRows {
   std::vector<std::int64_t> detection_seqs;  // in seq order
@@ -45,6 +51,20 @@ std::map<std::uint32_t, VehicleRows> rows_of(const std::string& path) {
   SQLite::Statement i(db, "SELECT flight, count(*) FROM imu GROUP BY flight");
   while (i.executeStep()) out[static_cast<std::uint32_t>(i.getColumn(0).getInt64())].imu = i.getColumn(1).getInt64();
   return out;
+}
+
+// How many vehicles of a recording (a recorder still writing it: WAL, a commit
+// every 0.5 s) already hold their last detection (seq `last`); 0 while it
+// cannot be read.
+std::size_t vehicles_recorded_to(const std::string& path, std::int64_t last) {
+  try {
+    SQLite::Database db(path, SQLite::OPEN_READONLY);
+    SQLite::Statement q(db, "SELECT count(*) FROM (SELECT flight FROM detections GROUP BY flight HAVING max(seq) = ?)");
+    q.bind(1, last);
+    return q.executeStep() ? static_cast<std::size_t>(q.getColumn(0).getInt64()) : 0;
+  } catch (const SQLite::Exception&) {
+    return 0;  // not yet created, or busy for a moment: asked again
+  }
 }
 
 // Runs of consecutive seqs: [first, last] each.
@@ -88,7 +108,10 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
   };
 
   // The test's own reader: how far the run has come (the newest detection's
-  // stamp of vehicle 1, which inference share 0 handles).
+  // stamp of vehicle 1, which inference share 0 handles). Reliable: an
+  // inference process that stops waits for its reliable readers'
+  // acknowledgements, so once share 0 has exited every detection it wrote has
+  // arrived here, and one counted after that is another process's.
   dds::ParticipantOptions po;
   po.domain_id = domain;
   po.name = "shared-work-test";
@@ -96,7 +119,7 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
   std::atomic<bool> stopped{false};
   auto p = std::make_unique<dds::Participant>(po);
   auto watch = p->reader<rotorguard::Detection>(
-      dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
+      dds::stream::kDetection, dds::profile::kStreamReaderReliable,
       [&](const rotorguard::Detection& det, const dds::fdds::SampleInfo&) {
         if (det.vehicle_id() == 1) newest_ns.store(det.stamp_ns());
         if (stopped.load()) (det.vehicle_id() <= 16 ? own_after_stop : others_after_stop).fetch_add(1);
@@ -121,7 +144,7 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
     ASSERT_TRUE(dds::wait_until([&] { return newest_ns.load() >= 4'000'000'000ull; }, std::chrono::seconds(120)))
         << plant.log();
     i0->signal(SIGINT);
-    ASSERT_EQ(i0->wait(std::chrono::seconds(20)).code, 0) << i0->log();
+    ASSERT_EQ(i0->wait(kExitWait).code, 0) << i0->log();
     stopped.store(true);
     stopped_at = newest_ns.load();
     logs += i0->log();
@@ -131,15 +154,31 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
     i0 = inference(0, "i0-again.log");
     ASSERT_EQ(plant.wait(std::chrono::seconds(240)).code, 0) << plant.log();
     EXPECT_LT(stopped_at, static_cast<std::uint64_t>(kDuration * 0.5e9)) << "the restart came too late to be seen";
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // The plant is done, but the inference processes may still be working
+    // off their last samples and the recorders taking their detections: none
+    // of them is stopped before both recordings hold every vehicle's last
+    // detection. A stopped inference process does not work off its backlog,
+    // and gives its readers at most 5 s to acknowledge what it wrote; a fixed
+    // 500 ms here lost the last 306 detections of eight vehicles from one
+    // recording on a loaded machine. A detection that never comes is not
+    // waited for beyond the timeout: the checks below name it.
+    const auto recorded = [&] {
+      return vehicles_recorded_to(dir.path("r0.sqlite"), kImuPerVehicle - 1) +
+             vehicles_recorded_to(dir.path("r1.sqlite"), kImuPerVehicle - 1);
+    };
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    bool complete = false;
+    while (!(complete = recorded() == static_cast<std::size_t>(kVehicles)) && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));  // a query scans the detections: not too often
+    }
+    if (!complete) std::printf("not every vehicle's last detection was recorded within 120 s of the plant's end\n");
     for (auto* c : {i0.get(), i1.get()}) {
       c->signal(SIGINT);
-      EXPECT_EQ(c->wait(std::chrono::seconds(20)).code, 0) << c->log();
+      EXPECT_EQ(c->wait(kExitWait).code, 0) << c->log();
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     for (auto* c : {&r0, &r1}) {
       c->signal(SIGINT);
-      EXPECT_EQ(c->wait(std::chrono::seconds(30)).code, 0) << c->log();
+      EXPECT_EQ(c->wait(kExitWait).code, 0) << c->log();
     }
     controller.signal(SIGTERM);
     controller.wait(std::chrono::seconds(10));

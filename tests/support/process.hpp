@@ -129,4 +129,15 @@ class Child {
   ExitStatus status_;
 };
 
+// Runs one of the project's tools (bin/NAME ARGS...) to its end (up to a
+// minute), its output in DIR/NAME.log and in *log.
+inline ExitStatus run_tool(const TempDir& dir, const std::string& name, std::vector<std::string> args,
+                           std::string* log) {
+  args.insert(args.begin(), bin(name));
+  Child c(args, dir.path(name + ".log"));
+  const ExitStatus st = c.wait(std::chrono::seconds(60));
+  *log = c.log();
+  return st;
+}
+
 }  // namespace rotorguard::testing

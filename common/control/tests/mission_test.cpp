@@ -46,6 +46,24 @@ TEST(Mission, HoverTakesOffAndHoldsForever) {
   EXPECT_EQ(m.waypoint_index(1e6), 0u);
 }
 
+// A mission taken over in the air (a restarted controller) flies from where
+// the vehicle is to the mission's altitude above the ground, not that much
+// above the vehicle: at 4.5 m, a 5 m hover climbs 0.5 m and holds.
+TEST(Mission, TakenOverInTheAirCountsAltitudeFromTheGround) {
+  MissionConfig c;  // hover, 5 m
+  const Eigen::Vector3d here(1.0, 2.0, -4.5);
+  const MissionPlanner m(c, here, 0.3, 0.0);
+  EXPECT_TRUE(m.setpoint(0.0).position.isApprox(here));
+  EXPECT_TRUE(m.targets()[0].position.isApprox(Eigen::Vector3d(1.0, 2.0, -5.0)));
+  for (double t = 0.0; t <= m.duration(); t += kStep) {
+    EXPECT_GE(m.setpoint(t).position.z(), -5.0 - 1e-9) << "above the mission's altitude at t=" << t;
+  }
+  EXPECT_TRUE(m.setpoint(1e3).position.isApprox(Eigen::Vector3d(1.0, 2.0, -5.0)));
+  // Standing at the same point, the take-off altitude counts from there.
+  const MissionPlanner standing(c, here, 0.3);
+  EXPECT_TRUE(standing.setpoint(1e3).position.isApprox(Eigen::Vector3d(1.0, 2.0, -9.5)));
+}
+
 TEST(Mission, TrapezoidStopsAtEachWaypointWithinLimits) {
   const MissionConfig c = square_mission();
   const MissionPlanner m(c, Eigen::Vector3d::Zero());

@@ -93,10 +93,11 @@ add_dependencies(multi_host_integration_test rotorguard-plant rotorguard-control
 add_test(NAME package_test COMMAND ${CMAKE_SOURCE_DIR}/tests/package/package_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(package_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 
-# Two fleets on one domain, separated by the topic prefix.
+# Two fleets on one domain, separated by the topic prefix; and what
+# rotorguard-echo prints of a test writer's samples (the fault status).
 rotorguard_gtest(naming_integration_test
   SOURCES integration/naming_test.cpp
-  LIBS rotorguard_test_support
+  LIBS rotorguard_test_support rotorguard_dds nlohmann_json::nlohmann_json
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(naming_integration_test rotorguard-fault-injector rotorguard-echo)
 
@@ -125,3 +126,56 @@ rotorguard_gtest(network_faults_integration_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(network_faults_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
   rotorguard-inference rotorguard-fault-injector)
+
+# PX4's and ArduPilot's own IMU topics into rotorguard-inference --source px4 /
+# ardupilot: test publishers of their exact types and topic names (from
+# idl/foreign/), replaying a failure flight flown in the test with the
+# autopilots' timing; and a Cyclone DDS writer (Debian's cyclonedds-dev: idlc
+# and ddsc) of PX4's type, so that the wire is the contract. Without Cyclone
+# DDS that case is skipped.
+rotorguard_gtest(autopilot_input_test
+  SOURCES integration/autopilot_input_test.cpp
+  LIBS rotorguard_test_support rotorguard_inference_core rotorguard_foreign_idl SQLiteCpp
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(autopilot_input_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
+  rotorguard-recorder rotorguard-inference)
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND AND ROTORGUARD_BUILD_TESTS)
+  enable_language(C)
+  add_executable(px4-cyclone-writer cyclone/px4_sensor_combined_writer.c)
+  idlc_generate(TARGET px4_cyclone_idl FILES ${CMAKE_SOURCE_DIR}/idl/foreign/px4_msgs/msg/SensorCombined.idl
+                DEFAULT_EXTENSIBILITY final)
+  target_link_libraries(px4-cyclone-writer PRIVATE px4_cyclone_idl CycloneDDS::ddsc)
+  set_target_properties(px4-cyclone-writer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_dependencies(autopilot_input_test px4-cyclone-writer)
+  target_compile_definitions(autopilot_input_test PRIVATE
+    ROTORGUARD_CYCLONE_WRITER="${CMAKE_BINARY_DIR}/tests/px4-cyclone-writer")
+endif()
+
+# ROS 2 names (--ros2-names also|only): readers of the types ROS 2 makes from
+# the committed ros2/rotorguard_msgs (their DDS IDL derived from the .msg files
+# by rotorguard-ros2-msgs --dds-idl, as rosidl does, compiled here by
+# fastddsgen with TypeObjects) against a real plant and controller.
+file(GLOB ROTORGUARD_ROS2_MSG_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/ros2/rotorguard_msgs/msg/*.msg)
+set(ROS2_TEST_IDL_DIR ${CMAKE_CURRENT_BINARY_DIR}/ros2_idl)
+set(ROS2_TEST_IDL_SOURCES ${ROS2_TEST_IDL_DIR}/rotorguard_msgs.cxx ${ROS2_TEST_IDL_DIR}/rotorguard_msgsPubSubTypes.cxx
+    ${ROS2_TEST_IDL_DIR}/rotorguard_msgsTypeObject.cxx)
+add_custom_command(
+  OUTPUT ${ROS2_TEST_IDL_SOURCES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ROS2_TEST_IDL_DIR}
+  COMMAND rotorguard-ros2-msgs --dds-idl ${ROS2_TEST_IDL_DIR}/rotorguard_msgs.idl
+          --msg-dir ${CMAKE_SOURCE_DIR}/ros2/rotorguard_msgs/msg
+  COMMAND ${FASTDDSGEN} -replace -typeobject -d ${ROS2_TEST_IDL_DIR} ${ROS2_TEST_IDL_DIR}/rotorguard_msgs.idl
+          > ${ROS2_TEST_IDL_DIR}/fastddsgen.log
+  DEPENDS rotorguard-ros2-msgs ${ROTORGUARD_ROS2_MSG_FILES}
+  COMMENT "rotorguard_msgs' DDS types from ros2/rotorguard_msgs/msg"
+  VERBATIM)
+add_library(rotorguard_ros2_test_idl STATIC ${ROS2_TEST_IDL_SOURCES})
+target_include_directories(rotorguard_ros2_test_idl SYSTEM PUBLIC ${ROS2_TEST_IDL_DIR})
+target_link_libraries(rotorguard_ros2_test_idl PUBLIC fastcdr fastrtps)
+rotorguard_instrument(rotorguard_ros2_test_idl)
+rotorguard_gtest(ros2_names_integration_test
+  SOURCES integration/ros2_names_test.cpp
+  LIBS rotorguard_test_support rotorguard_ros2_test_idl rotorguard_dds
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(ros2_names_integration_test rotorguard-plant rotorguard-controller rotorguard-echo)

@@ -211,7 +211,8 @@ Value get(const Row& r, const d::ColumnDef& c) {
 // Formats rows as CSV or ARFF into an OutputFile.
 class Writer {
  public:
-  Writer(Format format, Schema schema) : format_(format), schema_(schema), columns_(d::column_defs(schema)) {}
+  Writer(Format format, Schema schema, std::vector<d::ColumnDef> columns, std::string note)
+      : format_(format), schema_(schema), columns_(std::move(columns)), note_(std::move(note)) {}
 
   void header(std::string& out, const std::string& source) const {
     if (format_ == Format::kCsv) {
@@ -228,6 +229,7 @@ class Writer {
     out += "% One instance per IMU sample, ordered by flight then seq. SI units, angles in radians;\n";
     out += "% world frame NED, body frame FRD. ? = missing (e.g. no state yet). rotorguard-export --help\n";
     out += "% describes every attribute.\n";
+    if (!note_.empty()) out += note_;
     out += "@relation ";
     d::append_arff_quoted(out, std::string("rotorguard-") + schema_name(schema_));
     out += "\n\n";
@@ -286,6 +288,7 @@ class Writer {
   Format format_;
   Schema schema_;
   std::vector<d::ColumnDef> columns_;
+  std::string note_;  // "% ..." lines after the header's own: decimation, columns left out
 };
 
 // The labels by (condition, rotor), and the condition names, built once.
@@ -373,6 +376,86 @@ struct Sink {
   const RowVisitor* visit = nullptr;
 };
 
+// The schema's columns less o.drop (a name it lacks is refused).
+std::vector<d::ColumnDef> kept_columns(const Options& o) {
+  std::vector<d::ColumnDef> defs = d::column_defs(o.schema);
+  for (const std::string& name : o.drop) {
+    const auto it = std::find_if(defs.begin(), defs.end(), [&](const d::ColumnDef& c) { return c.column.name == name; });
+    if (it == defs.end()) {
+      std::string have;
+      for (const std::string& n : column_names(o.schema)) have += (have.empty() ? "" : ", ") + n;
+      throw std::runtime_error("cannot leave out column '" + name + "': --schema " + schema_name(o.schema) +
+                               " has no such column (it has " + have + ")");
+    }
+    defs.erase(it);
+  }
+  if (defs.empty()) throw std::runtime_error("every column of --schema " + std::string(schema_name(o.schema)) + " left out: nothing to export");
+  return defs;
+}
+
+// The ARFF header's lines on what the file leaves out.
+std::string header_note(const Options& o) {
+  std::string note;
+  if (o.rate_hz > 0) {
+    note += "% Decimated: per flight its first IMU sample, then the first at or after each further 1/" +
+            format_number(o.rate_hz) + " s (--rate " + format_number(o.rate_hz) + ").\n";
+  } else if (o.rows_per_flight > 0) {
+    note += "% Decimated: per flight " + std::to_string(o.rows_per_flight) +
+            " IMU samples spread evenly over its samples, floor(k n / " + std::to_string(o.rows_per_flight) +
+            ") of its n (--rows-per-flight " + std::to_string(o.rows_per_flight) + "; all of them when n <= " +
+            std::to_string(o.rows_per_flight) + ").\n";
+  }
+  if (!o.drop.empty()) {
+    std::string names;
+    for (const std::string& n : o.drop) names += (names.empty() ? "" : ", ") + n;
+    note += "% Left out: " + names + " (--drop).\n";
+  }
+  return note;
+}
+
+// Per flight, which IMU samples an export keeps (Options::rate_hz,
+// rows_per_flight); fed the flight's samples in order, once each.
+class Decimator {
+ public:
+  Decimator(const Options& o, SQLite::Database& db, const std::string& where) : rate_hz_(o.rate_hz), n_(o.rows_per_flight) {
+    if (n_ == 0) return;
+    SQLite::Statement q(db, "SELECT flight, COUNT(*) FROM imu" + where + " GROUP BY flight");
+    while (q.executeStep()) counts_[q.getColumn(0).getInt64()] = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
+  }
+  void start_flight(std::int64_t flight, std::int64_t first_stamp_ns) {
+    index_ = 0, next_k_ = 0, k_ = 0, first_ns_ = first_stamp_ns;
+    const auto it = counts_.find(flight);
+    count_ = it == counts_.end() ? 0 : it->second;
+  }
+  bool keep(std::int64_t stamp_ns) {
+    const std::uint64_t i = index_++;
+    if (n_ > 0) {
+      if (next_k_ >= n_ || i < target(next_k_)) return false;
+      while (next_k_ < n_ && target(next_k_) <= i) ++next_k_;
+      return true;
+    }
+    if (rate_hz_ > 0) {
+      if (stamp_ns < at(k_)) return false;
+      while (at(k_) <= stamp_ns) ++k_;
+      return true;
+    }
+    return true;
+  }
+
+ private:
+  std::uint64_t target(std::uint64_t k) const {
+    return k * count_ / n_;  // k < n_ <= 2^31 and count_ < 2^32 samples: no overflow
+  }
+  std::int64_t at(std::uint64_t k) const {
+    return first_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / rate_hz_));
+  }
+  double rate_hz_;
+  std::uint64_t n_;
+  std::map<std::int64_t, std::uint64_t> counts_;
+  std::uint64_t count_ = 0, index_ = 0, next_k_ = 0, k_ = 0;
+  std::int64_t first_ns_ = 0;
+};
+
 Stats run(const Options& o, SQLite::Database& db, const Sink& sink) {
   const auto t0 = std::chrono::steady_clock::now();
   Stats stats;
@@ -425,7 +508,10 @@ Stats run(const Options& o, SQLite::Database& db, const Sink& sink) {
   }
 
   const Labels labels;
-  const Writer writer(o.format, o.schema);
+  if (o.rate_hz > 0 && o.rows_per_flight > 0) throw std::runtime_error("decimate by --rate or by --rows-per-flight, not both");
+  if (!(o.rate_hz >= 0) || !std::isfinite(o.rate_hz)) throw std::runtime_error("--rate must be a positive number of Hz");
+  Decimator decimator(o, db, where);
+  const Writer writer(o.format, o.schema, sink.visit ? d::column_defs(o.schema) : kept_columns(o), header_note(o));
   std::optional<d::OutputFile> out;
   std::string scratch;
   if (!sink.visit) out.emplace(o.out);
@@ -445,15 +531,20 @@ Stats run(const Options& o, SQLite::Database& db, const Sink& sink) {
       ++stats.duplicates;
       continue;
     }
+    r.stamp_ns = imu.getColumn(2).getInt64();
     if (first || r.flight != last_flight) {
       ++stats.flights;
       const auto it = flights.find(r.flight);
       r.info = it == flights.end() ? nullptr : &it->second;
+      decimator.start_flight(r.flight, r.stamp_ns);
     }
     first = false;
     last_flight = r.flight;
     last_seq = r.seq;
-    r.stamp_ns = imu.getColumn(2).getInt64();
+    if (!decimator.keep(r.stamp_ns)) {
+      ++stats.decimated;
+      continue;
+    }
     r.time = static_cast<double>(r.stamp_ns) * 1e-9;
     for (int i = 0; i < 6; ++i) r.imu[i] = real(imu.getColumn(3 + i));
     const SQLite::Column cond = imu.getColumn(9);

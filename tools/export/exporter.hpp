@@ -63,6 +63,18 @@ struct Options {
   Format format = Format::kCsv;
   Schema schema = Schema::kPaper;
   std::vector<std::uint32_t> flights;  // empty: every flight
+  // Decimation, per flight, at most one of the two (both 0: every sample):
+  //  - rate_hz: the flight's first sample, then the first sample at or after
+  //    each further 1/rate_hz of its stamps (first stamp + k/rate_hz);
+  //  - rows_per_flight: N of the flight's samples spread evenly over them,
+  //    samples floor(k * n / N) for k = 0 .. N-1 (every sample when n <= N).
+  // An ARFF file says in its header what was kept.
+  double rate_hz = 0;
+  std::uint64_t rows_per_flight = 0;
+  // Columns of the schema left out of the file (e.g. flight and time, from
+  // which a classifier could learn the label instead of from the sensors);
+  // a name the schema lacks is refused. visit_rows() ignores it.
+  std::vector<std::string> drop;
   std::function<bool()> stop;       // polled every few thousand rows; true aborts the export
 };
 
@@ -70,13 +82,15 @@ struct Stats {
   std::uint64_t rows = 0;
   std::uint64_t flights = 0;
   std::uint64_t duplicates = 0;     // IMU rows skipped because (flight, seq) repeated
+  std::uint64_t decimated = 0;      // IMU rows left out by rate_hz / rows_per_flight
   bool indexed = true;              // false: the recording has no indices (never closed): slower
   double seconds = 0;               // wall time of the export
 };
 
 // Writes the export. Throws std::runtime_error naming the file and what went
 // wrong: not a recording, no IMU rows (for the chosen flights), a flight without
-// IMU rows, unwritable output, a label outside the 21, a stop request. On any
+// IMU rows, unwritable output, a label outside the 21, a stop request, both
+// decimations, a dropped column the schema lacks or every column dropped. On any
 // error the output file is left as it was and no .tmp remains.
 Stats export_recording(const Options& options);
 

@@ -54,6 +54,22 @@ int main(int argc, char** argv) {
   app.add_option("--flights", options.flights, "Only these flights (vehicle ids), e.g. --flights 1,3; default all")
       ->delimiter(',')
       ->type_name("ID,...");
+  auto* rate = app.add_option("--rate", options.rate_hz,
+                              "Decimate: per flight its first sample, then the first at or after each further 1/HZ s "
+                              "(an ARFF header says so)")
+                   ->check(CLI::PositiveNumber)
+                   ->type_name("HZ");
+  app.add_option("--rows-per-flight", options.rows_per_flight,
+                 "Decimate: N samples per flight, spread evenly over its samples (all of a flight with fewer); the "
+                 "paper's data set is about 30 rows per flight")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 31))
+      ->type_name("N")
+      ->excludes(rate);
+  app.add_option("--drop", options.drop,
+                 "Leave these columns out, e.g. --drop flight,time so that a classifier cannot learn the label from "
+                 "the flight number or the time of the onset")
+      ->delimiter(',')
+      ->type_name("COL,...");
 
   return util::run_main(app, argc, argv, [&]() -> int {
     util::init_logging("export", common.log_level);
@@ -67,6 +83,7 @@ int main(int argc, char** argv) {
                    options.in);
     }
     if (s.duplicates) spdlog::warn("{}: skipped {} repeated IMU rows (same flight and seq)", options.in, s.duplicates);
+    if (s.decimated) spdlog::info("decimated: left out {} of {} IMU samples", s.decimated, s.decimated + s.rows);
     spdlog::info("exported {} rows of {} flight(s) from {} to {} ({} {}) in {:.2f} s ({:.0f} rows/s)", s.rows,
                  s.flights, options.in, options.out, format, schema, s.seconds,
                  s.seconds > 0 ? static_cast<double>(s.rows) / s.seconds : 0.0);

@@ -255,6 +255,75 @@ TEST_F(Export, FlightsPicksFlights) {
   expect_error(options(Schema::kPaper, {1, 3}), rec_ + ": flight 3 has no IMU rows (flights with IMU rows: 1, 2)");
 }
 
+// Flight 1: 20 samples, seq 0..19 every 2 ms from 2 ms; flight 2: 6 samples.
+TEST_F(Export, RowsPerFlightKeepsSamplesSpreadEvenly) {
+  Options o = options(Schema::kFull);
+  o.rows_per_flight = 4;
+  stats_ = export_recording(o);
+  const Table t = read_csv(o.out);
+  // floor(k * 20 / 4) = 0, 5, 10, 15 of flight 1; floor(k * 6 / 4) = 0, 1, 3, 4 of flight 2.
+  std::vector<std::string> kept;
+  for (const auto& r : t.rows) kept.push_back(r[t.col("flight")] + ":" + r[t.col("seq")]);
+  EXPECT_EQ(kept, (std::vector<std::string>{"1:0", "1:5", "1:10", "1:15", "2:0", "2:1", "2:3", "2:4"}));
+  EXPECT_EQ(stats_.rows, 8u);
+  EXPECT_EQ(stats_.decimated, 18u);
+  // A kept row is the same row as without decimation (its joins advanced past the rows left out).
+  const Table all = run(Schema::kFull);
+  EXPECT_EQ(t.rows[2], row(all, 1, 10));
+  // More rows asked than a flight has: all of them.
+  o.rows_per_flight = 50;
+  stats_ = export_recording(o);
+  EXPECT_EQ(read_csv(o.out).rows.size(), 26u);
+  EXPECT_EQ(stats_.decimated, 0u);
+}
+
+TEST_F(Export, RateKeepsTheFirstSampleAtOrAfterEachPeriod) {
+  Options o = options(Schema::kFull, {1});
+  o.rate_hz = 125;  // every 8 ms from the first stamp (2 ms): 2, 10, 18, ... ms = seq 0, 4, 8, ...
+  stats_ = export_recording(o);
+  const Table t = read_csv(o.out);
+  std::vector<std::string> seqs;
+  for (const auto& r : t.rows) seqs.push_back(r[t.col("seq")]);
+  EXPECT_EQ(seqs, (std::vector<std::string>{"0", "4", "8", "12", "16"}));
+  o.rate_hz = 300;  // 3.33 ms: 2, 5.33, 8.67, 12, ... ms: the first sample at or after each (2, 6, 10, 12, ...)
+  export_recording(o);
+  seqs.clear();
+  for (const auto& r : read_csv(o.out).rows) seqs.push_back(r[t.col("seq")]);
+  ASSERT_GE(seqs.size(), 5u);
+  EXPECT_EQ(std::vector<std::string>(seqs.begin(), seqs.begin() + 5),
+            (std::vector<std::string>{"0", "2", "4", "5", "7"}));
+  o.rows_per_flight = 3;
+  expect_error(o, "decimate by --rate or by --rows-per-flight, not both");
+}
+
+TEST_F(Export, DropLeavesColumnsOutAndTheArffHeaderSaysWhat) {
+  Options o = options(Schema::kPaper);
+  o.drop = {"flight", "time"};
+  o.rows_per_flight = 30;
+  o.format = Format::kArff;
+  o.out = dir_.path("paper.arff");
+  export_recording(o);
+  const std::string arff = slurp(o.out);
+  EXPECT_EQ(arff.find("@attribute flight "), std::string::npos) << arff;
+  EXPECT_EQ(arff.find("@attribute time "), std::string::npos) << arff;
+  EXPECT_NE(arff.find("@attribute wind_speed numeric"), std::string::npos) << arff;
+  EXPECT_NE(arff.find("% Left out: flight, time (--drop)."), std::string::npos) << arff;
+  EXPECT_NE(arff.find("% Decimated: per flight 30 IMU samples spread evenly"), std::string::npos) << arff;
+  // 24 values per data row.
+  const std::string data = arff.substr(arff.find("@data\n") + 6);
+  const std::string first = data.substr(0, data.find('\n'));
+  EXPECT_EQ(std::count(first.begin(), first.end(), ','), 23) << first;
+  o.format = Format::kCsv;
+  o.out = dir_.path("paper.csv");
+  export_recording(o);
+  const Table t = read_csv(o.out);
+  std::vector<std::string> expected = kPaperColumns;
+  expected.erase(expected.begin(), expected.begin() + 2);
+  EXPECT_EQ(t.header, expected);
+  o.drop = {"flight", "seq"};
+  expect_error(o, "cannot leave out column 'seq': --schema paper has no such column");
+}
+
 TEST_F(Export, LeavesTheRecordingAsItWas) {
   const std::string before = slurp(rec_);
   run(Schema::kFull);

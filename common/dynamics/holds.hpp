@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 
 namespace rotorguard::dynamics {
@@ -38,24 +39,65 @@ inline int decide_label(const float* p, int n, double min_fault_probability) noe
   return top != 0 && static_cast<double>(p[top]) < min_fault_probability ? 0 : top;
 }
 
-// Applies one "COND=MS" (COND a fault condition's name, MS in [0, 1e6]) to
-// `table`; throws std::runtime_error naming `option` and the text otherwise.
-inline void set_hold(HoldTable& table, const std::string& kv, const std::string& option) {
+// Per fault condition (index 0 = stabilize .. 4 = failure): its own
+// min_fault_probability, or negative for the common one. The px4-250 model
+// asks loss of signal for 0.7: a heavy or badly tuned vehicle's motors
+// saturate at 0 and 1, which at 250 Hz looks like drop-outs (README, "The
+// models for autopilot streams").
+using ConditionThresholds = std::array<double, 5>;
+inline constexpr ConditionThresholds kNoConditionThresholds{-1, -1, -1, -1, -1};
+
+// decide_label with a threshold per condition: the top label's condition's
+// own where it has one (for_condition[c - 1] >= 0), else
+// min_fault_probability. n is 21 (labels) or 6 (conditions: label k is
+// condition k).
+inline int decide_label(const float* p, int n, double min_fault_probability,
+                        const ConditionThresholds& for_condition) noexcept {
+  int top = 0;
+  for (int k = 1; k < n; ++k)
+    if (p[k] > p[top]) top = k;
+  if (top == 0) return 0;
+  const int condition = n == 6 ? top : (top - 1) % 5 + 1;
+  const double own = for_condition[static_cast<std::size_t>(condition - 1)];
+  return static_cast<double>(p[top]) < (own >= 0.0 ? own : min_fault_probability) ? 0 : top;
+}
+
+namespace detail {
+// One "COND=V" with COND a fault condition's name and V a number in [0, max]:
+// COND's index (0 = stabilize .. 4 = failure) and V; throws
+// std::runtime_error naming `option`, the text and what was expected.
+inline std::pair<std::size_t, double> condition_value(const std::string& kv, const std::string& option,
+                                                      const char* value_name, double max, const char* max_text) {
   static constexpr const char* kNames[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
   const auto eq = kv.find('=');
   const std::string name = kv.substr(0, eq);
   int c = -1;
   for (int i = 0; i < 5; ++i)
     if (name == kNames[i]) c = i;
-  const std::string ms = eq == std::string::npos ? "" : kv.substr(eq + 1);
+  const std::string text = eq == std::string::npos ? "" : kv.substr(eq + 1);
   char* end = nullptr;
-  const double v = std::strtod(ms.c_str(), &end);
-  if (eq == std::string::npos || c < 0 || ms.empty() || *end != '\0' || !(v >= 0 && v <= 1e6)) {
-    throw std::runtime_error(option + " " + kv +
-                             ": expected COND=MS with COND one of stabilize, abrupt, destabilize, loss_signal, "
-                             "failure and MS in [0, 1e6]");
+  const double v = std::strtod(text.c_str(), &end);
+  if (eq == std::string::npos || c < 0 || text.empty() || *end != '\0' || !(v >= 0 && v <= max)) {
+    throw std::runtime_error(option + " " + kv + ": expected COND=" + value_name +
+                             " with COND one of stabilize, abrupt, destabilize, loss_signal, failure and " +
+                             value_name + " in [0, " + max_text + "]");
   }
-  table[static_cast<std::size_t>(c)] = v;
+  return {static_cast<std::size_t>(c), v};
+}
+}  // namespace detail
+
+// Applies one "COND=MS" (COND a fault condition's name, MS in [0, 1e6]) to
+// `table`; throws std::runtime_error naming `option` and the text otherwise.
+inline void set_hold(HoldTable& table, const std::string& kv, const std::string& option) {
+  const auto [c, v] = detail::condition_value(kv, option, "MS", 1e6, "1e6");
+  table[c] = v;
+}
+
+// Applies one "COND=P" (P in [0, 0.99]) to `table`; throws
+// std::runtime_error naming `option` and the text otherwise.
+inline void set_condition_threshold(ConditionThresholds& table, const std::string& kv, const std::string& option) {
+  const auto [c, v] = detail::condition_value(kv, option, "P", 0.99, "0.99");
+  table[c] = v;
 }
 
 }  // namespace rotorguard::dynamics

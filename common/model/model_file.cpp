@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,11 @@
 #include <stdexcept>
 
 namespace rotorguard::model {
+
+namespace {
+// The fault conditions by their names in a model file's decision.for.
+constexpr const char* kThresholdConditions[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
+}  // namespace
 namespace {
 
 constexpr char kMagic[8] = {'R', 'G', 'M', 'O', 'D', 'E', 'L', '\0'};
@@ -64,7 +70,12 @@ nlohmann::json header_of(const ModelFile& m) {
           {"normalisation", {{"mean", m.mean}, {"stddev", m.stddev}}},
           {"training", m.training},
           {"parameters", shapes_json(m.parameter_shapes)}};
-  if (m.min_fault_probability > 0.0) h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
+  nlohmann::json own = nlohmann::json::object();
+  for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
+    if (m.min_fault_probability_for[c] >= 0.0) own[kThresholdConditions[c]] = m.min_fault_probability_for[c];
+  }
+  if (m.min_fault_probability > 0.0 || !own.empty()) h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
+  if (!own.empty()) h["decision"]["for"] = own;
   if (!m.members.empty()) {
     nlohmann::json members = nlohmann::json::array();
     for (const ModelMember& mm : m.members) {
@@ -146,7 +157,17 @@ ModelFile load(const std::string& path) {
     m.stddev = h.at("normalisation").at("stddev").get<std::vector<float>>();
     m.training = h.at("training");
     m.parameter_shapes = shapes_of(h.at("parameters"));
-    if (h.contains("decision")) m.min_fault_probability = h.at("decision").at("min_fault_probability").get<double>();
+    if (h.contains("decision")) {
+      const nlohmann::json& d = h.at("decision");
+      m.min_fault_probability = d.at("min_fault_probability").get<double>();
+      if (d.contains("for")) {
+        for (const auto& [name, value] : d.at("for").items()) {
+          const auto* it = std::find(std::begin(kThresholdConditions), std::end(kThresholdConditions), name);
+          if (it == std::end(kThresholdConditions)) throw fail("decision.for names no fault condition: " + name);
+          m.min_fault_probability_for[static_cast<std::size_t>(it - std::begin(kThresholdConditions))] = value.get<double>();
+        }
+      }
+    }
     if (h.contains("members") != (version == kEnsembleModelFormat)) {
       throw fail(version == kEnsembleModelFormat ? "format version 2 (an ensemble) without members"
                                                  : "members in a format version 1 file");
@@ -175,6 +196,10 @@ ModelFile load(const std::string& path) {
     throw fail("normalisation or channel names do not match its " + std::to_string(m.channels) + " input channels");
   }
   if (m.class_names.empty() || m.window <= 0 || m.imu_rate_hz <= 0) throw fail("no classes, window or rate");
+  for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
+    const double v = m.min_fault_probability_for[c];
+    if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + kThresholdConditions[c] + " is not in [0, 1)");
+  }
   if (!(m.min_fault_probability >= 0.0 && m.min_fault_probability < 1.0)) {
     throw fail("decision.min_fault_probability " + std::to_string(m.min_fault_probability) + " is not in [0, 1)");
   }

@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "dynamics/holds.hpp"
+
 namespace rotorguard::model {
 
 inline constexpr std::uint32_t kModelFormat = 1;          // one network
@@ -55,6 +57,9 @@ struct ModelFile {
   // probability counts as hover; 0 (the default, and every file without a
   // "decision" in its header) is plain argmax. In [0, 1).
   double min_fault_probability = 0.0;
+  // Per fault condition: its own threshold, negative for min_fault_probability
+  // (decision.for in the file; dynamics::decide_label).
+  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
   nlohmann::json training;              // command line, preset, seed, data fingerprint, splits, results
   std::vector<float> parameters;        // flat, in the network's order
   std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()

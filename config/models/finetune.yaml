@@ -2,8 +2,9 @@
 # autopilot (an imported log's, a campaign of a fitted vehicle's):
 #   rotorguard-train --init config/models/px4-250.rgm --data mine.sqlite --preset finetune --out mine.rgm
 # The network, its input window, channels and normalisation are the --init
-# model's (this preset has no network); each of its networks starts from the
-# model's weights and trains a few epochs at a tenth of the learning rate the
+# model's (this preset has no network); each of its networks (as many as the
+# model has, with their seeds; the seeds below only with --members) starts
+# from the model's weights and trains a few epochs at a tenth of the learning rate the
 # model presets start from, so that a few flights adjust it rather than
 # overwrite it. The split is by flight as elsewhere; the decision rule is the
 # model's unless --min-fault-probability says otherwise.

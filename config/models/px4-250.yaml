@@ -9,18 +9,24 @@
 # 7, dilations 1-8: 35 samples, 140 ms), the same 1.2 s of context after a
 # pooling of 4 (dilations 1-16 instead of 1-32: receptive field 314 samples,
 # 1.26 s), and windows as dense in time (every 128 ms, every 16 ms in the
-# 500 ms after an onset). Two networks (seeds 1 and 3) as in the default
-# model, each trained alone (seed 1 in 39 min on a loaded 2-core VM, seed 3 in
-# 16 min on an idle one) and joined with
-#   rotorguard-train --combine seed1.rgm seed3.rgm --out config/models/px4-250.rgm
+# 500 ms after an onset). Three networks (seeds 1, 3 and 5), each trained
+# alone (seed 1 in 39 min on a loaded 2-core VM, seed 3 in 16 min on an idle
+# one, seed 5 in 8.3 min) and joined with
+#   rotorguard-train --combine seed1.rgm seed3.rgm seed5.rgm --out config/models/px4-250.rgm
 # which is what `--preset px4-250` trains in one run.
-# The decision rule (decision.min_fault_probability 0.5): a fault label needs
-# more than half the probability, else the window is hover. Chosen on the
-# validation flights, where it took the false alarms before the onsets from
-# 3.8 to 0.9 per hour and the 6-condition accuracy from 97.80% to 98.04%, for
-# 5-7 ms more latency (failure median 16.6 -> 22.0 ms, abrupt >= 30% 26.1 ->
-# 32.6 ms). Its figures on flights it never saw are in README's "The models
-# for autopilot streams".
+# The decision rule: a fault label needs more than half the probability
+# (decision.min_fault_probability 0.5), a loss-of-signal label 0.7
+# (min_fault_probability_for), else the window is hover. Chosen on the
+# validation flights and on a nominal set of their own (px4-nominal, seed 7,
+# 5.6 flight-hours): 0.5 took the false alarms before the onsets from 3.8 to
+# 0.9 per hour and the 6-condition accuracy from 97.80% to 98.04%, for 5-7 ms
+# more latency (failure median 16.6 -> 22.0 ms); on the nominal set the
+# alarms were loss-of-signal calls on flights whose motors saturate (the
+# paper's Table 2 gains, a heavy payload in wind), 15 with two networks, 12
+# with three, 1 with three and loss_signal 0.7, which left the validation
+# flights' figures as they were (98.10% over 6 conditions; loss-of-signal
+# median 180 ms either way). Its figures on flights it never saw are in
+# README's "The models for autopilot streams".
 name: px4-250
 description: causal TCN for PX4 sensor_combined at 250 Hz (316-sample window, 1.26 s); streams
 classes: "21"
@@ -58,8 +64,9 @@ training:
   epochs: 8
   patience: 0
   lr_decay: 0.6
-  seeds: [1, 3]
+  seeds: [1, 3, 5]
   threads: 2
   class_weights: none
 decision:
   min_fault_probability: 0.5
+  min_fault_probability_for: {loss_signal: 0.7}

@@ -84,6 +84,10 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
   period_ns_ = static_cast<std::uint64_t>(std::llround(1e9 / options.imu_rate_hz));
   status_period_ns_ = ns_of_ms(options.status_period_ms);
   min_fault_probability_ = options.min_fault_probability >= 0.0 ? options.min_fault_probability : m.min_fault_probability;
+  for (std::size_t c = 0; c < min_fault_probability_for_.size(); ++c) {
+    const double own = options.min_fault_probability_for[c];
+    min_fault_probability_for_[c] = own >= 0.0 ? own : options.min_fault_probability >= 0.0 ? -1.0 : m.min_fault_probability_for[c];
+  }
   slots_.resize(std::size_t(options.max_vehicles));
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     Slot& s = slots_[i];
@@ -356,8 +360,11 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   }
   const float margin = p[top] - (second >= 0 ? p[second] : 0.0f);
   // The model's decision rule (dynamics::decide_label): a fault label below
-  // min_fault_probability is hover.
-  if (top != 0 && double(p[top]) < min_fault_probability_) top = 0;
+  // its condition's threshold is hover.
+  if (top != 0) {
+    const double own = min_fault_probability_for_[std::size_t(condition_of_[std::size_t(top)] - 1)];
+    if (double(p[top]) < (own >= 0.0 ? own : min_fault_probability_)) top = 0;
+  }
   v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
   const bool alarm = v.debounce.alarm();
   const auto held = std::size_t(v.debounce.alarm_label());

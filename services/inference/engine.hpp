@@ -80,6 +80,9 @@ struct EngineOptions {
   // A fault label below this probability is hover (dynamics::decide_label);
   // negative: the model file's own rule.
   double min_fault_probability = -1.0;
+  // Per fault condition its own threshold (dynamics::decide_label); negative
+  // entries: the model file's own, or none when min_fault_probability is given.
+  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
   double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
   double max_force = 160;      // accelerometer range (16 g) [m/s^2]
   double status_period_ms = 100;  // between two FaultStatus of a vehicle whose state holds [stream ms]
@@ -155,6 +158,7 @@ class Engine {
   const cnn::StreamingNetwork& network() const noexcept { return stream_; }
   // The decision rule in force: a fault label below it is hover.
   double min_fault_probability() const noexcept { return min_fault_probability_; }
+  const dynamics::ConditionThresholds& min_fault_probability_for() const noexcept { return min_fault_probability_for_; }
 
  private:
   struct Slot {
@@ -206,6 +210,7 @@ class Engine {
   std::vector<int> condition_of_, rotor_of_;  // per class
   std::uint64_t gap_ns_ = 0, period_ns_ = 0, status_period_ns_ = 0;
   double min_fault_probability_ = 0.0;
+  dynamics::ConditionThresholds min_fault_probability_for_ = dynamics::kNoConditionThresholds;
   FaultStatus status_;
   bool status_pending_ = false;
   std::vector<Slot> slots_;

@@ -225,9 +225,17 @@ struct InferenceNode::Impl {
                  "vehicles at once, vehicle ids {} from {}; instance {}",
                  path, engine->classes(), engine->network().members(), engine->receptive_field(),
                  engine->network().multiply_adds_per_sample(),
-                 engine->min_fault_probability() > 0.0
-                     ? fmt::format(", a fault label below p {:.2f} is hover", engine->min_fault_probability())
-                     : std::string(),
+                 [&] {
+                   std::string rule = engine->min_fault_probability() > 0.0
+                                          ? fmt::format(", a fault label below p {:.2f} is hover", engine->min_fault_probability())
+                                          : std::string();
+                   static constexpr const char* kNames[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
+                   for (std::size_t c = 0; c < 5; ++c) {
+                     const double own = engine->min_fault_probability_for()[c];
+                     if (own >= 0.0) rule += fmt::format(", {} below p {:.2f} is hover", kNames[c], own);
+                   }
+                   return rule;
+                 }(),
                  o.engine.max_vehicles, o.vehicles.text(), from, o.instance_id);
   }
 

@@ -122,6 +122,12 @@ int main(int argc, char** argv) {
                  "A fault label below this probability counts as hover (0: argmax); default: the model file's own "
                  "rule (rotorguard-train's decision.min_fault_probability)")
       ->check(CLI::Range(0.0, 0.99));
+  std::vector<std::string> min_fault_probability_for;
+  app.add_option("--min-fault-probability-for", min_fault_probability_for,
+                 "COND=P: condition COND's own threshold (stabilize, abrupt, destabilize, loss_signal, failure), "
+                 "over --min-fault-probability's; repeatable; default: the model file's (none with "
+                 "--min-fault-probability)")
+      ->take_all();
   app.add_option("--health-period", o.health_period_s,
                  "Between two rotorguard/inference_health samples [s]; each asserts the health writer's liveliness, "
                  "whose lease is 3 s (config/dds/rotorguard.xml), hence at most 2.5")
@@ -141,6 +147,9 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("inference", common.log_level);
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
+    for (const std::string& kv : min_fault_probability_for) {
+      dynamics::set_condition_threshold(o.engine.min_fault_probability_for, kv, "--min-fault-probability-for");
+    }
     o.source = inference::parse_source(source);
     const bool foreign = o.source != inference::Source::kRotorguard;
     // Foreign streams lose samples on best-effort links and their timing is

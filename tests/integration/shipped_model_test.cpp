@@ -81,6 +81,7 @@ TEST(ShippedModel, TheAutopilotModelsAreTheirPresets) {
     EXPECT_EQ(m.channel_names, dataset::channel_names(preset.input));
     EXPECT_NEAR(m.imu_rate_hz, rate, 0.01);
     EXPECT_EQ(m.min_fault_probability, preset.min_fault_probability);
+    EXPECT_EQ(m.min_fault_probability_for, preset.min_fault_probability_for);
     ASSERT_EQ(preset.seeds.size(), m.members.size() + 1);
     EXPECT_EQ(m.training.at("seed"), preset.seeds[0]);
     for (std::size_t i = 0; i < m.members.size(); ++i) EXPECT_EQ(m.members[i].training.at("seed"), preset.seeds[i + 1]);

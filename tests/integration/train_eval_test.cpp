@@ -165,6 +165,42 @@ TEST_F(TrainEval, LearnsTheSignaturesAndReportsOnTheHeldOutFlights) {
   EXPECT_TRUE(std::filesystem::exists(dir.path("report/index.html")));
 }
 
+// A model of the 6 conditions (the paper's classes, `classes: "6"`) is scored
+// on its conditions: accuracy over 6, condition latency and false alarms;
+// the 21 labels and the rotor are not (null, and no 21-label figures in the
+// report); its --predictions have one column per condition.
+TEST_F(TrainEval, ASixClassModelIsScoredOnTheSixConditions) {
+  const std::string preset = dir.file("six.yaml", preset_with("name: tiny\n", "name: tiny6\nclasses: \"6\"\n"));
+  const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("six.rgm"),
+                             "--no-progress"},
+                            dir.path("train-six.log"));
+  ASSERT_EQ(train.status.code, 0) << train.log;
+  ASSERT_EQ(model::load(dir.path("six.rgm")).class_names.size(), 6u);
+  const ToolRun eval = evaluate_with_predictions(dir, "six.rgm", rec, "six", false);
+  ASSERT_EQ(eval.status.code, 0) << eval.log;
+  std::ifstream in(dir.path("six/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["classes"], 6);
+  EXPECT_GT(j["accuracy_6"].get<double>(), 0.9) << eval.log;
+  EXPECT_TRUE(j["accuracy_21"].is_null());
+  EXPECT_TRUE(j["labels_21"].empty());
+  EXPECT_EQ(j["labels_6"].size(), 6u);
+  EXPECT_EQ(j["detection_latency_ms"]["failure"]["n"], 2);
+  EXPECT_EQ(j["detection_latency_ms"]["failure"]["missed"], 0);
+  EXPECT_EQ(j["latency_ms"]["failure"]["n"], 0);
+  EXPECT_NE(eval.log.find("the 21 labels are not scored"), std::string::npos) << eval.log;
+  EXPECT_TRUE(std::filesystem::exists(dir.path("six/confusion_6.svg")));
+  EXPECT_FALSE(std::filesystem::exists(dir.path("six/confusion_21.svg")));
+  std::ifstream csv(dir.path("six.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "flight,stamp_ns,truth,predicted,margin,p_hover,p_stabilize,p_abrupt,p_destabilize,p_loss signal,"
+                    "p_failure");
+  int failure_rows = 0;
+  while (std::getline(csv, line)) failure_rows += line.find(",\"failure\",\"failure\",") != std::string::npos;
+  EXPECT_GT(failure_rows, 0);
+}
+
 // Fine-tuning: --init starts from a model's weights and keeps its network,
 // window, channels and normalisation; a fine-tuning preset has no network of
 // its own; a preset whose network differs, or a model of other classes, is
@@ -205,7 +241,8 @@ TEST_F(TrainEval, FineTuningStartsFromTheModelAndKeepsItsInput) {
           dir.path("ft.log"));
   ASSERT_EQ(r.status.code, 0) << r.log;
   const model::ModelFile ft = model::load(dir.path("ft.rgm"));
-  EXPECT_EQ(ft.members.size(), 1u) << "finetune.yaml trains two networks";
+  EXPECT_EQ(ft.members.size(), 0u) << "one network per network of the base model";
+  EXPECT_EQ(ft.training.at("seed"), base.training.at("seed")) << "with its seed";
   EXPECT_NE(ft.parameters, base.parameters);
   const Evaluated eval = evaluate(dir, dir.path("ft.rgm"), rec);
   ASSERT_EQ(eval.status.code, 0) << eval.log;

@@ -32,20 +32,35 @@ using namespace rotorguard;
 
 namespace {
 
+// A 6-class model's (six): truth and predicted are conditions, and one p_
+// column per condition.
 void write_predictions(const std::string& path, const std::vector<evaluate::WindowPrediction>& preds,
-                       double min_fault_probability) {
+                       const evaluate::EvalOptions& options) {
+  const bool six = options.six_classes;
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::trunc);
     f << std::setprecision(9);  // a float's probabilities read back exactly (rotorguard-eval --scores)
     f << "flight,stamp_ns,truth,predicted,margin";
-    for (int l = 0; l < dataset::kLabels; ++l) f << ",p_" << dataset::label_name(l);
+    if (six) {
+      for (int c = 0; c < labels::kConditions; ++c) f << ",p_" << labels::condition_name(c);
+    } else {
+      for (int l = 0; l < dataset::kLabels; ++l) f << ",p_" << dataset::label_name(l);
+    }
     f << '\n';
     for (const auto& p : preds) {
-      f << p.flight << ',' << p.stamp_ns << ",\"" << dataset::label_name(p.truth) << "\",\""
-        << dataset::label_name(evaluate::predicted_label(p.probabilities, min_fault_probability)) << "\","
-        << evaluate::margin(p.probabilities);
-      for (float v : p.probabilities) f << ',' << v;
+      const int predicted =
+          evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for);
+      if (six) {
+        f << p.flight << ',' << p.stamp_ns << ",\"" << labels::condition_name(labels::condition_of(p.truth)) << "\",\""
+          << labels::condition_name(labels::condition_of(predicted)) << "\"," << evaluate::margin(p.probabilities);
+        f << ',' << p.probabilities[0];
+        for (int c = 1; c < labels::kConditions; ++c) f << ',' << p.probabilities[labels::label_of(1, c)];
+      } else {
+        f << p.flight << ',' << p.stamp_ns << ",\"" << dataset::label_name(p.truth) << "\",\""
+          << dataset::label_name(predicted) << "\"," << evaluate::margin(p.probabilities);
+        for (float v : p.probabilities) f << ',' << v;
+      }
       f << '\n';
     }
     if (!f.flush()) throw std::runtime_error(path + ": cannot write");
@@ -207,6 +222,12 @@ int main(int argc, char** argv) {
                  "A window's fault label below this probability is predicted hover (0: argmax); default: the model "
                  "file's own rule, 0 with --scores")
       ->check(CLI::Range(0.0, 0.99));
+  std::vector<std::string> min_fault_probability_for;
+  app.add_option("--min-fault-probability-for", min_fault_probability_for,
+                 "COND=P: condition COND's own threshold (stabilize, abrupt, destabilize, loss_signal, failure), "
+                 "over --min-fault-probability's; repeatable; default: the model file's (none with "
+                 "--min-fault-probability or --scores)")
+      ->take_all();
   app.add_option("--hold-ms", hold_ms,
                  "A detection counts when it holds this long (and an alarm likewise), for every condition "
                  "(default: 100 ms, 1000 ms for loss_signal, 2000 ms for stabilize)")
@@ -231,6 +252,9 @@ int main(int argc, char** argv) {
     evaluate::EvalOptions options;
     if (hold_ms) options = evaluate::EvalOptions::uniform(*hold_ms);
     if (min_fault_probability) options.min_fault_probability = *min_fault_probability;
+    for (const std::string& kv : min_fault_probability_for) {
+      dynamics::set_condition_threshold(options.min_fault_probability_for, kv, "--min-fault-probability-for");
+    }
     for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
     if (model_path.empty() == scores_path.empty()) {
       throw std::runtime_error("give --model (a model to run) or --scores (predictions to score), one of them");
@@ -256,10 +280,16 @@ int main(int argc, char** argv) {
     } else {
       m = model::load(model_path);
       if (!min_fault_probability) options.min_fault_probability = m.min_fault_probability;
-      if (m.class_names.size() != dataset::kLabels) {
-        throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
-                                 " classes; rotorguard-eval scores the 21 labels");
+      for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
+        if (options.min_fault_probability_for[c] < 0.0 && !min_fault_probability) {
+          options.min_fault_probability_for[c] = m.min_fault_probability_for[c];
+        }
       }
+      if (m.class_names != labels::label_names() && m.class_names != labels::condition_names()) {
+        throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
+                                 " classes; rotorguard-eval scores the 21 labels or the 6 conditions");
+      }
+      options.six_classes = m.class_names.size() == static_cast<std::size_t>(labels::kConditions);
       const auto nets = model::networks_of(m, model_path);  // one, or an ensemble's members
       spec.window = m.window;
       spec.stride = stride;
@@ -317,6 +347,7 @@ int main(int argc, char** argv) {
           pool.emplace_back([&] {
             std::vector<cnn::Network> local;
             for (const auto& n : nets) local.push_back(*n);
+            const int classes = static_cast<int>(m.class_names.size());
             std::vector<float> z(dataset::kLabels), zm(dataset::kLabels);
             cnn::StreamingNetwork::State state = stream ? stream->make_state() : cnn::StreamingNetwork::State{};
             std::vector<float> x(static_cast<std::size_t>(c) * (spec.rows ? 1 : spec.window));
@@ -357,9 +388,9 @@ int main(int argc, char** argv) {
                 std::fill(z.begin(), z.end(), 0.0f);
                 for (auto& n : local) {
                   n.predict_logits(x.data(), zm.data());
-                  for (int k = 0; k < dataset::kLabels; ++k) z[k] += zm[k] / static_cast<float>(local.size());
+                  for (int k = 0; k < classes; ++k) z[k] += zm[k] / static_cast<float>(local.size());
                 }
-                cnn::softmax(z.data(), dataset::kLabels, preds[i].probabilities.data());
+                cnn::softmax(z.data(), classes, preds[i].probabilities.data());
               }
             }
           });
@@ -371,7 +402,18 @@ int main(int argc, char** argv) {
                         preds.size() / std::max(infer_s, 1e-9), threads,
                         stream ? "streaming: one column per sample" : "one full window per evaluated sample");
     }
-    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds, options.min_fault_probability);
+    if (options.six_classes) {
+      // The 6 conditions' probabilities where compute_metrics reads them
+      // (EvalOptions::six_classes): condition c's at rotor 1's label.
+      for (auto& p : preds) {
+        std::array<float, labels::kConditions> six{};
+        std::copy_n(p.probabilities.begin(), labels::kConditions, six.begin());
+        p.probabilities.fill(0.0f);
+        p.probabilities[0] = six[0];
+        for (int c = 1; c < labels::kConditions; ++c) p.probabilities[labels::label_of(1, c)] = six[c];
+      }
+    }
+    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds, options);
     std::vector<evaluate::FlightSummary> flights;
     for (const auto& f : rec.flights) {
       if (f.split != dataset::Split::kTest) continue;
@@ -426,7 +468,8 @@ int main(int argc, char** argv) {
           if (p.flight != f.id) continue;
           t.window_t_s.push_back(static_cast<double>(p.stamp_ns) * 1e-9);
           t.truth.push_back(p.truth);
-          t.predicted.push_back(evaluate::predicted_label(p.probabilities, options.min_fault_probability));
+          t.predicted.push_back(
+              evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for));
           t.margin.push_back(evaluate::margin(p.probabilities));
         }
         lines.push_back(std::move(t));
@@ -443,7 +486,11 @@ int main(int argc, char** argv) {
     info.command_line = command;
     evaluate::write_report(metrics, lines, info, report);
     spdlog::info("{} windows of {} flights {}", preds.size(), flights.size(), how);
-    std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
+    if (options.six_classes) {
+      std::printf("accuracy_6 %.4f  (a 6-class model: the 21 labels are not scored)\n", metrics.conditions.accuracy);
+    } else {
+      std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
+    }
     std::printf("report: %s/index.html, metrics: %s/metrics.json\n", report.c_str(), report.c_str());
     return 0;
   });

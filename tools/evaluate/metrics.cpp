@@ -261,8 +261,9 @@ Json rate_json(const AlarmRate& r) {
 
 }  // namespace
 
-int predicted_label(const std::array<float, kLabels>& p, double min_fault_probability) noexcept {
-  return dynamics::decide_label(p.data(), kLabels, min_fault_probability);
+int predicted_label(const std::array<float, kLabels>& p, double min_fault_probability,
+                    const dynamics::ConditionThresholds& for_condition) noexcept {
+  return dynamics::decide_label(p.data(), kLabels, min_fault_probability, for_condition);
 }
 
 float margin(const std::array<float, kLabels>& p) noexcept {
@@ -394,7 +395,7 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
                                   "): truth label " + std::to_string(w.truth) + " is not one of the 21");
     }
     truth21[i] = w.truth;
-    pred21[i] = predicted_label(w.probabilities, options.min_fault_probability);
+    pred21[i] = predicted_label(w.probabilities, options.min_fault_probability, options.min_fault_probability_for);
     truth6[i] = condition_of(truth21[i]);
     pred6[i] = condition_of(pred21[i]);
   }
@@ -454,11 +455,16 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
       finish(c.at_least_floor);
     }
   }
+  if (options.six_classes) {  // no rotor: no 21-label figures
+    m.labels = ClassMetrics{};
+    m.latency = LatencyTable{};
+  }
   return m;
 }
 
 void write_metrics_json(const Metrics& m, const std::string& path) {
   Json j;
+  j["classes"] = m.options.six_classes ? 6 : 21;
   j["accuracy_6"] = number(m.conditions.accuracy);
   j["accuracy_21"] = number(m.labels.accuracy);
   j["windows"] = m.windows;
@@ -468,7 +474,13 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   j["nominal_flights"] = m.nominal_flights;
   Json holds = Json::object();
   for (int c = 1; c <= kFaultConditions; ++c) holds[condition_name(c)] = m.options.hold_for(c);
-  j["options"] = Json{{"hold_ms", std::move(holds)}, {"min_fault_probability", m.options.min_fault_probability}};
+  Json own = Json::object();
+  for (int c = 1; c <= kFaultConditions; ++c) {
+    if (m.options.min_fault_probability_for[c - 1] >= 0.0) own[condition_name(c)] = m.options.min_fault_probability_for[c - 1];
+  }
+  j["options"] = Json{{"hold_ms", std::move(holds)},
+                      {"min_fault_probability", m.options.min_fault_probability},
+                      {"min_fault_probability_for", std::move(own)}};
 
   Json per_class = Json::object(), macro = Json::object(), auc = Json::object(), curves = Json::object();
   for (const auto& [key, cm] : {std::pair<const char*, const ClassMetrics*>{"6", &m.conditions}, {"21", &m.labels}}) {

@@ -113,6 +113,14 @@ struct EvalOptions {
   // The decision rule (dynamics::decide_label): a fault label below this
   // probability is predicted hover; 0 is argmax.
   double min_fault_probability = 0.0;
+  // Per fault condition its own threshold (negative: min_fault_probability).
+  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  // A model of the 6 conditions (the paper's classes): each window's
+  // probabilities hold condition c's at label_of(1, c) and 0 at the other
+  // rotors' labels, so that the 6-condition figures, the condition latency
+  // (detection_latency) and the false alarms are its own; the 21-label
+  // figures and the label latency are not scored (undefined, empty).
+  bool six_classes = false;
   static EvalOptions uniform(double ms) noexcept {
     EvalOptions o;
     o.hold_ms.fill(ms);
@@ -122,7 +130,8 @@ struct EvalOptions {
 
 // argmax (lowest index on ties), a fault label below min_fault_probability
 // taken as hover (dynamics::decide_label); and top minus second probability.
-int predicted_label(const std::array<float, kLabels>& probabilities, double min_fault_probability = 0.0) noexcept;
+int predicted_label(const std::array<float, kLabels>& probabilities, double min_fault_probability = 0.0,
+                    const dynamics::ConditionThresholds& for_condition = dynamics::kNoConditionThresholds) noexcept;
 float margin(const std::array<float, kLabels>& probabilities) noexcept;
 
 struct ClassStats {

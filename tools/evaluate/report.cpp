@@ -554,9 +554,10 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   const fs::path d(dir);
 
   confusion_svg(m.conditions, "Confusion matrix, 6 conditions").save((d / "confusion_6.svg").string());
-  confusion_svg(m.labels, "Confusion matrix, 21 labels").save((d / "confusion_21.svg").string());
+  const bool six = m.options.six_classes;  // a 6-class model: no 21-label figures
+  if (!six) confusion_svg(m.labels, "Confusion matrix, 21 labels").save((d / "confusion_21.svg").string());
   roc6_svg(m.conditions).save((d / "roc_6.svg").string());
-  roc21_svg(m.labels).save((d / "roc_21.svg").string());
+  if (!six) roc21_svg(m.labels).save((d / "roc_21.svg").string());
   latency_svg(m).save((d / "latency.svg").string());
   latency_severity_svg(m).save((d / "latency_severity.svg").string());
   false_alarms_svg(m.false_alarms).save((d / "false_alarms.svg").string());
@@ -585,24 +586,32 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
           (m.options.min_fault_probability > 0.0
                ? "a fault label below probability " + num(m.options.min_fault_probability, 2) + " is hover"
                : std::string("argmax")) +
+          [&] {
+            std::string own;
+            for (int c = 1; c <= kFaultConditions; ++c) {
+              const double v = m.options.min_fault_probability_for[c - 1];
+              if (v >= 0.0) own += std::string(own.empty() ? "" : ", ") + condition_name(c) + " below " + num(v, 2);
+            }
+            return own.empty() ? std::string() : "; " + own + " is hover";
+          }() +
           "</td></tr>\n</table>\n";
 
   html += "<div class=\"cards\">\n" + card(ratio_text(m.conditions.accuracy), "accuracy, 6 conditions") +
-          card(ratio_text(m.labels.accuracy), "accuracy, 21 labels") +
+          (six ? card("6-class", "model: the 21 labels are not scored") : card(ratio_text(m.labels.accuracy), "accuracy, 21 labels")) +
           card(ratio_text(m.conditions.macro_f1), "macro F1, 6 conditions") +
-          card(ratio_text(m.labels.macro_f1), "macro F1, 21 labels") +
+          (six ? std::string() : card(ratio_text(m.labels.macro_f1), "macro F1, 21 labels")) +
           card(rate_text(m.false_alarms.overall.per_hour()), "false alarms per flight-hour") +
           "</div>\n";
 
   html += "<h2>Confusion matrices</h2>\n" + figure("confusion_6.svg", "Confusion matrix over windows, 6 conditions") +
-          figure("confusion_21.svg", "Confusion matrix over windows, 21 labels");
+          (six ? std::string() : figure("confusion_21.svg", "Confusion matrix over windows, 21 labels"));
   html += "<h2>Per-class figures</h2>\n<p class=\"note\">Over windows. Precision is undefined (–) where a class is "
           "never predicted, recall where it has no support; macro averages are over the classes with support, an "
           "undefined precision counting 0. ROC AUC one class against the rest (Mann-Whitney, ties half); the "
           "condition score is the sum of its labels' probabilities.</p>\n<h3>6 conditions</h3>\n" +
-          class_table(m.conditions) + "<h3>21 labels</h3>\n" + class_table(m.labels);
+          class_table(m.conditions) + (six ? std::string() : "<h3>21 labels</h3>\n" + class_table(m.labels));
   html += "<h2>ROC curves</h2>\n" + figure("roc_6.svg", "ROC curves, 6 conditions") +
-          figure("roc_21.svg", "ROC curves, 21 labels");
+          (six ? std::string() : figure("roc_21.svg", "ROC curves, 21 labels"));
   html += "<h2>Detection latency</h2>\n<p class=\"note\">Per fault flight: from the onset to the first window (at or "
           "after the onset) whose prediction is correct and holds: every window within the next hold of its "
           "condition (" + hold + ") is correct too (or the flight's data ends first with all of them correct). Missed: no such window. "

@@ -16,6 +16,7 @@
 #include "cnn/trainer.hpp"
 #include "dataset/dataset.hpp"
 #include "export/rows.hpp"
+#include "dynamics/holds.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
 #include "train/train_config.hpp"
@@ -236,6 +237,12 @@ int main(int argc, char** argv) {
                  "Override the preset's decision.min_fault_probability (with --combine: the first model's): a fault "
                  "label below this probability counts as hover; 0 is argmax")
       ->check(CLI::Range(0.0, 0.99));
+  std::vector<std::string> min_fault_probability_for;
+  app.add_option("--min-fault-probability-for", min_fault_probability_for,
+                 "COND=P: condition COND's own threshold (stabilize, abrupt, destabilize, loss_signal, failure) "
+                 "over the common one, into the model file; repeatable. --min-fault-probability alone clears the "
+                 "preset's (or first model's) own thresholds")
+      ->take_all();
   app.add_flag("!--no-progress", progress, "No progress bar (on a terminal) and no line per epoch");
   std::string dump;
   app.add_option("--dump-windows", dump,
@@ -246,9 +253,23 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("train", common.log_level);
+    dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
+    for (const std::string& kv : min_fault_probability_for) {
+      dynamics::set_condition_threshold(own, kv, "--min-fault-probability-for");
+    }
+    // The rule given on the command line over the preset's or model's `rule`.
+    const auto apply_rule = [&](double& common_p, dynamics::ConditionThresholds& for_condition) {
+      if (min_fault_probability >= 0.0) {
+        common_p = min_fault_probability;
+        for_condition = dynamics::kNoConditionThresholds;
+      }
+      for (std::size_t c = 0; c < own.size(); ++c)
+        if (own[c] >= 0.0) for_condition[c] = own[c];
+    };
     if (!combine.empty()) {
       if (!data.empty() || !preset.empty()) throw std::runtime_error("--combine trains nothing: no --data or --preset");
-      const model::ModelFile m = combine_models(combine, command, min_fault_probability);
+      model::ModelFile m = combine_models(combine, command, -1.0);
+      apply_rule(m.min_fault_probability, m.min_fault_probability_for);
       model::save(out, m);
       spdlog::info("{}: an ensemble of {} networks", out, 1 + m.members.size());
       return 0;
@@ -261,7 +282,7 @@ int main(int argc, char** argv) {
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
     if (patience >= 0) cfg.patience = patience;
-    if (min_fault_probability >= 0.0) cfg.min_fault_probability = min_fault_probability;
+    apply_rule(cfg.min_fault_probability, cfg.min_fault_probability_for);
     if (members > 0) {
       cfg.members = members;
       cfg.seeds.clear();
@@ -282,8 +303,18 @@ int main(int argc, char** argv) {
       }
       cfg.network = model::spec_from_json(init.architecture);
       cfg.input.window = init.window;
+      // One network per network of the model (its own seeds), unless --members says otherwise.
+      if (members <= 0) {
+        cfg.seeds = {init.training.value("seed", cfg.trainer.seed)};
+        for (const auto& mm : init.members) cfg.seeds.push_back(mm.training.value("seed", cfg.seeds.back() + 1));
+        cfg.members = static_cast<int>(cfg.seeds.size());
+        cfg.trainer.seed = cfg.seeds.front();
+      }
       dataset::set_channels_from_names(cfg.input, init.channel_names, init_path);
-      if (min_fault_probability < 0.0) cfg.min_fault_probability = init.min_fault_probability;
+      if (min_fault_probability < 0.0 && min_fault_probability_for.empty()) {
+        cfg.min_fault_probability = init.min_fault_probability;
+        cfg.min_fault_probability_for = init.min_fault_probability_for;
+      }
     } else if (cfg.network.empty()) {
       throw std::runtime_error(preset_path + ": no network: a fine-tuning preset, for --init MODEL");
     }
@@ -413,6 +444,7 @@ int main(int argc, char** argv) {
     }
     m.imu_rate_hz = rec.imu_rate_hz;
     m.min_fault_probability = cfg.min_fault_probability;
+    m.min_fault_probability_for = cfg.min_fault_probability_for;
     m.class_names = classes == dataset::kLabels ? labels::label_names() : labels::condition_names();
     m.mean = norm.mean;
     m.stddev = norm.stddev;

@@ -74,7 +74,16 @@ Schema train_schema() {
                     .optional("min_fault_probability",
                               Schema::Number("", 0, 0.99,
                                              "a fault label below this probability counts as hover (0: argmax)"),
-                              YAML::Node(0.0)),
+                              YAML::Node(0.0))
+                    .optional("min_fault_probability_for",
+                              [] {
+                                Schema m = Schema::Map("a fault condition's own threshold, over min_fault_probability");
+                                for (const char* c : {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"}) {
+                                  m.optional(c, Schema::Number("", 0, 0.99,
+                                                               std::string("a ") + c + " label below this probability counts as hover"));
+                                }
+                                return m;
+                              }()),
                 YAML::Node(YAML::NodeType::Map));
 }
 
@@ -164,6 +173,12 @@ TrainConfig load_train_config(const std::string& path) {
   c.patience = t["patience"].as<int>();
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
   c.min_fault_probability = r["decision"]["min_fault_probability"].as<double>();
+  if (const YAML::Node own = r["decision"]["min_fault_probability_for"]; own && own.IsMap()) {
+    const char* names[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
+    for (std::size_t k = 0; k < 5; ++k) {
+      if (own[names[k]]) c.min_fault_probability_for[k] = own[names[k]].as<double>();
+    }
+  }
   return c;
 }
 

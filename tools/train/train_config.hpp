@@ -12,11 +12,13 @@
 //              lr_decay: 1, patience: 5, seed: 1, members: 1, threads: 2,
 //              class_weights: balanced}   # or seeds: [1, 3] for an ensemble of those
 //   decision: {min_fault_probability: 0}  # a fault label below it counts as hover
+//     (min_fault_probability_for: {loss_signal: 0.8}: one condition's own)
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "dynamics/holds.hpp"
 #include "cnn/trainer.hpp"
 #include "config/schema.hpp"
 #include "dataset/dataset.hpp"
@@ -37,6 +39,8 @@ struct TrainConfig {
   int members = 1;               // networks trained with seeds seed .. seed+members-1; > 1: an ensemble
   std::vector<std::uint64_t> seeds;  // the members' seeds (training.seeds, else seed .. seed+members-1)
   double min_fault_probability = 0.0;  // decision.min_fault_probability: see dynamics::decide_label
+  // decision.min_fault_probability_for: a condition's own (negative: none)
+  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
 };
 
 config::Schema train_schema();

@@ -88,6 +88,27 @@ TEST(ModelFile, KeepsItsDecisionRule) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("decision.min_fault_probability"), std::string::npos) << e.what();
   }
+  // A condition's own threshold, alone or over the common one.
+  with.min_fault_probability = 0.0;
+  with.min_fault_probability_for[3] = 0.7;
+  m::save(p, with);
+  m::ModelFile back = m::load(p);
+  EXPECT_EQ(back.min_fault_probability, 0.0);
+  EXPECT_EQ(back.min_fault_probability_for, (rotorguard::dynamics::ConditionThresholds{-1, -1, -1, 0.7, -1}));
+  with.min_fault_probability = 0.5;
+  with.min_fault_probability_for[0] = 0.6;
+  m::save(p, with);
+  back = m::load(p);
+  EXPECT_EQ(back.min_fault_probability, 0.5);
+  EXPECT_EQ(back.min_fault_probability_for, (rotorguard::dynamics::ConditionThresholds{0.6, -1, -1, 0.7, -1}));
+  with.min_fault_probability_for[4] = 1.0;
+  m::save(p, with);
+  try {
+    (void)m::load(p);
+    FAIL() << "a failure threshold of 1 was loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("decision.for.failure"), std::string::npos) << e.what();
+  }
   std::filesystem::remove(p);
 }
 

@@ -156,6 +156,38 @@ TEST(Engine, AFaultLabelBelowTheModelsMinimumProbabilityIsHover) {
   }
 }
 
+// A condition's own threshold from the model file, or from the option (which
+// alone, with the common option, replaces the model's).
+TEST(Engine, AConditionsOwnThresholdDecidesItsLabels) {
+  model::ModelFile m = small_model(5);
+  m.min_fault_probability = 0.0;
+  m.min_fault_probability_for[3] = 0.95;  // loss signal: a random network is never that sure
+  for (int variant = 0; variant < 3; ++variant) {
+    EngineOptions o;
+    if (variant == 1) o.min_fault_probability = 0.0;  // the common option drops the model's own
+    if (variant == 2) o.min_fault_probability_for[4] = 0.95;  // failure too, the model's loss signal kept
+    Engine engine(m, "small.rgm", o);
+    dynamics::ConditionThresholds expected = variant == 1 ? dynamics::kNoConditionThresholds : m.min_fault_probability_for;
+    if (variant == 2) expected[4] = 0.95;
+    EXPECT_EQ(engine.min_fault_probability_for(), expected);
+    std::mt19937_64 rng(2);
+    int loss_tops = 0, other_fault_calls = 0;
+    for (std::uint64_t k = 0; k < 400; ++k) {
+      Detection d;
+      ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
+      if (d.state() == DETECTION_WARMING_UP) continue;
+      const float* p = d.probabilities().data();
+      const int argmax = dynamics::decide_label(p, 21, 0.0);
+      EXPECT_EQ(int(d.condition()), labels::condition_of(dynamics::decide_label(p, 21, 0.0, expected)));
+      loss_tops += labels::condition_of(argmax) == 4;
+      if (variant != 1 && labels::condition_of(argmax) == 4) EXPECT_EQ(int(d.condition()), 0);
+      other_fault_calls += argmax != 0 && labels::condition_of(argmax) != 4 && int(d.condition()) != 0;
+    }
+    EXPECT_GT(loss_tops, 0) << "the random network never tops a loss-signal label: the test shows nothing";
+    if (variant != 2) EXPECT_GT(other_fault_calls, 0) << "the other conditions keep the common rule";
+  }
+}
+
 TEST(Engine, BadSamplesAreCountedAndNeverReachTheWindow) {
   const model::ModelFile m = small_model();
   EngineOptions o;

@@ -76,6 +76,52 @@ TEST(Predictions, AFaultLabelBelowTheMinimumIsHover) {
   EXPECT_DOUBLE_EQ(m.labels.accuracy, 1.0);
 }
 
+// A condition's own threshold: label 4 (rotor 1 loss signal) at 0.6 is hover
+// under loss_signal=0.7 while label 5 (rotor 1 failure) at 0.6 is not, and
+// the common threshold still holds for the conditions without their own.
+TEST(Decision, AConditionsOwnThresholdOverridesTheCommonOne) {
+  std::array<float, kLabels> p{};
+  dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
+  dynamics::set_condition_threshold(own, "loss_signal=0.7", "--x");
+  p[4] = 0.6f, p[0] = 0.4f;
+  EXPECT_EQ(predicted_label(p, 0.5), 4);
+  EXPECT_EQ(predicted_label(p, 0.5, own), 0);
+  p[4] = 0.75f, p[0] = 0.25f;
+  EXPECT_EQ(predicted_label(p, 0.5, own), 4);
+  p.fill(0.0f);
+  p[5] = 0.6f, p[0] = 0.4f;
+  EXPECT_EQ(predicted_label(p, 0.5, own), 5);
+  EXPECT_EQ(predicted_label(p, 0.65, own), 0);
+  // Its own may be lower than the common one.
+  dynamics::set_condition_threshold(own, "failure=0.3", "--x");
+  p[5] = 0.4f, p[0] = 0.35f, p[1] = 0.25f;
+  EXPECT_EQ(predicted_label(p, 0.5), 0);
+  EXPECT_EQ(predicted_label(p, 0.5, own), 5);
+  // A 6-condition output: index k is condition k.
+  const float six[6] = {0.3f, 0.0f, 0.0f, 0.0f, 0.65f, 0.05f};
+  EXPECT_EQ(dynamics::decide_label(six, 6, 0.5, own), 0);
+  EXPECT_EQ(dynamics::decide_label(six, 6, 0.5, dynamics::kNoConditionThresholds), 4);
+  for (const char* bad : {"loss_signal", "loss signal=0.7", "failure=1", "failure=-0.1", "abrupt=x", "=0.5"}) {
+    EXPECT_THROW(dynamics::set_condition_threshold(own, bad, "--min-fault-probability-for"), std::runtime_error) << bad;
+  }
+  try {
+    dynamics::set_condition_threshold(own, "stabilise=0.5", "--min-fault-probability-for");
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--min-fault-probability-for stabilise=0.5: expected COND=P"), std::string::npos)
+        << e.what();
+  }
+  // And in the figures.
+  std::vector<WindowPrediction> w = {window(1, 10, 0, 0), window(1, 20, 0, 4)};
+  w[1].probabilities.fill(0.0f);
+  w[1].probabilities[4] = 0.6f, w[1].probabilities[0] = 0.4f;
+  EvalOptions o;
+  o.min_fault_probability = 0.5;
+  EXPECT_EQ(compute_metrics(w, {}, o).labels.confusion[0][4], 1u);
+  o.min_fault_probability_for = dynamics::kNoConditionThresholds;
+  o.min_fault_probability_for[3] = 0.7;
+  EXPECT_EQ(compute_metrics(w, {}, o).labels.confusion[0][4], 0u);
+}
+
 // Ten windows (truth -> predicted): 0->0 x3, 0->1, 1->1 x2, 1->6, 6->6, 10->5 x2.
 std::vector<WindowPrediction> confusion_windows() {
   std::vector<WindowPrediction> w;

@@ -1,6 +1,6 @@
-# Readers of other systems' flight logs (PX4 ULog, ArduPilot DataFlash): bytes
+# Readers of other systems' flight logs (PX4 ULog, ArduPilot DataFlash) and a ULog writer: bytes
 # in, typed samples out, every refusal with its byte offset.
-add_library(rotorguard_logs STATIC ulog.cpp dataflash.cpp)
+add_library(rotorguard_logs STATIC ulog.cpp ulog_writer.cpp dataflash.cpp)
 rotorguard_target(rotorguard_logs)
 target_include_directories(rotorguard_logs PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(rotorguard_logs PUBLIC fmt::fmt)

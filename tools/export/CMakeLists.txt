@@ -1,8 +1,8 @@
 # rotorguard-export: a recording as CSV or ARFF, one row per IMU sample (exporter.hpp).
-add_library(rotorguard_export_core STATIC exporter.cpp columns.cpp format.cpp rows.cpp)
+add_library(rotorguard_export_core STATIC exporter.cpp columns.cpp format.cpp rows.cpp ulog_export.cpp)
 rotorguard_target(rotorguard_export_core)
 target_include_directories(rotorguard_export_core PUBLIC ${CMAKE_SOURCE_DIR}/tools)
-target_link_libraries(rotorguard_export_core PUBLIC rotorguard_recording rotorguard_dataset)
+target_link_libraries(rotorguard_export_core PUBLIC rotorguard_recording rotorguard_dataset rotorguard_logs)
 
 add_executable(rotorguard-export main.cpp)
 rotorguard_target(rotorguard-export)

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "export/exporter.hpp"
+#include "export/ulog_export.hpp"
 #include "util/app.hpp"
 
 namespace {
@@ -16,6 +17,12 @@ Formats:
         nominal with every value for rotors_condition/label, condition, phase,
         outcome; string for gains), @data; values and names quoted as WEKA's
         Utils.quote() does ('rotor 2 failure'); a missing value is ?.
+  ulog  PX4 ULog, one file per flight (OUT is that file when one flight is
+        exported, else a directory of flight-<id>.ulg), for Flight Review,
+        PlotJuggler and rotorguard-import: sensor_combined (the IMU),
+        actuator_motors (the motor commands, 0-1), rotorguard_truth (each
+        sample's ground truth) and rotorguard_detection (the recorded
+        detections); --schema and decimation do not apply.
   Numbers are the shortest text that reads back to the same double; ids, seq,
   stamps and rotor are integers. NaN and infinities are written as missing.
 
@@ -34,7 +41,8 @@ int main(int argc, char** argv) {
   namespace ex = rotorguard::exporter;
 
   CLI::App app{"Exports a rotorguard recording as one table with a row per IMU sample, ordered by flight then "
-               "seq: the paper's 26 columns or every recorded column, as CSV or WEKA ARFF.",
+               "seq: the paper's 26 columns or every recorded column, as CSV or WEKA ARFF; or each flight as a PX4 "
+               "ULog (--format ulog).",
                "rotorguard-export"};
   app.footer(ex::describe_columns() + kFormats);
   util::CommonOptions common;
@@ -45,8 +53,8 @@ int main(int argc, char** argv) {
       ->required()
       ->type_name("REC.sqlite");
   app.add_option("--out", options.out, "Output file")->required()->type_name("FILE");
-  app.add_option("--format", format, "Output format: csv or arff")
-      ->check(CLI::IsMember({"csv", "arff"}))
+  app.add_option("--format", format, "Output format: csv, arff or ulog (PX4's log format, one file per flight)")
+      ->check(CLI::IsMember({"csv", "arff", "ulog"}))
       ->capture_default_str();
   app.add_option("--schema", schema, "Column set: paper (the paper's 26 columns) or full (everything)")
       ->check(CLI::IsMember({"paper", "full"}))
@@ -74,6 +82,16 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&]() -> int {
     util::init_logging("export", common.log_level);
     util::install_stop_signals();
+    if (format == "ulog") {
+      if (options.rate_hz > 0 || options.rows_per_flight > 0 || !options.drop.empty()) {
+        throw std::runtime_error("--format ulog writes every sample of every topic: no --rate, --rows-per-flight or --drop");
+      }
+      const ex::UlogExportStats u = ex::export_ulog(options.in, options.out, options.flights);
+      spdlog::info("exported {} flight(s) of {} to {} as ULog: {} IMU samples, {} motor commands, {} detections, {} bytes "
+                   "in {:.2f} s",
+                   u.files.size(), options.in, options.out, u.imu, u.commands, u.detections, u.bytes, u.seconds);
+      return 0;
+    }
     options.format = ex::parse_format(format);
     options.schema = ex::parse_schema(schema);
     options.stop = [] { return util::stop_requested(); };

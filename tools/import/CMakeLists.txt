@@ -11,5 +11,5 @@ target_link_libraries(rotorguard-import PRIVATE rotorguard_import_core rotorguar
 
 rotorguard_gtest(import_test SOURCES tests/import_test.cpp LIBS rotorguard_import_core rotorguard_dataset rotorguard_test_support)
 if(TARGET import_test)
-  add_dependencies(import_test rotorguard-import)
+  add_dependencies(import_test rotorguard-import rotorguard-export)
 endif()

@@ -109,6 +109,53 @@ ImportedLog from_ulog(const std::string& path) {
     }
     log.meta["motor_commands"] = "actuator_outputs output[0..3], PWM 1000-2000 us as 0-1";
   }
+  if (const logs::UlogTopic* am = u.topic("actuator_motors"); log.commands.empty() && am && am->count() > 0) {
+    const logs::UlogField* o[4] = {&field(*am, "control[0]"), &field(*am, "control[1]"), &field(*am, "control[2]"),
+                                   &field(*am, "control[3]")};
+    for (std::size_t i = 0; i < am->count(); ++i) {
+      CommandRow c;
+      c.stamp_ns = am->timestamp_us(i) * 1000;
+      for (int k = 0; k < 4; ++k) c.u[std::size_t(k)] = am->value(i, *o[k]);
+      log.commands.push_back(c);
+    }
+    log.meta["motor_commands"] = "actuator_motors control[0..3], 0-1";
+  }
+  // What rotorguard-export --format ulog adds: the ground truth and the detections.
+  if (const logs::UlogTopic* t = u.topic("rotorguard_truth"); t && t->count() > 0) {
+    const logs::UlogField &c = field(*t, "condition"), &r = field(*t, "rotor"), &v = field(*t, "severity");
+    for (std::size_t i = 0; i < t->count(); ++i) {
+      log.truth.push_back({t->timestamp_us(i) * 1000, int(t->value(i, c)), int(t->value(i, r)), t->value(i, v)});
+    }
+    log.meta["ground_truth"] = "rotorguard_truth";
+    // The flight's label from it: the first faulty sample's condition, rotor
+    // and time, the highest severity.
+    Label l;
+    for (const TruthRow& r : log.truth) {
+      if (r.condition == 0) continue;
+      if (l.nominal) l.nominal = false, l.condition = r.condition, l.rotor = r.rotor, l.onset_s = 1e-9 * double(r.stamp_ns);
+      l.severity = std::max(l.severity, r.severity);
+    }
+    log.label = l;
+  }
+  if (const logs::UlogTopic* t = u.topic("rotorguard_detection"); t && t->count() > 0) {
+    const char* names[] = {"seq", "condition", "rotor", "state", "alarm_condition", "alarm_rotor", "classes", "margin", "latency_ns"};
+    const logs::UlogField* f[9];
+    for (int k = 0; k < 9; ++k) f[k] = &field(*t, names[k]);
+    const logs::UlogField* p[21];
+    for (int k = 0; k < 21; ++k) p[k] = &field(*t, fmt::format("probabilities[{}]", k));
+    for (std::size_t i = 0; i < t->count(); ++i) {
+      DetectionRow d;
+      d.stamp_ns = t->timestamp_us(i) * 1000;
+      d.seq = static_cast<std::uint64_t>(t->value(i, *f[0]));
+      d.condition = int(t->value(i, *f[1])), d.rotor = int(t->value(i, *f[2])), d.state = int(t->value(i, *f[3]));
+      d.alarm_condition = int(t->value(i, *f[4])), d.alarm_rotor = int(t->value(i, *f[5]));
+      d.classes = int(t->value(i, *f[6]));
+      d.margin = static_cast<float>(t->value(i, *f[7]));
+      d.latency_ns = static_cast<std::uint64_t>(t->value(i, *f[8]));
+      for (int k = 0; k < 21; ++k) d.probabilities[std::size_t(k)] = static_cast<float>(t->value(i, *p[k]));
+      log.detections.push_back(d);
+    }
+  }
   mark_gaps(log);
   for (const logs::UlogDropout& d : u.dropouts) {
     log.gaps.push_back({d.timestamp_us * 1000, d.timestamp_us * 1000 + std::uint64_t(d.duration_ms) * 1'000'000,
@@ -337,6 +384,7 @@ std::map<std::string, Label> load_labels(const std::string& path) {
 }
 
 std::size_t resample(ImportedLog& log, double rate_hz) {
+  log.truth.clear();  // a per-sample truth is the logged samples'; the label stays
   if (!(rate_hz > 0.0) || log.imu.size() < 2) return 0;
   const double period = 1e9 / rate_hz;
   std::vector<ImuRow> out;
@@ -408,6 +456,9 @@ void write_recording(const std::string& out, const std::vector<ImportedLog>& log
       w.set_meta(fmt::format("flight {} file", id), log.file);
       w.set_meta(fmt::format("flight {} labelled", id), log.label ? "yes" : "no (every sample hover)");
       // The IMU and its ground truth in batches, the commands beside them.
+      // A rotorguard ULog's truth is each sample's while the samples are the
+      // logged ones (not resampled).
+      const bool per_sample = !log.truth.empty() && log.truth.size() == log.imu.size();
       constexpr std::size_t kBatch = 2000;
       std::size_t next_command = 0;
       for (std::size_t i = 0; i < log.imu.size(); i += kBatch) {
@@ -429,10 +480,17 @@ void write_recording(const std::string& out, const std::vector<ImportedLog>& log
           g.vehicle_id(id);
           g.stamp_ns(r.stamp_ns);
           g.seq(k);
-          const bool faulty = !label.nominal && r.stamp_ns >= onset_ns;
-          g.condition(static_cast<rotorguard::FaultCondition>(faulty ? label.condition : 0));
-          g.rotor(static_cast<std::uint8_t>(faulty ? label.rotor : 0));
-          g.severity(faulty ? label.severity : 0.0);
+          if (per_sample) {
+            const TruthRow& t = log.truth[k];
+            g.condition(static_cast<rotorguard::FaultCondition>(t.condition));
+            g.rotor(static_cast<std::uint8_t>(t.rotor));
+            g.severity(t.severity);
+          } else {
+            const bool faulty = !label.nominal && r.stamp_ns >= onset_ns;
+            g.condition(static_cast<rotorguard::FaultCondition>(faulty ? label.condition : 0));
+            g.rotor(static_cast<std::uint8_t>(faulty ? label.rotor : 0));
+            g.severity(faulty ? label.severity : 0.0);
+          }
           b.truth().push_back(g);
         }
         while (next_command < log.commands.size() && log.commands[next_command].stamp_ns <= b.stamp_ns()) {
@@ -445,6 +503,22 @@ void write_recording(const std::string& out, const std::vector<ImportedLog>& log
         }
         w.add(b);
         w.commit();
+      }
+      for (const DetectionRow& d : log.detections) {
+        rotorguard::Detection x;
+        x.vehicle_id(id);
+        x.stamp_ns(d.stamp_ns);
+        x.seq(d.seq);
+        x.condition(static_cast<rotorguard::FaultCondition>(d.condition));
+        x.rotor(static_cast<std::uint8_t>(d.rotor));
+        x.classes(static_cast<std::uint8_t>(d.classes));
+        std::copy(d.probabilities.begin(), d.probabilities.end(), x.probabilities().begin());
+        x.margin(d.margin);
+        x.state(static_cast<rotorguard::DetectionState>(d.state));
+        x.alarm_condition(static_cast<rotorguard::FaultCondition>(d.alarm_condition));
+        x.alarm_rotor(static_cast<std::uint8_t>(d.alarm_rotor));
+        x.latency_ns(d.latency_ns);
+        w.add(x);
       }
       // The flight ends where the log does (the log's clock, as the onset).
       rotorguard::VehicleEvent end;

@@ -8,7 +8,7 @@
 //    of one instance (GyrX..AccZ), or the CSV's mapped columns; body FRD, SI.
 //    Both autopilots log FRD; a CSV in FLU is converted (y, z negated).
 //  - Motor commands: PX4 actuator_outputs, ArduPilot RCOU C1..C4: PWM
-//    1000-2000 us as 0-1. Both autopilots number a quad-X's motors as
+//    1000-2000 us as 0-1; PX4 actuator_motors control[0..3] as they are (0-1). Both autopilots number a quad-X's motors as
 //    rotorguard does (1 front right, 2 rear left, 3 front left, 4 rear right).
 //  - Gaps: PX4 dropouts, and any step of the IMU longer than 2.5 of its
 //    median periods, as gaps rows ("log dropout" / "log gap").
@@ -19,6 +19,9 @@
 //    truth. Without a label the flight is nominal until told otherwise:
 //    imported flights are labelled (import refuses none), and the meta says
 //    "labelled: no".
+//  - A ULog rotorguard-export wrote: its rotorguard_truth (each sample's
+//    ground truth, and the flight's label from it unless labels.yaml has one)
+//    and rotorguard_detection (the detections) come back as they were.
 //  - Rates as logged; --resample HZ puts the IMU on a uniform grid (linear
 //    interpolation between the logged samples, none across a gap) and says so.
 #pragma once
@@ -55,6 +58,20 @@ struct Label {
   double onset_s = 0.0;  // in the log's clock
 };
 
+// A rotorguard ULog's (rotorguard-export --format ulog) per-sample ground
+// truth and recorded detections.
+struct TruthRow {
+  std::uint64_t stamp_ns = 0;
+  int condition = 0, rotor = 0;  // 0 hover .. 5 failure; 0-4
+  double severity = 0.0;
+};
+struct DetectionRow {
+  std::uint64_t stamp_ns = 0, seq = 0, latency_ns = 0;
+  int condition = 0, rotor = 0, state = 1, alarm_condition = 0, alarm_rotor = 0, classes = 21;
+  float margin = 0.0f;
+  std::array<float, 21> probabilities{};
+};
+
 struct ImportedLog {
   std::string file, format;  // format: ulog, dataflash, csv
   std::vector<ImuRow> imu;
@@ -63,6 +80,8 @@ struct ImportedLog {
   std::map<std::string, std::string> meta;
   double median_rate_hz = 0.0;
   std::optional<Label> label;
+  std::vector<TruthRow> truth;           // rotorguard_truth: one per IMU sample, over `label`
+  std::vector<DetectionRow> detections;  // rotorguard_detection
 };
 
 struct CsvMap {

@@ -79,7 +79,10 @@ int main(int argc, char** argv) {
     for (const std::string& f : files) {
       im::ImportedLog log = format == "ulog" ? im::from_ulog(f) : format == "dataflash" ? im::from_dataflash(f, instance)
                                                                                         : im::from_csv(f, map);
-      if (const auto it = labels.find(log.file); it != labels.end()) log.label = it->second;
+      if (const auto it = labels.find(log.file); it != labels.end()) {
+        log.label = it->second;
+        log.truth.clear();  // the labels file over a rotorguard ULog's own truth
+      }
       if (resample_hz > 0) im::resample(log, resample_hz);
       spdlog::info("{}: {} IMU samples at a median {:.2f} Hz over {:.1f} s, {} motor commands, {} gap(s); {}", f,
                    log.imu.size(), log.median_rate_hz,

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "logs/ulog_writer.hpp"
+
 namespace rotorguard::logs::testing {
 
 // Writes a ULog as PX4 does: header, flag bits, definitions, data.
@@ -63,9 +65,7 @@ class UlogBuilder {
 
   template <typename T>
   static void put(std::vector<std::uint8_t>& b, T v) {
-    std::uint8_t x[sizeof v];
-    std::memcpy(x, &v, sizeof v);
-    b.insert(b.end(), x, x + sizeof v);
+    UlogWriter::put(b, v);
   }
 
  private:

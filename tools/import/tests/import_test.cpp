@@ -8,6 +8,7 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 
 #include <algorithm>
+#include <random>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,8 @@
 
 #include "dataset/dataset.hpp"
 #include "import/import.hpp"
+#include "logs/ulog.hpp"
+#include "recording/recording.hpp"
 #include "logs/tests/builders.hpp"
 #include "process.hpp"
 
@@ -242,6 +245,158 @@ TEST(ImportBinary, ImportsOrRefusesNamingTheByteAndLeavesNoFile) {
   EXPECT_NE(log.find("exists"), std::string::npos) << log;
   SQLite::Database db(rec);
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM imu").getInt(), 975);
+}
+
+// Two flights of 500 IMU samples at 250 Hz, each with a fault whose severity
+// ramps in from 1.2 s, motor commands at every sample, and detections of an
+// inference service (some warming up, some alarms), as the recorder writes
+// them.
+void make_recording(const std::string& path) {
+  recording::RecordingWriter w(path, "test");
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (std::uint32_t id : {3u, 5u}) {
+    rotorguard::FlightInfo f;
+    f.vehicle_id(id);
+    f.imu_rate(250.0);
+    f.control_rate(250.0);
+    f.duration(2.0);
+    f.tag("round trip");
+    w.add(f);
+    rotorguard::FaultCommand fc;
+    fc.vehicle_id(id);
+    fc.condition(id == 3 ? rotorguard::CONDITION_STABILIZE : rotorguard::CONDITION_FAILURE);
+    fc.rotor(static_cast<std::uint8_t>(id == 3 ? 2 : 4));
+    fc.severity(id == 3 ? 0.3 : 1.0);
+    fc.onset_ns(1'200'000'000);
+    w.add(fc);
+    rotorguard::RecordBatch b;
+    for (std::uint64_t k = 0; k < 500; ++k) {
+      const std::uint64_t t = 4'000'000 * (k + 1);
+      rotorguard::ImuSample s;
+      s.vehicle_id(id);
+      s.seq(k);
+      s.stamp_ns(t);
+      s.gyro({0.1 * n(rng), 0.1 * n(rng), 0.1 * n(rng)});
+      s.specific_force({n(rng), n(rng), -9.81 + n(rng)});
+      b.imu().push_back(s);
+      rotorguard::GroundTruth g;
+      g.vehicle_id(id);
+      g.seq(k);
+      g.stamp_ns(t);
+      const bool faulty = t >= 1'200'000'000;
+      g.condition(faulty ? fc.condition() : rotorguard::CONDITION_HOVER);
+      g.rotor(faulty ? fc.rotor() : 0);
+      g.severity(faulty ? fc.severity() * std::min(1.0, double(t - 1'200'000'000) / 4e8) : 0.0);
+      b.truth().push_back(g);
+      rotorguard::MotorCommand m;
+      m.vehicle_id(id);
+      m.stamp_ns(t);
+      m.command({0.5 + 0.01 * n(rng), 0.5, 0.5, 0.45});
+      b.commands().push_back(m);
+    }
+    w.add(b);
+    for (std::uint64_t k = 50; k < 500; k += 10) {
+      rotorguard::Detection d;
+      d.vehicle_id(id);
+      d.seq(k);
+      d.stamp_ns(4'000'000 * (k + 1));
+      d.classes(21);
+      for (auto& p : d.probabilities()) p = static_cast<float>(std::abs(n(rng)));
+      const bool faulty = d.stamp_ns() >= 1'300'000'000;
+      d.condition(faulty ? (id == 3 ? rotorguard::CONDITION_STABILIZE : rotorguard::CONDITION_FAILURE)
+                         : rotorguard::CONDITION_HOVER);
+      d.rotor(faulty ? (id == 3 ? 2 : 4) : 0);
+      d.margin(static_cast<float>(std::abs(n(rng))));
+      d.state(k < 100 ? rotorguard::DETECTION_WARMING_UP : faulty ? rotorguard::DETECTION_ALARM : rotorguard::DETECTION_NOMINAL);
+      d.alarm_condition(d.state() == rotorguard::DETECTION_ALARM ? d.condition() : rotorguard::CONDITION_HOVER);
+      d.alarm_rotor(d.state() == rotorguard::DETECTION_ALARM ? d.rotor() : 0);
+      d.latency_ns(100'000 + k);
+      w.add(d);
+    }
+    rotorguard::VehicleEvent e;
+    e.vehicle_id(id);
+    e.stamp_ns(2'000'000'000);
+    e.kind(rotorguard::EVENT_FINISHED);
+    w.add(e);
+  }
+  w.close();
+}
+
+// Every row of `query` (columns as text; REALs rounded to float32, as a ULog
+// holds them).
+std::vector<std::string> rows(const std::string& path, const std::string& query) {
+  SQLite::Database db(path);
+  SQLite::Statement q(db, query);
+  std::vector<std::string> out;
+  while (q.executeStep()) {
+    std::string r;
+    for (int c = 0; c < q.getColumnCount(); ++c) {
+      const SQLite::Column v = q.getColumn(c);
+      if (v.isFloat()) {
+        r += std::to_string(static_cast<float>(v.getDouble()));
+      } else if (v.isBlob()) {
+        r += std::string(static_cast<const char*>(v.getBlob()), std::size_t(v.getBytes()));
+      } else {
+        r += v.getString();
+      }
+      r += '|';
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+// Export to ULog and import again: the same IMU samples, ground truth (the
+// ramp of severity included), motor commands and detections, within float32;
+// the flight's label from the truth.
+TEST(ImportBinary, AUlogExportedAndImportedAgainGivesTheSameFlight) {
+  TempDir dir;
+  const std::string rec = dir.path("orig.sqlite"), out = dir.path("ulogs");
+  make_recording(rec);
+  std::string log;
+  ExitStatus st = rotorguard::testing::run_tool(dir, "rotorguard-export", {"--in", rec, "--format", "ulog", "--out", out}, &log);
+  ASSERT_EQ(st.code, 0) << log;
+  const std::string a = out + "/flight-3.ulg", b = out + "/flight-5.ulg";
+  ASSERT_TRUE(std::filesystem::exists(a) && std::filesystem::exists(b)) << log;
+  // It is a ULog PX4's tools read: header, the four topics, the info.
+  const logs::Ulog u = logs::read_ulog(a);
+  EXPECT_TRUE(u.problems.empty());
+  EXPECT_EQ(u.info.at("sys_name"), "rotorguard");
+  EXPECT_EQ(u.info.at("rotorguard_label"), "rotor 2 stabilize");
+  EXPECT_EQ(u.parameter("IMU_INTEG_RATE").value_or(0), 250);
+  ASSERT_NE(u.topic("sensor_combined"), nullptr);
+  EXPECT_EQ(u.topic("sensor_combined")->count(), 500u);
+  EXPECT_EQ(u.topic("actuator_motors")->count(), 500u);
+  EXPECT_EQ(u.topic("rotorguard_truth")->count(), 500u);
+  EXPECT_EQ(u.topic("rotorguard_detection")->count(), 45u);
+  EXPECT_EQ(u.start_us, 4000u);
+  const std::string back = dir.path("back.sqlite");
+  st = run_import(dir, {"--format", "ulog", a, b, "--out", back}, &log);
+  ASSERT_EQ(st.code, 0) << log;
+  // The flights are numbered 1 and 2 in the import: compare by order.
+  const auto same = [&](const std::string& what, const std::string& columns, const std::string& table,
+                        const std::string& order) {
+    for (const auto& [from, to] : {std::pair{3, 1}, std::pair{5, 2}}) {
+      const auto x = rows(rec, "SELECT " + columns + " FROM " + table + " WHERE flight = " + std::to_string(from) + " ORDER BY " + order);
+      const auto y = rows(back, "SELECT " + columns + " FROM " + table + " WHERE flight = " + std::to_string(to) + " ORDER BY " + order);
+      EXPECT_FALSE(x.empty()) << what;
+      EXPECT_EQ(x, y) << what << " of flight " << from;
+    }
+  };
+  same("IMU", "seq, stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z", "imu", "seq");
+  same("ground truth", "seq, stamp_ns, condition, rotor, severity", "ground_truth", "seq");
+  same("motor commands", "stamp_ns, u1, u2, u3, u4", "motor_command", "stamp_ns");
+  same("detections", "seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities", "detections", "stamp_ns");
+  EXPECT_EQ(rows(back, "SELECT label FROM flights ORDER BY flight"),
+            (std::vector<std::string>{"rotor 2 stabilize|", "rotor 4 failure|"}));
+  // One flight: the file itself; ULog with decimation: refused.
+  st = rotorguard::testing::run_tool(dir, "rotorguard-export", {"--in", rec, "--format", "ulog", "--flights", "5", "--out", dir.path("one.ulg")}, &log);
+  EXPECT_EQ(st.code, 0) << log;
+  EXPECT_EQ(logs::read_ulog(dir.path("one.ulg")).topic("sensor_combined")->count(), 500u);
+  st = rotorguard::testing::run_tool(dir, "rotorguard-export", {"--in", rec, "--format", "ulog", "--rate", "50", "--out", dir.path("x.ulg")}, &log);
+  EXPECT_EQ(st.code, 1) << log;
+  EXPECT_FALSE(std::filesystem::exists(dir.path("x.ulg")));
 }
 
 // The public logs (../shared/data/README.md): every one imports, at its

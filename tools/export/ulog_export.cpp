@@ -1,0 +1,208 @@
+#include "export/ulog_export.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include "dynamics/labels.hpp"
+#include "dynamics/rotor_fault.hpp"
+#include "logs/ulog_writer.hpp"
+#include "recording/recording.hpp"
+
+namespace rotorguard::exporter {
+namespace {
+
+using logs::UlogWriter;
+using Bytes = std::vector<std::uint8_t>;
+
+constexpr const char* kSensorCombined =
+    "sensor_combined:uint64_t timestamp;float[3] gyro_rad;uint32_t gyro_integral_dt;"
+    "int32_t accelerometer_timestamp_relative;float[3] accelerometer_m_s2;uint32_t accelerometer_integral_dt;"
+    "uint8_t accelerometer_clipping;uint8_t gyro_clipping;uint8_t accel_calibration_count;"
+    "uint8_t gyro_calibration_count;";
+constexpr const char* kActuatorMotors =
+    "actuator_motors:uint64_t timestamp;uint64_t timestamp_sample;uint16_t reversible_flags;float[12] control;";
+constexpr const char* kTruth =
+    "rotorguard_truth:uint64_t timestamp;uint64_t seq;uint8_t condition;uint8_t rotor;float severity;";
+constexpr const char* kDetection =
+    "rotorguard_detection:uint64_t timestamp;uint64_t seq;uint8_t condition;uint8_t rotor;uint8_t state;"
+    "uint8_t alarm_condition;uint8_t alarm_rotor;uint8_t classes;float margin;uint64_t latency_ns;"
+    "float[21] probabilities;";
+
+// A label's name ("rotor 2 failure", "hover") as (condition, rotor); hover for
+// a name that is none of the 21.
+std::pair<std::uint8_t, std::uint8_t> label_parts(const std::string& name) {
+  const auto& names = labels::label_names();
+  for (std::size_t l = 0; l < names.size(); ++l) {
+    if (names[l] == name) {
+      return {static_cast<std::uint8_t>(labels::condition_of(int(l))), static_cast<std::uint8_t>(labels::rotor_of(int(l)))};
+    }
+  }
+  return {0, 0};
+}
+
+struct Event {  // one data message, in time order
+  std::uint64_t t_us;
+  int order;  // ties: IMU, truth, commands, detections
+  std::uint16_t id;
+  Bytes payload;
+};
+
+void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t flight, const std::string& path,
+                  UlogExportStats& stats) {
+  double rate = 0;
+  std::string label = "hover", tag;
+  {
+    SQLite::Statement q(db, "SELECT imu_rate, label, tag FROM flights WHERE flight = ?");
+    q.bind(1, static_cast<std::int64_t>(flight));
+    if (q.executeStep()) {
+      rate = q.getColumn(0).isNull() ? 0.0 : q.getColumn(0).getDouble();
+      label = q.getColumn(1).getString();
+      tag = q.getColumn(2).isNull() ? "" : q.getColumn(2).getString();
+    }
+  }
+  std::vector<Event> events;
+  SQLite::Statement imu(db,
+                        "SELECT i.seq, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, i.accel_z, "
+                        "g.condition, g.rotor, g.severity FROM imu i LEFT JOIN ground_truth g ON g.flight = i.flight "
+                        "AND g.seq = i.seq WHERE i.flight = ? ORDER BY i.seq");
+  imu.bind(1, static_cast<std::int64_t>(flight));
+  std::uint64_t previous_us = 0;
+  bool first = true;
+  while (imu.executeStep()) {
+    const auto seq = static_cast<std::uint64_t>(imu.getColumn(0).getInt64());
+    const std::uint64_t t_us = static_cast<std::uint64_t>(imu.getColumn(1).getInt64()) / 1000;
+    const auto dt = static_cast<std::uint32_t>(first ? 0 : t_us - previous_us);
+    Bytes p;
+    UlogWriter::put(p, t_us);
+    for (int k = 0; k < 3; ++k) UlogWriter::put(p, static_cast<float>(imu.getColumn(2 + k).getDouble()));
+    UlogWriter::put(p, dt);
+    UlogWriter::put(p, std::int32_t{0});
+    for (int k = 0; k < 3; ++k) UlogWriter::put(p, static_cast<float>(imu.getColumn(5 + k).getDouble()));
+    UlogWriter::put(p, dt);
+    p.insert(p.end(), {0, 0, 0, 0});
+    events.push_back({t_us, 0, 0, std::move(p)});
+    if (!imu.getColumn(8).isNull()) {
+      const auto c = dynamics::parse_condition(imu.getColumn(8).getString());
+      Bytes g;
+      UlogWriter::put(g, t_us);
+      UlogWriter::put(g, seq);
+      g.push_back(static_cast<std::uint8_t>(c ? static_cast<int>(*c) : 0));
+      g.push_back(static_cast<std::uint8_t>(imu.getColumn(9).getInt()));
+      UlogWriter::put(g, static_cast<float>(imu.getColumn(10).getDouble()));
+      events.push_back({t_us, 1, 2, std::move(g)});
+    }
+    previous_us = t_us;
+    first = false;
+    ++stats.imu;
+  }
+  if (first) throw std::runtime_error(in + ": flight " + std::to_string(flight) + " has no IMU rows");
+  SQLite::Statement cmd(db, "SELECT stamp_ns, u1, u2, u3, u4 FROM motor_command WHERE flight = ? ORDER BY stamp_ns");
+  cmd.bind(1, static_cast<std::int64_t>(flight));
+  while (cmd.executeStep()) {
+    const std::uint64_t t_us = static_cast<std::uint64_t>(cmd.getColumn(0).getInt64()) / 1000;
+    Bytes p;
+    UlogWriter::put(p, t_us);
+    UlogWriter::put(p, t_us);
+    UlogWriter::put(p, std::uint16_t{0});
+    for (int k = 0; k < 12; ++k) {
+      UlogWriter::put(p, k < 4 && !cmd.getColumn(1 + k).isNull() ? static_cast<float>(cmd.getColumn(1 + k).getDouble())
+                                                                 : std::numeric_limits<float>::quiet_NaN());
+    }
+    events.push_back({t_us, 2, 1, std::move(p)});
+    ++stats.commands;
+  }
+  SQLite::Statement det(db,
+                        "SELECT seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities FROM detections "
+                        "WHERE flight = ? ORDER BY stamp_ns, seq");
+  det.bind(1, static_cast<std::int64_t>(flight));
+  while (det.executeStep()) {
+    const std::uint64_t t_us = static_cast<std::uint64_t>(det.getColumn(1).getInt64()) / 1000;
+    const auto [condition, rotor] = label_parts(det.getColumn(2).getString());
+    const std::string state = det.getColumn(4).getString();
+    const auto [alarm_condition, alarm_rotor] =
+        det.getColumn(5).isNull() ? std::pair<std::uint8_t, std::uint8_t>{0, 0} : label_parts(det.getColumn(5).getString());
+    float probabilities[21] = {};
+    const SQLite::Column blob = det.getColumn(7);
+    const int classes = std::min(21, blob.getBytes() / static_cast<int>(sizeof(float)));
+    if (classes > 0) std::memcpy(probabilities, blob.getBlob(), std::size_t(classes) * sizeof(float));
+    Bytes p;
+    UlogWriter::put(p, t_us);
+    UlogWriter::put(p, static_cast<std::uint64_t>(det.getColumn(0).getInt64()));
+    p.push_back(condition);
+    p.push_back(rotor);
+    p.push_back(state == "warming_up" ? 0 : state == "alarm" ? 2 : 1);
+    p.push_back(alarm_condition);
+    p.push_back(alarm_rotor);
+    p.push_back(static_cast<std::uint8_t>(classes));
+    UlogWriter::put(p, static_cast<float>(det.getColumn(3).getDouble()));
+    UlogWriter::put(p, static_cast<std::uint64_t>(det.getColumn(6).isNull() ? 0 : det.getColumn(6).getInt64()));
+    for (float v : probabilities) UlogWriter::put(p, v);
+    events.push_back({t_us, 3, 3, std::move(p)});
+    ++stats.detections;
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const Event& a, const Event& b) { return a.t_us != b.t_us ? a.t_us < b.t_us : a.order < b.order; });
+
+  const std::string tmp = path + ".tmp";
+  try {
+    UlogWriter w(tmp, events.front().t_us);
+    for (const char* f : {kSensorCombined, kActuatorMotors, kTruth, kDetection}) w.format(f);
+    const auto text = [&](const std::string& key, const std::string& value) {
+      w.info("char[" + std::to_string(value.size()) + "] " + key, value);
+    };
+    text("sys_name", "rotorguard");
+    text("rotorguard_recording", std::filesystem::path(in).filename().string());
+    text("rotorguard_flight", std::to_string(flight));
+    text("rotorguard_label", label);
+    if (!tag.empty()) text("rotorguard_tag", tag);
+    w.parameter("IMU_INTEG_RATE", static_cast<std::int32_t>(std::lround(rate)));
+    w.subscribe("sensor_combined");       // id 0
+    w.subscribe("actuator_motors");       // id 1
+    w.subscribe("rotorguard_truth");      // id 2
+    w.subscribe("rotorguard_detection");  // id 3
+    for (const Event& e : events) w.data(e.id, e.payload);
+    w.close();
+    stats.bytes += w.bytes();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  std::filesystem::rename(tmp, path);
+  stats.files.push_back(path);
+}
+
+}  // namespace
+
+UlogExportStats export_ulog(const std::string& in, const std::string& out, const std::vector<std::uint32_t>& flights) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<SQLite::Database> db = recording::open_recording(in);
+  UlogExportStats stats;
+  try {
+    std::vector<std::uint32_t> chosen = flights;
+    if (chosen.empty()) {
+      SQLite::Statement q(*db, "SELECT DISTINCT flight FROM imu ORDER BY flight");
+      while (q.executeStep()) chosen.push_back(static_cast<std::uint32_t>(q.getColumn(0).getInt64()));
+    }
+    if (chosen.empty()) throw std::runtime_error(in + ": no IMU rows: nothing to export");
+    if (chosen.size() == 1) {
+      write_flight(*db, in, chosen.front(), out, stats);
+    } else {
+      std::filesystem::create_directories(out);
+      for (std::uint32_t f : chosen) {
+        write_flight(*db, in, f, (std::filesystem::path(out) / ("flight-" + std::to_string(f) + ".ulg")).string(), stats);
+      }
+    }
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(in + ": " + e.what());
+  }
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return stats;
+}
+
+}  // namespace rotorguard::exporter

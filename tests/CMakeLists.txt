@@ -138,7 +138,7 @@ rotorguard_gtest(autopilot_input_test
   LIBS rotorguard_test_support rotorguard_inference_core rotorguard_foreign_idl SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(autopilot_input_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
-  rotorguard-recorder rotorguard-inference)
+  rotorguard-recorder rotorguard-inference rotorguard-replay)
 find_package(CycloneDDS QUIET)
 if(CycloneDDS_FOUND AND ROTORGUARD_BUILD_TESTS)
   enable_language(C)

@@ -155,6 +155,15 @@
         <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
+    <!-- rotorguard-replay --as px4: PX4's sensor_combined as its uXRCE-DDS
+         agent writes it, best effort and volatile. -->
+    <data_writer profile_name="autopilot_writer">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos></topic>
+    </data_writer>
     <!-- rotorguard-inference's health (about 1 Hz): latched, and asserting
          its writer's liveliness with every sample, so that a reader that asks
          (monitor_latched_reader) learns within 3 s that the process died or

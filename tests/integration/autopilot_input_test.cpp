@@ -73,6 +73,7 @@ struct Row {
 struct Flight {
   std::vector<Row> rows;  // from kReplayFromS to the end (the crash)
   std::uint64_t onset_ns = 0;
+  std::string recording;  // the whole flight, as the recorder wrote it
 };
 
 // Flown once per profile for the whole binary, in its own domain.
@@ -108,6 +109,7 @@ Flight fly(const Profile& profile) {
     }
     Flight out;
     out.onset_ns = static_cast<std::uint64_t>(kOnsetS * 1e9);
+    out.recording = rec;
     SQLite::Database db(rec, SQLite::OPEN_READONLY);
     SQLite::Statement q(db,
                         "SELECT stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu WHERE flight = 1 "
@@ -396,6 +398,46 @@ TEST(AutopilotInput, Px4SensorCombinedOverFastDds) {
               std::string::npos)
         << log;
   }
+}
+
+// rotorguard-replay of the flight's recording, as PX4's uXRCE-DDS client
+// would publish it (rt/fmu/out/sensor_combined, best effort, us stamps), at
+// twice real time: the live service, started without --model, catches the
+// failure as it does on the test's own publisher.
+TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
+  const Flight& f = flight(kPx4);
+  const int domain = 105;
+  ShmCleanup clean(domain);
+  TempDir dir;
+  Child inference({bin("rotorguard-inference"), "--source", "px4", "--domain", std::to_string(domain),
+                   "--health-period", "0.2", "--forget-after", "60"},
+                  dir.path("inference.log"));
+  Seen seen;
+  std::uint64_t samples = 0, first_ns = 0;
+  {
+    SQLite::Database db(f.recording, SQLite::OPEN_READONLY);
+    samples = static_cast<std::uint64_t>(db.execAndGet("SELECT count(*) FROM imu WHERE flight = 1").getInt64());
+    first_ns = static_cast<std::uint64_t>(db.execAndGet("SELECT min(stamp_ns) FROM imu WHERE flight = 1").getInt64()) / 1000 * 1000;
+  }
+  {
+    dds::Participant p(test_participant(domain, "replay-watcher"));
+    Listeners l = listen(p, seen);
+    ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30))) << inference.log();
+    Child replay({bin("rotorguard-replay"), f.recording, "--as", "px4", "--speed", "2", "--domain", std::to_string(domain)},
+                 dir.path("replay.log"));
+    const ExitStatus st = replay.wait(std::chrono::seconds(60));
+    ASSERT_EQ(st.code, 0) << replay.log();
+    EXPECT_NE(replay.log().find("replayed " + std::to_string(samples) + " of " + std::to_string(samples) + " samples"),
+              std::string::npos)
+        << replay.log();
+    EXPECT_NE(replay.log().find("on rt/fmu/out/sensor_combined at 2x real time"), std::string::npos) << replay.log();
+    settle(seen, samples);
+  }
+  inference.signal(SIGINT);
+  ASSERT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
+  EXPECT_NE(inference.log().find("vehicle 1: rt/fmu/out/sensor_combined (no namespace)"), std::string::npos)
+      << inference.log();
+  expect_caught(seen, 1, first_ns, f.onset_ns);
 }
 
 // ArduPilot's AP_DDS IMU over Fast DDS: no namespace (--vehicle-id 5), UTC

@@ -53,7 +53,7 @@ inline constexpr const char* kCommandReader = "command_reader";
 inline constexpr const char* kLatchedWriter = "latched_writer";      // reliable, transient-local
 inline constexpr const char* kHealthWriter = "health_writer";        // latched, its liveliness asserted by each sample
 inline constexpr const char* kLatchedReader = "latched_reader";
-inline constexpr const char* kAutopilotWriter = "autopilot_writer";  // best effort, as PX4's uXRCE-DDS agent writes
+inline constexpr const char* kReplayPx4Writer = "replay_px4_writer";  // best effort, as PX4's uXRCE-DDS agent writes
 // Request the writers' liveliness lease and deadline (ReaderStatus events).
 inline constexpr const char* kMonitorStreamReader = "monitor_stream_reader";    // best effort
 inline constexpr const char* kMonitorLatchedReader = "monitor_latched_reader";  // reliable, transient-local

@@ -157,7 +157,7 @@
     </data_writer>
     <!-- rotorguard-replay --as px4: PX4's sensor_combined as its uXRCE-DDS
          agent writes it, best effort and volatile. -->
-    <data_writer profile_name="autopilot_writer">
+    <data_writer profile_name="replay_px4_writer">
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>

@@ -440,6 +440,64 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
   expect_caught(seen, 1, first_ns, f.onset_ns);
 }
 
+// The RflyMAD PX4 logs of ../shared/data (rotor 1 lost at hover; the onsets
+// its README gives), each replayed by rotorguard-replay as PX4 publishes
+// sensor_combined, at 4x real time, into the live service without --model:
+// an alarm names rotor 1 within a second of the onset. The alarms before
+// the onset, around the take-off of another airframe than the simulator's
+// (on any rotor, rotor 1 too), are printed, not refused: rotorguard-eval
+// finds them on the logs' import as well (README, "Replay").
+TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRotor) {
+  const std::filesystem::path data = std::filesystem::path("..") / "shared" / "data" / "px4-rflymad";
+  if (!std::filesystem::is_directory(data)) GTEST_SKIP() << data << " is absent: no real PX4 log replayed";
+  const std::pair<const char*, double> logs[] = {{"TestCase_1_1000000000.ulg", 34.216},
+                                                 {"TestCase_1_2000000000.ulg", 58.041},
+                                                 {"TestCase_2_1000000001.ulg", 35.188},
+                                                 {"TestCase_3_2000000002.ulg", 54.365}};
+  int domain = 106;
+  for (const auto& [name, onset_s] : logs) {
+    SCOPED_TRACE(name);
+    ShmCleanup clean(domain);
+    TempDir dir;
+    // --imu-rate: the SIL logs lose a sample in three (8 ms steps), which a
+    // rate measured from the first samples takes for a 200 Hz stream.
+    Child inference({bin("rotorguard-inference"), "--source", "px4", "--imu-rate", "250", "--domain",
+                     std::to_string(domain), "--health-period", "0.2", "--forget-after", "60"},
+                    dir.path("inference.log"));
+    Seen seen;
+    {
+      dds::Participant p(test_participant(domain, "replay-watcher"));
+      Listeners l = listen(p, seen);
+      ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30)));
+      Child replay({bin("rotorguard-replay"), (data / name).string(), "--as", "px4", "--speed", "4", "--domain",
+                    std::to_string(domain)},
+                   dir.path("replay.log"));
+      ASSERT_EQ(replay.wait(std::chrono::seconds(60)).code, 0) << replay.log();
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+    }
+    inference.signal(SIGINT);
+    ASSERT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
+    const auto onset_ns = static_cast<std::uint64_t>(onset_s * 1e9);
+    std::uint64_t caught_ns = 0;
+    int before = 0;
+    std::lock_guard<std::mutex> lock(seen.m);
+    ASSERT_FALSE(seen.detections.empty());
+    for (const auto& d : seen.detections) {
+      if (d.state() != rotorguard::DETECTION_ALARM) continue;
+      if (d.stamp_ns() < onset_ns) {
+        ++before;
+      } else if (caught_ns == 0 && d.alarm_rotor() == 1) {
+        caught_ns = d.stamp_ns();
+      }
+    }
+    ASSERT_GT(caught_ns, 0u) << "no alarm names rotor 1 after the onset";
+    EXPECT_LE(double(caught_ns - onset_ns) * 1e-6, 1000.0);
+    std::printf("%s: rotor 1 alarmed %.0f ms after the onset; %d alarm windows before it\n", name,
+                double(caught_ns - onset_ns) * 1e-6, before);
+    ++domain;
+  }
+}
+
 // ArduPilot's AP_DDS IMU over Fast DDS: no namespace (--vehicle-id 5), UTC
 // stamps, REP 103's FLU (frame_id base_link): the service turns it to FRD.
 TEST(AutopilotInput, ArdupilotImuInFluWithUtcStamps) {

@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
       for (const Flight& f : fl) {
         topics.push_back(fl.size() == 1 ? "rt/fmu/out/sensor_combined"
                                         : "rt/uav_" + std::to_string(f.id) + "/fmu/out/sensor_combined");
-        px4_writers.push_back(participant.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>(topics.back(), rd::profile::kAutopilotWriter));
+        px4_writers.push_back(participant.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>(topics.back(), rd::profile::kReplayPx4Writer));
       }
     } else {
       imu_writer = participant.writer<rotorguard::ImuSample>(rd::stream::kImu, rd::profile::kStreamWriter);

@@ -1,5 +1,6 @@
 #include "dataset/dataset.hpp"
 
+#include <cstdlib>
 #include <SQLiteCpp/SQLiteCpp.h>
 #include <zlib.h>
 
@@ -45,6 +46,14 @@ std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::st
       if (!q.getColumn(5).isNull()) imu_rate_hz = q.getColumn(5).getDouble();
       f.onset_s = std::numeric_limits<double>::quiet_NaN();
       flights.emplace(f.id, std::move(f));
+    }
+  }
+  if (db.tableExists("meta")) {
+    SQLite::Statement m(db, "SELECT key, value FROM meta WHERE key LIKE 'flight % labelled'");
+    while (m.executeStep()) {
+      const std::string key = m.getColumn(0).getString();
+      const auto it = flights.find(static_cast<std::uint32_t>(std::strtoul(key.c_str() + 7, nullptr, 10)));
+      if (it != flights.end() && m.getColumn(1).getString().rfind("no", 0) == 0) it->second.labelled = false;
     }
   }
   SQLite::Statement q(db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");

@@ -83,6 +83,9 @@ struct Flight {
   double turbulence_w20 = 0;
   double flown_s = 0;
   bool crashed = false;
+  // false: imported without a label (rotorguard-import's meta "flight N
+  // labelled" = no): its ground truth is hover by default, not by knowledge.
+  bool labelled = true;
   Split split = Split::kTrain;
   // The flight's samples, channel-major by sample: channels floats per sample.
   std::vector<float> samples;

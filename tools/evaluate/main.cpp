@@ -425,6 +425,7 @@ int main(int argc, char** argv) {
       s.turbulence_w20 = f.turbulence_w20;
       s.flown_s = f.flown_s;
       s.crashed = f.crashed;
+      s.labelled = f.labelled;
       flights.push_back(s);
     }
     const evaluate::Metrics metrics = evaluate::compute_metrics(preds, flights, options);
@@ -486,6 +487,11 @@ int main(int argc, char** argv) {
     info.command_line = command;
     evaluate::write_report(metrics, lines, info, report);
     spdlog::info("{} windows of {} flights {}", preds.size(), flights.size(), how);
+    if (metrics.unlabelled.flights > 0) {
+      std::printf("unlabelled flights %zu (%.2f h): %llu alarm(s); in no accuracy, latency or false-alarm figure\n",
+                  metrics.unlabelled.flights, metrics.unlabelled.hours,
+                  static_cast<unsigned long long>(metrics.unlabelled.alarms));
+    }
     if (options.six_classes) {
       std::printf("accuracy_6 %.4f  (a 6-class model: the 21 labels are not scored)\n", metrics.conditions.accuracy);
     } else {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <set>
 #include <numeric>
 #include <stdexcept>
 #include <nlohmann/json.hpp>
@@ -386,10 +387,17 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
   m.windows = windows.size();
   m.flights = flights.size();
 
+  std::set<std::uint32_t> unlabelled;
+  for (const FlightSummary& f : flights)
+    if (!f.labelled) unlabelled.insert(f.flight);
   const std::size_t n = windows.size();
   std::vector<int> truth21(n), pred21(n), truth6(n), pred6(n);
+  // The windows the class figures count: all but the unlabelled flights'.
+  std::vector<std::size_t> kept;
+  kept.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const WindowPrediction& w = windows[i];
+    if (!unlabelled.count(w.flight)) kept.push_back(i);
     if (!valid_label(w.truth)) {
       throw std::invalid_argument("window " + std::to_string(i) + " (flight " + std::to_string(w.flight) +
                                   "): truth label " + std::to_string(w.truth) + " is not one of the 21");
@@ -399,12 +407,20 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
     truth6[i] = condition_of(truth21[i]);
     pred6[i] = condition_of(pred21[i]);
   }
-  m.labels = classify(label_names(), truth21, pred21);
-  m.conditions = classify(condition_names(), truth6, pred6);
-  add_roc(m.labels, truth21, [&](int l, std::size_t i) { return double{windows[i].probabilities[l]}; });
-  add_roc(m.conditions, truth6, [&](int c, std::size_t i) {
+  const auto pick = [&](const std::vector<int>& v) {
+    std::vector<int> out;
+    out.reserve(kept.size());
+    for (std::size_t i : kept) out.push_back(v[i]);
+    return out;
+  };
+  const std::vector<int> k_truth21 = pick(truth21), k_pred21 = pick(pred21), k_truth6 = pick(truth6),
+                         k_pred6 = pick(pred6);
+  m.labels = classify(label_names(), k_truth21, k_pred21);
+  m.conditions = classify(condition_names(), k_truth6, k_pred6);
+  add_roc(m.labels, k_truth21, [&](int l, std::size_t i) { return double{windows[kept[i]].probabilities[l]}; });
+  add_roc(m.conditions, k_truth6, [&](int c, std::size_t i) {
     double sum = 0;
-    for (int l = 0; l < kLabels; ++l) sum += condition_of(l) == c ? windows[i].probabilities[l] : 0.0;
+    for (int l = 0; l < kLabels; ++l) sum += condition_of(l) == c ? windows[kept[i]].probabilities[l] : 0.0;
     return sum;
   });
 
@@ -440,7 +456,11 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
       w.truth.push_back(truth21[i]);
       w.predicted.push_back(pred21[i]);
     }
-    if (f->label == 0) {
+    if (!f->labelled) {
+      m.unlabelled.alarms += detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), hold_ns);
+      m.unlabelled.hours += std::max(0.0, f->flown_s) / 3600;
+      ++m.unlabelled.flights;
+    } else if (f->label == 0) {
       ++m.nominal_flights;
       nominal_alarms(*f, w, hold_ns, m);
     } else {
@@ -472,6 +492,7 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   j["fault_flights"] = m.fault_flights;
   j["fault_flights_ended_before_onset"] = m.ended_before_onset;
   j["nominal_flights"] = m.nominal_flights;
+  j["unlabelled_flights"] = rate_json(m.unlabelled);  // their alarms: no truth to call them false or right
   Json holds = Json::object();
   for (int c = 1; c <= kFaultConditions; ++c) holds[condition_name(c)] = m.options.hold_for(c);
   Json own = Json::object();

@@ -104,6 +104,10 @@ struct FlightSummary {
   double turbulence_w20 = 0;                // [m/s]
   double flown_s = 0;                       // simulated time flown (to the end or the crash)
   bool crashed = false;
+  // false: an imported flight without a label: its windows are in no
+  // accuracy, latency or false-alarm figure; its alarms (the false-alarm rule)
+  // are counted apart (Metrics::unlabelled).
+  bool labelled = true;
 };
 
 struct EvalOptions {
@@ -211,6 +215,7 @@ struct Metrics {
   LatencyTable latency;                     // correct label (condition and rotor)
   LatencyTable detection_latency;           // correct condition
   FalseAlarms false_alarms;
+  AlarmRate unlabelled;                     // the unlabelled flights' alarms
 };
 
 // Throws std::invalid_argument on a truth label outside 0..20, a flight label

@@ -581,6 +581,11 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
           " flights (" + std::to_string(m.fault_flights) + " with a fault, " +
           (m.ended_before_onset ? std::to_string(m.ended_before_onset) + " of them ended before its onset, " : "") +
           std::to_string(m.nominal_flights) + " nominal)</td></tr>\n";
+  if (m.unlabelled.flights > 0) {
+    html += "<tr><th>unlabelled flights</th><td>" + std::to_string(m.unlabelled.flights) + " (" +
+            num(m.unlabelled.hours, 2) + " h), in no figure below: " + std::to_string(m.unlabelled.alarms) +
+            " alarm(s)</td></tr>\n";
+  }
   html += "<tr><th>hold</th><td>" + hold + "</td></tr>\n";
   html += "<tr><th>decision</th><td>" +
           (m.options.min_fault_probability > 0.0

@@ -76,6 +76,30 @@ TEST(Predictions, AFaultLabelBelowTheMinimumIsHover) {
   EXPECT_DOUBLE_EQ(m.labels.accuracy, 1.0);
 }
 
+// An unlabelled flight (imported without a label): its windows are in no
+// class figure and its alarms are counted apart, not as false alarms.
+TEST(Classification, AnUnlabelledFlightCountsOnlyItsAlarms) {
+  std::vector<WindowPrediction> w;
+  for (int k = 0; k < 20; ++k) w.push_back(window(1, 10.0 * k, 0, 0));       // nominal, all right
+  for (int k = 0; k < 20; ++k) w.push_back(window(2, 10.0 * k, 0, k < 15 ? 5 : 0));  // "hover" truth, 150 ms of failure calls
+  FlightSummary a, b;
+  a.flight = 1, a.flown_s = 3600;
+  b.flight = 2, b.flown_s = 1800, b.labelled = false;
+  const Metrics m = compute_metrics(w, {a, b}, {});
+  EXPECT_DOUBLE_EQ(m.conditions.accuracy, 1.0) << "the unlabelled flight's windows are not scored";
+  EXPECT_EQ(m.labels.confusion[0][0], 20u);
+  EXPECT_EQ(m.nominal_flights, 1u);
+  EXPECT_EQ(m.false_alarms.overall.alarms, 0u);
+  EXPECT_DOUBLE_EQ(m.false_alarms.overall.hours, 1.0);
+  EXPECT_EQ(m.unlabelled.flights, 1u);
+  EXPECT_EQ(m.unlabelled.alarms, 1u);
+  EXPECT_DOUBLE_EQ(m.unlabelled.hours, 0.5);
+  b.labelled = true;  // the same flight labelled nominal: a false alarm, and wrong windows
+  const Metrics n = compute_metrics(w, {a, b}, {});
+  EXPECT_EQ(n.false_alarms.overall.alarms, 1u);
+  EXPECT_LT(n.conditions.accuracy, 1.0);
+}
+
 // A condition's own threshold: label 4 (rotor 1 loss signal) at 0.6 is hover
 // under loss_signal=0.7 while label 5 (rotor 1 failure) at 0.6 is not, and
 // the common threshold still holds for the conditions without their own.

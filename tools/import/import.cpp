@@ -175,16 +175,11 @@ ImportedLog from_ulog(const std::string& path) {
   return log;
 }
 
-ImportedLog from_dataflash(const std::string& path, int imu_instance) {
-  const logs::Dataflash d = logs::read_dataflash(path);
-  ImportedLog log;
-  log.file = base_name(path);
-  log.format = "dataflash";
-  // ArduPilot 4.1 and later: one IMU type with an instance column I; before,
-  // IMU, IMU2, IMU3.
-  const logs::DfSeries* imu = d.find("IMU");
-  bool by_column = imu && imu->format->column("I") >= 0;
-  if (!by_column && imu_instance > 0) imu = d.find(fmt::format("IMU{}", imu_instance + 1));
+namespace {
+
+// ArduPilot's IMU messages of one instance into log.imu.
+void read_imu_messages(ImportedLog& log, const logs::DfSeries* imu, bool by_column, const std::string& path,
+                       int imu_instance) {
   if (!imu || imu->count() == 0) throw std::runtime_error(path + ": no IMU messages");
   const char* cols[6] = {"GyrX", "GyrY", "GyrZ", "AccX", "AccY", "AccZ"};
   int c[6];
@@ -201,6 +196,107 @@ ImportedLog from_dataflash(const std::string& path, int imu_instance) {
     log.imu.push_back(r);
   }
   if (log.imu.empty()) throw std::runtime_error(fmt::format("{}: no IMU messages of instance {}", path, imu_instance));
+}
+
+// The batch sampler's samples of one sensor (ISBH type 0 accelerometer, 1
+// gyro) of one instance: ISBH N announces smp_cnt samples from SampleUS at
+// smp_rate, raw int16 / mul in SI units; its ISBD messages (the same N,
+// chunk seqno) carry 32 samples each of x, y, z.
+struct BatchSample {
+  std::uint64_t t_ns;
+  std::array<double, 3> v;
+};
+std::vector<BatchSample> batch_samples(const logs::Dataflash& d, const std::string& path, int type, int instance) {
+  const logs::DfSeries* h = d.find("ISBH");
+  const logs::DfSeries* b = d.find("ISBD");
+  std::vector<BatchSample> out;
+  if (!h || !b) return out;
+  const auto col = [&](const logs::DfSeries& s, const char* name) {
+    const int c = s.format->column(name);
+    if (c < 0) throw std::runtime_error(fmt::format("{}: {} has no column {}", path, s.format->name, name));
+    return c;
+  };
+  const int hn = col(*h, "N"), ht = col(*h, "type"), hi = col(*h, "instance"), hm = col(*h, "mul"),
+            hc = col(*h, "smp_cnt"), hs = col(*h, "SampleUS"), hr = col(*h, "smp_rate");
+  const int bn = col(*b, "N"), bs = col(*b, "seqno"), bx = col(*b, "x"), by = col(*b, "y"), bz = col(*b, "z");
+  std::map<int, std::vector<std::size_t>> chunks;  // ISBD messages by N, in file order
+  for (std::size_t i = 0; i < b->count(); ++i) chunks[int(b->value(i, bn))].push_back(i);
+  for (std::size_t i = 0; i < h->count(); ++i) {
+    if (int(h->value(i, ht)) != type || int(h->value(i, hi)) != instance) continue;
+    const double mul = h->value(i, hm), rate = h->value(i, hr);
+    const auto count = static_cast<std::size_t>(h->value(i, hc));
+    const auto t0 = static_cast<std::uint64_t>(h->value(i, hs));
+    if (!(mul > 0) || !(rate > 0)) continue;
+    std::vector<BatchSample> batch(count);
+    std::vector<bool> have(count, false);
+    for (std::size_t m : chunks[int(h->value(i, hn))]) {
+      const auto seqno = static_cast<std::size_t>(b->value(m, bs));
+      for (int k = 0; k < 32; ++k) {
+        const std::size_t j = seqno * 32 + std::size_t(k);
+        if (j >= count) break;
+        batch[j].t_ns = t0 * 1000 + static_cast<std::uint64_t>(std::llround(1e9 * double(j) / rate));
+        batch[j].v = {b->element(m, bx, k) / mul, b->element(m, by, k) / mul, b->element(m, bz, k) / mul};
+        have[j] = true;
+      }
+    }
+    for (std::size_t j = 0; j < count; ++j)
+      if (have[j]) out.push_back(batch[j]);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const BatchSample& a, const BatchSample& b) { return a.t_ns < b.t_ns; });
+  return out;
+}
+
+// The batch sampler's gyro samples with the accelerometer's interpolated at
+// their stamps (the two sensors' batches have their own clocks); a gyro
+// sample without accelerometer samples either side within 2 of its periods
+// is left out.
+std::vector<ImuRow> batch_imu(const logs::Dataflash& d, const std::string& path, int instance) {
+  const std::vector<BatchSample> gyro = batch_samples(d, path, 1, instance);
+  const std::vector<BatchSample> accel = batch_samples(d, path, 0, instance);
+  if (gyro.empty() || accel.empty()) {
+    throw std::runtime_error(fmt::format("{}: no batch-sampler gyro and accelerometer samples of instance {} (ISBH/ISBD; "
+                                         "ArduPilot logs them with INS_LOG_BAT_MASK set)",
+                                         path, instance));
+  }
+  std::vector<ImuRow> out;
+  std::size_t a = 0;
+  for (std::size_t g = 0; g < gyro.size(); ++g) {
+    const std::uint64_t t = gyro[g].t_ns;
+    while (a + 1 < accel.size() && accel[a + 1].t_ns <= t) ++a;
+    if (a + 1 >= accel.size() || accel[a].t_ns > t) continue;
+    const BatchSample &lo = accel[a], &hi = accel[a + 1];
+    const std::uint64_t period = g > 0 ? t - gyro[g - 1].t_ns : hi.t_ns - lo.t_ns;
+    if (hi.t_ns - lo.t_ns > 2 * std::max<std::uint64_t>(period, 1)) continue;  // between two batches
+    const double w = hi.t_ns == lo.t_ns ? 0.0 : double(t - lo.t_ns) / double(hi.t_ns - lo.t_ns);
+    ImuRow r;
+    r.stamp_ns = t;
+    for (int k = 0; k < 3; ++k) {
+      r.gyro[std::size_t(k)] = gyro[g].v[std::size_t(k)];
+      r.force[std::size_t(k)] = lo.v[std::size_t(k)] + w * (hi.v[std::size_t(k)] - lo.v[std::size_t(k)]);
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+ImportedLog from_dataflash(const std::string& path, int imu_instance, bool batch) {
+  const logs::Dataflash d = logs::read_dataflash(path);
+  ImportedLog log;
+  log.file = base_name(path);
+  log.format = "dataflash";
+  if (batch) {
+    log.imu = batch_imu(d, path, imu_instance);
+    if (log.imu.empty()) throw std::runtime_error(fmt::format("{}: no batch-sampler sample with both sensors", path));
+    log.meta["imu_topic"] = fmt::format("ISBH/ISBD batch sampler, instance {} (the accelerometer interpolated at the gyro's stamps)", imu_instance);
+  }
+  // ArduPilot 4.1 and later: one IMU type with an instance column I; before,
+  // IMU, IMU2, IMU3.
+  const logs::DfSeries* imu = d.find("IMU");
+  bool by_column = imu && imu->format->column("I") >= 0;
+  if (!by_column && imu_instance > 0) imu = d.find(fmt::format("IMU{}", imu_instance + 1));
+  if (!batch) read_imu_messages(log, imu, by_column, path, imu_instance);
   drop_backwards(log);
   if (const logs::DfSeries* rc = d.find("RCOU"); rc && rc->count() > 0) {
     int m[4];
@@ -220,7 +316,10 @@ ImportedLog from_dataflash(const std::string& path, int imu_instance) {
   for (const char* p : {"FRAME_CLASS", "FRAME_TYPE", "INS_GYRO_FILTER", "INS_ACCEL_FILTER", "INS_FAST_SAMPLE",
                         "SCHED_LOOP_RATE", "INS_LOG_BAT_MASK"})
     if (const auto v = d.parameter(p)) log.meta[std::string("param_") + p] = fmt::format("{:g}", *v);
-  log.meta["imu_topic"] = by_column ? fmt::format("IMU instance {}", imu_instance) : imu->format->name;
+  if (!batch) log.meta["imu_topic"] = by_column ? fmt::format("IMU instance {}", imu_instance) : imu->format->name;
+  if (!batch && d.find("ISBH") && d.find("ISBH")->count() > 0) {
+    log.meta["reader_note_batch"] = "the log has batch-sampler IMU data (ISBH/ISBD): --dataflash-imu batch reads it";
+  }
   log.meta["airframe"] = "ArduPilot";
   log.meta["pipeline"] = fmt::format("ArduPilot IMU log, INS_GYRO_FILTER {} Hz",
                                      d.parameter("INS_GYRO_FILTER") ? fmt::format("{:g}", *d.parameter("INS_GYRO_FILTER")) : "?");

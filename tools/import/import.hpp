@@ -5,7 +5,8 @@
 //
 // Per log, one flight:
 //  - IMU: PX4 sensor_combined (gyro_rad, accelerometer_m_s2), ArduPilot IMU
-//    of one instance (GyrX..AccZ), or the CSV's mapped columns; body FRD, SI.
+//    of one instance (GyrX..AccZ) or its batch sampler's ISBH/ISBD, or the
+//    CSV's mapped columns; body FRD, SI.
 //    Both autopilots log FRD; a CSV in FLU is converted (y, z negated).
 //  - Motor commands: PX4 actuator_outputs, ArduPilot RCOU C1..C4: PWM
 //    1000-2000 us as 0-1; PX4 actuator_motors control[0..3] as they are (0-1). Both autopilots number a quad-X's motors as
@@ -95,7 +96,9 @@ struct CsvMap {
 };
 
 ImportedLog from_ulog(const std::string& path);
-ImportedLog from_dataflash(const std::string& path, int imu_instance = 0);
+// batch: the IMU from the batch sampler's ISBH/ISBD (high rate, in bursts)
+// instead of the IMU messages.
+ImportedLog from_dataflash(const std::string& path, int imu_instance = 0, bool batch = false);
 ImportedLog from_csv(const std::string& path, const CsvMap& map);
 
 // "KEY=COLUMN,..." (time, time_unit, gyro_x..z, accel_x..z, motor_1..4, frame,

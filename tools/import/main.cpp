@@ -62,6 +62,12 @@ int main(int argc, char** argv) {
   app.add_option("--labels", labels_path, "Labels YAML (below)")->check(CLI::ExistingFile);
   app.add_option("--resample", resample_hz, "Put the IMU on a uniform grid at this rate [Hz]")->check(CLI::Range(1.0, 100000.0));
   app.add_option("--imu-instance", instance, "DataFlash: the IMU instance to read")->check(CLI::Range(0, 7))->capture_default_str();
+  std::string df_imu = "messages";
+  app.add_option("--dataflash-imu", df_imu,
+                 "DataFlash: the IMU from its IMU messages, or from the batch sampler's ISBH/ISBD (high rate, in "
+                 "bursts; logged with INS_LOG_BAT_MASK)")
+      ->check(CLI::IsMember({"messages", "batch"}))
+      ->capture_default_str();
   app.add_option("--columns", columns,
                  "CSV: KEY=COLUMN,... for time, gyro_x..z, accel_x..z, motor_1..4 (header names), and time_unit "
                  "(s, ms, us, ns), frame (frd, flu), motor_min, motor_max; default time=time,time_unit=s,"
@@ -77,7 +83,7 @@ int main(int argc, char** argv) {
     const im::CsvMap map = im::parse_csv_map(columns);
     std::vector<im::ImportedLog> logs;
     for (const std::string& f : files) {
-      im::ImportedLog log = format == "ulog" ? im::from_ulog(f) : format == "dataflash" ? im::from_dataflash(f, instance)
+      im::ImportedLog log = format == "ulog" ? im::from_ulog(f) : format == "dataflash" ? im::from_dataflash(f, instance, df_imu == "batch")
                                                                                         : im::from_csv(f, map);
       if (const auto it = labels.find(log.file); it != labels.end()) {
         log.label = it->second;

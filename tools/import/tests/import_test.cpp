@@ -143,6 +143,82 @@ TEST(Import, ResamplingPutsTheStreamOnAGridAndSaysSo) {
   EXPECT_NE(log.meta.at("resampled").find("at 500.00 Hz"), std::string::npos) << log.meta.at("resampled");
 }
 
+// ArduPilot's batch sampler: per sensor, an ISBH announcing smp_cnt samples
+// from SampleUS at smp_rate, raw int16 / mul; ISBD chunks of 32. Two bursts of
+// 64 samples at 1 kHz each of gyro and accelerometer (its clock 0.5 ms
+// behind), 1 s apart; the IMU messages at 25 Hz beside them.
+TEST(Import, TheBatchSamplersIsbhIsbdGiveTheHighRateImu) {
+  TempDir dir;
+  DfBuilder d;
+  d.fmt(51, 54, "IMU", "QBffffffIIfBBHH", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz");
+  d.fmt(90, 31, "ISBH", "QHBBHHQf", "TimeUS,N,type,instance,mul,smp_cnt,SampleUS,smp_rate");
+  d.fmt(91, 207, "ISBD", "QHHaaa", "TimeUS,N,seqno,x,y,z");
+  for (int i = 0; i < 60; ++i) {
+    std::vector<std::uint8_t> b;
+    DfBuilder::put(b, std::uint64_t(5'000'000 + 40'000 * i));
+    b.push_back(0);
+    for (float v : {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, -9.81f}) DfBuilder::put(b, v);
+    b.insert(b.end(), 18, 0);
+    d.message(51, b);
+  }
+  std::uint16_t n = 0;
+  for (int burst = 0; burst < 2; ++burst) {
+    for (std::uint8_t type : {1, 0}) {  // gyro, then accelerometer
+      const std::uint64_t start_us = 6'000'000 + 1'000'000 * std::uint64_t(burst) + (type == 0 ? 0 : 500);
+      const std::uint16_t mul = type == 1 ? 1000 : 100;  // 1 mrad/s, 0.01 m/s^2 per count
+      std::vector<std::uint8_t> h;
+      DfBuilder::put(h, start_us);
+      DfBuilder::put(h, n);
+      h.push_back(type);
+      h.push_back(0);
+      DfBuilder::put(h, mul);
+      DfBuilder::put(h, std::uint16_t(64));
+      DfBuilder::put(h, start_us);
+      DfBuilder::put(h, 1000.0f);
+      d.message(90, h);
+      for (std::uint16_t chunk = 0; chunk < 2; ++chunk) {
+        std::vector<std::uint8_t> c;
+        DfBuilder::put(c, start_us + 100'000);
+        DfBuilder::put(c, n);
+        DfBuilder::put(c, chunk);
+        for (int axis = 0; axis < 3; ++axis) {
+          for (int k = 0; k < 32; ++k) {
+            const int j = chunk * 32 + k;  // x: the sample index; y: -j; z: 7 (gyro) or -981 (accel)
+            const int v = axis == 0 ? j : axis == 1 ? -j : (type == 1 ? 7 : -981);
+            DfBuilder::put(c, std::int16_t(v));
+          }
+        }
+        d.message(91, c);
+      }
+      ++n;
+    }
+  }
+  const std::string path = dir.path("batch.bin");
+  write(path, d.bytes);
+  const ImportedLog messages = from_dataflash(path, 0);
+  EXPECT_EQ(messages.imu.size(), 60u);
+  EXPECT_NE(messages.meta.at("reader_note_batch").find("--dataflash-imu batch"), std::string::npos);
+  const ImportedLog a = from_dataflash(path, 0, true);
+  // Each burst: the gyro's 64 samples at 1 kHz from 6.0005 s; the last has no
+  // accelerometer sample after it within the burst: 63 per burst.
+  ASSERT_EQ(a.imu.size(), 126u);
+  EXPECT_EQ(a.imu[0].stamp_ns, 6'000'500'000u);
+  EXPECT_EQ(a.imu[1].stamp_ns, 6'001'500'000u);
+  EXPECT_EQ(a.imu[63].stamp_ns, 7'000'500'000u);
+  EXPECT_DOUBLE_EQ(a.imu[10].gyro[0], 0.010);
+  EXPECT_DOUBLE_EQ(a.imu[10].gyro[1], -0.010);
+  EXPECT_DOUBLE_EQ(a.imu[10].gyro[2], 0.007);
+  // The accelerometer half a sample earlier: halfway between its samples 10 and 11.
+  EXPECT_NEAR(a.imu[10].force[0], 0.105, 1e-12);
+  EXPECT_NEAR(a.imu[10].force[2], -9.81, 1e-12);
+  EXPECT_NEAR(a.median_rate_hz, 1000.0, 1e-6);
+  EXPECT_NE(a.meta.at("imu_topic").find("ISBH/ISBD"), std::string::npos);
+  // The second burst a second later: a gap, not an interpolation across it.
+  ASSERT_FALSE(a.gaps.empty());
+  EXPECT_EQ(a.gaps.front().before_ns, 6'062'500'000u);
+  EXPECT_THROW(from_dataflash(path, 1, true), std::runtime_error);  // no batch of instance 1
+}
+
 TEST(Import, ADataflashLogAndAFluCsv) {
   TempDir dir;
   DfBuilder d;

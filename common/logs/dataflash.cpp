@@ -187,6 +187,10 @@ class Parser {
       f.offsets.push_back(size - 3);
       size += k;
     }
+    if (f.format.empty()) {
+      problem(pos, fmt::format("FMT of '{}' (type {}) has no columns: its messages are skipped", f.name, f.type));
+      return;
+    }
     if (f.name.empty() || size != f.length || f.columns.size() != f.format.size()) {
       problem(pos, fmt::format("FMT of '{}' (type {}): format '{}' is {} bytes with {} columns, it says {} bytes and "
                                "{} columns: its messages are skipped",

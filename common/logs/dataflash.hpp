@@ -45,7 +45,7 @@ struct DfFormat {
 struct DfSeries {
   const DfFormat* format = nullptr;
   std::vector<std::uint8_t> data;  // count() bodies of length - 3 bytes
-  std::size_t count() const noexcept { return format ? data.size() / (format->length - 3) : 0; }
+  std::size_t count() const noexcept { return format && format->length > 3 ? data.size() / (format->length - 3) : 0; }
   // A numeric column's value, with its format character's scale (c, C, e, E:
   // x0.01; L: x1e-7); 0 for a string column. Arrays (a): element 0.
   double value(std::size_t i, int column) const noexcept;

@@ -161,6 +161,19 @@ TEST(Dataflash, ForeignFilesAndBadFormatsAreRefusedOrSkipped) {
   bool told = false;
   for (const auto& p : d.problems) told |= p.find("FMT of 'BAD'") != std::string::npos;
   EXPECT_TRUE(told);
+  // A FMT of no columns (length 3: bodies of no bytes, which the fuzzer found
+  // divided by zero): its messages are skipped, the rest read.
+  DfBuilder e = flight(3);
+  e.fmt(98, 3, "NONE", "", "");
+  e.message(98, {});
+  e.message(98, {});
+  e.message(kImu, imu(9'000'000, 0, 0.0f, -9.81f));
+  const Dataflash z = parse_dataflash(e.bytes.data(), e.bytes.size(), "nocolumns.bin");
+  EXPECT_EQ(z.find("NONE"), nullptr);
+  EXPECT_EQ(z.find("IMU")->count(), 7u);
+  told = false;
+  for (const auto& p : z.problems) told |= p.find("FMT of 'NONE' (type 98) has no columns") != std::string::npos;
+  EXPECT_TRUE(told);
 }
 
 // ArduPilot logs from ../shared/data/ardupilot-rrc (its README).

@@ -33,6 +33,19 @@
 
 namespace rotorguard::inference {
 
+// Waits on `sem` until it is posted or `max` has passed on the monotonic
+// clock (a signal's EINTR waits on): the rings' consumer side.
+inline void sleep_on(sem_t& sem, std::chrono::nanoseconds max) noexcept {
+  timespec until{};
+  clock_gettime(CLOCK_MONOTONIC, &until);
+  const auto ns = static_cast<long>(max.count());
+  until.tv_sec += ns / 1'000'000'000;
+  until.tv_nsec += ns % 1'000'000'000;
+  if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
+  while (sem_clockwait(&sem, CLOCK_MONOTONIC, &until) != 0 && errno == EINTR) {
+  }
+}
+
 struct ImuIn {
   std::uint32_t vehicle_id = 0;
   std::uint64_t seq = 0, stamp_ns = 0;
@@ -75,14 +88,7 @@ class ImuRing {
   void wait(std::chrono::nanoseconds max) noexcept {
     sleeping_.exchange(true);  // before the last look at the ring
     if (empty()) {
-      timespec until{};
-      clock_gettime(CLOCK_MONOTONIC, &until);
-      const auto ns = static_cast<long>(max.count());
-      until.tv_sec += ns / 1'000'000'000;
-      until.tv_nsec += ns % 1'000'000'000;
-      if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
-      while (sem_clockwait(&wake_, CLOCK_MONOTONIC, &until) != 0 && errno == EINTR) {
-      }
+      sleep_on(wake_, max);
     }
     sleeping_.store(false);
   }

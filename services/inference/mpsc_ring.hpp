@@ -106,33 +106,13 @@ class MpscRing {
   // Producer of `p`'s lane (its pushes one at a time). False, and counted,
   // when the lane is full or (a broken contract) another push on it overlaps.
   bool push(Producer p, const ImuIn& s) noexcept {
-    Lane& lane = *p.lane_;
-    if (lane.claimed.exchange(true, std::memory_order_acquire)) {
-      lane.contended.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
-    const bool in = push_claimed(lane, s);
-    lane.claimed.store(false, std::memory_order_release);
-    if (!in) {
-      lane.full.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
-    wake();
-    return true;
+    const Pushed r = claim_and_push(*p.lane_, s);
+    if (r == Pushed::kFull) p.lane_->full.fetch_add(1, std::memory_order_relaxed);
+    return r == Pushed::kIn;
   }
   // Producer of `p`'s lane. False, and not counted, when the lane is full;
   // false and counted (dropped_contended) when another push on it overlaps.
-  bool try_push(Producer p, const ImuIn& s) noexcept {
-    Lane& lane = *p.lane_;
-    if (lane.claimed.exchange(true, std::memory_order_acquire)) {
-      lane.contended.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
-    const bool in = push_claimed(lane, s);
-    lane.claimed.store(false, std::memory_order_release);
-    if (in) wake();
-    return in;
-  }
+  bool try_push(Producer p, const ImuIn& s) noexcept { return claim_and_push(*p.lane_, s) == Pushed::kIn; }
 
   // Consumer. The next sample of the next lane in turn that has one.
   bool pop(ImuIn& s) noexcept {
@@ -170,14 +150,7 @@ class MpscRing {
   void wait(std::chrono::nanoseconds max) noexcept {
     sleeping_.exchange(true);  // before the last look at the lanes
     if (empty()) {
-      timespec until{};
-      clock_gettime(CLOCK_MONOTONIC, &until);
-      const auto ns = static_cast<long>(max.count());
-      until.tv_sec += ns / 1'000'000'000;
-      until.tv_nsec += ns % 1'000'000'000;
-      if (until.tv_nsec >= 1'000'000'000) until.tv_sec += 1, until.tv_nsec -= 1'000'000'000;
-      while (sem_clockwait(&wake_, CLOCK_MONOTONIC, &until) != 0 && errno == EINTR) {
-      }
+      sleep_on(wake_, max);
     }
     sleeping_.exchange(false);  // a read-modify-write: see the protocol above
   }
@@ -209,6 +182,20 @@ class MpscRing {
   };
 
   // The lane's producer, holding its claim.
+  enum class Pushed { kIn, kFull, kContended };
+  // Claims the lane for one push (a claim already held is counted in
+  // `contended`), pushes, releases it, and wakes the consumer on success.
+  Pushed claim_and_push(Lane& lane, const ImuIn& s) noexcept {
+    if (lane.claimed.exchange(true, std::memory_order_acquire)) {
+      lane.contended.fetch_add(1, std::memory_order_relaxed);
+      return Pushed::kContended;
+    }
+    const bool in = push_claimed(lane, s);
+    lane.claimed.store(false, std::memory_order_release);
+    if (!in) return Pushed::kFull;
+    wake();
+    return Pushed::kIn;
+  }
   bool push_claimed(Lane& lane, const ImuIn& s) noexcept {
     if (!lane.queue.push(s)) return false;
     const std::uint64_t queued = capacity_ - lane.queue.write_available();

@@ -18,6 +18,10 @@
 
 namespace rotorguard::dynamics {
 
+// The fault conditions' names in options and config keys (COND=...,
+// decision.min_fault_probability_for), index 0 = stabilize .. 4 = failure.
+inline constexpr const char* kFaultConditionKeys[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
+
 // Index 0 = stabilize (condition 1) .. 4 = failure (condition 5) [ms].
 using HoldTable = std::array<double, 5>;
 inline constexpr HoldTable kDefaultHoldMs{2000, 100, 100, 1000, 100};
@@ -68,12 +72,11 @@ namespace detail {
 // std::runtime_error naming `option`, the text and what was expected.
 inline std::pair<std::size_t, double> condition_value(const std::string& kv, const std::string& option,
                                                       const char* value_name, double max, const char* max_text) {
-  static constexpr const char* kNames[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
   const auto eq = kv.find('=');
   const std::string name = kv.substr(0, eq);
   int c = -1;
   for (int i = 0; i < 5; ++i)
-    if (name == kNames[i]) c = i;
+    if (name == kFaultConditionKeys[i]) c = i;
   const std::string text = eq == std::string::npos ? "" : kv.substr(eq + 1);
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);

@@ -12,10 +12,6 @@
 namespace rotorguard::model {
 
 namespace {
-// The fault conditions by their names in a model file's decision.for.
-constexpr const char* kThresholdConditions[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
-}  // namespace
-namespace {
 
 constexpr char kMagic[8] = {'R', 'G', 'M', 'O', 'D', 'E', 'L', '\0'};
 
@@ -72,7 +68,7 @@ nlohmann::json header_of(const ModelFile& m) {
           {"parameters", shapes_json(m.parameter_shapes)}};
   nlohmann::json own = nlohmann::json::object();
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
-    if (m.min_fault_probability_for[c] >= 0.0) own[kThresholdConditions[c]] = m.min_fault_probability_for[c];
+    if (m.min_fault_probability_for[c] >= 0.0) own[dynamics::kFaultConditionKeys[c]] = m.min_fault_probability_for[c];
   }
   if (m.min_fault_probability > 0.0 || !own.empty()) h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
   if (!own.empty()) h["decision"]["for"] = own;
@@ -162,9 +158,9 @@ ModelFile load(const std::string& path) {
       m.min_fault_probability = d.at("min_fault_probability").get<double>();
       if (d.contains("for")) {
         for (const auto& [name, value] : d.at("for").items()) {
-          const auto* it = std::find(std::begin(kThresholdConditions), std::end(kThresholdConditions), name);
-          if (it == std::end(kThresholdConditions)) throw fail("decision.for names no fault condition: " + name);
-          m.min_fault_probability_for[static_cast<std::size_t>(it - std::begin(kThresholdConditions))] = value.get<double>();
+          const auto* it = std::find(std::begin(dynamics::kFaultConditionKeys), std::end(dynamics::kFaultConditionKeys), name);
+          if (it == std::end(dynamics::kFaultConditionKeys)) throw fail("decision.for names no fault condition: " + name);
+          m.min_fault_probability_for[static_cast<std::size_t>(it - std::begin(dynamics::kFaultConditionKeys))] = value.get<double>();
         }
       }
     }
@@ -198,7 +194,7 @@ ModelFile load(const std::string& path) {
   if (m.class_names.empty() || m.window <= 0 || m.imu_rate_hz <= 0) throw fail("no classes, window or rate");
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
     const double v = m.min_fault_probability_for[c];
-    if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + kThresholdConditions[c] + " is not in [0, 1)");
+    if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + dynamics::kFaultConditionKeys[c] + " is not in [0, 1)");
   }
   if (!(m.min_fault_probability >= 0.0 && m.min_fault_probability < 1.0)) {
     throw fail("decision.min_fault_probability " + std::to_string(m.min_fault_probability) + " is not in [0, 1)");

@@ -229,10 +229,9 @@ struct InferenceNode::Impl {
                    std::string rule = engine->min_fault_probability() > 0.0
                                           ? fmt::format(", a fault label below p {:.2f} is hover", engine->min_fault_probability())
                                           : std::string();
-                   static constexpr const char* kNames[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
                    for (std::size_t c = 0; c < 5; ++c) {
                      const double own = engine->min_fault_probability_for()[c];
-                     if (own >= 0.0) rule += fmt::format(", {} below p {:.2f} is hover", kNames[c], own);
+                     if (own >= 0.0) rule += fmt::format(", {} below p {:.2f} is hover", dynamics::kFaultConditionKeys[c], own);
                    }
                    return rule;
                  }(),

@@ -78,7 +78,7 @@ Schema train_schema() {
                     .optional("min_fault_probability_for",
                               [] {
                                 Schema m = Schema::Map("a fault condition's own threshold, over min_fault_probability");
-                                for (const char* c : {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"}) {
+                                for (const char* c : dynamics::kFaultConditionKeys) {
                                   m.optional(c, Schema::Number("", 0, 0.99,
                                                                std::string("a ") + c + " label below this probability counts as hover"));
                                 }
@@ -174,9 +174,9 @@ TrainConfig load_train_config(const std::string& path) {
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
   c.min_fault_probability = r["decision"]["min_fault_probability"].as<double>();
   if (const YAML::Node own = r["decision"]["min_fault_probability_for"]; own && own.IsMap()) {
-    const char* names[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
     for (std::size_t k = 0; k < 5; ++k) {
-      if (own[names[k]]) c.min_fault_probability_for[k] = own[names[k]].as<double>();
+      const char* name = dynamics::kFaultConditionKeys[k];
+      if (own[name]) c.min_fault_probability_for[k] = own[name].as<double>();
     }
   }
   return c;

@@ -56,6 +56,20 @@ std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::st
       if (it != flights.end() && m.getColumn(1).getString().rfind("no", 0) == 0) it->second.labelled = false;
     }
   }
+  if (db.tableExists("events")) {
+    SQLite::Statement e(db,
+                        "SELECT flight, stamp_ns, kind, detail FROM events WHERE kind IN "
+                        "('spawned', 'took_off', 'landed', 'crashed') ORDER BY flight, stamp_ns, rowid");
+    while (e.executeStep()) {
+      auto it = flights.find(e.getColumn(0).getUInt());
+      if (it == flights.end()) continue;
+      const std::string kind = e.getColumn(2).getString();
+      const std::string detail = e.getColumn(3).isNull() ? "" : e.getColumn(3).getString();
+      if (kind == "spawned" && detail != "landed" && detail != "airborne") continue;  // older recordings: not said
+      const bool airborne = kind == "took_off" || (kind == "spawned" && detail == "airborne");
+      it->second.phases.emplace_back(static_cast<std::uint64_t>(e.getColumn(1).getInt64()), airborne);
+    }
+  }
   SQLite::Statement q(db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");
   while (q.executeStep()) {  // the last row per flight is its first fault
     auto it = flights.find(q.getColumn(0).getUInt());

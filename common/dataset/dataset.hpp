@@ -86,6 +86,11 @@ struct Flight {
   // false: imported without a label (rotorguard-import's meta "flight N
   // labelled" = no): its ground truth is hover by default, not by knowledge.
   bool labelled = true;
+  // Its flight phase as the recording's events report it, in time order
+  // (stamp_ns, airborne): spawned (landed/airborne), took_off, landed,
+  // crashed; rotorguard-import writes them from a log's land detector. The
+  // arm gate's input (dynamics::ArmGate); empty when nothing reported it.
+  std::vector<std::pair<std::uint64_t, bool>> phases;
   Split split = Split::kTrain;
   // The flight's samples, channel-major by sample: channels floats per sample.
   std::vector<float> samples;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -102,5 +103,57 @@ inline void set_condition_threshold(ConditionThresholds& table, const std::strin
   const auto [c, v] = detail::condition_value(kv, option, "P", 0.99, "0.99");
   table[c] = v;
 }
+
+// When a detector may raise an alarm at all: in the air, from
+// after_takeoff_ns after a take-off until the next landing, as the vehicle's
+// flight phase says (rotorguard's took_off/landed vehicle events, PX4's land
+// detector, an imported log's). On the ground an armed autopilot spins its
+// motors up, and the seconds of a take-off (the ground's reaction going, the
+// climb's first push) are what a model trained on one simulator's airframe
+// has seen least of another's: on the RflyMAD PX4 logs every alarm before
+// the rotor failure came from the 0.5 s before to 2.1 s after the land
+// detector's take-off (README, "Flights rotorguard did not make"). A
+// vehicle whose phase was never reported is armed (no land detector: the
+// detector does not go blind), and one first heard of in the air is armed at
+// once (it took off before anyone listened). The one rule behind
+// rotorguard-inference's debounced state and rotorguard-eval's alarms.
+class ArmGate {
+ public:
+  static constexpr double kDefaultAfterTakeoffMs = 3000;
+  void configure(bool in_air_only, double after_takeoff_ms) noexcept {
+    in_air_only_ = in_air_only;
+    after_takeoff_ns_ = after_takeoff_ms <= 0 ? 0 : static_cast<std::uint64_t>(after_takeoff_ms * 1e6 + 0.5);
+    reset();
+  }
+  void reset() noexcept {
+    phase_ = kUnknown;
+    armed_from_ns_ = 0;
+  }
+  // A phase report at stamp_ns (the IMU's clock): airborne or on the ground.
+  // A repeated report changes nothing.
+  void report(std::uint64_t stamp_ns, bool airborne) noexcept {
+    if (!airborne) {
+      phase_ = kLanded;
+      return;
+    }
+    if (phase_ == kAirborne) return;
+    armed_from_ns_ = phase_ == kLanded ? stamp_ns + after_takeoff_ns_ : stamp_ns;
+    phase_ = kAirborne;
+  }
+  bool armed(std::uint64_t stamp_ns) const noexcept {
+    if (!in_air_only_ || phase_ == kUnknown) return true;
+    return phase_ == kAirborne && stamp_ns >= armed_from_ns_;
+  }
+  bool heard() const noexcept { return phase_ != kUnknown; }
+  bool in_air_only() const noexcept { return in_air_only_; }
+  double after_takeoff_ms() const noexcept { return static_cast<double>(after_takeoff_ns_) * 1e-6; }
+
+ private:
+  enum Phase : std::uint8_t { kUnknown, kLanded, kAirborne };
+  bool in_air_only_ = true;
+  std::uint64_t after_takeoff_ns_ = static_cast<std::uint64_t>(kDefaultAfterTakeoffMs * 1e6);
+  Phase phase_ = kUnknown;
+  std::uint64_t armed_from_ns_ = 0;
+};
 
 }  // namespace rotorguard::dynamics

@@ -119,6 +119,7 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
   state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
   // Latched events come again to a restarted recorder: once each.
+  log_event_ = prep("INSERT INTO events VALUES (?1, ?2, ?3, NULL, ?4)");
   event_ = prep("INSERT INTO events SELECT ?1,?2,?3,?4,?5 WHERE NOT EXISTS "
                 "(SELECT 1 FROM events WHERE flight=?1 AND stamp_ns=?2 AND kind=?3)");
   detection_ = prep("INSERT INTO detections VALUES(?,?,?,?,?,?,?,?,?)");
@@ -364,6 +365,7 @@ void RecordingWriter::add(const rotorguard::Detection& d) {
   q.bind(5, static_cast<double>(d.margin()));
   q.bind(6, d.state() == rotorguard::DETECTION_WARMING_UP ? "warming_up"
             : d.state() == rotorguard::DETECTION_ALARM   ? "alarm"
+            : d.state() == rotorguard::DETECTION_GROUNDED ? "grounded"
                                                          : "nominal");
   if (d.state() == rotorguard::DETECTION_ALARM) {
     q.bind(7, name(d.alarm_condition(), d.alarm_rotor()));
@@ -399,6 +401,19 @@ void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
     o.exec();
     o.reset();
   }
+}
+
+void RecordingWriter::add_log_event(std::uint32_t flight, std::uint64_t stamp_ns, const std::string& kind,
+                                    const std::string& detail) {
+  dirty_ = true;
+  ensure_flight(flight);
+  SQLite::Statement& q = *log_event_;
+  q.bind(1, static_cast<std::int64_t>(flight));
+  q.bind(2, i64(stamp_ns));
+  q.bind(3, kind);
+  q.bind(4, detail);
+  q.exec();
+  q.reset();
 }
 
 void RecordingWriter::add(const rotorguard::FaultCommand& f) {

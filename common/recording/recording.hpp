@@ -24,7 +24,7 @@
 //   detections(flight, seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities)
 //                                          rotorguard-inference's, as they came; label and alarm
 //                                          as the paper writes them ("rotor 3 abrupt"), state
-//                                          warming_up|nominal|alarm, probabilities float32 LE
+//                                          warming_up|nominal|alarm|grounded, probabilities float32 LE
 //                                          in the model's class order
 // Times in seconds (REAL) where they are settings, integer ns where they stamp samples.
 #pragma once
@@ -87,6 +87,11 @@ class RecordingWriter {
   void add_gap(std::uint32_t flight, std::uint64_t from_seq, std::uint64_t to_seq, std::uint64_t after_stamp_ns,
                std::uint64_t before_stamp_ns, const std::string& reason);
 
+  // An event of a log rotorguard did not write (rotorguard-import): any kind
+  // (took_off, landed, armed, message, ...), each row kept, also two of one
+  // kind at one stamp (a log's messages).
+  void add_log_event(std::uint32_t flight, std::uint64_t stamp_ns, const std::string& kind, const std::string& detail);
+
   // A meta row (key, value), written with the next commit; replaces the key's value.
   void set_meta(const std::string& key, const std::string& value);
 
@@ -115,7 +120,7 @@ class RecordingWriter {
   std::string path_;
   std::unique_ptr<SQLite::Database> db_;
   std::unique_ptr<SQLite::Transaction> tx_;
-  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, fault_, gain_, wind_, scenario_, detection_,
+  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, log_event_, fault_, gain_, wind_, scenario_, detection_,
       flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_, gap_;
   // Each flight's newest IMU sample (seq, stamp): a resumed file's from its
   // rows; and the flights whose first sample since the resume is to come.

@@ -93,6 +93,7 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
     Slot& s = slots_[i];
     s.state = stream_.make_state(arena_.slot(i));
     s.debounce.configure(options.hold_ms, options.release_ms);
+    s.gate.configure(options.arm_in_air_only, options.arm_after_takeoff_ms);
   }
   for (int i = options.max_vehicles - 1; i >= 0; --i) free_.push_back(i);
   std::size_t size = 1;
@@ -121,6 +122,8 @@ int Engine::insert(std::uint32_t id) noexcept {
   Slot& v = slots_[std::size_t(slot)];
   v.id = id;
   v.used = true;
+  v.streaming = false;
+  v.gate.reset();
   v.status_key = -1;
   ++vehicles_;
   return slot;
@@ -244,6 +247,18 @@ void Engine::note_status(Slot& v, const ImuIn& s, DetectionState state, int held
   status_pending_ = true;
 }
 
+bool Engine::flight_phase(std::uint32_t vehicle_id, std::uint64_t stamp_ns, bool airborne, std::int64_t now_ns) noexcept {
+  int slot = find(vehicle_id);
+  if (slot < 0) {
+    slot = insert(vehicle_id);
+    if (slot < 0) return ++counters_.no_slot, false;
+    slots_[std::size_t(slot)].last_seen_ns = now_ns;  // forgotten like a silent vehicle if no sample follows
+  }
+  slots_[std::size_t(slot)].gate.report(stamp_ns, airborne);
+  ++counters_.phase_reports;
+  return true;
+}
+
 bool Engine::fault_status(FaultStatus& out) noexcept {
   if (!status_pending_) return false;
   out = status_;
@@ -260,7 +275,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     plausible = plausible && std::abs(s.gyro[i]) <= options_.max_rate_rad_s && std::abs(s.force[i]) <= options_.max_force;
   }
   int slot = find(s.vehicle_id);
-  if (slot >= 0) {
+  if (slot >= 0 && slots_[std::size_t(slot)].streaming) {
     Slot& known = slots_[std::size_t(slot)];
     if (s.seq > known.last_seq + 1) counters_.lost_upstream += s.seq - known.last_seq - 1;
     if (s.seq > known.last_seq) known.last_seq = s.seq;
@@ -274,6 +289,10 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     fresh = true;
   }
   Slot& v = slots_[std::size_t(slot)];
+  if (!v.streaming) {  // the first sample of a vehicle (its slot perhaps made by a phase report)
+    v.streaming = true;
+    fresh = true;
+  }
   if (fresh) {
     v.last_seq = s.seq;
     restart(v);
@@ -365,10 +384,17 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     const double own = min_fault_probability_for_[std::size_t(condition_of_[std::size_t(top)] - 1)];
     if (double(p[top]) < (own >= 0.0 ? own : min_fault_probability_)) top = 0;
   }
-  v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
-  const bool alarm = v.debounce.alarm();
+  const bool armed = v.gate.armed(s.stamp_ns);
+  if (armed) {
+    v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
+  } else {
+    v.debounce.reset();  // on the ground: no run carries over into the flight
+    ++counters_.grounded;
+  }
+  const bool alarm = armed && v.debounce.alarm();
   const auto held = std::size_t(v.debounce.alarm_label());
-  note_status(v, s, alarm ? DETECTION_ALARM : DETECTION_NOMINAL, alarm ? int(held) : -1, p);
+  const DetectionState state = !armed ? DETECTION_GROUNDED : alarm ? DETECTION_ALARM : DETECTION_NOMINAL;
+  note_status(v, s, state, alarm ? int(held) : -1, p);
   if (!publish) return false;
   out.condition(static_cast<FaultCondition>(condition_of_[std::size_t(top)]));
   out.rotor(static_cast<std::uint8_t>(rotor_of_[std::size_t(top)]));
@@ -376,7 +402,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   std::copy(p, p + stream_.classes(), out.probabilities().begin());
   std::fill(out.probabilities().begin() + stream_.classes(), out.probabilities().end(), 0.0f);
   out.margin(margin);
-  out.state(alarm ? DETECTION_ALARM : DETECTION_NOMINAL);
+  out.state(state);
   out.alarm_condition(static_cast<FaultCondition>(alarm ? condition_of_[held] : 0));
   out.alarm_rotor(static_cast<std::uint8_t>(alarm ? rotor_of_[held] : 0));
   ++counters_.detections;

@@ -37,6 +37,13 @@
 //   classified as it is, and counted (EngineCounters::clipped); a value
 //   beyond max_rate_rad_s / max_force is still dropped as implausible.
 //
+// Arm gate, per vehicle (dynamics::ArmGate, the same as rotorguard-eval's):
+// with flight-phase reports (flight_phase(): rotorguard's took_off/landed
+// events, PX4's land detector), the windows on the ground and in the first
+// arm_after_takeoff_ms after a take-off are classified and published as
+// DETECTION_GROUNDED, with no alarm; the debounced state starts afresh once
+// armed. Without reports a vehicle is always armed.
+//
 // Debounced state, per vehicle, the same rule as rotorguard-eval's alarms
 // (tools/evaluate/metrics.hpp): a run of windows not labelled hover becomes an
 // ALARM once one window of it has been followed by hold_ms[its condition] of
@@ -86,6 +93,11 @@ struct EngineOptions {
   double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
   double max_force = 160;      // accelerometer range (16 g) [m/s^2]
   double status_period_ms = 100;  // between two FaultStatus of a vehicle whose state holds [stream ms]
+  // The arm gate (dynamics::ArmGate): alarms only in the air, from
+  // arm_after_takeoff_ms after a take-off reported by flight_phase() until a
+  // landing; false: always armed.
+  bool arm_in_air_only = true;
+  double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
   // Only for the message that refuses a model of another rate: the source
   // (which campaign preset makes a model for it), where the stream's rate came
   // from, and what to run instead (empty: the campaign and training commands).
@@ -106,6 +118,8 @@ struct EngineCounters {
   // counts nothing until it passes the old one.
   std::uint64_t lost_upstream = 0;
   std::uint64_t clipped = 0;  // samples that reached the window flagged clipped by their source (kept)
+  std::uint64_t grounded = 0;       // windows classified while the arm gate held alarms off (DETECTION_GROUNDED)
+  std::uint64_t phase_reports = 0;  // flight-phase reports taken (flight_phase)
 };
 
 // The debounced state of one vehicle (the rule above), fed one window label at a time.
@@ -141,6 +155,10 @@ class Engine {
   // One IMU sample; true when `out` holds a detection to publish (latency_ns
   // is left for the publisher to set).
   bool process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept;
+  // A report of the vehicle's flight phase (airborne or on the ground) at
+  // stamp_ns, on its IMU's clock: the arm gate's input. A vehicle not yet
+  // known gets its slot now (false, counted no_slot, when every slot is taken).
+  bool flight_phase(std::uint32_t vehicle_id, std::uint64_t stamp_ns, bool airborne, std::int64_t now_ns) noexcept;
   // After process(): true when that sample's vehicle owes a FaultStatus (its
   // state changed, or status_period_ms passed), which `out` then holds; false
   // once it was handed out, and after a dropped sample.
@@ -171,6 +189,8 @@ class Engine {
     std::uint64_t behind_stamp = 0;     // the newest of them
     cnn::StreamingNetwork::State state;
     Debouncer debounce;
+    dynamics::ArmGate gate;             // kept across window restarts: the phase is the vehicle's, not the window's
+    bool streaming = false;             // an IMU sample came (a slot a phase report made has none yet)
     int status_key = -1;              // the state of the last FaultStatus (-1: none yet)
     std::uint64_t status_stamp = 0;   // its stamp
   };

@@ -182,6 +182,25 @@ void RateEstimator::add(std::uint64_t stamp_ns) {
 double RateEstimator::rate_hz() const {
   constexpr std::size_t kSpan = 4;
   if (stamps_.size() <= kSpan) return 0;
+  {
+    // Lost samples: nine steps in ten near a whole number of the short step.
+    std::vector<std::uint64_t> steps;
+    for (std::size_t i = 1; i < stamps_.size(); ++i) steps.push_back(stamps_[i] - stamps_[i - 1]);
+    std::vector<std::uint64_t> sorted = steps;
+    std::sort(sorted.begin(), sorted.end());
+    const double q = double(sorted[sorted.size() / 4]);
+    std::size_t near = 0, multiples = 0;
+    double sum = 0;
+    for (std::uint64_t s : steps) {
+      if (q <= 0) break;
+      const double r = double(s) / q, n = std::max(1.0, std::round(r));
+      if (std::abs(r - n) > 0.25) continue;
+      ++near;
+      multiples += n > 1;
+      sum += double(s) / n;
+    }
+    if (multiples > 0 && 10 * near >= 9 * steps.size()) return 1e9 * double(near) / sum;
+  }
   std::vector<std::uint64_t> spans;
   for (std::size_t i = kSpan; i < stamps_.size(); ++i) spans.push_back(stamps_[i] - stamps_[i - kSpan]);
   std::sort(spans.begin(), spans.end());

@@ -143,6 +143,13 @@ class VehicleNamespaces {
 // because PX4's uXRCE-DDS rate limit forwards the newest 250 Hz sample every
 // 10 ms, so its steps alternate 8 and 12 ms, and a median of single steps
 // would say 8 or 12 (125 or 83 Hz) where four steps say 10 (100 Hz).
+// Except for a stream that loses samples: when nine steps in ten are within
+// a quarter period of a whole multiple of the short step (the lower
+// quartile), some of them multiples, the short step is the period and the
+// rate its inverse (the mean of those steps over their multiples). So PX4 SITL's sensor_combined, logged at 250 Hz with one sample
+// in three lost (steps of 4 and 8 ms: the four-step median says 200 Hz), is
+// 250 Hz, while the 8-and-12 ms steps of the 100 Hz limit, 1.5 periods apart,
+// are no lattice and stay 100 Hz.
 class RateEstimator {
  public:
   explicit RateEstimator(std::size_t stamps = 65) : want_(stamps) { stamps_.reserve(stamps); }

@@ -52,6 +52,9 @@ struct ImuIn {
   double gyro[3] = {}, force[3] = {};
   std::int64_t source_wall_ns = 0;  // the writer's DDS source timestamp (wall clock)
   std::uint8_t clipped = 0;         // axes its source flagged clipped: gyro x, y, z in bits 0-2, accelerometer 3-5
+  // -1: an IMU sample. 0 or 1: instead a report of the vehicle's flight phase
+  // at stamp_ns (on the ground, airborne), on the phase ring (Engine::flight_phase).
+  std::int8_t phase = -1;
 };
 
 class ImuRing {

@@ -95,6 +95,8 @@ const InferenceOptions& checked(const InferenceOptions& o) {
 // the ring. Not --max-vehicles: readers stay when the engine forgets their
 // vehicle, and a vehicle beyond that is counted (no slot), not left unread.
 constexpr std::size_t kMaxForeignReaders = 1024;
+constexpr std::size_t kPhaseLane = 256;  // phase reports a reader's lane holds (PX4: about one a second)
+constexpr const char* kLandDetectedSuffix = "fmu/out/vehicle_land_detected";
 
 // The foreign topic a source reads, after "rt/[<ns>/]", and its DDS type.
 struct ForeignStream {
@@ -124,6 +126,9 @@ struct InferenceNode::Impl {
     } else {
       ring.emplace(static_cast<std::size_t>(o.ring_capacity));
     }
+    // Flight-phase reports (the arm gate's) on a ring of their own: a lane
+    // per reader of them.
+    if (o.engine.arm_in_air_only) phases.emplace(kPhaseLane, kMaxForeignReaders);
     if (!o.model.empty()) model = model::load(o.model);  // a missing or broken file fails now, not at the first sample
     if (!o.imu_rate_auto) {
       make_engine(o.engine.imu_rate_hz, "--imu-rate");
@@ -148,6 +153,23 @@ struct InferenceNode::Impl {
                                std::to_string(participant->domain_id()) + ", found " +
                                std::to_string(detections.matched()) + " within " + std::to_string(o.wait_timeout_s) +
                                " s");
+    }
+    if (!o.engine.arm_in_air_only) {
+      spdlog::info("armed always (--arm always): alarms on the ground and in take-offs too");
+    } else if (o.source == Source::kArdupilot) {
+      spdlog::info("armed always: AP_DDS publishes no land state (--arm in-air needs one)");
+    } else {
+      spdlog::info("armed in the air: {} ms after a take-off until a landing, by {}; a vehicle never reported is armed",
+                   o.engine.arm_after_takeoff_ms,
+                   foreign() ? foreign_topic("[<ns>]", kLandDetectedSuffix) + " (px4_msgs::msg::dds_::VehicleLandDetected_)"
+                             : dds::topic_name(dds::stream::kVehicleEvent) + " (took_off, landed)");
+    }
+    if (o.engine.arm_in_air_only && !foreign()) {
+      MpscRing::Producer lane = phases->add_lane();
+      vehicle_events = participant->reader<rotorguard::VehicleEvent>(
+          dds::stream::kVehicleEvent, dds::profile::kLatchedReader,
+          [this, lane](const rotorguard::VehicleEvent& e, const dds::fdds::SampleInfo&) { on_vehicle_event(e, lane); },
+          o.vehicles);
     }
     if (foreign()) {
       spdlog::info("source {}: {} ({}), best effort; vehicles {}", to_string(o.source),
@@ -324,6 +346,20 @@ struct InferenceNode::Impl {
     }
     spare_lane = {};
     subscribed.insert(topic);
+    if (o.source == Source::kPx4 && phases) {
+      // Its land detector, beside its IMU (the namespace's own).
+      MpscRing::Producer phase_lane = phases->add_lane();
+      if (!phase_lane) {
+        spdlog::warn("vehicle {}: its land detector not read ({} topics read already): always armed", id,
+                     phases->max_lanes());
+      } else {
+        land_readers.push_back(participant->reader_absolute<px4_msgs::msg::dds_::VehicleLandDetected_>(
+            foreign_topic(ns, kLandDetectedSuffix), qos,
+            [this, id, phase_lane](const px4_msgs::msg::dds_::VehicleLandDetected_& m, const dds::fdds::SampleInfo&) {
+              push_phase(phase_lane, id, m.timestamp() * 1000, !m.landed());
+            }));
+      }
+    }
     spdlog::info("vehicle {}: {}{}", id, topic, ns.empty() ? " (no namespace)" : " (namespace " + ns + ")");
   }
 
@@ -387,6 +423,33 @@ struct InferenceNode::Impl {
     in.source_wall_ns = info.source_timestamp.to_ns();
     samples_in.fetch_add(1, std::memory_order_relaxed);
     lanes->push(lane, in);
+  }
+
+  // rotorguard's vehicle events as flight phases: where it spawned, took off,
+  // landed or crashed (the others say nothing of it).
+  void on_vehicle_event(const rotorguard::VehicleEvent& e, MpscRing::Producer lane) noexcept {
+    switch (e.kind()) {
+      case rotorguard::EVENT_SPAWNED:
+        if (e.detail() == "landed" || e.detail() == "airborne") push_phase(lane, e.vehicle_id(), e.stamp_ns(), e.detail() == "airborne");
+        break;
+      case rotorguard::EVENT_TOOK_OFF: push_phase(lane, e.vehicle_id(), e.stamp_ns(), true); break;
+      case rotorguard::EVENT_LANDED:
+      case rotorguard::EVENT_CRASHED: push_phase(lane, e.vehicle_id(), e.stamp_ns(), false); break;
+      default: break;
+    }
+  }
+  void push_phase(MpscRing::Producer lane, std::uint32_t id, std::uint64_t stamp_ns, bool airborne) noexcept {
+    ImuIn p;
+    p.vehicle_id = id;
+    p.stamp_ns = stamp_ns;
+    p.phase = airborne ? 1 : 0;
+    phases->push(lane, p);  // a full lane drops it (counted): the next report says the same
+  }
+  // The inference thread: the phase reports so far into the engine.
+  void take_phases() noexcept {
+    if (!phases || !engine) return;
+    ImuIn p;
+    while (phases->pop(p)) engine->flight_phase(p.vehicle_id, p.stamp_ns, p.phase == 1, steady_ns());
   }
 
   // Fast DDS's listener thread: into the ring, nothing else.
@@ -520,6 +583,7 @@ struct InferenceNode::Impl {
     }
     make_engine(rate.rate_hz(), "measured over the first " + std::to_string(rate.count()) + " samples of vehicle " +
                                     std::to_string(*first_vehicle));
+    take_phases();
     for (const ImuIn& held : pending) handle(held);
     pending.clear();
     pending.shrink_to_fit();
@@ -538,6 +602,7 @@ struct InferenceNode::Impl {
     ImuIn s;
     while (!stop.load()) {
       int n = 0;
+      take_phases();
       // A process that is behind still stops: the backlog is not worked off.
       while (!stop.load(std::memory_order_relaxed) && r.pop(s)) {
         if (!engine) {
@@ -546,7 +611,8 @@ struct InferenceNode::Impl {
         }
         if (const ImuIn* next = r.peek()) engine->prefetch(next->vehicle_id);
         handle(s);
-        if ((++n & 1023) == 0) periodic();
+        if ((++n & 63) == 0) take_phases();
+        if ((n & 1023) == 0) periodic();
       }
       periodic();
       for (int i = 0; i < 100 && r.empty(); ++i) std::this_thread::yield();
@@ -588,6 +654,7 @@ struct InferenceNode::Impl {
   std::vector<ImuIn> pending;    // held while the rate is measured
   std::optional<ImuRing> ring;     // source rotorguard: its one reader's
   std::optional<MpscRing> lanes;   // foreign sources: a lane per reader
+  std::optional<MpscRing> phases;  // --arm in-air: flight-phase reports, a lane per reader
   MpscRing::Producer spare_lane;   // the follower thread's (and the constructor's): a lane no reader has
   std::atomic<std::uint64_t> samples_in{0}, ring_full_waits{0};
   std::atomic<bool> closing{false};
@@ -613,6 +680,8 @@ struct InferenceNode::Impl {
   std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::SensorCombined_>>> sensor_combined_readers;
   std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::VehicleImu_>>> vehicle_imu_readers;
   std::vector<std::unique_ptr<dds::Reader<sensor_msgs::msg::dds_::Imu_>>> ap_readers;
+  std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::VehicleLandDetected_>>> land_readers;
+  std::unique_ptr<dds::Reader<rotorguard::VehicleEvent>> vehicle_events;
   std::unique_ptr<dds::Participant> participant;
   dds::Writer<rotorguard::Detection> detections;
   dds::Writer<rotorguard::InferenceHealth> health;

@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
       "sample (or every --stride-th): the label of the window ending there, class probabilities, margin, a debounced "
       "state (ALARM once a fault label held for its condition's hold, cleared after --release-ms of hover), and the "
       "sample-to-publish latency; rotorguard/fault_status per vehicle when its debounced state changes and every "
-      "--status-period otherwise (PX4's motor_failure_mask, per-rotor condition and confidence); and "
+      "--status-period otherwise (PX4's motor_failure_mask, per-rotor condition and confidence); alarms only in the "
+      "air (--arm); and "
       "rotorguard/inference_health about once a second: samples in, drops by reason, "
       "ring high-water mark, latency p50/p99. Non-finite, implausible, duplicate and out-of-order samples are dropped "
       "and counted; a gap in a vehicle's stamps restarts its window; a vehicle silent for --forget-after is "
@@ -116,6 +117,19 @@ int main(int argc, char** argv) {
                  "stabilize=2000 abrupt=100 destabilize=100 loss_signal=1000 failure=100, as rotorguard-eval); "
                  "repeatable")
       ->take_all();
+  std::string arm = "in-air";
+  app.add_option("--arm", arm,
+                 "When the debounced state may be ALARM: in-air (from --arm-after-takeoff after a take-off until "
+                 "the vehicle lands, by its flight phase: rotorguard/vehicle_event's took_off and landed for "
+                 "--source rotorguard, PX4's rt/[<ns>/]fmu/out/vehicle_land_detected for px4; AP_DDS publishes no "
+                 "land state, so ardupilot vehicles are always armed; a vehicle whose phase was never heard is "
+                 "armed) or always. Windows held off are published as GROUNDED, classified, with no alarm")
+      ->check(CLI::IsMember({"in-air", "always"}))->capture_default_str();
+  app.add_option("--arm-after-takeoff", o.engine.arm_after_takeoff_ms,
+                 "--arm in-air: the detector arms this long after a take-off [ms]: the ground's reaction going and "
+                 "the climb's first push are what a model of another airframe has seen least of. A fault in "
+                 "these first moments is named once they are over")
+      ->check(CLI::Range(0.0, 600000.0))->capture_default_str();
   app.add_option("--release-ms", o.engine.release_ms, "Hover this long ends an alarm [ms]")
       ->check(CLI::Range(0.0, 1e7))->capture_default_str();
   app.add_option("--min-fault-probability", o.engine.min_fault_probability,
@@ -151,6 +165,7 @@ int main(int argc, char** argv) {
       dynamics::set_condition_threshold(o.engine.min_fault_probability_for, kv, "--min-fault-probability-for");
     }
     o.source = inference::parse_source(source);
+    o.engine.arm_in_air_only = arm == "in-air";
     const bool foreign = o.source != inference::Source::kRotorguard;
     // Foreign streams lose samples on best-effort links and their timing is
     // the autopilot's: an isolated lost sample is filled in unless told otherwise.
@@ -177,10 +192,10 @@ int main(int argc, char** argv) {
     spdlog::info("done: {} samples in, {} detections published ({} refused by DDS); dropped: ring full {}, "
                  "non-finite {}, implausible {}, duplicate {}, out of order {}, no slot {}; {} window restarts, "
                  "{} vehicles forgotten; {} lost upstream, {} filled in, {} clipped; ring high-water {} of {}, {} waits for "
-                 "room; {} fault statuses",
+                 "room; {} fault statuses; {} flight-phase reports, {} windows grounded",
                  s.samples_in, s.published, s.write_failures, s.dropped_ring_full, c.non_finite, c.implausible,
                  c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, c.filled, c.clipped,
-                 s.ring_high_water, o.ring_capacity, s.ring_full_waits, s.fault_statuses);
+                 s.ring_high_water, o.ring_capacity, s.ring_full_waits, s.fault_statuses, c.phase_reports, c.grounded);
     return 0;
   });
 }

@@ -442,11 +442,11 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
 
 // The RflyMAD PX4 logs of ../shared/data (rotor 1 lost at hover; the onsets
 // its README gives), each replayed by rotorguard-replay as PX4 publishes
-// sensor_combined, at 4x real time, into the live service without --model:
-// an alarm names rotor 1 within a second of the onset. The alarms before
-// the onset, around the take-off of another airframe than the simulator's
-// (on any rotor, rotor 1 too), are printed, not refused: rotorguard-eval
-// finds them on the logs' import as well (README, "Replay").
+// sensor_combined and vehicle_land_detected, at twice real time, into the live
+// service without --model or --imu-rate (the SIL logs' lost samples, 8 ms
+// steps among the 4 ms ones, are measured as 250 Hz): an alarm names rotor 1
+// within a second of the onset, and none comes before it: on the ground and
+// in the take-off the arm gate holds alarms off (GROUNDED).
 TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRotor) {
   const std::filesystem::path data = std::filesystem::path("..") / "shared" / "data" / "px4-rflymad";
   if (!std::filesystem::is_directory(data)) GTEST_SKIP() << data << " is absent: no real PX4 log replayed";
@@ -459,30 +459,29 @@ TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRoto
     SCOPED_TRACE(name);
     ShmCleanup clean(domain);
     TempDir dir;
-    // --imu-rate: the SIL logs lose a sample in three (8 ms steps), which a
-    // rate measured from the first samples takes for a 200 Hz stream.
-    Child inference({bin("rotorguard-inference"), "--source", "px4", "--imu-rate", "250", "--domain",
-                     std::to_string(domain), "--health-period", "0.2", "--forget-after", "60"},
+    Child inference({bin("rotorguard-inference"), "--source", "px4", "--domain", std::to_string(domain),
+                     "--health-period", "0.2", "--forget-after", "60"},
                     dir.path("inference.log"));
     Seen seen;
     {
       dds::Participant p(test_participant(domain, "replay-watcher"));
       Listeners l = listen(p, seen);
       ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30)));
-      Child replay({bin("rotorguard-replay"), (data / name).string(), "--as", "px4", "--speed", "4", "--domain",
+      Child replay({bin("rotorguard-replay"), (data / name).string(), "--as", "px4", "--speed", "2", "--domain",
                     std::to_string(domain)},
                    dir.path("replay.log"));
-      ASSERT_EQ(replay.wait(std::chrono::seconds(60)).code, 0) << replay.log();
+      ASSERT_EQ(replay.wait(std::chrono::seconds(90)).code, 0) << replay.log();
       std::this_thread::sleep_for(std::chrono::seconds(2));
     }
     inference.signal(SIGINT);
     ASSERT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
     const auto onset_ns = static_cast<std::uint64_t>(onset_s * 1e9);
     std::uint64_t caught_ns = 0;
-    int before = 0;
+    int before = 0, grounded = 0;
     std::lock_guard<std::mutex> lock(seen.m);
     ASSERT_FALSE(seen.detections.empty());
     for (const auto& d : seen.detections) {
+      grounded += d.state() == rotorguard::DETECTION_GROUNDED;
       if (d.state() != rotorguard::DETECTION_ALARM) continue;
       if (d.stamp_ns() < onset_ns) {
         ++before;
@@ -490,10 +489,19 @@ TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRoto
         caught_ns = d.stamp_ns();
       }
     }
-    ASSERT_GT(caught_ns, 0u) << "no alarm names rotor 1 after the onset";
+    ASSERT_GT(caught_ns, 0u) << "no alarm names rotor 1 after the onset; health: " << seen.health.samples_in()
+                             << " samples in, " << seen.health.lost_upstream() << " lost upstream, "
+                             << seen.health.window_resets() << " window restarts, "
+                             << seen.health.dropped_out_of_order() << " out of order\n" << inference.log();
     EXPECT_LE(double(caught_ns - onset_ns) * 1e-6, 1000.0);
-    std::printf("%s: rotor 1 alarmed %.0f ms after the onset; %d alarm windows before it\n", name,
-                double(caught_ns - onset_ns) * 1e-6, before);
+    EXPECT_EQ(before, 0) << "alarms before the onset";
+    EXPECT_GT(grounded, 0) << "the land detector was not heard: " << inference.log();
+    EXPECT_NE(inference.log().find("px4-250.rgm"), std::string::npos) << inference.log();
+    std::printf("%s: rotor 1 alarmed %.0f ms after the onset; %d alarm windows before it, %d grounded; %llu samples "
+                "in, %llu lost upstream, %llu window restarts\n",
+                name, double(caught_ns - onset_ns) * 1e-6, before, grounded,
+                (unsigned long long)seen.health.samples_in(), (unsigned long long)seen.health.lost_upstream(),
+                (unsigned long long)seen.health.window_resets());
     ++domain;
   }
 }

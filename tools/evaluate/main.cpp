@@ -235,6 +235,16 @@ int main(int argc, char** argv) {
   app.add_option("--hold-ms-for", hold_for, "COND=MS: the hold of one condition (stabilize, abrupt, destabilize, "
                                             "loss_signal, failure), after --hold-ms; repeatable")
       ->take_all();
+  std::string arm = "in-air";
+  double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
+  app.add_option("--arm", arm,
+                 "When a window may count for a detection or an alarm, as rotorguard-inference --arm: in-air (from "
+                 "--arm-after-takeoff after a take-off until a landing, by the recording's flight events: spawned, "
+                 "took_off, landed, crashed; an imported log's from its land detector; a flight without them is "
+                 "armed throughout) or always. The class figures take every window")
+      ->check(CLI::IsMember({"in-air", "always"}))->capture_default_str();
+  app.add_option("--arm-after-takeoff", arm_after_takeoff_ms, "--arm in-air: armed this long after a take-off [ms]")
+      ->check(CLI::Range(0.0, 600000.0))->capture_default_str();
   app.add_option("--timelines", timelines, "Flights drawn as timelines (one per condition first)")
       ->check(CLI::Range(0, 1000))->capture_default_str();
   bool full_windows = false;
@@ -256,6 +266,8 @@ int main(int argc, char** argv) {
       dynamics::set_condition_threshold(options.min_fault_probability_for, kv, "--min-fault-probability-for");
     }
     for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
+    options.arm_in_air_only = arm == "in-air";
+    options.arm_after_takeoff_ms = arm_after_takeoff_ms;
     if (model_path.empty() == scores_path.empty()) {
       throw std::runtime_error("give --model (a model to run) or --scores (predictions to score), one of them");
     }
@@ -426,6 +438,7 @@ int main(int argc, char** argv) {
       s.flown_s = f.flown_s;
       s.crashed = f.crashed;
       s.labelled = f.labelled;
+      s.phases = f.phases;
       flights.push_back(s);
     }
     const evaluate::Metrics metrics = evaluate::compute_metrics(preds, flights, options);

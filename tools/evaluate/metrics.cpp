@@ -451,10 +451,18 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
     std::stable_sort(idx.begin(), idx.end(),
                      [&](std::size_t a, std::size_t b) { return windows[a].stamp_ns < windows[b].stamp_ns; });
     FlightWindows w;
+    dynamics::ArmGate gate;
+    gate.configure(options.arm_in_air_only, options.arm_after_takeoff_ms);
+    std::size_t next_phase = 0;
     for (std::size_t i : idx) {
-      w.stamps.push_back(windows[i].stamp_ns);
+      const std::uint64_t stamp = windows[i].stamp_ns;
+      for (; next_phase < f->phases.size() && f->phases[next_phase].first <= stamp; ++next_phase)
+        gate.report(f->phases[next_phase].first, f->phases[next_phase].second);
+      const bool armed = gate.armed(stamp);
+      if (!armed) ++m.grounded_windows;
+      w.stamps.push_back(stamp);
       w.truth.push_back(truth21[i]);
-      w.predicted.push_back(pred21[i]);
+      w.predicted.push_back(armed ? pred21[i] : 0);
     }
     if (!f->labelled) {
       m.unlabelled.alarms += detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), hold_ns);
@@ -501,7 +509,10 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   }
   j["options"] = Json{{"hold_ms", std::move(holds)},
                       {"min_fault_probability", m.options.min_fault_probability},
-                      {"min_fault_probability_for", std::move(own)}};
+                      {"min_fault_probability_for", std::move(own)},
+                      {"arm", m.options.arm_in_air_only ? "in-air" : "always"},
+                      {"arm_after_takeoff_ms", m.options.arm_after_takeoff_ms}};
+  j["grounded_windows"] = m.grounded_windows;
 
   Json per_class = Json::object(), macro = Json::object(), auc = Json::object(), curves = Json::object();
   for (const auto& [key, cm] : {std::pair<const char*, const ClassMetrics*>{"6", &m.conditions}, {"21", &m.labels}}) {

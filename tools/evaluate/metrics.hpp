@@ -72,6 +72,14 @@
 //    on their windows with stamp < onset, over min(onset_s, flown_s) of each; the
 //    run only counts if it held for hold_ms before the onset (stamp + hold_ms <
 //    onset).
+//
+//  - Armed: the latency and the alarms above count a window's prediction only
+//    while the arm gate (dynamics::ArmGate, rotorguard-inference's) arms the
+//    detector, by the flight's phase reports (the recording's events: spawned,
+//    took_off, landed, crashed): in the air, from arm_after_takeoff_ms after a
+//    take-off. A window it holds off is hover there (a flight without phase
+//    reports: every window armed). Accuracy, the confusion matrices and ROC
+//    take every window as the model labelled it.
 #pragma once
 
 #include <array>
@@ -108,6 +116,9 @@ struct FlightSummary {
   // accuracy, latency or false-alarm figure; its alarms (the false-alarm rule)
   // are counted apart (Metrics::unlabelled).
   bool labelled = true;
+  // Flight-phase reports (stamp_ns, airborne) in time order: the arm gate's
+  // input (EvalOptions::arm_in_air_only); empty: always armed.
+  std::vector<std::pair<std::uint64_t, bool>> phases;
 };
 
 struct EvalOptions {
@@ -125,6 +136,12 @@ struct EvalOptions {
   // (detection_latency) and the false alarms are its own; the 21-label
   // figures and the label latency are not scored (undefined, empty).
   bool six_classes = false;
+  // The arm gate (dynamics::ArmGate, as rotorguard-inference's): a window on
+  // the ground or within arm_after_takeoff_ms of a take-off, by its flight's
+  // phases, is hover for the latency and the alarms ("Armed" above); the
+  // class figures take every window as it is.
+  bool arm_in_air_only = true;
+  double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
   static EvalOptions uniform(double ms) noexcept {
     EvalOptions o;
     o.hold_ms.fill(ms);
@@ -216,6 +233,7 @@ struct Metrics {
   LatencyTable detection_latency;           // correct condition
   FalseAlarms false_alarms;
   AlarmRate unlabelled;                     // the unlabelled flights' alarms
+  std::size_t grounded_windows = 0;         // of the flights' windows, those the arm gate held off
 };
 
 // Throws std::invalid_argument on a truth label outside 0..20, a flight label

@@ -87,9 +87,10 @@ int main(int argc, char** argv) {
         throw std::runtime_error("--format ulog writes every sample of every topic: no --rate, --rows-per-flight or --drop");
       }
       const ex::UlogExportStats u = ex::export_ulog(options.in, options.out, options.flights);
-      spdlog::info("exported {} flight(s) of {} to {} as ULog: {} IMU samples, {} motor commands, {} detections, {} bytes "
-                   "in {:.2f} s",
-                   u.files.size(), options.in, options.out, u.imu, u.commands, u.detections, u.bytes, u.seconds);
+      spdlog::info("exported {} flight(s) of {} to {} as ULog: {} IMU samples, {} motor commands, {} detections, {} "
+                   "flight-phase changes, {} bytes in {:.2f} s",
+                   u.files.size(), options.in, options.out, u.imu, u.commands, u.detections, u.phases, u.bytes,
+                   u.seconds);
       return 0;
     }
     options.format = ex::parse_format(format);

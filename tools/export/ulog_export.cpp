@@ -33,6 +33,11 @@ constexpr const char* kDetection =
     "uint8_t alarm_condition;uint8_t alarm_rotor;uint8_t classes;float margin;uint64_t latency_ns;"
     "float[21] probabilities;";
 
+// PX4's land detector, its first four flags (the place they have in every
+// release): the flight phase, which rotorguard-import reads back.
+constexpr const char* kLandDetected =
+    "vehicle_land_detected:uint64_t timestamp;bool freefall;bool ground_contact;bool maybe_landed;bool landed;";
+
 // A label's name ("rotor 2 failure", "hover") as (condition, rotor); hover for
 // a name that is none of the 21.
 std::pair<std::uint8_t, std::uint8_t> label_parts(const std::string& name) {
@@ -135,7 +140,7 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
     UlogWriter::put(p, static_cast<std::uint64_t>(det.getColumn(0).getInt64()));
     p.push_back(condition);
     p.push_back(rotor);
-    p.push_back(state == "warming_up" ? 0 : state == "alarm" ? 2 : 1);
+    p.push_back(state == "warming_up" ? 0 : state == "alarm" ? 2 : state == "grounded" ? 3 : 1);
     p.push_back(alarm_condition);
     p.push_back(alarm_rotor);
     p.push_back(static_cast<std::uint8_t>(classes));
@@ -145,13 +150,33 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
     events.push_back({t_us, 3, 3, std::move(p)});
     ++stats.detections;
   }
+  // The flight phase, at each change, as PX4's land detector says it.
+  SQLite::Statement ph(db,
+                       "SELECT stamp_ns, kind, detail FROM events WHERE flight = ? AND kind IN ('spawned', 'took_off', "
+                       "'landed', 'crashed') ORDER BY stamp_ns, rowid");
+  ph.bind(1, static_cast<std::int64_t>(flight));
+  int landed = -1;
+  while (ph.executeStep()) {
+    const std::string kind = ph.getColumn(1).getString(), detail = ph.getColumn(2).isNull() ? "" : ph.getColumn(2).getString();
+    if (kind == "spawned" && detail != "landed" && detail != "airborne") continue;
+    const int now = kind == "took_off" || detail == "airborne" ? 0 : 1;
+    if (now == landed) continue;
+    landed = now;
+    const std::uint64_t t_us = static_cast<std::uint64_t>(ph.getColumn(0).getInt64()) / 1000;
+    Bytes p;
+    UlogWriter::put(p, t_us);
+    p.push_back(0);  // freefall
+    for (int k = 0; k < 3; ++k) p.push_back(static_cast<std::uint8_t>(now));  // ground_contact, maybe_landed, landed
+    events.push_back({t_us, 4, 4, std::move(p)});
+    ++stats.phases;
+  }
   std::stable_sort(events.begin(), events.end(),
                    [](const Event& a, const Event& b) { return a.t_us != b.t_us ? a.t_us < b.t_us : a.order < b.order; });
 
   const std::string tmp = path + ".tmp";
   try {
     UlogWriter w(tmp, events.front().t_us);
-    for (const char* f : {kSensorCombined, kActuatorMotors, kTruth, kDetection}) w.format(f);
+    for (const char* f : {kSensorCombined, kActuatorMotors, kTruth, kDetection, kLandDetected}) w.format(f);
     const auto text = [&](const std::string& key, const std::string& value) {
       w.info("char[" + std::to_string(value.size()) + "] " + key, value);
     };
@@ -165,6 +190,7 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
     w.subscribe("actuator_motors");       // id 1
     w.subscribe("rotorguard_truth");      // id 2
     w.subscribe("rotorguard_detection");  // id 3
+    w.subscribe("vehicle_land_detected");  // id 4
     for (const Event& e : events) w.data(e.id, e.payload);
     w.close();
     stats.bytes += w.bytes();

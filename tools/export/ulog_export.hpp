@@ -13,8 +13,11 @@
 //    .. 5 failure, rotor 0-4, severity 0-1);
 //  - rotorguard_detection: rotorguard-inference's detections recorded with the
 //    flight (seq, label's condition and rotor, debounced state 0 warming up,
-//    1 nominal, 2 alarm, the alarm's condition and rotor, margin, latency,
-//    the probabilities in the model's class order, `classes` of them used).
+//    1 nominal, 2 alarm, 3 grounded, the alarm's condition and rotor, margin, latency,
+//    the probabilities in the model's class order, `classes` of them used);
+//  - vehicle_land_detected: the flight phase at each change of the
+//    recording's spawned/took_off/landed/crashed events (landed,
+//    maybe_landed and ground_contact together), as PX4's land detector.
 // Info: sys_name "rotorguard", the recording, the flight and its label;
 // parameter IMU_INTEG_RATE (the flight's IMU rate, rounded). The file is
 // written as OUT.tmp and renamed when complete.
@@ -28,7 +31,7 @@ namespace rotorguard::exporter {
 
 struct UlogExportStats {
   std::vector<std::string> files;  // one per flight, in flight order
-  std::uint64_t imu = 0, commands = 0, detections = 0, bytes = 0;
+  std::uint64_t imu = 0, commands = 0, detections = 0, phases = 0, bytes = 0;
   double seconds = 0;
 };
 

@@ -156,6 +156,36 @@ ImportedLog from_ulog(const std::string& path) {
       log.detections.push_back(d);
     }
   }
+  // The flight phase and arming as the autopilot saw them, its messages.
+  if (const logs::UlogTopic* t = u.topic("vehicle_land_detected"); t && t->count() > 0) {
+    const logs::UlogField& landed = field(*t, "landed");
+    int was = -1;
+    for (std::size_t i = 0; i < t->count(); ++i) {
+      const int now = t->value(i, landed) != 0 ? 1 : 0;
+      if (now == was) continue;
+      const std::uint64_t at = t->timestamp_us(i) * 1000;
+      if (was < 0) log.events.push_back({at, "spawned", now ? "landed" : "airborne"});
+      else log.events.push_back({at, now ? "landed" : "took_off", "PX4 vehicle_land_detected"});
+      was = now;
+    }
+    log.meta["flight_phase"] = "vehicle_land_detected (landed)";
+  }
+  if (const logs::UlogTopic* t = u.topic("vehicle_status"); t && t->count() > 0 && t->format->field("arming_state") >= 0) {
+    const logs::UlogField& arming = field(*t, "arming_state");
+    int was = -1;
+    for (std::size_t i = 0; i < t->count(); ++i) {
+      const int now = t->value(i, arming) == 2 ? 1 : 0;  // ARMING_STATE_ARMED
+      if (now != was && !(was < 0 && now == 0)) {
+        log.events.push_back({t->timestamp_us(i) * 1000, now ? "armed" : "disarmed", "PX4 vehicle_status"});
+      }
+      was = now;
+    }
+  }
+  for (const logs::UlogString& s : u.strings) {
+    log.events.push_back({s.timestamp_us * 1000, "message", fmt::format("[{}] {}", s.level, s.text)});
+  }
+  std::stable_sort(log.events.begin(), log.events.end(),
+                   [](const EventRow& a, const EventRow& b) { return a.stamp_ns < b.stamp_ns; });
   mark_gaps(log);
   for (const logs::UlogDropout& d : u.dropouts) {
     log.gaps.push_back({d.timestamp_us * 1000, d.timestamp_us * 1000 + std::uint64_t(d.duration_ms) * 1'000'000,
@@ -312,6 +342,35 @@ ImportedLog from_dataflash(const std::string& path, int imu_instance, bool batch
     }
   }
   mark_gaps(log);
+  // ArduPilot's events (EV Id: 10 ARMED, 11 DISARMED, 18 LAND_COMPLETE, 28
+  // NOT_LANDED) and messages. Copter starts landed: a first NOT_LANDED
+  // says the log began on the ground.
+  if (const logs::DfSeries* ev = d.find("EV"); ev && ev->count() > 0 && ev->format->column("Id") >= 0) {
+    const int id = ev->format->column("Id");
+    bool phase_known = false;
+    for (std::size_t i = 0; i < ev->count(); ++i) {
+      const int e = static_cast<int>(ev->value(i, id));
+      const std::uint64_t at = ev->time_us(i) * 1000;
+      if (e == 10 || e == 11) log.events.push_back({at, e == 10 ? "armed" : "disarmed", "ArduPilot EV"});
+      if (e != 18 && e != 28) continue;
+      if (!phase_known && e == 28 && !log.imu.empty()) log.events.push_back({log.imu.front().stamp_ns, "spawned", "landed"});
+      log.events.push_back({at, e == 18 ? "landed" : "took_off", "ArduPilot EV"});
+      phase_known = true;
+    }
+    if (phase_known) log.meta["flight_phase"] = "EV LAND_COMPLETE / NOT_LANDED";
+  }
+  // Arming from ARM (ArmState; ArduPilot 4.1 on) where EV did not say it.
+  const bool ev_armed = std::any_of(log.events.begin(), log.events.end(),
+                                    [](const EventRow& e) { return e.kind == "armed" || e.kind == "disarmed"; });
+  if (const logs::DfSeries* arm = d.find("ARM"); !ev_armed && arm && arm->format->column("ArmState") >= 0) {
+    const int state = arm->format->column("ArmState");
+    for (std::size_t i = 0; i < arm->count(); ++i) {
+      log.events.push_back({arm->time_us(i) * 1000, arm->value(i, state) != 0 ? "armed" : "disarmed", "ArduPilot ARM"});
+    }
+  }
+  for (const logs::DfText& m : d.messages) log.events.push_back({m.time_us * 1000, "message", m.text});
+  std::stable_sort(log.events.begin(), log.events.end(),
+                   [](const EventRow& a, const EventRow& b) { return a.stamp_ns < b.stamp_ns; });
   if (!d.messages.empty()) log.meta["firmware"] = d.messages.front().text;
   for (const char* p : {"FRAME_CLASS", "FRAME_TYPE", "INS_GYRO_FILTER", "INS_ACCEL_FILTER", "INS_FAST_SAMPLE",
                         "SCHED_LOOP_RATE", "INS_LOG_BAT_MASK"})
@@ -603,6 +662,7 @@ void write_recording(const std::string& out, const std::vector<ImportedLog>& log
         w.add(b);
         w.commit();
       }
+      for (const EventRow& e : log.events) w.add_log_event(id, e.stamp_ns, e.kind, e.detail);
       for (const DetectionRow& d : log.detections) {
         rotorguard::Detection x;
         x.vehicle_id(id);

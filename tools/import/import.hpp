@@ -11,6 +11,11 @@
 //  - Motor commands: PX4 actuator_outputs, ArduPilot RCOU C1..C4: PWM
 //    1000-2000 us as 0-1; PX4 actuator_motors control[0..3] as they are (0-1). Both autopilots number a quad-X's motors as
 //    rotorguard does (1 front right, 2 rear left, 3 front left, 4 rear right).
+//  - Events: the flight phase from PX4's vehicle_land_detected (landed) or
+//    ArduPilot's EV (LAND_COMPLETE, NOT_LANDED), arming from PX4's
+//    vehicle_status (arming_state) or EV (ARMED, DISARMED), and the logged
+//    messages (ULog's logged strings, DataFlash MSG): the flight phase is
+//    what the arm gate of rotorguard-eval and rotorguard-replay reads.
 //  - Gaps: PX4 dropouts, and any step of the IMU longer than 2.5 of its
 //    median periods, as gaps rows ("log dropout" / "log gap").
 //  - Meta: firmware, hardware, airframe, the IMU's parameters and its median
@@ -73,6 +78,15 @@ struct DetectionRow {
   std::array<float, 21> probabilities{};
 };
 
+// A log's own events, for the recording's events table: its flight phase
+// (spawned with detail landed or airborne: where the log starts; took_off,
+// landed), arming (armed, disarmed) and the autopilot's logged messages
+// (message, detail "[level] text").
+struct EventRow {
+  std::uint64_t stamp_ns = 0;
+  std::string kind, detail;
+};
+
 struct ImportedLog {
   std::string file, format;  // format: ulog, dataflash, csv
   std::vector<ImuRow> imu;
@@ -83,6 +97,7 @@ struct ImportedLog {
   std::optional<Label> label;
   std::vector<TruthRow> truth;           // rotorguard_truth: one per IMU sample, over `label`
   std::vector<DetectionRow> detections;  // rotorguard_detection
+  std::vector<EventRow> events;          // in time order
 };
 
 struct CsvMap {

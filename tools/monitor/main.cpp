@@ -32,6 +32,7 @@ const char* state_text(int state) {
     case 0: return "warming up";
     case 1: return "nominal";
     case 2: return "ALARM";
+    case 3: return "grounded";
   }
   return "?";
 }

@@ -49,7 +49,7 @@ struct DetectionIn {
   std::uint64_t stamp_ns = 0, seq = 0;
   int condition = 0, rotor = 0;  // the window's label
   float margin = 0;
-  int state = 0;                 // 0 warming up, 1 nominal, 2 alarm (DetectionState)
+  int state = 0;                 // 0 warming up, 1 nominal, 2 alarm, 3 grounded (DetectionState)
   int alarm_condition = 0, alarm_rotor = 0;
   std::uint64_t latency_ns = 0;
 };

@@ -2,4 +2,4 @@
 add_executable(rotorguard-replay main.cpp)
 rotorguard_target(rotorguard-replay)
 target_include_directories(rotorguard-replay PRIVATE ${CMAKE_SOURCE_DIR}/services)
-target_link_libraries(rotorguard-replay PRIVATE rotorguard_import_core rotorguard_dds rotorguard_foreign_idl rotorguard_util)
+target_link_libraries(rotorguard-replay PRIVATE rotorguard_import_core rotorguard_dataset rotorguard_dds rotorguard_foreign_idl rotorguard_util)

@@ -11,6 +11,11 @@
 //    rt/fmu/out/sensor_combined (rt/uav_<id>/fmu/out/... for several flights),
 //    px4_msgs::msg::dds_::SensorCombined_, best effort as PX4's client writes
 //    it, timestamps in us (a ULog's as logged, a recording's stamp_ns / 1000).
+//  - The flight phase beside the IMU (the arm gate of rotorguard-inference
+//    reads it): a recording's spawned/took_off/landed/crashed events, a log's
+//    land detector (rotorguard-import's events), as rotorguard/vehicle_event
+//    (--as rotorguard) or PX4's rt/[uav_<id>/]fmu/out/vehicle_land_detected
+//    (--as px4: on each change and once a second, as PX4 publishes it).
 //  - Time: every flight starts at once (each from its first sample); sample
 //    k of a flight is published at its stamp minus the flight's first,
 //    divided by --speed.
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "dds/participant.hpp"
+#include "dataset/dataset.hpp"
 #include "dds/types.hpp"
 #include "import/import.hpp"
 #include "inference/foreign_dds.hpp"
@@ -43,7 +49,18 @@ namespace rd = rotorguard::dds;
 struct Flight {
   std::uint32_t id = 0;
   std::vector<im::ImuRow> imu;
+  std::vector<std::pair<std::uint64_t, bool>> phases;  // (stamp_ns, airborne), in time order
 };
+
+// A log's flight phase from its imported events (as dataset::Flight::phases).
+std::vector<std::pair<std::uint64_t, bool>> phases_of(const std::vector<im::EventRow>& events) {
+  std::vector<std::pair<std::uint64_t, bool>> out;
+  for (const im::EventRow& e : events) {
+    if (e.kind == "spawned" && (e.detail == "landed" || e.detail == "airborne")) out.emplace_back(e.stamp_ns, e.detail == "airborne");
+    if (e.kind == "took_off" || e.kind == "landed" || e.kind == "crashed") out.emplace_back(e.stamp_ns, e.kind == "took_off");
+  }
+  return out;
+}
 
 std::vector<Flight> from_recording(const std::string& path, const std::vector<std::uint32_t>& only) {
   std::unique_ptr<SQLite::Database> db = rotorguard::recording::open_recording(path);
@@ -67,14 +84,22 @@ std::vector<Flight> from_recording(const std::string& path, const std::vector<st
   } catch (const SQLite::Exception& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
+  for (const rotorguard::dataset::Flight& f : rotorguard::dataset::load_flights(path).flights) {
+    for (Flight& o : out)
+      if (o.id == f.id) o.phases = f.phases;
+  }
   return out;
 }
 
-// One sample to publish: flight index, sample index, when (relative) [ns].
+// One sample to publish: flight index, sample index (or phase report index),
+// when (relative) [ns].
 struct Due {
   std::uint64_t at_ns;
   std::size_t flight, sample;
+  bool phase = false;  // a flight-phase report: fl[flight].phases[sample]
 };
+
+constexpr std::uint64_t kLandDetectedPeriodNs = 1'000'000'000;  // PX4 repeats its land state about once a second
 
 }  // namespace
 
@@ -130,12 +155,25 @@ int main(int argc, char** argv) {
     } else {
       im::ImportedLog log = kind == "ulog" ? im::from_ulog(src) : kind == "dataflash" ? im::from_dataflash(src, instance)
                                                                                       : im::from_csv(src, im::parse_csv_map(columns));
-      fl.push_back({1, std::move(log.imu)});
+      fl.push_back({1, std::move(log.imu), phases_of(log.events)});
     }
     if (fl.empty() || fl.front().imu.empty()) throw std::runtime_error(src + ": no IMU samples to replay");
     std::vector<Due> due;
     for (std::size_t f = 0; f < fl.size(); ++f) {
-      for (std::size_t k = 0; k < fl[f].imu.size(); ++k) due.push_back({fl[f].imu[k].stamp_ns - fl[f].imu.front().stamp_ns, f, k});
+      const std::uint64_t first = fl[f].imu.front().stamp_ns, last = fl[f].imu.back().stamp_ns;
+      for (std::size_t k = 0; k < fl[f].imu.size(); ++k) due.push_back({fl[f].imu[k].stamp_ns - first, f, k});
+      // Each phase report at its time (one before the first sample at the
+      // start); as PX4 the state so far again every second.
+      const auto& ph = fl[f].phases;
+      for (std::size_t k = 0; k < ph.size(); ++k) {
+        if (ph[k].first > last) break;
+        const std::uint64_t at = ph[k].first > first ? ph[k].first - first : 0;
+        due.push_back({at, f, k, true});
+        if (as != "px4") continue;
+        const std::uint64_t until = k + 1 < ph.size() ? std::min(ph[k + 1].first, last) : last;
+        for (std::uint64_t t = std::max(ph[k].first, first) + kLandDetectedPeriodNs; t < until; t += kLandDetectedPeriodNs)
+          due.push_back({t - first, f, k, true});
+      }
     }
     std::stable_sort(due.begin(), due.end(), [](const Due& a, const Due& b) { return a.at_ns < b.at_ns; });
 
@@ -143,17 +181,29 @@ int main(int argc, char** argv) {
     rd::Participant participant(po);
     const bool px4 = as == "px4";
     std::vector<rd::Writer<px4_msgs::msg::dds_::SensorCombined_>> px4_writers;
+    std::vector<rd::Writer<px4_msgs::msg::dds_::VehicleLandDetected_>> land_writers;
     rd::Writer<rotorguard::ImuSample> imu_writer;
+    rd::Writer<rotorguard::VehicleEvent> event_writer;
+    std::size_t phase_reports = 0;
+    for (const Flight& f : fl) phase_reports += f.phases.size();
     std::vector<std::string> topics;
     if (px4) {
       for (const Flight& f : fl) {
         topics.push_back(fl.size() == 1 ? "rt/fmu/out/sensor_combined"
                                         : "rt/uav_" + std::to_string(f.id) + "/fmu/out/sensor_combined");
         px4_writers.push_back(participant.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>(topics.back(), rd::profile::kReplayPx4Writer));
+        if (!f.phases.empty()) {
+          const std::string land = fl.size() == 1 ? "rt/fmu/out/vehicle_land_detected"
+                                                  : "rt/uav_" + std::to_string(f.id) + "/fmu/out/vehicle_land_detected";
+          land_writers.push_back(participant.writer_absolute<px4_msgs::msg::dds_::VehicleLandDetected_>(land, rd::profile::kReplayPx4Writer));
+        } else {
+          land_writers.emplace_back();
+        }
       }
     } else {
       imu_writer = participant.writer<rotorguard::ImuSample>(rd::stream::kImu, rd::profile::kStreamWriter);
       topics.push_back(rd::topic_name(rd::stream::kImu));
+      if (phase_reports > 0) event_writer = participant.writer<rotorguard::VehicleEvent>(rd::stream::kVehicleEvent, rd::profile::kLatchedWriter);
     }
     const auto matched = [&] {
       int least = px4 ? 1 << 30 : imu_writer.matched();
@@ -175,12 +225,34 @@ int main(int argc, char** argv) {
     for (const Flight& f : fl) total += f.imu.size();
     spdlog::info("replaying {} IMU samples of {} flight(s) from {} on {} {}", total, fl.size(), src, names,
                  fast ? "as fast as the readers take them" : fmt::format("at {}x real time", speed));
+    spdlog::info(phase_reports > 0 ? "and their flight phase ({} report(s)) on {}" : "no flight phase in the source{}{}",
+                 phase_reports > 0 ? std::to_string(phase_reports) : "",
+                 phase_reports > 0 ? (px4 ? "[rt/uav_<id>]/fmu/out/vehicle_land_detected" : rd::topic_name(rd::stream::kVehicleEvent))
+                                   : "");
     const auto t0 = std::chrono::steady_clock::now();
     std::uint64_t written = 0, refused = 0;
     for (const Due& d : due) {
       if (stop.load()) break;
       if (!fast) {
         std::this_thread::sleep_until(t0 + std::chrono::nanoseconds(static_cast<long long>(double(d.at_ns) / speed)));
+      }
+      if (d.phase) {
+        const auto& [stamp_ns, airborne] = fl[d.flight].phases[d.sample];
+        if (px4) {
+          px4_msgs::msg::dds_::VehicleLandDetected_ m;
+          m.timestamp(std::max(stamp_ns, fl[d.flight].imu.front().stamp_ns + d.at_ns) / 1000);
+          m.landed(!airborne);
+          m.maybe_landed(!airborne);
+          m.ground_contact(!airborne);
+          land_writers[d.flight].write(m);
+        } else {
+          rotorguard::VehicleEvent e;
+          e.vehicle_id(fl[d.flight].id);
+          e.stamp_ns(stamp_ns);
+          e.kind(airborne ? rotorguard::EVENT_TOOK_OFF : rotorguard::EVENT_LANDED);
+          event_writer.write(e);
+        }
+        continue;
       }
       const im::ImuRow& r = fl[d.flight].imu[d.sample];
       bool ok = false;
@@ -206,6 +278,7 @@ int main(int argc, char** argv) {
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!px4) imu_writer.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+    if (event_writer) event_writer.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     spdlog::info("replayed {} of {} samples in {:.2f} s ({:.0f} samples/s){}", written, total, wall,
                  wall > 0 ? double(written) / wall : 0.0,
                  refused ? fmt::format("; DDS refused {}", refused) : std::string());

@@ -698,6 +698,92 @@ TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
   EXPECT_EQ(out[1].stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000);
 }
 
+// The arm gate: a vehicle reported on the ground is classified but never
+// alarms (GROUNDED), is armed arm_after_takeoff_ms after its take-off, and is
+// held off again once it lands; one never reported alarms as before.
+TEST(Engine, AlarmsOnlyInTheAirFromTheSettleTimeAfterATakeoff) {
+  model::ModelFile m = small_model();
+  const int failure3 = labels::label_of(3, 5);
+  m.parameters[m.parameters.size() - 21 + std::size_t(failure3)] += 50.0f;  // every window: rotor 3 failure
+  EngineOptions o;
+  o.arm_after_takeoff_ms = 500;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(5);
+  const std::uint64_t t0 = 1'000'000'000ull, period = 2'000'000;
+  // Vehicle 4 reported landed before its first sample (the slot is made then),
+  // takes off at sample 300, lands at sample 900. Vehicle 6 is never reported.
+  ASSERT_TRUE(engine.flight_phase(4, t0 - 1'000'000, false, 0));
+  EXPECT_EQ(engine.vehicles(), 1);
+  const std::uint64_t takeoff = t0 + 300 * period, landing = t0 + 900 * period;
+  std::uint64_t first_alarm = 0, grounded = 0, alarm_after_landing = 0, first_alarm_6 = 0;
+  Detection d;
+  for (std::uint64_t k = 0; k < 1200; ++k) {
+    const std::uint64_t t = t0 + k * period;
+    if (t == takeoff) engine.flight_phase(4, t, true, 0);
+    if (t == landing) engine.flight_phase(4, t, false, 0);
+    if (k % 50 == 0 && t > takeoff && t < landing) engine.flight_phase(4, t, true, 0);  // PX4's repeats change nothing
+    ASSERT_TRUE(engine.process(sample_at(4, k, t, rng), 0, d));
+    if (d.state() == DETECTION_GROUNDED) {
+      ++grounded;
+      EXPECT_EQ(d.condition(), CONDITION_FAILURE) << "classified all the same";
+      EXPECT_EQ(d.alarm_condition(), CONDITION_HOVER);
+      EXPECT_TRUE(t < takeoff + 500'000'000 || t >= landing) << k;
+    }
+    if (d.state() == DETECTION_ALARM) {
+      EXPECT_EQ(d.alarm_rotor(), 3);
+      if (!first_alarm) first_alarm = t;
+      if (t >= landing) ++alarm_after_landing;
+    }
+    ASSERT_TRUE(engine.process(sample_at(6, k, t, rng), 0, d));
+    if (d.state() == DETECTION_ALARM && !first_alarm_6) first_alarm_6 = t;
+    EXPECT_NE(d.state(), DETECTION_GROUNDED);
+  }
+  // Armed 500 ms after the take-off; the failure then holds 100 ms.
+  EXPECT_EQ(first_alarm, takeoff + 500'000'000 + 100'000'000);
+  EXPECT_EQ(alarm_after_landing, 0u);
+  EXPECT_EQ(first_alarm_6, t0 + std::uint64_t(engine.receptive_field() - 1) * period + 100'000'000);
+  const int rf = engine.receptive_field();
+  // Samples 0..rf-2 warm up; then grounded until 250 samples after take-off, and from the landing on.
+  EXPECT_EQ(grounded, std::uint64_t(300 + 250 - (rf - 1) + 300));
+  EXPECT_EQ(engine.counters().grounded, grounded);
+  EXPECT_EQ(engine.counters().phase_reports, 3u + 11u);
+  EXPECT_EQ(engine.counters().resets, 0u) << "a slot a report made starts its window at the first sample";
+
+  // --arm always: the same stream alarms on the ground.
+  EngineOptions always = o;
+  always.arm_in_air_only = false;
+  Engine e2(m, "small.rgm", always);
+  e2.flight_phase(4, t0, false, 0);
+  std::uint64_t alarm = 0;
+  for (std::uint64_t k = 0; k < 300 && !alarm; ++k) {
+    ASSERT_TRUE(e2.process(sample_at(4, k, t0 + k * period, rng), 0, d));
+    if (d.state() == DETECTION_ALARM) alarm = t0 + k * period;
+  }
+  EXPECT_EQ(alarm, t0 + std::uint64_t(rf - 1) * period + 100'000'000);
+}
+
+// The gate alone.
+TEST(ArmGate, UnknownIsArmedTheAirAfterTheSettleAndAFirstReportInTheAirAtOnce) {
+  dynamics::ArmGate g;
+  g.configure(true, 3000);
+  EXPECT_TRUE(g.armed(0)) << "never reported: armed";
+  g.report(1'000'000'000, false);
+  EXPECT_FALSE(g.armed(2'000'000'000));
+  g.report(5'000'000'000, true);
+  EXPECT_FALSE(g.armed(7'999'999'999));
+  EXPECT_TRUE(g.armed(8'000'000'000));
+  g.report(9'000'000'000, true);  // a repeat does not restart the settle
+  EXPECT_TRUE(g.armed(9'000'000'001));
+  g.report(10'000'000'000, false);
+  EXPECT_FALSE(g.armed(10'000'000'000));
+  g.reset();
+  g.report(20'000'000'000, true);  // first heard of in the air: it took off before anyone listened
+  EXPECT_TRUE(g.armed(20'000'000'000));
+  g.configure(false, 3000);
+  g.report(1, false);
+  EXPECT_TRUE(g.armed(2)) << "always armed";
+}
+
 // The debounced state alone: label sequences in, alarms out.
 TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
   Debouncer d;

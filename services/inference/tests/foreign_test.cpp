@@ -173,6 +173,18 @@ TEST(Foreign, TheMeasuredRateOfPx4AndArdupilotTiming) {
   };
   // 250 Hz from 123 s after boot, one sample in ten lost (an 8 ms step).
   EXPECT_NEAR(measure({4000, 4000, 4000, 4000, 8000, 4000, 4000, 4000, 4000, 4000}, 123'000'000), 250.0, 1e-9);
+  // PX4 SITL's logged sensor_combined (RflyMAD): 250 Hz with one sample in
+  // three lost, and runs of two: the four-step median would say 200 Hz.
+  EXPECT_NEAR(measure({4000, 4000, 8000}, 1'188'000), 250.0, 1e-9);
+  EXPECT_NEAR(measure({4000, 8000, 4000, 4000, 12000, 8000}, 1'188'000), 250.0, 1e-9);
+  // Its first steps as logged (TestCase_1_1000000000.ulg, ms): jitter of a millisecond.
+  EXPECT_NEAR(measure({5000, 7000, 4000, 4000, 8000, 4000, 8000, 4000, 4000, 4000, 8000, 8000, 4000, 4000, 8000, 8000,
+                       4000, 4000, 4000, 4000, 4000, 8000, 8000, 4000, 4000, 4000, 4000, 4000, 4000, 4000, 4000, 4000,
+                       8000, 4000, 4000, 4000, 4000, 9000, 11000, 8000, 8000, 8000, 4000},
+                      1'188'000),
+              250.0, 2.0);
+  // A 4 ms stream whose steps jitter by 0.5 ms and lose samples: 4 ms on the mean.
+  EXPECT_NEAR(measure({4000, 4500, 3500, 8000, 4000}, 1'188'000), 250.0, 1e-9);
   // PX4's stock 100 Hz uXRCE-DDS limit on a 250 Hz stream: 8 and 12 ms.
   EXPECT_NEAR(measure({8000, 12000}, 5'000'000), 100.0, 1e-9);
   EXPECT_NEAR(measure({12000, 8000, 12000, 8000, 8000, 12000}, 5'000'000), 100.0, 1.0);

@@ -275,5 +275,41 @@ TEST(Latency, AFlightThatEndedBeforeItsOnsetIsNotAMissedFault) {
   EXPECT_EQ(with.false_alarms.pre_onset.alarms, without.false_alarms.pre_onset.alarms + 1);
 }
 
+// The arm gate: the same predictions, on a flight that took off at 500 ms
+// (settle 1000 ms, armed from 1500 ms) and landed at 5000 ms. Held runs
+// at 200-400 (on the ground) and 1200-1400 (the take-off) are no alarms
+// with --arm in-air; 3000-3200 is one; 5200-5400, after the landing, is
+// not. A fault whose onset (1.3 s) falls before the arming is detected at
+// its first held window once armed. The class figures are the same.
+TEST(ArmGate, OnTheGroundAndInTheTakeoffNoWindowCounts) {
+  std::vector<WindowPrediction> w;
+  const auto run = [](double t) {
+    return (t >= 200 && t <= 400) || (t >= 1200 && t <= 1400) || (t >= 3000 && t <= 3200) || (t >= 5200 && t <= 5400);
+  };
+  add_windows(w, 40, 0, 6000, 10, [](double) { return 0; }, [&](double t) { return run(t) ? kR2Failure : 0; });
+  add_windows(w, 41, 0, 6000, 10, [](double t) { return t >= 1300 ? kR2Failure : 0; },
+              [](double t) { return t >= 1300 ? kR2Failure : 0; });
+  FlightSummary nominal = nominal_flight(40, 6.0, 0), fault = fault_flight(41, kR2Failure, 1.3, 1.0, 6.0);
+  for (FlightSummary* f : {&nominal, &fault}) f->phases = {{0, false}, {500'000'000, true}, {5'000'000'000, false}};
+  EvalOptions o;
+  o.arm_after_takeoff_ms = 1000;
+  const Metrics gated = compute_metrics(w, {nominal, fault}, o);
+  EXPECT_EQ(gated.false_alarms.overall.alarms, 1u);
+  EXPECT_EQ(gated.false_alarms.pre_onset.alarms, 0u);
+  EXPECT_DOUBLE_EQ(failure(gated.latency).all.median_ms, 200.0);  // 1500 ms, the first armed window, minus 1300
+  // Flight 40: 0-1490 and 5000-6000; flight 41: the same.
+  EXPECT_EQ(gated.grounded_windows, 2u * (150 + 101));
+  o.arm_in_air_only = false;
+  const Metrics always = compute_metrics(w, {nominal, fault}, o);
+  EXPECT_EQ(always.false_alarms.overall.alarms, 4u);
+  EXPECT_EQ(always.false_alarms.pre_onset.alarms, 0u);
+  EXPECT_DOUBLE_EQ(failure(always.latency).all.median_ms, 0.0);
+  EXPECT_EQ(always.grounded_windows, 0u);
+  EXPECT_EQ(always.labels.accuracy, gated.labels.accuracy);
+  // No phase reports: armed throughout, as --arm always.
+  nominal.phases.clear();
+  EXPECT_EQ(compute_metrics(w, {nominal}, EvalOptions{}).false_alarms.overall.alarms, 4u);
+}
+
 }  // namespace
 }  // namespace rotorguard::evaluate::testing

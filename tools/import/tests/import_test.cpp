@@ -45,11 +45,31 @@ std::vector<std::uint8_t> px4_log() {
       "int32_t accelerometer_timestamp_relative;float[3] accelerometer_m_s2;uint32_t accelerometer_integral_dt;"
       "uint8_t accelerometer_clipping;uint8_t[3] _padding0;");
   b.format("actuator_outputs:uint64_t timestamp;uint32_t noutputs;float[16] output;uint8_t[4] _padding0;");
+  b.format("vehicle_land_detected:uint64_t timestamp;bool freefall;bool ground_contact;bool maybe_landed;bool landed;"
+           "uint8_t[4] _padding0;");
+  b.format("vehicle_status:uint64_t timestamp;uint8_t arming_state;uint8_t nav_state;uint8_t[6] _padding0;");
   b.parameter_int("IMU_INTEG_RATE", 250);
   b.parameter_int("SYS_AUTOSTART", 4001);
   b.parameter_float("IMU_GYRO_CUTOFF", 40.0f);
   b.subscribe(0, 1, "sensor_combined");
   b.subscribe(0, 2, "actuator_outputs");
+  b.subscribe(0, 3, "vehicle_land_detected");
+  b.subscribe(0, 4, "vehicle_status");
+  // Armed at 10.2 s, off the ground at 10.5 s (landed reported once a second before).
+  for (const auto& [t, landed] : {std::pair{10'000'000ull, 1}, {10'500'000ull, 0}, {11'500'000ull, 0}}) {
+    std::vector<std::uint8_t> p;
+    UlogBuilder::put(p, std::uint64_t(t));
+    for (int k = 0; k < 4; ++k) p.push_back(static_cast<std::uint8_t>(k == 0 ? 0 : landed));
+    b.data(3, p);
+  }
+  for (const auto& [t, arming] : {std::pair{10'000'000ull, 1}, {10'200'000ull, 2}, {11'000'000ull, 2}}) {
+    std::vector<std::uint8_t> p;
+    UlogBuilder::put(p, std::uint64_t(t));
+    p.push_back(static_cast<std::uint8_t>(arming));
+    p.push_back(14);
+    b.data(4, p);
+  }
+  b.log('6', 10'200'000, "[commander] Armed by external command");
   for (int i = 0; i < 1000; ++i) {
     const std::uint64_t t = 10'000'000 + 4000u * std::uint64_t(i);
     if (t > 11'000'000 && t <= 11'100'000) {
@@ -90,6 +110,12 @@ TEST(Import, APx4LogBecomesALabelledFlightWithItsGapsAndMeta) {
   EXPECT_EQ(log.meta.at("airframe"), "PX4 SYS_AUTOSTART 4001");
   ASSERT_EQ(log.commands.size(), 195u);
   EXPECT_DOUBLE_EQ(log.commands[0].u[0], 0.5);
+  // Its events: where it starts, arming, the take-off, the message.
+  std::vector<std::string> events;
+  for (const EventRow& e : log.events) events.push_back(std::to_string(e.stamp_ns / 1'000'000) + " " + e.kind + " " + e.detail);
+  EXPECT_EQ(events, (std::vector<std::string>{"10000 spawned landed", "10200 armed PX4 vehicle_status",
+                                              "10200 message [6] [commander] Armed by external command",
+                                              "10500 took_off PX4 vehicle_land_detected"}));
   log.label = Label{false, 5, 1, 1.0, 12.0};  // rotor 1 failure at 12 s since boot
   const std::string rec = dir.path("crash.sqlite");
   write_recording(rec, {log}, "test");
@@ -120,6 +146,9 @@ TEST(Import, APx4LogBecomesALabelledFlightWithItsGapsAndMeta) {
   EXPECT_NEAR(db.execAndGet("SELECT end_time FROM flights").getDouble(), 13.996, 1e-9);
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='flight 1 param_IMU_GYRO_CUTOFF'").getString(), "40");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
+  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM events WHERE flight=1 AND kind='message'").getInt(), 1);
+  // The flight phase as the arm gate reads it (rotorguard-eval).
+  EXPECT_EQ(f.phases, (std::vector<std::pair<std::uint64_t, bool>>{{10'000'000'000u, false}, {10'500'000'000u, true}}));
 }
 
 TEST(Import, ResamplingPutsTheStreamOnAGridAndSaysSo) {
@@ -224,6 +253,34 @@ TEST(Import, ADataflashLogAndAFluCsv) {
   DfBuilder d;
   d.fmt(51, 54, "IMU", "QBffffffIIfBBHH", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz");
   d.fmt(70, 19, "RCOU", "QHHHH", "TimeUS,C1,C2,C3,C4");
+  d.fmt(71, 12, "EV", "QB", "TimeUS,Id");
+  d.fmt(72, 18, "ARM", "QbIbB", "TimeUS,ArmState,ArmChecks,Forced,Method");
+  d.fmt(73, 75, "MSG", "QZ", "TimeUS,Message");
+  const auto ev = [&](std::uint64_t t, std::uint8_t id) {
+    std::vector<std::uint8_t> b;
+    DfBuilder::put(b, t);
+    b.push_back(id);
+    d.message(71, b);
+  };
+  const auto arm = [&](std::uint64_t t, std::int8_t state) {
+    std::vector<std::uint8_t> b;
+    DfBuilder::put(b, t);
+    b.push_back(static_cast<std::uint8_t>(state));
+    DfBuilder::put(b, std::uint32_t(0));
+    b.push_back(0);
+    b.push_back(0);
+    d.message(72, b);
+  };
+  {
+    std::vector<std::uint8_t> b;
+    DfBuilder::put(b, std::uint64_t(5'000'000));
+    DfBuilder::fixed(b, "ArduCopter V4.5.0 (test)", 64);
+    d.message(73, b);
+  }
+  arm(5'100'000, 1);
+  ev(6'000'000, 28);   // NOT_LANDED
+  ev(8'000'000, 18);   // LAND_COMPLETE
+  arm(8'500'000, 0);
   for (int i = 0; i < 100; ++i) {
     for (std::uint8_t inst : {0, 1}) {
       std::vector<std::uint8_t> b;
@@ -246,6 +303,12 @@ TEST(Import, ADataflashLogAndAFluCsv) {
   EXPECT_NEAR(a.median_rate_hz, 25.0, 1e-9);
   ASSERT_EQ(a.commands.size(), 100u);
   EXPECT_DOUBLE_EQ(a.commands[0].u[1], 0.25);
+  std::vector<std::string> events;
+  for (const EventRow& e : a.events) events.push_back(std::to_string(e.stamp_ns / 1'000'000) + " " + e.kind + " " + e.detail);
+  EXPECT_EQ(events, (std::vector<std::string>{"5000 spawned landed", "5000 message ArduCopter V4.5.0 (test)",
+                                              "5100 armed ArduPilot ARM", "6000 took_off ArduPilot EV",
+                                              "8000 landed ArduPilot EV", "8500 disarmed ArduPilot ARM"}));
+  EXPECT_EQ(a.meta.at("firmware"), "ArduCopter V4.5.0 (test)");
   EXPECT_DOUBLE_EQ(from_dataflash(bin_path, 1).imu[0].gyro[0], 9.0);
   EXPECT_THROW(from_dataflash(bin_path, 2), std::runtime_error);
 
@@ -339,6 +402,17 @@ void make_recording(const std::string& path) {
     f.duration(2.0);
     f.tag("round trip");
     w.add(f);
+    // On the ground until 0.3 s; flight 5 lands at 1.9 s.
+    for (const auto& [t, kind] : {std::pair{4'000'000ull, rotorguard::EVENT_SPAWNED}, {300'000'000ull, rotorguard::EVENT_TOOK_OFF},
+                                  {1'900'000'000ull, rotorguard::EVENT_LANDED}}) {
+      if (id == 3 && kind == rotorguard::EVENT_LANDED) continue;
+      rotorguard::VehicleEvent e;
+      e.vehicle_id(id);
+      e.stamp_ns(t);
+      e.kind(kind);
+      if (kind == rotorguard::EVENT_SPAWNED) e.detail("landed");
+      w.add(e);
+    }
     rotorguard::FaultCommand fc;
     fc.vehicle_id(id);
     fc.condition(id == 3 ? rotorguard::CONDITION_STABILIZE : rotorguard::CONDITION_FAILURE);
@@ -464,6 +538,15 @@ TEST(ImportBinary, AUlogExportedAndImportedAgainGivesTheSameFlight) {
   same("ground truth", "seq, stamp_ns, condition, rotor, severity", "ground_truth", "seq");
   same("motor commands", "stamp_ns, u1, u2, u3, u4", "motor_command", "stamp_ns");
   same("detections", "seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities", "detections", "stamp_ns");
+  // The flight phase, through PX4's vehicle_land_detected.
+  EXPECT_EQ(u.topic("vehicle_land_detected")->count(), 2u);
+  const dataset::Recording ra = dataset::load_flights(rec), rb = dataset::load_flights(back);
+  ASSERT_EQ(ra.flights.size(), 2u);
+  ASSERT_EQ(rb.flights.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(ra.flights[std::size_t(k)].phases.size(), k == 0 ? 2u : 3u);
+    EXPECT_EQ(ra.flights[std::size_t(k)].phases, rb.flights[std::size_t(k)].phases) << "flight " << k;
+  }
   EXPECT_EQ(rows(back, "SELECT label FROM flights ORDER BY flight"),
             (std::vector<std::string>{"rotor 2 stabilize|", "rotor 4 failure|"}));
   // One flight: the file itself; ULog with decimation: refused.

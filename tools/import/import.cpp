@@ -61,6 +61,38 @@ void drop_backwards(ImportedLog& log) {
   if (dropped > 0) log.meta["imu_samples_not_after_the_one_before"] = std::to_string(dropped);
 }
 
+// One sensor's samples (a gyro's or an accelerometer's), each with its stamp.
+struct BatchSample {
+  std::uint64_t t_ns;
+  std::array<double, 3> v;
+};
+
+// The gyro's samples with the accelerometer's interpolated at their stamps
+// (two sensors, two clocks: ArduPilot's batch sampler, PX4's sensor_gyro and
+// sensor_accel); a gyro sample without accelerometer samples either side
+// within 2 of its periods is left out.
+std::vector<ImuRow> merge_at_gyro(const std::vector<BatchSample>& gyro, const std::vector<BatchSample>& accel) {
+  std::vector<ImuRow> out;
+  std::size_t a = 0;
+  for (std::size_t g = 0; g < gyro.size(); ++g) {
+    const std::uint64_t t = gyro[g].t_ns;
+    while (a + 1 < accel.size() && accel[a + 1].t_ns <= t) ++a;
+    if (a + 1 >= accel.size() || accel[a].t_ns > t) continue;
+    const BatchSample &lo = accel[a], &hi = accel[a + 1];
+    const std::uint64_t period = g > 0 ? t - gyro[g - 1].t_ns : hi.t_ns - lo.t_ns;
+    if (hi.t_ns - lo.t_ns > 2 * std::max<std::uint64_t>(period, 1)) continue;  // between two batches
+    const double w = hi.t_ns == lo.t_ns ? 0.0 : double(t - lo.t_ns) / double(hi.t_ns - lo.t_ns);
+    ImuRow r;
+    r.stamp_ns = t;
+    for (int k = 0; k < 3; ++k) {
+      r.gyro[std::size_t(k)] = gyro[g].v[std::size_t(k)];
+      r.force[std::size_t(k)] = lo.v[std::size_t(k)] + w * (hi.v[std::size_t(k)] - lo.v[std::size_t(k)]);
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
 }  // namespace
 
 double median_rate(const std::vector<ImuRow>& imu) {
@@ -78,24 +110,63 @@ ImportedLog from_ulog(const std::string& path) {
   ImportedLog log;
   log.file = base_name(path);
   log.format = "ulog";
-  const logs::UlogTopic* sc = u.topic("sensor_combined");
-  if (!sc || sc->count() == 0) {
-    throw std::runtime_error(path + ": no sensor_combined samples (the importer reads PX4's IMU from that topic)");
-  }
   const auto field = [&](const logs::UlogTopic& t, const std::string& name) -> const logs::UlogField& {
     const int k = t.format->field(name);
     if (k < 0) throw std::runtime_error(fmt::format("{}: {} has no field {}", path, t.name, name));
     return t.format->fields[std::size_t(k)];
   };
-  const logs::UlogField* g[3] = {&field(*sc, "gyro_rad[0]"), &field(*sc, "gyro_rad[1]"), &field(*sc, "gyro_rad[2]")};
-  const logs::UlogField* a[3] = {&field(*sc, "accelerometer_m_s2[0]"), &field(*sc, "accelerometer_m_s2[1]"),
-                                 &field(*sc, "accelerometer_m_s2[2]")};
-  log.imu.reserve(sc->count());
-  for (std::size_t i = 0; i < sc->count(); ++i) {
-    ImuRow r;
-    r.stamp_ns = sc->timestamp_us(i) * 1000;
-    for (int k = 0; k < 3; ++k) r.gyro[std::size_t(k)] = sc->value(i, *g[k]), r.force[std::size_t(k)] = sc->value(i, *a[k]);
-    log.imu.push_back(r);
+  const auto three = [&](const logs::UlogTopic& t, const std::string& a, const std::string& b, const std::string& c) {
+    return std::array<const logs::UlogField*, 3>{&field(t, a), &field(t, b), &field(t, c)};
+  };
+  const auto has = [&](const char* name) {
+    const logs::UlogTopic* t = u.topic(name);
+    return t && t->count() > 0 ? t : nullptr;
+  };
+  // The IMU: sensor_combined; else vehicle_imu (delta angle and velocity over
+  // their intervals); else sensor_gyro with sensor_accel interpolated at its
+  // stamps (logged at full rate with SDLOG_PROFILE's high-rate or debug bits).
+  std::string imu_topic;
+  if (const logs::UlogTopic* sc = has("sensor_combined")) {
+    const auto g = three(*sc, "gyro_rad[0]", "gyro_rad[1]", "gyro_rad[2]");
+    const auto a = three(*sc, "accelerometer_m_s2[0]", "accelerometer_m_s2[1]", "accelerometer_m_s2[2]");
+    log.imu.reserve(sc->count());
+    for (std::size_t i = 0; i < sc->count(); ++i) {
+      ImuRow r;
+      r.stamp_ns = sc->timestamp_us(i) * 1000;
+      for (int k = 0; k < 3; ++k) r.gyro[std::size_t(k)] = sc->value(i, *g[k]), r.force[std::size_t(k)] = sc->value(i, *a[k]);
+      log.imu.push_back(r);
+    }
+    imu_topic = "sensor_combined";
+  } else if (const logs::UlogTopic* vi = has("vehicle_imu")) {
+    const auto da = three(*vi, "delta_angle[0]", "delta_angle[1]", "delta_angle[2]");
+    const auto dv = three(*vi, "delta_velocity[0]", "delta_velocity[1]", "delta_velocity[2]");
+    const logs::UlogField &ts = field(*vi, "timestamp_sample"), &adt = field(*vi, "delta_angle_dt"),
+                          &vdt = field(*vi, "delta_velocity_dt");
+    for (std::size_t i = 0; i < vi->count(); ++i) {
+      const double ta = vi->value(i, adt) * 1e-6, tv = vi->value(i, vdt) * 1e-6;
+      if (!(ta > 0) || !(tv > 0)) continue;  // no interval: no rate
+      ImuRow r;
+      r.stamp_ns = static_cast<std::uint64_t>(vi->value(i, ts)) * 1000;
+      for (int k = 0; k < 3; ++k) r.gyro[std::size_t(k)] = vi->value(i, *da[k]) / ta, r.force[std::size_t(k)] = vi->value(i, *dv[k]) / tv;
+      log.imu.push_back(r);
+    }
+    imu_topic = "vehicle_imu (delta angle and velocity over their intervals)";
+  } else if (has("sensor_gyro") && has("sensor_accel")) {
+    const auto samples = [&](const logs::UlogTopic& t) {
+      const auto xyz = three(t, "x", "y", "z");
+      const logs::UlogField& ts = field(t, t.format->field("timestamp_sample") >= 0 ? "timestamp_sample" : "timestamp");
+      std::vector<BatchSample> out;
+      for (std::size_t i = 0; i < t.count(); ++i)
+        out.push_back({static_cast<std::uint64_t>(t.value(i, ts)) * 1000, {t.value(i, *xyz[0]), t.value(i, *xyz[1]), t.value(i, *xyz[2])}});
+      std::stable_sort(out.begin(), out.end(), [](const BatchSample& a, const BatchSample& b) { return a.t_ns < b.t_ns; });
+      return out;
+    };
+    log.imu = merge_at_gyro(samples(*u.topic("sensor_gyro")), samples(*u.topic("sensor_accel")));
+    imu_topic = "sensor_gyro, sensor_accel interpolated at its stamps";
+  }
+  if (log.imu.empty()) {
+    throw std::runtime_error(path + ": no IMU samples: neither sensor_combined, vehicle_imu nor sensor_gyro with "
+                             "sensor_accel is logged");
   }
   drop_backwards(log);
   if (const logs::UlogTopic* ao = u.topic("actuator_outputs"); ao && ao->count() > 0) {
@@ -195,10 +266,10 @@ ImportedLog from_ulog(const std::string& path) {
     if (u.info.count(k)) log.meta[std::string("firmware_") + k] = u.info.at(k);
   for (const char* p : {"SYS_AUTOSTART", "IMU_INTEG_RATE", "IMU_GYRO_CUTOFF", "IMU_ACCEL_CUTOFF", "IMU_GYRO_RATEMAX"})
     if (const auto v = u.parameter(p)) log.meta[std::string("param_") + p] = fmt::format("{:g}", *v);
-  log.meta["imu_topic"] = "sensor_combined";
+  log.meta["imu_topic"] = imu_topic;
   log.meta["airframe"] = u.parameter("SYS_AUTOSTART") ? fmt::format("PX4 SYS_AUTOSTART {:g}", *u.parameter("SYS_AUTOSTART"))
                                                       : "PX4";
-  log.meta["pipeline"] = fmt::format("PX4 sensor_combined, IMU_INTEG_RATE {}, IMU_GYRO_CUTOFF {} Hz",
+  log.meta["pipeline"] = fmt::format("PX4 {}, IMU_INTEG_RATE {}, IMU_GYRO_CUTOFF {} Hz", imu_topic,
                                      u.parameter("IMU_INTEG_RATE") ? fmt::format("{:g}", *u.parameter("IMU_INTEG_RATE")) : "?",
                                      u.parameter("IMU_GYRO_CUTOFF") ? fmt::format("{:g}", *u.parameter("IMU_GYRO_CUTOFF")) : "?");
   keep_problems(log, u.problems);
@@ -232,10 +303,6 @@ void read_imu_messages(ImportedLog& log, const logs::DfSeries* imu, bool by_colu
 // gyro) of one instance: ISBH N announces smp_cnt samples from SampleUS at
 // smp_rate, raw int16 / mul in SI units; its ISBD messages (the same N,
 // chunk seqno) carry 32 samples each of x, y, z.
-struct BatchSample {
-  std::uint64_t t_ns;
-  std::array<double, 3> v;
-};
 std::vector<BatchSample> batch_samples(const logs::Dataflash& d, const std::string& path, int type, int instance) {
   const logs::DfSeries* h = d.find("ISBH");
   const logs::DfSeries* b = d.find("ISBD");
@@ -288,25 +355,7 @@ std::vector<ImuRow> batch_imu(const logs::Dataflash& d, const std::string& path,
                                          "ArduPilot logs them with INS_LOG_BAT_MASK set)",
                                          path, instance));
   }
-  std::vector<ImuRow> out;
-  std::size_t a = 0;
-  for (std::size_t g = 0; g < gyro.size(); ++g) {
-    const std::uint64_t t = gyro[g].t_ns;
-    while (a + 1 < accel.size() && accel[a + 1].t_ns <= t) ++a;
-    if (a + 1 >= accel.size() || accel[a].t_ns > t) continue;
-    const BatchSample &lo = accel[a], &hi = accel[a + 1];
-    const std::uint64_t period = g > 0 ? t - gyro[g - 1].t_ns : hi.t_ns - lo.t_ns;
-    if (hi.t_ns - lo.t_ns > 2 * std::max<std::uint64_t>(period, 1)) continue;  // between two batches
-    const double w = hi.t_ns == lo.t_ns ? 0.0 : double(t - lo.t_ns) / double(hi.t_ns - lo.t_ns);
-    ImuRow r;
-    r.stamp_ns = t;
-    for (int k = 0; k < 3; ++k) {
-      r.gyro[std::size_t(k)] = gyro[g].v[std::size_t(k)];
-      r.force[std::size_t(k)] = lo.v[std::size_t(k)] + w * (hi.v[std::size_t(k)] - lo.v[std::size_t(k)]);
-    }
-    out.push_back(r);
-  }
-  return out;
+  return merge_at_gyro(gyro, accel);
 }
 
 }  // namespace

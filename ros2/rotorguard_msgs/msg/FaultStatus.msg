@@ -22,6 +22,7 @@ uint32 CONDITION_FAILURE=5  # complete loss of the rotor
 uint32 DETECTION_WARMING_UP=0  # fewer samples than the model's receptive field since the window (re)started
 uint32 DETECTION_NOMINAL=1  # debounced: hover
 uint32 DETECTION_ALARM=2  # debounced: a fault held for its condition's hold time
+uint32 DETECTION_GROUNDED=3  # the arm gate holds alarms off: on the ground, or in the first seconds after a take-off (rotorguard-inference --arm-after-takeoff); the window is classified
 
 uint32 vehicle_id  # DDS key of rotorguard's own topic.
 uint64 timestamp  # [us] the IMU sample's clock as its source writes it: PX4's time since

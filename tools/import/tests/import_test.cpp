@@ -151,6 +151,82 @@ TEST(Import, APx4LogBecomesALabelledFlightWithItsGapsAndMeta) {
   EXPECT_EQ(f.phases, (std::vector<std::pair<std::uint64_t, bool>>{{10'000'000'000u, false}, {10'500'000'000u, true}}));
 }
 
+// Without sensor_combined: vehicle_imu's delta angle and velocity over their
+// intervals, or sensor_gyro with sensor_accel interpolated at its stamps.
+TEST(Import, APx4LogWithVehicleImuOrSensorGyroAndAccel) {
+  TempDir dir;
+  {
+    UlogBuilder b(2'000'000);
+    b.format("vehicle_imu:uint64_t timestamp;uint64_t timestamp_sample;uint32_t accel_device_id;uint32_t gyro_device_id;"
+             "float[3] delta_angle;float[3] delta_velocity;uint16_t delta_angle_dt;uint16_t delta_velocity_dt;"
+             "uint8_t delta_angle_clipping;uint8_t delta_velocity_clipping;uint8_t accel_calibration_count;"
+             "uint8_t gyro_calibration_count;");
+    b.subscribe(0, 1, "vehicle_imu");
+    for (int i = 0; i < 200; ++i) {
+      std::vector<std::uint8_t> p;
+      const std::uint64_t t = 2'000'000 + 4000u * std::uint64_t(i);
+      UlogBuilder::put(p, t + 300);
+      UlogBuilder::put(p, t);
+      UlogBuilder::put(p, std::uint32_t(1)), UlogBuilder::put(p, std::uint32_t(2));
+      for (float v : {0.004f, 0.0f, -0.002f}) UlogBuilder::put(p, v);          // 1, 0, -0.5 rad/s over 4 ms
+      for (float v : {0.0f, 0.0f, -0.03924f}) UlogBuilder::put(p, v);          // -9.81 m/s^2
+      UlogBuilder::put(p, std::uint16_t(4000)), UlogBuilder::put(p, std::uint16_t(4000));
+      p.insert(p.end(), 4, 0);
+      b.data(1, p);
+    }
+    write(dir.path("vimu.ulg"), b.bytes());
+  }
+  const ImportedLog v = from_ulog(dir.path("vimu.ulg"));
+  ASSERT_EQ(v.imu.size(), 200u);
+  EXPECT_EQ(v.imu[1].stamp_ns, 2'004'000'000u) << "timestamp_sample";
+  EXPECT_NEAR(v.imu[5].gyro[0], 1.0, 1e-6);
+  EXPECT_NEAR(v.imu[5].gyro[2], -0.5, 1e-6);
+  EXPECT_NEAR(v.imu[5].force[2], -9.81, 1e-5);
+  EXPECT_NE(v.meta.at("imu_topic").find("vehicle_imu"), std::string::npos);
+  {
+    // A gyro at 500 Hz and an accelerometer at 250 Hz whose z ramps 1 m/s^2 per 4 ms.
+    UlogBuilder b(1'000'000);
+    b.format("sensor_gyro:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+             "float temperature;uint32_t error_count;");
+    b.format("sensor_accel:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+             "float temperature;uint32_t error_count;");
+    b.subscribe(0, 1, "sensor_gyro");
+    b.subscribe(0, 2, "sensor_accel");
+    for (int i = 0; i < 400; ++i) {
+      const std::uint64_t t = 1'000'000 + 2000u * std::uint64_t(i);
+      std::vector<std::uint8_t> p;
+      UlogBuilder::put(p, t), UlogBuilder::put(p, t), UlogBuilder::put(p, std::uint32_t(1));
+      for (float x : {0.1f, 0.2f, 0.3f}) UlogBuilder::put(p, x);
+      UlogBuilder::put(p, 40.0f), UlogBuilder::put(p, std::uint32_t(0));
+      b.data(1, p);
+      if (i % 2 == 0) {
+        std::vector<std::uint8_t> a;
+        UlogBuilder::put(a, t), UlogBuilder::put(a, t), UlogBuilder::put(a, std::uint32_t(2));
+        for (float x : {0.0f, 0.0f, -9.81f + float(i / 2)}) UlogBuilder::put(a, x);
+        UlogBuilder::put(a, 40.0f), UlogBuilder::put(a, std::uint32_t(0));
+        b.data(2, a);
+      }
+    }
+    write(dir.path("raw.ulg"), b.bytes());
+  }
+  const ImportedLog r = from_ulog(dir.path("raw.ulg"));
+  ASSERT_EQ(r.imu.size(), 398u) << "the last two gyro samples have no accelerometer sample after them";
+  EXPECT_NEAR(r.median_rate_hz, 500.0, 1e-6);
+  EXPECT_NEAR(r.imu[3].gyro[1], 0.2, 1e-6);
+  EXPECT_NEAR(r.imu[3].force[2], -9.81 + 1.5, 1e-5) << "halfway between the accelerometer's samples 1 and 2";
+  EXPECT_NE(r.meta.at("imu_topic").find("sensor_gyro"), std::string::npos);
+  // Neither: refused, naming what it looked for.
+  UlogBuilder none(1'000'000);
+  none.format("cpuload:uint64_t timestamp;float load;");
+  write(dir.path("none.ulg"), none.bytes());
+  try {
+    (void)from_ulog(dir.path("none.ulg"));
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("neither sensor_combined, vehicle_imu nor sensor_gyro"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Import, ResamplingPutsTheStreamOnAGridAndSaysSo) {
   TempDir dir;
   const std::string ulg = dir.path("a.ulg");
@@ -571,6 +647,17 @@ TEST(Import, RealPx4AndArdupilotLogs) {
     EXPECT_LT(log.median_rate_hz, 260.0) << e.path();
     EXPECT_TRUE(log.meta.count("param_IMU_GYRO_CUTOFF")) << e.path();
     EXPECT_FALSE(log.commands.empty()) << e.path();
+    // The flight its land detector says: on the ground, airborne for 19-23 s
+    // (climb, hover, the failure and the fall), on the ground again.
+    std::vector<std::pair<std::string, double>> phase;
+    for (const EventRow& ev : log.events)
+      if (ev.kind == "spawned" || ev.kind == "took_off" || ev.kind == "landed") phase.emplace_back(ev.kind, 1e-9 * double(ev.stamp_ns));
+    ASSERT_EQ(phase.size(), 3u) << e.path();
+    EXPECT_EQ(phase[0].first + phase[1].first + phase[2].first, "spawnedtook_offlanded") << e.path();
+    EXPECT_GT(phase[2].second - phase[1].second, 19.0) << e.path();
+    EXPECT_LT(phase[2].second - phase[1].second, 23.0) << e.path();
+    EXPECT_TRUE(std::any_of(log.events.begin(), log.events.end(), [](const EventRow& ev) { return ev.kind == "armed"; }))
+        << e.path();
     ++n;
   }
   for (const auto& e : std::filesystem::directory_iterator(data / "ardupilot-rrc")) {
@@ -579,6 +666,8 @@ TEST(Import, RealPx4AndArdupilotLogs) {
     EXPECT_NEAR(log.median_rate_hz, 25.0, 0.5) << e.path();
     EXPECT_EQ(log.meta.at("param_INS_GYRO_FILTER"), "20") << e.path();
     EXPECT_EQ(log.meta.at("firmware").rfind("ArduCopter V4.", 0), 0u) << e.path();
+    EXPECT_TRUE(std::any_of(log.events.begin(), log.events.end(), [](const EventRow& ev) { return ev.kind == "took_off"; }))
+        << e.path() << ": EV NOT_LANDED";
     ++n;
   }
   EXPECT_EQ(n, 8);

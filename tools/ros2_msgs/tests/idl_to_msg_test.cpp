@@ -82,7 +82,7 @@ TEST(Ros2Msgs, TheShippedTypesMapFieldByField) {
                                               "uint32 CONDITION_ABRUPT=2", "uint32 CONDITION_DESTABILIZE=3",
                                               "uint32 CONDITION_LOSS_SIGNAL=4", "uint32 CONDITION_FAILURE=5",
                                               "uint32 DETECTION_WARMING_UP=0", "uint32 DETECTION_NOMINAL=1",
-                                              "uint32 DETECTION_ALARM=2"};
+                                              "uint32 DETECTION_ALARM=2", "uint32 DETECTION_GROUNDED=3"};
   const std::vector<std::string> fields = {"uint32 vehicle_id", "uint64 stamp_ns", "uint64 seq", "uint32 condition",
                                            "uint8 rotor", "uint8 classes", "float32[21] probabilities",
                                            "float32 margin", "uint32 state", "uint32 alarm_condition",

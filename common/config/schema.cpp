@@ -475,6 +475,17 @@ Schema Schema::Vector(std::size_t n, std::string unit, double min, double max, s
   return Schema(std::move(impl));
 }
 
+Schema Schema::Range(std::string unit, double min, double max, const std::string& doc) {
+  return Vector(2, std::move(unit), min, max, doc + " [lo, hi], drawn uniformly");
+}
+
+YAML::Node Schema::range_default(double lo, double hi) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  n.push_back(lo);
+  n.push_back(hi);
+  return n;
+}
+
 Schema Schema::Path(bool must_exist, std::string doc) {
   auto impl = make_impl(Kind::kPath, std::move(doc));
   impl->must_exist = must_exist;

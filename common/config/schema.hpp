@@ -51,6 +51,11 @@ class Schema {
   static Schema Enum(std::vector<std::string> choices, std::string doc = {});
   // A fixed-length list of n numbers, each in [min, max].
   static Schema Vector(std::size_t n, std::string unit, double min, double max, std::string doc = {});
+  // [lo, hi] in [min, max], a range something is drawn from uniformly; with
+  // range_default(lo, hi) as its default. (lo <= hi is the loader's check,
+  // where the error names the key.)
+  static Schema Range(std::string unit, double min, double max, const std::string& doc = {});
+  static YAML::Node range_default(double lo, double hi);
   // A string naming a file, resolved relative to the directory of the YAML file that
   // contains it; load() replaces it with the resolved path. must_exist checks it.
   static Schema Path(bool must_exist = true, std::string doc = {});

@@ -348,6 +348,7 @@ void RecordingWriter::add(const rotorguard::FlightInfo& f) {
   q.bind(17, f.tag());
   q.exec();
   q.reset();
+  if (!f.vehicle().empty()) set_meta("flight " + std::to_string(f.vehicle_id()) + " vehicle", f.vehicle());
 }
 
 void RecordingWriter::add(const rotorguard::Detection& d) {

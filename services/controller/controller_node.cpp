@@ -15,7 +15,9 @@ using config::Schema;
 Schema controller_schema() {
   Schema per_vehicle = Schema::Map("a mission for one vehicle")
                            .required("id", Schema::Integer(0, 4294967295LL, "vehicle id"))
-                           .required("mission", Schema::Any("mission (see control/mission.hpp)"));
+                           .required("mission", Schema::Any("mission (see control/mission.hpp)"))
+                           .optional("vehicle", Schema::Path(true, "this vehicle's own vehicle YAML (a campaign's "
+                                                                   "drawn vehicle), over the top-level one"));
   Schema missions =
       Schema::Map("missions by vehicle")
           .optional("default", Schema::Any("mission of every vehicle not listed"))
@@ -52,6 +54,7 @@ ControllerConfig load_controller_config(const std::string& path) {
       const std::string key = "missions.vehicles[" + std::to_string(i) + "]";
       if (c.missions.count(id)) throw doc.error_at(v["id"], key + ".id", "vehicle " + std::to_string(id) + " listed twice");
       c.missions[id] = control::parse_mission(v["mission"], doc.file, key + ".mission");
+      if (v["vehicle"]) c.vehicles[id] = dynamics::load_vehicle(v["vehicle"].as<std::string>());
     }
   }
   return c;
@@ -80,9 +83,10 @@ double yaw_of(const Eigen::Quaterniond& q) {
 }
 }  // namespace
 
-ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const control::MissionConfig& mission,
-                                 const Eigen::Vector3d& start, double yaw, double ground_z, std::uint64_t t0)
-    : controller(cfg.vehicle, cfg.gains),
+ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model,
+                                 const control::MissionConfig& mission, const Eigen::Vector3d& start, double yaw,
+                                 double ground_z, std::uint64_t t0)
+    : controller(model, cfg.gains),
       planner(mission, start, yaw, ground_z),
       t0_ns(t0),
       last_stamp_ns(t0) {}
@@ -141,7 +145,9 @@ ControllerNode::Vehicle& ControllerNode::vehicle_for(const rotorguard::VehicleSt
   // start_altitude) is first seen at stamp 0: its mission starts where it is.
   const bool taken_over = s.phase() == rotorguard::PHASE_AIRBORNE && s.stamp_ns() > 0;
   const double ground_z = taken_over ? 0.0 : start.z();
-  auto v = std::make_unique<Vehicle>(config_, mission, start, yaw, ground_z, s.stamp_ns());
+  const auto own = config_.vehicles.find(s.vehicle_id());
+  const dynamics::VehicleParams& model = own != config_.vehicles.end() ? own->second : config_.vehicle;
+  auto v = std::make_unique<Vehicle>(config_, model, mission, start, yaw, ground_z, s.stamp_ns());
   Vehicle& ref = *v;
   if (auto early = early_gains_.find(s.vehicle_id()); early != early_gains_.end()) {
     ref.gain_switches = std::move(early->second);

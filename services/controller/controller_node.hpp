@@ -25,6 +25,7 @@ namespace rotorguard::controller {
 
 struct ControllerConfig {
   dynamics::VehicleParams vehicle = dynamics::VehicleParams::iris();  // the model the controller assumes
+  std::map<std::uint32_t, dynamics::VehicleParams> vehicles;          // per vehicle, over `vehicle` (missions.vehicles[].vehicle)
   control::ControllerGains gains{};
   double control_rate_hz = 250.0;   // dt of the first step of a vehicle
   double peer_timeout_s = 30.0;     // longest wait for a plant to appear (0: forever)
@@ -67,8 +68,8 @@ class ControllerNode {
 
  private:
   struct Vehicle {
-    Vehicle(const ControllerConfig& cfg, const control::MissionConfig& mission, const Eigen::Vector3d& start,
-            double yaw, double ground_z, std::uint64_t t0_ns);
+    Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model, const control::MissionConfig& mission,
+            const Eigen::Vector3d& start, double yaw, double ground_z, std::uint64_t t0_ns);
     control::CascadedController controller;
     control::MissionPlanner planner;
     std::uint64_t t0_ns;

@@ -8,6 +8,7 @@
 
 #include "dynamics/imu_pipeline_params.hpp"
 #include "util/app.hpp"
+#include "util/draw.hpp"
 
 namespace rotorguard::fault_injector {
 
@@ -19,21 +20,12 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 const char* const kConditionKeys[6] = {"hover", "stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
 
-YAML::Node pair(double lo, double hi) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  n.push_back(lo);
-  n.push_back(hi);
-  return n;
-}
-
+YAML::Node pair(double lo, double hi) { return Schema::range_default(lo, hi); }
 Schema range(const std::string& unit, double min, double max, const std::string& doc) {
-  return Schema::Vector(2, unit, min, max, doc + " [lo, hi], drawn uniformly");
+  return Schema::Range(unit, min, max, doc);
 }
-
-// Uniform in [0, 1) from the top 53 bits: the same on every standard library,
-// unlike std::uniform_real_distribution.
-double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-double draw(std::mt19937_64& rng, const Range& r) { return r.lo + (r.hi - r.lo) * unit(rng); }
+double unit(std::mt19937_64& rng) { return util::uniform01(rng); }
+double draw(std::mt19937_64& rng, const Range& r) { return util::uniform(rng, r.lo, r.hi); }
 bool chance(std::mt19937_64& rng, double p) { return p > 0 && unit(rng) < p; }
 
 }  // namespace
@@ -98,6 +90,8 @@ Schema campaign_schema() {
       .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU rate (with an IMU pipeline: its output_rate)"),
                 YAML::Node(500.0))
       .optional("vehicle", Schema::Path(true, "vehicle YAML"))
+      .optional("vehicle_family", Schema::Path(true, "draw each flight's vehicle from this family YAML "
+                                                     "(config/vehicles/*-family.yaml) instead of `vehicle`"))
       .optional("imu_pipeline", Schema::Path(true, "every flight's autopilot IMU pipeline (config/imu/*.yaml), "
                                                    "instead of the vehicle file's"))
       .optional("gains", Schema::Path(true, "gain set before any switch"))
@@ -131,6 +125,10 @@ CampaignSpec load_campaign(const std::string& path) {
   s.control_rate_hz = r["control_rate"].as<double>();
   s.imu_rate_hz = r["imu_rate"].as<double>();
   s.vehicle_path = r["vehicle"] ? r["vehicle"].as<std::string>() : util::resolve_shipped("config/vehicles/iris.yaml");
+  if (r["vehicle_family"]) {
+    s.vehicle_family_path = r["vehicle_family"].as<std::string>();
+    s.family = dynamics::load_vehicle_family(s.vehicle_family_path);
+  }
   if (r["imu_pipeline"]) {
     s.imu_pipeline_path = r["imu_pipeline"].as<std::string>();
     const dynamics::ImuPipelineParams pipe = dynamics::load_imu_pipeline(s.imu_pipeline_path);
@@ -315,6 +313,14 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     p.mission.random.min_speed = spec.mission_speed.lo;
     p.mission.random.max_speed = std::max(spec.mission_speed.hi, spec.mission_speed.lo);
     p.start = Eigen::Vector3d(0, 0, -spec.start_altitude);
+    if (spec.family) {
+      // Its own draw (its own stream); forces and payload to its size.
+      p.vehicle = dynamics::draw_vehicle(*spec.family, seed, p.vehicle_id);
+      const dynamics::VehicleParams& v = p.vehicle->params;
+      const double thrust = v.hover_thrust_per_rotor() / spec.family->base.hover_thrust_per_rotor();
+      if (p.fault) p.fault->vibration_force *= thrust;
+      p.payload_kg *= v.mass / spec.family->base.mass;
+    }
     flights.push_back(std::move(p));
   }
   return flights;

@@ -21,6 +21,7 @@
 #include "config/schema.hpp"
 #include "control/mission.hpp"
 #include "dynamics/rotor_fault.hpp"
+#include "dynamics/vehicle_family.hpp"
 #include "dynamics/wind.hpp"
 #include "fault_injector/scenario.hpp"
 
@@ -38,6 +39,12 @@ struct CampaignSpec {
   double control_rate_hz = 250.0;
   double imu_rate_hz = 500.0;
   std::string vehicle_path;       // vehicle YAML (resolved)
+  // Each flight's vehicle drawn from this family instead (vehicle_family.hpp);
+  // its fault forces (vibration_force, blade_imbalance) and payload are then
+  // per the Iris-sized base and scale with the drawn vehicle's hover thrust
+  // and mass.
+  std::string vehicle_family_path;  // resolved; empty: every flight flies vehicle_path
+  std::optional<dynamics::VehicleFamily> family;
   std::string imu_pipeline_path;  // every flight's IMU pipeline profile (resolved); empty: the vehicle file's
   std::string gains_path;         // the controllers' gain set before any switch (resolved)
   int vehicles_per_plant = 0;     // 0: spread the flights over `jobs` plants
@@ -101,6 +108,7 @@ struct FlightPlan {
   control::MissionConfig mission;
   std::string mission_kind;            // "hover" or "random"
   Eigen::Vector3d start{0, 0, 0};      // NED, before the plant's grid offset
+  std::optional<dynamics::DrawnVehicle> vehicle;  // the family's draw (CampaignSpec::family); none: the spec's vehicle
   // The label DESIGN.md writes: "hover", "rotor 2 failure", ...
   std::string label() const;
 };

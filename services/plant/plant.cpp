@@ -1,6 +1,8 @@
 #include "plant/plant.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <set>
 
@@ -78,6 +80,11 @@ PlantConfig load_plant_config(const std::string& path) {
   std::set<std::uint32_t> ids;
   for (const YAML::Node& g : r["vehicles"]) {
     const dynamics::VehicleParams params = dynamics::load_vehicle(g["model"].as<std::string>());
+    std::string vehicle_text;
+    {
+      std::ifstream in(g["model"].as<std::string>());
+      vehicle_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
     const auto first = g["id"].as<std::uint32_t>();
     const int count = g["count"].as<int>();
     const int side = static_cast<int>(std::ceil(std::sqrt(count)));
@@ -92,6 +99,7 @@ PlantConfig load_plant_config(const std::string& path) {
         throw doc.error_at(g["id"], "vehicles.id", "vehicle id " + std::to_string(v.id) + " used twice");
       }
       v.params = params;
+      v.vehicle_file_text = vehicle_text;
       if (c.imu_pipeline) v.params.imu_pipeline = c.imu_pipeline;
       if (const auto& pipe = v.params.imu_pipeline;
           pipe && std::abs(pipe->output_rate_hz - c.imu_rate_hz) > 1e-9 * c.imu_rate_hz) {

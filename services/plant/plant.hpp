@@ -37,6 +37,7 @@ struct VehicleSpec {
   // any plant, whatever else that plant flies.
   std::optional<std::uint64_t> seed;
   std::string tag;                           // free text recorded with the flight
+  std::string vehicle_file_text;             // the vehicle file as read (recorded with the flight)
 };
 
 struct PlantConfig {

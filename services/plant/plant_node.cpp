@@ -176,6 +176,7 @@ void PlantNode::publish_flights() {
     f.control_rate(config_.control_rate_hz);
     f.imu_rate(config_.imu_rate_hz);
     f.tag(v.tag);
+    f.vehicle(v.vehicle_file_text);
     if (!flight_writer_.write(f)) ++write_failures_;
   }
 }

@@ -9,6 +9,9 @@
 #include <functional>
 #include <map>
 
+#include <set>
+
+#include "dynamics/vehicle_family.hpp"
 #include "process.hpp"
 
 namespace rotorguard::testing {
@@ -113,6 +116,53 @@ TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
   EXPECT_EQ(db2.execAndGet("SELECT count(DISTINCT plant_id) FROM flights").getInt(), 2);
   EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same spec and seed, different IMU streams";
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM state").getInt(), db2.execAndGet("SELECT count(*) FROM state").getInt());
+}
+
+// A family campaign: each flight's drawn vehicle flies (the plant's and the
+// controller's), is recorded with the flight (meta "flight N vehicle"), and is
+// the draw the family gives for the seed and the vehicle id; a second run is
+// the same recording.
+TEST(Campaign, AFamilyCampaignFliesAndRecordsEachFlightsOwnVehicle) {
+  TempDir dir;
+  const std::string spec = dir.file(
+      "family.yaml", "name: fam\nflights: 4\nduration: 5.0\nvehicle_family: " +
+                         source("config/vehicles/quadx-family.yaml") +
+                         "\nlabels: {hover: 1, stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 0}\n"
+                         "fault: {onset: [3.0, 4.0], severity: {abrupt: [0.2, 0.3]}}\npayload: [0.2, 0.2]\n"
+                         "mission: {kinds: {hover: 1, random: 0}, altitude: [3.0, 4.0]}\n");
+  const std::string a = dir.path("a.sqlite"), b = dir.path("b.sqlite");
+  const CampaignRun first = fly(dir, spec, a, 57, "2", "2");
+  ASSERT_EQ(first.status.code, 0) << first.log;
+  const dynamics::VehicleFamily family = dynamics::load_vehicle_family(source("config/vehicles/quadx-family.yaml"));
+  SQLite::Database db(a, SQLite::OPEN_READONLY);
+  SQLite::Statement q(db, "SELECT f.flight, f.mass, f.payload, f.model, f.outcome, m.value, "
+                          "(SELECT min(position_d) FROM state s WHERE s.flight = f.flight) FROM flights f "
+                          "JOIN meta m ON m.key = 'flight ' || f.flight || ' vehicle' ORDER BY f.flight");
+  int n = 0;
+  std::set<double> masses;
+  while (q.executeStep()) {
+    const auto id = static_cast<std::uint32_t>(q.getColumn(0).getInt());
+    SCOPED_TRACE("flight " + std::to_string(id));
+    const dynamics::DrawnVehicle want = dynamics::draw_vehicle(family, 5, id);
+    const std::string file = dir.file("v" + std::to_string(id) + ".yaml", q.getColumn(5).getString());
+    const dynamics::VehicleParams got = dynamics::load_vehicle(file);
+    EXPECT_EQ(got.mass, want.params.mass);
+    EXPECT_EQ(got.thrust_constant, want.params.thrust_constant);
+    EXPECT_EQ(q.getColumn(3).getString(), want.params.name);
+    // Payload 0.2 kg for the Iris's 1.5, scaled to the drawn mass; the plant flew both.
+    EXPECT_NEAR(q.getColumn(2).getDouble(), 0.2 * want.params.mass / 1.5, 1e-12);
+    EXPECT_NEAR(q.getColumn(1).getDouble(), want.params.mass + q.getColumn(2).getDouble(), 1e-9);
+    EXPECT_EQ(q.getColumn(4).getString(), "finished");
+    EXPECT_LT(q.getColumn(6).getDouble(), -2.0) << "it climbed";
+    masses.insert(got.mass);
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+  EXPECT_EQ(masses.size(), 4u);
+  const CampaignRun second = fly(dir, spec, b, 56, "1", "4");
+  ASSERT_EQ(second.status.code, 0) << second.log;
+  SQLite::Database db2(b, SQLite::OPEN_READONLY);
+  EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same family, spec and seed, different IMU streams";
 }
 
 TEST(Campaign, RefusesAnExistingRecording) {

@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
+#include <stdexcept>
 
 namespace rotorguard::campaign {
 
@@ -32,7 +34,23 @@ std::string emit(const YAML::Node& root, const std::string& comment) {
 }
 }  // namespace
 
-std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed) {
+std::string vehicle_file(const std::string& vehicle_dir, std::uint32_t vehicle_id) {
+  return vehicle_dir + "/vehicle-" + std::to_string(vehicle_id) + ".yaml";
+}
+
+void write_vehicle_files(const PlantGroup& group, const std::string& vehicle_dir) {
+  for (const auto& f : group.flights) {
+    if (!f.vehicle) continue;
+    const std::string path = vehicle_file(vehicle_dir, f.vehicle_id);
+    std::ofstream out(path);
+    out << dynamics::vehicle_yaml(f.vehicle->params, f.vehicle->pipeline_path,
+                                  "rotorguard-campaign: vehicle " + std::to_string(f.vehicle_id) + ", drawn (generated)");
+    if (!out) throw std::runtime_error(path + ": cannot write");
+  }
+}
+
+std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed,
+                       const std::string& vehicle_dir) {
   YAML::Node root;
   root["clock"] = "lockstep";
   root["duration"] = spec.duration_s;
@@ -47,7 +65,7 @@ std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGrou
   for (const auto& f : group.flights) {
     const std::size_t i = f.vehicle_id - spec.first_vehicle_id;
     YAML::Node v;
-    v["model"] = spec.vehicle_path;
+    v["model"] = f.vehicle ? vehicle_file(vehicle_dir, f.vehicle_id) : spec.vehicle_path;
     v["id"] = f.vehicle_id;
     const Eigen::Vector3d grid(static_cast<double>(i / side) * spec.spacing,
                                static_cast<double>(i % side) * spec.spacing, 0.0);
@@ -76,7 +94,8 @@ std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGrou
                         " (generated; faults come from the fault injector)");
 }
 
-std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group) {
+std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group,
+                            const std::string& vehicle_dir) {
   YAML::Node root;
   root["vehicle"] = spec.vehicle_path;
   root["gains"] = spec.gains_path;
@@ -102,6 +121,7 @@ std::string controller_yaml(const fault_injector::CampaignSpec& spec, const Plan
     YAML::Node v;
     v["id"] = f.vehicle_id;
     v["mission"] = mission;
+    if (f.vehicle) v["vehicle"] = vehicle_file(vehicle_dir, f.vehicle_id);
     root["missions"]["vehicles"].push_back(v);
   }
   return emit(root, "rotorguard-campaign '" + spec.name + "', controller of plant " + std::to_string(group.plant_id) +

@@ -20,7 +20,15 @@ std::vector<PlantGroup> group_flights(const std::vector<fault_injector::FlightPl
                                       std::size_t vehicles_per_plant);
 
 // YAML documents for rotorguard-plant --config and rotorguard-controller --config.
-std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed);
-std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group);
+// vehicle_dir: where the flights' drawn vehicles (FlightPlan::vehicle) are
+// written as vehicle-<id>.yaml (write_vehicle_files), which both name.
+std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed,
+                       const std::string& vehicle_dir = {});
+std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group,
+                            const std::string& vehicle_dir = {});
+// The drawn vehicle's file of a flight, in vehicle_dir.
+std::string vehicle_file(const std::string& vehicle_dir, std::uint32_t vehicle_id);
+// Writes the group's drawn vehicles' files (none without a family).
+void write_vehicle_files(const PlantGroup& group, const std::string& vehicle_dir);
 
 }  // namespace rotorguard::campaign

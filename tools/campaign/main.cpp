@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   util::add_common_options(app, common);
   campaign::RunnerOptions options;
   std::string preset;
-  app.add_option("--preset", preset, "paper, default, nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->required();
+  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->required();
   app.add_option("--seed", options.seed, "Seed of the draw: the same spec and seed fly the same flights")
       ->capture_default_str();
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("campaign", common.log_level);
     auto& stop = util::install_stop_signals();
-    options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "nominal", "px4", "px4-100", "ardupilot", "px4-nominal"});
+    options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "family", "nominal", "px4", "px4-100", "ardupilot", "px4-nominal"});
     rotorguard::dds::resolve_domain(options.dds);
     const campaign::CampaignResult r = campaign::run_campaign(options, stop);
     std::fputs(r.report.c_str(), r.exit_code == 0 ? stdout : stderr);

@@ -221,8 +221,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   }
   work = fs::absolute(work).string();
   for (const auto& g : groups) {
-    std::ofstream(work + fmt::format("/plant-{}.yaml", g.plant_id)) << plant_yaml(spec, g, o.seed);
-    std::ofstream(work + fmt::format("/controller-{}.yaml", g.plant_id)) << controller_yaml(spec, g);
+    write_vehicle_files(g, work);
+    std::ofstream(work + fmt::format("/plant-{}.yaml", g.plant_id)) << plant_yaml(spec, g, o.seed, work);
+    std::ofstream(work + fmt::format("/controller-{}.yaml", g.plant_id)) << controller_yaml(spec, g, work);
   }
   const std::string domain = std::to_string(o.dds.domain_id);
   std::vector<std::string> dds_args = {"--domain", domain, "--log-level", o.log_level};

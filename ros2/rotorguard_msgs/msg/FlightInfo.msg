@@ -28,3 +28,5 @@ float64 duration  # simulated time the plant flies [s]
 float64 control_rate  # [Hz]
 float64 imu_rate  # [Hz]
 string tag  # free text from the plant YAML (e.g. the campaign's mission)
+string vehicle  # the vehicle file it flies, as the plant read it (YAML; a campaign's
+                # drawn vehicle: the family's draw)

@@ -167,3 +167,33 @@ TEST(Campaign, GainSwitchShareOfHoverAppliesToNominalFlightsOnly) {
     hover_switched += f.condition == FaultCondition::kHover && f.gains;
   EXPECT_NEAR(hover_switched / 1000.0, 0.3, 0.05);
 }
+
+// The family preset: the default campaign's flights (labels, faults, winds,
+// missions: the same draws), each with its own vehicle; the fault forces and
+// the payload to the vehicle's size.
+TEST(Campaign, TheFamilyPresetIsTheDefaultCampaignOnDrawnVehicles) {
+  const auto base = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
+  const auto fam = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/family.yaml"));
+  ASSERT_TRUE(fam.family.has_value());
+  EXPECT_FALSE(base.family.has_value());
+  const auto a = fi::draw_campaign(base, 3), b = fi::draw_campaign(fam, 3);
+  ASSERT_EQ(a.size(), b.size());
+  double lightest = 1e9, heaviest = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].label(), b[i].label());
+    EXPECT_EQ(a[i].wind.speed, b[i].wind.speed);
+    EXPECT_FALSE(a[i].vehicle.has_value());
+    ASSERT_TRUE(b[i].vehicle.has_value());
+    const auto& v = b[i].vehicle->params;
+    EXPECT_EQ(v.mass, rotorguard::dynamics::draw_vehicle(*fam.family, 3, b[i].vehicle_id).params.mass);
+    EXPECT_DOUBLE_EQ(b[i].payload_kg, a[i].payload_kg * v.mass / 1.5);
+    if (a[i].fault) {
+      EXPECT_EQ(a[i].fault->severity, b[i].fault->severity);
+      EXPECT_DOUBLE_EQ(b[i].fault->vibration_force,
+                       a[i].fault->vibration_force * v.hover_thrust_per_rotor() / fam.family->base.hover_thrust_per_rotor());
+    }
+    lightest = std::min(lightest, v.mass), heaviest = std::max(heaviest, v.mass);
+  }
+  EXPECT_LT(lightest, 0.55);
+  EXPECT_GT(heaviest, 2.95);
+}

@@ -1,0 +1,180 @@
+#include "dynamics/vehicle_family.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "util/draw.hpp"
+
+namespace rotorguard::dynamics {
+
+using config::Schema;
+
+namespace {
+
+YAML::Node pair(double lo, double hi) { return Schema::range_default(lo, hi); }
+Schema range(const std::string& unit, double min, double max, const std::string& doc) {
+  return Schema::Range(unit, min, max, doc);
+}
+double unit(std::mt19937_64& rng) { return util::uniform01(rng); }
+double draw(std::mt19937_64& rng, const FamilyRange& r) { return util::uniform(rng, r.lo, r.hi); }
+double draw_log(std::mt19937_64& rng, const FamilyRange& r) {
+  return std::exp(util::uniform(rng, std::log(r.lo), std::log(r.hi)));
+}
+
+}  // namespace
+
+Schema vehicle_family_schema() {
+  const VehicleFamily d;
+  return Schema::Map("a family of quad-X vehicles around a base vehicle (vehicle_family.hpp)")
+      .required("name", Schema::String("family name"))
+      .optional("description", Schema::String("what it spans"), YAML::Node(""))
+      .required("base", Schema::Path(true, "the vehicle file the family is drawn around (config/vehicles/)"))
+      .optional("mass", range("kg", 0.05, 100, "total mass"), pair(d.mass.lo, d.mass.hi))
+      .optional("size_exponent", Schema::Number("", 0, 2, "arm length scales as (mass / base mass)^this"),
+                YAML::Node(d.size_exponent))
+      .optional("size_jitter", range("", 0.1, 10, "arm length factor"), pair(d.size_jitter.lo, d.size_jitter.hi))
+      .optional("inertia_jitter", range("", 0.1, 10, "factor per inertia axis"),
+                pair(d.inertia_jitter.lo, d.inertia_jitter.hi))
+      .optional("speed_exponent", Schema::Number("", -3, 3, "max rotor speed scales as size^this"),
+                YAML::Node(d.speed_exponent))
+      .optional("speed_jitter", range("", 0.1, 10, "max rotor speed factor"), pair(d.speed_jitter.lo, d.speed_jitter.hi))
+      .optional("thrust_to_weight", range("", 1.05, 20, "all rotors at max speed over the weight"),
+                pair(d.thrust_to_weight.lo, d.thrust_to_weight.hi))
+      .optional("moment_constant", range("m", 0, 1, "drag torque = km thrust"),
+                pair(d.moment_constant.lo, d.moment_constant.hi))
+      .optional("motor_tau_up", range("s", 1e-4, 1, "motor time constant speeding up, at the base's size"),
+                pair(d.motor_tau_up.lo, d.motor_tau_up.hi))
+      .optional("tau_down_ratio", range("", 0.1, 10, "slowing down over speeding up"),
+                pair(d.tau_down_ratio.lo, d.tau_down_ratio.hi))
+      .optional("imbalance_fraction", range("", 0, 1, "each rotor's residual imbalance over its hover thrust"),
+                pair(d.imbalance_fraction.lo, d.imbalance_fraction.hi))
+      .optional("drag_jitter", range("", 0, 100, "linear drag factor"), pair(d.drag_jitter.lo, d.drag_jitter.hi))
+      .optional("gyro_noise_scale", range("", 0.01, 100, "gyro noise density and random walk factor, log-uniform"),
+                pair(d.gyro_noise_scale.lo, d.gyro_noise_scale.hi))
+      .optional("accel_noise_scale", range("", 0.01, 100, "accelerometer noise factor, log-uniform"),
+                pair(d.accel_noise_scale.lo, d.accel_noise_scale.hi))
+      .optional("imu_pipelines", Schema::List(Schema::Path(true, "an IMU pipeline profile (config/imu/)"), 0, 64,
+                                              "drawn from, one per vehicle; empty: the base vehicle's"));
+}
+
+VehicleFamily load_vehicle_family(const std::string& path) {
+  const config::Document doc = config::load(path, vehicle_family_schema());
+  const YAML::Node& r = doc.root;
+  VehicleFamily f;
+  f.name = r["name"].as<std::string>();
+  f.description = r["description"].as<std::string>();
+  f.base_path = r["base"].as<std::string>();
+  f.base = load_vehicle(f.base_path);
+  const auto get = [&](const char* key, FamilyRange& out, bool positive) {
+    const YAML::Node n = r[key];
+    out = {n[0].as<double>(), n[1].as<double>()};
+    if (out.lo > out.hi) throw doc.error_at(n, key, "range [lo, hi] has lo > hi");
+    if (positive && !(out.lo > 0)) throw doc.error_at(n, key, "must be > 0");
+  };
+  get("mass", f.mass, true);
+  get("size_jitter", f.size_jitter, true);
+  get("inertia_jitter", f.inertia_jitter, true);
+  get("speed_jitter", f.speed_jitter, true);
+  get("thrust_to_weight", f.thrust_to_weight, true);
+  get("moment_constant", f.moment_constant, false);
+  get("motor_tau_up", f.motor_tau_up, true);
+  get("tau_down_ratio", f.tau_down_ratio, true);
+  get("imbalance_fraction", f.imbalance_fraction, false);
+  get("drag_jitter", f.drag_jitter, false);
+  get("gyro_noise_scale", f.gyro_noise_scale, true);
+  get("accel_noise_scale", f.accel_noise_scale, true);
+  f.size_exponent = r["size_exponent"].as<double>();
+  f.speed_exponent = r["speed_exponent"].as<double>();
+  if (r["imu_pipelines"]) {
+    for (const YAML::Node& p : r["imu_pipelines"]) f.imu_pipelines.push_back(p.as<std::string>());
+  }
+  if (f.imu_pipelines.empty()) {
+    // The base's own, by its path (the vehicle file names it relative to itself).
+    const config::Document base = config::load(f.base_path, vehicle_schema());
+    if (base.root["imu"] && base.root["imu"]["pipeline"]) f.imu_pipelines.push_back(base.root["imu"]["pipeline"].as<std::string>());
+  }
+  return f;
+}
+
+DrawnVehicle draw_vehicle(const VehicleFamily& f, std::uint64_t seed, std::uint32_t id) {
+  // Its own stream: seed and id mixed (splitmix64), so a vehicle's draw does
+  // not depend on the other flights'.
+  std::uint64_t z = seed ^ (0x9e3779b97f4a7c15ull * (std::uint64_t{id} + 1));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  std::mt19937_64 rng(z ^ (z >> 31));
+  const VehicleParams& b = f.base;
+  DrawnVehicle out;
+  VehicleParams& p = out.params;
+  p = b;
+  p.mass = draw(rng, f.mass);
+  const double m_ratio = p.mass / b.mass;
+  const double s = std::pow(m_ratio, f.size_exponent) * draw(rng, f.size_jitter);
+  for (int i = 0; i < 3; ++i) p.inertia[i] = b.inertia[i] * m_ratio * s * s * draw(rng, f.inertia_jitter);
+  for (int i = 0; i < kRotors; ++i) p.rotors[std::size_t(i)].position = b.rotors[std::size_t(i)].position * s;
+  p.max_rotor_speed = b.max_rotor_speed * std::pow(s, f.speed_exponent) * draw(rng, f.speed_jitter);
+  const double ratio = draw(rng, f.thrust_to_weight);
+  p.thrust_constant = ratio * p.mass * kGravity / (kRotors * p.max_rotor_speed * p.max_rotor_speed);
+  p.moment_constant = draw(rng, f.moment_constant);
+  p.motor_tau_up = draw(rng, f.motor_tau_up) * s;
+  p.motor_tau_down = p.motor_tau_up * draw(rng, f.tau_down_ratio);
+  for (int i = 0; i < kRotors; ++i) p.rotors[std::size_t(i)].imbalance = draw(rng, f.imbalance_fraction) * p.hover_thrust_per_rotor();
+  p.linear_drag = b.linear_drag * s * s * draw(rng, f.drag_jitter);
+  const double g = draw_log(rng, f.gyro_noise_scale), a = draw_log(rng, f.accel_noise_scale);
+  p.imu.gyro_noise_density = b.imu.gyro_noise_density * g;
+  p.imu.gyro_random_walk = b.imu.gyro_random_walk * g;
+  p.imu.accel_noise_density = b.imu.accel_noise_density * a;
+  p.imu.accel_random_walk = b.imu.accel_random_walk * a;
+  if (!f.imu_pipelines.empty()) {
+    const auto k = static_cast<std::size_t>(unit(rng) * double(f.imu_pipelines.size()));
+    out.pipeline_path = f.imu_pipelines[std::min(k, f.imu_pipelines.size() - 1)];
+  }
+  std::ostringstream name;
+  name.precision(3);
+  name << f.name << " #" << id << " (" << p.mass << " kg)";
+  p.name = name.str();
+  return out;
+}
+
+std::string vehicle_yaml(const VehicleParams& p, const std::string& pipeline_path, const std::string& comment) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  if (!comment.empty()) e << YAML::Comment(comment) << YAML::Newline;
+  const auto vec = [&](const Eigen::Vector3d& v) {
+    e << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << v[2] << YAML::EndSeq;
+  };
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << p.name;
+  e << YAML::Key << "mass" << YAML::Value << p.mass;
+  e << YAML::Key << "inertia" << YAML::Value;
+  vec(p.inertia);
+  e << YAML::Key << "rotors" << YAML::Value << YAML::BeginSeq;
+  for (const Rotor& r : p.rotors) {
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
+    vec(r.position);
+    e << YAML::Key << "direction" << YAML::Value << (r.direction > 0 ? "ccw" : "cw");
+    e << YAML::Key << "imbalance" << YAML::Value << r.imbalance << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::Key << "thrust_constant" << YAML::Value << p.thrust_constant;
+  e << YAML::Key << "moment_constant" << YAML::Value << p.moment_constant;
+  e << YAML::Key << "motor_tau_up" << YAML::Value << p.motor_tau_up;
+  e << YAML::Key << "motor_tau_down" << YAML::Value << p.motor_tau_down;
+  e << YAML::Key << "max_rotor_speed" << YAML::Value << p.max_rotor_speed;
+  e << YAML::Key << "linear_drag" << YAML::Value;
+  vec(p.linear_drag);
+  e << YAML::Key << "crash_speed" << YAML::Value << p.crash_speed;
+  e << YAML::Key << "crash_tilt" << YAML::Value << p.crash_tilt;
+  e << YAML::Key << "imu" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "gyro_noise_density" << YAML::Value << p.imu.gyro_noise_density;
+  e << YAML::Key << "gyro_random_walk" << YAML::Value << p.imu.gyro_random_walk;
+  e << YAML::Key << "accel_noise_density" << YAML::Value << p.imu.accel_noise_density;
+  e << YAML::Key << "accel_random_walk" << YAML::Value << p.imu.accel_random_walk;
+  if (!pipeline_path.empty()) e << YAML::Key << "pipeline" << YAML::Value << pipeline_path;
+  e << YAML::EndMap << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace rotorguard::dynamics

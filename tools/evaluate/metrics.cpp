@@ -1,6 +1,8 @@
 // compute_metrics() and metrics.json; the definitions are in metrics.hpp.
 #include "evaluate/metrics.hpp"
 
+#include <boost/math/special_functions/gamma.hpp>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -257,10 +259,25 @@ Json latency_table_json(const LatencyTable& table) {
 }
 
 Json rate_json(const AlarmRate& r) {
-  return Json{{"per_hour", number(r.per_hour())}, {"alarms", r.alarms}, {"hours", r.hours}, {"flights", r.flights}};
+  return Json{{"per_hour", number(r.per_hour())},
+              {"per_hour_95", Json::array({number(r.per_hour_low()), number(r.per_hour_high())})},
+              {"alarms", r.alarms},
+              {"hours", r.hours},
+              {"flights", r.flights}};
 }
 
 }  // namespace
+
+// chi2(q; 2k) / 2 is the gamma(k) distribution's q-quantile.
+double AlarmRate::per_hour_low() const {
+  if (!(hours > 0)) return kUndefined;
+  return alarms == 0 ? 0.0 : boost::math::gamma_p_inv(static_cast<double>(alarms), 0.025) / hours;
+}
+
+double AlarmRate::per_hour_high() const {
+  if (!(hours > 0)) return kUndefined;
+  return boost::math::gamma_p_inv(static_cast<double>(alarms) + 1.0, 0.975) / hours;
+}
 
 int predicted_label(const std::array<float, kLabels>& p, double min_fault_probability,
                     const dynamics::ConditionThresholds& for_condition) noexcept {

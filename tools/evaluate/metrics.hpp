@@ -213,6 +213,12 @@ struct AlarmRate {
   std::size_t flights = 0;
   double hours = 0;
   double per_hour() const noexcept { return hours > 0 ? alarms / hours : kUndefined; }
+  // The rate's exact (Garwood) 95% Poisson confidence interval per hour:
+  // [chi2(0.025; 2k) / 2, chi2(0.975; 2k + 2) / 2] / hours for k alarms, the
+  // lower end 0 for none; undefined without hours. 0 alarms in 10 h is
+  // [0, 0.37] per hour: a nominal set must be long for a small rate to say much.
+  double per_hour_low() const;
+  double per_hour_high() const;
 };
 
 struct FalseAlarms {

@@ -485,7 +485,8 @@ std::string latency_table(const Metrics& m) {
 
 std::string alarm_row(const std::string& name, const AlarmRate& r) {
   return "<tr><td>" + h(name) + "</td><td>" + std::to_string(r.flights) + "</td><td>" + num(r.hours, 3) + "</td><td>" +
-         std::to_string(r.alarms) + "</td><td>" + rate_text(r.per_hour()) + "</td></tr>\n";
+         std::to_string(r.alarms) + "</td><td>" + rate_text(r.per_hour()) + "</td><td>" +
+         (r.hours > 0 ? num(r.per_hour_low(), 2) + " – " + num(r.per_hour_high(), 2) : std::string("–")) + "</td></tr>\n";
 }
 
 std::string now_utc() {
@@ -629,7 +630,7 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
           "). Per flight-hour flown. Pre-onset: the same on the part of fault flights before their onset.</p>\n" +
           figure("false_alarms.svg", "False alarms per flight-hour by turbulence level") +
           "<table class=\"num\">\n<tr><th>turbulence</th><th>flights</th><th>hours</th><th>alarms</th>"
-          "<th>per hour</th></tr>\n";
+          "<th>per hour</th><th>95% interval</th></tr>\n";
   const char* ranges[kTurbulenceLevels] = {" (W20 = 0)", " (W20 < 7.7 m/s)", " (7.7 ≤ W20 < 15.4 m/s)",
                                            " (W20 ≥ 15.4 m/s)"};
   for (int l = 0; l < kTurbulenceLevels; ++l) {

@@ -311,5 +311,19 @@ TEST(ArmGate, OnTheGroundAndInTheTakeoffNoWindowCounts) {
   EXPECT_EQ(compute_metrics(w, {nominal}, EvalOptions{}).false_alarms.overall.alarms, 4u);
 }
 
+// The false-alarm rate's exact 95% Poisson interval: the chi-square table's
+// values (chi2(0.975; 2) / 2 = 3.689, chi2(0.025; 18) / 2 = 4.115,
+// chi2(0.975; 20) / 2 = 17.085).
+TEST(FalseAlarms, ThePoissonIntervalOfTheRate) {
+  AlarmRate none{0, 10, 10.0};
+  EXPECT_DOUBLE_EQ(none.per_hour_low(), 0.0);
+  EXPECT_NEAR(none.per_hour_high(), 0.3689, 1e-4);
+  AlarmRate nine{9, 60, 1.0};
+  EXPECT_NEAR(nine.per_hour_low(), 4.1154, 1e-3);
+  EXPECT_NEAR(nine.per_hour_high(), 17.0848, 1e-3);
+  AlarmRate empty;
+  EXPECT_TRUE(std::isnan(empty.per_hour_low()));
+}
+
 }  // namespace
 }  // namespace rotorguard::evaluate::testing

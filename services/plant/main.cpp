@@ -30,6 +30,11 @@ int main(int argc, char** argv) {
   app.add_option("--wait-imu-readers", options.wait_imu_readers,
                  "Before the first step (either clock), wait for this many readers of rotorguard/imu and rotorguard/imu/batch together")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--start-delay", options.start_delay_s,
+                 "After the readers matched (--wait-*), wait this many wall seconds more before the first step: a "
+                 "reader across a lossy link can match the writer seconds after the writer matched it, and a "
+                 "best-effort one misses every sample before")
+      ->check(CLI::Range(0.0, 3600.0))->capture_default_str();
   app.add_option("--wait-state-readers", options.wait_state_readers,
                  "... and this many readers of rotorguard/state")
       ->check(CLI::NonNegativeNumber)->capture_default_str();

@@ -479,6 +479,13 @@ bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
                   : fmt::format("{}: no fault injector's manifest on {} within {:.1f} s", mode,
                                 dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
   }
+  if (options_.start_delay_s > 0) {
+    spdlog::info("{}: starting in {:.1f} s (--start-delay)", mode, options_.start_delay_s);
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::milliseconds(static_cast<long>(options_.start_delay_s * 1000));
+    while (!stop.load() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (stop.load()) return false;
+  }
   return true;
 }
 

@@ -27,6 +27,11 @@ struct PlantNodeOptions {
   // Before the first step (either clock) also wait for this many readers of imu
   // and of state, so that observers such as recorders see the whole run.
   int wait_imu_readers = 0;
+  // Wall seconds more before the first step, once the readers matched: a
+  // reader on a lossy link can match the writer seconds after the writer
+  // matched it (its discovery data lost and resent), and a best-effort one
+  // misses every sample before.
+  double start_delay_s = 0.0;
   int wait_state_readers = 0;
   int wait_truth_readers = 0;
   // Lockstep: ... and this many recorders (readers of rotorguard/record/step).

@@ -73,8 +73,14 @@ LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name
                    dir.path(name + "-injector.log"), env);
     Child controller(hosts.on(1, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
                      dir.path(name + "-controller.log"), env);
+    // --start-delay: the plant sees the inference's reader before the
+    // inference sees the plant's writer; over the lossy link that can be
+    // seconds (its discovery data lost and resent), and the 8 s flight takes
+    // 2 s of wall time in lockstep: without the wait the best-effort reader
+    // got none of it in some runs.
     Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0",
-                             "--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector"}),
+                             "--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector", "--start-delay",
+                             "8"}),
                 dir.path(name + "-plant.log"), env);
     r.plant = plant.wait(std::chrono::seconds(240)).code;
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the last retransmissions

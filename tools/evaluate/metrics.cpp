@@ -567,6 +567,8 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
     detail[turbulence_name(l)] = rate_json(fa.by_turbulence[l]);
   }
   j["false_alarms_per_hour"] = Json{{"overall", number(fa.overall.per_hour())},
+                                    {"overall_95", Json::array({number(fa.overall.per_hour_low()),
+                                                                number(fa.overall.per_hour_high())})},
                                     {"by_turbulence", std::move(by_turbulence)},
                                     {"alarms", fa.overall.alarms},
                                     {"hours", fa.overall.hours},

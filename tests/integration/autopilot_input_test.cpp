@@ -443,7 +443,8 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
 // The RflyMAD PX4 logs of ../shared/data (rotor 1 lost at hover; the onsets
 // its README gives), each replayed by rotorguard-replay as PX4 publishes
 // sensor_combined and vehicle_land_detected, at twice real time, into the live
-// service without --model or --imu-rate (the SIL logs' lost samples, 8 ms
+// service without --model or --imu-rate, best-effort losses filled in (--fill-max 8;
+// the SIL logs' lost samples, 8 ms
 // steps among the 4 ms ones, are measured as 250 Hz): an alarm names rotor 1
 // within a second of the onset, and none comes before it: on the ground and
 // in the take-off the arm gate holds alarms off (GROUNDED).
@@ -459,8 +460,11 @@ TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRoto
     SCOPED_TRACE(name);
     ShmCleanup clean(domain);
     TempDir dir;
-    Child inference({bin("rotorguard-inference"), "--source", "px4", "--domain", std::to_string(domain),
-                     "--health-period", "0.2", "--forget-after", "60"},
+    // --fill-max 8: best effort loses a few samples in a row now and then
+    // (6 of 5,204 in one run here); a window restart then costs a 1.1 s
+    // warm-up, and TestCase_3's vehicle hits the ground 2.5 s after the onset.
+    Child inference({bin("rotorguard-inference"), "--source", "px4", "--fill-max", "8", "--domain",
+                     std::to_string(domain), "--health-period", "0.2", "--forget-after", "60"},
                     dir.path("inference.log"));
     Seen seen;
     {

@@ -26,7 +26,7 @@ add_dependencies(recording_integration_test rotorguard-plant rotorguard-controll
 
 rotorguard_gtest(campaign_integration_test
   SOURCES integration/campaign_test.cpp
-  LIBS rotorguard_test_support rotorguard_dynamics SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_dynamics rotorguard_dataset SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(campaign_integration_test rotorguard-campaign)
 

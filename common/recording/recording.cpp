@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <map>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -568,6 +570,70 @@ void RecordingWriter::abandon() noexcept {
     tx_.reset();  // an uncommitted SQLite::Transaction rolls back when destroyed
   } catch (...) {
   }
+}
+
+std::size_t merge_recordings(const std::string& out, const std::vector<std::string>& inputs) {
+  if (std::filesystem::exists(out)) throw std::runtime_error(out + ": exists; a recording is never overwritten");
+  if (inputs.empty()) throw std::runtime_error("nothing to merge");
+  // Each one a recording, and no flight in two: refused before `out` exists.
+  std::map<std::int64_t, std::string> owner;  // flight: the input it is in
+  for (const std::string& in : inputs) {
+    const auto db = open_recording(in);
+    SQLite::Statement q(*db, "SELECT flight FROM flights");
+    while (q.executeStep()) {
+      const std::int64_t f = q.getColumn(0).getInt64();
+      const auto [it, fresh] = owner.emplace(f, in);
+      if (!fresh) throw std::runtime_error("flight " + std::to_string(f) + " is in " + it->second + " and " + in);
+    }
+  }
+  std::string from;
+  for (const std::string& in : inputs) from += (from.empty() ? "" : ", ") + in;
+  {
+    RecordingWriter w(out, "rotorguard-campaign --merge");
+    w.set_meta("merged_from", from);
+    w.close();
+  }
+  try {
+    SQLite::Database db(out, SQLite::OPEN_READWRITE);
+    const char* tables[] = {"flights", "imu",           "ground_truth", "state",     "motor_command", "events",
+                            "faults",  "gain_switches", "wind_changes", "scenarios", "gaps",          "detections"};
+    const auto columns = [&](const std::string& schema, const std::string& table) {
+      std::vector<std::string> c;
+      SQLite::Statement q(db, "SELECT name FROM pragma_table_info(?, ?)");
+      q.bind(1, table);
+      q.bind(2, schema);
+      while (q.executeStep()) c.push_back(q.getColumn(0).getString());
+      return c;
+    };
+    for (const std::string& in : inputs) {
+      SQLite::Statement attach(db, "ATTACH DATABASE ? AS src");
+      attach.bind(1, in);
+      attach.exec();
+      {
+        SQLite::Transaction tx(db);  // one input at a time (an attached file detaches outside a transaction)
+        for (const char* t : tables) {
+          const std::vector<std::string> have = columns("src", t);
+          if (have.empty()) continue;  // an older recording without that table
+          std::string names, values;
+          for (const std::string& c : columns("main", t)) {
+            names += (names.empty() ? "" : ", ") + c;
+            values += (values.empty() ? "" : ", ") +
+                      (std::find(have.begin(), have.end(), c) != have.end() ? c : std::string("NULL"));
+          }
+          db.exec(std::string("INSERT INTO main.") + t + " (" + names + ") SELECT " + values + " FROM src." + t);
+        }
+        db.exec("INSERT OR REPLACE INTO main.meta SELECT key, value FROM src.meta WHERE key LIKE 'flight % %'");
+        tx.commit();
+      }
+      db.exec("DETACH DATABASE src");
+    }
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(out + suffix, ec);
+    throw std::runtime_error(std::string("merging into ") + out + ": " + e.what());
+  }
+  const std::size_t flights = owner.size();
+  return flights;
 }
 
 std::unique_ptr<SQLite::Database> open_recording(const std::string& path) {

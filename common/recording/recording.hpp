@@ -37,6 +37,7 @@
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
+#include <vector>
 
 #include "Detection.h"
 #include "Record.h"
@@ -139,5 +140,13 @@ class RecordingWriter {
 // Opens a recording read-only; throws std::runtime_error naming the file if it
 // is not one (no such file, not SQLite, no flights table, newer format).
 std::unique_ptr<SQLite::Database> open_recording(const std::string& path);
+
+// Recordings of disjoint flights (the shards of one campaign,
+// rotorguard-campaign --shard) joined into a new one: every table's rows,
+// each flight's meta ("flight N ..."), and "merged_from". Refuses an existing
+// `out`, an input that is not a recording, and a flight in two inputs (naming
+// both files); nothing is left at `out` after a refusal. Returns the flights
+// merged.
+std::size_t merge_recordings(const std::string& out, const std::vector<std::string>& inputs);
 
 }  // namespace rotorguard::recording

@@ -326,6 +326,31 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
   return flights;
 }
 
+ShardSpec parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  ShardSpec s;
+  try {
+    std::size_t a = 0, b = 0;
+    if (slash == std::string::npos) throw std::invalid_argument("no '/'");
+    s.index = std::stoi(text.substr(0, slash), &a);
+    s.count = std::stoi(text.substr(slash + 1), &b);
+    if (a != slash || b != text.size() - slash - 1) throw std::invalid_argument("trailing text");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--shard '" + text + "': expected I/N, the I-th of N shards (1 <= I <= N)");
+  }
+  if (s.count < 1 || s.index < 1 || s.index > s.count) {
+    throw std::invalid_argument("--shard '" + text + "': expected I/N with 1 <= I <= N");
+  }
+  return s;
+}
+
+std::vector<FlightPlan> shard_of(const std::vector<FlightPlan>& flights, const ShardSpec& shard) {
+  std::vector<FlightPlan> out;
+  for (std::size_t i = static_cast<std::size_t>(shard.index - 1); i < flights.size(); i += static_cast<std::size_t>(shard.count))
+    out.push_back(flights[i]);
+  return out;
+}
+
 Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& name, std::uint64_t seed) {
   Scenario s;
   s.name = name;

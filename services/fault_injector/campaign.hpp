@@ -116,6 +116,17 @@ struct FlightPlan {
 // The flights of spec drawn from seed: the same spec and seed give the same
 // flights on every machine.
 std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t seed);
+// Shard `index` (1..count) of a campaign's flights: every count-th flight from
+// the index-th, vehicle ids and draws as in the whole campaign, so that the
+// shards' recordings merged (recording::merge_recordings) are the whole
+// campaign's. "I/N" parses as ShardSpec; throws std::invalid_argument naming
+// the text.
+struct ShardSpec {
+  int index = 1, count = 1;
+};
+ShardSpec parse_shard(const std::string& text);
+std::vector<FlightPlan> shard_of(const std::vector<FlightPlan>& flights, const ShardSpec& shard);
+
 // The injector's part of the flights: faults, gain switches and wind changes.
 Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& name, std::uint64_t seed);
 

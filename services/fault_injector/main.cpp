@@ -34,6 +34,10 @@ int main(int argc, char** argv) {
   auto* campaign_opt = app.add_option("--campaign", campaign_path,
                                       "Campaign spec YAML (e.g. config/campaigns/paper.yaml): draw the scenario from it");
   app.add_option("--seed", seed, "Seed of the draw from --campaign")->capture_default_str()->needs(campaign_opt);
+  std::string shard = "1/1";
+  app.add_option("--shard", shard, "With --campaign: play shard I/N's flights only (every N-th from the I-th, as "
+                                   "rotorguard-campaign --shard flies them)")
+      ->capture_default_str()->needs(campaign_opt);
   scenario_opt->excludes(campaign_opt);
   rotorguard::dds::add_dds_options(app, options);
   return util::run_main(app, argc, argv, [&] {
@@ -45,7 +49,9 @@ int main(int argc, char** argv) {
       scenario = fault_injector::load_scenario(util::resolve_shipped(scenario_path));
     } else {
       const auto spec = fault_injector::load_campaign(util::resolve_shipped(campaign_path));
-      scenario = fault_injector::scenario_of(fault_injector::draw_campaign(spec, seed), spec.name, seed);
+      scenario = fault_injector::scenario_of(
+          fault_injector::shard_of(fault_injector::draw_campaign(spec, seed), fault_injector::parse_shard(shard)),
+          spec.name, seed);
     }
     rotorguard::dds::resolve_domain(options);
     options.name = "rotorguard-fault-injector";

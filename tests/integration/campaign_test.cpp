@@ -11,6 +11,7 @@
 
 #include <set>
 
+#include "dataset/dataset.hpp"
 #include "dynamics/vehicle_family.hpp"
 #include "process.hpp"
 
@@ -35,10 +36,10 @@ struct CampaignRun {
 };
 
 CampaignRun fly(const TempDir& dir, const std::string& spec, const std::string& out, int domain,
-                const std::string& jobs, const std::string& per_plant) {
+                const std::string& jobs, const std::string& per_plant, const std::string& shard = "1/1") {
   Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "5", "--out", out, "--jobs", jobs,
            "--vehicles-per-plant", per_plant, "--domain", std::to_string(domain), "--no-progress",
-           "--work-dir", dir.path("work-" + std::to_string(domain))},
+           "--work-dir", dir.path("work-" + std::to_string(domain)), "--shard", shard},
           dir.path("campaign-" + std::to_string(domain) + ".log"));
   CampaignRun r;
   r.status = c.wait(std::chrono::seconds(240));
@@ -163,6 +164,46 @@ TEST(Campaign, AFamilyCampaignFliesAndRecordsEachFlightsOwnVehicle) {
   ASSERT_EQ(second.status.code, 0) << second.log;
   SQLite::Database db2(b, SQLite::OPEN_READONLY);
   EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same family, spec and seed, different IMU streams";
+}
+
+// Three shards of the small campaign, flown apart and merged: the whole
+// campaign's recording (the same data fingerprint the trainer records, the
+// same IMU, faults and events); a flight in two inputs is refused and leaves
+// no file.
+TEST(Campaign, ShardsMergedAreTheWholeCampaign) {
+  TempDir dir;
+  const std::string spec = dir.file("small.yaml", spec_yaml());
+  const std::string whole = dir.path("whole.sqlite"), merged = dir.path("merged.sqlite");
+  ASSERT_EQ(fly(dir, spec, whole, 55, "2", "3").status.code, 0);
+  std::vector<std::string> parts;
+  for (int i = 1; i <= 3; ++i) {
+    parts.push_back(dir.path("shard-" + std::to_string(i) + ".sqlite"));
+    const CampaignRun r = fly(dir, spec, parts.back(), 52 + i, "1", "2", std::to_string(i) + "/3");
+    ASSERT_EQ(r.status.code, 0) << r.log;
+    EXPECT_NE(r.log.find("2 flights"), std::string::npos) << r.log;
+  }
+  std::vector<std::string> args = {bin("rotorguard-campaign"), "--out", merged};
+  for (const auto& p : parts) args.insert(args.end(), {"--merge", p});
+  Child m(args, dir.path("merge.log"));
+  ASSERT_EQ(m.wait(std::chrono::seconds(60)).code, 0) << m.log();
+  EXPECT_NE(m.log().find("6 flights from 3 recordings"), std::string::npos) << m.log();
+  dataset::WindowSpec w;
+  w.window = 16;
+  EXPECT_EQ(dataset::fingerprint(dataset::load(whole, w)), dataset::fingerprint(dataset::load(merged, w)));
+  SQLite::Database a(whole, SQLite::OPEN_READONLY), b(merged, SQLite::OPEN_READONLY);
+  EXPECT_EQ(imu_digest(a), imu_digest(b));
+  for (const char* q : {"SELECT count(*) FROM faults", "SELECT count(*) FROM events", "SELECT count(*) FROM ground_truth",
+                        "SELECT count(*) FROM wind_changes", "SELECT count(*) FROM flights WHERE outcome = 'finished'",
+                        "SELECT count(*) FROM meta WHERE key LIKE 'flight % vehicle'"}) {
+    EXPECT_EQ(a.execAndGet(q).getInt64(), b.execAndGet(q).getInt64()) << q;
+  }
+  EXPECT_EQ(b.execAndGet("SELECT value FROM meta WHERE key = 'complete'").getString(), "1");
+  // Shard 1 twice: refused, naming the flight and both files; no file left.
+  const std::string twice = dir.path("twice.sqlite");
+  Child t({bin("rotorguard-campaign"), "--out", twice, "--merge", parts[0], "--merge", parts[0]}, dir.path("twice.log"));
+  EXPECT_EQ(t.wait(std::chrono::seconds(60)).code, 1);
+  EXPECT_NE(t.log().find("is in " + parts[0] + " and " + parts[0]), std::string::npos) << t.log();
+  EXPECT_FALSE(std::filesystem::exists(twice));
 }
 
 TEST(Campaign, RefusesAnExistingRecording) {

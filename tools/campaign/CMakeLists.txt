@@ -7,6 +7,6 @@ target_link_libraries(rotorguard_campaign_core PUBLIC rotorguard_fault_injector_
 
 add_executable(rotorguard-campaign main.cpp)
 rotorguard_target(rotorguard-campaign)
-target_link_libraries(rotorguard-campaign PRIVATE rotorguard_campaign_core)
+target_link_libraries(rotorguard-campaign PRIVATE rotorguard_campaign_core rotorguard_recording)
 # The campaign starts these.
 add_dependencies(rotorguard-campaign rotorguard-plant rotorguard-controller rotorguard-fault-injector rotorguard-recorder)

@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "campaign/runner.hpp"
+#include "fault_injector/campaign.hpp"
+#include "recording/recording.hpp"
 #include "util/app.hpp"
 
 using namespace rotorguard;
@@ -20,10 +22,20 @@ int main(int argc, char** argv) {
   util::add_common_options(app, common);
   campaign::RunnerOptions options;
   std::string preset;
-  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->required();
+  std::vector<std::string> merge;
+  auto* merge_opt = app.add_option("--merge", merge,
+                                   "Instead of flying: join the recordings of a campaign's shards (--shard 1/N .. N/N, "
+                                   "the same preset and seed) into --out; the merged recording is the whole "
+                                   "campaign's (the same data fingerprint)")
+                        ->check(CLI::ExistingFile);
+  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->excludes(merge_opt);
   app.add_option("--seed", options.seed, "Seed of the draw: the same spec and seed fly the same flights")
       ->capture_default_str();
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
+  app.add_option("--shard", options.shard,
+                 "Fly shard I/N only: every N-th flight from the I-th, each as the whole campaign flies it (its id, "
+                 "seed, vehicle, start), so that N hosts fly one campaign and --merge joins their recordings")
+      ->capture_default_str()->excludes(merge_opt);
   app.add_option("-j,--jobs", options.jobs, "Plant+controller pairs flying at once (0: the spec's, else one per core)")
       ->check(CLI::Range(0, 256))->capture_default_str();
   app.add_option("--vehicles-per-plant", options.vehicles_per_plant,
@@ -38,6 +50,13 @@ int main(int argc, char** argv) {
   rotorguard::dds::add_dds_options(app, options.dds);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("campaign", common.log_level);
+    if (!merge.empty()) {
+      const std::size_t n = recording::merge_recordings(options.out, merge);
+      std::printf("%s: %zu flights from %zu recordings\n", options.out.c_str(), n, merge.size());
+      return 0;
+    }
+    if (preset.empty()) throw CLI::RequiredError("--preset (or --merge)");
+    (void)fault_injector::parse_shard(options.shard);  // a bad one refused before anything starts
     auto& stop = util::install_stop_signals();
     options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "family", "nominal", "px4", "px4-100", "ardupilot", "px4-nominal"});
     rotorguard::dds::resolve_domain(options.dds);

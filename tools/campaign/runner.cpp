@@ -200,7 +200,10 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   const auto wall0 = Clock::now();
   if (fs::exists(o.out)) throw std::runtime_error(o.out + ": exists; a recording is never overwritten (choose another --out)");
   const fault_injector::CampaignSpec spec = fault_injector::load_campaign(o.spec_path);
-  const auto flights = fault_injector::draw_campaign(spec, o.seed);
+  const fault_injector::ShardSpec shard = fault_injector::parse_shard(o.shard);
+  const auto flights = fault_injector::shard_of(fault_injector::draw_campaign(spec, o.seed), shard);
+  if (flights.empty()) throw std::runtime_error("--shard " + o.shard + ": no flight of the campaign's " +
+                                                std::to_string(spec.flights) + " is in it");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int jobs = o.jobs > 0 ? o.jobs : spec.jobs > 0 ? spec.jobs : cores;
   const int per_plant = o.vehicles_per_plant > 0 ? o.vehicles_per_plant
@@ -235,8 +238,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
     a.insert(a.end(), dds_args.begin(), dds_args.end());
     return a;
   };
-  spdlog::info("campaign '{}' seed {}: {} flights of {:.0f} s, {} plant(s) of up to {} vehicles, {} at once, DDS domain {}",
-               spec.name, o.seed, flights.size(), spec.duration_s, groups.size(), per_plant, jobs, domain);
+  spdlog::info("campaign '{}' seed {}{}: {} flights of {:.0f} s, {} plant(s) of up to {} vehicles, {} at once, DDS domain {}",
+               spec.name, o.seed, shard.count > 1 ? ", shard " + o.shard : std::string(), flights.size(),
+               spec.duration_s, groups.size(), per_plant, jobs, domain);
   spdlog::info("work directory {}", work);
 
   CampaignResult result;
@@ -244,7 +248,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   result.plants = groups.size();
   Supervisor sup(work);
   Service& injector = sup.start("injector", "rotorguard-fault-injector",
-                                with({"--campaign", o.spec_path, "--seed", std::to_string(o.seed)}));
+                                with({"--campaign", o.spec_path, "--seed", std::to_string(o.seed), "--shard", o.shard}));
   Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string()}));
   const double rows_per_vehicle_s = spec.imu_rate_hz;
   Progress progress(o.progress, static_cast<double>(flights.size()) * spec.duration_s * spec.imu_rate_hz,

@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "dynamics/holds.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "recording/recording.hpp"
 
@@ -63,11 +64,10 @@ std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::st
     while (e.executeStep()) {
       auto it = flights.find(e.getColumn(0).getUInt());
       if (it == flights.end()) continue;
-      const std::string kind = e.getColumn(2).getString();
       const std::string detail = e.getColumn(3).isNull() ? "" : e.getColumn(3).getString();
-      if (kind == "spawned" && detail != "landed" && detail != "airborne") continue;  // older recordings: not said
-      const bool airborne = kind == "took_off" || (kind == "spawned" && detail == "airborne");
-      it->second.phases.emplace_back(static_cast<std::uint64_t>(e.getColumn(1).getInt64()), airborne);
+      if (const auto airborne = dynamics::phase_of_event(e.getColumn(2).getString(), detail)) {
+        it->second.phases.emplace_back(static_cast<std::uint64_t>(e.getColumn(1).getInt64()), *airborne);
+      }
     }
   }
   SQLite::Statement q(db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");

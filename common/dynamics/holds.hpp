@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <string_view>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -117,6 +119,18 @@ inline void set_condition_threshold(ConditionThresholds& table, const std::strin
 // detector does not go blind), and one first heard of in the air is armed at
 // once (it took off before anyone listened). The one rule behind
 // rotorguard-inference's debounced state and rotorguard-eval's alarms.
+// The flight phase a recorded event says (the events table's kind and
+// detail): spawned with detail "landed" or "airborne" (where the flight
+// starts), took_off (airborne), landed and crashed (on the ground); true for
+// airborne, nullopt for an event that says nothing of it (an older
+// recording's spawned without a detail, armed, message, ...).
+inline std::optional<bool> phase_of_event(std::string_view kind, std::string_view detail) noexcept {
+  if (kind == "spawned" && (detail == "landed" || detail == "airborne")) return detail == "airborne";
+  if (kind == "took_off") return true;
+  if (kind == "landed" || kind == "crashed") return false;
+  return std::nullopt;
+}
+
 class ArmGate {
  public:
   static constexpr double kDefaultAfterTakeoffMs = 3000;
@@ -144,9 +158,6 @@ class ArmGate {
     if (!in_air_only_ || phase_ == kUnknown) return true;
     return phase_ == kAirborne && stamp_ns >= armed_from_ns_;
   }
-  bool heard() const noexcept { return phase_ != kUnknown; }
-  bool in_air_only() const noexcept { return in_air_only_; }
-  double after_takeoff_ms() const noexcept { return static_cast<double>(after_takeoff_ns_) * 1e-6; }
 
  private:
   enum Phase : std::uint8_t { kUnknown, kLanded, kAirborne };

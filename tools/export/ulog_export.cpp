@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "dynamics/holds.hpp"
 #include "dynamics/labels.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "logs/ulog_writer.hpp"
@@ -157,9 +158,10 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
   ph.bind(1, static_cast<std::int64_t>(flight));
   int landed = -1;
   while (ph.executeStep()) {
-    const std::string kind = ph.getColumn(1).getString(), detail = ph.getColumn(2).isNull() ? "" : ph.getColumn(2).getString();
-    if (kind == "spawned" && detail != "landed" && detail != "airborne") continue;
-    const int now = kind == "took_off" || detail == "airborne" ? 0 : 1;
+    const auto airborne =
+        dynamics::phase_of_event(ph.getColumn(1).getString(), ph.getColumn(2).isNull() ? "" : ph.getColumn(2).getString());
+    if (!airborne) continue;
+    const int now = *airborne ? 0 : 1;
     if (now == landed) continue;
     landed = now;
     const std::uint64_t t_us = static_cast<std::uint64_t>(ph.getColumn(0).getInt64()) / 1000;

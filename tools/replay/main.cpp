@@ -34,6 +34,7 @@
 
 #include "dds/participant.hpp"
 #include "dataset/dataset.hpp"
+#include "dynamics/holds.hpp"
 #include "dds/types.hpp"
 #include "import/import.hpp"
 #include "inference/foreign_dds.hpp"
@@ -55,10 +56,8 @@ struct Flight {
 // A log's flight phase from its imported events (as dataset::Flight::phases).
 std::vector<std::pair<std::uint64_t, bool>> phases_of(const std::vector<im::EventRow>& events) {
   std::vector<std::pair<std::uint64_t, bool>> out;
-  for (const im::EventRow& e : events) {
-    if (e.kind == "spawned" && (e.detail == "landed" || e.detail == "airborne")) out.emplace_back(e.stamp_ns, e.detail == "airborne");
-    if (e.kind == "took_off" || e.kind == "landed" || e.kind == "crashed") out.emplace_back(e.stamp_ns, e.kind == "took_off");
-  }
+  for (const im::EventRow& e : events)
+    if (const auto airborne = rotorguard::dynamics::phase_of_event(e.kind, e.detail)) out.emplace_back(e.stamp_ns, *airborne);
   return out;
 }
 

@@ -1,7 +1,11 @@
 #include "dds/participant.hpp"
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <spdlog/spdlog.h>
+#include <sys/statvfs.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
@@ -58,6 +62,47 @@ std::string& prefix_storage() {
     return std::string(env);
   }();
   return prefix;
+}
+
+// Fast DDS's shared-memory transport maps its segment from /dev/shm and
+// touches its pages as it sends: on a tmpfs that fills up (a container's
+// default is 64 MB) a touched page is a SIGBUS, not an error. So a
+// participant takes the transport only where /dev/shm has room for its own
+// segment and its peers' (kShmSegmentsFree times the segment), and otherwise
+// talks UDP alone, as it would to another host, saying so once per process.
+constexpr std::uint64_t kShmSegmentsFree = 8;
+
+void drop_shm_without_room(fdds::DomainParticipantQos& qos) {
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  auto& transports = qos.transport().user_transports;
+  std::uint64_t segment = 0;
+  for (const auto& t : transports) {
+    if (const auto* shm = dynamic_cast<const SharedMemTransportDescriptor*>(t.get())) {
+      segment = std::max<std::uint64_t>(segment, shm->segment_size());
+    }
+  }
+  if (segment == 0) return;
+  struct statvfs fs {};
+  const bool known = ::statvfs("/dev/shm", &fs) == 0;
+  const std::uint64_t free_bytes = known ? std::uint64_t(fs.f_bavail) * fs.f_frsize : 0;
+  const std::uint64_t need = kShmSegmentsFree * segment;
+  if (known && free_bytes >= need) return;
+  const bool udp_left = std::any_of(transports.begin(), transports.end(), [](const auto& t) {
+    return dynamic_cast<const SharedMemTransportDescriptor*>(t.get()) == nullptr;
+  });
+  if (!udp_left) return;  // a profile of shared memory alone is the user's choice: kept
+  transports.erase(std::remove_if(transports.begin(), transports.end(),
+                                  [](const auto& t) {
+                                    return dynamic_cast<const SharedMemTransportDescriptor*>(t.get()) != nullptr;
+                                  }),
+                   transports.end());
+  static std::once_flag told;
+  std::call_once(told, [&] {
+    spdlog::warn("/dev/shm {}: DDS over UDP only, not shared memory (its {} MB segments need {} MB free; a "
+                 "container: docker run --shm-size=256m)",
+                 known ? fmt::format("has {:.1f} MB free", double(free_bytes) / 1048576.0) : std::string("is missing"),
+                 segment / 1048576, need / 1048576);
+  });
 }
 
 }  // namespace
@@ -179,6 +224,7 @@ Participant::Participant(const ParticipantOptions& options)
     throw std::runtime_error(std::string("Fast DDS profile '") + profile::kParticipant + "' not found");
   }
   qos.name(options.name);
+  drop_shm_without_room(qos);
   std::string security_dir = options.security_dir;
   if (security_dir.empty()) {
     if (const char* env = std::getenv(kSecurityDirVariable)) security_dir = env;

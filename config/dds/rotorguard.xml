@@ -11,7 +11,13 @@
      profile "rotorguard_participant" and any profiles of other names.
      Resource limits: Fast DDS allows 10 instances (vehicles) per reader/writer by
      default; rotorguard lifts that (0 = unlimited) and bounds memory by the
-     keep-last depth per vehicle instead. -->
+     keep-last depth per vehicle instead.
+     Data sharing is off in every profile: Fast DDS would otherwise give each
+     writer of a bounded type a pool in /dev/shm sized by its resource limits
+     (83 MB for a keep-all stream writer of 256,000 samples) and fill it as
+     readers fall behind; a full tmpfs (a container's is 64 MB) then kills the
+     process with SIGBUS. Samples between the processes of a host go through
+     the shared-memory transport (one-host.xml), whose segments are bounded. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <!-- High-rate streams (IMU, state), lockstep: reliable and keep-all, so that
@@ -24,6 +30,7 @@
          unacknowledged samples per vehicle (~1 s of IMU) before write() waits. -->
     <data_writer profile_name="stream_writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability>
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>30</sec><nanosec>0</nanosec></max_blocking_time>
@@ -50,6 +57,7 @@
          moment loses nothing. -->
     <data_writer profile_name="detection_writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -71,6 +79,7 @@
          that falls more than a few samples behind loses the oldest. -->
     <data_writer profile_name="stream_writer_realtime">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -90,6 +99,7 @@
     </data_writer>
     <data_reader profile_name="stream_reader_reliable">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
       </qos>
       <topic>
@@ -99,6 +109,7 @@
     </data_reader>
     <data_reader profile_name="stream_reader_best_effort">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>
       <topic>
@@ -114,6 +125,7 @@
          Transient-local hands the last commands per vehicle to a late match. -->
     <data_writer profile_name="command_writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -128,6 +140,7 @@
     </data_writer>
     <data_reader profile_name="command_reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -144,6 +157,7 @@
          waits for their acknowledgements before it exits. -->
     <data_writer profile_name="latched_writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -159,6 +173,7 @@
          agent writes it, best effort and volatile. -->
     <data_writer profile_name="replay_px4_writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -170,6 +185,7 @@
          stopped. -->
     <data_writer profile_name="health_writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
@@ -184,6 +200,7 @@
     </data_writer>
     <data_reader profile_name="latched_reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -209,6 +226,7 @@
          none (the services') match too. -->
     <data_reader profile_name="monitor_stream_reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -223,6 +241,7 @@
     </data_reader>
     <data_reader profile_name="monitor_latched_reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>

@@ -297,5 +297,49 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM events WHERE kind='took_off'"), 2);
 }
 
+// Where /dev/shm has no room for shared-memory segments (a container's is
+// 64 MB, and a touched page of a full tmpfs is a SIGBUS), every service talks
+// UDP alone and says so: each of these three runs in a mount namespace of its
+// own whose /dev/shm is a 4 MB tmpfs, and the recording still holds every
+// sample the plant published.
+TEST(Recording, ServicesWithoutRoomInDevShmTalkUdpAndLoseNothing) {
+  if (std::system("unshare -m true >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "unshare -m is not permitted here (needs root or CAP_SYS_ADMIN)";
+  }
+  TempDir dir;
+  const std::string d = "58";
+  const auto small_shm = [](std::vector<std::string> argv) {
+    std::vector<std::string> out = {"/usr/bin/unshare", "-m", "/bin/sh", "-c",
+                                    "mount -t tmpfs -o size=4m tmpfs /dev/shm && exec \"$@\"", "sh"};
+    out.insert(out.end(), argv.begin(), argv.end());
+    return out;
+  };
+  const std::string rec = dir.path("run.sqlite");
+  const std::string p = dir.file("plant.yaml", plant_yaml(3.0, 2));
+  const std::string c = dir.file("controller.yaml", controller_yaml());
+  std::string logs;
+  {
+    Child recorder(small_shm({bin("rotorguard-recorder"), "--out", rec, "--domain", d}), dir.path("recorder.log"));
+    Child controller(small_shm({bin("rotorguard-controller"), "--config", c, "--domain", d}),
+                     dir.path("controller.log"));
+    Child plant(small_shm({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
+                           "--wait-recorders", "1"}),
+                dir.path("plant.log"));
+    ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
+    for (Child* ch : {&recorder, &controller}) {
+      ch->signal(SIGINT);
+      EXPECT_EQ(ch->wait(std::chrono::seconds(30)).code, 0) << ch->log();
+    }
+    for (Child* ch : {&plant, &recorder, &controller}) {
+      const std::string log = ch->log();
+      EXPECT_NE(log.find("/dev/shm has 4.0 MB free: DDS over UDP only"), std::string::npos) << log;
+      logs += log;
+    }
+  }
+  SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM imu"), 2 * 1500) << logs;  // 3 s at 500 Hz, two vehicles
+  EXPECT_EQ(scalar(db, "SELECT count(DISTINCT flight) FROM imu"), 2);
+}
+
 }  // namespace
 }  // namespace rotorguard::testing

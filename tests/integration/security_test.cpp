@@ -48,8 +48,11 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
   const std::string foreign = make_pki(dir, "foreign-pki");  // another CA: valid-looking, not ours
   ASSERT_FALSE(HasFailure());
 
+  // peer_timeout: the plant waits for the monitor's IMU reader; secure
+  // discovery among eight participants, the intruders' handshakes failing
+  // beside it, once took more than the default 10 s on a loaded machine.
   const std::string plant_cfg = dir.file(
-      "plant.yaml", "clock: realtime\nduration: 6.0\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
+      "plant.yaml", "clock: realtime\nduration: 6.0\npeer_timeout: 60\nvehicles:\n  - model: " + source("config/vehicles/iris.yaml") +
                         "\n    id: 1\n    count: 2\n    spacing: 4.0\n");
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
   const std::string scenario = dir.file(

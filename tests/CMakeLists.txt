@@ -46,6 +46,10 @@ rotorguard_gtest(step_response_test
   SOURCES step_response_test.cpp
   LIBS rotorguard_plant_core rotorguard_control)
 
+rotorguard_gtest(imbalance_spectrum_test
+  SOURCES imbalance_spectrum_test.cpp
+  LIBS rotorguard_plant_core rotorguard_control)
+
 rotorguard_gtest(fault_signature_test
   SOURCES fault_signature_test.cpp
   LIBS rotorguard_plant_core rotorguard_control)

@@ -5,8 +5,9 @@
 
 namespace rotorguard::dynamics {
 
-QuadrotorModel::QuadrotorModel(const VehicleParams& params)
-    : p_(params), hover_speed_(std::sqrt(params.hover_thrust_per_rotor() / params.thrust_constant)) {
+QuadrotorModel::QuadrotorModel(const VehicleParams& params, ImbalanceModel imbalance)
+    : p_(params), hover_speed_(std::sqrt(params.hover_thrust_per_rotor() / params.thrust_constant)),
+      imbalance_(imbalance) {
   inertia_inv_ = p_.inertia.cwiseInverse();
   for (int i = 0; i < kRotors; ++i) {
     const Eigen::Vector3d& r = p_.rotors[i].position;
@@ -83,7 +84,7 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
   // at the hub. Every propeller has its residual imbalance; a damaged one adds
   // the fault's, a quarter turn further round the hub.
   for (int i = 0; i < kRotors; ++i) {
-    const double residual = p_.rotors[i].imbalance;
+    const double residual = imbalance_ == ImbalanceModel::kResolved ? p_.rotors[i].imbalance : 0.0;
     if (vibration[i] == 0 && residual == 0) continue;
     const double w = std::max(0.0, y[idx::kRotor + i]) / hover_speed_;
     const double a = p_.rotors[i].direction * y[idx::kAngle + i];
@@ -114,6 +115,31 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
     ydot[idx::kRate + k] = omega_dot[k];
   }
   if (accel_world) *accel_world = accel;
+}
+
+void QuadrotorModel::imbalance_response(const double* y, Eigen::Vector3d& rates,
+                                        Eigen::Vector3d& specific_force) const noexcept {
+  rates.setZero();
+  specific_force.setZero();
+  if (imbalance_ != ImbalanceModel::kClosedForm) return;
+  Eigen::Vector3d torque_integral(0, 0, 0);
+  for (int i = 0; i < kRotors; ++i) {
+    const double residual = p_.rotors[i].imbalance;
+    const double w = std::max(0.0, y[idx::kRotor + i]);
+    if (residual == 0 || w == 0) continue;
+    // f = (w/wh)^2 R (cos a, sin a, 0) with a = dir * angle, a' = dir * w:
+    // its integral over time at constant w is (w/wh)^2 R (sin a, -cos a, 0) / (dir w).
+    const double dir = p_.rotors[i].direction;
+    const double a = dir * y[idx::kAngle + i];
+    const double c = std::cos(a), s = std::sin(a);
+    const double scale = w / hover_speed_;
+    const Eigen::Vector3d f = scale * scale * residual * Eigen::Vector3d(c, s, 0.0);
+    const Eigen::Vector3d f_integral = (residual * w / (hover_speed_ * hover_speed_ * dir)) * Eigen::Vector3d(s, -c, 0.0);
+    specific_force += f;
+    torque_integral += p_.rotors[i].position.cross(f_integral);
+  }
+  specific_force /= p_.mass;
+  rates = inertia_inv_.cwiseProduct(torque_integral);
 }
 
 void QuadrotorModel::pack(const RigidBodyState& s, double* y) noexcept {

@@ -32,9 +32,25 @@ struct QuadrotorInputs {
   const FaultSchedule* faults = nullptr;  // rotor faults, or none
 };
 
+// How the propellers' residual imbalance (VehicleParams' rotors[i].imbalance)
+// reaches the IMU. Its force turns with the propeller at ~100-200 Hz; resolved
+// by the integrator it costs CVODE a step every few degrees of propeller
+// turn. Its response is small and linear (the rigid body's inertia; the
+// controller does not act at that frequency), so in closed form the force is
+// added to the specific force (f / m) and its torque's integral to the body
+// rates (I^-1 r x integral of f dt at the current rotor speed): the IMU sees
+// the same lines, the integrated state stays free of them. A fault's imbalance
+// (destabilize, abrupt) is large and is always integrated.
+enum class ImbalanceModel { kClosedForm, kResolved };
+
 class QuadrotorModel {
  public:
-  explicit QuadrotorModel(const VehicleParams& params);
+  explicit QuadrotorModel(const VehicleParams& params, ImbalanceModel imbalance = ImbalanceModel::kClosedForm);
+  ImbalanceModel imbalance_model() const noexcept { return imbalance_; }
+  // kClosedForm: what the residual imbalances add at state y to the body
+  // rates [rad/s] and to the specific force [m/s^2] the IMU measures (zero
+  // for kResolved, where they are in the state).
+  void imbalance_response(const double* y, Eigen::Vector3d& rates, Eigen::Vector3d& specific_force) const noexcept;
 
   const VehicleParams& params() const noexcept { return p_; }
 
@@ -61,6 +77,7 @@ class QuadrotorModel {
   // Column i: torque per newton of rotor i's thrust (r x (-z) + dir*km*z).
   Eigen::Matrix<double, 3, 4> torque_per_thrust_;
   double hover_speed_;  // rotor speed at which 4 rotors carry the weight [rad/s]
+  ImbalanceModel imbalance_;
 };
 
 // Gain of the quaternion-norm stabilisation term lambda (1 - |q|^2) q in q' [1/s]:

@@ -30,8 +30,8 @@ double tilt_of(const Eigen::Quaterniond& q) {
 }  // namespace
 
 VehicleSimulator::VehicleSimulator(const VehicleParams& params, const RigidBodyState& initial, double t0,
-                                   const IntegratorTolerances& tol)
-    : model_(params), state_(initial), t_(t0) {
+                                   const IntegratorTolerances& tol, ImbalanceModel imbalance)
+    : model_(params, imbalance), state_(initial), t_(t0) {
   inputs_.pinned_to_ground = state_.phase == Phase::kLanded;
   check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
   y_ = N_VNew_Serial(kStateSize, ctx_);
@@ -107,15 +107,21 @@ void VehicleSimulator::advance_to(double t) {
   while (!crashed()) {
     const std::optional<double> jump = faults_.next_jump(t_, t);
     if (!jump || *jump >= t) break;
-    integrate_to(*jump);
+    integrate_to(*jump, *jump);
     if (!crashed()) reinit(t_);
   }
-  integrate_to(t);
+  // Past t up to where the inputs are held (or the next fault jump), never beyond.
+  double stop = t;
+  if (hold_until_ > t) {
+    stop = hold_until_;
+    if (const std::optional<double> jump = faults_.next_jump(t_, hold_until_)) stop = std::min(stop, *jump);
+  }
+  integrate_to(t, stop);
 }
 
-void VehicleSimulator::integrate_to(double t) {
+void VehicleSimulator::integrate_to(double t, double stop) {
   if (crashed() || t <= t_) return;
-  check(CVodeSetStopTime(cvode_, t), "CVodeSetStopTime");
+  check(CVodeSetStopTime(cvode_, stop), "CVodeSetStopTime");
   while (t_ < t && !crashed()) {
     double reached = t_;
     const int flag = CVode(cvode_, t, y_, &reached, CV_NORMAL);
@@ -124,7 +130,7 @@ void VehicleSimulator::integrate_to(double t) {
     sync_state();
     if (flag == CV_ROOT_RETURN) {
       on_root(t_);
-      if (!crashed()) check(CVodeSetStopTime(cvode_, t), "CVodeSetStopTime");
+      if (!crashed()) check(CVodeSetStopTime(cvode_, stop), "CVodeSetStopTime");
     }
   }
   t_ = crashed() ? t_ : t;
@@ -170,14 +176,32 @@ void VehicleSimulator::sync_state() noexcept {
   state_.phase = phase;
 }
 
-Eigen::Vector3d VehicleSimulator::specific_force() const noexcept {
+void VehicleSimulator::imu_truth(Eigen::Vector3d& rates, Eigen::Vector3d& specific_force) const noexcept {
   double ydot[kStateSize];
   double y[kStateSize];
   QuadrotorModel::pack(state_, y);
   Eigen::Vector3d accel;
   model_.derivatives(t_, y, inputs_, ydot, &accel);
   const Eigen::Matrix3d R = state_.attitude.toRotationMatrix();
-  return R.transpose() * (accel - Eigen::Vector3d(0, 0, kGravity));
+  specific_force = R.transpose() * (accel - Eigen::Vector3d(0, 0, kGravity));
+  rates = state_.angular_velocity;
+  if (inputs_.pinned_to_ground) return;  // held: no response
+  Eigen::Vector3d vib_rates, vib_force;
+  model_.imbalance_response(y, vib_rates, vib_force);
+  rates += vib_rates;
+  specific_force += vib_force;
+}
+
+Eigen::Vector3d VehicleSimulator::specific_force() const noexcept {
+  Eigen::Vector3d rates, force;
+  imu_truth(rates, force);
+  return force;
+}
+
+Eigen::Vector3d VehicleSimulator::imu_angular_velocity() const noexcept {
+  Eigen::Vector3d rates, force;
+  imu_truth(rates, force);
+  return rates;
 }
 
 double VehicleSimulator::raw_quaternion_norm() const noexcept {

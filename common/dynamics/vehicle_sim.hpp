@@ -39,7 +39,7 @@ struct IntegratorTolerances {
 class VehicleSimulator {
  public:
   VehicleSimulator(const VehicleParams& params, const RigidBodyState& initial, double t0,
-                   const IntegratorTolerances& tol = {});
+                   const IntegratorTolerances& tol = {}, ImbalanceModel imbalance = ImbalanceModel::kClosedForm);
   ~VehicleSimulator();
   VehicleSimulator(const VehicleSimulator&) = delete;
   VehicleSimulator& operator=(const VehicleSimulator&) = delete;
@@ -60,11 +60,24 @@ class VehicleSimulator {
   // Integrates to t >= time(). Stops early, at the impact, when the vehicle
   // crashes. Throws std::runtime_error if CVODE fails.
   void advance_to(double t);
+  // The inputs (command, wind, force) stay as they are until t: advance_to()
+  // to a time before it lets CVODE step past that time and interpolates the
+  // state there (its dense output) instead of stopping, so that the IMU's
+  // samples within a control step cost no integrator step of their own.
+  // Until this is called (or once t has passed), every advance_to() stops
+  // the integrator at its time.
+  void hold_inputs_until(double t) noexcept { hold_until_ = t; }
 
   double time() const noexcept { return t_; }
   const RigidBodyState& state() const noexcept { return state_; }
-  // True specific force (a - g) in body FRD at time() [m/s^2].
+  // True specific force (a - g) in body FRD at time() [m/s^2], the
+  // propellers' residual imbalance included (ImbalanceModel).
   Eigen::Vector3d specific_force() const noexcept;
+  // True body rates as the gyro measures them at time() [rad/s]: the state's,
+  // plus the residual imbalance's response where it is in closed form.
+  Eigen::Vector3d imu_angular_velocity() const noexcept;
+  // Both at once (what the IMU samples), the right-hand side evaluated once.
+  void imu_truth(Eigen::Vector3d& rates, Eigen::Vector3d& specific_force) const noexcept;
   bool crashed() const noexcept { return state_.phase == Phase::kCrashed; }
   // Rotor thrusts at time() with faults [N].
   Eigen::Vector4d rotor_thrusts() const noexcept {
@@ -84,7 +97,7 @@ class VehicleSimulator {
  private:
   static int rhs(double t, N_Vector y, N_Vector ydot, void* user) noexcept;
   static int root(double t, N_Vector y, double* g, void* user) noexcept;
-  void integrate_to(double t);
+  void integrate_to(double t, double stop);
   void on_root(double t);
   void reinit(double t);
   void sync_state() noexcept;
@@ -93,6 +106,7 @@ class VehicleSimulator {
   QuadrotorInputs inputs_;
   RigidBodyState state_;
   double t_;
+  double hold_until_ = 0.0;
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr;
   N_Vector abstol_ = nullptr;

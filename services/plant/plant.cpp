@@ -59,6 +59,11 @@ Schema plant_schema() {
                 Schema::Number("s", 0.01, 60, "realtime: longest a vehicle flies on its last motor command; then "
                                               "the failsafe cuts its motors until commands come again"),
                 YAML::Node(0.5))
+      .optional("imbalance",
+                Schema::Enum({"closed_form", "resolved"},
+                             "the propellers' residual imbalance: its small response added to the IMU in closed "
+                             "form, or integrated by CVODE (several times slower; the same IMU spectra)"),
+                YAML::Node("closed_form"))
       .required("vehicles", Schema::List(group, 1, 1024, "vehicle groups"));
 }
 
@@ -73,6 +78,8 @@ PlantConfig load_plant_config(const std::string& path) {
   c.imu_rate_hz = r["imu_rate"].as<double>();
   c.peer_timeout_s = r["peer_timeout"].as<double>();
   c.command_hold_s = r["command_hold"].as<double>();
+  c.imbalance = r["imbalance"].as<std::string>() == "resolved" ? dynamics::ImbalanceModel::kResolved
+                                                               : dynamics::ImbalanceModel::kClosedForm;
   if (r["imu_pipeline"]) c.imu_pipeline = dynamics::load_imu_pipeline(r["imu_pipeline"].as<std::string>());
   if (c.clock == ClockMode::kLockstep && c.duration_s == 0) {
     throw doc.error_at(r["duration"], "duration", "lockstep needs a finite duration");
@@ -146,7 +153,8 @@ Plant::Plant(const PlantConfig& config, PlantOutput& out)
       std::mt19937_64 props(derive_seed(seed ^ 0x50524F50ull, spec.id));
       for (double& a : s.rotor_angle) a = 2.0 * 3.14159265358979323846 * static_cast<double>(props() >> 11) * 0x1.0p-53;
     }
-    vehicles_.push_back({spec.id, std::make_unique<dynamics::VehicleSimulator>(spec.params, s, 0.0),
+    vehicles_.push_back({spec.id, std::make_unique<dynamics::VehicleSimulator>(spec.params, s, 0.0, dynamics::IntegratorTolerances{},
+                                                                            config.imbalance),
                          dynamics::ImuModel(spec.params.imu, config.imu_rate_hz, derive_seed(seed, spec.id)),
                          spec.params.imu_pipeline ? std::make_unique<dynamics::ImuPipeline>(
                                                         *spec.params.imu_pipeline, spec.params.imu,
@@ -240,13 +248,16 @@ void Plant::step() {
       const double airspeed = (s.velocity - v.sim->wind()).norm();
       v.sim->set_wind(v.turbulence->step(to_s(control_period_ns_), -s.position.z(), airspeed));
     }
+    v.sim->hold_inputs_until(to_s(end));  // the IMU's samples before it: interpolated, no stop of their own
     if (v.pipeline) {
       // The autopilot's pipeline: the truth at the sensor's raw rate, out at the stream's.
       dynamics::PipelineSample p;
       for (std::uint64_t t = v.pipeline->next_raw_ns(); t <= end && !v.sim->crashed(); t = v.pipeline->next_raw_ns()) {
         v.sim->advance_to(to_s(t));
         if (v.sim->crashed()) break;
-        if (v.pipeline->push(v.sim->state().angular_velocity, v.sim->specific_force(), p)) {
+        Eigen::Vector3d rates, force;
+        v.sim->imu_truth(rates, force);
+        if (v.pipeline->push(rates, force, p)) {
           out_.on_imu(v.id, p.stamp_ns, v.imu_seq++, p.reading, v.sim->label(to_s(p.stamp_ns)));
         }
       }
@@ -254,7 +265,9 @@ void Plant::step() {
       for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
         v.sim->advance_to(to_s(t));
         if (v.sim->crashed()) break;
-        const dynamics::ImuReading r = v.imu.sample(v.sim->state().angular_velocity, v.sim->specific_force());
+        Eigen::Vector3d rates, force;
+        v.sim->imu_truth(rates, force);
+        const dynamics::ImuReading r = v.imu.sample(rates, force);
         out_.on_imu(v.id, t, v.imu_seq++, r, v.sim->label(to_s(t)));
       }
     }

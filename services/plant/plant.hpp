@@ -54,6 +54,9 @@ struct PlantConfig {
   // realtime: longest a vehicle flies on its last motor command; then the
   // failsafe cuts its motors (flight termination) until commands come again.
   double command_hold_s = 0.5;
+  // The propellers' residual imbalance: in closed form on the IMU (fast), or
+  // integrated by CVODE (the reference; dynamics::ImbalanceModel).
+  dynamics::ImbalanceModel imbalance = dynamics::ImbalanceModel::kClosedForm;
   std::vector<VehicleSpec> vehicles;
 };
 

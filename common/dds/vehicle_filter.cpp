@@ -15,13 +15,16 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
-// The types whose first member is `@key unsigned long vehicle_id` (idl/).
+// The types whose first member is `@key unsigned long vehicle_id` (idl/),
+// and the lockstep batches, whose first is `@key unsigned long plant_id`: a
+// controller reads its own plant's states, a plant its own commands.
 const std::set<std::string>& vehicle_keyed_types() {
   static const std::set<std::string> types = {
       "rotorguard::ImuSample",    "rotorguard::GroundTruth",  "rotorguard::VehicleState",
       "rotorguard::MotorCommand", "rotorguard::Mission",      "rotorguard::Setpoint",
       "rotorguard::VehicleEvent", "rotorguard::FaultCommand", "rotorguard::GainCommand",
-      "rotorguard::WindCommand",  "rotorguard::FlightInfo",   "rotorguard::Detection"};
+      "rotorguard::WindCommand",  "rotorguard::FlightInfo",   "rotorguard::Detection",
+      "rotorguard::StateBatch",   "rotorguard::CommandBatch"};
   return types;
 }
 

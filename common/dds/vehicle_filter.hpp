@@ -10,7 +10,9 @@
 // DynamicData built from it. This one reads the key from the serialized
 // sample: vehicle_id is the first member of every type it filters (checked
 // when the filter is made), a uint32 right after the 4-byte CDR encapsulation
-// header.
+// header. The lockstep batches (StateBatch, CommandBatch) are filtered alike
+// on their first member, plant_id: each controller of a campaign decodes only
+// its own plant's batches, not every pair's.
 #pragma once
 
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>

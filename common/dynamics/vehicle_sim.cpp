@@ -110,12 +110,10 @@ void VehicleSimulator::advance_to(double t) {
     integrate_to(*jump, *jump);
     if (!crashed()) reinit(t_);
   }
-  // Past t up to where the inputs are held (or the next fault jump), never beyond.
-  double stop = t;
-  if (hold_until_ > t) {
-    stop = hold_until_;
-    if (const std::optional<double> jump = faults_.next_jump(t_, hold_until_)) stop = std::min(stop, *jump);
-  }
+  // Past t up to where the inputs are held, unless a fault jumps before that:
+  // a step that ends on the jump evaluates the faulty right-hand side there,
+  // and the samples before it must not see that (they stop where they are).
+  const double stop = hold_until_ > t && !faults_.next_jump(t_, hold_until_) ? hold_until_ : t;
   integrate_to(t, stop);
 }
 

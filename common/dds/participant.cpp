@@ -64,15 +64,18 @@ std::string& prefix_storage() {
   return prefix;
 }
 
-// Fast DDS's shared-memory transport maps its segment from /dev/shm and
-// touches its pages as it sends: on a tmpfs that fills up (a container's
-// default is 64 MB) a touched page is a SIGBUS, not an error. So a
-// participant takes the transport only where /dev/shm has room for its own
-// segment and its peers' (kShmSegmentsFree times the segment), and otherwise
-// talks UDP alone, as it would to another host, saying so once per process.
-constexpr std::uint64_t kShmSegmentsFree = 8;
+// Fast DDS's shared-memory transport maps its segment from /dev/shm, and its
+// data sharing a pool per writer sized by the writer's history (83 MB for a
+// keep-all stream writer), and touches their pages as it sends: on a tmpfs
+// that fills up (a container's default is 64 MB) a touched page is a SIGBUS,
+// not an error. The profiles bound both (config/dds/one-host.xml,
+// rotorguard.xml); where /dev/shm has less than kShmFreeBytes free even so, a
+// participant talks UDP alone, as it would to another host, with data
+// sharing off, saying so once per process.
+constexpr std::uint64_t kShmFreeBytes = 24ull << 20;
 
-void drop_shm_without_room(fdds::DomainParticipantQos& qos) {
+// False when it took shared memory out of the participant's transports.
+bool drop_shm_without_room(fdds::DomainParticipantQos& qos) {
   using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   auto& transports = qos.transport().user_transports;
   std::uint64_t segment = 0;
@@ -81,16 +84,16 @@ void drop_shm_without_room(fdds::DomainParticipantQos& qos) {
       segment = std::max<std::uint64_t>(segment, shm->segment_size());
     }
   }
-  if (segment == 0) return;
+  if (segment == 0) return true;
   struct statvfs fs {};
   const bool known = ::statvfs("/dev/shm", &fs) == 0;
   const std::uint64_t free_bytes = known ? std::uint64_t(fs.f_bavail) * fs.f_frsize : 0;
-  const std::uint64_t need = kShmSegmentsFree * segment;
-  if (known && free_bytes >= need) return;
+  const std::uint64_t need = kShmFreeBytes;
+  if (known && free_bytes >= need) return true;
   const bool udp_left = std::any_of(transports.begin(), transports.end(), [](const auto& t) {
     return dynamic_cast<const SharedMemTransportDescriptor*>(t.get()) == nullptr;
   });
-  if (!udp_left) return;  // a profile of shared memory alone is the user's choice: kept
+  if (!udp_left) return true;  // a profile of shared memory alone is the user's choice: kept
   transports.erase(std::remove_if(transports.begin(), transports.end(),
                                   [](const auto& t) {
                                     return dynamic_cast<const SharedMemTransportDescriptor*>(t.get()) != nullptr;
@@ -98,11 +101,12 @@ void drop_shm_without_room(fdds::DomainParticipantQos& qos) {
                    transports.end());
   static std::once_flag told;
   std::call_once(told, [&] {
-    spdlog::warn("/dev/shm {}: DDS over UDP only, not shared memory (its {} MB segments need {} MB free; a "
-                 "container: docker run --shm-size=256m)",
+    spdlog::warn("/dev/shm {}: DDS over UDP only, not shared memory ({} MB free needed; a container: docker run "
+                 "--shm-size=256m)",
                  known ? fmt::format("has {:.1f} MB free", double(free_bytes) / 1048576.0) : std::string("is missing"),
-                 segment / 1048576, need / 1048576);
+                 need / 1048576);
   });
+  return false;
 }
 
 }  // namespace
@@ -224,7 +228,7 @@ Participant::Participant(const ParticipantOptions& options)
     throw std::runtime_error(std::string("Fast DDS profile '") + profile::kParticipant + "' not found");
   }
   qos.name(options.name);
-  drop_shm_without_room(qos);
+  shm_ = drop_shm_without_room(qos);
   std::string security_dir = options.security_dir;
   if (security_dir.empty()) {
     if (const char* env = std::getenv(kSecurityDirVariable)) security_dir = env;
@@ -326,7 +330,11 @@ fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos
   // readers: with Fast DDS 2.9 evaluating them on the writer's side, a lockstep
   // plant of 32 vehicles with two filtered IMU readers ran at 0.1x real time
   // (its writes waiting), against 0.7x when each reader filters what arrives.
-  qos.writer_resource_limits().reader_filters_allocation = {0, 0, 0};
+  // The lockstep batches are the exception: one sample per step, and each
+  // plant's is for one controller of many (a campaign's pairs), so their
+  // writers filter (plant_id) and send a batch only to its own pair.
+  if (std::string(qos_profile) != profile::kCommandWriter) qos.writer_resource_limits().reader_filters_allocation = {0, 0, 0};
+  if (!shm_) qos.data_sharing().off();
   fdds::DataWriter* w = publisher_->create_datawriter(topic, qos, listener);
   if (!w) {
     throw std::runtime_error("cannot create DDS writer on " + topic->get_name() + " with profile '" +
@@ -354,6 +362,7 @@ fdds::DataReader* Participant::create_reader(fdds::TopicDescription* topic, cons
     throw std::runtime_error("cannot create DDS reader on " + topic->get_name() + ": no profile '" + qos_profile + "'");
   }
   if (keyless_twin) widen_for_keyless(qos.history(), qos.resource_limits());
+  if (!shm_) qos.data_sharing().off();
   fdds::DataReader* r = subscriber_->create_datareader(topic, qos, listener);
   if (!r) {
     throw std::runtime_error("cannot create DDS reader on " + topic->get_name() + " with profile '" +

@@ -361,6 +361,7 @@ class Participant {
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
   int filtered_topics_ = 0;
+  bool shm_ = true;  // false: /dev/shm had no room; UDP only, no data sharing
 };
 
 // Waits until pred() or timeout; polls every 5 ms. True if pred() held.

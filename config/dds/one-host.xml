@@ -11,16 +11,14 @@
          host, UDPv4 for everything else), with a deeper shared-memory queue: the
          default 512 KB segment and 512-message port overflowed when a lockstep
          plant published a burst for 16 vehicles, and every overflow cost a
-         reliable repair. A segment fills up to its size under load and its
-         pages stay in /dev/shm: 2 MB (8 MB was no faster in
-         rotorguard-bench-lockstep at 1-64 vehicles) keeps a host's dozen
-         services in a container's 64 MB. Where /dev/shm has less than eight
-         segments free, a participant leaves this transport out and says so. -->
+         reliable repair. Its pages stay in /dev/shm once touched: 4 MB (8 MB
+         before) keeps two lockstep runs of seven services in a container's
+         64 MB. -->
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>rotorguard_shm</transport_id>
         <type>SHM</type>
-        <segment_size>2097152</segment_size>
+        <segment_size>4194304</segment_size>
         <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>

@@ -12,12 +12,13 @@
      Resource limits: Fast DDS allows 10 instances (vehicles) per reader/writer by
      default; rotorguard lifts that (0 = unlimited) and bounds memory by the
      keep-last depth per vehicle instead.
-     Data sharing is off in every profile: Fast DDS would otherwise give each
-     writer of a bounded type a pool in /dev/shm sized by its resource limits
-     (83 MB for a keep-all stream writer of 256,000 samples) and fill it as
-     readers fall behind; a full tmpfs (a container's is 64 MB) then kills the
-     process with SIGBUS. Samples between the processes of a host go through
-     the shared-memory transport (one-host.xml), whose segments are bounded. -->
+     Data sharing is off for the keep-all stream writers: Fast DDS would
+     give each (of a bounded type) a pool in /dev/shm sized by its history,
+     83 MB for 256,000 samples, and fill it round as the run goes on; a full
+     tmpfs (a container's is 64 MB) then kills the process with SIGBUS. Their
+     samples go through the shared-memory transport (one-host.xml), whose
+     segments are bounded (a 32-vehicle lockstep run of seven services
+     held 33 MB of /dev/shm, and no pool of another profile). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <!-- High-rate streams (IMU, state), lockstep: reliable and keep-all, so that
@@ -57,7 +58,6 @@
          moment loses nothing. -->
     <data_writer profile_name="detection_writer">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -79,7 +79,6 @@
          that falls more than a few samples behind loses the oldest. -->
     <data_writer profile_name="stream_writer_realtime">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -99,7 +98,6 @@
     </data_writer>
     <data_reader profile_name="stream_reader_reliable">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
       </qos>
       <topic>
@@ -109,7 +107,6 @@
     </data_reader>
     <data_reader profile_name="stream_reader_best_effort">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>
       <topic>
@@ -125,7 +122,6 @@
          Transient-local hands the last commands per vehicle to a late match. -->
     <data_writer profile_name="command_writer">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -140,7 +136,6 @@
     </data_writer>
     <data_reader profile_name="command_reader">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -157,7 +152,6 @@
          waits for their acknowledgements before it exits. -->
     <data_writer profile_name="latched_writer">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -173,7 +167,6 @@
          agent writes it, best effort and volatile. -->
     <data_writer profile_name="replay_px4_writer">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -185,7 +178,6 @@
          stopped. -->
     <data_writer profile_name="health_writer">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
@@ -200,7 +192,6 @@
     </data_writer>
     <data_reader profile_name="latched_reader">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -226,7 +217,6 @@
          none (the services') match too. -->
     <data_reader profile_name="monitor_stream_reader">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -241,7 +231,6 @@
     </data_reader>
     <data_reader profile_name="monitor_latched_reader">
       <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>

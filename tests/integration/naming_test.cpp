@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <string>
 #include <utility>
 #include <vector>
@@ -167,6 +169,57 @@ TEST(Echo, EscapesTheTextASampleCarries) {
   ASSERT_EQ(lines.size(), 1u);
   EXPECT_EQ(lines[0]["vehicle_id"], 4);
   EXPECT_EQ(lines[0]["detail"], "hit \"the\" wall\\\n\tat 3 m/s \xef\xbf\xbd");  // the stray byte: U+FFFD
+}
+
+// A campaign's pairs on one domain: a controller with --plant-id reads the
+// state batches through a content filter on plant_id, so another plant's are
+// not even sent to it. Two writers publish batches of plants 11 and 12; the
+// filtered reader takes 11's alone, an unfiltered one both.
+TEST(Pairs, AFilteredReaderGetsItsOwnPlantsBatchesAlone) {
+  const int domain = 59;
+  const ShmCleanup cleanup(domain);
+  dds::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "pairs-test";
+  dds::Participant p(po);
+  std::mutex m;
+  std::map<std::uint32_t, int> own, all;
+  auto filtered = p.reader<rotorguard::StateBatch>(
+      dds::stream::kStateBatch, dds::profile::kCommandReader,
+      [&](const rotorguard::StateBatch& b, const dds::fdds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        ++own[b.plant_id()];
+      },
+      dds::VehicleSet::parse("11", "--plant-id"));
+  auto unfiltered = p.reader<rotorguard::StateBatch>(
+      dds::stream::kStateBatch, dds::profile::kCommandReader,
+      [&](const rotorguard::StateBatch& b, const dds::fdds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        ++all[b.plant_id()];
+      });
+  dds::Participant w11(po), w12(po);
+  auto a = w11.writer<rotorguard::StateBatch>(dds::stream::kStateBatch, dds::profile::kCommandWriter);
+  auto b = w12.writer<rotorguard::StateBatch>(dds::stream::kStateBatch, dds::profile::kCommandWriter);
+  ASSERT_TRUE(dds::wait_until([&] { return a.matched() == 2 && b.matched() == 2; }, std::chrono::seconds(20)));
+  rotorguard::StateBatch batch;
+  batch.states().resize(3);
+  for (int i = 0; i < 20; ++i) {
+    batch.stamp_ns(static_cast<std::uint64_t>(i) * 4'000'000ull);
+    batch.plant_id(11);
+    ASSERT_TRUE(a.write(batch));
+    batch.plant_id(12);
+    ASSERT_TRUE(b.write(batch));
+  }
+  ASSERT_TRUE(dds::wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return all[11] == 20 && all[12] == 20 && own[11] == 20;
+      },
+      std::chrono::seconds(20)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // a stray batch of plant 12 would be in by now
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(own.count(12), 0u) << own[12] << " batches of another plant reached the filtered reader";
+  EXPECT_EQ(own[11], 20);
 }
 
 }  // namespace

@@ -67,7 +67,7 @@ endif()
 include(GNUInstallDirs)
 set(ROTORGUARD_PROGRAMS rotorguard-plant rotorguard-controller rotorguard-fault-injector rotorguard-recorder
     rotorguard-inference rotorguard-launch rotorguard-echo rotorguard-monitor rotorguard-campaign rotorguard-export
-    rotorguard-train rotorguard-eval rotorguard-import rotorguard-replay)
+    rotorguard-train rotorguard-eval rotorguard-import rotorguard-replay rotorguard-fit)
 install(TARGETS ${ROTORGUARD_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rotorguard/config)
 file(GLOB ROTORGUARD_UNITS deploy/systemd/*.service deploy/systemd/*.target)

@@ -183,3 +183,10 @@ rotorguard_gtest(ros2_names_integration_test
   LIBS rotorguard_test_support rotorguard_ros2_test_idl rotorguard_dds
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(ros2_names_integration_test rotorguard-plant rotorguard-controller rotorguard-echo)
+
+# rotorguard-fit on a nominal campaign flight of a vehicle of known parameters.
+rotorguard_gtest(fit_integration_test
+  SOURCES integration/fit_test.cpp
+  LIBS rotorguard_test_support rotorguard_dynamics
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(fit_integration_test rotorguard-campaign rotorguard-fit)

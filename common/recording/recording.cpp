@@ -654,4 +654,59 @@ std::unique_ptr<SQLite::Database> open_recording(const std::string& path) {
   return db;
 }
 
+std::vector<std::uint32_t> flight_ids(SQLite::Database& db) {
+  std::vector<std::uint32_t> out;
+  SQLite::Statement q(db, "SELECT flight FROM flights ORDER BY flight");
+  while (q.executeStep()) out.push_back(static_cast<std::uint32_t>(q.getColumn(0).getInt64()));
+  return out;
+}
+
+FlightData read_flight(SQLite::Database& db, std::uint32_t flight) {
+  FlightData d;
+  d.flight = flight;
+  {
+    SQLite::Statement q(db, "SELECT mass, imu_rate FROM flights WHERE flight = ?");
+    q.bind(1, static_cast<std::int64_t>(flight));
+    if (!q.executeStep()) {
+      throw std::runtime_error(db.getFilename() + ": no flight " + std::to_string(flight));
+    }
+    d.mass = q.getColumn(0).isNull() ? 0.0 : q.getColumn(0).getDouble();
+    d.imu_rate = q.getColumn(1).isNull() ? 0.0 : q.getColumn(1).getDouble();
+  }
+  {
+    SQLite::Statement q(db, "SELECT value FROM meta WHERE key = ?");
+    q.bind(1, "flight " + std::to_string(flight) + " vehicle");
+    if (q.executeStep()) d.vehicle = q.getColumn(0).getString();
+  }
+  {
+    SQLite::Statement q(db, "SELECT stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu "
+                            "WHERE flight = ? ORDER BY seq");
+    q.bind(1, static_cast<std::int64_t>(flight));
+    while (q.executeStep()) {
+      d.imu_ns.push_back(static_cast<std::uint64_t>(q.getColumn(0).getInt64()));
+      std::array<double, 6> v{};
+      for (int k = 0; k < 6; ++k) v[std::size_t(k)] = q.getColumn(k + 1).getDouble();
+      d.imu.push_back(v);
+    }
+  }
+  {
+    SQLite::Statement q(db, "SELECT stamp_ns, u1, u2, u3, u4 FROM motor_command WHERE flight = ? ORDER BY stamp_ns");
+    q.bind(1, static_cast<std::int64_t>(flight));
+    while (q.executeStep()) {
+      d.command_ns.push_back(static_cast<std::uint64_t>(q.getColumn(0).getInt64()));
+      std::array<double, 4> u{};
+      for (int k = 0; k < 4; ++k) u[std::size_t(k)] = q.getColumn(k + 1).getDouble();
+      d.commands.push_back(u);
+    }
+  }
+  {
+    SQLite::Statement q(db, "SELECT stamp_ns, kind FROM events WHERE flight = ? ORDER BY stamp_ns, rowid");
+    q.bind(1, static_cast<std::int64_t>(flight));
+    while (q.executeStep()) {
+      d.events.emplace_back(static_cast<std::uint64_t>(q.getColumn(0).getInt64()), q.getColumn(1).getString());
+    }
+  }
+  return d;
+}
+
 }  // namespace rotorguard::recording

@@ -31,6 +31,7 @@
 
 #include <SQLiteCpp/SQLiteCpp.h>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -140,6 +141,24 @@ class RecordingWriter {
 // Opens a recording read-only; throws std::runtime_error naming the file if it
 // is not one (no such file, not SQLite, no flights table, newer format).
 std::unique_ptr<SQLite::Database> open_recording(const std::string& path);
+
+// One flight's sensor streams and what the file says of it, read back in
+// stamp order (rotorguard-fit's input).
+struct FlightData {
+  std::uint32_t flight = 0;
+  double mass = 0;      // flights.mass [kg], payload included; 0 when the file does not say
+  double imu_rate = 0;  // [Hz] as recorded
+  std::string vehicle;  // the vehicle file as flown (meta "flight N vehicle"), or empty
+  std::vector<std::uint64_t> imu_ns;
+  std::vector<std::array<double, 6>> imu;  // gyro x, y, z [rad/s], specific force x, y, z [m/s^2], body FRD
+  std::vector<std::uint64_t> command_ns;
+  std::vector<std::array<double, 4>> commands;  // u1..u4, 0-1
+  std::vector<std::pair<std::uint64_t, std::string>> events;  // (stamp, kind): took_off, landed, ...
+};
+// The flights of a recording, in id order.
+std::vector<std::uint32_t> flight_ids(SQLite::Database& db);
+// Throws std::runtime_error naming the flight when the file has no such flight.
+FlightData read_flight(SQLite::Database& db, std::uint32_t flight);
 
 // Recordings of disjoint flights (the shards of one campaign,
 // rotorguard-campaign --shard) joined into a new one: every table's rows,

@@ -330,10 +330,9 @@ fdds::DataWriter* Participant::create_writer(fdds::Topic* topic, const char* qos
   // readers: with Fast DDS 2.9 evaluating them on the writer's side, a lockstep
   // plant of 32 vehicles with two filtered IMU readers ran at 0.1x real time
   // (its writes waiting), against 0.7x when each reader filters what arrives.
-  // The lockstep batches are the exception: one sample per step, and each
-  // plant's is for one controller of many (a campaign's pairs), so their
-  // writers filter (plant_id) and send a batch only to its own pair.
-  if (std::string(qos_profile) != profile::kCommandWriter) qos.writer_resource_limits().reader_filters_allocation = {0, 0, 0};
+  // The same for the lockstep batches (plant_id): filtered by their writers, a
+  // campaign of two 440-vehicle plants stalled at its third step.
+  qos.writer_resource_limits().reader_filters_allocation = {0, 0, 0};
   if (!shm_) qos.data_sharing().off();
   fdds::DataWriter* w = publisher_->create_datawriter(topic, qos, listener);
   if (!w) {

@@ -172,9 +172,10 @@ TEST(Echo, EscapesTheTextASampleCarries) {
 }
 
 // A campaign's pairs on one domain: a controller with --plant-id reads the
-// state batches through a content filter on plant_id, so another plant's are
-// not even sent to it. Two writers publish batches of plants 11 and 12; the
-// filtered reader takes 11's alone, an unfiltered one both.
+// state batches through a content filter on plant_id, which drops another
+// plant's on arrival from the key's bytes, never decoded. Two writers publish
+// batches of plants 11 and 12; the filtered reader takes 11's alone, an
+// unfiltered one both.
 TEST(Pairs, AFilteredReaderGetsItsOwnPlantsBatchesAlone) {
   const int domain = 59;
   const ShmCleanup cleanup(domain);

@@ -189,4 +189,4 @@ rotorguard_gtest(fit_integration_test
   SOURCES integration/fit_test.cpp
   LIBS rotorguard_test_support rotorguard_dynamics
   PROPERTIES RUN_SERIAL TRUE)
-add_dependencies(fit_integration_test rotorguard-campaign rotorguard-fit)
+add_dependencies(fit_integration_test rotorguard-campaign rotorguard-fit rotorguard-export)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "dynamics/vehicle.hpp"
@@ -66,16 +67,35 @@ TEST(Fit, RecoversTheParametersOfTheVehicleThatFlewANominalCampaignFlight) {
   EXPECT_EQ(got.mass, dynamics::VehicleParams::iris().mass);
   EXPECT_EQ(got.max_rotor_speed, truth.max_rotor_speed);
   EXPECT_NE(log.find("not identified from a flight"), std::string::npos) << log;
+
+  // The same flight as a PX4 ULog (rotorguard-export): fitted from the log
+  // itself, imported on the way, the same vehicle within float32's rounding.
+  const std::string ulg = dir.path("flight.ulg");
+  Child exp({bin("rotorguard-export"), "--in", rec, "--format", "ulog", "--out", ulg}, dir.path("export.log"));
+  ASSERT_EQ(exp.wait(std::chrono::seconds(60)).code, 0) << exp.log();
+  const std::string from_log = dir.path("from-log.yaml");
+  Child fit_log({bin("rotorguard-fit"), ulg, "--vehicle", source("config/vehicles/iris.yaml"), "--mass", "1.5", "--out",
+                 from_log},
+                dir.path("fit-log.log"));
+  ASSERT_EQ(fit_log.wait(std::chrono::seconds(120)).code, 0) << fit_log.log();
+  const dynamics::VehicleParams again = dynamics::load_vehicle(from_log);
+  EXPECT_NEAR(again.thrust_constant / got.thrust_constant, 1.0, 0.01) << fit_log.log();
+  EXPECT_NEAR(again.motor_tau_up / got.motor_tau_up, 1.0, 0.1) << fit_log.log();
+  EXPECT_NEAR(again.inertia.x() / got.inertia.x(), 1.0, 0.05) << fit_log.log();
+  EXPECT_NEAR(again.imu.gyro_noise_density / got.imu.gyro_noise_density, 1.0, 0.05) << fit_log.log();
 }
 
-// A flight log is not a recording: the error says which import makes it one.
-TEST(Fit, AFlightLogIsToldToBeImportedFirst) {
+// A file that is not the ULog its name says is refused with the importer's
+// reason and offset, and nothing is written.
+TEST(Fit, ABrokenLogIsRefusedAndNothingWritten) {
   TempDir dir;
   const std::string log = dir.file("flight.ulg", "ULog");
   Child fit({bin("rotorguard-fit"), log, "--out", dir.path("x.yaml")}, dir.path("fit.log"));
   const ExitStatus s = fit.wait(std::chrono::seconds(30));
   EXPECT_EQ(s.code, 1) << fit.log();
-  EXPECT_NE(fit.log().find("rotorguard-import --format ulog"), std::string::npos) << fit.log();
+  EXPECT_NE(fit.log().find("flight.ulg"), std::string::npos) << fit.log();
+  EXPECT_NE(fit.log().find("byte 0"), std::string::npos) << fit.log();
+  EXPECT_FALSE(std::filesystem::exists(dir.path("x.yaml")));
 }
 
 }  // namespace

@@ -6,5 +6,5 @@ target_link_libraries(rotorguard_fit_core PUBLIC rotorguard_recording rotorguard
 
 add_executable(rotorguard-fit main.cpp)
 rotorguard_target(rotorguard-fit)
-target_link_libraries(rotorguard-fit PRIVATE rotorguard_fit_core rotorguard_util)
+target_link_libraries(rotorguard-fit PRIVATE rotorguard_fit_core rotorguard_import_core rotorguard_util)
 

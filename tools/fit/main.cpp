@@ -1,5 +1,6 @@
-// rotorguard-fit REC.sqlite --out VEHICLE.yaml: a vehicle file identified from
-// one nominal flight of a recording (fit.hpp says what and how).
+// rotorguard-fit REC.sqlite|LOG --out VEHICLE.yaml: a vehicle file identified
+// from one nominal flight of a recording or a flight log (fit.hpp says what
+// and how).
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -10,15 +11,16 @@
 #include "dynamics/vehicle.hpp"
 #include "dynamics/vehicle_family.hpp"
 #include "fit/fit.hpp"
+#include "import/import.hpp"
 #include "util/app.hpp"
 
 namespace {
 
 constexpr const char* kFooter = R"(
 Fly the vehicle in the air for a minute or more, hovering and moving (the
-inertia needs turns), without faults. A PX4 or ArduPilot log is imported first:
-  rotorguard-import --format ulog flight.ulg --out flight.sqlite
-  rotorguard-fit flight.sqlite --vehicle config/vehicles/iris.yaml --mass 1.6 --out mine.yaml
+inertia needs turns), without faults. The input is a recording, or a PX4 ULog
+(.ulg) or ArduPilot DataFlash log (.bin), imported as rotorguard-import does:
+  rotorguard-fit flight.ulg --vehicle config/vehicles/iris.yaml --mass 1.6 --out mine.yaml
 Then a campaign and a model of that vehicle are one command each:
   rotorguard-campaign --preset SPEC.yaml --out mine.sqlite   (SPEC: the default campaign with vehicle: mine.yaml)
   rotorguard-train --data mine.sqlite --preset default --out mine.rgm
@@ -44,7 +46,8 @@ int main(int argc, char** argv) {
   std::string input, out, base_path, report_path;
   long long flight = -1;
   rotorguard::fit::FitOptions o;
-  app.add_option("recording", input, "Recording (.sqlite) holding the flight")->required()->check(CLI::ExistingFile);
+  app.add_option("input", input, "Recording (.sqlite) holding the flight, or a PX4 ULog (.ulg) or ArduPilot log (.bin)")
+      ->required()->check(CLI::ExistingFile);
   app.add_option("--flight", flight, "Flight to fit (default: the recording's only one)")->check(CLI::NonNegativeNumber);
   app.add_option("--vehicle", base_path, "Base vehicle YAML (default: the flight's recorded vehicle, else the Iris)");
   app.add_option("--mass", o.mass_kg, "Take-off mass [kg] (default: the recording's, else the base file's)")
@@ -55,12 +58,31 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("fit", common.log_level);
     if (std::filesystem::exists(out)) throw std::runtime_error(out + " exists: choose another --out");
+    // A PX4 or ArduPilot log is imported first, as rotorguard-import would,
+    // into a recording of its own that goes again once read.
     const std::string ext = std::filesystem::path(input).extension().string();
+    std::string path = input;
+    std::filesystem::path imported;
     if (ext == ".ulg" || ext == ".bin" || ext == ".BIN") {
-      throw std::runtime_error(input + " is a flight log: import it first (rotorguard-import --format " +
-                               (ext == ".ulg" ? "ulog" : "dataflash") + " " + input + " --out flight.sqlite)");
+      std::vector<rotorguard::import::ImportedLog> logs;
+      logs.push_back(ext == ".ulg" ? rotorguard::import::from_ulog(input) : rotorguard::import::from_dataflash(input));
+      imported = std::filesystem::temp_directory_path() / ("rotorguard-fit-" + std::to_string(::getpid()) + ".sqlite");
+      std::filesystem::remove(imported);
+      rotorguard::import::write_recording(imported.string(), logs, "rotorguard-fit " + input);
+      path = imported.string();
+      spdlog::info("{}: {} IMU samples at {:.1f} Hz, {} motor commands", input, logs[0].imu.size(),
+                   logs[0].median_rate_hz, logs[0].commands.size());
     }
-    auto db = rec::open_recording(input);
+    struct Remove {
+      std::filesystem::path p;
+      ~Remove() {
+        if (!p.empty()) {
+          std::error_code ec;
+          for (const char* tail : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + tail, ec);
+        }
+      }
+    } remove_imported{imported};
+    auto db = rec::open_recording(path);
     const std::vector<std::uint32_t> ids = rec::flight_ids(*db);
     if (flight < 0) {
       if (ids.size() != 1) {

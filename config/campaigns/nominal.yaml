@@ -1,13 +1,14 @@
 # Nominal flights only, to measure false alarms per flight-hour: the default
 # campaign's vehicles, missions, winds, gusts, payloads and gain switches, no
-# fault, 120 flights of 60 s (2 flight-hours), half of them in strong
+# fault, 600 flights of 60 s (10 flight-hours: none in them bounds the rate
+# below 0.37 per hour, 95%; 0.1 per hour takes 37 h), half of them in strong
 # turbulence as in the default campaign's nominal flights. Evaluate a model on
 # all of its flights:
 #   rotorguard-campaign --preset nominal --seed 2 --out nominal.sqlite
 #   rotorguard-eval --model M --data nominal.sqlite --flights all --report DIR
 name: nominal
 description: nominal flights only (false alarms per flight-hour), the default campaign otherwise
-flights: 120
+flights: 600
 duration: 60.0
 control_rate: 250.0
 imu_rate: 500.0

@@ -76,35 +76,25 @@ constexpr std::uint64_t kShmFreeBytes = 24ull << 20;
 
 // False when it took shared memory out of the participant's transports.
 bool drop_shm_without_room(fdds::DomainParticipantQos& qos) {
-  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
   auto& transports = qos.transport().user_transports;
-  std::uint64_t segment = 0;
-  for (const auto& t : transports) {
-    if (const auto* shm = dynamic_cast<const SharedMemTransportDescriptor*>(t.get())) {
-      segment = std::max<std::uint64_t>(segment, shm->segment_size());
-    }
-  }
-  if (segment == 0) return true;
+  const auto is_shm = [](const auto& t) {
+    return dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get()) != nullptr;
+  };
+  const auto shm = std::count_if(transports.begin(), transports.end(), is_shm);
+  // No shared memory to drop, or nothing else to talk over (a profile of
+  // shared memory alone is the user's choice: kept).
+  if (shm == 0 || shm == static_cast<long>(transports.size())) return true;
   struct statvfs fs {};
   const bool known = ::statvfs("/dev/shm", &fs) == 0;
   const std::uint64_t free_bytes = known ? std::uint64_t(fs.f_bavail) * fs.f_frsize : 0;
-  const std::uint64_t need = kShmFreeBytes;
-  if (known && free_bytes >= need) return true;
-  const bool udp_left = std::any_of(transports.begin(), transports.end(), [](const auto& t) {
-    return dynamic_cast<const SharedMemTransportDescriptor*>(t.get()) == nullptr;
-  });
-  if (!udp_left) return true;  // a profile of shared memory alone is the user's choice: kept
-  transports.erase(std::remove_if(transports.begin(), transports.end(),
-                                  [](const auto& t) {
-                                    return dynamic_cast<const SharedMemTransportDescriptor*>(t.get()) != nullptr;
-                                  }),
-                   transports.end());
+  if (known && free_bytes >= kShmFreeBytes) return true;
+  transports.erase(std::remove_if(transports.begin(), transports.end(), is_shm), transports.end());
   static std::once_flag told;
   std::call_once(told, [&] {
     spdlog::warn("/dev/shm {}: DDS over UDP only, not shared memory ({} MB free needed; a container: docker run "
                  "--shm-size=256m)",
                  known ? fmt::format("has {:.1f} MB free", double(free_bytes) / 1048576.0) : std::string("is missing"),
-                 need / 1048576);
+                 kShmFreeBytes >> 20);
   });
   return false;
 }

@@ -11,11 +11,11 @@
 
 #include <array>
 #include <cstdint>
-#include <optional>
-#include <string_view>
 #include <cstdlib>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 
@@ -106,6 +106,18 @@ inline void set_condition_threshold(ConditionThresholds& table, const std::strin
   table[c] = v;
 }
 
+// The flight phase a recorded event says (the events table's kind and
+// detail): spawned with detail "landed" or "airborne" (where the flight
+// starts), took_off (airborne), landed and crashed (on the ground); true for
+// airborne, nullopt for an event that says nothing of it (an older
+// recording's spawned without a detail, armed, message, ...).
+inline std::optional<bool> phase_of_event(std::string_view kind, std::string_view detail) noexcept {
+  if (kind == "spawned" && (detail == "landed" || detail == "airborne")) return detail == "airborne";
+  if (kind == "took_off") return true;
+  if (kind == "landed" || kind == "crashed") return false;
+  return std::nullopt;
+}
+
 // When a detector may raise an alarm at all: in the air, from
 // after_takeoff_ns after a take-off until the next landing, as the vehicle's
 // flight phase says (rotorguard's took_off/landed vehicle events, PX4's land
@@ -119,18 +131,6 @@ inline void set_condition_threshold(ConditionThresholds& table, const std::strin
 // detector does not go blind), and one first heard of in the air is armed at
 // once (it took off before anyone listened). The one rule behind
 // rotorguard-inference's debounced state and rotorguard-eval's alarms.
-// The flight phase a recorded event says (the events table's kind and
-// detail): spawned with detail "landed" or "airborne" (where the flight
-// starts), took_off (airborne), landed and crashed (on the ground); true for
-// airborne, nullopt for an event that says nothing of it (an older
-// recording's spawned without a detail, armed, message, ...).
-inline std::optional<bool> phase_of_event(std::string_view kind, std::string_view detail) noexcept {
-  if (kind == "spawned" && (detail == "landed" || detail == "airborne")) return detail == "airborne";
-  if (kind == "took_off") return true;
-  if (kind == "landed" || kind == "crashed") return false;
-  return std::nullopt;
-}
-
 class ArmGate {
  public:
   static constexpr double kDefaultAfterTakeoffMs = 3000;

@@ -196,12 +196,6 @@ Eigen::Vector3d VehicleSimulator::specific_force() const noexcept {
   return force;
 }
 
-Eigen::Vector3d VehicleSimulator::imu_angular_velocity() const noexcept {
-  Eigen::Vector3d rates, force;
-  imu_truth(rates, force);
-  return rates;
-}
-
 double VehicleSimulator::raw_quaternion_norm() const noexcept {
   const double* y = N_VGetArrayPointer(y_);
   return std::sqrt(y[idx::kQuat] * y[idx::kQuat] + y[idx::kQuat + 1] * y[idx::kQuat + 1] +

@@ -73,10 +73,9 @@ class VehicleSimulator {
   // True specific force (a - g) in body FRD at time() [m/s^2], the
   // propellers' residual imbalance included (ImbalanceModel).
   Eigen::Vector3d specific_force() const noexcept;
-  // True body rates as the gyro measures them at time() [rad/s]: the state's,
-  // plus the residual imbalance's response where it is in closed form.
-  Eigen::Vector3d imu_angular_velocity() const noexcept;
-  // Both at once (what the IMU samples), the right-hand side evaluated once.
+  // What the IMU samples at time(): the true body rates [rad/s] (the state's,
+  // plus the residual imbalance's response where it is in closed form) and
+  // specific_force(), the right-hand side evaluated once for both.
   void imu_truth(Eigen::Vector3d& rates, Eigen::Vector3d& specific_force) const noexcept;
   bool crashed() const noexcept { return state_.phase == Phase::kCrashed; }
   // Rotor thrusts at time() with faults [N].

@@ -116,8 +116,9 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
 // controllers on a domain another one's writer can satisfy the second; the
 // plant's batches still wait in this reader's transient-local history.)
 void ControllerNode::subscribe_states() {
-  // With --plant-id, only that plant's batches are sent here (a content
-  // filter on plant_id): a campaign's pairs do not decode each other's.
+  // With --plant-id, a content filter on plant_id drops the other plants'
+  // batches on arrival (from the key's bytes): a campaign's pairs do not
+  // decode each other's.
   state_reader_ = participant_->reader<rotorguard::StateBatch>(
       dds::stream::kStateBatch, dds::profile::kCommandReader,
       [this](const rotorguard::StateBatch& b, const dds::fdds::SampleInfo&) { on_batch(b); },

@@ -82,8 +82,8 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   fault_reader_ = participant_->reader<rotorguard::FaultCommand>(
       dds::stream::kFaultCommand, dds::profile::kLatchedReader,
       [this](const rotorguard::FaultCommand& c, const dds::fdds::SampleInfo&) { on_fault(c); });
-  // Only this plant's commands are sent here (a content filter on plant_id):
-  // the other pairs of a campaign are not decoded.
+  // A content filter on plant_id drops the other plants' commands on arrival
+  // (from the key's bytes): the other pairs of a campaign are not decoded.
   command_reader_ = participant_->reader<rotorguard::CommandBatch>(
       dds::stream::kCommandBatch, dds::profile::kCommandReader,
       [this](const rotorguard::CommandBatch& b, const dds::fdds::SampleInfo&) { on_command_batch(b); },

@@ -71,7 +71,7 @@ std::vector<Flight> from_recording(const std::string& path, const std::vector<st
     while (q.executeStep()) {
       const auto id = static_cast<std::uint32_t>(q.getColumn(0).getInt64());
       if (!only.empty() && std::find(only.begin(), only.end(), id) == only.end()) continue;
-      if (out.empty() || out.back().id != id) out.push_back({id, {}});
+      if (out.empty() || out.back().id != id) out.push_back({id, {}, {}});
       im::ImuRow r;
       r.stamp_ns = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
       for (int k = 0; k < 3; ++k) {

@@ -26,3 +26,8 @@ target_include_directories(rotorguard-bench-px4-latency PRIVATE ${CMAKE_CURRENT_
 target_link_libraries(rotorguard-bench-px4-latency PRIVATE rotorguard_dds rotorguard_foreign_idl rotorguard_model
                       rotorguard_util CLI11::CLI11)
 add_dependencies(rotorguard-bench-px4-latency rotorguard-inference)
+
+# Bytes per flight-second of recordings and the trainer's load rate.
+add_executable(rotorguard-bench-recording recording_bench.cpp)
+rotorguard_target(rotorguard-bench-recording)
+target_link_libraries(rotorguard-bench-recording PRIVATE rotorguard_dataset rotorguard_recording CLI11::CLI11)

@@ -25,7 +25,7 @@ PACKAGES=(
   # config, logging, CLI, JSON, containers
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev libboost-dev
   # storage
-  libsqlite3-dev sqlite3 libsqlitecpp-dev zlib1g-dev
+  libsqlite3-dev sqlite3 libsqlitecpp-dev zlib1g-dev libzstd-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # process tooling used by tests: ip (network namespaces) and tc (netem) of

@@ -34,7 +34,7 @@ run() {  # TARGET
   fi
 }
 
-targets=(fuzz_config fuzz_scenario fuzz_model fuzz_samples fuzz_ulog fuzz_dataflash fuzz_import)
+targets=(fuzz_config fuzz_scenario fuzz_model fuzz_samples fuzz_ulog fuzz_dataflash fuzz_import fuzz_chunk)
 for ((i = 0; i < ${#targets[@]}; i += 2)); do
   run "${targets[i]}" &
   [ $((i + 1)) -lt ${#targets[@]} ] && run "${targets[i + 1]}" &

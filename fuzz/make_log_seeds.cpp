@@ -1,7 +1,8 @@
 // Writes the seed corpora of fuzz_ulog and fuzz_dataflash into DIR/<target>/:
 // small logs built byte by byte as PX4 and ArduPilot write them (the tests'
 // builders, common/logs/tests/builders.hpp), so that no flight log is kept in
-// the repository. deploy/fuzz.sh runs it before the fuzzers:
+// the repository; and fuzz_chunk's: a chunk of each stream as a recorder
+// encodes it. deploy/fuzz.sh runs it before the fuzzers:
 //   build-san/fuzz/make_log_seeds DIR
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include "logs/tests/builders.hpp"
+#include "recording/chunk.hpp"
+#include "recording/streams.hpp"
 
 namespace {
 
@@ -120,6 +123,23 @@ std::vector<std::uint8_t> dataflash() {
   return out;
 }
 
+// Stream `s`'s chunk of `n` samples, after the byte fuzz_chunk reads the stream from.
+std::vector<std::uint8_t> chunk_seed(int s, std::size_t n) {
+  namespace rec = rotorguard::recording;
+  const rec::detail::Shape& shape = rec::detail::shape(static_cast<rec::Stream>(s));
+  rec::chunk::Columns c(shape.ints, shape.reals, shape.codes);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto& col : c.ints) col.push_back(static_cast<std::int64_t>(1000 + 2000000 * i));
+    for (std::size_t k = 0; k < c.reals.size(); ++k) c.reals[k].push_back(0.01 * double(k) * double(i % 7) - 0.02);
+    for (auto& col : c.codes) col.push_back(static_cast<std::uint8_t>(i / 3 % 4));
+  }
+  c.samples = n;
+  const std::string blob = rec::chunk::encode(c, shape.exponents);
+  std::vector<std::uint8_t> out{static_cast<std::uint8_t>(s)};
+  out.insert(out.end(), blob.begin(), blob.end());
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,6 +152,7 @@ int main(int argc, char** argv) {
     write(dir / "fuzz_ulog" / "seed_sensor_combined", ulog(6, false));
     write(dir / "fuzz_ulog" / "seed_nested", ulog(3, true));
     write(dir / "fuzz_dataflash" / "seed_imu_parm_msg", dataflash());
+    for (int s = 0; s < 4; ++s) write(dir / "fuzz_chunk" / ("seed_stream_" + std::to_string(s)), chunk_seed(s, 40));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_log_seeds: %s\n", e.what());
     return 1;

@@ -19,14 +19,14 @@ add_dependencies(flight_integration_test rotorguard-plant rotorguard-controller 
 
 rotorguard_gtest(recording_integration_test
   SOURCES integration/recording_test.cpp
-  LIBS rotorguard_test_support rotorguard_dds nlohmann_json::nlohmann_json SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_dds nlohmann_json::nlohmann_json rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(recording_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
   rotorguard-fault-injector rotorguard-recorder)
 
 rotorguard_gtest(campaign_integration_test
   SOURCES integration/campaign_test.cpp
-  LIBS rotorguard_test_support rotorguard_dynamics rotorguard_dataset SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_dynamics rotorguard_dataset rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(campaign_integration_test rotorguard-campaign)
 
@@ -64,7 +64,7 @@ add_dependencies(shipped_model_test rotorguard-campaign rotorguard-eval)
 
 rotorguard_gtest(inference_integration_test
   SOURCES integration/inference_test.cpp
-  LIBS rotorguard_test_support rotorguard_dds SQLiteCpp nlohmann_json::nlohmann_json
+  LIBS rotorguard_test_support rotorguard_dds rotorguard_recording SQLiteCpp nlohmann_json::nlohmann_json
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(inference_integration_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-eval)
@@ -72,7 +72,7 @@ add_dependencies(inference_integration_test rotorguard-plant rotorguard-controll
 # The main job (config/demo.yaml) in real time, 34 s of flight.
 rotorguard_gtest(demo_test
   SOURCES integration/demo_test.cpp
-  LIBS rotorguard_test_support SQLiteCpp nlohmann_json::nlohmann_json
+  LIBS rotorguard_test_support rotorguard_recording SQLiteCpp nlohmann_json::nlohmann_json
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(demo_test rotorguard-launch rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-monitor)
@@ -80,7 +80,7 @@ add_dependencies(demo_test rotorguard-launch rotorguard-plant rotorguard-control
 # Two inference processes and two recorders split 32 vehicles (content filters).
 rotorguard_gtest(shared_work_integration_test
   SOURCES integration/shared_work_test.cpp
-  LIBS rotorguard_test_support rotorguard_dds SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_dds rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(shared_work_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
   rotorguard-inference)
@@ -88,7 +88,7 @@ add_dependencies(shared_work_integration_test rotorguard-plant rotorguard-contro
 # Plant, controller, inference and recorder on four network namespaces (root).
 rotorguard_gtest(multi_host_integration_test
   SOURCES integration/multi_host_test.cpp
-  LIBS rotorguard_test_support SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(multi_host_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
   rotorguard-inference)
@@ -126,7 +126,7 @@ add_dependencies(security_integration_test rotorguard-plant rotorguard-controlle
 # kernel has it): reliable topics lose nothing, inference accuracy measured.
 rotorguard_gtest(network_faults_integration_test
   SOURCES integration/network_faults_test.cpp
-  LIBS rotorguard_test_support SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(network_faults_integration_test rotorguard-plant rotorguard-controller rotorguard-recorder
   rotorguard-inference rotorguard-fault-injector)
@@ -139,7 +139,7 @@ add_dependencies(network_faults_integration_test rotorguard-plant rotorguard-con
 # DDS that case is skipped.
 rotorguard_gtest(autopilot_input_test
   SOURCES integration/autopilot_input_test.cpp
-  LIBS rotorguard_test_support rotorguard_inference_core rotorguard_foreign_idl SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_inference_core rotorguard_foreign_idl rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(autopilot_input_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-replay)

@@ -8,12 +8,14 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
 #include "dynamics/holds.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "recording/recording.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::dataset {
 
@@ -142,58 +144,45 @@ Recording load(const std::string& path, const WindowSpec& spec) {
   r.path = path;
   r.channels = spec.channels();
   std::map<std::uint32_t, Flight> flights = read_flights(*db, path, r.imu_rate_hz);
-  struct Command {
-    std::uint64_t stamp;
-    std::array<float, 4> u;
-  };
-  std::map<std::uint32_t, std::vector<Command>> commands;
-  if (spec.motor_commands) {
-    SQLite::Statement q(*db, "SELECT flight, stamp_ns, u1, u2, u3, u4 FROM motor_command ORDER BY flight, stamp_ns");
-    while (q.executeStep()) {
-      Command c{static_cast<std::uint64_t>(q.getColumn(1).getInt64()), {}};
-      for (int i = 0; i < 4; ++i) c.u[i] = static_cast<float>(q.getColumn(2 + i).getDouble());
-      commands[q.getColumn(0).getUInt()].push_back(c);
+  std::vector<recording::CommandRow> commands;  // the flight's, read with its IMU samples
+  recording::scan_imu(*db, [&](std::uint32_t id, const std::vector<recording::ImuRow>& imu,
+                               const std::vector<std::optional<recording::TruthRow>>& truth) {
+    auto it = flights.find(id);
+    if (it == flights.end()) {
+      throw std::runtime_error(path + ": IMU samples of flight " + std::to_string(id) + ", which has no flights row");
     }
-  }
-  SQLite::Statement q(*db,
-                      "SELECT i.flight, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, i.accel_z, "
-                      "g.condition, g.rotor FROM imu i JOIN ground_truth g ON g.flight = i.flight AND g.seq = i.seq "
-                      "ORDER BY i.flight, i.seq");
-  Flight* f = nullptr;
-  std::size_t next_command = 0;
-  const std::vector<Command>* cmds = nullptr;
-  std::array<float, 4> held{};
-  std::string cond;
-  while (q.executeStep()) {
-    const std::uint32_t id = q.getColumn(0).getUInt();
-    if (!f || f->id != id) {
-      auto it = flights.find(id);
-      if (it == flights.end()) {
-        throw std::runtime_error(path + ": IMU samples of flight " + std::to_string(id) + ", which has no flights row");
+    Flight* f = &it->second;
+    if (spec.motor_commands) commands = recording::read_commands(*db, id);
+    const std::vector<recording::CommandRow>* cmds = spec.motor_commands ? &commands : nullptr;
+    std::size_t next_command = 0;
+    std::array<float, 4> held{};
+    f->stamp_ns.reserve(f->stamp_ns.size() + imu.size());
+    f->samples.reserve(f->samples.size() + imu.size() * static_cast<std::size_t>(r.channels));
+    f->truth.reserve(f->truth.size() + imu.size());
+    for (std::size_t i = 0; i < imu.size(); ++i) {
+      if (!truth[i]) continue;  // an IMU sample without its ground truth is no training sample
+      const recording::TruthRow& t = *truth[i];
+      const bool known = t.condition >= 0 && t.condition <= static_cast<int>(dynamics::FaultCondition::kFailure);
+      if (!known || (t.condition != static_cast<int>(dynamics::FaultCondition::kHover) && (t.rotor < 1 || t.rotor > 4))) {
+        throw std::runtime_error(path + ": flight " + std::to_string(id) + ": invalid ground truth '" +
+                                 (known ? dynamics::condition_name(static_cast<dynamics::FaultCondition>(t.condition))
+                                        : "?") +
+                                 "' on rotor " + std::to_string(t.rotor) + " at seq " + std::to_string(t.seq));
       }
-      f = &it->second;
-      next_command = 0;
-      held = {};
-      auto c = commands.find(id);
-      cmds = c == commands.end() ? nullptr : &c->second;
+      const std::uint64_t stamp = imu[i].stamp_ns;
+      f->stamp_ns.push_back(stamp);
+      for (std::size_t k = 0; k < 6; ++k) f->samples.push_back(static_cast<float>(imu[i].v[k]));
+      if (spec.vibration_products) append_vibration_products(f->samples, r.channels);
+      if (spec.motor_commands) {
+        while (cmds && next_command < cmds->size() && (*cmds)[next_command].stamp_ns <= stamp) {
+          for (std::size_t k = 0; k < 4; ++k) held[k] = static_cast<float>((*cmds)[next_command].u[k]);
+          ++next_command;
+        }
+        f->samples.insert(f->samples.end(), held.begin(), held.end());
+      }
+      f->truth.push_back(static_cast<std::uint8_t>(label_of(t.rotor, t.condition)));
     }
-    const auto stamp = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
-    f->stamp_ns.push_back(stamp);
-    for (int i = 0; i < 6; ++i) f->samples.push_back(static_cast<float>(q.getColumn(2 + i).getDouble()));
-    if (spec.vibration_products) append_vibration_products(f->samples, r.channels);
-    if (spec.motor_commands) {
-      while (cmds && next_command < cmds->size() && (*cmds)[next_command].stamp <= stamp) held = (*cmds)[next_command++].u;
-      f->samples.insert(f->samples.end(), held.begin(), held.end());
-    }
-    cond = q.getColumn(8).getString();
-    const auto c = dynamics::parse_condition(cond);
-    const int rotor = q.getColumn(9).getInt();
-    if (!c || (*c != dynamics::FaultCondition::kHover && (rotor < 1 || rotor > 4))) {
-      throw std::runtime_error(path + ": flight " + std::to_string(id) + ": invalid ground truth '" + cond +
-                               "' on rotor " + std::to_string(rotor));
-    }
-    f->truth.push_back(static_cast<std::uint8_t>(label_of(rotor, static_cast<int>(*c))));
-  }
+  });
   for (auto& [id, fl] : flights) {
     if (!fl.truth.empty()) r.flights.push_back(std::move(fl));
   }

@@ -1,5 +1,6 @@
-add_library(rotorguard_recording STATIC recording.cpp)
+add_library(rotorguard_recording STATIC recording.cpp streams.cpp chunk.cpp)
 rotorguard_target(rotorguard_recording)
 target_include_directories(rotorguard_recording PUBLIC ${CMAKE_SOURCE_DIR}/common)
-target_link_libraries(rotorguard_recording PUBLIC rotorguard_idl rotorguard_dynamics SQLiteCpp nlohmann_json::nlohmann_json)
+target_link_libraries(rotorguard_recording PUBLIC rotorguard_idl rotorguard_dynamics SQLiteCpp nlohmann_json::nlohmann_json PRIVATE zstd)
 rotorguard_gtest(recording_test SOURCES tests/recording_test.cpp LIBS rotorguard_recording)
+rotorguard_gtest(chunk_test SOURCES tests/chunk_test.cpp LIBS rotorguard_recording)

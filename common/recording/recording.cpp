@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -22,16 +23,6 @@ CREATE TABLE flights(
   start_n REAL, start_e REAL, start_d REAL, duration REAL, control_rate REAL, imu_rate REAL, tag TEXT,
   scenario TEXT, label TEXT NOT NULL DEFAULT 'hover', gains TEXT, gains_at REAL,
   outcome TEXT NOT NULL DEFAULT 'unknown', end_time REAL, impact_speed REAL, detail TEXT);
-CREATE TABLE imu(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
-  gyro_x REAL, gyro_y REAL, gyro_z REAL, accel_x REAL, accel_y REAL, accel_z REAL);
-CREATE TABLE ground_truth(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
-  condition TEXT, rotor INTEGER, severity REAL);
-CREATE TABLE state(flight INTEGER, stamp_ns INTEGER,
-  position_n REAL, position_e REAL, position_d REAL, velocity_n REAL, velocity_e REAL, velocity_d REAL,
-  qw REAL, qx REAL, qy REAL, qz REAL, p REAL, q REAL, r REAL,
-  rotor_speed_1 REAL, rotor_speed_2 REAL, rotor_speed_3 REAL, rotor_speed_4 REAL,
-  phase TEXT, battery_voltage REAL, battery_current REAL, wind_n REAL, wind_e REAL, wind_d REAL);
-CREATE TABLE motor_command(flight INTEGER, stamp_ns INTEGER, u1 REAL, u2 REAL, u3 REAL, u4 REAL);
 CREATE TABLE events(flight INTEGER, stamp_ns INTEGER, kind TEXT, impact_speed REAL, detail TEXT);
 CREATE TABLE faults(flight INTEGER, event_id INTEGER, condition TEXT, rotor INTEGER, severity REAL,
   onset REAL, duration REAL, ramp REAL, vibration_force REAL, dropout_mean REAL, seed INTEGER,
@@ -48,6 +39,28 @@ CREATE TABLE detections(flight INTEGER, seq INTEGER, stamp_ns INTEGER, label TEX
   alarm TEXT, latency_ns INTEGER, probabilities BLOB);
 )sql";
 
+// The streams in the rows encoding: a row per sample.
+constexpr const char* kRowStreams = R"sql(
+CREATE TABLE imu(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
+  gyro_x REAL, gyro_y REAL, gyro_z REAL, accel_x REAL, accel_y REAL, accel_z REAL);
+CREATE TABLE ground_truth(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
+  condition TEXT, rotor INTEGER, severity REAL);
+CREATE TABLE state(flight INTEGER, stamp_ns INTEGER,
+  position_n REAL, position_e REAL, position_d REAL, velocity_n REAL, velocity_e REAL, velocity_d REAL,
+  qw REAL, qx REAL, qy REAL, qz REAL, p REAL, q REAL, r REAL,
+  rotor_speed_1 REAL, rotor_speed_2 REAL, rotor_speed_3 REAL, rotor_speed_4 REAL,
+  phase TEXT, battery_voltage REAL, battery_current REAL, wind_n REAL, wind_e REAL, wind_d REAL);
+CREATE TABLE motor_command(flight INTEGER, stamp_ns INTEGER, u1 REAL, u2 REAL, u3 REAL, u4 REAL);
+)sql";
+
+// The streams in the compact encoding (streams.hpp): a row per chunk, indexed
+// from the start (a chunk is a few hundred samples: the index stays small).
+constexpr const char* kChunkStreams = R"sql(
+CREATE TABLE chunks(stream TEXT, flight INTEGER, first_seq INTEGER, last_seq INTEGER,
+  first_stamp_ns INTEGER, last_stamp_ns INTEGER, samples INTEGER, data BLOB);
+CREATE INDEX chunks_by_flight ON chunks(stream, flight, first_stamp_ns);
+)sql";
+
 // Samples a recording lacks inside a flight: a recorder killed and restarted
 // with --resume ('recorder restart'), or steps of a real-time stream that
 // never arrived ('not received'). from/to: the missing seqs; after/before:
@@ -58,11 +71,13 @@ CREATE TABLE IF NOT EXISTS gaps(flight INTEGER, from_seq INTEGER, to_seq INTEGER
 )sql";
 
 constexpr const char* kIndices = R"sql(
+CREATE INDEX IF NOT EXISTS detections_by_flight ON detections(flight, stamp_ns);
+)sql";
+constexpr const char* kRowIndices = R"sql(
 CREATE INDEX IF NOT EXISTS imu_by_flight ON imu(flight, seq);
 CREATE INDEX IF NOT EXISTS ground_truth_by_flight ON ground_truth(flight, seq);
 CREATE INDEX IF NOT EXISTS state_by_flight ON state(flight, stamp_ns);
 CREATE INDEX IF NOT EXISTS motor_command_by_flight ON motor_command(flight, stamp_ns);
-CREATE INDEX IF NOT EXISTS detections_by_flight ON detections(flight, stamp_ns);
 )sql";
 
 const char* phase_name(rotorguard::FlightPhase p) {
@@ -104,7 +119,9 @@ std::int64_t i64(std::uint64_t v) { return static_cast<std::int64_t>(v); }
 
 }  // namespace
 
-RecordingWriter::RecordingWriter(const std::string& path, const std::string& recorder, bool resume) : path_(path) {
+RecordingWriter::RecordingWriter(const std::string& path, const std::string& recorder, bool resume,
+                                 Encoding encoding)
+    : path_(path), encoding_(encoding) {
   if (std::filesystem::exists(path)) {
     if (!resume) {
       throw std::runtime_error(path + ": exists; a recording is never overwritten (choose another --out, or "
@@ -115,11 +132,15 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
     create(recorder);
   }
   auto prep = [&](const char* sql) { return std::make_unique<SQLite::Statement>(*db_, sql); };
-  imu_ = prep("INSERT INTO imu VALUES(?,?,?,?,?,?,?,?,?)");
-  truth_ = prep("INSERT INTO ground_truth VALUES(?,?,?,?,?,?)");
-  state_ = prep("INSERT INTO state VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
-  state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
+  if (encoding_ == Encoding::kRows) {
+    imu_ = prep("INSERT INTO imu VALUES(?,?,?,?,?,?,?,?,?)");
+    truth_ = prep("INSERT INTO ground_truth VALUES(?,?,?,?,?,?)");
+    state_ = prep("INSERT INTO state VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
+    state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
+  } else {
+    chunk_ = prep("INSERT INTO chunks VALUES(?,?,?,?,?,?,?,?)");
+  }
   // Latched events come again to a restarted recorder: once each.
   log_event_ = prep("INSERT INTO events VALUES (?1, ?2, ?3, NULL, ?4)");
   event_ = prep("INSERT INTO events SELECT ?1,?2,?3,?4,?5 WHERE NOT EXISTS "
@@ -157,10 +178,11 @@ void RecordingWriter::open_existing(const std::string& recorder) {
     SQLite::Statement q(*db_, "SELECT value FROM meta WHERE key='format'");
     if (!q.executeStep()) throw std::runtime_error("no format entry in its meta table");
     const int format = std::stoi(q.getColumn(0).getString());
-    if (format != kFormatVersion) {
-      throw std::runtime_error("format " + std::to_string(format) + ", this build appends to format " +
+    if (format < 1 || format > kFormatVersion) {
+      throw std::runtime_error("format " + std::to_string(format) + ", this build appends to formats 1-" +
                                std::to_string(kFormatVersion) + " only");
     }
+    encoding_ = format >= 2 ? Encoding::kCompact : Encoding::kRows;
   } catch (const std::exception& e) {
     throw std::runtime_error(path_ + ": cannot resume it: not a rotorguard recording (" + e.what() + ")");
   }
@@ -177,14 +199,19 @@ void RecordingWriter::open_existing(const std::string& recorder) {
   tx.commit();
   // Where each flight's IMU stopped, and its last state row (the final
   // batch marks it).
-  SQLite::Statement last(*db_, "SELECT flight, max(seq), max(stamp_ns) FROM imu GROUP BY flight");
+  const bool compact = encoding_ == Encoding::kCompact;
+  SQLite::Statement last(*db_, compact ? "SELECT flight, max(last_seq), max(last_stamp_ns) FROM chunks WHERE "
+                                         "stream = 'imu' GROUP BY flight"
+                                       : "SELECT flight, max(seq), max(stamp_ns) FROM imu GROUP BY flight");
   while (last.executeStep()) {
     const auto flight = static_cast<std::uint32_t>(last.getColumn(0).getInt64());
     last_imu_[flight] = {static_cast<std::uint64_t>(last.getColumn(1).getInt64()),
                          static_cast<std::uint64_t>(last.getColumn(2).getInt64())};
     resuming_.insert(flight);
   }
-  SQLite::Statement st(*db_, "SELECT flight, stamp_ns, max(rowid) FROM state GROUP BY flight");
+  SQLite::Statement st(*db_, compact ? "SELECT flight, last_stamp_ns, max(rowid) FROM chunks WHERE stream = "
+                                       "'state' GROUP BY flight"
+                                     : "SELECT flight, stamp_ns, max(rowid) FROM state GROUP BY flight");
   while (st.executeStep()) {
     last_state_[static_cast<std::uint32_t>(st.getColumn(0).getInt64())] = {
         static_cast<std::uint64_t>(st.getColumn(1).getInt64()), st.getColumn(2).getInt64()};
@@ -211,9 +238,11 @@ void RecordingWriter::create(const std::string& recorder) {
   {
     SQLite::Transaction tx(*db_);
     db_->exec(kSchema);
+    db_->exec(encoding_ == Encoding::kRows ? kRowStreams : kChunkStreams);
     db_->exec(kGaps);
     SQLite::Statement meta(*db_, "INSERT INTO meta VALUES(?, ?)");
-    for (const auto& [k, v] : {std::pair<std::string, std::string>{"format", std::to_string(kFormatVersion)},
+    for (const auto& [k, v] : {std::pair<std::string, std::string>{"format", encoding_ == Encoding::kRows ? "1" : "2"},
+                               {"encoding", encoding_name(encoding_)},
                                {"created", now_utc()}, {"recorder", recorder}, {"complete", "0"}}) {
       meta.bind(1, k);
       meta.bind(2, v);
@@ -266,6 +295,7 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
         last_imu_[s.vehicle_id()] = {s.seq(), s.stamp_ns()};
       }
     }
+    if (encoding_ == Encoding::kCompact) continue;  // add_compact() writes it
     SQLite::Statement& q = *imu_;
     q.bind(1, static_cast<std::int64_t>(s.vehicle_id()));
     q.bind(2, i64(s.seq()));
@@ -274,6 +304,10 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
     for (int i = 0; i < 3; ++i) q.bind(7 + i, s.specific_force()[i]);
     q.exec();
     q.reset();
+  }
+  if (encoding_ == Encoding::kCompact) {
+    add_compact(b);
+    return;
   }
   for (const rotorguard::GroundTruth& t : b.truth()) {
     SQLite::Statement& q = *truth_;
@@ -326,6 +360,156 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
   open_.imu += b.imu().size();
   open_.ground_truth += b.truth().size();
   open_.motor_command += b.commands().size();
+  last_stamp_ns_ = std::max(last_stamp_ns_, b.stamp_ns());
+}
+
+RecordingWriter::Pending& RecordingWriter::pending(Stream s, std::uint32_t flight) {
+  auto [it, fresh] = pending_.try_emplace({static_cast<int>(s), flight});
+  if (fresh) {
+    const detail::Shape& sh = detail::shape(s);
+    it->second.columns = chunk::Columns(sh.ints, sh.reals, sh.codes);
+  }
+  if (it->second.columns.samples == 0) it->second.since = std::chrono::steady_clock::now();
+  return it->second;
+}
+
+namespace {
+
+// Writes the samples of `c` as one chunks row (through `insert`, "INSERT INTO
+// chunks VALUES(?x8)") and clears them; nothing when there are none.
+void insert_chunk(SQLite::Statement& insert, Stream s, std::uint32_t flight, chunk::Columns& c) {
+  if (c.samples == 0) return;
+  const bool sequenced = s == Stream::kImu || s == Stream::kGroundTruth;
+  const std::vector<std::int64_t>& stamps = c.ints[sequenced ? 1 : 0];
+  const std::string blob = chunk::encode(c, detail::shape(s).exponents);
+  SQLite::Statement& q = insert;
+  q.bind(1, stream_name(s));
+  q.bind(2, static_cast<std::int64_t>(flight));
+  if (sequenced) {
+    q.bind(3, *std::min_element(c.ints[0].begin(), c.ints[0].end()));
+    q.bind(4, *std::max_element(c.ints[0].begin(), c.ints[0].end()));
+  } else {
+    q.bind(3);
+    q.bind(4);
+  }
+  q.bind(5, *std::min_element(stamps.begin(), stamps.end()));
+  q.bind(6, *std::max_element(stamps.begin(), stamps.end()));
+  q.bind(7, static_cast<std::int64_t>(c.samples));
+  q.bind(8, blob.data(), static_cast<int>(blob.size()));
+  q.exec();
+  q.reset();
+  c.clear();
+}
+
+}  // namespace
+
+void RecordingWriter::write_chunk(Stream s, std::uint32_t flight, Pending& p) {
+  const std::size_t n = p.columns.samples;
+  if (n == 0) return;
+  insert_chunk(*chunk_, s, flight, p.columns);
+  dirty_ = true;
+  switch (s) {
+    case Stream::kImu: open_.imu += n; break;
+    case Stream::kGroundTruth: open_.ground_truth += n; break;
+    case Stream::kState: open_.state += n; break;
+    case Stream::kMotorCommand: open_.motor_command += n; break;
+  }
+  if (s == Stream::kState) {
+    auto last = last_state_.find(flight);
+    if (last != last_state_.end() && last->second.second == 0) last->second.second = db_->getLastInsertRowid();
+  }
+}
+
+void RecordingWriter::write_chunks(bool all) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto hold = std::chrono::duration<double>(hold_s_);
+  all = all || final_batch_;
+  for (auto& [key, p] : pending_) {
+    if (p.columns.samples == 0) continue;
+    if (all || p.columns.samples >= kMinChunk || now - p.since >= hold || ended_.count(key.second)) {
+      write_chunk(static_cast<Stream>(key.first), key.second, p);
+    }
+  }
+  ended_.clear();
+  final_batch_ = false;
+}
+
+// The final batch restates a flight's last state with its end phase: the
+// chunk that holds that state is written again with it.
+void RecordingWriter::mark_last_phase(std::uint32_t flight, std::int64_t rowid, int phase) {
+  if (rowid == 0) {
+    Pending& p = pending(Stream::kState, flight);
+    if (p.columns.samples) p.columns.codes[0].back() = static_cast<std::uint8_t>(phase);
+    return;
+  }
+  SQLite::Statement get(*db_, "SELECT data FROM chunks WHERE rowid = ?");
+  get.bind(1, rowid);
+  if (!get.executeStep()) return;
+  const detail::Shape& sh = detail::shape(Stream::kState);
+  chunk::Columns c;
+  const SQLite::Column blob = get.getColumn(0);
+  chunk::decode(blob.getBlob(), static_cast<std::size_t>(blob.getBytes()), sh.ints, sh.reals, sh.codes, c);
+  get.reset();
+  if (!c.samples) return;
+  c.codes[0].back() = static_cast<std::uint8_t>(phase);
+  const std::string data = chunk::encode(c, sh.exponents);
+  SQLite::Statement put(*db_, "UPDATE chunks SET data = ?2 WHERE rowid = ?1");
+  put.bind(1, rowid);
+  put.bind(2, data.data(), static_cast<int>(data.size()));
+  put.exec();
+}
+
+void RecordingWriter::add_compact(const rotorguard::RecordBatch& b) {
+  for (const rotorguard::ImuSample& s : b.imu()) {
+    Pending& p = pending(Stream::kImu, s.vehicle_id());
+    chunk::Columns& c = p.columns;
+    c.ints[0].push_back(i64(s.seq()));
+    c.ints[1].push_back(i64(s.stamp_ns()));
+    for (std::size_t k = 0; k < 3; ++k) c.reals[k].push_back(s.gyro()[k]);
+    for (std::size_t k = 0; k < 3; ++k) c.reals[3 + k].push_back(s.specific_force()[k]);
+    if (++c.samples >= kChunkSamples) write_chunk(Stream::kImu, s.vehicle_id(), p);
+  }
+  for (const rotorguard::GroundTruth& t : b.truth()) {
+    Pending& p = pending(Stream::kGroundTruth, t.vehicle_id());
+    chunk::Columns& c = p.columns;
+    c.ints[0].push_back(i64(t.seq()));
+    c.ints[1].push_back(i64(t.stamp_ns()));
+    c.reals[0].push_back(t.severity());
+    c.codes[0].push_back(static_cast<std::uint8_t>(t.condition()));
+    c.codes[1].push_back(static_cast<std::uint8_t>(t.rotor()));
+    if (++c.samples >= kChunkSamples) write_chunk(Stream::kGroundTruth, t.vehicle_id(), p);
+  }
+  for (const rotorguard::VehicleState& s : b.states()) {
+    auto last = last_state_.find(s.vehicle_id());
+    if (b.last() && last != last_state_.end() && last->second.first == s.stamp_ns()) {
+      mark_last_phase(s.vehicle_id(), last->second.second, static_cast<int>(s.phase()));
+      continue;
+    }
+    Pending& p = pending(Stream::kState, s.vehicle_id());
+    chunk::Columns& c = p.columns;
+    c.ints[0].push_back(i64(s.stamp_ns()));
+    std::size_t k = 0;
+    for (double v : s.position()) c.reals[k++].push_back(v);
+    for (double v : s.velocity()) c.reals[k++].push_back(v);
+    for (double v : s.attitude()) c.reals[k++].push_back(v);
+    for (double v : s.angular_velocity()) c.reals[k++].push_back(v);
+    for (double v : s.rotor_speed()) c.reals[k++].push_back(v);
+    c.reals[k++].push_back(s.battery_voltage());
+    c.reals[k++].push_back(s.battery_current());
+    for (double v : s.wind_velocity()) c.reals[k++].push_back(v);
+    c.codes[0].push_back(static_cast<std::uint8_t>(s.phase()));
+    ++c.samples;
+    last_state_[s.vehicle_id()] = {s.stamp_ns(), 0};
+    if (c.samples >= kChunkSamples) write_chunk(Stream::kState, s.vehicle_id(), p);
+  }
+  for (const rotorguard::MotorCommand& m : b.commands()) {
+    Pending& p = pending(Stream::kMotorCommand, m.vehicle_id());
+    chunk::Columns& c = p.columns;
+    c.ints[0].push_back(i64(m.stamp_ns()));
+    for (std::size_t k = 0; k < 4; ++k) c.reals[k].push_back(m.command()[k]);
+    if (++c.samples >= kChunkSamples) write_chunk(Stream::kMotorCommand, m.vehicle_id(), p);
+  }
+  if (b.last()) final_batch_ = true;
   last_stamp_ns_ = std::max(last_stamp_ns_, b.stamp_ns());
 }
 
@@ -395,6 +579,7 @@ void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
   q.reset();
   const bool crashed = e.kind() == rotorguard::EVENT_CRASHED;
   if (crashed || e.kind() == rotorguard::EVENT_FINISHED) {
+    ended_.insert(e.vehicle_id());
     SQLite::Statement& o = *flight_outcome_;
     o.bind(1, static_cast<std::int64_t>(e.vehicle_id()));
     o.bind(2, crashed ? "crashed" : "finished");
@@ -519,6 +704,8 @@ void RecordingWriter::set_meta(const std::string& key, const std::string& value)
 
 void RecordingWriter::commit() {
   if (!tx_) return;  // closed or abandoned
+  // close() writes every pending chunk (they make the transaction dirty).
+  if (encoding_ == Encoding::kCompact && (dirty_ || closed_)) write_chunks(closed_);
   if (!dirty_) return;  // nothing since the last commit: no empty transaction, no fsync
   SQLite::Statement& c = *commit_;
   c.bind(1, now_utc());
@@ -552,6 +739,7 @@ void RecordingWriter::close() {
     db_->exec("UPDATE flights SET scenario=(SELECT name FROM scenarios ORDER BY injector_id LIMIT 1) "
               "WHERE scenario IS NULL AND EXISTS(SELECT 1 FROM scenarios)");
     db_->exec(kIndices);
+    if (encoding_ == Encoding::kRows) db_->exec(kRowIndices);
     db_->exec("UPDATE meta SET value='1' WHERE key='complete'");
     tx.commit();
   }
@@ -572,13 +760,62 @@ void RecordingWriter::abandon() noexcept {
   }
 }
 
+namespace {
+
+// Every row of `src`'s tables into `db`'s, by column name (a column the source
+// lacks is NULL: an older recording); a table the source lacks is skipped.
+void copy_tables(SQLite::Database& db, const std::vector<std::string>& tables) {
+  const auto columns = [&](const std::string& schema, const std::string& table) {
+    std::vector<std::string> c;
+    SQLite::Statement q(db, "SELECT name FROM pragma_table_info(?, ?)");
+    q.bind(1, table);
+    q.bind(2, schema);
+    while (q.executeStep()) c.push_back(q.getColumn(0).getString());
+    return c;
+  };
+  for (const std::string& t : tables) {
+    const std::vector<std::string> have = columns("src", t);
+    if (have.empty()) continue;  // an older recording without that table, or the other encoding's
+    std::string names, values;
+    for (const std::string& c : columns("main", t)) {
+      names += (names.empty() ? "" : ", ") + c;
+      values += (values.empty() ? "" : ", ") +
+                (std::find(have.begin(), have.end(), c) != have.end() ? c : std::string("NULL"));
+    }
+    db.exec("INSERT INTO main." + t + " (" + names + ") SELECT " + values + " FROM src." + t);
+  }
+}
+
+const std::vector<std::string> kEventTables = {"flights", "events",    "faults", "gain_switches", "wind_changes",
+                                               "scenarios", "gaps", "detections", "commits"};
+
+void attach(SQLite::Database& db, const std::string& path) {
+  SQLite::Statement q(db, "ATTACH DATABASE ? AS src");
+  q.bind(1, path);
+  q.exec();
+}
+
+void remove_recording(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix, ec);
+}
+
+}  // namespace
+
 std::size_t merge_recordings(const std::string& out, const std::vector<std::string>& inputs) {
   if (std::filesystem::exists(out)) throw std::runtime_error(out + ": exists; a recording is never overwritten");
   if (inputs.empty()) throw std::runtime_error("nothing to merge");
   // Each one a recording, and no flight in two: refused before `out` exists.
   std::map<std::int64_t, std::string> owner;  // flight: the input it is in
+  std::optional<Encoding> encoding;
   for (const std::string& in : inputs) {
     const auto db = open_recording(in);
+    const Encoding e = encoding_of(*db);
+    if (encoding && *encoding != e) {
+      throw std::runtime_error(in + " is in the " + encoding_name(e) + " encoding, " + inputs.front() + " in the " +
+                               encoding_name(*encoding) + " one: shards of one campaign are in one encoding");
+    }
+    encoding = e;
     SQLite::Statement q(*db, "SELECT flight FROM flights");
     while (q.executeStep()) {
       const std::int64_t f = q.getColumn(0).getInt64();
@@ -589,51 +826,173 @@ std::size_t merge_recordings(const std::string& out, const std::vector<std::stri
   std::string from;
   for (const std::string& in : inputs) from += (from.empty() ? "" : ", ") + in;
   {
-    RecordingWriter w(out, "rotorguard-campaign --merge");
+    RecordingWriter w(out, "rotorguard-campaign --merge", false, *encoding);
     w.set_meta("merged_from", from);
     w.close();
   }
   try {
     SQLite::Database db(out, SQLite::OPEN_READWRITE);
-    const char* tables[] = {"flights", "imu",           "ground_truth", "state",     "motor_command", "events",
-                            "faults",  "gain_switches", "wind_changes", "scenarios", "gaps",          "detections"};
-    const auto columns = [&](const std::string& schema, const std::string& table) {
-      std::vector<std::string> c;
-      SQLite::Statement q(db, "SELECT name FROM pragma_table_info(?, ?)");
-      q.bind(1, table);
-      q.bind(2, schema);
-      while (q.executeStep()) c.push_back(q.getColumn(0).getString());
-      return c;
-    };
+    std::vector<std::string> tables = kEventTables;
+    tables.erase(std::remove(tables.begin(), tables.end(), "commits"), tables.end());
+    for (const char* t : {"imu", "ground_truth", "state", "motor_command", "chunks"}) tables.emplace_back(t);
     for (const std::string& in : inputs) {
-      SQLite::Statement attach(db, "ATTACH DATABASE ? AS src");
-      attach.bind(1, in);
-      attach.exec();
+      attach(db, in);
       {
         SQLite::Transaction tx(db);  // one input at a time (an attached file detaches outside a transaction)
-        for (const char* t : tables) {
-          const std::vector<std::string> have = columns("src", t);
-          if (have.empty()) continue;  // an older recording without that table
-          std::string names, values;
-          for (const std::string& c : columns("main", t)) {
-            names += (names.empty() ? "" : ", ") + c;
-            values += (values.empty() ? "" : ", ") +
-                      (std::find(have.begin(), have.end(), c) != have.end() ? c : std::string("NULL"));
-          }
-          db.exec(std::string("INSERT INTO main.") + t + " (" + names + ") SELECT " + values + " FROM src." + t);
-        }
+        copy_tables(db, tables);
         db.exec("INSERT OR REPLACE INTO main.meta SELECT key, value FROM src.meta WHERE key LIKE 'flight % %'");
         tx.commit();
       }
       db.exec("DETACH DATABASE src");
     }
   } catch (const std::exception& e) {
-    std::error_code ec;
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(out + suffix, ec);
+    remove_recording(out);
     throw std::runtime_error(std::string("merging into ") + out + ": " + e.what());
   }
   const std::size_t flights = owner.size();
   return flights;
+}
+
+ConvertStats convert_recording(const std::string& in, const std::string& out, Encoding encoding) {
+  if (std::filesystem::exists(out)) throw std::runtime_error(out + ": exists; a recording is never overwritten");
+  ConvertStats stats;
+  const auto src = open_recording(in);
+  stats.from = encoding_of(*src);
+  {
+    RecordingWriter w(out, "rotorguard-campaign --convert", false, encoding);
+    w.close();
+  }
+  try {
+    SQLite::Database db(out, SQLite::OPEN_READWRITE);
+    db.exec("PRAGMA journal_mode=WAL");
+    attach(db, in);
+    SQLite::Transaction tx(db);
+    db.exec("DELETE FROM main.meta WHERE key NOT IN ('format', 'encoding')");
+    db.exec("INSERT OR IGNORE INTO main.meta SELECT key, value FROM src.meta");
+    db.exec("DELETE FROM main.commits");  // the source's history instead of the empty file's one commit
+    copy_tables(db, kEventTables);
+    SQLite::Statement m(db, "INSERT OR REPLACE INTO main.meta VALUES('converted_from', ?)");
+    m.bind(1, in + " (" + encoding_name(stats.from) + ")");
+    m.exec();
+    // The streams, flight by flight, read in the source's encoding and
+    // written in the target's.
+    const bool compact = encoding == Encoding::kCompact;
+    std::unique_ptr<SQLite::Statement> chunk_row;
+    if (compact) chunk_row = std::make_unique<SQLite::Statement>(db, "INSERT INTO main.chunks VALUES(?,?,?,?,?,?,?,?)");
+    const auto put_chunk = [&](Stream s, std::uint32_t flight, chunk::Columns& c) {
+      insert_chunk(*chunk_row, s, flight, c);
+    };
+    const auto shaped = [](Stream s) {
+      const detail::Shape& sh = detail::shape(s);
+      return chunk::Columns(sh.ints, sh.reals, sh.codes);
+    };
+    {
+      chunk::Columns c = shaped(Stream::kImu);
+      std::optional<SQLite::Statement> row;
+      if (!compact) row.emplace(db, "INSERT INTO main.imu VALUES(?,?,?,?,?,?,?,?,?)");
+      scan_imu_only(*src, [&](std::uint32_t flight, const std::vector<ImuRow>& rows) {
+        for (const ImuRow& r : rows) {
+          ++stats.imu;
+          if (compact) {
+            c.ints[0].push_back(i64(r.seq));
+            c.ints[1].push_back(i64(r.stamp_ns));
+            for (std::size_t k = 0; k < 6; ++k) c.reals[k].push_back(r.v[k]);
+            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kImu, flight, c);
+            continue;
+          }
+          row->bind(1, static_cast<std::int64_t>(flight));
+          row->bind(2, i64(r.seq));
+          row->bind(3, i64(r.stamp_ns));
+          for (int k = 0; k < 6; ++k) row->bind(4 + k, r.v[std::size_t(k)]);
+          row->exec();
+          row->reset();
+        }
+        if (compact) put_chunk(Stream::kImu, flight, c);
+      });
+    }
+    {
+      chunk::Columns c = shaped(Stream::kGroundTruth);
+      std::optional<SQLite::Statement> row;
+      if (!compact) row.emplace(db, "INSERT INTO main.ground_truth VALUES(?,?,?,?,?,?)");
+      scan_truth(*src, [&](std::uint32_t flight, const std::vector<TruthRow>& rows) {
+        for (const TruthRow& r : rows) {
+          if (compact) {
+            c.ints[0].push_back(i64(r.seq));
+            c.ints[1].push_back(i64(r.stamp_ns));
+            c.reals[0].push_back(r.severity);
+            c.codes[0].push_back(static_cast<std::uint8_t>(r.condition));
+            c.codes[1].push_back(static_cast<std::uint8_t>(r.rotor));
+            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kGroundTruth, flight, c);
+            continue;
+          }
+          row->bind(1, static_cast<std::int64_t>(flight));
+          row->bind(2, i64(r.seq));
+          row->bind(3, i64(r.stamp_ns));
+          row->bind(4, dynamics::condition_name(static_cast<dynamics::FaultCondition>(r.condition)));
+          row->bind(5, r.rotor);
+          row->bind(6, r.severity);
+          row->exec();
+          row->reset();
+        }
+        if (compact) put_chunk(Stream::kGroundTruth, flight, c);
+      });
+    }
+    {
+      chunk::Columns c = shaped(Stream::kState);
+      std::string cols = "flight, stamp_ns", marks = "?,?";
+      for (const char* name : kStateColumns) cols += std::string(", ") + name, marks += ",?";
+      std::optional<SQLite::Statement> row;
+      if (!compact) row.emplace(db, "INSERT INTO main.state(" + cols + ", phase) VALUES(" + marks + ",?)");
+      scan_states(*src, [&](std::uint32_t flight, const std::vector<StateRow>& rows) {
+        for (const StateRow& r : rows) {
+          if (compact) {
+            c.ints[0].push_back(i64(r.stamp_ns));
+            for (std::size_t k = 0; k < 22; ++k) c.reals[k].push_back(r.v[k]);
+            c.codes[0].push_back(static_cast<std::uint8_t>(r.phase));
+            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kState, flight, c);
+            continue;
+          }
+          row->bind(1, static_cast<std::int64_t>(flight));
+          row->bind(2, i64(r.stamp_ns));
+          for (int k = 0; k < 22; ++k) row->bind(3 + k, r.v[std::size_t(k)]);
+          row->bind(25, phase_name(r.phase));
+          row->exec();
+          row->reset();
+        }
+        if (compact) put_chunk(Stream::kState, flight, c);
+      });
+    }
+    {
+      chunk::Columns c = shaped(Stream::kMotorCommand);
+      std::optional<SQLite::Statement> row;
+      if (!compact) row.emplace(db, "INSERT INTO main.motor_command VALUES(?,?,?,?,?,?)");
+      scan_commands(*src, [&](std::uint32_t flight, const std::vector<CommandRow>& rows) {
+        for (const CommandRow& r : rows) {
+          if (compact) {
+            c.ints[0].push_back(i64(r.stamp_ns));
+            for (std::size_t k = 0; k < 4; ++k) c.reals[k].push_back(r.u[k]);
+            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kMotorCommand, flight, c);
+            continue;
+          }
+          row->bind(1, static_cast<std::int64_t>(flight));
+          row->bind(2, i64(r.stamp_ns));
+          for (int k = 0; k < 4; ++k) row->bind(3 + k, r.u[std::size_t(k)]);
+          row->exec();
+          row->reset();
+        }
+        if (compact) put_chunk(Stream::kMotorCommand, flight, c);
+      });
+    }
+    if (!compact) db.exec(kRowIndices);
+    tx.commit();
+    db.exec("DETACH DATABASE src");
+    db.exec("PRAGMA journal_mode=DELETE");
+  } catch (const std::exception& e) {
+    remove_recording(out);
+    throw std::runtime_error(std::string("converting ") + in + " into " + out + ": " + e.what());
+  }
+  stats.flights = flight_ids(*open_recording(out)).size();
+  return stats;
 }
 
 std::unique_ptr<SQLite::Database> open_recording(const std::string& path) {
@@ -678,26 +1037,13 @@ FlightData read_flight(SQLite::Database& db, std::uint32_t flight) {
     q.bind(1, "flight " + std::to_string(flight) + " vehicle");
     if (q.executeStep()) d.vehicle = q.getColumn(0).getString();
   }
-  {
-    SQLite::Statement q(db, "SELECT stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu "
-                            "WHERE flight = ? ORDER BY seq");
-    q.bind(1, static_cast<std::int64_t>(flight));
-    while (q.executeStep()) {
-      d.imu_ns.push_back(static_cast<std::uint64_t>(q.getColumn(0).getInt64()));
-      std::array<double, 6> v{};
-      for (int k = 0; k < 6; ++k) v[std::size_t(k)] = q.getColumn(k + 1).getDouble();
-      d.imu.push_back(v);
-    }
+  for (const ImuRow& r : read_imu(db, flight)) {
+    d.imu_ns.push_back(r.stamp_ns);
+    d.imu.push_back(r.v);
   }
-  {
-    SQLite::Statement q(db, "SELECT stamp_ns, u1, u2, u3, u4 FROM motor_command WHERE flight = ? ORDER BY stamp_ns");
-    q.bind(1, static_cast<std::int64_t>(flight));
-    while (q.executeStep()) {
-      d.command_ns.push_back(static_cast<std::uint64_t>(q.getColumn(0).getInt64()));
-      std::array<double, 4> u{};
-      for (int k = 0; k < 4; ++k) u[std::size_t(k)] = q.getColumn(k + 1).getDouble();
-      d.commands.push_back(u);
-    }
+  for (const CommandRow& r : read_commands(db, flight)) {
+    d.command_ns.push_back(r.stamp_ns);
+    d.commands.push_back(r.u);
   }
   {
     SQLite::Statement q(db, "SELECT stamp_ns, kind FROM events WHERE flight = ? ORDER BY stamp_ns, rowid");

@@ -1,9 +1,12 @@
-// A recording: one SQLite file (WAL) per run with a flights table and one table
-// per stream. The writer takes the IDL samples as they come off DDS; the file is
+// A recording: one SQLite file (WAL) per run with a flights table and the
+// streams, compact (chunks of column-encoded samples: the default) or a row
+// per sample (streams.hpp says both and reads either). The writer takes the IDL samples as they come off DDS; the file is
 // usable at every committed transaction, so a recorder killed mid-run leaves a
 // valid file that holds every batch it committed (the commits table lists them).
 //
-// Tables (flight = vehicle_id; one recording is one run, vehicle ids are unique):
+// Tables (flight = vehicle_id; one recording is one run, vehicle ids are unique;
+// imu, ground_truth, state and motor_command in the rows encoding, chunks in
+// the compact one):
 //   meta(key, value)                       format, created, complete, recorder
 //   flights(flight, plant_id, seed, model, mass, payload, wind_speed, wind_direction,
 //           turbulence_w20, gusts, start_n, start_e, start_d, duration, control_rate,
@@ -20,6 +23,7 @@
 //   gain_switches(flight, event_id, at, name, gains_yaml)
 //   wind_changes(flight, event_id, at, speed, direction, turbulence_w20, gusts)
 //   scenarios(injector_id, name, seed, fault_events, gain_events, wind_events)
+//   chunks(stream, flight, first_seq, last_seq, first_stamp_ns, last_stamp_ns, samples, data)
 //   commits(id, wall_time, imu, ground_truth, state, motor_command, last_stamp_ns)
 //   detections(flight, seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities)
 //                                          rotorguard-inference's, as they came; label and alarm
@@ -32,6 +36,8 @@
 #include <SQLiteCpp/SQLiteCpp.h>
 
 #include <array>
+#include <chrono>
+#include <map>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -39,6 +45,9 @@
 #include <unordered_set>
 #include <utility>
 #include <vector>
+
+#include "recording/chunk.hpp"
+#include "recording/streams.hpp"
 
 #include "Detection.h"
 #include "Record.h"
@@ -49,7 +58,8 @@
 
 namespace rotorguard::recording {
 
-inline constexpr int kFormatVersion = 1;
+// Format 1: the rows encoding; 2: the compact one. This build reads and appends to both.
+inline constexpr int kFormatVersion = 2;
 
 struct RowCounts {
   std::uint64_t imu = 0, ground_truth = 0, state = 0, motor_command = 0, detections = 0;
@@ -58,9 +68,9 @@ struct RowCounts {
 
 class RecordingWriter {
  public:
-  // Creates the file; refuses one that exists (a recording is never
-  // overwritten). With `resume`, an existing recording of this format is
-  // opened instead and appended to (a recorder restarted after it was
+  // Creates the file in `encoding`; refuses one that exists (a recording is
+  // never overwritten). With `resume`, an existing recording is opened
+  // instead and appended to in its own encoding (a recorder restarted after it was
   // killed): its every committed row stays, and a vehicle event delivered
   // again is not written twice. Every hole in a flight's IMU seqs is marked
   // by a `gaps` row (flight, the missing seqs, the stamps either side, and
@@ -68,7 +78,7 @@ class RecordingWriter {
   // received': steps a real-time stream lost on the way). Opens the first
   // transaction.
   explicit RecordingWriter(const std::string& path, const std::string& recorder = "rotorguard-recorder",
-                           bool resume = false);
+                           bool resume = false, Encoding encoding = Encoding::kCompact);
   ~RecordingWriter();
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
@@ -113,8 +123,30 @@ class RecordingWriter {
   std::uint64_t gaps() const noexcept { return gaps_; }
   std::uint64_t commits() const noexcept { return commits_; }
   const std::string& path() const noexcept { return path_; }
+  Encoding encoding() const noexcept { return encoding_; }
+
+  // The compact encoding holds each flight's samples of a stream back for a
+  // chunk: a commit writes those that reached kMinChunk samples, waited
+  // `hold` (wall time) since their first, or whose flight ended (its crashed
+  // or finished event, the plant's final batch); close() writes the rest.
+  // What a commit did not write is not in its commits row: a recorder killed
+  // loses at most `hold` of each flight's newest samples, which --resume marks
+  // as a gap like any uncommitted ones. A chunk never exceeds kChunkSamples.
+  static constexpr std::size_t kMinChunk = 1024;
+  static constexpr std::size_t kChunkSamples = 4096;
+  void set_chunk_hold(double seconds) noexcept { hold_s_ = seconds; }
 
  private:
+  struct Pending {
+    chunk::Columns columns;
+    std::chrono::steady_clock::time_point since;  // of its first sample
+  };
+  void add_compact(const rotorguard::RecordBatch& batch);
+  Pending& pending(Stream s, std::uint32_t flight);
+  void write_chunk(Stream s, std::uint32_t flight, Pending& p);
+  // Every pending chunk (`all`), or those a commit writes (above).
+  void write_chunks(bool all);
+  void mark_last_phase(std::uint32_t flight, std::int64_t rowid, int phase);
   void ensure_flight(std::uint32_t id);
   void open_existing(const std::string& recorder);
   void create(const std::string& recorder);
@@ -122,7 +154,13 @@ class RecordingWriter {
   std::string path_;
   std::unique_ptr<SQLite::Database> db_;
   std::unique_ptr<SQLite::Transaction> tx_;
-  std::unique_ptr<SQLite::Statement> imu_, truth_, state_, state_phase_, command_, event_, log_event_, fault_, gain_, wind_, scenario_, detection_,
+  Encoding encoding_ = Encoding::kCompact;
+  // (stream, flight): samples not yet in a chunk
+  std::map<std::pair<int, std::uint32_t>, Pending> pending_;
+  std::unordered_set<std::uint32_t> ended_;  // flights whose pending samples the next commit writes
+  bool final_batch_ = false;                 // the plant's final batch came: the next commit writes all
+  double hold_s_ = 5.0;
+  std::unique_ptr<SQLite::Statement> chunk_, imu_, truth_, state_, state_phase_, command_, event_, log_event_, fault_, gain_, wind_, scenario_, detection_,
       flight_new_, flight_info_, flight_label_, flight_gains_, flight_outcome_, flight_scenario_, commit_, gap_;
   // Each flight's newest IMU sample (seq, stamp): a resumed file's from its
   // rows; and the flights whose first sample since the resume is to come.
@@ -131,7 +169,9 @@ class RecordingWriter {
   bool resumed_ = false;
   std::uint64_t gaps_ = 0;
   RowCounts open_{}, total_{};
-  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> last_state_;  // flight: stamp, rowid
+  // flight: the stamp of its newest state and where it is: its row (rows), its
+  // chunk's row (compact), or 0 while it waits in pending_
+  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::int64_t>> last_state_;
   std::uint64_t last_stamp_ns_ = 0;
   std::uint64_t commits_ = 0;
   bool closed_ = false;
@@ -167,5 +207,16 @@ FlightData read_flight(SQLite::Database& db, std::uint32_t flight);
 // both files); nothing is left at `out` after a refusal. Returns the flights
 // merged.
 std::size_t merge_recordings(const std::string& out, const std::vector<std::string>& inputs);
+
+// A recording written again in `encoding` into a new file `out`: every table's
+// rows, the meta (and "converted_from"), the streams re-encoded (rows to
+// compact rounds each value to its column's resolution, streams.hpp). Refuses
+// an existing `out`; leaves nothing there after a failure.
+struct ConvertStats {
+  Encoding from = Encoding::kRows;
+  std::size_t flights = 0;
+  std::uint64_t imu = 0;  // IMU samples written
+};
+ConvertStats convert_recording(const std::string& in, const std::string& out, Encoding encoding);
 
 }  // namespace rotorguard::recording

@@ -23,6 +23,19 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", options.resume,
                "Append to --out if it exists (a recorder restarted after a crash, started with the same --out): every "
                "committed row stays, and each flight's samples missed meanwhile are marked in its gaps table");
+  std::string encoding = "compact";
+  app.add_option("--encoding", encoding,
+                 "How a new recording holds the sample streams: compact (chunks of column-encoded samples, about 1/10 "
+                 "the size; read with rotorguard's tools or rotorguard-export) or rows (a SQLite row per sample, "
+                 "float64, for SQL of one's own); a resumed recording keeps its own")
+      ->check(CLI::IsMember({"compact", "rows"}))
+      ->capture_default_str();
+  app.add_option("--chunk-hold", options.chunk_hold_s,
+                 "Compact: the longest a flight's samples wait (wall time) to fill a chunk of 1024 before a commit "
+                 "writes them anyway; killed, the recorder loses at most that much of each flight (marked as a gap "
+                 "on --resume), stopped it loses nothing")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
   app.add_option("--commit-interval", options.commit_interval_s, "Wall time between commits [s]")
       ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
   app.add_option("--max-queue", options.max_queue, "Samples queued for the writer before DDS is held back")
@@ -35,6 +48,7 @@ int main(int argc, char** argv) {
     auto& stop = util::install_stop_signals();
     rotorguard::dds::resolve_domain(options.dds);
     options.dds.name = "rotorguard-recorder";
+    options.encoding = rotorguard::recording::parse_encoding(encoding);
     options.vehicles = rotorguard::dds::resolve_vehicles(share);
     recorder::RecorderNode node(options);
     const recorder::RecorderStats s = node.run(stop);

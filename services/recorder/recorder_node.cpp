@@ -32,7 +32,8 @@ std::int64_t steady_ns() {
 }  // namespace
 
 RecorderNode::RecorderNode(const RecorderOptions& options)
-    : options_(options), writer_(options.out, "rotorguard-recorder", options.resume) {
+    : options_(options), writer_(options.out, "rotorguard-recorder", options.resume, options.encoding) {
+  writer_.set_chunk_hold(options.chunk_hold_s);
   writer_.set_meta("vehicles", options.vehicles.text());
   try {
     subscribe();

@@ -28,6 +28,8 @@ struct RecorderOptions {
   dds::ParticipantOptions dds;
   std::string out;                  // the recording to create
   bool resume = false;              // append to `out` if it exists (a restart), marking each flight's gap
+  recording::Encoding encoding = recording::Encoding::kCompact;  // of a new file (a resumed one keeps its own)
+  double chunk_hold_s = 5.0;        // compact: the longest a flight's samples wait for a chunk (RecordingWriter)
   double commit_interval_s = 0.5;   // wall time between commits
   std::size_t max_queue = 1024;     // samples waiting for the writer before DDS is held back
   double drain_quiet_s = 0.3;       // at stop: how long no sample must arrive before closing

@@ -34,6 +34,7 @@
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -111,6 +112,7 @@ Flight fly(const Profile& profile) {
     out.onset_ns = static_cast<std::uint64_t>(kOnsetS * 1e9);
     out.recording = rec;
     SQLite::Database db(rec, SQLite::OPEN_READONLY);
+    rotorguard::recording::expand_streams(db);
     SQLite::Statement q(db,
                         "SELECT stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu WHERE flight = 1 "
                         "AND stamp_ns >= ? ORDER BY seq");
@@ -416,6 +418,7 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
   std::uint64_t samples = 0, first_ns = 0;
   {
     SQLite::Database db(f.recording, SQLite::OPEN_READONLY);
+    rotorguard::recording::expand_streams(db);
     samples = static_cast<std::uint64_t>(db.execAndGet("SELECT count(*) FROM imu WHERE flight = 1").getInt64());
     first_ns = static_cast<std::uint64_t>(db.execAndGet("SELECT min(stamp_ns) FROM imu WHERE flight = 1").getInt64()) / 1000 * 1000;
   }

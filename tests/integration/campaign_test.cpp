@@ -14,6 +14,7 @@
 #include "dataset/dataset.hpp"
 #include "dynamics/vehicle_family.hpp"
 #include "process.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -71,6 +72,7 @@ TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
   EXPECT_NE(first.log.find("6 flights"), std::string::npos) << first.log;
 
   SQLite::Database db(a, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM flights WHERE model='iris'").getInt(), 6);
@@ -114,6 +116,7 @@ TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
   const CampaignRun second = fly(dir, spec, b, 59, "2", "3");
   ASSERT_EQ(second.status.code, 0) << second.log;
   SQLite::Database db2(b, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db2);
   EXPECT_EQ(db2.execAndGet("SELECT count(DISTINCT plant_id) FROM flights").getInt(), 2);
   EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same spec and seed, different IMU streams";
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM state").getInt(), db2.execAndGet("SELECT count(*) FROM state").getInt());
@@ -136,6 +139,7 @@ TEST(Campaign, AFamilyCampaignFliesAndRecordsEachFlightsOwnVehicle) {
   ASSERT_EQ(first.status.code, 0) << first.log;
   const dynamics::VehicleFamily family = dynamics::load_vehicle_family(source("config/vehicles/quadx-family.yaml"));
   SQLite::Database db(a, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   SQLite::Statement q(db, "SELECT f.flight, f.mass, f.payload, f.model, f.outcome, m.value, "
                           "(SELECT min(position_d) FROM state s WHERE s.flight = f.flight) FROM flights f "
                           "JOIN meta m ON m.key = 'flight ' || f.flight || ' vehicle' ORDER BY f.flight");
@@ -163,6 +167,7 @@ TEST(Campaign, AFamilyCampaignFliesAndRecordsEachFlightsOwnVehicle) {
   const CampaignRun second = fly(dir, spec, b, 56, "1", "4");
   ASSERT_EQ(second.status.code, 0) << second.log;
   SQLite::Database db2(b, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db2);
   EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same family, spec and seed, different IMU streams";
 }
 
@@ -191,6 +196,8 @@ TEST(Campaign, ShardsMergedAreTheWholeCampaign) {
   w.window = 16;
   EXPECT_EQ(dataset::fingerprint(dataset::load(whole, w)), dataset::fingerprint(dataset::load(merged, w)));
   SQLite::Database a(whole, SQLite::OPEN_READONLY), b(merged, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(a);
+  rotorguard::recording::expand_streams(b);
   EXPECT_EQ(imu_digest(a), imu_digest(b));
   for (const char* q : {"SELECT count(*) FROM faults", "SELECT count(*) FROM events", "SELECT count(*) FROM ground_truth",
                         "SELECT count(*) FROM wind_changes", "SELECT count(*) FROM flights WHERE outcome = 'finished'",

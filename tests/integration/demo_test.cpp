@@ -15,6 +15,7 @@
 #include <string>
 
 #include "process.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -56,6 +57,7 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
   EXPECT_EQ(got, want);
 
   SQLite::Database db(run + "/demo.sqlite", SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   const auto count = [&](const std::string& q) { return db.execAndGet(q).getInt64(); };
   const std::int64_t imu = count("SELECT count(*) FROM imu");
   EXPECT_GT(imu, 6 * 30 * 500);  // six vehicles, most of 34 s at 500 Hz (one crashes)

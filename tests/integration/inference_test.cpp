@@ -53,7 +53,11 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
   std::string inference_log, recorder_log;
   {
     Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
-    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d}, dir.path("recorder.log"));
+    // Rows: the offline evaluation then reads the very values the live
+    // service took; this compares the arithmetic, to 1e-5 (the compact
+    // encoding's rounding of the IMU moved a probability by 1.4e-4 here).
+    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--encoding", "rows"},
+                   dir.path("recorder.log"));
     std::vector<std::string> inference_argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d,
                                             "--wait-detection-readers", "1", "--when-full", "wait"};
     if (imu_batch) inference_argv.push_back("--imu-batch");

@@ -20,6 +20,7 @@
 #include "hosts.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -77,6 +78,7 @@ HostsRun run_over_hosts(const Hosts& hosts, const TempDir& dir, const std::strin
   }
   if (r.recorder == 0) {
     SQLite::Database db(rec, SQLite::OPEN_READONLY);
+    rotorguard::recording::expand_streams(db);
     r.imu = db.execAndGet("SELECT count(*) FROM imu").getInt64();
     r.detections = db.execAndGet("SELECT count(*) FROM detections").getInt64();
     r.flights = db.execAndGet("SELECT count(*) FROM flights").getInt64();

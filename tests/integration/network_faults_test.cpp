@@ -23,6 +23,7 @@
 #include "hosts.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -42,6 +43,7 @@ struct LinkRun {
 long long recorded_faults(const std::string& path) {
   try {
     SQLite::Database db(path, SQLite::OPEN_READONLY);
+    rotorguard::recording::expand_streams(db);
     db.setBusyTimeout(1000);
     return db.execAndGet("SELECT count(*) FROM faults").getInt64();
   } catch (const std::exception&) {
@@ -107,6 +109,7 @@ LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name
   }
   if (r.recorder != 0) return r;
   SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   const auto count = [&](const std::string& sql) { return db.execAndGet(sql).getInt64(); };
   r.imu = count("SELECT count(*) FROM imu");
   r.truth = count("SELECT count(*) FROM ground_truth");

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "jsonl.hpp"
 #include "process.hpp"
 #include "shm_clean.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -43,7 +45,23 @@ std::int64_t scalar(SQLite::Database& db, const std::string& sql) { return db.ex
 using ImuKey = std::pair<std::uint32_t, std::uint64_t>;  // vehicle, seq
 using ImuValue = std::tuple<std::uint64_t, std::array<double, 3>, std::array<double, 3>>;
 
-TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
+// In both encodings: the rows one keeps every value exactly, the compact one
+// each to its column's resolution (recording/streams.hpp).
+class RecordingEncodings : public ::testing::TestWithParam<std::string> {};
+
+INSTANTIATE_TEST_SUITE_P(Recording, RecordingEncodings, ::testing::Values("rows", "compact"),
+                         [](const auto& info) { return info.param; });
+
+TEST_P(RecordingEncodings, LockstepRecorderWritesExactlyWhatThePlantPublished) {
+  const bool exact = GetParam() == "rows";
+  // Half a step of the compact encoding's gyro, accelerometer and severity grids.
+  const double gyro_step = exact ? 0 : std::ldexp(1.0, -18), accel_step = exact ? 0 : std::ldexp(1.0, -15),
+               severity_step = exact ? 0 : std::ldexp(1.0, -21);
+  const auto near = [](const std::array<double, 3>& a, const std::array<double, 3>& b, double tol) {
+    for (std::size_t k = 0; k < 3; ++k)
+      if (!(std::fabs(a[k] - b[k]) <= tol)) return false;
+    return true;
+  };
   TempDir dir;
   const std::string d = "56";
   const std::string rec = dir.path("run.sqlite");
@@ -59,7 +77,8 @@ TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
               dir.path("echo-imu.log"));
     Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
                 dir.path("echo-truth.log"));
-    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.1"},
+    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.1", "--encoding",
+                    GetParam()},
                    dir.path("recorder.log"));
     Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
                      dir.path("controller.log"));
@@ -93,6 +112,7 @@ TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
   EXPECT_EQ(std::stoul(m[1]), echoed.size());
 
   SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
   ASSERT_EQ(scalar(db, "SELECT count(*) FROM imu"), static_cast<std::int64_t>(echoed.size()));
@@ -104,7 +124,10 @@ TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
                      {q.getColumn(3).getDouble(), q.getColumn(4).getDouble(), q.getColumn(5).getDouble()},
                      {q.getColumn(6).getDouble(), q.getColumn(7).getDouble(), q.getColumn(8).getDouble()}};
     auto it = echoed.find(k);
-    if (it != echoed.end() && it->second == v) ++same;
+    if (it != echoed.end() && std::get<0>(it->second) == std::get<0>(v) &&
+        near(std::get<1>(it->second), std::get<1>(v), gyro_step) &&
+        near(std::get<2>(it->second), std::get<2>(v), accel_step))
+      ++same;
   }
   EXPECT_EQ(same, echoed.size()) << "rows that differ from what rotorguard/imu carried";
   ASSERT_EQ(scalar(db, "SELECT count(*) FROM ground_truth"), static_cast<std::int64_t>(echoed_truth.size()));
@@ -118,7 +141,10 @@ TEST(Recording, LockstepRecorderWritesExactlyWhatThePlantPublished) {
                                                         cond == code.end() ? -1 : cond->second, t.getColumn(4).getInt(),
                                                         t.getColumn(5).getDouble()};
     auto it = echoed_truth.find(k);
-    if (it != echoed_truth.end() && it->second == v) ++same_truth;
+    if (it != echoed_truth.end() && std::get<0>(it->second) == std::get<0>(v) &&
+        std::get<1>(it->second) == std::get<1>(v) && std::get<2>(it->second) == std::get<2>(v) &&
+        std::fabs(std::get<3>(it->second) - std::get<3>(v)) <= severity_step)
+      ++same_truth;
   }
   EXPECT_EQ(same_truth, echoed_truth.size());
   // Every control step's state and command of every vehicle: 1250 steps and the
@@ -161,6 +187,7 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       try {
         SQLite::Database peek(rec, SQLite::OPEN_READONLY);
+        rotorguard::recording::expand_streams(peek);
         seen_commits = scalar(peek, "SELECT count(*) FROM commits WHERE imu > 0");
       } catch (const std::exception&) {
         continue;  // not created yet
@@ -178,6 +205,7 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
   }
   clean_shm(57);
   SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "0");
   const std::int64_t commits = scalar(db, "SELECT count(*) FROM commits WHERE imu > 0");
@@ -216,6 +244,7 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
   const auto committed_imu = [&] {
     try {
       SQLite::Database peek(rec, SQLite::OPEN_READONLY);
+      rotorguard::recording::expand_streams(peek);
       return scalar(peek, "SELECT count(*) FROM imu");
     } catch (const std::exception&) {
       return std::int64_t{0};
@@ -253,6 +282,7 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
     logs = recorder->log();
   }
   SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   EXPECT_EQ(db.execAndGet("PRAGMA integrity_check").getString(), "ok");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
   EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='resumed'").getString(), "1");
@@ -337,6 +367,7 @@ TEST(Recording, ServicesWithoutRoomInDevShmTalkUdpAndLoseNothing) {
     }
   }
   SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM imu"), 2 * 1500) << logs;  // 3 s at 500 Hz, two vehicles
   EXPECT_EQ(scalar(db, "SELECT count(DISTINCT flight) FROM imu"), 2);
 }

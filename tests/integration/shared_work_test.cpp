@@ -24,6 +24,7 @@
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::testing {
 namespace {
@@ -46,6 +47,7 @@ struct VehicleRows {
 std::map<std::uint32_t, VehicleRows> rows_of(const std::string& path) {
   std::map<std::uint32_t, VehicleRows> out;
   SQLite::Database db(path, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
   SQLite::Statement d(db, "SELECT flight, seq FROM detections ORDER BY flight, seq");
   while (d.executeStep()) out[static_cast<std::uint32_t>(d.getColumn(0).getInt64())].detection_seqs.push_back(d.getColumn(1).getInt64());
   SQLite::Statement i(db, "SELECT flight, count(*) FROM imu GROUP BY flight");
@@ -59,6 +61,7 @@ std::map<std::uint32_t, VehicleRows> rows_of(const std::string& path) {
 std::size_t vehicles_recorded_to(const std::string& path, std::int64_t last) {
   try {
     SQLite::Database db(path, SQLite::OPEN_READONLY);
+    rotorguard::recording::expand_streams(db);
     SQLite::Statement q(db, "SELECT count(*) FROM (SELECT flight FROM detections GROUP BY flight HAVING max(seq) = ?)");
     q.bind(1, last);
     return q.executeStep() ? static_cast<std::size_t>(q.getColumn(0).getInt64()) : 0;
@@ -201,6 +204,7 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
   ASSERT_EQ(a.size() + b.size(), static_cast<std::size_t>(kVehicles)) << logs;
   {
     SQLite::Database db(dir.path("r0.sqlite"), SQLite::OPEN_READONLY);
+    rotorguard::recording::expand_streams(db);
     EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key = 'vehicles'").getString(), "1-8,17-24");
   }
   for (std::uint32_t id = 1; id <= kVehicles; ++id) {

@@ -1,6 +1,7 @@
 // rotorguard-campaign: one command, one labelled dataset.
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -28,10 +29,23 @@ int main(int argc, char** argv) {
                                    "the same preset and seed) into --out; the merged recording is the whole "
                                    "campaign's (the same data fingerprint)")
                         ->check(CLI::ExistingFile);
-  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->excludes(merge_opt);
+  std::string convert;
+  auto* convert_opt =
+      app.add_option("--convert", convert,
+                     "Instead of flying: write this recording again into --out in --encoding (an old rows "
+                     "recording made compact, about a tenth of its size; or compact made rows for SQL of one's own)")
+          ->check(CLI::ExistingFile)
+          ->excludes(merge_opt);
+  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->excludes(merge_opt)->excludes(convert_opt);
   app.add_option("--seed", options.seed, "Seed of the draw: the same spec and seed fly the same flights")
       ->capture_default_str();
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
+  app.add_option("--encoding", options.encoding,
+                 "compact (about 0.7 MB per 60 s flight at 500 Hz) or rows (a SQLite row per sample, about 8 MB): "
+                 "rotorguard-recorder --encoding")
+      ->check(CLI::IsMember({"compact", "rows"}))
+      ->capture_default_str()
+      ->excludes(merge_opt);
   app.add_option("--shard", options.shard,
                  "Fly shard I/N only: every N-th flight from the I-th, each as the whole campaign flies it (its id, "
                  "seed, vehicle, start), so that N hosts fly one campaign and --merge joins their recordings")
@@ -55,7 +69,18 @@ int main(int argc, char** argv) {
       std::printf("%s: %zu flights from %zu recordings\n", options.out.c_str(), n, merge.size());
       return 0;
     }
-    if (preset.empty()) throw CLI::RequiredError("--preset (or --merge)");
+    if (!convert.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const recording::ConvertStats st =
+          recording::convert_recording(convert, options.out, recording::parse_encoding(options.encoding));
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("%s: %zu flights, %llu IMU samples, %s -> %s (%.1f MB -> %.1f MB) in %.1f s\n", options.out.c_str(),
+                  st.flights, static_cast<unsigned long long>(st.imu), recording::encoding_name(st.from),
+                  options.encoding.c_str(), static_cast<double>(std::filesystem::file_size(convert)) / 1e6,
+                  static_cast<double>(std::filesystem::file_size(options.out)) / 1e6, s);
+      return 0;
+    }
+    if (preset.empty()) throw CLI::RequiredError("--preset (or --merge, --convert)");
     (void)fault_injector::parse_shard(options.shard);  // a bad one refused before anything starts
     auto& stop = util::install_stop_signals();
     options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "family", "nominal", "px4", "px4-100", "ardupilot", "px4-nominal"});

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "campaign/campaign_files.hpp"
+#include "recording/streams.hpp"
 #include "launch/child_process.hpp"
 #include "util/app.hpp"
 
@@ -249,7 +250,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   Supervisor sup(work);
   Service& injector = sup.start("injector", "rotorguard-fault-injector",
                                 with({"--campaign", o.spec_path, "--seed", std::to_string(o.seed), "--shard", o.shard}));
-  Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string()}));
+  Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string(), "--encoding", o.encoding, "--chunk-hold", "60"}));
   const double rows_per_vehicle_s = spec.imu_rate_hz;
   Progress progress(o.progress, static_cast<double>(flights.size()) * spec.duration_s * spec.imu_rate_hz,
                     rows_per_vehicle_s);
@@ -320,7 +321,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   try {
     SQLite::Database db(o.out, SQLite::OPEN_READONLY);
     result.simulated_s = db.execAndGet("SELECT coalesce(sum(end_time), 0) FROM flights").getDouble();
-    const auto imu = db.execAndGet("SELECT count(*) FROM imu").getInt64();
+    const auto imu = recording::count_samples(db, recording::Stream::kImu);
     const auto crashed = db.execAndGet("SELECT count(*) FROM flights WHERE outcome='crashed'").getInt64();
     report += fmt::format("{}: {} flights, {} IMU samples, {} crashed; {:.0f} vehicle-s simulated in {:.1f} s wall "
                           "({:.1f} vehicle-s per wall second)\n",

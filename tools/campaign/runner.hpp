@@ -24,6 +24,7 @@ struct RunnerOptions {
   dds::ParticipantOptions dds;
   std::string log_level = "warn";  // of the services
   bool progress = true;
+  std::string encoding = "compact";  // the recording's (rotorguard-recorder --encoding)
   std::string shard = "1/1";    // fly shard I/N of the campaign's flights (fault_injector::shard_of)
 };
 

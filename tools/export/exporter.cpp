@@ -350,7 +350,9 @@ std::map<std::int64_t, FlightRow> load_flights(SQLite::Database& db) {
 }
 
 bool has_indices(SQLite::Database& db) {
-  return db.execAndGet("SELECT count(*) FROM sqlite_master WHERE type='index' AND name IN "
+  // A compact recording's streams are expanded into indexed TEMP tables.
+  return db.execAndGet("SELECT count(*) FROM (SELECT name, type FROM sqlite_master UNION ALL SELECT name, type FROM "
+                       "sqlite_temp_master) WHERE type='index' AND name IN "
                        "('imu_by_flight','ground_truth_by_flight','state_by_flight','motor_command_by_flight')")
              .getInt() == 4;
 }
@@ -465,6 +467,9 @@ Stats run(const Options& o, SQLite::Database& db, const Sink& sink) {
   // The mapped pages count in the process's RSS but are the kernel's page cache.
   db.exec("PRAGMA mmap_size=" + std::to_string(std::int64_t{1} << 40));
   db.exec("PRAGMA cache_size=-65536");
+  // The SQL below reads the rows encoding; a compact recording's chosen
+  // flights are expanded into it first (TEMP tables of this connection).
+  recording::expand_streams(db, o.flights);
   stats.indexed = has_indices(db);
   check_flights(db, o.in, o.flights);
   const std::map<std::int64_t, FlightRow> flights = load_flights(db);

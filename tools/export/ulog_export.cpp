@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "dynamics/holds.hpp"
@@ -72,52 +73,50 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
     }
   }
   std::vector<Event> events;
-  SQLite::Statement imu(db,
-                        "SELECT i.seq, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, i.accel_z, "
-                        "g.condition, g.rotor, g.severity FROM imu i LEFT JOIN ground_truth g ON g.flight = i.flight "
-                        "AND g.seq = i.seq WHERE i.flight = ? ORDER BY i.seq");
-  imu.bind(1, static_cast<std::int64_t>(flight));
   std::uint64_t previous_us = 0;
   bool first = true;
-  while (imu.executeStep()) {
-    const auto seq = static_cast<std::uint64_t>(imu.getColumn(0).getInt64());
-    const std::uint64_t t_us = static_cast<std::uint64_t>(imu.getColumn(1).getInt64()) / 1000;
-    const auto dt = static_cast<std::uint32_t>(first ? 0 : t_us - previous_us);
-    Bytes p;
-    UlogWriter::put(p, t_us);
-    for (int k = 0; k < 3; ++k) UlogWriter::put(p, static_cast<float>(imu.getColumn(2 + k).getDouble()));
-    UlogWriter::put(p, dt);
-    UlogWriter::put(p, std::int32_t{0});
-    for (int k = 0; k < 3; ++k) UlogWriter::put(p, static_cast<float>(imu.getColumn(5 + k).getDouble()));
-    UlogWriter::put(p, dt);
-    p.insert(p.end(), {0, 0, 0, 0});
-    events.push_back({t_us, 0, 0, std::move(p)});
-    if (!imu.getColumn(8).isNull()) {
-      const auto c = dynamics::parse_condition(imu.getColumn(8).getString());
-      Bytes g;
-      UlogWriter::put(g, t_us);
-      UlogWriter::put(g, seq);
-      g.push_back(static_cast<std::uint8_t>(c ? static_cast<int>(*c) : 0));
-      g.push_back(static_cast<std::uint8_t>(imu.getColumn(9).getInt()));
-      UlogWriter::put(g, static_cast<float>(imu.getColumn(10).getDouble()));
-      events.push_back({t_us, 1, 2, std::move(g)});
-    }
-    previous_us = t_us;
-    first = false;
-    ++stats.imu;
-  }
+  recording::scan_imu(
+      db,
+      [&](std::uint32_t, const std::vector<recording::ImuRow>& imu,
+          const std::vector<std::optional<recording::TruthRow>>& truth) {
+        for (std::size_t i = 0; i < imu.size(); ++i) {
+          const recording::ImuRow& r = imu[i];
+          const std::uint64_t t_us = r.stamp_ns / 1000;
+          const auto dt = static_cast<std::uint32_t>(first ? 0 : t_us - previous_us);
+          Bytes p;
+          UlogWriter::put(p, t_us);
+          for (std::size_t k = 0; k < 3; ++k) UlogWriter::put(p, static_cast<float>(r.v[k]));
+          UlogWriter::put(p, dt);
+          UlogWriter::put(p, std::int32_t{0});
+          for (std::size_t k = 0; k < 3; ++k) UlogWriter::put(p, static_cast<float>(r.v[3 + k]));
+          UlogWriter::put(p, dt);
+          p.insert(p.end(), {0, 0, 0, 0});
+          events.push_back({t_us, 0, 0, std::move(p)});
+          if (truth[i]) {
+            const recording::TruthRow& t = *truth[i];
+            Bytes g;
+            UlogWriter::put(g, t_us);
+            UlogWriter::put(g, r.seq);
+            g.push_back(static_cast<std::uint8_t>(t.condition >= 0 ? t.condition : 0));
+            g.push_back(static_cast<std::uint8_t>(t.rotor));
+            UlogWriter::put(g, static_cast<float>(t.severity));
+            events.push_back({t_us, 1, 2, std::move(g)});
+          }
+          previous_us = t_us;
+          first = false;
+          ++stats.imu;
+        }
+      },
+      flight);
   if (first) throw std::runtime_error(in + ": flight " + std::to_string(flight) + " has no IMU rows");
-  SQLite::Statement cmd(db, "SELECT stamp_ns, u1, u2, u3, u4 FROM motor_command WHERE flight = ? ORDER BY stamp_ns");
-  cmd.bind(1, static_cast<std::int64_t>(flight));
-  while (cmd.executeStep()) {
-    const std::uint64_t t_us = static_cast<std::uint64_t>(cmd.getColumn(0).getInt64()) / 1000;
+  for (const recording::CommandRow& c : recording::read_commands(db, flight)) {
+    const std::uint64_t t_us = c.stamp_ns / 1000;
     Bytes p;
     UlogWriter::put(p, t_us);
     UlogWriter::put(p, t_us);
     UlogWriter::put(p, std::uint16_t{0});
-    for (int k = 0; k < 12; ++k) {
-      UlogWriter::put(p, k < 4 && !cmd.getColumn(1 + k).isNull() ? static_cast<float>(cmd.getColumn(1 + k).getDouble())
-                                                                 : std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t k = 0; k < 12; ++k) {
+      UlogWriter::put(p, k < 4 ? static_cast<float>(c.u[k]) : std::numeric_limits<float>::quiet_NaN());
     }
     events.push_back({t_us, 2, 1, std::move(p)});
     ++stats.commands;
@@ -213,10 +212,7 @@ UlogExportStats export_ulog(const std::string& in, const std::string& out, const
   UlogExportStats stats;
   try {
     std::vector<std::uint32_t> chosen = flights;
-    if (chosen.empty()) {
-      SQLite::Statement q(*db, "SELECT DISTINCT flight FROM imu ORDER BY flight");
-      while (q.executeStep()) chosen.push_back(static_cast<std::uint32_t>(q.getColumn(0).getInt64()));
-    }
+    if (chosen.empty()) chosen = recording::flights_with(*db, recording::Stream::kImu);
     if (chosen.empty()) throw std::runtime_error(in + ": no IMU rows: nothing to export");
     if (chosen.size() == 1) {
       write_flight(*db, in, chosen.front(), out, stats);

@@ -629,9 +629,10 @@ std::size_t resample(ImportedLog& log, double rate_hz) {
   return made;
 }
 
-void write_recording(const std::string& out, const std::vector<ImportedLog>& logs, const std::string& command) {
+void write_recording(const std::string& out, const std::vector<ImportedLog>& logs, const std::string& command,
+                     recording::Encoding encoding) {
   if (std::filesystem::exists(out)) throw std::runtime_error(out + ": exists; a recording is never overwritten");
-  recording::RecordingWriter w(out, "rotorguard-import");
+  recording::RecordingWriter w(out, "rotorguard-import", false, encoding);
   try {
     w.set_meta("import_command", command);
     for (std::size_t n = 0; n < logs.size(); ++n) {

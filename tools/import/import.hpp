@@ -39,6 +39,8 @@
 #include <string>
 #include <vector>
 
+#include "recording/streams.hpp"
+
 namespace rotorguard::import {
 
 struct ImuRow {
@@ -130,7 +132,8 @@ std::map<std::string, Label> load_labels(const std::string& path);
 std::size_t resample(ImportedLog& log, double rate_hz);
 
 // Writes the logs as flights 1..N of a new recording (refuses an existing file).
-void write_recording(const std::string& out, const std::vector<ImportedLog>& logs, const std::string& command);
+void write_recording(const std::string& out, const std::vector<ImportedLog>& logs, const std::string& command,
+                     recording::Encoding encoding = recording::Encoding::kCompact);
 
 // The median period of the IMU stamps [Hz]; 0 with fewer than two samples.
 double median_rate(const std::vector<ImuRow>& imu);

@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "ulog, dataflash or csv")->required()->check(CLI::IsMember({"ulog", "dataflash", "csv"}));
   app.add_option("files", files, "Log files, one flight each")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--out", out, "Recording to write (.sqlite); must not exist")->required();
+  std::string encoding = "compact";
+  app.add_option("--encoding", encoding, "compact or rows: as rotorguard-recorder --encoding")
+      ->check(CLI::IsMember({"compact", "rows"}))
+      ->capture_default_str();
   app.add_option("--labels", labels_path, "Labels YAML (below)")->check(CLI::ExistingFile);
   app.add_option("--resample", resample_hz, "Put the IMU on a uniform grid at this rate [Hz]")->check(CLI::Range(1.0, 100000.0));
   app.add_option("--imu-instance", instance, "DataFlash: the IMU instance to read")->check(CLI::Range(0, 7))->capture_default_str();
@@ -109,7 +113,7 @@ int main(int argc, char** argv) {
     }
     if (std::filesystem::exists(out)) throw std::runtime_error(out + ": exists; a recording is never overwritten");
     try {
-      im::write_recording(out, logs, command);
+      im::write_recording(out, logs, command, rotorguard::recording::parse_encoding(encoding));
     } catch (...) {
       // What this run created, and only that: no half recording is left.
       std::error_code ec;

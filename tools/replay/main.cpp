@@ -65,21 +65,20 @@ std::vector<Flight> from_recording(const std::string& path, const std::vector<st
   std::unique_ptr<SQLite::Database> db = rotorguard::recording::open_recording(path);
   std::vector<Flight> out;
   try {
-    SQLite::Statement q(*db,
-                        "SELECT flight, stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z FROM imu ORDER BY "
-                        "flight, seq");
-    while (q.executeStep()) {
-      const auto id = static_cast<std::uint32_t>(q.getColumn(0).getInt64());
-      if (!only.empty() && std::find(only.begin(), only.end(), id) == only.end()) continue;
-      if (out.empty() || out.back().id != id) out.push_back({id, {}, {}});
-      im::ImuRow r;
-      r.stamp_ns = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
-      for (int k = 0; k < 3; ++k) {
-        r.gyro[std::size_t(k)] = q.getColumn(2 + k).getDouble();
-        r.force[std::size_t(k)] = q.getColumn(5 + k).getDouble();
+    rotorguard::recording::scan_imu_only(*db, [&](std::uint32_t id, const std::vector<rotorguard::recording::ImuRow>& rows) {
+      if (!only.empty() && std::find(only.begin(), only.end(), id) == only.end()) return;
+      out.push_back({id, {}, {}});
+      out.back().imu.reserve(rows.size());
+      for (const rotorguard::recording::ImuRow& s : rows) {
+        im::ImuRow r;
+        r.stamp_ns = s.stamp_ns;
+        for (std::size_t k = 0; k < 3; ++k) {
+          r.gyro[k] = s.v[k];
+          r.force[k] = s.v[3 + k];
+        }
+        out.back().imu.push_back(r);
       }
-      out.back().imu.push_back(r);
-    }
+    });
   } catch (const SQLite::Exception& e) {
     throw std::runtime_error(path + ": " + e.what());
   }

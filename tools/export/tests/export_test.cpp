@@ -2,6 +2,7 @@
 // sets, values against hand-computed ones, the joins' boundaries, errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "export/exporter.hpp"
@@ -424,6 +425,39 @@ TEST(ExportFormat, ArffQuotesAsWekaDoes) {
       {"hover", "hover"}, {"rotor 2 failure", "'rotor 2 failure'"}, {"loss_signal", "loss_signal"}, {"", "''"},
       {"?", "'?'"}, {"{x}", "'{x}'"}, {kOddGains, "'it\\'s, \\\"odd\\\" 100\\%'"}, {"a\\b\tc", "'a\\\\b\\tc'"}};
   for (const auto& [in, out] : cases) EXPECT_EQ(arff_quote(in), out) << in;
+}
+
+// A compact recording exports what its rows twin does: the same rows and
+// labels, each number within the compact encoding's resolution of its column
+// (2^-14 at the coarsest the export carries: specific force, battery, wind).
+TEST(ExportEncodings, ACompactRecordingExportsItsRowsTwinsValues) {
+  TempDir dir;
+  for (const Schema schema : {Schema::kPaper, Schema::kFull}) {
+    Options rows, compact;
+    rows.in = make_recording(dir.path(std::string("rows-") + schema_name(schema) + ".sqlite"), recording::Encoding::kRows);
+    compact.in =
+        make_recording(dir.path(std::string("compact-") + schema_name(schema) + ".sqlite"), recording::Encoding::kCompact);
+    rows.schema = compact.schema = schema;
+    rows.out = dir.path(std::string("rows-") + schema_name(schema) + ".csv");
+    compact.out = dir.path(std::string("compact-") + schema_name(schema) + ".csv");
+    export_recording(rows);
+    export_recording(compact);
+    const Table a = read_csv(rows.out), b = read_csv(compact.out);
+    ASSERT_EQ(a.header, b.header);
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    ASSERT_GT(a.rows.size(), 10u);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < a.rows.size(); ++i) {
+      for (std::size_t k = 0; k < a.header.size(); ++k) {
+        const std::string &x = a.rows[i][k], &y = b.rows[i][k];
+        if (x == y) continue;
+        ++differ;
+        EXPECT_NEAR(to_double(x), to_double(y), std::ldexp(1.0, -15))
+            << schema_name(schema) << " row " << i << " column " << a.header[k];
+      }
+    }
+    EXPECT_GT(differ, 0u) << "the two encodings are not apart anywhere: is the compact one used?";
+  }
 }
 
 }  // namespace

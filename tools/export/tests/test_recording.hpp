@@ -104,8 +104,10 @@ inline void add_step(rotorguard::RecordBatch& b, std::uint32_t flight, int k, bo
   }
 }
 
-inline std::string make_recording(const std::string& path) {
-  recording::RecordingWriter w(path, "export_test");
+// The rows encoding by default: the tests' hand-computed values are exact there.
+inline std::string make_recording(const std::string& path,
+                                  recording::Encoding encoding = recording::Encoding::kRows) {
+  recording::RecordingWriter w(path, "export_test", false, encoding);
   rotorguard::FlightInfo f;
   f.vehicle_id(1);
   f.model("iris");

@@ -139,6 +139,7 @@ TEST(Import, APx4LogBecomesALabelledFlightWithItsGapsAndMeta) {
   }
   EXPECT_EQ(faulty, 500u);
   SQLite::Database db(rec);
+  recording::expand_streams(db);
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM gaps WHERE flight=1").getInt(), 2);
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM motor_command WHERE flight=1").getInt(), 195);
   EXPECT_EQ(db.execAndGet("SELECT label FROM flights").getString(), "rotor 1 failure");
@@ -459,6 +460,7 @@ TEST(ImportBinary, ImportsOrRefusesNamingTheByteAndLeavesNoFile) {
   EXPECT_EQ(st.code, 1) << log;
   EXPECT_NE(log.find("exists"), std::string::npos) << log;
   SQLite::Database db(rec);
+  recording::expand_streams(db);
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM imu").getInt(), 975);
 }
 
@@ -553,6 +555,7 @@ void make_recording(const std::string& path) {
 // holds them).
 std::vector<std::string> rows(const std::string& path, const std::string& query) {
   SQLite::Database db(path);
+  recording::expand_streams(db);
   SQLite::Statement q(db, query);
   std::vector<std::string> out;
   while (q.executeStep()) {

@@ -144,7 +144,17 @@ Recording load(const std::string& path, const WindowSpec& spec) {
   r.path = path;
   r.channels = spec.channels();
   std::map<std::uint32_t, Flight> flights = read_flights(*db, path, r.imu_rate_hz);
-  std::vector<recording::CommandRow> commands;  // the flight's, read with its IMU samples
+  // Each flight's commands: read with its IMU samples from a compact file; in
+  // one pass beforehand from a rows one (which has no index to look a
+  // flight up by when its recorder was killed).
+  const bool compact = recording::encoding_of(*db) == recording::Encoding::kCompact;
+  std::map<std::uint32_t, std::vector<recording::CommandRow>> all_commands;
+  if (spec.motor_commands && !compact) {
+    recording::scan_commands(*db, [&](std::uint32_t id, const std::vector<recording::CommandRow>& rows) {
+      all_commands[id] = rows;
+    });
+  }
+  std::vector<recording::CommandRow> commands;
   recording::scan_imu(*db, [&](std::uint32_t id, const std::vector<recording::ImuRow>& imu,
                                const std::vector<std::optional<recording::TruthRow>>& truth) {
     auto it = flights.find(id);
@@ -152,8 +162,14 @@ Recording load(const std::string& path, const WindowSpec& spec) {
       throw std::runtime_error(path + ": IMU samples of flight " + std::to_string(id) + ", which has no flights row");
     }
     Flight* f = &it->second;
-    if (spec.motor_commands) commands = recording::read_commands(*db, id);
-    const std::vector<recording::CommandRow>* cmds = spec.motor_commands ? &commands : nullptr;
+    const std::vector<recording::CommandRow>* cmds = nullptr;
+    if (spec.motor_commands && compact) {
+      commands = recording::read_commands(*db, id);
+      cmds = &commands;
+    } else if (spec.motor_commands) {
+      const auto c = all_commands.find(id);
+      if (c != all_commands.end()) cmds = &c->second;
+    }
     std::size_t next_command = 0;
     std::array<float, 4> held{};
     f->stamp_ns.reserve(f->stamp_ns.size() + imu.size());

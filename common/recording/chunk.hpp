@@ -2,8 +2,9 @@
 // flight's samples of one stream, column by column, as the BLOB of a `chunks`
 // row. Integer columns (seq, stamps) are exact. Real columns are fixed point
 // at a resolution the stream declares per column, a power of two (2^-17 rad/s
-// for a gyro, 2^-14 m/s^2 for an accelerometer: over a hundred times finer
-// than a 16-bit IMU's least significant bit, and far below any IMU's noise),
+// for a gyro, 2^-14 m/s^2 for an accelerometer: 140 and 78 times finer than
+// the least significant bit of a 16-bit IMU at 2000 deg/s and 16 g, and far
+// below any IMU's noise),
 // the rounding HDF5's scale-offset filter and netCDF's quantization make; a
 // column with a value that does not fit (not finite, or beyond 2^52 steps)
 // is kept as exact float64 bits instead. Each numeric column is stored as

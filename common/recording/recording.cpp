@@ -54,7 +54,7 @@ CREATE TABLE motor_command(flight INTEGER, stamp_ns INTEGER, u1 REAL, u2 REAL, u
 )sql";
 
 // The streams in the compact encoding (streams.hpp): a row per chunk, indexed
-// from the start (a chunk is a few hundred samples: the index stays small).
+// from the start (a chunk holds up to 4096 samples: the index stays small).
 constexpr const char* kChunkStreams = R"sql(
 CREATE TABLE chunks(stream TEXT, flight INTEGER, first_seq INTEGER, last_seq INTEGER,
   first_stamp_ns INTEGER, last_stamp_ns INTEGER, samples INTEGER, data BLOB);
@@ -101,6 +101,13 @@ const char* event_name(rotorguard::VehicleEventKind k) {
     case rotorguard::EVENT_COMMANDS_BACK: return "commands_back";
   }
   return "?";
+}
+
+// The name of a condition code as a file holds it; null for one outside the six.
+const char* condition_text(int code) {
+  return code >= 0 && code <= static_cast<int>(dynamics::FaultCondition::kFailure)
+             ? dynamics::condition_name(static_cast<dynamics::FaultCondition>(code))
+             : nullptr;
 }
 
 const char* condition(rotorguard::FaultCondition c) {
@@ -424,13 +431,25 @@ void RecordingWriter::write_chunks(bool all) {
   const auto now = std::chrono::steady_clock::now();
   const auto hold = std::chrono::duration<double>(hold_s_);
   all = all || final_batch_;
-  for (auto& [key, p] : pending_) {
+  // A flight's streams are written together (a recorder killed loses the same
+  // span of each), when one of them is due.
+  std::unordered_set<std::uint32_t> due;
+  for (const auto& [key, p] : pending_) {
     if (p.columns.samples == 0) continue;
     if (all || p.columns.samples >= kMinChunk || now - p.since >= hold || ended_.count(key.second)) {
-      write_chunk(static_cast<Stream>(key.first), key.second, p);
+      due.insert(key.second);
     }
   }
-  ended_.clear();
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const std::uint32_t flight = it->first.second;
+    if (!due.count(flight)) {
+      ++it;
+      continue;
+    }
+    write_chunk(static_cast<Stream>(it->first.first), flight, it->second);
+    // An ended flight's buffers go (samples that still come get new ones).
+    it = all || ended_.count(flight) ? pending_.erase(it) : std::next(it);
+  }
   final_batch_ = false;
 }
 
@@ -704,8 +723,8 @@ void RecordingWriter::set_meta(const std::string& key, const std::string& value)
 
 void RecordingWriter::commit() {
   if (!tx_) return;  // closed or abandoned
-  // close() writes every pending chunk (they make the transaction dirty).
-  if (encoding_ == Encoding::kCompact && (dirty_ || closed_)) write_chunks(closed_);
+  // The chunks due (every one at close()) make the transaction dirty.
+  if (encoding_ == Encoding::kCompact) write_chunks(closed_);
   if (!dirty_) return;  // nothing since the last commit: no empty transaction, no fsync
   SQLite::Statement& c = *commit_;
   c.bind(1, now_utc());
@@ -928,7 +947,11 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           row->bind(1, static_cast<std::int64_t>(flight));
           row->bind(2, i64(r.seq));
           row->bind(3, i64(r.stamp_ns));
-          row->bind(4, dynamics::condition_name(static_cast<dynamics::FaultCondition>(r.condition)));
+          if (const char* name = condition_text(r.condition)) {
+            row->bind(4, name);
+          } else {
+            row->bind(4);  // unknown in the source: NULL, as a reader of either encoding refuses it
+          }
           row->bind(5, r.rotor);
           row->bind(6, r.severity);
           row->exec();

@@ -2,7 +2,8 @@
 // streams, compact (chunks of column-encoded samples: the default) or a row
 // per sample (streams.hpp says both and reads either). The writer takes the IDL samples as they come off DDS; the file is
 // usable at every committed transaction, so a recorder killed mid-run leaves a
-// valid file that holds every batch it committed (the commits table lists them).
+// valid file that holds every sample it committed (the commits table lists
+// them; the compact writer holds each flight's newest back for a chunk, below).
 //
 // Tables (flight = vehicle_id; one recording is one run, vehicle ids are unique;
 // imu, ground_truth, state and motor_command in the rows encoding, chunks in
@@ -125,13 +126,16 @@ class RecordingWriter {
   const std::string& path() const noexcept { return path_; }
   Encoding encoding() const noexcept { return encoding_; }
 
-  // The compact encoding holds each flight's samples of a stream back for a
-  // chunk: a commit writes those that reached kMinChunk samples, waited
-  // `hold` (wall time) since their first, or whose flight ended (its crashed
-  // or finished event, the plant's final batch); close() writes the rest.
-  // What a commit did not write is not in its commits row: a recorder killed
-  // loses at most `hold` of each flight's newest samples, which --resume marks
-  // as a gap like any uncommitted ones. A chunk never exceeds kChunkSamples.
+  // The compact encoding holds a flight's samples back for chunks: a commit
+  // writes all four streams of each flight one of whose streams reached
+  // kMinChunk samples or waited `hold` (wall time) since its first, or whose
+  // flight ended (its crashed or finished event, the plant's final batch);
+  // close() writes the rest. What a commit did not write is not in its
+  // commits row: a recorder killed loses the samples it held back, at most
+  // about `hold` of each flight's newest (the same span of each stream), as it
+  // loses an uncommitted transaction; after --resume the hole shows as a gaps
+  // row at the flight's next IMU sample (a flight that sent none after the
+  // kill just ends early). A chunk never exceeds kChunkSamples.
   static constexpr std::size_t kMinChunk = 1024;
   static constexpr std::size_t kChunkSamples = 4096;
   void set_chunk_hold(double seconds) noexcept { hold_s_ = seconds; }
@@ -157,7 +161,7 @@ class RecordingWriter {
   Encoding encoding_ = Encoding::kCompact;
   // (stream, flight): samples not yet in a chunk
   std::map<std::pair<int, std::uint32_t>, Pending> pending_;
-  std::unordered_set<std::uint32_t> ended_;  // flights whose pending samples the next commit writes
+  std::unordered_set<std::uint32_t> ended_;  // flights that ended: a commit writes whatever of theirs is pending
   bool final_batch_ = false;                 // the plant's final batch came: the next commit writes all
   double hold_s_ = 5.0;
   std::unique_ptr<SQLite::Statement> chunk_, imu_, truth_, state_, state_phase_, command_, event_, log_event_, fault_, gain_, wind_, scenario_, detection_,

@@ -394,9 +394,13 @@ void expand_streams(SQLite::Database& db, const std::vector<std::uint32_t>& flig
           "gyro_z REAL, accel_x REAL, accel_y REAL, accel_z REAL)");
   db.exec("CREATE TEMP TABLE ground_truth(flight INTEGER, seq INTEGER, stamp_ns INTEGER, condition TEXT, "
           "rotor INTEGER, severity REAL)");
+  // The rows encoding's column order: phase after the rotor speeds.
   std::string cols;
-  for (const char* c : kStateColumns) cols += std::string(", ") + c + " REAL";
-  db.exec("CREATE TEMP TABLE state(flight INTEGER, stamp_ns INTEGER" + cols + ", phase TEXT)");
+  for (const char* c : kStateColumns) {
+    cols += std::string(", ") + c + " REAL";
+    if (std::string(c) == "rotor_speed_4") cols += ", phase TEXT";
+  }
+  db.exec("CREATE TEMP TABLE state(flight INTEGER, stamp_ns INTEGER" + cols + ")");
   db.exec("CREATE TEMP TABLE motor_command(flight INTEGER, stamp_ns INTEGER, u1 REAL, u2 REAL, u3 REAL, u4 REAL)");
   SQLite::Transaction tx(db);
   {
@@ -419,7 +423,11 @@ void expand_streams(SQLite::Database& db, const std::vector<std::uint32_t>& flig
         ins.bind(1, static_cast<std::int64_t>(flight));
         ins.bind(2, i64(r.seq));
         ins.bind(3, i64(r.stamp_ns));
-        ins.bind(4, dynamics::condition_name(static_cast<dynamics::FaultCondition>(r.condition)));
+        if (r.condition >= 0 && r.condition <= static_cast<int>(dynamics::FaultCondition::kFailure)) {
+          ins.bind(4, dynamics::condition_name(static_cast<dynamics::FaultCondition>(r.condition)));
+        } else {
+          ins.bind(4);  // a code outside the six: NULL
+        }
         ins.bind(5, r.rotor);
         ins.bind(6, r.severity);
         ins.exec();
@@ -430,7 +438,9 @@ void expand_streams(SQLite::Database& db, const std::vector<std::uint32_t>& flig
   {
     std::string marks = "?,?";
     for (std::size_t k = 0; k < kStateColumns.size() + 1; ++k) marks += ",?";
-    SQLite::Statement ins(db, "INSERT INTO temp.state VALUES(" + marks + ")");
+    std::string names = "flight, stamp_ns";
+    for (const char* c : kStateColumns) names += std::string(", ") + c;
+    SQLite::Statement ins(db, "INSERT INTO temp.state(" + names + ", phase) VALUES(" + marks + ")");
     each(Stream::kState, [&](std::optional<std::uint32_t> only) { scan_states(db, [&](std::uint32_t flight, const std::vector<StateRow>& rows) {
       for (const StateRow& r : rows) {
         ins.bind(1, static_cast<std::int64_t>(flight));

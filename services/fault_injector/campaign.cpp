@@ -313,7 +313,11 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     p.mission.random.min_speed = spec.mission_speed.lo;
     p.mission.random.max_speed = std::max(spec.mission_speed.hi, spec.mission_speed.lo);
     p.start = Eigen::Vector3d(0, 0, -spec.start_altitude);
-    if (spec.family) {
+    if (spec.flown && spec.scale_from) {
+      const double thrust = spec.flown->hover_thrust_per_rotor() / spec.scale_from->hover_thrust_per_rotor();
+      if (p.fault) p.fault->vibration_force *= thrust;
+      p.payload_kg *= spec.flown->mass / spec.scale_from->mass;
+    } else if (spec.family) {
       // Its own draw (its own stream); forces and payload to its size.
       p.vehicle = dynamics::draw_vehicle(*spec.family, seed, p.vehicle_id);
       const dynamics::VehicleParams& v = p.vehicle->params;
@@ -324,6 +328,15 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     flights.push_back(std::move(p));
   }
   return flights;
+}
+
+void fly_vehicle(CampaignSpec& s, const std::string& vehicle_path) {
+  dynamics::VehicleParams flown = dynamics::load_vehicle(vehicle_path);
+  s.scale_from = s.family ? s.family->base : dynamics::load_vehicle(s.vehicle_path);
+  s.flown = std::move(flown);
+  s.vehicle_path = vehicle_path;
+  s.family.reset();
+  s.vehicle_family_path.clear();
 }
 
 ShardSpec parse_shard(const std::string& text) {

@@ -45,6 +45,11 @@ struct CampaignSpec {
   // and mass.
   std::string vehicle_family_path;  // resolved; empty: every flight flies vehicle_path
   std::optional<dynamics::VehicleFamily> family;
+  // A campaign flown on one vehicle file instead of its own vehicle or family
+  // (fly_vehicle, rotorguard-campaign --vehicle): the fault forces and
+  // payloads scale from `scale_from` (the spec's vehicle, or its family's base)
+  // to `flown` as a family draw's do.
+  std::optional<dynamics::VehicleParams> scale_from, flown;
   std::string imu_pipeline_path;  // every flight's IMU pipeline profile (resolved); empty: the vehicle file's
   std::string gains_path;         // the controllers' gain set before any switch (resolved)
   int vehicles_per_plant = 0;     // 0: spread the flights over `jobs` plants
@@ -94,6 +99,11 @@ struct CampaignSpec {
 config::Schema campaign_schema();
 // Throws config::ConfigError "file:line: key: what".
 CampaignSpec load_campaign(const std::string& path);
+// Every flight of `s` on the vehicle file at `vehicle_path` (loaded and
+// checked here; throws naming it), its family dropped; the flights are drawn
+// as before (the same faults, winds, missions for a seed) and their fault
+// forces and payloads scaled to the vehicle's hover thrust and mass.
+void fly_vehicle(CampaignSpec& s, const std::string& vehicle_path);
 
 struct FlightPlan {
   std::uint32_t vehicle_id = 1;

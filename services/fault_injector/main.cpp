@@ -38,6 +38,12 @@ int main(int argc, char** argv) {
   app.add_option("--shard", shard, "With --campaign: play shard I/N's flights only (every N-th from the I-th, as "
                                    "rotorguard-campaign --shard flies them)")
       ->capture_default_str()->needs(campaign_opt);
+  std::string vehicle;
+  app.add_option("--vehicle", vehicle,
+                 "With --campaign: every flight on this vehicle file instead of the spec's vehicle or family, the "
+                 "fault forces and payloads scaled to it (as rotorguard-campaign --vehicle flies them)")
+      ->check(CLI::ExistingFile)
+      ->needs(campaign_opt);
   scenario_opt->excludes(campaign_opt);
   rotorguard::dds::add_dds_options(app, options);
   return util::run_main(app, argc, argv, [&] {
@@ -48,7 +54,8 @@ int main(int argc, char** argv) {
     if (!scenario_path.empty()) {
       scenario = fault_injector::load_scenario(util::resolve_shipped(scenario_path));
     } else {
-      const auto spec = fault_injector::load_campaign(util::resolve_shipped(campaign_path));
+      auto spec = fault_injector::load_campaign(util::resolve_shipped(campaign_path));
+      if (!vehicle.empty()) fault_injector::fly_vehicle(spec, vehicle);
       scenario = fault_injector::scenario_of(
           fault_injector::shard_of(fault_injector::draw_campaign(spec, seed), fault_injector::parse_shard(shard)),
           spec.name, seed);

@@ -31,17 +31,27 @@ std::string spec_yaml() {
          "mission: {kinds: {hover: 1, random: 1}, speed: [1.0, 2.0], waypoints: 3}\n";
 }
 
+// Four 5 s flights of the vehicle family, an abrupt fault on two, a payload.
+std::string family_spec_yaml() {
+  return "name: fam\nflights: 4\nduration: 5.0\nvehicle_family: " + source("config/vehicles/quadx-family.yaml") +
+         "\nlabels: {hover: 1, stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 0}\n"
+         "fault: {onset: [3.0, 4.0], severity: {abrupt: [0.2, 0.3]}}\npayload: [0.2, 0.2]\n"
+         "mission: {kinds: {hover: 1, random: 0}, altitude: [3.0, 4.0]}\n";
+}
+
 struct CampaignRun {
   ExitStatus status;
   std::string log;
 };
 
 CampaignRun fly(const TempDir& dir, const std::string& spec, const std::string& out, int domain,
-                const std::string& jobs, const std::string& per_plant, const std::string& shard = "1/1") {
-  Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "5", "--out", out, "--jobs", jobs,
-           "--vehicles-per-plant", per_plant, "--domain", std::to_string(domain), "--no-progress",
-           "--work-dir", dir.path("work-" + std::to_string(domain)), "--shard", shard},
-          dir.path("campaign-" + std::to_string(domain) + ".log"));
+                const std::string& jobs, const std::string& per_plant, const std::string& shard = "1/1",
+                const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args{bin("rotorguard-campaign"), "--preset", spec, "--seed", "5", "--out", out, "--jobs", jobs,
+                                "--vehicles-per-plant", per_plant, "--domain", std::to_string(domain), "--no-progress",
+                                "--work-dir", dir.path("work-" + std::to_string(domain)), "--shard", shard};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Child c(args, dir.path("campaign-" + std::to_string(domain) + ".log"));
   CampaignRun r;
   r.status = c.wait(std::chrono::seconds(240));
   r.log = c.log();
@@ -128,12 +138,7 @@ TEST(Campaign, SmallSpecFliesEveryFlightIntoOneRecordingAndRepeatsBitForBit) {
 // the same recording.
 TEST(Campaign, AFamilyCampaignFliesAndRecordsEachFlightsOwnVehicle) {
   TempDir dir;
-  const std::string spec = dir.file(
-      "family.yaml", "name: fam\nflights: 4\nduration: 5.0\nvehicle_family: " +
-                         source("config/vehicles/quadx-family.yaml") +
-                         "\nlabels: {hover: 1, stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 0}\n"
-                         "fault: {onset: [3.0, 4.0], severity: {abrupt: [0.2, 0.3]}}\npayload: [0.2, 0.2]\n"
-                         "mission: {kinds: {hover: 1, random: 0}, altitude: [3.0, 4.0]}\n");
+  const std::string spec = dir.file("family.yaml", family_spec_yaml());
   const std::string a = dir.path("a.sqlite"), b = dir.path("b.sqlite");
   const CampaignRun first = fly(dir, spec, a, 57, "2", "2");
   ASSERT_EQ(first.status.code, 0) << first.log;
@@ -169,6 +174,61 @@ TEST(Campaign, AFamilyCampaignFliesAndRecordsEachFlightsOwnVehicle) {
   SQLite::Database db2(b, SQLite::OPEN_READONLY);
   rotorguard::recording::expand_streams(db2);
   EXPECT_EQ(imu_digest(db), imu_digest(db2)) << "same family, spec and seed, different IMU streams";
+}
+
+// rotorguard-campaign --vehicle: the same family spec on one vehicle file
+// (heavier than the Iris): every flight on it, no family draw, its payload and
+// the injector's fault forces scaled to it from the family's base (the Iris).
+TEST(Campaign, OneVehicleFileFliesThePresetScaledToIt) {
+  TempDir dir;
+  const std::string spec = dir.file("family.yaml", family_spec_yaml());
+  dynamics::VehicleParams heavy = dynamics::load_vehicle(source("config/vehicles/iris.yaml"));
+  heavy.name = "heavy";
+  heavy.mass = 2.4;
+  const std::string vehicle = dir.file("heavy.yaml", dynamics::vehicle_yaml(heavy, ""));
+  const std::string a = dir.path("family.sqlite"), b = dir.path("heavy.sqlite");
+  ASSERT_EQ(fly(dir, spec, a, 66, "2", "2").status.code, 0);
+  const CampaignRun on = fly(dir, spec, b, 67, "2", "2", "1/1", {"--vehicle", vehicle});
+  ASSERT_EQ(on.status.code, 0) << on.log;
+  EXPECT_NE(on.log.find("on " + vehicle), std::string::npos) << on.log;
+  const dynamics::VehicleFamily family = dynamics::load_vehicle_family(source("config/vehicles/quadx-family.yaml"));
+  SQLite::Database db(b, SQLite::OPEN_READONLY);
+  SQLite::Statement q(db, "SELECT flight, mass, payload, model, outcome FROM flights ORDER BY flight");
+  int n = 0;
+  while (q.executeStep()) {
+    SCOPED_TRACE("flight " + q.getColumn(0).getString());
+    EXPECT_EQ(q.getColumn(3).getString(), "heavy");
+    EXPECT_NEAR(q.getColumn(2).getDouble(), 0.2 * 2.4 / 1.5, 1e-12);
+    EXPECT_NEAR(q.getColumn(1).getDouble(), 2.4 + 0.2 * 2.4 / 1.5, 1e-9);
+    EXPECT_EQ(q.getColumn(4).getString(), "finished");
+    ++n;
+  }
+  EXPECT_EQ(n, 4);
+  // The vehicle each flight flew, as recorded with it: the one file.
+  SQLite::Statement m(db, "SELECT key, value FROM meta WHERE key LIKE 'flight % vehicle'");
+  int recorded = 0;
+  while (m.executeStep()) {
+    const dynamics::VehicleParams flown = dynamics::load_vehicle(dir.file("flown.yaml", m.getColumn(1).getString()));
+    EXPECT_EQ(flown.name, "heavy") << m.getColumn(0).getString();
+    EXPECT_EQ(flown.mass, 2.4) << m.getColumn(0).getString();
+    ++recorded;
+  }
+  EXPECT_EQ(recorded, 4);
+  // The abrupt flights' struck-blade force: the family run's scaled by its
+  // drawn vehicle, this one's by the heavy one, from one draw.
+  SQLite::Database fam(a, SQLite::OPEN_READONLY);
+  SQLite::Statement f(db, "SELECT flight, vibration_force FROM faults WHERE condition = 'abrupt'");
+  int abrupt = 0;
+  while (f.executeStep()) {
+    const auto id = static_cast<std::uint32_t>(f.getColumn(0).getInt());
+    SQLite::Statement g(fam, "SELECT vibration_force FROM faults WHERE flight = ? AND condition = 'abrupt'");
+    g.bind(1, static_cast<std::int64_t>(id));
+    ASSERT_TRUE(g.executeStep());
+    const double drawn = dynamics::draw_vehicle(family, 5, id).params.mass;
+    EXPECT_NEAR(f.getColumn(1).getDouble(), g.getColumn(0).getDouble() / drawn * 2.4, 1e-9);
+    ++abrupt;
+  }
+  EXPECT_GE(abrupt, 1);
 }
 
 // Three shards of the small campaign, flown apart and merged: the whole

@@ -46,6 +46,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"compact", "rows"}))
       ->capture_default_str()
       ->excludes(merge_opt);
+  app.add_option("--vehicle", options.vehicle,
+                 "Fly every flight of the preset on this vehicle file (rotorguard-fit's, say) instead of the preset's "
+                 "vehicle or family: the same faults, winds and missions for a seed, fault forces and payloads "
+                 "scaled to its hover thrust and mass")
+      ->check(CLI::ExistingFile)
+      ->excludes(merge_opt)
+      ->excludes(convert_opt);
   app.add_option("--shard", options.shard,
                  "Fly shard I/N only: every N-th flight from the I-th, each as the whole campaign flies it (its id, "
                  "seed, vehicle, start), so that N hosts fly one campaign and --merge joins their recordings")

@@ -200,7 +200,8 @@ class Progress {
 CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& stop) {
   const auto wall0 = Clock::now();
   if (fs::exists(o.out)) throw std::runtime_error(o.out + ": exists; a recording is never overwritten (choose another --out)");
-  const fault_injector::CampaignSpec spec = fault_injector::load_campaign(o.spec_path);
+  fault_injector::CampaignSpec spec = fault_injector::load_campaign(o.spec_path);
+  if (!o.vehicle.empty()) fault_injector::fly_vehicle(spec, fs::absolute(o.vehicle).string());
   const fault_injector::ShardSpec shard = fault_injector::parse_shard(o.shard);
   const auto flights = fault_injector::shard_of(fault_injector::draw_campaign(spec, o.seed), shard);
   if (flights.empty()) throw std::runtime_error("--shard " + o.shard + ": no flight of the campaign's " +
@@ -239,8 +240,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
     a.insert(a.end(), dds_args.begin(), dds_args.end());
     return a;
   };
-  spdlog::info("campaign '{}' seed {}{}: {} flights of {:.0f} s, {} plant(s) of up to {} vehicles, {} at once, DDS domain {}",
-               spec.name, o.seed, shard.count > 1 ? ", shard " + o.shard : std::string(), flights.size(),
+  spdlog::info("campaign '{}' seed {}{}{}: {} flights of {:.0f} s, {} plant(s) of up to {} vehicles, {} at once, DDS domain {}",
+               spec.name, o.seed, shard.count > 1 ? ", shard " + o.shard : std::string(),
+               o.vehicle.empty() ? std::string() : ", on " + o.vehicle, flights.size(),
                spec.duration_s, groups.size(), per_plant, jobs, domain);
   spdlog::info("work directory {}", work);
 
@@ -248,8 +250,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   result.flights = flights.size();
   result.plants = groups.size();
   Supervisor sup(work);
-  Service& injector = sup.start("injector", "rotorguard-fault-injector",
-                                with({"--campaign", o.spec_path, "--seed", std::to_string(o.seed), "--shard", o.shard}));
+  std::vector<std::string> injector_args{"--campaign", o.spec_path, "--seed", std::to_string(o.seed), "--shard", o.shard};
+  if (!o.vehicle.empty()) injector_args.insert(injector_args.end(), {"--vehicle", fs::absolute(o.vehicle).string()});
+  Service& injector = sup.start("injector", "rotorguard-fault-injector", with(injector_args));
   Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string(), "--encoding", o.encoding, "--chunk-hold", "60"}));
   const double rows_per_vehicle_s = spec.imu_rate_hz;
   Progress progress(o.progress, static_cast<double>(flights.size()) * spec.duration_s * spec.imu_rate_hz,

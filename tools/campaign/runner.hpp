@@ -26,6 +26,7 @@ struct RunnerOptions {
   bool progress = true;
   std::string encoding = "compact";  // the recording's (rotorguard-recorder --encoding)
   std::string shard = "1/1";    // fly shard I/N of the campaign's flights (fault_injector::shard_of)
+  std::string vehicle;          // every flight on this vehicle file (fault_injector::fly_vehicle); empty: the spec's
 };
 
 struct CampaignResult {

@@ -430,13 +430,16 @@ TEST(RecordingCompact, ACommitWritesFullOldOrEndedChunksAndCountsWhatItWrote) {
       EXPECT_EQ(count(db, Stream::kImu, 1), 0);
       EXPECT_EQ(db.execAndGet("SELECT sum(imu) FROM commits").getInt64(), 20);
     }
-    // A full chunk is written at the commit whatever the hold.
+    // A full chunk is written at the commit whatever the hold, and the
+    // flight's other streams with it (one span of each).
     for (std::uint64_t s = 10; s < 10 + RecordingWriter::kMinChunk / 2; ++s) w.add(batch(s, 1));
     w.commit();
     {
       SQLite::Database db(path, SQLite::OPEN_READONLY);
       EXPECT_EQ(count(db, Stream::kImu, 1), std::int64_t(RecordingWriter::kMinChunk) + 20);
-      EXPECT_EQ(count(db, Stream::kState, 1), 0) << "its states (one a step) are short of a chunk still";
+      EXPECT_EQ(count(db, Stream::kState, 1), std::int64_t(RecordingWriter::kMinChunk / 2) + 10)
+          << "its states (one a step) are short of a chunk, written with the IMU's";
+      EXPECT_EQ(count(db, Stream::kMotorCommand, 1), std::int64_t(RecordingWriter::kMinChunk / 2) + 10);
     }
     w.add(batch(600, 1));
     w.close();
@@ -448,4 +451,35 @@ TEST(RecordingCompact, ACommitWritesFullOldOrEndedChunksAndCountsWhatItWrote) {
   EXPECT_EQ(db->execAndGet("SELECT sum(state) FROM commits").getInt64(), count(*db, Stream::kState));
   db.reset();
   remove_db(path);
+}
+
+// A condition code outside the six (a file from elsewhere, a newer build):
+// read back as such, NULL in SQL and in a rows copy, never a name made up.
+TEST(RecordingCompact, AnUnknownConditionCodeStaysUnknown) {
+  const std::string path = temp_path("unknown_condition"), rows = temp_path("unknown_condition_rows");
+  {
+    RecordingWriter w(path, "test", false, Encoding::kCompact);
+    rg::RecordBatch b = batch(0, 1);
+    b.truth()[1].condition(static_cast<rg::FaultCondition>(9));
+    w.add(b);
+    w.close();
+  }
+  {
+    auto db = rec::open_recording(path);
+    std::vector<int> codes;
+    rec::scan_truth(*db, [&](std::uint32_t, const std::vector<rec::TruthRow>& t) {
+      for (const auto& r : t) codes.push_back(r.condition);
+    });
+    EXPECT_EQ(codes, (std::vector<int>{0, 9}));
+    rec::expand_streams(*db);
+    EXPECT_EQ(db->execAndGet("SELECT count(*) FROM ground_truth WHERE condition IS NULL").getInt(), 1);
+  }
+  rec::convert_recording(path, rows, Encoding::kRows);
+  {
+    auto db = rec::open_recording(rows);
+    EXPECT_EQ(db->execAndGet("SELECT count(*) FROM ground_truth WHERE condition IS NULL").getInt(), 1);
+    EXPECT_EQ(db->execAndGet("SELECT condition FROM ground_truth WHERE seq = 0").getString(), "hover");
+  }
+  remove_db(path);
+  remove_db(rows);
 }

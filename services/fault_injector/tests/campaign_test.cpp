@@ -197,3 +197,44 @@ TEST(Campaign, TheFamilyPresetIsTheDefaultCampaignOnDrawnVehicles) {
   EXPECT_LT(lightest, 0.55);
   EXPECT_GT(heaviest, 2.95);
 }
+
+// rotorguard-campaign --vehicle: the family preset's flights (the same labels,
+// faults, winds for a seed) on one vehicle file, no family draw, the fault
+// forces and payloads scaled to it from the family's base; the default
+// preset's scale from its own vehicle.
+TEST(Campaign, FlyVehicleFliesThePresetsFlightsOnOneVehicleScaled) {
+  std::string iris;
+  {
+    std::ifstream in(rotorguard::util::resolve_shipped("config/vehicles/iris.yaml"));
+    iris.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string heavy = write_spec("heavy_vehicle", std::string(iris).replace(iris.find("mass: 1.5"), 9, "mass: 2.4"));
+  for (const char* preset : {"config/campaigns/family.yaml", "config/campaigns/default.yaml"}) {
+    const auto spec = fi::load_campaign(rotorguard::util::resolve_shipped(preset));
+    auto on = spec;
+    fi::fly_vehicle(on, heavy);
+    EXPECT_FALSE(on.family.has_value()) << preset;
+    EXPECT_EQ(on.vehicle_path, heavy);
+    const auto base = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
+    const auto a = fi::draw_campaign(base, 5), b = fi::draw_campaign(on, 5);
+    ASSERT_EQ(a.size(), b.size());
+    std::size_t faults = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].label(), b[i].label());
+      EXPECT_FALSE(b[i].vehicle.has_value()) << "every flight on the one file";
+      EXPECT_DOUBLE_EQ(b[i].payload_kg, a[i].payload_kg * 2.4 / 1.5);
+      if (!a[i].fault) continue;
+      ++faults;
+      EXPECT_EQ(a[i].fault->onset_s, b[i].fault->onset_s);
+      EXPECT_DOUBLE_EQ(b[i].fault->vibration_force, a[i].fault->vibration_force * 2.4 / 1.5);
+    }
+    EXPECT_GT(faults, 700u);
+  }
+  try {
+    auto spec = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/default.yaml"));
+    fi::fly_vehicle(spec, "/nonexistent/vehicle.yaml");
+    ADD_FAILURE() << "flew a vehicle file that does not exist";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/vehicle.yaml"), std::string::npos) << e.what();
+  }
+}

@@ -26,7 +26,7 @@ cmake --build build-san --parallel "$(nproc)" --target unit_tests fuzzers
 ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
   ctest --test-dir build-san -L unit --output-on-failure --parallel "$(nproc)" --timeout 900
 
-echo "== libFuzzer: the YAML, scenario, model and sample decoders, the flight-log readers (build-san/fuzz/)"
+echo "== libFuzzer: the YAML, scenario, model and sample decoders, the flight-log readers, the recording chunk decoder (build-san/fuzz/)"
 ./deploy/fuzz.sh build-san
 
 echo "== ThreadSanitizer: the ring and the trainer's threads (build-tsan/)"

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
                "committed row stays, and each flight's samples missed meanwhile are marked in its gaps table");
   std::string encoding = "compact";
   app.add_option("--encoding", encoding,
-                 "How a new recording holds the sample streams: compact (chunks of column-encoded samples, about 1/10 "
+                 "How a new recording holds the sample streams: compact (chunks of column-encoded samples, about 1/13 "
                  "the size; read with rotorguard's tools or rotorguard-export) or rows (a SQLite row per sample, "
                  "float64, for SQL of one's own); a resumed recording keeps its own")
       ->check(CLI::IsMember({"compact", "rows"}))

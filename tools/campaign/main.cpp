@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   auto* convert_opt =
       app.add_option("--convert", convert,
                      "Instead of flying: write this recording again into --out in --encoding (an old rows "
-                     "recording made compact, about a tenth of its size; or compact made rows for SQL of one's own)")
+                     "recording made compact, about a thirteenth of its size; or compact made rows for SQL of one's own)")
           ->check(CLI::ExistingFile)
           ->excludes(merge_opt);
   app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), nominal (no faults: false alarms per flight-hour), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->excludes(merge_opt)->excludes(convert_opt);
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
   app.add_option("--encoding", options.encoding,
-                 "compact (about 0.7 MB per 60 s flight at 500 Hz) or rows (a SQLite row per sample, about 8 MB): "
+                 "compact (about 0.7 MB per 60 s flight at 500 Hz) or rows (a SQLite row per sample, about 9 MB): "
                  "rotorguard-recorder --encoding")
       ->check(CLI::IsMember({"compact", "rows"}))
       ->capture_default_str()

@@ -137,13 +137,33 @@ bool FaultSchedule::signal_lost(int i, double t, double dt) noexcept {
   return dropped_[i];
 }
 
+double remaining_effectiveness(FaultCondition c, double severity) noexcept {
+  switch (c) {
+    case FaultCondition::kHover:
+    case FaultCondition::kDestabilize: return 1.0;
+    case FaultCondition::kFailure: return 0.0;
+    default: return std::clamp(1.0 - severity, 0.0, 1.0);
+  }
+}
+
 FaultLabel FaultSchedule::label(double t) const noexcept {
+  FaultLabel l;
   for (const RotorFault& f : faults_) {
     if (f.condition != FaultCondition::kHover && f.active(t)) {
-      return {f.condition, f.rotor, f.condition == FaultCondition::kFailure ? 1.0 : f.severity};
+      l.condition = f.condition;
+      l.rotor = f.rotor;
+      l.severity = f.condition == FaultCondition::kFailure ? 1.0 : f.severity;
+      break;
     }
   }
-  return {};
+  for (int i = 0; i < 4; ++i) {
+    const RotorFault* f = active_on(i, t);
+    if (!f) continue;
+    l.conditions[std::size_t(i)] = f->condition;
+    l.effectiveness[std::size_t(i)] =
+        f->condition == FaultCondition::kStabilize ? effectiveness(i, t) : remaining_effectiveness(f->condition, f->severity);
+  }
+  return l;
 }
 
 }  // namespace rotorguard::dynamics

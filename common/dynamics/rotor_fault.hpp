@@ -61,11 +61,22 @@ config::Schema rotor_fault_schema();
 RotorFault rotor_fault_from(const YAML::Node& node);
 
 // The ground-truth label of a sample: the condition active at its time.
+// A sample's ground truth: the vehicle's label (its first active fault, the 21
+// labels' one) and every rotor's own state, so that two faults at once can be
+// said. A rotor's remaining effectiveness is the share of its nominal thrust
+// it still gives on average: 1 nominal; 1 - the loss for stabilize (as it
+// ramps) and abrupt; 1 - severity for loss_signal (the share of time with
+// signal); 1 for destabilize (its thrust ripples about the nominal); 0 failure.
 struct FaultLabel {
   FaultCondition condition = FaultCondition::kHover;
   int rotor = 0;  // 0 for hover
   double severity = 0.0;
+  std::array<FaultCondition, 4> conditions{};  // rotor 1..4's
+  std::array<double, 4> effectiveness{1.0, 1.0, 1.0, 1.0};
 };
+// The rotor's remaining effectiveness under a condition of that severity
+// (stabilize: its loss so far), as FaultLabel says.
+double remaining_effectiveness(FaultCondition c, double severity) noexcept;
 
 // All faults of one vehicle. Faults may follow each other; at most one is active
 // at a time per rotor (the first listed wins).

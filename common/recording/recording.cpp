@@ -44,7 +44,9 @@ constexpr const char* kRowStreams = R"sql(
 CREATE TABLE imu(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
   gyro_x REAL, gyro_y REAL, gyro_z REAL, accel_x REAL, accel_y REAL, accel_z REAL);
 CREATE TABLE ground_truth(flight INTEGER, seq INTEGER, stamp_ns INTEGER,
-  condition TEXT, rotor INTEGER, severity REAL);
+  condition TEXT, rotor INTEGER, severity REAL,
+  condition_1 TEXT, condition_2 TEXT, condition_3 TEXT, condition_4 TEXT,
+  effectiveness_1 REAL, effectiveness_2 REAL, effectiveness_3 REAL, effectiveness_4 REAL);
 CREATE TABLE state(flight INTEGER, stamp_ns INTEGER,
   position_n REAL, position_e REAL, position_d REAL, velocity_n REAL, velocity_e REAL, velocity_d REAL,
   qw REAL, qx REAL, qy REAL, qz REAL, p REAL, q REAL, r REAL,
@@ -141,7 +143,7 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   auto prep = [&](const char* sql) { return std::make_unique<SQLite::Statement>(*db_, sql); };
   if (encoding_ == Encoding::kRows) {
     imu_ = prep("INSERT INTO imu VALUES(?,?,?,?,?,?,?,?,?)");
-    truth_ = prep("INSERT INTO ground_truth VALUES(?,?,?,?,?,?)");
+    truth_ = prep("INSERT INTO ground_truth VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     state_ = prep("INSERT INTO state VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     command_ = prep("INSERT INTO motor_command VALUES(?,?,?,?,?,?)");
     state_phase_ = prep("UPDATE state SET phase=?2 WHERE rowid=?1");
@@ -197,6 +199,14 @@ void RecordingWriter::open_existing(const std::string& recorder) {
   db_->exec("PRAGMA synchronous=NORMAL");
   SQLite::Transaction tx(*db_);
   db_->exec(kGaps);
+  if (encoding_ == Encoding::kRows &&
+      db_->execAndGet("SELECT count(*) FROM pragma_table_info('ground_truth') WHERE name = 'effectiveness_4'").getInt() == 0) {
+    // A rows recording from before the per-rotor truth: its columns added
+    // (NULL in the rows before: readers take those from the label).
+    for (const char* c : {"condition_1 TEXT", "condition_2 TEXT", "condition_3 TEXT", "condition_4 TEXT",
+                          "effectiveness_1 REAL", "effectiveness_2 REAL", "effectiveness_3 REAL", "effectiveness_4 REAL"})
+      db_->exec(std::string("ALTER TABLE ground_truth ADD COLUMN ") + c);
+  }
   db_->exec("UPDATE meta SET value='0' WHERE key='complete'");
   db_->exec("INSERT INTO meta VALUES('resumed', '0') ON CONFLICT(key) DO NOTHING");
   db_->exec("UPDATE meta SET value=CAST(value AS INTEGER) + 1 WHERE key='resumed'");
@@ -324,6 +334,10 @@ void RecordingWriter::add(const rotorguard::RecordBatch& b) {
     q.bind(4, condition(t.condition()));
     q.bind(5, static_cast<int>(t.rotor()));
     q.bind(6, t.severity());
+    for (std::size_t k = 0; k < 4; ++k) {
+      q.bind(7 + int(k), condition(t.rotor_conditions()[k]));
+      q.bind(11 + int(k), t.rotor_effectiveness()[k]);
+    }
     q.exec();
     q.reset();
   }
@@ -496,6 +510,10 @@ void RecordingWriter::add_compact(const rotorguard::RecordBatch& b) {
     c.reals[0].push_back(t.severity());
     c.codes[0].push_back(static_cast<std::uint8_t>(t.condition()));
     c.codes[1].push_back(static_cast<std::uint8_t>(t.rotor()));
+    for (std::size_t k = 0; k < 4; ++k) {
+      c.reals[1 + k].push_back(t.rotor_effectiveness()[k]);
+      c.codes[2 + k].push_back(static_cast<std::uint8_t>(t.rotor_conditions()[k]));
+    }
     if (++c.samples >= kChunkSamples) write_chunk(Stream::kGroundTruth, t.vehicle_id(), p);
   }
   for (const rotorguard::VehicleState& s : b.states()) {
@@ -932,7 +950,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
     {
       chunk::Columns c = shaped(Stream::kGroundTruth);
       std::optional<SQLite::Statement> row;
-      if (!compact) row.emplace(db, "INSERT INTO main.ground_truth VALUES(?,?,?,?,?,?)");
+      if (!compact) row.emplace(db, "INSERT INTO main.ground_truth VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
       scan_truth(*src, [&](std::uint32_t flight, const std::vector<TruthRow>& rows) {
         for (const TruthRow& r : rows) {
           if (compact) {
@@ -941,6 +959,10 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
             c.reals[0].push_back(r.severity);
             c.codes[0].push_back(static_cast<std::uint8_t>(r.condition));
             c.codes[1].push_back(static_cast<std::uint8_t>(r.rotor));
+            for (std::size_t k = 0; k < 4; ++k) {
+              c.reals[1 + k].push_back(r.effectiveness[k]);
+              c.codes[2 + k].push_back(static_cast<std::uint8_t>(r.conditions[k]));
+            }
             if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kGroundTruth, flight, c);
             continue;
           }
@@ -954,6 +976,14 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           }
           row->bind(5, r.rotor);
           row->bind(6, r.severity);
+          for (std::size_t k = 0; k < 4; ++k) {
+            if (const char* name = condition_text(r.conditions[k])) {
+              row->bind(7 + int(k), name);
+            } else {
+              row->bind(7 + int(k));
+            }
+            row->bind(11 + int(k), r.effectiveness[k]);
+          }
           row->exec();
           row->reset();
         }

@@ -14,7 +14,10 @@
 //           imu_rate, tag, scenario, label, gains, gains_at, outcome, end_time,
 //           impact_speed, detail)
 //   imu(flight, seq, stamp_ns, gyro_x..z, accel_x..z)          body FRD, SI
-//   ground_truth(flight, seq, stamp_ns, condition, rotor, severity)
+//   ground_truth(flight, seq, stamp_ns, condition, rotor, severity, condition_1..4,
+//                effectiveness_1..4)       the label, and every rotor's own condition
+//                                          and remaining effectiveness (NULL in rows
+//                                          of older recordings: read from the label)
 //   state(flight, stamp_ns, position_n/e/d, velocity_n/e/d, qw, qx, qy, qz, p, q, r,
 //         rotor_speed_1..4, phase, battery_voltage, battery_current, wind_n/e/d)
 //   motor_command(flight, stamp_ns, u1..u4)

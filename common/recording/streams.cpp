@@ -83,6 +83,10 @@ TruthRow truth_row(const chunk::Columns& c, std::size_t i) {
   r.severity = c.reals[0][i];
   r.condition = c.codes[0][i];
   r.rotor = c.codes[1][i];
+  for (std::size_t k = 0; k < 4; ++k) {
+    r.effectiveness[k] = c.reals[1 + k][i];
+    r.conditions[k] = c.codes[2 + k][i];
+  }
   return r;
 }
 StateRow state_row(const chunk::Columns& c, std::size_t i) {
@@ -104,6 +108,30 @@ int condition_code(const std::string& text) {
   return c ? static_cast<int>(*c) : -1;
 }
 
+// A rows file's per-rotor truth columns, or NULLs where it has none (a
+// recording from before them).
+std::string rotor_columns(SQLite::Database& db, const char* prefix) {
+  SQLite::Statement q(db, "SELECT count(*) FROM pragma_table_info('ground_truth') WHERE name = 'effectiveness_4'");
+  q.executeStep();
+  std::string s;
+  for (const char* c : {"condition_", "effectiveness_"})
+    for (int k = 1; k <= 4; ++k)
+      s += q.getColumn(0).getInt() ? std::string(", ") + prefix + c + std::to_string(k) : std::string(", NULL");
+  return s;
+}
+
+// Reads what rotor_columns() selected, from column `at` on.
+void read_rotor_columns(SQLite::Statement& q, int at, TruthRow& t) {
+  if (q.getColumn(at).isNull() && q.getColumn(at + 4).isNull()) {
+    per_rotor_from_label(t);
+    return;
+  }
+  for (int k = 0; k < 4; ++k) {
+    t.conditions[std::size_t(k)] = condition_code(q.getColumn(at + k).getString());
+    t.effectiveness[std::size_t(k)] = real(q.getColumn(at + 4 + k));
+  }
+}
+
 // A rows-encoded stream, flight by flight: `sql` selects flight first, then
 // what `convert` reads, ordered by flight.
 template <typename Row, typename Convert>
@@ -123,6 +151,15 @@ void rows_scan(SQLite::Database& db, const std::string& sql, std::optional<std::
     rows.push_back(convert(q));
   }
   if (current) fn(*current, rows);
+}
+
+// A condition code as its name, or NULL for one outside the six.
+void bind_condition(SQLite::Statement& q, int at, int code) {
+  if (code >= 0 && code <= static_cast<int>(dynamics::FaultCondition::kFailure)) {
+    q.bind(at, dynamics::condition_name(static_cast<dynamics::FaultCondition>(code)));
+  } else {
+    q.bind(at);
+  }
 }
 
 std::string where(std::optional<std::uint32_t> only, const char* prefix = "") {
@@ -148,6 +185,16 @@ const char* stream_name(Stream s) {
 }
 
 const char* encoding_name(Encoding e) { return e == Encoding::kRows ? "rows" : "compact"; }
+
+void per_rotor_from_label(TruthRow& t) {
+  const bool known = t.condition >= 0 && t.condition <= static_cast<int>(dynamics::FaultCondition::kFailure);
+  for (int k = 0; k < 4; ++k) {
+    const bool faulty = known && t.rotor == k + 1;
+    t.conditions[std::size_t(k)] = faulty ? t.condition : 0;
+    t.effectiveness[std::size_t(k)] =
+        faulty ? dynamics::remaining_effectiveness(static_cast<dynamics::FaultCondition>(t.condition), t.severity) : 1.0;
+  }
+}
 
 Encoding parse_encoding(const std::string& text) {
   if (text == "rows") return Encoding::kRows;
@@ -175,7 +222,7 @@ int parse_phase(const std::string& name) {
 namespace detail {
 const Shape& shape(Stream s) {
   static const Shape imu{2, 6, 0, {-17, -17, -17, -14, -14, -14}};
-  static const Shape truth{2, 1, 2, {-20}};
+  static const Shape truth{2, 5, 6, {-20, -20, -20, -20, -20}};
   static const Shape state{1, 22, 1, {-16, -16, -16, -16, -16, -16, -24, -24, -24, -24, -17,
                                       -17, -17, -10, -10, -10, -10, -14, -12, -14, -14, -14}};
   static const Shape command{1, 4, 0, {-20, -20, -20, -20}};
@@ -221,8 +268,8 @@ void scan_truth(SQLite::Database& db, const std::function<void(std::uint32_t, co
     return;
   }
   rows_scan<TruthRow>(db,
-                      "SELECT flight, seq, stamp_ns, condition, rotor, severity FROM ground_truth" + where(only) +
-                          " ORDER BY flight, seq",
+                      "SELECT flight, seq, stamp_ns, condition, rotor, severity" + rotor_columns(db, "") +
+                          " FROM ground_truth" + where(only) + " ORDER BY flight, seq",
                       only,
                       [](SQLite::Statement& q) {
                         TruthRow r;
@@ -231,6 +278,7 @@ void scan_truth(SQLite::Database& db, const std::function<void(std::uint32_t, co
                         r.condition = condition_code(q.getColumn(3).getString());
                         r.rotor = q.getColumn(4).getInt();
                         r.severity = real(q.getColumn(5));
+                        read_rotor_columns(q, 6, r);
                         return r;
                       },
                       f);
@@ -242,8 +290,9 @@ void scan_imu(SQLite::Database& db, const ImuScan& fn, std::optional<std::uint32
     // One join: no index is needed (a recording whose recorder was killed has none).
     SQLite::Statement q(db,
                         "SELECT i.flight, i.seq, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, "
-                        "i.accel_z, g.seq IS NOT NULL, g.stamp_ns, g.condition, g.rotor, g.severity FROM imu i "
-                        "LEFT JOIN ground_truth g ON g.flight = i.flight AND g.seq = i.seq" +
+                        "i.accel_z, g.seq IS NOT NULL, g.stamp_ns, g.condition, g.rotor, g.severity" +
+                            rotor_columns(db, "g.") +
+                            " FROM imu i LEFT JOIN ground_truth g ON g.flight = i.flight AND g.seq = i.seq" +
                             where(only, "i.") + " ORDER BY i.flight, i.seq");
     if (only) q.bind(1, static_cast<std::int64_t>(*only));
     std::vector<ImuRow> imu;
@@ -268,6 +317,7 @@ void scan_imu(SQLite::Database& db, const ImuScan& fn, std::optional<std::uint32
         t.condition = condition_code(q.getColumn(11).getString());
         t.rotor = q.getColumn(12).getInt();
         t.severity = real(q.getColumn(13));
+        read_rotor_columns(q, 14, t);
         matched.emplace_back(t);
       } else {
         matched.emplace_back();
@@ -393,7 +443,8 @@ void expand_streams(SQLite::Database& db, const std::vector<std::uint32_t>& flig
   db.exec("CREATE TEMP TABLE imu(flight INTEGER, seq INTEGER, stamp_ns INTEGER, gyro_x REAL, gyro_y REAL, "
           "gyro_z REAL, accel_x REAL, accel_y REAL, accel_z REAL)");
   db.exec("CREATE TEMP TABLE ground_truth(flight INTEGER, seq INTEGER, stamp_ns INTEGER, condition TEXT, "
-          "rotor INTEGER, severity REAL)");
+          "rotor INTEGER, severity REAL, condition_1 TEXT, condition_2 TEXT, condition_3 TEXT, condition_4 TEXT, "
+          "effectiveness_1 REAL, effectiveness_2 REAL, effectiveness_3 REAL, effectiveness_4 REAL)");
   // The rows encoding's column order: phase after the rotor speeds.
   std::string cols;
   for (const char* c : kStateColumns) {
@@ -417,19 +468,19 @@ void expand_streams(SQLite::Database& db, const std::vector<std::uint32_t>& flig
     }, only); });
   }
   {
-    SQLite::Statement ins(db, "INSERT INTO temp.ground_truth VALUES(?,?,?,?,?,?)");
+    SQLite::Statement ins(db, "INSERT INTO temp.ground_truth VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     each(Stream::kGroundTruth, [&](std::optional<std::uint32_t> only) { scan_truth(db, [&](std::uint32_t flight, const std::vector<TruthRow>& rows) {
       for (const TruthRow& r : rows) {
         ins.bind(1, static_cast<std::int64_t>(flight));
         ins.bind(2, i64(r.seq));
         ins.bind(3, i64(r.stamp_ns));
-        if (r.condition >= 0 && r.condition <= static_cast<int>(dynamics::FaultCondition::kFailure)) {
-          ins.bind(4, dynamics::condition_name(static_cast<dynamics::FaultCondition>(r.condition)));
-        } else {
-          ins.bind(4);  // a code outside the six: NULL
-        }
+        bind_condition(ins, 4, r.condition);
         ins.bind(5, r.rotor);
         ins.bind(6, r.severity);
+        for (int k = 0; k < 4; ++k) {
+          bind_condition(ins, 7 + k, r.conditions[std::size_t(k)]);
+          ins.bind(11 + k, r.effectiveness[std::size_t(k)]);
+        }
         ins.exec();
         ins.reset();
       }

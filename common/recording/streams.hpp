@@ -9,7 +9,8 @@
 //   chunks(stream, flight, first_seq, last_seq, first_stamp_ns, last_stamp_ns, samples, data)
 //     stream 'imu':           ints seq, stamp_ns; reals gyro x,y,z (2^-17 rad/s),
 //                             specific force x,y,z (2^-14 m/s^2)
-//     stream 'ground_truth':  ints seq, stamp_ns; reals severity (2^-20); codes condition, rotor
+//     stream 'ground_truth':  ints seq, stamp_ns; reals severity, rotor 1-4's remaining
+//                             effectiveness (2^-20); codes condition, rotor, rotor 1-4's condition
 //     stream 'state':         ints stamp_ns; reals position n,e,d, velocity n,e,d
 //                             (2^-16 m, m/s), qw,qx,qy,qz (2^-24), p,q,r (2^-17 rad/s),
 //                             rotor speeds 1-4 (2^-10 rad/s), battery voltage (2^-14 V)
@@ -52,10 +53,17 @@ struct ImuRow {
 };
 struct TruthRow {
   std::uint64_t seq = 0, stamp_ns = 0;
-  int condition = 0;  // dynamics::FaultCondition
+  int condition = 0;  // dynamics::FaultCondition: the vehicle's label, with its rotor
   int rotor = 0;
   double severity = 0;
+  // Every rotor's own condition and remaining effectiveness (dynamics::FaultLabel);
+  // a recording from before they were recorded: from the label (its rotor's
+  // condition, the rest hover; a stabilize at its full severity).
+  std::array<int, 4> conditions{};
+  std::array<double, 4> effectiveness{1.0, 1.0, 1.0, 1.0};
 };
+// A label's per-rotor state as TruthRow says for recordings without one.
+void per_rotor_from_label(TruthRow& t);
 struct StateRow {
   std::uint64_t stamp_ns = 0;
   // position n,e,d, velocity n,e,d, qw,qx,qy,qz, p,q,r, rotor speeds 1-4,

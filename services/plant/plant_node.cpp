@@ -269,6 +269,10 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
     truth_msg_.condition(static_cast<rotorguard::FaultCondition>(static_cast<int>(label.condition)));
     truth_msg_.rotor(static_cast<std::uint8_t>(label.rotor));
     truth_msg_.severity(label.severity);
+    for (std::size_t i = 0; i < 4; ++i) {
+      truth_msg_.rotor_conditions()[i] = static_cast<rotorguard::FaultCondition>(static_cast<int>(label.conditions[i]));
+      truth_msg_.rotor_effectiveness()[i] = label.effectiveness[i];
+    }
     if (truth_heard && !truth_writer_.write(truth_msg_)) ++write_failures_;
     if (recording_) record_msg_.truth().push_back(truth_msg_);
   }

@@ -147,6 +147,28 @@ TEST_P(RecordingEncodings, LockstepRecorderWritesExactlyWhatThePlantPublished) {
       ++same_truth;
   }
   EXPECT_EQ(same_truth, echoed_truth.size());
+  // Every rotor's own truth, as the plant published it: vehicle 2's rotor 4
+  // abrupt at 30% from 2 s (0.7 of its thrust left), every other rotor nominal.
+  std::map<ImuKey, std::pair<std::vector<int>, std::vector<double>>> echoed_rotors;
+  each_line(dir.path("truth.jsonl"), [&](const nlohmann::json& j) {
+    echoed_rotors[{j["vehicle_id"], j["seq"]}] = {j["rotor_conditions"].get<std::vector<int>>(),
+                                                 j["rotor_effectiveness"].get<std::vector<double>>()};
+  });
+  std::size_t abrupt_rows = 0, rotor_rows = 0;
+  rotorguard::recording::scan_truth(db, [&](std::uint32_t flight, const std::vector<rotorguard::recording::TruthRow>& rows) {
+    for (const auto& r : rows) {
+      const bool after = flight == 2 && r.stamp_ns >= 2'000'000'000u;
+      ASSERT_EQ(r.conditions, (std::array<int, 4>{0, 0, 0, after ? 2 : 0})) << flight << " " << r.seq;
+      EXPECT_NEAR(r.effectiveness[3], after ? 0.7 : 1.0, 1e-6);
+      abrupt_rows += after;
+      const auto& e = echoed_rotors.at({flight, r.seq});
+      bool same = e.first == std::vector<int>(r.conditions.begin(), r.conditions.end());
+      for (std::size_t k = 0; k < 4; ++k) same = same && std::fabs(e.second[k] - r.effectiveness[k]) <= severity_step;
+      rotor_rows += same;
+    }
+  });
+  EXPECT_EQ(abrupt_rows, 1501u);  // 2 s to 5 s at 500 Hz, both ends
+  EXPECT_EQ(rotor_rows, echoed_rotors.size());
   // Every control step's state and command of every vehicle: 1250 steps and the
   // states at t = 0; the plant's final batch marks the last ones finished.
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM state"), 3 * (1250 + 1));

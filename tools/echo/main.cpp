@@ -42,9 +42,13 @@ void print_json(const rotorguard::ImuSample& s) {
 }
 template <>
 void print_json(const rotorguard::GroundTruth& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"condition\":%d,\"rotor\":%d,\"severity\":%.17g}\n",
+  const auto& c = s.rotor_conditions();
+  const auto& e = s.rotor_effectiveness();
+  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"condition\":%d,\"rotor\":%d,\"severity\":%.17g,"
+              "\"rotor_conditions\":[%d,%d,%d,%d],\"rotor_effectiveness\":[%.17g,%.17g,%.17g,%.17g]}\n",
               s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
-              static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.severity());
+              static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.severity(), static_cast<int>(c[0]),
+              static_cast<int>(c[1]), static_cast<int>(c[2]), static_cast<int>(c[3]), e[0], e[1], e[2], e[3]);
 }
 template <>
 void print_json(const rotorguard::VehicleState& s) {

@@ -15,6 +15,7 @@
 #include "VehicleEvent.h"
 #include "config/schema.hpp"
 #include "dynamics/labels.hpp"
+#include "dynamics/rotor_fault.hpp"
 #include "logs/dataflash.hpp"
 #include "logs/ulog.hpp"
 #include "recording/recording.hpp"
@@ -698,6 +699,15 @@ void write_recording(const std::string& out, const std::vector<ImportedLog>& log
             g.condition(static_cast<rotorguard::FaultCondition>(faulty ? label.condition : 0));
             g.rotor(static_cast<std::uint8_t>(faulty ? label.rotor : 0));
             g.severity(faulty ? label.severity : 0.0);
+          }
+          // Every rotor's state from the label: its rotor's condition, the rest nominal.
+          for (std::size_t i = 0; i < 4; ++i) {
+            const bool on = g.condition() != rotorguard::CONDITION_HOVER && g.rotor() == i + 1;
+            g.rotor_conditions()[i] = on ? g.condition() : rotorguard::CONDITION_HOVER;
+            g.rotor_effectiveness()[i] =
+                on ? rotorguard::dynamics::remaining_effectiveness(
+                         static_cast<rotorguard::dynamics::FaultCondition>(g.condition()), g.severity())
+                   : 1.0;
           }
           b.truth().push_back(g);
         }

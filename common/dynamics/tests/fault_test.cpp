@@ -89,6 +89,35 @@ TEST(RotorFault, StabilizeRampsLinearlyToItsSeverity) {
   EXPECT_FALSE(f.next_jump(0.0, 100.0));  // a ramp is no jump
 }
 
+// Two faults at once: the label stays the first active fault's (one of the
+// 21), and every rotor says its own condition and remaining effectiveness.
+TEST(RotorFault, EveryRotorSaysItsOwnConditionAndRemainingEffectiveness) {
+  FaultSchedule f({{FaultCondition::kStabilize, 2, 0.4, 2.0, 0.0, 4.0},
+                   {FaultCondition::kAbrupt, 4, 0.3, 3.0},
+                   {FaultCondition::kLossSignal, 1, 0.2, 5.0, 1.0}});
+  const FaultLabel before = f.label(1.0);
+  EXPECT_EQ(before.condition, FaultCondition::kHover);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(before.conditions[i], FaultCondition::kHover);
+    EXPECT_EQ(before.effectiveness[i], 1.0);
+  }
+  const FaultLabel both = f.label(4.0);  // stabilize half-way up its ramp, abrupt since 3 s
+  EXPECT_EQ(both.condition, FaultCondition::kStabilize);
+  EXPECT_EQ(both.rotor, 2);
+  EXPECT_EQ(both.conditions[0], FaultCondition::kHover);
+  EXPECT_EQ(both.conditions[1], FaultCondition::kStabilize);
+  EXPECT_NEAR(both.effectiveness[1], 1.0 - 0.4 * 0.5, 1e-12);
+  EXPECT_EQ(both.conditions[2], FaultCondition::kHover);
+  EXPECT_EQ(both.conditions[3], FaultCondition::kAbrupt);
+  EXPECT_NEAR(both.effectiveness[3], 0.7, 1e-12);
+  const FaultLabel three = f.label(5.5);  // the loss of signal too, for its second
+  EXPECT_EQ(three.conditions[0], FaultCondition::kLossSignal);
+  EXPECT_NEAR(three.effectiveness[0], 0.8, 1e-12);  // the share of time with signal
+  EXPECT_EQ(f.label(6.5).conditions[0], FaultCondition::kHover);
+  EXPECT_EQ(remaining_effectiveness(FaultCondition::kFailure, 0.2), 0.0);
+  EXPECT_EQ(remaining_effectiveness(FaultCondition::kDestabilize, 0.8), 1.0);
+}
+
 TEST(RotorFault, LossSignalDropsOutForShortRandomIntervals) {
   Hover h;
   const double dt = 0.004;

@@ -45,6 +45,10 @@ rg::RecordBatch batch(std::uint64_t step, std::uint32_t vehicles) {
       t.condition(step >= 5 ? rg::CONDITION_FAILURE : rg::CONDITION_HOVER);
       t.rotor(step >= 5 ? 2 : 0);
       t.severity(step >= 5 ? 1.0 : 0.0);
+      // Rotor 2 failed from step 5; rotor 4 at 60% (a second fault) from step 7.
+      t.rotor_conditions({rg::CONDITION_HOVER, step >= 5 ? rg::CONDITION_FAILURE : rg::CONDITION_HOVER, rg::CONDITION_HOVER,
+                          step >= 7 ? rg::CONDITION_ABRUPT : rg::CONDITION_HOVER});
+      t.rotor_effectiveness({1.0, step >= 5 ? 0.0 : 1.0, 1.0, step >= 7 ? 0.6 : 1.0});
       b.truth().push_back(t);
     }
     rg::VehicleState st;
@@ -145,6 +149,9 @@ TEST_P(Recording, WritesEveryRowAndReadsBack) {
       EXPECT_EQ(truth[i]->condition, i / 2 >= 5 ? 5 : 0);
       EXPECT_EQ(truth[i]->rotor, i / 2 >= 5 ? 2 : 0);
       EXPECT_EQ(truth[i]->severity, i / 2 >= 5 ? 1.0 : 0.0);
+      EXPECT_EQ(truth[i]->conditions, (std::array<int, 4>{0, i / 2 >= 5 ? 5 : 0, 0, i / 2 >= 7 ? 2 : 0}));
+      EXPECT_NEAR(truth[i]->effectiveness[3], i / 2 >= 7 ? 0.6 : 1.0, std::ldexp(1.0, -21));
+      EXPECT_EQ(truth[i]->effectiveness[1], i / 2 >= 5 ? 0.0 : 1.0);
     }
   });
   EXPECT_EQ(seen, (std::vector<std::uint32_t>{1, 2}));
@@ -482,4 +489,46 @@ TEST(RecordingCompact, AnUnknownConditionCodeStaysUnknown) {
   }
   remove_db(path);
   remove_db(rows);
+}
+
+// A rows recording from before the per-rotor truth (its ground_truth table
+// without those columns): read with each rotor's state from the label, and
+// resumed with the columns added, the new rows carrying them.
+TEST(RecordingRows, ARecordingWithoutPerRotorTruthReadsItFromTheLabelAndResumes) {
+  const std::string path = temp_path("old_rows");
+  {
+    RecordingWriter w(path, "test", false, Encoding::kRows);
+    w.set_chunk_hold(0);
+    for (std::uint64_t s = 0; s < 8; ++s) w.add(batch(s, 1));
+    w.close();
+  }
+  {
+    // As an older build wrote it: the table without the per-rotor columns.
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    db.exec("CREATE TABLE old AS SELECT flight, seq, stamp_ns, condition, rotor, severity FROM ground_truth;"
+            "DROP TABLE ground_truth; ALTER TABLE old RENAME TO ground_truth;");
+  }
+  {
+    auto db = rec::open_recording(path);
+    std::vector<rec::TruthRow> rows;
+    rec::scan_truth(*db, [&](std::uint32_t, const std::vector<rec::TruthRow>& t) { rows = t; });
+    ASSERT_EQ(rows.size(), 16u);
+    EXPECT_EQ(rows[15].conditions, (std::array<int, 4>{0, 5, 0, 0})) << "the label's rotor alone";
+    EXPECT_EQ(rows[15].effectiveness, (std::array<double, 4>{1, 0, 1, 1}));
+    EXPECT_EQ(rows[0].conditions, (std::array<int, 4>{0, 0, 0, 0}));
+  }
+  {
+    RecordingWriter w(path, "test", true);
+    w.add(batch(8, 1));
+    w.close();
+  }
+  auto db = rec::open_recording(path);
+  std::vector<rec::TruthRow> rows;
+  rec::scan_truth(*db, [&](std::uint32_t, const std::vector<rec::TruthRow>& t) { rows = t; });
+  ASSERT_EQ(rows.size(), 18u);
+  EXPECT_EQ(rows[17].conditions, (std::array<int, 4>{0, 5, 0, 2})) << "a new row's own per-rotor truth";
+  EXPECT_EQ(rows[17].effectiveness[3], 0.6);
+  EXPECT_EQ(rows[15].conditions, (std::array<int, 4>{0, 5, 0, 0})) << "an old row's still from its label";
+  db.reset();
+  remove_db(path);
 }

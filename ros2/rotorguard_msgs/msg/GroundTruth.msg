@@ -4,7 +4,10 @@
 #
 # The ground-truth label of every IMU sample, published by the plant with the
 # IMU sample's stamp so that labels align to samples exactly. DESIGN.md's
-# taxonomy: a condition and a rotor (0 for hover).
+# taxonomy: a condition and a rotor (0 for hover), the vehicle's first active
+# fault; and every rotor's own condition and remaining effectiveness (the
+# share of its nominal thrust it still gives on average, 0-1:
+# dynamics::FaultLabel), so that two faults at once can be said.
 
 # rotorguard::FaultCondition (an IDL enum: a uint32 on the wire)
 uint32 CONDITION_HOVER=0  # nominal flight, any manoeuvre, any wind
@@ -20,3 +23,5 @@ uint64 seq  # = the labelled ImuSample's seq
 uint32 condition  # FaultCondition: see its constants
 uint8 rotor  # 1..4; 0 for hover
 float64 severity  # 0..1 (condition's meaning, rotor_fault.hpp)
+uint32[4] rotor_conditions  # FaultCondition: rotor 1..4's condition
+float64[4] rotor_effectiveness  # rotor 1..4's remaining effectiveness, 0..1

@@ -156,7 +156,7 @@ Recording load(const std::string& path, const WindowSpec& spec) {
   }
   std::vector<recording::CommandRow> commands;
   recording::scan_imu(*db, [&](std::uint32_t id, const std::vector<recording::ImuRow>& imu,
-                               const std::vector<std::optional<recording::TruthRow>>& truth) {
+                               const std::vector<const recording::TruthRow*>& truth) {
     auto it = flights.find(id);
     if (it == flights.end()) {
       throw std::runtime_error(path + ": IMU samples of flight " + std::to_string(id) + ", which has no flights row");

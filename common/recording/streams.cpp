@@ -285,7 +285,9 @@ void scan_truth(SQLite::Database& db, const std::function<void(std::uint32_t, co
 }
 
 void scan_imu(SQLite::Database& db, const ImuScan& fn, std::optional<std::uint32_t> only) {
-  std::vector<std::optional<TruthRow>> matched;
+  std::vector<const TruthRow*> matched;
+  std::vector<TruthRow> truth;  // the flight's, that `matched` points into
+  std::vector<ImuRow> imu;
   if (encoding_of(db) == Encoding::kRows) {
     // One join: no index is needed (a recording whose recorder was killed has none).
     SQLite::Statement q(db,
@@ -295,14 +297,20 @@ void scan_imu(SQLite::Database& db, const ImuScan& fn, std::optional<std::uint32
                             " FROM imu i LEFT JOIN ground_truth g ON g.flight = i.flight AND g.seq = i.seq" +
                             where(only, "i.") + " ORDER BY i.flight, i.seq");
     if (only) q.bind(1, static_cast<std::int64_t>(*only));
-    std::vector<ImuRow> imu;
+    std::vector<std::ptrdiff_t> at;  // imu[i]'s truth in `truth`, or -1
     std::optional<std::uint32_t> current;
+    const auto flush = [&] {
+      matched.resize(imu.size());
+      for (std::size_t i = 0; i < imu.size(); ++i) matched[i] = at[i] < 0 ? nullptr : &truth[std::size_t(at[i])];
+      fn(*current, imu, matched);
+    };
     while (q.executeStep()) {
       const auto flight = static_cast<std::uint32_t>(q.getColumn(0).getInt64());
       if (current != flight) {
-        if (current) fn(*current, imu, matched);
+        if (current) flush();
         imu.clear();
-        matched.clear();
+        truth.clear();
+        at.clear();
         current = flight;
       }
       ImuRow r;
@@ -318,31 +326,37 @@ void scan_imu(SQLite::Database& db, const ImuScan& fn, std::optional<std::uint32
         t.rotor = q.getColumn(12).getInt();
         t.severity = real(q.getColumn(13));
         read_rotor_columns(q, 14, t);
-        matched.emplace_back(t);
+        at.push_back(static_cast<std::ptrdiff_t>(truth.size()));
+        truth.push_back(t);
       } else {
-        matched.emplace_back();
+        at.push_back(-1);
       }
     }
-    if (current) fn(*current, imu, matched);
+    if (current) flush();
     return;
   }
-  std::vector<TruthRow> truth;
+  // Each flight's chunks decoded into buffers kept from flight to flight (a
+  // flight's samples are megabytes: allocated once, not per flight).
+  const auto collect = [&](Stream s, std::uint32_t id, auto& rows, auto convert) {
+    rows.clear();
+    chunks(db, s, id, [&](std::uint32_t, const chunk::Columns& c) {
+      for (std::size_t i = 0; i < c.samples; ++i) rows.push_back(convert(c, i));
+    });
+    const auto by_seq = [](const auto& x, const auto& y) { return x.seq < y.seq; };
+    if (!std::is_sorted(rows.begin(), rows.end(), by_seq)) std::stable_sort(rows.begin(), rows.end(), by_seq);
+  };
   const auto ids = only ? std::vector<std::uint32_t>{*only} : flights_with(db, Stream::kImu);
   for (const std::uint32_t id : ids) {
-    truth.clear();
-    scan_truth(db, [&](std::uint32_t, const std::vector<TruthRow>& t) { truth = t; }, id);
-    scan_imu_only(
-        db,
-        [&](std::uint32_t flight, const std::vector<ImuRow>& imu) {
-          matched.assign(imu.size(), std::nullopt);
-          std::size_t j = 0;
-          for (std::size_t i = 0; i < imu.size(); ++i) {
-            while (j < truth.size() && truth[j].seq < imu[i].seq) ++j;
-            if (j < truth.size() && truth[j].seq == imu[i].seq) matched[i] = truth[j];
-          }
-          fn(flight, imu, matched);
-        },
-        id);
+    collect(Stream::kImu, id, imu, imu_row);
+    if (imu.empty()) continue;
+    collect(Stream::kGroundTruth, id, truth, truth_row);
+    matched.assign(imu.size(), nullptr);
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < imu.size(); ++i) {
+      while (j < truth.size() && truth[j].seq < imu[i].seq) ++j;
+      if (j < truth.size() && truth[j].seq == imu[i].seq) matched[i] = &truth[j];
+    }
+    fn(id, imu, matched);
   }
 }
 

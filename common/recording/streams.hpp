@@ -82,11 +82,11 @@ extern const std::array<const char*, 22> kStateColumns;
 const char* phase_name(int phase);
 int parse_phase(const std::string& name);
 
-// IMU samples with their ground truth (matched by seq; `truth[i]` is empty
-// where the file has none for imu[i]), flight by flight in id order, each in
-// seq order. `only`: that flight alone.
+// IMU samples with their ground truth (matched by seq; `truth[i]` is null
+// where the file has none for imu[i], and valid during the call), flight by
+// flight in id order, each in seq order. `only`: that flight alone.
 using ImuScan = std::function<void(std::uint32_t flight, const std::vector<ImuRow>& imu,
-                                   const std::vector<std::optional<TruthRow>>& truth)>;
+                                   const std::vector<const TruthRow*>& truth)>;
 void scan_imu(SQLite::Database& db, const ImuScan& fn, std::optional<std::uint32_t> only = {});
 // Without the ground truth: faster where it is not wanted.
 void scan_imu_only(SQLite::Database& db, const std::function<void(std::uint32_t, const std::vector<ImuRow>&)>& fn,

@@ -78,7 +78,7 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
   recording::scan_imu(
       db,
       [&](std::uint32_t, const std::vector<recording::ImuRow>& imu,
-          const std::vector<std::optional<recording::TruthRow>>& truth) {
+          const std::vector<const recording::TruthRow*>& truth) {
         for (std::size_t i = 0; i < imu.size(); ++i) {
           const recording::ImuRow& r = imu[i];
           const std::uint64_t t_us = r.stamp_ns / 1000;

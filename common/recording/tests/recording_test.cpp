@@ -135,7 +135,7 @@ TEST_P(Recording, WritesEveryRowAndReadsBack) {
   // The same through the readers: every sample in order, with its truth.
   std::vector<std::uint32_t> seen;
   rec::scan_imu(*db, [&](std::uint32_t flight, const std::vector<rec::ImuRow>& imu,
-                         const std::vector<std::optional<rec::TruthRow>>& truth) {
+                         const std::vector<const rec::TruthRow*>& truth) {
     seen.push_back(flight);
     ASSERT_EQ(imu.size(), 20u);
     ASSERT_EQ(truth.size(), 20u);

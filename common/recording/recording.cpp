@@ -916,9 +916,6 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
     const bool compact = encoding == Encoding::kCompact;
     std::unique_ptr<SQLite::Statement> chunk_row;
     if (compact) chunk_row = std::make_unique<SQLite::Statement>(db, "INSERT INTO main.chunks VALUES(?,?,?,?,?,?,?,?)");
-    const auto put_chunk = [&](Stream s, std::uint32_t flight, chunk::Columns& c) {
-      insert_chunk(*chunk_row, s, flight, c);
-    };
     const auto shaped = [](Stream s) {
       const detail::Shape& sh = detail::shape(s);
       return chunk::Columns(sh.ints, sh.reals, sh.codes);
@@ -934,7 +931,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
             c.ints[0].push_back(i64(r.seq));
             c.ints[1].push_back(i64(r.stamp_ns));
             for (std::size_t k = 0; k < 6; ++k) c.reals[k].push_back(r.v[k]);
-            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kImu, flight, c);
+            if (++c.samples >= RecordingWriter::kChunkSamples) insert_chunk(*chunk_row, Stream::kImu, flight, c);
             continue;
           }
           row->bind(1, static_cast<std::int64_t>(flight));
@@ -944,7 +941,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           row->exec();
           row->reset();
         }
-        if (compact) put_chunk(Stream::kImu, flight, c);
+        if (compact) insert_chunk(*chunk_row, Stream::kImu, flight, c);
       });
     }
     {
@@ -963,7 +960,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
               c.reals[1 + k].push_back(r.effectiveness[k]);
               c.codes[2 + k].push_back(static_cast<std::uint8_t>(r.conditions[k]));
             }
-            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kGroundTruth, flight, c);
+            if (++c.samples >= RecordingWriter::kChunkSamples) insert_chunk(*chunk_row, Stream::kGroundTruth, flight, c);
             continue;
           }
           row->bind(1, static_cast<std::int64_t>(flight));
@@ -987,7 +984,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           row->exec();
           row->reset();
         }
-        if (compact) put_chunk(Stream::kGroundTruth, flight, c);
+        if (compact) insert_chunk(*chunk_row, Stream::kGroundTruth, flight, c);
       });
     }
     {
@@ -1002,7 +999,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
             c.ints[0].push_back(i64(r.stamp_ns));
             for (std::size_t k = 0; k < 22; ++k) c.reals[k].push_back(r.v[k]);
             c.codes[0].push_back(static_cast<std::uint8_t>(r.phase));
-            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kState, flight, c);
+            if (++c.samples >= RecordingWriter::kChunkSamples) insert_chunk(*chunk_row, Stream::kState, flight, c);
             continue;
           }
           row->bind(1, static_cast<std::int64_t>(flight));
@@ -1012,7 +1009,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           row->exec();
           row->reset();
         }
-        if (compact) put_chunk(Stream::kState, flight, c);
+        if (compact) insert_chunk(*chunk_row, Stream::kState, flight, c);
       });
     }
     {
@@ -1024,7 +1021,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           if (compact) {
             c.ints[0].push_back(i64(r.stamp_ns));
             for (std::size_t k = 0; k < 4; ++k) c.reals[k].push_back(r.u[k]);
-            if (++c.samples >= RecordingWriter::kChunkSamples) put_chunk(Stream::kMotorCommand, flight, c);
+            if (++c.samples >= RecordingWriter::kChunkSamples) insert_chunk(*chunk_row, Stream::kMotorCommand, flight, c);
             continue;
           }
           row->bind(1, static_cast<std::int64_t>(flight));
@@ -1033,7 +1030,7 @@ ConvertStats convert_recording(const std::string& in, const std::string& out, En
           row->exec();
           row->reset();
         }
-        if (compact) put_chunk(Stream::kMotorCommand, flight, c);
+        if (compact) insert_chunk(*chunk_row, Stream::kMotorCommand, flight, c);
       });
     }
     if (!compact) db.exec(kRowIndices);

@@ -28,6 +28,39 @@ double unit(std::mt19937_64& rng) { return util::uniform01(rng); }
 double draw(std::mt19937_64& rng, const Range& r) { return util::uniform(rng, r.lo, r.hi); }
 bool chance(std::mt19937_64& rng, double p) { return p > 0 && unit(rng) < p; }
 
+// The second fault of a flight whose first is `first`, or none: from its own
+// stream (the flight's seed, mixed), so the first stream's draws stay as they were.
+std::optional<dynamics::RotorFault> draw_second_fault(const CampaignSpec& spec, std::uint64_t flight_seed,
+                                                      const dynamics::RotorFault& first) {
+  std::mt19937_64 g(flight_seed ^ 0xD1B54A32D192ED03ull);
+  if (!chance(g, spec.second_probability)) return std::nullopt;
+  double total = 0;
+  for (int c = 1; c < 6; ++c) total += spec.second_weights[c];
+  double pick = unit(g) * total;
+  int condition = 5;
+  for (int c = 1; c < 6; ++c) {
+    if (spec.second_weights[c] <= 0) continue;
+    condition = c;
+    if ((pick -= spec.second_weights[c]) < 0) break;
+  }
+  std::vector<int> others;
+  for (int r : spec.rotors)
+    if (r != first.rotor) others.push_back(r);
+  dynamics::RotorFault f;
+  f.condition = static_cast<FaultCondition>(condition);
+  f.rotor = others[g() % others.size()];
+  f.severity = draw(g, spec.severity[condition]);
+  f.onset_s = first.onset_s + (chance(g, spec.second_together) ? 0.0 : draw(g, spec.second_gap));
+  f.duration_s = draw(g, spec.fault_duration);
+  f.ramp_s = draw(g, spec.ramp);
+  f.vibration_force = draw(g, spec.vibration_force);
+  f.dropout_mean_s = draw(g, spec.dropout_mean);
+  f.seed = (g() >> 11) | 1;
+  const double blade = draw(g, spec.blade_imbalance);
+  if (f.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
+  return f;
+}
+
 }  // namespace
 
 Schema campaign_schema() {
@@ -38,6 +71,15 @@ Schema campaign_schema() {
   for (int c = 1; c < 6; ++c) {
     severity.optional(kConditionKeys[c], range("", 0, 1, "severity"), pair(sev[c][0], sev[c][1]));
   }
+  Schema second_conditions = Schema::Map("weights of the second fault's conditions (default: 1 each)");
+  for (int c = 1; c < 6; ++c) second_conditions.optional(kConditionKeys[c], Schema::Number("", 0, 1e6, "weight"), YAML::Node(1.0));
+  Schema second = Schema::Map("two faults in one flight: a second fault on another rotor")
+                      .optional("probability", Schema::Number("", 0, 1, "share of the fault flights with a second fault"),
+                                YAML::Node(0.0))
+                      .optional("together", Schema::Number("", 0, 1, "share of those whose second fault starts with the first"),
+                                YAML::Node(0.5))
+                      .optional("gap", range("s", 0, 1e6, "the others: the second's onset after the first's"), pair(2, 10))
+                      .optional("conditions", second_conditions, YAML::Node(YAML::NodeType::Map));
   Schema fault = Schema::Map("how faults are drawn")
                      .optional("onset", range("s", 0, 1e6, "onset"), pair(10, 40))
                      .optional("duration", range("s", 0, 1e6, "duration, 0 = to the end"), pair(0, 0))
@@ -46,7 +88,8 @@ Schema campaign_schema() {
                      .optional("vibration_force", range("N", 0, 100, "destabilize imbalance force per unit severity"), pair(1, 3))
                      .optional("blade_imbalance", range("N", 0, 1000, "abrupt: the struck blade's imbalance force per unit severity"),
                                pair(5, 20))
-                     .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1));
+                     .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1))
+                     .optional("second", second, YAML::Node(YAML::NodeType::Map));
   Schema gain_switch = Schema::Map("the paper's controller fault: switch to another gain set")
                            .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
                            .optional("share_of_hover", Schema::Number("", 0, 1, "share of the hover flights (default: probability)"))
@@ -165,6 +208,18 @@ CampaignSpec load_campaign(const std::string& path) {
   s.vibration_force = rng_of(f["vibration_force"], "fault.vibration_force");
   s.blade_imbalance = rng_of(f["blade_imbalance"], "fault.blade_imbalance");
   s.dropout_mean = rng_of(f["dropout_mean"], "fault.dropout_mean");
+  const YAML::Node second = f["second"];
+  s.second_probability = second["probability"].as<double>();
+  s.second_together = second["together"].as<double>();
+  s.second_gap = rng_of(second["gap"], "fault.second.gap");
+  double second_total = 0;
+  for (int c = 1; c < 6; ++c) second_total += s.second_weights[c] = second["conditions"][kConditionKeys[c]].as<double>();
+  if (s.second_probability > 0 && second_total <= 0) {
+    throw doc.error_at(second["conditions"], "fault.second.conditions", "every weight is 0: no second fault to draw");
+  }
+  if (s.second_probability > 0 && s.rotors.size() < 2) {
+    throw doc.error_at(second, "fault.second.probability", "a second fault needs another rotor: `rotors` lists one");
+  }
   const YAML::Node g = r["gain_switch"];
   s.gain_switch_probability = g["probability"].as<double>();
   s.gain_switch_hover_probability = g["share_of_hover"] ? g["share_of_hover"].as<double>() : s.gain_switch_probability;
@@ -275,6 +330,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       const double blade = draw(g, spec.blade_imbalance);
       if (l.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
       p.fault = f;
+      if (spec.second_probability > 0) p.second_fault = draw_second_fault(spec, p.seed, f);
     }
     if (chance(g, l.condition == FaultCondition::kHover ? spec.gain_switch_hover_probability
                                                         : spec.gain_switch_probability)) {
@@ -316,6 +372,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     if (spec.flown && spec.scale_from) {
       const double thrust = spec.flown->hover_thrust_per_rotor() / spec.scale_from->hover_thrust_per_rotor();
       if (p.fault) p.fault->vibration_force *= thrust;
+      if (p.second_fault) p.second_fault->vibration_force *= thrust;
       p.payload_kg *= spec.flown->mass / spec.scale_from->mass;
     } else if (spec.family) {
       // Its own draw (its own stream); forces and payload to its size.
@@ -323,6 +380,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       const dynamics::VehicleParams& v = p.vehicle->params;
       const double thrust = v.hover_thrust_per_rotor() / spec.family->base.hover_thrust_per_rotor();
       if (p.fault) p.fault->vibration_force *= thrust;
+      if (p.second_fault) p.second_fault->vibration_force *= thrust;
       p.payload_kg *= v.mass / spec.family->base.mass;
     }
     flights.push_back(std::move(p));
@@ -370,6 +428,7 @@ Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& 
   s.seed = seed;
   for (const FlightPlan& p : flights) {
     if (p.fault) s.events.push_back({p.vehicle_id, *p.fault});
+    if (p.second_fault) s.events.push_back({p.vehicle_id, *p.second_fault});
     if (p.gains) s.gains.push_back(*p.gains);
     if (p.wind_change) s.winds.push_back(*p.wind_change);
   }

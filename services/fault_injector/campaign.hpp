@@ -68,6 +68,17 @@ struct CampaignSpec {
   Range vibration_force{1, 3};   // destabilize [N per unit severity]
   Range blade_imbalance{5, 20};  // abrupt [N per unit severity]
   Range dropout_mean{0.02, 0.1};
+  // Two faults in one flight: this share of the fault flights gets a second
+  // fault on another of `rotors`, its condition drawn by the fault conditions'
+  // weights (second_weights), its values from the same ranges. `together`:
+  // the share of those whose second fault starts with the first; the others
+  // start it second_gap after the first's onset (in sequence; both then last
+  // as drawn). Drawn from the flight's own second stream, so a spec without
+  // it gives the flights it gave before.
+  double second_probability = 0.0;
+  double second_together = 0.5;
+  Range second_gap{2, 10};
+  std::array<double, 6> second_weights{0, 1, 1, 1, 1, 1};  // by condition; hover unused
 
   double gain_switch_probability = 0.0;
   double gain_switch_hover_probability = 0.0;  // the same for hover flights (share_of_hover)
@@ -111,6 +122,7 @@ struct FlightPlan {
   dynamics::FaultCondition condition = dynamics::FaultCondition::kHover;
   int rotor = 0;                       // 0 for hover
   std::optional<dynamics::RotorFault> fault;
+  std::optional<dynamics::RotorFault> second_fault;  // on another rotor (CampaignSpec::second_probability)
   std::optional<GainSwitch> gains;     // a switch to gain_switch_path
   dynamics::WindParams wind;
   std::optional<WindChange> wind_change;

@@ -238,3 +238,62 @@ TEST(Campaign, FlyVehicleFliesThePresetsFlightsOnOneVehicleScaled) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/vehicle.yaml"), std::string::npos) << e.what();
   }
 }
+
+// Two faults in one flight: the second on another rotor, drawn from its own
+// stream (the first faults, winds and missions stay the spec's without it),
+// together with the first or after it by the gap; the scenario plays both.
+TEST(Campaign, SecondFaultsComeOnAnotherRotorTogetherOrInSequence) {
+  const std::string one = write_spec("second_off", "flights: 400\nlabels: {hover: 1}\n");
+  const std::string two = write_spec("second_on", "flights: 400\nlabels: {hover: 1}\nfault:\n  second:\n"
+                                                  "    probability: 0.5\n    together: 0.4\n    gap: [3, 6]\n"
+                                                  "    conditions: {stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 1}\n");
+  const auto a = fi::draw_campaign(fi::load_campaign(one), 7), b = fi::draw_campaign(fi::load_campaign(two), 7);
+  ASSERT_EQ(a.size(), b.size());
+  int doubles = 0, together = 0, faulty = 0;
+  std::map<FaultCondition, int> seconds;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].label(), b[i].label());
+    EXPECT_EQ(a[i].wind.speed, b[i].wind.speed);
+    EXPECT_FALSE(a[i].second_fault.has_value());
+    if (!b[i].fault) {
+      EXPECT_FALSE(b[i].second_fault.has_value());
+      continue;
+    }
+    ++faulty;
+    EXPECT_EQ(a[i].fault->severity, b[i].fault->severity);
+    EXPECT_EQ(a[i].fault->onset_s, b[i].fault->onset_s);
+    if (!b[i].second_fault) continue;
+    ++doubles;
+    const auto& s = *b[i].second_fault;
+    EXPECT_NE(s.rotor, b[i].fault->rotor);
+    ++seconds[s.condition];
+    const double gap = s.onset_s - b[i].fault->onset_s;
+    if (gap == 0) {
+      ++together;
+    } else {
+      EXPECT_GE(gap, 3.0);
+      EXPECT_LE(gap, 6.0);
+    }
+  }
+  EXPECT_NEAR(doubles / double(faulty), 0.5, 0.08);
+  EXPECT_NEAR(together / double(doubles), 0.4, 0.12);
+  EXPECT_EQ(seconds[FaultCondition::kAbrupt] + seconds[FaultCondition::kFailure], doubles);
+  EXPECT_GT(seconds[FaultCondition::kAbrupt], doubles / 4);
+  EXPECT_GT(seconds[FaultCondition::kFailure], doubles / 4);
+  // The same seed draws the same second faults; the scenario has both faults.
+  const auto again = fi::draw_campaign(fi::load_campaign(two), 7);
+  std::size_t events = 0;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    ASSERT_EQ(again[i].second_fault.has_value(), b[i].second_fault.has_value());
+    if (b[i].second_fault) {
+      EXPECT_EQ(again[i].second_fault->severity, b[i].second_fault->severity);
+    }
+    events += b[i].fault.has_value() + b[i].second_fault.has_value();
+  }
+  EXPECT_EQ(fi::scenario_of(b, "two", 7).events.size(), events);
+  const std::string single = write_spec("second_single", "flights: 4\nrotors: [2]\nfault:\n  second: {probability: 0.3}\n");
+  EXPECT_NE(error_of(single).find(single + ":4: fault.second.probability: a second fault needs another rotor"),
+            std::string::npos)
+      << error_of(single);
+  for (const auto& p : {one, two, single}) std::filesystem::remove(p);
+}

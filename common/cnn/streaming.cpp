@@ -20,9 +20,10 @@ using Vector = Eigen::Matrix<float, Eigen::Dynamic, 1>;
 
 }  // namespace
 
-StreamingNetwork::StreamingNetwork(const Network& net) : StreamingNetwork(std::vector<const Network*>{&net}) {}
+StreamingNetwork::StreamingNetwork(const Network& net, int rotor_heads)
+    : StreamingNetwork(std::vector<const Network*>{&net}, rotor_heads) {}
 
-StreamingNetwork::StreamingNetwork(const std::vector<const Network*>& members) {
+StreamingNetwork::StreamingNetwork(const std::vector<const Network*>& members, int rotor_heads) {
   if (members.empty()) throw std::invalid_argument("streaming: no network");
   const Network& first = *members.front();
   in_channels_ = first.in_channels();
@@ -32,15 +33,22 @@ StreamingNetwork::StreamingNetwork(const std::vector<const Network*>& members) {
   std::vector<float> weights;
   for (std::size_t m = 0; m < members.size(); ++m) {
     const Network& net = *members[m];
-    if (net.in_channels() != in_channels_ || net.classes() != classes_ || net.window() != window_) {
+    if (net.in_channels() != in_channels_ || net.classes() != first.classes() || net.window() != window_) {
       throw std::invalid_argument("streaming: ensemble member " + std::to_string(m + 1) + " reads " +
                                   std::to_string(net.in_channels()) + " x " + std::to_string(net.window()) + " into " +
                                   std::to_string(net.classes()) + " classes, the first " +
                                   std::to_string(in_channels_) + " x " + std::to_string(window_) + " into " +
-                                  std::to_string(classes_));
+                                  std::to_string(first.classes()));
     }
     add_member(net, weights);
   }
+  if (rotor_heads != 0 && rotor_heads != kMaxRotorHeads)
+    throw std::invalid_argument("streaming: rotor heads are 0 or " + std::to_string(kMaxRotorHeads));
+  heads_.rotors = rotor_heads;
+  heads_.classes = classes_ - rotor_heads * (kRotorConditions + 1);
+  if (heads_.classes < 1)
+    throw std::invalid_argument("streaming: " + std::to_string(classes_) + " outputs leave no class beside the rotor heads");
+  classes_ = heads_.classes;
   for (Series& s : series_) {
     s.offset = ring_floats_;
     ring_floats_ += padded_stride(s.channels * s.history);
@@ -270,20 +278,18 @@ bool StreamingNetwork::push(State& s, const float* input, float* probabilities) 
   }
   const bool ready = s.t_ + 1 >= receptive_field_;
   if (ready) {
-    // The members' mean logits, then their softmax.
+    // The members' mean logits, then their softmax (and the rotor heads').
     float* z = probabilities;
+    const int n = heads_.outputs();
     const float* z0 = column(s, outputs_.front(), 0);
-    std::copy(z0, z0 + classes_, z);
+    std::copy(z0, z0 + n, z);
     for (std::size_t m = 1; m < outputs_.size(); ++m) {
       const float* zm = column(s, outputs_[m], 0);
-      for (int k = 0; k < classes_; ++k) z[k] += zm[k];
+      for (int k = 0; k < n; ++k) z[k] += zm[k];
     }
     if (outputs_.size() > 1)
-      for (int k = 0; k < classes_; ++k) z[k] /= static_cast<float>(outputs_.size());
-    const float top = *std::max_element(z, z + classes_);
-    float sum = 0;
-    for (int k = 0; k < classes_; ++k) sum += z[k] = std::exp(z[k] - top);
-    for (int k = 0; k < classes_; ++k) z[k] /= sum;
+      for (int k = 0; k < n; ++k) z[k] /= static_cast<float>(outputs_.size());
+    activate(z, heads_, z);
   }
   ++s.t_;
   return ready;

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "cnn/aligned.hpp"
+#include "cnn/heads.hpp"
 #include "cnn/network.hpp"
 
 namespace rotorguard::cnn {
@@ -64,14 +65,18 @@ class StreamingNetwork {
 
   // Copies the weights (rearranged for one column at a time). Throws
   // std::invalid_argument, naming the layer, when the network cannot stream
-  // exactly (see above).
-  explicit StreamingNetwork(const Network& net);
+  // exactly (see above). rotor_heads: the network's last outputs are that
+  // many rotors' heads (cnn/heads.hpp; 0 or kMaxRotorHeads).
+  explicit StreamingNetwork(const Network& net, int rotor_heads = 0);
   // An ensemble: every member must read the same input channels and window and
-  // give the same classes, and each must stream exactly.
-  explicit StreamingNetwork(const std::vector<const Network*>& members);
+  // give the same outputs, and each must stream exactly.
+  explicit StreamingNetwork(const std::vector<const Network*>& members, int rotor_heads = 0);
 
   int in_channels() const noexcept { return in_channels_; }
+  // The classes' softmax; outputs() counts the rotor heads' values after them.
   int classes() const noexcept { return classes_; }
+  int outputs() const noexcept { return heads_.outputs(); }
+  const Heads& heads() const noexcept { return heads_; }
   int window() const noexcept { return window_; }
   // Input samples the newest output depends on (<= window()).
   int receptive_field() const noexcept { return receptive_field_; }
@@ -91,7 +96,8 @@ class StreamingNetwork {
   // Forgets the history: the next receptive_field() pushes warm the stream up again.
   void reset(State& s) const noexcept;
   // One input column (in_channels() scalars, normalised as the model's windows).
-  // Writes the class probabilities (softmax) and returns true once
+  // Writes the outputs() values (the class probabilities, then the rotor
+  // heads': cnn::activate) and returns true once
   // receptive_field() columns have been pushed since the reset; before that it
   // returns false and leaves `probabilities` alone.
   bool push(State& s, const float* column, float* probabilities) const noexcept;
@@ -123,6 +129,7 @@ class StreamingNetwork {
   float* newest(State& s, int series) const noexcept;
 
   int in_channels_ = 0, classes_ = 0, window_ = 0, receptive_field_ = 1;
+  Heads heads_;
   std::int64_t multiply_adds_ = 0;
   std::vector<Series> series_;
   std::vector<int> outputs_;  // each member's logits series

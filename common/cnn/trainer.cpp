@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -19,9 +20,14 @@ int argmax(const float* v, int n) noexcept { return static_cast<int>(std::max_el
 const TrainerOptions& checked(const TrainerOptions& o, const Network& net) {
   if (o.batch_size < 1 || o.epochs < 0 || o.threads < 1 || o.shards < 1)
     throw std::invalid_argument("trainer: batch_size, threads and shards must be >= 1, epochs >= 0");
-  if (!o.class_weights.empty() && static_cast<int>(o.class_weights.size()) != net.classes())
+  if (o.rotor_heads != 0 && o.rotor_heads != kMaxRotorHeads)
+    throw std::invalid_argument("trainer: rotor_heads is 0 or " + std::to_string(kMaxRotorHeads));
+  const int classes = net.classes() - o.rotor_heads * (kRotorConditions + 1);
+  if (classes < 1)
+    throw std::invalid_argument("trainer: " + std::to_string(net.classes()) + " outputs leave no class beside the rotor heads");
+  if (!o.class_weights.empty() && static_cast<int>(o.class_weights.size()) != classes)
     throw std::invalid_argument("trainer: " + std::to_string(o.class_weights.size()) + " class weights for " +
-                                std::to_string(net.classes()) + " classes");
+                                std::to_string(classes) + " classes");
   if (std::any_of(o.class_weights.begin(), o.class_weights.end(), [](float w) { return !(w >= 0.0f); }))
     throw std::invalid_argument("trainer: class weights must be >= 0");
   return o;
@@ -32,6 +38,8 @@ const TrainerOptions& checked(const TrainerOptions& o, const Network& net) {
 Trainer::Trainer(Network& network, TrainerOptions options)
     : net_(network),
       options_(checked(options, network)),
+      heads_{network.classes() - options_.rotor_heads * (kRotorConditions + 1), options_.rotor_heads,
+             options_.rotor_condition_weight, options_.effectiveness_weight},
       optimizer_(options_.optimizer, network.parameter_count()),
       threads_(std::min(options_.threads, options_.shards)),
       capacity_((options_.batch_size + options_.shards - 1) / options_.shards),
@@ -52,11 +60,18 @@ Trainer::~Trainer() = default;
 
 void Trainer::check(const Dataset& d) const {
   const std::size_t n = d.size();
-  if (d.channels != net_.in_channels() || d.window != net_.window() || d.classes != net_.classes())
+  if (d.channels != net_.in_channels() || d.window != net_.window() || d.classes != heads_.classes)
     throw std::invalid_argument("dataset: " + std::to_string(d.channels) + " x " + std::to_string(d.window) + ", " +
                                 std::to_string(d.classes) + " classes; the network takes " +
                                 std::to_string(net_.in_channels()) + " x " + std::to_string(net_.window()) + ", " +
-                                std::to_string(net_.classes()) + " classes");
+                                std::to_string(heads_.classes) + " classes");
+  if (heads_.rotors > 0 && d.rotors.size() != n)
+    throw std::invalid_argument("dataset: per-rotor heads need one rotor truth per sample, it has " +
+                                std::to_string(d.rotors.size()) + " for " + std::to_string(n));
+  if (heads_.rotors > 0 && std::any_of(d.rotors.begin(), d.rotors.end(), [](const RotorTruth& t) {
+        return std::any_of(t.condition.begin(), t.condition.end(), [](std::uint8_t c) { return c >= kRotorConditions; });
+      }))
+    throw std::invalid_argument("dataset: a rotor condition is outside [0, 6)");
   if (d.x.size() != n * std::size_t(d.channels) * d.window)
     throw std::invalid_argument("dataset: x holds " + std::to_string(d.x.size()) + " values for " + std::to_string(n) +
                                 " windows");
@@ -137,7 +152,7 @@ void Trainer::train_shard(int thread, int shard) noexcept {
   if (count == 0) return;
   Workspace& ws = workspaces_[std::size_t(thread)];
   float* grad_logits = grad_logits_[std::size_t(thread)].data();
-  const int classes = net_.classes();
+  const int outputs = net_.classes();
   const float* sample_weights = b.data->weight.empty() ? nullptr : b.data->weight.data();
   gather(ws, *b.data, b.indices, std::size_t(first), count);
   net_.forward(ws, count);
@@ -146,9 +161,10 @@ void Trainer::train_shard(int thread, int shard) noexcept {
     const int label = b.data->y[std::size_t(j)];
     const float w = loss_weight(sample_weights, class_weights(), j, label);
     const float scale = b.weight > 0 ? static_cast<float>(w / b.weight) : 0.0f;
-    totals.loss += double(w) * cross_entropy(ws.logits(i), classes, label, grad_logits + std::size_t(i) * classes, scale);
+    const RotorTruth* truth = heads_.rotors > 0 ? &b.data->rotors[std::size_t(j)] : nullptr;
+    totals.loss += double(w) * head_loss(ws.logits(i), heads_, label, truth, grad_logits + std::size_t(i) * outputs, scale);
     totals.weight += w;
-    totals.correct += argmax(ws.logits(i), classes) == label;
+    totals.correct += argmax(ws.logits(i), heads_.classes) == label;
   }
   net_.backward(ws, count, grad_logits, grad.data(), nullptr);
 }
@@ -178,16 +194,22 @@ void Trainer::forward_chunks(const Dataset& data, const std::function<void(Works
 }
 
 Evaluation Trainer::evaluate(const Dataset& data) {
-  std::vector<double> loss(data.size()), weight(data.size());
-  std::vector<char> right(data.size());
+  std::vector<double> loss(data.size()), weight(data.size()), rotor_error(data.size());
+  std::vector<char> right(data.size()), rotors_right(data.size());
   const float* sample_weights = data.weight.empty() ? nullptr : data.weight.data();
-  const int classes = net_.classes();
+  const int classes = heads_.classes;
   forward_chunks(data, [&](Workspace& ws, std::size_t first, int count) {
     for (int i = 0; i < count; ++i) {
       const std::size_t j = first + std::size_t(i);
+      const RotorTruth* truth = heads_.rotors > 0 ? &data.rotors[j] : nullptr;
       weight[j] = loss_weight(sample_weights, class_weights(), static_cast<int>(j), data.y[j]);
-      loss[j] = weight[j] * cross_entropy(ws.logits(i), classes, data.y[j]);
+      loss[j] = weight[j] * head_loss(ws.logits(i), heads_, data.y[j], truth);
       right[j] = argmax(ws.logits(i), classes) == data.y[j];
+      for (int r = 0; r < heads_.rotors; ++r) {
+        rotors_right[j] += argmax(ws.logits(i) + heads_.rotor_condition(r), kRotorConditions) == truth->condition[std::size_t(r)];
+        const float z = ws.logits(i)[heads_.effectiveness(r)];
+        rotor_error[j] += std::abs(1.0f / (1.0f + std::exp(-z)) - truth->effectiveness_of(r));
+      }
     }
   });
   Evaluation e;
@@ -197,6 +219,12 @@ Evaluation Trainer::evaluate(const Dataset& data) {
     e.loss += loss[j];
     total_weight += weight[j];
     e.accuracy += right[j];
+    e.rotor_accuracy += rotors_right[j];
+    e.effectiveness_mae += rotor_error[j];
+  }
+  if (heads_.rotors > 0 && data.size() > 0) {
+    e.rotor_accuracy /= double(data.size()) * heads_.rotors;
+    e.effectiveness_mae /= double(data.size()) * heads_.rotors;
   }
   e.loss = total_weight > 0 ? e.loss / total_weight : 0.0;
   e.accuracy = data.size() > 0 ? e.accuracy / double(data.size()) : 0.0;
@@ -204,10 +232,10 @@ Evaluation Trainer::evaluate(const Dataset& data) {
 }
 
 std::vector<float> Trainer::predict_all(const Dataset& data) {
-  const int classes = net_.classes();
-  std::vector<float> probabilities(data.size() * std::size_t(classes));
+  const int outputs = net_.classes();
+  std::vector<float> probabilities(data.size() * std::size_t(outputs));
   forward_chunks(data, [&](Workspace& ws, std::size_t first, int count) {
-    for (int i = 0; i < count; ++i) softmax(ws.logits(i), classes, probabilities.data() + (first + i) * classes);
+    for (int i = 0; i < count; ++i) activate(ws.logits(i), heads_, probabilities.data() + (first + i) * outputs);
   });
   return probabilities;
 }

@@ -8,7 +8,9 @@
 // bit-identical networks (on one machine and build).
 //
 // Loss: the weighted mean softmax cross-entropy of a batch, weight of sample i =
-// Dataset::weight[i] (1 when empty) x class_weights[y_i] (1 when empty).
+// Dataset::weight[i] (1 when empty) x class_weights[y_i] (1 when empty). With
+// per-rotor heads (TrainerOptions::rotor_heads, cnn/heads.hpp) each sample's
+// loss adds its rotors' condition and effectiveness terms (head_loss).
 #pragma once
 
 #include <atomic>
@@ -18,6 +20,7 @@
 #include <memory>
 #include <vector>
 
+#include "cnn/heads.hpp"
 #include "cnn/network.hpp"
 #include "cnn/optimizer.hpp"
 
@@ -30,6 +33,7 @@ struct Dataset {
   std::vector<float> x;       // N x channels x window: sample-major, then channel-major ([n][c][t])
   std::vector<int> y;         // N labels in [0, classes)
   std::vector<float> weight;  // per-sample loss weight; empty = all 1
+  std::vector<RotorTruth> rotors;  // per-sample rotor truth: N of them with per-rotor heads, else empty
 
   std::size_t size() const noexcept { return y.size(); }
   const float* sample(std::size_t i) const noexcept { return x.data() + i * std::size_t(channels) * window; }
@@ -56,6 +60,11 @@ struct TrainerOptions {
   int shards = 4;                    // fixed gradient slices per batch (see above)
   OptimizerOptions optimizer;
   std::vector<float> class_weights;  // loss weight per class; empty = all 1
+  // Per-rotor heads (cnn/heads.hpp): 0 none, else kMaxRotorHeads; the network
+  // then gives classes + rotor_heads x 7 outputs, and the loss weights of the
+  // heads' two terms.
+  int rotor_heads = 0;
+  float rotor_condition_weight = 1.0f, effectiveness_weight = 1.0f;
   // When set and true, fit() returns after the batch in progress (the cut epoch
   // gets no report): a SIGINT stops training within one batch, not one epoch.
   const std::atomic<bool>* stop = nullptr;
@@ -73,9 +82,12 @@ struct EpochReport {
 using EpochCallback = std::function<bool(const EpochReport&)>;
 
 struct Evaluation {
-  double loss = 0;      // weighted mean cross-entropy (weights as in training)
+  double loss = 0;      // weighted mean cross-entropy (weights as in training; with heads, head_loss)
   double accuracy = 0;  // unweighted fraction right
   std::size_t samples = 0;
+  // With per-rotor heads: the fraction of rotor-samples whose condition's
+  // argmax was right, and the mean absolute error of the effectiveness.
+  double rotor_accuracy = 0, effectiveness_mae = 0;
 };
 
 class Trainer {
@@ -90,8 +102,10 @@ class Trainer {
   // Throws std::invalid_argument when the data set does not fit the network.
   std::vector<EpochReport> fit(const Dataset& train, const EpochCallback& on_epoch = {});
   [[nodiscard]] Evaluation evaluate(const Dataset& data);
-  // N x classes class probabilities.
+  // N x outputs: the class probabilities, with per-rotor heads followed by the
+  // heads' (activate()).
   [[nodiscard]] std::vector<float> predict_all(const Dataset& data);
+  const Heads& heads() const noexcept { return heads_; }
 
   Optimizer& optimizer() noexcept { return optimizer_; }
   const TrainerOptions& options() const noexcept { return options_; }
@@ -119,11 +133,12 @@ class Trainer {
 
   Network& net_;
   TrainerOptions options_;
+  Heads heads_;
   Optimizer optimizer_;
   int threads_, capacity_;
   std::unique_ptr<WorkerPool> pool_;
   std::vector<Workspace> workspaces_;            // per thread
-  std::vector<std::vector<float>> grad_logits_;  // per thread, capacity x classes
+  std::vector<std::vector<float>> grad_logits_;  // per thread, capacity x outputs
   std::vector<std::vector<float>> shard_grads_;  // per shard
   std::vector<SliceTotals> shard_totals_;
   std::vector<float> grads_;                     // the batch's gradient

@@ -78,6 +78,7 @@ std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::st
     if (it == flights.end()) continue;
     it->second.onset_s = q.getColumn(1).getDouble();
     it->second.severity = q.getColumn(2).getDouble();
+    ++it->second.faults;
   }
   return flights;
 }
@@ -175,6 +176,7 @@ Recording load(const std::string& path, const WindowSpec& spec) {
     f->stamp_ns.reserve(f->stamp_ns.size() + imu.size());
     f->samples.reserve(f->samples.size() + imu.size() * static_cast<std::size_t>(r.channels));
     f->truth.reserve(f->truth.size() + imu.size());
+    f->rotors.reserve(f->rotors.size() + imu.size());
     for (std::size_t i = 0; i < imu.size(); ++i) {
       if (!truth[i]) continue;  // an IMU sample without its ground truth is no training sample
       const recording::TruthRow& t = *truth[i];
@@ -197,6 +199,13 @@ Recording load(const std::string& path, const WindowSpec& spec) {
         f->samples.insert(f->samples.end(), held.begin(), held.end());
       }
       f->truth.push_back(static_cast<std::uint8_t>(label_of(t.rotor, t.condition)));
+      cnn::RotorTruth rt;
+      for (std::size_t k = 0; k < 4; ++k) {
+        const int c = t.conditions[k];
+        rt.condition[k] = static_cast<std::uint8_t>(c >= 0 && c < kConditions ? c : 0);
+        rt.effectiveness[k] = cnn::RotorTruth::quantise(t.effectiveness[k]);
+      }
+      f->rotors.push_back(rt);
     }
   });
   for (auto& [id, fl] : flights) {
@@ -290,6 +299,7 @@ void select(const Recording& r, Split which, const WindowSpec& spec, long first,
       next = s + spec.stride;
       next_hover = s + spec.hover_stride;
       w.y.push_back(f.truth[s]);
+      if (!f.rotors.empty()) w.rotors.push_back(f.rotors[std::size_t(s)]);
       w.flight.push_back(f.id);
       w.stamp_ns.push_back(f.stamp_ns[s]);
       item(f, static_cast<std::size_t>(s));

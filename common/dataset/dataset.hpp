@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "cnn/heads.hpp"
 #include "dynamics/labels.hpp"
 
 namespace rotorguard::dataset {
@@ -96,6 +97,10 @@ struct Flight {
   std::vector<float> samples;
   std::vector<std::uint64_t> stamp_ns;
   std::vector<std::uint8_t> truth;  // label index per sample
+  // Per sample, every rotor's own condition and remaining effectiveness (the
+  // recording's per-rotor ground truth; cnn/heads.hpp's byte form).
+  std::vector<cnn::RotorTruth> rotors;
+  int faults = 0;  // fault events the recording holds for the flight (two: a double fault)
 };
 
 struct Recording {
@@ -130,6 +135,7 @@ struct Windows {
   int channels = 0, window = 0;
   std::vector<float> x;
   std::vector<int> y;
+  std::vector<cnn::RotorTruth> rotors;  // each window's newest sample's per-rotor truth
   std::vector<std::uint32_t> flight;
   std::vector<std::uint64_t> stamp_ns;
   std::size_t size() const { return y.size(); }

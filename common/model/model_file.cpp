@@ -70,6 +70,7 @@ nlohmann::json header_of(const ModelFile& m) {
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
     if (m.min_fault_probability_for[c] >= 0.0) own[dynamics::kFaultConditionKeys[c]] = m.min_fault_probability_for[c];
   }
+  if (m.rotor_heads > 0) h["heads"] = {{"rotors", m.rotor_heads}};
   if (m.min_fault_probability > 0.0 || !own.empty()) h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
   if (!own.empty()) h["decision"]["for"] = own;
   if (!m.members.empty()) {
@@ -153,6 +154,7 @@ ModelFile load(const std::string& path) {
     m.stddev = h.at("normalisation").at("stddev").get<std::vector<float>>();
     m.training = h.at("training");
     m.parameter_shapes = shapes_of(h.at("parameters"));
+    if (h.contains("heads")) m.rotor_heads = h.at("heads").at("rotors").get<int>();
     if (h.contains("decision")) {
       const nlohmann::json& d = h.at("decision");
       m.min_fault_probability = d.at("min_fault_probability").get<double>();
@@ -192,6 +194,7 @@ ModelFile load(const std::string& path) {
     throw fail("normalisation or channel names do not match its " + std::to_string(m.channels) + " input channels");
   }
   if (m.class_names.empty() || m.window <= 0 || m.imu_rate_hz <= 0) throw fail("no classes, window or rate");
+  if (m.rotor_heads != 0 && m.rotor_heads != 4) throw fail("heads.rotors is " + std::to_string(m.rotor_heads) + ", not 0 or 4");
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
     const double v = m.min_fault_probability_for[c];
     if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + dynamics::kFaultConditionKeys[c] + " is not in [0, 1)");

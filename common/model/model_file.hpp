@@ -52,6 +52,12 @@ struct ModelFile {
   int window = 64;                      // samples per window
   double imu_rate_hz = 500;             // the rate the window was trained at
   std::vector<std::string> class_names; // output order
+  // Per-rotor heads after the classes' outputs (cnn/heads.hpp): 0 none, else
+  // 4 (header "heads": {"rotors": 4}): each rotor's condition and remaining
+  // effectiveness. The network gives class_names.size() + 7 x rotor_heads
+  // outputs (outputs()).
+  int rotor_heads = 0;
+  int outputs() const noexcept { return static_cast<int>(class_names.size()) + 7 * rotor_heads; }
   std::vector<float> mean, stddev;      // per-channel normalisation (train split)
   // The decision rule (dynamics::decide_label): a fault label below this
   // probability counts as hover; 0 (the default, and every file without a

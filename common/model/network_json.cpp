@@ -74,7 +74,7 @@ std::unique_ptr<cnn::Network> build(const ModelFile& m, const nlohmann::json& ar
   try {
     auto net = std::make_unique<cnn::Network>(spec_from_json(architecture), m.input_kind == kPaperRows ? 1 : m.channels,
                                               m.input_kind == kPaperRows ? m.channels : m.window,
-                                              static_cast<int>(m.class_names.size()), 1);
+                                              m.outputs(), 1);
     if (net->parameter_count() != parameters.size()) {
       throw std::invalid_argument("the architecture has " + std::to_string(net->parameter_count()) +
                                   " parameters, the file " + std::to_string(parameters.size()));

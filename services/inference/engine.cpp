@@ -38,7 +38,7 @@ cnn::StreamingNetwork checked_stream(const model::ModelFile& m, const std::strin
   if (o.max_vehicles < 1) fail("--max-vehicles must be at least 1");
   try {
     const auto nets = model::networks_of(m, path);        // one, or an ensemble's members
-    return cnn::StreamingNetwork(model::pointers(nets));  // copies the weights it needs
+    return cnn::StreamingNetwork(model::pointers(nets), m.rotor_heads);  // copies the weights it needs
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path + ": the network cannot run sample by sample: " + e.what());
   }
@@ -101,7 +101,7 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
   table_.assign(size, 0);
   mask_ = size - 1;
   column_.assign(std::size_t(stream_.in_channels()), 0.0f);
-  probabilities_.assign(std::size_t(stream_.classes()), 0.0f);
+  probabilities_.assign(std::size_t(stream_.outputs()), 0.0f);
 }
 
 int Engine::find(std::uint32_t id) const noexcept {
@@ -365,6 +365,8 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     out.state(DETECTION_WARMING_UP);
     out.alarm_condition(CONDITION_HOVER);
     out.alarm_rotor(0);
+    out.rotor_conditions().fill(CONDITION_HOVER);
+    out.rotor_effectiveness().fill(std::numeric_limits<float>::quiet_NaN());
     ++counters_.detections;
     return true;
   }
@@ -405,8 +407,30 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   out.state(state);
   out.alarm_condition(static_cast<FaultCondition>(alarm ? condition_of_[held] : 0));
   out.alarm_rotor(static_cast<std::uint8_t>(alarm ? rotor_of_[held] : 0));
+  rotor_states(p, top, out);
   ++counters_.detections;
   return true;
+}
+
+void Engine::rotor_states(const float* p, int top, Detection& out) const noexcept {
+  const cnn::Heads& h = stream_.heads();
+  constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+  for (int r = 0; r < 4; ++r) {
+    int condition = 0;
+    float effectiveness = kUnknown;
+    if (r < h.rotors) {
+      const float* c = p + h.rotor_condition(r);
+      condition = static_cast<int>(std::max_element(c, c + cnn::kRotorConditions) - c);
+      effectiveness = p[h.effectiveness(r)];
+    } else {
+      // No heads: the label's rotor has its condition, the others none.
+      if (rotor_of_[std::size_t(top)] == r + 1) condition = condition_of_[std::size_t(top)];
+      if (condition == CONDITION_HOVER) effectiveness = 1.0f;
+      if (condition == CONDITION_FAILURE) effectiveness = 0.0f;
+    }
+    out.rotor_conditions()[std::size_t(r)] = static_cast<FaultCondition>(condition);
+    out.rotor_effectiveness()[std::size_t(r)] = effectiveness;
+  }
 }
 
 int Engine::forget_silent(std::int64_t now_ns, std::int64_t silent_ns) noexcept {

@@ -228,6 +228,9 @@ class Engine {
   bool products_ = false;
   std::vector<float> mean_, inv_std_;
   std::vector<int> condition_of_, rotor_of_;  // per class
+  // Detection::rotor_conditions and rotor_effectiveness from the outputs p
+  // (the heads', or without heads the label `top`'s).
+  void rotor_states(const float* p, int top, Detection& out) const noexcept;
   std::uint64_t gap_ns_ = 0, period_ns_ = 0, status_period_ns_ = 0;
   double min_fault_probability_ = 0.0;
   dynamics::ConditionThresholds min_fault_probability_for_ = dynamics::kNoConditionThresholds;

@@ -60,6 +60,13 @@ void make_recording(const std::string& path) {
       t.stamp_ns(x.stamp_ns());
       t.condition(!faulty ? CONDITION_HOVER : kind == 1 ? CONDITION_FAILURE : CONDITION_ABRUPT);
       t.rotor(!faulty ? 0 : kind == 1 ? 1 : 3);
+      // Each rotor's own state: rotor 1 failed (0 left), rotor 3 at 0.6.
+      t.rotor_conditions().fill(CONDITION_HOVER);
+      t.rotor_effectiveness().fill(1.0);
+      if (faulty) {
+        t.rotor_conditions()[std::size_t(t.rotor() - 1)] = t.condition();
+        t.rotor_effectiveness()[std::size_t(t.rotor() - 1)] = kind == 1 ? 0.0 : 0.6;
+      }
       b.truth().push_back(t);
     }
     w.add(b);
@@ -338,6 +345,63 @@ TEST_F(TrainEval, VibrationProductsAndOnsetWindowsReachTheModelAndTheEvaluation)
   std::set<std::string> validation;
   for (const auto& id : m.training["flights"]["validation"]) validation.insert(std::to_string(id.get<int>()));
   EXPECT_EQ(flights, validation);
+}
+
+// Per-rotor heads: the model file says them, rotorguard-eval scores every
+// rotor's condition and effectiveness, and its severity error is the one
+// worked out from its own --predictions CSV and the truth the recording was
+// made with (rotor 1 failed: 0; rotor 3 abrupt: 0.6; the others 1).
+TEST_F(TrainEval, PerRotorHeadsSayEachRotorsConditionAndEffectiveness) {
+  const std::string preset =
+      dir.file("heads.yaml", preset_with("training:", "heads: {rotors: true, effectiveness_weight: 4}\ntraining:"));
+  const ToolRun train = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("h.rgm"),
+                             "--no-progress"},
+                            dir.path("train.log"));
+  ASSERT_EQ(train.status.code, 0) << train.log;
+  EXPECT_NE(train.log.find("per-rotor heads on the validation windows"), std::string::npos) << train.log;
+  const model::ModelFile m = model::load(dir.path("h.rgm"));
+  EXPECT_EQ(m.rotor_heads, 4);
+  EXPECT_EQ(m.outputs(), 21 + 28);
+  const ToolRun eval = evaluate_with_predictions(dir, "h.rgm", rec, "report", false);
+  ASSERT_EQ(eval.status.code, 0) << eval.log;
+  EXPECT_NE(eval.log.find("effectiveness error: faulty rotors MAE"), std::string::npos) << eval.log;
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& r = j["rotors"];
+  ASSERT_TRUE(r["estimated"].get<bool>()) << r.dump();
+  EXPECT_GT(r["condition_accuracy"].get<double>(), 0.95) << r.dump();
+  // The faulty rotors' error from the CSV: stamps after sample 1000's
+  // (2.002 s) are faulty on rotor 1 (failure flights) or rotor 3 (abrupt).
+  std::ifstream csv(dir.path("report.csv"));
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_NE(line.find(",condition_rotor_1,condition_rotor_2,condition_rotor_3,condition_rotor_4,effectiveness_rotor_1,"),
+            std::string::npos)
+      << line;
+  double sum = 0;
+  std::size_t n = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 5u + 21u + 8u) << line;
+    const std::uint64_t stamp = std::stoull(cells[1]);
+    const std::string truth = cells[2];
+    if (stamp < 2'002'000'000ull || truth == "\"hover\"") continue;
+    const bool failure = truth == "\"rotor 1 failure\"";
+    const int rotor = failure ? 1 : 3;
+    sum += std::abs(std::stod(cells[5 + 21 + 4 + std::size_t(rotor - 1)]) - (failure ? 0.0 : 0.6));
+    ++n;
+  }
+  const nlohmann::json& faulty = r["effectiveness_error"]["faulty"];
+  ASSERT_EQ(faulty["n"].get<std::size_t>(), n);
+  ASSERT_GT(n, 0u);
+  EXPECT_NEAR(faulty["mae"].get<double>(), sum / double(n), 1e-6);
+  EXPECT_LT(faulty["mae"].get<double>(), 0.1) << r.dump();
+  EXPECT_EQ(r["effectiveness_error"]["by_condition"]["failure"]["by_loss"]["0.75-1.00"]["n"].get<std::size_t>() +
+                r["effectiveness_error"]["by_condition"]["abrupt"]["by_loss"]["0.25-0.50"]["n"].get<std::size_t>(),
+            n);
+  EXPECT_EQ(r["double_faults"]["flights"], 0);
 }
 
 // lr_decay scales the learning rate after every epoch: the first epoch runs at

@@ -120,6 +120,14 @@ void print_json(const rotorguard::Detection& s) {
               static_cast<int>(s.alarm_condition()), static_cast<int>(s.alarm_rotor()),
               static_cast<unsigned long long>(s.latency_ns()));
   for (int k = 0; k < s.classes() && k < 21; ++k) std::printf("%s%.9g", k ? "," : "", s.probabilities()[std::size_t(k)]);
+  const auto& c = s.rotor_conditions();
+  std::printf("],\"rotor_conditions\":[%d,%d,%d,%d],\"rotor_effectiveness\":[", static_cast<int>(c[0]),
+              static_cast<int>(c[1]), static_cast<int>(c[2]), static_cast<int>(c[3]));
+  for (std::size_t r = 0; r < 4; ++r) {
+    const float e = s.rotor_effectiveness()[r];
+    if (std::isfinite(e)) std::printf("%s%.6g", r ? "," : "", e);
+    else std::printf("%snull", r ? "," : "");  // not estimated (no per-rotor heads), or warming up
+  }
   std::printf("]}\n");
 }
 template <>

@@ -1,13 +1,13 @@
 # rotorguard-eval's library: metrics of window predictions (metrics.hpp), metrics.json
 # and the HTML/SVG report (report.hpp). Label helpers in labels.hpp.
-add_library(rotorguard_evaluate_core STATIC metrics.cpp report.cpp svg.cpp)
+add_library(rotorguard_evaluate_core STATIC metrics.cpp report.cpp rotors.cpp svg.cpp)
 rotorguard_target(rotorguard_evaluate_core)
 target_include_directories(rotorguard_evaluate_core PUBLIC ${CMAKE_SOURCE_DIR}/tools ${CMAKE_SOURCE_DIR}/common)
-target_link_libraries(rotorguard_evaluate_core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rotorguard_evaluate_core PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Unit tests on hand-made predictions: every figure against one computed by hand.
 rotorguard_gtest(evaluate_test
-  SOURCES tests/metrics_test.cpp tests/latency_test.cpp tests/report_test.cpp
+  SOURCES tests/metrics_test.cpp tests/latency_test.cpp tests/report_test.cpp tests/rotors_test.cpp
   LIBS rotorguard_evaluate_core rotorguard_dynamics rotorguard_test_support
        nlohmann_json::nlohmann_json)
 

@@ -23,6 +23,7 @@
 #include "dynamics/rotor_fault.hpp"
 #include "export/rows.hpp"
 #include "evaluate/metrics.hpp"
+#include "evaluate/rotors.hpp"
 #include "evaluate/report.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
@@ -34,8 +35,11 @@ namespace {
 
 // A 6-class model's (six): truth and predicted are conditions, and one p_
 // column per condition.
+// A model with per-rotor heads (rotors not null): then each rotor's predicted
+// condition and remaining effectiveness (condition_rotor_1 .. 4,
+// effectiveness_rotor_1 .. 4).
 void write_predictions(const std::string& path, const std::vector<evaluate::WindowPrediction>& preds,
-                       const evaluate::EvalOptions& options) {
+                       const evaluate::EvalOptions& options, const std::vector<evaluate::RotorWindow>* rotors) {
   const bool six = options.six_classes;
   const std::string tmp = path + ".tmp";
   {
@@ -47,8 +51,13 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
     } else {
       for (int l = 0; l < dataset::kLabels; ++l) f << ",p_" << dataset::label_name(l);
     }
+    if (rotors) {
+      for (int r = 1; r <= 4; ++r) f << ",condition_rotor_" << r;
+      for (int r = 1; r <= 4; ++r) f << ",effectiveness_rotor_" << r;
+    }
     f << '\n';
-    for (const auto& p : preds) {
+    for (std::size_t i = 0; i < preds.size(); ++i) {
+      const auto& p = preds[i];
       const int predicted =
           evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for);
       if (six) {
@@ -60,6 +69,11 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
         f << p.flight << ',' << p.stamp_ns << ",\"" << dataset::label_name(p.truth) << "\",\""
           << dataset::label_name(predicted) << "\"," << evaluate::margin(p.probabilities);
         for (float v : p.probabilities) f << ',' << v;
+      }
+      if (rotors) {
+        const evaluate::RotorWindow& w = (*rotors)[i];
+        for (std::uint8_t c : w.condition) f << ",\"" << labels::condition_name(c) << '"';
+        for (float e : w.effectiveness) f << ',' << e;
       }
       f << '\n';
     }
@@ -254,7 +268,7 @@ int main(int argc, char** argv) {
   std::string predictions_csv;
   app.add_option("--predictions", predictions_csv,
                  "Also write every window's prediction as CSV: flight, stamp_ns, truth, predicted (label names), "
-                 "margin, then p_<label> for each of the 21 labels");
+                 "margin, then p_<label> for each of the 21 labels; a model with per-rotor heads adds condition_rotor_1..4 and effectiveness_rotor_1..4");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   return util::run_main(app, argc, argv, [&] {
@@ -275,6 +289,8 @@ int main(int argc, char** argv) {
     dataset::WindowSpec spec;
     dataset::Recording rec;
     std::vector<evaluate::WindowPrediction> preds;
+    std::vector<evaluate::RotorWindow> rotor_windows;  // with a model (not --scores): each window's rotors
+    bool rotors_estimated = false;
     bool test_only = false;
     std::string own_split = "test", how;
     std::unique_ptr<cnn::StreamingNetwork> stream;
@@ -345,11 +361,13 @@ int main(int argc, char** argv) {
       }
       if (!spec.rows && !full_windows) {
         try {
-          stream = std::make_unique<cnn::StreamingNetwork>(model::pointers(nets));
+          stream = std::make_unique<cnn::StreamingNetwork>(model::pointers(nets), m.rotor_heads);
         } catch (const std::invalid_argument&) {
         }
       }
       preds.resize(ends.size());
+      rotor_windows.resize(ends.size());
+      rotors_estimated = m.rotor_heads > 0;
       const auto t0 = std::chrono::steady_clock::now();
       {
         std::atomic<std::size_t> next{0};
@@ -360,25 +378,48 @@ int main(int argc, char** argv) {
             std::vector<cnn::Network> local;
             for (const auto& n : nets) local.push_back(*n);
             const int classes = static_cast<int>(m.class_names.size());
-            std::vector<float> z(dataset::kLabels), zm(dataset::kLabels);
+            const cnn::Heads heads{classes, m.rotor_heads};
+            std::vector<float> z(std::size_t(heads.outputs())), zm(z.size()), out(z.size());
             cnn::StreamingNetwork::State state = stream ? stream->make_state() : cnn::StreamingNetwork::State{};
             std::vector<float> x(static_cast<std::size_t>(c) * (spec.rows ? 1 : spec.window));
-            std::array<float, dataset::kLabels> p{};
+            // The window's outputs to its prediction: the classes' probabilities,
+            // and each rotor's state (the heads', or the label's without them).
+            const auto take = [&](std::size_t i, const float* o) {
+              std::copy(o, o + classes, preds[i].probabilities.begin());
+              evaluate::RotorWindow& rw = rotor_windows[i];
+              for (int r = 0; r < 4; ++r) {
+                if (heads.rotors > 0) {
+                  const float* pc = o + heads.rotor_condition(r);
+                  rw.condition[std::size_t(r)] =
+                      static_cast<std::uint8_t>(std::max_element(pc, pc + cnn::kRotorConditions) - pc);
+                  rw.effectiveness[std::size_t(r)] = o[heads.effectiveness(r)];
+                } else {
+                  rw.effectiveness[std::size_t(r)] = std::numeric_limits<float>::quiet_NaN();
+                }
+              }
+            };
             for (std::size_t r = next++; r < ranges.size(); r = next++) {
               const auto [first, last] = ranges[r];
               const dataset::Flight& f = rec.flights[ends[first].flight];
               for (std::size_t i = first; i < last; ++i) {
+                const std::size_t s = ends[i].sample;
                 preds[i].flight = f.id;
-                preds[i].stamp_ns = f.stamp_ns[ends[i].sample];
-                preds[i].truth = f.truth[ends[i].sample];
+                preds[i].stamp_ns = f.stamp_ns[s];
+                preds[i].truth = f.truth[s];
+                if (!f.rotors.empty()) {
+                  for (std::size_t k = 0; k < 4; ++k) {
+                    rotor_windows[i].truth_condition[k] = f.rotors[s].condition[k];
+                    rotor_windows[i].truth_effectiveness[k] = f.rotors[s].effectiveness_of(int(k));
+                  }
+                }
               }
               if (stream) {
                 stream->reset(state);
                 std::size_t i = first;
                 for (std::size_t s = 0; s <= ends[last - 1].sample; ++s) {
                   for (int k = 0; k < c; ++k) x[k] = (f.samples[s * c + k] - norm.mean[k]) / norm.stddev[k];
-                  stream->push(state, x.data(), p.data());
-                  if (s == ends[i].sample) preds[i++].probabilities = p;
+                  stream->push(state, x.data(), out.data());
+                  if (s == ends[i].sample) take(i++, out.data());
                 }
                 continue;
               }
@@ -392,7 +433,7 @@ int main(int argc, char** argv) {
                 } else {
                   dataset::window_at(rec, f, s, spec.window, norm, x.data());
                 }
-                if (local.size() == 1) {
+                if (local.size() == 1 && heads.rotors == 0) {
                   local.front().predict(x.data(), preds[i].probabilities.data());
                   continue;
                 }
@@ -400,9 +441,10 @@ int main(int argc, char** argv) {
                 std::fill(z.begin(), z.end(), 0.0f);
                 for (auto& n : local) {
                   n.predict_logits(x.data(), zm.data());
-                  for (int k = 0; k < classes; ++k) z[k] += zm[k] / static_cast<float>(local.size());
+                  for (std::size_t k = 0; k < z.size(); ++k) z[k] += zm[k] / static_cast<float>(local.size());
                 }
-                cnn::softmax(z.data(), classes, preds[i].probabilities.data());
+                cnn::activate(z.data(), heads, out.data());
+                take(i, out.data());
               }
             }
           });
@@ -425,7 +467,7 @@ int main(int argc, char** argv) {
         for (int c = 1; c < labels::kConditions; ++c) p.probabilities[labels::label_of(1, c)] = six[c];
       }
     }
-    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds, options);
+    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds, options, rotors_estimated ? &rotor_windows : nullptr);
     std::vector<evaluate::FlightSummary> flights;
     for (const auto& f : rec.flights) {
       if (f.split != dataset::Split::kTest) continue;
@@ -444,6 +486,25 @@ int main(int argc, char** argv) {
     const evaluate::Metrics metrics = evaluate::compute_metrics(preds, flights, options);
     std::filesystem::create_directories(report);
     evaluate::write_metrics_json(metrics, report + "/metrics.json");
+    std::string rotor_text;
+    if (!rotor_windows.empty()) {
+      // Without per-rotor heads each window's rotors are its label's (its rotor
+      // in its condition, the rest nominal), as rotorguard-inference says them;
+      // a 6-condition model names no rotor.
+      if (!rotors_estimated) {
+        for (std::size_t i = 0; i < preds.size(); ++i) {
+          const int label =
+              evaluate::predicted_label(preds[i].probabilities, options.min_fault_probability, options.min_fault_probability_for);
+          if (!options.six_classes && label != 0) {
+            rotor_windows[i].condition[std::size_t(labels::rotor_of(label) - 1)] =
+                static_cast<std::uint8_t>(labels::condition_of(label));
+          }
+        }
+      }
+      const evaluate::RotorMetrics rm = evaluate::compute_rotor_metrics(preds, rotor_windows, options, rotors_estimated);
+      evaluate::add_rotor_metrics_json(rm, report + "/metrics.json");
+      rotor_text = evaluate::rotor_metrics_text(rm);
+    }
 
     // Timelines: the first evaluated flight of each condition, then more in order.
     // Their IMU: the first six channels of a window model, the paper columns p,
@@ -510,6 +571,7 @@ int main(int argc, char** argv) {
     } else {
       std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
     }
+    std::fputs(rotor_text.c_str(), stdout);
     std::printf("report: %s/index.html, metrics: %s/metrics.json\n", report.c_str(), report.c_str());
     return 0;
   });

@@ -19,6 +19,7 @@
 
 namespace rgdds = rotorguard::dds;
 using rotorguard::monitor::label_text;
+using rotorguard::monitor::rotors_text;
 
 namespace {
 
@@ -101,9 +102,9 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
   std::snprintf(buf, sizeof buf, "%srotorguard-monitor%s  domain %d  %.0f s  %zu vehicle(s)\n", st.bold(), st.off(),
                 domain, elapsed_s, m.vehicles().size());
   out += buf;
-  std::snprintf(buf, sizeof buf, "%s%7s  %-24s %-22s %6s  %-10s %-22s %-8s %10s %8s %7s %7s %6s%s\n", st.dim(),
-                "vehicle", "truth", "detection", "margin", "state", "alarm", "PX4 mask", "caught", "lat ms", "imu Hz",
-                "det Hz", "lost", st.off());
+  std::snprintf(buf, sizeof buf, "%s%7s  %-24s %-22s %6s  %-10s %-22s %-18s %-8s %10s %8s %7s %7s %6s%s\n", st.dim(),
+                "vehicle", "truth", "detection", "margin", "state", "alarm", "rotors % (1-4)", "PX4 mask", "caught",
+                "lat ms", "imu Hz", "det Hz", "lost", st.off());
   out += buf;
   int rows = 0;
   for (const auto& [id, v] : m.vehicles()) {
@@ -121,6 +122,8 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
     }
     const std::string det = v.any_detection ? label_text(v.last.condition, v.last.rotor) : "-";
     const std::string alarm = v.in_alarm ? label_text(v.alarm_condition, v.alarm_rotor) : "-";
+    const std::string rotors =
+        v.any_detection && v.last.state != 0 ? rotors_text(v.last.rotor_conditions, v.last.rotor_effectiveness) : "-";
     char mask[8] = "-";
     if (v.any_fault_status) std::snprintf(mask, sizeof mask, "0x%x", unsigned(v.px4_mask));
     std::string caught = "-";
@@ -134,9 +137,9 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
       }
     }
     const char* color = v.silent ? st.dim() : v.in_alarm ? st.red() : "";
-    std::snprintf(buf, sizeof buf, "%s%7u  %-24s %-22s %6.2f  %-10s %-22s %-8s %s%10s%s%s %8.2f %7.0f %7.0f %6llu%s\n",
+    std::snprintf(buf, sizeof buf, "%s%7u  %-24s %-22s %6.2f  %-10s %-22s %-18s %-8s %s%10s%s%s %8.2f %7.0f %7.0f %6llu%s\n",
                   color, id, truth.c_str(), det.c_str(), v.any_detection ? v.last.margin : 0.0f,
-                  v.any_detection ? state_text(v.last.state) : "-", alarm.c_str(), mask,
+                  v.any_detection ? state_text(v.last.state) : "-", alarm.c_str(), rotors.c_str(), mask,
                   caught[0] == '+' ? st.green() : "", caught.c_str(), caught[0] == '+' ? st.off() : "", color,
                   v.any_detection ? 1e-6 * double(v.last.latency_ns) : 0.0, v.imu_hz, v.detection_hz,
                   static_cast<unsigned long long>(v.imu_lost), st.off());
@@ -325,6 +328,10 @@ int main(int argc, char** argv) {
             x.condition = int(d.condition()), x.rotor = int(d.rotor()), x.margin = d.margin();
             x.state = int(d.state()), x.alarm_condition = int(d.alarm_condition()), x.alarm_rotor = int(d.alarm_rotor());
             x.latency_ns = d.latency_ns();
+            for (std::size_t r = 0; r < 4; ++r) {
+              x.rotor_conditions[r] = int(d.rotor_conditions()[r]);
+              x.rotor_effectiveness[r] = d.rotor_effectiveness()[r];
+            }
             std::lock_guard<std::mutex> l(mu);
             note(det_handles, info, d.vehicle_id());
             m.on_sample(det_topic, d.vehicle_id());

@@ -1,10 +1,24 @@
 #include "monitor/monitor.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "dynamics/labels.hpp"
 
 namespace rotorguard::monitor {
+
+std::string rotors_text(const std::array<int, 4>& conditions, const std::array<float, 4>& effectiveness) {
+  static constexpr char kLetter[6] = {0, 's', 'a', 'd', 'l', 'f'};
+  std::string out;
+  for (std::size_t r = 0; r < 4; ++r) {
+    if (r) out += ' ';
+    const float e = effectiveness[r];
+    out += std::isfinite(e) ? std::to_string(std::lround(std::clamp(e, 0.0f, 1.0f) * 100.0f)) : std::string("?");
+    const int c = conditions[r];
+    if (c >= 1 && c <= 5) out += kLetter[c];
+  }
+  return out;
+}
 
 std::string label_text(int condition, int rotor) {
   if (condition == 0) return "hover";
@@ -108,7 +122,8 @@ void Monitor::on_detection(const DetectionIn& d, std::int64_t now_ns) {
       v.alarm_condition = d.alarm_condition, v.alarm_rotor = d.alarm_rotor;
       ++v.alarms;
       emit({{"event", "alarm"}, {"vehicle", v.id}, {"stamp_s", s(d.stamp_ns)},
-            {"label", label_text(d.alarm_condition, d.alarm_rotor)}, {"margin", d.margin}});
+            {"label", label_text(d.alarm_condition, d.alarm_rotor)}, {"margin", d.margin},
+            {"rotors", rotors_text(d.rotor_conditions, d.rotor_effectiveness)}});
       if (v.truth_stamp_ns >= d.stamp_ns) {
         judge(v, d);
       } else {

@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -52,6 +53,10 @@ struct DetectionIn {
   int state = 0;                 // 0 warming up, 1 nominal, 2 alarm, 3 grounded (DetectionState)
   int alarm_condition = 0, alarm_rotor = 0;
   std::uint64_t latency_ns = 0;
+  // Every rotor's condition and remaining effectiveness (Detection.idl; NaN
+  // where not estimated).
+  std::array<int, 4> rotor_conditions{};
+  std::array<float, 4> rotor_effectiveness{1, 1, 1, 1};
 };
 
 struct HealthIn {
@@ -154,5 +159,11 @@ class Monitor {
 
 // "rotor 3 abrupt", "hover".
 std::string label_text(int condition, int rotor);
+// Each rotor's state in a few characters: its remaining effectiveness in
+// percent ("?" where not estimated), followed by the letter of its condition
+// when it is not nominal (s stabilize, a abrupt, d destabilize, l loss
+// signal, f failure): "100 58a 100 0f" is rotor 2 abrupt at 58% and rotor 4
+// failed.
+std::string rotors_text(const std::array<int, 4>& conditions, const std::array<float, 4>& effectiveness);
 
 }  // namespace rotorguard::monitor

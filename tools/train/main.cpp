@@ -28,13 +28,14 @@ namespace {
 
 // Takes the windows' data over: a copy would double the largest allocation
 // (11 GB for the default campaign's train windows).
-cnn::Dataset to_cnn(dataset::Windows&& w, int classes) {
+cnn::Dataset to_cnn(dataset::Windows&& w, int classes, bool rotor_heads) {
   cnn::Dataset d;
   d.channels = w.channels;
   d.window = w.window;
   d.classes = classes;
   d.x = std::move(w.x);
   d.y = std::move(w.y);
+  if (rotor_heads) d.rotors = std::move(w.rotors);
   if (classes == dataset::kConditions) {
     for (int& y : d.y) y = dataset::condition_of(y);
   }
@@ -100,8 +101,10 @@ class Progress {
     epochs_seen_ += 1;
     batches_seen_ += batches_;
     if (!enabled_) return;
-    fmt::print(stderr, "{}{}epoch {:3d}/{}  loss {:.4f}  acc {:.4f} | validation loss {:.4f}  acc {:.4f}{} | {:.1f} s  ETA {}\n",
-               tty_ ? "\r\033[K" : "", label_, e.epoch, epochs_, e.loss, e.accuracy, v.loss, v.accuracy,
+    const std::string rotors =
+        v.rotor_accuracy > 0 ? fmt::format("  rotors {:.4f}  effectiveness MAE {:.4f}", v.rotor_accuracy, v.effectiveness_mae) : "";
+    fmt::print(stderr, "{}{}epoch {:3d}/{}  loss {:.4f}  acc {:.4f} | validation loss {:.4f}  acc {:.4f}{}{} | {:.1f} s  ETA {}\n",
+               tty_ ? "\r\033[K" : "", label_, e.epoch, epochs_, e.loss, e.accuracy, v.loss, v.accuracy, rotors,
                best ? " *" : "  ", e.seconds + validation_s, hms(eta(e.epoch, 0, false)));
     std::fflush(stderr);
     drawn_ = false;
@@ -212,7 +215,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> combine;
   int members = 0;
   app.add_option("--data", data, "Recording (.sqlite); required unless --combine")->check(CLI::ExistingFile);
-  app.add_option("--preset", preset, "paper, paper_rows, default, pooled, px4-250, px4-100, ardupilot (for autopilot IMU streams), finetune (with --init), or a training YAML; required unless --combine");
+  app.add_option("--preset", preset, "paper, paper_rows, default, pooled, family (the default network with per-rotor condition and effectiveness heads, for the family-double campaign), px4-250, px4-100, ardupilot (for autopilot IMU streams), finetune (with --init), or a training YAML; required unless --combine");
   app.add_option("-o,--out", out, "Model file to write")->required();
   app.add_option("--epochs", epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));
@@ -277,7 +280,7 @@ int main(int argc, char** argv) {
     if (data.empty() || preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");
     auto& stop = util::install_stop_signals();
     const std::string preset_path = util::resolve_preset(
-        "config/models", preset, {"paper", "paper_rows", "default", "pooled", "px4-250", "px4-100", "ardupilot", "finetune"});
+        "config/models", preset, {"paper", "paper_rows", "default", "pooled", "family", "px4-250", "px4-100", "ardupilot", "finetune"});
     train::TrainConfig cfg = train::load_train_config(preset_path);
     if (epochs > 0) cfg.trainer.epochs = epochs;
     if (threads > 0) cfg.trainer.threads = threads;
@@ -302,6 +305,7 @@ int main(int argc, char** argv) {
                                              classes));
       }
       cfg.network = model::spec_from_json(init.architecture);
+      cfg.trainer.rotor_heads = init.rotor_heads;  // its heads, as its network
       cfg.input.window = init.window;
       // One network per network of the model (its own seeds), unless --members says otherwise.
       if (members <= 0) {
@@ -329,9 +333,11 @@ int main(int argc, char** argv) {
       spdlog::warn("{}: IMU at {:.2f} Hz, {} was trained at {:.2f} Hz: the model written is for {:.2f} Hz", data,
                    rec.imu_rate_hz, init_path, init.imu_rate_hz, rec.imu_rate_hz);
     }
-    cnn::Dataset train_d = to_cnn(dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm), classes);
+    cnn::Dataset train_d = to_cnn(dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm), classes,
+                                   cfg.trainer.rotor_heads > 0);
     if (train_d.size() == 0) throw std::runtime_error(data + ": no training windows (flights shorter than the window?)");
-    cnn::Dataset val_d = to_cnn(dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm), classes);
+    cnn::Dataset val_d = to_cnn(dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm), classes,
+                                 cfg.trainer.rotor_heads > 0);
     std::size_t n_flights[3] = {0, 0, 0};
     for (const auto& f : rec.flights) ++n_flights[static_cast<int>(f.split)];
     spdlog::info("{}: {} flights ({} train, {} validation, {} test), {} train and {} validation windows of {} x {}, "
@@ -362,7 +368,8 @@ int main(int argc, char** argv) {
       options.seed = seed;
       options.stop = &stop;
       options.on_batch = [&bar](const cnn::BatchReport& b) { bar.batch(b); };
-      cnn::Network net(cfg.network, train_d.channels, train_d.window, classes, seed);
+      cnn::Network net(cfg.network, train_d.channels, train_d.window,
+                       classes + cfg.trainer.rotor_heads * (cnn::kRotorConditions + 1), seed);
       if (!init_path.empty()) {
         // Member k of the ensemble starts from the init model's member k (its
         // first network, then its members, round).
@@ -419,6 +426,17 @@ int main(int argc, char** argv) {
                   {"validation_accuracy", best_acc},
                   {"train_seconds", train_s},
                   {"flops_per_window", net.flops_per_sample()}};
+      if (cfg.trainer.rotor_heads > 0 && val_d.size() > 0) {
+        // The best epoch's rotor heads on the validation windows.
+        std::vector<float> now = net.flat_parameters();
+        net.set_flat_parameters(best);
+        const cnn::Evaluation v = trainer.evaluate(val_d);
+        net.set_flat_parameters(now);
+        t.record["validation_rotor_accuracy"] = v.rotor_accuracy;
+        t.record["validation_effectiveness_mae"] = v.effectiveness_mae;
+        spdlog::info("seed {}: per-rotor heads on the validation windows: condition right on {:.4f} of the rotors, "
+                     "effectiveness mean absolute error {:.4f}", seed, v.rotor_accuracy, v.effectiveness_mae);
+      }
       spdlog::info("seed {}: best epoch {} of {} (validation loss {:.4f}, accuracy {:.4f}), {} parameters, {:.1f} s "
                    "training", seed, best_epoch, reports.size(), best_loss, best_acc, t.parameters.size(), train_s);
       return t;
@@ -446,6 +464,7 @@ int main(int argc, char** argv) {
     m.min_fault_probability = cfg.min_fault_probability;
     m.min_fault_probability_for = cfg.min_fault_probability_for;
     m.class_names = classes == dataset::kLabels ? labels::label_names() : labels::condition_names();
+    m.rotor_heads = cfg.trainer.rotor_heads;
     m.mean = norm.mean;
     m.stddev = norm.stddev;
     nlohmann::json splits = {{"train", nlohmann::json::array()}, {"validation", nlohmann::json::array()},

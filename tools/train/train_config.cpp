@@ -69,6 +69,16 @@ Schema train_schema() {
                                         "layers, input to logits; absent in a fine-tuning preset, whose network "
                                         "is the --init model's"))
       .optional("training", training, YAML::Node(YAML::NodeType::Map))
+      .optional("heads",
+                Schema::Map("per-rotor heads after the classes (common/cnn/heads.hpp): each rotor's condition "
+                            "and remaining effectiveness, learnt from the recording's per-rotor ground truth")
+                    .optional("rotors", Schema::Bool("add them (the last dense layer, units 0, gets 28 more outputs)"),
+                              YAML::Node(false))
+                    .optional("condition_weight", Schema::Number("", 0, 100, "loss weight of the rotors' condition term"),
+                              YAML::Node(1.0))
+                    .optional("effectiveness_weight",
+                              Schema::Number("", 0, 1000, "loss weight of the rotors' effectiveness term"), YAML::Node(1.0)),
+                YAML::Node(YAML::NodeType::Map))
       .optional("decision",
                 Schema::Map("the rule from probabilities to a label, written into the model file")
                     .optional("min_fault_probability",
@@ -171,6 +181,13 @@ TrainConfig load_train_config(const std::string& path) {
     c.members = static_cast<int>(c.seeds.size());
   }
   c.patience = t["patience"].as<int>();
+  const YAML::Node heads = r["heads"];
+  c.trainer.rotor_heads = heads["rotors"].as<bool>() ? cnn::kMaxRotorHeads : 0;
+  c.trainer.rotor_condition_weight = heads["condition_weight"].as<float>();
+  c.trainer.effectiveness_weight = heads["effectiveness_weight"].as<float>();
+  if (c.trainer.rotor_heads > 0 && c.input.rows) {
+    throw doc.error_at(heads, "heads.rotors", "the paper's rows carry no per-rotor truth: rows and rotor heads exclude each other");
+  }
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
   c.min_fault_probability = r["decision"]["min_fault_probability"].as<double>();
   if (const YAML::Node own = r["decision"]["min_fault_probability_for"]; own && own.IsMap()) {

@@ -11,6 +11,7 @@
 //   training: {optimizer: adam, learning_rate: 0.001, batch: 128, epochs: 30,
 //              lr_decay: 1, patience: 5, seed: 1, members: 1, threads: 2,
 //              class_weights: balanced}   # or seeds: [1, 3] for an ensemble of those
+//   heads: {rotors: true}   # per-rotor condition and effectiveness heads (cnn/heads.hpp)
 //   decision: {min_fault_probability: 0}  # a fault label below it counts as hover
 //     (min_fault_probability_for: {loss_signal: 0.8}: one condition's own)
 #pragma once

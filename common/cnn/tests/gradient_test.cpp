@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cnn/heads.hpp"
 #include "cnn/loss.hpp"
 #include "cnn/network.hpp"
 #include "test_support.hpp"
@@ -28,6 +29,21 @@ constexpr double kEps = 1e-6;
 
 bool within(double analytic, double numeric, double tolerance) {
   return std::abs(analytic - numeric) <= tolerance * (1.0 + std::abs(numeric));
+}
+
+// grad[j] = scale x d loss() / d values[j] by central differences, for every j.
+template <class Loss>
+void expect_central_differences(std::vector<double>& values, const Loss& loss, const std::vector<double>& grad,
+                                double scale) {
+  for (std::size_t j = 0; j < values.size(); ++j) {
+    const double saved = values[j];
+    values[j] = saved + kEps;
+    const double up = loss();
+    values[j] = saved - kEps;
+    const double down = loss();
+    values[j] = saved;
+    EXPECT_TRUE(within(grad[j], scale * (up - down) / (2 * kEps), 1e-7)) << j;
+  }
 }
 
 struct GradCase {
@@ -176,17 +192,49 @@ TEST(LossGradient, WeightedCrossEntropyMatchesCentralDifferences) {
   };
   std::vector<double> grad(logits.size());
   weighted_cross_entropy(logits.data(), n, classes, labels.data(), sample_weights.data(), class_weights.data(), grad.data());
-  for (std::size_t j = 0; j < logits.size(); ++j) {
-    const double saved = logits[j];
-    logits[j] = saved + kEps;
-    const double up = loss();
-    logits[j] = saved - kEps;
-    const double down = loss();
-    logits[j] = saved;
-    EXPECT_TRUE(within(grad[j], (up - down) / (2 * kEps), 1e-7)) << j;
-  }
+  expect_central_differences(logits, loss, grad, 1.0);
   // Sample 3 has weight 0: no gradient.
   for (int k = 0; k < classes; ++k) EXPECT_EQ(grad[3 * classes + k], 0.0);
+}
+
+// The per-rotor heads' loss (cnn/heads.hpp): its gradient against central
+// differences, 0 at a perfect estimate of the effectiveness, and activate()'s
+// softmaxes and sigmoids.
+TEST(LossGradient, RotorHeadLossMatchesCentralDifferences) {
+  const Heads h{21, 4, 0.5f, 2.0f};
+  ASSERT_EQ(h.outputs(), 21 + 28);
+  std::vector<double> logits = random_values<double>(std::size_t(h.outputs()), 31, 3.0);
+  RotorTruth truth;
+  truth.condition = {0, 2, 5, 1};
+  truth.effectiveness = {255, 153, 0, 230};  // 1, 0.6, 0, 0.9
+  const int label = 7;
+  const auto loss = [&] { return head_loss(logits.data(), h, label, &truth); };
+  std::vector<double> grad(logits.size());
+  const double value = head_loss(logits.data(), h, label, &truth, grad.data(), 0.5);
+  EXPECT_DOUBLE_EQ(value, loss());
+  expect_central_differences(logits, loss, grad, 0.5);
+  // Effectiveness logits at exactly the truth (0.6 = sigmoid(log 1.5)) and
+  // every condition and class logit aside: the effectiveness terms add nothing.
+  std::vector<double> z(std::size_t(h.outputs()), 0.0);
+  z[std::size_t(h.effectiveness(0))] = 50, z[std::size_t(h.effectiveness(1))] = std::log(0.6 / 0.4);
+  z[std::size_t(h.effectiveness(2))] = -50, z[std::size_t(h.effectiveness(3))] = std::log(0.9 / 0.1);
+  truth.effectiveness = {255, 153, 0, 0};
+  truth.effectiveness[3] = RotorTruth::quantise(0.9);
+  const double e3 = truth.effectiveness_of(3);
+  z[std::size_t(h.effectiveness(3))] = std::log(e3 / (1 - e3));
+  const double classes_and_conditions =
+      cross_entropy(z.data(), 21, label) +
+      0.5 / 4 * (cross_entropy(z.data() + h.rotor_condition(0), 6, 0) + cross_entropy(z.data() + h.rotor_condition(1), 6, 2) +
+                 cross_entropy(z.data() + h.rotor_condition(2), 6, 5) + cross_entropy(z.data() + h.rotor_condition(3), 6, 1));
+  EXPECT_NEAR(head_loss(z.data(), h, label, &truth), classes_and_conditions, 1e-9);
+  std::vector<double> p(z.size());
+  activate(z.data(), h, p.data());
+  EXPECT_NEAR(p[0], 1.0 / 21, 1e-12);
+  EXPECT_NEAR(p[std::size_t(h.rotor_condition(2)) + 3], 1.0 / 6, 1e-12);
+  EXPECT_NEAR(p[std::size_t(h.effectiveness(1))], 0.6, 1e-12);
+  EXPECT_NEAR(p[std::size_t(h.effectiveness(0))], 1.0, 1e-12);
+  // Without rotor truth (or heads) it is the classes' cross-entropy alone.
+  EXPECT_DOUBLE_EQ(head_loss(z.data(), h, label, nullptr), cross_entropy(z.data(), 21, label));
 }
 
 TEST(LossGradient, CrossEntropyIsStableForHugeLogits) {

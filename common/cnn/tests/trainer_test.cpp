@@ -92,6 +92,67 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
+// Per-rotor heads learn beside the classes: the amplitude of each of four
+// channels' sine is that rotor's effectiveness (0.2-1), a channel whose sine
+// is at 7 cycles instead of 3 is that rotor's condition 2; the class is
+// whether any rotor is in condition 2.
+TEST(Learning, RotorHeadsLearnEachRotorsConditionAndEffectiveness) {
+  const int window = 64;
+  auto make = [&](std::size_t n, std::uint64_t seed) {
+    Dataset d;
+    d.channels = 4;
+    d.window = window;
+    d.classes = 2;
+    std::mt19937_64 rng(seed);
+    for (std::size_t i = 0; i < n; ++i) {
+      RotorTruth t;
+      int label = 0;
+      for (int r = 0; r < 4; ++r) {
+        const bool odd = uniform01(rng) < 0.3;
+        const double e = 0.2 + 0.8 * uniform01(rng), phase = 2 * kPi * uniform01(rng);
+        t.condition[std::size_t(r)] = odd ? 2 : 0;
+        t.effectiveness[std::size_t(r)] = RotorTruth::quantise(e);
+        label |= odd;
+        for (int k = 0; k < window; ++k)
+          d.x.push_back(float(t.effectiveness_of(r) * std::sin(2 * kPi * (odd ? 7 : 3) * k / window + phase)));
+      }
+      d.y.push_back(label);
+      d.rotors.push_back(t);
+    }
+    return d;
+  };
+  const Dataset train = make(1024, 5), test = make(256, 6);
+  TrainerOptions options;
+  options.batch_size = 32;
+  options.epochs = 60;
+  options.rotor_heads = kMaxRotorHeads;
+  options.effectiveness_weight = 4.0f;
+  Network net({LayerSpec::conv1d(16, 9), LayerSpec::relu(), LayerSpec::conv1d(16, 9, 2), LayerSpec::relu(),
+               LayerSpec::global_avg_pool(), LayerSpec::dense(32), LayerSpec::relu(), LayerSpec::dense()},
+              4, window, 2 + 28, 3);
+  Trainer trainer(net, options);
+  const Evaluation before = trainer.evaluate(test);
+  trainer.fit(train);
+  const Evaluation after = trainer.evaluate(test);
+  EXPECT_GT(before.effectiveness_mae, 0.15);
+  EXPECT_LT(after.effectiveness_mae, 0.06);
+  EXPECT_GT(after.rotor_accuracy, 0.97);
+  EXPECT_GT(after.accuracy, 0.95);
+  // predict_all: the classes' probabilities, then the heads' (activate()).
+  const std::vector<float> all = trainer.predict_all(test);
+  ASSERT_EQ(all.size(), test.size() * 30);
+  double mae = 0;
+  for (std::size_t i = 0; i < test.size(); ++i) {
+    EXPECT_NEAR(all[i * 30] + all[i * 30 + 1], 1.0f, 1e-5f);
+    for (int r = 0; r < 4; ++r) mae += std::abs(all[i * 30 + 26 + std::size_t(r)] - test.rotors[i].effectiveness_of(r));
+  }
+  EXPECT_NEAR(mae / double(test.size() * 4), after.effectiveness_mae, 1e-5);
+  // A data set without rotor truth does not fit a trainer with heads.
+  Dataset bare = test;
+  bare.rotors.clear();
+  EXPECT_THROW(trainer.evaluate(bare), std::invalid_argument);
+}
+
 TEST(Reproducibility, SameSeedAndThreadsGiveBitIdenticalParameters) {
   EXPECT_TRUE(same_bits(train_noise(2, 1), train_noise(2, 1)));
   EXPECT_TRUE(same_bits(train_noise(1, 1), train_noise(1, 1)));

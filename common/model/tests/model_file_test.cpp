@@ -224,3 +224,28 @@ TEST(ModelFile, AnArchitectureThatDoesNotFitItsWeightsIsRefused) {
   }
   std::filesystem::remove(p);
 }
+
+// Per-rotor heads: the header says them ("heads": {"rotors": 4}), a network
+// built from the file has the classes' outputs and the heads' 28; a file
+// without them has none; any other count is refused.
+TEST(ModelFile, PerRotorHeadsRoundTripAndSizeTheNetwork) {
+  const std::string p = temp("heads");
+  m::ModelFile f = sample();
+  f.architecture = nlohmann::json::array({{{"kind", "global_avg_pool"}}, {{"kind", "dense"}}});
+  f.rotor_heads = 4;
+  const int outputs = 2 + 28;
+  f.parameter_shapes = {{"1.dense.weight", {outputs, 2}}, {"1.dense.bias", {outputs}}};
+  f.parameters.assign(std::size_t(outputs) * 3, 0.25f);
+  m::save(p, f);
+  const m::ModelFile back = m::load(p);
+  EXPECT_EQ(back.rotor_heads, 4);
+  EXPECT_EQ(back.outputs(), outputs);
+  EXPECT_EQ(m::network_of(back, p)->classes(), outputs);
+  EXPECT_EQ(m::load(p).outputs(), outputs);
+  m::save(p, sample());
+  EXPECT_EQ(m::load(p).rotor_heads, 0);
+  f.rotor_heads = 3;
+  m::save(p, f);
+  EXPECT_NE(error_of(p).find("heads.rotors is 3, not 0 or 4"), std::string::npos) << error_of(p);
+  std::filesystem::remove(p);
+}

@@ -37,3 +37,9 @@ uint32 state  # DetectionState: debounced (hysteresis: see rotorguard-inference 
 uint32 alarm_condition  # FaultCondition: while state is DETECTION_ALARM: what was held; else HOVER
 uint8 alarm_rotor
 uint64 latency_ns  # IMU sample's DDS source timestamp to this publish (wall clock)
+# Every rotor's own state, so that two faults at once can be said. A model
+# with per-rotor heads estimates both; a model without them gives the
+# label's rotor its condition and the others hover, and an effectiveness
+# only where the condition fixes it (1 hover, 0 failure; NaN otherwise).
+uint32[4] rotor_conditions  # FaultCondition: rotor 1..4's condition
+float32[4] rotor_effectiveness  # rotor 1..4's remaining effectiveness, 0..1 (share of nominal thrust)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,7 +26,7 @@ constexpr int kWindow = 64;
 // A small streamable network on gyro, specific force and the vibration
 // products, 21 labels, random weights (seed), and its normalisation.
 model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, bool products = true,
-                             double imu_rate_hz = 500) {
+                             double imu_rate_hz = 500, int rotor_heads = 0) {
   const cnn::NetworkSpec spec =
       streamable ? cnn::NetworkSpec{cnn::LayerSpec::conv1d(8, 3, 1), cnn::LayerSpec::relu(),
                                     cnn::LayerSpec::conv1d(8, 3, 2), cnn::LayerSpec::relu(),
@@ -48,7 +49,8 @@ model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, boo
     m.mean.push_back(c == 5 ? -9.8f : 0.01f * c);
     m.stddev.push_back(c < 6 ? 0.5f : 0.05f);
   }
-  cnn::Network net(spec, m.channels, kWindow, 21, seed);
+  m.rotor_heads = rotor_heads;
+  cnn::Network net(spec, m.channels, kWindow, m.outputs(), seed);
   m.parameters = net.flat_parameters();
   for (const auto& p : net.parameters()) m.parameter_shapes.emplace_back(p.name, p.shape);
   return m;
@@ -108,6 +110,17 @@ TEST(Engine, DetectionsEqualTheFullWindowNetworkOnTheNormalisedChannels) {
       EXPECT_EQ(int(d.condition()), labels::condition_of(top));
       EXPECT_EQ(int(d.rotor()), labels::rotor_of(top));
       EXPECT_EQ(d.classes(), 21);
+      // No per-rotor heads: the label's rotor in its condition, the others
+      // hover; an effectiveness only where the condition fixes it.
+      for (int r = 1; r <= 4; ++r) {
+        const bool named = labels::rotor_of(top) == r;
+        const int c = named ? labels::condition_of(top) : 0;
+        EXPECT_EQ(int(d.rotor_conditions()[std::size_t(r - 1)]), c);
+        const float e = d.rotor_effectiveness()[std::size_t(r - 1)];
+        if (c == 0) EXPECT_EQ(e, 1.0f);
+        else if (c == 5) EXPECT_EQ(e, 0.0f);
+        else EXPECT_TRUE(std::isnan(e));
+      }
       ++compared;
     }
   }
@@ -115,6 +128,53 @@ TEST(Engine, DetectionsEqualTheFullWindowNetworkOnTheNormalisedChannels) {
   EXPECT_LT(worst, 1e-5);
   EXPECT_EQ(engine.vehicles(), 2);
   EXPECT_EQ(engine.counters().samples, 600u);
+}
+
+// A model with per-rotor heads: each detection's rotor conditions are the
+// argmax of each rotor's six, its effectiveness the sigmoid of its logit,
+// as the full-window network gives them; NaN while warming up.
+TEST(Engine, PerRotorHeadsGiveEachRotorsConditionAndEffectiveness) {
+  const model::ModelFile m = small_model(11, true, true, 500, 4);
+  Engine engine(m, "heads.rgm", EngineOptions{});
+  auto net = model::network_of(m, "heads.rgm");
+  const cnn::Heads heads{21, 4};
+  std::mt19937_64 rng(2);
+  std::vector<float> columns, last(6), window(std::size_t(m.channels) * kWindow), logits(49), out(49);
+  int compared = 0;
+  double worst = 0;
+  std::set<int> conditions_seen;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    ImuIn s = sample(1, k, rng);
+    for (int i = 0; i < 3; ++i) s.gyro[i] += 2.0 * std::sin(0.2 * double(k) * (i + 1));  // move the outputs about
+    float x[10];
+    for (int i = 0; i < 3; ++i) x[i] = float(s.gyro[i]), x[3 + i] = float(s.force[i]);
+    dataset::vibration_products(x, k == 0 ? x : last.data(), x + 6);
+    std::copy(x, x + 6, last.begin());
+    for (int c = 0; c < 10; ++c) columns.push_back((x[c] - m.mean[std::size_t(c)]) / m.stddev[std::size_t(c)]);
+    Detection d;
+    ASSERT_TRUE(engine.process(s, 0, d));
+    if (d.state() == DETECTION_WARMING_UP) {
+      for (float e : d.rotor_effectiveness()) EXPECT_TRUE(std::isnan(e));
+      continue;
+    }
+    if (int(k) + 1 < kWindow) continue;
+    for (int c = 0; c < 10; ++c)
+      for (int t = 0; t < kWindow; ++t) window[std::size_t(c) * kWindow + t] = columns[(k + 1 - kWindow + t) * 10 + c];
+    net->predict_logits(window.data(), logits.data());
+    cnn::activate(logits.data(), heads, out.data());
+    for (int r = 0; r < 4; ++r) {
+      const float* pc = out.data() + heads.rotor_condition(r);
+      const int c = int(std::max_element(pc, pc + 6) - pc);
+      EXPECT_EQ(int(d.rotor_conditions()[std::size_t(r)]), c);
+      conditions_seen.insert(c);
+      worst = std::max(worst, double(std::abs(d.rotor_effectiveness()[std::size_t(r)] - out[std::size_t(heads.effectiveness(r))])));
+    }
+    for (int j = 0; j < 21; ++j) worst = std::max(worst, double(std::abs(d.probabilities()[std::size_t(j)] - out[std::size_t(j)])));
+    ++compared;
+  }
+  EXPECT_EQ(compared, 200 - kWindow + 1);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GE(conditions_seen.size(), 2u);  // the comparison saw more than one answer
 }
 
 // The decision rule: a fault label below the model's min_fault_probability

@@ -4,6 +4,7 @@
 // lost samples, silence; the latest fault status's PX4 mask.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <vector>
 
 #include "monitor/monitor.hpp"
@@ -151,4 +152,13 @@ TEST(Monitor, KeepsEachVehiclesLatestPx4MaskFromItsFaultStatus) {
   h.m.on_fault_status(2, 0x0, h.now);  // cleared
   EXPECT_EQ(h.m.vehicles().at(2).px4_mask, 0x0);
   EXPECT_TRUE(h.m.vehicles().at(2).any_fault_status);
+}
+
+// Each rotor's state in the table: its effectiveness in percent, the letter of
+// its condition when not nominal, "?" where the model gives none.
+TEST(Monitor, RotorsTextSaysEachRotorsEffectivenessAndCondition) {
+  using rotorguard::monitor::rotors_text;
+  EXPECT_EQ(rotors_text({0, 2, 0, 5}, {1.0f, 0.584f, 0.996f, 0.0f}), "100 58a 100 0f");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(rotors_text({1, 0, 4, 3}, {nan, 1.0f, nan, 1.2f}), "?s 100 ?l 100d");
 }

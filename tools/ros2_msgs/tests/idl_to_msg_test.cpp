@@ -86,7 +86,8 @@ TEST(Ros2Msgs, TheShippedTypesMapFieldByField) {
   const std::vector<std::string> fields = {"uint32 vehicle_id", "uint64 stamp_ns", "uint64 seq", "uint32 condition",
                                            "uint8 rotor", "uint8 classes", "float32[21] probabilities",
                                            "float32 margin", "uint32 state", "uint32 alarm_condition",
-                                           "uint8 alarm_rotor", "uint64 latency_ns"};
+                                           "uint8 alarm_rotor", "uint64 latency_ns", "uint32[4] rotor_conditions",
+                                           "float32[4] rotor_effectiveness"};
   std::vector<std::string> want = constants;
   want.insert(want.end(), fields.begin(), fields.end());
   EXPECT_EQ(det, want);

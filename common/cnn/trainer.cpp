@@ -72,7 +72,7 @@ void Trainer::check(const Dataset& d) const {
         return std::any_of(t.condition.begin(), t.condition.end(), [](std::uint8_t c) { return c >= kRotorConditions; });
       }))
     throw std::invalid_argument("dataset: a rotor condition is outside [0, 6)");
-  if (d.x.size() != n * std::size_t(d.channels) * d.window)
+  if (d.fill ? !d.x.empty() : d.x.size() != n * std::size_t(d.channels) * d.window)
     throw std::invalid_argument("dataset: x holds " + std::to_string(d.x.size()) + " values for " + std::to_string(n) +
                                 " windows");
   if (!d.weight.empty() && d.weight.size() != n) throw std::invalid_argument("dataset: weight is not one per sample");
@@ -169,12 +169,14 @@ void Trainer::train_shard(int thread, int shard) noexcept {
   net_.backward(ws, count, grad_logits, grad.data(), nullptr);
 }
 
+void Dataset::window_into(std::size_t i, float* out) const {
+  if (fill) return fill(i, out);
+  const float* w = sample(i);
+  std::copy(w, w + std::size_t(channels) * window, out);
+}
+
 void Trainer::gather(Workspace& ws, const Dataset& data, const int* indices, std::size_t first, int n) const noexcept {
-  const std::size_t size = std::size_t(net_.input_size());
-  for (int i = 0; i < n; ++i) {
-    const float* x = data.sample(indices != nullptr ? std::size_t(indices[first + i]) : first + i);
-    std::copy(x, x + size, ws.input(i));
-  }
+  for (int i = 0; i < n; ++i) data.window_into(indices != nullptr ? std::size_t(indices[first + i]) : first + i, ws.input(i));
 }
 
 void Trainer::forward_chunks(const Dataset& data, const std::function<void(Workspace&, std::size_t, int)>& fn) {

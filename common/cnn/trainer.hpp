@@ -31,12 +31,21 @@ class WorkerPool;
 struct Dataset {
   int channels = 0, window = 0, classes = 0;
   std::vector<float> x;       // N x channels x window: sample-major, then channel-major ([n][c][t])
+  // Instead of x (left empty): fill(i, out) writes window i (channels x
+  // window floats, [c][t]) when a batch needs it. Overlapping windows of a
+  // long recording then cost nothing beyond the recording (x of the default
+  // campaign's train windows is 11 GB). Called from the trainer's threads at
+  // once: it must be safe to (a pure function of i).
+  std::function<void(std::size_t, float*)> fill;
   std::vector<int> y;         // N labels in [0, classes)
   std::vector<float> weight;  // per-sample loss weight; empty = all 1
   std::vector<RotorTruth> rotors;  // per-sample rotor truth: N of them with per-rotor heads, else empty
 
   std::size_t size() const noexcept { return y.size(); }
+  // Window i in x (not with fill).
   const float* sample(std::size_t i) const noexcept { return x.data() + i * std::size_t(channels) * window; }
+  // Window i into out, from x or fill.
+  void window_into(std::size_t i, float* out) const;
 };
 
 // Where an epoch is, after each of its batches (for a progress display).

@@ -349,6 +349,18 @@ void window_at(const Recording& r, const Flight& f, std::size_t s, int window, c
   }
 }
 
+Windows window_index(const Recording& r, Split which, const WindowSpec& spec, std::vector<WindowEnd>& ends) {
+  if (spec.rows) throw std::invalid_argument("window_index: row mode has no windows to index");
+  Windows w;
+  w.channels = r.channels;
+  w.window = spec.window;
+  ends.clear();
+  select(r, which, spec, spec.window - 1, w, [&](const Flight& f, std::size_t s) {
+    ends.push_back({static_cast<std::size_t>(&f - r.flights.data()), s});
+  });
+  return w;
+}
+
 std::vector<WindowEnd> window_ends(const Recording& r, Split which, const WindowSpec& spec) {
   std::vector<WindowEnd> ends;
   Windows w;  // select() fills its labels, flights and stamps; no data

@@ -149,6 +149,11 @@ struct WindowEnd {
   std::size_t flight = 0, sample = 0;
 };
 std::vector<WindowEnd> window_ends(const Recording& r, Split which, const WindowSpec& spec);
+// windows() without x: the labels, per-rotor truth, flights and stamps, and
+// in `ends` where each window ends, so that window_at() makes window i when
+// it is needed (cnn::Dataset::fill: the same values as windows()' x).
+// Not for row mode.
+Windows window_index(const Recording& r, Split which, const WindowSpec& spec, std::vector<WindowEnd>& ends);
 // The normalised window of `window` samples ending at sample s of f, [c][t],
 // as windows() stores it; s >= window - 1.
 void window_at(const Recording& r, const Flight& f, std::size_t s, int window, const Normalisation& norm, float* out);

@@ -151,7 +151,17 @@ nlohmann::json optimizer_json(const train::TrainConfig& cfg) {
 
 // The train windows for another framework: raw little-endian arrays and their shapes.
 void dump_windows(const std::string& prefix, const cnn::Dataset& d, const train::TrainConfig& cfg) {
-  write_raw(prefix + ".x.f32", d.x.data(), d.x.size() * sizeof(float));
+  {
+    // Window by window: made on demand, they are never all in memory.
+    const std::string path = prefix + ".x.f32";
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    std::vector<float> w(std::size_t(d.channels) * d.window);
+    for (std::size_t i = 0; i < d.size() && f; ++i) {
+      d.window_into(i, w.data());
+      f.write(reinterpret_cast<const char*>(w.data()), static_cast<std::streamsize>(w.size() * sizeof(float)));
+    }
+    if (!f.flush()) throw std::runtime_error(path + ": cannot write");
+  }
   std::vector<std::int32_t> y(d.y.begin(), d.y.end());
   write_raw(prefix + ".y.i32", y.data(), y.size() * sizeof(std::int32_t));
   const nlohmann::json j = {{"windows", d.size()},
@@ -333,11 +343,22 @@ int main(int argc, char** argv) {
       spdlog::warn("{}: IMU at {:.2f} Hz, {} was trained at {:.2f} Hz: the model written is for {:.2f} Hz", data,
                    rec.imu_rate_hz, init_path, init.imu_rate_hz, rec.imu_rate_hz);
     }
-    cnn::Dataset train_d = to_cnn(dataset::windows(rec, dataset::Split::kTrain, cfg.input, norm), classes,
-                                   cfg.trainer.rotor_heads > 0);
+    // Windows of a window model are made when a batch needs them, from the
+    // recording's samples (window_index, window_at): the same values as
+    // materialised ones, without their copy (11 GB for the default
+    // campaign's train windows). Row models' items are small: materialised.
+    std::vector<dataset::WindowEnd> train_ends, val_ends;
+    const auto windows_of = [&](dataset::Split split, std::vector<dataset::WindowEnd>& ends) {
+      if (cfg.input.rows) return to_cnn(dataset::windows(rec, split, cfg.input, norm), classes, cfg.trainer.rotor_heads > 0);
+      cnn::Dataset d = to_cnn(dataset::window_index(rec, split, cfg.input, ends), classes, cfg.trainer.rotor_heads > 0);
+      d.fill = [&rec, &norm, &ends, window = cfg.input.window](std::size_t i, float* out) {
+        dataset::window_at(rec, rec.flights[ends[i].flight], ends[i].sample, window, norm, out);
+      };
+      return d;
+    };
+    cnn::Dataset train_d = windows_of(dataset::Split::kTrain, train_ends);
     if (train_d.size() == 0) throw std::runtime_error(data + ": no training windows (flights shorter than the window?)");
-    cnn::Dataset val_d = to_cnn(dataset::windows(rec, dataset::Split::kValidation, cfg.input, norm), classes,
-                                 cfg.trainer.rotor_heads > 0);
+    cnn::Dataset val_d = windows_of(dataset::Split::kValidation, val_ends);
     std::size_t n_flights[3] = {0, 0, 0};
     for (const auto& f : rec.flights) ++n_flights[static_cast<int>(f.split)];
     spdlog::info("{}: {} flights ({} train, {} validation, {} test), {} train and {} validation windows of {} x {}, "

@@ -69,8 +69,17 @@ TEST(Learning, AdamSeparatesTwoSineFrequencies) {
 }
 
 // Parameters after two epochs of 21-class noise (6 x 64 windows, batch 16, sample weights).
-std::vector<float> train_noise(int threads, std::uint64_t shuffle_seed, int shards = 4) {
+// on_demand: the windows come from Dataset::fill (the same values) instead of x.
+std::vector<float> train_noise(int threads, std::uint64_t shuffle_seed, int shards = 4, bool on_demand = false) {
   Dataset data = random_dataset(100, 6, 64, 21, 3);  // 100: the last batch is short
+  std::vector<float> held;
+  if (on_demand) {
+    held = std::move(data.x);
+    data.x.clear();
+    data.fill = [&held](std::size_t i, float* out) {
+      std::copy(held.begin() + std::ptrdiff_t(i * 6 * 64), held.begin() + std::ptrdiff_t((i + 1) * 6 * 64), out);
+    };
+  }
   data.weight = random_values<float>(100, 4, 0.5);
   for (float& w : data.weight) w += 1.0f;
   Network net(test::representative_spec(), 6, 64, 21, 8);
@@ -162,6 +171,16 @@ TEST(Reproducibility, OneAndTwoThreadsGiveTheSameParameters) {
   // Gradients are summed per fixed shard, in shard order, whoever computes them.
   EXPECT_TRUE(same_bits(train_noise(1, 1), train_noise(2, 1)));
   EXPECT_TRUE(same_bits(train_noise(3, 1), train_noise(2, 1)));
+}
+
+// Windows made when a batch needs them train the same network as windows held.
+TEST(Reproducibility, WindowsMadeOnDemandTrainTheSameParameters) {
+  EXPECT_TRUE(same_bits(train_noise(2, 1), train_noise(2, 1, 4, true)));
+  Dataset both = random_dataset(4, 6, 64, 21, 3);
+  both.fill = [](std::size_t, float*) {};
+  Network net(test::representative_spec(), 6, 64, 21, 8);
+  Trainer trainer(net, TrainerOptions{});
+  EXPECT_THROW(trainer.evaluate(both), std::invalid_argument);  // x and fill: one of them
 }
 
 TEST(Reproducibility, TheShuffleSeedAndTheShardCountMatter) {

@@ -29,7 +29,8 @@ constexpr const char* kSensorCombined =
 constexpr const char* kActuatorMotors =
     "actuator_motors:uint64_t timestamp;uint64_t timestamp_sample;uint16_t reversible_flags;float[12] control;";
 constexpr const char* kTruth =
-    "rotorguard_truth:uint64_t timestamp;uint64_t seq;uint8_t condition;uint8_t rotor;float severity;";
+    "rotorguard_truth:uint64_t timestamp;uint64_t seq;uint8_t condition;uint8_t rotor;float severity;"
+    "uint8_t[4] rotor_conditions;float[4] rotor_effectiveness;";
 constexpr const char* kDetection =
     "rotorguard_detection:uint64_t timestamp;uint64_t seq;uint8_t condition;uint8_t rotor;uint8_t state;"
     "uint8_t alarm_condition;uint8_t alarm_rotor;uint8_t classes;float margin;uint64_t latency_ns;"
@@ -100,6 +101,8 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
             g.push_back(static_cast<std::uint8_t>(t.condition >= 0 ? t.condition : 0));
             g.push_back(static_cast<std::uint8_t>(t.rotor));
             UlogWriter::put(g, static_cast<float>(t.severity));
+            for (int c : t.conditions) g.push_back(static_cast<std::uint8_t>(c >= 0 ? c : 0));
+            for (double e : t.effectiveness) UlogWriter::put(g, static_cast<float>(e));
             events.push_back({t_us, 1, 2, std::move(g)});
           }
           previous_us = t_us;

@@ -10,7 +10,8 @@
 //  - actuator_motors: the motor commands, control[0..3] in 0-1 (rotorguard's
 //    rotor order, PX4's for a quad-X), control[4..11] NaN (unused);
 //  - rotorguard_truth: per IMU sample its ground truth (seq, condition 0 hover
-//    .. 5 failure, rotor 0-4, severity 0-1);
+//    .. 5 failure, rotor 0-4, severity 0-1, and every rotor's own condition
+//    and remaining effectiveness: rotor_conditions[4], rotor_effectiveness[4]);
 //  - rotorguard_detection: rotorguard-inference's detections recorded with the
 //    flight (seq, label's condition and rotor, debounced state 0 warming up,
 //    1 nominal, 2 alarm, 3 grounded, the alarm's condition and rotor, margin, latency,

@@ -195,8 +195,22 @@ ImportedLog from_ulog(const std::string& path) {
   // What rotorguard-export --format ulog adds: the ground truth and the detections.
   if (const logs::UlogTopic* t = u.topic("rotorguard_truth"); t && t->count() > 0) {
     const logs::UlogField &c = field(*t, "condition"), &r = field(*t, "rotor"), &v = field(*t, "severity");
+    // Each rotor's own state, in ULogs exported since it is (older ones: from the label).
+    const bool per_rotor = t->format->field("rotor_effectiveness[3]") >= 0;
+    const logs::UlogField* rc[4] = {};
+    const logs::UlogField* re[4] = {};
+    for (int k = 0; per_rotor && k < 4; ++k) {
+      rc[k] = &field(*t, fmt::format("rotor_conditions[{}]", k));
+      re[k] = &field(*t, fmt::format("rotor_effectiveness[{}]", k));
+    }
     for (std::size_t i = 0; i < t->count(); ++i) {
-      log.truth.push_back({t->timestamp_us(i) * 1000, int(t->value(i, c)), int(t->value(i, r)), t->value(i, v)});
+      TruthRow row{t->timestamp_us(i) * 1000, int(t->value(i, c)), int(t->value(i, r)), t->value(i, v)};
+      row.per_rotor = per_rotor;
+      for (std::size_t k = 0; per_rotor && k < 4; ++k) {
+        row.conditions[k] = int(t->value(i, *rc[k]));
+        row.effectiveness[k] = t->value(i, *re[k]);
+      }
+      log.truth.push_back(row);
     }
     log.meta["ground_truth"] = "rotorguard_truth";
     // The flight's label from it: the first faulty sample's condition, rotor
@@ -700,14 +714,23 @@ void write_recording(const std::string& out, const std::vector<ImportedLog>& log
             g.rotor(static_cast<std::uint8_t>(faulty ? label.rotor : 0));
             g.severity(faulty ? label.severity : 0.0);
           }
-          // Every rotor's state from the label: its rotor's condition, the rest nominal.
-          for (std::size_t i = 0; i < 4; ++i) {
-            const bool on = g.condition() != rotorguard::CONDITION_HOVER && g.rotor() == i + 1;
-            g.rotor_conditions()[i] = on ? g.condition() : rotorguard::CONDITION_HOVER;
-            g.rotor_effectiveness()[i] =
-                on ? rotorguard::dynamics::remaining_effectiveness(
-                         static_cast<rotorguard::dynamics::FaultCondition>(g.condition()), g.severity())
-                   : 1.0;
+          if (per_sample && log.truth[k].per_rotor) {
+            const TruthRow& t = log.truth[k];
+            for (std::size_t i = 0; i < 4; ++i) {
+              const int c = t.conditions[i];
+              g.rotor_conditions()[i] = static_cast<rotorguard::FaultCondition>(c >= 0 && c <= 5 ? c : 0);
+              g.rotor_effectiveness()[i] = std::clamp(t.effectiveness[i], 0.0, 1.0);
+            }
+          } else {
+            // Every rotor's state from the label: its rotor's condition, the rest nominal.
+            for (std::size_t i = 0; i < 4; ++i) {
+              const bool on = g.condition() != rotorguard::CONDITION_HOVER && g.rotor() == i + 1;
+              g.rotor_conditions()[i] = on ? g.condition() : rotorguard::CONDITION_HOVER;
+              g.rotor_effectiveness()[i] =
+                  on ? rotorguard::dynamics::remaining_effectiveness(
+                           static_cast<rotorguard::dynamics::FaultCondition>(g.condition()), g.severity())
+                     : 1.0;
+            }
           }
           b.truth().push_back(g);
         }

@@ -26,7 +26,9 @@
 //    imported flights are labelled (import refuses none), and the meta says
 //    "labelled: no".
 //  - A ULog rotorguard-export wrote: its rotorguard_truth (each sample's
-//    ground truth, and the flight's label from it unless labels.yaml has one)
+//    ground truth with every rotor's state, and the flight's label from it
+//    unless labels.yaml has one; a ULog exported before the rotors' states
+//    were: each rotor's from the label)
 //    and rotorguard_detection (the detections) come back as they were.
 //  - Rates as logged; --resample HZ puts the IMU on a uniform grid (linear
 //    interpolation between the logged samples, none across a gap) and says so.
@@ -72,6 +74,11 @@ struct TruthRow {
   std::uint64_t stamp_ns = 0;
   int condition = 0, rotor = 0;  // 0 hover .. 5 failure; 0-4
   double severity = 0.0;
+  // Every rotor's own state when the log has it (a ULog rotorguard-export
+  // wrote since it exports them); else from the label.
+  bool per_rotor = false;
+  std::array<int, 4> conditions{};
+  std::array<double, 4> effectiveness{1.0, 1.0, 1.0, 1.0};
 };
 struct DetectionRow {
   std::uint64_t stamp_ns = 0, seq = 0, latency_ns = 0;

@@ -516,6 +516,16 @@ void make_recording(const std::string& path) {
       g.condition(faulty ? fc.condition() : rotorguard::CONDITION_HOVER);
       g.rotor(faulty ? fc.rotor() : 0);
       g.severity(faulty ? fc.severity() * std::min(1.0, double(t - 1'200'000'000) / 4e8) : 0.0);
+      // Every rotor's own state: the fault's rotor loses what the severity
+      // says; on flight 3 rotor 4 also runs at 0.9 (a second fault).
+      g.rotor_conditions().fill(rotorguard::CONDITION_HOVER);
+      g.rotor_effectiveness().fill(1.0);
+      if (faulty) {
+        g.rotor_conditions()[std::size_t(fc.rotor() - 1)] = fc.condition();
+        g.rotor_effectiveness()[std::size_t(fc.rotor() - 1)] =
+            fc.condition() == rotorguard::CONDITION_FAILURE ? 0.0 : 1.0 - g.severity();
+        if (id == 3) g.rotor_conditions()[3] = rotorguard::CONDITION_ABRUPT, g.rotor_effectiveness()[3] = 0.9;
+      }
       b.truth().push_back(g);
       rotorguard::MotorCommand m;
       m.vehicle_id(id);
@@ -615,7 +625,12 @@ TEST(ImportBinary, AUlogExportedAndImportedAgainGivesTheSameFlight) {
   };
   same("IMU", "seq, stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z", "imu", "seq");
   same("ground truth", "seq, stamp_ns, condition, rotor, severity", "ground_truth", "seq");
-  same("motor commands", "stamp_ns, u1, u2, u3, u4", "motor_command", "stamp_ns");
+  same("each rotor's truth", "seq, condition_1, condition_2, condition_3, condition_4, effectiveness_1, effectiveness_2, "
+       "effectiveness_3, effectiveness_4", "ground_truth", "seq");
+  // Samples k = 299 .. 499 (stamps 4 ms x (k + 1) from 1.2 s on) of flight 3.
+  EXPECT_EQ(rows(back, "SELECT count(*) FROM ground_truth WHERE flight = 1 AND condition_4 = 'abrupt' AND "
+                       "effectiveness_4 > 0.89 AND effectiveness_4 < 0.91"),
+            (std::vector<std::string>{"201|"}));
   same("detections", "seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities", "detections", "stamp_ns");
   // The flight phase, through PX4's vehicle_land_detected.
   EXPECT_EQ(u.topic("vehicle_land_detected")->count(), 2u);

@@ -21,8 +21,9 @@ Formats:
         exported, else a directory of flight-<id>.ulg), for Flight Review,
         PlotJuggler and rotorguard-import: sensor_combined (the IMU),
         actuator_motors (the motor commands, 0-1), rotorguard_truth (each
-        sample's ground truth, every rotor's condition and effectiveness) and rotorguard_detection (the recorded
-        detections); --schema and decimation do not apply.
+        sample's ground truth, every rotor's condition and effectiveness)
+        and rotorguard_detection (the recorded detections); --schema and
+        decimation do not apply.
   Numbers are the shortest text that reads back to the same double; ids, seq,
   stamps and rotor are integers. NaN and infinities are written as missing.
 

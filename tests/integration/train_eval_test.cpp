@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <set>
 #include <sstream>
@@ -402,6 +403,10 @@ TEST_F(TrainEval, PerRotorHeadsSayEachRotorsConditionAndEffectiveness) {
                 r["effectiveness_error"]["by_condition"]["abrupt"]["by_loss"]["0.25-0.50"]["n"].get<std::size_t>(),
             n);
   EXPECT_EQ(r["double_faults"]["flights"], 0);
+  std::ifstream html(dir.path("report/index.html"));
+  const std::string page((std::istreambuf_iterator<char>(html)), {});
+  EXPECT_NE(page.find("<h2>Each rotor</h2>"), std::string::npos);
+  EXPECT_NE(page.find("<td colspan=\"2\">faulty rotors</td><td>" + std::to_string(n) + "</td>"), std::string::npos);
 }
 
 // lr_decay scales the learning rate after every epoch: the first epoch runs at

@@ -486,7 +486,7 @@ int main(int argc, char** argv) {
     const evaluate::Metrics metrics = evaluate::compute_metrics(preds, flights, options);
     std::filesystem::create_directories(report);
     evaluate::write_metrics_json(metrics, report + "/metrics.json");
-    std::string rotor_text;
+    std::string rotor_text, rotor_html;
     if (!rotor_windows.empty()) {
       // Without per-rotor heads each window's rotors are its label's (its rotor
       // in its condition, the rest nominal), as rotorguard-inference says them;
@@ -504,6 +504,7 @@ int main(int argc, char** argv) {
       const evaluate::RotorMetrics rm = evaluate::compute_rotor_metrics(preds, rotor_windows, options, rotors_estimated);
       evaluate::add_rotor_metrics_json(rm, report + "/metrics.json");
       rotor_text = evaluate::rotor_metrics_text(rm);
+      rotor_html = evaluate::rotor_metrics_html(rm);
     }
 
     // Timelines: the first evaluated flight of each condition, then more in order.
@@ -559,6 +560,7 @@ int main(int argc, char** argv) {
                  : test_only ? "the model's held-out " + own_split + " flights (" + std::to_string(flights.size()) + ")"
                              : "every flight (" + std::to_string(flights.size()) + ")";
     info.command_line = command;
+    info.rotors_html = rotor_html;
     evaluate::write_report(metrics, lines, info, report);
     spdlog::info("{} windows of {} flights {}", preds.size(), flights.size(), how);
     if (metrics.unlabelled.flights > 0) {

@@ -40,6 +40,7 @@ struct ReportInfo {
   std::string split;                       // e.g. "test"
   std::string date;                        // empty: now (UTC, ISO 8601)
   std::string command_line;
+  std::string rotors_html;                 // the per-rotor section (rotor_metrics_html()); empty: none
 };
 
 // Creates dir (and parents) and writes index.html and the SVGs into it

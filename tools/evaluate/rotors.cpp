@@ -208,6 +208,50 @@ void add_rotor_metrics_json(const RotorMetrics& m, const std::string& path) {
   std::filesystem::rename(tmp, path);
 }
 
+std::string rotor_metrics_html(const RotorMetrics& m) {
+  const auto cells = [](const SeverityError& e) {
+    return "<td>" + std::to_string(e.n) + "</td><td>" + text(e.mae) + "</td><td>" + text(e.p95) + "</td><td>" +
+           text(e.bias) + "</td>";
+  };
+  std::string s = "<h2>Each rotor</h2>\n<p class=\"note\">Per rotor of every window: its predicted condition against "
+                  "the truth's, and its estimated remaining effectiveness e (the share of nominal thrust) against the "
+                  "true one; error |estimated - true|, bias its mean signed value. Loss bins by the true 1 - e. "
+                  "Conditions right on " + text(m.condition_accuracy) + " of the rotor-windows, " +
+                  text(m.faulty_condition_accuracy) + " of the faulty rotors'.</p>\n";
+  if (m.estimated) {
+    s += "<table class=\"num\">\n<tr><th>rotor condition</th><th>loss</th><th>rotor-windows</th><th>MAE</th>"
+         "<th>p95</th><th>bias</th></tr>\n<tr><td colspan=\"2\">faulty rotors</td>" + cells(m.faulty) +
+         "</tr>\n<tr><td colspan=\"2\">every rotor</td>" + cells(m.all) + "</tr>\n";
+    for (int c = 0; c < kConditions; ++c) {
+      s += "<tr><td>" + std::string(condition_names()[std::size_t(c)]) + "</td><td>all</td>" +
+           cells(m.by_condition[std::size_t(c)]) + "</tr>\n";
+      for (int b = 0; b < kSeverityBins; ++b) {
+        const SeverityError& e = m.by_condition_and_loss[std::size_t(c)][std::size_t(b)];
+        if (e.n > 0) s += "<tr><td></td><td>" + std::string(severity_bin_name(b)) + "</td>" + cells(e) + "</tr>\n";
+      }
+    }
+    s += "</table>\n";
+  } else {
+    s += "<p>The model has no per-rotor heads: it estimates no effectiveness, and each window's rotors are its "
+         "label's (its rotor in its condition, the others nominal).</p>\n";
+  }
+  const DoubleFaults& d = m.double_faults;
+  if (d.flights > 0) {
+    s += "<h3>Double faults</h3>\n<p class=\"note\">Flights with two faulty rotors at once, from the first window "
+         "with both: said at the first window whose four rotor conditions are right and stay so for the hold of the "
+         "fault that made it double; named when both faulty rotors are called faulty.</p>\n"
+         "<table class=\"num\">\n<tr><th></th><th>flights</th><th>found</th><th>median [ms]</th><th>p95 [ms]</th></tr>\n";
+    for (auto [name, l] : {std::pair{"said", &d.said}, std::pair{"named", &d.named}}) {
+      s += "<tr><td>" + std::string(name) + "</td><td>" + std::to_string(l->n) + "</td><td>" +
+           std::to_string(l->n - l->missed) + "</td><td>" + text(l->median_ms, "{:.0f}") + "</td><td>" +
+           text(l->p95_ms, "{:.0f}") + "</td></tr>\n";
+    }
+    s += "</table>\n<p>" + std::to_string(d.windows) + " windows with two faulty rotors; all four rotor conditions "
+         "right on " + text(d.windows_right) + " of them.</p>\n";
+  }
+  return s;
+}
+
 std::string rotor_metrics_text(const RotorMetrics& m) {
   std::string s = fmt::format("rotor conditions right on {} of rotor-windows ({} of faulty rotors)\n",
                               text(m.condition_accuracy), text(m.faulty_condition_accuracy));

@@ -88,6 +88,8 @@ std::string rotor_metrics_json(const RotorMetrics& m);
 // Adds it to the metrics.json at `path` (write_metrics_json's); throws
 // std::runtime_error naming the file when it cannot be read or written.
 void add_rotor_metrics_json(const RotorMetrics& m, const std::string& path);
+// The report's section (an <h2> and its tables).
+std::string rotor_metrics_html(const RotorMetrics& m);
 // A few lines for the terminal.
 std::string rotor_metrics_text(const RotorMetrics& m);
 

@@ -297,3 +297,24 @@ TEST(Campaign, SecondFaultsComeOnAnotherRotorTogetherOrInSequence) {
       << error_of(single);
   for (const auto& p : {one, two, single}) std::filesystem::remove(p);
 }
+
+// The family presets for two faults and for false alarms: the family's draws,
+// a second fault in about half the fault flights, or no fault at all.
+TEST(Campaign, TheFamilyDoubleAndNominalPresetsDrawWhatTheySay) {
+  const auto dbl = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/family-double.yaml"));
+  const auto nom = fi::load_campaign(rotorguard::util::resolve_shipped("config/campaigns/family-nominal.yaml"));
+  ASSERT_TRUE(dbl.family && nom.family);
+  int doubles = 0, faulty = 0;
+  for (const auto& f : fi::draw_campaign(dbl, 1)) {
+    faulty += f.fault.has_value();
+    doubles += f.second_fault.has_value();
+  }
+  EXPECT_EQ(faulty, 800);
+  EXPECT_NEAR(doubles / 800.0, 0.5, 0.06);
+  const auto nominal = fi::draw_campaign(nom, 2);
+  EXPECT_EQ(nominal.size(), 600u);
+  for (const auto& f : nominal) {
+    EXPECT_FALSE(f.fault.has_value());
+    ASSERT_TRUE(f.vehicle.has_value());
+  }
+}

@@ -214,7 +214,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "rotorguard-monitor: subscribes to rotorguard/ground_truth, rotorguard/detection, rotorguard/fault_status, "
       "rotorguard/imu and rotorguard/inference_health as any other DDS tool would, and shows per vehicle, refreshing "
-      "in place: the truth, the detection (label, margin, debounced state, alarm), the latest fault status's PX4 "
+      "in place: the truth, the detection (label, margin, debounced state, alarm, and every rotor's estimated "
+      "remaining effectiveness in percent with its condition's letter when not nominal: '100 58a 100 0f' is rotor 2 "
+      "abrupt at 58% and rotor 4 failed; '?' where the model estimates none), the latest fault status's PX4 "
       "motor_failure_mask (PX4 mask: bit i for motor i+1), how long after its onset each fault was caught, "
       "the sample-to-publish latency, IMU and detection rates and lost IMU samples; then each inference instance's "
       "counters and the latest events (faults, alarms, catches, false alarms; a writer whose process died or stopped: "

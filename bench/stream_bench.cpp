@@ -46,7 +46,7 @@ int main(int argc, char** argv) try {
   const int samples = argc > 2 ? std::atoi(argv[2]) : 200000;
   const model::ModelFile m = model::load(argv[1]);
   const auto nets = model::networks_of(m, argv[1]);
-  const cnn::StreamingNetwork stream(model::pointers(nets));
+  const cnn::StreamingNetwork stream(model::pointers(nets), m.rotor_heads);
   cnn::Network& net = *nets.front();  // the full-window figures run every member, the zero window the first
   const int c = net.in_channels(), w = net.window(), k = net.classes();
   // Normalised input: zero mean, unit variance, as the model sees it.
@@ -54,7 +54,7 @@ int main(int argc, char** argv) try {
   std::normal_distribution<float> normal;
   std::vector<float> columns(std::size_t(samples + w) * c);
   for (float& v : columns) v = normal(rng);
-  std::vector<float> p(k);
+  std::vector<float> p(std::size_t(std::max(k, stream.outputs())));
   float sink = 0;
 
   cnn::StreamingNetwork::State state = stream.make_state();

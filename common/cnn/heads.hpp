@@ -36,7 +36,9 @@ inline constexpr int kMaxRotorHeads = 4;
 struct RotorTruth {
   std::array<std::uint8_t, kMaxRotorHeads> condition{};
   std::array<std::uint8_t, kMaxRotorHeads> effectiveness{255, 255, 255, 255};
+  // A value that is not finite (unknown) counts as nominal.
   static std::uint8_t quantise(double e) noexcept {
+    if (!std::isfinite(e)) return 255;
     const double c = e < 0 ? 0.0 : e > 1 ? 1.0 : e;
     return static_cast<std::uint8_t>(std::lround(c * 255.0));
   }

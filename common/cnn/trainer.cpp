@@ -72,7 +72,8 @@ void Trainer::check(const Dataset& d) const {
         return std::any_of(t.condition.begin(), t.condition.end(), [](std::uint8_t c) { return c >= kRotorConditions; });
       }))
     throw std::invalid_argument("dataset: a rotor condition is outside [0, 6)");
-  if (d.fill ? !d.x.empty() : d.x.size() != n * std::size_t(d.channels) * d.window)
+  if (d.fill && !d.x.empty()) throw std::invalid_argument("dataset: both x and fill: give one of them");
+  if (!d.fill && d.x.size() != n * std::size_t(d.channels) * d.window)
     throw std::invalid_argument("dataset: x holds " + std::to_string(d.x.size()) + " values for " + std::to_string(n) +
                                 " windows");
   if (!d.weight.empty() && d.weight.size() != n) throw std::invalid_argument("dataset: weight is not one per sample");

@@ -78,7 +78,6 @@ std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::st
     if (it == flights.end()) continue;
     it->second.onset_s = q.getColumn(1).getDouble();
     it->second.severity = q.getColumn(2).getDouble();
-    ++it->second.faults;
   }
   return flights;
 }

@@ -100,7 +100,6 @@ struct Flight {
   // Per sample, every rotor's own condition and remaining effectiveness (the
   // recording's per-rotor ground truth; cnn/heads.hpp's byte form).
   std::vector<cnn::RotorTruth> rotors;
-  int faults = 0;  // fault events the recording holds for the flight (two: a double fault)
 };
 
 struct Recording {

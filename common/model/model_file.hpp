@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "cnn/heads.hpp"
 #include "dynamics/holds.hpp"
 
 namespace rotorguard::model {
@@ -57,7 +58,7 @@ struct ModelFile {
   // effectiveness. The network gives class_names.size() + 7 x rotor_heads
   // outputs (outputs()).
   int rotor_heads = 0;
-  int outputs() const noexcept { return static_cast<int>(class_names.size()) + 7 * rotor_heads; }
+  int outputs() const noexcept { return static_cast<int>(class_names.size()) + (cnn::kRotorConditions + 1) * rotor_heads; }
   std::vector<float> mean, stddev;      // per-channel normalisation (train split)
   // The decision rule (dynamics::decide_label): a fault label below this
   // probability counts as hover; 0 (the default, and every file without a

@@ -423,9 +423,11 @@ void Engine::rotor_states(const float* p, int top, Detection& out) const noexcep
       condition = static_cast<int>(std::max_element(c, c + cnn::kRotorConditions) - c);
       effectiveness = p[h.effectiveness(r)];
     } else {
-      // No heads: the label's rotor has its condition, the others none.
+      // No heads: the label's rotor has its condition, the others none; a
+      // 6-condition model's fault names no rotor, so no rotor's state is known.
+      const bool unnamed = condition_of_[std::size_t(top)] != 0 && rotor_of_[std::size_t(top)] == 0;
       if (rotor_of_[std::size_t(top)] == r + 1) condition = condition_of_[std::size_t(top)];
-      if (condition == CONDITION_HOVER) effectiveness = 1.0f;
+      if (condition == CONDITION_HOVER && !unnamed) effectiveness = 1.0f;
       if (condition == CONDITION_FAILURE) effectiveness = 0.0f;
     }
     out.rotor_conditions()[std::size_t(r)] = static_cast<FaultCondition>(condition);

@@ -467,7 +467,9 @@ int main(int argc, char** argv) {
         for (int c = 1; c < labels::kConditions; ++c) p.probabilities[labels::label_of(1, c)] = six[c];
       }
     }
-    if (!predictions_csv.empty()) write_predictions(predictions_csv, preds, options, rotors_estimated ? &rotor_windows : nullptr);
+    if (!predictions_csv.empty()) {
+      write_predictions(predictions_csv, preds, options, rotors_estimated && !rotor_windows.empty() ? &rotor_windows : nullptr);
+    }
     std::vector<evaluate::FlightSummary> flights;
     for (const auto& f : rec.flights) {
       if (f.split != dataset::Split::kTest) continue;
@@ -487,7 +489,12 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(report);
     evaluate::write_metrics_json(metrics, report + "/metrics.json");
     std::string rotor_text, rotor_html;
-    if (!rotor_windows.empty()) {
+    // Only where every evaluated flight has its rotors' truth (a recording;
+    // the paper's rows have none).
+    const bool rotor_truth = std::all_of(rec.flights.begin(), rec.flights.end(), [](const dataset::Flight& f) {
+      return f.split != dataset::Split::kTest || !f.rotors.empty();
+    });
+    if (!rotor_windows.empty() && rotor_truth) {
       // Without per-rotor heads each window's rotors are its label's (its rotor
       // in its condition, the rest nominal), as rotorguard-inference says them;
       // a 6-condition model names no rotor.

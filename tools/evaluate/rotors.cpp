@@ -239,7 +239,7 @@ std::string rotor_metrics_html(const RotorMetrics& m) {
   if (d.flights > 0) {
     s += "<h3>Double faults</h3>\n<p class=\"note\">Flights with two faulty rotors at once, from the first window "
          "with both: said at the first window whose four rotor conditions are right and stay so for the hold of the "
-         "fault that made it double; named when both faulty rotors are called faulty.</p>\n"
+         "fault that made it double; named when both faulty rotors are called faulty for that long.</p>\n"
          "<table class=\"num\">\n<tr><th></th><th>flights</th><th>found</th><th>median [ms]</th><th>p95 [ms]</th></tr>\n";
     for (auto [name, l] : {std::pair{"said", &d.said}, std::pair{"named", &d.named}}) {
       s += "<tr><td>" + std::string(name) + "</td><td>" + std::to_string(l->n) + "</td><td>" +

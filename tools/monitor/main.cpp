@@ -102,7 +102,7 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
   std::snprintf(buf, sizeof buf, "%srotorguard-monitor%s  domain %d  %.0f s  %zu vehicle(s)\n", st.bold(), st.off(),
                 domain, elapsed_s, m.vehicles().size());
   out += buf;
-  std::snprintf(buf, sizeof buf, "%s%7s  %-24s %-22s %6s  %-10s %-22s %-18s %-8s %10s %8s %7s %7s %6s%s\n", st.dim(),
+  std::snprintf(buf, sizeof buf, "%s%7s  %-24s %-22s %6s  %-10s %-22s %-19s %-8s %10s %8s %7s %7s %6s%s\n", st.dim(),
                 "vehicle", "truth", "detection", "margin", "state", "alarm", "rotors % (1-4)", "PX4 mask", "caught",
                 "lat ms", "imu Hz", "det Hz", "lost", st.off());
   out += buf;
@@ -137,7 +137,7 @@ std::string render(const rotorguard::monitor::Monitor& m, const std::deque<std::
       }
     }
     const char* color = v.silent ? st.dim() : v.in_alarm ? st.red() : "";
-    std::snprintf(buf, sizeof buf, "%s%7u  %-24s %-22s %6.2f  %-10s %-22s %-18s %-8s %s%10s%s%s %8.2f %7.0f %7.0f %6llu%s\n",
+    std::snprintf(buf, sizeof buf, "%s%7u  %-24s %-22s %6.2f  %-10s %-22s %-19s %-8s %s%10s%s%s %8.2f %7.0f %7.0f %6llu%s\n",
                   color, id, truth.c_str(), det.c_str(), v.any_detection ? v.last.margin : 0.0f,
                   v.any_detection ? state_text(v.last.state) : "-", alarm.c_str(), rotors.c_str(), mask,
                   caught[0] == '+' ? st.green() : "", caught.c_str(), caught[0] == '+' ? st.off() : "", color,

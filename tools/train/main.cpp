@@ -194,6 +194,7 @@ model::ModelFile combine_models(const std::vector<std::string>& paths, const std
         m.imu_rate_hz != out.imu_rate_hz)
       throw fail(paths[i], "another input (kind, channels, window or rate)");
     if (m.class_names != out.class_names) throw fail(paths[i], "other classes");
+    if (m.rotor_heads != out.rotor_heads) throw fail(paths[i], "other per-rotor heads");
     if (m.training.value("data_fingerprint", "") != out.training.value("data_fingerprint", "") ||
         m.training.value("flights", nlohmann::json()) != out.training.value("flights", nlohmann::json()))
       throw fail(paths[i], "another recording or split");
@@ -216,7 +217,7 @@ int main(int argc, char** argv) {
                "architecture, weights, normalisation, window, classes, this command line, the data fingerprint and "
                "the split (rotorguard-eval evaluates its test flights). Presets: config/models/paper.yaml (the "
                "paper's network and training on 16-sample IMU windows), paper_rows.yaml (the same on single rows "
-               "of the paper's export columns, as the paper classified them), default.yaml (the streaming network rotorguard-inference runs by default) and pooled.yaml (a mean over a 512 ms window, the earlier default)."};
+               "of the paper's export columns, as the paper classified them), default.yaml (the streaming network rotorguard-inference runs by default), family.yaml (the same network with per-rotor condition and effectiveness heads) and pooled.yaml (a mean over a 512 ms window, the earlier default)."};
   util::CommonOptions common;
   util::add_common_options(app, common);
   std::string data, preset, out;

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -62,6 +63,12 @@ std::string make_recording(const std::vector<int>& labels, int samples, int onse
       const int label = s >= onset ? labels[i] : 0;
       t.condition(static_cast<rg::FaultCondition>(ds::condition_of(label)));
       t.rotor(static_cast<std::uint8_t>(label == 0 ? 0 : (label - 1) / 5 + 1));
+      t.rotor_conditions().fill(rg::CONDITION_HOVER);
+      t.rotor_effectiveness().fill(1.0);
+      if (label != 0) {
+        t.rotor_conditions()[t.rotor() - 1u] = t.condition();
+        t.rotor_effectiveness()[t.rotor() - 1u] = 0.5;
+      }
       b.truth().push_back(t);
     }
     w.add(b);
@@ -143,6 +150,49 @@ TEST(Dataset, WindowsAreDenserJustAfterTheOnset) {
   const std::string nominal = make_recording({0}, 100, 40);
   ds::Recording rn = ds::load(nominal, spec);
   EXPECT_EQ(ds::windows(rn, ds::Split::kTrain, spec, identity).size(), 5u);  // 15, 35, 55, 75, 95
+  std::filesystem::remove(path);
+}
+
+// window_index() and window_at() make the windows windows() holds, with the
+// same labels, per-rotor truth, flights and stamps: what the trainer makes
+// when a batch needs them.
+TEST(Dataset, AnIndexAndWindowAtMakeTheSameWindows) {
+  const std::string path = make_recording({0, 7, 13}, 120, 50);
+  ds::WindowSpec spec;
+  spec.window = 16;
+  spec.stride = 6;
+  spec.hover_stride = 10;
+  spec.onset_stride = 2;
+  spec.onset_span = 12;
+  spec.vibration_products = true;
+  ds::Recording r = ds::load(path, spec);
+  const ds::Normalisation norm{std::vector<float>(10, 0.25f), std::vector<float>(10, 2.0f)};
+  const ds::Windows w = ds::windows(r, ds::Split::kTrain, spec, norm);
+  std::vector<ds::WindowEnd> ends;
+  const ds::Windows index = ds::window_index(r, ds::Split::kTrain, spec, ends);
+  ASSERT_GT(w.size(), 20u);
+  ASSERT_EQ(index.size(), w.size());
+  ASSERT_EQ(ends.size(), w.size());
+  EXPECT_TRUE(index.x.empty());
+  EXPECT_EQ(index.y, w.y);
+  EXPECT_EQ(index.flight, w.flight);
+  EXPECT_EQ(index.stamp_ns, w.stamp_ns);
+  ASSERT_EQ(index.rotors.size(), w.size());
+  std::vector<float> x(10 * 16);
+  int faulty = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    ds::window_at(r, r.flights[ends[i].flight], ends[i].sample, 16, norm, x.data());
+    EXPECT_EQ(std::memcmp(x.data(), w.x.data() + i * x.size(), x.size() * sizeof(float)), 0) << i;
+    EXPECT_EQ(index.rotors[i].condition, w.rotors[i].condition);
+    EXPECT_EQ(index.rotors[i].effectiveness, w.rotors[i].effectiveness);
+    if (w.y[i] != 0) {
+      ++faulty;
+      const int rotor = ds::rotor_of(w.y[i]);
+      EXPECT_EQ(w.rotors[i].condition[std::size_t(rotor - 1)], ds::condition_of(w.y[i]));
+      EXPECT_EQ(w.rotors[i].effectiveness[std::size_t(rotor - 1)], 128);  // round(0.5 x 255)
+    }
+  }
+  EXPECT_GT(faulty, 0);
   std::filesystem::remove(path);
 }
 

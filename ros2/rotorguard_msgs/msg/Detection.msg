@@ -40,6 +40,8 @@ uint64 latency_ns  # IMU sample's DDS source timestamp to this publish (wall clo
 # Every rotor's own state, so that two faults at once can be said. A model
 # with per-rotor heads estimates both; a model without them gives the
 # label's rotor its condition and the others hover, and an effectiveness
-# only where the condition fixes it (1 hover, 0 failure; NaN otherwise).
+# only where the condition fixes it (1 hover, 0 failure; NaN otherwise;
+# NaN for every rotor while warming up, and when a 6-condition model's
+# fault names no rotor).
 uint32[4] rotor_conditions  # FaultCondition: rotor 1..4's condition
 float32[4] rotor_effectiveness  # rotor 1..4's remaining effectiveness, 0..1 (share of nominal thrust)

@@ -177,6 +177,37 @@ TEST(Engine, PerRotorHeadsGiveEachRotorsConditionAndEffectiveness) {
   EXPECT_GE(conditions_seen.size(), 2u);  // the comparison saw more than one answer
 }
 
+// A 6-condition model names no rotor: a fault detection's rotors are all
+// unknown (NaN effectiveness, hover conditions), a hover one's all nominal.
+TEST(Engine, ASixConditionModelsFaultKnowsNoRotorsState) {
+  model::ModelFile m = small_model(4);
+  m.class_names = labels::condition_names();
+  const cnn::NetworkSpec spec = model::spec_from_json(m.architecture);
+  cnn::Network net(spec, m.channels, kWindow, 6, 4);
+  m.parameters = net.flat_parameters();
+  m.parameter_shapes.clear();
+  for (const auto& p : net.parameters()) m.parameter_shapes.emplace_back(p.name, p.shape);
+  Engine engine(m, "six.rgm", EngineOptions{});
+  std::mt19937_64 rng(3);
+  int faults = 0, hovers = 0;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    ImuIn s = sample(1, k, rng);
+    s.gyro[0] += 3.0 * std::sin(0.3 * double(k));
+    Detection d;
+    ASSERT_TRUE(engine.process(s, 0, d));
+    if (d.state() == DETECTION_WARMING_UP) continue;
+    EXPECT_EQ(d.rotor(), 0);
+    for (std::size_t r = 0; r < 4; ++r) {
+      EXPECT_EQ(d.rotor_conditions()[r], CONDITION_HOVER);
+      if (d.condition() == CONDITION_HOVER) EXPECT_EQ(d.rotor_effectiveness()[r], 1.0f);
+      else EXPECT_TRUE(std::isnan(d.rotor_effectiveness()[r]));
+    }
+    (d.condition() == CONDITION_HOVER ? hovers : faults)++;
+  }
+  EXPECT_GT(faults, 0);
+  EXPECT_GT(hovers + faults, 200);
+}
+
 // The decision rule: a fault label below the model's min_fault_probability
 // is hover, in the published condition and in what the debouncer sees; the
 // probabilities and the margin stay the network's. An option overrides the

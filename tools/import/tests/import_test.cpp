@@ -625,6 +625,7 @@ TEST(ImportBinary, AUlogExportedAndImportedAgainGivesTheSameFlight) {
   };
   same("IMU", "seq, stamp_ns, gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z", "imu", "seq");
   same("ground truth", "seq, stamp_ns, condition, rotor, severity", "ground_truth", "seq");
+  same("motor commands", "stamp_ns, u1, u2, u3, u4", "motor_command", "stamp_ns");
   same("each rotor's truth", "seq, condition_1, condition_2, condition_3, condition_4, effectiveness_1, effectiveness_2, "
        "effectiveness_3, effectiveness_4", "ground_truth", "seq");
   // Samples k = 299 .. 499 (stamps 4 ms x (k + 1) from 1.2 s on) of flight 3.

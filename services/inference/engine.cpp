@@ -93,6 +93,7 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
     Slot& s = slots_[i];
     s.state = stream_.make_state(arena_.slot(i));
     s.debounce.configure(options.hold_ms, options.release_ms);
+    for (Debouncer& d : s.rotor_debounce) d.configure(options.hold_ms, options.release_ms);
     s.gate.configure(options.arm_in_air_only, options.arm_after_takeoff_ms);
   }
   for (int i = options.max_vehicles - 1; i >= 0; --i) free_.push_back(i);
@@ -162,6 +163,7 @@ const float* Engine::column(const float* x, const float* prev) noexcept {
 void Engine::restart(Slot& v) noexcept {
   stream_.reset(v.state);
   v.debounce.reset();
+  for (Debouncer& d : v.rotor_debounce) d.reset();
 }
 
 void Debouncer::configure(const dynamics::HoldTable& hold_ms, double release_ms) noexcept {
@@ -217,7 +219,16 @@ void Engine::prefetch(std::uint32_t vehicle_id) const noexcept {
 }
 
 void Engine::note_status(Slot& v, const ImuIn& s, DetectionState state, int held, const float* p) noexcept {
-  const int key = int(state) * 64 + held + 1;
+  // The rotors' own alarms (per-rotor heads), each its held condition.
+  std::array<int, 4> rotor_alarm{};
+  int rotor_key = 0;
+  for (std::size_t r = 0; r < 4; ++r) {
+    const Debouncer& d = v.rotor_debounce[r];
+    const bool on = state != DETECTION_GROUNDED && state != DETECTION_WARMING_UP && d.alarm();
+    rotor_alarm[r] = on ? labels::condition_of(d.alarm_label()) : 0;
+    rotor_key = rotor_key * 6 + rotor_alarm[r];
+  }
+  const int key = (int(state) * 64 + held + 1) * 1296 + rotor_key;
   const bool changed = key != v.status_key;
   // Periodic in stream time; a stream gone back in time is due at once.
   if (!changed && s.stamp_ns >= v.status_stamp && s.stamp_ns - v.status_stamp < status_period_ns_) return;
@@ -234,9 +245,15 @@ void Engine::note_status(Slot& v, const ImuIn& s, DetectionState state, int held
   const int condition = held >= 0 ? condition_of_[std::size_t(held)] : 0;
   f.alarm_condition(static_cast<FaultCondition>(condition));
   f.alarm_rotor(static_cast<std::uint8_t>(rotor));
-  f.motor_failure_mask(static_cast<std::uint16_t>(rotor >= 1 && rotor <= 4 ? 1u << (rotor - 1) : 0u));
+  unsigned mask = rotor >= 1 && rotor <= 4 ? 1u << (rotor - 1) : 0u;
   f.rotor_condition().fill(CONDITION_HOVER);
   if (rotor >= 1 && rotor <= 4) f.rotor_condition()[std::size_t(rotor - 1)] = static_cast<FaultCondition>(condition);
+  for (std::size_t r = 0; r < 4; ++r) {
+    if (rotor_alarm[r] == 0) continue;
+    mask |= 1u << r;
+    f.rotor_condition()[r] = static_cast<FaultCondition>(rotor_alarm[r]);  // its own, where it has one
+  }
+  f.motor_failure_mask(static_cast<std::uint16_t>(mask));
   f.rotor_confidence().fill(0.0f);
   if (p) {
     for (int k = 0; k < stream_.classes(); ++k) {
@@ -389,8 +406,15 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   const bool armed = v.gate.armed(s.stamp_ns);
   if (armed) {
     v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
+    const cnn::Heads& h = stream_.heads();
+    for (int r = 0; r < h.rotors; ++r) {
+      const float* c = p + h.rotor_condition(r);
+      const int condition = static_cast<int>(std::max_element(c, c + cnn::kRotorConditions) - c);
+      v.rotor_debounce[std::size_t(r)].update(s.stamp_ns, labels::label_of(r + 1, condition), condition);
+    }
   } else {
     v.debounce.reset();  // on the ground: no run carries over into the flight
+    for (Debouncer& d : v.rotor_debounce) d.reset();
     ++counters_.grounded;
   }
   const bool alarm = armed && v.debounce.alarm();

@@ -189,6 +189,10 @@ class Engine {
     std::uint64_t behind_stamp = 0;     // the newest of them
     cnn::StreamingNetwork::State state;
     Debouncer debounce;
+    // With per-rotor heads, each rotor's own condition debounced as the
+    // labels are (its condition held for that condition's hold): the rotors
+    // FaultStatus reports, two at once included.
+    std::array<Debouncer, 4> rotor_debounce;
     dynamics::ArmGate gate;             // kept across window restarts: the phase is the vehicle's, not the window's
     bool streaming = false;             // an IMU sample came (a slot a phase report made has none yet)
     int status_key = -1;              // the state of the last FaultStatus (-1: none yet)
@@ -200,7 +204,8 @@ class Engine {
   void erase(std::uint32_t id) noexcept;
   void restart(Slot& v) noexcept;
   // Notes the sample's debounced state for the FaultStatus (`held`: the
-  // alarm's label, -1 for none; p: the probabilities, nullptr while warming up).
+  // alarm's label, -1 for none; p: the probabilities, nullptr while warming up;
+  // the rotors' own debounced states, with per-rotor heads).
   void note_status(Slot& v, const ImuIn& s, DetectionState state, int held, const float* p) noexcept;
   // The vehicle's normalised input column of raw sample x (after `prev`).
   const float* column(const float* x, const float* prev) noexcept;

@@ -30,8 +30,11 @@ uint64 timestamp  # [us] the IMU sample's clock as its source writes it: PX4's t
 uint64 stamp_ns  # = the Detection's stamp_ns of that sample [ns]
 uint64 seq  # = its seq
 uint16 motor_failure_mask  # as FailureDetectorStatus.motor_failure_mask: bit i set while the
-                           # debounced state is an alarm naming motor i+1
-uint32[4] rotor_condition  # FaultCondition: per motor: the alarm's condition on it, CONDITION_HOVER for none
+                           # debounced state is an alarm naming motor i+1, or (a model with
+                           # per-rotor heads) while motor i+1's own condition is held as the
+                           # labels' are: two motors at once can be set
+uint32[4] rotor_condition  # FaultCondition: per motor: the alarm's condition on it (its own held one, with
+                           # per-rotor heads), CONDITION_HOVER for none
 float32[4] rotor_confidence  # per motor: the window's probability of any fault on it (0..1; 0 while
                              # warming up, and for models of the 6 conditions, which name no rotor)
 uint32 state  # DetectionState: the debounced state

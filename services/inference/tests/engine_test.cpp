@@ -3,6 +3,7 @@
 // the debounced state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -787,6 +788,49 @@ TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
   EXPECT_LT(a.rotor_confidence()[0], 0.01f);
   EXPECT_EQ(out[1].state(), DETECTION_NOMINAL);  // ready, before the hold
   EXPECT_EQ(out[1].stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000);
+}
+
+// Per-rotor heads reach PX4's terms: each rotor's own condition, debounced as
+// the labels are, sets its bit in motor_failure_mask and its rotor_condition,
+// two rotors at once; the label (hover here) keeps the debounced state.
+TEST(Engine, PerRotorHeadsPutTwoFailedMotorsInTheFaultStatus) {
+  model::ModelFile m = small_model(3, true, true, 500, 4);
+  const cnn::Heads h{21, 4};
+  ASSERT_EQ(m.parameter_shapes.back().second, std::vector<int>{49});  // the dense layer's bias, last
+  float* bias = m.parameters.data() + m.parameters.size() - 49;
+  bias[0] += 50.0f;                                // every window: hover
+  bias[h.rotor_condition(1) + 2] += 50.0f;         // rotor 2 abrupt
+  bias[h.rotor_condition(3) + 5] += 50.0f;         // rotor 4 failure
+  for (int r : {0, 2}) bias[h.rotor_condition(r)] += 50.0f;  // rotors 1 and 3 nominal
+  EngineOptions o;
+  o.hold_ms = dynamics::kDefaultHoldMs;  // 100 ms for abrupt and failure
+  Engine engine(m, "heads.rgm", o);
+  std::mt19937_64 rng(5);
+  Detection d;
+  FaultStatus f;
+  std::vector<FaultStatus> out;
+  const std::uint64_t t0 = 1'000'000'000ull;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    ASSERT_TRUE(engine.process(sample_at(2, k, t0 + k * 2'000'000, rng), 0, d));
+    if (engine.fault_status(f)) out.push_back(f);
+  }
+  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(d.condition(), CONDITION_HOVER);
+  EXPECT_EQ(d.rotor_conditions()[1], CONDITION_ABRUPT);
+  EXPECT_EQ(d.rotor_conditions()[3], CONDITION_FAILURE);
+  const int rf = engine.receptive_field();
+  const auto set = std::find_if(out.begin(), out.end(), [](const FaultStatus& s) { return s.motor_failure_mask() != 0; });
+  ASSERT_NE(set, out.end());
+  EXPECT_TRUE(set->changed());
+  // The first window says both at sample rf-1; both hold 100 ms.
+  EXPECT_EQ(set->stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
+  EXPECT_EQ(set->motor_failure_mask(), (1 << 1) | (1 << 3));
+  EXPECT_EQ(set->rotor_condition()[1], CONDITION_ABRUPT);
+  EXPECT_EQ(set->rotor_condition()[3], CONDITION_FAILURE);
+  EXPECT_EQ(set->rotor_condition()[0], CONDITION_HOVER);
+  EXPECT_EQ(set->state(), DETECTION_NOMINAL);
+  for (auto it = out.begin(); it != set; ++it) EXPECT_EQ(it->motor_failure_mask(), 0);
+  EXPECT_EQ(out.back().motor_failure_mask(), (1 << 1) | (1 << 3));
 }
 
 // The arm gate: a vehicle reported on the ground is classified but never

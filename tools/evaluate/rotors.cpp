@@ -68,6 +68,9 @@ Json latency_json(const LatencyStats& s) {
               {"detected", s.n - s.missed},    {"n", s.n}};
 }
 
+// A rotor's condition 0 is its nominal state.
+std::string rotor_condition_name(int c) { return c == 0 ? "nominal" : condition_names()[std::size_t(c)]; }
+
 std::string text(double v, const char* spec = "{:.4f}") { return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : "-"; }
 
 }  // namespace
@@ -170,7 +173,7 @@ Json rotor_json(const RotorMetrics& m) {
     for (int b = 0; b < kSeverityBins; ++b) bins[severity_bin_name(b)] = error_json(m.by_condition_and_loss[std::size_t(c)][std::size_t(b)]);
     Json e = error_json(m.by_condition[std::size_t(c)]);
     e["by_loss"] = bins;
-    conditions[condition_names()[std::size_t(c)]] = e;
+    conditions[rotor_condition_name(c)] = e;
   }
   const DoubleFaults& d = m.double_faults;
   Json j{{"estimated", m.estimated},
@@ -223,7 +226,7 @@ std::string rotor_metrics_html(const RotorMetrics& m) {
          "<th>p95</th><th>bias</th></tr>\n<tr><td colspan=\"2\">faulty rotors</td>" + cells(m.faulty) +
          "</tr>\n<tr><td colspan=\"2\">every rotor</td>" + cells(m.all) + "</tr>\n";
     for (int c = 0; c < kConditions; ++c) {
-      s += "<tr><td>" + std::string(condition_names()[std::size_t(c)]) + "</td><td>all</td>" +
+      s += "<tr><td>" + rotor_condition_name(c) + "</td><td>all</td>" +
            cells(m.by_condition[std::size_t(c)]) + "</tr>\n";
       for (int b = 0; b < kSeverityBins; ++b) {
         const SeverityError& e = m.by_condition_and_loss[std::size_t(c)][std::size_t(b)];
@@ -262,7 +265,7 @@ std::string rotor_metrics_text(const RotorMetrics& m) {
     for (int c = 1; c < kConditions; ++c) {
       const SeverityError& e = m.by_condition[std::size_t(c)];
       if (e.n == 0) continue;
-      s += fmt::format("  {:<12} MAE {}  p95 {}  ({} rotor-windows)\n", condition_names()[std::size_t(c)], text(e.mae),
+      s += fmt::format("  {:<12} MAE {}  p95 {}  ({} rotor-windows)\n", rotor_condition_name(c), text(e.mae),
                        text(e.p95), e.n);
     }
   } else {

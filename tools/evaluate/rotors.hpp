@@ -15,7 +15,7 @@
 //      - every rotor-window ("all");
 //      - the rotor-windows whose rotor is not nominal ("faulty": the floor's
 //        figure, since a model that always says 1 is right on the nominal ones);
-//      - per true condition of the rotor (hover = nominal rotors);
+//      - per true condition of the rotor ("nominal" for condition 0);
 //      - per condition and bin of the true loss 1 - e (metrics.hpp's severity
 //        bins: [0, 0.25), [0.25, 0.5), [0.5, 0.75), [0.75, 1]).
 //    Undefined (null) without such rotor-windows, or when the model does not

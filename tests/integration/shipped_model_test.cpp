@@ -132,5 +132,67 @@ TEST(ShippedModel, DetectsFreshFaultsFlownByTheRealServices) {
   EXPECT_EQ(j["false_alarms_per_hour"]["alarms"], 0);
 }
 
+// config/models/family.rgm, the family preset with per-rotor heads: what its
+// preset says it is, and on fresh double faults flown now by the real services
+// on the family's vehicles (seed 3: an abrupt or failed rotor and, with it, an
+// abrupt loss on another) it names both faulty rotors of most of them. As
+// shipped it named them in 7 of the 8 (median 336 ms), had 0.937 of the
+// rotor conditions right and caught 3 of the 4 failures (median 6 ms).
+const std::string kFamilyModel = source("config/models/family.rgm");
+
+std::string double_fault_spec() {
+  return "name: shipped-family-check\nflights: 10\nduration: 24.0\n"
+         "labels: {hover: 1, stabilize: 0, abrupt: 2, destabilize: 0, loss_signal: 0, failure: 2}\n"
+         "fault:\n  onset: [10.0, 12.0]\n  severity: {abrupt: [0.4, 0.6]}\n"
+         "  second: {probability: 1.0, together: 1.0, conditions: {stabilize: 0, abrupt: 1, destabilize: 0, "
+         "loss_signal: 0, failure: 0}}\n"
+         "wind: {speed: [0.0, 5.0], turbulence_w20: [0.0, 5.0]}\nstart_altitude: 8.0\n"
+         "mission: {kinds: {hover: 1, random: 1}, speed: [0.5, 2.0], waypoints: 3}\n"
+         "vehicle: " + source("config/vehicles/iris.yaml") + "\nvehicle_family: " +
+         source("config/vehicles/quadx-family.yaml") + "\ngains: " + source("config/gains/paper_table1.yaml") + "\n";
+}
+
+TEST(ShippedModel, TheFamilyModelIsItsPresetWithPerRotorHeads) {
+  const model::ModelFile m = model::load(kFamilyModel);
+  const train::TrainConfig preset = train::load_train_config(source("config/models/family.yaml"));
+  EXPECT_EQ(m.architecture, model::to_json(preset.network));
+  EXPECT_EQ(m.rotor_heads, 4);
+  EXPECT_EQ(preset.trainer.rotor_heads, 4);
+  EXPECT_EQ(m.channel_names, dataset::channel_names(preset.input));
+  EXPECT_EQ(m.class_names, labels::label_names());
+  EXPECT_EQ(m.training.at("preset"), "family");
+  ASSERT_EQ(preset.seeds.size(), m.members.size() + 1);
+  EXPECT_EQ(m.training.at("seed"), preset.seeds[0]);
+  EXPECT_NE(model::network_of(m, kFamilyModel), nullptr);
+  std::ifstream f(kFamilyModel, std::ios::binary | std::ios::ate);
+  EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
+}
+
+TEST(ShippedModel, TheFamilyModelNamesBothRotorsOfFreshDoubleFaults) {
+  TempDir dir;
+  const std::string rec = dir.path("double.sqlite");
+  {
+    Child c({bin("rotorguard-campaign"), "--preset", dir.file("spec.yaml", double_fault_spec()), "--seed", "3", "--out",
+             rec, "--domain", "62", "--no-progress", "--work-dir", dir.path("work")},
+            dir.path("campaign.log"));
+    ASSERT_EQ(c.wait(std::chrono::seconds(240)).code, 0) << c.log();
+  }
+  Child e({bin("rotorguard-eval"), "--model", kFamilyModel, "--data", rec, "--report", dir.path("report"), "--flights",
+           "all", "--timelines", "0"},
+          dir.path("eval.log"));
+  ASSERT_EQ(e.wait(std::chrono::seconds(240)).code, 0) << e.log();
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  SCOPED_TRACE(j["rotors"].dump());
+  EXPECT_EQ(j["flights"], 10);
+  const nlohmann::json& r = j["rotors"];
+  ASSERT_TRUE(r["estimated"].get<bool>());
+  EXPECT_EQ(r["double_faults"]["flights"], 8);
+  EXPECT_GE(r["double_faults"]["named"]["detected"].get<int>(), 6);
+  EXPECT_GE(r["condition_accuracy"].get<double>(), 0.9);
+  EXPECT_LE(j["detection_latency_ms"]["failure"]["missed"].get<int>(), 1);
+  EXPECT_LT(r["effectiveness_error"]["by_condition"]["nominal"]["mae"].get<double>(), 0.05);
+}
+
 }  // namespace
 }  // namespace rotorguard::testing

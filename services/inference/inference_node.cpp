@@ -243,9 +243,11 @@ struct InferenceNode::Impl {
     const std::string from =
         foreign() ? foreign_topic(namespaces.listed() ? "<ns>" : "[<ns>]", stream.suffix)
                   : dds::topic_name(o.imu_batch ? dds::stream::kImuBatch : dds::stream::kImu);
-    spdlog::info("{}: {} classes, {} network(s), receptive field {} samples, {} multiply-adds per sample{}; up to {} "
+    spdlog::info("{}: {} classes{}, {} network(s), receptive field {} samples, {} multiply-adds per sample{}; up to {} "
                  "vehicles at once, vehicle ids {} from {}; instance {}",
-                 path, engine->classes(), engine->network().members(), engine->receptive_field(),
+                 path, engine->classes(),
+                 engine->network().heads().rotors > 0 ? " and per-rotor condition and effectiveness heads" : "",
+                 engine->network().members(), engine->receptive_field(),
                  engine->network().multiply_adds_per_sample(),
                  [&] {
                    std::string rule = engine->min_fault_probability() > 0.0

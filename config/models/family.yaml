@@ -4,11 +4,13 @@
 # every rotor's condition and remaining effectiveness.
 #   rotorguard-campaign --preset family-double --seed 1 --out double.sqlite
 #   rotorguard-train --data double.sqlite --preset family --out family.rgm
-# config/models/family.rgm is this preset trained on four times that: the
-# family-double preset copied with `flights: 3520`, flown with --seed 11
-# --vehicles-per-plant 880 (13 min 23 s on 2 cores, 2.2 GB compact), then
-# trained as above (61 min; best epoch 3 of 8, validation accuracy 0.864;
-# 6.1 GB resident). Its figures are in README's "Each rotor's state".
+# config/models/family.rgm is this preset trained on four times that:
+#   rotorguard-campaign --preset family-double --flights 3520 --seed 11 --vehicles-per-plant 880 --out double3520.sqlite
+#   rotorguard-train --data double3520.sqlite --preset family --out config/models/family.rgm
+# (flown from a copy of the preset with `flights: 3520`, which --flights
+# equals: 13 min 23 s on 2 cores, 2.2 GB compact; trained in 61 min, best
+# epoch 3 of 8, validation accuracy 0.864, 6.1 GB resident). Its figures are
+# in README's "Each rotor's state".
 # The effectiveness term is weighted 4: its binary cross-entropy against a
 # soft target is small beside the classes' cross-entropy (a 0.05 error at
 # e = 0.8, estimated 0.75, costs 0.007 before the weight).

@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
                  "fault forces and payloads scaled to it (as rotorguard-campaign --vehicle flies them)")
       ->check(CLI::ExistingFile)
       ->needs(campaign_opt);
+  int flights = 0;
+  app.add_option("--flights", flights,
+                 "With --campaign: this many flights instead of the spec's (as rotorguard-campaign --flights draws them)")
+      ->check(CLI::Range(1, 1000000))
+      ->needs(campaign_opt);
   scenario_opt->excludes(campaign_opt);
   rotorguard::dds::add_dds_options(app, options);
   return util::run_main(app, argc, argv, [&] {
@@ -55,6 +60,7 @@ int main(int argc, char** argv) {
       scenario = fault_injector::load_scenario(util::resolve_shipped(scenario_path));
     } else {
       auto spec = fault_injector::load_campaign(util::resolve_shipped(campaign_path));
+      if (flights > 0) spec.flights = flights;
       if (!vehicle.empty()) fault_injector::fly_vehicle(spec, vehicle);
       scenario = fault_injector::scenario_of(
           fault_injector::shard_of(fault_injector::draw_campaign(spec, seed), fault_injector::parse_shard(shard)),

@@ -231,6 +231,27 @@ TEST(Campaign, OneVehicleFileFliesThePresetScaledToIt) {
   EXPECT_GE(abrupt, 1);
 }
 
+// --flights N flies a copy of the spec with `flights: N`: the same flights,
+// the same data fingerprint.
+TEST(Campaign, FlightsOverridesTheSpecsCountAsACopyWouldSay) {
+  TempDir dir;
+  const std::string spec = dir.file("family.yaml", family_spec_yaml());  // 4 flights
+  std::string copy_text = family_spec_yaml();
+  copy_text.replace(copy_text.find("flights: 4"), 10, "flights: 2");
+  const std::string copy = dir.file("family2.yaml", copy_text);
+  const std::string a = dir.path("override.sqlite"), b = dir.path("copy.sqlite");
+  const CampaignRun over = fly(dir, spec, a, 68, "1", "2", "1/1", {"--flights", "2"});
+  ASSERT_EQ(over.status.code, 0) << over.log;
+  ASSERT_EQ(fly(dir, copy, b, 69, "1", "2").status.code, 0);
+  dataset::WindowSpec w;
+  const dataset::Recording ra = dataset::load(a, w), rb = dataset::load(b, w);
+  EXPECT_EQ(ra.flights.size(), 2u);
+  EXPECT_EQ(dataset::fingerprint(ra), dataset::fingerprint(rb));
+  const CampaignRun bad = fly(dir, spec, dir.path("bad.sqlite"), 70, "1", "2", "1/1", {"--flights", "0"});
+  EXPECT_NE(bad.status.code, 0);
+  EXPECT_NE(bad.log.find("--flights"), std::string::npos) << bad.log;
+}
+
 // Three shards of the small campaign, flown apart and merged: the whole
 // campaign's recording (the same data fingerprint the trainer records, the
 // same IMU, faults and events); a flight in two inputs is refused and leaves

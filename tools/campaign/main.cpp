@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile)
       ->excludes(merge_opt)
       ->excludes(convert_opt);
+  app.add_option("--flights", options.flights,
+                 "Fly this many flights instead of the preset's (its label weights balanced over them, every other "
+                 "draw as the preset's with that count: the same as a copy of the spec with flights: N)")
+      ->check(CLI::Range(1, 1000000))
+      ->excludes(merge_opt)
+      ->excludes(convert_opt);
   app.add_option("--shard", options.shard,
                  "Fly shard I/N only: every N-th flight from the I-th, each as the whole campaign flies it (its id, "
                  "seed, vehicle, start), so that N hosts fly one campaign and --merge joins their recordings")

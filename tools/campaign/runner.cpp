@@ -201,6 +201,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   const auto wall0 = Clock::now();
   if (fs::exists(o.out)) throw std::runtime_error(o.out + ": exists; a recording is never overwritten (choose another --out)");
   fault_injector::CampaignSpec spec = fault_injector::load_campaign(o.spec_path);
+  if (o.flights > 0) spec.flights = o.flights;
   if (!o.vehicle.empty()) fault_injector::fly_vehicle(spec, fs::absolute(o.vehicle).string());
   const fault_injector::ShardSpec shard = fault_injector::parse_shard(o.shard);
   const auto flights = fault_injector::shard_of(fault_injector::draw_campaign(spec, o.seed), shard);
@@ -252,6 +253,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   Supervisor sup(work);
   std::vector<std::string> injector_args{"--campaign", o.spec_path, "--seed", std::to_string(o.seed), "--shard", o.shard};
   if (!o.vehicle.empty()) injector_args.insert(injector_args.end(), {"--vehicle", fs::absolute(o.vehicle).string()});
+  if (o.flights > 0) injector_args.insert(injector_args.end(), {"--flights", std::to_string(o.flights)});
   Service& injector = sup.start("injector", "rotorguard-fault-injector", with(injector_args));
   Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string(), "--encoding", o.encoding, "--chunk-hold", "60"}));
   const double rows_per_vehicle_s = spec.imu_rate_hz;

@@ -27,6 +27,7 @@ struct RunnerOptions {
   std::string encoding = "compact";  // the recording's (rotorguard-recorder --encoding)
   std::string shard = "1/1";    // fly shard I/N of the campaign's flights (fault_injector::shard_of)
   std::string vehicle;          // every flight on this vehicle file (fault_injector::fly_vehicle); empty: the spec's
+  int flights = 0;              // > 0: this many flights instead of the spec's `flights`
 };
 
 struct CampaignResult {

@@ -28,6 +28,21 @@ double unit(std::mt19937_64& rng) { return util::uniform01(rng); }
 double draw(std::mt19937_64& rng, const Range& r) { return util::uniform(rng, r.lo, r.hi); }
 bool chance(std::mt19937_64& rng, double p) { return p > 0 && unit(rng) < p; }
 
+// A fault's values after its severity and onset, from g in this order (the
+// order every campaign's draws depend on): duration, ramp, vibration force,
+// drop-out mean, drop-out seed, then a struck blade's imbalance (an abrupt
+// fault's vibration force: where and how much of it broke off, not only how
+// much thrust it lost).
+void draw_fault_values(std::mt19937_64& g, const CampaignSpec& spec, dynamics::RotorFault& f) {
+  f.duration_s = draw(g, spec.fault_duration);
+  f.ramp_s = draw(g, spec.ramp);
+  f.vibration_force = draw(g, spec.vibration_force);
+  f.dropout_mean_s = draw(g, spec.dropout_mean);
+  f.seed = (g() >> 11) | 1;
+  const double blade = draw(g, spec.blade_imbalance);
+  if (f.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
+}
+
 // The second fault of a flight whose first is `first`, or none: from its own
 // stream (the flight's seed, mixed), so the first stream's draws stay as they were.
 std::optional<dynamics::RotorFault> draw_second_fault(const CampaignSpec& spec, std::uint64_t flight_seed,
@@ -51,13 +66,7 @@ std::optional<dynamics::RotorFault> draw_second_fault(const CampaignSpec& spec, 
   f.rotor = others[g() % others.size()];
   f.severity = draw(g, spec.severity[condition]);
   f.onset_s = first.onset_s + (chance(g, spec.second_together) ? 0.0 : draw(g, spec.second_gap));
-  f.duration_s = draw(g, spec.fault_duration);
-  f.ramp_s = draw(g, spec.ramp);
-  f.vibration_force = draw(g, spec.vibration_force);
-  f.dropout_mean_s = draw(g, spec.dropout_mean);
-  f.seed = (g() >> 11) | 1;
-  const double blade = draw(g, spec.blade_imbalance);
-  if (f.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
+  draw_fault_values(g, spec, f);
   return f;
 }
 
@@ -320,15 +329,7 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       f.rotor = l.rotor;
       f.severity = draw(g, spec.severity[static_cast<int>(l.condition)]);
       f.onset_s = onset;
-      f.duration_s = draw(g, spec.fault_duration);
-      f.ramp_s = draw(g, spec.ramp);
-      f.vibration_force = draw(g, spec.vibration_force);
-      f.dropout_mean_s = draw(g, spec.dropout_mean);
-      f.seed = (g() >> 11) | 1;
-      // A struck blade's imbalance: where and how much of it broke off, not
-      // only how much thrust it lost (drawn after the fault's other values).
-      const double blade = draw(g, spec.blade_imbalance);
-      if (l.condition == FaultCondition::kAbrupt) f.vibration_force = blade;
+      draw_fault_values(g, spec, f);
       p.fault = f;
       if (spec.second_probability > 0) p.second_fault = draw_second_fault(spec, p.seed, f);
     }
@@ -371,16 +372,14 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
     p.start = Eigen::Vector3d(0, 0, -spec.start_altitude);
     if (spec.flown && spec.scale_from) {
       const double thrust = spec.flown->hover_thrust_per_rotor() / spec.scale_from->hover_thrust_per_rotor();
-      if (p.fault) p.fault->vibration_force *= thrust;
-      if (p.second_fault) p.second_fault->vibration_force *= thrust;
+      p.scale_forces(thrust);
       p.payload_kg *= spec.flown->mass / spec.scale_from->mass;
     } else if (spec.family) {
       // Its own draw (its own stream); forces and payload to its size.
       p.vehicle = dynamics::draw_vehicle(*spec.family, seed, p.vehicle_id);
       const dynamics::VehicleParams& v = p.vehicle->params;
       const double thrust = v.hover_thrust_per_rotor() / spec.family->base.hover_thrust_per_rotor();
-      if (p.fault) p.fault->vibration_force *= thrust;
-      if (p.second_fault) p.second_fault->vibration_force *= thrust;
+      p.scale_forces(thrust);
       p.payload_kg *= v.mass / spec.family->base.mass;
     }
     flights.push_back(std::move(p));

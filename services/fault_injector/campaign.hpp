@@ -133,6 +133,11 @@ struct FlightPlan {
   std::optional<dynamics::DrawnVehicle> vehicle;  // the family's draw (CampaignSpec::family); none: the spec's vehicle
   // The label DESIGN.md writes: "hover", "rotor 2 failure", ...
   std::string label() const;
+  // Both faults' vibration forces times `factor` (a vehicle's hover thrust against the spec's).
+  void scale_forces(double factor) noexcept {
+    for (auto* f : {&fault, &second_fault})
+      if (*f) (*f)->vibration_force *= factor;
+  }
 };
 
 // The flights of spec drawn from seed: the same spec and seed give the same

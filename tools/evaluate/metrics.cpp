@@ -1,5 +1,6 @@
 // compute_metrics() and metrics.json; the definitions are in metrics.hpp.
 #include "evaluate/metrics.hpp"
+#include "evaluate/metrics_json.hpp"
 
 #include <boost/math/special_functions/gamma.hpp>
 
@@ -154,11 +155,7 @@ Roc roc_of(const std::vector<double>& scores, const std::vector<bool>& positive,
   return roc(v, max_points);
 }
 
-void finish(LatencyStats& s) {
-  std::sort(s.latencies_ms.begin(), s.latencies_ms.end());
-  s.median_ms = detail::nearest_rank(s.latencies_ms, 50);
-  s.p95_ms = detail::nearest_rank(s.latencies_ms, 95);
-}
+using detail::finish;
 
 // Records one fault flight's outcome (latency or missed) in its condition and bin.
 void record(LatencyTable& table, const FlightSummary& f, bool detected, double latency_ms) {
@@ -237,12 +234,8 @@ void nominal_alarms(const FlightSummary& f, const FlightWindows& w, const Holds&
   }
 }
 
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
-Json latency_json(const LatencyStats& s) {
-  return Json{{"median", number(s.median_ms)}, {"p95", number(s.p95_ms)}, {"missed", s.missed},
-              {"detected", s.n - s.missed},    {"n", s.n}};
-}
+using detail::latency_json;
+using detail::number;
 
 Json latency_table_json(const LatencyTable& table) {
   Json j = Json::object();
@@ -328,6 +321,19 @@ const char* turbulence_name(int level) {
 }
 
 namespace detail {
+
+void finish(LatencyStats& s) {
+  std::sort(s.latencies_ms.begin(), s.latencies_ms.end());
+  s.median_ms = nearest_rank(s.latencies_ms, 50);
+  s.p95_ms = nearest_rank(s.latencies_ms, 95);
+}
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json latency_json(const LatencyStats& s) {
+  return nlohmann::json{{"median", number(s.median_ms)}, {"p95", number(s.p95_ms)}, {"missed", s.missed},
+                        {"detected", s.n - s.missed},    {"n", s.n}};
+}
 
 double roc_auc(const std::vector<double>& scores, const std::vector<bool>& positive) {
   return roc_of(scores, positive, kRocPoints).auc;

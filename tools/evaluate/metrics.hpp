@@ -266,6 +266,8 @@ RocCurve roc_curve(const std::vector<double>& scores, const std::vector<bool>& p
                    std::size_t max_points = kRocPoints);
 // Nearest-rank percentile (p in (0, 100]) of ascending values; kUndefined if empty.
 double nearest_rank(const std::vector<double>& sorted, double p);
+// Sorts s.latencies_ms and sets its median and p95 from them.
+void finish(LatencyStats& s);
 // holds[i] per "Holds" above, for stamps ascending. cut_ns: the windows given
 // stop there without the flight's data ending (the pre-onset part: its onset);
 // window i then only holds if stamp_i + hold_ns < cut_ns as well. The default:

@@ -12,10 +12,15 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "evaluate/metrics_json.hpp"
+
 namespace rotorguard::evaluate {
 namespace {
 
 using Json = nlohmann::json;
+using detail::finish;
+using detail::latency_json;
+using detail::number;
 
 // Collects absolute and signed errors; finish() fills a SeverityError.
 struct ErrorSum {
@@ -51,21 +56,8 @@ bool faulty_named(const RotorWindow& w) noexcept {
   return true;
 }
 
-void finish(LatencyStats& s) {
-  std::sort(s.latencies_ms.begin(), s.latencies_ms.end());
-  s.median_ms = detail::nearest_rank(s.latencies_ms, 50);
-  s.p95_ms = detail::nearest_rank(s.latencies_ms, 95);
-}
-
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 Json error_json(const SeverityError& e) {
   return Json{{"n", e.n}, {"mae", number(e.mae)}, {"bias", number(e.bias)}, {"p95", number(e.p95)}};
-}
-
-Json latency_json(const LatencyStats& s) {
-  return Json{{"median", number(s.median_ms)}, {"p95", number(s.p95_ms)}, {"missed", s.missed},
-              {"detected", s.n - s.missed},    {"n", s.n}};
 }
 
 // A rotor's condition 0 is its nominal state.

@@ -159,7 +159,7 @@ TEST(Learning, RotorHeadsLearnEachRotorsConditionAndEffectiveness) {
   // A data set without rotor truth does not fit a trainer with heads.
   Dataset bare = test;
   bare.rotors.clear();
-  EXPECT_THROW(trainer.evaluate(bare), std::invalid_argument);
+  EXPECT_THROW((void)trainer.evaluate(bare), std::invalid_argument);
 }
 
 TEST(Reproducibility, SameSeedAndThreadsGiveBitIdenticalParameters) {
@@ -180,7 +180,7 @@ TEST(Reproducibility, WindowsMadeOnDemandTrainTheSameParameters) {
   both.fill = [](std::size_t, float*) {};
   Network net(test::representative_spec(), 6, 64, 21, 8);
   Trainer trainer(net, TrainerOptions{});
-  EXPECT_THROW(trainer.evaluate(both), std::invalid_argument);  // x and fill: one of them
+  EXPECT_THROW((void)trainer.evaluate(both), std::invalid_argument);  // x and fill: one of them
 }
 
 TEST(Reproducibility, TheShuffleSeedAndTheShardCountMatter) {

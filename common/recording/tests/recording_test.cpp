@@ -85,7 +85,7 @@ class Recording : public ::testing::TestWithParam<Encoding> {
 }  // namespace
 
 INSTANTIATE_TEST_SUITE_P(Encodings, Recording, ::testing::Values(Encoding::kRows, Encoding::kCompact),
-                         [](const auto& info) { return std::string(rec::encoding_name(info.param)); });
+                         [](const auto& p) { return std::string(rec::encoding_name(p.param)); });
 
 TEST_P(Recording, WritesEveryRowAndReadsBack) {
   const std::string path = this->path("rows");

@@ -66,6 +66,17 @@ void activate(const Scalar* logits, const Heads& h, Scalar* out) noexcept {
   }
 }
 
+// Rotor r's most probable condition (0-5) from its six outputs (logits or
+// probabilities: the same argmax; the lowest on ties).
+template <typename Scalar>
+int rotor_condition_of(const Scalar* outputs, const Heads& h, int r) noexcept {
+  const Scalar* c = outputs + h.rotor_condition(r);
+  int best = 0;
+  for (int k = 1; k < kRotorConditions; ++k)
+    if (c[k] > c[best]) best = k;
+  return best;
+}
+
 // log(1 + exp(z)) without overflow.
 template <typename Scalar>
 Scalar softplus(Scalar z) noexcept {

@@ -209,7 +209,7 @@ Evaluation Trainer::evaluate(const Dataset& data) {
       loss[j] = weight[j] * head_loss(ws.logits(i), heads_, data.y[j], truth);
       right[j] = argmax(ws.logits(i), classes) == data.y[j];
       for (int r = 0; r < heads_.rotors; ++r) {
-        rotors_right[j] += argmax(ws.logits(i) + heads_.rotor_condition(r), kRotorConditions) == truth->condition[std::size_t(r)];
+        rotors_right[j] += rotor_condition_of(ws.logits(i), heads_, r) == truth->condition[std::size_t(r)];
         const float z = ws.logits(i)[heads_.effectiveness(r)];
         rotor_error[j] += std::abs(1.0f / (1.0f + std::exp(-z)) - truth->effectiveness_of(r));
       }

@@ -406,10 +406,8 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   const bool armed = v.gate.armed(s.stamp_ns);
   if (armed) {
     v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
-    const cnn::Heads& h = stream_.heads();
-    for (int r = 0; r < h.rotors; ++r) {
-      const float* c = p + h.rotor_condition(r);
-      const int condition = static_cast<int>(std::max_element(c, c + cnn::kRotorConditions) - c);
+    for (int r = 0; r < stream_.heads().rotors; ++r) {
+      const int condition = cnn::rotor_condition_of(p, stream_.heads(), r);
       v.rotor_debounce[std::size_t(r)].update(s.stamp_ns, labels::label_of(r + 1, condition), condition);
     }
   } else {
@@ -443,8 +441,7 @@ void Engine::rotor_states(const float* p, int top, Detection& out) const noexcep
     int condition = 0;
     float effectiveness = kUnknown;
     if (r < h.rotors) {
-      const float* c = p + h.rotor_condition(r);
-      condition = static_cast<int>(std::max_element(c, c + cnn::kRotorConditions) - c);
+      condition = cnn::rotor_condition_of(p, h, r);
       effectiveness = p[h.effectiveness(r)];
     } else {
       // No heads: the label's rotor has its condition, the others none; a

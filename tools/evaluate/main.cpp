@@ -389,9 +389,7 @@ int main(int argc, char** argv) {
               evaluate::RotorWindow& rw = rotor_windows[i];
               for (int r = 0; r < 4; ++r) {
                 if (heads.rotors > 0) {
-                  const float* pc = o + heads.rotor_condition(r);
-                  rw.condition[std::size_t(r)] =
-                      static_cast<std::uint8_t>(std::max_element(pc, pc + cnn::kRotorConditions) - pc);
+                  rw.condition[std::size_t(r)] = static_cast<std::uint8_t>(cnn::rotor_condition_of(o, heads, r));
                   rw.effectiveness[std::size_t(r)] = o[heads.effectiveness(r)];
                 } else {
                   rw.effectiveness[std::size_t(r)] = std::numeric_limits<float>::quiet_NaN();

@@ -352,8 +352,8 @@ int main(int argc, char** argv) {
     const auto windows_of = [&](dataset::Split split, std::vector<dataset::WindowEnd>& ends) {
       if (cfg.input.rows) return to_cnn(dataset::windows(rec, split, cfg.input, norm), classes, cfg.trainer.rotor_heads > 0);
       cnn::Dataset d = to_cnn(dataset::window_index(rec, split, cfg.input, ends), classes, cfg.trainer.rotor_heads > 0);
-      d.fill = [&rec, &norm, &ends, window = cfg.input.window](std::size_t i, float* out) {
-        dataset::window_at(rec, rec.flights[ends[i].flight], ends[i].sample, window, norm, out);
+      d.fill = [&rec, &norm, &ends, window = cfg.input.window](std::size_t i, float* into) {
+        dataset::window_at(rec, rec.flights[ends[i].flight], ends[i].sample, window, norm, into);
       };
       return d;
     };
@@ -402,6 +402,7 @@ int main(int argc, char** argv) {
       }
       if (seed == cfg.seeds.front()) spdlog::info("network '{}':\n{}", cfg.name, net.describe());
       cnn::Trainer trainer(net, options);
+      cnn::Evaluation best_rotors;  // the best epoch's validation figures
       double best_loss = std::numeric_limits<double>::infinity(), best_acc = 0;
       int best_epoch = 0, since_best = 0;
       std::vector<float> best = net.flat_parameters();
@@ -416,6 +417,7 @@ int main(int argc, char** argv) {
         // weighted validation loss follows the rare classes' calibration, not
         // how often the model is right.
         if (v.accuracy > best_acc || best_epoch == 0) {
+          best_rotors = v;
           best_loss = v.loss;
           best_acc = v.accuracy;
           best_epoch = e.epoch;
@@ -449,11 +451,8 @@ int main(int argc, char** argv) {
                   {"train_seconds", train_s},
                   {"flops_per_window", net.flops_per_sample()}};
       if (cfg.trainer.rotor_heads > 0 && val_d.size() > 0) {
-        // The best epoch's rotor heads on the validation windows.
-        std::vector<float> now = net.flat_parameters();
-        net.set_flat_parameters(best);
-        const cnn::Evaluation v = trainer.evaluate(val_d);
-        net.set_flat_parameters(now);
+        // The best epoch's rotor heads on the validation windows (its validation pass's).
+        const cnn::Evaluation& v = best_rotors;
         t.record["validation_rotor_accuracy"] = v.rotor_accuracy;
         t.record["validation_effectiveness_mae"] = v.effectiveness_mae;
         spdlog::info("seed {}: per-rotor heads on the validation windows: condition right on {:.4f} of the rotors, "

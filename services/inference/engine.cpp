@@ -31,8 +31,9 @@ cnn::StreamingNetwork checked_stream(const model::ModelFile& m, const std::strin
   }
   dataset::WindowSpec spec;
   dataset::set_channels_from_names(spec, m.channel_names, path);
-  if (spec.motor_commands)
-    fail("its channels include the motor commands u1..u4; the inference service reads the IMU only");
+  if (spec.motor_commands && (o.command_wait < 0 || o.command_wait > Engine::kMaxCommandWait))
+    fail("--command-wait " + std::to_string(o.command_wait) + " is not 0-" + std::to_string(Engine::kMaxCommandWait) +
+         " samples");
   if (m.class_names != labels::label_names() && m.class_names != labels::condition_names())
     fail("its classes are neither the 21 labels nor the 6 conditions");
   if (o.max_vehicles < 1) fail("--max-vehicles must be at least 1");
@@ -71,8 +72,12 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
     : stream_(checked_stream(m, model_path, options)),
       options_(options),
       arena_(std::size_t(options.max_vehicles), stream_.ring_floats()) {
-  // Six IMU channels, then the four vibration products when the model reads them.
-  products_ = stream_.in_channels() > 6;
+  // Six IMU channels, then the four vibration products and the four motor
+  // commands when the model reads them.
+  dataset::WindowSpec spec;
+  dataset::set_channels_from_names(spec, m.channel_names, model_path);
+  products_ = spec.vibration_products;
+  commands_ = spec.motor_commands;
   mean_ = m.mean;
   for (float s : m.stddev) inv_std_.push_back(1.0f / s);
   const bool six = m.class_names == labels::condition_names();
@@ -126,6 +131,9 @@ int Engine::insert(std::uint32_t id) noexcept {
   v.streaming = false;
   v.gate.reset();
   v.status_key = -1;
+  v.held_count = v.held_next = 0;
+  v.held_wrapped = false;
+  v.waiting_head = v.waiting_count = 0;
   ++vehicles_;
   return slot;
 }
@@ -152,10 +160,11 @@ void Engine::erase(std::uint32_t id) noexcept {
   --vehicles_;
 }
 
-const float* Engine::column(const float* x, const float* prev) noexcept {
+const float* Engine::column(const float* x, const float* prev, const float* u) noexcept {
   float* col = column_.data();
   std::copy(x, x + 6, col);
   if (products_) dataset::vibration_products(x, prev, col + 6);
+  if (commands_) std::copy(u, u + 4, col + (products_ ? 10 : 6));
   for (std::size_t c = 0; c < column_.size(); ++c) col[c] = (col[c] - mean_[c]) * inv_std_[c];
   return col;
 }
@@ -284,6 +293,89 @@ bool Engine::fault_status(FaultStatus& out) noexcept {
 }
 
 bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept {
+  if (!commands_) return classify(s, nullptr, now_ns, out);
+  status_pending_ = false;
+  release_slot_ = -1;
+  int slot = find(s.vehicle_id);
+  if (slot < 0) {
+    slot = insert(s.vehicle_id);
+    if (slot < 0) return ++counters_.samples, ++counters_.no_slot, false;
+  }
+  Slot& v = slots_[std::size_t(slot)];
+  v.last_seen_ns = now_ns;
+  if (v.waiting_count == int(v.waiting.size())) {
+    // Only when release() was not called after each process(): the oldest goes, counted.
+    v.waiting_head = (v.waiting_head + 1) % int(v.waiting.size());
+    --v.waiting_count;
+    ++counters_.samples;
+    ++counters_.commands_late;
+  }
+  const int at = (v.waiting_head + v.waiting_count) % int(v.waiting.size());
+  v.waiting[std::size_t(at)] = s;
+  ++v.waiting_count;  // at most command_wait + 1: release() takes the oldest beyond command_wait
+  release_slot_ = slot;
+  return false;
+}
+
+bool Engine::command(const CommandIn& c, std::int64_t now_ns) noexcept {
+  release_slot_ = -1;
+  if (!commands_) return false;
+  int slot = find(c.vehicle_id);
+  if (slot < 0) {
+    slot = insert(c.vehicle_id);
+    if (slot < 0) return ++counters_.no_slot, false;
+    slots_[std::size_t(slot)].last_seen_ns = now_ns;  // forgotten like a silent vehicle if no sample follows
+  }
+  Slot& v = slots_[std::size_t(slot)];
+  release_slot_ = slot;
+  const int newest = (v.held_next + kCommandHistory - 1) % kCommandHistory;
+  if (v.held_count > 0 && c.stamp_ns <= v.held[std::size_t(newest)].stamp_ns) return ++counters_.commands_stale, true;
+  Slot::Held& h = v.held[std::size_t(v.held_next)];
+  h.stamp_ns = c.stamp_ns;
+  std::copy(c.u, c.u + 4, h.u);
+  v.held_next = (v.held_next + 1) % kCommandHistory;
+  if (v.held_count == kCommandHistory) v.held_wrapped = true;
+  else ++v.held_count;
+  ++counters_.commands;
+  return true;
+}
+
+void Engine::command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const noexcept {
+  for (int k = 1; k <= v.held_count; ++k) {
+    const Slot::Held& h = v.held[std::size_t((v.held_next + kCommandHistory - k) % kCommandHistory)];
+    if (h.stamp_ns <= stamp_ns) return void(std::copy(h.u, h.u + 4, u));
+  }
+  // Before every command kept: 0 before the vehicle's first (as in training),
+  // else the oldest kept.
+  if (v.held_wrapped) {
+    const Slot::Held& oldest = v.held[std::size_t(v.held_next)];
+    return void(std::copy(oldest.u, oldest.u + 4, u));
+  }
+  std::fill(u, u + 4, 0.0f);
+}
+
+bool Engine::release(std::int64_t now_ns, Detection& out, bool& published) noexcept {
+  published = false;
+  if (release_slot_ < 0) return false;
+  Slot& v = slots_[std::size_t(release_slot_)];
+  if (!v.used || v.waiting_count == 0) return release_slot_ = -1, false;
+  released_ = v.waiting[std::size_t(v.waiting_head)];
+  const ImuIn& s = released_;
+  const int newest = (v.held_next + kCommandHistory - 1) % kCommandHistory;
+  const bool answered = v.held_count > 0 && v.held[std::size_t(newest)].stamp_ns >= s.stamp_ns;
+  if (!answered && v.waiting_count <= options_.command_wait) return release_slot_ = -1, false;
+  float u[4];
+  command_at(v, s.stamp_ns, u);
+  if (!answered) ++counters_.commands_late;
+  v.waiting_head = (v.waiting_head + 1) % int(v.waiting.size());
+  --v.waiting_count;
+  const int slot = release_slot_;
+  published = classify(s, u, now_ns, out);
+  release_slot_ = slot;  // classify() found the same slot: more of its samples may be ready
+  return true;
+}
+
+bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detection& out) noexcept {
   status_pending_ = false;
   ++counters_.samples;
   bool finite = true, plausible = true;
@@ -344,7 +436,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
       for (std::uint64_t k = 1; k <= missing; ++k) {
         const float f = float(k) / float(missing + 1);
         for (int i = 0; i < 6; ++i) mid[i] = v.prev[i] + f * (x[i] - v.prev[i]);
-        stream_.push(v.state, column(mid, prev), p);
+        stream_.push(v.state, column(mid, prev, u), p);
         std::copy(mid, mid + 6, prev);
       }
       std::copy(prev, prev + 6, v.prev);
@@ -360,7 +452,7 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
   v.behind = 0;
 
   // The differences start at 0 with the window, as at a recording's first sample.
-  const float* col = column(x, fresh ? x : v.prev);
+  const float* col = column(x, fresh ? x : v.prev, u);
   std::copy(x, x + 6, v.prev);
 
   float* p = probabilities_.data();

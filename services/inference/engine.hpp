@@ -57,7 +57,22 @@
 // status_period_ms of stream time otherwise; fault_status() hands it out
 // after the process() that made it.
 //
-// process() allocates nothing, locks nothing and logs nothing.
+// Motor commands, for a model whose channels include u1..u4 (trained with
+// input.motor_commands): each IMU sample is classified with the newest
+// command stamped at or before it, as the training windows pair them
+// (dataset.cpp); the command answering a sample is stamped with that sample's
+// stamp (rotorguard's controller answers each state; PX4's actuator_motors
+// carries the gyro sample it answers as timestamp_sample), so it comes after
+// the sample. A sample therefore waits, in its vehicle's slot, until a
+// command stamped at or after it has come (command()), then release() hands
+// it to the CNN; when command_wait samples of the vehicle wait, the oldest
+// goes on with the newest command held and is counted (commands_late). So
+// with commands the CNN sees the same inputs as in training, one command's
+// delay later. Before a vehicle's first command its commands are 0, as in
+// training.
+//
+// process(), command() and release() allocate nothing, lock nothing and log
+// nothing.
 #pragma once
 
 #include <array>
@@ -101,6 +116,10 @@ struct EngineOptions {
   // Only for the message that refuses a model of another rate: the source
   // (which campaign preset makes a model for it), where the stream's rate came
   // from, and what to run instead (empty: the campaign and training commands).
+  // Commands models: IMU samples of a vehicle that wait for their command
+  // (release()) before the oldest goes on with the newest one held; at most
+  // kMaxCommandWait. 0: never wait.
+  int command_wait = 8;
   Source source = Source::kRotorguard;
   std::string rate_origin = "--imu-rate";
   std::string rate_remedy;
@@ -120,6 +139,10 @@ struct EngineCounters {
   std::uint64_t clipped = 0;  // samples that reached the window flagged clipped by their source (kept)
   std::uint64_t grounded = 0;       // windows classified while the arm gate held alarms off (DETECTION_GROUNDED)
   std::uint64_t phase_reports = 0;  // flight-phase reports taken (flight_phase)
+  // Commands models: commands taken, samples classified before a command at
+  // or after their stamp came (with the newest held), commands older than
+  // their vehicle's newest (dropped).
+  std::uint64_t commands = 0, commands_late = 0, commands_stale = 0;
 };
 
 // The debounced state of one vehicle (the rule above), fed one window label at a time.
@@ -147,14 +170,31 @@ class Debouncer {
 class Engine {
  public:
   // Throws std::runtime_error "model_path: ..." when the model cannot serve
-  // this stream: not an IMU-window model, another IMU rate, motor commands
-  // (the service reads the IMU only), unknown channels or classes, or a
-  // network that cannot stream exactly.
+  // this stream: not an IMU-window model, another IMU rate, unknown channels
+  // or classes, or a network that cannot stream exactly.
   Engine(const model::ModelFile& m, const std::string& model_path, const EngineOptions& options);
 
+  static constexpr int kMaxCommandWait = 32;
+  static constexpr int kCommandHistory = 8;  // a vehicle's newest commands kept
+
   // One IMU sample; true when `out` holds a detection to publish (latency_ns
-  // is left for the publisher to set).
+  // is left for the publisher to set). A commands model keeps the sample
+  // waiting for its command and returns false: call release() after it.
   bool process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept;
+  // Commands models: a motor command of a vehicle (a vehicle not yet known
+  // gets its slot: false, counted no_slot, when every slot is taken). Call
+  // release() after it.
+  bool command(const CommandIn& c, std::int64_t now_ns) noexcept;
+  // Commands models, after process() or command(): true when a sample of
+  // that vehicle was classified (its command came, or command_wait samples
+  // wait); `published` then says whether `out` holds a detection, and
+  // fault_status() may hold a FaultStatus either way. Call it until false.
+  // Without commands: always false.
+  bool release(std::int64_t now_ns, Detection& out, bool& published) noexcept;
+  // After release() returned true: the sample it classified.
+  const ImuIn& released() const noexcept { return released_; }
+  // The model reads the motor commands (u1..u4).
+  bool reads_commands() const noexcept { return commands_; }
   // A report of the vehicle's flight phase (airborne or on the ground) at
   // stamp_ns, on its IMU's clock: the arm gate's input. A vehicle not yet
   // known gets its slot now (false, counted no_slot, when every slot is taken).
@@ -197,6 +237,17 @@ class Engine {
     bool streaming = false;             // an IMU sample came (a slot a phase report made has none yet)
     int status_key = -1;              // the state of the last FaultStatus (-1: none yet)
     std::uint64_t status_stamp = 0;   // its stamp
+    // Commands models: the vehicle's newest commands (a ring, newest at
+    // command_next - 1) and the IMU samples waiting for theirs (a ring).
+    struct Held {
+      std::uint64_t stamp_ns = 0;
+      float u[4] = {};
+    };
+    std::array<Held, kCommandHistory> held{};
+    int held_count = 0, held_next = 0;
+    bool held_wrapped = false;  // commands older than the kept ones came
+    std::array<ImuIn, kMaxCommandWait + 1> waiting{};
+    int waiting_head = 0, waiting_count = 0;
   };
 
   int find(std::uint32_t id) const noexcept;  // slot index or -1
@@ -207,8 +258,14 @@ class Engine {
   // alarm's label, -1 for none; p: the probabilities, nullptr while warming up;
   // the rotors' own debounced states, with per-rotor heads).
   void note_status(Slot& v, const ImuIn& s, DetectionState state, int held, const float* p) noexcept;
-  // The vehicle's normalised input column of raw sample x (after `prev`).
-  const float* column(const float* x, const float* prev) noexcept;
+  // The vehicle's normalised input column of raw sample x (after `prev`),
+  // with motor commands u (commands models only).
+  const float* column(const float* x, const float* prev, const float* u) noexcept;
+  // One IMU sample into its vehicle's window (process() without commands;
+  // release() with, u its command).
+  bool classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detection& out) noexcept;
+  // The newest command of v stamped at or before stamp_ns (0s before the first).
+  void command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const noexcept;
 
   // Every slot's CNN state in one mapping, on transparent huge pages where the
   // kernel allows (madvise): a fleet's states (146 kB each for the shipped
@@ -230,7 +287,9 @@ class Engine {
   cnn::StreamingNetwork stream_;
   EngineOptions options_;
   StateArena arena_;
-  bool products_ = false;
+  bool products_ = false, commands_ = false;
+  int release_slot_ = -1;  // the vehicle process() or command() touched last (release())
+  ImuIn released_;
   std::vector<float> mean_, inv_std_;
   std::vector<int> condition_of_, rotor_of_;  // per class
   // Detection::rotor_conditions and rotor_effectiveness from the outputs p

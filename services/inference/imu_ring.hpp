@@ -13,6 +13,13 @@
 // The timeout runs on CLOCK_MONOTONIC (sem_clockwait): a step of the wall
 // clock does not stretch it.
 //
+// A model that reads the motor commands gets them on a ring of their own
+// (CommandRing: the command reader's listener may run on another thread than
+// the IMU's), whose producer wakes the IMU ring's consumer (wake()); the
+// consumer's last look before it sleeps covers both rings (wait's
+// also_empty), and every write of `sleeping_` is a read-modify-write, so the
+// two producers' wake-ups are ordered as MpscRing's lanes' are.
+//
 // A full ring drops the newest sample and counts it: the producer never waits
 // (push). try_push leaves the choice to the caller: the node's lossless mode
 // (--when-full wait, lockstep runs) retries it, so that back-pressure reaches
@@ -46,6 +53,15 @@ inline void sleep_on(sem_t& sem, std::chrono::nanoseconds max) noexcept {
   }
 }
 
+// A motor command of one vehicle for a model that reads them (u1..u4): its
+// four normalised commands (0-1), stamped on the vehicle's IMU clock with the
+// stamp of the IMU sample (state) it answers.
+struct CommandIn {
+  std::uint32_t vehicle_id = 0;
+  std::uint64_t stamp_ns = 0;
+  float u[4] = {};
+};
+
 struct ImuIn {
   std::uint32_t vehicle_id = 0;
   std::uint64_t seq = 0, stamp_ns = 0;
@@ -57,43 +73,56 @@ struct ImuIn {
   std::int8_t phase = -1;
 };
 
-class ImuRing {
+// T: ImuIn (the IMU's ring), CommandIn (the motor commands' ring).
+template <class T>
+class SpscRing {
  public:
-  explicit ImuRing(std::size_t capacity) : capacity_(capacity), queue_(capacity) {
+  explicit SpscRing(std::size_t capacity) : capacity_(capacity), queue_(capacity) {
     if (sem_init(&wake_, 0, 0) != 0) throw std::runtime_error("inference ring: sem_init failed");
   }
-  ~ImuRing() { sem_destroy(&wake_); }
-  ImuRing(const ImuRing&) = delete;
-  ImuRing& operator=(const ImuRing&) = delete;
+  ~SpscRing() { sem_destroy(&wake_); }
+  SpscRing(const SpscRing&) = delete;
+  SpscRing& operator=(const SpscRing&) = delete;
 
   // Producer. False (and counted) when the ring is full.
-  bool push(const ImuIn& s) noexcept {
+  bool push(const T& s) noexcept {
     if (try_push(s)) return true;
     full_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
   // Producer. False, and not counted, when the ring is full.
-  bool try_push(const ImuIn& s) noexcept {
+  bool try_push(const T& s) noexcept {
     if (!queue_.push(s)) return false;
     const std::uint64_t queued = capacity_ - queue_.write_available();
     if (queued > high_water_.load(std::memory_order_relaxed)) high_water_.store(queued, std::memory_order_relaxed);
-    if (sleeping_.exchange(false)) sem_post(&wake_);
+    wake();
     return true;
+  }
+  // A producer of another ring whose samples this ring's consumer takes too
+  // (wait's also_empty): wakes the consumer if it announced its sleep.
+  void wake() noexcept {
+    if (sleeping_.exchange(false)) sem_post(&wake_);
   }
 
   // Consumer.
-  bool pop(ImuIn& s) noexcept { return queue_.pop(s); }
+  bool pop(T& s) noexcept { return queue_.pop(s); }
   // The sample the next pop() returns, or nullptr when there is none yet.
-  const ImuIn* peek() noexcept { return queue_.read_available() > 0 ? &queue_.front() : nullptr; }
+  const T* peek() noexcept { return queue_.read_available() > 0 ? &queue_.front() : nullptr; }
   bool empty() const noexcept { return queue_.read_available() == 0; }
   // Sleeps until the producer pushes or `max` passes; returns at once if the
   // ring is not empty.
   void wait(std::chrono::nanoseconds max) noexcept {
-    sleeping_.exchange(true);  // before the last look at the ring
-    if (empty()) {
+    wait(max, [] { return true; });
+  }
+  // The same, sleeping only when also_empty() too: the look at another ring
+  // whose producer calls wake() (Dekker's protocol covers both).
+  template <class AlsoEmpty>
+  void wait(std::chrono::nanoseconds max, AlsoEmpty&& also_empty) noexcept {
+    sleeping_.exchange(true);  // before the last look at the rings
+    if (empty() && also_empty()) {
       sleep_on(wake_, max);
     }
-    sleeping_.store(false);
+    sleeping_.exchange(false);
   }
 
   // Either side.
@@ -103,10 +132,13 @@ class ImuRing {
 
  private:
   std::size_t capacity_;
-  boost::lockfree::spsc_queue<ImuIn> queue_;
+  boost::lockfree::spsc_queue<T> queue_;
   std::atomic<std::uint64_t> full_{0}, high_water_{0};
   std::atomic<bool> sleeping_{false};
   sem_t wake_{};
 };
+
+using ImuRing = SpscRing<ImuIn>;
+using CommandRing = SpscRing<CommandIn>;
 
 }  // namespace rotorguard::inference

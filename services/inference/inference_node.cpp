@@ -1,5 +1,7 @@
 #include "inference/inference_node.hpp"
 
+#include <type_traits>
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -186,6 +188,16 @@ struct InferenceNode::Impl {
     }
     const char* imu_profile =
         o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable;
+    if (engine && engine->reads_commands()) {
+      // The commands before the IMU: a sample's command is there to meet it.
+      commands.emplace(static_cast<std::size_t>(o.ring_capacity));
+      motor_commands = participant->reader<rotorguard::MotorCommand>(
+          dds::stream::kMotorCommand, o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable,
+          [this](const rotorguard::MotorCommand& m, const dds::fdds::SampleInfo&) { on_command(m); }, o.vehicles);
+      spdlog::info("motor commands from {} (the model reads u1..u4): each IMU sample waits for the command of its "
+                   "stamp, at most {} samples",
+                   dds::topic_name(dds::stream::kMotorCommand), o.engine.command_wait);
+    }
     if (o.imu_batch) {
       // A batch holds every vehicle of its plant: no DDS filter on it; this
       // process's share is picked out in the callback.
@@ -239,6 +251,12 @@ struct InferenceNode::Impl {
     if (foreign() && rates_match(model->imu_rate_hz, stream_hz)) e.imu_rate_hz = model->imu_rate_hz;
     e.rate_remedy = model_remedy(o.source, stream_hz, o.shipped);
     engine.emplace(*model, path, e);
+    if (engine->reads_commands() && foreign()) {
+      engine.reset();
+      throw std::runtime_error(path + ": its channels include the motor commands u1..u4, which --source " +
+                               to_string(o.source) + " does not read (rotorguard's own source reads " +
+                               dds::topic_name(dds::stream::kMotorCommand) + "); run a model of the IMU alone");
+    }
     model_path = path;
     const std::string from =
         foreign() ? foreign_topic(namespaces.listed() ? "<ns>" : "[<ns>]", stream.suffix)
@@ -454,6 +472,22 @@ struct InferenceNode::Impl {
     while (phases->pop(p)) engine->flight_phase(p.vehicle_id, p.stamp_ns, p.phase == 1, steady_ns());
   }
 
+  // Fast DDS's listener thread (the command reader's): into the commands'
+  // ring, nothing else; lossless like the IMU's with --when-full wait.
+  void on_command(const rotorguard::MotorCommand& m) noexcept {
+    CommandIn c;
+    c.vehicle_id = m.vehicle_id();
+    c.stamp_ns = m.stamp_ns();
+    for (std::size_t k = 0; k < 4; ++k) c.u[k] = static_cast<float>(m.command()[k]);
+    while (!commands->try_push(c)) {
+      if (!o.wait_when_full || closing.load(std::memory_order_relaxed)) {
+        commands->push(c);  // counted
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    ring->wake();
+  }
   // Fast DDS's listener thread: into the ring, nothing else.
   void on_imu(const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) noexcept {
     samples_in.fetch_add(1, std::memory_order_relaxed);
@@ -523,6 +557,9 @@ struct InferenceNode::Impl {
     h.latency_p99_us(last_p99_us);
     h.cnn_us_per_sample(last_cnn_us);
     h.clipped(c.clipped);
+    h.motor_commands(c.commands);
+    h.commands_late(c.commands_late);
+    h.commands_dropped(c.commands_stale + (commands ? commands->dropped_full() : 0));
     health.write(h);
     const std::uint64_t dropped = h.dropped_ring_full() + c.non_finite + c.implausible + c.duplicate + c.out_of_order +
                                   c.no_slot;
@@ -549,14 +586,36 @@ struct InferenceNode::Impl {
     publish_health(now);
   }
 
-  // One sample through the engine; its detection and fault status out.
+  // One sample through the engine; its detection and fault status out (a
+  // commands model's: those of the samples whose command came).
   void handle(const ImuIn& s) {
     const std::int64_t t0 = steady_ns();
     const bool out = engine->process(s, t0, det);
     interval_cnn_ns += steady_ns() - t0;
-    ++interval_samples;
+    if (!engine->reads_commands()) ++interval_samples;
+    publish(out, s.source_wall_ns);
+    release();
+  }
+  // The motor commands so far into the engine, and the samples they answer out.
+  void take_commands() {
+    if (!commands || !engine) return;
+    CommandIn c;
+    while (commands->pop(c)) {
+      engine->command(c, steady_ns());
+      release();
+    }
+  }
+  void release() {
+    bool out = false;
+    for (std::int64_t t0 = steady_ns(); engine->release(t0, det, out); t0 = steady_ns()) {
+      interval_cnn_ns += steady_ns() - t0;
+      ++interval_samples;
+      publish(out, engine->released().source_wall_ns);
+    }
+  }
+  void publish(bool out, std::int64_t source_wall_ns) {
     if (out) {
-      const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - s.source_wall_ns);
+      const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - source_wall_ns);
       det.latency_ns(static_cast<std::uint64_t>(latency_ns));
       if (detections.write(det)) {
         ++published;
@@ -606,6 +665,7 @@ struct InferenceNode::Impl {
       int n = 0;
       take_phases();
       // A process that is behind still stops: the backlog is not worked off.
+      take_commands();
       while (!stop.load(std::memory_order_relaxed) && r.pop(s)) {
         if (!engine) {
           measure(s);
@@ -613,12 +673,17 @@ struct InferenceNode::Impl {
         }
         if (const ImuIn* next = r.peek()) engine->prefetch(next->vehicle_id);
         handle(s);
+        take_commands();
         if ((++n & 63) == 0) take_phases();
         if ((n & 1023) == 0) periodic();
       }
       periodic();
       for (int i = 0; i < 100 && r.empty(); ++i) std::this_thread::yield();
-      if (r.empty()) r.wait(std::chrono::milliseconds(10));
+      if constexpr (std::is_same_v<Ring, ImuRing>) {
+        if (r.empty()) r.wait(std::chrono::milliseconds(10), [this] { return !commands || commands->empty(); });
+      } else {
+        if (r.empty()) r.wait(std::chrono::milliseconds(10));  // foreign sources read no commands
+      }
     }
   }
 
@@ -641,6 +706,7 @@ struct InferenceNode::Impl {
     st.published = published;
     st.write_failures = write_failures;
     st.fault_statuses = fault_statuses;
+    st.commands_dropped_full = commands ? commands->dropped_full() : 0;
     return st;
   }
 
@@ -657,6 +723,7 @@ struct InferenceNode::Impl {
   std::optional<ImuRing> ring;     // source rotorguard: its one reader's
   std::optional<MpscRing> lanes;   // foreign sources: a lane per reader
   std::optional<MpscRing> phases;  // --arm in-air: flight-phase reports, a lane per reader
+  std::optional<CommandRing> commands;  // a commands model's: rotorguard/motor_command's reader's
   MpscRing::Producer spare_lane;   // the follower thread's (and the constructor's): a lane no reader has
   std::atomic<std::uint64_t> samples_in{0}, ring_full_waits{0};
   std::atomic<bool> closing{false};
@@ -684,6 +751,7 @@ struct InferenceNode::Impl {
   std::vector<std::unique_ptr<dds::Reader<sensor_msgs::msg::dds_::Imu_>>> ap_readers;
   std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::VehicleLandDetected_>>> land_readers;
   std::unique_ptr<dds::Reader<rotorguard::VehicleEvent>> vehicle_events;
+  std::unique_ptr<dds::Reader<rotorguard::MotorCommand>> motor_commands;
   std::unique_ptr<dds::Participant> participant;
   dds::Writer<rotorguard::Detection> detections;
   dds::Writer<rotorguard::InferenceHealth> health;

@@ -90,6 +90,7 @@ struct InferenceStats {
   EngineCounters counters;
   std::uint64_t samples_in = 0, dropped_ring_full = 0, ring_full_waits = 0, ring_high_water = 0, published = 0, write_failures = 0;
   std::uint64_t fault_statuses = 0;  // FaultStatus samples published
+  std::uint64_t commands_dropped_full = 0;  // motor commands the full commands' ring dropped
 };
 
 class InferenceNode {

@@ -106,6 +106,12 @@ int main(int argc, char** argv) {
                  "windows classifying (accuracy about 0.8 against 0.99 without loss) where every two losses in a "
                  "row would restart them; off by default, since the filled-in windows are the less accurate ones")
       ->check(CLI::Range(0, 32))->capture_default_str();
+  app.add_option("--command-wait", o.engine.command_wait,
+                 "A model that reads the motor commands (u1..u4, trained with input.motor_commands): how many IMU "
+                 "samples of a vehicle wait for the command stamped with theirs on rotorguard/motor_command before "
+                 "the oldest is classified with the newest command held (counted as commands_late in "
+                 "rotorguard/inference_health); 0: never wait")
+      ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--restart-after", o.engine.restart_after,
                  "This many samples in a row behind a vehicle's last stamp, each later than the one before, restart "
                  "its window (a restarted plant, or the stream after a sample stamped far ahead); fewer are dropped "
@@ -197,6 +203,10 @@ int main(int argc, char** argv) {
                  s.samples_in, s.published, s.write_failures, s.dropped_ring_full, c.non_finite, c.implausible,
                  c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, c.filled, c.clipped,
                  s.ring_high_water, o.ring_capacity, s.ring_full_waits, s.fault_statuses, c.phase_reports, c.grounded);
+    if (node.engine() && node.engine()->reads_commands()) {
+      spdlog::info("motor commands: {} taken, {} samples classified before theirs came, {} dropped", c.commands,
+                   c.commands_late, c.commands_stale + s.commands_dropped_full);
+    }
     return 0;
   });
 }

@@ -33,3 +33,6 @@ float64 latency_p99_us
 float64 cnn_us_per_sample  # mean CNN time per pushed sample over the last interval
 uint64 clipped  # samples kept at the sensor's range that their source flagged as clipped
                 # (PX4's gyro_clipping, accelerometer_clipping): classified, and counted
+uint64 motor_commands  # motor commands taken (a model that reads them)
+uint64 commands_late  # IMU samples classified before their command came (with the newest held)
+uint64 commands_dropped  # motor commands dropped: the commands' ring full, or older than their vehicle's newest

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -27,7 +28,7 @@ constexpr int kWindow = 64;
 // A small streamable network on gyro, specific force and the vibration
 // products, 21 labels, random weights (seed), and its normalisation.
 model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, bool products = true,
-                             double imu_rate_hz = 500, int rotor_heads = 0) {
+                             double imu_rate_hz = 500, int rotor_heads = 0, bool motor_commands = false) {
   const cnn::NetworkSpec spec =
       streamable ? cnn::NetworkSpec{cnn::LayerSpec::conv1d(8, 3, 1), cnn::LayerSpec::relu(),
                                     cnn::LayerSpec::conv1d(8, 3, 2), cnn::LayerSpec::relu(),
@@ -39,6 +40,7 @@ model::ModelFile small_model(std::uint64_t seed = 3, bool streamable = true, boo
   dataset::WindowSpec w;
   w.window = kWindow;
   w.vibration_products = products;
+  w.motor_commands = motor_commands;
   model::ModelFile m;
   m.architecture = model::to_json(spec);
   m.channel_names = dataset::channel_names(w);
@@ -243,8 +245,12 @@ TEST(Engine, AFaultLabelBelowTheModelsMinimumProbabilityIsHover) {
     }
     EXPECT_GT(compared, 300);
     EXPECT_GT(fault_tops, 0) << "the random network never tops a fault label: the test shows nothing";
-    if (rule == 0.0) EXPECT_EQ(made_hover, 0);
-    if (rule == 0.6) EXPECT_EQ(made_hover, fault_tops) << "a random network is never that sure";
+    if (rule == 0.0) {
+      EXPECT_EQ(made_hover, 0);
+    }
+    if (rule == 0.6) {
+      EXPECT_EQ(made_hover, fault_tops) << "a random network is never that sure";
+    }
   }
 }
 
@@ -272,11 +278,15 @@ TEST(Engine, AConditionsOwnThresholdDecidesItsLabels) {
       const int argmax = dynamics::decide_label(p, 21, 0.0);
       EXPECT_EQ(int(d.condition()), labels::condition_of(dynamics::decide_label(p, 21, 0.0, expected)));
       loss_tops += labels::condition_of(argmax) == 4;
-      if (variant != 1 && labels::condition_of(argmax) == 4) EXPECT_EQ(int(d.condition()), 0);
+      if (variant != 1 && labels::condition_of(argmax) == 4) {
+        EXPECT_EQ(int(d.condition()), 0);
+      }
       other_fault_calls += argmax != 0 && labels::condition_of(argmax) != 4 && int(d.condition()) != 0;
     }
     EXPECT_GT(loss_tops, 0) << "the random network never tops a loss-signal label: the test shows nothing";
-    if (variant != 2) EXPECT_GT(other_fault_calls, 0) << "the other conditions keep the common rule";
+    if (variant != 2) {
+      EXPECT_GT(other_fault_calls, 0) << "the other conditions keep the common rule";
+    }
   }
 }
 
@@ -473,9 +483,144 @@ TEST(Engine, RefusesModelsThatCannotServeTheStream) {
   model::ModelFile rows = small_model();
   rows.input_kind = model::kPaperRows;
   refused(rows, EngineOptions{}, "a 'paper_rows' model");
-  model::ModelFile motors = small_model();
-  motors.channel_names.insert(motors.channel_names.end(), {"u1", "u2", "u3", "u4"});
-  refused(motors, EngineOptions{}, "its channels include the motor commands u1..u4");
+  EngineOptions long_wait;
+  long_wait.command_wait = Engine::kMaxCommandWait + 1;
+  refused(small_model(3, true, true, 500, 0, true), long_wait, "--command-wait 33 is not 0-32 samples");
+}
+
+// ---- Models that read the motor commands (u1..u4).
+
+// The command of step j (of the controller's period, `every` IMU samples):
+// stamped with the IMU sample it answers, values that change each step.
+CommandIn command_of(std::uint32_t v, std::uint64_t j, int every) {
+  CommandIn c;
+  c.vehicle_id = v;
+  c.stamp_ns = (j * std::uint64_t(every) + 1) * 2'000'000;  // sample j * every's stamp
+  for (int k = 0; k < 4; ++k) c.u[k] = 0.5f + 0.3f * float(std::sin(0.07 * double(j) + k + v));
+  return c;
+}
+
+// Each sample is classified with the newest command stamped at or before it
+// (0 before the first), as the training windows pair them (dataset.cpp),
+// whether the commands come after the samples they answer (rotorguard's
+// controller), a step later still, or before them (PX4's actuator_motors
+// beside sensor_combined), and at the IMU's rate or half of it: the
+// detections are the full-window network's on those columns, and the same
+// in every order.
+TEST(Engine, MotorCommandsPairEachSampleWithTheNewestCommandAtOrBeforeIt) {
+  const model::ModelFile m = small_model(4, true, true, 500, 0, true);
+  ASSERT_EQ(m.channels, 14);
+  auto net = model::network_of(m, "small.rgm");
+  for (const int every : {1, 2}) {
+    std::map<std::uint64_t, std::vector<float>> first_order;  // stamp -> probabilities, the first order's
+    for (const int order : {0, 1, 2}) {  // commands after their sample, one sample later, before it
+      SCOPED_TRACE("a command every " + std::to_string(every) + " samples, order " + std::to_string(order));
+      Engine engine(m, "small.rgm", EngineOptions{});
+      std::mt19937_64 rng(6);
+      std::vector<ImuIn> samples;
+      for (std::uint64_t k = 0; k < 200; ++k) samples.push_back(sample(1, k, rng));
+      // Arrival order: sample k, then the command stamped with it (order 0),
+      // or after sample k + 1 (order 1), or before sample k (order 2); the
+      // first command answers sample 3 (samples 0-2 have none: 0s).
+      std::vector<std::pair<int, std::uint64_t>> events;  // (0 sample / 1 command, index)
+      const auto has_command = [&](std::uint64_t k) { return k >= 3 && k % std::uint64_t(every) == 0; };
+      for (std::uint64_t k = 0; k < 200; ++k) {
+        if (order == 2 && has_command(k)) events.push_back({1, k});
+        events.push_back({0, k});
+        if (order == 0 && has_command(k)) events.push_back({1, k});
+        if (order == 1 && k >= 1 && has_command(k - 1)) events.push_back({1, k - 1});
+      }
+      if (order == 1 && has_command(199)) events.push_back({1, 199});
+      std::vector<std::vector<float>> columns;
+      std::vector<float> last_raw(6), window(14 * kWindow), full(21);
+      float u[4] = {0, 0, 0, 0};
+      for (std::uint64_t k = 0; k < 200; ++k) {
+        if (has_command(k)) {
+          const CommandIn c = command_of(1, k / std::uint64_t(every), every);
+          ASSERT_EQ(c.stamp_ns, samples[k].stamp_ns);
+          std::copy(c.u, c.u + 4, u);
+        }
+        float x[14];
+        for (int i = 0; i < 3; ++i) x[i] = float(samples[k].gyro[i]), x[3 + i] = float(samples[k].force[i]);
+        dataset::vibration_products(x, k == 0 ? x : last_raw.data(), x + 6);
+        std::copy(x, x + 6, last_raw.begin());
+        std::copy(u, u + 4, x + 10);
+        std::vector<float> col(14);
+        for (int c = 0; c < 14; ++c) col[std::size_t(c)] = (x[c] - m.mean[std::size_t(c)]) / m.stddev[std::size_t(c)];
+        columns.push_back(col);
+      }
+      std::vector<std::uint64_t> stamps;
+      int compared = 0;
+      double worst = 0;
+      const auto check = [&](const Detection& d) {
+        stamps.push_back(d.stamp_ns());
+        const std::uint64_t k = d.stamp_ns() / 2'000'000 - 1;
+        if (d.state() == DETECTION_WARMING_UP || k + 1 < std::uint64_t(kWindow)) return;
+        for (int c = 0; c < 14; ++c)
+          for (int t = 0; t < kWindow; ++t) window[std::size_t(c) * kWindow + t] = columns[k + 1 - kWindow + t][std::size_t(c)];
+        net->predict(window.data(), full.data());
+        for (int j = 0; j < 21; ++j)
+          worst = std::max(worst, double(std::abs(full[std::size_t(j)] - d.probabilities()[std::size_t(j)])));
+        std::vector<float> p(d.probabilities().begin(), d.probabilities().begin() + 21);
+        if (order == 0) first_order[d.stamp_ns()] = p;
+        else EXPECT_EQ(first_order.at(d.stamp_ns()), p);
+        ++compared;
+      };
+      Detection d;
+      bool published = false;
+      for (const auto& [kind, k] : events) {
+        if (kind == 0) {
+          EXPECT_FALSE(engine.process(samples[k], 0, d)) << "a commands model's sample waits for release()";
+        } else {
+          EXPECT_TRUE(engine.command(command_of(1, k / std::uint64_t(every), every), 0));
+        }
+        while (engine.release(0, d, published)) {
+          if (published) check(d);
+        }
+      }
+      // In stamp order, each once; the samples after the last command still wait.
+      EXPECT_TRUE(std::is_sorted(stamps.begin(), stamps.end()));
+      EXPECT_EQ(std::adjacent_find(stamps.begin(), stamps.end()), stamps.end());
+      const std::uint64_t last_answered = every == 1 ? 199 : 198;
+      EXPECT_EQ(stamps.back(), samples[last_answered].stamp_ns);
+      EXPECT_GT(compared, 100);
+      EXPECT_LT(worst, 1e-5);
+      EXPECT_EQ(engine.counters().commands_late, 0u);
+      EXPECT_EQ(engine.counters().commands, (every == 1 ? 197u : 98u));
+    }
+  }
+}
+
+// Commands that stop coming: command_wait samples wait, then each goes on
+// with the newest command held, counted as late; a stale command (not after
+// the vehicle's newest) is dropped and counted; without commands the engine
+// releases nothing.
+TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
+  const model::ModelFile m = small_model(4, true, true, 500, 0, true);
+  EngineOptions o;
+  o.command_wait = 5;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(7);
+  Detection d;
+  bool published = false;
+  int out = 0;
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    engine.process(sample(1, k, rng), 0, d);
+    if (k < 50) engine.command(command_of(1, k, 1), 0);
+    while (engine.release(0, d, published)) out += published;
+  }
+  EXPECT_EQ(out, 100 - 5);  // the last five wait
+  EXPECT_EQ(engine.counters().commands, 50u);
+  EXPECT_EQ(engine.counters().commands_late, 45u);
+  EXPECT_TRUE(engine.command(command_of(1, 10, 1), 0));
+  EXPECT_EQ(engine.counters().commands_stale, 1u);
+
+  const model::ModelFile imu_only = small_model();
+  Engine plain(imu_only, "small.rgm", EngineOptions{});
+  EXPECT_FALSE(plain.reads_commands());
+  EXPECT_TRUE(plain.process(sample(1, 0, rng), 0, d));
+  EXPECT_FALSE(plain.release(0, d, published));
+  EXPECT_FALSE(plain.command(command_of(1, 0, 1), 0));
 }
 
 // A few samples lost in between: filled in on the straight line between the
@@ -566,6 +711,41 @@ TEST(Engine, ProcessAllocatesNothing) {
   EXPECT_GT(engine.counters().no_slot, 0u);
   EXPECT_GT(engine.counters().duplicate, 0u);
   EXPECT_GT(engine.counters().non_finite, 0u);
+  EXPECT_EQ(engine.counters().forgotten, 3u);
+}
+
+// The same for a model that reads the motor commands: samples, commands,
+// releases, late samples and forgotten vehicles allocate nothing.
+TEST(Engine, TheCommandsPathAllocatesNothing) {
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  const model::ModelFile m = small_model(4, true, true, 500, 0, true);
+  EngineOptions o;
+  o.max_vehicles = 3;
+  Engine engine(m, "small.rgm", o);
+  std::mt19937_64 rng(9);
+  std::vector<ImuIn> samples;
+  for (std::uint64_t k = 0; k < 300; ++k)
+    for (std::uint32_t v = 1; v <= 4; ++v) samples.push_back(sample(v, k, rng));
+  Detection d;
+  FaultStatus status;
+  int published = 0;
+  const long n = testing::allocations_in([&] {
+    std::int64_t now = 0;
+    bool out = false;
+    for (const ImuIn& s : samples) {
+      engine.process(s, now += 500'000, d);
+      if (s.seq < 200 || s.vehicle_id != 2) engine.command(command_of(s.vehicle_id, s.seq, 1), now);
+      while (engine.release(now, d, out)) {
+        published += out;
+        engine.fault_status(status);
+      }
+    }
+    engine.forget_silent(now + 10'000'000'000, 1'000'000'000);
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(published, 800);
+  EXPECT_GT(engine.counters().commands_late, 0u);
+  EXPECT_GT(engine.counters().no_slot, 0u);
   EXPECT_EQ(engine.counters().forgotten, 3u);
 }
 

@@ -134,6 +134,8 @@ int Engine::insert(std::uint32_t id) noexcept {
   v.held_count = v.held_next = 0;
   v.held_wrapped = false;
   v.waiting_head = v.waiting_count = 0;
+  v.newest_imu_stamp = 0;
+  v.imu_wall_ns = std::numeric_limits<std::int64_t>::min();  // set by the caller that made it
   ++vehicles_;
   return slot;
 }
@@ -302,7 +304,8 @@ bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexce
     if (slot < 0) return ++counters_.samples, ++counters_.no_slot, false;
   }
   Slot& v = slots_[std::size_t(slot)];
-  v.last_seen_ns = now_ns;
+  v.last_seen_ns = v.imu_wall_ns = now_ns;
+  v.newest_imu_stamp = std::max(v.newest_imu_stamp, s.stamp_ns);
   if (v.waiting_count == int(v.waiting.size())) {
     // Only when release() was not called after each process(): the oldest goes, counted.
     v.waiting_head = (v.waiting_head + 1) % int(v.waiting.size());
@@ -324,7 +327,8 @@ bool Engine::command(const CommandIn& c, std::int64_t now_ns) noexcept {
   if (slot < 0) {
     slot = insert(c.vehicle_id);
     if (slot < 0) return ++counters_.no_slot, false;
-    slots_[std::size_t(slot)].last_seen_ns = now_ns;  // forgotten like a silent vehicle if no sample follows
+    Slot& made = slots_[std::size_t(slot)];
+    made.last_seen_ns = made.imu_wall_ns = now_ns;  // forgotten like a silent vehicle if no sample follows
   }
   Slot& v = slots_[std::size_t(slot)];
   release_slot_ = slot;
@@ -338,6 +342,18 @@ bool Engine::command(const CommandIn& c, std::int64_t now_ns) noexcept {
   else ++v.held_count;
   ++counters_.commands;
   return true;
+}
+
+bool Engine::command_ahead(const CommandIn& c, std::int64_t now_ns) const noexcept {
+  if (!commands_) return false;
+  const int slot = find(c.vehicle_id);
+  if (slot < 0) return false;
+  const Slot& v = slots_[std::size_t(slot)];
+  constexpr std::int64_t kAlive = 200'000'000;
+  if (v.imu_wall_ns == std::numeric_limits<std::int64_t>::min() || now_ns - v.imu_wall_ns > kAlive) return false;
+  int ahead = 0;
+  for (int k = 0; k < v.held_count; ++k) ahead += v.held[std::size_t(k)].stamp_ns > v.newest_imu_stamp;
+  return ahead >= kCommandHistory - 1;
 }
 
 void Engine::command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const noexcept {

@@ -175,7 +175,7 @@ class Engine {
   Engine(const model::ModelFile& m, const std::string& model_path, const EngineOptions& options);
 
   static constexpr int kMaxCommandWait = 32;
-  static constexpr int kCommandHistory = 8;  // a vehicle's newest commands kept
+  static constexpr int kCommandHistory = 64;  // a vehicle's newest commands kept
 
   // One IMU sample; true when `out` holds a detection to publish (latency_ns
   // is left for the publisher to set). A commands model keeps the sample
@@ -191,6 +191,15 @@ class Engine {
   // fault_status() may hold a FaultStatus either way. Call it until false.
   // Without commands: always false.
   bool release(std::int64_t now_ns, Detection& out, bool& published) noexcept;
+  // Commands models: true when command(c) now could push out of its
+  // vehicle's history a command that a sample still to come needs: the
+  // vehicle holds kCommandHistory - 1 commands stamped after its newest IMU
+  // sample (or, before its first, after its slot was made), and that sample
+  // came (the slot was made) within the last 200 ms: its stream is alive,
+  // its next samples on their way or queued (a sample the IMU's reliable
+  // reader had repaired, an IMU backlog). The caller then takes IMU samples
+  // first. A stream silent for longer holds no command back.
+  bool command_ahead(const CommandIn& c, std::int64_t now_ns) const noexcept;
   // After release() returned true: the sample it classified.
   const ImuIn& released() const noexcept { return released_; }
   // The model reads the motor commands (u1..u4).
@@ -246,6 +255,8 @@ class Engine {
     std::array<Held, kCommandHistory> held{};
     int held_count = 0, held_next = 0;
     bool held_wrapped = false;  // commands older than the kept ones came
+    std::uint64_t newest_imu_stamp = 0;  // of the samples process() took (0: none yet)
+    std::int64_t imu_wall_ns = 0;         // when the newest of them came, or the slot was made
     std::array<ImuIn, kMaxCommandWait + 1> waiting{};
     int waiting_head = 0, waiting_count = 0;
   };

@@ -109,6 +109,7 @@ class SpscRing {
   // The sample the next pop() returns, or nullptr when there is none yet.
   const T* peek() noexcept { return queue_.read_available() > 0 ? &queue_.front() : nullptr; }
   bool empty() const noexcept { return queue_.read_available() == 0; }
+  std::size_t read_available() const noexcept { return queue_.read_available(); }
   // Sleeps until the producer pushes or `max` passes; returns at once if the
   // ring is not empty.
   void wait(std::chrono::nanoseconds max) noexcept {

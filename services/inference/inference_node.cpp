@@ -197,6 +197,15 @@ struct InferenceNode::Impl {
       spdlog::info("motor commands from {} (the model reads u1..u4): each IMU sample waits for the command of its "
                    "stamp, at most {} samples",
                    dds::topic_name(dds::stream::kMotorCommand), o.engine.command_wait);
+      // The IMU once the commands' writer (the controller) is matched: in
+      // lockstep the plant starts on the IMU's readers, and the first steps'
+      // commands are then not lost to discovery.
+      if (!dds::wait_until([&] { return motor_commands->matched() > 0; },
+                           std::chrono::milliseconds(static_cast<long>(o.wait_timeout_s * 1000)))) {
+        spdlog::warn("no writer of {} within {} s (--wait-timeout): subscribing to the IMU without one; its "
+                     "samples go on after --command-wait samples with the newest command held",
+                     dds::topic_name(dds::stream::kMotorCommand), o.wait_timeout_s);
+      }
     }
     if (o.imu_batch) {
       // A batch holds every vehicle of its plant: no DDS filter on it; this
@@ -596,11 +605,20 @@ struct InferenceNode::Impl {
     publish(out, s.source_wall_ns);
     release();
   }
-  // The motor commands so far into the engine, and the samples they answer out.
+  // The motor commands so far into the engine, and the samples they answer
+  // out; a command that would run too far ahead of its vehicle's IMU
+  // (Engine::command_ahead: a repaired or queued IMU sample) waits for it,
+  // unless the commands' ring is half full.
   void take_commands() {
     if (!commands || !engine) return;
     CommandIn c;
-    while (commands->pop(c)) {
+    commands_held = false;
+    while (const CommandIn* next = commands->peek()) {
+      if (engine->command_ahead(*next, steady_ns()) && commands->read_available() < commands->capacity() / 2) {
+        commands_held = true;  // until an IMU sample comes (or the 10 ms wait's end)
+        return;
+      }
+      commands->pop(c);
       engine->command(c, steady_ns());
       release();
     }
@@ -680,7 +698,8 @@ struct InferenceNode::Impl {
       periodic();
       for (int i = 0; i < 100 && r.empty(); ++i) std::this_thread::yield();
       if constexpr (std::is_same_v<Ring, ImuRing>) {
-        if (r.empty()) r.wait(std::chrono::milliseconds(10), [this] { return !commands || commands->empty(); });
+        if (r.empty())
+          r.wait(std::chrono::milliseconds(10), [this] { return !commands || commands_held || commands->empty(); });
       } else {
         if (r.empty()) r.wait(std::chrono::milliseconds(10));  // foreign sources read no commands
       }
@@ -724,6 +743,7 @@ struct InferenceNode::Impl {
   std::optional<MpscRing> lanes;   // foreign sources: a lane per reader
   std::optional<MpscRing> phases;  // --arm in-air: flight-phase reports, a lane per reader
   std::optional<CommandRing> commands;  // a commands model's: rotorguard/motor_command's reader's
+  bool commands_held = false;           // the inference thread's: its front waits for the IMU (take_commands)
   MpscRing::Producer spare_lane;   // the follower thread's (and the constructor's): a lane no reader has
   std::atomic<std::uint64_t> samples_in{0}, ring_full_waits{0};
   std::atomic<bool> closing{false};

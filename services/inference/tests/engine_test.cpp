@@ -593,8 +593,8 @@ TEST(Engine, MotorCommandsPairEachSampleWithTheNewestCommandAtOrBeforeIt) {
 
 // Commands that stop coming: command_wait samples wait, then each goes on
 // with the newest command held, counted as late; a stale command (not after
-// the vehicle's newest) is dropped and counted; without commands the engine
-// releases nothing.
+// the vehicle's newest) is dropped and counted; commands far ahead are held
+// back (command_ahead); without commands the engine releases nothing.
 TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
   const model::ModelFile m = small_model(4, true, true, 500, 0, true);
   EngineOptions o;
@@ -614,6 +614,21 @@ TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
   EXPECT_EQ(engine.counters().commands_late, 45u);
   EXPECT_TRUE(engine.command(command_of(1, 10, 1), 0));
   EXPECT_EQ(engine.counters().commands_stale, 1u);
+
+  // Commands far ahead of the IMU (its samples queued, or repaired by a
+  // reliable reader): held back once the history could lose one a sample
+  // needs, while the stream is alive (200 ms).
+  Engine ahead(m, "small.rgm", o);
+  ahead.process(sample(2, 0, rng), 0, d);
+  while (ahead.release(0, d, published)) {
+  }
+  int taken = 0;
+  for (std::uint64_t j = 1; j < 100 && !ahead.command_ahead(command_of(2, j, 1), 1'000'000); ++j, ++taken) {
+    ahead.command(command_of(2, j, 1), 1'000'000);
+  }
+  EXPECT_EQ(taken, Engine::kCommandHistory - 1);
+  EXPECT_FALSE(ahead.command_ahead(command_of(2, 100, 1), 201'000'001)) << "a stream silent 200 ms holds nothing back";
+  EXPECT_FALSE(ahead.command_ahead(command_of(3, 1, 1), 0)) << "an unknown vehicle";
 
   const model::ModelFile imu_only = small_model();
   Engine plain(imu_only, "small.rgm", EngineOptions{});

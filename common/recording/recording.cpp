@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <stdexcept>
@@ -36,7 +37,9 @@ CREATE TABLE scenarios(injector_id INTEGER PRIMARY KEY, name TEXT, seed INTEGER,
 CREATE TABLE commits(id INTEGER PRIMARY KEY, wall_time TEXT, imu INTEGER, ground_truth INTEGER, state INTEGER,
   motor_command INTEGER, last_stamp_ns INTEGER);
 CREATE TABLE detections(flight INTEGER, seq INTEGER, stamp_ns INTEGER, label TEXT, margin REAL, state TEXT,
-  alarm TEXT, latency_ns INTEGER, probabilities BLOB);
+  alarm TEXT, latency_ns INTEGER, probabilities BLOB,
+  condition_1 TEXT, condition_2 TEXT, condition_3 TEXT, condition_4 TEXT,
+  effectiveness_1 REAL, effectiveness_2 REAL, effectiveness_3 REAL, effectiveness_4 REAL);
 )sql";
 
 // The streams in the rows encoding: a row per sample.
@@ -154,7 +157,10 @@ RecordingWriter::RecordingWriter(const std::string& path, const std::string& rec
   log_event_ = prep("INSERT INTO events VALUES (?1, ?2, ?3, NULL, ?4)");
   event_ = prep("INSERT INTO events SELECT ?1,?2,?3,?4,?5 WHERE NOT EXISTS "
                 "(SELECT 1 FROM events WHERE flight=?1 AND stamp_ns=?2 AND kind=?3)");
-  detection_ = prep("INSERT INTO detections VALUES(?,?,?,?,?,?,?,?,?)");
+  detection_ = prep(
+      "INSERT INTO detections(flight, seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities, "
+      "condition_1, condition_2, condition_3, condition_4, effectiveness_1, effectiveness_2, effectiveness_3, "
+      "effectiveness_4) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   fault_ = prep("INSERT OR REPLACE INTO faults VALUES(?,?,?,?,?,?,?,?,?,?,?)");
   gain_ = prep("INSERT OR REPLACE INTO gain_switches VALUES(?,?,?,?,?)");
   wind_ = prep("INSERT OR REPLACE INTO wind_changes VALUES(?,?,?,?,?,?,?)");
@@ -206,6 +212,12 @@ void RecordingWriter::open_existing(const std::string& recorder) {
     for (const char* c : {"condition_1 TEXT", "condition_2 TEXT", "condition_3 TEXT", "condition_4 TEXT",
                           "effectiveness_1 REAL", "effectiveness_2 REAL", "effectiveness_3 REAL", "effectiveness_4 REAL"})
       db_->exec(std::string("ALTER TABLE ground_truth ADD COLUMN ") + c);
+  }
+  if (db_->execAndGet("SELECT count(*) FROM pragma_table_info('detections') WHERE name = 'effectiveness_4'").getInt() == 0) {
+    // Detections from before each rotor's state: its columns added (NULL before).
+    for (const char* c : {"condition_1 TEXT", "condition_2 TEXT", "condition_3 TEXT", "condition_4 TEXT",
+                          "effectiveness_1 REAL", "effectiveness_2 REAL", "effectiveness_3 REAL", "effectiveness_4 REAL"})
+      db_->exec(std::string("ALTER TABLE detections ADD COLUMN ") + c);
   }
   db_->exec("UPDATE meta SET value='0' WHERE key='complete'");
   db_->exec("INSERT INTO meta VALUES('resumed', '0') ON CONFLICT(key) DO NOTHING");
@@ -599,6 +611,14 @@ void RecordingWriter::add(const rotorguard::Detection& d) {
   q.bind(8, i64(d.latency_ns()));
   // float32 little-endian, in the model's class order (`classes` of them).
   q.bind(9, d.probabilities().data(), static_cast<int>(std::min<std::size_t>(d.classes(), 21) * sizeof(float)));
+  // Each rotor's condition and remaining effectiveness (NULL where unknown).
+  for (std::size_t r = 0; r < 4; ++r) {
+    if (const char* c = condition_text(static_cast<int>(d.rotor_conditions()[r]))) q.bind(10 + int(r), c);
+    else q.bind(10 + int(r));
+    const float e = d.rotor_effectiveness()[r];
+    if (std::isfinite(e)) q.bind(14 + int(r), static_cast<double>(e));
+    else q.bind(14 + int(r));
+  }
   q.exec();
   q.reset();
 }

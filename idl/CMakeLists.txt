@@ -34,7 +34,7 @@ rotorguard_instrument(rotorguard_idl)
 # type is compiled once, from its own file's output).
 set(FOREIGN_IDL_FILES builtin_interfaces/msg/Time std_msgs/msg/Header geometry_msgs/msg/Quaternion
                       geometry_msgs/msg/Vector3 sensor_msgs/msg/Imu px4_msgs/msg/SensorCombined px4_msgs/msg/VehicleImu
-                      px4_msgs/msg/VehicleLandDetected)
+                      px4_msgs/msg/VehicleLandDetected px4_msgs/msg/ActuatorMotors)
 set(FOREIGN_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen_foreign)
 set(FOREIGN_SOURCES)
 file(GLOB_RECURSE FOREIGN_IDL_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/foreign/*.idl)

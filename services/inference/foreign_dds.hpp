@@ -9,6 +9,8 @@
 #pragma once
 
 #include "dds/participant.hpp"
+#include "px4_msgs/msg/ActuatorMotors.h"
+#include "px4_msgs/msg/ActuatorMotorsPubSubTypes.h"
 #include "px4_msgs/msg/SensorCombined.h"
 #include "px4_msgs/msg/SensorCombinedPubSubTypes.h"
 #include "px4_msgs/msg/VehicleImu.h"
@@ -73,6 +75,10 @@ template <>
 struct TypeTraits<px4_msgs::msg::dds_::VehicleLandDetected_> {
   using PubSub = PrefixTolerant<px4_msgs::msg::dds_::VehicleLandDetected_PubSubType,
                                 px4_msgs::msg::dds_::VehicleLandDetected_, 12>;
+};
+template <>
+struct TypeTraits<px4_msgs::msg::dds_::ActuatorMotors_> {
+  using PubSub = ForeignType<px4_msgs::msg::dds_::ActuatorMotors_PubSubType>;
 };
 template <>
 struct TypeTraits<sensor_msgs::msg::dds_::Imu_> {

@@ -13,9 +13,9 @@
 // The timeout runs on CLOCK_MONOTONIC (sem_clockwait): a step of the wall
 // clock does not stretch it.
 //
-// A model that reads the motor commands gets them on a ring of their own
-// (CommandRing: the command reader's listener may run on another thread than
-// the IMU's), whose producer wakes the IMU ring's consumer (wake()); the
+// A model that reads the motor commands gets them on lanes of their own
+// (mpsc_ring.hpp's CommandLanes: the command reader's listener may run on
+// another thread than the IMU's), whose producer wakes this ring's consumer (wake()); the
 // consumer's last look before it sleeps covers both rings (wait's
 // also_empty), and every write of `sleeping_` is a read-modify-write, so the
 // two producers' wake-ups are ordered as MpscRing's lanes' are.
@@ -73,7 +73,6 @@ struct ImuIn {
   std::int8_t phase = -1;
 };
 
-// T: ImuIn (the IMU's ring), CommandIn (the motor commands' ring).
 template <class T>
 class SpscRing {
  public:
@@ -140,6 +139,5 @@ class SpscRing {
 };
 
 using ImuRing = SpscRing<ImuIn>;
-using CommandRing = SpscRing<CommandIn>;
 
 }  // namespace rotorguard::inference

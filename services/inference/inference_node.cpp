@@ -16,6 +16,7 @@
 #include <thread>
 #include <utility>
 
+#include "dataset/dataset.hpp"
 #include "dds/types.hpp"
 #include "inference/foreign_dds.hpp"
 #include "inference/mpsc_ring.hpp"
@@ -99,6 +100,18 @@ const InferenceOptions& checked(const InferenceOptions& o) {
 constexpr std::size_t kMaxForeignReaders = 1024;
 constexpr std::size_t kPhaseLane = 256;  // phase reports a reader's lane holds (PX4: about one a second)
 constexpr const char* kLandDetectedSuffix = "fmu/out/vehicle_land_detected";
+constexpr const char* kActuatorMotorsSuffix = "fmu/out/actuator_motors";
+
+// The model's channels include the motor commands (u1..u4).
+bool reads_commands(const model::ModelFile& m) {
+  dataset::WindowSpec spec;
+  try {
+    dataset::set_channels_from_names(spec, m.channel_names, "model");
+  } catch (const std::exception&) {
+    return false;  // the engine refuses its channels, naming the file
+  }
+  return spec.motor_commands;
+}
 
 // The foreign topic a source reads, after "rt/[<ns>/]", and its DDS type.
 struct ForeignStream {
@@ -132,6 +145,11 @@ struct InferenceNode::Impl {
     // per reader of them.
     if (o.engine.arm_in_air_only) phases.emplace(kPhaseLane, kMaxForeignReaders);
     if (!o.model.empty()) model = model::load(o.model);  // a missing or broken file fails now, not at the first sample
+    // A model that reads the motor commands: a lane per reader of them (AP_DDS
+    // publishes none: make_engine refuses the model).
+    if (model && reads_commands(*model) && o.source != Source::kArdupilot) {
+      commands.emplace(static_cast<std::size_t>(o.ring_capacity), foreign() ? kMaxForeignReaders : 1);
+    }
     if (!o.imu_rate_auto) {
       make_engine(o.engine.imu_rate_hz, "--imu-rate");
     } else {
@@ -179,6 +197,11 @@ struct InferenceNode::Impl {
                    namespaces.listed() ? "as listed (--namespaces " + o.namespaces + ")"
                                        : "as their writers are discovered (id: the namespace's trailing integer; "
                                          "without a namespace " + std::to_string(o.vehicle_id) + ")");
+      if (commands) {
+        spdlog::info("motor commands from {} (px4_msgs::msg::dds_::ActuatorMotors_, motors 1-4, by timestamp_sample; "
+                     "the model reads u1..u4): each IMU sample waits for its command, at most {} samples",
+                     foreign_topic("[<ns>]", kActuatorMotorsSuffix), o.engine.command_wait);
+      }
       if (namespaces.listed()) {
         for (const auto& [ns, id] : namespaces.assigned()) subscribe(foreign_topic(ns, stream.suffix), ns, id);
       }
@@ -188,12 +211,13 @@ struct InferenceNode::Impl {
     }
     const char* imu_profile =
         o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable;
-    if (engine && engine->reads_commands()) {
+    if (commands) {
       // The commands before the IMU: a sample's command is there to meet it.
-      commands.emplace(static_cast<std::size_t>(o.ring_capacity));
+      const CommandLanes::Producer lane = commands->add_lane();
       motor_commands = participant->reader<rotorguard::MotorCommand>(
           dds::stream::kMotorCommand, o.imu_best_effort ? dds::profile::kStreamReaderBestEffort : dds::profile::kStreamReaderReliable,
-          [this](const rotorguard::MotorCommand& m, const dds::fdds::SampleInfo&) { on_command(m); }, o.vehicles);
+          [this, lane](const rotorguard::MotorCommand& m, const dds::fdds::SampleInfo&) { on_command(m, lane); },
+          o.vehicles);
       spdlog::info("motor commands from {} (the model reads u1..u4): each IMU sample waits for the command of its "
                    "stamp, at most {} samples",
                    dds::topic_name(dds::stream::kMotorCommand), o.engine.command_wait);
@@ -260,11 +284,13 @@ struct InferenceNode::Impl {
     if (foreign() && rates_match(model->imu_rate_hz, stream_hz)) e.imu_rate_hz = model->imu_rate_hz;
     e.rate_remedy = model_remedy(o.source, stream_hz, o.shipped);
     engine.emplace(*model, path, e);
-    if (engine->reads_commands() && foreign()) {
+    if (engine->reads_commands() && !commands) {
       engine.reset();
-      throw std::runtime_error(path + ": its channels include the motor commands u1..u4, which --source " +
-                               to_string(o.source) + " does not read (rotorguard's own source reads " +
-                               dds::topic_name(dds::stream::kMotorCommand) + "); run a model of the IMU alone");
+      throw std::runtime_error(path + ": its channels include the motor commands u1..u4; --source " +
+                               to_string(o.source) + " gives none (" +
+                               (o.source == Source::kArdupilot ? "AP_DDS publishes no motor outputs"
+                                                               : "the model was not known when the readers were made") +
+                               "): run a model of the IMU alone");
     }
     model_path = path;
     const std::string from =
@@ -375,6 +401,20 @@ struct InferenceNode::Impl {
     }
     spare_lane = {};
     subscribed.insert(topic);
+    if (commands) {
+      // Its motor commands, beside its IMU (the namespace's own).
+      const CommandLanes::Producer command_lane = commands->add_lane();
+      if (!command_lane) {
+        spdlog::warn("vehicle {}: its actuator_motors not read ({} topics read already): its samples go on after "
+                     "--command-wait with no command", id, commands->max_lanes());
+      } else {
+        actuator_readers.push_back(participant->reader_absolute<px4_msgs::msg::dds_::ActuatorMotors_>(
+            foreign_topic(ns, kActuatorMotorsSuffix), qos,
+            [this, id, command_lane](const px4_msgs::msg::dds_::ActuatorMotors_& m, const dds::fdds::SampleInfo&) {
+              on_actuator_motors(m, id, command_lane);
+            }));
+      }
+    }
     if (o.source == Source::kPx4 && phases) {
       // Its land detector, beside its IMU (the namespace's own).
       MpscRing::Producer phase_lane = phases->add_lane();
@@ -482,20 +522,32 @@ struct InferenceNode::Impl {
   }
 
   // Fast DDS's listener thread (the command reader's): into the commands'
-  // ring, nothing else; lossless like the IMU's with --when-full wait.
-  void on_command(const rotorguard::MotorCommand& m) noexcept {
+  // lane, nothing else; lossless like the IMU's with --when-full wait.
+  void on_command(const rotorguard::MotorCommand& m, CommandLanes::Producer lane) noexcept {
     CommandIn c;
     c.vehicle_id = m.vehicle_id();
     c.stamp_ns = m.stamp_ns();
     for (std::size_t k = 0; k < 4; ++k) c.u[k] = static_cast<float>(m.command()[k]);
-    while (!commands->try_push(c)) {
+    while (!commands->try_push(lane, c)) {
       if (!o.wait_when_full || closing.load(std::memory_order_relaxed)) {
-        commands->push(c);  // counted
-        return;
+        commands->push(lane, c);  // counted
+        break;
       }
       std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
     ring->wake();
+  }
+  // PX4's actuator_motors of vehicle `id`: motors 1-4, stamped with the
+  // gyro sample they answer (timestamp_sample; timestamp when that is 0), a
+  // NaN (disarmed) as 0.
+  void on_actuator_motors(const px4_msgs::msg::dds_::ActuatorMotors_& m, std::uint32_t id,
+                          CommandLanes::Producer lane) noexcept {
+    CommandIn c;
+    c.vehicle_id = id;
+    c.stamp_ns = (m.timestamp_sample() != 0 ? m.timestamp_sample() : m.timestamp()) * 1000;
+    for (std::size_t k = 0; k < 4; ++k) c.u[k] = std::isfinite(m.control()[k]) ? m.control()[k] : 0.0f;
+    commands->push(lane, c);  // a full lane drops it (counted)
+    lanes->wake();
   }
   // Fast DDS's listener thread: into the ring, nothing else.
   void on_imu(const rotorguard::ImuSample& s, const dds::fdds::SampleInfo& info) noexcept {
@@ -697,12 +749,8 @@ struct InferenceNode::Impl {
       }
       periodic();
       for (int i = 0; i < 100 && r.empty(); ++i) std::this_thread::yield();
-      if constexpr (std::is_same_v<Ring, ImuRing>) {
-        if (r.empty())
-          r.wait(std::chrono::milliseconds(10), [this] { return !commands || commands_held || commands->empty(); });
-      } else {
-        if (r.empty()) r.wait(std::chrono::milliseconds(10));  // foreign sources read no commands
-      }
+      if (r.empty())
+        r.wait(std::chrono::milliseconds(10), [this] { return !commands || commands_held || commands->empty(); });
     }
   }
 
@@ -742,7 +790,8 @@ struct InferenceNode::Impl {
   std::optional<ImuRing> ring;     // source rotorguard: its one reader's
   std::optional<MpscRing> lanes;   // foreign sources: a lane per reader
   std::optional<MpscRing> phases;  // --arm in-air: flight-phase reports, a lane per reader
-  std::optional<CommandRing> commands;  // a commands model's: rotorguard/motor_command's reader's
+  // A commands model's: a lane per reader of them (rotorguard/motor_command's, or each PX4 vehicle's actuator_motors).
+  std::optional<CommandLanes> commands;
   bool commands_held = false;           // the inference thread's: its front waits for the IMU (take_commands)
   MpscRing::Producer spare_lane;   // the follower thread's (and the constructor's): a lane no reader has
   std::atomic<std::uint64_t> samples_in{0}, ring_full_waits{0};
@@ -772,6 +821,7 @@ struct InferenceNode::Impl {
   std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::VehicleLandDetected_>>> land_readers;
   std::unique_ptr<dds::Reader<rotorguard::VehicleEvent>> vehicle_events;
   std::unique_ptr<dds::Reader<rotorguard::MotorCommand>> motor_commands;
+  std::vector<std::unique_ptr<dds::Reader<px4_msgs::msg::dds_::ActuatorMotors_>>> actuator_readers;
   std::unique_ptr<dds::Participant> participant;
   dds::Writer<rotorguard::Detection> detections;
   dds::Writer<rotorguard::InferenceHealth> health;

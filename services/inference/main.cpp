@@ -107,10 +107,13 @@ int main(int argc, char** argv) {
                  "row would restart them; off by default, since the filled-in windows are the less accurate ones")
       ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--command-wait", o.engine.command_wait,
-                 "A model that reads the motor commands (u1..u4, trained with input.motor_commands): how many IMU "
-                 "samples of a vehicle wait for the command stamped with theirs on rotorguard/motor_command before "
-                 "the oldest is classified with the newest command held (counted as commands_late in "
-                 "rotorguard/inference_health); 0: never wait")
+                 "A model that reads the motor commands (u1..u4, trained with input.motor_commands) takes them from "
+                 "rotorguard/motor_command (--source rotorguard) or each vehicle's rt/[<ns>/]fmu/out/actuator_motors "
+                 "(--source px4: add it to PX4's dds_topics.yaml; stamped with timestamp_sample); ArduPilot's AP_DDS "
+                 "publishes none. Each IMU sample is classified with the newest command stamped at or before it, "
+                 "as training pairs them; this many samples of a vehicle wait for theirs before the oldest goes on "
+                 "with the newest command held (counted as commands_late in rotorguard/inference_health); 0: never "
+                 "wait")
       ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--restart-after", o.engine.restart_after,
                  "This many samples in a row behind a vehicle's last stamp, each later than the one before, restart "

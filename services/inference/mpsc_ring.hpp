@@ -63,9 +63,11 @@
 
 namespace rotorguard::inference {
 
-static_assert(std::is_trivially_copyable_v<ImuIn>, "a push copies the sample: no allocation, no exception");
+// T: ImuIn (the foreign IMU readers' lanes), CommandIn (their motor commands').
+template <class T>
+class BasicMpscRing {
+  static_assert(std::is_trivially_copyable_v<T>, "a push copies the sample: no allocation, no exception");
 
-class MpscRing {
   struct Lane;
 
  public:
@@ -76,20 +78,20 @@ class MpscRing {
     explicit operator bool() const noexcept { return lane_ != nullptr; }
 
    private:
-    friend class MpscRing;
+    friend class BasicMpscRing;
     explicit Producer(Lane* lane) noexcept : lane_(lane) {}
     Lane* lane_ = nullptr;
   };
 
   // Room for `max_lanes` lanes of `lane_capacity` samples each; no lane yet
   // (each is allocated by add_lane).
-  MpscRing(std::size_t lane_capacity, std::size_t max_lanes) : capacity_(lane_capacity), lanes_(max_lanes) {
+  BasicMpscRing(std::size_t lane_capacity, std::size_t max_lanes) : capacity_(lane_capacity), lanes_(max_lanes) {
     if (lane_capacity == 0) throw std::invalid_argument("inference ring: a lane needs room for a sample");
     if (sem_init(&wake_, 0, 0) != 0) throw std::runtime_error("inference ring: sem_init failed");
   }
-  ~MpscRing() { sem_destroy(&wake_); }
-  MpscRing(const MpscRing&) = delete;
-  MpscRing& operator=(const MpscRing&) = delete;
+  ~BasicMpscRing() { sem_destroy(&wake_); }
+  BasicMpscRing(const BasicMpscRing&) = delete;
+  BasicMpscRing& operator=(const BasicMpscRing&) = delete;
 
   // Setup: one thread at a time (not a Fast DDS callback, not the real-time
   // path: it allocates), while producers and the consumer run. A new lane for
@@ -105,17 +107,17 @@ class MpscRing {
 
   // Producer of `p`'s lane (its pushes one at a time). False, and counted,
   // when the lane is full or (a broken contract) another push on it overlaps.
-  bool push(Producer p, const ImuIn& s) noexcept {
+  bool push(Producer p, const T& s) noexcept {
     const Pushed r = claim_and_push(*p.lane_, s);
     if (r == Pushed::kFull) p.lane_->full.fetch_add(1, std::memory_order_relaxed);
     return r == Pushed::kIn;
   }
   // Producer of `p`'s lane. False, and not counted, when the lane is full;
   // false and counted (dropped_contended) when another push on it overlaps.
-  bool try_push(Producer p, const ImuIn& s) noexcept { return claim_and_push(*p.lane_, s) == Pushed::kIn; }
+  bool try_push(Producer p, const T& s) noexcept { return claim_and_push(*p.lane_, s) == Pushed::kIn; }
 
   // Consumer. The next sample of the next lane in turn that has one.
-  bool pop(ImuIn& s) noexcept {
+  bool pop(T& s) noexcept {
     const std::size_t n = count_.load(std::memory_order_acquire);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = cursor_ + k < n ? cursor_ + k : cursor_ + k - n;
@@ -129,7 +131,7 @@ class MpscRing {
   // Consumer. The sample the next pop() returns, or nullptr when there is none
   // yet (a lane before it in turn may fill in between: pop then returns that
   // lane's sample; it is a hint, for prefetching).
-  const ImuIn* peek() noexcept {
+  const T* peek() noexcept {
     const std::size_t n = count_.load(std::memory_order_acquire);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = cursor_ + k < n ? cursor_ + k : cursor_ + k - n;
@@ -148,11 +150,29 @@ class MpscRing {
   // Consumer. Sleeps until a producer pushes or `max` passes; returns at once
   // if a lane is not empty.
   void wait(std::chrono::nanoseconds max) noexcept {
+    wait(max, [] { return true; });
+  }
+  // The same, sleeping only when also_empty() too: the look at another ring
+  // whose producers call wake() (the motor commands' lanes).
+  template <class AlsoEmpty>
+  void wait(std::chrono::nanoseconds max, AlsoEmpty&& also_empty) noexcept {
     sleeping_.exchange(true);  // before the last look at the lanes
-    if (empty()) {
+    if (empty() && also_empty()) {
       sleep_on(wake_, max);
     }
     sleeping_.exchange(false);  // a read-modify-write: see the protocol above
+  }
+  // A producer of another ring whose samples this ring's consumer takes too
+  // (wait's also_empty): wakes the consumer if it announced its sleep.
+  void wake() noexcept {
+    if (sleeping_.exchange(false)) sem_post(&wake_);
+  }
+  // Consumer: samples queued over all lanes.
+  std::size_t read_available() const noexcept {
+    std::size_t total = 0;
+    const std::size_t n = count_.load(std::memory_order_acquire);
+    for (std::size_t i = 0; i < n; ++i) total += lanes_[i]->queue.read_available();
+    return total;
   }
 
   // Either side (and the setup thread).
@@ -175,7 +195,7 @@ class MpscRing {
  private:
   struct Lane {
     explicit Lane(std::size_t capacity) : queue(capacity) {}
-    boost::lockfree::spsc_queue<ImuIn> queue;  // its indices on cache lines of their own
+    boost::lockfree::spsc_queue<T> queue;  // its indices on cache lines of their own
     // The producer's (written by no other thread, but for overlapping pushes).
     alignas(64) std::atomic<bool> claimed{false};
     std::atomic<std::uint64_t> full{0}, contended{0}, high_water{0};
@@ -185,7 +205,7 @@ class MpscRing {
   enum class Pushed { kIn, kFull, kContended };
   // Claims the lane for one push (a claim already held is counted in
   // `contended`), pushes, releases it, and wakes the consumer on success.
-  Pushed claim_and_push(Lane& lane, const ImuIn& s) noexcept {
+  Pushed claim_and_push(Lane& lane, const T& s) noexcept {
     if (lane.claimed.exchange(true, std::memory_order_acquire)) {
       lane.contended.fetch_add(1, std::memory_order_relaxed);
       return Pushed::kContended;
@@ -196,17 +216,13 @@ class MpscRing {
     wake();
     return Pushed::kIn;
   }
-  bool push_claimed(Lane& lane, const ImuIn& s) noexcept {
+  bool push_claimed(Lane& lane, const T& s) noexcept {
     if (!lane.queue.push(s)) return false;
     const std::uint64_t queued = capacity_ - lane.queue.write_available();
     if (queued > lane.high_water.load(std::memory_order_relaxed)) {
       lane.high_water.store(queued, std::memory_order_relaxed);
     }
     return true;
-  }
-  // A producer, after its push: the consumer's sleep ends.
-  void wake() noexcept {
-    if (sleeping_.exchange(false)) sem_post(&wake_);
   }
   std::uint64_t sum(std::atomic<std::uint64_t> Lane::*counter) const noexcept {
     std::uint64_t total = 0;
@@ -222,5 +238,8 @@ class MpscRing {
   alignas(64) std::atomic<bool> sleeping_{false};
   sem_t wake_{};
 };
+
+using MpscRing = BasicMpscRing<ImuIn>;
+using CommandLanes = BasicMpscRing<CommandIn>;
 
 }  // namespace rotorguard::inference

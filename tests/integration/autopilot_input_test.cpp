@@ -21,8 +21,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,7 +32,13 @@
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
 #include "inference/foreign_dds.hpp"
+#include "cnn/network.hpp"
+#include "dataset/dataset.hpp"
+#include "dynamics/labels.hpp"
+#include "inference/engine.hpp"
 #include "inference/inference_node.hpp"
+#include "model/model_file.hpp"
+#include "model/network_json.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
@@ -38,6 +46,11 @@
 
 namespace rotorguard::testing {
 namespace {
+
+using inference::CommandIn;
+using inference::Engine;
+using inference::EngineOptions;
+using inference::ImuIn;
 
 // Each autopilot's stream: its IMU pipeline in the plant (config/imu/), the
 // stream's rate and the shipped model for it, and the domain its flight is
@@ -400,6 +413,152 @@ TEST(AutopilotInput, Px4SensorCombinedOverFastDds) {
               std::string::npos)
         << log;
   }
+}
+
+// A small streamable network at 250 Hz on the IMU, the vibration products
+// and the motor commands, random weights: what the service does with PX4's
+// actuator_motors is the same whatever the weights.
+model::ModelFile commands_model_250() {
+  const cnn::NetworkSpec spec{cnn::LayerSpec::conv1d(8, 3, 1), cnn::LayerSpec::relu(), cnn::LayerSpec::conv1d(8, 3, 2),
+                              cnn::LayerSpec::relu(), cnn::LayerSpec::last_step(), cnn::LayerSpec::dense()};
+  dataset::WindowSpec w;
+  w.window = 32;
+  w.vibration_products = true;
+  w.motor_commands = true;
+  model::ModelFile m;
+  m.architecture = model::to_json(spec);
+  m.channel_names = dataset::channel_names(w);
+  m.channels = static_cast<int>(m.channel_names.size());
+  m.window = w.window;
+  m.imu_rate_hz = 250;
+  m.class_names = labels::label_names();
+  for (int c = 0; c < m.channels; ++c) {
+    m.mean.push_back(c == 5 ? -9.8f : c >= 10 ? 0.5f : 0.0f);
+    m.stddev.push_back(c < 6 ? 0.5f : c >= 10 ? 0.1f : 0.05f);
+  }
+  cnn::Network net(spec, m.channels, m.window, m.outputs(), 17);
+  m.parameters = net.flat_parameters();
+  for (const auto& q : net.parameters()) m.parameter_shapes.emplace_back(q.name, q.shape);
+  return m;
+}
+
+// PX4 with its actuator_motors published (dds_topics.yaml): a model that
+// reads the motor commands pairs each sensor_combined sample with the
+// actuator_motors that answers it (timestamp_sample), the namespace's own;
+// the detections are the engine's on the same samples and commands in
+// process, every command taken, none late.
+TEST(AutopilotInput, Px4ActuatorMotorsFeedAModelThatReadsTheMotorCommands) {
+  const int domain = 104;
+  ShmCleanup clean(domain);
+  TempDir dir;
+  const model::ModelFile m = commands_model_250();
+  const std::string model_path = dir.path("commands-250.rgm");
+  model::save(model_path, m);
+  Child inference({bin("rotorguard-inference"), "--source", "px4", "--model", model_path, "--imu-rate", "250",
+                   "--domain", std::to_string(domain), "--health-period", "0.2", "--forget-after", "60", "--arm",
+                   "always"},
+                  dir.path("inference.log"));
+  constexpr std::uint64_t kBootUs = 987'654'321;
+  constexpr std::size_t kSamples = 750;  // 3 s at 250 Hz
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<ImuIn> samples;
+  std::vector<CommandIn> commands;
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    ImuIn s;
+    s.vehicle_id = 3;
+    s.stamp_ns = (kBootUs + 4000 * k) * 1000;
+    for (int a = 0; a < 3; ++a) {
+      s.gyro[a] = double(float(noise(rng)));
+      s.force[a] = double(float((a == 2 ? -9.81 : 0.0) + noise(rng)));
+    }
+    samples.push_back(s);
+    CommandIn c;
+    c.vehicle_id = 3;
+    c.stamp_ns = s.stamp_ns;
+    for (int r = 0; r < 4; ++r) c.u[r] = float(0.5 + 0.2 * std::sin(0.05 * double(k) + r));
+    commands.push_back(c);
+  }
+  Seen seen;
+  {
+    dds::Participant p(test_participant(domain, "px4-agent"));
+    Listeners l = listen(p, seen);
+    auto imu = p.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>("rt/uav_3/fmu/out/sensor_combined",
+                                                                       "autopilot_writer");
+    auto motors = p.writer_absolute<px4_msgs::msg::dds_::ActuatorMotors_>("rt/uav_3/fmu/out/actuator_motors",
+                                                                          "autopilot_writer");
+    ASSERT_TRUE(dds::wait_until(
+        [&] { return imu.matched() >= 1 && motors.matched() >= 1 && l.detections->matched() >= 1; },
+        std::chrono::seconds(30)))
+        << inference.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the readers' side of the match
+    pace(kSamples, [&](std::size_t i) { return samples[i].stamp_ns; },
+         [&](std::size_t i) {
+           px4_msgs::msg::dds_::SensorCombined_ s;
+           s.timestamp(samples[i].stamp_ns / 1000);
+           s.gyro_rad({float(samples[i].gyro[0]), float(samples[i].gyro[1]), float(samples[i].gyro[2])});
+           s.accelerometer_m_s2({float(samples[i].force[0]), float(samples[i].force[1]), float(samples[i].force[2])});
+           s.gyro_integral_dt(4000);
+           s.accelerometer_integral_dt(4000);
+           imu.write(s);
+           // The allocator's answer to that gyro sample, about 300 us later.
+           px4_msgs::msg::dds_::ActuatorMotors_ a;
+           a.timestamp(samples[i].stamp_ns / 1000 + 300);
+           a.timestamp_sample(samples[i].stamp_ns / 1000);
+           std::array<float, 12> control;
+           control.fill(std::numeric_limits<float>::quiet_NaN());  // the unused outputs: disarmed
+           for (int r = 0; r < 4; ++r) control[std::size_t(r)] = commands[i].u[r];
+           a.control(control);
+           motors.write(a);
+         });
+    settle(seen, kSamples);
+  }
+  inference.signal(SIGINT);
+  ASSERT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
+  const std::string log = inference.log();
+  EXPECT_NE(log.find("vehicle 3: rt/uav_3/fmu/out/sensor_combined (namespace uav_3)"), std::string::npos) << log;
+  std::lock_guard<std::mutex> lock(seen.m);
+  const rotorguard::InferenceHealth& h = seen.health;
+  std::printf("samples in %llu, commands %llu, late %llu, dropped %llu, detections %zu\n",
+              static_cast<unsigned long long>(h.samples_in()), static_cast<unsigned long long>(h.motor_commands()),
+              static_cast<unsigned long long>(h.commands_late()), static_cast<unsigned long long>(h.commands_dropped()),
+              seen.detections.size());
+  if (h.samples_in() < kSamples || h.motor_commands() < kSamples) {
+    // Best effort lost a sample on the way: the pairing below needs them all.
+    EXPECT_GE(h.samples_in() + h.motor_commands(), 2 * kSamples - kSamples / 50) << "best effort lost more than 2%";
+    GTEST_SKIP() << "DDS lost " << kSamples - h.samples_in() << " IMU samples and " << kSamples - h.motor_commands()
+                 << " commands on the way; the exact comparison needs all";
+  }
+  EXPECT_EQ(h.commands_late(), 0u);
+  EXPECT_EQ(h.commands_dropped(), 0u);
+  // In process: the same samples and commands, each command after its sample.
+  EngineOptions eo;
+  eo.imu_rate_hz = 250;
+  eo.fill_max = 2;  // the service's default for a foreign source
+  eo.arm_in_air_only = false;
+  Engine engine(m, model_path, eo);
+  std::map<std::uint64_t, std::vector<float>> expected;
+  rotorguard::Detection d;
+  bool out = false;
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    engine.process(samples[k], 0, d);
+    engine.command(commands[k], 0);
+    while (engine.release(0, d, out)) {
+      if (out) expected[d.stamp_ns()] = std::vector<float>(d.probabilities().begin(), d.probabilities().begin() + 21);
+    }
+  }
+  ASSERT_EQ(expected.size(), kSamples);
+  std::size_t compared = 0;
+  double worst = 0;
+  for (const auto& live : seen.detections) {
+    EXPECT_EQ(live.vehicle_id(), 3u);
+    const auto it = expected.find(live.stamp_ns());
+    ASSERT_NE(it, expected.end()) << live.stamp_ns();
+    for (std::size_t j = 0; j < 21; ++j) worst = std::max(worst, double(std::abs(it->second[j] - live.probabilities()[j])));
+    ++compared;
+  }
+  EXPECT_EQ(compared, kSamples);
+  EXPECT_LT(worst, 1e-6);
 }
 
 // rotorguard-replay of the flight's recording, as PX4's uXRCE-DDS client

@@ -184,13 +184,18 @@ ImportedLog from_ulog(const std::string& path) {
   if (const logs::UlogTopic* am = u.topic("actuator_motors"); log.commands.empty() && am && am->count() > 0) {
     const logs::UlogField* o[4] = {&field(*am, "control[0]"), &field(*am, "control[1]"), &field(*am, "control[2]"),
                                    &field(*am, "control[3]")};
+    // Stamped with the gyro sample each answers (timestamp_sample), as
+    // rotorguard-inference pairs PX4's live actuator_motors with the IMU.
+    const logs::UlogField* sample = am->format->field("timestamp_sample") >= 0 ? &field(*am, "timestamp_sample") : nullptr;
     for (std::size_t i = 0; i < am->count(); ++i) {
       CommandRow c;
-      c.stamp_ns = am->timestamp_us(i) * 1000;
+      const double at_us = sample ? am->value(i, *sample) : 0.0;
+      c.stamp_ns = (at_us > 0 ? static_cast<std::uint64_t>(at_us) : am->timestamp_us(i)) * 1000;
       for (int k = 0; k < 4; ++k) c.u[std::size_t(k)] = am->value(i, *o[k]);
       log.commands.push_back(c);
     }
-    log.meta["motor_commands"] = "actuator_motors control[0..3], 0-1";
+    log.meta["motor_commands"] = sample ? "actuator_motors control[0..3], 0-1, at timestamp_sample"
+                                        : "actuator_motors control[0..3], 0-1";
   }
   // What rotorguard-export --format ulog adds: the ground truth and the detections.
   if (const logs::UlogTopic* t = u.topic("rotorguard_truth"); t && t->count() > 0) {

@@ -1,5 +1,8 @@
 // libFuzzer target: every sample decoder, on arbitrary bytes as they would
-// arrive from the network. The first byte picks the IDL type; the rest is
+// arrive from the network: rotorguard's own types and the other systems'
+// (PX4's sensor_combined, vehicle_imu, vehicle_land_detected read as a
+// prefix, actuator_motors; AP_DDS's sensor_msgs Imu), as the inference
+// service's foreign readers decode them. The first byte picks the type; the rest is
 // the serialized payload (CDR encapsulation and all), which Fast DDS's type
 // support decodes as a reader does (PubSubType::deserialize), and the
 // vehicle filter of the shared-work readers (dds/vehicle_filter.hpp)
@@ -15,6 +18,7 @@
 
 #include "dds/types.hpp"
 #include "dds/vehicle_filter.hpp"
+#include "inference/foreign_dds.hpp"
 
 namespace {
 
@@ -52,7 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::memcpy(payload.data, data + 1, size - 1);
   payload.length = static_cast<std::uint32_t>(size - 1);
   try {
-    switch (data[0] % 20) {
+    switch (data[0] % 25) {
       case 0: decode<rotorguard::ImuSample>(payload); break;
       case 1: decode<rotorguard::ImuBatch>(payload); break;
       case 2: decode<rotorguard::VehicleState>(payload); break;
@@ -71,7 +75,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 15: decode<rotorguard::ScenarioManifest>(payload); break;
       case 16: decode<rotorguard::Detection>(payload); break;
       case 17: decode<rotorguard::InferenceHealth>(payload); break;
-      default: filter(payload); break;
+      case 20: decode<px4_msgs::msg::dds_::SensorCombined_>(payload); break;
+      case 21: decode<px4_msgs::msg::dds_::VehicleImu_>(payload); break;
+      case 22: decode<px4_msgs::msg::dds_::VehicleLandDetected_>(payload); break;
+      case 23: decode<sensor_msgs::msg::dds_::Imu_>(payload); break;
+      case 24: decode<px4_msgs::msg::dds_::ActuatorMotors_>(payload); break;
+      default: filter(payload); break;  // 18, 19
     }
   } catch (const std::exception&) {
     // Fast CDR's own refusal of a short buffer: a decoder may throw, the

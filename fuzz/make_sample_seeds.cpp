@@ -10,6 +10,7 @@
 #include <string>
 
 #include "dds/types.hpp"
+#include "inference/foreign_dds.hpp"
 
 namespace {
 
@@ -90,5 +91,21 @@ int main(int argc, char** argv) {
   write(dir, 16, "detection", det);
   write(dir, 17, "inference_health", health);
   write(dir, 18, "filtered_imu", imu);
+  px4_msgs::msg::dds_::SensorCombined_ combined;
+  combined.timestamp(1'234'567), combined.gyro_rad({0.1f, -0.2f, 0.3f}), combined.accelerometer_m_s2({0.f, 0.f, -9.81f});
+  write(dir, 20, "px4_sensor_combined", combined);
+  px4_msgs::msg::dds_::VehicleImu_ vimu;
+  vimu.timestamp(1'234'567), vimu.timestamp_sample(1'234'000), vimu.delta_angle_dt(4000), vimu.delta_velocity_dt(4000);
+  write(dir, 21, "px4_vehicle_imu", vimu);
+  px4_msgs::msg::dds_::VehicleLandDetected_ land;
+  land.timestamp(1'234'567), land.landed(true);
+  write(dir, 22, "px4_vehicle_land_detected", land);
+  sensor_msgs::msg::dds_::Imu_ ap;
+  ap.header().frame_id("base_link");
+  write(dir, 23, "ap_imu", ap);
+  px4_msgs::msg::dds_::ActuatorMotors_ motors;
+  motors.timestamp(1'234'867), motors.timestamp_sample(1'234'567);
+  motors.control({0.5f, 0.5f, 0.5f, 0.5f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f});
+  write(dir, 24, "px4_actuator_motors", motors);
   return 0;
 }

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <ostream>
 #include <set>
 #include <thread>
 #include <sstream>
@@ -37,10 +39,22 @@ const std::string kModel = source("config/models/default.rgm");
 // evaluation's probabilities are the live ones (within 1e-5).
 // Either way in: one rotorguard/imu sample per IMU tick, or the plant's
 // rotorguard/imu/batch of each step (--imu-batch); the detections are the same.
-class LiveInference : public ::testing::TestWithParam<bool> {};
+// And a model that reads the motor commands too (config/models/family-commands.rgm):
+// the live service pairs each IMU sample with its command from
+// rotorguard/motor_command as the training windows pair them from the
+// recording, so its probabilities are the offline ones as well.
+struct LiveCase {
+  const char* name;
+  bool imu_batch;
+  const char* model;
+};
+void PrintTo(const LiveCase& c, std::ostream* os) { *os << c.name << " (" << c.model << ")"; }
+class LiveInference : public ::testing::TestWithParam<LiveCase> {};
 
 TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
-  const bool imu_batch = GetParam();
+  const bool imu_batch = GetParam().imu_batch;
+  const std::string kModel = source(GetParam().model);
+  const bool commands = kModel.find("commands") != std::string::npos;
   TempDir dir;
   const std::string d = "63";
   const std::string scenario = dir.file(
@@ -131,19 +145,53 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
                 .getInt(),
             0);
 
-  std::map<std::int64_t, std::vector<float>> live;
-  SQLite::Statement q(db, "SELECT stamp_ns, probabilities FROM detections WHERE state != 'warming_up'");
+  // The probabilities, and each rotor's condition and effectiveness, as the
+  // recorder stored them (no heads: the label's rotor in its condition, an
+  // effectiveness only where the condition fixes it, NULL otherwise).
+  struct Live {
+    std::vector<float> p;
+    std::array<std::string, 4> condition;
+    std::array<double, 4> effectiveness{};
+  };
+  std::map<std::int64_t, Live> live;
+  SQLite::Statement q(db, "SELECT stamp_ns, probabilities, label, condition_1, condition_2, condition_3, condition_4, "
+                          "effectiveness_1, effectiveness_2, effectiveness_3, effectiveness_4 FROM detections WHERE "
+                          "state != 'warming_up'");
+  std::size_t named_rotor_ok = 0, unnamed_rotors = 0;
   while (q.executeStep()) {
     const auto blob = q.getColumn(1);
-    std::vector<float> p(std::size_t(blob.getBytes()) / sizeof(float));
-    std::memcpy(p.data(), blob.getBlob(), p.size() * sizeof(float));
-    live[q.getColumn(0).getInt64()] = p;
+    Live l;
+    l.p.resize(std::size_t(blob.getBytes()) / sizeof(float));
+    std::memcpy(l.p.data(), blob.getBlob(), l.p.size() * sizeof(float));
+    for (int r = 0; r < 4; ++r) {
+      l.condition[std::size_t(r)] = q.getColumn(3 + r).getString();
+      const auto e = q.getColumn(7 + r);
+      l.effectiveness[std::size_t(r)] = e.isNull() ? std::numeric_limits<double>::quiet_NaN() : e.getDouble();
+    }
+    if (!commands) {
+      // The label's rotor (if any) carries the label's condition; the others hover at 1.
+      const std::string label = q.getColumn(2).getString();
+      for (int r = 1; r <= 4; ++r) {
+        const std::string prefix = "rotor " + std::to_string(r) + " ";
+        const bool named = label.rfind(prefix, 0) == 0;
+        std::string said = label.substr(named ? prefix.size() : 0), recorded = l.condition[std::size_t(r - 1)];
+        std::replace(said.begin(), said.end(), ' ', '_');
+        std::replace(recorded.begin(), recorded.end(), ' ', '_');
+        if (named) named_rotor_ok += recorded == said;
+        else unnamed_rotors += recorded == "hover" && l.effectiveness[std::size_t(r - 1)] == 1.0;
+      }
+    }
+    live[q.getColumn(0).getInt64()] = l;
+  }
+  if (!commands) {
+    EXPECT_GT(named_rotor_ok, 100u) << "the fault labels' rotors carry their conditions";
+    EXPECT_GT(unnamed_rotors, 3u * (7000u - 572u));
   }
   std::ifstream csv(dir.path("offline.csv"));
   std::string line;
   std::getline(csv, line);
-  std::size_t compared = 0;
-  double worst = 0;
+  std::size_t compared = 0, rotor_conditions_differ = 0;
+  double worst = 0, worst_effectiveness = 0;
   while (std::getline(csv, line)) {
     std::stringstream ss(line);
     std::string field;
@@ -152,19 +200,40 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     const auto it = live.find(std::stoll(field));
     ASSERT_NE(it, live.end()) << "no live detection at " << field;
     for (int k = 0; k < 3; ++k) std::getline(ss, field, ',');  // truth, predicted, margin
-    ASSERT_EQ(it->second.size(), 21u);
+    ASSERT_EQ(it->second.p.size(), 21u);
     for (std::size_t k = 0; k < 21; ++k) {
       std::getline(ss, field, ',');
-      worst = std::max(worst, std::abs(std::stod(field) - double(it->second[k])));
+      worst = std::max(worst, std::abs(std::stod(field) - double(it->second.p[k])));
+    }
+    if (commands) {  // a model with per-rotor heads: each rotor's state offline and live
+      for (std::size_t r = 0; r < 4; ++r) {
+        std::getline(ss, field, ',');
+        std::string offline = field.substr(1, field.size() - 2);  // quoted
+        std::replace(offline.begin(), offline.end(), ' ', '_');
+        std::string recorded = it->second.condition[r];
+        std::replace(recorded.begin(), recorded.end(), ' ', '_');
+        rotor_conditions_differ += offline != recorded;
+      }
+      for (std::size_t r = 0; r < 4; ++r) {
+        std::getline(ss, field, ',');
+        worst_effectiveness = std::max(worst_effectiveness, std::abs(std::stod(field) - it->second.effectiveness[r]));
+      }
     }
     ++compared;
   }
   EXPECT_GE(compared, 7000u - 572u);
   EXPECT_LT(worst, 1e-5);
+  if (commands) {
+    EXPECT_LT(worst_effectiveness, 1e-5);  // a NaN (NULL) would fail this too
+    EXPECT_LE(rotor_conditions_differ, 2u) << "an argmax between two near-equal outputs may flip";
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Inference, LiveInference, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "ImuBatch" : "ImuSamples"; });
+INSTANTIATE_TEST_SUITE_P(Inference, LiveInference,
+                         ::testing::Values(LiveCase{"ImuSamples", false, "config/models/default.rgm"},
+                                           LiveCase{"ImuBatch", true, "config/models/default.rgm"},
+                                           LiveCase{"MotorCommands", false, "config/models/family-commands.rgm"}),
+                         [](const ::testing::TestParamInfo<LiveCase>& i) { return i.param.name; });
 
 // Bad samples over DDS, from this process's own participant to a real
 // rotorguard-inference: NaN and infinite values, values beyond the IMU's

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <fstream>
 
 #include "dataset/dataset.hpp"
@@ -168,6 +169,31 @@ TEST(ShippedModel, TheFamilyModelIsItsPresetWithPerRotorHeads) {
   EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
 }
 
+// config/models/family-commands.rgm: the family preset with the motor
+// commands as input, trained on the same campaign.
+const std::string kFamilyCommandsModel = source("config/models/family-commands.rgm");
+
+TEST(ShippedModel, TheFamilyCommandsModelIsItsPresetOnTheImuAndTheMotorCommands) {
+  const model::ModelFile m = model::load(kFamilyCommandsModel);
+  const train::TrainConfig preset = train::load_train_config(source("config/models/family-commands.yaml"));
+  EXPECT_EQ(m.architecture, model::to_json(preset.network));
+  EXPECT_EQ(m.rotor_heads, 4);
+  EXPECT_TRUE(preset.input.motor_commands);
+  EXPECT_EQ(m.channel_names, dataset::channel_names(preset.input));
+  ASSERT_EQ(m.channel_names.size(), 14u);
+  EXPECT_EQ(m.channel_names.back(), "u4");
+  EXPECT_EQ(m.class_names, labels::label_names());
+  EXPECT_EQ(m.training.at("preset"), "family-commands");
+  EXPECT_EQ(m.training.at("seed"), preset.seeds[0]);
+  // The same network as the family model's, on four more channels.
+  const train::TrainConfig family = train::load_train_config(source("config/models/family.yaml"));
+  EXPECT_EQ(model::to_json(family.network), model::to_json(preset.network));
+  EXPECT_NE(model::network_of(m, kFamilyCommandsModel), nullptr);
+}
+
+// Both family models on the same fresh double faults (the commands model
+// reads the recording's motor commands). As shipped: family.rgm named both
+// rotors in 7 of the 8, family-commands.rgm in 8.
 TEST(ShippedModel, TheFamilyModelNamesBothRotorsOfFreshDoubleFaults) {
   TempDir dir;
   const std::string rec = dir.path("double.sqlite");
@@ -177,21 +203,28 @@ TEST(ShippedModel, TheFamilyModelNamesBothRotorsOfFreshDoubleFaults) {
             dir.path("campaign.log"));
     ASSERT_EQ(c.wait(std::chrono::seconds(240)).code, 0) << c.log();
   }
-  Child e({bin("rotorguard-eval"), "--model", kFamilyModel, "--data", rec, "--report", dir.path("report"), "--flights",
-           "all", "--timelines", "0"},
-          dir.path("eval.log"));
-  ASSERT_EQ(e.wait(std::chrono::seconds(240)).code, 0) << e.log();
-  std::ifstream in(dir.path("report/metrics.json"));
-  const nlohmann::json j = nlohmann::json::parse(in);
-  SCOPED_TRACE(j["rotors"].dump());
-  EXPECT_EQ(j["flights"], 10);
-  const nlohmann::json& r = j["rotors"];
-  ASSERT_TRUE(r["estimated"].get<bool>());
-  EXPECT_EQ(r["double_faults"]["flights"], 8);
-  EXPECT_GE(r["double_faults"]["named"]["detected"].get<int>(), 6);
-  EXPECT_GE(r["condition_accuracy"].get<double>(), 0.9);
-  EXPECT_LE(j["detection_latency_ms"]["failure"]["missed"].get<int>(), 1);
-  EXPECT_LT(r["effectiveness_error"]["by_condition"]["nominal"]["mae"].get<double>(), 0.05);
+  for (const std::string& model : {kFamilyModel, kFamilyCommandsModel}) {
+    SCOPED_TRACE(model);
+    const std::string report = dir.path(model == kFamilyModel ? "report" : "report-commands");
+    Child e({bin("rotorguard-eval"), "--model", model, "--data", rec, "--report", report, "--flights", "all",
+             "--timelines", "0"},
+            dir.path("eval.log"));
+    ASSERT_EQ(e.wait(std::chrono::seconds(240)).code, 0) << e.log();
+    std::ifstream in(report + "/metrics.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    SCOPED_TRACE(j["rotors"].dump());
+    EXPECT_EQ(j["flights"], 10);
+    const nlohmann::json& r = j["rotors"];
+    ASSERT_TRUE(r["estimated"].get<bool>());
+    EXPECT_EQ(r["double_faults"]["flights"], 8);
+    EXPECT_GE(r["double_faults"]["named"]["detected"].get<int>(), model == kFamilyModel ? 6 : 7);
+    EXPECT_GE(r["condition_accuracy"].get<double>(), 0.9);
+    EXPECT_LE(j["detection_latency_ms"]["failure"]["missed"].get<int>(), 1);
+    EXPECT_LT(r["effectiveness_error"]["by_condition"]["nominal"]["mae"].get<double>(), 0.05);
+    std::printf("%s: both rotors named in %d of 8, rotor conditions right %.3f, failure median %.1f ms\n",
+                model.c_str(), r["double_faults"]["named"]["detected"].get<int>(),
+                r["condition_accuracy"].get<double>(), j["detection_latency_ms"]["failure"]["median"].get<double>());
+  }
 }
 
 }  // namespace

@@ -20,6 +20,30 @@ std::string state_columns() {
   return s;
 }
 
+// A ground-truth chunk from before each rotor's truth was recorded: its
+// columns (seq, stamp; severity; condition, rotor) widened to today's, each
+// rotor's condition and effectiveness taken from the label.
+constexpr std::uint8_t kLegacyTruthShape[3] = {2, 1, 2};
+void widen_legacy_truth(chunk::Columns& c) {
+  c.reals.resize(5);
+  c.codes.resize(6);
+  for (std::size_t k = 0; k < 4; ++k) {
+    c.reals[1 + k].resize(c.samples);
+    c.codes[2 + k].resize(c.samples);
+  }
+  for (std::size_t i = 0; i < c.samples; ++i) {
+    TruthRow t;
+    t.severity = c.reals[0][i];
+    t.condition = c.codes[0][i];
+    t.rotor = c.codes[1][i];
+    per_rotor_from_label(t);
+    for (std::size_t k = 0; k < 4; ++k) {
+      c.reals[1 + k][i] = t.effectiveness[k];
+      c.codes[2 + k][i] = static_cast<std::uint8_t>(t.conditions[k]);
+    }
+  }
+}
+
 // Every chunk of the stream (of one flight, or of all), in flight order and
 // within a flight in the order written; `fn(flight, columns)` per chunk.
 void chunks(SQLite::Database& db, Stream s, std::optional<std::uint32_t> only,
@@ -34,7 +58,15 @@ void chunks(SQLite::Database& db, Stream s, std::optional<std::uint32_t> only,
     const auto flight = static_cast<std::uint32_t>(q.getColumn(0).getInt64());
     const SQLite::Column blob = q.getColumn(1);
     try {
-      chunk::decode(blob.getBlob(), static_cast<std::size_t>(blob.getBytes()), sh.ints, sh.reals, sh.codes, c);
+      const auto* bytes = static_cast<const std::uint8_t*>(blob.getBlob());
+      const bool legacy = s == Stream::kGroundTruth && blob.getBytes() > 10 &&
+                          std::equal(kLegacyTruthShape, kLegacyTruthShape + 3, bytes + 8);
+      if (legacy) {
+        chunk::decode(bytes, static_cast<std::size_t>(blob.getBytes()), 2, 1, 2, c);
+        widen_legacy_truth(c);
+      } else {
+        chunk::decode(blob.getBlob(), static_cast<std::size_t>(blob.getBytes()), sh.ints, sh.reals, sh.codes, c);
+      }
     } catch (const chunk::Error& e) {
       throw std::runtime_error(db.getFilename() + ": chunks row " + std::to_string(q.getColumn(2).getInt64()) +
                                " (" + stream_name(s) + ", flight " + std::to_string(flight) + "): " + e.what());

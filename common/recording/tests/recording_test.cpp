@@ -1,4 +1,6 @@
 #include "recording/recording.hpp"
+#include "recording/chunk.hpp"
+#include "recording/streams.hpp"
 
 #include <gtest/gtest.h>
 
@@ -529,6 +531,50 @@ TEST(RecordingRows, ARecordingWithoutPerRotorTruthReadsItFromTheLabelAndResumes)
   EXPECT_EQ(rows[17].conditions, (std::array<int, 4>{0, 5, 0, 2})) << "a new row's own per-rotor truth";
   EXPECT_EQ(rows[17].effectiveness[3], 0.6);
   EXPECT_EQ(rows[15].conditions, (std::array<int, 4>{0, 5, 0, 0})) << "an old row's still from its label";
+  db.reset();
+  remove_db(path);
+}
+
+// A compact recording from before the per-rotor truth (its ground-truth
+// chunks of seq, stamp; severity; condition, rotor): read with each rotor's
+// state from the label, as the rows encoding's old files are.
+TEST(RecordingCompact, GroundTruthChunksFromBeforeThePerRotorTruthReadFromTheLabel) {
+  const std::string path = temp_path("old_compact");
+  {
+    RecordingWriter w(path, "test", false, Encoding::kCompact);
+    for (std::uint64_t s = 0; s < 8; ++s) w.add(batch(s, 1));
+    w.close();
+  }
+  {
+    // As an older build wrote them: each ground-truth chunk without the per-rotor columns.
+    SQLite::Database db(path, SQLite::OPEN_READWRITE);
+    const auto& sh = rec::detail::shape(rec::Stream::kGroundTruth);
+    SQLite::Statement q(db, "SELECT rowid, data FROM chunks WHERE stream = 'ground_truth'");
+    std::vector<std::pair<std::int64_t, std::string>> old;
+    while (q.executeStep()) {
+      const SQLite::Column blob = q.getColumn(1);
+      rec::chunk::Columns c;
+      rec::chunk::decode(blob.getBlob(), std::size_t(blob.getBytes()), sh.ints, sh.reals, sh.codes, c);
+      c.reals.resize(1);
+      c.codes.resize(2);
+      old.emplace_back(q.getColumn(0).getInt64(), rec::chunk::encode(c, {-20}));
+    }
+    ASSERT_FALSE(old.empty());
+    for (const auto& [rowid, data] : old) {
+      SQLite::Statement put(db, "UPDATE chunks SET data = ?2 WHERE rowid = ?1");
+      put.bind(1, rowid);
+      put.bind(2, data.data(), static_cast<int>(data.size()));
+      put.exec();
+    }
+  }
+  auto db = rec::open_recording(path);
+  std::vector<rec::TruthRow> rows;
+  rec::scan_truth(*db, [&](std::uint32_t, const std::vector<rec::TruthRow>& t) { rows = t; });
+  ASSERT_EQ(rows.size(), 16u);
+  EXPECT_EQ(rows[15].condition, 5);
+  EXPECT_EQ(rows[15].conditions, (std::array<int, 4>{0, 5, 0, 0})) << "the label's rotor alone";
+  EXPECT_EQ(rows[15].effectiveness, (std::array<double, 4>{1, 0, 1, 1}));
+  EXPECT_EQ(rows[0].conditions, (std::array<int, 4>{0, 0, 0, 0}));
   db.reset();
   remove_db(path);
 }

@@ -136,7 +136,8 @@ void print_json(const rotorguard::InferenceHealth& s) {
               "\"dropped_non_finite\":%llu,\"dropped_implausible\":%llu,\"dropped_duplicate\":%llu,"
               "\"dropped_out_of_order\":%llu,\"dropped_no_slot\":%llu,\"window_resets\":%llu,\"lost_upstream\":%llu,\"vehicles_forgotten\":%llu,"
               "\"vehicles\":%u,\"ring_capacity\":%u,\"ring_high_water\":%u,\"latency_p50_us\":%.6g,"
-              "\"latency_p99_us\":%.6g,\"cnn_us_per_sample\":%.6g}\n",
+              "\"latency_p99_us\":%.6g,\"cnn_us_per_sample\":%.6g,\"clipped\":%llu,\"motor_commands\":%llu,"
+              "\"commands_late\":%llu,\"commands_dropped\":%llu}\n",
               s.instance_id(), static_cast<unsigned long long>(s.wall_ns()),
               static_cast<unsigned long long>(s.samples_in()), static_cast<unsigned long long>(s.detections()),
               static_cast<unsigned long long>(s.dropped_ring_full()), static_cast<unsigned long long>(s.dropped_non_finite()),
@@ -145,7 +146,9 @@ void print_json(const rotorguard::InferenceHealth& s) {
               static_cast<unsigned long long>(s.window_resets()), static_cast<unsigned long long>(s.lost_upstream()),
               static_cast<unsigned long long>(s.vehicles_forgotten()),
               s.vehicles(), s.ring_capacity(), s.ring_high_water(), s.latency_p50_us(), s.latency_p99_us(),
-              s.cnn_us_per_sample());
+              s.cnn_us_per_sample(), static_cast<unsigned long long>(s.clipped()),
+              static_cast<unsigned long long>(s.motor_commands()), static_cast<unsigned long long>(s.commands_late()),
+              static_cast<unsigned long long>(s.commands_dropped()));
 }
 // Enums as their numbers (FaultCondition, DetectionState), as for Detection;
 // a confidence that is not finite as null. One printf per line.

@@ -133,6 +133,7 @@ int Engine::insert(std::uint32_t id) noexcept {
   v.status_key = -1;
   v.held_count = v.held_next = 0;
   v.held_wrapped = false;
+  v.stale_run = 0;
   v.waiting_head = v.waiting_count = 0;
   v.newest_imu_stamp = 0;
   v.imu_wall_ns = std::numeric_limits<std::int64_t>::min();  // set by the caller that made it
@@ -333,7 +334,19 @@ bool Engine::command(const CommandIn& c, std::int64_t now_ns) noexcept {
   Slot& v = slots_[std::size_t(slot)];
   release_slot_ = slot;
   const int newest = (v.held_next + kCommandHistory - 1) % kCommandHistory;
-  if (v.held_count > 0 && c.stamp_ns <= v.held[std::size_t(newest)].stamp_ns) return ++counters_.commands_stale, true;
+  if (v.held_count > 0 && c.stamp_ns <= v.held[std::size_t(newest)].stamp_ns) {
+    // Not after the newest: stale, unless restart_after of them in a row,
+    // each later than the one before, say the commands went back in time (a
+    // restarted plant or vehicle, as the IMU's restart rule): the history
+    // starts afresh from this one.
+    v.stale_run = v.stale_run > 0 && c.stamp_ns > v.stale_stamp ? v.stale_run + 1 : 1;
+    v.stale_stamp = c.stamp_ns;
+    if (v.stale_run < options_.restart_after) return ++counters_.commands_stale, true;
+    v.held_count = v.held_next = 0;
+    v.held_wrapped = false;
+    ++counters_.command_restarts;
+  }
+  v.stale_run = 0;
   Slot::Held& h = v.held[std::size_t(v.held_next)];
   h.stamp_ns = c.stamp_ns;
   std::copy(c.u, c.u + 4, h.u);

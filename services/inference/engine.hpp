@@ -143,6 +143,7 @@ struct EngineCounters {
   // or after their stamp came (with the newest held), commands older than
   // their vehicle's newest (dropped).
   std::uint64_t commands = 0, commands_late = 0, commands_stale = 0;
+  std::uint64_t command_restarts = 0;  // a vehicle's commands gone back in time (restart_after), its history restarted
 };
 
 // The debounced state of one vehicle (the rule above), fed one window label at a time.
@@ -255,6 +256,8 @@ class Engine {
     std::array<Held, kCommandHistory> held{};
     int held_count = 0, held_next = 0;
     bool held_wrapped = false;  // commands older than the kept ones came
+    int stale_run = 0;          // commands in a row not after the newest, each later than the one before
+    std::uint64_t stale_stamp = 0;  // the last of them
     std::uint64_t newest_imu_stamp = 0;  // of the samples process() took (0: none yet)
     std::int64_t imu_wall_ns = 0;         // when the newest of them came, or the slot was made
     std::array<ImuIn, kMaxCommandWait + 1> waiting{};

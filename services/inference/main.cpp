@@ -207,8 +207,9 @@ int main(int argc, char** argv) {
                  c.duplicate, c.out_of_order, c.no_slot, c.resets, c.forgotten, c.lost_upstream, c.filled, c.clipped,
                  s.ring_high_water, o.ring_capacity, s.ring_full_waits, s.fault_statuses, c.phase_reports, c.grounded);
     if (node.engine() && node.engine()->reads_commands()) {
-      spdlog::info("motor commands: {} taken, {} samples classified before theirs came, {} dropped", c.commands,
-                   c.commands_late, c.commands_stale + s.commands_dropped_full);
+      spdlog::info("motor commands: {} taken, {} samples classified before theirs came, {} dropped, {} restarts of "
+                   "a vehicle's commands gone back in time",
+                   c.commands, c.commands_late, c.commands_stale + s.commands_dropped_full, c.command_restarts);
     }
     return 0;
   });

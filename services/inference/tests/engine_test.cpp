@@ -615,6 +615,29 @@ TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
   EXPECT_TRUE(engine.command(command_of(1, 10, 1), 0));
   EXPECT_EQ(engine.counters().commands_stale, 1u);
 
+  // The commands gone back in time (a restarted plant): restart_after of them
+  // in a row restart the history; the samples of the new stream then meet
+  // their own commands again.
+  EngineOptions ro;
+  ro.command_wait = 5;
+  Engine restarted(m, "small.rgm", ro);
+  int late_before = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::uint64_t k = 0; k < 100; ++k) {
+      restarted.process(sample(1, k, rng), 0, d);
+      restarted.command(command_of(1, k, 1), 0);
+      while (restarted.release(0, d, published)) {
+      }
+    }
+    if (pass == 0) late_before = int(restarted.counters().commands_late);
+  }
+  EXPECT_EQ(late_before, 0);
+  EXPECT_EQ(restarted.counters().command_restarts, 1u);
+  EXPECT_EQ(restarted.counters().commands_stale, std::uint64_t(ro.restart_after - 1));
+  // The restart costs the samples that came before it was seen.
+  EXPECT_LE(restarted.counters().commands_late, std::uint64_t(ro.restart_after + ro.command_wait));
+  EXPECT_EQ(restarted.counters().stream_restarts, 1u);
+
   // Commands far ahead of the IMU (its samples queued, or repaired by a
   // reliable reader): held back once the history could lose one a sample
   // needs, while the stream is alive (200 ms).

@@ -108,7 +108,7 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
         std::lock_guard<std::mutex> lock(mu_);
         manifest_ = m;
       });
-  if (!options_.wait_injector) subscribe_states();
+  if (!options_.wait_injector && options_.wait_command_readers == 0) subscribe_states();
 }
 
 // Subscribing late holds the plant's first step back: it waits for a reader of
@@ -288,8 +288,20 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
                     : fmt::format("no fault injector's manifest on {} within {:.1f} s",
                                   dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
     }
-    subscribe_states();
   }
+  if (options_.wait_command_readers > 0) {
+    // The plant's states only once the readers of the per-vehicle commands
+    // matched: the plant waits for this reader, so no step's command is
+    // written before they hear it.
+    if (!dds::wait_until([&] { return command_readers_.readers() >= options_.wait_command_readers; }, timeout, &stop)) {
+      if (stop.load()) return stats_;
+      throw std::runtime_error(fmt::format("expected {} reader(s) of {} on DDS domain {}, found {} within {:.1f} s",
+                                           options_.wait_command_readers, dds::topic_name(dds::stream::kMotorCommand),
+                                           participant_->domain_id(), command_readers_.readers(),
+                                           config_.peer_timeout_s));
+    }
+  }
+  if (options_.wait_injector || options_.wait_command_readers > 0) subscribe_states();
   if (config_.peer_timeout_s > 0) {
     if (!dds::wait_until([&] { return state_reader_->matched() > 0; }, timeout, &stop) && !stop.load()) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "

@@ -43,6 +43,10 @@ struct ControllerOptions {
   // scenario (manifest and every gain switch) has arrived, so that gain switches
   // act on the same step in every run.
   bool wait_injector = false;
+  // Lockstep: subscribe to the plant's states only once this many readers of
+  // rotorguard/motor_command matched (an inference service whose model reads
+  // the commands), so that it hears the first step's commands too.
+  int wait_command_readers = 0;
 };
 
 config::Schema controller_schema();

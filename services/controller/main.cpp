@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--wait-injector", options.wait_injector,
                "Lockstep: serve the plant only once a fault injector's whole scenario (every gain switch) arrived");
+  app.add_option("--wait-command-readers", options.wait_command_readers,
+                 "Lockstep: serve the plant only once this many readers of rotorguard/motor_command matched (an "
+                 "inference service whose model reads the motor commands), so that they hear every step's command")
+      ->check(CLI::Range(0, 64))->capture_default_str();
   rotorguard::dds::add_dds_options(app, dds_options);
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("controller", common.log_level);

@@ -76,8 +76,11 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
                                             "--wait-detection-readers", "1", "--when-full", "wait"};
     if (imu_batch) inference_argv.push_back("--imu-batch");
     Child inference(inference_argv, dir.path("inference.log"));
-    Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
+    std::vector<std::string> controller_argv{bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d,
+                                             "--log-level", "warn"};
+    // A model that reads the commands: the controller serves the plant once it hears them.
+    if (commands) controller_argv.insert(controller_argv.end(), {"--wait-command-readers", "1"});
+    Child controller(controller_argv, dir.path("controller.log"));
     Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
                  "--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector"},
                 dir.path("plant.log"));
@@ -105,6 +108,13 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
             std::string::npos)
       << inference_log;
 
+  if (commands) {
+    // Every command of the run (one per control step, 250 Hz, and the last
+    // state's), none late: the pairing the recording's is.
+    EXPECT_NE(inference_log.find("motor commands: 3501 taken, 0 samples classified before theirs came, 0 dropped"),
+              std::string::npos)
+        << inference_log;
+  }
   // Offline, the same model on the same recording, every window.
   Child eval({bin("rotorguard-eval"), "--model", kModel, "--data", rec, "--report", dir.path("report"), "--stride",
               "1", "--predictions", dir.path("offline.csv")},

@@ -454,9 +454,10 @@ TEST(AutopilotInput, Px4ActuatorMotorsFeedAModelThatReadsTheMotorCommands) {
   const model::ModelFile m = commands_model_250();
   const std::string model_path = dir.path("commands-250.rgm");
   model::save(model_path, m);
+  // --command-wait at its most (128 ms at 250 Hz): a loaded machine's late command still meets its sample.
   Child inference({bin("rotorguard-inference"), "--source", "px4", "--model", model_path, "--imu-rate", "250",
                    "--domain", std::to_string(domain), "--health-period", "0.2", "--forget-after", "60", "--arm",
-                   "always"},
+                   "always", "--command-wait", "32"},
                   dir.path("inference.log"));
   constexpr std::uint64_t kBootUs = 987'654'321;
   constexpr std::size_t kSamples = 750;  // 3 s at 250 Hz

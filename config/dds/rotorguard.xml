@@ -53,9 +53,11 @@
       </times>
     </data_writer>
     <!-- rotorguard-inference's detections: reliable and never blocking (the
-         inference thread must not wait for a reader), with a history of 1000
-         per vehicle (2 s at 500 Hz) so that a recorder that falls behind for a
-         moment loses nothing. -->
+         inference thread must not wait for a reader), with a history of 4000
+         per vehicle (8 s at 500 Hz; 0.9 s of a lockstep run at 9x real time)
+         so that a recorder that falls behind for a moment loses nothing: with
+         1000, a recorder across the multi-host test's network namespaces
+         sometimes lost up to 222 of a 2000-sample flight's detections. -->
     <data_writer profile_name="detection_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -68,8 +70,8 @@
         <deadline><period><sec>0</sec><nanosec>500000000</nanosec></period></deadline>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
-        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>4000</max_samples_per_instance></resourceLimitsQos>
       </topic>
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>

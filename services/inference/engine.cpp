@@ -29,8 +29,7 @@ cnn::StreamingNetwork checked_stream(const model::ModelFile& m, const std::strin
          std::to_string(o.imu_rate_hz) + " Hz (" + o.rate_origin + "): " +
          (o.rate_remedy.empty() ? model_remedy(o.source, o.imu_rate_hz, {}) : o.rate_remedy));
   }
-  dataset::WindowSpec spec;
-  dataset::set_channels_from_names(spec, m.channel_names, path);
+  const dataset::WindowSpec spec = Engine::channels_of(m, path);
   if (spec.motor_commands && (o.command_wait < 0 || o.command_wait > Engine::kMaxCommandWait))
     fail("--command-wait " + std::to_string(o.command_wait) + " is not 0-" + std::to_string(Engine::kMaxCommandWait) +
          " samples");
@@ -74,8 +73,7 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
       arena_(std::size_t(options.max_vehicles), stream_.ring_floats()) {
   // Six IMU channels, then the four vibration products and the four motor
   // commands when the model reads them.
-  dataset::WindowSpec spec;
-  dataset::set_channels_from_names(spec, m.channel_names, model_path);
+  const dataset::WindowSpec spec = channels_of(m, model_path);
   products_ = spec.vibration_products;
   commands_ = spec.motor_commands;
   mean_ = m.mean;
@@ -108,6 +106,12 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
   mask_ = size - 1;
   column_.assign(std::size_t(stream_.in_channels()), 0.0f);
   probabilities_.assign(std::size_t(stream_.outputs()), 0.0f);
+}
+
+dataset::WindowSpec Engine::channels_of(const model::ModelFile& m, const std::string& path) {
+  dataset::WindowSpec spec;
+  dataset::set_channels_from_names(spec, m.channel_names, path);
+  return spec;
 }
 
 int Engine::find(std::uint32_t id) const noexcept {

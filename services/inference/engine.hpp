@@ -83,6 +83,7 @@
 #include "Detection.h"
 #include "FaultStatus.h"
 #include "cnn/streaming.hpp"
+#include "dataset/dataset.hpp"
 #include "dynamics/holds.hpp"
 #include "inference/foreign.hpp"
 #include "inference/imu_ring.hpp"
@@ -205,6 +206,9 @@ class Engine {
   const ImuIn& released() const noexcept { return released_; }
   // The model reads the motor commands (u1..u4).
   bool reads_commands() const noexcept { return commands_; }
+  // The channels a model's input has (IMU, vibration products, motor
+  // commands); throws std::runtime_error "path: ..." for unknown ones.
+  static dataset::WindowSpec channels_of(const model::ModelFile& m, const std::string& path);
   // A report of the vehicle's flight phase (airborne or on the ground) at
   // stamp_ns, on its IMU's clock: the arm gate's input. A vehicle not yet
   // known gets its slot now (false, counted no_slot, when every slot is taken).

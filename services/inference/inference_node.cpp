@@ -102,15 +102,14 @@ constexpr std::size_t kPhaseLane = 256;  // phase reports a reader's lane holds 
 constexpr const char* kLandDetectedSuffix = "fmu/out/vehicle_land_detected";
 constexpr const char* kActuatorMotorsSuffix = "fmu/out/actuator_motors";
 
-// The model's channels include the motor commands (u1..u4).
+// The model's channels include the motor commands (u1..u4); unknown
+// channels: no (the engine refuses them, naming the file).
 bool reads_commands(const model::ModelFile& m) {
-  dataset::WindowSpec spec;
   try {
-    dataset::set_channels_from_names(spec, m.channel_names, "model");
+    return Engine::channels_of(m, "model").motor_commands;
   } catch (const std::exception&) {
-    return false;  // the engine refuses its channels, naming the file
+    return false;
   }
-  return spec.motor_commands;
 }
 
 // The foreign topic a source reads, after "rt/[<ns>/]", and its DDS type.

@@ -54,19 +54,51 @@ inline int decide_label(const float* p, int n, double min_fault_probability) noe
 using ConditionThresholds = std::array<double, 5>;
 inline constexpr ConditionThresholds kNoConditionThresholds{-1, -1, -1, -1, -1};
 
+// Per fault condition (index 0 = stabilize .. 4 = failure): a weight on the
+// probability of each of its labels before the decision, hover's being 1: a
+// prior shift. A network trained on a campaign's windows learns that
+// campaign's proportions, and they are not a detector's costs: a failed
+// rotor's vehicle crashes within 2 s, so a campaign holds a few windows of
+// each failure against a whole flight of each loss of signal, and a
+// network that sees a rotor's thrust gone calls it the loss of signal that
+// most such windows were (4.4% of the family model's failure windows; its
+// failure latency p95 471 ms). A weight of 20 on failure makes a failure
+// label win where it is a twentieth as likely as the label that would win.
+// The weights are chosen on the model's validation flights (README, "The
+// decision rule").
+using ConditionWeights = std::array<double, 5>;
+inline constexpr ConditionWeights kNoConditionWeights{1, 1, 1, 1, 1};
+
 // decide_label with a threshold per condition: the top label's condition's
 // own where it has one (for_condition[c - 1] >= 0), else
 // min_fault_probability. n is 21 (labels) or 6 (conditions: label k is
-// condition k).
-inline int decide_label(const float* p, int n, double min_fault_probability,
-                        const ConditionThresholds& for_condition) noexcept {
+// condition k). With weights (a condition's on each of its labels, 1 for
+// hover), the top label is the one of the largest weighted probability, and
+// the threshold applies to its share of the weighted probabilities (its
+// probability under the shifted prior); all weights 1 is the rule without.
+inline int decide_label(const float* p, int n, double min_fault_probability, const ConditionThresholds& for_condition,
+                        const ConditionWeights& weight = kNoConditionWeights) noexcept {
+  const auto condition_of = [n](int k) { return n == 6 ? k : (k - 1) % 5 + 1; };
+  const auto weighted = [&](int k) {
+    return k == 0 ? static_cast<double>(p[0]) : weight[static_cast<std::size_t>(condition_of(k) - 1)] * p[k];
+  };
   int top = 0;
-  for (int k = 1; k < n; ++k)
-    if (p[k] > p[top]) top = k;
+  double best = weighted(0), sum = best;
+  for (int k = 1; k < n; ++k) {
+    const double w = weighted(k);
+    sum += w;
+    if (w > best) {
+      best = w;
+      top = k;
+    }
+  }
   if (top == 0) return 0;
-  const int condition = n == 6 ? top : (top - 1) % 5 + 1;
-  const double own = for_condition[static_cast<std::size_t>(condition - 1)];
-  return static_cast<double>(p[top]) < (own >= 0.0 ? own : min_fault_probability) ? 0 : top;
+  const double own = for_condition[static_cast<std::size_t>(condition_of(top) - 1)];
+  // Unweighted, the share is the probability itself (not best / sum, which
+  // a softmax's rounding would move by an ulp across a threshold).
+  const bool unweighted = weight == kNoConditionWeights;
+  const double share = unweighted ? static_cast<double>(p[top]) : sum > 0.0 ? best / sum : 0.0;
+  return share < (own >= 0.0 ? own : min_fault_probability) ? 0 : top;
 }
 
 namespace detail {
@@ -97,6 +129,14 @@ inline std::pair<std::size_t, double> condition_value(const std::string& kv, con
 inline void set_hold(HoldTable& table, const std::string& kv, const std::string& option) {
   const auto [c, v] = detail::condition_value(kv, option, "MS", 1e6, "1e6");
   table[c] = v;
+}
+
+// Applies one "COND=W" (W in [0.001, 1000]) to `weights`; throws
+// std::runtime_error naming `option` and the text otherwise.
+inline void set_condition_weight(ConditionWeights& weights, const std::string& kv, const std::string& option) {
+  const auto [c, v] = detail::condition_value(kv, option, "W", 1000, "1000");
+  if (!(v >= 0.001)) throw std::runtime_error(option + " " + kv + ": W must be in [0.001, 1000]");
+  weights[c] = v;
 }
 
 // Applies one "COND=P" (P in [0, 0.99]) to `table`; throws

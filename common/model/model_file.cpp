@@ -70,9 +70,16 @@ nlohmann::json header_of(const ModelFile& m) {
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
     if (m.min_fault_probability_for[c] >= 0.0) own[dynamics::kFaultConditionKeys[c]] = m.min_fault_probability_for[c];
   }
+  nlohmann::json weight = nlohmann::json::object();
+  for (std::size_t c = 0; c < m.condition_weight.size(); ++c) {
+    if (m.condition_weight[c] != 1.0) weight[dynamics::kFaultConditionKeys[c]] = m.condition_weight[c];
+  }
   if (m.rotor_heads > 0) h["heads"] = {{"rotors", m.rotor_heads}};
-  if (m.min_fault_probability > 0.0 || !own.empty()) h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
+  if (m.min_fault_probability > 0.0 || !own.empty() || !weight.empty()) {
+    h["decision"] = {{"min_fault_probability", m.min_fault_probability}};
+  }
   if (!own.empty()) h["decision"]["for"] = own;
+  if (!weight.empty()) h["decision"]["weight_for"] = weight;
   if (!m.members.empty()) {
     nlohmann::json members = nlohmann::json::array();
     for (const ModelMember& mm : m.members) {
@@ -165,6 +172,13 @@ ModelFile load(const std::string& path) {
           m.min_fault_probability_for[static_cast<std::size_t>(it - std::begin(dynamics::kFaultConditionKeys))] = value.get<double>();
         }
       }
+      if (d.contains("weight_for")) {
+        for (const auto& [name, value] : d.at("weight_for").items()) {
+          const auto* it = std::find(std::begin(dynamics::kFaultConditionKeys), std::end(dynamics::kFaultConditionKeys), name);
+          if (it == std::end(dynamics::kFaultConditionKeys)) throw fail("decision.weight_for names no fault condition: " + name);
+          m.condition_weight[static_cast<std::size_t>(it - std::begin(dynamics::kFaultConditionKeys))] = value.get<double>();
+        }
+      }
     }
     if (h.contains("members") != (version == kEnsembleModelFormat)) {
       throw fail(version == kEnsembleModelFormat ? "format version 2 (an ensemble) without members"
@@ -198,6 +212,12 @@ ModelFile load(const std::string& path) {
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
     const double v = m.min_fault_probability_for[c];
     if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + dynamics::kFaultConditionKeys[c] + " is not in [0, 1)");
+  }
+  for (std::size_t c = 0; c < m.condition_weight.size(); ++c) {
+    const double v = m.condition_weight[c];
+    if (!(v >= 0.001 && v <= 1000.0)) {
+      throw fail(std::string("decision.weight_for.") + dynamics::kFaultConditionKeys[c] + " is not in [0.001, 1000]");
+    }
   }
   if (!(m.min_fault_probability >= 0.0 && m.min_fault_probability < 1.0)) {
     throw fail("decision.min_fault_probability " + std::to_string(m.min_fault_probability) + " is not in [0, 1)");

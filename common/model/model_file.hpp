@@ -67,6 +67,10 @@ struct ModelFile {
   // Per fault condition: its own threshold, negative for min_fault_probability
   // (decision.for in the file; dynamics::decide_label).
   dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  // Per fault condition: the weight on its labels' probabilities before the
+  // decision (decision.weight_for in the file, 1 where absent;
+  // dynamics::ConditionWeights).
+  dynamics::ConditionWeights condition_weight = dynamics::kNoConditionWeights;
   nlohmann::json training;              // command line, preset, seed, data fingerprint, splits, results
   std::vector<float> parameters;        // flat, in the network's order
   std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()

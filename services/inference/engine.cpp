@@ -90,6 +90,7 @@ Engine::Engine(const model::ModelFile& m, const std::string& model_path, const E
   for (std::size_t c = 0; c < min_fault_probability_for_.size(); ++c) {
     const double own = options.min_fault_probability_for[c];
     min_fault_probability_for_[c] = own >= 0.0 ? own : options.min_fault_probability >= 0.0 ? -1.0 : m.min_fault_probability_for[c];
+    condition_weight_[c] = options.condition_weight[c] > 0.0 ? options.condition_weight[c] : m.condition_weight[c];
   }
   slots_.resize(std::size_t(options.max_vehicles));
   for (std::size_t i = 0; i < slots_.size(); ++i) {
@@ -522,12 +523,10 @@ bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detec
     }
   }
   const float margin = p[top] - (second >= 0 ? p[second] : 0.0f);
-  // The model's decision rule (dynamics::decide_label): a fault label below
-  // its condition's threshold is hover.
-  if (top != 0) {
-    const double own = min_fault_probability_for_[std::size_t(condition_of_[std::size_t(top)] - 1)];
-    if (double(p[top]) < (own >= 0.0 ? own : min_fault_probability_)) top = 0;
-  }
+  // The model's decision rule (dynamics::decide_label: its weights, then a
+  // fault label below its condition's threshold is hover). The margin is the
+  // network's, of the probabilities published.
+  top = dynamics::decide_label(p, stream_.classes(), min_fault_probability_, min_fault_probability_for_, condition_weight_);
   const bool armed = v.gate.armed(s.stamp_ns);
   if (armed) {
     v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);

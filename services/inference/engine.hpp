@@ -106,6 +106,9 @@ struct EngineOptions {
   // Per fault condition its own threshold (dynamics::decide_label); negative
   // entries: the model file's own, or none when min_fault_probability is given.
   dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  // Per fault condition the weight on its labels' probabilities
+  // (dynamics::ConditionWeights); 0 entries: the model file's own.
+  dynamics::ConditionWeights condition_weight{0, 0, 0, 0, 0};
   double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
   double max_force = 160;      // accelerometer range (16 g) [m/s^2]
   double status_period_ms = 100;  // between two FaultStatus of a vehicle whose state holds [stream ms]
@@ -231,6 +234,7 @@ class Engine {
   // The decision rule in force: a fault label below it is hover.
   double min_fault_probability() const noexcept { return min_fault_probability_; }
   const dynamics::ConditionThresholds& min_fault_probability_for() const noexcept { return min_fault_probability_for_; }
+  const dynamics::ConditionWeights& condition_weight() const noexcept { return condition_weight_; }
 
  private:
   struct Slot {
@@ -316,6 +320,7 @@ class Engine {
   std::uint64_t gap_ns_ = 0, period_ns_ = 0, status_period_ns_ = 0;
   double min_fault_probability_ = 0.0;
   dynamics::ConditionThresholds min_fault_probability_for_ = dynamics::kNoConditionThresholds;
+  dynamics::ConditionWeights condition_weight_ = dynamics::kNoConditionWeights;
   FaultStatus status_;
   bool status_pending_ = false;
   std::vector<Slot> slots_;

@@ -309,6 +309,10 @@ struct InferenceNode::Impl {
                      const double own = engine->min_fault_probability_for()[c];
                      if (own >= 0.0) rule += fmt::format(", {} below p {:.2f} is hover", dynamics::kFaultConditionKeys[c], own);
                    }
+                   for (std::size_t c = 0; c < 5; ++c) {
+                     const double w = engine->condition_weight()[c];
+                     if (w != 1.0) rule += fmt::format(", {} probabilities weighted x{:.2f}", dynamics::kFaultConditionKeys[c], w);
+                   }
                    return rule;
                  }(),
                  o.engine.max_vehicles, o.vehicles.text(), from, o.instance_id);

@@ -152,6 +152,12 @@ int main(int argc, char** argv) {
                  "over --min-fault-probability's; repeatable; default: the model file's (none with "
                  "--min-fault-probability)")
       ->take_all();
+  std::vector<std::string> weight_for;
+  app.add_option("--weight-for", weight_for,
+                 "COND=W: weigh the probability of each of condition COND's labels by W (in [0.001, 1000]; 1: none) "
+                 "before the decision, a prior shift (README, \"The decision rule\"); repeatable; default: the "
+                 "model file's (rotorguard-train's decision.weight_for), each COND given replacing its own")
+      ->take_all();
   app.add_option("--health-period", o.health_period_s,
                  "Between two rotorguard/inference_health samples [s]; each asserts the health writer's liveliness, "
                  "whose lease is 3 s (config/dds/rotorguard.xml), hence at most 2.5")
@@ -173,6 +179,9 @@ int main(int argc, char** argv) {
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
     for (const std::string& kv : min_fault_probability_for) {
       dynamics::set_condition_threshold(o.engine.min_fault_probability_for, kv, "--min-fault-probability-for");
+    }
+    for (const std::string& kv : weight_for) {
+      dynamics::set_condition_weight(o.engine.condition_weight, kv, "--weight-for");
     }
     o.source = inference::parse_source(source);
     o.engine.arm_in_air_only = arm == "in-air";

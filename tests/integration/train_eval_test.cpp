@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dynamics/holds.hpp"
 #include "model/model_file.hpp"
 #include "process.hpp"
 #include "recording/recording.hpp"
@@ -742,6 +743,64 @@ TEST_F(TrainEval, AnEnsembleIsItsMembersTrainedAloneAndStreamsAsItIsWhole) {
   EXPECT_NE(r.log.find("o.rgm: cannot join"), std::string::npos) << r.log;
   EXPECT_NE(r.log.find("another recording or split"), std::string::npos) << r.log;
   EXPECT_FALSE(std::filesystem::exists(dir.path("x.rgm")));
+}
+
+// --combine with one model and --weight-for writes the same networks with the
+// weights in their decision rule; rotorguard-eval then decides each window by
+// them (its predicted label is the weighted decision of its probabilities),
+// as --weight-for given to rotorguard-eval on the unweighted model does.
+TEST_F(TrainEval, ConditionWeightsTravelInTheModelAndDecideTheEvaluatedLabels) {
+  const std::string preset = dir.file("tiny.yaml", std::string(kPreset));
+  ToolRun r = run({bin("rotorguard-train"), "--data", rec, "--preset", preset, "--out", dir.path("m.rgm"), "--epochs",
+                   "1", "--no-progress"},
+                  dir.path("train.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  r = run({bin("rotorguard-train"), "--combine", dir.path("m.rgm"), "--weight-for", "failure=40", "stabilize=0.5",
+           "--out", dir.path("w.rgm")},
+          dir.path("weigh.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  const model::ModelFile m = model::load(dir.path("m.rgm")), w = model::load(dir.path("w.rgm"));
+  EXPECT_EQ(w.parameters, m.parameters);
+  EXPECT_TRUE(w.members.empty());
+  EXPECT_EQ(w.condition_weight, (dynamics::ConditionWeights{0.5, 1, 1, 1, 40}));
+  EXPECT_EQ(m.condition_weight, dynamics::kNoConditionWeights);
+  ASSERT_EQ((r = evaluate_with_predictions(dir, "w.rgm", rec, "weighted", false)).status.code, 0) << r.log;
+  ASSERT_EQ((r = evaluate_with_predictions(dir, "m.rgm", rec, "plain", false)).status.code, 0) << r.log;
+  r = run({bin("rotorguard-eval"), "--model", dir.path("m.rgm"), "--data", rec, "--report", dir.path("given"),
+           "--stride", "4", "--weight-for", "failure=40", "stabilize=0.5"},
+          dir.path("given.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  const auto metrics = [&](const std::string& name) {
+    std::ifstream in(dir.path(name + "/metrics.json"));
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json weighted = metrics("weighted"), given = metrics("given"), plain = metrics("plain");
+  EXPECT_EQ(weighted["options"]["weight_for"]["failure"], 40.0);
+  EXPECT_EQ(weighted["options"]["weight_for"]["stabilize"], 0.5);
+  EXPECT_TRUE(plain["options"]["weight_for"].empty());
+  EXPECT_EQ(weighted["confusion_21"], given["confusion_21"]);
+  // Every window's predicted label is the weighted decision of its probabilities.
+  std::ifstream in(dir.path("weighted.csv"));
+  std::string line;
+  std::getline(in, line);
+  std::stringstream header(line);
+  std::vector<std::string> names;
+  for (std::string f; std::getline(header, f, ',');) names.push_back(f);
+  int rows = 0, moved = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 26u);
+    float p[21];
+    for (int k = 0; k < 21; ++k) p[k] = std::stof(f[5 + std::size_t(k)]);
+    const int decided = dynamics::decide_label(p, 21, 0.0, dynamics::kNoConditionThresholds, w.condition_weight);
+    EXPECT_EQ(f[3], "\"" + names[5 + std::size_t(decided)].substr(2) + "\"") << line;  // p_<label>; labels quoted
+    moved += decided != dynamics::decide_label(p, 21, 0.0);
+    ++rows;
+  }
+  EXPECT_GT(rows, 100);
+  EXPECT_GT(moved, 0) << "the weights changed no window's label: the test shows nothing";
 }
 
 TEST_F(TrainEval, BadModelsAndMismatchedDataAreRefused) {

@@ -59,7 +59,7 @@ void write_predictions(const std::string& path, const std::vector<evaluate::Wind
     for (std::size_t i = 0; i < preds.size(); ++i) {
       const auto& p = preds[i];
       const int predicted =
-          evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for);
+          evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for, options.condition_weight);
       if (six) {
         f << p.flight << ',' << p.stamp_ns << ",\"" << labels::condition_name(labels::condition_of(p.truth)) << "\",\""
           << labels::condition_name(labels::condition_of(predicted)) << "\"," << evaluate::margin(p.probabilities);
@@ -242,6 +242,12 @@ int main(int argc, char** argv) {
                  "over --min-fault-probability's; repeatable; default: the model file's (none with "
                  "--min-fault-probability or --scores)")
       ->take_all();
+  std::vector<std::string> weight_for;
+  app.add_option("--weight-for", weight_for,
+                 "COND=W: weigh the probability of each of condition COND's labels by W (in [0.001, 1000]; 1: "
+                 "none) before the argmax and the thresholds, a prior shift (README, \"The decision rule\"); "
+                 "repeatable; default: the model file's weights (none with --scores), each COND given replacing its own")
+      ->take_all();
   app.add_option("--hold-ms", hold_ms,
                  "A detection counts when it holds this long (and an alarm likewise), for every condition "
                  "(default: 100 ms, 1000 ms for loss_signal, 2000 ms for stabilize)")
@@ -279,6 +285,11 @@ int main(int argc, char** argv) {
     for (const std::string& kv : min_fault_probability_for) {
       dynamics::set_condition_threshold(options.min_fault_probability_for, kv, "--min-fault-probability-for");
     }
+    dynamics::ConditionWeights given_weight{0, 0, 0, 0, 0};  // 0: not given
+    for (const std::string& kv : weight_for) dynamics::set_condition_weight(given_weight, kv, "--weight-for");
+    for (std::size_t c = 0; c < given_weight.size(); ++c) {
+      if (given_weight[c] > 0.0) options.condition_weight[c] = given_weight[c];
+    }
     for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
     options.arm_in_air_only = arm == "in-air";
     options.arm_after_takeoff_ms = arm_after_takeoff_ms;
@@ -312,6 +323,7 @@ int main(int argc, char** argv) {
         if (options.min_fault_probability_for[c] < 0.0 && !min_fault_probability) {
           options.min_fault_probability_for[c] = m.min_fault_probability_for[c];
         }
+        if (!(given_weight[c] > 0.0)) options.condition_weight[c] = m.condition_weight[c];
       }
       if (m.class_names != labels::label_names() && m.class_names != labels::condition_names()) {
         throw std::runtime_error(model_path + ": " + std::to_string(m.class_names.size()) +
@@ -499,7 +511,7 @@ int main(int argc, char** argv) {
       if (!rotors_estimated) {
         for (std::size_t i = 0; i < preds.size(); ++i) {
           const int label =
-              evaluate::predicted_label(preds[i].probabilities, options.min_fault_probability, options.min_fault_probability_for);
+              evaluate::predicted_label(preds[i].probabilities, options.min_fault_probability, options.min_fault_probability_for, options.condition_weight);
           if (!options.six_classes && label != 0) {
             rotor_windows[i].condition[std::size_t(labels::rotor_of(label) - 1)] =
                 static_cast<std::uint8_t>(labels::condition_of(label));
@@ -550,7 +562,7 @@ int main(int argc, char** argv) {
           t.window_t_s.push_back(static_cast<double>(p.stamp_ns) * 1e-9);
           t.truth.push_back(p.truth);
           t.predicted.push_back(
-              evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for));
+              evaluate::predicted_label(p.probabilities, options.min_fault_probability, options.min_fault_probability_for, options.condition_weight));
           t.margin.push_back(evaluate::margin(p.probabilities));
         }
         lines.push_back(std::move(t));

@@ -273,8 +273,9 @@ double AlarmRate::per_hour_high() const {
 }
 
 int predicted_label(const std::array<float, kLabels>& p, double min_fault_probability,
-                    const dynamics::ConditionThresholds& for_condition) noexcept {
-  return dynamics::decide_label(p.data(), kLabels, min_fault_probability, for_condition);
+                    const dynamics::ConditionThresholds& for_condition,
+                    const dynamics::ConditionWeights& weight) noexcept {
+  return dynamics::decide_label(p.data(), kLabels, min_fault_probability, for_condition, weight);
 }
 
 float margin(const std::array<float, kLabels>& p) noexcept {
@@ -426,7 +427,7 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
                                   "): truth label " + std::to_string(w.truth) + " is not one of the 21");
     }
     truth21[i] = w.truth;
-    pred21[i] = predicted_label(w.probabilities, options.min_fault_probability, options.min_fault_probability_for);
+    pred21[i] = predicted_label(w.probabilities, options.min_fault_probability, options.min_fault_probability_for, options.condition_weight);
     truth6[i] = condition_of(truth21[i]);
     pred6[i] = condition_of(pred21[i]);
   }
@@ -533,6 +534,13 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
   j["options"] = Json{{"hold_ms", std::move(holds)},
                       {"min_fault_probability", m.options.min_fault_probability},
                       {"min_fault_probability_for", std::move(own)},
+                      {"weight_for", [&] {
+                         Json w = Json::object();
+                         for (int c = 1; c <= kFaultConditions; ++c) {
+                           if (m.options.condition_weight[c - 1] != 1.0) w[condition_name(c)] = m.options.condition_weight[c - 1];
+                         }
+                         return w;
+                       }()},
                       {"arm", m.options.arm_in_air_only ? "in-air" : "always"},
                       {"arm_after_takeoff_ms", m.options.arm_after_takeoff_ms}};
   j["grounded_windows"] = m.grounded_windows;

@@ -130,6 +130,8 @@ struct EvalOptions {
   double min_fault_probability = 0.0;
   // Per fault condition its own threshold (negative: min_fault_probability).
   dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  // Per fault condition the weight on its labels' probabilities (1: none).
+  dynamics::ConditionWeights condition_weight = dynamics::kNoConditionWeights;
   // A model of the 6 conditions (the paper's classes): each window's
   // probabilities hold condition c's at label_of(1, c) and 0 at the other
   // rotors' labels, so that the 6-condition figures, the condition latency
@@ -149,10 +151,12 @@ struct EvalOptions {
   }
 };
 
-// argmax (lowest index on ties), a fault label below min_fault_probability
-// taken as hover (dynamics::decide_label); and top minus second probability.
+// argmax (lowest index on ties) of the weighted probabilities, a fault label
+// below min_fault_probability taken as hover (dynamics::decide_label); and
+// top minus second probability.
 int predicted_label(const std::array<float, kLabels>& probabilities, double min_fault_probability = 0.0,
-                    const dynamics::ConditionThresholds& for_condition = dynamics::kNoConditionThresholds) noexcept;
+                    const dynamics::ConditionThresholds& for_condition = dynamics::kNoConditionThresholds,
+                    const dynamics::ConditionWeights& weight = dynamics::kNoConditionWeights) noexcept;
 float margin(const std::array<float, kLabels>& probabilities) noexcept;
 
 struct ClassStats {

@@ -600,6 +600,14 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
             }
             return own.empty() ? std::string() : "; " + own + " is hover";
           }() +
+          [&] {
+            std::string w;
+            for (int c = 1; c <= kFaultConditions; ++c) {
+              const double v = m.options.condition_weight[c - 1];
+              if (v != 1.0) w += std::string(w.empty() ? "" : ", ") + condition_name(c) + " x" + num(v, 2);
+            }
+            return w.empty() ? std::string() : "; probabilities weighted " + w;
+          }() +
           "</td></tr>\n</table>\n";
 
   html += "<div class=\"cards\">\n" + card(ratio_text(m.conditions.accuracy), "accuracy, 6 conditions") +

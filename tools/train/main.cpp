@@ -202,6 +202,10 @@ model::ModelFile combine_models(const std::vector<std::string>& paths, const std
     out.members.push_back({m.architecture, std::move(m.parameters), m.parameter_shapes, m.training});
     for (auto& mm : m.members) out.members.push_back(std::move(mm));
   }
+  if (paths.size() == 1) {
+    out.training["decision_command"] = command;
+    return out;
+  }
   out.training["members"] = 1 + out.members.size();
   out.training["ensemble_command"] = command;
   return out;
@@ -238,8 +242,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 16));
   app.add_option("--combine", combine,
                  "Instead of training: join these trained models (same recording, split, input, normalisation and "
-                 "classes) into one ensemble in --out; the same as training them with --members")
-      ->check(CLI::ExistingFile)->expected(2, 16);
+                 "classes) into one ensemble in --out, the same as training them with --members; one model: the "
+                 "same model with the decision rule given (--min-fault-probability, --min-fault-probability-for, "
+                 "--weight-for)")
+      ->check(CLI::ExistingFile)->expected(1, 16);
   std::string init_path;
   app.add_option("--init", init_path,
                  "Fine-tune: start every network from this model's weights (member k from its member k) and keep "
@@ -257,6 +263,13 @@ int main(int argc, char** argv) {
                  "over the common one, into the model file; repeatable. --min-fault-probability alone clears the "
                  "preset's (or first model's) own thresholds")
       ->take_all();
+  std::vector<std::string> weight_for;
+  app.add_option("--weight-for", weight_for,
+                 "COND=W: into the model file, a weight W (in [0.001, 1000]; 1: none) on the probability of each "
+                 "of condition COND's labels before the argmax and the thresholds, a prior shift chosen on the "
+                 "validation flights (README, \"The decision rule\"); repeatable; over the preset's (or model's) "
+                 "decision.weight_for")
+      ->take_all();
   app.add_flag("!--no-progress", progress, "No progress bar (on a terminal) and no line per epoch");
   std::string dump;
   app.add_option("--dump-windows", dump,
@@ -271,6 +284,12 @@ int main(int argc, char** argv) {
     for (const std::string& kv : min_fault_probability_for) {
       dynamics::set_condition_threshold(own, kv, "--min-fault-probability-for");
     }
+    dynamics::ConditionWeights given_weight{0, 0, 0, 0, 0};  // 0: not given
+    for (const std::string& kv : weight_for) dynamics::set_condition_weight(given_weight, kv, "--weight-for");
+    const auto apply_weights = [&](dynamics::ConditionWeights& weight) {
+      for (std::size_t c = 0; c < weight.size(); ++c)
+        if (given_weight[c] > 0.0) weight[c] = given_weight[c];
+    };
     // The rule given on the command line over the preset's or model's `rule`.
     const auto apply_rule = [&](double& common_p, dynamics::ConditionThresholds& for_condition) {
       if (min_fault_probability >= 0.0) {
@@ -284,8 +303,13 @@ int main(int argc, char** argv) {
       if (!data.empty() || !preset.empty()) throw std::runtime_error("--combine trains nothing: no --data or --preset");
       model::ModelFile m = combine_models(combine, command, -1.0);
       apply_rule(m.min_fault_probability, m.min_fault_probability_for);
+      apply_weights(m.condition_weight);
       model::save(out, m);
-      spdlog::info("{}: an ensemble of {} networks", out, 1 + m.members.size());
+      if (combine.size() == 1) {
+        spdlog::info("{}: {} with the decision rule given", out, combine.front());
+      } else {
+        spdlog::info("{}: an ensemble of {} networks", out, 1 + m.members.size());
+      }
       return 0;
     }
     if (data.empty() || preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");
@@ -297,6 +321,7 @@ int main(int argc, char** argv) {
     if (threads > 0) cfg.trainer.threads = threads;
     if (patience >= 0) cfg.patience = patience;
     apply_rule(cfg.min_fault_probability, cfg.min_fault_probability_for);
+    apply_weights(cfg.condition_weight);
     if (members > 0) {
       cfg.members = members;
       cfg.seeds.clear();
@@ -330,6 +355,7 @@ int main(int argc, char** argv) {
         cfg.min_fault_probability = init.min_fault_probability;
         cfg.min_fault_probability_for = init.min_fault_probability_for;
       }
+      if (weight_for.empty()) cfg.condition_weight = init.condition_weight;
     } else if (cfg.network.empty()) {
       throw std::runtime_error(preset_path + ": no network: a fine-tuning preset, for --init MODEL");
     }
@@ -484,6 +510,7 @@ int main(int argc, char** argv) {
     m.imu_rate_hz = rec.imu_rate_hz;
     m.min_fault_probability = cfg.min_fault_probability;
     m.min_fault_probability_for = cfg.min_fault_probability_for;
+    m.condition_weight = cfg.condition_weight;
     m.class_names = classes == dataset::kLabels ? labels::label_names() : labels::condition_names();
     m.rotor_heads = cfg.trainer.rotor_heads;
     m.mean = norm.mean;

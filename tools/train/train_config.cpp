@@ -93,6 +93,16 @@ Schema train_schema() {
                                                                std::string("a ") + c + " label below this probability counts as hover"));
                                 }
                                 return m;
+                              }())
+                    .optional("weight_for",
+                              [] {
+                                Schema m = Schema::Map("a weight on a fault condition's labels' probabilities before the "
+                                                       "argmax and the thresholds, a prior shift (1: none)");
+                                for (const char* c : dynamics::kFaultConditionKeys) {
+                                  m.optional(c, Schema::Number("", 0.001, 1000,
+                                                               std::string("the weight on each ") + c + " label's probability"));
+                                }
+                                return m;
                               }()),
                 YAML::Node(YAML::NodeType::Map));
 }
@@ -194,6 +204,12 @@ TrainConfig load_train_config(const std::string& path) {
     for (std::size_t k = 0; k < 5; ++k) {
       const char* name = dynamics::kFaultConditionKeys[k];
       if (own[name]) c.min_fault_probability_for[k] = own[name].as<double>();
+    }
+  }
+  if (const YAML::Node w = r["decision"]["weight_for"]; w && w.IsMap()) {
+    for (std::size_t k = 0; k < 5; ++k) {
+      const char* name = dynamics::kFaultConditionKeys[k];
+      if (w[name]) c.condition_weight[k] = w[name].as<double>();
     }
   }
   return c;

@@ -42,6 +42,8 @@ struct TrainConfig {
   double min_fault_probability = 0.0;  // decision.min_fault_probability: see dynamics::decide_label
   // decision.min_fault_probability_for: a condition's own (negative: none)
   dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  // decision.weight_for: the weight on a condition's labels' probabilities (1: none)
+  dynamics::ConditionWeights condition_weight = dynamics::kNoConditionWeights;
 };
 
 config::Schema train_schema();

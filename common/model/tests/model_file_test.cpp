@@ -109,6 +109,25 @@ TEST(ModelFile, KeepsItsDecisionRule) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("decision.for.failure"), std::string::npos) << e.what();
   }
+  // The conditions' weights: absent is 1; written only where not 1.
+  with.min_fault_probability_for = rotorguard::dynamics::kNoConditionThresholds;
+  with.min_fault_probability = 0.0;
+  m::save(p, with);
+  EXPECT_EQ(m::load(p).condition_weight, rotorguard::dynamics::kNoConditionWeights);
+  with.condition_weight[4] = 20.0;
+  with.condition_weight[1] = 0.5;
+  m::save(p, with);
+  back = m::load(p);
+  EXPECT_EQ(back.condition_weight, (rotorguard::dynamics::ConditionWeights{1, 0.5, 1, 1, 20}));
+  EXPECT_EQ(back.min_fault_probability, 0.0);
+  with.condition_weight[4] = 0.0;
+  m::save(p, with);
+  try {
+    (void)m::load(p);
+    FAIL() << "a failure weight of 0 was loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("decision.weight_for.failure"), std::string::npos) << e.what();
+  }
   std::filesystem::remove(p);
 }
 

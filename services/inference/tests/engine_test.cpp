@@ -290,6 +290,43 @@ TEST(Engine, AConditionsOwnThresholdDecidesItsLabels) {
   }
 }
 
+// The conditions' weights from the model file, or one from the option over
+// the model's: the published condition is the weighted decision's, the
+// probabilities and the margin stay the network's.
+TEST(Engine, AConditionsWeightFromTheModelOrTheOptionDecidesItsLabels) {
+  model::ModelFile m = small_model(5);
+  m.condition_weight[4] = 1000.0;  // failure: a random network's failure labels then top every window
+  for (int variant = 0; variant < 2; ++variant) {
+    EngineOptions o;
+    if (variant == 1) o.condition_weight[4] = 1.0;  // the option gives failure its plain prior back
+    Engine engine(m, "small.rgm", o);
+    dynamics::ConditionWeights expected = m.condition_weight;
+    if (variant == 1) expected[4] = 1.0;
+    EXPECT_EQ(engine.condition_weight(), expected);
+    std::mt19937_64 rng(2);
+    int failures = 0, argmax_failures = 0, compared = 0;
+    for (std::uint64_t k = 0; k < 400; ++k) {
+      Detection d;
+      ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
+      if (d.state() == DETECTION_WARMING_UP) continue;
+      const float* p = d.probabilities().data();
+      const int decided = dynamics::decide_label(p, 21, 0.0, dynamics::kNoConditionThresholds, expected);
+      EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
+      EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
+      failures += int(d.condition()) == 5;
+      argmax_failures += labels::condition_of(dynamics::decide_label(p, 21, 0.0)) == 5;
+      ++compared;
+    }
+    EXPECT_GT(compared, 300);
+    if (variant == 0) {
+      EXPECT_EQ(failures, compared) << "a weight of 1000 on failure";
+    } else {
+      EXPECT_EQ(failures, argmax_failures);
+      EXPECT_LT(failures, compared);
+    }
+  }
+}
+
 TEST(Engine, BadSamplesAreCountedAndNeverReachTheWindow) {
   const model::ModelFile m = small_model();
   EngineOptions o;

@@ -146,6 +146,52 @@ TEST(Decision, AConditionsOwnThresholdOverridesTheCommonOne) {
   EXPECT_EQ(compute_metrics(w, {}, o).labels.confusion[0][4], 0u);
 }
 
+// A condition's weight shifts the prior: worked by hand, hover 0.5, rotor 1
+// stabilize 0.3, rotor 1 failure 0.2. Failure x3 weighs 0.6 against hover's
+// 0.5 and wins; its share of the weighted total (0.5 + 0.3 + 0.6 = 1.4) is
+// 0.43, so a threshold of 0.45 makes it hover and one of 0.4 keeps it.
+// Weights of 1 are the rule without them; a weight below 1 lowers a label.
+TEST(Decision, AConditionsWeightShiftsItsLabelsBeforeTheArgmaxAndTheThreshold) {
+  std::array<float, kLabels> p{};
+  p[0] = 0.5f, p[1] = 0.3f, p[5] = 0.2f;
+  dynamics::ConditionWeights w = dynamics::kNoConditionWeights;
+  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 0);
+  dynamics::set_condition_weight(w, "failure=3", "--weight-for");
+  EXPECT_EQ(w[4], 3.0);
+  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 5);
+  EXPECT_EQ(predicted_label(p, 0.4, dynamics::kNoConditionThresholds, w), 5);
+  EXPECT_EQ(predicted_label(p, 0.45, dynamics::kNoConditionThresholds, w), 0);
+  dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
+  own[4] = 0.45;  // failure's own threshold, on the weighted share as well
+  EXPECT_EQ(predicted_label(p, 0.0, own, w), 0);
+  // Stabilize x2 then weighs 0.6 too: a tie goes to the lower label.
+  dynamics::set_condition_weight(w, "stabilize=2", "--weight-for");
+  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 1);
+  // Below 1: failure's 0.5 x 0.5 = 0.25 falls under hover's 0.3.
+  w = dynamics::kNoConditionWeights;
+  p[0] = 0.3f, p[1] = 0.2f, p[5] = 0.5f;
+  EXPECT_EQ(predicted_label(p), 5);
+  dynamics::set_condition_weight(w, "failure=0.5", "--weight-for");
+  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 0);
+  // A 6-condition output: index k is condition k.
+  const float six[6] = {0.5f, 0.0f, 0.0f, 0.0f, 0.2f, 0.3f};
+  EXPECT_EQ(dynamics::decide_label(six, 6, 0.0, dynamics::kNoConditionThresholds), 0);
+  dynamics::ConditionWeights loss = dynamics::kNoConditionWeights;
+  loss[3] = 3.0;
+  EXPECT_EQ(dynamics::decide_label(six, 6, 0.0, dynamics::kNoConditionThresholds, loss), 4);
+  for (const char* bad : {"failure=0", "failure=1001", "failure=-1", "fail=2", "failure"}) {
+    EXPECT_THROW(dynamics::set_condition_weight(w, bad, "--weight-for"), std::runtime_error) << bad;
+  }
+  // And in the figures: the window of truth hover, predicted failure once weighed.
+  std::vector<WindowPrediction> windows = {window(1, 10, 0, 0)};
+  windows[0].probabilities.fill(0.0f);
+  windows[0].probabilities[0] = 0.5f, windows[0].probabilities[1] = 0.3f, windows[0].probabilities[5] = 0.2f;
+  EvalOptions o;
+  EXPECT_EQ(compute_metrics(windows, {}, o).labels.confusion[0][0], 1u);
+  o.condition_weight[4] = 3.0;
+  EXPECT_EQ(compute_metrics(windows, {}, o).labels.confusion[0][5], 1u);
+}
+
 // Ten windows (truth -> predicted): 0->0 x3, 0->1, 1->1 x2, 1->6, 6->6, 10->5 x2.
 std::vector<WindowPrediction> confusion_windows() {
   std::vector<WindowPrediction> w;

@@ -255,6 +255,11 @@ int main(int argc, char** argv) {
   app.add_option("--hold-ms-for", hold_for, "COND=MS: the hold of one condition (stabilize, abrupt, destabilize, "
                                             "loss_signal, failure), after --hold-ms; repeatable")
       ->take_all();
+  double release_ms = 500;
+  app.add_option("--release-ms", release_ms,
+                 "An alarm raised ends after this long of hover, as rotorguard-inference --release-ms: fault windows "
+                 "before that are the same alarm (0: the first hover window ends it) [ms]")
+      ->check(CLI::Range(0.0, 1e7))->capture_default_str();
   std::string arm = "in-air";
   double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
   app.add_option("--arm", arm,
@@ -291,6 +296,7 @@ int main(int argc, char** argv) {
       if (given_weight[c] > 0.0) options.condition_weight[c] = given_weight[c];
     }
     for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
+    options.release_ms = release_ms;
     options.arm_in_air_only = arm == "in-air";
     options.arm_after_takeoff_ms = arm_after_takeoff_ms;
     if (model_path.empty() == scores_path.empty()) {

@@ -189,7 +189,8 @@ std::vector<int> conditions_of(const std::vector<int>& labels, std::size_t n) {
   return c;
 }
 
-void fault_latency(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, Metrics& m) {
+void fault_latency(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, std::uint64_t release_ns,
+                   Metrics& m) {
   const int condition = condition_of(f.label);
   const std::uint64_t hold_ns = holds_ns[condition - 1];
   const std::uint64_t onset_ns = to_ns(f.onset_s);
@@ -219,13 +220,15 @@ void fault_latency(const FlightSummary& f, const FlightWindows& w, const Holds& 
   const std::vector<int> predicted = conditions_of(w.predicted, static_cast<std::size_t>(first));
   const bool cut = f.flown_s > f.onset_s;
   AlarmRate& pre = m.false_alarms.pre_onset;
-  pre.alarms += detail::count_alarms(pre_stamps, predicted, holds_ns, cut ? onset_ns : detail::kNoCut);
+  pre.alarms += detail::count_alarms(pre_stamps, predicted, holds_ns, cut ? onset_ns : detail::kNoCut, release_ns);
   pre.hours += std::max(0.0, std::min(f.onset_s, f.flown_s)) / 3600;
   ++pre.flights;
 }
 
-void nominal_alarms(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, Metrics& m) {
-  const std::uint64_t alarms = detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), holds_ns);
+void nominal_alarms(const FlightSummary& f, const FlightWindows& w, const Holds& holds_ns, std::uint64_t release_ns,
+                    Metrics& m) {
+  const std::uint64_t alarms =
+      detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), holds_ns, detail::kNoCut, release_ns);
   const double hours = std::max(0.0, f.flown_s) / 3600;
   for (AlarmRate* r : {&m.false_alarms.overall, &m.false_alarms.by_turbulence[turbulence_level(f.turbulence_w20)]}) {
     r->alarms += alarms;
@@ -373,7 +376,8 @@ std::vector<bool> holds(const std::vector<std::uint64_t>& stamps, const std::vec
 }
 
 std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps, const std::vector<int>& conditions,
-                           const std::array<std::uint64_t, kFaultConditions>& hold_ns, std::uint64_t cut_ns) {
+                           const std::array<std::uint64_t, kFaultConditions>& hold_ns, std::uint64_t cut_ns,
+                           std::uint64_t release_ns) {
   const std::size_t n = conditions.size();
   std::vector<bool> fault(n);
   for (std::size_t i = 0; i < n; ++i) fault[i] = conditions[i] != 0;
@@ -381,12 +385,17 @@ std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps, const std::
   std::map<std::uint64_t, std::vector<bool>> held;
   for (std::uint64_t h : hold_ns) held.try_emplace(h, holds(stamps, fault, h, cut_ns));
   std::uint64_t alarms = 0;
-  bool counted = false;  // the current run has raised its alarm
+  bool counted = false;  // an alarm is up (raised and not yet released)
+  bool hover_run = false;
+  std::uint64_t hover_since = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!fault[i]) {
-      counted = false;
+      if (!hover_run) hover_since = stamps[i];
+      hover_run = true;
+      if (stamps[i] - hover_since >= release_ns) counted = false;
       continue;
     }
+    hover_run = false;
     if (!counted && held.at(hold_ns[conditions[i] - 1])[i]) {
       ++alarms;
       counted = true;
@@ -470,6 +479,7 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
   for (int c = 1; c <= kFaultConditions; ++c) {
     hold_ns[c - 1] = static_cast<std::uint64_t>(std::llround(options.hold_for(c) * kNsPerMs));
   }
+  const auto release_ns = static_cast<std::uint64_t>(std::llround(std::max(0.0, options.release_ms) * kNsPerMs));
   for (const auto& [id, f] : summaries) {
     std::vector<std::size_t>& idx = by_flight[id];
     std::stable_sort(idx.begin(), idx.end(),
@@ -489,15 +499,16 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
       w.predicted.push_back(armed ? pred21[i] : 0);
     }
     if (!f->labelled) {
-      m.unlabelled.alarms += detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), hold_ns);
+      m.unlabelled.alarms +=
+          detail::count_alarms(w.stamps, conditions_of(w.predicted, w.predicted.size()), hold_ns, detail::kNoCut, release_ns);
       m.unlabelled.hours += std::max(0.0, f->flown_s) / 3600;
       ++m.unlabelled.flights;
     } else if (f->label == 0) {
       ++m.nominal_flights;
-      nominal_alarms(*f, w, hold_ns, m);
+      nominal_alarms(*f, w, hold_ns, release_ns, m);
     } else {
       ++m.fault_flights;
-      fault_latency(*f, w, hold_ns, m);
+      fault_latency(*f, w, hold_ns, release_ns, m);
     }
   }
   for (LatencyTable* t : {&m.latency, &m.detection_latency}) {
@@ -541,6 +552,7 @@ void write_metrics_json(const Metrics& m, const std::string& path) {
                          }
                          return w;
                        }()},
+                      {"release_ms", m.options.release_ms},
                       {"arm", m.options.arm_in_air_only ? "in-air" : "always"},
                       {"arm_after_takeoff_ms", m.options.arm_after_takeoff_ms}};
   j["grounded_windows"] = m.grounded_windows;

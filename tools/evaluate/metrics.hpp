@@ -64,7 +64,13 @@
 //    change) in which some window i holds "not hover" for the hold_ms of the
 //    condition predicted at i (no hover window within that time after i, and
 //    the flight's data last that long). With one hold_ms for all conditions
-//    that is the run's first window.
+//    that is the run's first window. Once raised, an alarm lasts until
+//    release_ms of hover in a row (rotorguard-inference's --release-ms, 500
+//    ms): fault windows before that belong to it, as the service's debounced
+//    ALARM stays up through them, so one alarm is one ALARM a user sees.
+//    (Until 2026-12 the first hover window ended it: one oscillating flight
+//    of the paper's Table 2 gains counted 14 alarms where the service raised
+//    fewer.)
 //    Flight-hours = sum of flown_s of the nominal flights / 3600. Turbulence
 //    levels by the flight's W20: none (0), light (0 < W20 < 7.7 m/s = 15 kt),
 //    moderate (7.7 <= W20 < 15.4 m/s = 30 kt), severe (>= 15.4 m/s).
@@ -125,6 +131,9 @@ struct EvalOptions {
   // See "Holds" above; each >= 0. Index 0 = stabilize (condition 1) .. 4 = failure.
   dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;
   double hold_for(int condition) const noexcept { return hold_ms[condition - 1]; }
+  // Hover this long ends an alarm ("False alarm" above), as
+  // rotorguard-inference's --release-ms [ms].
+  double release_ms = 500;
   // The decision rule (dynamics::decide_label): a fault label below this
   // probability is predicted hover; 0 is argmax.
   double min_fault_probability = 0.0;
@@ -280,8 +289,11 @@ std::vector<bool> holds(const std::vector<std::uint64_t>& stamps_ns, const std::
                         std::uint64_t hold_ns, std::uint64_t cut_ns = kNoCut);
 // Alarms per "False alarm" above: conditions[i] is window i's predicted
 // condition (0 hover, 1..5), hold_ns[c - 1] condition c's hold.
+// An alarm raised ends after release_ns of hover windows in a row (0: at the
+// first hover window).
 std::uint64_t count_alarms(const std::vector<std::uint64_t>& stamps_ns, const std::vector<int>& conditions,
-                           const std::array<std::uint64_t, kFaultConditions>& hold_ns, std::uint64_t cut_ns = kNoCut);
+                           const std::array<std::uint64_t, kFaultConditions>& hold_ns, std::uint64_t cut_ns = kNoCut,
+                           std::uint64_t release_ns = 0);
 }  // namespace detail
 
 }  // namespace rotorguard::evaluate

@@ -59,6 +59,22 @@ TEST(Holds, EachWindowHoldsForTheConditionItPredicts) {
   EXPECT_EQ(detail::count_alarms(t, c, {20, 10, 10, 10, 10}, 70), 1u);
 }
 
+// An alarm raised lasts until the release's hover in a row, as the service's
+// debounced ALARM: runs of fault windows 10 apart from hover count once while
+// the hover between them is shorter than the release, twice once it is not.
+TEST(Holds, AnAlarmLastsUntilTheReleasesHoverInARow) {
+  const std::vector<std::uint64_t> t = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
+  // Run 1 at 0-20, hover at 30-40 (two windows: 10 of hover in a row), run 2 at 50-70, hover 80-100.
+  const std::vector<int> c = {2, 2, 2, 0, 0, 2, 2, 2, 0, 0, 0};
+  const std::array<std::uint64_t, kFaultConditions> hold{10, 10, 10, 10, 10};
+  EXPECT_EQ(detail::count_alarms(t, c, hold), 2u);              // release 0: the first hover window ends it
+  EXPECT_EQ(detail::count_alarms(t, c, hold, detail::kNoCut, 10), 2u);  // 30..40 is 10 of hover: released
+  EXPECT_EQ(detail::count_alarms(t, c, hold, detail::kNoCut, 11), 1u);  // not released: run 2 is the same alarm
+  // A run that never held raised nothing, and then the hover does not matter.
+  const std::vector<int> short_first = {2, 0, 0, 0, 0, 2, 2, 2, 0, 0, 0};
+  EXPECT_EQ(detail::count_alarms(t, short_first, {10, 20, 10, 10, 10}, detail::kNoCut, 500), 1u);
+}
+
 // Flight 1: rotor 2 failure at 1.0 s, severity 0.8, windows 0..2000 ms.
 //   < 1000 hover (correct before the onset); 1000-1040 hover;
 //   1050-1070 rotor 2 failure: a 20 ms blip, does not hold;
@@ -193,7 +209,9 @@ std::vector<FlightSummary> nominal_flights() {
 }
 
 TEST(FalseAlarms, DebouncedRunsPerHour) {
-  const Metrics m = compute_metrics(nominal_windows(), nominal_flights(), {});
+  EvalOptions at_first_hover;
+  at_first_hover.release_ms = 0;  // each run its own alarm
+  const Metrics m = compute_metrics(nominal_windows(), nominal_flights(), at_first_hover);
   const FalseAlarms& fa = m.false_alarms;
   EXPECT_EQ(m.nominal_flights, 4u);
   EXPECT_EQ(fa.overall.alarms, 4u);
@@ -209,6 +227,12 @@ TEST(FalseAlarms, DebouncedRunsPerHour) {
   EXPECT_DOUBLE_EQ(fa.by_turbulence[kTurbulenceSevere].per_hour(), 0.0);
   EXPECT_EQ(fa.pre_onset.flights, 0u);
   EXPECT_TRUE(std::isnan(fa.pre_onset.per_hour()));
+  // The default release (500 ms, the service's): flight 10's run from 2850
+  // comes 340 ms after the alarm of 2000-2500 ended in hover, so it is that
+  // alarm still; 1000-1100 and 2000 are 900 ms apart: two alarms.
+  const Metrics released = compute_metrics(nominal_windows(), nominal_flights(), {});
+  EXPECT_EQ(released.false_alarms.overall.alarms, 3u);
+  EXPECT_EQ(released.false_alarms.by_turbulence[kTurbulenceNone].alarms, 2u);
 }
 
 TEST(FalseAlarms, BlipShorterThanHoldIsNone) {

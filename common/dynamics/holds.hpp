@@ -64,8 +64,8 @@ inline constexpr ConditionThresholds kNoConditionThresholds{-1, -1, -1, -1, -1};
 // most such windows were (4.4% of the family model's failure windows; its
 // failure latency p95 471 ms). A weight of 20 on failure makes a failure
 // label win where it is a twentieth as likely as the label that would win.
-// The weights are chosen on the model's validation flights (README, "The
-// decision rule").
+// Chosen on a model's validation flights; what they buy and cost: README,
+// "The decision rule: a condition's weight".
 using ConditionWeights = std::array<double, 5>;
 inline constexpr ConditionWeights kNoConditionWeights{1, 1, 1, 1, 1};
 

@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> weight_for;
   app.add_option("--weight-for", weight_for,
                  "COND=W: weigh the probability of each of condition COND's labels by W (in [0.001, 1000]; 1: none) "
-                 "before the decision, a prior shift (README, \"The decision rule\"); repeatable; default: the "
+                 "before the decision, a prior shift (README, \"The decision rule: a condition's weight\"); repeatable; default: the "
                  "model file's (rotorguard-train's decision.weight_for), each COND given replacing its own")
       ->take_all();
   app.add_option("--health-period", o.health_period_s,

@@ -245,7 +245,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> weight_for;
   app.add_option("--weight-for", weight_for,
                  "COND=W: weigh the probability of each of condition COND's labels by W (in [0.001, 1000]; 1: "
-                 "none) before the argmax and the thresholds, a prior shift (README, \"The decision rule\"); "
+                 "none) before the argmax and the thresholds, a prior shift (README, \"The decision rule: a condition's weight\"); "
                  "repeatable; default: the model file's weights (none with --scores), each COND given replacing its own")
       ->take_all();
   app.add_option("--hold-ms", hold_ms,

@@ -267,7 +267,7 @@ int main(int argc, char** argv) {
   app.add_option("--weight-for", weight_for,
                  "COND=W: into the model file, a weight W (in [0.001, 1000]; 1: none) on the probability of each "
                  "of condition COND's labels before the argmax and the thresholds, a prior shift chosen on the "
-                 "validation flights (README, \"The decision rule\"); repeatable; over the preset's (or model's) "
+                 "validation flights (README, \"The decision rule: a condition's weight\"); repeatable; over the preset's (or model's) "
                  "decision.weight_for")
       ->take_all();
   app.add_flag("!--no-progress", progress, "No progress bar (on a terminal) and no line per epoch");

@@ -61,9 +61,10 @@ inline constexpr ConditionThresholds kNoConditionThresholds{-1, -1, -1, -1, -1};
 // rotor's vehicle crashes within 2 s, so a campaign holds a few windows of
 // each failure against a whole flight of each loss of signal, and a
 // network that sees a rotor's thrust gone calls it the loss of signal that
-// most such windows were (4.4% of the family model's failure windows; its
+// most such windows were (4.4% of family-commands.rgm's failure windows; its
 // failure latency p95 471 ms). A weight of 20 on failure makes a failure
-// label win where it is a twentieth as likely as the label that would win.
+// label win where it is more than a twentieth as likely as the label that
+// would win. The per-rotor heads' conditions are not weighted.
 // Chosen on a model's validation flights; what they buy and cost: README,
 // "The decision rule: a condition's weight".
 using ConditionWeights = std::array<double, 5>;
@@ -135,7 +136,7 @@ inline void set_hold(HoldTable& table, const std::string& kv, const std::string&
 // std::runtime_error naming `option` and the text otherwise.
 inline void set_condition_weight(ConditionWeights& weights, const std::string& kv, const std::string& option) {
   const auto [c, v] = detail::condition_value(kv, option, "W", 1000, "1000");
-  if (!(v >= 0.001)) throw std::runtime_error(option + " " + kv + ": W must be in [0.001, 1000]");
+  if (!(v >= 0.001)) throw std::runtime_error(option + " " + kv + ": expected W in [0.001, 1000]");
   weights[c] = v;
 }
 

@@ -311,7 +311,7 @@ struct InferenceNode::Impl {
                    }
                    for (std::size_t c = 0; c < 5; ++c) {
                      const double w = engine->condition_weight()[c];
-                     if (w != 1.0) rule += fmt::format(", {} probabilities weighted x{:.2f}", dynamics::kFaultConditionKeys[c], w);
+                     if (w != 1.0) rule += fmt::format(", {} probabilities weighted x{:g}", dynamics::kFaultConditionKeys[c], w);
                    }
                    return rule;
                  }(),

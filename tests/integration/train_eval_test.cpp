@@ -801,6 +801,20 @@ TEST_F(TrainEval, ConditionWeightsTravelInTheModelAndDecideTheEvaluatedLabels) {
   }
   EXPECT_GT(rows, 100);
   EXPECT_GT(moved, 0) << "the weights changed no window's label: the test shows nothing";
+  // A preset's decision.weight_for goes into the model it trains.
+  r = run({bin("rotorguard-train"), "--data", rec, "--preset",
+           dir.file("weighed.yaml", std::string(kPreset) + "decision:\n  weight_for: {abrupt: 3}\n"), "--out",
+           dir.path("p.rgm"), "--epochs", "1", "--no-progress"},
+          dir.path("preset.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  EXPECT_EQ(model::load(dir.path("p.rgm")).condition_weight, (dynamics::ConditionWeights{1, 3, 1, 1, 1}));
+  // Fine-tuning keeps the model's weights, each given replacing its own.
+  r = run({bin("rotorguard-train"), "--init", dir.path("w.rgm"), "--data", rec, "--preset",
+           source("config/models/finetune.yaml"), "--epochs", "1", "--weight-for", "abrupt=2", "--out",
+           dir.path("ft.rgm"), "--no-progress"},
+          dir.path("ft.log"));
+  ASSERT_EQ(r.status.code, 0) << r.log;
+  EXPECT_EQ(model::load(dir.path("ft.rgm")).condition_weight, (dynamics::ConditionWeights{0.5, 2, 1, 1, 40}));
 }
 
 TEST_F(TrainEval, BadModelsAndMismatchedDataAreRefused) {

@@ -267,8 +267,8 @@ int main(int argc, char** argv) {
   app.add_option("--weight-for", weight_for,
                  "COND=W: into the model file, a weight W (in [0.001, 1000]; 1: none) on the probability of each "
                  "of condition COND's labels before the argmax and the thresholds, a prior shift chosen on the "
-                 "validation flights (README, \"The decision rule: a condition's weight\"); repeatable; over the preset's (or model's) "
-                 "decision.weight_for")
+                 "validation flights (README, \"The decision rule: a condition's weight\"); repeatable; each COND given "
+                 "replaces its own in the preset's decision.weight_for (with --init or --combine: the model's)")
       ->take_all();
   app.add_flag("!--no-progress", progress, "No progress bar (on a terminal) and no line per epoch");
   std::string dump;
@@ -355,7 +355,9 @@ int main(int argc, char** argv) {
         cfg.min_fault_probability = init.min_fault_probability;
         cfg.min_fault_probability_for = init.min_fault_probability_for;
       }
-      if (weight_for.empty()) cfg.condition_weight = init.condition_weight;
+      // The model's weights, each COND given on the command line over its own.
+      cfg.condition_weight = init.condition_weight;
+      apply_weights(cfg.condition_weight);
     } else if (cfg.network.empty()) {
       throw std::runtime_error(preset_path + ": no network: a fine-tuning preset, for --init MODEL");
     }

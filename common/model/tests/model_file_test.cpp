@@ -109,7 +109,7 @@ TEST(ModelFile, KeepsItsDecisionRule) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("decision.for.failure"), std::string::npos) << e.what();
   }
-  // The conditions' weights: absent is 1; written only where not 1.
+  // The conditions' weights: absent is 1.
   with.min_fault_probability_for = rotorguard::dynamics::kNoConditionThresholds;
   with.min_fault_probability = 0.0;
   m::save(p, with);

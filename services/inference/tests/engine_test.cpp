@@ -313,6 +313,11 @@ TEST(Engine, AConditionsWeightFromTheModelOrTheOptionDecidesItsLabels) {
       const int decided = dynamics::decide_label(p, 21, 0.0, dynamics::kNoConditionThresholds, expected);
       EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
       EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
+      const int argmax = dynamics::decide_label(p, 21, 0.0);
+      float second = -1.0f;
+      for (int j = 0; j < 21; ++j)
+        if (j != argmax) second = std::max(second, p[j]);
+      EXPECT_NEAR(d.margin(), p[argmax] - second, 1e-6);  // the network's, not the weighted one's
       failures += int(d.condition()) == 5;
       argmax_failures += labels::condition_of(dynamics::decide_label(p, 21, 0.0)) == 5;
       ++compared;

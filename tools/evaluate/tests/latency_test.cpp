@@ -182,7 +182,8 @@ TEST(Latency, UnsortedWindowsAreOrderedPerFlight) {
 //  10 (W20 0, 1 h): a 10-window run 500-590 (spans 90 ms: hover at 600 is within
 //     the hold): no alarm; 1000-1100 (11 windows): alarm; 2000-2500 with two labels:
 //     one alarm; 2850-3000 runs to the end of the data, which last its hold: alarm.
-//     3 alarms. (A run the data cut short is none: Holds.ClosedIntervalAndDataEnd.)
+//     3 alarms with a release of 0, 2 with 500 ms. (A run the data cut short is none:
+//     Holds.ClosedIntervalAndDataEnd.)
 //  11 (W20 5 m/s, light, 0.5 h): one run 100-400: 1 alarm.
 //  12 (W20 7.7, moderate, 0.5 h): none.  13 (W20 20, severe, 0.25 h): none.
 std::vector<WindowPrediction> nominal_windows() {

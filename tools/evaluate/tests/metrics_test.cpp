@@ -164,9 +164,14 @@ TEST(Decision, AConditionsWeightShiftsItsLabelsBeforeTheArgmaxAndTheThreshold) {
   dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
   own[4] = 0.45;  // failure's own threshold, on the weighted share as well
   EXPECT_EQ(predicted_label(p, 0.0, own, w), 0);
-  // Stabilize x2 then weighs 0.6 too: a tie goes to the lower label.
+  // A tie (values exact in binary: 0.25 x 2 = 0.125 x 4 = 0.5) goes to the lower label.
+  p.fill(0.0f);
+  p[0] = 0.25f, p[1] = 0.25f, p[5] = 0.125f;
   dynamics::set_condition_weight(w, "stabilize=2", "--weight-for");
+  dynamics::set_condition_weight(w, "failure=4", "--weight-for");
   EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 1);
+  p[1] = 0.125f;  // stabilize 0.25 now ties hover's 0.25 below failure's 0.5
+  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 5);
   // Below 1: failure's 0.5 x 0.5 = 0.25 falls under hover's 0.3.
   w = dynamics::kNoConditionWeights;
   p[0] = 0.3f, p[1] = 0.2f, p[5] = 0.5f;

@@ -77,6 +77,25 @@ int rotor_condition_of(const Scalar* outputs, const Heads& h, int r) noexcept {
   return best;
 }
 
+// The same from its six probabilities (activate()'s), each fault condition's
+// weighed by weight[condition - 1] first (the decision rule's condition
+// weights, dynamics::ConditionWeights; nominal's is 1), so that a rotor's
+// condition is decided as the label is.
+template <typename Scalar>
+int rotor_condition_of(const Scalar* probabilities, const Heads& h, int r, const double* weight) noexcept {
+  const Scalar* c = probabilities + h.rotor_condition(r);
+  int best = 0;
+  double top = static_cast<double>(c[0]);
+  for (int k = 1; k < kRotorConditions; ++k) {
+    const double v = weight[k - 1] * static_cast<double>(c[k]);
+    if (v > top) {
+      top = v;
+      best = k;
+    }
+  }
+  return best;
+}
+
 // log(1 + exp(z)) without overflow.
 template <typename Scalar>
 Scalar softplus(Scalar z) noexcept {

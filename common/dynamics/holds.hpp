@@ -64,7 +64,8 @@ inline constexpr ConditionThresholds kNoConditionThresholds{-1, -1, -1, -1, -1};
 // most such windows were (4.4% of family-commands.rgm's failure windows; its
 // failure latency p95 471 ms). A weight of 20 on failure makes a failure
 // label win where it is more than a twentieth as likely as the label that
-// would win. The per-rotor heads' conditions are not weighted.
+// would win. Each rotor's condition from the per-rotor heads is weighed
+// alike (cnn::rotor_condition_of).
 // Chosen on a model's validation flights; what they buy and cost: README,
 // "The decision rule: a condition's weight".
 using ConditionWeights = std::array<double, 5>;

@@ -531,7 +531,7 @@ bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detec
   if (armed) {
     v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);
     for (int r = 0; r < stream_.heads().rotors; ++r) {
-      const int condition = cnn::rotor_condition_of(p, stream_.heads(), r);
+      const int condition = cnn::rotor_condition_of(p, stream_.heads(), r, condition_weight_.data());
       v.rotor_debounce[std::size_t(r)].update(s.stamp_ns, labels::label_of(r + 1, condition), condition);
     }
   } else {
@@ -565,7 +565,7 @@ void Engine::rotor_states(const float* p, int top, Detection& out) const noexcep
     int condition = 0;
     float effectiveness = kUnknown;
     if (r < h.rotors) {
-      condition = cnn::rotor_condition_of(p, h, r);
+      condition = cnn::rotor_condition_of(p, h, r, condition_weight_.data());
       effectiveness = p[h.effectiveness(r)];
     } else {
       // No heads: the label's rotor has its condition, the others none; a

@@ -407,7 +407,7 @@ int main(int argc, char** argv) {
               evaluate::RotorWindow& rw = rotor_windows[i];
               for (int r = 0; r < 4; ++r) {
                 if (heads.rotors > 0) {
-                  rw.condition[std::size_t(r)] = static_cast<std::uint8_t>(cnn::rotor_condition_of(o, heads, r));
+                  rw.condition[std::size_t(r)] = static_cast<std::uint8_t>(cnn::rotor_condition_of(o, heads, r, options.condition_weight.data()));
                   rw.effectiveness[std::size_t(r)] = o[heads.effectiveness(r)];
                 } else {
                   rw.effectiveness[std::size_t(r)] = std::numeric_limits<float>::quiet_NaN();

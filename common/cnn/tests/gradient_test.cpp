@@ -237,6 +237,22 @@ TEST(LossGradient, RotorHeadLossMatchesCentralDifferences) {
   EXPECT_DOUBLE_EQ(head_loss(z.data(), h, label, nullptr), cross_entropy(z.data(), 21, label));
 }
 
+// A rotor's condition under the decision rule's weights: rotor 2's six
+// probabilities nominal 0.5, loss of signal 0.3, failure 0.2. Unweighted
+// nominal wins; failure x3 (0.6) wins; loss of signal x0.5 is no matter then.
+TEST(RotorHeads, AConditionsWeightDecidesARotorsConditionAsTheLabels) {
+  const Heads h{21, 4, 1.0f, 1.0f};
+  std::vector<float> p(std::size_t(h.outputs()), 0.0f);
+  float* c = p.data() + h.rotor_condition(1);
+  c[0] = 0.5f, c[4] = 0.3f, c[5] = 0.2f;
+  const double none[5] = {1, 1, 1, 1, 1}, failure3[5] = {1, 1, 1, 0.5, 3}, loss2[5] = {1, 1, 1, 2, 1};
+  EXPECT_EQ(rotor_condition_of(p.data(), h, 1), 0);
+  EXPECT_EQ(rotor_condition_of(p.data(), h, 1, none), 0);
+  EXPECT_EQ(rotor_condition_of(p.data(), h, 1, failure3), 5);
+  EXPECT_EQ(rotor_condition_of(p.data(), h, 1, loss2), 4);
+  EXPECT_EQ(rotor_condition_of(p.data(), h, 0, failure3), 0);  // another rotor's outputs are all 0: nominal
+}
+
 TEST(LossGradient, CrossEntropyIsStableForHugeLogits) {
   const float logits[3] = {1000.0f, -1000.0f, 999.0f};
   float grad[3];

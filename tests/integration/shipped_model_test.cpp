@@ -191,6 +191,29 @@ TEST(ShippedModel, TheFamilyCommandsModelIsItsPresetOnTheImuAndTheMotorCommands)
   EXPECT_NE(model::network_of(m, kFamilyCommandsModel), nullptr);
 }
 
+// config/models/family-commands-2.rgm: two networks of the family-commands
+// preset (seeds 1 and 2), the first being family-commands.rgm's, joined by
+// rotorguard-train --combine (an ensemble: the mean of their logits).
+TEST(ShippedModel, TheTwoNetworkFamilyCommandsModelIsThePresetWithSeedsOneAndTwo) {
+  const std::string path = source("config/models/family-commands-2.rgm");
+  const model::ModelFile m = model::load(path), one = model::load(kFamilyCommandsModel);
+  const train::TrainConfig preset = train::load_train_config(source("config/models/family-commands.yaml"));
+  EXPECT_EQ(m.architecture, model::to_json(preset.network));
+  EXPECT_EQ(m.channel_names, one.channel_names);
+  EXPECT_EQ(m.mean, one.mean);
+  EXPECT_EQ(m.rotor_heads, 4);
+  EXPECT_EQ(m.parameters, one.parameters) << "its first network is family-commands.rgm's";
+  ASSERT_EQ(m.members.size(), 1u);
+  EXPECT_EQ(m.training.at("seed"), 1);
+  EXPECT_EQ(m.members[0].training.at("seed"), 2);
+  EXPECT_EQ(m.members[0].architecture, m.architecture);
+  EXPECT_NE(m.members[0].parameters, m.parameters);
+  EXPECT_EQ(m.training.at("data_fingerprint"), one.training.at("data_fingerprint"));
+  EXPECT_NE(model::network_of(m, path), nullptr);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
+  EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
+}
+
 // Both family models on the same fresh double faults (the commands model
 // reads the recording's motor commands). As shipped: family.rgm named both
 // rotors in 7 of the 8, family-commands.rgm in 8.

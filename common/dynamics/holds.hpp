@@ -25,6 +25,14 @@ namespace rotorguard::dynamics {
 // decision.min_fault_probability_for), index 0 = stabilize .. 4 = failure.
 inline constexpr const char* kFaultConditionKeys[5] = {"stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
 
+// A fault condition's index in kFaultConditionKeys (0 = stabilize .. 4 =
+// failure), -1 for a name that is none.
+inline int fault_condition_index(std::string_view name) noexcept {
+  for (int i = 0; i < 5; ++i)
+    if (name == kFaultConditionKeys[i]) return i;
+  return -1;
+}
+
 // Index 0 = stabilize (condition 1) .. 4 = failure (condition 5) [ms].
 using HoldTable = std::array<double, 5>;
 inline constexpr HoldTable kDefaultHoldMs{2000, 100, 100, 1000, 100};
@@ -111,9 +119,7 @@ inline std::pair<std::size_t, double> condition_value(const std::string& kv, con
                                                       const char* value_name, double max, const char* max_text) {
   const auto eq = kv.find('=');
   const std::string name = kv.substr(0, eq);
-  int c = -1;
-  for (int i = 0; i < 5; ++i)
-    if (name == kFaultConditionKeys[i]) c = i;
+  const int c = fault_condition_index(name);
   const std::string text = eq == std::string::npos ? "" : kv.substr(eq + 1);
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);

@@ -165,20 +165,17 @@ ModelFile load(const std::string& path) {
     if (h.contains("decision")) {
       const nlohmann::json& d = h.at("decision");
       m.min_fault_probability = d.at("min_fault_probability").get<double>();
-      if (d.contains("for")) {
-        for (const auto& [name, value] : d.at("for").items()) {
-          const auto* it = std::find(std::begin(dynamics::kFaultConditionKeys), std::end(dynamics::kFaultConditionKeys), name);
-          if (it == std::end(dynamics::kFaultConditionKeys)) throw fail("decision.for names no fault condition: " + name);
-          m.min_fault_probability_for[static_cast<std::size_t>(it - std::begin(dynamics::kFaultConditionKeys))] = value.get<double>();
+      // decision.<key>: a value per fault condition, by its name.
+      const auto per_condition = [&](const char* key, std::array<double, 5>& out) {
+        if (!d.contains(key)) return;
+        for (const auto& [name, value] : d.at(key).items()) {
+          const int c = dynamics::fault_condition_index(name);
+          if (c < 0) throw fail(std::string("decision.") + key + " names no fault condition: " + name);
+          out[static_cast<std::size_t>(c)] = value.get<double>();
         }
-      }
-      if (d.contains("weight_for")) {
-        for (const auto& [name, value] : d.at("weight_for").items()) {
-          const auto* it = std::find(std::begin(dynamics::kFaultConditionKeys), std::end(dynamics::kFaultConditionKeys), name);
-          if (it == std::end(dynamics::kFaultConditionKeys)) throw fail("decision.weight_for names no fault condition: " + name);
-          m.condition_weight[static_cast<std::size_t>(it - std::begin(dynamics::kFaultConditionKeys))] = value.get<double>();
-        }
-      }
+      };
+      per_condition("for", m.min_fault_probability_for);
+      per_condition("weight_for", m.condition_weight);
     }
     if (h.contains("members") != (version == kEnsembleModelFormat)) {
       throw fail(version == kEnsembleModelFormat ? "format version 2 (an ensemble) without members"

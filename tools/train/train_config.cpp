@@ -200,18 +200,16 @@ TrainConfig load_train_config(const std::string& path) {
   }
   c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
   c.min_fault_probability = r["decision"]["min_fault_probability"].as<double>();
-  if (const YAML::Node own = r["decision"]["min_fault_probability_for"]; own && own.IsMap()) {
+  // decision.<key>: a value per fault condition, where given.
+  const auto per_condition = [&](const char* key, std::array<double, 5>& out) {
+    const YAML::Node map = r["decision"][key];
+    if (!map || !map.IsMap()) return;
     for (std::size_t k = 0; k < 5; ++k) {
-      const char* name = dynamics::kFaultConditionKeys[k];
-      if (own[name]) c.min_fault_probability_for[k] = own[name].as<double>();
+      if (const YAML::Node v = map[dynamics::kFaultConditionKeys[k]]) out[k] = v.as<double>();
     }
-  }
-  if (const YAML::Node w = r["decision"]["weight_for"]; w && w.IsMap()) {
-    for (std::size_t k = 0; k < 5; ++k) {
-      const char* name = dynamics::kFaultConditionKeys[k];
-      if (w[name]) c.condition_weight[k] = w[name].as<double>();
-    }
-  }
+  };
+  per_condition("min_fault_probability_for", c.min_fault_probability_for);
+  per_condition("weight_for", c.condition_weight);
   return c;
 }
 

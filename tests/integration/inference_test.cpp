@@ -42,11 +42,13 @@ const std::string kModel = source("config/models/default.rgm");
 // And a model that reads the motor commands too (config/models/family-commands.rgm):
 // the live service pairs each IMU sample with its command from
 // rotorguard/motor_command as the training windows pair them from the
-// recording, so its probabilities are the offline ones as well.
+// recording, so its probabilities are the offline ones as well; and so do the
+// two networks of config/models/family-commands-2.rgm, streamed as one.
 struct LiveCase {
   const char* name;
   bool imu_batch;
   const char* model;
+  bool step_or_ramp = false;  // its alarm may call the step a ramp once the step is out of sight
 };
 void PrintTo(const LiveCase& c, std::ostream* os) { *os << c.name << " (" << c.model << ")"; }
 class LiveInference : public ::testing::TestWithParam<LiveCase> {};
@@ -149,11 +151,25 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
   EXPECT_LE(alarm_ms, eval_ms + 100.0 + 1e-6);
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE state = 'alarm' AND stamp_ns < 8000000000").getInt(), 0);
   // The alarm names what most of its windows said: rotor 3 abrupt, from a
-  // second after the onset to the end.
-  EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND (state != 'alarm' OR alarm "
-                          "!= 'rotor 3 abrupt')")
-                .getInt(),
-            0);
+  // second after the onset to the end. A model may call the same rotor's
+  // loss a stabilize once the step has left its receptive field (1.14 s: a
+  // finished ramp and a step look alike), and its alarm may follow for a
+  // while; the two-network model does (GetParam().step_or_ramp): then the
+  // alarm still names rotor 3's loss throughout, and abrupt in most windows.
+  if (!GetParam().step_or_ramp) {
+    EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND (state != 'alarm' OR "
+                            "alarm != 'rotor 3 abrupt')")
+                  .getInt(),
+              0);
+  } else {
+    EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND (state != 'alarm' OR "
+                            "alarm NOT IN ('rotor 3 abrupt', 'rotor 3 stabilize'))")
+                  .getInt(),
+              0);
+    const int abrupt_alarm =
+        db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND alarm = 'rotor 3 abrupt'").getInt();
+    EXPECT_GT(abrupt_alarm, 2500 / 2) << "of the 2500 windows after 9 s";
+  }
 
   // The probabilities, and each rotor's condition and effectiveness, as the
   // recorder stored them (no heads: the label's rotor in its condition, an
@@ -197,10 +213,22 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     EXPECT_GT(named_rotor_ok, 100u) << "the fault labels' rotors carry their conditions";
     EXPECT_GT(unnamed_rotors, 3u * (7000u - 572u));
   }
+  // The recording holds the commands the plant flew: every control step's
+  // up to the last (13.996 s). The controller's answer to the final state
+  // (14 s) reached the service, which pairs it with the last IMU sample, but
+  // no plant step flew it, so the recording does not hold it and the
+  // evaluation pairs that sample with the command before: the one window
+  // whose inputs differ, left out of the comparison.
+  std::int64_t unflown_from = std::numeric_limits<std::int64_t>::max();
+  if (commands) {
+    EXPECT_EQ(db.execAndGet("SELECT count(*) FROM motor_command").getInt(), 3500);
+    EXPECT_EQ(db.execAndGet("SELECT max(stamp_ns) FROM motor_command").getInt64(), 13'996'000'000);
+    unflown_from = 14'000'000'000;
+  }
   std::ifstream csv(dir.path("offline.csv"));
   std::string line;
   std::getline(csv, line);
-  std::size_t compared = 0, rotor_conditions_differ = 0;
+  std::size_t compared = 0, unflown = 0, rotor_conditions_differ = 0;
   double worst = 0, worst_effectiveness = 0;
   while (std::getline(csv, line)) {
     std::stringstream ss(line);
@@ -209,6 +237,10 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     std::getline(ss, field, ',');
     const auto it = live.find(std::stoll(field));
     ASSERT_NE(it, live.end()) << "no live detection at " << field;
+    if (it->first >= unflown_from) {
+      ++unflown;
+      continue;
+    }
     for (int k = 0; k < 3; ++k) std::getline(ss, field, ',');  // truth, predicted, margin
     ASSERT_EQ(it->second.p.size(), 21u);
     for (std::size_t k = 0; k < 21; ++k) {
@@ -232,6 +264,7 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     ++compared;
   }
   EXPECT_GE(compared, 7000u - 572u);
+  EXPECT_EQ(unflown, commands ? 1u : 0u);
   EXPECT_LT(worst, 1e-5);
   if (commands) {
     EXPECT_LT(worst_effectiveness, 1e-5);  // a NaN (NULL) would fail this too
@@ -242,7 +275,8 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
 INSTANTIATE_TEST_SUITE_P(Inference, LiveInference,
                          ::testing::Values(LiveCase{"ImuSamples", false, "config/models/default.rgm"},
                                            LiveCase{"ImuBatch", true, "config/models/default.rgm"},
-                                           LiveCase{"MotorCommands", false, "config/models/family-commands.rgm"}),
+                                           LiveCase{"MotorCommands", false, "config/models/family-commands.rgm"},
+                                           LiveCase{"TwoNetworks", false, "config/models/family-commands-2.rgm", true}),
                          [](const ::testing::TestParamInfo<LiveCase>& i) { return i.param.name; });
 
 // Bad samples over DDS, from this process's own participant to a real

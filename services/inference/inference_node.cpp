@@ -634,6 +634,18 @@ struct InferenceNode::Impl {
                    c.out_of_order, c.no_slot);
       last_dropped = dropped;
     }
+    if (c.commands_late > last_commands_late) {
+      // A model that reads the motor commands classifies a sample whose
+      // command did not come with the newest one held (0 before any): said
+      // once per report, so that a stream without commands is not mistaken
+      // for a detector that works.
+      spdlog::warn("{} samples classified without their motor command since the last report ({} commands taken in "
+                   "all): the model reads u1..u4 from {}",
+                   c.commands_late - last_commands_late, c.commands,
+                   o.source == Source::kRotorguard ? std::string("rotorguard/motor_command (is the controller running?)")
+                                                   : std::string("the autopilot's actuator_motors"));
+      last_commands_late = c.commands_late;
+    }
     spdlog::debug("{} vehicles, {} samples in, {} detections, latency p50 {:.0f} us p99 {:.0f} us, CNN {:.2f} us/sample",
                   h.vehicles(), h.samples_in(), h.detections(), h.latency_p50_us(), h.latency_p99_us(),
                   h.cnn_us_per_sample());
@@ -811,7 +823,7 @@ struct InferenceNode::Impl {
   rotorguard::FaultStatus status;
   std::uint64_t fault_statuses = 0;
   LatencyHistogram latency;
-  std::uint64_t published = 0, write_failures = 0, last_dropped = 0;
+  std::uint64_t published = 0, write_failures = 0, last_dropped = 0, last_commands_late = 0;
   std::int64_t interval_cnn_ns = 0, next_health_ns = 0;
   std::uint64_t interval_samples = 0;
   double last_p50_us = 0, last_p99_us = 0, last_cnn_us = 0;

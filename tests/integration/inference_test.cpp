@@ -409,6 +409,73 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
       << inference.log();
 }
 
+// A model that reads the motor commands, fed IMU samples and no command (an
+// IMU-only publisher, or the controller not running): it says at start that
+// no writer of the commands came within --wait-timeout and subscribes to the
+// IMU anyway; every sample is still classified after --command-wait, counted
+// as commands_late in the health topic, and the log says so once per health
+// report, naming the topic the commands were expected on.
+TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
+  TempDir dir;
+  const int domain = 67;
+  Child inference({bin("rotorguard-inference"), "--model", source("config/models/family-commands.rgm"), "--domain",
+                   std::to_string(domain), "--health-period", "0.2", "--wait-timeout", "1"},
+                  dir.path("inference.log"));
+  std::mutex m;
+  std::size_t detections = 0;
+  rotorguard::InferenceHealth last_health;
+  const std::uint64_t sent = 300;
+  {
+    dds::ParticipantOptions po;
+    po.domain_id = domain;
+    po.name = "no-command-test";
+    dds::Participant p(po);
+    auto imu = p.writer<rotorguard::ImuSample>(dds::stream::kImu, dds::profile::kStreamWriter);
+    auto det_reader = p.reader<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kStreamReaderReliable,
+                                                      [&](const rotorguard::Detection&, const dds::fdds::SampleInfo&) {
+                                                        std::lock_guard<std::mutex> lock(m);
+                                                        ++detections;
+                                                      });
+    auto health_reader = p.reader<rotorguard::InferenceHealth>(
+        dds::stream::kInferenceHealth, dds::profile::kLatchedReader,
+        [&](const rotorguard::InferenceHealth& h, const dds::fdds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(m);
+          last_health = h;
+        });
+    ASSERT_TRUE(dds::wait_until([&] { return imu.matched() >= 1 && det_reader->matched() >= 1; },
+                                std::chrono::seconds(30)))
+        << inference.log();
+    for (std::uint64_t i = 0; i < sent; ++i) {
+      rotorguard::ImuSample s;
+      s.vehicle_id(3);
+      s.seq(i);
+      s.stamp_ns(i * 2'000'000);
+      s.gyro({0.0, 0.0, 0.0});
+      s.specific_force({0.0, 0.0, -9.81});
+      ASSERT_TRUE(imu.write(s));
+    }
+    // All but the last --command-wait (8) samples, which wait for a command or a later sample.
+    ASSERT_TRUE(dds::wait_until(
+        [&] {
+          std::lock_guard<std::mutex> lock(m);
+          return detections >= sent - 8 && last_health.commands_late() >= sent - 8;
+        },
+        std::chrono::seconds(30)))
+        << inference.log();
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(last_health.motor_commands(), 0u);
+    EXPECT_EQ(detections, sent - 8);
+  }
+  inference.signal(SIGINT);
+  EXPECT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
+  const std::string log = inference.log();
+  EXPECT_NE(log.find("no writer of rotorguard/motor_command within 1 s (--wait-timeout)"), std::string::npos) << log;
+  EXPECT_NE(log.find("samples classified without their motor command since the last report (0 commands taken in "
+                     "all): the model reads u1..u4 from rotorguard/motor_command (is the controller running?)"),
+            std::string::npos)
+      << log;
+}
+
 // A model that cannot serve the stream is refused at start, with the file and the
 // reason (the engine test covers the other reasons: channels, classes, layers).
 TEST(Inference, RefusesAModelForAnotherRateOrAMissingOne) {

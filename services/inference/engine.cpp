@@ -389,6 +389,26 @@ void Engine::command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const n
 }
 
 bool Engine::release(std::int64_t now_ns, Detection& out, bool& published) noexcept {
+  return release_waiting(now_ns, out, published, false);
+}
+
+bool Engine::flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, bool& published) noexcept {
+  published = false;
+  if (!commands_) return false;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& v = slots_[i];
+    if (!v.used || v.waiting_count == 0 || now_ns - v.imu_wall_ns < silent_ns) continue;
+    release_slot_ = static_cast<int>(i);
+    const std::int64_t seen = v.last_seen_ns;
+    const bool classified = release_waiting(now_ns, out, published, true);
+    slots_[i].last_seen_ns = seen;  // as silent as before: forget_silent still forgets it
+    release_slot_ = -1;
+    return classified;
+  }
+  return false;
+}
+
+bool Engine::release_waiting(std::int64_t now_ns, Detection& out, bool& published, bool no_more_commands) noexcept {
   published = false;
   if (release_slot_ < 0) return false;
   Slot& v = slots_[std::size_t(release_slot_)];
@@ -397,7 +417,7 @@ bool Engine::release(std::int64_t now_ns, Detection& out, bool& published) noexc
   const ImuIn& s = released_;
   const int newest = (v.held_next + kCommandHistory - 1) % kCommandHistory;
   const bool answered = v.held_count > 0 && v.held[std::size_t(newest)].stamp_ns >= s.stamp_ns;
-  if (!answered && v.waiting_count <= options_.command_wait) return release_slot_ = -1, false;
+  if (!answered && !no_more_commands && v.waiting_count <= options_.command_wait) return release_slot_ = -1, false;
   float u[4];
   command_at(v, s.stamp_ns, u);
   if (!answered) ++counters_.commands_late;

@@ -196,6 +196,13 @@ class Engine {
   // fault_status() may hold a FaultStatus either way. Call it until false.
   // Without commands: always false.
   bool release(std::int64_t now_ns, Detection& out, bool& published) noexcept;
+  // Commands models: classifies one sample still waiting for a command that
+  // will not come, with the newest command held (counted commands_late): a
+  // sample of a vehicle whose IMU has been silent for silent_ns or more (its
+  // stream ended: a crash, the end of a run; before forget_silent() drops
+  // it), or of any vehicle for silent_ns 0 (the service stops). `published`
+  // as release(). Call it until false; without commands always false.
+  bool flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, bool& published) noexcept;
   // Commands models: true when command(c) now could push out of its
   // vehicle's history a command that a sample still to come needs: the
   // vehicle holds kCommandHistory - 1 commands stamped after its newest IMU
@@ -286,6 +293,9 @@ class Engine {
   // One IMU sample into its vehicle's window (process() without commands;
   // release() with, u its command).
   bool classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detection& out) noexcept;
+  // release() and flush(): the oldest waiting sample of release_slot_, its
+  // command or (no_more_commands, or command_wait exceeded) the newest held.
+  bool release_waiting(std::int64_t now_ns, Detection& out, bool& published, bool no_more_commands) noexcept;
   // The newest command of v stamped at or before stamp_ns (0s before the first).
   void command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const noexcept;
 

@@ -21,6 +21,7 @@
 #include "inference/foreign_dds.hpp"
 #include "inference/mpsc_ring.hpp"
 #include "model/model_file.hpp"
+#include "util/app.hpp"
 
 namespace rotorguard::inference {
 namespace {
@@ -164,8 +165,9 @@ struct InferenceNode::Impl {
     }
     // In lockstep the plant starts once the IMU has its readers: the detections'
     // readers (a recorder) must be there before the first IMU sample is taken.
+    // Each wait ends early on SIGINT or SIGTERM: run() then stops at once.
     if (o.wait_detection_readers > 0 &&
-        !dds::wait_until([&] { return detections.matched() >= o.wait_detection_readers; },
+        !dds::wait_until([&] { return util::stop_requested() || detections.matched() >= o.wait_detection_readers; },
                          std::chrono::milliseconds(static_cast<long>(o.wait_timeout_s * 1000)))) {
       throw std::runtime_error("expected " + std::to_string(o.wait_detection_readers) + " reader(s) of " +
                                dds::topic_name(dds::stream::kDetection) + " on DDS domain " +
@@ -223,7 +225,7 @@ struct InferenceNode::Impl {
       // The IMU once the commands' writer (the controller) is matched: in
       // lockstep the plant starts on the IMU's readers, and the first steps'
       // commands are then not lost to discovery.
-      if (!dds::wait_until([&] { return motor_commands->matched() > 0; },
+      if (!dds::wait_until([&] { return util::stop_requested() || motor_commands->matched() > 0; },
                            std::chrono::milliseconds(static_cast<long>(o.wait_timeout_s * 1000)))) {
         spdlog::warn("no writer of {} within {} s (--wait-timeout): subscribing to the IMU without one; its "
                      "samples go on after --command-wait samples with the newest command held",
@@ -658,8 +660,24 @@ struct InferenceNode::Impl {
   void periodic() {
     const std::int64_t now = steady_ns();
     if (now < next_health_ns) return;
-    if (engine) engine->forget_silent(now, static_cast<std::int64_t>(o.forget_after_s * 1e9));
+    if (engine) {
+      const auto silent_ns = static_cast<std::int64_t>(o.forget_after_s * 1e9);
+      flush(silent_ns);  // the samples a forgotten vehicle's commands will not answer now
+      engine->forget_silent(now, silent_ns);
+    }
     publish_health(now);
+  }
+  // A commands model's samples still waiting for a command that will not
+  // come (their vehicle silent for silent_ns; 0: all, at the end), classified
+  // with the newest command held and published.
+  void flush(std::int64_t silent_ns) {
+    if (!engine) return;
+    bool out = false;
+    for (std::int64_t t0 = steady_ns(); engine->flush(t0, silent_ns, det, out); t0 = steady_ns()) {
+      ++interval_samples;
+      interval_cnn_ns += steady_ns() - t0;
+      publish(out, engine->released().source_wall_ns);
+    }
   }
 
   // One sample through the engine; its detection and fault status out (a
@@ -773,6 +791,10 @@ struct InferenceNode::Impl {
     next_health_ns = steady_ns();
     if (ring) drain(*ring, stop);
     else drain(*lanes, stop);
+    // No command answers a sample still waiting now: each is classified with
+    // its vehicle's newest command, so that every sample taken has its detection.
+    take_commands();
+    flush(0);
     closing.store(true);  // a DDS thread waiting for room (--when-full wait) goes
     publish_health(steady_ns());
     // Reliable readers (a recorder) still owed detections get them before the

@@ -414,7 +414,8 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
 // no writer of the commands came within --wait-timeout and subscribes to the
 // IMU anyway; every sample is still classified after --command-wait, counted
 // as commands_late in the health topic, and the log says so once per health
-// report, naming the topic the commands were expected on.
+// report, naming the topic the commands were expected on; the samples still
+// waiting when it stops are classified then.
 TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
   TempDir dir;
   const int domain = 67;
@@ -470,6 +471,9 @@ TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
   EXPECT_EQ(inference.wait(std::chrono::seconds(20)).code, 0) << inference.log();
   const std::string log = inference.log();
   EXPECT_NE(log.find("no writer of rotorguard/motor_command within 1 s (--wait-timeout)"), std::string::npos) << log;
+  // The last 8 are classified when it stops: every sample taken has its detection.
+  EXPECT_NE(log.find("done: 300 samples in, 300 detections published"), std::string::npos) << log;
+  EXPECT_NE(log.find("motor commands: 0 taken, 300 samples classified before theirs came"), std::string::npos) << log;
   EXPECT_NE(log.find("samples classified without their motor command since the last report (0 commands taken in "
                      "all): the model reads u1..u4 from rotorguard/motor_command (is the controller running?)"),
             std::string::npos)

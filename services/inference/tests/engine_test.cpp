@@ -657,6 +657,31 @@ TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
   EXPECT_TRUE(engine.command(command_of(1, 10, 1), 0));
   EXPECT_EQ(engine.counters().commands_stale, 1u);
 
+  // The stream ends with those five waiting (a crash, the end of a run):
+  // flush() classifies them once their vehicle has been silent for the time
+  // given (or at once for 0), each with the newest command held, counted
+  // late; the vehicle is as silent as before, and forget_silent forgets it.
+  const std::int64_t silent = 5'000'000'000;
+  EXPECT_FALSE(engine.flush(silent - 1, silent, d, published)) << "heard within the time given";
+  std::vector<std::uint64_t> flushed;
+  while (engine.flush(silent, silent, d, published)) {
+    EXPECT_TRUE(published);
+    flushed.push_back(engine.released().stamp_ns);
+  }
+  // Samples 95-99, stamped (k + 1) x 2 ms.
+  EXPECT_EQ(flushed, (std::vector<std::uint64_t>{192'000'000, 194'000'000, 196'000'000, 198'000'000, 200'000'000}));
+  EXPECT_EQ(engine.counters().commands_late, 50u);
+  EXPECT_FALSE(engine.flush(silent, 0, d, published)) << "nothing waits any more";
+  EXPECT_EQ(engine.forget_silent(silent + 1, silent), 1);
+  // At the end (silent_ns 0) a vehicle heard a moment ago is flushed too.
+  Engine ending(m, "small.rgm", o);
+  for (std::uint64_t k = 0; k < 3; ++k) ending.process(sample(4, k, rng), 7, d);
+  int ended = 0;
+  while (ending.flush(7, 0, d, published)) ended += published;
+  EXPECT_EQ(ended, 3);
+  EXPECT_EQ(ending.counters().commands_late, 3u);
+  EXPECT_EQ(ending.counters().samples, 3u);
+
   // The commands gone back in time (a restarted plant): restart_after of them
   // in a row restart the history; the samples of the new stream then meet
   // their own commands again.

@@ -2,7 +2,9 @@
 # real time, every service its own process over Fast DDS. Six Iris take off;
 # the fault injector strikes five of them, each with another fault condition on
 # another rotor (config/scenarios/demo.yaml); rotorguard-inference runs the
-# shipped CNN (config/models/default.rgm) on every IMU sample; the recorder keeps
+# default model (config/models/family-commands-2.rgm: two networks trained on a
+# family of quad-X vehicles of 0.5-3 kg, on the IMU and the motor commands) on
+# every IMU sample with its command; the recorder keeps
 # everything, detections included; rotorguard-monitor shows each vehicle live
 # and each fault being caught, then a summary. The run ends with the plant's
 # 34 s; Ctrl-C stops every process cleanly. Logs and the recording go to the
@@ -22,7 +24,7 @@ services:
     log: "{run_dir}/recorder.log"
   - name: inference
     exec: rotorguard-inference
-    args: [--model, config/models/default.rgm, --wait-detection-readers, "2"]
+    args: [--model, config/models/family-commands-2.rgm, --wait-detection-readers, "2"]
     log: "{run_dir}/inference.log"
   - name: monitor
     exec: rotorguard-monitor

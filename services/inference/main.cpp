@@ -37,8 +37,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"rotorguard", "px4", "ardupilot"}))->capture_default_str();
   app.add_option("--model", o.model,
                  "Model file (rotorguard-train); it must end its time axis in last_step. Default: "
-                 "config/models/default.rgm for --source rotorguard; for px4 and ardupilot the shipped "
-                 "config/models/<source>[-*].rgm whose IMU rate is within 15% of the stream's");
+                 "config/models/family-commands-2.rgm for --source rotorguard (the quad-X family's, which reads "
+                 "rotorguard/motor_command beside the IMU; config/models/default.rgm reads the IMU alone); for px4 "
+                 "and ardupilot the shipped config/models/<source>[-*].rgm whose IMU rate is within 15% of the "
+                 "stream's");
   app.add_option("--imu-rate", imu_rate,
                  "The IMU stream's rate [Hz], or auto: the median spacing of the first vehicle's first 64 samples "
                  "(held meanwhile, none lost). The model must be trained at it (foreign sources: within 15%). "
@@ -192,7 +194,7 @@ int main(int argc, char** argv) {
     if (imu_rate.empty()) imu_rate = foreign ? "auto" : "500";
     o.imu_rate_auto = imu_rate == "auto";
     if (!o.imu_rate_auto) o.engine.imu_rate_hz = std::stod(imu_rate);
-    if (o.model.empty() && !foreign) o.model = "config/models/default.rgm";
+    if (o.model.empty() && !foreign) o.model = "config/models/family-commands-2.rgm";
     if (!o.model.empty()) o.model = util::resolve_shipped(o.model);
     // The shipped models for this source: the choice without --model, and
     // what a refused --model is told to run instead.

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdio>
 #include <fstream>
 
@@ -210,6 +211,15 @@ TEST(ShippedModel, TheTwoNetworkFamilyCommandsModelIsThePresetWithSeedsOneAndTwo
   EXPECT_NE(m.members[0].parameters, m.parameters);
   EXPECT_EQ(m.training.at("data_fingerprint"), one.training.at("data_fingerprint"));
   EXPECT_NE(model::network_of(m, path), nullptr);
+  // Its decision rule, chosen on the validation flights of its campaign and
+  // a nominal set (README, "Two networks"): failure, abrupt and loss of
+  // signal weighed, the others not; family-commands.rgm weighs none.
+  const std::array<double, 5> weights{1.0, 1.65, 1.0, 0.61, 7.39};  // stabilize .. failure
+  for (std::size_t c = 0; c < weights.size(); ++c) {
+    EXPECT_DOUBLE_EQ(m.condition_weight[c], weights[c]) << "condition " << c + 1;
+    EXPECT_DOUBLE_EQ(one.condition_weight[c], 1.0);
+  }
+  EXPECT_NE(m.training.at("decision_command").get<std::string>().find("--weight-for failure=7.39"), std::string::npos);
   std::ifstream f(path, std::ios::binary | std::ios::ate);
   EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
 }

@@ -1,5 +1,6 @@
 # The main job (README quick start, deploy/demo.sh): the whole live system in
-# real time, every service its own process over Fast DDS. Six Iris take off;
+# real time, every service its own process over Fast DDS. Six quad-X of three
+# sizes take off (config/plant/live-demo.yaml);
 # the fault injector strikes five of them, each with another fault condition on
 # another rotor (config/scenarios/demo.yaml); rotorguard-inference runs the
 # default model (config/models/family-commands-2.rgm: two networks trained on a

@@ -1,5 +1,6 @@
 # The live demo's controller (config/demo.yaml): every vehicle takes off and
-# holds 6 m above its start; vehicle 6 flies a 6 m square instead.
+# holds 6 m above its start; vehicle 6 flies a 6 m square instead. Vehicles 3,
+# 4 and 5 are not the Iris: each is flown with its own vehicle file.
 vehicle: ../vehicles/iris.yaml
 gains: ../gains/paper_table1.yaml
 peer_timeout: 30.0
@@ -7,6 +8,9 @@ missions:
   default: {type: hover, altitude_m: 6.0}
   waypoints_relative_to_start: true
   vehicles:
+    - {id: 3, vehicle: ../vehicles/quadx-2.76kg.yaml, mission: {type: hover, altitude_m: 6.0}}
+    - {id: 4, vehicle: ../vehicles/quadx-2.76kg.yaml, mission: {type: hover, altitude_m: 6.0}}
+    - {id: 5, vehicle: ../vehicles/quadx-0.58kg.yaml, mission: {type: hover, altitude_m: 6.0}}
     - id: 6
       mission:
         type: waypoints

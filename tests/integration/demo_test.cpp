@@ -2,7 +2,8 @@
 // service a real process over Fast DDS in real time. Each scripted fault is
 // caught by the live detector with its condition and rotor, no alarm names a
 // rotor that is not faulted, the nominal vehicle raises none, and the recorder
-// keeps a detection for every IMU sample it recorded.
+// keeps a detection for every IMU sample it recorded that the service did not
+// drop as implausible. The six are of three sizes (1.5, 2.76 and 0.58 kg).
 #include <gtest/gtest.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <string>
@@ -61,7 +63,21 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
   const auto count = [&](const std::string& q) { return db.execAndGet(q).getInt64(); };
   const std::int64_t imu = count("SELECT count(*) FROM imu");
   EXPECT_GT(imu, 6 * 30 * 500);  // six vehicles, most of 34 s at 500 Hz (one crashes)
-  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu);
+  // A detection for every IMU sample but those the service drops as
+  // implausible: a rate beyond 35 rad/s (a real gyro's 2000 deg/s range),
+  // reached only by the 0.58 kg vehicle spinning up after its rotor failed.
+  const std::string beyond = "(abs(i.gyro_x) > 35 OR abs(i.gyro_y) > 35 OR abs(i.gyro_z) > 35)";
+  const std::int64_t implausible = count("SELECT count(*) FROM imu i WHERE " + beyond);
+  EXPECT_EQ(count("SELECT count(*) FROM imu i WHERE " + beyond + " AND (i.flight != 5 OR i.stamp_ns < 22000000000)"), 0);
+  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu - implausible);
+  EXPECT_EQ(count("SELECT count(*) FROM imu i LEFT JOIN detections d ON d.flight = i.flight AND d.stamp_ns = "
+                  "i.stamp_ns WHERE d.stamp_ns IS NULL AND NOT " + beyond),
+            0);
+  std::ifstream inference_log(run + "/inference.log");
+  const std::string service_log((std::istreambuf_iterator<char>(inference_log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(service_log.find("non-finite 0, implausible " + std::to_string(implausible) + ", duplicate 0"),
+            std::string::npos)
+      << service_log;
   EXPECT_EQ(count("SELECT count(*) FROM flights"), 6);
 }
 

@@ -3,7 +3,7 @@
 # sizes take off (config/plant/live-demo.yaml);
 # the fault injector strikes five of them, each with another fault condition on
 # another rotor (config/scenarios/demo.yaml); rotorguard-inference runs the
-# default model (config/models/family-commands-2.rgm: two networks trained on a
+# default model (config/models/family-commands-3.rgm: three networks trained on a
 # family of quad-X vehicles of 0.5-3 kg, on the IMU and the motor commands) on
 # every IMU sample with its command; the recorder keeps
 # everything, detections included; rotorguard-monitor shows each vehicle live
@@ -25,7 +25,7 @@ services:
     log: "{run_dir}/recorder.log"
   - name: inference
     exec: rotorguard-inference
-    args: [--model, config/models/family-commands-2.rgm, --wait-detection-readers, "2"]
+    args: [--model, config/models/family-commands-3.rgm, --wait-detection-readers, "2"]
     log: "{run_dir}/inference.log"
   - name: monitor
     exec: rotorguard-monitor

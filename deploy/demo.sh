@@ -13,7 +13,7 @@ export ROTORGUARD_RUN_DIR="${ROTORGUARD_RUN_DIR:-output/demo-$(date +%Y%m%d-%H%M
 ./build/bin/rotorguard-launch config/demo.yaml "$@"
 dir="$ROTORGUARD_RUN_DIR"
 echo "== offline evaluation of the same recording: rotorguard-eval -> $dir/report"
-./build/bin/rotorguard-eval --model config/models/family-commands-2.rgm --data "$dir/demo.sqlite" --flights all --stride 1 \
+./build/bin/rotorguard-eval --model config/models/family-commands-3.rgm --data "$dir/demo.sqlite" --flights all --stride 1 \
   --report "$dir/report" --log-level warn
 echo "== done"
 echo "   live summary:   $dir/monitor.json (rotorguard-monitor)"

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"rotorguard", "px4", "ardupilot"}))->capture_default_str();
   app.add_option("--model", o.model,
                  "Model file (rotorguard-train); it must end its time axis in last_step. Default: "
-                 "config/models/family-commands-2.rgm for --source rotorguard (the quad-X family's, which reads "
+                 "config/models/family-commands-3.rgm for --source rotorguard (the quad-X family's, which reads "
                  "rotorguard/motor_command beside the IMU; config/models/default.rgm reads the IMU alone); for px4 "
                  "and ardupilot the shipped config/models/<source>[-*].rgm whose IMU rate is within 15% of the "
                  "stream's");
@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
     if (imu_rate.empty()) imu_rate = foreign ? "auto" : "500";
     o.imu_rate_auto = imu_rate == "auto";
     if (!o.imu_rate_auto) o.engine.imu_rate_hz = std::stod(imu_rate);
-    if (o.model.empty() && !foreign) o.model = "config/models/family-commands-2.rgm";
+    if (o.model.empty() && !foreign) o.model = "config/models/family-commands-3.rgm";
     if (!o.model.empty()) o.model = util::resolve_shipped(o.model);
     // The shipped models for this source: the choice without --model, and
     // what a refused --model is told to run instead.

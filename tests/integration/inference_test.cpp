@@ -43,7 +43,7 @@ const std::string kModel = source("config/models/default.rgm");
 // the live service pairs each IMU sample with its command from
 // rotorguard/motor_command as the training windows pair them from the
 // recording, so its probabilities are the offline ones as well; and so do the
-// two networks of config/models/family-commands-2.rgm, streamed as one.
+// three networks of config/models/family-commands-3.rgm, streamed as one.
 struct LiveCase {
   const char* name;
   bool imu_batch;
@@ -152,23 +152,28 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE state = 'alarm' AND stamp_ns < 8000000000").getInt(), 0);
   // The alarm names what most of its windows said: rotor 3 abrupt, from a
   // second after the onset to the end. A model may call the same rotor's
-  // loss a stabilize once the step has left its receptive field (1.14 s: a
-  // finished ramp and a step look alike), and its alarm may follow for a
-  // while; the two-network model does (GetParam().step_or_ramp): then the
-  // alarm still names rotor 3's loss throughout, and abrupt in most windows.
+  // loss a stabilize once the step has left its receptive field (570
+  // samples, 1.14 s: a finished ramp and a step then look alike), and its
+  // alarm follow; the three-network model's does (GetParam().step_or_ramp):
+  // then the alarm names rotor 3 abrupt from its raise until the onset is
+  // out of sight, and rotor 3's abrupt or stabilize after it.
   if (!GetParam().step_or_ramp) {
     EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND (state != 'alarm' OR "
                             "alarm != 'rotor 3 abrupt')")
                   .getInt(),
               0);
   } else {
+    const std::int64_t raised = alarm.getColumn(0).getInt64(), out_of_sight = onset + 570 * 2'000'000;
+    SQLite::Statement early(db, "SELECT count(*) FROM detections WHERE stamp_ns >= ? AND stamp_ns <= ? AND (state != "
+                                "'alarm' OR alarm != 'rotor 3 abrupt')");
+    early.bind(1, raised);
+    early.bind(2, out_of_sight);
+    ASSERT_TRUE(early.executeStep());
+    EXPECT_EQ(early.getColumn(0).getInt(), 0);
     EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND (state != 'alarm' OR "
                             "alarm NOT IN ('rotor 3 abrupt', 'rotor 3 stabilize'))")
                   .getInt(),
               0);
-    const int abrupt_alarm =
-        db.execAndGet("SELECT count(*) FROM detections WHERE stamp_ns > 9000000000 AND alarm = 'rotor 3 abrupt'").getInt();
-    EXPECT_GT(abrupt_alarm, 2500 / 2) << "of the 2500 windows after 9 s";
   }
 
   // The probabilities, and each rotor's condition and effectiveness, as the
@@ -276,7 +281,7 @@ INSTANTIATE_TEST_SUITE_P(Inference, LiveInference,
                          ::testing::Values(LiveCase{"ImuSamples", false, "config/models/default.rgm"},
                                            LiveCase{"ImuBatch", true, "config/models/default.rgm"},
                                            LiveCase{"MotorCommands", false, "config/models/family-commands.rgm"},
-                                           LiveCase{"TwoNetworks", false, "config/models/family-commands-2.rgm", true}),
+                                           LiveCase{"ThreeNetworks", false, "config/models/family-commands-3.rgm", true}),
                          [](const ::testing::TestParamInfo<LiveCase>& i) { return i.param.name; });
 
 // Bad samples over DDS, from this process's own participant to a real

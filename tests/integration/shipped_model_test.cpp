@@ -192,11 +192,12 @@ TEST(ShippedModel, TheFamilyCommandsModelIsItsPresetOnTheImuAndTheMotorCommands)
   EXPECT_NE(model::network_of(m, kFamilyCommandsModel), nullptr);
 }
 
-// config/models/family-commands-2.rgm: two networks of the family-commands
-// preset (seeds 1 and 2), the first being family-commands.rgm's, joined by
-// rotorguard-train --combine (an ensemble: the mean of their logits).
-TEST(ShippedModel, TheTwoNetworkFamilyCommandsModelIsThePresetWithSeedsOneAndTwo) {
-  const std::string path = source("config/models/family-commands-2.rgm");
+// config/models/family-commands-3.rgm: three networks of the family-commands
+// preset (seeds 1, 2 and 3), the first being family-commands.rgm's, joined by
+// rotorguard-train --combine (an ensemble: the mean of their logits), with
+// its own decision rule.
+TEST(ShippedModel, TheThreeNetworkFamilyCommandsModelIsThePresetWithSeedsOneTwoAndThree) {
+  const std::string path = source("config/models/family-commands-3.rgm");
   const model::ModelFile m = model::load(path), one = model::load(kFamilyCommandsModel);
   const train::TrainConfig preset = train::load_train_config(source("config/models/family-commands.yaml"));
   EXPECT_EQ(m.architecture, model::to_json(preset.network));
@@ -204,22 +205,26 @@ TEST(ShippedModel, TheTwoNetworkFamilyCommandsModelIsThePresetWithSeedsOneAndTwo
   EXPECT_EQ(m.mean, one.mean);
   EXPECT_EQ(m.rotor_heads, 4);
   EXPECT_EQ(m.parameters, one.parameters) << "its first network is family-commands.rgm's";
-  ASSERT_EQ(m.members.size(), 1u);
+  ASSERT_EQ(m.members.size(), 2u);
   EXPECT_EQ(m.training.at("seed"), 1);
-  EXPECT_EQ(m.members[0].training.at("seed"), 2);
-  EXPECT_EQ(m.members[0].architecture, m.architecture);
-  EXPECT_NE(m.members[0].parameters, m.parameters);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(m.members[k].training.at("seed"), int(k) + 2);
+    EXPECT_EQ(m.members[k].architecture, m.architecture);
+    EXPECT_NE(m.members[k].parameters, m.parameters);
+    EXPECT_EQ(m.members[k].training.at("data_fingerprint"), one.training.at("data_fingerprint"));
+  }
+  EXPECT_NE(m.members[0].parameters, m.members[1].parameters);
   EXPECT_EQ(m.training.at("data_fingerprint"), one.training.at("data_fingerprint"));
-  EXPECT_NE(model::network_of(m, path), nullptr);
+  EXPECT_EQ(model::networks_of(m, path).size(), 3u);
   // Its decision rule, chosen on the validation flights of its campaign and
-  // a nominal set (README, "Two networks"): failure, abrupt and loss of
+  // a nominal set (README, "Three networks"): failure, abrupt and loss of
   // signal weighed, the others not; family-commands.rgm weighs none.
   const std::array<double, 5> weights{1.0, 1.65, 1.0, 0.61, 7.39};  // stabilize .. failure
   for (std::size_t c = 0; c < weights.size(); ++c) {
     EXPECT_DOUBLE_EQ(m.condition_weight[c], weights[c]) << "condition " << c + 1;
     EXPECT_DOUBLE_EQ(one.condition_weight[c], 1.0);
   }
-  EXPECT_NE(m.training.at("decision_command").get<std::string>().find("--weight-for failure=7.39"), std::string::npos);
+  EXPECT_NE(m.training.at("ensemble_command").get<std::string>().find("--weight-for failure=7.39"), std::string::npos);
   std::ifstream f(path, std::ios::binary | std::ios::ate);
   EXPECT_LT(static_cast<long>(f.tellg()), 512 * 1024);
 }

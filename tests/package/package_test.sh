@@ -57,7 +57,7 @@ for f in "$share"/plant/*.yaml "$share"/controller/*.yaml "$share"/campaigns/*.y
     [ -f "$(dirname "$f")/$ref" ] || fail "$f names $ref, which the package lacks"
   done
 done
-for f in dds/rotorguard.xml dds/one-host.xml dds/multi-host.xml dds/discovery-server.xml models/default.rgm models/family-commands-2.rgm demo.yaml; do
+for f in dds/rotorguard.xml dds/one-host.xml dds/multi-host.xml dds/discovery-server.xml models/default.rgm models/family-commands-3.rgm demo.yaml; do
   [ -f "$share/$f" ] || fail "no config/$f"
 done
 
@@ -74,7 +74,7 @@ for _ in $(seq 100); do
 done
 kill -INT "$pid" 2>/dev/null || true
 wait "$pid" || fail "inference exited non-zero: $(cat "$work/inference.log")"
-grep -qE "$root/usr/share/rotorguard/config/models/family-commands-2.rgm: 21 classes[^;]*, [0-9]+ network\(s\)" "$work/inference.log" ||
+grep -qE "$root/usr/share/rotorguard/config/models/family-commands-3.rgm: 21 classes[^;]*, [0-9]+ network\(s\)" "$work/inference.log" ||
   fail "inference did not load the packaged model: $(cat "$work/inference.log")"
 "$root/usr/bin/rotorguard-launch" --check "$share/demo.yaml" >"$work/launch.log" 2>&1 ||
   fail "rotorguard-launch --check of the packaged demo: $(cat "$work/launch.log")"

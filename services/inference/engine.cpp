@@ -401,6 +401,7 @@ bool Engine::flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, 
     release_slot_ = static_cast<int>(i);
     const std::int64_t seen = v.last_seen_ns;
     const bool classified = release_waiting(now_ns, out, published, true);
+    counters_.commands_flushed += classified;
     slots_[i].last_seen_ns = seen;  // as silent as before: forget_silent still forgets it
     release_slot_ = -1;
     return classified;

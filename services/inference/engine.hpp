@@ -148,6 +148,8 @@ struct EngineCounters {
   // their vehicle's newest (dropped).
   std::uint64_t commands = 0, commands_late = 0, commands_stale = 0;
   std::uint64_t command_restarts = 0;  // a vehicle's commands gone back in time (restart_after), its history restarted
+  // Of commands_late: classified by flush(), at the end of their vehicle's stream.
+  std::uint64_t commands_flushed = 0;
 };
 
 // The debounced state of one vehicle (the rule above), fed one window label at a time.
@@ -200,8 +202,9 @@ class Engine {
   // will not come, with the newest command held (counted commands_late): a
   // sample of a vehicle whose IMU has been silent for silent_ns or more (its
   // stream ended: a crash, the end of a run; before forget_silent() drops
-  // it), or of any vehicle for silent_ns 0 (the service stops). `published`
-  // as release(). Call it until false; without commands always false.
+  // it), or of any vehicle for silent_ns 0 (the service stops); counted
+  // commands_flushed too. `published` as release(). Call it until false;
+  // without commands always false.
   bool flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, bool& published) noexcept;
   // Commands models: true when command(c) now could push out of its
   // vehicle's history a command that a sample still to come needs: the

@@ -636,17 +636,18 @@ struct InferenceNode::Impl {
                    c.out_of_order, c.no_slot);
       last_dropped = dropped;
     }
-    if (c.commands_late > last_commands_late) {
+    if (const std::uint64_t late = c.commands_late - c.commands_flushed; late > last_commands_late) {
       // A model that reads the motor commands classifies a sample whose
       // command did not come with the newest one held (0 before any): said
       // once per report, so that a stream without commands is not mistaken
-      // for a detector that works.
+      // for a detector that works. The samples of a stream's end (flush())
+      // are not such a sign: the final log line counts them.
       spdlog::warn("{} samples classified without their motor command since the last report ({} commands taken in "
                    "all): the model reads u1..u4 from {}",
-                   c.commands_late - last_commands_late, c.commands,
+                   late - last_commands_late, c.commands,
                    o.source == Source::kRotorguard ? std::string("rotorguard/motor_command (is the controller running?)")
                                                    : std::string("the autopilot's actuator_motors"));
-      last_commands_late = c.commands_late;
+      last_commands_late = late;
     }
     spdlog::debug("{} vehicles, {} samples in, {} detections, latency p50 {:.0f} us p99 {:.0f} us, CNN {:.2f} us/sample",
                   h.vehicles(), h.samples_in(), h.detections(), h.latency_p50_us(), h.latency_p99_us(),
@@ -676,7 +677,9 @@ struct InferenceNode::Impl {
     for (std::int64_t t0 = steady_ns(); engine->flush(t0, silent_ns, det, out); t0 = steady_ns()) {
       ++interval_samples;
       interval_cnn_ns += steady_ns() - t0;
-      publish(out, engine->released().source_wall_ns);
+      // Its latency (up to --forget-after) is the stream's end, not the
+      // service's: published with the detection, kept out of the histogram.
+      publish(out, engine->released().source_wall_ns, false);
     }
   }
 
@@ -716,13 +719,13 @@ struct InferenceNode::Impl {
       publish(out, engine->released().source_wall_ns);
     }
   }
-  void publish(bool out, std::int64_t source_wall_ns) {
+  void publish(bool out, std::int64_t source_wall_ns, bool measured = true) {
     if (out) {
       const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - source_wall_ns);
       det.latency_ns(static_cast<std::uint64_t>(latency_ns));
       if (detections.write(det)) {
         ++published;
-        latency.add(1e-3 * double(latency_ns));
+        if (measured) latency.add(1e-3 * double(latency_ns));
       } else {
         ++write_failures;
       }
@@ -792,7 +795,8 @@ struct InferenceNode::Impl {
     if (ring) drain(*ring, stop);
     else drain(*lanes, stop);
     // No command answers a sample still waiting now: each is classified with
-    // its vehicle's newest command, so that every sample taken has its detection.
+    // its vehicle's newest command, so that every sample the engine holds has
+    // its detection.
     take_commands();
     flush(0);
     closing.store(true);  // a DDS thread waiting for room (--when-full wait) goes

@@ -219,8 +219,9 @@ int main(int argc, char** argv) {
                  s.ring_high_water, o.ring_capacity, s.ring_full_waits, s.fault_statuses, c.phase_reports, c.grounded);
     if (node.engine() && node.engine()->reads_commands()) {
       spdlog::info("motor commands: {} taken, {} samples classified before theirs came, {} dropped, {} restarts of "
-                   "a vehicle's commands gone back in time",
-                   c.commands, c.commands_late, c.commands_stale + s.commands_dropped_full, c.command_restarts);
+                   "a vehicle's commands gone back in time; {} of those samples at the end of their vehicle's stream",
+                   c.commands, c.commands_late, c.commands_stale + s.commands_dropped_full, c.command_restarts,
+                   c.commands_flushed);
     }
     return 0;
   });

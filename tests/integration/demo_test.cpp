@@ -69,10 +69,19 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
   const std::string beyond = "(abs(i.gyro_x) > 35 OR abs(i.gyro_y) > 35 OR abs(i.gyro_z) > 35)";
   const std::int64_t implausible = count("SELECT count(*) FROM imu i WHERE " + beyond);
   EXPECT_EQ(count("SELECT count(*) FROM imu i WHERE " + beyond + " AND (i.flight != 5 OR i.stamp_ns < 22000000000)"), 0);
-  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu - implausible);
+  // rotorguard-launch stops every service at once: a vehicle's last samples
+  // still waiting for their commands when the plant ends are classified as
+  // the service stops, and may reach the recorder after it stopped. So a
+  // missing detection is allowed only among a flight's last 9 samples (the
+  // 8 a sample waits for its command, and one).
+  const std::int64_t missing = count("SELECT count(*) FROM imu i LEFT JOIN detections d ON d.flight = i.flight AND "
+                                     "d.stamp_ns = i.stamp_ns WHERE d.stamp_ns IS NULL AND NOT " + beyond);
   EXPECT_EQ(count("SELECT count(*) FROM imu i LEFT JOIN detections d ON d.flight = i.flight AND d.stamp_ns = "
-                  "i.stamp_ns WHERE d.stamp_ns IS NULL AND NOT " + beyond),
+                  "i.stamp_ns WHERE d.stamp_ns IS NULL AND NOT " + beyond + " AND i.stamp_ns <= (SELECT max(stamp_ns) "
+                  "FROM imu j WHERE j.flight = i.flight) - 9 * 2000000"),
             0);
+  EXPECT_LE(missing, 6 * 9);
+  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu - implausible - missing);
   std::ifstream inference_log(run + "/inference.log");
   const std::string service_log((std::istreambuf_iterator<char>(inference_log)), std::istreambuf_iterator<char>());
   EXPECT_NE(service_log.find("non-finite 0, implausible " + std::to_string(implausible) + ", duplicate 0"),

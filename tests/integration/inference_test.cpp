@@ -425,7 +425,8 @@ TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
   TempDir dir;
   const int domain = 67;
   Child inference({bin("rotorguard-inference"), "--model", source("config/models/family-commands.rgm"), "--domain",
-                   std::to_string(domain), "--health-period", "0.2", "--wait-timeout", "1"},
+                   std::to_string(domain), "--health-period", "0.2", "--wait-timeout", "1", "--command-wait", "8",
+                   "--forget-after", "600"},
                   dir.path("inference.log"));
   std::mutex m;
   std::size_t detections = 0;
@@ -479,6 +480,7 @@ TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
   // The last 8 are classified when it stops: every sample taken has its detection.
   EXPECT_NE(log.find("done: 300 samples in, 300 detections published"), std::string::npos) << log;
   EXPECT_NE(log.find("motor commands: 0 taken, 300 samples classified before theirs came"), std::string::npos) << log;
+  EXPECT_NE(log.find("; 8 of those samples at the end of their vehicle's stream"), std::string::npos) << log;
   EXPECT_NE(log.find("samples classified without their motor command since the last report (0 commands taken in "
                      "all): the model reads u1..u4 from rotorguard/motor_command (is the controller running?)"),
             std::string::npos)

@@ -671,7 +671,9 @@ TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
   // Samples 95-99, stamped (k + 1) x 2 ms.
   EXPECT_EQ(flushed, (std::vector<std::uint64_t>{192'000'000, 194'000'000, 196'000'000, 198'000'000, 200'000'000}));
   EXPECT_EQ(engine.counters().commands_late, 50u);
+  EXPECT_EQ(engine.counters().commands_flushed, 5u);
   EXPECT_FALSE(engine.flush(silent, 0, d, published)) << "nothing waits any more";
+  EXPECT_FALSE(engine.release(silent, d, published));
   EXPECT_EQ(engine.forget_silent(silent + 1, silent), 1);
   // At the end (silent_ns 0) a vehicle heard a moment ago is flushed too.
   Engine ending(m, "small.rgm", o);
@@ -844,6 +846,10 @@ TEST(Engine, TheCommandsPathAllocatesNothing) {
         published += out;
         engine.fault_status(status);
       }
+    }
+    while (engine.flush(now + 10'000'000'000, 1'000'000'000, d, out)) {
+      published += out;
+      engine.fault_status(status);
     }
     engine.forget_silent(now + 10'000'000'000, 1'000'000'000);
   });

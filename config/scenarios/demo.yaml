@@ -1,10 +1,14 @@
 # The live demo's faults (config/demo.yaml): every fault condition of DESIGN.md
 # on its own vehicle and rotor, one after the other, and one vehicle that stays
 # nominal. Times are simulation seconds from the plant's start; the vehicles
-# take off from the ground and hover at 6 m by 8 s.
+# take off from the ground and hover at 6 m by 8 s. The abrupt loss is a struck
+# blade's: 10 N of imbalance per unit severity at hover speed (4.5 N here), as
+# the campaigns draw it (blade_imbalance: 5-20 N); without it (the fault's
+# default, 2 N) the family models call the loss a stabilize once its step has
+# left the 1.14 s they see.
 name: demo
 events:
-  - {vehicle: 1, fault: {condition: abrupt, rotor: 1, severity: 0.45, onset: 12.0}}
+  - {vehicle: 1, fault: {condition: abrupt, rotor: 1, severity: 0.45, onset: 12.0, vibration_force: 10.0}}
   - {vehicle: 2, fault: {condition: destabilize, rotor: 2, severity: 0.7, onset: 14.0}}
   - {vehicle: 3, fault: {condition: loss_signal, rotor: 3, severity: 0.3, onset: 16.0}}
   - {vehicle: 4, fault: {condition: stabilize, rotor: 4, severity: 0.35, onset: 18.0, ramp: 4.0}}

@@ -10,11 +10,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "process.hpp"
 #include "recording/streams.hpp"
@@ -73,15 +77,27 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
   // still waiting for their commands when the plant ends are classified as
   // the service stops, and may reach the recorder after it stopped. So a
   // missing detection is allowed only among a flight's last 9 samples (the
-  // 8 a sample waits for its command, and one).
-  const std::int64_t missing = count("SELECT count(*) FROM imu i LEFT JOIN detections d ON d.flight = i.flight AND "
-                                     "d.stamp_ns = i.stamp_ns WHERE d.stamp_ns IS NULL AND NOT " + beyond);
-  EXPECT_EQ(count("SELECT count(*) FROM imu i LEFT JOIN detections d ON d.flight = i.flight AND d.stamp_ns = "
-                  "i.stamp_ns WHERE d.stamp_ns IS NULL AND NOT " + beyond + " AND i.stamp_ns <= (SELECT max(stamp_ns) "
-                  "FROM imu j WHERE j.flight = i.flight) - 9 * 2000000"),
-            0);
-  EXPECT_LE(missing, 6 * 9);
-  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu - implausible - missing);
+  // 8 a sample waits for its command, and one). (In C++: a join of the
+  // two unindexed tables takes SQLite minutes.)
+  std::set<std::pair<std::int64_t, std::int64_t>> detected;
+  {
+    SQLite::Statement q(db, "SELECT flight, stamp_ns FROM detections");
+    while (q.executeStep()) detected.emplace(q.getColumn(0).getInt64(), q.getColumn(1).getInt64());
+  }
+  std::map<std::int64_t, std::int64_t> last_stamp;
+  std::vector<std::pair<std::int64_t, std::int64_t>> missing;
+  {
+    SQLite::Statement q(db, "SELECT i.flight, i.stamp_ns, " + beyond + " FROM imu i");
+    while (q.executeStep()) {
+      const std::int64_t flight = q.getColumn(0).getInt64(), stamp = q.getColumn(1).getInt64();
+      last_stamp[flight] = std::max(last_stamp[flight], stamp);
+      if (q.getColumn(2).getInt() == 0 && !detected.count({flight, stamp})) missing.emplace_back(flight, stamp);
+    }
+  }
+  for (const auto& [flight, stamp] : missing)
+    EXPECT_GT(stamp, last_stamp[flight] - 9 * 2'000'000) << "flight " << flight << " has no detection at " << stamp;
+  EXPECT_LE(missing.size(), 6u * 9u);
+  EXPECT_EQ(count("SELECT count(*) FROM detections"), imu - implausible - std::int64_t(missing.size()));
   std::ifstream inference_log(run + "/inference.log");
   const std::string service_log((std::istreambuf_iterator<char>(inference_log)), std::istreambuf_iterator<char>());
   EXPECT_NE(service_log.find("non-finite 0, implausible " + std::to_string(implausible) + ", duplicate 0"),

@@ -3,12 +3,14 @@
 // against Network::predict on the whole window ending at the sample, one
 // thread, batch 1. bench/inference_vs_pytorch.sh runs it beside PyTorch.
 //
-//   rotorguard-bench-stream MODEL.rgm [SAMPLES]
+//   rotorguard-bench-stream MODEL.rgm [SAMPLES]   (--help says more)
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -39,13 +41,17 @@ double best_of_three(Fn&& fn) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: rotorguard-bench-stream MODEL.rgm [SAMPLES]\n");
-    return 2;
-  }
-  const int samples = argc > 2 ? std::atoi(argv[2]) : 200000;
-  const model::ModelFile m = model::load(argv[1]);
-  const auto nets = model::networks_of(m, argv[1]);
+  CLI::App app{"rotorguard-bench-stream: the CNN's cost per IMU sample on a model file, streaming (each causal "
+               "layer computes only its newest output) against the whole window at every sample; one thread, "
+               "batch 1, the best of three runs. Every network of an ensemble runs.",
+               "rotorguard-bench-stream"};
+  std::string path;
+  int samples = 200000;
+  app.add_option("model", path, "Model file (.rgm)")->required()->check(CLI::ExistingFile);
+  app.add_option("samples", samples, "IMU samples streamed")->check(CLI::Range(1, 100000000))->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  const model::ModelFile m = model::load(path);
+  const auto nets = model::networks_of(m, path);
   const cnn::StreamingNetwork stream(model::pointers(nets), m.rotor_heads);
   cnn::Network& net = *nets.front();  // the full-window figures run every member, the zero window the first
   const int c = net.in_channels(), w = net.window(), k = net.classes();
@@ -82,7 +88,7 @@ int main(int argc, char** argv) try {
   std::vector<float> zero(std::size_t(c) * w, 0.0f);
   net.predict(zero.data(), p.data());
   const int top = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
-  std::printf("model %s: %d channels x %d samples, %d classes, receptive field %d samples\n", argv[1], c, w, k,
+  std::printf("model %s: %d channels x %d samples, %d classes, receptive field %d samples\n", path.c_str(), c, w, k,
               stream.receptive_field());
   std::printf("streaming_us_per_sample %.3f   (%lld multiply-adds per sample, %zu floats of state per stream)\n",
               stream_us, static_cast<long long>(stream.multiply_adds_per_sample()), stream.state_floats());

@@ -61,6 +61,18 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
     }
   }
   EXPECT_EQ(got, want);
+  // The run ends as planned: an event per flight (vehicle 5 crashes after its
+  // failure, the others finish), then the end of the run; the crashed
+  // vehicle's lapsed deadlines are counted as its streams' end, not said as
+  // stalls.
+  EXPECT_EQ(s["ended"]["finished"], 5) << s.dump(2);
+  EXPECT_EQ(s["ended"]["crashed"], 1) << s.dump(2);
+  EXPECT_EQ(s["ended"]["run_ended"], true) << s.dump(2);
+  EXPECT_EQ(s["qos"]["stalled_now"], 0) << s.dump(2);
+  EXPECT_GT(s["qos"]["after_end"]["deadlines"].get<int>(), 0) << s.dump(2);
+  EXPECT_NE(log.find("vehicle 5: flight crashed at"), std::string::npos) << log;
+  EXPECT_NE(log.find("run ended: all 6 vehicle(s) finished or crashed"), std::string::npos) << log;
+  EXPECT_EQ(log.find("(stalled)"), std::string::npos) << log;
 
   SQLite::Database db(run + "/demo.sqlite", SQLite::OPEN_READONLY);
   rotorguard::recording::expand_streams(db);

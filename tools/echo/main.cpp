@@ -1,17 +1,17 @@
 // rotorguard-echo: subscribe to one rotorguard topic as any DDS tool would and
 // print its samples (JSON lines) or per-vehicle counts.
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <map>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "dds/types.hpp"
+#include "sample_json.hpp"
 #include "util/app.hpp"
 
 namespace rgdds = rotorguard::dds;
@@ -25,159 +25,15 @@ struct Counts {
   std::uint64_t out_of_order = 0;
 };
 
-// A string as a JSON string (quotes, backslashes and control characters
-// escaped, invalid UTF-8 replaced), so that every line parses whatever text a
-// sample carries.
-std::string json_string(const std::string& s) {
-  return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-}
-
-template <class T>
-void print_json(const T&);
-template <>
-void print_json(const rotorguard::ImuSample& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"gyro\":[%.17g,%.17g,%.17g],\"specific_force\":[%.17g,%.17g,%.17g]}\n",
-              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
-              s.gyro()[0], s.gyro()[1], s.gyro()[2], s.specific_force()[0], s.specific_force()[1], s.specific_force()[2]);
-}
-template <>
-void print_json(const rotorguard::GroundTruth& s) {
-  const auto& c = s.rotor_conditions();
-  const auto& e = s.rotor_effectiveness();
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"condition\":%d,\"rotor\":%d,\"severity\":%.17g,"
-              "\"rotor_conditions\":[%d,%d,%d,%d],\"rotor_effectiveness\":[%.17g,%.17g,%.17g,%.17g]}\n",
-              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
-              static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.severity(), static_cast<int>(c[0]),
-              static_cast<int>(c[1]), static_cast<int>(c[2]), static_cast<int>(c[3]), e[0], e[1], e[2], e[3]);
-}
-template <>
-void print_json(const rotorguard::VehicleState& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.17g,%.17g,%.17g],\"velocity\":[%.17g,%.17g,%.17g],"
-              "\"attitude\":[%.17g,%.17g,%.17g,%.17g],\"phase\":%d,\"battery_voltage\":%.17g,\"battery_current\":%.17g,"
-              "\"wind_velocity\":[%.17g,%.17g,%.17g]}\n",
-              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), s.position()[0], s.position()[1],
-              s.position()[2], s.velocity()[0], s.velocity()[1], s.velocity()[2], s.attitude()[0], s.attitude()[1],
-              s.attitude()[2], s.attitude()[3], static_cast<int>(s.phase()), s.battery_voltage(), s.battery_current(),
-              s.wind_velocity()[0], s.wind_velocity()[1], s.wind_velocity()[2]);
-}
-template <>
-void print_json(const rotorguard::MotorCommand& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"command\":[%.17g,%.17g,%.17g,%.17g]}\n", s.vehicle_id(),
-              static_cast<unsigned long long>(s.stamp_ns()), s.command()[0], s.command()[1], s.command()[2],
-              s.command()[3]);
-}
-template <>
-void print_json(const rotorguard::VehicleEvent& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"kind\":%d,\"impact_speed\":%.3f,\"detail\":%s}\n",
-              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<int>(s.kind()),
-              s.impact_speed(), json_string(s.detail()).c_str());
-}
-template <>
-void print_json(const rotorguard::Setpoint& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"position\":[%.3f,%.3f,%.3f],\"yaw\":%.3f,\"waypoint\":%u}\n",
-              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), s.position()[0], s.position()[1],
-              s.position()[2], s.yaw(), s.waypoint_index());
-}
-template <>
-void print_json(const rotorguard::Mission& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"waypoints\":%zu}\n", s.vehicle_id(),
-              static_cast<unsigned long long>(s.stamp_ns()), s.waypoints().size());
-}
-
-template <>
-void print_json(const rotorguard::FaultCommand& s) {
-  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"condition\":%d,\"rotor\":%d,\"severity\":%.17g,\"onset_ns\":%llu,"
-              "\"duration_ns\":%llu}\n",
-              s.vehicle_id(), s.event_id(), static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.severity(),
-              static_cast<unsigned long long>(s.onset_ns()), static_cast<unsigned long long>(s.duration_ns()));
-}
-template <>
-void print_json(const rotorguard::GainCommand& s) {
-  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"at_ns\":%llu,\"name\":%s}\n", s.vehicle_id(), s.event_id(),
-              static_cast<unsigned long long>(s.at_ns()), json_string(s.name()).c_str());
-}
-template <>
-void print_json(const rotorguard::WindCommand& s) {
-  std::printf("{\"vehicle_id\":%u,\"event_id\":%u,\"at_ns\":%llu,\"speed\":%.17g,\"direction\":%.17g,"
-              "\"turbulence_w20\":%.17g,\"gusts\":%zu}\n",
-              s.vehicle_id(), s.event_id(), static_cast<unsigned long long>(s.at_ns()), s.speed(), s.direction(),
-              s.turbulence_w20(), s.gusts().size());
-}
-template <>
-void print_json(const rotorguard::FlightInfo& s) {
-  std::printf("{\"vehicle_id\":%u,\"plant_id\":%u,\"model\":%s,\"mass\":%.17g,\"payload\":%.17g,\"wind_speed\":%.17g,"
-              "\"wind_direction\":%.17g,\"turbulence_w20\":%.17g,\"gusts\":%u,\"tag\":%s}\n",
-              s.vehicle_id(), s.plant_id(), json_string(s.model()).c_str(), s.mass(), s.payload(), s.wind_speed(),
-              s.wind_direction(), s.turbulence_w20(), s.gusts(), json_string(s.tag()).c_str());
-}
-
-template <>
-void print_json(const rotorguard::Detection& s) {
-  std::printf("{\"vehicle_id\":%u,\"stamp_ns\":%llu,\"seq\":%llu,\"condition\":%d,\"rotor\":%d,\"margin\":%.6g,"
-              "\"state\":%d,\"alarm_condition\":%d,\"alarm_rotor\":%d,\"latency_ns\":%llu,\"probabilities\":[",
-              s.vehicle_id(), static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
-              static_cast<int>(s.condition()), static_cast<int>(s.rotor()), s.margin(), static_cast<int>(s.state()),
-              static_cast<int>(s.alarm_condition()), static_cast<int>(s.alarm_rotor()),
-              static_cast<unsigned long long>(s.latency_ns()));
-  for (int k = 0; k < s.classes() && k < 21; ++k) std::printf("%s%.9g", k ? "," : "", s.probabilities()[std::size_t(k)]);
-  const auto& c = s.rotor_conditions();
-  std::printf("],\"rotor_conditions\":[%d,%d,%d,%d],\"rotor_effectiveness\":[", static_cast<int>(c[0]),
-              static_cast<int>(c[1]), static_cast<int>(c[2]), static_cast<int>(c[3]));
-  for (std::size_t r = 0; r < 4; ++r) {
-    const float e = s.rotor_effectiveness()[r];
-    if (std::isfinite(e)) std::printf("%s%.6g", r ? "," : "", e);
-    else std::printf("%snull", r ? "," : "");  // not estimated (no per-rotor heads), or warming up
-  }
-  std::printf("]}\n");
-}
-template <>
-void print_json(const rotorguard::InferenceHealth& s) {
-  std::printf("{\"instance_id\":%u,\"wall_ns\":%llu,\"samples_in\":%llu,\"detections\":%llu,\"dropped_ring_full\":%llu,"
-              "\"dropped_non_finite\":%llu,\"dropped_implausible\":%llu,\"dropped_duplicate\":%llu,"
-              "\"dropped_out_of_order\":%llu,\"dropped_no_slot\":%llu,\"window_resets\":%llu,\"lost_upstream\":%llu,\"vehicles_forgotten\":%llu,"
-              "\"vehicles\":%u,\"ring_capacity\":%u,\"ring_high_water\":%u,\"latency_p50_us\":%.6g,"
-              "\"latency_p99_us\":%.6g,\"cnn_us_per_sample\":%.6g,\"clipped\":%llu,\"motor_commands\":%llu,"
-              "\"commands_late\":%llu,\"commands_dropped\":%llu}\n",
-              s.instance_id(), static_cast<unsigned long long>(s.wall_ns()),
-              static_cast<unsigned long long>(s.samples_in()), static_cast<unsigned long long>(s.detections()),
-              static_cast<unsigned long long>(s.dropped_ring_full()), static_cast<unsigned long long>(s.dropped_non_finite()),
-              static_cast<unsigned long long>(s.dropped_implausible()), static_cast<unsigned long long>(s.dropped_duplicate()),
-              static_cast<unsigned long long>(s.dropped_out_of_order()), static_cast<unsigned long long>(s.dropped_no_slot()),
-              static_cast<unsigned long long>(s.window_resets()), static_cast<unsigned long long>(s.lost_upstream()),
-              static_cast<unsigned long long>(s.vehicles_forgotten()),
-              s.vehicles(), s.ring_capacity(), s.ring_high_water(), s.latency_p50_us(), s.latency_p99_us(),
-              s.cnn_us_per_sample(), static_cast<unsigned long long>(s.clipped()),
-              static_cast<unsigned long long>(s.motor_commands()), static_cast<unsigned long long>(s.commands_late()),
-              static_cast<unsigned long long>(s.commands_dropped()));
-}
-// Enums as their numbers (FaultCondition, DetectionState), as for Detection;
-// a confidence that is not finite as null. One printf per line.
-template <>
-void print_json(const rotorguard::FaultStatus& s) {
-  std::string confidence;
-  char buf[32];
-  for (std::size_t k = 0; k < 4; ++k) {
-    const float c = s.rotor_confidence()[k];
-    if (k) confidence += ",";
-    if (std::isfinite(c)) {
-      std::snprintf(buf, sizeof buf, "%.9g", c);
-      confidence += buf;
-    } else {
-      confidence += "null";
-    }
-  }
-  std::printf("{\"vehicle_id\":%u,\"timestamp\":%llu,\"stamp_ns\":%llu,\"seq\":%llu,\"motor_failure_mask\":%u,"
-              "\"rotor_condition\":[%d,%d,%d,%d],\"rotor_confidence\":[%s],\"state\":%d,\"alarm_condition\":%d,"
-              "\"alarm_rotor\":%d,\"changed\":%s}\n",
-              s.vehicle_id(), static_cast<unsigned long long>(s.timestamp()),
-              static_cast<unsigned long long>(s.stamp_ns()), static_cast<unsigned long long>(s.seq()),
-              static_cast<unsigned>(s.motor_failure_mask()), static_cast<int>(s.rotor_condition()[0]),
-              static_cast<int>(s.rotor_condition()[1]), static_cast<int>(s.rotor_condition()[2]),
-              static_cast<int>(s.rotor_condition()[3]), confidence.c_str(), static_cast<int>(s.state()),
-              static_cast<int>(s.alarm_condition()), static_cast<int>(s.alarm_rotor()), s.changed() ? "true" : "false");
-}
 // Counted per vehicle by their key; health by instance.
 std::uint32_t vehicle_of(const rotorguard::InferenceHealth& s) { return s.instance_id(); }
+std::uint32_t vehicle_of(const rotorguard::ImuBatch& s) { return s.plant_id(); }
+template <class T>
+const char* key_name() {
+  if constexpr (std::is_same_v<T, rotorguard::ImuBatch>) return "plant";
+  else if constexpr (std::is_same_v<T, rotorguard::InferenceHealth>) return "instance";
+  else return "vehicle";
+}
 template <class T>
 std::uint32_t vehicle_of(const T& s) { return s.vehicle_id(); }
 // The stamp that orders a topic's samples (commands: when they act).
@@ -188,13 +44,15 @@ std::uint64_t stamp_of(const rotorguard::GainCommand& s) { return s.at_ns(); }
 std::uint64_t stamp_of(const rotorguard::WindCommand& s) { return s.at_ns(); }
 std::uint64_t stamp_of(const rotorguard::FlightInfo&) { return 0; }
 std::uint64_t stamp_of(const rotorguard::InferenceHealth& s) { return s.wall_ns(); }
+std::uint64_t stamp_of(const rotorguard::ImuBatch& s) { return s.step(); }
 
 template <class T>
 int echo(rgdds::Participant& p, const char* stream, const char* profile, bool count_only, double seconds) {
   Counts counts;
   auto reader = p.reader<T>(stream, profile, [&](const T& s, const rgdds::fdds::SampleInfo&) {
     if (!count_only) {
-      print_json(s);
+      const std::string line = rotorguard::echo::dump_line(rotorguard::echo::to_json(s)) + '\n';
+      std::fwrite(line.data(), 1, line.size(), stdout);
     }
     std::lock_guard<std::mutex> l(counts.mu);
     ++counts.per_vehicle[vehicle_of(s)];
@@ -213,7 +71,7 @@ int echo(rgdds::Participant& p, const char* stream, const char* profile, bool co
     std::lock_guard<std::mutex> l(counts.mu);
     std::uint64_t total = 0;
     for (const auto& [id, n] : counts.per_vehicle) {
-      std::printf("vehicle %u: %llu samples\n", id, static_cast<unsigned long long>(n));
+      std::printf("%s %u: %llu samples\n", key_name<T>(), id, static_cast<unsigned long long>(n));
       total += n;
     }
     std::printf("total: %llu samples, %llu out of order\n", static_cast<unsigned long long>(total),
@@ -234,9 +92,9 @@ int main(int argc, char** argv) {
   double seconds = 0;
   rgdds::ParticipantOptions options;
   app.add_option("topic", topic,
-                 "Stream: imu, ground_truth, state, motor_command, setpoint, mission, vehicle_event, fault_command, "
+                 "Stream: imu, imu/batch (one sample per plant and step; counted per plant), ground_truth, state, motor_command, setpoint, mission, vehicle_event, fault_command, "
                  "gain_command, wind_command, record/flight, detection, inference_health, fault_status")
-      ->check(CLI::IsMember({"imu", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event",
+      ->check(CLI::IsMember({"imu", "imu/batch", "ground_truth", "state", "motor_command", "setpoint", "mission", "vehicle_event",
                              "fault_command", "gain_command", "wind_command", "record/flight", "detection",
                              "inference_health", "fault_status"}))
       ->capture_default_str();
@@ -258,6 +116,8 @@ int main(int argc, char** argv) {
     const char* stream_profile =
         reliable ? rgdds::profile::kStreamReaderReliable : rgdds::profile::kStreamReaderBestEffort;
     if (topic == "imu") return echo<rotorguard::ImuSample>(p, rgdds::stream::kImu, stream_profile, count_only, seconds);
+    if (topic == "imu/batch")
+      return echo<rotorguard::ImuBatch>(p, rgdds::stream::kImuBatch, stream_profile, count_only, seconds);
     if (topic == "detection")
       return echo<rotorguard::Detection>(p, rgdds::stream::kDetection, stream_profile, count_only, seconds);
     if (topic == "inference_health")

@@ -172,7 +172,8 @@ void Monitor::tick(std::int64_t now_ns, bool final) {
     v.imu_mark = v.imu, v.detection_mark = v.detections;
     if (!v.silent && now_ns - v.last_heard_ns > silence_ns_) {
       v.silent = true;
-      emit({{"event", "silent"}, {"vehicle", id}});
+      if (v.ended) ++silent_after_end_;
+      else emit({{"event", "silent"}, {"vehicle", id}});
     }
     if (final) {
       while (!v.pending.empty()) {
@@ -184,9 +185,33 @@ void Monitor::tick(std::int64_t now_ns, bool final) {
   last_tick_ns_ = now_ns;
 }
 
+void Monitor::on_vehicle_event(std::uint32_t id, int kind, std::uint64_t stamp_ns, std::int64_t now_ns) {
+  if (kind != kEventCrashed && kind != kEventFinished) return;
+  auto [it, fresh] = vehicles_.try_emplace(id);
+  Vehicle& v = it->second;
+  if (fresh) {  // an event before any sample (a late monitor): it has ended without being heard
+    v.id = id;
+    v.last_heard_ns = now_ns;
+  }
+  if (v.ended) return;
+  v.ended = true;
+  v.how_ended = kind == kEventCrashed ? "crashed" : "finished";
+  v.ended_ns = stamp_ns;
+  // Its streams end with it: a deadline it had missed is no longer a stall.
+  for (auto k = stalled_.begin(); k != stalled_.end();) k = k->second == id ? stalled_.erase(k) : std::next(k);
+  emit({{"event", "ended"}, {"vehicle", id}, {"how", v.how_ended}, {"stamp_s", s(stamp_ns)}});
+  if (!run_ended_ &&
+      std::all_of(vehicles_.begin(), vehicles_.end(), [](const auto& kv) { return kv.second.ended; })) {
+    run_ended_ = true;
+    emit({{"event", "run_ended"}, {"vehicles", vehicles_.size()}});
+  }
+}
+
 void Monitor::on_liveliness(const std::string& topic, const std::string& writer, int alive_change,
                             int not_alive_change, int alive, int not_alive) {
-  if (not_alive_change > 0) {
+  if (not_alive_change > 0 && run_ended_) {
+    ++gone_after_end_;  // its process stopped with the run
+  } else if (not_alive_change > 0) {
     ++not_alive_;
     emit({{"event", "not_alive"}, {"topic", topic}, {"writer", writer}, {"alive", alive}, {"not_alive", not_alive}});
   } else if (alive_change > 0 && not_alive_change < 0) {
@@ -196,6 +221,11 @@ void Monitor::on_liveliness(const std::string& topic, const std::string& writer,
 }
 
 void Monitor::on_deadline(const std::string& topic, std::uint32_t vehicle) {
+  const auto it = vehicles_.find(vehicle);
+  if (run_ended_ || (it != vehicles_.end() && it->second.ended)) {
+    ++deadlines_after_end_;  // the end of its streams
+    return;
+  }
   if (!stalled_.insert({topic, vehicle}).second) return;  // said once, until it resumes
   ++deadlines_;
   emit({{"event", "deadline"}, {"topic", topic}, {"vehicle", vehicle}});
@@ -236,7 +266,10 @@ nlohmann::json Monitor::summary() const {
                       {"latency_p50_us", h.latency_p50_us}, {"latency_p99_us", h.latency_p99_us}});
   }
   const std::size_t caught = latencies.size();
+  std::size_t finished = 0, crashed = 0;
+  for (const auto& [id, v] : vehicles_) (v.how_ended == "crashed" ? crashed : finished) += v.ended ? 1 : 0;
   nlohmann::json j{{"vehicles", vehicles_.size()},
+                   {"ended", {{"finished", finished}, {"crashed", crashed}, {"run_ended", run_ended_}}},
                    {"detections", detections},
                    {"alarms", alarms},
                    {"faults", faults},
@@ -253,7 +286,9 @@ nlohmann::json Monitor::summary() const {
                    {"publish_latency_ms", {{"mean", detections ? lat_sum / double(detections) : 0.0}, {"max", lat_max}}},
                    {"health", health},
                    {"qos", {{"not_alive", not_alive_}, {"alive_again", alive_again_}, {"deadlines_missed", deadlines_},
-                            {"stalled_now", stalled_.size()}}}};
+                            {"stalled_now", stalled_.size()},
+                            {"after_end", {{"writers_gone", gone_after_end_}, {"deadlines", deadlines_after_end_},
+                                           {"silent", silent_after_end_}}}}}};
   if (caught) {
     j["catch_latency_ms"] = {{"median", median}, {"max", latencies.back()}};
   }

@@ -20,6 +20,12 @@
 //   deadline   a vehicle had no new sample on a watched topic for its deadline
 //              (once, until its next sample there)
 //   resumed    that vehicle's next sample on the topic, after a deadline
+//   ended      a vehicle's flight ended (rotorguard/vehicle_event: finished,
+//              or crashed), with its stamp; after it, that vehicle's silence
+//              and missed deadlines are the end of its streams, not a fault,
+//              and are counted, not said
+//   run_ended  every vehicle seen has ended; a writer that then goes (its
+//              process stops with the run) is counted, not said
 // An alarm is judged against the truth at its own stamp: it waits until the
 // truth of that stamp has arrived (the two topics come by different paths).
 #pragma once
@@ -108,7 +114,14 @@ struct Vehicle {
   std::uint64_t imu_mark = 0, detection_mark = 0;
   std::int64_t last_heard_ns = 0;  // wall (steady) clock
   bool silent = false;
+  // The flight's end (rotorguard/vehicle_event): "finished" or "crashed".
+  bool ended = false;
+  std::string how_ended;
+  std::uint64_t ended_ns = 0;
 };
+
+// rotorguard::VehicleEventKind's numbers (idl/VehicleEvent.idl) that end a flight.
+inline constexpr int kEventCrashed = 3, kEventFinished = 4;
 
 class Monitor {
  public:
@@ -121,6 +134,11 @@ class Monitor {
   void on_imu(std::uint32_t vehicle, std::uint64_t seq, std::int64_t now_ns);
   void on_fault_status(std::uint32_t vehicle, std::uint16_t motor_failure_mask, std::int64_t now_ns);
   void on_health(const HealthIn& h);
+  // A vehicle event (its kind as rotorguard::VehicleEventKind's number):
+  // crashed or finished ends the vehicle's flight.
+  void on_vehicle_event(std::uint32_t vehicle, int kind, std::uint64_t stamp_ns, std::int64_t now_ns);
+  // Every vehicle seen has ended its flight.
+  bool run_ended() const noexcept { return run_ended_; }
   // QoS contracts: a liveliness change of one of `topic`'s writers (the
   // counts' changes as DDS reports them), a deadline missed by `vehicle` on
   // `topic`. Data of a topic whose vehicle had missed its deadline there
@@ -155,6 +173,9 @@ class Monitor {
   nlohmann::json misnamed_ = nlohmann::json::array();  // every misnamed alarm, for the summary
   std::set<std::pair<std::string, std::uint32_t>> stalled_;  // (topic, vehicle) past its deadline
   std::uint64_t not_alive_ = 0, alive_again_ = 0, deadlines_ = 0;
+  // After the flights' end: writers gone, deadlines missed, vehicles gone silent.
+  std::uint64_t gone_after_end_ = 0, deadlines_after_end_ = 0, silent_after_end_ = 0;
+  bool run_ended_ = false;
 };
 
 // "rotor 3 abrupt", "hover".

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "monitor/monitor.hpp"
+#include "monitor/render.hpp"
 
 using namespace rotorguard::monitor;
 
@@ -161,4 +162,67 @@ TEST(Monitor, RotorsTextSaysEachRotorsEffectivenessAndCondition) {
   EXPECT_EQ(rotors_text({0, 2, 0, 5}, {1.0f, 0.584f, 0.996f, 0.0f}), "100 58a 100 0f");
   const float nan = std::numeric_limits<float>::quiet_NaN();
   EXPECT_EQ(rotors_text({1, 0, 4, 3}, {nan, 1.0f, nan, 1.2f}), "?s 100 ?l 100d");
+}
+
+// A run that ends as planned is an event, not a fault: once a vehicle has
+// finished (or crashed), its silence and its streams' missed deadlines are
+// counted, not said, and once every vehicle has ended, the writers that stop
+// with the run are too. Before that, each is said as it was.
+TEST(Monitor, TheEndOfARunIsAnEventNotAStallOrADeadWriter) {
+  Harness h;
+  for (std::uint32_t v : {1u, 2u}) {
+    h.truth(v, 0, 0, 0);
+    h.m.on_imu(v, 0, h.now);
+  }
+  h.m.on_deadline("rotorguard/imu", 2);  // vehicle 2 stalls while flying: said
+  EXPECT_EQ(h.kinds("deadline").size(), 1u);
+  h.m.on_vehicle_event(1, kEventCrashed, 12'500 * kMs, h.now);
+  ASSERT_NE(h.first("ended"), nullptr);
+  EXPECT_EQ((*h.first("ended"))["how"], "crashed");
+  EXPECT_EQ((*h.first("ended"))["stamp_s"], 12.5);
+  EXPECT_FALSE(h.m.run_ended());  // vehicle 2 still flies
+  h.m.on_deadline("rotorguard/imu", 1);  // the crashed vehicle's streams end: counted only
+  h.m.on_liveliness("rotorguard/imu", "rotorguard-plant", 0, 1, 0, 1);  // a writer dies mid-run: said
+  EXPECT_EQ(h.kinds("deadline").size(), 1u);
+  EXPECT_EQ(h.kinds("not_alive").size(), 1u);
+  h.m.on_liveliness("rotorguard/imu", "rotorguard-plant", 1, -1, 1, 0);
+
+  h.m.on_vehicle_event(2, 2, 60'000 * kMs, h.now);  // landed: not an end
+  EXPECT_EQ(h.kinds("ended").size(), 1u);
+  h.m.on_vehicle_event(2, kEventFinished, 60'000 * kMs, h.now);
+  h.m.on_vehicle_event(2, kEventFinished, 60'000 * kMs, h.now);  // said once
+  EXPECT_EQ(h.kinds("ended").size(), 2u);
+  EXPECT_TRUE(h.m.run_ended());
+  EXPECT_EQ(h.kinds("run_ended").size(), 1u);
+  // What follows the end: the writers stop, the deadlines lapse, the vehicles go quiet.
+  for (const char* topic : {"rotorguard/imu", "rotorguard/detection", "rotorguard/ground_truth"}) {
+    h.m.on_liveliness(topic, "rotorguard-plant", 0, 1, 0, 1);
+    h.m.on_deadline(topic, 2);
+  }
+  h.now += 10'000'000'000;
+  h.m.tick(h.now, true);
+  EXPECT_EQ(h.kinds("not_alive").size(), 1u);
+  EXPECT_EQ(h.kinds("deadline").size(), 1u);
+  EXPECT_EQ(h.kinds("silent").size(), 0u);
+  const auto q = h.m.summary()["qos"];
+  EXPECT_EQ(q["not_alive"], 1);
+  EXPECT_EQ(q["stalled_now"], 0);  // vehicle 2's mid-run stall ended with its flight
+  EXPECT_EQ(q["after_end"]["writers_gone"], 3);
+  EXPECT_EQ(q["after_end"]["deadlines"], 4);
+  EXPECT_EQ(q["after_end"]["silent"], 2);
+  const auto ended = h.m.summary()["ended"];
+  EXPECT_EQ(ended["finished"], 1);
+  EXPECT_EQ(ended["crashed"], 1);
+  EXPECT_EQ(ended["run_ended"], true);
+  // As the user reads it: the end said once per vehicle, the rest counted in the summary.
+  EXPECT_EQ(event_line(*h.first("ended")), "vehicle 1: flight crashed at 12.500 s");
+  EXPECT_EQ(event_line(*h.first("run_ended")), "run ended: all 2 vehicle(s) finished or crashed");
+  const std::string text = summary_text(h.m.summary());
+  EXPECT_NE(text.find("flights ended: 1 finished, 1 crashed (the run ended); after their end (not faults): "
+                      "3 writer(s) gone, 4 deadline(s) lapsed, 2 vehicle(s) gone quiet"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("QoS: 1 writer(s) turned not alive, 1 alive again; 1 deadline(s) missed, 0 stream(s) still stalled"),
+            std::string::npos)
+      << text;
 }

@@ -9,7 +9,7 @@
 // against the twin's own sample noise (what a detector must beat on a single
 // stream), and only IMU samples (gyro, specific force) are read.
 //
-// Sign conventions (body FRD, DESIGN.md; vehicle.hpp, quadrotor.cpp):
+// Sign conventions (body FRD, docs/architecture.md; vehicle.hpp, quadrotor.cpp):
 //  - rotor i at (x_i, y_i) pushes T_i along -z, a torque (-y_i T_i, x_i T_i, 0);
 //    losing dT of it adds (+y_i dT, -x_i dT): roll rate takes the sign of y_i
 //    (right-hand rotor: roll right, p > 0), pitch rate the sign of -x_i (a front

@@ -1,6 +1,6 @@
 // Gains of rotorguard's cascaded multicopter controller.
 //
-// The attitude part is the paper's cascade (seed/fault-detection-rotors-cnn.txt,
+// The attitude part is the paper's cascade (the paper "Fault Detection in Rotors of Quadcopter UAV Using Convolutional Neural Network",
 // section 3.2): outer P loops on roll/pitch angle, inner PI loops on roll/pitch
 // rate, and a PID loop on yaw angle. Table 1 is the nominal set
 // (config/gains/paper_table1.yaml), Table 2 the "after fault injection" set

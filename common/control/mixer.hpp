@@ -1,7 +1,7 @@
 // Control allocation for a quadrotor: collective thrust and body torques to
 // per-rotor thrusts and normalised motor commands.
 //
-// Geometry (DESIGN.md, body FRD): rotor i at r_i pushes T_i along -z body, so it
+// Geometry (docs/architecture.md, body FRD): rotor i at r_i pushes T_i along -z body, so it
 // adds r_i x (0,0,-T_i) = (-y_i T_i, x_i T_i, 0) plus its drag torque
 // direction_i * km * T_i about z. The 4x4 allocation matrix B maps the rotor
 // thrusts to the wrench w = [roll torque, pitch torque, yaw torque, collective];

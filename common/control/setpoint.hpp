@@ -1,5 +1,5 @@
 // Setpoints that the mission planner produces and the cascaded controller tracks.
-// World NED, SI units (DESIGN.md). Plain structs, no DDS.
+// World NED, SI units (docs/architecture.md). Plain structs, no DDS.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // The one place where rotorguard's topic names are fixed. Every topic is
-// "<prefix><stream>", the prefix "rotorguard/" by default (DESIGN.md); plain DDS
+// "<prefix><stream>", the prefix "rotorguard/" by default (docs/architecture.md); plain DDS
 // names, no ROS 2 mangling, so any DDS tool can subscribe. Another prefix
 // (--topic-prefix, $ROTORGUARD_TOPIC_PREFIX) or another domain lets two fleets
 // share a network without seeing each other's topics.

@@ -1,4 +1,4 @@
-// The classifier's label sets (DESIGN.md): 21 labels and the 6 conditions they
+// The classifier's label sets (docs/architecture.md): 21 labels and the 6 conditions they
 // fall into, with the index helpers the dataset, training, evaluation and
 // export share.
 //

@@ -30,7 +30,7 @@ std::optional<FaultCondition> parse_condition(const std::string& name) noexcept 
 config::Schema rotor_fault_schema() {
   using config::Schema;
   const RotorFault d;
-  return Schema::Map("one rotor fault (DESIGN.md taxonomy)")
+  return Schema::Map("one rotor fault (docs/architecture.md taxonomy)")
       .required("condition", Schema::Enum({"stabilize", "abrupt", "destabilize", "loss_signal", "failure"},
                                           "fault condition"))
       .required("rotor", Schema::Integer(1, 4, "rotor, PX4 quad-X numbering"))

@@ -1,4 +1,4 @@
-// Physical rotor fault models (DESIGN.md's taxonomy), acting inside the plant's
+// Physical rotor fault models (docs/architecture.md's taxonomy), acting inside the plant's
 // dynamics. One RotorFault is one condition on one rotor over a time window:
 //  - stabilize:   incipient loss of effectiveness, ramping linearly from 0 at onset
 //                 to `severity` over `ramp_s` (e.g. 10-40% over seconds);
@@ -32,7 +32,7 @@ namespace rotorguard::dynamics {
 
 enum class FaultCondition : std::uint8_t { kHover, kStabilize, kAbrupt, kDestabilize, kLossSignal, kFailure };
 
-// DESIGN.md's names: hover, stabilize, abrupt, destabilize, loss_signal, failure.
+// docs/architecture.md's names: hover, stabilize, abrupt, destabilize, loss_signal, failure.
 const char* condition_name(FaultCondition c) noexcept;
 std::optional<FaultCondition> parse_condition(const std::string& name) noexcept;
 // One of the 21 labels as the paper writes it: "hover", "rotor 2 failure",

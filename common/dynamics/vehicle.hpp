@@ -1,5 +1,5 @@
 // Physical parameters of a quadrotor, loaded from a vehicle YAML file.
-// Frames and numbering follow DESIGN.md: body FRD, rotors in PX4 quad-X order
+// Frames and numbering follow docs/architecture.md: body FRD, rotors in PX4 quad-X order
 // (1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW).
 // The default vehicle (config/vehicles/iris.yaml) is the PX4 SITL Iris.
 #pragma once
@@ -56,7 +56,7 @@ struct VehicleParams {
   // profile in config/imu/); none: the truth point-sampled at the plant's imu_rate.
   std::optional<ImuPipelineParams> imu_pipeline;
 
-  // PX4 Iris geometry and constants (DESIGN.md).
+  // PX4 Iris geometry and constants (docs/architecture.md).
   static VehicleParams iris();
   double max_thrust_per_rotor() const { return thrust_constant * max_rotor_speed * max_rotor_speed; }
   double hover_thrust_per_rotor() const { return mass * kGravity / kRotors; }

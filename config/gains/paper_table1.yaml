@@ -1,6 +1,6 @@
 # Controller gains before fault injection: the paper's Table 1
 # ("Gain parameters of PID controller before fault injection",
-# seed/fault-detection-rotors-cnn.txt, section 3.2). rotorguard's default set.
+# the paper "Fault Detection in Rotors of Quadcopter UAV Using Convolutional Neural Network", section 3.2). rotorguard's default set.
 # Schema and loader: common/control/gains.hpp (every key optional, these are the defaults).
 name: paper_table1
 

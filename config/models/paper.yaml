@@ -1,4 +1,4 @@
-# The paper's network and training (seed/, its Table 3 and section 4): three
+# The paper's network and training ("Fault Detection in Rotors of Quadcopter UAV Using Convolutional Neural Network", its Table 3 and section 4): three
 # filters of kernel 3 with tanh, gradient descent with learning rate 0.04 and
 # momentum 0.2, batch 100, 300 epochs, 70/30 split. The paper classifies single
 # rows in WEKA; here the same network sees a short IMU window (16 samples, 32 ms)

@@ -1,5 +1,5 @@
-# The paper's own set-up on our data (seed/, its section 4 and Table 3): single
-# rows of its export columns (DESIGN.md; the 23 numbers of a row, all but flight,
+# The paper's own set-up on our data ("Fault Detection in Rotors of Quadcopter UAV Using Convolutional Neural Network", its section 4 and Table 3): single
+# rows of its export columns (docs/architecture.md; the 23 numbers of a row, all but flight,
 # time and the label), each classified on its own with the paper's network (3
 # filters of kernel 3 with tanh along the row's features, then a dense softmax)
 # and training (gradient descent, learning rate 0.04, momentum 0.2, batch 100,

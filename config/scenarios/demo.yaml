@@ -1,4 +1,4 @@
-# The live demo's faults (config/demo.yaml): every fault condition of DESIGN.md
+# The live demo's faults (config/demo.yaml): every fault condition of docs/architecture.md
 # on its own vehicle and rotor, one after the other, and one vehicle that stays
 # nominal. Times are simulation seconds from the plant's start; the vehicles
 # take off from the ground and hover at 6 m by 8 s. The abrupt loss is a struck

@@ -1,4 +1,4 @@
-# PX4 SITL Iris (Gazebo iris.sdf), the default vehicle of DESIGN.md.
+# PX4 SITL Iris (Gazebo iris.sdf), the default vehicle of docs/architecture.md.
 # Body FRD; rotors in PX4 quad-X order.
 name: iris
 mass: 1.5                         # [kg]

@@ -8,7 +8,7 @@
 // conditions in proportion to their weights (largest remainder), each
 // condition's flights evenly over `rotors`, then shuffled with the seed. With
 // hover weighted 1 and each fault condition 4 (config/campaigns/default.yaml),
-// the 21 labels of DESIGN.md come out equal; with all weights 1 the 6 conditions do.
+// the 21 labels of docs/architecture.md come out equal; with all weights 1 the 6 conditions do.
 // Every other quantity is drawn uniformly from its [lo, hi] range.
 #pragma once
 
@@ -131,7 +131,7 @@ struct FlightPlan {
   std::string mission_kind;            // "hover" or "random"
   Eigen::Vector3d start{0, 0, 0};      // NED, before the plant's grid offset
   std::optional<dynamics::DrawnVehicle> vehicle;  // the family's draw (CampaignSpec::family); none: the spec's vehicle
-  // The label DESIGN.md writes: "hover", "rotor 2 failure", ...
+  // The label docs/architecture.md writes: "hover", "rotor 2 failure", ...
   std::string label() const;
   // Both faults' vibration forces times `factor` (a vehicle's hover thrust against the spec's).
   void scale_forces(double factor) noexcept {

@@ -43,7 +43,7 @@ Schema plant_schema() {
           .optional("seed", Schema::Integer(0, 9007199254740991LL,
                                             "seed of these vehicles' random streams (default: the plant's seed)"));
   return Schema::Map("plant service")
-      .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (DESIGN.md)"),
+      .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (docs/architecture.md)"),
                 YAML::Node("lockstep"))
       .optional("duration", Schema::Number("s", 0, 1e7, "simulated time to fly; 0 = until stopped"),
                 YAML::Node(30.0))

@@ -36,7 +36,7 @@ const char* event_name(EventKind k) {
 
 double ns_to_s(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
-// The IDL enum and the dynamics' enum list the conditions in DESIGN.md's order.
+// The IDL enum and the dynamics' enum list the conditions in docs/architecture.md's order.
 static_assert(static_cast<int>(rotorguard::CONDITION_FAILURE) == static_cast<int>(dynamics::FaultCondition::kFailure) &&
               static_cast<int>(rotorguard::CONDITION_LOSS_SIGNAL) == static_cast<int>(dynamics::FaultCondition::kLossSignal));
 

@@ -210,7 +210,7 @@ std::string describe_columns() {
   for (Schema s : {Schema::kPaper, Schema::kFull}) {
     const std::vector<Column> cols = columns(s);
     out += s == Schema::kPaper
-               ? "\n--schema paper (" + std::to_string(cols.size()) + " columns, the paper's dataset, DESIGN.md):\n"
+               ? "\n--schema paper (" + std::to_string(cols.size()) + " columns, the paper's dataset, docs/architecture.md):\n"
                : "\n--schema full (" + std::to_string(cols.size()) + " columns, everything recorded, for our tools):\n";
     for (const Column& c : cols) {
       std::string name = "  " + (c.unit.empty() ? c.name : c.name + " [" + c.unit + "]");

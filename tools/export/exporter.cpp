@@ -306,7 +306,7 @@ class Labels {
   // or rotor no label has.
   void apply(Row& r, const std::string& condition, double rotor) const {
     const auto c = dynamics::parse_condition(condition);
-    if (!c) fail(r, "condition '" + condition + "' is not one of DESIGN.md's");
+    if (!c) fail(r, "condition '" + condition + "' is not a fault condition (hover, stabilize, abrupt, destabilize, loss_signal, failure)");
     const int ci = static_cast<int>(*c);
     r.condition = dynamics::condition_name(*c);
     if (ci == 0) {

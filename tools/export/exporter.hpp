@@ -2,7 +2,7 @@
 // sample, ordered by flight then seq, in CSV (RFC 4180) or ARFF (WEKA).
 //
 // Two column sets:
-//  - paper: the 26 columns of the paper's dataset, in its order (DESIGN.md), SI
+//  - paper: the 26 columns of the paper's dataset, in its order (docs/architecture.md), SI
 //    units and radians;
 //  - full:  every recorded column of the sample, its label, the latest state and
 //    motor command at its stamp and the flight's settings in force, for our tools.
@@ -53,7 +53,7 @@ std::vector<std::string> column_names(Schema s);
 // Both column sets with units and meanings, for --help.
 std::string describe_columns();
 
-// The 21 labels (DESIGN.md): hover, then rotor 1..4 x {stabilize, abrupt,
+// The 21 labels (docs/architecture.md): hover, then rotor 1..4 x {stabilize, abrupt,
 // destabilize, loss signal, failure}, spelled as dynamics::label_name() does.
 const std::vector<std::string>& all_labels();
 

@@ -1,5 +1,5 @@
 // The paper's row-level set-up on our data: every IMU row of a recording with
-// the paper's export columns (DESIGN.md), as a dataset::Recording for
+// the paper's export columns (docs/architecture.md), as a dataset::Recording for
 // rotorguard-train and rotorguard-eval (their `input: {rows: true}` mode).
 #pragma once
 

@@ -1,4 +1,4 @@
-// The PX4 SITL Iris (DESIGN.md), built by hand for the control tests so they do
+// The PX4 SITL Iris (docs/architecture.md), built by hand for the control tests so they do
 // not depend on the dynamics library's VehicleParams::iris() or YAML loader.
 #pragma once
 

@@ -24,7 +24,7 @@ bool none(const AxisSaturation& s) { return !s.positive && !s.negative; }
 
 TEST_F(MixerTest, AllocationMatchesGeometry) {
   // Rotor 1 (front-right, CCW): more thrust rolls left (-x), pitches up (+y),
-  // and its drag torque yaws the body +z (DESIGN.md).
+  // and its drag torque yaws the body +z (docs/architecture.md).
   const Eigen::Matrix4d& b = mixer.allocation();
   EXPECT_DOUBLE_EQ(b(kRoll, 0), -0.22);
   EXPECT_DOUBLE_EQ(b(kPitch, 0), 0.13);

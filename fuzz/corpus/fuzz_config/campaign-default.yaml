@@ -1,4 +1,4 @@
-# The default data set: the 20 fault labels of DESIGN.md in balance (40 flights
+# The default data set: the 20 fault labels of docs/architecture.md in balance (40 flights
 # each) and 80 nominal flights, from the ground up: take-off to 5-12 m, then hover or random waypoints; steady
 # wind up to 10 m/s with Dryden turbulence, half of the nominal flights in strong
 # turbulence (W20 12-20 m/s: MIL-F-8785C's moderate to severe), 1-cosine gusts on

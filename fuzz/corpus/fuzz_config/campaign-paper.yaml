@@ -1,11 +1,11 @@
-# The paper's data set (seed/: 100 flights, six conditions), flown for real:
+# The paper's data set ("Fault Detection in Rotors of Quadcopter UAV Using Convolutional Neural Network": 100 flights, six conditions), flown for real:
 # every flight 60 s with the IMU at 500 Hz, airborne at 25 m (the altitude of the
 # paper's samples), random waypoints at up to 4 m/s, steady wind of 0-6 m/s from
 # any direction with light Dryden turbulence (the paper's section 3.2 varies wind
 # speed and angle; its samples show 1.9-5.1 m/s). The paper injects its faults by
 # switching the PID gains from its Table 1 to its Table 2: half of the flights get
 # that switch at the fault's onset (for hover flights at a drawn time), recorded
-# beside the label, not as one (DESIGN.md).
+# beside the label, not as one (docs/architecture.md).
 #   rotorguard-campaign --preset paper --seed 1 --out paper.sqlite
 name: paper
 description: the paper's 100 flights, six conditions, Table 2 gain switches, wind speed and angle

@@ -1,6 +1,6 @@
 # Controller gains after fault injection: the paper's Table 2
 # ("Gain parameters of PID controller after fault injection",
-# seed/fault-detection-rotors-cnn.txt, section 3.2). The paper injects its
+# the paper "Fault Detection in Rotors of Quadcopter UAV Using Convolutional Neural Network", section 3.2). The paper injects its
 # "controller fault" by switching to these gains in flight; rotorguard's
 # CascadedController::set_gains() does so without a jump in any integral.
 # Only the attitude cascade changes; position loops and limits stay Table 1's.

@@ -3,7 +3,7 @@
 # same CDR as rotorguard's own type, without its DDS key.
 #
 # The ground-truth label of every IMU sample, published by the plant with the
-# IMU sample's stamp so that labels align to samples exactly. DESIGN.md's
+# IMU sample's stamp so that labels align to samples exactly. docs/architecture.md's
 # taxonomy: a condition and a rotor (0 for hover), the vehicle's first active
 # fault; and every rotor's own condition and remaining effectiveness (the
 # share of its nominal thrust it still gives on average, 0-1:

@@ -14,7 +14,7 @@ namespace {
 
 using rotorguard::testing::TempDir;
 
-// DESIGN.md's dataset columns, in its order: a contract with the paper's tools.
+// docs/architecture.md's dataset columns, in its order: a contract with the paper's tools.
 const std::vector<std::string> kPaperColumns = {
     "flight", "time", "wind_speed", "wind_angle", "battery_voltage", "battery_current", "position_x", "position_y",
     "position_z", "phi", "theta", "psi", "orientation_w", "u", "v", "w", "p", "q", "r", "linear_acceleration_x",

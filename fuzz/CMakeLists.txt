@@ -12,8 +12,8 @@ function(rotorguard_fuzzer name)
 endfunction()
 
 rotorguard_fuzzer(fuzz_config rotorguard_plant_core rotorguard_control rotorguard_dynamics
-                  rotorguard_fault_injector_core rotorguard_launch_core)
-rotorguard_fuzzer(fuzz_scenario rotorguard_fault_injector_core)
+                  rotorguard_scenario rotorguard_launch_core)
+rotorguard_fuzzer(fuzz_scenario rotorguard_scenario)
 rotorguard_fuzzer(fuzz_model rotorguard_model ZLIB::ZLIB)
 rotorguard_fuzzer(fuzz_samples rotorguard_dds rotorguard_idl rotorguard_inference_core rotorguard_foreign_idl)
 rotorguard_fuzzer(fuzz_ulog rotorguard_logs)

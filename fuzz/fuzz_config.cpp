@@ -9,7 +9,7 @@
 #include "control/gains.hpp"
 #include "dynamics/imu_pipeline_params.hpp"
 #include "dynamics/vehicle.hpp"
-#include "fault_injector/campaign.hpp"
+#include "scenario/campaign.hpp"
 #include "fuzz_input.hpp"
 #include "launch/launch_config.hpp"
 #include "plant/plant.hpp"
@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 0: rotorguard::plant::load_plant_config(path); break;
       case 1: rotorguard::control::load_gains(path); break;
       case 2: rotorguard::dynamics::load_vehicle(path); break;
-      case 3: rotorguard::fault_injector::load_campaign(path); break;
+      case 3: rotorguard::scenario::load_campaign(path); break;
       case 4: rotorguard::launch::load_launch_config(path); break;
       default: rotorguard::dynamics::load_imu_pipeline(path); break;
     }

@@ -2,13 +2,13 @@
 #include <cstdint>
 #include <exception>
 
-#include "fault_injector/scenario.hpp"
+#include "scenario/scenario.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static rotorguard::fuzz::InputFile file("scenario.yaml");
   try {
-    rotorguard::fault_injector::load_scenario(file.write(data, size));
+    rotorguard::scenario::load_scenario(file.write(data, size));
   } catch (const std::exception&) {
   }
   return 0;

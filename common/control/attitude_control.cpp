@@ -17,11 +17,6 @@ double wrap_pi(double angle) noexcept {
   return a - kPi;
 }
 
-double yaw_of(const Eigen::Quaterniond& q) noexcept {
-  const Eigen::Matrix3d r = q.toRotationMatrix();
-  return std::atan2(r(1, 0), r(0, 0));
-}
-
 Eigen::Vector3d tilt_error(const Eigen::Quaterniond& attitude, const Eigen::Quaterniond& setpoint) noexcept {
   const Eigen::Matrix3d r = attitude.normalized().toRotationMatrix();
   const Eigen::Vector3d z = r.col(2);                                       // body z in NED

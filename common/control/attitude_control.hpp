@@ -15,13 +15,14 @@
 
 #include "control/gains.hpp"
 #include "control/mixer.hpp"
+#include "dynamics/state.hpp"
 
 namespace rotorguard::control {
 
 // Wraps an angle to [-pi, pi] [rad].
 [[nodiscard]] double wrap_pi(double angle) noexcept;
-// Heading of a body FRD -> NED attitude (ZYX Euler yaw) [rad].
-[[nodiscard]] double yaw_of(const Eigen::Quaterniond& attitude) noexcept;
+// Heading of a body FRD -> NED attitude (ZYX Euler yaw) [rad]: the physics' own.
+using dynamics::yaw_of;
 // Tilt error 2*imag(q_e) in body FRD: the rotation that takes the body z axis of
 // `attitude` onto that of `setpoint`; its z component is zero. |e| = 2 sin(angle/2).
 [[nodiscard]] Eigen::Vector3d tilt_error(const Eigen::Quaterniond& attitude,

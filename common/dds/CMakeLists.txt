@@ -8,3 +8,9 @@ rotorguard_gtest(dds_vehicle_set_test SOURCES tests/vehicle_set_test.cpp LIBS ro
 # ROS 2 names of the topics (--ros2-names): ros2_names.hpp.
 target_sources(rotorguard_dds PRIVATE ros2_names.cpp)
 rotorguard_gtest(dds_ros2_names_test SOURCES tests/ros2_names_test.cpp LIBS rotorguard_dds)
+
+# The IDL samples to and from the physics' plain structs (convert.hpp).
+add_library(rotorguard_dds_convert STATIC convert.cpp)
+rotorguard_target(rotorguard_dds_convert)
+target_link_libraries(rotorguard_dds_convert PUBLIC rotorguard_dds rotorguard_dynamics)
+rotorguard_gtest(dds_convert_test SOURCES tests/convert_test.cpp LIBS rotorguard_dds_convert)

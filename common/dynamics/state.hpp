@@ -6,11 +6,18 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 namespace rotorguard::dynamics {
 
 enum class Phase : std::uint8_t { kLanded, kAirborne, kCrashed, kFinished };
+
+// Heading of a body FRD -> world NED attitude (ZYX Euler yaw) [rad].
+[[nodiscard]] inline double yaw_of(const Eigen::Quaterniond& attitude) noexcept {
+  const Eigen::Matrix3d r = attitude.toRotationMatrix();
+  return std::atan2(r(1, 0), r(0, 0));
+}
 
 struct RigidBodyState {
   Eigen::Vector3d position{0, 0, 0};          // NED [m]; ground z = 0, airborne z < 0

@@ -17,8 +17,7 @@ void check(int flag, const char* what) {
 
 // Level attitude with the same heading as q.
 Eigen::Quaterniond level_with_yaw(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  const double yaw = yaw_of(q.normalized());
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
 }
 

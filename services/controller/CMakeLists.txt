@@ -1,7 +1,7 @@
 add_library(rotorguard_controller_node STATIC controller_node.cpp)
 rotorguard_target(rotorguard_controller_node)
 target_include_directories(rotorguard_controller_node PUBLIC ${CMAKE_SOURCE_DIR}/services)
-target_link_libraries(rotorguard_controller_node PUBLIC rotorguard_control rotorguard_dynamics rotorguard_dds spdlog::spdlog)
+target_link_libraries(rotorguard_controller_node PUBLIC rotorguard_control rotorguard_dynamics rotorguard_dds_convert spdlog::spdlog)
 
 add_executable(rotorguard-controller main.cpp)
 rotorguard_target(rotorguard-controller)

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <thread>
 
+#include "dds/convert.hpp"
 #include "util/app.hpp"
 
 namespace rotorguard::controller {
@@ -60,28 +61,6 @@ ControllerConfig load_controller_config(const std::string& path) {
   return c;
 }
 
-namespace {
-dynamics::RigidBodyState from_idl(const rotorguard::VehicleState& s) {
-  dynamics::RigidBodyState r;
-  r.position = {s.position()[0], s.position()[1], s.position()[2]};
-  r.velocity = {s.velocity()[0], s.velocity()[1], s.velocity()[2]};
-  r.attitude = Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]);
-  r.angular_velocity = {s.angular_velocity()[0], s.angular_velocity()[1], s.angular_velocity()[2]};
-  r.rotor_speed = s.rotor_speed();
-  switch (s.phase()) {
-    case rotorguard::PHASE_LANDED: r.phase = dynamics::Phase::kLanded; break;
-    case rotorguard::PHASE_AIRBORNE: r.phase = dynamics::Phase::kAirborne; break;
-    case rotorguard::PHASE_CRASHED: r.phase = dynamics::Phase::kCrashed; break;
-    case rotorguard::PHASE_FINISHED: r.phase = dynamics::Phase::kFinished; break;
-  }
-  return r;
-}
-
-double yaw_of(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d R = q.toRotationMatrix();
-  return std::atan2(R(1, 0), R(0, 0));
-}
-}  // namespace
 
 ControllerNode::Vehicle::Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model,
                                  const control::MissionConfig& mission, const Eigen::Vector3d& start, double yaw,
@@ -143,7 +122,7 @@ ControllerNode::Vehicle& ControllerNode::vehicle_for(const rotorguard::VehicleSt
   if (config_.waypoints_relative_to_start && mission.type == control::MissionType::kWaypoints) {
     for (auto& w : mission.waypoints) w.position += Eigen::Vector3d(start.x(), start.y(), 0.0);
   }
-  const double yaw = yaw_of(Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]));
+  const double yaw = dynamics::yaw_of(Eigen::Quaterniond(s.attitude()[0], s.attitude()[1], s.attitude()[2], s.attitude()[3]));
   // Already in the air after the run's start (this controller took over from
   // one that stopped): the mission's altitudes count from the ground below,
   // not from here. A vehicle the plant spawns in the air (a campaign's
@@ -195,7 +174,7 @@ std::optional<dynamics::MotorCommands> ControllerNode::control(const rotorguard:
     publish_setpoint(s.vehicle_id(), s.stamp_ns(), sp, index);
   }
   ++stats_.states;
-  return v.controller.update(from_idl(s), sp, dt);
+  return v.controller.update(dds::from_idl(s), sp, dt);
 }
 
 void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {

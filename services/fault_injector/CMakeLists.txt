@@ -1,10 +1,8 @@
-add_library(rotorguard_fault_injector_core STATIC scenario.cpp campaign.cpp)
-rotorguard_target(rotorguard_fault_injector_core)
-target_include_directories(rotorguard_fault_injector_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
-target_link_libraries(rotorguard_fault_injector_core PUBLIC rotorguard_dynamics rotorguard_control rotorguard_config rotorguard_util)
+add_library(rotorguard_fault_injector_node STATIC injector_node.cpp)
+rotorguard_target(rotorguard_fault_injector_node)
+target_include_directories(rotorguard_fault_injector_node PUBLIC ${CMAKE_SOURCE_DIR}/services)
+target_link_libraries(rotorguard_fault_injector_node PUBLIC rotorguard_scenario rotorguard_dds_convert spdlog::spdlog)
 
 add_executable(rotorguard-fault-injector main.cpp)
 rotorguard_target(rotorguard-fault-injector)
-target_link_libraries(rotorguard-fault-injector PRIVATE rotorguard_fault_injector_core rotorguard_dds rotorguard_util)
-
-rotorguard_gtest(campaign_spec_test SOURCES tests/campaign_test.cpp LIBS rotorguard_fault_injector_core)
+target_link_libraries(rotorguard-fault-injector PRIVATE rotorguard_fault_injector_node rotorguard_util)

@@ -6,7 +6,7 @@ target_link_libraries(rotorguard_plant_core PUBLIC rotorguard_dynamics rotorguar
 
 add_library(rotorguard_plant_node STATIC plant_node.cpp)
 rotorguard_target(rotorguard_plant_node)
-target_link_libraries(rotorguard_plant_node PUBLIC rotorguard_plant_core rotorguard_dds spdlog::spdlog)
+target_link_libraries(rotorguard_plant_node PUBLIC rotorguard_plant_core rotorguard_dds_convert spdlog::spdlog)
 
 add_executable(rotorguard-plant main.cpp)
 rotorguard_target(rotorguard-plant)

@@ -8,18 +8,10 @@
 
 #include <unistd.h>
 
+#include "dds/convert.hpp"
+
 namespace rotorguard::plant {
 namespace {
-
-rotorguard::FlightPhase to_idl(dynamics::Phase p) {
-  switch (p) {
-    case dynamics::Phase::kLanded: return rotorguard::PHASE_LANDED;
-    case dynamics::Phase::kAirborne: return rotorguard::PHASE_AIRBORNE;
-    case dynamics::Phase::kCrashed: return rotorguard::PHASE_CRASHED;
-    case dynamics::Phase::kFinished: return rotorguard::PHASE_FINISHED;
-  }
-  return rotorguard::PHASE_AIRBORNE;
-}
 
 const char* event_name(EventKind k) {
   switch (k) {
@@ -33,12 +25,6 @@ const char* event_name(EventKind k) {
   }
   return "?";
 }
-
-double ns_to_s(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
-
-// The IDL enum and the dynamics' enum list the conditions in docs/architecture.md's order.
-static_assert(static_cast<int>(rotorguard::CONDITION_FAILURE) == static_cast<int>(dynamics::FaultCondition::kFailure) &&
-              static_cast<int>(rotorguard::CONDITION_LOSS_SIGNAL) == static_cast<int>(dynamics::FaultCondition::kLossSignal));
 
 }  // namespace
 
@@ -145,16 +131,10 @@ void PlantNode::apply_winds() {
       ++it;
       continue;
     }
-    dynamics::WindParams w;
-    w.speed = it->speed();
-    w.direction = it->direction();
-    w.turbulence_w20 = it->turbulence_w20();
-    for (const rotorguard::Gust& g : it->gusts()) {
-      w.gusts.push_back({g.onset(), g.duration(), g.amplitude(), g.direction(), g.down()});
-    }
+    const dynamics::WindParams w = dds::from_idl(*it);
     plant_->set_wind(*plant_->slot_of(it->vehicle_id()), w);
     spdlog::info("t={:.3f}s vehicle {}: wind {:.1f} m/s from {:.0f} deg, turbulence W20 {:.1f} m/s, {} gust(s)",
-                 ns_to_s(plant_->now_ns()), it->vehicle_id(), w.speed, w.direction * 180 / M_PI, w.turbulence_w20,
+                 dds::to_s(plant_->now_ns()), it->vehicle_id(), w.speed, w.direction * 180 / M_PI, w.turbulence_w20,
                  w.gusts.size());
     it = pending_winds_.erase(it);
   }
@@ -194,16 +174,7 @@ void PlantNode::apply_faults() {
     pending.swap(pending_faults_);
   }
   for (const auto& c : pending) {
-    dynamics::RotorFault f;
-    f.condition = static_cast<dynamics::FaultCondition>(static_cast<int>(c.condition()));
-    f.rotor = c.rotor();
-    f.severity = c.severity();
-    f.onset_s = ns_to_s(c.onset_ns());
-    f.duration_s = ns_to_s(c.duration_ns());
-    f.ramp_s = c.ramp_s();
-    f.vibration_force = c.vibration_force();
-    f.dropout_mean_s = c.dropout_mean_s();
-    f.seed = c.seed();
+    const dynamics::RotorFault f = dds::from_idl(c);
     const auto slot = plant_->slot_of(c.vehicle_id());
     if (!slot) continue;
     if (f.rotor < 1 || f.rotor > 4 || !(f.severity >= 0 && f.severity <= 1)) {
@@ -214,7 +185,7 @@ void PlantNode::apply_faults() {
     const bool on_time = plant_->add_fault(*slot, f);
     spdlog::info("vehicle {}: {} on rotor {} (severity {:.2f}) scheduled at t={:.3f}s{}", c.vehicle_id(),
                  dynamics::condition_name(f.condition), f.rotor, f.severity, f.onset_s,
-                 on_time ? "" : fmt::format(" (arrived late, acts from t={:.3f}s)", ns_to_s(plant_->now_ns())));
+                 on_time ? "" : fmt::format(" (arrived late, acts from t={:.3f}s)", dds::to_s(plant_->now_ns())));
   }
 }
 
@@ -299,15 +270,7 @@ void PlantNode::on_imu(std::uint32_t vehicle_id, std::uint64_t stamp_ns, std::ui
 void PlantNode::on_state(std::uint32_t vehicle_id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s) {
   state_msg_.vehicle_id(vehicle_id);
   state_msg_.stamp_ns(stamp_ns);
-  state_msg_.position({s.position.x(), s.position.y(), s.position.z()});
-  state_msg_.velocity({s.velocity.x(), s.velocity.y(), s.velocity.z()});
-  state_msg_.attitude({s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z()});
-  state_msg_.angular_velocity({s.angular_velocity.x(), s.angular_velocity.y(), s.angular_velocity.z()});
-  state_msg_.rotor_speed(s.rotor_speed);
-  state_msg_.phase(to_idl(s.phase));
-  state_msg_.battery_voltage(s.battery_voltage);
-  state_msg_.battery_current(s.battery_current);
-  state_msg_.wind_velocity({s.wind.x(), s.wind.y(), s.wind.z()});
+  dds::fill(state_msg_, s);
   batch_msg_.states().push_back(state_msg_);  // capacity reserved: no allocation
   if (state_readers_.readers() == 0) return;
   const auto t0 = std::chrono::steady_clock::now();
@@ -325,11 +288,11 @@ void PlantNode::on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, Event
   e.detail(detail);
   event_writer_.write(e);
   if (kind == EventKind::kCrashed || kind == EventKind::kFailsafe) {
-    spdlog::warn("t={:.3f}s vehicle {} {}: {}", ns_to_s(stamp_ns), vehicle_id, event_name(kind), detail);
+    spdlog::warn("t={:.3f}s vehicle {} {}: {}", dds::to_s(stamp_ns), vehicle_id, event_name(kind), detail);
   } else if (kind == EventKind::kCommandsBack) {
-    spdlog::info("t={:.3f}s vehicle {} {}", ns_to_s(stamp_ns), vehicle_id, detail);
+    spdlog::info("t={:.3f}s vehicle {} {}", dds::to_s(stamp_ns), vehicle_id, detail);
   } else if (kind != EventKind::kSpawned) {
-    spdlog::info("t={:.3f}s vehicle {} {}{}", ns_to_s(stamp_ns), vehicle_id, event_name(kind),
+    spdlog::info("t={:.3f}s vehicle {} {}{}", dds::to_s(stamp_ns), vehicle_id, event_name(kind),
                  kind == EventKind::kLanded ? fmt::format(" at {:.2f} m/s", impact_speed) : "");
   }
 }
@@ -344,7 +307,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   finishing_ = true;
   plant_->finish();  // its final (finished) states tell the controller the run is over
   stats.publish_seconds = publish_seconds_;
-  stats.sim_seconds = ns_to_s(plant_->now_ns());
+  stats.sim_seconds = dds::to_s(plant_->now_ns());
   stats.imu_samples = imu_published_;
   stats.imu_unheard = imu_unheard_;
   stats.record_batches = record_batches_;
@@ -411,7 +374,7 @@ bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool
       throw std::runtime_error(fmt::format(
           "lockstep: no motor command for t={:.3f}s from vehicle(s) {}{} within {:.1f} s "
           "(is rotorguard-controller running on DDS domain {}?)",
-          ns_to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id()));
+          dds::to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id()));
     }
     cv_.wait_for(lock, std::chrono::milliseconds(50));
   }
@@ -564,7 +527,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
     std::this_thread::sleep_until(due);
     stats.wait_seconds += std::chrono::duration<double>(clock::now() - t1).count();
     stats.wall_seconds = std::chrono::duration<double>(clock::now() - wall0).count();
-    if (!warned && ns_to_s(plant_->now_ns()) > config_.peer_timeout_s && command_reader_->matched() == 0) {
+    if (!warned && dds::to_s(plant_->now_ns()) > config_.peer_timeout_s && command_reader_->matched() == 0) {
       spdlog::warn("realtime: no controller matched {} after {:.1f} s; vehicles stay on the ground",
                    dds::topic_name(dds::stream::kCommandBatch), config_.peer_timeout_s);
       warned = true;
@@ -578,10 +541,9 @@ void PlantNode::log_status() {
   const std::size_t n = std::min(options_.status_vehicles, plant_->size());
   for (std::size_t i = 0; i < n; ++i) {
     const dynamics::RigidBodyState& s = plant_->simulator(i).state();
-    const Eigen::Matrix3d R = s.attitude.toRotationMatrix();
-    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    const double yaw = dynamics::yaw_of(s.attitude);
     spdlog::info("t={:6.2f}s v{} {:8s} N {:7.2f} E {:7.2f} alt {:6.2f} m | speed {:5.2f} m/s | yaw {:6.1f} deg | rotors {:4.0f} {:4.0f} {:4.0f} {:4.0f} rad/s",
-                 ns_to_s(plant_->now_ns()), plant_->id(i),
+                 dds::to_s(plant_->now_ns()), plant_->id(i),
                  s.phase == dynamics::Phase::kLanded ? "landed" : s.phase == dynamics::Phase::kCrashed ? "crashed" : "airborne",
                  s.position.x() + 0.0, s.position.y() + 0.0, 0.0 - s.position.z(), s.velocity.norm(), yaw * 180 / M_PI + 0.0,
                  s.rotor_speed[0], s.rotor_speed[1], s.rotor_speed[2], s.rotor_speed[3]);

@@ -8,7 +8,7 @@
 
 namespace rotorguard::campaign {
 
-std::vector<PlantGroup> group_flights(const std::vector<fault_injector::FlightPlan>& flights,
+std::vector<PlantGroup> group_flights(const std::vector<scenario::FlightPlan>& flights,
                                       std::size_t vehicles_per_plant) {
   std::vector<PlantGroup> groups;
   for (std::size_t i = 0; i < flights.size(); ++i) {
@@ -49,7 +49,7 @@ void write_vehicle_files(const PlantGroup& group, const std::string& vehicle_dir
   }
 }
 
-std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed,
+std::string plant_yaml(const scenario::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed,
                        const std::string& vehicle_dir) {
   YAML::Node root;
   root["clock"] = "lockstep";
@@ -94,7 +94,7 @@ std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGrou
                         " (generated; faults come from the fault injector)");
 }
 
-std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group,
+std::string controller_yaml(const scenario::CampaignSpec& spec, const PlantGroup& group,
                             const std::string& vehicle_dir) {
   YAML::Node root;
   root["vehicle"] = spec.vehicle_path;

@@ -6,25 +6,25 @@
 #include <string>
 #include <vector>
 
-#include "fault_injector/campaign.hpp"
+#include "scenario/campaign.hpp"
 
 namespace rotorguard::campaign {
 
 struct PlantGroup {
   std::uint32_t plant_id = 1;                        // rotorguard-plant/controller --plant-id
-  std::vector<fault_injector::FlightPlan> flights;
+  std::vector<scenario::FlightPlan> flights;
 };
 
 // Splits the flights into plants of at most vehicles_per_plant each.
-std::vector<PlantGroup> group_flights(const std::vector<fault_injector::FlightPlan>& flights,
+std::vector<PlantGroup> group_flights(const std::vector<scenario::FlightPlan>& flights,
                                       std::size_t vehicles_per_plant);
 
 // YAML documents for rotorguard-plant --config and rotorguard-controller --config.
 // vehicle_dir: where the flights' drawn vehicles (FlightPlan::vehicle) are
 // written as vehicle-<id>.yaml (write_vehicle_files), which both name.
-std::string plant_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed,
+std::string plant_yaml(const scenario::CampaignSpec& spec, const PlantGroup& group, std::uint64_t seed,
                        const std::string& vehicle_dir = {});
-std::string controller_yaml(const fault_injector::CampaignSpec& spec, const PlantGroup& group,
+std::string controller_yaml(const scenario::CampaignSpec& spec, const PlantGroup& group,
                             const std::string& vehicle_dir = {});
 // The drawn vehicle's file of a flight, in vehicle_dir.
 std::string vehicle_file(const std::string& vehicle_dir, std::uint32_t vehicle_id);

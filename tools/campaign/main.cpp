@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "campaign/runner.hpp"
-#include "fault_injector/campaign.hpp"
+#include "scenario/campaign.hpp"
 #include "recording/recording.hpp"
 #include "util/app.hpp"
 
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (preset.empty()) throw CLI::RequiredError("--preset (or --merge, --convert)");
-    (void)fault_injector::parse_shard(options.shard);  // a bad one refused before anything starts
+    (void)scenario::parse_shard(options.shard);  // a bad one refused before anything starts
     auto& stop = util::install_stop_signals();
     options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "family", "family-double", "family-nominal", "nominal", "px4", "px4-100", "ardupilot", "px4-nominal"});
     rotorguard::dds::resolve_domain(options.dds);

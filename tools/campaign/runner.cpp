@@ -200,11 +200,11 @@ class Progress {
 CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& stop) {
   const auto wall0 = Clock::now();
   if (fs::exists(o.out)) throw std::runtime_error(o.out + ": exists; a recording is never overwritten (choose another --out)");
-  fault_injector::CampaignSpec spec = fault_injector::load_campaign(o.spec_path);
+  scenario::CampaignSpec spec = scenario::load_campaign(o.spec_path);
   if (o.flights > 0) spec.flights = o.flights;
-  if (!o.vehicle.empty()) fault_injector::fly_vehicle(spec, fs::absolute(o.vehicle).string());
-  const fault_injector::ShardSpec shard = fault_injector::parse_shard(o.shard);
-  const auto flights = fault_injector::shard_of(fault_injector::draw_campaign(spec, o.seed), shard);
+  if (!o.vehicle.empty()) scenario::fly_vehicle(spec, fs::absolute(o.vehicle).string());
+  const scenario::ShardSpec shard = scenario::parse_shard(o.shard);
+  const auto flights = scenario::shard_of(scenario::draw_campaign(spec, o.seed), shard);
   if (flights.empty()) throw std::runtime_error("--shard " + o.shard + ": no flight of the campaign's " +
                                                 std::to_string(spec.flights) + " is in it");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

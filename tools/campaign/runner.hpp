@@ -25,8 +25,8 @@ struct RunnerOptions {
   std::string log_level = "warn";  // of the services
   bool progress = true;
   std::string encoding = "compact";  // the recording's (rotorguard-recorder --encoding)
-  std::string shard = "1/1";    // fly shard I/N of the campaign's flights (fault_injector::shard_of)
-  std::string vehicle;          // every flight on this vehicle file (fault_injector::fly_vehicle); empty: the spec's
+  std::string shard = "1/1";    // fly shard I/N of the campaign's flights (scenario::shard_of)
+  std::string vehicle;          // every flight on this vehicle file (scenario::fly_vehicle); empty: the spec's
   int flights = 0;              // > 0: this many flights instead of the spec's `flights`
 };
 

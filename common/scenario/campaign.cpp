@@ -1,16 +1,17 @@
-#include "fault_injector/campaign.hpp"
+#include "scenario/campaign.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 
 #include "dynamics/imu_pipeline_params.hpp"
 #include "util/app.hpp"
 #include "util/draw.hpp"
 
-namespace rotorguard::fault_injector {
+namespace rotorguard::scenario {
 
 using config::Schema;
 using dynamics::FaultCondition;
@@ -434,4 +435,15 @@ Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& 
   return s;
 }
 
-}  // namespace rotorguard::fault_injector
+Scenario load_or_draw(const ScenarioSource& source) {
+  if (source.scenario_path.empty() == source.campaign_path.empty()) {
+    throw std::invalid_argument("a scenario comes from a scenario file or a campaign spec, one of the two");
+  }
+  if (!source.scenario_path.empty()) return load_scenario(util::resolve_shipped(source.scenario_path));
+  CampaignSpec spec = load_campaign(util::resolve_shipped(source.campaign_path));
+  if (source.flights > 0) spec.flights = source.flights;
+  if (!source.vehicle.empty()) fly_vehicle(spec, source.vehicle);
+  return scenario_of(shard_of(draw_campaign(spec, source.seed), parse_shard(source.shard)), spec.name, source.seed);
+}
+
+}  // namespace rotorguard::scenario

@@ -21,7 +21,7 @@
 #include "dynamics/rotor_fault.hpp"
 #include "dynamics/wind.hpp"
 
-namespace rotorguard::fault_injector {
+namespace rotorguard::scenario {
 
 struct ScenarioEvent {
   std::uint32_t vehicle_id = 1;
@@ -57,4 +57,4 @@ Scenario load_scenario(const std::string& path);
 // A gain switch from a validated gains file.
 GainSwitch gain_switch_from_file(std::uint32_t vehicle_id, double at_s, const std::string& file);
 
-}  // namespace rotorguard::fault_injector
+}  // namespace rotorguard::scenario

@@ -23,9 +23,9 @@
 #include "dynamics/rotor_fault.hpp"
 #include "dynamics/vehicle_family.hpp"
 #include "dynamics/wind.hpp"
-#include "fault_injector/scenario.hpp"
+#include "scenario/scenario.hpp"
 
-namespace rotorguard::fault_injector {
+namespace rotorguard::scenario {
 
 struct Range {
   double lo = 0, hi = 0;
@@ -157,4 +157,17 @@ std::vector<FlightPlan> shard_of(const std::vector<FlightPlan>& flights, const S
 // The injector's part of the flights: faults, gain switches and wind changes.
 Scenario scenario_of(const std::vector<FlightPlan>& flights, const std::string& name, std::uint64_t seed);
 
-}  // namespace rotorguard::fault_injector
+// Where a fault injector's scenario comes from: a scenario file, or a campaign
+// spec's draw (with its seed, shard, flight count and vehicle as
+// rotorguard-campaign flies them). Exactly one of scenario_path and
+// campaign_path is set.
+struct ScenarioSource {
+  std::string scenario_path, campaign_path;
+  std::uint64_t seed = 1;
+  std::string shard = "1/1";
+  std::string vehicle;  // every flight on this vehicle file ("": the spec's)
+  int flights = 0;      // 0: the spec's
+};
+Scenario load_or_draw(const ScenarioSource& source);
+
+}  // namespace rotorguard::scenario

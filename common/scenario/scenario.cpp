@@ -1,11 +1,11 @@
-#include "fault_injector/scenario.hpp"
+#include "scenario/scenario.hpp"
 
 #include <fstream>
 #include <sstream>
 
 #include "control/gains.hpp"
 
-namespace rotorguard::fault_injector {
+namespace rotorguard::scenario {
 
 using config::Schema;
 
@@ -53,4 +53,4 @@ Scenario load_scenario(const std::string& path) {
   return s;
 }
 
-}  // namespace rotorguard::fault_injector
+}  // namespace rotorguard::scenario

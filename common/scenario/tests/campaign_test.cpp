@@ -1,4 +1,4 @@
-#include "fault_injector/campaign.hpp"
+#include "scenario/campaign.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "util/app.hpp"
 
-namespace fi = rotorguard::fault_injector;
+namespace fi = rotorguard::scenario;
 using rotorguard::dynamics::FaultCondition;
 
 namespace {

@@ -104,3 +104,15 @@ endif()
 if(ROTORGUARD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# docs/config-reference.md: every binary's --print-schema (tools/config_reference.sh).
+# The committed copy lists the binaries of a build with benchmarks.
+add_custom_target(config_reference_update
+  COMMAND sh -c "sh '${CMAKE_SOURCE_DIR}/tools/config_reference.sh' '${CMAKE_BINARY_DIR}/bin' > '${CMAKE_SOURCE_DIR}/docs/config-reference.md'"
+  COMMENT "docs/config-reference.md from every binary's --print-schema"
+  VERBATIM)
+if(ROTORGUARD_BUILD_TESTS AND ROTORGUARD_BUILD_BENCH)
+  add_test(NAME config_reference_is_current
+           COMMAND sh ${CMAKE_SOURCE_DIR}/tools/config_reference.sh --check ${CMAKE_BINARY_DIR}/bin
+                   ${CMAKE_SOURCE_DIR}/docs/config-reference.md)
+endif()

@@ -11,7 +11,7 @@ add_dependencies(rotorguard-bench-lockstep rotorguard-plant rotorguard-controlle
 
 add_executable(rotorguard-bench-stream stream_bench.cpp)
 rotorguard_target(rotorguard-bench-stream)
-target_link_libraries(rotorguard-bench-stream PRIVATE rotorguard_model rotorguard_cnn)
+target_link_libraries(rotorguard-bench-stream PRIVATE rotorguard_model rotorguard_cnn rotorguard_config)
 
 add_executable(rotorguard-bench-live live_bench.cpp)
 rotorguard_target(rotorguard-bench-live)

@@ -56,6 +56,7 @@
 #include "dds/types.hpp"
 #include "spawn.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace rgdds = rotorguard::dds;
 using Clock = std::chrono::steady_clock;
@@ -656,6 +657,7 @@ int main(int argc, char** argv) {
   peer->add_option("--domain", c.domain)->required();
   peer->add_option("--peers", peers)->required();
   peer->add_option("--t0", t0)->required();
+  rotorguard::config::add_print_schema(app, "rotorguard-bench-live", {});
   CLI11_PARSE(app, argc, argv);
   try {
     if (*disc) return discovery(c, peers, runs);

@@ -20,6 +20,7 @@
 #include "inprocess_sim.hpp"
 #include "spawn.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "Simulated seconds per run")->capture_default_str();
   app.add_option("--repeat", repeat, "Runs per point; the best is reported")->capture_default_str();
   app.add_option("--domain", domain, "DDS domain for the runs")->capture_default_str();
+  rotorguard::config::add_print_schema(app, "rotorguard-bench-lockstep", {});
   CLI11_PARSE(app, argc, argv);
 
   const std::string bin = rotorguard::util::executable_dir();

@@ -44,6 +44,7 @@
 #include "model/model_file.hpp"
 #include "spawn.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--model", model, "Model for the inference (default: px4-250.rgm, else default.rgm relabelled)");
+  rotorguard::config::add_print_schema(app, "rotorguard-bench-px4-latency", {});
   return rg::util::run_main(app, argc, argv, [&] {
     namespace fs = std::filesystem;
     const std::string tmp = (fs::temp_directory_path() / ("rotorguard-px4-bench-" + std::to_string(::getpid()))).string();

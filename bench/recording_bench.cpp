@@ -17,6 +17,7 @@
 #include "dataset/dataset.hpp"
 #include "recording/recording.hpp"
 #include "recording/streams.hpp"
+#include "config/print_schema.hpp"
 
 namespace rec = rotorguard::recording;
 namespace ds = rotorguard::dataset;
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "Loads per file; the best counts")->check(CLI::Range(1, 100))->capture_default_str();
   app.add_flag("--motor-commands", spec.motor_commands, "Load u1..u4 as channels too (the trainer's --motor-commands)");
   app.add_flag("--vibration-products", spec.vibration_products, "Add the vibration products (as the trainer does)");
+  rotorguard::config::add_print_schema(app, "rotorguard-bench-recording", {});
   CLI11_PARSE(app, argc, argv);
   try {
     std::printf("%-40s %-8s %7s %10s %9s %12s %14s %12s\n", "recording", "encoding", "flights", "IMU", "flight-h",

@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "inprocess_sim.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -24,4 +25,11 @@ BENCHMARK(BM_InProcessFlight)->Arg(1)->Arg(16)->Unit(benchmark::kMillisecond)->U
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (rotorguard::config::print_schema_requested(argc, argv, "rotorguard-bench-sim", {})) return 0;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

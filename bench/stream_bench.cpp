@@ -16,6 +16,7 @@
 
 #include "cnn/streaming.hpp"
 #include "model/network_json.hpp"
+#include "config/print_schema.hpp"
 
 namespace cnn = rotorguard::cnn;
 namespace model = rotorguard::model;
@@ -49,6 +50,7 @@ int main(int argc, char** argv) try {
   int samples = 200000;
   app.add_option("model", path, "Model file (.rgm)")->required()->check(CLI::ExistingFile);
   app.add_option("samples", samples, "IMU samples streamed")->check(CLI::Range(1, 100000000))->capture_default_str();
+  rotorguard::config::add_print_schema(app, "rotorguard-bench-stream", {});
   CLI11_PARSE(app, argc, argv);
   const model::ModelFile m = model::load(path);
   const auto nets = model::networks_of(m, path);

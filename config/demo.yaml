@@ -13,7 +13,7 @@
 #   build/bin/rotorguard-launch config/demo.yaml
 name: demo
 run_dir: output/demo-{time}
-stop_timeout_s: 10.0
+stop_timeout: 10.0
 services:
   - name: injector
     exec: rotorguard-fault-injector
@@ -41,4 +41,4 @@ services:
            --wait-truth-readers, "1", --wait-recorders, "1", --wait-injector]
     log: "{run_dir}/plant.log"
     ends_run: true
-    delay_s: 1.0
+    delay: 1.0

@@ -38,5 +38,5 @@ rotorguard_gtest(cnn_test
 if(ROTORGUARD_BUILD_BENCH)
   add_executable(rotorguard-bench-cnn bench/cnn_bench.cpp)
   rotorguard_target(rotorguard-bench-cnn)
-  target_link_libraries(rotorguard-bench-cnn PRIVATE rotorguard_cnn)
+  target_link_libraries(rotorguard-bench-cnn PRIVATE rotorguard_cnn rotorguard_config)
 endif()

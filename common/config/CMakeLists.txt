@@ -1,5 +1,5 @@
-add_library(rotorguard_config STATIC schema.cpp)
+add_library(rotorguard_config STATIC schema.cpp print_schema.cpp)
 rotorguard_target(rotorguard_config)
 target_include_directories(rotorguard_config PUBLIC ${CMAKE_SOURCE_DIR}/common)
-target_link_libraries(rotorguard_config PUBLIC yaml-cpp)
-rotorguard_gtest(config_test SOURCES tests/schema_test.cpp LIBS rotorguard_config)
+target_link_libraries(rotorguard_config PUBLIC yaml-cpp CLI11::CLI11)
+rotorguard_gtest(config_test SOURCES tests/schema_test.cpp tests/print_schema_test.cpp LIBS rotorguard_config)

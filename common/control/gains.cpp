@@ -163,4 +163,6 @@ ControllerGains gains_from(const YAML::Node& r, const std::string& file) {
   return g;
 }
 
+config::FileSchema gains_file_schema() { return {"gain set", "config/gains/*.yaml", gains_schema}; }
+
 }  // namespace rotorguard::control

@@ -37,6 +37,7 @@
 #include <string>
 
 #include "config/schema.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::control {
 
@@ -96,6 +97,7 @@ struct ControllerGains {
 // Schema of a gains YAML file: every key optional with the Table 1 value above
 // as its default, each with unit, range and doc.
 config::Schema gains_schema();
+config::FileSchema gains_file_schema();
 
 // Loads and validates a gains YAML file; throws config::ConfigError
 // ("file:line: key: what") on any problem.

@@ -167,4 +167,6 @@ bool ImuPipeline::push(const Eigen::Vector3d& true_gyro, const Eigen::Vector3d& 
   return true;
 }
 
+config::FileSchema imu_pipeline_file_schema() { return {"IMU pipeline", "config/imu/*.yaml", imu_pipeline_schema}; }
+
 }  // namespace rotorguard::dynamics

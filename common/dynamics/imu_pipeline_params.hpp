@@ -5,6 +5,7 @@
 #include <string>
 
 #include "config/schema.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::dynamics {
 
@@ -23,6 +24,7 @@ struct ImuPipelineParams {
 };
 
 config::Schema imu_pipeline_schema();
+config::FileSchema imu_pipeline_file_schema();
 // Loads and validates an IMU pipeline profile (config/imu/*.yaml); throws config::ConfigError.
 ImuPipelineParams load_imu_pipeline(const std::string& path);
 

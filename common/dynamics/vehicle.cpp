@@ -97,4 +97,6 @@ VehicleParams load_vehicle(const std::string& path) {
   return p;
 }
 
+config::FileSchema vehicle_file_schema() { return {"vehicle file", "config/vehicles/*.yaml", vehicle_schema}; }
+
 }  // namespace rotorguard::dynamics

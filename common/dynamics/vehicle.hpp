@@ -12,6 +12,7 @@
 
 #include "config/schema.hpp"
 #include "dynamics/imu_pipeline_params.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::dynamics {
 
@@ -63,6 +64,8 @@ struct VehicleParams {
 };
 
 config::Schema vehicle_schema();
+// The vehicle file as --print-schema names it.
+config::FileSchema vehicle_file_schema();
 // Loads and validates a vehicle YAML; throws config::ConfigError.
 VehicleParams load_vehicle(const std::string& path);
 

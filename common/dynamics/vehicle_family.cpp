@@ -177,4 +177,8 @@ std::string vehicle_yaml(const VehicleParams& p, const std::string& pipeline_pat
   return std::string(e.c_str()) + "\n";
 }
 
+config::FileSchema vehicle_family_file_schema() {
+  return {"vehicle family", "config/vehicles/quadx-family.yaml", vehicle_family_schema};
+}
+
 }  // namespace rotorguard::dynamics

@@ -35,6 +35,7 @@
 
 #include "config/schema.hpp"
 #include "dynamics/vehicle.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::dynamics {
 
@@ -64,6 +65,7 @@ struct VehicleFamily {
 };
 
 config::Schema vehicle_family_schema();
+config::FileSchema vehicle_family_file_schema();
 // Loads and validates a family YAML; throws config::ConfigError "file:line: key: what".
 VehicleFamily load_vehicle_family(const std::string& path);
 

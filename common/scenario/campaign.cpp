@@ -446,4 +446,6 @@ Scenario load_or_draw(const ScenarioSource& source) {
   return scenario_of(shard_of(draw_campaign(spec, source.seed), parse_shard(source.shard)), spec.name, source.seed);
 }
 
+config::FileSchema campaign_file_schema() { return {"campaign spec", "config/campaigns/*.yaml", campaign_schema}; }
+
 }  // namespace rotorguard::scenario

@@ -24,6 +24,7 @@
 #include "dynamics/vehicle_family.hpp"
 #include "dynamics/wind.hpp"
 #include "scenario/scenario.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::scenario {
 
@@ -108,6 +109,7 @@ struct CampaignSpec {
 };
 
 config::Schema campaign_schema();
+config::FileSchema campaign_file_schema();
 // Throws config::ConfigError "file:line: key: what".
 CampaignSpec load_campaign(const std::string& path);
 // Every flight of `s` on the vehicle file at `vehicle_path` (loaded and

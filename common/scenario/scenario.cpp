@@ -53,4 +53,6 @@ Scenario load_scenario(const std::string& path) {
   return s;
 }
 
+config::FileSchema scenario_file_schema() { return {"scenario", "config/scenarios/*.yaml", scenario_schema}; }
+
 }  // namespace rotorguard::scenario

@@ -20,6 +20,7 @@
 #include "config/schema.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "dynamics/wind.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::scenario {
 
@@ -52,6 +53,7 @@ struct Scenario {
 };
 
 config::Schema scenario_schema();
+config::FileSchema scenario_file_schema();
 // Throws config::ConfigError "file:line: key: what".
 Scenario load_scenario(const std::string& path);
 // A gain switch from a validated gains file.

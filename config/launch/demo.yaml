@@ -4,7 +4,7 @@
 # plant prints what the vehicle does once a second. The run ends when the plant's 55 s are up; Ctrl-C stops it earlier.
 #   build/bin/rotorguard-launch config/launch/demo.yaml
 name: demo
-stop_timeout_s: 5.0
+stop_timeout: 5.0
 services:
   - name: controller
     exec: rotorguard-controller
@@ -13,4 +13,4 @@ services:
     exec: rotorguard-plant
     args: [--config, config/plant/demo.yaml, --status-period, "1.0"]
     ends_run: true
-    delay_s: 0.5
+    delay: 0.5

@@ -4,7 +4,7 @@
 # Schema: rotorguard-launch --help / --schema (tools/launch/launch_config.hpp).
 # Relative paths in args are the launcher's working directory's.
 name: hover-demo
-stop_timeout_s: 5.0
+stop_timeout: 5.0
 services:
   - name: plant
     exec: rotorguard-plant

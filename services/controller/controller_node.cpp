@@ -294,4 +294,8 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
   return stats_;
 }
 
+config::FileSchema controller_file_schema() {
+  return {"controller file", "config/controller/*.yaml", controller_schema};
+}
+
 }  // namespace rotorguard::controller

@@ -20,6 +20,7 @@
 #include "control/cascade.hpp"
 #include "control/mission.hpp"
 #include "dds/types.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::controller {
 
@@ -50,6 +51,7 @@ struct ControllerOptions {
 };
 
 config::Schema controller_schema();
+config::FileSchema controller_file_schema();
 ControllerConfig load_controller_config(const std::string& path);
 
 struct ControllerStats {

@@ -3,6 +3,9 @@
 
 #include "controller/controller_node.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
+#include "control/gains.hpp"
+#include "dynamics/vehicle.hpp"
 
 using namespace rotorguard;
 
@@ -29,6 +32,7 @@ int main(int argc, char** argv) {
                  "inference service whose model reads the motor commands), so that they hear every step's command")
       ->check(CLI::Range(0, 64))->capture_default_str();
   rotorguard::dds::add_dds_options(app, dds_options);
+  rotorguard::config::add_print_schema(app, "rotorguard-controller", {rotorguard::controller::controller_file_schema(), rotorguard::control::gains_file_schema(), rotorguard::dynamics::vehicle_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("controller", common.log_level);
     auto& stop = util::install_stop_signals();

@@ -8,6 +8,11 @@
 #include "fault_injector/injector_node.hpp"
 #include "scenario/campaign.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
+#include "scenario/scenario.hpp"
+#include "control/gains.hpp"
+#include "dynamics/vehicle.hpp"
+#include "dynamics/vehicle_family.hpp"
 
 using namespace rotorguard;
 namespace rgdds = rotorguard::dds;
@@ -40,6 +45,7 @@ int main(int argc, char** argv) {
       ->needs(campaign_opt);
   scenario_opt->excludes(campaign_opt);
   rotorguard::dds::add_dds_options(app, options);
+  rotorguard::config::add_print_schema(app, "rotorguard-fault-injector", {rotorguard::scenario::scenario_file_schema(), rotorguard::scenario::campaign_file_schema(), rotorguard::control::gains_file_schema(), rotorguard::dynamics::vehicle_file_schema(), rotorguard::dynamics::vehicle_family_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("fault-injector", common.log_level);
     if (source.scenario_path.empty() == source.campaign_path.empty()) {

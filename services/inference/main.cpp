@@ -4,6 +4,7 @@
 #include "dynamics/holds.hpp"
 #include "inference/inference_node.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 using namespace rotorguard;
 
@@ -176,6 +177,7 @@ int main(int argc, char** argv) {
   app.add_option("--wait-timeout", o.wait_timeout_s, "How long to wait for them [s]")
       ->check(CLI::Range(0.1, 3600.0))->capture_default_str();
   rotorguard::dds::add_dds_options(app, o.dds);
+  rotorguard::config::add_print_schema(app, "rotorguard-inference", {});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("inference", common.log_level);
     for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");

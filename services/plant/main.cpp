@@ -3,6 +3,10 @@
 
 #include "plant/plant_node.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
+#include "plant/plant.hpp"
+#include "dynamics/vehicle.hpp"
+#include "dynamics/imu_pipeline_params.hpp"
 
 using namespace rotorguard;
 
@@ -49,6 +53,7 @@ int main(int argc, char** argv) {
                "fault and wind events)");
   app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();
+  rotorguard::config::add_print_schema(app, "rotorguard-plant", {rotorguard::plant::plant_file_schema(), rotorguard::dynamics::vehicle_file_schema(), rotorguard::dynamics::imu_pipeline_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("plant", common.log_level);
     auto& stop = util::install_stop_signals();

@@ -300,4 +300,6 @@ void Plant::finish() {
   out_.on_states_done(now_ns_);
 }
 
+config::FileSchema plant_file_schema() { return {"plant file", "config/plant/*.yaml", plant_schema}; }
+
 }  // namespace rotorguard::plant

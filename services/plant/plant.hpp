@@ -19,6 +19,7 @@
 #include "dynamics/vehicle_sim.hpp"
 #include "dynamics/wind.hpp"
 #include "dynamics/battery.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::plant {
 
@@ -61,6 +62,7 @@ struct PlantConfig {
 };
 
 config::Schema plant_schema();
+config::FileSchema plant_file_schema();
 // Loads a plant YAML; throws config::ConfigError.
 PlantConfig load_plant_config(const std::string& path);
 

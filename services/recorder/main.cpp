@@ -3,6 +3,7 @@
 
 #include "recorder/recorder_node.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 using namespace rotorguard;
 
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
   rotorguard::dds::VehicleShareOptions share;
   rotorguard::dds::add_vehicle_options(app, share, "it records");
   rotorguard::dds::add_dds_options(app, options.dds);
+  rotorguard::config::add_print_schema(app, "rotorguard-recorder", {});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("recorder", common.log_level);
     auto& stop = util::install_stop_signals();

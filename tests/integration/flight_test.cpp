@@ -203,12 +203,12 @@ TEST(Flight, RealtimeRunThroughLaunchTakesOffAndStopsCleanly) {
   const std::string controller = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 5.0}"));
   const std::string states = dir.path("state.jsonl");
   const std::string launch = dir.file(
-      "run.yaml", "name: realtime-test\nstop_timeout_s: 5\nservices:\n"
+      "run.yaml", "name: realtime-test\nstop_timeout: 5\nservices:\n"
                   "  - {name: echo, exec: rotorguard-echo, args: [state, --domain, '47', --out, " + states + "]}\n"
                   "  - {name: controller, exec: rotorguard-controller, args: [--config, " + controller +
                   ", --domain, '47']}\n"
                   "  - {name: plant, exec: rotorguard-plant, args: [--config, " + plant +
-                  ", --domain, '47', --wait-state-readers, '1'], ends_run: true, delay_s: 0.5}\n");
+                  ", --domain, '47', --wait-state-readers, '1'], ends_run: true, delay: 0.5}\n");
   Child run({bin("rotorguard-launch"), launch}, dir.path("launch.log"));
   const ExitStatus st = run.wait(std::chrono::seconds(60));
   ASSERT_FALSE(st.timed_out) << run.log();

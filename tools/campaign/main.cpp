@@ -9,6 +9,11 @@
 #include "scenario/campaign.hpp"
 #include "recording/recording.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
+#include "dynamics/vehicle_family.hpp"
+#include "dynamics/vehicle.hpp"
+#include "dynamics/imu_pipeline_params.hpp"
+#include "control/gains.hpp"
 
 using namespace rotorguard;
 
@@ -75,6 +80,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))->capture_default_str();
   app.add_flag("!--no-progress", options.progress, "No progress bar");
   rotorguard::dds::add_dds_options(app, options.dds);
+  rotorguard::config::add_print_schema(app, "rotorguard-campaign", {rotorguard::scenario::campaign_file_schema(), rotorguard::dynamics::vehicle_family_file_schema(), rotorguard::dynamics::vehicle_file_schema(), rotorguard::dynamics::imu_pipeline_file_schema(), rotorguard::control::gains_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("campaign", common.log_level);
     if (!merge.empty()) {

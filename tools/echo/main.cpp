@@ -13,6 +13,7 @@
 #include "dds/types.hpp"
 #include "sample_json.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace rgdds = rotorguard::dds;
 
@@ -104,6 +105,7 @@ int main(int argc, char** argv) {
   std::string out;
   app.add_option("-o,--out", out, "Write the samples to this file instead of stdout");
   rotorguard::dds::add_dds_options(app, options);
+  rotorguard::config::add_print_schema(app, "rotorguard-echo", {});
   return rotorguard::util::run_main(app, argc, argv, [&] {
     rotorguard::util::init_logging("echo", common.log_level);
     rotorguard::util::install_stop_signals();

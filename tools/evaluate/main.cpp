@@ -28,6 +28,7 @@
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 using namespace rotorguard;
 
@@ -282,6 +283,7 @@ int main(int argc, char** argv) {
                  "margin, then p_<label> for each of the 21 labels; a model with per-rotor heads adds condition_rotor_1..4 and effectiveness_rotor_1..4");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  rotorguard::config::add_print_schema(app, "rotorguard-eval", {});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("eval", common.log_level);
     evaluate::EvalOptions options;

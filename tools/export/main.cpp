@@ -5,6 +5,7 @@
 #include "export/exporter.hpp"
 #include "export/ulog_export.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -79,6 +80,8 @@ int main(int argc, char** argv) {
                  "the flight number or the time of the onset")
       ->delimiter(',')
       ->type_name("COL,...");
+
+  rotorguard::config::add_print_schema(app, "rotorguard-export", {});
 
   return util::run_main(app, argc, argv, [&]() -> int {
     util::init_logging("export", common.log_level);

@@ -13,6 +13,7 @@
 #include "fit/fit.hpp"
 #include "import/import.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
   app.add_option("--settle", o.settle_s, "Seconds after the take-off left out")->check(CLI::Range(0.0, 600.0))->capture_default_str();
   app.add_option("-o,--out", out, "Vehicle YAML to write (an existing file is refused)")->required();
   app.add_option("--report", report_path, "Also write the report to this file");
+  rotorguard::config::add_print_schema(app, "rotorguard-fit", {rotorguard::dynamics::vehicle_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("fit", common.log_level);
     if (std::filesystem::exists(out)) throw std::runtime_error(out + " exists: choose another --out");

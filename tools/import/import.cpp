@@ -575,17 +575,23 @@ ImportedLog from_csv(const std::string& path, const CsvMap& map) {
   return log;
 }
 
+config::Schema label_schema() {
+  using config::Schema;
+  return Schema::Map("one log's label: under the log's file name, this map (or the word nominal)")
+      .required("condition", Schema::Enum({"stabilize", "abrupt", "destabilize", "loss_signal", "failure"}, "the fault"))
+      .required("rotor", Schema::Integer(1, 4, "the faulty rotor (quad-X: 1 front right, 2 rear left, 3 front left, "
+                                               "4 rear right)"))
+      .optional("severity", Schema::Number("1", 0, 1, "the condition's severity"), YAML::Node(1.0))
+      .required("onset", Schema::Number("s", 0, 1e7, "in the log's clock"));
+}
+
+config::FileSchema labels_file_schema() { return {"labels file, one entry per log file name", "--labels FILE", label_schema}; }
+
 std::map<std::string, Label> load_labels(const std::string& path) {
   using config::Schema;
   const config::Document doc = config::load(path, Schema::Any("labels, by log file name"));
   if (!doc.root.IsMap()) throw config::ConfigError(path, doc.root.Mark().line + 1, "", "expected a map of file names");
-  const Schema entry = Schema::Map("one log's label")
-                           .required("condition", Schema::Enum({"stabilize", "abrupt", "destabilize", "loss_signal",
-                                                                 "failure"}, "the fault"))
-                           .required("rotor", Schema::Integer(1, 4, "the faulty rotor (quad-X: 1 front right, 2 rear "
-                                                                    "left, 3 front left, 4 rear right)"))
-                           .optional("severity", Schema::Number("1", 0, 1, "the condition's severity"), YAML::Node(1.0))
-                           .required("onset", Schema::Number("s", 0, 1e7, "in the log's clock"));
+  const Schema entry = label_schema();
   std::map<std::string, Label> out;
   for (const auto& kv : doc.root) {
     const std::string file = kv.first.as<std::string>();

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "recording/streams.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::import {
 
@@ -132,6 +133,9 @@ CsvMap parse_csv_map(const std::string& spec);
 
 // labels.yaml: {FILE_NAME: nominal | {condition: failure, rotor: 1,
 // severity: 1.0, onset: 34.216}}; throws config::ConfigError "file:line: key: what".
+// One log's label in a labels file, and the file as --print-schema names it.
+config::Schema label_schema();
+config::FileSchema labels_file_schema();
 std::map<std::string, Label> load_labels(const std::string& path);
 
 // Puts the IMU on a uniform grid at rate_hz from its first sample; returns

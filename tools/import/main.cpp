@@ -6,6 +6,7 @@
 
 #include "import/import.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
                  "gyro_x=gyro_x,..,accel_z=accel_z,frame=frd");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  rotorguard::config::add_print_schema(app, "rotorguard-import", {rotorguard::import::labels_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("import", common.log_level);
     if (std::filesystem::exists(out)) throw std::runtime_error(out + ": exists; a recording is never overwritten");

@@ -19,8 +19,8 @@ config::Schema launch_schema() {
                 YAML::Node(false))
       .optional("instances", Schema::Integer(1, 256, "copies, named name.0 .. name.N-1"), YAML::Node(1))
       .optional("env", Schema::Any("map of extra environment variables"), YAML::Node(YAML::NodeType::Map))
-      .optional("delay_s", Schema::Number("s", 0, 3600, "start delay after the run starts"),
-                YAML::Node(0.0))
+      .optional("delay", Schema::Number("s", 0, 3600, "start delay after the run starts"), YAML::Node(0.0))
+      .optional("delay_s", Schema::Number("s", 0, 3600, "the old name of delay, still read (not with delay)"))
       .optional("log", Schema::String("output into this file (appended); {run_dir} is the run directory"),
                 YAML::Node(""))
       .optional("console", Schema::Bool("the launcher's terminal as is, unprefixed (a live display)"),
@@ -32,7 +32,9 @@ config::Schema launch_schema() {
                                            "($FASTRTPS_DEFAULT_PROFILES_FILE)"));
   Schema root = Schema::Map("rotorguard-launch file: the services of one run");
   root.required("name", Schema::String("run name, used in the launcher's messages"))
-      .optional("stop_timeout_s", Schema::Number("s", 0, 600, "SIGTERM -> wait -> SIGKILL"), YAML::Node(5.0))
+      .optional("stop_timeout", Schema::Number("s", 0, 600, "SIGTERM -> wait -> SIGKILL"), YAML::Node(5.0))
+      .optional("stop_timeout_s", Schema::Number("s", 0, 600, "the old name of stop_timeout, still read (not with "
+                                                               "stop_timeout)"))
       .optional("run_dir", Schema::String("directory made at start ({time}: YYYYmmdd-HHMMSS); "
                                           "$ROTORGUARD_RUN_DIR replaces it; {run_dir} in args, log, env"),
                 YAML::Node(""))
@@ -47,6 +49,18 @@ const std::regex kServiceName("[A-Za-z0-9_-]+");
 const std::regex kEnvName("[A-Za-z_][A-Za-z0-9_]*");
 
 int line_of(const YAML::Node& n) { return n.Mark().is_null() ? 0 : n.Mark().line + 1; }
+
+// A key renamed so that units stay in the schema, not the key: the old name
+// is still read, alone; both at once is an error that names the old one.
+double renamed(const config::Document& doc, const YAML::Node& map, const std::string& prefix, const char* key,
+               const char* old_key) {
+  const std::string where = prefix.empty() ? old_key : prefix + "." + old_key;
+  if (const YAML::Node old = map[old_key]) {
+    if (!map[key].Mark().is_null()) throw doc.error_at(old, where, std::string("give ") + key + " alone (its new name)");
+    return old.as<double>();
+  }
+  return map[key].as<double>();
+}
 
 std::vector<std::pair<std::string, std::string>> parse_env(const config::Document& doc,
                                                            const YAML::Node& env, const std::string& key) {
@@ -82,7 +96,7 @@ ServiceConfig parse_service(const config::Document& doc, const YAML::Node& node,
   s.ends_run = node["ends_run"].as<bool>();
   s.instances = node["instances"].as<int>();
   s.env = parse_env(doc, node["env"], key + ".env");
-  s.delay_s = node["delay_s"].as<double>();
+  s.delay_s = renamed(doc, node, key, "delay", "delay_s");
   s.log = node["log"].as<std::string>();
   s.console = node["console"].as<bool>();
   if (s.console && !s.log.empty()) {
@@ -114,7 +128,7 @@ LaunchConfig load_launch_config(const std::string& path) {
   LaunchConfig cfg;
   cfg.name = doc.root["name"].as<std::string>();
   if (cfg.name.empty()) throw doc.error_at(doc.root["name"], "name", "must not be empty");
-  cfg.stop_timeout_s = doc.root["stop_timeout_s"].as<double>();
+  cfg.stop_timeout_s = renamed(doc, doc.root, "", "stop_timeout", "stop_timeout_s");
   cfg.run_dir = doc.root["run_dir"].as<std::string>();
   if (const YAML::Node dds = doc.root["dds"]) {
     if (dds["domain"]) cfg.env.emplace_back("ROTORGUARD_DOMAIN_ID", dds["domain"].Scalar());
@@ -132,6 +146,10 @@ LaunchConfig load_launch_config(const std::string& path) {
   }
   check_unique(doc, services, cfg.services);
   return cfg;
+}
+
+config::FileSchema launch_file_schema() {
+  return {"launch file", "config/demo.yaml, config/launch/*.yaml", launch_schema};
 }
 
 }  // namespace rotorguard::launch

@@ -44,6 +44,7 @@
 #include <string>
 #include <utility>
 #include <vector>
+#include "config/print_schema.hpp"
 
 namespace rotorguard::launch {
 
@@ -78,6 +79,7 @@ struct LaunchConfig {
 
 // The schema of a launch file (see the file comment).
 config::Schema launch_schema();
+config::FileSchema launch_file_schema();
 
 // Loads and validates a launch file: schema errors, invalid or duplicate service names
 // (also after instance expansion) and bad env entries throw config::ConfigError.

@@ -2,6 +2,7 @@
 // with a "[name] " prefix and stops them all together (see launcher.hpp).
 #include "launch/launcher.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 #include <csignal>
 #include <iostream>
@@ -10,7 +11,7 @@ namespace {
 
 constexpr const char* kFooter = R"(Launch file (YAML; --schema prints every key with its type, range and default):
   name: hover-demo             run name, used in the launcher's messages
-  stop_timeout_s: 5.0          [s] SIGTERM -> wait -> SIGKILL (default 5)
+  stop_timeout: 5.0            [s] SIGTERM -> wait -> SIGKILL (default 5)
   services:                    started in order, each in its own process group
     - name: plant              its output lines are prefixed "[plant] "; unique
       exec: rotorguard-plant   a bare name is looked up next to rotorguard-launch,
@@ -21,11 +22,11 @@ constexpr const char* kFooter = R"(Launch file (YAML; --schema prints every key 
       instances: 1             N copies named plant.0 ..; each gets ROTORGUARD_INSTANCE
                                and ROTORGUARD_INSTANCES in its environment
       env: {KEY: value}        extra environment
-      delay_s: 0.0             [s] start delay
+      delay: 0.0               [s] start delay
   Services run in the launcher's working directory; relative paths in args are its.
 
 Stopping: when the run is complete, a service dies, or on SIGINT/SIGTERM, every
-service's process group gets SIGTERM, then SIGKILL after stop_timeout_s. Without
+service's process group gets SIGTERM, then SIGKILL after stop_timeout. Without
 an ends_run service, the run lasts until a signal, a death, or until every
 service has exited 0.
 
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
                        ->type_name("FILE.yaml");
   app.add_flag("--check", check_only, "Validate the launch file, find the executables, print the plan; start nothing");
   app.add_flag("--schema", print_schema, "Print the launch file schema and exit")->excludes(file_opt);
+
+  rotorguard::config::add_print_schema(app, "rotorguard-launch", {rotorguard::launch::launch_file_schema()});
 
   return util::run_main(app, argc, argv, [&]() -> int {
     if (print_schema) {

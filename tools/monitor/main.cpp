@@ -14,6 +14,7 @@
 #include "monitor/monitor_node.hpp"
 #include "monitor/render.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 using rotorguard::monitor::Monitor;
 using rotorguard::monitor::Style;
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-imu", no_imu, "Do not subscribe to rotorguard/imu (no IMU rate or lost samples)");
   app.add_option("--summary", summary_path, "Also write the summary as JSON to this file at exit");
   rotorguard::dds::add_dds_options(app, options);
+  rotorguard::config::add_print_schema(app, "rotorguard-monitor", {});
   return rotorguard::util::run_main(app, argc, argv, [&] {
     rotorguard::util::init_logging("monitor", common.log_level);
     rotorguard::util::install_stop_signals();

@@ -40,6 +40,7 @@
 #include "inference/foreign_dds.hpp"
 #include "recording/recording.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace {
 
@@ -132,6 +133,7 @@ int main(int argc, char** argv) {
   rd::ParticipantOptions po;
   po.name = "rotorguard-replay";
   rd::add_dds_options(app, po);
+  rotorguard::config::add_print_schema(app, "rotorguard-replay", {});
   return util::run_main(app, argc, argv, [&]() -> int {
     util::init_logging("replay", common.log_level);
     auto& stop = util::install_stop_signals();

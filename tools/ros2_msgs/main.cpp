@@ -6,6 +6,7 @@
 
 #include "ros2_msgs/idl_to_msg.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 namespace rm = rotorguard::ros2_msgs;
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
                  "Instead: write the DDS IDL of --msg-dir's messages as ROS 2 puts them on DDS "
                  "(rotorguard_msgs::msg::dds_::Name_, keyless) into this file");
   app.add_option("--msg-dir", msg_dir, "The .msg files for --dds-idl");
+  rotorguard::config::add_print_schema(app, "rotorguard-ros2-msgs", {});
   return rotorguard::util::run_main(app, argc, argv, [&] {
     if (!dds_idl.empty()) {
       if (msg_dir.empty()) throw std::invalid_argument("--dds-idl needs --msg-dir");

@@ -21,6 +21,7 @@
 #include "model/network_json.hpp"
 #include "train/train_config.hpp"
 #include "util/app.hpp"
+#include "config/print_schema.hpp"
 
 using namespace rotorguard;
 
@@ -278,6 +279,7 @@ int main(int argc, char** argv) {
                  "frameworks (bench/train_vs_pytorch.sh)");
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  rotorguard::config::add_print_schema(app, "rotorguard-train", {rotorguard::train::train_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("train", common.log_level);
     dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;

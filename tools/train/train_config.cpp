@@ -213,4 +213,6 @@ TrainConfig load_train_config(const std::string& path) {
   return c;
 }
 
+config::FileSchema train_file_schema() { return {"training preset", "config/models/*.yaml", train_schema}; }
+
 }  // namespace rotorguard::train

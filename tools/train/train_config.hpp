@@ -23,6 +23,7 @@
 #include "cnn/trainer.hpp"
 #include "config/schema.hpp"
 #include "dataset/dataset.hpp"
+#include "config/print_schema.hpp"
 
 namespace rotorguard::train {
 
@@ -47,6 +48,7 @@ struct TrainConfig {
 };
 
 config::Schema train_schema();
+config::FileSchema train_file_schema();
 // Throws config::ConfigError "file:line: key: what".
 TrainConfig load_train_config(const std::string& path);
 

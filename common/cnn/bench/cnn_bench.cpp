@@ -12,6 +12,7 @@
 #include "cnn/network.hpp"
 #include "cnn/random.hpp"
 #include "cnn/trainer.hpp"
+#include "config/print_schema.hpp"
 
 namespace cnn = rotorguard::cnn;
 
@@ -54,6 +55,7 @@ double best_seconds(int trials, Fn&& fn) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (rotorguard::config::print_schema_requested(argc, argv, "rotorguard-bench-cnn", {})) return 0;
   const std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 2048;
   const int trials = argc > 2 ? std::atoi(argv[2]) : 3;
   const int channels = 6, window = 128, classes = 21;

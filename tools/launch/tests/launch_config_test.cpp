@@ -45,7 +45,7 @@ TEST_F(LaunchConfigTest, DefaultsAndValues) {
   const LaunchConfig c = load(
       "name: hover-demo\nservices:\n"
       "  - name: plant\n    exec: rotorguard-plant\n    args: [--config, 3]\n    ends_run: true\n"
-      "  - name: ctl\n    exec: ./ctl\n    instances: 2\n    env: {A: 1, B_2: x}\n    delay_s: 0.5\n");
+      "  - name: ctl\n    exec: ./ctl\n    instances: 2\n    env: {A: 1, B_2: x}\n    delay: 0.5\n");
   EXPECT_EQ(c.name, "hover-demo");
   EXPECT_DOUBLE_EQ(c.stop_timeout_s, 5.0);
   ASSERT_EQ(c.services.size(), 2u);
@@ -88,13 +88,28 @@ TEST_F(LaunchConfigTest, BadEnvironment) {
             file_ + ":5: services[0].env: expected a map of NAME: value, got a list or scalar");
 }
 
+// Units live in the schema, not in a key's name: stop_timeout and delay are
+// the keys; their old names (stop_timeout_s, delay_s) are still read alone,
+// and both at once is an error that names the old one.
+TEST_F(LaunchConfigTest, RenamedKeysAreStillReadUnderTheirOldNames) {
+  const LaunchConfig c =
+      load("name: r\nstop_timeout_s: 7\nservices:\n  - {name: a, exec: sh, delay_s: 1.5}\n  - {name: b, exec: sh, delay: 2}\n");
+  EXPECT_DOUBLE_EQ(c.stop_timeout_s, 7.0);
+  EXPECT_DOUBLE_EQ(c.services.at(0).delay_s, 1.5);
+  EXPECT_DOUBLE_EQ(c.services.at(1).delay_s, 2.0);
+  EXPECT_EQ(error_of("name: r\nstop_timeout: 3\nstop_timeout_s: 7\nservices:\n  - {name: a, exec: sh}\n"),
+            file_ + ":3: stop_timeout_s: give stop_timeout alone (its new name)");
+  EXPECT_EQ(error_of("name: r\nservices:\n  - {name: a, exec: sh, delay: 1,\n     delay_s: 2}\n"),
+            file_ + ":4: services[0].delay_s: give delay alone (its new name)");
+}
+
 TEST_F(LaunchConfigTest, SchemaErrors) {
   EXPECT_EQ(error_of("name: r\nservices: []\n"),
             file_ + ":2: services: expected a list of between 1 and 256 entries, got 0");
   EXPECT_EQ(error_of("name: r\nservices:\n  - name: a\n"),
             file_ + ":3: services[0].exec: missing required key (expected a string)");
-  EXPECT_EQ(error_of("name: r\nstop_timeout_s: -1\nservices:\n  - {name: a, exec: sh}\n"),
-            file_ + ":2: stop_timeout_s: -1 is out of range [0, 600] s");
+  EXPECT_EQ(error_of("name: r\nstop_timeout: -1\nservices:\n  - {name: a, exec: sh}\n"),
+            file_ + ":2: stop_timeout: -1 is out of range [0, 600] s");
   EXPECT_EQ(error_of("name: r\nservices:\n  - {name: a, exec: sh, ends_run: yes}\n"),
             file_ + ":3: services[0].ends_run: expected true or false, got 'yes'");
 }

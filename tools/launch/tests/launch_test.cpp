@@ -261,7 +261,7 @@ TEST_F(LaunchTest, SigintStopsEverythingIncludingGrandchildren) {
 TEST_F(LaunchTest, ServiceIgnoringSigtermIsKilledAfterStopTimeout) {
   // sh and its sleep both ignore SIGTERM; the group gets SIGKILL 0.3 s later.
   const Result r =
-      run("name: stubborn\nstop_timeout_s: 0.3\nservices:\n" +
+      run("name: stubborn\nstop_timeout: 0.3\nservices:\n" +
           sh_service("main", "sleep 0.2", "    ends_run: true\n") +
           sh_service("deaf", "trap \"\" TERM; sleep 30 & echo pid=$! pid=$$; wait"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -302,7 +302,7 @@ TEST_F(LaunchTest, BadKeyIsReportedWithFileAndLine) {
   const Result r = wait(3000ms);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, file + ":2: servics: unknown key (did you mean 'services'?); "
-                                     "allowed keys: name, stop_timeout_s, run_dir, dds, services"))
+                                     "allowed keys: name, stop_timeout, stop_timeout_s, run_dir, dds, services"))
       << r.err;
 }
 
@@ -326,7 +326,7 @@ TEST_F(LaunchTest, MissingLaunchFile) {
 
 TEST_F(LaunchTest, DelayedServiceStartsLaterOrNotAtAll) {
   const Result r = run("name: delay\nservices:\n" + sh_service("main", "sleep 0.5", "    ends_run: true\n") +
-                       sh_service("soon", "echo soon; exec sleep 30", "    delay_s: 0.2\n") +
+                       sh_service("soon", "echo soon; exec sleep 30", "    delay: 0.2\n") +
                        sh_service("never", "echo never", "    delay_s: 60\n"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_LT(r.seconds, 2.0);
@@ -350,7 +350,7 @@ TEST_F(LaunchTest, HelpDocumentsSchemaAndExitStatus) {
   start({"--help"});
   const Result r = wait(3000ms);
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* part : {"Usage: rotorguard-launch", "ends_run", "stop_timeout_s", "instances", "Exit status",
+  for (const char* part : {"Usage: rotorguard-launch", "ends_run", "stop_timeout", "instances", "Exit status",
                            "SIGKILL"}) {
     EXPECT_TRUE(contains(r.out, part)) << part;
   }

@@ -18,7 +18,7 @@ std::string schema_text(const std::string& binary, const std::vector<FileSchema>
 }
 
 void add_print_schema(CLI::App& app, const std::string& binary, std::vector<FileSchema> files) {
-  const std::string help = files.empty() ? "Say that this binary reads no configuration file, and exit"
+  const std::string help = files.empty() ? "Say that this binary reads no YAML configuration file, and exit"
                                          : "Print the schema of every configuration file this binary reads (each "
                                            "key's kind, unit, range, default and meaning) and exit";
   app.add_flag_callback(

@@ -104,6 +104,7 @@ const char* event_name(rotorguard::VehicleEventKind k) {
     case rotorguard::EVENT_FINISHED: return "finished";
     case rotorguard::EVENT_FAILSAFE: return "failsafe";
     case rotorguard::EVENT_COMMANDS_BACK: return "commands_back";
+    case rotorguard::EVENT_SIM_FAILED: return "sim_failed";
   }
   return "?";
 }
@@ -634,12 +635,12 @@ void RecordingWriter::add(const rotorguard::VehicleEvent& e) {
   q.bind(5, e.detail());
   q.exec();
   q.reset();
-  const bool crashed = e.kind() == rotorguard::EVENT_CRASHED;
-  if (crashed || e.kind() == rotorguard::EVENT_FINISHED) {
+  const bool crashed = e.kind() == rotorguard::EVENT_CRASHED, failed = e.kind() == rotorguard::EVENT_SIM_FAILED;
+  if (crashed || failed || e.kind() == rotorguard::EVENT_FINISHED) {
     ended_.insert(e.vehicle_id());
     SQLite::Statement& o = *flight_outcome_;
     o.bind(1, static_cast<std::int64_t>(e.vehicle_id()));
-    o.bind(2, crashed ? "crashed" : "finished");
+    o.bind(2, crashed ? "crashed" : failed ? "sim_failed" : "finished");
     o.bind(3, ns_to_s(e.stamp_ns()));
     o.bind(4, e.impact_speed());
     o.bind(5, e.detail());

@@ -14,5 +14,5 @@ target_link_libraries(rotorguard-plant PRIVATE rotorguard_plant_node rotorguard_
 
 # The plant core with autopilot IMU pipelines, flown on the cascaded controller in one process.
 rotorguard_gtest(plant_test
-  SOURCES tests/imu_pipeline_flight_test.cpp
+  SOURCES tests/imu_pipeline_flight_test.cpp tests/sim_failure_test.cpp
   LIBS rotorguard_plant_core rotorguard_control)

@@ -77,6 +77,11 @@ int main(int argc, char** argv) {
                  "waiting {:.3f} s, other {:.3f} s",
                  s.step_seconds, s.publish_seconds, s.step_seconds - s.publish_seconds, s.wait_seconds,
                  s.wall_seconds - s.step_seconds - s.wait_seconds);
+    if (s.sim_failed > 0) spdlog::warn("{} vehicle(s) lost to a simulation failure (their flights ended early)", s.sim_failed);
+    if (!s.failure.empty()) {
+      spdlog::error("{}", s.failure);
+      return 1;
+    }
     return s.record_failures > 0 ? 3 : 0;  // a recorder missed steps: the run's recording is incomplete
   });
 }

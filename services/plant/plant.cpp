@@ -187,6 +187,12 @@ std::size_t Plant::flying_count() const noexcept {
   return n;
 }
 
+std::size_t Plant::failed_count() const noexcept {
+  std::size_t n = 0;
+  for (const Vehicle& v : vehicles_) n += v.failed ? 1 : 0;
+  return n;
+}
+
 bool Plant::duration_elapsed() const noexcept {
   return config_.duration_s > 0 && to_s(now_ns_) >= config_.duration_s - 1e-12;
 }
@@ -241,54 +247,70 @@ void Plant::emit_contact_events(Vehicle& v) {
 void Plant::step() {
   const std::uint64_t end = now_ns_ + control_period_ns_;
   for (Vehicle& v : vehicles_) {
-    if (v.sim->crashed()) continue;
-    {
-      // Wind held over the control step, like the commands.
-      const dynamics::RigidBodyState& s = v.sim->state();
-      const double airspeed = (s.velocity - v.sim->wind()).norm();
-      v.sim->set_wind(v.turbulence->step(to_s(control_period_ns_), -s.position.z(), airspeed));
+    if (v.sim->crashed() || v.failed) continue;
+    try {
+      step_vehicle(v, end);
+    } catch (const std::exception& e) {
+      // This vehicle alone: its flight ends here, the others fly on.
+      v.failed = true;
+      out_.on_event(v.id, end, EventKind::kSimFailed, 0.0, e.what());
+      dynamics::RigidBodyState s = v.sim->state();
+      s.phase = dynamics::Phase::kFinished;
+      s.battery_voltage = v.battery.voltage();
+      s.battery_current = v.battery.current();
+      s.wind = v.sim->wind();
+      out_.on_state(v.id, end, s);
     }
-    v.sim->hold_inputs_until(to_s(end));  // the IMU's samples before it: interpolated, no stop of their own
-    if (v.pipeline) {
-      // The autopilot's pipeline: the truth at the sensor's raw rate, out at the stream's.
-      dynamics::PipelineSample p;
-      for (std::uint64_t t = v.pipeline->next_raw_ns(); t <= end && !v.sim->crashed(); t = v.pipeline->next_raw_ns()) {
-        v.sim->advance_to(to_s(t));
-        if (v.sim->crashed()) break;
-        Eigen::Vector3d rates, force;
-        v.sim->imu_truth(rates, force);
-        if (v.pipeline->push(rates, force, p)) {
-          out_.on_imu(v.id, p.stamp_ns, v.imu_seq++, p.reading, v.sim->label(to_s(p.stamp_ns)));
-        }
-      }
-    } else {
-      for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
-        v.sim->advance_to(to_s(t));
-        if (v.sim->crashed()) break;
-        Eigen::Vector3d rates, force;
-        v.sim->imu_truth(rates, force);
-        const dynamics::ImuReading r = v.imu.sample(rates, force);
-        out_.on_imu(v.id, t, v.imu_seq++, r, v.sim->label(to_s(t)));
-      }
-    }
-    v.sim->advance_to(to_s(end));
-    emit_contact_events(v);
-    // A vehicle that crashed in this step reports its final (crashed) state once.
-    v.battery.step(v.sim->rotor_thrusts(), to_s(control_period_ns_));
-    dynamics::RigidBodyState s = v.sim->state();
-    s.battery_voltage = v.battery.voltage();
-    s.battery_current = v.battery.current();
-    s.wind = v.sim->wind();
-    out_.on_state(v.id, end, s);
   }
   while (next_imu_ns_ <= end) next_imu_ns_ += imu_period_ns_;
   now_ns_ = end;
   out_.on_states_done(now_ns_);
 }
 
+void Plant::step_vehicle(Vehicle& v, std::uint64_t end) {
+  {
+    // Wind held over the control step, like the commands.
+    const dynamics::RigidBodyState& s = v.sim->state();
+    const double airspeed = (s.velocity - v.sim->wind()).norm();
+    v.sim->set_wind(v.turbulence->step(to_s(control_period_ns_), -s.position.z(), airspeed));
+  }
+  v.sim->hold_inputs_until(to_s(end));  // the IMU's samples before it: interpolated, no stop of their own
+  if (v.pipeline) {
+    // The autopilot's pipeline: the truth at the sensor's raw rate, out at the stream's.
+    dynamics::PipelineSample p;
+    for (std::uint64_t t = v.pipeline->next_raw_ns(); t <= end && !v.sim->crashed(); t = v.pipeline->next_raw_ns()) {
+      v.sim->advance_to(to_s(t));
+      if (v.sim->crashed()) break;
+      Eigen::Vector3d rates, force;
+      v.sim->imu_truth(rates, force);
+      if (v.pipeline->push(rates, force, p)) {
+        out_.on_imu(v.id, p.stamp_ns, v.imu_seq++, p.reading, v.sim->label(to_s(p.stamp_ns)));
+      }
+    }
+  } else {
+    for (std::uint64_t t = next_imu_ns_; t <= end && !v.sim->crashed(); t += imu_period_ns_) {
+      v.sim->advance_to(to_s(t));
+      if (v.sim->crashed()) break;
+      Eigen::Vector3d rates, force;
+      v.sim->imu_truth(rates, force);
+      const dynamics::ImuReading r = v.imu.sample(rates, force);
+      out_.on_imu(v.id, t, v.imu_seq++, r, v.sim->label(to_s(t)));
+    }
+  }
+  v.sim->advance_to(to_s(end));
+  emit_contact_events(v);
+  // A vehicle that crashed in this step reports its final (crashed) state once.
+  v.battery.step(v.sim->rotor_thrusts(), to_s(control_period_ns_));
+  dynamics::RigidBodyState s = v.sim->state();
+  s.battery_voltage = v.battery.voltage();
+  s.battery_current = v.battery.current();
+  s.wind = v.sim->wind();
+  out_.on_state(v.id, end, s);
+}
+
 void Plant::finish() {
   for (Vehicle& v : vehicles_) {
-    if (v.sim->crashed()) continue;
+    if (v.sim->crashed() || v.failed) continue;
     RigidBodyState s = v.sim->state();
     s.phase = dynamics::Phase::kFinished;
     s.battery_voltage = v.battery.voltage();

@@ -66,7 +66,8 @@ config::FileSchema plant_file_schema();
 // Loads a plant YAML; throws config::ConfigError.
 PlantConfig load_plant_config(const std::string& path);
 
-enum class EventKind { kSpawned, kTookOff, kLanded, kCrashed, kFinished, kFailsafe, kCommandsBack };
+// As rotorguard::VehicleEventKind (idl/VehicleEvent.idl), in its order.
+enum class EventKind { kSpawned, kTookOff, kLanded, kCrashed, kFinished, kFailsafe, kCommandsBack, kSimFailed };
 
 class PlantOutput {
  public:
@@ -90,7 +91,10 @@ class Plant {
   void start();
   // Integrates every flying vehicle over one control period with its held command,
   // emitting IMU samples in time order, contact events, then the states at the new
-  // time. Crashed vehicles stay where they fell and emit nothing more.
+  // time. Crashed vehicles stay where they fell and emit nothing more. A
+  // vehicle the integrator cannot carry any further (CVODE fails on it) ends
+  // there alone: a kSimFailed event with the integrator's reason, its last
+  // state, and nothing more from it; the others fly on.
   void step();
   // Emits FINISHED events and final states (phase finished) for vehicles still flying.
   void finish();
@@ -103,7 +107,9 @@ class Plant {
   std::uint32_t id(std::size_t slot) const noexcept { return vehicles_[slot].id; }
   std::optional<std::size_t> slot_of(std::uint32_t vehicle_id) const noexcept;
   // A vehicle that still needs commands (not crashed).
-  bool flying(std::size_t slot) const noexcept { return !vehicles_[slot].sim->crashed(); }
+  bool flying(std::size_t slot) const noexcept { return !vehicles_[slot].sim->crashed() && !vehicles_[slot].failed; }
+  // Vehicles whose integration failed (kSimFailed).
+  std::size_t failed_count() const noexcept;
   std::size_t flying_count() const noexcept;
   void set_command(std::size_t slot, const dynamics::MotorCommands& u) noexcept;
   // Adds a rotor fault to vehicle `slot` (between steps). Returns false if its
@@ -131,7 +137,9 @@ class Plant {
     std::vector<dynamics::RotorFault> faults;
     std::unique_ptr<dynamics::DrydenTurbulence> turbulence;  // steady wind, turbulence, gusts
     dynamics::Battery battery{};
+    bool failed = false;  // the integrator gave up on it (kSimFailed)
   };
+  void step_vehicle(Vehicle& v, std::uint64_t end);
   void emit_contact_events(Vehicle& v);
 
   PlantConfig config_;

@@ -22,9 +22,14 @@ const char* event_name(EventKind k) {
     case EventKind::kFinished: return "finished";
     case EventKind::kFailsafe: return "FAILSAFE";
     case EventKind::kCommandsBack: return "commands back";
+    case EventKind::kSimFailed: return "SIMULATION FAILED";
   }
   return "?";
 }
+
+static_assert(static_cast<int>(EventKind::kSimFailed) == rotorguard::EVENT_SIM_FAILED &&
+                  static_cast<int>(EventKind::kCommandsBack) == rotorguard::EVENT_COMMANDS_BACK,
+              "plant.hpp's EventKind follows idl/VehicleEvent.idl");
 
 }  // namespace
 
@@ -287,7 +292,10 @@ void PlantNode::on_event(std::uint32_t vehicle_id, std::uint64_t stamp_ns, Event
   e.impact_speed(impact_speed);
   e.detail(detail);
   event_writer_.write(e);
-  if (kind == EventKind::kCrashed || kind == EventKind::kFailsafe) {
+  if (kind == EventKind::kSimFailed) {
+    spdlog::error("t={:.3f}s vehicle {} {} (its flight ends here; the plant's other vehicles fly on): {}",
+                  dds::to_s(stamp_ns), vehicle_id, event_name(kind), detail);
+  } else if (kind == EventKind::kCrashed || kind == EventKind::kFailsafe) {
     spdlog::warn("t={:.3f}s vehicle {} {}: {}", dds::to_s(stamp_ns), vehicle_id, event_name(kind), detail);
   } else if (kind == EventKind::kCommandsBack) {
     spdlog::info("t={:.3f}s vehicle {} {}", dds::to_s(stamp_ns), vehicle_id, detail);
@@ -316,7 +324,9 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
     spdlog::error("{} step(s) could not be sent to the recorder(s): the recording of this run is incomplete",
                   record_failures_);
   }
-  stats.crashed = plant_->size() - plant_->flying_count();
+  stats.crashed = plant_->size() - plant_->flying_count() - plant_->failed_count();
+  stats.sim_failed = plant_->failed_count();
+  stats.failure = failure_;
   if (write_failures_ > 0) spdlog::warn("{} samples could not be written", write_failures_);
   // Give reliable readers a moment to acknowledge the last samples, then drop the
   // stream histories in one go: deleting a writer with a deep history releases
@@ -325,7 +335,7 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
   // In lockstep the IMU's reliable readers (a lossless inference service) are
   // peers of the run: they get as long as a lockstep peer for the last samples.
   const double imu_wait_s =
-      (config_.clock == ClockMode::kLockstep && !stop.load()) ? config_.peer_timeout_s : 2.0;
+      (config_.clock == ClockMode::kLockstep && !stop.load() && failure_.empty()) ? config_.peer_timeout_s : 2.0;
   imu_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(imu_wait_s));
   imu_batch_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(imu_wait_s));
   state_writer_.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
@@ -371,10 +381,13 @@ bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool
       for (std::size_t i = 0; i < commands_.size(); ++i) {
         if (owes(i) && n++ < 8) missing += (missing.empty() ? "" : ", ") + std::to_string(plant_->id(i));
       }
-      throw std::runtime_error(fmt::format(
+      // The run ends here by the path a signal takes (the final states and
+      // events, the recorder's last step), then the plant says why and fails.
+      failure_ = fmt::format(
           "lockstep: no motor command for t={:.3f}s from vehicle(s) {}{} within {:.1f} s "
           "(is rotorguard-controller running on DDS domain {}?)",
-          dds::to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id()));
+          dds::to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id());
+      return false;
     }
     cv_.wait_for(lock, std::chrono::milliseconds(50));
   }

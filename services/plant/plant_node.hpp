@@ -10,6 +10,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -52,6 +53,10 @@ struct RunStats {
   std::uint64_t record_failures = 0;  // RecordBatch samples DDS refused (a recorder held it back too long)
   std::uint64_t overruns = 0;  // realtime: steps that finished after their wall deadline
   std::size_t crashed = 0;
+  std::size_t sim_failed = 0;  // vehicles the integrator gave up on (EVENT_SIM_FAILED)
+  // Why the run ended early though it ended cleanly (a lockstep peer that
+  // stopped answering); empty when it ran to its end or was stopped.
+  std::string failure;
   // Where the wall time of the stepping loop went (the stepping profile):
   double step_seconds = 0;     // plant step: integration, IMU model and publishing
   double publish_seconds = 0;  // of which inside DDS write() (serialisation, transport)
@@ -154,6 +159,7 @@ class PlantNode : public PlantOutput {
   std::uint64_t record_batches_ = 0;
   std::uint64_t record_failures_ = 0;
   bool finishing_ = false;              // finish(): the next batch is the last
+  std::string failure_;                 // why the run ended early (RunStats::failure)
   std::uint32_t plant_id_;
   std::uint64_t imu_published_ = 0;
   std::uint64_t imu_unheard_ = 0;

@@ -246,6 +246,62 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
   EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights"), 8);
 }
 
+// In lockstep, the controller SIGKILLed mid-run: the plant waits its
+// peer_timeout for the missing commands, then ends the run by the path a
+// signal takes (final states, each flight's end, the recorder's last step)
+// and only then fails, saying which vehicles it waited for. The recording is
+// whole: every flight ended, every step up to the last, no gap.
+TEST(Recording, ALockstepControllerThatDiesEndsTheRunCleanlyAndThePlantSaysWhy) {
+  TempDir dir;
+  const std::string d = "86";
+  const std::string rec = dir.path("peer.sqlite");
+  const std::string p = dir.file("plant.yaml", "clock: lockstep\nduration: 600\nseed: 3\npeer_timeout: 1.5\nvehicles:\n"
+                                               "  - model: " + source("config/vehicles/iris.yaml") +
+                                               "\n    id: 1\n    count: 2\n");
+  const std::string c = dir.file("controller.yaml", controller_yaml());
+  ExitStatus plant_status, recorder_status;
+  std::string plant_log;
+  {
+    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.1"},
+                   dir.path("recorder.log"));
+    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
+                     dir.path("controller.log"));
+    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders", "1"},
+                dir.path("plant.log"));
+    std::int64_t seen = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (seen < 3 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      try {
+        SQLite::Database peek(rec, SQLite::OPEN_READONLY);
+        rotorguard::recording::expand_streams(peek);
+        seen = scalar(peek, "SELECT count(*) FROM commits WHERE imu > 0");
+      } catch (const std::exception&) {
+      }
+    }
+    ASSERT_GE(seen, 3) << recorder.log();
+    controller.signal(SIGKILL);
+    controller.wait(std::chrono::seconds(10));
+    plant_status = plant.wait(std::chrono::seconds(60));
+    plant_log = plant.log();
+    recorder.signal(SIGINT);
+    recorder_status = recorder.wait(std::chrono::seconds(30));
+  }
+  clean_shm(86);
+  ASSERT_FALSE(plant_status.timed_out) << plant_log;
+  EXPECT_EQ(plant_status.code, 1) << plant_log;
+  EXPECT_NE(plant_log.find("lockstep: no motor command for t="), std::string::npos) << plant_log;
+  EXPECT_NE(plant_log.find("from vehicle(s) 1, 2 within 1.5 s"), std::string::npos) << plant_log;
+  EXPECT_EQ(recorder_status.code, 0) << "the recorder got the plant's last step";
+  SQLite::Database db(rec, SQLite::OPEN_READONLY);
+  rotorguard::recording::expand_streams(db);
+  EXPECT_EQ(db.execAndGet("SELECT value FROM meta WHERE key='complete'").getString(), "1");
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM flights WHERE outcome='finished' AND end_time > 0 AND end_time < 600"), 2);
+  EXPECT_EQ(scalar(db, "SELECT count(*) FROM (SELECT flight FROM imu GROUP BY flight HAVING max(seq) + 1 != count(*))"),
+            0);
+  EXPECT_GT(scalar(db, "SELECT count(*) FROM imu"), 0);
+}
+
 // In real time, the recorder SIGKILLed and started again with --resume on
 // the same file: every committed row stays, each flight has a gaps row for
 // the restart, every other hole in its IMU seqs (steps a real-time stream

@@ -186,7 +186,7 @@ void Monitor::tick(std::int64_t now_ns, bool final) {
 }
 
 void Monitor::on_vehicle_event(std::uint32_t id, int kind, std::uint64_t stamp_ns, std::int64_t now_ns) {
-  if (kind != kEventCrashed && kind != kEventFinished) return;
+  if (kind != kEventCrashed && kind != kEventFinished && kind != kEventSimFailed) return;
   auto [it, fresh] = vehicles_.try_emplace(id);
   Vehicle& v = it->second;
   if (fresh) {  // an event before any sample (a late monitor): it has ended without being heard
@@ -195,7 +195,7 @@ void Monitor::on_vehicle_event(std::uint32_t id, int kind, std::uint64_t stamp_n
   }
   if (v.ended) return;
   v.ended = true;
-  v.how_ended = kind == kEventCrashed ? "crashed" : "finished";
+  v.how_ended = kind == kEventCrashed ? "crashed" : kind == kEventSimFailed ? "sim failed" : "finished";
   v.ended_ns = stamp_ns;
   // Its streams end with it: a deadline it had missed is no longer a stall.
   for (auto k = stalled_.begin(); k != stalled_.end();) k = k->second == id ? stalled_.erase(k) : std::next(k);
@@ -266,10 +266,12 @@ nlohmann::json Monitor::summary() const {
                       {"latency_p50_us", h.latency_p50_us}, {"latency_p99_us", h.latency_p99_us}});
   }
   const std::size_t caught = latencies.size();
-  std::size_t finished = 0, crashed = 0;
-  for (const auto& [id, v] : vehicles_) (v.how_ended == "crashed" ? crashed : finished) += v.ended ? 1 : 0;
+  std::size_t finished = 0, crashed = 0, failed = 0;
+  for (const auto& [id, v] : vehicles_) {
+    if (v.ended) (v.how_ended == "crashed" ? crashed : v.how_ended == "sim failed" ? failed : finished) += 1;
+  }
   nlohmann::json j{{"vehicles", vehicles_.size()},
-                   {"ended", {{"finished", finished}, {"crashed", crashed}, {"run_ended", run_ended_}}},
+                   {"ended", {{"finished", finished}, {"crashed", crashed}, {"sim_failed", failed}, {"run_ended", run_ended_}}},
                    {"detections", detections},
                    {"alarms", alarms},
                    {"faults", faults},

@@ -114,14 +114,14 @@ struct Vehicle {
   std::uint64_t imu_mark = 0, detection_mark = 0;
   std::int64_t last_heard_ns = 0;  // wall (steady) clock
   bool silent = false;
-  // The flight's end (rotorguard/vehicle_event): "finished" or "crashed".
+  // The flight's end (rotorguard/vehicle_event): "finished", "crashed" or "sim failed".
   bool ended = false;
   std::string how_ended;
   std::uint64_t ended_ns = 0;
 };
 
 // rotorguard::VehicleEventKind's numbers (idl/VehicleEvent.idl) that end a flight.
-inline constexpr int kEventCrashed = 3, kEventFinished = 4;
+inline constexpr int kEventCrashed = 3, kEventFinished = 4, kEventSimFailed = 7;
 
 class Monitor {
  public:
@@ -135,7 +135,7 @@ class Monitor {
   void on_fault_status(std::uint32_t vehicle, std::uint16_t motor_failure_mask, std::int64_t now_ns);
   void on_health(const HealthIn& h);
   // A vehicle event (its kind as rotorguard::VehicleEventKind's number):
-  // crashed or finished ends the vehicle's flight.
+  // crashed, finished or sim failed ends the vehicle's flight.
   void on_vehicle_event(std::uint32_t vehicle, int kind, std::uint64_t stamp_ns, std::int64_t now_ns);
   // Every vehicle seen has ended its flight.
   bool run_ended() const noexcept { return run_ended_; }

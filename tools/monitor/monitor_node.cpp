@@ -17,7 +17,7 @@ std::int64_t steady_ns() {
       .count();
 }
 
-static_assert(kEventCrashed == EVENT_CRASHED && kEventFinished == EVENT_FINISHED,
+static_assert(kEventCrashed == EVENT_CRASHED && kEventFinished == EVENT_FINISHED && kEventSimFailed == EVENT_SIM_FAILED,
               "monitor.hpp's event numbers follow idl/VehicleEvent.idl");
 
 namespace {

@@ -178,11 +178,13 @@ std::string summary_text(const nlohmann::json& s) {
                 q["deadlines_missed"].get<unsigned long long>(), q["stalled_now"].get<std::size_t>());
   out += buf;
   const auto& ended = s["ended"];
-  if (ended["finished"].get<std::size_t>() + ended["crashed"].get<std::size_t>() > 0) {
+  const std::size_t failed = ended.value("sim_failed", std::size_t(0));
+  if (ended["finished"].get<std::size_t>() + ended["crashed"].get<std::size_t>() + failed > 0) {
     const auto& after = q["after_end"];
-    std::snprintf(buf, sizeof buf, "  flights ended: %zu finished, %zu crashed%s; after their end (not faults): "
+    const std::string failures = failed ? ", " + std::to_string(failed) + " lost to a simulation failure" : "";
+    std::snprintf(buf, sizeof buf, "  flights ended: %zu finished, %zu crashed%s%s; after their end (not faults): "
                   "%llu writer(s) gone, %llu deadline(s) lapsed, %llu vehicle(s) gone quiet\n",
-                  ended["finished"].get<std::size_t>(), ended["crashed"].get<std::size_t>(),
+                  ended["finished"].get<std::size_t>(), ended["crashed"].get<std::size_t>(), failures.c_str(),
                   ended["run_ended"].get<bool>() ? " (the run ended)" : "",
                   after["writers_gone"].get<unsigned long long>(), after["deadlines"].get<unsigned long long>(),
                   after["silent"].get<unsigned long long>());

@@ -13,6 +13,7 @@ uint32 EVENT_CRASHED=3  # impact beyond the vehicle's crash limits; flight ended
 uint32 EVENT_FINISHED=4  # the run ended for this vehicle
 uint32 EVENT_FAILSAFE=5  # realtime: no motor command for the plant's command_hold; motors off
 uint32 EVENT_COMMANDS_BACK=6  # commands arrive again after a failsafe; the vehicle flies on them
+uint32 EVENT_SIM_FAILED=7  # the plant's integrator could not carry this vehicle further (detail: why); its flight ended there, the plant's other vehicles fly on
 
 uint32 vehicle_id  # DDS key of rotorguard's own topic.
 uint64 stamp_ns  # simulation time [ns]

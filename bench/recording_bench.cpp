@@ -18,6 +18,7 @@
 #include "recording/recording.hpp"
 #include "recording/streams.hpp"
 #include "config/print_schema.hpp"
+#include "recording/catalog.hpp"
 
 namespace rec = rotorguard::recording;
 namespace ds = rotorguard::dataset;
@@ -44,10 +45,10 @@ int main(int argc, char** argv) {
       double flight_s = 0;
       std::size_t flights = 0;
       {
-        SQLite::Statement q(*db, "SELECT flight, imu_rate FROM flights WHERE imu_rate > 0");
-        while (q.executeStep()) {
-          const auto id = static_cast<std::uint32_t>(q.getColumn(0).getInt64());
-          const double rate = q.getColumn(1).getDouble();
+        for (const rec::FlightRow& f : rec::flight_rows(*db)) {
+          if (!(f.imu_rate_hz.value_or(0.0) > 0)) continue;
+          const auto id = f.flight;
+          const double rate = *f.imu_rate_hz;
           const std::uint64_t n = rec::count_samples(*db, rec::Stream::kImu, id);
           if (n == 0) continue;
           flight_s += static_cast<double>(n) / rate;

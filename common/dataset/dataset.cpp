@@ -16,6 +16,7 @@
 #include "dynamics/rotor_fault.hpp"
 #include "recording/recording.hpp"
 #include "recording/streams.hpp"
+#include "recording/catalog.hpp"
 
 namespace rotorguard::dataset {
 
@@ -37,47 +38,32 @@ namespace {
 
 std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::string& path, double& imu_rate_hz) {
   std::map<std::uint32_t, Flight> flights;
-  {
-    SQLite::Statement q(db, "SELECT flight, label, outcome, end_time, turbulence_w20, imu_rate FROM flights");
-    while (q.executeStep()) {
-      Flight f;
-      f.id = q.getColumn(0).getUInt();
-      f.label = label_of_name(path, f.id, q.getColumn(1).getString());
-      f.crashed = q.getColumn(2).getString() == "crashed";
-      f.flown_s = q.getColumn(3).isNull() ? 0.0 : q.getColumn(3).getDouble();
-      f.turbulence_w20 = q.getColumn(4).isNull() ? 0.0 : q.getColumn(4).getDouble();
-      if (!q.getColumn(5).isNull()) imu_rate_hz = q.getColumn(5).getDouble();
-      f.onset_s = std::numeric_limits<double>::quiet_NaN();
-      flights.emplace(f.id, std::move(f));
-    }
+  for (const recording::FlightRow& r : recording::flight_rows(db)) {
+    Flight f;
+    f.id = r.flight;
+    f.label = label_of_name(path, f.id, r.label);
+    f.crashed = r.outcome == "crashed";
+    f.flown_s = r.end_s.value_or(0.0);
+    f.turbulence_w20 = r.turbulence_w20.value_or(0.0);
+    if (r.imu_rate_hz) imu_rate_hz = *r.imu_rate_hz;
+    f.onset_s = std::numeric_limits<double>::quiet_NaN();
+    flights.emplace(f.id, std::move(f));
   }
-  if (db.tableExists("meta")) {
-    SQLite::Statement m(db, "SELECT key, value FROM meta WHERE key LIKE 'flight % labelled'");
-    while (m.executeStep()) {
-      const std::string key = m.getColumn(0).getString();
-      const auto it = flights.find(static_cast<std::uint32_t>(std::strtoul(key.c_str() + 7, nullptr, 10)));
-      if (it != flights.end() && m.getColumn(1).getString().rfind("no", 0) == 0) it->second.labelled = false;
-    }
+  for (const std::uint32_t id : recording::unlabelled_flights(db)) {
+    if (const auto it = flights.find(id); it != flights.end()) it->second.labelled = false;
   }
-  if (db.tableExists("events")) {
-    SQLite::Statement e(db,
-                        "SELECT flight, stamp_ns, kind, detail FROM events WHERE kind IN "
-                        "('spawned', 'took_off', 'landed', 'crashed') ORDER BY flight, stamp_ns, rowid");
-    while (e.executeStep()) {
-      auto it = flights.find(e.getColumn(0).getUInt());
-      if (it == flights.end()) continue;
-      const std::string detail = e.getColumn(3).isNull() ? "" : e.getColumn(3).getString();
-      if (const auto airborne = dynamics::phase_of_event(e.getColumn(2).getString(), detail)) {
-        it->second.phases.emplace_back(static_cast<std::uint64_t>(e.getColumn(1).getInt64()), *airborne);
-      }
-    }
-  }
-  SQLite::Statement q(db, "SELECT flight, onset, severity FROM faults ORDER BY flight, onset DESC, event_id DESC");
-  while (q.executeStep()) {  // the last row per flight is its first fault
-    auto it = flights.find(q.getColumn(0).getUInt());
+  for (const recording::EventRow& e : recording::events_of(db, {"spawned", "took_off", "landed", "crashed"})) {
+    auto it = flights.find(e.flight);
     if (it == flights.end()) continue;
-    it->second.onset_s = q.getColumn(1).getDouble();
-    it->second.severity = q.getColumn(2).getDouble();
+    if (const auto airborne = dynamics::phase_of_event(e.kind, e.detail)) {
+      it->second.phases.emplace_back(e.stamp_ns, *airborne);
+    }
+  }
+  for (const auto& [id, fault] : recording::first_faults(db)) {
+    auto it = flights.find(id);
+    if (it == flights.end()) continue;
+    it->second.onset_s = fault.onset_s;
+    it->second.severity = fault.severity;
   }
   return flights;
 }

@@ -21,6 +21,8 @@
 #include "recording/streams.hpp"
 #include "launch/child_process.hpp"
 #include "util/app.hpp"
+#include "util/progress.hpp"
+#include "recording/catalog.hpp"
 
 extern char** environ;
 
@@ -151,48 +153,28 @@ std::string tail(const std::string& path, std::size_t lines) {
   return out;
 }
 
-std::string hms(double s) {
-  const auto t = static_cast<long>(std::max(0.0, s) + 0.5);
-  return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60) : fmt::format("{}:{:02}", t / 60, t % 60);
-}
-
-// IMU rows committed so far (0 before the recorder created the file).
-std::uint64_t committed_imu_rows(const std::string& path) {
-  try {
-    SQLite::Database db(path, SQLite::OPEN_READONLY);
-    return static_cast<std::uint64_t>(db.execAndGet("SELECT coalesce(sum(imu), 0) FROM commits").getInt64());
-  } catch (const std::exception&) {
-    return 0;
-  }
-}
-
+// The campaign's progress in simulated vehicle-seconds, from the IMU rows
+// the recorder has committed (util::ProgressBar: a line per 10% in a log).
 class Progress {
  public:
   Progress(bool enabled, double expected_rows, double rows_per_sim_s)
-      : enabled_(enabled), tty_(::isatty(2)), expected_(expected_rows), per_s_(rows_per_sim_s), t0_(Clock::now()) {}
+      : bar_(enabled, 0.1), expected_(expected_rows), per_s_(rows_per_sim_s), t0_(Clock::now()) {}
   void update(std::uint64_t rows, bool final = false) {
-    if (!enabled_) return;
     const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
     const double frac = expected_ > 0 ? std::min(1.0, static_cast<double>(rows) / expected_) : 1.0;
-    const int pct = static_cast<int>(frac * 100);
-    if (!tty_ && !final && pct < last_pct_ + 10) return;  // a log: a line per 10%
-    last_pct_ = pct;
     const double sim = static_cast<double>(rows) / per_s_;
     const double eta = frac > 0.005 ? wall * (1 - frac) / frac : 0;
-    constexpr int kWidth = 30;
-    const int filled = static_cast<int>(frac * kWidth);
-    fmt::print(stderr, "{}[{}{}] {:3d}%  {:.0f} of {:.0f} vehicle-s  {:.1f} vehicle-s/s  elapsed {}  ETA {}{}",
-               tty_ ? "\r" : "", std::string(filled, '#'), std::string(kWidth - filled, '.'), pct, sim,
-               expected_ / per_s_, wall > 0 ? sim / wall : 0.0, hms(wall), frac > 0.005 ? hms(eta) : "?",
-               tty_ && !final ? "" : "\n");
-    std::fflush(stderr);
+    bar_.draw(frac, "",
+              fmt::format(" {:3d}%  {:.0f} of {:.0f} vehicle-s  {:.1f} vehicle-s/s  elapsed {}  ETA {}",
+                          static_cast<int>(frac * 100), sim, expected_ / per_s_, wall > 0 ? sim / wall : 0.0,
+                          util::hms(wall), frac > 0.005 ? util::hms(eta) : "?"),
+              final);
   }
 
  private:
-  bool enabled_, tty_;
+  util::ProgressBar bar_;
   double expected_, per_s_;
   Clock::time_point t0_;
-  int last_pct_ = -10;
 };
 
 }  // namespace
@@ -304,7 +286,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
       }
     }
     if (Clock::now() >= next_progress) {
-      progress.update(committed_imu_rows(o.out));
+      progress.update(recording::committed_imu_rows(o.out));
       next_progress = Clock::now() + std::chrono::milliseconds(500);
     }
   }
@@ -318,26 +300,28 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   if (failure.empty() && !recorder.exited_ok()) {
     failure = fmt::format("the recorder ended with {}:\n{}", recorder.outcome(), tail(sup.log_path(recorder), 15));
   }
-  progress.update(committed_imu_rows(o.out), true);
+  progress.update(recording::committed_imu_rows(o.out), true);
   result.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
 
   // The summary, from the recording.
   std::string report;
   try {
     SQLite::Database db(o.out, SQLite::OPEN_READONLY);
-    result.simulated_s = db.execAndGet("SELECT coalesce(sum(end_time), 0) FROM flights").getDouble();
+    result.simulated_s = 0;
+    std::size_t crashed = 0;
+    for (const recording::FlightRow& f : recording::flight_rows(db)) {
+      result.simulated_s += f.end_s.value_or(0.0);
+      crashed += f.outcome == "crashed" ? 1 : 0;
+    }
     const auto imu = recording::count_samples(db, recording::Stream::kImu);
-    const auto crashed = db.execAndGet("SELECT count(*) FROM flights WHERE outcome='crashed'").getInt64();
     report += fmt::format("{}: {} flights, {} IMU samples, {} crashed; {:.0f} vehicle-s simulated in {:.1f} s wall "
                           "({:.1f} vehicle-s per wall second)\n",
                           o.out, flights.size(), imu, crashed, result.simulated_s, result.wall_s,
                           result.simulated_s / std::max(1e-9, result.wall_s));
-    SQLite::Statement q(db, "SELECT label, count(*), sum(outcome='crashed') FROM flights GROUP BY label ORDER BY label");
     report += "  flights by label (crashed):";
     int n = 0;
-    while (q.executeStep()) {
-      report += fmt::format("{}{} {} ({})", n++ % 4 == 0 ? "\n    " : ", ", q.getColumn(0).getString(),
-                            q.getColumn(1).getInt(), q.getColumn(2).getInt());
+    for (const auto& [label, count, label_crashed] : recording::flights_by_label(db)) {
+      report += fmt::format("{}{} {} ({})", n++ % 4 == 0 ? "\n    " : ", ", label, count, label_crashed);
     }
     report += "\n";
   } catch (const std::exception& e) {

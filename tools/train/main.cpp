@@ -9,7 +9,6 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
-#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include "cnn/network.hpp"
@@ -21,6 +20,7 @@
 #include "model/network_json.hpp"
 #include "train/train_config.hpp"
 #include "util/app.hpp"
+#include "util/progress.hpp"
 #include "config/print_schema.hpp"
 
 using namespace rotorguard;
@@ -43,13 +43,6 @@ cnn::Dataset to_cnn(dataset::Windows&& w, int classes, bool rotor_heads) {
   return d;
 }
 
-std::string hms(double s) {
-  const auto t = static_cast<long>(std::max(0.0, s) + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
-}
-
 // Progress of a whole run (every member's epochs): on a terminal a bar
 // redrawn within each epoch, and a line per epoch either way. The ETA counts
 // the run's remaining batches at the rate measured so far, plus a validation
@@ -57,15 +50,10 @@ std::string hms(double s) {
 class Progress {
  public:
   using Clock = std::chrono::steady_clock;
+  // In a log no bar, a line per epoch (util::ProgressBar; a bar left on the
+  // terminal by a run stopped mid-epoch ends its line).
   Progress(bool enabled, int members, int epochs)
-      : enabled_(enabled), tty_(::isatty(2) == 1), members_(members), epochs_(epochs) {}
-  Progress(const Progress&) = delete;
-  Progress& operator=(const Progress&) = delete;
-  // A bar left on the terminal (training stopped or failed mid-epoch) ends its
-  // line, so that what is printed next starts on its own.
-  ~Progress() {
-    if (drawn_) std::fputc('\n', stderr);
-  }
+      : enabled_(enabled), bar_(enabled, 0.0), members_(members), epochs_(epochs) {}
 
   void member(int index, std::uint64_t seed) {
     member_ = index;
@@ -75,24 +63,10 @@ class Progress {
   void batch(const rotorguard::cnn::BatchReport& b) {
     batches_ = b.batches;
     rate_now_ = b.seconds / b.batch;
-    if (!enabled_ || !tty_) return;
-    const auto now = Clock::now();
-    if (now < next_draw_ && b.batch != b.batches) return;
-    next_draw_ = now + std::chrono::milliseconds(250);
     const double frac = double(b.batch) / b.batches;
-    const std::string head = fmt::format("{}epoch {}/{} [", label_, b.epoch, epochs_);
-    const std::string tail =
-        fmt::format("] {:3d}% loss {:.4f} acc {:.4f} {:.0f}s ETA {}", static_cast<int>(frac * 100), b.loss,
-                    b.accuracy, b.seconds, hms(eta(b.epoch - 1, b.batches - b.batch, true)));
-    // The bar takes what the terminal's width leaves (a line that wraps would
-    // leave a copy behind at every redraw), 5 to 30 characters.
-    winsize ws{};
-    const int columns = ::ioctl(2, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0 ? ws.ws_col : 80;
-    const int width = std::clamp(columns - 1 - static_cast<int>(head.size() + tail.size()), 5, 30);
-    const int filled = static_cast<int>(frac * width);
-    fmt::print(stderr, "\r\033[K{}{}{}{}", head, std::string(filled, '#'), std::string(width - filled, '.'), tail);
-    std::fflush(stderr);
-    drawn_ = true;
+    bar_.draw(frac, fmt::format("{}epoch {}/{} ", label_, b.epoch, epochs_),
+              fmt::format(" {:3d}% loss {:.4f} acc {:.4f} {:.0f}s ETA {}", static_cast<int>(frac * 100), b.loss,
+                          b.accuracy, b.seconds, util::hms(eta(b.epoch - 1, b.batches - b.batch, true))));
   }
 
   void epoch(const rotorguard::cnn::EpochReport& e, double validation_s, const rotorguard::cnn::Evaluation& v,
@@ -104,11 +78,11 @@ class Progress {
     if (!enabled_) return;
     const std::string rotors =
         v.rotor_accuracy > 0 ? fmt::format("  rotors {:.4f}  effectiveness MAE {:.4f}", v.rotor_accuracy, v.effectiveness_mae) : "";
-    fmt::print(stderr, "{}{}epoch {:3d}/{}  loss {:.4f}  acc {:.4f} | validation loss {:.4f}  acc {:.4f}{}{} | {:.1f} s  ETA {}\n",
-               tty_ ? "\r\033[K" : "", label_, e.epoch, epochs_, e.loss, e.accuracy, v.loss, v.accuracy, rotors,
-               best ? " *" : "  ", e.seconds + validation_s, hms(eta(e.epoch, 0, false)));
+    bar_.clear();
+    fmt::print(stderr, "{}epoch {:3d}/{}  loss {:.4f}  acc {:.4f} | validation loss {:.4f}  acc {:.4f}{}{} | {:.1f} s  ETA {}\n",
+               label_, e.epoch, epochs_, e.loss, e.accuracy, v.loss, v.accuracy, rotors, best ? " *" : "  ",
+               e.seconds + validation_s, util::hms(eta(e.epoch, 0, false)));
     std::fflush(stderr);
-    drawn_ = false;
   }
 
  private:
@@ -123,12 +97,12 @@ class Progress {
     return per_batch * (batches_left + double(epochs_left) * batches_) + per_validation * (epochs_left + current);
   }
 
-  bool enabled_, tty_, drawn_ = false;
+  bool enabled_;
+  util::ProgressBar bar_;
   int members_, epochs_, member_ = 0, batches_ = 0;
   std::string label_;
   double train_s_ = 0, validation_s_ = 0, rate_now_ = 0;
   long epochs_seen_ = 0, batches_seen_ = 0;
-  Clock::time_point next_draw_{};
 };
 
 void write_raw(const std::string& path, const void* data, std::size_t bytes) {

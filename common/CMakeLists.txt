@@ -1,5 +1,6 @@
 add_subdirectory(config)
 add_subdirectory(util)
+add_subdirectory(labels)
 add_subdirectory(dynamics)
 add_subdirectory(control)
 add_subdirectory(dds)

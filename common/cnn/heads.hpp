@@ -79,7 +79,7 @@ int rotor_condition_of(const Scalar* outputs, const Heads& h, int r) noexcept {
 
 // The same from its six probabilities (activate()'s), each fault condition's
 // weighed by weight[condition - 1] first (the decision rule's condition
-// weights, dynamics::ConditionWeights; nominal's is 1), so that a rotor's
+// weights, labels::ConditionWeights; nominal's is 1), so that a rotor's
 // condition is decided as the label is.
 template <typename Scalar>
 int rotor_condition_of(const Scalar* probabilities, const Heads& h, int r, const double* weight) noexcept {

@@ -12,7 +12,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "recording/recording.hpp"
 #include "recording/streams.hpp"
@@ -55,7 +55,7 @@ std::map<std::uint32_t, Flight> read_flights(SQLite::Database& db, const std::st
   for (const recording::EventRow& e : recording::events_of(db, {"spawned", "took_off", "landed", "crashed"})) {
     auto it = flights.find(e.flight);
     if (it == flights.end()) continue;
-    if (const auto airborne = dynamics::phase_of_event(e.kind, e.detail)) {
+    if (const auto airborne = labels::phase_of_event(e.kind, e.detail)) {
       it->second.phases.emplace_back(e.stamp_ns, *airborne);
     }
   }

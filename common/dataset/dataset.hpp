@@ -22,11 +22,11 @@
 #include <vector>
 
 #include "cnn/heads.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 
 namespace rotorguard::dataset {
 
-// Label indices and names: common/dynamics/labels.hpp.
+// Label indices and names: common/labels/labels.hpp.
 using namespace rotorguard::labels;
 
 struct WindowSpec {
@@ -90,7 +90,7 @@ struct Flight {
   // Its flight phase as the recording's events report it, in time order
   // (stamp_ns, airborne): spawned (landed/airborne), took_off, landed,
   // crashed; rotorguard-import writes them from a log's land detector. The
-  // arm gate's input (dynamics::ArmGate); empty when nothing reported it.
+  // arm gate's input (labels::ArmGate); empty when nothing reported it.
   std::vector<std::pair<std::uint64_t, bool>> phases;
   Split split = Split::kTrain;
   // The flight's samples, channel-major by sample: channels floats per sample.

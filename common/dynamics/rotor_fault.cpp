@@ -1,6 +1,6 @@
 #include "dynamics/rotor_fault.hpp"
 
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 
 #include <algorithm>
 #include <cmath>

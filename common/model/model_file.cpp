@@ -68,11 +68,11 @@ nlohmann::json header_of(const ModelFile& m) {
           {"parameters", shapes_json(m.parameter_shapes)}};
   nlohmann::json own = nlohmann::json::object();
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
-    if (m.min_fault_probability_for[c] >= 0.0) own[dynamics::kFaultConditionKeys[c]] = m.min_fault_probability_for[c];
+    if (m.min_fault_probability_for[c] >= 0.0) own[labels::kFaultConditionKeys[c]] = m.min_fault_probability_for[c];
   }
   nlohmann::json weight = nlohmann::json::object();
   for (std::size_t c = 0; c < m.condition_weight.size(); ++c) {
-    if (m.condition_weight[c] != 1.0) weight[dynamics::kFaultConditionKeys[c]] = m.condition_weight[c];
+    if (m.condition_weight[c] != 1.0) weight[labels::kFaultConditionKeys[c]] = m.condition_weight[c];
   }
   if (m.rotor_heads > 0) h["heads"] = {{"rotors", m.rotor_heads}};
   if (m.min_fault_probability > 0.0 || !own.empty() || !weight.empty()) {
@@ -169,7 +169,7 @@ ModelFile load(const std::string& path) {
       const auto per_condition = [&](const char* key, std::array<double, 5>& out) {
         if (!d.contains(key)) return;
         for (const auto& [name, value] : d.at(key).items()) {
-          const int c = dynamics::fault_condition_index(name);
+          const int c = labels::fault_condition_index(name);
           if (c < 0) throw fail(std::string("decision.") + key + " names no fault condition: " + name);
           out[static_cast<std::size_t>(c)] = value.get<double>();
         }
@@ -208,12 +208,12 @@ ModelFile load(const std::string& path) {
   if (m.rotor_heads != 0 && m.rotor_heads != 4) throw fail("heads.rotors is " + std::to_string(m.rotor_heads) + ", not 0 or 4");
   for (std::size_t c = 0; c < m.min_fault_probability_for.size(); ++c) {
     const double v = m.min_fault_probability_for[c];
-    if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + dynamics::kFaultConditionKeys[c] + " is not in [0, 1)");
+    if (v >= 0.0 && !(v < 1.0)) throw fail(std::string("decision.for.") + labels::kFaultConditionKeys[c] + " is not in [0, 1)");
   }
   for (std::size_t c = 0; c < m.condition_weight.size(); ++c) {
     const double v = m.condition_weight[c];
     if (!(v >= 0.001 && v <= 1000.0)) {
-      throw fail(std::string("decision.weight_for.") + dynamics::kFaultConditionKeys[c] + " is not in [0.001, 1000]");
+      throw fail(std::string("decision.weight_for.") + labels::kFaultConditionKeys[c] + " is not in [0.001, 1000]");
     }
   }
   if (!(m.min_fault_probability >= 0.0 && m.min_fault_probability < 1.0)) {

@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "cnn/heads.hpp"
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 
 namespace rotorguard::model {
 
@@ -60,17 +60,17 @@ struct ModelFile {
   int rotor_heads = 0;
   int outputs() const noexcept { return static_cast<int>(class_names.size()) + (cnn::kRotorConditions + 1) * rotor_heads; }
   std::vector<float> mean, stddev;      // per-channel normalisation (train split)
-  // The decision rule (dynamics::decide_label): a fault label below this
+  // The decision rule (labels::decide_label): a fault label below this
   // probability counts as hover; 0 (the default, and every file without a
   // "decision" in its header) is plain argmax. In [0, 1).
   double min_fault_probability = 0.0;
   // Per fault condition: its own threshold, negative for min_fault_probability
-  // (decision.for in the file; dynamics::decide_label).
-  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  // (decision.for in the file; labels::decide_label).
+  labels::ConditionThresholds min_fault_probability_for = labels::kNoConditionThresholds;
   // Per fault condition: the weight on its labels' probabilities before the
   // decision (decision.weight_for in the file, 1 where absent;
-  // dynamics::ConditionWeights).
-  dynamics::ConditionWeights condition_weight = dynamics::kNoConditionWeights;
+  // labels::ConditionWeights).
+  labels::ConditionWeights condition_weight = labels::kNoConditionWeights;
   nlohmann::json training;              // command line, preset, seed, data fingerprint, splits, results
   std::vector<float> parameters;        // flat, in the network's order
   std::vector<std::pair<std::string, std::vector<int>>> parameter_shapes;  // name, shape: their sizes sum to parameters.size()

@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "dataset/dataset.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 #include "model/network_json.hpp"
 
 namespace rotorguard::inference {
@@ -183,7 +183,7 @@ void Engine::restart(Slot& v) noexcept {
   for (Debouncer& d : v.rotor_debounce) d.reset();
 }
 
-void Debouncer::configure(const dynamics::HoldTable& hold_ms, double release_ms) noexcept {
+void Debouncer::configure(const labels::HoldTable& hold_ms, double release_ms) noexcept {
   hold_ns_[0] = 0;
   for (std::size_t c = 1; c < 6; ++c) hold_ns_[c] = ns_of_ms(hold_ms[c - 1]);
   release_ns_ = ns_of_ms(release_ms);
@@ -544,10 +544,10 @@ bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detec
     }
   }
   const float margin = p[top] - (second >= 0 ? p[second] : 0.0f);
-  // The model's decision rule (dynamics::decide_label: its weights, then a
+  // The model's decision rule (labels::decide_label: its weights, then a
   // fault label below its condition's threshold is hover). The margin is the
   // network's, of the probabilities published.
-  top = dynamics::decide_label(p, stream_.classes(), min_fault_probability_, min_fault_probability_for_, condition_weight_);
+  top = labels::decide_label(p, stream_.classes(), min_fault_probability_, min_fault_probability_for_, condition_weight_);
   const bool armed = v.gate.armed(s.stamp_ns);
   if (armed) {
     v.debounce.update(s.stamp_ns, top, condition_of_[std::size_t(top)]);

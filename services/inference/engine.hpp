@@ -37,7 +37,7 @@
 //   classified as it is, and counted (EngineCounters::clipped); a value
 //   beyond max_rate_rad_s / max_force is still dropped as implausible.
 //
-// Arm gate, per vehicle (dynamics::ArmGate, the same as rotorguard-eval's):
+// Arm gate, per vehicle (labels::ArmGate, the same as rotorguard-eval's):
 // with flight-phase reports (flight_phase(): rotorguard's took_off/landed
 // events, PX4's land detector), the windows on the ground and in the first
 // arm_after_takeoff_ms after a take-off are classified and published as
@@ -84,7 +84,7 @@
 #include "FaultStatus.h"
 #include "cnn/streaming.hpp"
 #include "dataset/dataset.hpp"
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "inference/foreign.hpp"
 #include "inference/imu_ring.hpp"
 #include "model/model_file.hpp"
@@ -98,25 +98,25 @@ struct EngineOptions {
   int fill_max = 0;            // missing samples filled in (interpolated) instead of a restart; 0: none
   int restart_after = 8;       // samples in a row behind the last stamp, in order, that restart the stream
   int stride = 1;              // publish every stride-th window of a vehicle (the CNN sees every sample)
-  dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;  // debounce, per fault condition [ms]
+  labels::HoldTable hold_ms = labels::kDefaultHoldMs;  // debounce, per fault condition [ms]
   double release_ms = 500;     // hover windows in a row that end an alarm [ms]
-  // A fault label below this probability is hover (dynamics::decide_label);
+  // A fault label below this probability is hover (labels::decide_label);
   // negative: the model file's own rule.
   double min_fault_probability = -1.0;
-  // Per fault condition its own threshold (dynamics::decide_label); negative
+  // Per fault condition its own threshold (labels::decide_label); negative
   // entries: the model file's own, or none when min_fault_probability is given.
-  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  labels::ConditionThresholds min_fault_probability_for = labels::kNoConditionThresholds;
   // Per fault condition the weight on its labels' probabilities
-  // (dynamics::ConditionWeights); 0 entries: the model file's own.
-  dynamics::ConditionWeights condition_weight{0, 0, 0, 0, 0};
+  // (labels::ConditionWeights); 0 entries: the model file's own.
+  labels::ConditionWeights condition_weight{0, 0, 0, 0, 0};
   double max_rate_rad_s = 35;  // gyro range (2000 deg/s)
   double max_force = 160;      // accelerometer range (16 g) [m/s^2]
   double status_period_ms = 100;  // between two FaultStatus of a vehicle whose state holds [stream ms]
-  // The arm gate (dynamics::ArmGate): alarms only in the air, from
+  // The arm gate (labels::ArmGate): alarms only in the air, from
   // arm_after_takeoff_ms after a take-off reported by flight_phase() until a
   // landing; false: always armed.
   bool arm_in_air_only = true;
-  double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
+  double arm_after_takeoff_ms = labels::ArmGate::kDefaultAfterTakeoffMs;
   // Only for the message that refuses a model of another rate: the source
   // (which campaign preset makes a model for it), where the stream's rate came
   // from, and what to run instead (empty: the campaign and training commands).
@@ -156,7 +156,7 @@ struct EngineCounters {
 class Debouncer {
  public:
   // hold_ms per fault condition, release_ms of hover to end an alarm.
-  void configure(const dynamics::HoldTable& hold_ms, double release_ms) noexcept;
+  void configure(const labels::HoldTable& hold_ms, double release_ms) noexcept;
   // The label of the window ending at `stamp` and its condition (0: hover).
   void update(std::uint64_t stamp_ns, int label, int condition) noexcept;
   void reset() noexcept;
@@ -243,8 +243,8 @@ class Engine {
   const cnn::StreamingNetwork& network() const noexcept { return stream_; }
   // The decision rule in force: a fault label below it is hover.
   double min_fault_probability() const noexcept { return min_fault_probability_; }
-  const dynamics::ConditionThresholds& min_fault_probability_for() const noexcept { return min_fault_probability_for_; }
-  const dynamics::ConditionWeights& condition_weight() const noexcept { return condition_weight_; }
+  const labels::ConditionThresholds& min_fault_probability_for() const noexcept { return min_fault_probability_for_; }
+  const labels::ConditionWeights& condition_weight() const noexcept { return condition_weight_; }
 
  private:
   struct Slot {
@@ -261,7 +261,7 @@ class Engine {
     // labels are (its condition held for that condition's hold): the rotors
     // FaultStatus reports, two at once included.
     std::array<Debouncer, 4> rotor_debounce;
-    dynamics::ArmGate gate;             // kept across window restarts: the phase is the vehicle's, not the window's
+    labels::ArmGate gate;             // kept across window restarts: the phase is the vehicle's, not the window's
     bool streaming = false;             // an IMU sample came (a slot a phase report made has none yet)
     int status_key = -1;              // the state of the last FaultStatus (-1: none yet)
     std::uint64_t status_stamp = 0;   // its stamp
@@ -332,8 +332,8 @@ class Engine {
   void rotor_states(const float* p, int top, Detection& out) const noexcept;
   std::uint64_t gap_ns_ = 0, period_ns_ = 0, status_period_ns_ = 0;
   double min_fault_probability_ = 0.0;
-  dynamics::ConditionThresholds min_fault_probability_for_ = dynamics::kNoConditionThresholds;
-  dynamics::ConditionWeights condition_weight_ = dynamics::kNoConditionWeights;
+  labels::ConditionThresholds min_fault_probability_for_ = labels::kNoConditionThresholds;
+  labels::ConditionWeights condition_weight_ = labels::kNoConditionWeights;
   FaultStatus status_;
   bool status_pending_ = false;
   std::vector<Slot> slots_;

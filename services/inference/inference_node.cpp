@@ -309,11 +309,11 @@ struct InferenceNode::Impl {
                                           : std::string();
                    for (std::size_t c = 0; c < 5; ++c) {
                      const double own = engine->min_fault_probability_for()[c];
-                     if (own >= 0.0) rule += fmt::format(", {} below p {:.2f} is hover", dynamics::kFaultConditionKeys[c], own);
+                     if (own >= 0.0) rule += fmt::format(", {} below p {:.2f} is hover", labels::kFaultConditionKeys[c], own);
                    }
                    for (std::size_t c = 0; c < 5; ++c) {
                      const double w = engine->condition_weight()[c];
-                     if (w != 1.0) rule += fmt::format(", {} probabilities weighted x{:g}", dynamics::kFaultConditionKeys[c], w);
+                     if (w != 1.0) rule += fmt::format(", {} probabilities weighted x{:g}", labels::kFaultConditionKeys[c], w);
                    }
                    return rule;
                  }(),

@@ -1,7 +1,7 @@
 // rotorguard-inference: the live fault detector.
 #include <spdlog/spdlog.h>
 
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "inference/inference_node.hpp"
 #include "util/app.hpp"
 #include "config/print_schema.hpp"
@@ -180,12 +180,12 @@ int main(int argc, char** argv) {
   rotorguard::config::add_print_schema(app, "rotorguard-inference", {});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("inference", common.log_level);
-    for (const std::string& kv : hold_for) dynamics::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
+    for (const std::string& kv : hold_for) labels::set_hold(o.engine.hold_ms, kv, "--hold-ms-for");
     for (const std::string& kv : min_fault_probability_for) {
-      dynamics::set_condition_threshold(o.engine.min_fault_probability_for, kv, "--min-fault-probability-for");
+      labels::set_condition_threshold(o.engine.min_fault_probability_for, kv, "--min-fault-probability-for");
     }
     for (const std::string& kv : weight_for) {
-      dynamics::set_condition_weight(o.engine.condition_weight, kv, "--weight-for");
+      labels::set_condition_weight(o.engine.condition_weight, kv, "--weight-for");
     }
     o.source = inference::parse_source(source);
     o.engine.arm_in_air_only = arm == "in-air";

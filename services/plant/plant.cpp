@@ -216,7 +216,7 @@ void Plant::start() {
   for (Vehicle& v : vehicles_) {
     dynamics::RigidBodyState s = v.sim->state();
     // Where it starts, so that a reader of the events knows its flight phase
-    // before the first take-off (the detectors' arm gate, dynamics::ArmGate).
+    // before the first take-off (the detectors' arm gate, labels::ArmGate).
     out_.on_event(v.id, 0, EventKind::kSpawned, 0.0, s.phase == dynamics::Phase::kLanded ? "landed" : "airborne");
     s.battery_voltage = v.battery.open_circuit_voltage();  // nothing drawn yet
     s.battery_current = 0.0;

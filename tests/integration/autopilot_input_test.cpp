@@ -34,7 +34,7 @@
 #include "inference/foreign_dds.hpp"
 #include "cnn/network.hpp"
 #include "dataset/dataset.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 #include "inference/engine.hpp"
 #include "inference/inference_node.hpp"
 #include "model/model_file.hpp"

@@ -13,7 +13,7 @@
 #include <fstream>
 
 #include "dataset/dataset.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
 #include "process.hpp"

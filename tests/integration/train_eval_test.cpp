@@ -14,7 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "model/model_file.hpp"
 #include "process.hpp"
 #include "recording/recording.hpp"
@@ -762,8 +762,8 @@ TEST_F(TrainEval, ConditionWeightsTravelInTheModelAndDecideTheEvaluatedLabels) {
   const model::ModelFile m = model::load(dir.path("m.rgm")), w = model::load(dir.path("w.rgm"));
   EXPECT_EQ(w.parameters, m.parameters);
   EXPECT_TRUE(w.members.empty());
-  EXPECT_EQ(w.condition_weight, (dynamics::ConditionWeights{0.5, 1, 1, 1, 40}));
-  EXPECT_EQ(m.condition_weight, dynamics::kNoConditionWeights);
+  EXPECT_EQ(w.condition_weight, (labels::ConditionWeights{0.5, 1, 1, 1, 40}));
+  EXPECT_EQ(m.condition_weight, labels::kNoConditionWeights);
   ASSERT_EQ((r = evaluate_with_predictions(dir, "w.rgm", rec, "weighted", false)).status.code, 0) << r.log;
   ASSERT_EQ((r = evaluate_with_predictions(dir, "m.rgm", rec, "plain", false)).status.code, 0) << r.log;
   r = run({bin("rotorguard-eval"), "--model", dir.path("m.rgm"), "--data", rec, "--report", dir.path("given"),
@@ -794,9 +794,9 @@ TEST_F(TrainEval, ConditionWeightsTravelInTheModelAndDecideTheEvaluatedLabels) {
     ASSERT_GE(f.size(), 26u);
     float p[21];
     for (int k = 0; k < 21; ++k) p[k] = std::stof(f[5 + std::size_t(k)]);
-    const int decided = dynamics::decide_label(p, 21, 0.0, dynamics::kNoConditionThresholds, w.condition_weight);
+    const int decided = labels::decide_label(p, 21, 0.0, labels::kNoConditionThresholds, w.condition_weight);
     EXPECT_EQ(f[3], "\"" + names[5 + std::size_t(decided)].substr(2) + "\"") << line;  // p_<label>; labels quoted
-    moved += decided != dynamics::decide_label(p, 21, 0.0);
+    moved += decided != labels::decide_label(p, 21, 0.0);
     ++rows;
   }
   EXPECT_GT(rows, 100);
@@ -807,14 +807,14 @@ TEST_F(TrainEval, ConditionWeightsTravelInTheModelAndDecideTheEvaluatedLabels) {
            dir.path("p.rgm"), "--epochs", "1", "--no-progress"},
           dir.path("preset.log"));
   ASSERT_EQ(r.status.code, 0) << r.log;
-  EXPECT_EQ(model::load(dir.path("p.rgm")).condition_weight, (dynamics::ConditionWeights{1, 3, 1, 1, 1}));
+  EXPECT_EQ(model::load(dir.path("p.rgm")).condition_weight, (labels::ConditionWeights{1, 3, 1, 1, 1}));
   // Fine-tuning keeps the model's weights, each given replacing its own.
   r = run({bin("rotorguard-train"), "--init", dir.path("w.rgm"), "--data", rec, "--preset",
            source("config/models/finetune.yaml"), "--epochs", "1", "--weight-for", "abrupt=2", "--out",
            dir.path("ft.rgm"), "--no-progress"},
           dir.path("ft.log"));
   ASSERT_EQ(r.status.code, 0) << r.log;
-  EXPECT_EQ(model::load(dir.path("ft.rgm")).condition_weight, (dynamics::ConditionWeights{0.5, 2, 1, 1, 40}));
+  EXPECT_EQ(model::load(dir.path("ft.rgm")).condition_weight, (labels::ConditionWeights{0.5, 2, 1, 1, 40}));
 }
 
 TEST_F(TrainEval, BadModelsAndMismatchedDataAreRefused) {

@@ -1,8 +1,8 @@
-// The label sets live in common/dynamics/labels.hpp; the evaluation names them
+// The label sets live in common/labels/labels.hpp; the evaluation names them
 // in its own namespace.
 #pragma once
 
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 
 namespace rotorguard::evaluate {
 using namespace rotorguard::labels;

@@ -19,7 +19,7 @@
 #include "cnn/loss.hpp"
 #include "cnn/streaming.hpp"
 #include "dataset/dataset.hpp"
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "export/rows.hpp"
 #include "evaluate/metrics.hpp"
@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
                  "before that are the same alarm (0: the first hover window ends it) [ms]")
       ->check(CLI::Range(0.0, 1e7))->capture_default_str();
   std::string arm = "in-air";
-  double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
+  double arm_after_takeoff_ms = labels::ArmGate::kDefaultAfterTakeoffMs;
   app.add_option("--arm", arm,
                  "When a window may count for a detection or an alarm, as rotorguard-inference --arm: in-air (from "
                  "--arm-after-takeoff after a take-off until a landing, by the recording's flight events: spawned, "
@@ -290,14 +290,14 @@ int main(int argc, char** argv) {
     if (hold_ms) options = evaluate::EvalOptions::uniform(*hold_ms);
     if (min_fault_probability) options.min_fault_probability = *min_fault_probability;
     for (const std::string& kv : min_fault_probability_for) {
-      dynamics::set_condition_threshold(options.min_fault_probability_for, kv, "--min-fault-probability-for");
+      labels::set_condition_threshold(options.min_fault_probability_for, kv, "--min-fault-probability-for");
     }
-    dynamics::ConditionWeights given_weight{0, 0, 0, 0, 0};  // 0: not given
-    for (const std::string& kv : weight_for) dynamics::set_condition_weight(given_weight, kv, "--weight-for");
+    labels::ConditionWeights given_weight{0, 0, 0, 0, 0};  // 0: not given
+    for (const std::string& kv : weight_for) labels::set_condition_weight(given_weight, kv, "--weight-for");
     for (std::size_t c = 0; c < given_weight.size(); ++c) {
       if (given_weight[c] > 0.0) options.condition_weight[c] = given_weight[c];
     }
-    for (const std::string& kv : hold_for) dynamics::set_hold(options.hold_ms, kv, "--hold-ms-for");
+    for (const std::string& kv : hold_for) labels::set_hold(options.hold_ms, kv, "--hold-ms-for");
     options.release_ms = release_ms;
     options.arm_in_air_only = arm == "in-air";
     options.arm_after_takeoff_ms = arm_after_takeoff_ms;

@@ -276,9 +276,9 @@ double AlarmRate::per_hour_high() const {
 }
 
 int predicted_label(const std::array<float, kLabels>& p, double min_fault_probability,
-                    const dynamics::ConditionThresholds& for_condition,
-                    const dynamics::ConditionWeights& weight) noexcept {
-  return dynamics::decide_label(p.data(), kLabels, min_fault_probability, for_condition, weight);
+                    const labels::ConditionThresholds& for_condition,
+                    const labels::ConditionWeights& weight) noexcept {
+  return labels::decide_label(p.data(), kLabels, min_fault_probability, for_condition, weight);
 }
 
 float margin(const std::array<float, kLabels>& p) noexcept {
@@ -485,7 +485,7 @@ Metrics compute_metrics(const std::vector<WindowPrediction>& windows, const std:
     std::stable_sort(idx.begin(), idx.end(),
                      [&](std::size_t a, std::size_t b) { return windows[a].stamp_ns < windows[b].stamp_ns; });
     FlightWindows w;
-    dynamics::ArmGate gate;
+    labels::ArmGate gate;
     gate.configure(options.arm_in_air_only, options.arm_after_takeoff_ms);
     std::size_t next_phase = 0;
     for (std::size_t i : idx) {

@@ -30,7 +30,7 @@
 //    holds if P is true for every window j of the flight with
 //        stamp_i <= stamp_j <= stamp_i + hold_ms      (closed interval)
 //    hold_ms is per fault condition (EvalOptions; the table is
-//    dynamics::kDefaultHoldMs in common/dynamics/holds.hpp): by default 100 ms
+//    labels::kDefaultHoldMs in common/labels/holds.hpp): by default 100 ms
 //    for abrupt, destabilize and failure, 1000 ms for loss_signal and 2000 ms
 //    for stabilize. Stabilize ramps in over seconds, and a single 20-100 ms
 //    drop-out of loss_signal looks like a manoeuvre's dip of one motor; a
@@ -80,7 +80,7 @@
 //    onset).
 //
 //  - Armed: the latency and the alarms above count a window's prediction only
-//    while the arm gate (dynamics::ArmGate, rotorguard-inference's) arms the
+//    while the arm gate (labels::ArmGate, rotorguard-inference's) arms the
 //    detector, by the flight's phase reports (the recording's events: spawned,
 //    took_off, landed, crashed): in the air, from arm_after_takeoff_ms after a
 //    take-off. A window it holds off is hover there (a flight without phase
@@ -96,7 +96,7 @@
 #include <vector>
 
 #include "evaluate/labels.hpp"
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 
 namespace rotorguard::evaluate {
 
@@ -129,30 +129,30 @@ struct FlightSummary {
 
 struct EvalOptions {
   // See "Holds" above; each >= 0. Index 0 = stabilize (condition 1) .. 4 = failure.
-  dynamics::HoldTable hold_ms = dynamics::kDefaultHoldMs;
+  labels::HoldTable hold_ms = labels::kDefaultHoldMs;
   double hold_for(int condition) const noexcept { return hold_ms[condition - 1]; }
   // Hover this long ends an alarm ("False alarm" above), as
   // rotorguard-inference's --release-ms [ms].
   double release_ms = 500;
-  // The decision rule (dynamics::decide_label): a fault label below this
+  // The decision rule (labels::decide_label): a fault label below this
   // probability is predicted hover; 0 is argmax.
   double min_fault_probability = 0.0;
   // Per fault condition its own threshold (negative: min_fault_probability).
-  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  labels::ConditionThresholds min_fault_probability_for = labels::kNoConditionThresholds;
   // Per fault condition the weight on its labels' probabilities (1: none).
-  dynamics::ConditionWeights condition_weight = dynamics::kNoConditionWeights;
+  labels::ConditionWeights condition_weight = labels::kNoConditionWeights;
   // A model of the 6 conditions (the paper's classes): each window's
   // probabilities hold condition c's at label_of(1, c) and 0 at the other
   // rotors' labels, so that the 6-condition figures, the condition latency
   // (detection_latency) and the false alarms are its own; the 21-label
   // figures and the label latency are not scored (undefined, empty).
   bool six_classes = false;
-  // The arm gate (dynamics::ArmGate, as rotorguard-inference's): a window on
+  // The arm gate (labels::ArmGate, as rotorguard-inference's): a window on
   // the ground or within arm_after_takeoff_ms of a take-off, by its flight's
   // phases, is hover for the latency and the alarms ("Armed" above); the
   // class figures take every window as it is.
   bool arm_in_air_only = true;
-  double arm_after_takeoff_ms = dynamics::ArmGate::kDefaultAfterTakeoffMs;
+  double arm_after_takeoff_ms = labels::ArmGate::kDefaultAfterTakeoffMs;
   static EvalOptions uniform(double ms) noexcept {
     EvalOptions o;
     o.hold_ms.fill(ms);
@@ -161,11 +161,11 @@ struct EvalOptions {
 };
 
 // argmax (lowest index on ties) of the weighted probabilities, a fault label
-// below min_fault_probability taken as hover (dynamics::decide_label); and
+// below min_fault_probability taken as hover (labels::decide_label); and
 // top minus second probability.
 int predicted_label(const std::array<float, kLabels>& probabilities, double min_fault_probability = 0.0,
-                    const dynamics::ConditionThresholds& for_condition = dynamics::kNoConditionThresholds,
-                    const dynamics::ConditionWeights& weight = dynamics::kNoConditionWeights) noexcept;
+                    const labels::ConditionThresholds& for_condition = labels::kNoConditionThresholds,
+                    const labels::ConditionWeights& weight = labels::kNoConditionWeights) noexcept;
 float margin(const std::array<float, kLabels>& probabilities) noexcept;
 
 struct ClassStats {

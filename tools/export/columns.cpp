@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "export/detail.hpp"
 

@@ -9,8 +9,8 @@
 #include <optional>
 #include <stdexcept>
 
-#include "dynamics/holds.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/holds.hpp"
+#include "labels/labels.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "logs/ulog_writer.hpp"
 #include "recording/recording.hpp"
@@ -161,7 +161,7 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
   int landed = -1;
   while (ph.executeStep()) {
     const auto airborne =
-        dynamics::phase_of_event(ph.getColumn(1).getString(), ph.getColumn(2).isNull() ? "" : ph.getColumn(2).getString());
+        labels::phase_of_event(ph.getColumn(1).getString(), ph.getColumn(2).isNull() ? "" : ph.getColumn(2).getString());
     if (!airborne) continue;
     const int now = *airborne ? 0 : 1;
     if (now == landed) continue;

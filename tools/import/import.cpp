@@ -14,7 +14,7 @@
 #include "Record.h"
 #include "VehicleEvent.h"
 #include "config/schema.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "logs/dataflash.hpp"
 #include "logs/ulog.hpp"

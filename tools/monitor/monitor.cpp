@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 
 namespace rotorguard::monitor {
 

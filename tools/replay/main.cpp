@@ -34,7 +34,7 @@
 
 #include "dds/participant.hpp"
 #include "dataset/dataset.hpp"
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "dds/types.hpp"
 #include "import/import.hpp"
 #include "inference/foreign_dds.hpp"
@@ -58,7 +58,7 @@ struct Flight {
 std::vector<std::pair<std::uint64_t, bool>> phases_of(const std::vector<im::EventRow>& events) {
   std::vector<std::pair<std::uint64_t, bool>> out;
   for (const im::EventRow& e : events)
-    if (const auto airborne = rotorguard::dynamics::phase_of_event(e.kind, e.detail)) out.emplace_back(e.stamp_ns, *airborne);
+    if (const auto airborne = rotorguard::labels::phase_of_event(e.kind, e.detail)) out.emplace_back(e.stamp_ns, *airborne);
   return out;
 }
 

@@ -15,7 +15,7 @@
 #include "cnn/trainer.hpp"
 #include "dataset/dataset.hpp"
 #include "export/rows.hpp"
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
 #include "train/train_config.hpp"
@@ -256,21 +256,21 @@ int main(int argc, char** argv) {
   rotorguard::config::add_print_schema(app, "rotorguard-train", {rotorguard::train::train_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("train", common.log_level);
-    dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
+    labels::ConditionThresholds own = labels::kNoConditionThresholds;
     for (const std::string& kv : min_fault_probability_for) {
-      dynamics::set_condition_threshold(own, kv, "--min-fault-probability-for");
+      labels::set_condition_threshold(own, kv, "--min-fault-probability-for");
     }
-    dynamics::ConditionWeights given_weight{0, 0, 0, 0, 0};  // 0: not given
-    for (const std::string& kv : weight_for) dynamics::set_condition_weight(given_weight, kv, "--weight-for");
-    const auto apply_weights = [&](dynamics::ConditionWeights& weight) {
+    labels::ConditionWeights given_weight{0, 0, 0, 0, 0};  // 0: not given
+    for (const std::string& kv : weight_for) labels::set_condition_weight(given_weight, kv, "--weight-for");
+    const auto apply_weights = [&](labels::ConditionWeights& weight) {
       for (std::size_t c = 0; c < weight.size(); ++c)
         if (given_weight[c] > 0.0) weight[c] = given_weight[c];
     };
     // The rule given on the command line over the preset's or model's `rule`.
-    const auto apply_rule = [&](double& common_p, dynamics::ConditionThresholds& for_condition) {
+    const auto apply_rule = [&](double& common_p, labels::ConditionThresholds& for_condition) {
       if (min_fault_probability >= 0.0) {
         common_p = min_fault_probability;
-        for_condition = dynamics::kNoConditionThresholds;
+        for_condition = labels::kNoConditionThresholds;
       }
       for (std::size_t c = 0; c < own.size(); ++c)
         if (own[c] >= 0.0) for_condition[c] = own[c];

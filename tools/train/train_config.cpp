@@ -88,7 +88,7 @@ Schema train_schema() {
                     .optional("min_fault_probability_for",
                               [] {
                                 Schema m = Schema::Map("a fault condition's own threshold, over min_fault_probability");
-                                for (const char* c : dynamics::kFaultConditionKeys) {
+                                for (const char* c : labels::kFaultConditionKeys) {
                                   m.optional(c, Schema::Number("", 0, 0.99,
                                                                std::string("a ") + c + " label below this probability counts as hover"));
                                 }
@@ -98,7 +98,7 @@ Schema train_schema() {
                               [] {
                                 Schema m = Schema::Map("a weight on a fault condition's labels' probabilities before the "
                                                        "argmax and the thresholds, a prior shift (1: none)");
-                                for (const char* c : dynamics::kFaultConditionKeys) {
+                                for (const char* c : labels::kFaultConditionKeys) {
                                   m.optional(c, Schema::Number("", 0.001, 1000,
                                                                std::string("the weight on each ") + c + " label's probability"));
                                 }
@@ -205,7 +205,7 @@ TrainConfig load_train_config(const std::string& path) {
     const YAML::Node map = r["decision"][key];
     if (!map || !map.IsMap()) return;
     for (std::size_t k = 0; k < 5; ++k) {
-      if (const YAML::Node v = map[dynamics::kFaultConditionKeys[k]]) out[k] = v.as<double>();
+      if (const YAML::Node v = map[labels::kFaultConditionKeys[k]]) out[k] = v.as<double>();
     }
   };
   per_condition("min_fault_probability_for", c.min_fault_probability_for);

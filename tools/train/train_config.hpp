@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "dynamics/holds.hpp"
+#include "labels/holds.hpp"
 #include "cnn/trainer.hpp"
 #include "config/schema.hpp"
 #include "dataset/dataset.hpp"
@@ -40,11 +40,11 @@ struct TrainConfig {
   std::string classes = "21";    // "21" labels or "6" conditions
   int members = 1;               // networks trained with seeds seed .. seed+members-1; > 1: an ensemble
   std::vector<std::uint64_t> seeds;  // the members' seeds (training.seeds, else seed .. seed+members-1)
-  double min_fault_probability = 0.0;  // decision.min_fault_probability: see dynamics::decide_label
+  double min_fault_probability = 0.0;  // decision.min_fault_probability: see labels::decide_label
   // decision.min_fault_probability_for: a condition's own (negative: none)
-  dynamics::ConditionThresholds min_fault_probability_for = dynamics::kNoConditionThresholds;
+  labels::ConditionThresholds min_fault_probability_for = labels::kNoConditionThresholds;
   // decision.weight_for: the weight on a condition's labels' probabilities (1: none)
-  dynamics::ConditionWeights condition_weight = dynamics::kNoConditionWeights;
+  labels::ConditionWeights condition_weight = labels::kNoConditionWeights;
 };
 
 config::Schema train_schema();

@@ -94,13 +94,13 @@ TEST(ModelFile, KeepsItsDecisionRule) {
   m::save(p, with);
   m::ModelFile back = m::load(p);
   EXPECT_EQ(back.min_fault_probability, 0.0);
-  EXPECT_EQ(back.min_fault_probability_for, (rotorguard::dynamics::ConditionThresholds{-1, -1, -1, 0.7, -1}));
+  EXPECT_EQ(back.min_fault_probability_for, (rotorguard::labels::ConditionThresholds{-1, -1, -1, 0.7, -1}));
   with.min_fault_probability = 0.5;
   with.min_fault_probability_for[0] = 0.6;
   m::save(p, with);
   back = m::load(p);
   EXPECT_EQ(back.min_fault_probability, 0.5);
-  EXPECT_EQ(back.min_fault_probability_for, (rotorguard::dynamics::ConditionThresholds{0.6, -1, -1, 0.7, -1}));
+  EXPECT_EQ(back.min_fault_probability_for, (rotorguard::labels::ConditionThresholds{0.6, -1, -1, 0.7, -1}));
   with.min_fault_probability_for[4] = 1.0;
   m::save(p, with);
   try {
@@ -110,15 +110,15 @@ TEST(ModelFile, KeepsItsDecisionRule) {
     EXPECT_NE(std::string(e.what()).find("decision.for.failure"), std::string::npos) << e.what();
   }
   // The conditions' weights: absent is 1.
-  with.min_fault_probability_for = rotorguard::dynamics::kNoConditionThresholds;
+  with.min_fault_probability_for = rotorguard::labels::kNoConditionThresholds;
   with.min_fault_probability = 0.0;
   m::save(p, with);
-  EXPECT_EQ(m::load(p).condition_weight, rotorguard::dynamics::kNoConditionWeights);
+  EXPECT_EQ(m::load(p).condition_weight, rotorguard::labels::kNoConditionWeights);
   with.condition_weight[4] = 20.0;
   with.condition_weight[1] = 0.5;
   m::save(p, with);
   back = m::load(p);
-  EXPECT_EQ(back.condition_weight, (rotorguard::dynamics::ConditionWeights{1, 0.5, 1, 1, 20}));
+  EXPECT_EQ(back.condition_weight, (rotorguard::labels::ConditionWeights{1, 0.5, 1, 1, 20}));
   EXPECT_EQ(back.min_fault_probability, 0.0);
   with.condition_weight[4] = 0.0;
   m::save(p, with);

@@ -15,7 +15,7 @@
 
 #include "allocation_counter.hpp"
 #include "dataset/dataset.hpp"
-#include "dynamics/labels.hpp"
+#include "labels/labels.hpp"
 #include "inference/engine.hpp"
 #include "inference/inference_node.hpp"
 #include "model/network_json.hpp"
@@ -231,8 +231,8 @@ TEST(Engine, AFaultLabelBelowTheModelsMinimumProbabilityIsHover) {
       ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
       if (d.state() == DETECTION_WARMING_UP) continue;
       const float* p = d.probabilities().data();
-      const int argmax = dynamics::decide_label(p, 21, 0.0);
-      const int decided = dynamics::decide_label(p, 21, rule);
+      const int argmax = labels::decide_label(p, 21, 0.0);
+      const int decided = labels::decide_label(p, 21, rule);
       EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
       EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
       float second = -1.0f;
@@ -265,7 +265,7 @@ TEST(Engine, AConditionsOwnThresholdDecidesItsLabels) {
     if (variant == 1) o.min_fault_probability = 0.0;  // the common option drops the model's own
     if (variant == 2) o.min_fault_probability_for[4] = 0.95;  // failure too, the model's loss signal kept
     Engine engine(m, "small.rgm", o);
-    dynamics::ConditionThresholds expected = variant == 1 ? dynamics::kNoConditionThresholds : m.min_fault_probability_for;
+    labels::ConditionThresholds expected = variant == 1 ? labels::kNoConditionThresholds : m.min_fault_probability_for;
     if (variant == 2) expected[4] = 0.95;
     EXPECT_EQ(engine.min_fault_probability_for(), expected);
     std::mt19937_64 rng(2);
@@ -275,8 +275,8 @@ TEST(Engine, AConditionsOwnThresholdDecidesItsLabels) {
       ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
       if (d.state() == DETECTION_WARMING_UP) continue;
       const float* p = d.probabilities().data();
-      const int argmax = dynamics::decide_label(p, 21, 0.0);
-      EXPECT_EQ(int(d.condition()), labels::condition_of(dynamics::decide_label(p, 21, 0.0, expected)));
+      const int argmax = labels::decide_label(p, 21, 0.0);
+      EXPECT_EQ(int(d.condition()), labels::condition_of(labels::decide_label(p, 21, 0.0, expected)));
       loss_tops += labels::condition_of(argmax) == 4;
       if (variant != 1 && labels::condition_of(argmax) == 4) {
         EXPECT_EQ(int(d.condition()), 0);
@@ -300,7 +300,7 @@ TEST(Engine, AConditionsWeightFromTheModelOrTheOptionDecidesItsLabels) {
     EngineOptions o;
     if (variant == 1) o.condition_weight[4] = 1.0;  // the option gives failure its plain prior back
     Engine engine(m, "small.rgm", o);
-    dynamics::ConditionWeights expected = m.condition_weight;
+    labels::ConditionWeights expected = m.condition_weight;
     if (variant == 1) expected[4] = 1.0;
     EXPECT_EQ(engine.condition_weight(), expected);
     std::mt19937_64 rng(2);
@@ -310,16 +310,16 @@ TEST(Engine, AConditionsWeightFromTheModelOrTheOptionDecidesItsLabels) {
       ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
       if (d.state() == DETECTION_WARMING_UP) continue;
       const float* p = d.probabilities().data();
-      const int decided = dynamics::decide_label(p, 21, 0.0, dynamics::kNoConditionThresholds, expected);
+      const int decided = labels::decide_label(p, 21, 0.0, labels::kNoConditionThresholds, expected);
       EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
       EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
-      const int argmax = dynamics::decide_label(p, 21, 0.0);
+      const int argmax = labels::decide_label(p, 21, 0.0);
       float second = -1.0f;
       for (int j = 0; j < 21; ++j)
         if (j != argmax) second = std::max(second, p[j]);
       EXPECT_NEAR(d.margin(), p[argmax] - second, 1e-6);  // the network's, not the weighted one's
       failures += int(d.condition()) == 5;
-      argmax_failures += labels::condition_of(dynamics::decide_label(p, 21, 0.0)) == 5;
+      argmax_failures += labels::condition_of(labels::decide_label(p, 21, 0.0)) == 5;
       ++compared;
     }
     EXPECT_GT(compared, 300);
@@ -1034,7 +1034,7 @@ TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
   ASSERT_EQ(m.parameter_shapes.back().second, std::vector<int>{21});  // the dense layer's bias, last
   m.parameters[m.parameters.size() - 21 + std::size_t(failure3)] += 50.0f;
   EngineOptions o;
-  o.hold_ms = dynamics::kDefaultHoldMs;
+  o.hold_ms = labels::kDefaultHoldMs;
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(71);
   Detection d;
@@ -1094,7 +1094,7 @@ TEST(Engine, PerRotorHeadsPutTwoFailedMotorsInTheFaultStatus) {
   bias[h.rotor_condition(3) + 5] += 50.0f;         // rotor 4 failure
   for (int r : {0, 2}) bias[h.rotor_condition(r)] += 50.0f;  // rotors 1 and 3 nominal
   EngineOptions o;
-  o.hold_ms = dynamics::kDefaultHoldMs;  // 100 ms for abrupt and failure
+  o.hold_ms = labels::kDefaultHoldMs;  // 100 ms for abrupt and failure
   Engine engine(m, "heads.rgm", o);
   std::mt19937_64 rng(5);
   Detection d;
@@ -1190,7 +1190,7 @@ TEST(Engine, AlarmsOnlyInTheAirFromTheSettleTimeAfterATakeoff) {
 
 // The gate alone.
 TEST(ArmGate, UnknownIsArmedTheAirAfterTheSettleAndAFirstReportInTheAirAtOnce) {
-  dynamics::ArmGate g;
+  labels::ArmGate g;
   g.configure(true, 3000);
   EXPECT_TRUE(g.armed(0)) << "never reported: armed";
   g.report(1'000'000'000, false);
@@ -1213,7 +1213,7 @@ TEST(ArmGate, UnknownIsArmedTheAirAfterTheSettleAndAFirstReportInTheAirAtOnce) {
 // The debounced state alone: label sequences in, alarms out.
 TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
   Debouncer d;
-  d.configure(dynamics::kDefaultHoldMs, 500);
+  d.configure(labels::kDefaultHoldMs, 500);
   const int abrupt_r2 = labels::label_of(2, 2), stabilize_r3 = labels::label_of(3, 1);
   const std::uint64_t ms = 1'000'000;
   std::uint64_t t = 0;
@@ -1237,7 +1237,7 @@ TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
   EXPECT_FALSE(d.alarm());
 
   // Stabilize needs its own, longer hold; a run broken by one hover window starts over.
-  const auto hold = static_cast<std::uint64_t>(dynamics::kDefaultHoldMs[0]) * ms;
+  const auto hold = static_cast<std::uint64_t>(labels::kDefaultHoldMs[0]) * ms;
   ASSERT_GT(hold, 100 * ms);
   const std::uint64_t s0 = t;
   for (; t < s0 + hold - 100 * ms; t += 2 * ms) d.update(t, stabilize_r3, 1);
@@ -1256,7 +1256,7 @@ TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
 
 TEST(Debouncer, AShortHoldLaterInARunCanFireFirstAndTheMajorityNamesTheAlarm) {
   Debouncer d;
-  d.configure(dynamics::kDefaultHoldMs, 500);
+  d.configure(labels::kDefaultHoldMs, 500);
   const std::uint64_t ms = 1'000'000;
   const int stabilize = labels::label_of(1, 1), failure3 = labels::label_of(3, 5), failure4 = labels::label_of(4, 5);
   d.update(0, stabilize, 1);         // due at its hold (2000 ms)

@@ -105,8 +105,8 @@ TEST(Classification, AnUnlabelledFlightCountsOnlyItsAlarms) {
 // the common threshold still holds for the conditions without their own.
 TEST(Decision, AConditionsOwnThresholdOverridesTheCommonOne) {
   std::array<float, kLabels> p{};
-  dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
-  dynamics::set_condition_threshold(own, "loss_signal=0.7", "--x");
+  labels::ConditionThresholds own = labels::kNoConditionThresholds;
+  labels::set_condition_threshold(own, "loss_signal=0.7", "--x");
   p[4] = 0.6f, p[0] = 0.4f;
   EXPECT_EQ(predicted_label(p, 0.5), 4);
   EXPECT_EQ(predicted_label(p, 0.5, own), 0);
@@ -117,19 +117,19 @@ TEST(Decision, AConditionsOwnThresholdOverridesTheCommonOne) {
   EXPECT_EQ(predicted_label(p, 0.5, own), 5);
   EXPECT_EQ(predicted_label(p, 0.65, own), 0);
   // Its own may be lower than the common one.
-  dynamics::set_condition_threshold(own, "failure=0.3", "--x");
+  labels::set_condition_threshold(own, "failure=0.3", "--x");
   p[5] = 0.4f, p[0] = 0.35f, p[1] = 0.25f;
   EXPECT_EQ(predicted_label(p, 0.5), 0);
   EXPECT_EQ(predicted_label(p, 0.5, own), 5);
   // A 6-condition output: index k is condition k.
   const float six[6] = {0.3f, 0.0f, 0.0f, 0.0f, 0.65f, 0.05f};
-  EXPECT_EQ(dynamics::decide_label(six, 6, 0.5, own), 0);
-  EXPECT_EQ(dynamics::decide_label(six, 6, 0.5, dynamics::kNoConditionThresholds), 4);
+  EXPECT_EQ(labels::decide_label(six, 6, 0.5, own), 0);
+  EXPECT_EQ(labels::decide_label(six, 6, 0.5, labels::kNoConditionThresholds), 4);
   for (const char* bad : {"loss_signal", "loss signal=0.7", "failure=1", "failure=-0.1", "abrupt=x", "=0.5"}) {
-    EXPECT_THROW(dynamics::set_condition_threshold(own, bad, "--min-fault-probability-for"), std::runtime_error) << bad;
+    EXPECT_THROW(labels::set_condition_threshold(own, bad, "--min-fault-probability-for"), std::runtime_error) << bad;
   }
   try {
-    dynamics::set_condition_threshold(own, "stabilise=0.5", "--min-fault-probability-for");
+    labels::set_condition_threshold(own, "stabilise=0.5", "--min-fault-probability-for");
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("--min-fault-probability-for stabilise=0.5: expected COND=P"), std::string::npos)
         << e.what();
@@ -141,7 +141,7 @@ TEST(Decision, AConditionsOwnThresholdOverridesTheCommonOne) {
   EvalOptions o;
   o.min_fault_probability = 0.5;
   EXPECT_EQ(compute_metrics(w, {}, o).labels.confusion[0][4], 1u);
-  o.min_fault_probability_for = dynamics::kNoConditionThresholds;
+  o.min_fault_probability_for = labels::kNoConditionThresholds;
   o.min_fault_probability_for[3] = 0.7;
   EXPECT_EQ(compute_metrics(w, {}, o).labels.confusion[0][4], 0u);
 }
@@ -154,38 +154,38 @@ TEST(Decision, AConditionsOwnThresholdOverridesTheCommonOne) {
 TEST(Decision, AConditionsWeightShiftsItsLabelsBeforeTheArgmaxAndTheThreshold) {
   std::array<float, kLabels> p{};
   p[0] = 0.5f, p[1] = 0.3f, p[5] = 0.2f;
-  dynamics::ConditionWeights w = dynamics::kNoConditionWeights;
-  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 0);
-  dynamics::set_condition_weight(w, "failure=3", "--weight-for");
+  labels::ConditionWeights w = labels::kNoConditionWeights;
+  EXPECT_EQ(predicted_label(p, 0.0, labels::kNoConditionThresholds, w), 0);
+  labels::set_condition_weight(w, "failure=3", "--weight-for");
   EXPECT_EQ(w[4], 3.0);
-  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 5);
-  EXPECT_EQ(predicted_label(p, 0.4, dynamics::kNoConditionThresholds, w), 5);
-  EXPECT_EQ(predicted_label(p, 0.45, dynamics::kNoConditionThresholds, w), 0);
-  dynamics::ConditionThresholds own = dynamics::kNoConditionThresholds;
+  EXPECT_EQ(predicted_label(p, 0.0, labels::kNoConditionThresholds, w), 5);
+  EXPECT_EQ(predicted_label(p, 0.4, labels::kNoConditionThresholds, w), 5);
+  EXPECT_EQ(predicted_label(p, 0.45, labels::kNoConditionThresholds, w), 0);
+  labels::ConditionThresholds own = labels::kNoConditionThresholds;
   own[4] = 0.45;  // failure's own threshold, on the weighted share as well
   EXPECT_EQ(predicted_label(p, 0.0, own, w), 0);
   // A tie (values exact in binary: 0.25 x 2 = 0.125 x 4 = 0.5) goes to the lower label.
   p.fill(0.0f);
   p[0] = 0.25f, p[1] = 0.25f, p[5] = 0.125f;
-  dynamics::set_condition_weight(w, "stabilize=2", "--weight-for");
-  dynamics::set_condition_weight(w, "failure=4", "--weight-for");
-  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 1);
+  labels::set_condition_weight(w, "stabilize=2", "--weight-for");
+  labels::set_condition_weight(w, "failure=4", "--weight-for");
+  EXPECT_EQ(predicted_label(p, 0.0, labels::kNoConditionThresholds, w), 1);
   p[1] = 0.125f;  // stabilize 0.25 now ties hover's 0.25 below failure's 0.5
-  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 5);
+  EXPECT_EQ(predicted_label(p, 0.0, labels::kNoConditionThresholds, w), 5);
   // Below 1: failure's 0.5 x 0.5 = 0.25 falls under hover's 0.3.
-  w = dynamics::kNoConditionWeights;
+  w = labels::kNoConditionWeights;
   p[0] = 0.3f, p[1] = 0.2f, p[5] = 0.5f;
   EXPECT_EQ(predicted_label(p), 5);
-  dynamics::set_condition_weight(w, "failure=0.5", "--weight-for");
-  EXPECT_EQ(predicted_label(p, 0.0, dynamics::kNoConditionThresholds, w), 0);
+  labels::set_condition_weight(w, "failure=0.5", "--weight-for");
+  EXPECT_EQ(predicted_label(p, 0.0, labels::kNoConditionThresholds, w), 0);
   // A 6-condition output: index k is condition k.
   const float six[6] = {0.5f, 0.0f, 0.0f, 0.0f, 0.2f, 0.3f};
-  EXPECT_EQ(dynamics::decide_label(six, 6, 0.0, dynamics::kNoConditionThresholds), 0);
-  dynamics::ConditionWeights loss = dynamics::kNoConditionWeights;
+  EXPECT_EQ(labels::decide_label(six, 6, 0.0, labels::kNoConditionThresholds), 0);
+  labels::ConditionWeights loss = labels::kNoConditionWeights;
   loss[3] = 3.0;
-  EXPECT_EQ(dynamics::decide_label(six, 6, 0.0, dynamics::kNoConditionThresholds, loss), 4);
+  EXPECT_EQ(labels::decide_label(six, 6, 0.0, labels::kNoConditionThresholds, loss), 4);
   for (const char* bad : {"failure=0", "failure=1001", "failure=-1", "fail=2", "failure"}) {
-    EXPECT_THROW(dynamics::set_condition_weight(w, bad, "--weight-for"), std::runtime_error) << bad;
+    EXPECT_THROW(labels::set_condition_weight(w, bad, "--weight-for"), std::runtime_error) << bad;
   }
   // And in the figures: the window of truth hover, predicted failure once weighed.
   std::vector<WindowPrediction> windows = {window(1, 10, 0, 0)};

@@ -19,7 +19,7 @@
 #include <utility>
 
 
-namespace rotorguard::dynamics {
+namespace rotorguard::labels {
 
 // The fault conditions' names in options and config keys (COND=...,
 // decision.min_fault_probability_for), index 0 = stabilize .. 4 = failure.
@@ -215,4 +215,4 @@ class ArmGate {
   std::uint64_t armed_from_ns_ = 0;
 };
 
-}  // namespace rotorguard::dynamics
+}  // namespace rotorguard::labels

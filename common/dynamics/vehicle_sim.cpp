@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -13,6 +14,17 @@ namespace {
 
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(std::string("CVODE ") + what + " failed (flag " + std::to_string(flag) + ")");
+}
+
+// CVODE's own words: an error is kept for the exception that reports it (and
+// from there a plant's SIM_FAILED event), instead of CVODE's print to stderr;
+// a warning is printed as CVODE prints it.
+void keep_cvode_error(int code, const char* module, const char* function, char* msg, void* data) {
+  if (code < 0) {
+    *static_cast<std::string*>(data) = std::string(function) + ": " + msg;
+  } else {
+    std::fprintf(stderr, "\n[%s WARNING]  %s\n  %s\n\n", module, function, msg);
+  }
 }
 
 // Level attitude with the same heading as q.
@@ -45,6 +57,7 @@ VehicleSimulator::VehicleSimulator(const VehicleParams& params, const RigidBodyS
 
   cvode_ = CVodeCreate(CV_ADAMS, ctx_);
   if (!cvode_) throw std::runtime_error("CVODE: CVodeCreate failed");
+  check(CVodeSetErrHandlerFn(cvode_, &keep_cvode_error, &cvode_error_), "CVodeSetErrHandlerFn");
   check(CVodeInit(cvode_, &VehicleSimulator::rhs, t0, y_), "CVodeInit");
   check(CVodeSetUserData(cvode_, this), "CVodeSetUserData");
   check(CVodeSVtolerances(cvode_, tol.rtol, abstol_), "CVodeSVtolerances");
@@ -122,7 +135,10 @@ void VehicleSimulator::integrate_to(double t, double stop) {
   while (t_ < t && !crashed()) {
     double reached = t_;
     const int flag = CVode(cvode_, t, y_, &reached, CV_NORMAL);
-    check(flag, "CVode");
+    if (flag < 0) {
+      throw std::runtime_error("CVODE CVode failed (flag " + std::to_string(flag) + ") at t=" + std::to_string(t_) +
+                               " s" + (cvode_error_.empty() ? std::string() : ": " + cvode_error_));
+    }
     t_ = reached;
     sync_state();
     if (flag == CV_ROOT_RETURN) {

@@ -14,6 +14,7 @@
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -111,6 +112,7 @@ class VehicleSimulator {
   N_Vector abstol_ = nullptr;
   SUNNonlinearSolver nls_ = nullptr;
   void* cvode_ = nullptr;
+  std::string cvode_error_;  // CVODE's last error message (its error handler's)
   std::vector<ContactEvent> events_;
   FaultSchedule faults_;
 };

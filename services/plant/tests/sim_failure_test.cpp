@@ -80,7 +80,11 @@ TEST(SimFailure, OneVehiclesIntegratorFailureEndsThatVehicleAlone) {
   ASSERT_EQ(bad.count(2, plant::EventKind::kSimFailed), 1);
   const auto failed = std::find_if(bad.events.begin(), bad.events.end(),
                                    [](const Events::Event& e) { return e.kind == plant::EventKind::kSimFailed; });
-  EXPECT_NE(failed->detail.find("CVODE"), std::string::npos) << failed->detail;
+  EXPECT_EQ(failed->detail.rfind("CVODE CVode failed (flag ", 0), 0u) << failed->detail;
+  // CVODE's own reason follows, kept from its error handler (not printed to stderr).
+  const std::size_t colon = failed->detail.find(" s: CVode: ");
+  ASSERT_NE(colon, std::string::npos) << failed->detail;
+  EXPECT_GT(failed->detail.size(), colon + 12) << failed->detail;
   EXPECT_LE(failed->stamp_ns, 100'000'000u) << "it fails in its first steps";
   EXPECT_EQ(bad.count(2, plant::EventKind::kFinished), 0) << "a failed vehicle does not finish";
   EXPECT_EQ(bad.last.at(2).phase, dynamics::Phase::kFinished) << "its last state tells a controller it is over";

@@ -254,11 +254,8 @@ void Plant::step() {
       // This vehicle alone: its flight ends here, the others fly on.
       v.failed = true;
       out_.on_event(v.id, end, EventKind::kSimFailed, 0.0, e.what());
-      dynamics::RigidBodyState s = v.sim->state();
+      dynamics::RigidBodyState s = reported_state(v);
       s.phase = dynamics::Phase::kFinished;
-      s.battery_voltage = v.battery.voltage();
-      s.battery_current = v.battery.current();
-      s.wind = v.sim->wind();
       out_.on_state(v.id, end, s);
     }
   }
@@ -301,21 +298,22 @@ void Plant::step_vehicle(Vehicle& v, std::uint64_t end) {
   emit_contact_events(v);
   // A vehicle that crashed in this step reports its final (crashed) state once.
   v.battery.step(v.sim->rotor_thrusts(), to_s(control_period_ns_));
+  out_.on_state(v.id, end, reported_state(v));
+}
+
+dynamics::RigidBodyState Plant::reported_state(const Vehicle& v) {
   dynamics::RigidBodyState s = v.sim->state();
   s.battery_voltage = v.battery.voltage();
   s.battery_current = v.battery.current();
   s.wind = v.sim->wind();
-  out_.on_state(v.id, end, s);
+  return s;
 }
 
 void Plant::finish() {
   for (Vehicle& v : vehicles_) {
     if (v.sim->crashed() || v.failed) continue;
-    RigidBodyState s = v.sim->state();
+    RigidBodyState s = reported_state(v);
     s.phase = dynamics::Phase::kFinished;
-    s.battery_voltage = v.battery.voltage();
-    s.battery_current = v.battery.current();
-    s.wind = v.sim->wind();
     out_.on_state(v.id, now_ns_, s);
     out_.on_event(v.id, now_ns_, EventKind::kFinished, 0.0, "");
   }

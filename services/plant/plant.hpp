@@ -140,6 +140,8 @@ class Plant {
     bool failed = false;  // the integrator gave up on it (kSimFailed)
   };
   void step_vehicle(Vehicle& v, std::uint64_t end);
+  // Its state as published: the integrator's, with the battery and the wind.
+  static dynamics::RigidBodyState reported_state(const Vehicle& v);
   void emit_contact_events(Vehicle& v);
 
   PlantConfig config_;

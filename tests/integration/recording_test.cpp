@@ -42,6 +42,24 @@ std::string controller_yaml() {
 
 std::int64_t scalar(SQLite::Database& db, const std::string& sql) { return db.execAndGet(sql).getInt64(); }
 
+// Waits up to 60 s until the recorder has committed `n` batches with IMU rows
+// to `rec`; returns how many it had.
+std::int64_t wait_for_commits(const std::string& rec, std::int64_t n) {
+  std::int64_t seen = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (seen < n && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    try {
+      SQLite::Database peek(rec, SQLite::OPEN_READONLY);
+      rotorguard::recording::expand_streams(peek);
+      seen = scalar(peek, "SELECT count(*) FROM commits WHERE imu > 0");
+    } catch (const std::exception&) {
+      // not created yet
+    }
+  }
+  return seen;
+}
+
 using ImuKey = std::pair<std::uint32_t, std::uint64_t>;  // vehicle, seq
 using ImuValue = std::tuple<std::uint64_t, std::array<double, 3>, std::array<double, 3>>;
 
@@ -204,18 +222,7 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
     Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders", "1"},
                 dir.path("plant.log"));
     // Kill it mid-run, once it has committed a few batches with data.
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      try {
-        SQLite::Database peek(rec, SQLite::OPEN_READONLY);
-        rotorguard::recording::expand_streams(peek);
-        seen_commits = scalar(peek, "SELECT count(*) FROM commits WHERE imu > 0");
-      } catch (const std::exception&) {
-        continue;  // not created yet
-      }
-      if (seen_commits >= 5) break;
-    }
+    seen_commits = wait_for_commits(rec, 5);
     ASSERT_GE(seen_commits, 5) << recorder.log();
     recorder.signal(SIGKILL);
     const ExitStatus rs = recorder.wait(std::chrono::seconds(10));
@@ -268,18 +275,7 @@ TEST(Recording, ALockstepControllerThatDiesEndsTheRunCleanlyAndThePlantSaysWhy) 
                      dir.path("controller.log"));
     Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders", "1"},
                 dir.path("plant.log"));
-    std::int64_t seen = 0;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (seen < 3 && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      try {
-        SQLite::Database peek(rec, SQLite::OPEN_READONLY);
-        rotorguard::recording::expand_streams(peek);
-        seen = scalar(peek, "SELECT count(*) FROM commits WHERE imu > 0");
-      } catch (const std::exception&) {
-      }
-    }
-    ASSERT_GE(seen, 3) << recorder.log();
+    ASSERT_GE(wait_for_commits(rec, 3), 3) << recorder.log();
     controller.signal(SIGKILL);
     controller.wait(std::chrono::seconds(10));
     plant_status = plant.wait(std::chrono::seconds(60));

@@ -53,17 +53,6 @@ void load_profiles(const std::string& requested) {
   loaded = requested;
 }
 
-std::string& prefix_storage() {
-  static std::string prefix = [] {
-    const char* env = std::getenv(kTopicPrefixVariable);
-    if (!env || !*env) return std::string(kDefaultTopicPrefix);
-    const std::string error = topic_prefix_error(env);
-    if (!error.empty()) throw std::invalid_argument(std::string("$") + kTopicPrefixVariable + ": " + error);
-    return std::string(env);
-  }();
-  return prefix;
-}
-
 // Fast DDS's shared-memory transport maps its segment from /dev/shm, and its
 // data sharing a pool per writer sized by the writer's history (83 MB for a
 // keep-all stream writer), and touches their pages as it sends: on a tmpfs
@@ -101,12 +90,19 @@ bool drop_shm_without_room(fdds::DomainParticipantQos& qos) {
 
 }  // namespace
 
-const std::string& topic_prefix() { return prefix_storage(); }
+std::string default_topic_prefix() {
+  const char* env = std::getenv(kTopicPrefixVariable);
+  if (!env || !*env) return kDefaultTopicPrefix;
+  const std::string error = topic_prefix_error(env);
+  if (!error.empty()) throw std::invalid_argument(std::string("$") + kTopicPrefixVariable + ": " + error);
+  return env;
+}
 
-void set_topic_prefix(const std::string& prefix, const std::string& origin) {
-  const std::string error = topic_prefix_error(prefix);
+std::string resolve_topic_prefix(const std::string& requested, const std::string& origin) {
+  if (requested.empty()) return default_topic_prefix();
+  const std::string error = topic_prefix_error(requested);
   if (!error.empty()) throw std::invalid_argument(origin + ": " + error);
-  prefix_storage() = prefix;
+  return requested;
 }
 
 int default_domain_id() {
@@ -178,8 +174,7 @@ void add_dds_options(CLI::App& app, ParticipantOptions& options) {
 
 void resolve_domain(ParticipantOptions& options) {
   if (options.domain_id < 0) options.domain_id = default_domain_id();
-  if (!options.topic_prefix.empty()) set_topic_prefix(options.topic_prefix);
-  options.topic_prefix = topic_prefix();
+  options.topic_prefix = resolve_topic_prefix(options.topic_prefix);
   const Ros2Names names = resolve_ros2_names(options.ros2_names);
   options.ros2_names = to_string(names);
   if (names != Ros2Names::kOff) {
@@ -210,7 +205,9 @@ VehicleSet resolve_vehicles(const VehicleShareOptions& options) {
 }
 
 Participant::Participant(const ParticipantOptions& options)
-    : domain_id_(options.domain_id), ros2_names_(resolve_ros2_names(options.ros2_names)) {
+    : domain_id_(options.domain_id),
+      prefix_(resolve_topic_prefix(options.topic_prefix)),
+      ros2_names_(resolve_ros2_names(options.ros2_names)) {
   load_profiles(options.profiles_file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;

@@ -71,7 +71,7 @@ struct ParticipantOptions {
   int domain_id = 0;             // DDS domain; fleets on one network use different ids
   std::string name = "rotorguard";
   std::string profiles_file;     // besides $FASTRTPS_DEFAULT_PROFILES_FILE: a file with the participant profile
-  std::string topic_prefix;      // empty: topic_prefix() as it is
+  std::string topic_prefix;      // empty: default_topic_prefix()
   // Called on Fast DDS's discovery thread for each remote writer discovered
   // (not when it changes or goes): only hand it on, to a thread of your own
   // that makes any entity. Empty: not called.
@@ -100,7 +100,7 @@ int default_domain_id();
 
 // Adds --domain, --topic-prefix, --dds-profiles, --security, --identity and
 // --ros2-names (every DDS binary has them) to app, writing into options; call
-// resolve_domain() after parsing to apply the defaults and the topic prefix
+// resolve_domain() after parsing to fill in the defaults (the topic prefix too)
 // (it throws std::invalid_argument for ROS 2 names the prefix cannot have).
 void add_dds_options(CLI::App& app, ParticipantOptions& options);
 void resolve_domain(ParticipantOptions& options);
@@ -294,6 +294,11 @@ class Participant {
     return Writer<T>(create_absolute_writer(absolute_topic<T>(topic_name), qos_profile));
   }
 
+  // This participant's topic prefix (its options', else default_topic_prefix()),
+  // and a stream's topic under it: "rotorguard/imu".
+  const std::string& topic_prefix() const noexcept { return prefix_; }
+  std::string topic_name(const char* stream_name) const { return dds::topic_name(prefix_, stream_name); }
+
   fdds::DomainParticipant* raw() const noexcept { return participant_; }
   int domain_id() const noexcept { return domain_id_; }
   // The name of the participant a writer belongs to (its handle, e.g. from
@@ -354,6 +359,7 @@ class Participant {
   };
 
   int domain_id_;
+  std::string prefix_;
   Ros2Names ros2_names_;
   Peers peers_;  // before the participant: it outlives its callbacks
   fdds::DomainParticipant* participant_ = nullptr;

@@ -35,12 +35,14 @@ inline constexpr const char* kInferenceHealth = "inference_health";    // Infere
 inline constexpr const char* kFaultStatus = "fault_status";            // FaultStatus, on change and each 100 ms, latched
 }  // namespace stream
 
-// This process's topic prefix: the last set_topic_prefix(), else
-// $ROTORGUARD_TOPIC_PREFIX, else "rotorguard/". Set it at start-up, before any
-// participant exists.
-const std::string& topic_prefix();
-// Throws std::invalid_argument naming `origin` unless topic_prefix_error() is empty.
-void set_topic_prefix(const std::string& prefix, const std::string& origin = "--topic-prefix");
+// The prefix a participant uses when its options name none:
+// $ROTORGUARD_TOPIC_PREFIX, else "rotorguard/". Throws std::invalid_argument
+// naming the variable when it holds no valid prefix. Read each time: there is
+// no process-wide prefix; each participant keeps its own (Participant::topic_prefix()).
+std::string default_topic_prefix();
+// `requested`, checked (std::invalid_argument naming `origin`), or
+// default_topic_prefix() when it is empty.
+std::string resolve_topic_prefix(const std::string& requested, const std::string& origin = "--topic-prefix");
 
 // Empty for a valid prefix (1-200 letters, digits, '_', '-', '.' and '/',
 // starting with a letter or digit), else what is wrong.
@@ -51,6 +53,6 @@ inline std::string topic_prefix_error(const std::string& prefix) {
          "letter or digit";
 }
 
-inline std::string topic_name(const char* stream_name) { return topic_prefix() + stream_name; }
+inline std::string topic_name(const std::string& prefix, const char* stream_name) { return prefix + stream_name; }
 
 }  // namespace rotorguard::dds

@@ -185,7 +185,7 @@ void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
   }
   control::ControllerGains gains;
   try {
-    gains = control::parse_gains(cmd.gains_yaml(), dds::topic_name(dds::stream::kGainCommand) + "[" +
+    gains = control::parse_gains(cmd.gains_yaml(), participant_->topic_name(dds::stream::kGainCommand) + "[" +
                                                        std::to_string(cmd.event_id()) + "]");
   } catch (const std::exception& e) {
     spdlog::error("vehicle {}: gain switch refused: {}", cmd.vehicle_id(), e.what());
@@ -265,7 +265,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
           manifest_ ? fmt::format("scenario '{}' incomplete: {} of {} gain switches within {:.1f} s", manifest_->name(),
                                   seen_gains_.size(), manifest_->gain_events(), config_.peer_timeout_s)
                     : fmt::format("no fault injector's manifest on {} within {:.1f} s",
-                                  dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
+                                  participant_->topic_name(dds::stream::kScenario), config_.peer_timeout_s));
     }
   }
   if (options_.wait_command_readers > 0) {
@@ -275,7 +275,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
     if (!dds::wait_until([&] { return command_readers_.readers() >= options_.wait_command_readers; }, timeout, &stop)) {
       if (stop.load()) return stats_;
       throw std::runtime_error(fmt::format("expected {} reader(s) of {} on DDS domain {}, found {} within {:.1f} s",
-                                           options_.wait_command_readers, dds::topic_name(dds::stream::kMotorCommand),
+                                           options_.wait_command_readers, participant_->topic_name(dds::stream::kMotorCommand),
                                            participant_->domain_id(), command_readers_.readers(),
                                            config_.peer_timeout_s));
     }
@@ -286,7 +286,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "
                                            "start rotorguard-plant or raise peer_timeout",
                                            participant_->domain_id(), config_.peer_timeout_s,
-                                           dds::topic_name(dds::stream::kStateBatch)));
+                                           participant_->topic_name(dds::stream::kStateBatch)));
     }
   }
   while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));

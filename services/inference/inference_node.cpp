@@ -128,6 +128,7 @@ ForeignStream foreign_stream(const InferenceOptions& o) {
 struct InferenceNode::Impl {
   explicit Impl(const InferenceOptions& options)
       : o(checked(options)),
+        prefix(dds::resolve_topic_prefix(options.dds.topic_prefix)),
         vehicles_text(options.vehicles.text()),
         stream(foreign_stream(options)),
         namespaces(options.namespaces.empty()
@@ -156,6 +157,7 @@ struct InferenceNode::Impl {
       pending.reserve(static_cast<std::size_t>(o.ring_capacity));
     }
     dds::ParticipantOptions po = o.dds;
+    po.topic_prefix = prefix;
     if (foreign()) po.on_writer_discovered = [this](const dds::DiscoveredWriter& w) { on_writer(w); };
     participant = std::make_unique<dds::Participant>(po);
     detections = participant->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
@@ -170,7 +172,7 @@ struct InferenceNode::Impl {
         !dds::wait_until([&] { return util::stop_requested() || detections.matched() >= o.wait_detection_readers; },
                          std::chrono::milliseconds(static_cast<long>(o.wait_timeout_s * 1000)))) {
       throw std::runtime_error("expected " + std::to_string(o.wait_detection_readers) + " reader(s) of " +
-                               dds::topic_name(dds::stream::kDetection) + " on DDS domain " +
+                               topic(dds::stream::kDetection) + " on DDS domain " +
                                std::to_string(participant->domain_id()) + ", found " +
                                std::to_string(detections.matched()) + " within " + std::to_string(o.wait_timeout_s) +
                                " s");
@@ -183,7 +185,7 @@ struct InferenceNode::Impl {
       spdlog::info("armed in the air: {} ms after a take-off until a landing, by {}; a vehicle never reported is armed",
                    o.engine.arm_after_takeoff_ms,
                    foreign() ? foreign_topic("[<ns>]", kLandDetectedSuffix) + " (px4_msgs::msg::dds_::VehicleLandDetected_)"
-                             : dds::topic_name(dds::stream::kVehicleEvent) + " (took_off, landed)");
+                             : topic(dds::stream::kVehicleEvent) + " (took_off, landed)");
     }
     if (o.engine.arm_in_air_only && !foreign()) {
       MpscRing::Producer lane = phases->add_lane();
@@ -221,7 +223,7 @@ struct InferenceNode::Impl {
           o.vehicles);
       spdlog::info("motor commands from {} (the model reads u1..u4): each IMU sample waits for the command of its "
                    "stamp, at most {} samples",
-                   dds::topic_name(dds::stream::kMotorCommand), o.engine.command_wait);
+                   topic(dds::stream::kMotorCommand), o.engine.command_wait);
       // The IMU once the commands' writer (the controller) is matched: in
       // lockstep the plant starts on the IMU's readers, and the first steps'
       // commands are then not lost to discovery.
@@ -229,7 +231,7 @@ struct InferenceNode::Impl {
                            std::chrono::milliseconds(static_cast<long>(o.wait_timeout_s * 1000)))) {
         spdlog::warn("no writer of {} within {} s (--wait-timeout): subscribing to the IMU without one; its "
                      "samples go on after --command-wait samples with the newest command held",
-                     dds::topic_name(dds::stream::kMotorCommand), o.wait_timeout_s);
+                     topic(dds::stream::kMotorCommand), o.wait_timeout_s);
       }
     }
     if (o.imu_batch) {
@@ -256,6 +258,8 @@ struct InferenceNode::Impl {
   }
 
   bool foreign() const noexcept { return o.source != Source::kRotorguard; }
+  // A stream's topic under this node's prefix (known before its participant is).
+  std::string topic(const char* stream_name) const { return dds::topic_name(prefix, stream_name); }
 
   // The model for a stream at stream_hz and the engine that runs it: at start,
   // or (imu_rate_auto) once the rate is measured, before any sample is
@@ -296,7 +300,7 @@ struct InferenceNode::Impl {
     model_path = path;
     const std::string from =
         foreign() ? foreign_topic(namespaces.listed() ? "<ns>" : "[<ns>]", stream.suffix)
-                  : dds::topic_name(o.imu_batch ? dds::stream::kImuBatch : dds::stream::kImu);
+                  : topic(o.imu_batch ? dds::stream::kImuBatch : dds::stream::kImu);
     spdlog::info("{}: {} classes{}, {} network(s), receptive field {} samples, {} multiply-adds per sample{}; up to {} "
                  "vehicles at once, vehicle ids {} from {}; instance {}",
                  path, engine->classes(),
@@ -819,6 +823,7 @@ struct InferenceNode::Impl {
   }
 
   InferenceOptions o;
+  std::string prefix;         // the topics' (o.dds.topic_prefix or the default)
   std::string vehicles_text;  // health's copy: made once, not per publish
   ForeignStream stream;
   VehicleNamespaces namespaces;  // the follower thread's (and the constructor's)

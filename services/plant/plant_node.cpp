@@ -447,8 +447,8 @@ bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
     throw std::runtime_error(fmt::format(
         "{}: expected {} reader(s) of {} or {}, {} of {}, {} of {} and {} of {} on DDS domain {}, found {}, {}, {} "
         "and {} within {:.1f} s",
-        mode, imu_readers, dds::topic_name(dds::stream::kImu), dds::topic_name(dds::stream::kImuBatch), state_readers, dds::topic_name(dds::stream::kState),
-        truth_readers, dds::topic_name(dds::stream::kGroundTruth), recorders, dds::topic_name(dds::stream::kRecordStep),
+        mode, imu_readers, participant_->topic_name(dds::stream::kImu), participant_->topic_name(dds::stream::kImuBatch), state_readers, participant_->topic_name(dds::stream::kState),
+        truth_readers, participant_->topic_name(dds::stream::kGroundTruth), recorders, participant_->topic_name(dds::stream::kRecordStep),
         participant_->domain_id(), imu_writer_.matched() + imu_batch_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
         record_writer_.matched(), config_.peer_timeout_s));
   }
@@ -460,7 +460,7 @@ bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
                                 mode, manifest_->name(), config_.peer_timeout_s, seen_faults_.size(), manifest_->fault_events(),
                                 seen_winds_.size(), manifest_->wind_events())
                   : fmt::format("{}: no fault injector's manifest on {} within {:.1f} s", mode,
-                                dds::topic_name(dds::stream::kScenario), config_.peer_timeout_s));
+                                participant_->topic_name(dds::stream::kScenario), config_.peer_timeout_s));
   }
   if (options_.start_delay_s > 0) {
     spdlog::info("{}: starting in {:.1f} s (--start-delay)", mode, options_.start_delay_s);
@@ -481,8 +481,8 @@ void PlantNode::run_lockstep(const std::atomic<bool>& stop, RunStats& stats) {
     throw std::runtime_error(fmt::format(
         "lockstep: no controller found on DDS domain {} within {:.1f} s (nothing matched {} and {}); "
         "start rotorguard-controller or raise peer_timeout",
-        participant_->domain_id(), config_.peer_timeout_s, dds::topic_name(dds::stream::kStateBatch),
-        dds::topic_name(dds::stream::kCommandBatch)));
+        participant_->domain_id(), config_.peer_timeout_s, participant_->topic_name(dds::stream::kStateBatch),
+        participant_->topic_name(dds::stream::kCommandBatch)));
   }
   if (!wait_for_peers(stop)) return;
   apply_faults();
@@ -542,7 +542,7 @@ void PlantNode::run_realtime(const std::atomic<bool>& stop, RunStats& stats) {
     stats.wall_seconds = std::chrono::duration<double>(clock::now() - wall0).count();
     if (!warned && dds::to_s(plant_->now_ns()) > config_.peer_timeout_s && command_reader_->matched() == 0) {
       spdlog::warn("realtime: no controller matched {} after {:.1f} s; vehicles stay on the ground",
-                   dds::topic_name(dds::stream::kCommandBatch), config_.peer_timeout_s);
+                   participant_->topic_name(dds::stream::kCommandBatch), config_.peer_timeout_s);
       warned = true;
     }
   }

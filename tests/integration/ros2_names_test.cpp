@@ -440,5 +440,35 @@ TEST(Ros2NamesInProcess, AlsoReachesBothNamesAndOnlyReadsTheRosNames) {
   EXPECT_EQ(plain_reader->matched(), 1) << "the own name's reader sees the also writer alone";
 }
 
+// Two fleets in one process: each participant keeps its own prefix (there
+// is no process-wide one), so a fleet's writer reaches its fleet's reader
+// alone, under the ROS name too.
+TEST(TopicPrefixInProcess, TwoParticipantsOfTwoPrefixesDoNotSeeEachOther) {
+  Seen a_seen, b_seen;
+  std::unique_ptr<Reader<ImuSample>> a_reader, b_reader;
+  ParticipantOptions a_options = options("also"), b_options = options("also");
+  a_options.topic_prefix = "fleet_a/";
+  b_options.topic_prefix = "fleet_b/";
+  Participant a(a_options), b(b_options);
+  EXPECT_EQ(a.topic_name(stream::kImu), "fleet_a/imu");
+  EXPECT_EQ(b.topic_prefix(), "fleet_b/");
+  a_reader = a.reader<ImuSample>(stream::kImu, profile::kStreamReaderReliable, collect(a_seen));
+  b_reader = b.reader<ImuSample>(stream::kImu, profile::kStreamReaderReliable, collect(b_seen));
+  Writer<ImuSample> w = b.writer<ImuSample>(stream::kImu, profile::kStreamWriter);
+  EXPECT_EQ(w.raw()->get_topic()->get_name(), "fleet_b/imu");
+  EXPECT_EQ(w.raw_twin()->get_topic()->get_name(), "rt/fleet_b/imu");
+  ASSERT_TRUE(wait_until([&] { return w.matched() == 1 && b_reader->matched() == 1; }, std::chrono::seconds(10)))
+      << "matched " << w.matched();
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    ImuSample s;
+    s.vehicle_id(1), s.seq(k), s.stamp_ns(k * 2'000'000);
+    ASSERT_TRUE(w.write(s));
+  }
+  ASSERT_TRUE(wait_until([&] { return b_seen.size() == 20; }, std::chrono::seconds(10))) << b_seen.size();
+  EXPECT_EQ(w.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0)), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(a_reader->matched(), 0) << "fleet_a's reader matched fleet_b's writer";
+  EXPECT_EQ(a_seen.size(), 0u);
+}
+
 }  // namespace
 }  // namespace rotorguard::dds

@@ -88,7 +88,7 @@ struct MonitorNode::Impl {
   // Liveliness and deadlines of a watched topic: a dead or stopped writer's
   // process, a stalled vehicle (monitor_*_reader profiles).
   rgdds::ReaderStatus watch(const char* stream, Handles& handles) {
-    const std::string topic = rgdds::topic_name(stream);
+    const std::string topic = p.topic_name(stream);
     rgdds::ReaderStatus st;
     st.liveliness = [this, topic](const rgdds::fdds::LivelinessChangedStatus& s,
                                   const rgdds::fdds::InstanceHandle_t& writer) {
@@ -110,7 +110,7 @@ struct MonitorNode::Impl {
   // `forward`, all under `mu`.
   template <class T, class F>
   std::unique_ptr<rgdds::Reader<T>> stream_reader(const char* stream, Handles& handles, F forward) {
-    const std::string topic = rgdds::topic_name(stream);
+    const std::string topic = p.topic_name(stream);
     return p.reader<T>(
         stream, rgdds::profile::kMonitorStreamReader,
         [this, &handles, topic, forward](const T& sample, const rgdds::fdds::SampleInfo& info) {

@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
       }
     } else {
       imu_writer = participant.writer<rotorguard::ImuSample>(rd::stream::kImu, rd::profile::kStreamWriter);
-      topics.push_back(rd::topic_name(rd::stream::kImu));
+      topics.push_back(participant.topic_name(rd::stream::kImu));
       if (phase_reports > 0) event_writer = participant.writer<rotorguard::VehicleEvent>(rd::stream::kVehicleEvent, rd::profile::kLatchedWriter);
     }
     const auto matched = [&] {
@@ -227,7 +227,7 @@ int main(int argc, char** argv) {
                  fast ? "as fast as the readers take them" : fmt::format("at {}x real time", speed));
     spdlog::info(phase_reports > 0 ? "and their flight phase ({} report(s)) on {}" : "no flight phase in the source{}{}",
                  phase_reports > 0 ? std::to_string(phase_reports) : "",
-                 phase_reports > 0 ? (px4 ? "[rt/uav_<id>]/fmu/out/vehicle_land_detected" : rd::topic_name(rd::stream::kVehicleEvent))
+                 phase_reports > 0 ? (px4 ? "[rt/uav_<id>]/fmu/out/vehicle_land_detected" : participant.topic_name(rd::stream::kVehicleEvent))
                                    : "");
     const auto t0 = std::chrono::steady_clock::now();
     std::uint64_t written = 0, refused = 0;

@@ -51,23 +51,43 @@ TEST(Ros2Names, TypeAndTopicNamesAsRos2MapsThem) {
 
 TEST(Ros2Names, APrefixRos2CannotHaveIsRefusedAtStartUp) {
   ParticipantOptions o;
-  o.topic_prefix = topic_prefix();  // resolve_domain() sets the process's prefix: keep it
   o.ros2_names = "also";
   resolve_domain(o);
   EXPECT_EQ(o.ros2_names, "also");
+  EXPECT_EQ(o.topic_prefix, default_topic_prefix());
   o.ros2_names = "";
   setenv(kRos2NamesVariable, "only", 1);
   resolve_domain(o);
   EXPECT_EQ(o.ros2_names, "only");
   unsetenv(kRos2NamesVariable);
-  const std::string kept = topic_prefix();
-  set_topic_prefix("fleet-a/");
   ParticipantOptions bad;
+  bad.topic_prefix = "fleet-a/";
   bad.ros2_names = "also";
   EXPECT_THROW(resolve_domain(bad), std::invalid_argument);
   bad.ros2_names = "off";
   EXPECT_NO_THROW(resolve_domain(bad));  // plain DDS names may have '-'
-  set_topic_prefix(kept);
+  EXPECT_EQ(bad.topic_prefix, "fleet-a/");
+}
+
+TEST(TopicPrefix, EachParticipantKeepsItsOwnAndNoneIsProcessWide) {
+  // Two fleets' prefixes in one process: neither changes the other's topics.
+  EXPECT_EQ(resolve_topic_prefix(""), default_topic_prefix());
+  EXPECT_EQ(resolve_topic_prefix("fleet-a/"), "fleet-a/");
+  EXPECT_EQ(topic_name("fleet-b/", stream::kImu), "fleet-b/imu");
+  try {
+    resolve_topic_prefix("no spaces", "--topic-prefix");
+    ADD_FAILURE() << "a prefix with a space was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--topic-prefix: 'no spaces' is not a topic prefix"), std::string::npos)
+        << e.what();
+  }
+  setenv(kTopicPrefixVariable, "from-env/", 1);
+  EXPECT_EQ(default_topic_prefix(), "from-env/");
+  EXPECT_EQ(resolve_topic_prefix("given/"), "given/");
+  setenv(kTopicPrefixVariable, "bad prefix", 1);
+  EXPECT_THROW(default_topic_prefix(), std::invalid_argument);
+  unsetenv(kTopicPrefixVariable);
+  EXPECT_EQ(default_topic_prefix(), kDefaultTopicPrefix);
 }
 
 TEST(Ros2Names, KeylessTwinKeepsWhatTheKeyedTopicKeptPerVehicle) {

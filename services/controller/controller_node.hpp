@@ -1,14 +1,19 @@
-// The controller service: takes each plant's rotorguard/control/state_batch,
-// flies each vehicle's mission with the cascaded PID controller (common/control)
-// and answers every batch with a command batch of the same stamp, so that a
-// lockstep plant can step; the commands also go out per vehicle on
-// rotorguard/motor_command when anyone subscribes.
-// Publishes the active mission (latched) and the setpoint whenever the target
-// waypoint changes. One process controls any number of vehicles (keyed by id).
+// The controller service's DDS adapter: takes each plant's
+// rotorguard/control/state_batch, hands each state to the controller's core
+// (controller_core.hpp: missions, PID, gain schedule) and answers every batch
+// with a command batch of the same stamp, so that a lockstep plant can step;
+// the commands also go out per vehicle on rotorguard/motor_command when anyone
+// subscribes. Publishes each vehicle's mission (latched) and the setpoint
+// whenever the target waypoint changes. One process controls any number of
+// vehicles (keyed by id).
+//
+// The state listener is the core's only caller. Gain switches arrive on
+// another reader: they are parsed there and wait in an inbox that the state
+// listener empties before its next batch; it looks at the inbox through an
+// atomic flag, so that it takes no lock and allocates nothing per sample.
 #pragma once
 
 #include <atomic>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -17,23 +22,11 @@
 #include <utility>
 #include <vector>
 
-#include "control/cascade.hpp"
-#include "control/mission.hpp"
+#include "controller/controller_core.hpp"
+#include "dds/participant.hpp"
 #include "dds/types.hpp"
-#include "config/print_schema.hpp"
 
 namespace rotorguard::controller {
-
-struct ControllerConfig {
-  dynamics::VehicleParams vehicle = dynamics::VehicleParams::iris();  // the model the controller assumes
-  std::map<std::uint32_t, dynamics::VehicleParams> vehicles;          // per vehicle, over `vehicle` (missions.vehicles[].vehicle)
-  control::ControllerGains gains{};
-  double control_rate_hz = 250.0;   // dt of the first step of a vehicle
-  double peer_timeout_s = 30.0;     // longest wait for a plant to appear (0: forever)
-  bool waypoints_relative_to_start = true;  // shift waypoint missions by each vehicle's start
-  control::MissionConfig default_mission{};
-  std::map<std::uint32_t, control::MissionConfig> missions;  // per-vehicle overrides
-};
 
 struct ControllerOptions {
   dds::ParticipantOptions dds;
@@ -50,17 +43,6 @@ struct ControllerOptions {
   int wait_command_readers = 0;
 };
 
-config::Schema controller_schema();
-config::FileSchema controller_file_schema();
-ControllerConfig load_controller_config(const std::string& path);
-
-struct ControllerStats {
-  std::uint64_t states = 0;     // states answered
-  std::uint64_t commands_failed = 0;
-  std::size_t vehicles = 0;
-  std::size_t finished = 0;
-};
-
 class ControllerNode {
  public:
   ControllerNode(const ControllerConfig& config, const ControllerOptions& options);
@@ -68,32 +50,24 @@ class ControllerNode {
 
   // Serves until *stop; throws if no plant appears within peer_timeout.
   ControllerStats run(const std::atomic<bool>& stop);
-  // Controls one state (the DDS callback; public for tests): nullopt when the
-  // vehicle is not flying (crashed, finished).
-  std::optional<dynamics::MotorCommands> control(const rotorguard::VehicleState& state);
 
  private:
-  struct Vehicle {
-    Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model, const control::MissionConfig& mission,
-            const Eigen::Vector3d& start, double yaw, double ground_z, std::uint64_t t0_ns);
-    control::CascadedController controller;
-    control::MissionPlanner planner;
-    std::uint64_t t0_ns;
-    std::uint64_t last_stamp_ns;
-    std::size_t waypoint = static_cast<std::size_t>(-1);
-    bool done = false;
-    // Gain switches not yet due, by time (listener thread only).
-    std::vector<std::pair<std::uint64_t, control::ControllerGains>> gain_switches;
+  struct PendingGains {
+    std::uint32_t vehicle_id;
+    std::uint64_t at_ns;
+    control::ControllerGains gains;
   };
   void on_batch(const rotorguard::StateBatch& batch);
   void on_gains(const rotorguard::GainCommand& cmd);
+  void take_gains();
   bool scenario_complete();
   void subscribe_states();
-  Vehicle& vehicle_for(const rotorguard::VehicleState& state);
-  void publish_mission(std::uint32_t id, const Vehicle& v);
+  ControllerStats stats() const;
+  void publish_mission(std::uint32_t id);
   void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
 
-  ControllerConfig config_;
+  ControllerCore core_;  // the state listener's alone
+  ControllerOptions options_;
   dds::MatchCounter command_readers_;  // must outlive participant_
   std::unique_ptr<dds::Participant> participant_;
   dds::Writer<rotorguard::MotorCommand> command_writer_;
@@ -103,17 +77,21 @@ class ControllerNode {
   std::unique_ptr<dds::Reader<rotorguard::StateBatch>> state_reader_;
   std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
-  ControllerOptions options_;
-  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_gains_;  // (vehicle, event), guarded by mu_
-  std::optional<rotorguard::ScenarioManifest> manifest_;            // guarded by mu_
-  // Switches for vehicles not seen yet (guarded by mu_).
-  std::map<std::uint32_t, std::vector<std::pair<std::uint64_t, control::ControllerGains>>> early_gains_;
 
-  std::mutex mu_;  // vehicles_ and stats_: the DDS listener thread vs run()
-  std::map<std::uint32_t, std::unique_ptr<Vehicle>> vehicles_;
-  ControllerStats stats_;
+  // The gain and manifest readers' side, and run()'s.
+  std::mutex inbox_mu_;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_gains_;  // (vehicle, event), valid or not
+  std::optional<rotorguard::ScenarioManifest> manifest_;
+  std::vector<PendingGains> inbox_;       // parsed, not yet in the core
+  std::atomic<bool> inbox_pending_{false};
+
+  // The core's counters as of the last batch, for run()'s thread.
+  std::atomic<std::uint64_t> states_{0}, commands_failed_{0};
+  std::atomic<std::size_t> vehicles_{0}, finished_{0};
+  // The state listener's reused samples.
   rotorguard::MotorCommand command_msg_;
-  rotorguard::CommandBatch batch_msg_;  // listener thread only
+  rotorguard::CommandBatch batch_msg_;
+  StepEvents events_;
 };
 
 }  // namespace rotorguard::controller

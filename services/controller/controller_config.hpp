@@ -1,0 +1,35 @@
+// The controller's configuration file (config/controller/*.yaml): the vehicle
+// model it assumes, its gains, its control rate and every vehicle's mission.
+// Declared once in controller_schema(), which validates, documents
+// (--print-schema) and defaults it; no DDS here.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "config/print_schema.hpp"
+#include "config/schema.hpp"
+#include "control/gains.hpp"
+#include "control/mission.hpp"
+#include "dynamics/vehicle.hpp"
+
+namespace rotorguard::controller {
+
+struct ControllerConfig {
+  dynamics::VehicleParams vehicle = dynamics::VehicleParams::iris();  // the model the controller assumes
+  std::map<std::uint32_t, dynamics::VehicleParams> vehicles;          // per vehicle, over `vehicle` (missions.vehicles[].vehicle)
+  control::ControllerGains gains{};
+  double control_rate_hz = 250.0;   // dt of the first step of a vehicle
+  double peer_timeout_s = 30.0;     // longest wait for a plant to appear (0: forever)
+  bool waypoints_relative_to_start = true;  // shift waypoint missions by each vehicle's start
+  control::MissionConfig default_mission{};
+  std::map<std::uint32_t, control::MissionConfig> missions;  // per-vehicle overrides
+};
+
+config::Schema controller_schema();
+config::FileSchema controller_file_schema();
+// Throws config errors naming file:line:key.
+ControllerConfig load_controller_config(const std::string& path);
+
+}  // namespace rotorguard::controller

@@ -1,0 +1,102 @@
+#include "controller/controller_core.hpp"
+
+#include <algorithm>
+
+namespace rotorguard::controller {
+
+ControllerCore::Vehicle::Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model,
+                                 const control::MissionConfig& mission, const Eigen::Vector3d& start, double yaw,
+                                 double ground_z, std::uint64_t t0)
+    : controller(model, cfg.gains), planner(mission, start, yaw, ground_z), t0_ns(t0), last_stamp_ns(t0) {}
+
+ControllerCore::ControllerCore(ControllerConfig config) : config_(std::move(config)) {}
+
+ControllerCore::Vehicle& ControllerCore::vehicle_for(std::uint32_t id, std::uint64_t stamp_ns,
+                                                     const dynamics::RigidBodyState& s, StepEvents& events) {
+  auto it = vehicles_.find(id);
+  if (it != vehicles_.end()) return *it->second;
+  // First sight of a vehicle: its mission starts where and when it is now.
+  auto found = config_.missions.find(id);
+  control::MissionConfig mission = found != config_.missions.end() ? found->second : config_.default_mission;
+  const Eigen::Vector3d& start = s.position;
+  if (config_.waypoints_relative_to_start && mission.type == control::MissionType::kWaypoints) {
+    for (auto& w : mission.waypoints) w.position += Eigen::Vector3d(start.x(), start.y(), 0.0);
+  }
+  const double yaw = dynamics::yaw_of(s.attitude);
+  // Already in the air after the run's start (this controller took over from
+  // one that stopped): the mission's altitudes count from the ground below,
+  // not from here. A vehicle the plant spawns in the air (a campaign's
+  // start_altitude) is first seen at stamp 0: its mission starts where it is.
+  const bool taken_over = s.phase == dynamics::Phase::kAirborne && stamp_ns > 0;
+  const double ground_z = taken_over ? 0.0 : start.z();
+  const auto own = config_.vehicles.find(id);
+  const dynamics::VehicleParams& model = own != config_.vehicles.end() ? own->second : config_.vehicle;
+  auto v = std::make_unique<Vehicle>(config_, model, mission, start, yaw, ground_z, stamp_ns);
+  Vehicle& ref = *v;
+  if (auto early = early_gains_.find(id); early != early_gains_.end()) {
+    ref.gain_switches = std::move(early->second);
+    early_gains_.erase(early);
+  }
+  vehicles_.emplace(id, std::move(v));
+  ++stats_.vehicles;
+  events.new_vehicle = true;
+  return ref;
+}
+
+std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, std::uint64_t stamp_ns,
+                                                            const dynamics::RigidBodyState& s, StepEvents& events) {
+  events = StepEvents{};
+  if (s.phase == dynamics::Phase::kFinished || s.phase == dynamics::Phase::kCrashed) {
+    auto it = vehicles_.find(id);
+    if (it != vehicles_.end() && !it->second->done) {
+      it->second->done = true;
+      ++stats_.finished;
+    }
+    return std::nullopt;
+  }
+  Vehicle& v = vehicle_for(id, stamp_ns, s, events);
+  if (v.done) return std::nullopt;
+  // Due switches in time order; erased from the front only after use (no
+  // allocation: the list shrinks in place).
+  std::size_t due = 0;
+  while (due < v.gain_switches.size() && v.gain_switches[due].first <= stamp_ns) {
+    v.controller.set_gains(v.gain_switches[due].second);
+    ++due;
+  }
+  if (due > 0) {
+    v.switched_to = v.gain_switches[due - 1].second;
+    events.switched = &v.switched_to;
+    v.gain_switches.erase(v.gain_switches.begin(), v.gain_switches.begin() + static_cast<std::ptrdiff_t>(due));
+  }
+  const double dt = stamp_ns > v.last_stamp_ns ? static_cast<double>(stamp_ns - v.last_stamp_ns) * 1e-9
+                                               : 1.0 / config_.control_rate_hz;
+  v.last_stamp_ns = stamp_ns;
+  const double t = static_cast<double>(stamp_ns - v.t0_ns) * 1e-9;
+  const control::Setpoint sp = v.planner.setpoint(t);
+  const std::size_t index = v.planner.waypoint_index(t);
+  if (index != v.waypoint) {
+    v.waypoint = index;
+    events.waypoint = index;
+    events.setpoint = sp;
+  }
+  ++stats_.states;
+  return v.controller.update(s, sp, dt);
+}
+
+void ControllerCore::insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains) {
+  list.emplace_back(at_ns, std::move(gains));
+  std::stable_sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+}
+
+void ControllerCore::schedule_gains(std::uint32_t id, std::uint64_t at_ns, control::ControllerGains gains) {
+  auto it = vehicles_.find(id);
+  insert(it != vehicles_.end() ? it->second->gain_switches : early_gains_[id], at_ns, std::move(gains));
+}
+
+std::optional<ControllerCore::MissionView> ControllerCore::mission_of(std::uint32_t id) const {
+  auto it = vehicles_.find(id);
+  if (it == vehicles_.end()) return std::nullopt;
+  return MissionView{it->second->planner.targets(), it->second->t0_ns};
+}
+
+}  // namespace rotorguard::controller

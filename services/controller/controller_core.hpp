@@ -1,0 +1,89 @@
+// The controller's rules, without DDS: each vehicle's mission (shifted to
+// where it starts, taken over in the air when it is first seen airborne), its
+// cascaded PID controller and its gain schedule (switches due at a time,
+// including those that arrive before the vehicle does). The DDS adapter
+// (controller_node.hpp) converts samples to these plain structs, calls step()
+// for each state of a batch on one thread and publishes what it returns.
+//
+// One thread calls step() and schedule_gains(): the core has no lock. Once a
+// vehicle is known, step() allocates nothing and logs nothing.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "control/cascade.hpp"
+#include "control/mission.hpp"
+#include "controller/controller_config.hpp"
+#include "dynamics/state.hpp"
+
+namespace rotorguard::controller {
+
+struct ControllerStats {
+  std::uint64_t states = 0;     // states answered
+  std::uint64_t commands_failed = 0;
+  std::size_t vehicles = 0;
+  std::size_t finished = 0;
+};
+
+// What one step did besides its command, for the adapter to publish or say.
+struct StepEvents {
+  bool new_vehicle = false;                 // first sight: its mission (mission_of()) is new
+  const control::ControllerGains* switched = nullptr;  // the gains it switched to at this step (the last, if several)
+  std::optional<std::size_t> waypoint;      // the target changed to this index
+  control::Setpoint setpoint;               // the setpoint of this step (when waypoint is set)
+};
+
+class ControllerCore {
+ public:
+  explicit ControllerCore(ControllerConfig config);
+
+  // One state of a vehicle at stamp_ns: the motor commands, or nullopt when
+  // it does not fly (finished, crashed: that vehicle is done from then on).
+  // `events` is reset first.
+  std::optional<dynamics::MotorCommands> step(std::uint32_t vehicle_id, std::uint64_t stamp_ns,
+                                              const dynamics::RigidBodyState& state, StepEvents& events);
+
+  // Gains for a vehicle from time at_ns on (the first state stamped at or
+  // after it); a vehicle not seen yet gets them when it first is.
+  void schedule_gains(std::uint32_t vehicle_id, std::uint64_t at_ns, control::ControllerGains gains);
+
+  // A known vehicle's mission: its resolved targets and its start time.
+  struct MissionView {
+    const std::vector<control::Waypoint>& targets;
+    std::uint64_t t0_ns;
+  };
+  std::optional<MissionView> mission_of(std::uint32_t vehicle_id) const;
+
+  const ControllerConfig& config() const noexcept { return config_; }
+  const ControllerStats& stats() const noexcept { return stats_; }
+
+ private:
+  using Schedule = std::vector<std::pair<std::uint64_t, control::ControllerGains>>;  // by time
+  struct Vehicle {
+    Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model, const control::MissionConfig& mission,
+            const Eigen::Vector3d& start, double yaw, double ground_z, std::uint64_t t0_ns);
+    control::CascadedController controller;
+    control::MissionPlanner planner;
+    std::uint64_t t0_ns;
+    std::uint64_t last_stamp_ns;
+    std::size_t waypoint = static_cast<std::size_t>(-1);
+    bool done = false;
+    Schedule gain_switches;  // not yet due
+    control::ControllerGains switched_to;  // the last switch's gains (StepEvents::switched points here)
+  };
+  Vehicle& vehicle_for(std::uint32_t id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s, StepEvents& events);
+  static void insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains);
+
+  ControllerConfig config_;
+  std::map<std::uint32_t, std::unique_ptr<Vehicle>> vehicles_;
+  std::map<std::uint32_t, Schedule> early_gains_;  // for vehicles not seen yet
+  ControllerStats stats_;
+};
+
+}  // namespace rotorguard::controller

@@ -50,7 +50,8 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   record_writer_ = participant_->writer<rotorguard::RecordBatch>(dds::stream::kRecordStep, stream_profile, &record_readers_);
   flight_writer_ = participant_->writer<rotorguard::FlightInfo>(dds::stream::kRecordFlight, dds::profile::kLatchedWriter);
   plant_ = std::make_unique<Plant>(config_, *this);
-  commands_.resize(plant_->size());
+  commands_.emplace(plant_->size());
+  failsafe_changes_.reserve(plant_->size());
   // One plant process per id on a domain: its pid, unless told, tells its batches apart.
   plant_id_ = options.plant_id != 0 ? options.plant_id : static_cast<std::uint32_t>(::getpid());
   batch_msg_.plant_id(plant_id_);
@@ -88,60 +89,33 @@ PlantNode::~PlantNode() {
 
 void PlantNode::on_command_batch(const rotorguard::CommandBatch& batch) {
   if (batch.plant_id() != plant_id_) return;  // another plant's answer
-  bool wake = false;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    for (const rotorguard::MotorCommand& cmd : batch.commands()) {
-      const auto slot = plant_->slot_of(cmd.vehicle_id());
-      if (!slot) continue;
-      CommandSlot& s = commands_[*slot];
-      if (s.valid && cmd.stamp_ns() <= s.stamp_ns) continue;  // stale or duplicate
-      s.stamp_ns = cmd.stamp_ns();
-      s.valid = true;
-      s.received = std::chrono::steady_clock::now();
-      for (int i = 0; i < 4; ++i) s.u[i] = cmd.command()[i];
-      if (outstanding_ > 0 && cmd.stamp_ns() == awaited_stamp_ns_) wake = --outstanding_ == 0;
-    }
+  CommandBoard::Batch in(*commands_);
+  for (const rotorguard::MotorCommand& cmd : batch.commands()) {
+    if (const auto slot = plant_->slot_of(cmd.vehicle_id())) in.put(*slot, cmd.stamp_ns(), cmd.command());
   }
-  if (wake) cv_.notify_one();
 }
 
 void PlantNode::on_fault(const rotorguard::FaultCommand& cmd) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (!seen_faults_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;  // a repeat
-  if (plant_->slot_of(cmd.vehicle_id())) pending_faults_.push_back(cmd);
+  scenario_.offer(ScenarioInbox::Fault{cmd.vehicle_id(), cmd.event_id(), dds::from_idl(cmd)},
+                  plant_->slot_of(cmd.vehicle_id()).has_value());
 }
 
 void PlantNode::on_wind(const rotorguard::WindCommand& cmd) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (!seen_winds_.insert({cmd.vehicle_id(), cmd.event_id()}).second) return;
-  if (plant_->slot_of(cmd.vehicle_id())) pending_winds_.push_back(cmd);
+  scenario_.offer(ScenarioInbox::Wind{cmd.vehicle_id(), cmd.event_id(), cmd.at_ns(), dds::from_idl(cmd)},
+                  plant_->slot_of(cmd.vehicle_id()).has_value());
 }
 
 void PlantNode::on_manifest(const rotorguard::ScenarioManifest& m) {
-  std::lock_guard<std::mutex> lock(mu_);
-  manifest_ = m;
-}
-
-bool PlantNode::scenario_complete() {
-  std::lock_guard<std::mutex> lock(mu_);
-  return manifest_ && seen_faults_.size() >= manifest_->fault_events() && seen_winds_.size() >= manifest_->wind_events();
+  scenario_.set_manifest({m.name(), m.fault_events(), m.wind_events()});
 }
 
 // Wind changes act from the first step that starts at or after their time.
 void PlantNode::apply_winds() {
-  std::lock_guard<std::mutex> lock(mu_);
-  for (auto it = pending_winds_.begin(); it != pending_winds_.end();) {
-    if (it->at_ns() > plant_->now_ns()) {
-      ++it;
-      continue;
-    }
-    const dynamics::WindParams w = dds::from_idl(*it);
-    plant_->set_wind(*plant_->slot_of(it->vehicle_id()), w);
+  for (const ScenarioInbox::Wind& w : scenario_.take_due_winds(plant_->now_ns())) {
+    plant_->set_wind(*plant_->slot_of(w.vehicle_id), w.wind);
     spdlog::info("t={:.3f}s vehicle {}: wind {:.1f} m/s from {:.0f} deg, turbulence W20 {:.1f} m/s, {} gust(s)",
-                 dds::to_s(plant_->now_ns()), it->vehicle_id(), w.speed, w.direction * 180 / M_PI, w.turbulence_w20,
-                 w.gusts.size());
-    it = pending_winds_.erase(it);
+                 dds::to_s(plant_->now_ns()), w.vehicle_id, w.wind.speed, w.wind.direction * 180 / M_PI,
+                 w.wind.turbulence_w20, w.wind.gusts.size());
   }
 }
 
@@ -172,23 +146,16 @@ void PlantNode::publish_flights() {
 // Between steps, on the plant's thread: the integrator never sees a fault
 // change in the middle of a step.
 void PlantNode::apply_faults() {
-  std::vector<rotorguard::FaultCommand> pending;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (pending_faults_.empty()) return;
-    pending.swap(pending_faults_);
-  }
-  for (const auto& c : pending) {
-    const dynamics::RotorFault f = dds::from_idl(c);
-    const auto slot = plant_->slot_of(c.vehicle_id());
+  for (const ScenarioInbox::Fault& c : scenario_.take_faults()) {
+    const dynamics::RotorFault& f = c.fault;
+    const auto slot = plant_->slot_of(c.vehicle_id);
     if (!slot) continue;
-    if (f.rotor < 1 || f.rotor > 4 || !(f.severity >= 0 && f.severity <= 1)) {
-      spdlog::error("vehicle {}: fault event {} refused (rotor {}, severity {})", c.vehicle_id(), c.event_id(),
-                    f.rotor, f.severity);
+    if (const std::string why = ScenarioInbox::refusal(f); !why.empty()) {
+      spdlog::error("vehicle {}: fault event {} refused: {}", c.vehicle_id, c.event_id, why);
       continue;
     }
     const bool on_time = plant_->add_fault(*slot, f);
-    spdlog::info("vehicle {}: {} on rotor {} (severity {:.2f}) scheduled at t={:.3f}s{}", c.vehicle_id(),
+    spdlog::info("vehicle {}: {} on rotor {} (severity {:.2f}) scheduled at t={:.3f}s{}", c.vehicle_id,
                  dynamics::condition_name(f.condition), f.rotor, f.severity, f.onset_s,
                  on_time ? "" : fmt::format(" (arrived late, acts from t={:.3f}s)", dds::to_s(plant_->now_ns())));
   }
@@ -363,67 +330,41 @@ RunStats PlantNode::run(const std::atomic<bool>& stop) {
 }
 
 bool PlantNode::wait_for_commands(std::uint64_t stamp_ns, const std::atomic<bool>& stop) {
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(config_.peer_timeout_s));
-  std::unique_lock<std::mutex> lock(mu_);
-  auto owes = [&](std::size_t i) {
-    return plant_->flying(i) && !(commands_[i].valid && commands_[i].stamp_ns == stamp_ns);
-  };
-  awaited_stamp_ns_ = stamp_ns;
-  outstanding_ = 0;
-  for (std::size_t i = 0; i < commands_.size(); ++i) outstanding_ += owes(i) ? 1 : 0;
-  while (outstanding_ > 0) {
-    if (stop.load()) return false;
-    if (std::chrono::steady_clock::now() >= deadline) {
-      std::string missing;
-      std::size_t n = 0;
-      for (std::size_t i = 0; i < commands_.size(); ++i) {
-        if (owes(i) && n++ < 8) missing += (missing.empty() ? "" : ", ") + std::to_string(plant_->id(i));
-      }
-      // The run ends here by the path a signal takes (the final states and
-      // events, the recorder's last step), then the plant says why and fails.
-      failure_ = fmt::format(
-          "lockstep: no motor command for t={:.3f}s from vehicle(s) {}{} within {:.1f} s "
-          "(is rotorguard-controller running on DDS domain {}?)",
-          dds::to_s(stamp_ns), missing, n > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id());
-      return false;
-    }
-    cv_.wait_for(lock, std::chrono::milliseconds(50));
+  const auto r = commands_->wait_for(
+      stamp_ns, [&](std::size_t i) { return plant_->flying(i); }, stop,
+      std::chrono::duration<double>(config_.peer_timeout_s), &owing_);
+  if (r != CommandBoard::Wait::kTimedOut) return r == CommandBoard::Wait::kReady;
+  std::string missing;
+  for (std::size_t k = 0; k < owing_.size() && k < 8; ++k) {
+    missing += (k ? ", " : "") + std::to_string(plant_->id(owing_[k]));
   }
-  return true;
+  // The run ends here by the path a signal takes (the final states and
+  // events, the recorder's last step), then the plant says why and fails.
+  failure_ = fmt::format(
+      "lockstep: no motor command for t={:.3f}s from vehicle(s) {}{} within {:.1f} s "
+      "(is rotorguard-controller running on DDS domain {}?)",
+      dds::to_s(stamp_ns), missing, owing_.size() > 8 ? ", ..." : "", config_.peer_timeout_s, participant_->domain_id());
+  return false;
 }
 
 void PlantNode::apply_commands(bool failsafe) {
-  std::unique_lock<std::mutex> lock(mu_);
   rotorguard::MotorCommand held;
   held.stamp_ns(plant_->now_ns());
-  const auto now = std::chrono::steady_clock::now();
-  const auto hold = std::chrono::duration<double>(config_.command_hold_s);
-  static const dynamics::MotorCommands kMotorsOff{};
-  for (std::size_t i = 0; i < commands_.size(); ++i) {
-    CommandSlot& c = commands_[i];
-    if (!c.valid) continue;
-    const bool flying = plant_->flying(i);
-    const dynamics::MotorCommands* u = &c.u;
-    if (failsafe && flying) {
-      const bool stale = now - c.received > hold;
-      if (stale != c.failsafe) {
-        c.failsafe = stale;
-        failsafe_changes_.push_back({i, stale, std::chrono::duration<double>(now - c.received).count()});
-      }
-      if (stale) u = &kMotorsOff;
-    }
-    plant_->set_command(i, *u);
-    if (recording_ && flying) {
-      held.vehicle_id(plant_->id(i));
-      held.command(*u);
-      record_msg_.commands().push_back(held);
-    }
-  }
-  lock.unlock();
+  std::optional<std::chrono::duration<double>> hold;
+  if (failsafe) hold = std::chrono::duration<double>(config_.command_hold_s);
+  commands_->apply(
+      [&](std::size_t i) { return plant_->flying(i); },
+      [&](std::size_t i, const dynamics::MotorCommands& u, bool flying) {
+        plant_->set_command(i, u);
+        if (recording_ && flying) {
+          held.vehicle_id(plant_->id(i));
+          held.command(u);
+          record_msg_.commands().push_back(held);
+        }
+      },
+      hold, CommandBoard::Clock::now(), failsafe_changes_);
   // Only this thread touches failsafe_changes_; rare, so told here.
-  for (const FailsafeChange& f : failsafe_changes_) {
+  for (const CommandBoard::FailsafeChange& f : failsafe_changes_) {
     on_event(plant_->id(f.slot), plant_->now_ns(), f.on ? EventKind::kFailsafe : EventKind::kCommandsBack, 0.0,
              f.on ? fmt::format("no motor command for {:.3f} s (command_hold {:.3f} s): motors off", f.silent_s,
                                 config_.command_hold_s)
@@ -452,15 +393,10 @@ bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
         participant_->domain_id(), imu_writer_.matched() + imu_batch_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
         record_writer_.matched(), config_.peer_timeout_s));
   }
-  if (options_.wait_injector && !dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
+  if (options_.wait_injector && !dds::wait_until([&] { return scenario_.complete(); }, timeout, &stop)) {
     if (stop.load()) return false;
-    std::lock_guard<std::mutex> lock(mu_);
-    throw std::runtime_error(
-        manifest_ ? fmt::format("{}: scenario '{}' incomplete within {:.1f} s: {} of {} fault and {} of {} wind events",
-                                mode, manifest_->name(), config_.peer_timeout_s, seen_faults_.size(), manifest_->fault_events(),
-                                seen_winds_.size(), manifest_->wind_events())
-                  : fmt::format("{}: no fault injector's manifest on {} within {:.1f} s", mode,
-                                participant_->topic_name(dds::stream::kScenario), config_.peer_timeout_s));
+    throw std::runtime_error(fmt::format("{}: {} on {} within {:.1f} s", mode, scenario_.progress(),
+                                         participant_->topic_name(dds::stream::kScenario), config_.peer_timeout_s));
   }
   if (options_.start_delay_s > 0) {
     spdlog::info("{}: starting in {:.1f} s (--start-delay)", mode, options_.start_delay_s);

@@ -1,20 +1,20 @@
 // The plant service's DDS side: publishes IMU, state and vehicle events, takes
-// motor commands, and runs the clock — lockstep (step k+1 only after every flying
-// vehicle's command for step k arrived) or realtime (paced to the wall clock,
-// holding the last command).
+// motor commands, fault and wind events into the rules of inputs.hpp, and runs
+// the clock — lockstep (step k+1 only after every flying vehicle's command for
+// step k arrived) or realtime (paced to the wall clock, holding the last
+// command, with the failsafe).
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "dds/types.hpp"
+#include "plant/inputs.hpp"
 #include "plant/plant.hpp"
 
 namespace rotorguard::plant {
@@ -83,7 +83,6 @@ class PlantNode : public PlantOutput {
   void on_fault(const rotorguard::FaultCommand& cmd);
   void on_wind(const rotorguard::WindCommand& cmd);
   void on_manifest(const rotorguard::ScenarioManifest& m);
-  bool scenario_complete();
   void apply_faults();
   void apply_winds();
   void publish_flights();
@@ -119,33 +118,11 @@ class PlantNode : public PlantOutput {
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
   std::unique_ptr<Plant> plant_;
 
-  struct CommandSlot {
-    std::uint64_t stamp_ns = 0;
-    bool valid = false;
-    dynamics::MotorCommands u{};
-    std::chrono::steady_clock::time_point received{};  // when the newest arrived
-    bool failsafe = false;                              // realtime: held too long, motors cut
-  };
-  // A vehicle entering or leaving the failsafe in apply_commands(), told after the lock.
-  struct FailsafeChange {
-    std::size_t slot;
-    bool on;
-    double silent_s;
-  };
-  std::vector<FailsafeChange> failsafe_changes_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::vector<CommandSlot> commands_;  // by plant slot, guarded by mu_
-  // Lockstep: stamp the plant waits for and how many flying vehicles still owe a
-  // command for it (guarded by mu_): the listener wakes the plant once, when the
-  // last one arrives, not once per command.
-  std::vector<rotorguard::FaultCommand> pending_faults_;  // guarded by mu_
-  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_faults_;  // (vehicle, event), guarded by mu_
-  std::vector<rotorguard::WindCommand> pending_winds_;              // guarded by mu_
-  std::set<std::pair<std::uint32_t, std::uint32_t>> seen_winds_;   // guarded by mu_
-  std::optional<rotorguard::ScenarioManifest> manifest_;            // guarded by mu_
-  std::uint64_t awaited_stamp_ns_ = 0;
-  std::size_t outstanding_ = 0;
+  // The rules of what comes in (inputs.hpp): commands, faults, winds, the manifest.
+  std::optional<CommandBoard> commands_;  // made with the plant (one slot per vehicle)
+  ScenarioInbox scenario_;
+  std::vector<CommandBoard::FailsafeChange> failsafe_changes_;  // the plant thread's, reserved
+  std::vector<std::size_t> owing_;                              // a lockstep timeout's vehicles
 
   rotorguard::ImuSample imu_msg_;
   rotorguard::ImuBatch imu_batch_msg_;  // every vehicle's IMU samples of the current step

@@ -1,4 +1,4 @@
-add_library(rotorguard_recording STATIC recording.cpp streams.cpp chunk.cpp catalog.cpp)
+add_library(rotorguard_recording STATIC recording.cpp streams.cpp chunk.cpp catalog.cpp queries.cpp)
 rotorguard_target(rotorguard_recording)
 target_include_directories(rotorguard_recording PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(rotorguard_recording PUBLIC rotorguard_idl rotorguard_dynamics SQLiteCpp nlohmann_json::nlohmann_json PRIVATE zstd)

@@ -35,14 +35,16 @@ std::set<std::uint32_t> unlabelled_flights(SQLite::Database& db) {
   return out;
 }
 
-std::vector<EventRow> events_of(SQLite::Database& db, const std::vector<std::string>& kinds) {
+std::vector<EventRow> events_of(SQLite::Database& db, const std::vector<std::string>& kinds,
+                                std::optional<std::uint32_t> flight) {
   std::vector<EventRow> out;
   if (!db.tableExists("events") || kinds.empty()) return out;
   std::string in;
   for (std::size_t i = 0; i < kinds.size(); ++i) in += i ? ", ?" : "?";
-  SQLite::Statement e(db, "SELECT flight, stamp_ns, kind, detail FROM events WHERE kind IN (" + in +
-                              ") ORDER BY flight, stamp_ns, rowid");
+  SQLite::Statement e(db, "SELECT flight, stamp_ns, kind, detail FROM events WHERE kind IN (" + in + ")" +
+                              (flight ? " AND flight = ?" : "") + " ORDER BY flight, stamp_ns, rowid");
   for (std::size_t i = 0; i < kinds.size(); ++i) e.bind(static_cast<int>(i + 1), kinds[i]);
+  if (flight) e.bind(static_cast<int>(kinds.size() + 1), static_cast<std::int64_t>(*flight));
   while (e.executeStep()) {
     out.push_back({e.getColumn(0).getUInt(), static_cast<std::uint64_t>(e.getColumn(1).getInt64()),
                    e.getColumn(2).getString(), e.getColumn(3).isNull() ? "" : e.getColumn(3).getString()});

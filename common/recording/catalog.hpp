@@ -35,7 +35,9 @@ struct EventRow {
 };
 // The events of these kinds, by flight, stamp and the order written (none
 // when the file has no events table).
-std::vector<EventRow> events_of(SQLite::Database& db, const std::vector<std::string>& kinds);
+// With `flight`: that flight's alone.
+std::vector<EventRow> events_of(SQLite::Database& db, const std::vector<std::string>& kinds,
+                                std::optional<std::uint32_t> flight = std::nullopt);
 
 struct FirstFault {
   double onset_s = 0, severity = 0;

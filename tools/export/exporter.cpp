@@ -14,6 +14,7 @@
 
 #include "dynamics/rotor_fault.hpp"
 #include "export/detail.hpp"
+#include "recording/queries.hpp"
 #include "recording/recording.hpp"
 
 namespace rotorguard::exporter {
@@ -109,7 +110,7 @@ template <class R>
 class Latest {
  public:
   using Load = void (*)(SQLite::Statement&, R&);
-  Latest(SQLite::Database& db, const std::string& sql, Load load) : q_(db, sql), load_(load) {
+  Latest(SQLite::Statement q, Load load) : q_(std::move(q)), load_(load) {
     has_next_ = q_.executeStep();
   }
   const R* advance(std::int64_t flight, std::int64_t key) {
@@ -327,50 +328,19 @@ class Labels {
   std::string labels_[kConditions][5];
 };
 
-std::string flight_filter(const std::string& column, const std::vector<std::uint32_t>& flights) {
-  if (flights.empty()) return "";
-  std::string s = " WHERE " + column + " IN (";
-  for (std::size_t i = 0; i < flights.size(); ++i) s += (i ? "," : "") + std::to_string(flights[i]);
-  return s + ")";
-}
-
+// The flights' rows, as the export carries them (NULL: kNull).
 std::map<std::int64_t, FlightRow> load_flights(SQLite::Database& db) {
-  std::map<std::int64_t, FlightRow> flights;  // a row per vehicle: small
-  SQLite::Statement q(db, "SELECT flight, payload, wind_speed, wind_direction, turbulence_w20, outcome FROM flights");
-  while (q.executeStep()) {
-    FlightRow& f = flights[q.getColumn(0).getInt64()];
-    f.payload = real(q.getColumn(1));
-    f.wind_speed = real(q.getColumn(2));
-    f.wind_direction = real(q.getColumn(3));
-    f.turbulence = real(q.getColumn(4));
-    f.has_outcome = !q.getColumn(5).isNull();
-    if (f.has_outcome) f.outcome = q.getColumn(5).getString();
+  std::map<std::int64_t, FlightRow> flights;
+  for (const auto& [id, facts] : recording::queries::flight_facts(db)) {
+    FlightRow& f = flights[id];
+    f.payload = facts.payload.value_or(kNull);
+    f.wind_speed = facts.wind_speed.value_or(kNull);
+    f.wind_direction = facts.wind_direction.value_or(kNull);
+    f.turbulence = facts.turbulence_w20.value_or(kNull);
+    f.has_outcome = facts.outcome.has_value();
+    if (f.has_outcome) f.outcome = *facts.outcome;
   }
   return flights;
-}
-
-bool has_indices(SQLite::Database& db) {
-  // A compact recording's streams are expanded into indexed TEMP tables.
-  return db.execAndGet("SELECT count(*) FROM (SELECT name, type FROM sqlite_master UNION ALL SELECT name, type FROM "
-                       "sqlite_temp_master) WHERE type='index' AND name IN "
-                       "('imu_by_flight','ground_truth_by_flight','state_by_flight','motor_command_by_flight')")
-             .getInt() == 4;
-}
-
-void check_flights(SQLite::Database& db, const std::string& path, const std::vector<std::uint32_t>& flights) {
-  SQLite::Statement q(db, "SELECT EXISTS(SELECT 1 FROM imu WHERE flight=?)");
-  for (std::uint32_t f : flights) {
-    q.bind(1, static_cast<std::int64_t>(f));
-    q.executeStep();
-    const bool found = q.getColumn(0).getInt() != 0;
-    q.reset();
-    if (found) continue;
-    std::string have;
-    SQLite::Statement all(db, "SELECT DISTINCT flight FROM imu ORDER BY flight");
-    while (all.executeStep()) have += (have.empty() ? "" : ", ") + all.getColumn(0).getString();
-    throw std::runtime_error(path + ": flight " + std::to_string(f) + " has no IMU rows (flights with IMU rows: " +
-                             (have.empty() ? "none" : have) + ")");
-  }
 }
 
 // Where the rows go: the writer into the output file, or a visitor of numbers.
@@ -419,10 +389,8 @@ std::string header_note(const Options& o) {
 // rows_per_flight); fed the flight's samples in order, once each.
 class Decimator {
  public:
-  Decimator(const Options& o, SQLite::Database& db, const std::string& where) : rate_hz_(o.rate_hz), n_(o.rows_per_flight) {
-    if (n_ == 0) return;
-    SQLite::Statement q(db, "SELECT flight, COUNT(*) FROM imu" + where + " GROUP BY flight");
-    while (q.executeStep()) counts_[q.getColumn(0).getInt64()] = static_cast<std::uint64_t>(q.getColumn(1).getInt64());
+  Decimator(const Options& o, SQLite::Database& db) : rate_hz_(o.rate_hz), n_(o.rows_per_flight) {
+    if (n_ > 0) counts_ = recording::queries::imu_counts(db, o.flights);
   }
   void start_flight(std::int64_t flight, std::int64_t first_stamp_ns) {
     index_ = 0, next_k_ = 0, k_ = 0, first_ns_ = first_stamp_ns;
@@ -470,52 +438,31 @@ Stats run(const Options& o, SQLite::Database& db, const Sink& sink) {
   // The SQL below reads the rows encoding; a compact recording's chosen
   // flights are expanded into it first (TEMP tables of this connection).
   recording::expand_streams(db, o.flights);
-  stats.indexed = has_indices(db);
-  check_flights(db, o.in, o.flights);
+  stats.indexed = recording::queries::streams_indexed(db);
+  recording::queries::require_imu(db, o.in, o.flights);
   const std::map<std::int64_t, FlightRow> flights = load_flights(db);
   const bool full = o.schema == Schema::kFull;
 
-  SQLite::Statement imu(db,
-                        "SELECT i.flight, i.seq, i.stamp_ns, i.gyro_x, i.gyro_y, i.gyro_z, i.accel_x, i.accel_y, "
-                        "i.accel_z, g.condition, g.rotor, g.severity FROM imu i LEFT JOIN ground_truth g "
-                        "ON g.flight = i.flight AND g.seq = i.seq" +
-                            flight_filter("i.flight", o.flights) + " ORDER BY i.flight, i.seq");
+  SQLite::Statement imu = recording::queries::imu_with_truth(db, o.flights);
   if (!imu.executeStep()) {
     throw std::runtime_error(o.in + ": no IMU rows" +
                              (o.flights.empty() ? std::string() : " for the chosen flights") + ": nothing to export");
   }
-  const std::string where = flight_filter("flight", o.flights);
-  Latest<StateRow> states(db,
-                          "SELECT flight, stamp_ns, position_n, position_e, position_d, velocity_n, velocity_e, "
-                          "velocity_d, qw, qx, qy, qz, p, q, r, rotor_speed_1, rotor_speed_2, rotor_speed_3, "
-                          "rotor_speed_4, battery_voltage, battery_current, wind_n, wind_e, wind_d, phase FROM state" +
-                              where + " ORDER BY flight, stamp_ns",
-                          load_state);
-  // A wind change or a gain switch at `at` acts from the first control step
-  // that starts at or after it, t_k = ceil(at / T) T, on the samples after t_k
-  // (stamps in (t_k, t_k + T] belong to that step): the key below is t_k + 1 ns
-  // for the "latest at or before the stamp" merge. Without the flight's control
-  // rate, `at` itself.
-  const auto acting = [](const std::string& table, const std::string& columns, const std::string& filter) {
-    return "SELECT flight, CASE WHEN t > 0 THEN ((a + t - 1) / t) * t + 1 ELSE a END AS at_ns, " + columns +
-           " FROM (SELECT x.flight AS flight, x.event_id AS event_id, CAST(round(x.at * 1e9) AS INTEGER) AS a, "
-           "CAST(round(1e9 / f.control_rate) AS INTEGER) AS t, x.* FROM " + table +
-           " x LEFT JOIN flights f ON f.flight = x.flight" + filter + ") ORDER BY flight, at_ns, event_id";
-  };
-  const std::string where_x = flight_filter("x.flight", o.flights);
-  Latest<WindRow> winds(db, acting("wind_changes", "speed, direction, turbulence_w20", where_x), load_wind);
+  // Each merged stream's latest row at or before an IMU stamp; a wind change
+  // or a gain switch from the step it acts on (queries.hpp).
+  Latest<StateRow> states(recording::queries::states(db, o.flights), load_state);
+  Latest<WindRow> winds(recording::queries::acting_winds(db, o.flights), load_wind);
   std::optional<Latest<CommandRow>> commands;
   std::optional<Latest<GainRow>> gains;
   if (full) {
-    commands.emplace(db, "SELECT flight, stamp_ns, u1, u2, u3, u4 FROM motor_command" + where +
-                             " ORDER BY flight, stamp_ns", load_command);
-    gains.emplace(db, acting("gain_switches", "name", where_x), load_gain);
+    commands.emplace(recording::queries::commands(db, o.flights), load_command);
+    gains.emplace(recording::queries::acting_gains(db, o.flights), load_gain);
   }
 
   const Labels labels;
   if (o.rate_hz > 0 && o.rows_per_flight > 0) throw std::runtime_error("decimate by --rate or by --rows-per-flight, not both");
   if (!(o.rate_hz >= 0) || !std::isfinite(o.rate_hz)) throw std::runtime_error("--rate must be a positive number of Hz");
-  Decimator decimator(o, db, where);
+  Decimator decimator(o, db);
   const Writer writer(o.format, o.schema, sink.visit ? d::column_defs(o.schema) : kept_columns(o), header_note(o));
   std::optional<d::OutputFile> out;
   std::string scratch;

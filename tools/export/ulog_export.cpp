@@ -13,6 +13,8 @@
 #include "labels/labels.hpp"
 #include "dynamics/rotor_fault.hpp"
 #include "logs/ulog_writer.hpp"
+#include "recording/catalog.hpp"
+#include "recording/queries.hpp"
 #include "recording/recording.hpp"
 
 namespace rotorguard::exporter {
@@ -62,17 +64,10 @@ struct Event {  // one data message, in time order
 
 void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t flight, const std::string& path,
                   UlogExportStats& stats) {
-  double rate = 0;
-  std::string label = "hover", tag;
-  {
-    SQLite::Statement q(db, "SELECT imu_rate, label, tag FROM flights WHERE flight = ?");
-    q.bind(1, static_cast<std::int64_t>(flight));
-    if (q.executeStep()) {
-      rate = q.getColumn(0).isNull() ? 0.0 : q.getColumn(0).getDouble();
-      label = q.getColumn(1).getString();
-      tag = q.getColumn(2).isNull() ? "" : q.getColumn(2).getString();
-    }
-  }
+  const recording::queries::FlightHeader header = recording::queries::flight_header(db, flight);
+  const double rate = header.imu_rate_hz;
+  const std::string& label = header.label;
+  const std::string& tag = header.tag;
   std::vector<Event> events;
   std::uint64_t previous_us = 0;
   bool first = true;
@@ -124,49 +119,38 @@ void write_flight(SQLite::Database& db, const std::string& in, std::uint32_t fli
     events.push_back({t_us, 2, 1, std::move(p)});
     ++stats.commands;
   }
-  SQLite::Statement det(db,
-                        "SELECT seq, stamp_ns, label, margin, state, alarm, latency_ns, probabilities FROM detections "
-                        "WHERE flight = ? ORDER BY stamp_ns, seq");
-  det.bind(1, static_cast<std::int64_t>(flight));
-  while (det.executeStep()) {
-    const std::uint64_t t_us = static_cast<std::uint64_t>(det.getColumn(1).getInt64()) / 1000;
-    const auto [condition, rotor] = label_parts(det.getColumn(2).getString());
-    const std::string state = det.getColumn(4).getString();
+  for (const recording::queries::DetectionRow& d : recording::queries::detections(db, flight)) {
+    const std::uint64_t t_us = d.stamp_ns / 1000;
+    const auto [condition, rotor] = label_parts(d.label);
     const auto [alarm_condition, alarm_rotor] =
-        det.getColumn(5).isNull() ? std::pair<std::uint8_t, std::uint8_t>{0, 0} : label_parts(det.getColumn(5).getString());
+        d.alarm ? label_parts(*d.alarm) : std::pair<std::uint8_t, std::uint8_t>{0, 0};
     float probabilities[21] = {};
-    const SQLite::Column blob = det.getColumn(7);
-    const int classes = std::min(21, blob.getBytes() / static_cast<int>(sizeof(float)));
-    if (classes > 0) std::memcpy(probabilities, blob.getBlob(), std::size_t(classes) * sizeof(float));
+    const std::size_t classes = std::min<std::size_t>(21, d.probabilities.size());
+    std::copy_n(d.probabilities.begin(), classes, probabilities);
     Bytes p;
     UlogWriter::put(p, t_us);
-    UlogWriter::put(p, static_cast<std::uint64_t>(det.getColumn(0).getInt64()));
+    UlogWriter::put(p, d.seq);
     p.push_back(condition);
     p.push_back(rotor);
-    p.push_back(state == "warming_up" ? 0 : state == "alarm" ? 2 : state == "grounded" ? 3 : 1);
+    p.push_back(d.state == "warming_up" ? 0 : d.state == "alarm" ? 2 : d.state == "grounded" ? 3 : 1);
     p.push_back(alarm_condition);
     p.push_back(alarm_rotor);
     p.push_back(static_cast<std::uint8_t>(classes));
-    UlogWriter::put(p, static_cast<float>(det.getColumn(3).getDouble()));
-    UlogWriter::put(p, static_cast<std::uint64_t>(det.getColumn(6).isNull() ? 0 : det.getColumn(6).getInt64()));
+    UlogWriter::put(p, static_cast<float>(d.margin));
+    UlogWriter::put(p, d.latency_ns);
     for (float v : probabilities) UlogWriter::put(p, v);
     events.push_back({t_us, 3, 3, std::move(p)});
     ++stats.detections;
   }
   // The flight phase, at each change, as PX4's land detector says it.
-  SQLite::Statement ph(db,
-                       "SELECT stamp_ns, kind, detail FROM events WHERE flight = ? AND kind IN ('spawned', 'took_off', "
-                       "'landed', 'crashed') ORDER BY stamp_ns, rowid");
-  ph.bind(1, static_cast<std::int64_t>(flight));
   int landed = -1;
-  while (ph.executeStep()) {
-    const auto airborne =
-        labels::phase_of_event(ph.getColumn(1).getString(), ph.getColumn(2).isNull() ? "" : ph.getColumn(2).getString());
+  for (const recording::EventRow& e : recording::events_of(db, {"spawned", "took_off", "landed", "crashed"}, flight)) {
+    const auto airborne = labels::phase_of_event(e.kind, e.detail);
     if (!airborne) continue;
     const int now = *airborne ? 0 : 1;
     if (now == landed) continue;
     landed = now;
-    const std::uint64_t t_us = static_cast<std::uint64_t>(ph.getColumn(0).getInt64()) / 1000;
+    const std::uint64_t t_us = e.stamp_ns / 1000;
     Bytes p;
     UlogWriter::put(p, t_us);
     p.push_back(0);  // freefall

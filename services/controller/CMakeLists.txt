@@ -13,4 +13,4 @@ add_executable(rotorguard-controller main.cpp)
 rotorguard_target(rotorguard-controller)
 target_link_libraries(rotorguard-controller PRIVATE rotorguard_controller_node rotorguard_util)
 
-rotorguard_gtest(controller_core_test SOURCES tests/controller_core_test.cpp LIBS rotorguard_controller_core)
+rotorguard_gtest(controller_core_test SOURCES tests/controller_core_test.cpp LIBS rotorguard_controller_core rotorguard_test_support)

@@ -3,26 +3,8 @@
 // known vehicle's step allocates nothing.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.hpp"
 #include "controller/controller_core.hpp"
-
-// Counts this thread's allocations while `counting` is set (the test's
-// operator new; the rest of the binary allocates as usual).
-namespace {
-thread_local bool counting = false;
-thread_local std::size_t allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting) ++allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace rotorguard::controller {
 namespace {
@@ -147,20 +129,20 @@ TEST(ControllerCore, AFinishedOrCrashedVehicleGetsNoCommandsAndIsCountedOnce) {
 }
 
 TEST(ControllerCore, AKnownVehiclesStepAllocatesNothing) {
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
   ControllerCore core(waypoint_config(true));
   StepEvents ev;
   core.step(1, 0, at(0, 0, 0), ev);  // first sight allocates its vehicle
   control::ControllerGains g;
   g.name = "later";
   core.schedule_gains(1, 500 * kStep, g);
-  allocations = 0;
-  counting = true;
-  for (int k = 1; k < 2000; ++k) {
-    const auto u = core.step(1, static_cast<std::uint64_t>(k) * kStep, at(0.001 * k, 0, -0.002 * k, Phase::kAirborne), ev);
-    if (!u) break;
-  }
-  counting = false;
-  EXPECT_EQ(allocations, 0u) << "a step allocated";
+  const long allocations = testing::allocations_in([&] {
+    for (int k = 1; k < 2000; ++k) {
+      const auto u = core.step(1, static_cast<std::uint64_t>(k) * kStep, at(0.001 * k, 0, -0.002 * k, Phase::kAirborne), ev);
+      if (!u) break;
+    }
+  });
+  EXPECT_EQ(allocations, 0) << "a step allocated";
   EXPECT_EQ(core.stats().states, 2000u);
 }
 

@@ -6,7 +6,7 @@ target_link_libraries(rotorguard-bench-sim PRIVATE rotorguard_plant_core rotorgu
 add_executable(rotorguard-bench-lockstep lockstep_bench.cpp)
 rotorguard_target(rotorguard-bench-lockstep)
 target_include_directories(rotorguard-bench-lockstep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rotorguard-bench-lockstep PRIVATE rotorguard_plant_core rotorguard_control rotorguard_util)
+target_link_libraries(rotorguard-bench-lockstep PRIVATE rotorguard_process rotorguard_plant_core rotorguard_control rotorguard_util)
 add_dependencies(rotorguard-bench-lockstep rotorguard-plant rotorguard-controller)
 
 add_executable(rotorguard-bench-stream stream_bench.cpp)
@@ -15,7 +15,7 @@ target_link_libraries(rotorguard-bench-stream PRIVATE rotorguard_model rotorguar
 
 add_executable(rotorguard-bench-live live_bench.cpp)
 rotorguard_target(rotorguard-bench-live)
-target_link_libraries(rotorguard-bench-live PRIVATE rotorguard_dds rotorguard_util CLI11::CLI11)
+target_link_libraries(rotorguard-bench-live PRIVATE rotorguard_process rotorguard_dds rotorguard_util CLI11::CLI11)
 add_dependencies(rotorguard-bench-live rotorguard-inference)
 
 # PX4 sensor_combined -> rotorguard-inference --source px4 -> detection read,
@@ -23,7 +23,7 @@ add_dependencies(rotorguard-bench-live rotorguard-inference)
 add_executable(rotorguard-bench-px4-latency px4_latency_bench.cpp)
 rotorguard_target(rotorguard-bench-px4-latency)
 target_include_directories(rotorguard-bench-px4-latency PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/services)
-target_link_libraries(rotorguard-bench-px4-latency PRIVATE rotorguard_dds rotorguard_foreign_idl rotorguard_model
+target_link_libraries(rotorguard-bench-px4-latency PRIVATE rotorguard_process rotorguard_dds rotorguard_foreign_idl rotorguard_model
                       rotorguard_util CLI11::CLI11)
 add_dependencies(rotorguard-bench-px4-latency rotorguard-inference)
 

@@ -54,7 +54,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
-#include "spawn.hpp"
+#include "process/process.hpp"
 #include "util/app.hpp"
 #include "config/print_schema.hpp"
 
@@ -74,7 +74,7 @@ void pin_self(int cpu) {
   if (sched_setaffinity(0, sizeof set, &set) != 0) std::perror("sched_setaffinity");
 }
 
-using rotorguard::bench::spawn;
+using rotorguard::process::spawn_logged;
 
 int stop(pid_t pid) {
   kill(pid, SIGINT);
@@ -244,7 +244,7 @@ int capacity(const Common& c, const std::vector<int>& fleet, int stride, int ins
         argv.insert(argv.end(), {"--vehicles", "1-" + std::to_string(v), "--share",
                                  std::to_string(i) + "/" + std::to_string(instances), "--instance", std::to_string(i + 1)});
       }
-      infs.push_back(spawn(argv, instances > 1 ? log + "." + std::to_string(i) : log));
+      infs.push_back(spawn_logged(argv, instances > 1 ? log + "." + std::to_string(i) : log));
     }
     std::atomic<std::uint64_t> received{0};
     Latencies latencies;  // of every detection received after the warm-up (one listener thread writes it)
@@ -420,9 +420,9 @@ int latency(const Common& c, int vehicles, int rounds) {
   const bool secure = !c.security.empty();
   std::vector<std::string> secure_argv = inference_argv(c, vehicles, 1, c.domain + 1);
   secure_argv.insert(secure_argv.end(), {"--security", c.security});
-  const pid_t inf_pid = spawn(inference_argv(c, vehicles, 1, c.domain), c.logs + "/bench-live-latency-inference.log");
-  const pid_t echo_pid = secure ? spawn(secure_argv, c.logs + "/bench-live-latency-inference-secure.log")
-                                : spawn(pinned(c, echo_argv), c.logs + "/bench-live-latency-echo.log");
+  const pid_t inf_pid = spawn_logged(inference_argv(c, vehicles, 1, c.domain), c.logs + "/bench-live-latency-inference.log");
+  const pid_t echo_pid = secure ? spawn_logged(secure_argv, c.logs + "/bench-live-latency-inference-secure.log")
+                                : spawn_logged(pinned(c, echo_argv), c.logs + "/bench-live-latency-echo.log");
   const auto per_segment = static_cast<std::int64_t>(c.seconds / rounds * c.rate);
   const auto n = static_cast<std::size_t>(per_segment * rounds * vehicles) + 16;
   struct Path {
@@ -539,7 +539,7 @@ double discovery_run(const Common& c, int n, const std::string& tag) {
   std::vector<std::string> logs;
   for (int i = 0; i < n; ++i) {
     logs.push_back(c.logs + "/bench-discovery-" + tag + "-" + std::to_string(i) + ".log");
-    peers.push_back(spawn({rotorguard::util::executable_dir() + "/rotorguard-bench-live", "discovery-peer", "--domain",
+    peers.push_back(spawn_logged({rotorguard::util::executable_dir() + "/rotorguard-bench-live", "discovery-peer", "--domain",
                            std::to_string(c.domain), "--peers", std::to_string(n), "--t0", std::to_string(t0)},
                           logs.back()));
   }
@@ -568,7 +568,7 @@ int discovery(Common c, int n, int runs) {
   for (const bool server : {false, true}) {
     pid_t ds = -1;
     if (server) {
-      ds = spawn({"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", "11811"},
+      ds = spawn_logged({"/usr/bin/fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", "11811"},
                  c.logs + "/bench-discovery-server.log");
       setenv("ROS_DISCOVERY_SERVER", "127.0.0.1:11811", 1);
       std::this_thread::sleep_for(std::chrono::milliseconds(500));

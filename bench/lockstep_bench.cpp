@@ -18,13 +18,13 @@
 #include <vector>
 
 #include "inprocess_sim.hpp"
-#include "spawn.hpp"
+#include "process/process.hpp"
 #include "util/app.hpp"
 #include "config/print_schema.hpp"
 
 namespace {
 
-using rotorguard::bench::spawn;
+using rotorguard::process::spawn_logged;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -44,8 +44,8 @@ LockstepResult run_lockstep(const std::string& bin, const std::string& dir, int 
                            << rotorguard::util::resolve_shipped("config/vehicles/iris.yaml") << "\n    count: " << vehicles
                            << "\n";
   const std::string d = std::to_string(domain);
-  const pid_t ctl = spawn({bin + "/rotorguard-controller", "--domain", d, "--log-level", "warn"}, dir + "/controller.log");
-  const pid_t plant = spawn({bin + "/rotorguard-plant", "--config", plant_cfg, "--domain", d, "--status-period", "0"},
+  const pid_t ctl = spawn_logged({bin + "/rotorguard-controller", "--domain", d, "--log-level", "warn"}, dir + "/controller.log");
+  const pid_t plant = spawn_logged({bin + "/rotorguard-plant", "--config", plant_cfg, "--domain", d, "--status-period", "0"},
                             dir + "/plant.log");
   int st = 0;
   waitpid(plant, &st, 0);

@@ -42,7 +42,7 @@
 #include "dds/types.hpp"
 #include "inference/foreign_dds.hpp"
 #include "model/model_file.hpp"
-#include "spawn.hpp"
+#include "process/process.hpp"
 #include "util/app.hpp"
 #include "config/print_schema.hpp"
 
@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
     eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
 
     const std::string exe = rg::util::executable_dir() + "/rotorguard-inference";
-    const pid_t inference = rg::bench::spawn(
+    const pid_t inference = rg::process::spawn_logged(
         {exe, "--source", "px4", "--model", model, "--domain", std::to_string(domain), "--forget-after", "60",
          "--max-vehicles", std::to_string(std::max(vehicles, 1))},
         tmp + "/inference.log");

@@ -2,6 +2,7 @@
 # own DDS domain so that ctest can run them in parallel.
 add_library(rotorguard_test_support INTERFACE)
 target_include_directories(rotorguard_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(rotorguard_test_support INTERFACE rotorguard_process)
 target_compile_definitions(rotorguard_test_support INTERFACE
   ROTORGUARD_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   ROTORGUARD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

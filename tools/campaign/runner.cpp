@@ -19,7 +19,7 @@
 
 #include "campaign/campaign_files.hpp"
 #include "recording/streams.hpp"
-#include "launch/child_process.hpp"
+#include "process/process.hpp"
 #include "util/app.hpp"
 #include "util/progress.hpp"
 #include "recording/catalog.hpp"
@@ -35,7 +35,7 @@ using Clock = std::chrono::steady_clock;
 // One service process; its output is copied into <work_dir>/<name>.log.
 struct Service {
   std::string name;
-  launch::SpawnedChild child;
+  process::SpawnedChild child;
   std::ofstream log;
   bool running = true;
   int status = 0;
@@ -61,8 +61,8 @@ class Supervisor {
   }
 
   Service& start(const std::string& name, const std::string& exec, std::vector<std::string> args) {
-    launch::SpawnRequest r;
-    r.path = launch::find_executable(exec, {util::executable_dir()});
+    process::SpawnRequest r;
+    r.path = process::find_executable(exec, {util::executable_dir()});
     if (r.path.empty()) throw std::runtime_error(exec + ": not found next to rotorguard-campaign nor in PATH");
     r.argv = {r.path};
     r.argv.insert(r.argv.end(), args.begin(), args.end());
@@ -75,7 +75,7 @@ class Supervisor {
       for (const auto& a : r.argv) cmd << a << ' ';
       cmd << '\n';
     }
-    s->child = launch::spawn_child(r);
+    s->child = process::spawn_child(r);
     services_.push_back(std::move(s));
     return *services_.back();
   }

@@ -1,8 +1,8 @@
 # rotorguard-launch: runs the services of one run together (launcher.hpp).
-add_library(rotorguard_launch_core STATIC launch_config.cpp child_process.cpp launcher.cpp)
+add_library(rotorguard_launch_core STATIC launch_config.cpp launcher.cpp)
 rotorguard_target(rotorguard_launch_core)
 target_include_directories(rotorguard_launch_core PUBLIC ${CMAKE_SOURCE_DIR}/tools)
-target_link_libraries(rotorguard_launch_core PUBLIC rotorguard_config rotorguard_util)
+target_link_libraries(rotorguard_launch_core PUBLIC rotorguard_config rotorguard_util rotorguard_process)
 
 add_executable(rotorguard-launch main.cpp)
 rotorguard_target(rotorguard-launch)

@@ -1,6 +1,6 @@
 #include "launch/launcher.hpp"
 
-#include "launch/child_process.hpp"
+#include "process/process.hpp"
 
 #include <poll.h>
 #include <spdlog/fmt/fmt.h>
@@ -152,7 +152,7 @@ Launcher::Launcher(LaunchConfig config, LaunchOptions options)
 void Launcher::expand(const ServiceConfig& s, const std::vector<std::string>& base_env) {
   if (s.instances < 1) throw std::invalid_argument("launch: " + s.name + ": instances must be >= 1");
   if (!(s.delay_s >= 0)) throw std::invalid_argument("launch: " + s.name + ": delay_s must be >= 0");
-  const std::string path = find_executable(s.exec, options_.exec_dirs);
+  const std::string path = process::find_executable(s.exec, options_.exec_dirs);
   if (path.empty()) {
     const std::string what =
         s.exec.find('/') != std::string::npos
@@ -244,7 +244,7 @@ void Launcher::start_due() {
 
 void Launcher::start(Process& p) {
   try {
-    SpawnRequest req{p.path, p.argv, p.env, true};
+    process::SpawnRequest req{p.path, p.argv, p.env, true};
     int log_fd = -1;
     if (!p.log.empty()) {
       log_fd = open(p.log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
@@ -253,9 +253,9 @@ void Launcher::start(Process& p) {
     } else if (p.console) {
       req.output_to = STDOUT_FILENO;
     }
-    SpawnedChild child;
+    process::SpawnedChild child;
     try {
-      child = spawn_child(req);
+      child = process::spawn_child(req);
     } catch (...) {
       if (log_fd >= 0) close(log_fd);
       throw;

@@ -2,10 +2,8 @@
 // small launch files whose services are /bin/sh one-liners, and its stdout,
 // stderr, exit status and the fate of its children are checked.
 #include <fcntl.h>
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,11 +22,12 @@
 #error "LAUNCH_BIN must name the rotorguard-launch binary"
 #endif
 
-extern char** environ;
+#include "process/process.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+namespace process = rotorguard::process;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
@@ -67,17 +66,21 @@ class LaunchTest : public ::testing::Test {
   void start(const std::vector<std::string>& args) {
     std::vector<std::string> argv = {LAUNCH_BIN};
     argv.insert(argv.end(), args.begin(), args.end());
-    std::vector<char*> cargv;
-    for (auto& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, out_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, err_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int out = ::open(out_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int err = ::open(err_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    ASSERT_GE(out, 0);
+    ASSERT_GE(err, 0);
+    process::SpawnRequest r;
+    r.path = LAUNCH_BIN;
+    r.argv = argv;
+    r.env = process::environment_with();
+    r.kill_with_parent = false;
+    r.output_to = out;
+    r.error_to = err;
     started_ = Clock::now();
-    ASSERT_EQ(posix_spawn(&pid_, LAUNCH_BIN, &fa, nullptr, cargv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
+    pid_ = process::spawn_child(r).pid;
+    ::close(out);
+    ::close(err);
   }
 
   // Waits for the launcher to exit; kills it (and fails) after timeout.

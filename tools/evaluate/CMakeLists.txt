@@ -11,7 +11,12 @@ rotorguard_gtest(evaluate_test
   LIBS rotorguard_evaluate_core rotorguard_dynamics rotorguard_test_support
        nlohmann_json::nlohmann_json)
 
+# The command line and the run (classification on the worker pool, scores, report).
+add_library(rotorguard_evaluate_run STATIC cli.cpp classify.cpp run.cpp scores.cpp)
+rotorguard_target(rotorguard_evaluate_run)
+target_link_libraries(rotorguard_evaluate_run PUBLIC rotorguard_evaluate_core rotorguard_dataset rotorguard_model
+                      rotorguard_cnn rotorguard_util rotorguard_export_core CLI11::CLI11 spdlog::spdlog)
+
 add_executable(rotorguard-eval main.cpp)
 rotorguard_target(rotorguard-eval)
-target_link_libraries(rotorguard-eval PRIVATE rotorguard_evaluate_core rotorguard_dataset rotorguard_model rotorguard_util
-                      rotorguard_export_core)
+target_link_libraries(rotorguard-eval PRIVATE rotorguard_evaluate_run rotorguard_config)

@@ -50,7 +50,7 @@ int run_eval(const EvalRequest& r) {
   std::string own_split = "test", how;
   if (!r.scores_path.empty()) {
     if (r.split == "test" || r.split == "validation") {
-      throw std::runtime_error("--flights " + r.split + " names a model's r.split; --scores scores the flights it has");
+      throw std::runtime_error("--flights " + r.split + " names a model's split; --scores scores the flights it has");
     }
     if (r.full_windows) throw std::runtime_error("--full-windows is how a model classifies; --scores brings the predictions");
     spec.window = 1;
@@ -87,7 +87,7 @@ int run_eval(const EvalRequest& r) {
     }
     const bool own = m.training.value("data_fingerprint", "") == dataset::fingerprint(rec);
     if ((r.split == "test" || r.split == "validation") && !own) {
-      throw std::runtime_error(r.data + ": not the recording " + r.model_path + " was trained on (r.data fingerprint " +
+      throw std::runtime_error(r.data + ": not the recording " + r.model_path + " was trained on (data fingerprint " +
                                m.training.value("data_fingerprint", "?") + "): its " + r.split + " flights are unknown here");
     }
     own_split = r.split == "validation" ? "validation" : "test";
@@ -231,7 +231,7 @@ int run_eval(const EvalRequest& r) {
     std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
   }
   std::fputs(rotor_text.c_str(), stdout);
-  std::printf("r.report: %s/index.html, metrics: %s/metrics.json\n", r.report.c_str(), r.report.c_str());
+  std::printf("report: %s/index.html, metrics: %s/metrics.json\n", r.report.c_str(), r.report.c_str());
   return 0;
 }
 

@@ -4,7 +4,7 @@ target_include_directories(rotorguard_inference_core PUBLIC ${CMAKE_SOURCE_DIR}/
 target_link_libraries(rotorguard_inference_core PUBLIC rotorguard_cnn rotorguard_model rotorguard_dataset rotorguard_dds
                       rotorguard_util rotorguard_foreign_idl Boost::headers Threads::Threads)
 
-add_executable(rotorguard-inference main.cpp)
+add_executable(rotorguard-inference main.cpp cli.cpp)
 rotorguard_target(rotorguard-inference)
 target_link_libraries(rotorguard-inference PRIVATE rotorguard_inference_core rotorguard_util)
 

@@ -8,7 +8,7 @@ add_library(rotorguard_plant_node STATIC plant_node.cpp)
 rotorguard_target(rotorguard_plant_node)
 target_link_libraries(rotorguard_plant_node PUBLIC rotorguard_plant_core rotorguard_dds_convert spdlog::spdlog)
 
-add_executable(rotorguard-plant main.cpp)
+add_executable(rotorguard-plant main.cpp cli.cpp)
 rotorguard_target(rotorguard-plant)
 target_link_libraries(rotorguard-plant PRIVATE rotorguard_plant_node rotorguard_util)
 

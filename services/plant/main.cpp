@@ -1,87 +1,26 @@
-// rotorguard-plant: integrates the vehicles of a plant YAML and serves them over DDS.
-#include <spdlog/spdlog.h>
-
-#include "plant/plant_node.hpp"
-#include "util/app.hpp"
+// rotorguard-plant: integrates the vehicles of a plant YAML and serves them
+// over DDS (plant_node.hpp; its command line in cli.hpp).
 #include "config/print_schema.hpp"
-#include "plant/plant.hpp"
-#include "dynamics/vehicle.hpp"
 #include "dynamics/imu_pipeline_params.hpp"
+#include "dynamics/vehicle.hpp"
+#include "plant/cli.hpp"
+#include "util/app.hpp"
 
 using namespace rotorguard;
 
 int main(int argc, char** argv) {
-  CLI::App app{"rotorguard-plant: quadrotor plant (CVODE rigid-body and motor dynamics, IMU model) as a DDS "
-               "service. Publishes rotorguard/imu, rotorguard/ground_truth (the fault label of every IMU sample), rotorguard/state and rotorguard/vehicle_event, "
-               "one rotorguard/record/step per step for recorders, rotorguard/record/flight per vehicle, and "
-               "exchanges one rotorguard/control/state_batch and command_batch per step with the controller. In lockstep the run is deterministic for a seed and goes as fast as "
-               "the controller answers; in realtime it paces to the wall clock."};
+  CLI::App app{plant::plant_about()};
   util::CommonOptions common;
   util::add_common_options(app, common);
-  std::string config_path = "config/plant/hover.yaml";
-  plant::PlantNodeOptions options;
-  std::string clock;
-  double duration = -1;
-  long long seed = -1;
-  app.add_option("-c,--config", config_path, "Plant YAML (clock, duration, rates, vehicles)")->capture_default_str();
-  app.add_option("--clock", clock, "Override the clock mode")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--duration", duration, "Override the simulated duration [s]")->check(CLI::Range(0.0, 1e7));
-  app.add_option("--seed", seed, "Override the IMU noise seed")->check(CLI::NonNegativeNumber);
-  rotorguard::dds::add_dds_options(app, options.dds);
-  app.add_option("--plant-id", options.plant_id,
-                 "Id of this plant's batches, for rotorguard-controller --plant-id (0: the process id)")
-      ->capture_default_str();
-  app.add_option("--wait-imu-readers", options.wait_imu_readers,
-                 "Before the first step (either clock), wait for this many readers of rotorguard/imu and rotorguard/imu/batch together")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--start-delay", options.start_delay_s,
-                 "After the readers matched (--wait-*), wait this many wall seconds more before the first step: a "
-                 "reader across a lossy link can match the writer seconds after the writer matched it, and a "
-                 "best-effort one misses every sample before")
-      ->check(CLI::Range(0.0, 3600.0))->capture_default_str();
-  app.add_option("--wait-state-readers", options.wait_state_readers,
-                 "... and this many readers of rotorguard/state")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--wait-truth-readers", options.wait_truth_readers,
-                 "... and this many readers of rotorguard/ground_truth")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--wait-recorders", options.wait_recorders,
-                 "... and this many recorders (readers of rotorguard/record/step)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_flag("--wait-injector", options.wait_injector,
-               "Before the first step, wait for a fault injector's complete scenario (its manifest, "
-               "fault and wind events)");
-  app.add_option("--status-period", options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
-      ->capture_default_str();
-  rotorguard::config::add_print_schema(app, "rotorguard-plant", {rotorguard::plant::plant_file_schema(), rotorguard::dynamics::vehicle_file_schema(), rotorguard::dynamics::imu_pipeline_file_schema()});
+  plant::PlantCommandLine cl;
+  plant::add_plant_options(app, cl);
+  config::add_print_schema(app, "rotorguard-plant",
+                           {plant::plant_file_schema(), dynamics::vehicle_file_schema(), dynamics::imu_pipeline_file_schema()});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("plant", common.log_level);
     auto& stop = util::install_stop_signals();
-    plant::PlantConfig config = plant::load_plant_config(util::resolve_shipped(config_path));
-    if (!clock.empty()) config.clock = clock == "realtime" ? plant::ClockMode::kRealtime : plant::ClockMode::kLockstep;
-    if (duration >= 0) config.duration_s = duration;
-    if (seed >= 0) config.seed = static_cast<std::uint64_t>(seed);
-    if (config.clock == plant::ClockMode::kLockstep && config.duration_s <= 0) {
-      throw std::runtime_error("lockstep needs a finite --duration");
-    }
-    rotorguard::dds::resolve_domain(options.dds);
-    options.dds.name = "rotorguard-plant";
-    plant::PlantNode node(config, options);
-    const plant::RunStats s = node.run(stop);
-    spdlog::info("done: {:.2f} s simulated in {:.2f} s wall ({:.1f}x real time), {} steps, {} IMU samples{}{}{}",
-                 s.sim_seconds, s.wall_seconds, s.wall_seconds > 0 ? s.sim_seconds / s.wall_seconds : 0.0, s.steps,
-                 s.imu_samples, s.imu_unheard ? fmt::format(" ({} with no reader)", s.imu_unheard) : "",
-                 s.crashed ? fmt::format(", {} crashed", s.crashed) : "",
-                 s.overruns ? fmt::format(", {} overruns", s.overruns) : "");
-    spdlog::info("profile: step {:.3f} s (DDS write {:.3f} s, integration+IMU+control-free rest {:.3f} s), "
-                 "waiting {:.3f} s, other {:.3f} s",
-                 s.step_seconds, s.publish_seconds, s.step_seconds - s.publish_seconds, s.wait_seconds,
-                 s.wall_seconds - s.step_seconds - s.wait_seconds);
-    if (s.sim_failed > 0) spdlog::warn("{} vehicle(s) lost to a simulation failure (their flights ended early)", s.sim_failed);
-    if (!s.failure.empty()) {
-      spdlog::error("{}", s.failure);
-      return 1;
-    }
-    return s.record_failures > 0 ? 3 : 0;  // a recorder missed steps: the run's recording is incomplete
+    const plant::PlantConfig config = plant::resolve(cl);
+    plant::PlantNode node(config, cl.options);
+    return plant::report(node.run(stop));
   });
 }

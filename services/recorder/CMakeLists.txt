@@ -3,6 +3,6 @@ rotorguard_target(rotorguard_recorder_core)
 target_include_directories(rotorguard_recorder_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
 target_link_libraries(rotorguard_recorder_core PUBLIC rotorguard_recording rotorguard_dds Threads::Threads)
 
-add_executable(rotorguard-recorder main.cpp)
+add_executable(rotorguard-recorder main.cpp cli.cpp)
 rotorguard_target(rotorguard-recorder)
 target_link_libraries(rotorguard-recorder PRIVATE rotorguard_recorder_core rotorguard_util)

@@ -1,71 +1,22 @@
-// rotorguard-recorder: records a run into one SQLite file.
-#include <spdlog/spdlog.h>
-
-#include "recorder/recorder_node.hpp"
-#include "util/app.hpp"
+// rotorguard-recorder: records a run into one SQLite file (recorder_node.hpp;
+// its command line in cli.hpp).
 #include "config/print_schema.hpp"
+#include "recorder/cli.hpp"
+#include "util/app.hpp"
 
 using namespace rotorguard;
 
 int main(int argc, char** argv) {
-  CLI::App app{"rotorguard-recorder: subscribes to a run's rotorguard/record/step (every IMU sample, ground-truth "
-               "label, state and motor command, one sample per plant and step), rotorguard/record/flight, "
-               "rotorguard/vehicle_event, the fault injector's topics and rotorguard-inference's rotorguard/detection, and writes them into one SQLite file (WAL, "
-               "batched transactions): a flights table and one table per stream. In lockstep it loses nothing: when "
-               "it falls behind, the run waits. Stop it with SIGINT or SIGTERM; it then drains, commits and closes. "
-               "Killed harder, the file keeps every committed batch. Exit status: 0 done, 1 error (the file keeps what was "
-               "committed), 3 done but steps were missing: marked gaps of a resumed recording, between batches (a real-time stream the recorder could not keep "
-               "up with) or at the end (a plant that never sent its final step)."};
+  CLI::App app{recorder::recorder_about()};
   util::CommonOptions common;
   util::add_common_options(app, common);
-  recorder::RecorderOptions options;
-  app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused unless --resume")
-      ->required();
-  app.add_flag("--resume", options.resume,
-               "Append to --out if it exists (a recorder restarted after a crash, started with the same --out): every "
-               "committed row stays, and each flight's samples missed meanwhile are marked in its gaps table");
-  std::string encoding = "compact";
-  app.add_option("--encoding", encoding,
-                 "How a new recording holds the sample streams: compact (chunks of column-encoded samples, about 1/13 "
-                 "the size; read with rotorguard's tools or rotorguard-export) or rows (a SQLite row per sample, "
-                 "float64, for SQL of one's own); a resumed recording keeps its own")
-      ->check(CLI::IsMember({"compact", "rows"}))
-      ->capture_default_str();
-  app.add_option("--chunk-hold", options.chunk_hold_s,
-                 "Compact: the longest a flight's samples wait (wall time) to fill a chunk of 1024 before a commit "
-                 "writes them anyway; killed, the recorder loses at most that much of each flight (marked as a gap "
-                 "on --resume), stopped it loses nothing")
-      ->check(CLI::Range(0.0, 3600.0))
-      ->capture_default_str();
-  app.add_option("--commit-interval", options.commit_interval_s, "Wall time between commits [s]")
-      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
-  app.add_option("--max-queue", options.max_queue, "Samples queued for the writer before DDS is held back")
-      ->check(CLI::Range(1, 1000000))->capture_default_str();
-  rotorguard::dds::VehicleShareOptions share;
-  rotorguard::dds::add_vehicle_options(app, share, "it records");
-  rotorguard::dds::add_dds_options(app, options.dds);
-  rotorguard::config::add_print_schema(app, "rotorguard-recorder", {});
+  recorder::RecorderCommandLine cl;
+  recorder::add_recorder_options(app, cl);
+  config::add_print_schema(app, "rotorguard-recorder", {});
   return util::run_main(app, argc, argv, [&] {
     util::init_logging("recorder", common.log_level);
     auto& stop = util::install_stop_signals();
-    rotorguard::dds::resolve_domain(options.dds);
-    options.dds.name = "rotorguard-recorder";
-    options.encoding = rotorguard::recording::parse_encoding(encoding);
-    options.vehicles = rotorguard::dds::resolve_vehicles(share);
-    recorder::RecorderNode node(options);
-    const recorder::RecorderStats s = node.run(stop);
-    spdlog::info("done: {} step batches of {} plant(s) ({} steps missing, {} plant(s) without their final step), {} IMU, "
-                 "{} ground-truth, {} state, {} motor-command, {} detection rows in {} commits; queue peaked at {}, DDS held back {:.2f} s",
-                 s.batches, s.plants, s.step_gaps, s.unfinished_plants, s.rows.imu, s.rows.ground_truth, s.rows.state,
-                 s.rows.motor_command, s.rows.detections, s.commits, s.max_queue, s.blocked_s);
-    if (s.resumed && s.gaps > 0) {
-      spdlog::warn("resumed recording: {} flight(s) lost samples while no recorder ran (the gaps table says which)",
-                   s.gaps);
-    }
-    if (s.unfinished_plants > 0) {
-      spdlog::warn("{} plant(s) sent no final step: stopped before their end, or their last steps were lost",
-                   s.unfinished_plants);
-    }
-    return s.step_gaps == 0 && s.unfinished_plants == 0 && s.gaps == 0 ? 0 : 3;
+    recorder::RecorderNode node(recorder::resolve(cl));
+    return recorder::report(node.run(stop));
   });
 }

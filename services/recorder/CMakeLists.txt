@@ -6,3 +6,6 @@ target_link_libraries(rotorguard_recorder_core PUBLIC rotorguard_recording rotor
 add_executable(rotorguard-recorder main.cpp cli.cpp)
 rotorguard_target(rotorguard-recorder)
 target_link_libraries(rotorguard-recorder PRIVATE rotorguard_recorder_core rotorguard_util)
+
+# The step accounting alone (step_ledger.hpp), no DDS.
+rotorguard_gtest(recorder_step_ledger_test SOURCES tests/step_ledger_test.cpp LIBS rotorguard_recorder_core)

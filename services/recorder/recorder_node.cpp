@@ -149,11 +149,7 @@ void RecorderNode::write_batches() {
           [&](auto& s) {
             using T = std::decay_t<decltype(s)>;
             if constexpr (std::is_same_v<T, rotorguard::RecordBatch>) {
-              auto [it, fresh] = next_step_.try_emplace(s.plant_id(), s.step());
-              if (!fresh && s.step() > it->second) stats_.step_gaps += s.step() - it->second;
-              it->second = s.step() + 1;
-              ++stats_.batches;
-              if (s.last()) finished_plants_.insert(s.plant_id());
+              steps_.on_batch(s.plant_id(), s.step(), s.last());
             }
             writer_.add(s);
           },
@@ -202,8 +198,10 @@ RecorderStats RecorderNode::run(const std::atomic<bool>& stop) {
   }
   writer_.close();
   RecorderStats s = stats_;
-  s.plants = next_step_.size();
-  s.unfinished_plants = next_step_.size() - finished_plants_.size();
+  s.batches = steps_.batches();
+  s.step_gaps = steps_.step_gaps();
+  s.plants = steps_.plants();
+  s.unfinished_plants = steps_.unfinished_plants();
   s.rows = writer_.rows();
   s.commits = writer_.commits();
   s.resumed = writer_.resumed();

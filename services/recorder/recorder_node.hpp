@@ -20,6 +20,7 @@
 #include <variant>
 
 #include "dds/types.hpp"
+#include "recorder/step_ledger.hpp"
 #include "recording/recording.hpp"
 
 namespace rotorguard::recorder {
@@ -80,8 +81,7 @@ class RecorderNode {
   std::atomic<bool> failed_{false};  // the writer thread hit an error (error_, under mu_)
   std::string error_;
   RecorderStats stats_;             // writer thread; blocked_s and max_queue under mu_
-  std::map<std::uint32_t, std::uint64_t> next_step_;  // by plant, writer thread
-  std::set<std::uint32_t> finished_plants_;           // plants whose last batch came, writer thread
+  StepLedger steps_;  // writer thread
   std::thread thread_;
 
   std::unique_ptr<dds::Participant> participant_;

@@ -1,112 +1,80 @@
 // Gains schema and loader (see gains.hpp; paper Tables 1 and 2, PX4 defaults).
 #include "control/gains.hpp"
 
+#include "config/fields.hpp"
+
 #include <cmath>
 
 namespace rotorguard::control {
 namespace {
 
 using config::Schema;
+using G = ControllerGains;
 
-YAML::Node vector_node(const Eigen::Vector3d& v) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  for (int i = 0; i < 3; ++i) n.push_back(v[i]);
-  return n;
-}
-
-// A PID block {p, i, d, integrator_limit}; `with_d` false leaves d out (PI loops).
-Schema pid_schema(const PidGains& def, const std::string& out, const std::string& in,
-                  double max_gain, double max_limit, bool with_d, const std::string& doc) {
-  Schema s = Schema::Map(doc);
-  s.optional("p", Schema::Number(out + "/(" + in + ")", 0.0, max_gain, "proportional gain"),
-             YAML::Node(def.p));
-  s.optional("i", Schema::Number(out + "/(" + in + " s)", 0.0, max_gain, "integral gain"),
-             YAML::Node(def.i));
+// A PID block {p, i, d, integrator_limit} at `path`, bound to the PidGains
+// `ref` names; `with_d` false leaves d out (PI loops).
+template <class Ref>
+void pid_fields(config::Fields<G>& f, const std::string& path, Ref ref, const std::string& out, const std::string& in,
+                double max_gain, double max_limit, bool with_d, const std::string& doc) {
+  f.section(path, doc);
+  f.bind<double>(path + ".p", Schema::Number(out + "/(" + in + ")", 0.0, max_gain, "proportional gain"),
+                 [ref](G& g) -> double& { return ref(g).p; });
+  f.bind<double>(path + ".i", Schema::Number(out + "/(" + in + " s)", 0.0, max_gain, "integral gain"),
+                 [ref](G& g) -> double& { return ref(g).i; });
   if (with_d) {
-    s.optional("d", Schema::Number(out + "/(" + in + "/s)", 0.0, max_gain, "derivative gain"),
-               YAML::Node(def.d));
+    f.bind<double>(path + ".d", Schema::Number(out + "/(" + in + "/s)", 0.0, max_gain, "derivative gain"),
+                   [ref](G& g) -> double& { return ref(g).d; });
   }
-  s.optional("integrator_limit",
-             Schema::Number(out, 0.0, max_limit, "bound of the integral term"),
-             YAML::Node(def.integrator_limit));
-  return s;
+  f.bind<double>(path + ".integrator_limit", Schema::Number(out, 0.0, max_limit, "bound of the integral term"),
+                 [ref](G& g) -> double& { return ref(g).integrator_limit; });
 }
 
-// Reads a validated key; the fallback covers a schema implementation that does not
-// fill defaults into absent sub-maps.
-double number(const YAML::Node& map, const char* key, double fallback) {
-  if (!map || !map.IsMap() || !map[key]) return fallback;
-  return map[key].as<double>();
-}
-
-PidGains pid(const YAML::Node& map, const PidGains& def) {
-  return {number(map, "p", def.p), number(map, "i", def.i), number(map, "d", def.d),
-          number(map, "integrator_limit", def.integrator_limit)};
+// Every key of a gains file, bound to its field (its default: ControllerGains').
+const config::Fields<G>& gains_fields() {
+  static const config::Fields<G> fields = [] {
+    const std::string tn = "1";  // normalised torque, dimensionless (gains.hpp)
+    config::Fields<G> f("rotorguard controller gains (control/gains.hpp)");
+    f.bind("name", Schema::String("name of the gain set, for logs"), &G::name);
+    f.section("attitude", "outer P loops on roll/pitch (paper Table 1 rows 1, 3)");
+    f.bind("attitude.roll_p", Schema::Number("1/s", 0.0, 100.0, "roll rate setpoint per rad of roll error"), &G::roll_p);
+    f.bind("attitude.pitch_p", Schema::Number("1/s", 0.0, 100.0, "pitch rate setpoint per rad of pitch error"),
+           &G::pitch_p);
+    f.bind("attitude.max_rate", Schema::Number("rad/s", 0.1, 20.0, "roll/pitch rate setpoint limit"),
+           &G::max_roll_pitch_rate);
+    f.section("rate", "inner PI loops on roll/pitch rate (paper Table 1 rows 2, 4)");
+    pid_fields(f, "rate.roll", [](G& g) -> PidGains& { return g.roll_rate; }, tn, "rad/s", 10.0, 1.0, false,
+               "roll rate PI");
+    pid_fields(f, "rate.pitch", [](G& g) -> PidGains& { return g.pitch_rate; }, tn, "rad/s", 10.0, 1.0, false,
+               "pitch rate PI");
+    pid_fields(f, "yaw", [](G& g) -> PidGains& { return g.yaw; }, tn, "rad", 100.0, 20.0, true,
+               "yaw angle PID to normalised yaw torque (paper Table 1 row 5)");
+    f.bind("torque_unit_angular_accel",
+           Schema::Vector(3, "rad/s^2", 1e-3, 1e5, "alpha_ref per body axis: 1 normalised torque = I*alpha_ref"),
+           &G::torque_unit_angular_accel);
+    f.section("position", "position and velocity loops (PX4 defaults, acceleration units)");
+    f.bind("position.horizontal_p", Schema::Number("1/s", 0.0, 10.0, "MPC_XY_P"), &G::horizontal_position_p);
+    f.bind("position.vertical_p", Schema::Number("1/s", 0.0, 10.0, "MPC_Z_P"), &G::vertical_position_p);
+    pid_fields(f, "position.horizontal_velocity", [](G& g) -> PidGains& { return g.horizontal_velocity; }, "m/s^2",
+               "m/s", 20.0, 10.0, true, "MPC_XY_VEL_{P,I,D}_ACC");
+    pid_fields(f, "position.vertical_velocity", [](G& g) -> PidGains& { return g.vertical_velocity; }, "m/s^2", "m/s",
+               20.0, 10.0, true, "MPC_Z_VEL_{P,I,D}_ACC");
+    f.section("limits", "velocity, tilt and thrust limits");
+    f.bind("limits.max_horizontal_speed", Schema::Number("m/s", 0.1, 30.0, "MPC_XY_VEL_MAX"), &G::max_horizontal_speed);
+    f.bind("limits.max_speed_up", Schema::Number("m/s", 0.1, 10.0, "MPC_Z_VEL_MAX_UP"), &G::max_speed_up);
+    f.bind("limits.max_speed_down", Schema::Number("m/s", 0.1, 10.0, "MPC_Z_VEL_MAX_DN"), &G::max_speed_down);
+    f.bind("limits.max_tilt", Schema::Number("rad", 0.05, 1.4, "tilt limit of the thrust vector"), &G::max_tilt);
+    f.bind("limits.thrust_min", Schema::Number("1", 0.0, 1.0, "min collective, fraction of total max thrust"),
+           &G::thrust_min);
+    f.bind("limits.thrust_max", Schema::Number("1", 0.0, 1.0, "max collective, fraction of total max thrust"),
+           &G::thrust_max);
+    return f;
+  }();
+  return fields;
 }
 
 }  // namespace
 
-config::Schema gains_schema() {
-  const ControllerGains d;
-  const std::string tn = "1";  // normalised torque, dimensionless (gains.hpp)
-
-  Schema attitude = Schema::Map("outer P loops on roll/pitch (paper Table 1 rows 1, 3)");
-  attitude.optional("roll_p", Schema::Number("1/s", 0.0, 100.0, "roll rate setpoint per rad of roll error"),
-                    YAML::Node(d.roll_p));
-  attitude.optional("pitch_p", Schema::Number("1/s", 0.0, 100.0, "pitch rate setpoint per rad of pitch error"),
-                    YAML::Node(d.pitch_p));
-  attitude.optional("max_rate", Schema::Number("rad/s", 0.1, 20.0, "roll/pitch rate setpoint limit"),
-                    YAML::Node(d.max_roll_pitch_rate));
-
-  Schema rate = Schema::Map("inner PI loops on roll/pitch rate (paper Table 1 rows 2, 4)");
-  rate.optional("roll", pid_schema(d.roll_rate, tn, "rad/s", 10.0, 1.0, false, "roll rate PI"),
-                YAML::Node(YAML::NodeType::Map));
-  rate.optional("pitch", pid_schema(d.pitch_rate, tn, "rad/s", 10.0, 1.0, false, "pitch rate PI"),
-                YAML::Node(YAML::NodeType::Map));
-
-  Schema position = Schema::Map("position and velocity loops (PX4 defaults, acceleration units)");
-  position.optional("horizontal_p", Schema::Number("1/s", 0.0, 10.0, "MPC_XY_P"),
-                    YAML::Node(d.horizontal_position_p));
-  position.optional("vertical_p", Schema::Number("1/s", 0.0, 10.0, "MPC_Z_P"),
-                    YAML::Node(d.vertical_position_p));
-  position.optional("horizontal_velocity",
-                    pid_schema(d.horizontal_velocity, "m/s^2", "m/s", 20.0, 10.0, true,
-                               "MPC_XY_VEL_{P,I,D}_ACC"),
-                    YAML::Node(YAML::NodeType::Map));
-  position.optional("vertical_velocity",
-                    pid_schema(d.vertical_velocity, "m/s^2", "m/s", 20.0, 10.0, true,
-                               "MPC_Z_VEL_{P,I,D}_ACC"),
-                    YAML::Node(YAML::NodeType::Map));
-
-  Schema limits = Schema::Map("velocity, tilt and thrust limits");
-  limits.optional("max_horizontal_speed", Schema::Number("m/s", 0.1, 30.0, "MPC_XY_VEL_MAX"),
-                  YAML::Node(d.max_horizontal_speed));
-  limits.optional("max_speed_up", Schema::Number("m/s", 0.1, 10.0, "MPC_Z_VEL_MAX_UP"),
-                  YAML::Node(d.max_speed_up));
-  limits.optional("max_speed_down", Schema::Number("m/s", 0.1, 10.0, "MPC_Z_VEL_MAX_DN"),
-                  YAML::Node(d.max_speed_down));
-  limits.optional("max_tilt", Schema::Number("rad", 0.05, 1.4, "tilt limit of the thrust vector"),
-                  YAML::Node(d.max_tilt));
-  limits.optional("thrust_min", Schema::Number("1", 0.0, 1.0, "min collective, fraction of total max thrust"),
-                  YAML::Node(d.thrust_min));
-  limits.optional("thrust_max", Schema::Number("1", 0.0, 1.0, "max collective, fraction of total max thrust"),
-                  YAML::Node(d.thrust_max));
-
-  Schema root = Schema::Map("rotorguard controller gains (control/gains.hpp)");
-  root.optional("name", Schema::String("name of the gain set, for logs"), YAML::Node(d.name));
-  root.optional("attitude", attitude, YAML::Node(YAML::NodeType::Map));
-  root.optional("rate", rate, YAML::Node(YAML::NodeType::Map));
-  root.optional("yaw", pid_schema(d.yaw, tn, "rad", 100.0, 20.0, true,
-                                  "yaw angle PID to normalised yaw torque (paper Table 1 row 5)"),
-                YAML::Node(YAML::NodeType::Map));
-  root.optional("torque_unit_angular_accel",
-                Schema::Vector(3, "rad/s^2", 1e-3, 1e5,
-                               "alpha_ref per body axis: 1 normalised torque = I*alpha_ref"),
-                vector_node(d.torque_unit_angular_accel));
-  root.optional("position", position, YAML::Node(YAML::NodeType::Map));
-  root.optional("limits", limits, YAML::Node(YAML::NodeType::Map));
-  return root;
-}
+config::Schema gains_schema() { return gains_fields().schema(); }
 
 ControllerGains load_gains(const std::string& path) {
   const config::Document doc = config::load(path, gains_schema());
@@ -125,39 +93,10 @@ ControllerGains parse_gains(const std::string& yaml_text, const std::string& ori
 
 ControllerGains gains_from(const YAML::Node& r, const std::string& file) {
   const config::Document doc{r, file};
-  const ControllerGains d;
-  ControllerGains g;
-  if (r["name"]) g.name = r["name"].as<std::string>();
-
-  const YAML::Node att = r["attitude"];
-  g.roll_p = number(att, "roll_p", d.roll_p);
-  g.pitch_p = number(att, "pitch_p", d.pitch_p);
-  g.max_roll_pitch_rate = number(att, "max_rate", d.max_roll_pitch_rate);
-
-  const YAML::Node rate = r["rate"];
-  g.roll_rate = pid(rate ? rate["roll"] : YAML::Node(), d.roll_rate);
-  g.pitch_rate = pid(rate ? rate["pitch"] : YAML::Node(), d.pitch_rate);
-  g.yaw = pid(r["yaw"], d.yaw);
-
-  if (const YAML::Node a = r["torque_unit_angular_accel"]) {
-    for (int i = 0; i < 3; ++i) g.torque_unit_angular_accel[i] = a[i].as<double>();
-  }
-
-  const YAML::Node pos = r["position"];
-  g.horizontal_position_p = number(pos, "horizontal_p", d.horizontal_position_p);
-  g.vertical_position_p = number(pos, "vertical_p", d.vertical_position_p);
-  g.horizontal_velocity = pid(pos ? pos["horizontal_velocity"] : YAML::Node(), d.horizontal_velocity);
-  g.vertical_velocity = pid(pos ? pos["vertical_velocity"] : YAML::Node(), d.vertical_velocity);
-
+  const ControllerGains g = gains_fields().load(r);
   const YAML::Node lim = r["limits"];
-  g.max_horizontal_speed = number(lim, "max_horizontal_speed", d.max_horizontal_speed);
-  g.max_speed_up = number(lim, "max_speed_up", d.max_speed_up);
-  g.max_speed_down = number(lim, "max_speed_down", d.max_speed_down);
-  g.max_tilt = number(lim, "max_tilt", d.max_tilt);
-  g.thrust_min = number(lim, "thrust_min", d.thrust_min);
-  g.thrust_max = number(lim, "thrust_max", d.thrust_max);
   if (g.thrust_min >= g.thrust_max) {
-    throw doc.error_at(lim["thrust_min"] ? lim["thrust_min"] : r, "limits.thrust_min",
+    throw doc.error_at(lim && lim["thrust_min"] ? lim["thrust_min"] : r, "limits.thrust_min",
                        "must be below limits.thrust_max");
   }
   return g;

@@ -1,31 +1,43 @@
 #include "controller/controller_config.hpp"
 
+#include "config/fields.hpp"
+
 #include "util/app.hpp"
 
 namespace rotorguard::controller {
 
 using config::Schema;
 
-Schema controller_schema() {
-  Schema per_vehicle = Schema::Map("a mission for one vehicle")
-                           .required("id", Schema::Integer(0, 4294967295LL, "vehicle id"))
-                           .required("mission", Schema::Any("mission (see control/mission.hpp)"))
-                           .optional("vehicle", Schema::Path(true, "this vehicle's own vehicle YAML (a campaign's "
-                                                                   "drawn vehicle), over the top-level one"));
-  Schema missions =
-      Schema::Map("missions by vehicle")
-          .optional("default", Schema::Any("mission of every vehicle not listed"))
-          .optional("waypoints_relative_to_start", Schema::Bool("shift waypoints by each vehicle's start"),
-                    YAML::Node(true))
-          .optional("vehicles", Schema::List(per_vehicle, 0, 4096, "per-vehicle missions"));
-  return Schema::Map("controller service")
-      .optional("vehicle", Schema::Path(true, "vehicle YAML the controller assumes (default: the shipped Iris)"))
-      .optional("gains", Schema::Path(true, "gains YAML (default: the shipped paper Table 1 set)"))
-      .optional("control_rate", Schema::Number("Hz", 10, 10000, "nominal control rate"), YAML::Node(250.0))
-      .optional("peer_timeout", Schema::Number("s", 0, 86400, "longest wait for a plant (0: forever)"),
-                YAML::Node(30.0))
-      .optional("missions", missions, YAML::Node(YAML::NodeType::Map));
+namespace {
+
+// The controller file's keys, bound to ControllerConfig's fields (their
+// defaults); the vehicle and gains files and the missions are read by the loader.
+const config::Fields<ControllerConfig>& controller_fields() {
+  static const config::Fields<ControllerConfig> fields = [] {
+    Schema per_vehicle = Schema::Map("a mission for one vehicle")
+                             .required("id", Schema::Integer(0, 4294967295LL, "vehicle id"))
+                             .required("mission", Schema::Any("mission (see control/mission.hpp)"))
+                             .optional("vehicle", Schema::Path(true, "this vehicle's own vehicle YAML (a campaign's "
+                                                                     "drawn vehicle), over the top-level one"));
+    config::Fields<ControllerConfig> f("controller service");
+    f.declare("vehicle", Schema::Path(true, "vehicle YAML the controller assumes (default: the shipped Iris)"));
+    f.declare("gains", Schema::Path(true, "gains YAML (default: the shipped paper Table 1 set)"));
+    f.bind("control_rate", Schema::Number("Hz", 10, 10000, "nominal control rate"), &ControllerConfig::control_rate_hz);
+    f.bind("peer_timeout", Schema::Number("s", 0, 86400, "longest wait for a plant (0: forever)"),
+           &ControllerConfig::peer_timeout_s);
+    f.section("missions", "missions by vehicle");
+    f.declare("missions.default", Schema::Any("mission of every vehicle not listed"));
+    f.bind("missions.waypoints_relative_to_start", Schema::Bool("shift waypoints by each vehicle's start"),
+           &ControllerConfig::waypoints_relative_to_start);
+    f.declare("missions.vehicles", Schema::List(per_vehicle, 0, 4096, "per-vehicle missions"));
+    return f;
+  }();
+  return fields;
 }
+
+}  // namespace
+
+Schema controller_schema() { return controller_fields().schema(); }
 
 config::FileSchema controller_file_schema() {
   return {"controller file", "config/controller/*.yaml", controller_schema};
@@ -34,16 +46,13 @@ config::FileSchema controller_file_schema() {
 ControllerConfig load_controller_config(const std::string& path) {
   config::Document doc = config::load(path, controller_schema());
   const YAML::Node& r = doc.root;
-  ControllerConfig c;
+  ControllerConfig c = controller_fields().load(r);
   // Absent files default to the shipped ones, wherever this YAML lives.
   c.vehicle = dynamics::load_vehicle(r["vehicle"] ? r["vehicle"].as<std::string>()
                                                   : util::resolve_shipped("config/vehicles/iris.yaml"));
   c.gains = control::load_gains(r["gains"] ? r["gains"].as<std::string>()
                                            : util::resolve_shipped("config/gains/paper_table1.yaml"));
-  c.control_rate_hz = r["control_rate"].as<double>();
-  c.peer_timeout_s = r["peer_timeout"].as<double>();
   const YAML::Node m = r["missions"];
-  c.waypoints_relative_to_start = m["waypoints_relative_to_start"].as<bool>();
   if (m["default"]) c.default_mission = control::parse_mission(m["default"], doc.file, "missions.default");
   if (m["vehicles"]) {
     for (std::size_t i = 0; i < m["vehicles"].size(); ++i) {

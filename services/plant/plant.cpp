@@ -1,5 +1,7 @@
 #include "plant/plant.hpp"
 
+#include "config/fields.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -25,7 +27,37 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
   return z ^ (z >> 31);
 }
 
-Schema plant_schema() {
+namespace {
+
+// The plant file's keys, bound to PlantConfig's fields (their defaults);
+// the vehicle groups and the IMU pipeline file are read by the loader.
+config::Fields<PlantConfig> plant_fields(const Schema& group) {
+  config::Fields<PlantConfig> f("plant service");
+  f.choice<ClockMode>("clock", {{"lockstep", ClockMode::kLockstep}, {"realtime", ClockMode::kRealtime}},
+                      "clock mode (docs/architecture.md)", &PlantConfig::clock);
+  f.bind("duration", Schema::Number("s", 0, 1e7, "simulated time to fly; 0 = until stopped"), &PlantConfig::duration_s);
+  f.bind("seed", Schema::Integer(0, 9007199254740991LL, "IMU noise seed"), &PlantConfig::seed);
+  f.bind("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), &PlantConfig::control_rate_hz);
+  f.bind("imu_rate", Schema::Number("Hz", 10, 10000, "IMU stream rate (with an IMU pipeline: its output_rate)"),
+         &PlantConfig::imu_rate_hz);
+  f.declare("imu_pipeline", Schema::Path(true, "every vehicle's autopilot IMU pipeline (config/imu/*.yaml), "
+                                               "instead of its vehicle file's"));
+  f.bind("peer_timeout", Schema::Number("s", 0.1, 3600, "lockstep: longest wait for commands"),
+         &PlantConfig::peer_timeout_s);
+  f.bind("command_hold",
+         Schema::Number("s", 0.01, 60, "realtime: longest a vehicle flies on its last motor command; then "
+                                       "the failsafe cuts its motors until commands come again"),
+         &PlantConfig::command_hold_s);
+  f.choice<dynamics::ImbalanceModel>(
+      "imbalance", {{"closed_form", dynamics::ImbalanceModel::kClosedForm}, {"resolved", dynamics::ImbalanceModel::kResolved}},
+      "the propellers' residual imbalance: its small response added to the IMU in closed form, or integrated by "
+      "CVODE (several times slower; the same IMU spectra)",
+      &PlantConfig::imbalance);
+  f.require("vehicles", Schema::List(group, 1, 1024, "vehicle groups"));
+  return f;
+}
+
+Schema vehicle_group_schema() {
   YAML::Node origin;
   for (int i = 0; i < 3; ++i) origin.push_back(0.0);
   Schema group =
@@ -42,44 +74,18 @@ Schema plant_schema() {
           .optional("tag", Schema::String("free text recorded with each flight"), YAML::Node(""))
           .optional("seed", Schema::Integer(0, 9007199254740991LL,
                                             "seed of these vehicles' random streams (default: the plant's seed)"));
-  return Schema::Map("plant service")
-      .optional("clock", Schema::Enum({"lockstep", "realtime"}, "clock mode (docs/architecture.md)"),
-                YAML::Node("lockstep"))
-      .optional("duration", Schema::Number("s", 0, 1e7, "simulated time to fly; 0 = until stopped"),
-                YAML::Node(30.0))
-      .optional("seed", Schema::Integer(0, 9007199254740991LL, "IMU noise seed"), YAML::Node(1))
-      .optional("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), YAML::Node(250.0))
-      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU stream rate (with an IMU pipeline: its output_rate)"),
-                YAML::Node(500.0))
-      .optional("imu_pipeline", Schema::Path(true, "every vehicle's autopilot IMU pipeline (config/imu/*.yaml), "
-                                                   "instead of its vehicle file's"))
-      .optional("peer_timeout", Schema::Number("s", 0.1, 3600, "lockstep: longest wait for commands"),
-                YAML::Node(10.0))
-      .optional("command_hold",
-                Schema::Number("s", 0.01, 60, "realtime: longest a vehicle flies on its last motor command; then "
-                                              "the failsafe cuts its motors until commands come again"),
-                YAML::Node(0.5))
-      .optional("imbalance",
-                Schema::Enum({"closed_form", "resolved"},
-                             "the propellers' residual imbalance: its small response added to the IMU in closed "
-                             "form, or integrated by CVODE (several times slower; the same IMU spectra)"),
-                YAML::Node("closed_form"))
-      .required("vehicles", Schema::List(group, 1, 1024, "vehicle groups"));
+  return group;
 }
 
+}  // namespace
+
+Schema plant_schema() { return plant_fields(vehicle_group_schema()).schema(); }
+
 PlantConfig load_plant_config(const std::string& path) {
-  const config::Document doc = config::load(path, plant_schema());
+  const config::Fields<PlantConfig> fields = plant_fields(vehicle_group_schema());
+  const config::Document doc = config::load(path, fields.schema());
   const YAML::Node& r = doc.root;
-  PlantConfig c;
-  c.clock = r["clock"].as<std::string>() == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
-  c.duration_s = r["duration"].as<double>();
-  c.seed = r["seed"].as<std::uint64_t>();
-  c.control_rate_hz = r["control_rate"].as<double>();
-  c.imu_rate_hz = r["imu_rate"].as<double>();
-  c.peer_timeout_s = r["peer_timeout"].as<double>();
-  c.command_hold_s = r["command_hold"].as<double>();
-  c.imbalance = r["imbalance"].as<std::string>() == "resolved" ? dynamics::ImbalanceModel::kResolved
-                                                               : dynamics::ImbalanceModel::kClosedForm;
+  PlantConfig c = fields.load(r);
   if (r["imu_pipeline"]) c.imu_pipeline = dynamics::load_imu_pipeline(r["imu_pipeline"].as<std::string>());
   if (c.clock == ClockMode::kLockstep && c.duration_s == 0) {
     throw doc.error_at(r["duration"], "duration", "lockstep needs a finite duration");

@@ -1,0 +1,96 @@
+// config::Fields: one declaration per key validates, documents, loads and
+// defaults (from the struct's own initialisers).
+#include <gtest/gtest.h>
+
+#include <array>
+
+#include "config/fields.hpp"
+
+namespace rotorguard::config {
+namespace {
+
+enum class Mode { kSlow, kFast };
+
+struct Pid {
+  double p = 1.5, i = 0.25;
+};
+
+struct Settings {
+  std::string name = "default";
+  double rate_hz = 250.0;
+  int retries = 3;
+  bool verbose = false;
+  Mode mode = Mode::kFast;
+  Pid pid;
+  std::array<double, 3> offset{1.0, 2.0, 3.0};
+};
+
+Fields<Settings> fields() {
+  Fields<Settings> f("test settings");
+  f.bind("name", Schema::String("its name"), &Settings::name);
+  f.bind("rate", Schema::Number("Hz", 1, 1000, "the rate"), &Settings::rate_hz);
+  f.bind("retries", Schema::Integer(0, 10, "tries again"), &Settings::retries);
+  f.bind("verbose", Schema::Bool("says more"), &Settings::verbose);
+  f.choice<Mode>("mode", {{"slow", Mode::kSlow}, {"fast", Mode::kFast}}, "how fast", &Settings::mode);
+  f.section("pid", "a PI loop");
+  f.bind<double>("pid.p", Schema::Number("1", 0, 10, "proportional"), [](Settings& s) -> double& { return s.pid.p; });
+  f.bind<double>("pid.i", Schema::Number("1", 0, 10, "integral"), [](Settings& s) -> double& { return s.pid.i; });
+  f.bind("offset", Schema::Vector(3, "m", -10, 10, "where"), &Settings::offset);
+  f.declare("extra", Schema::Any("read by the caller"));
+  f.require("must", Schema::Integer(0, 9, "always given"));
+  return f;
+}
+
+Settings load_text(const std::string& text) {
+  const Fields<Settings> f = fields();
+  return f.load(validate(YAML::Load(text), f.schema(), "settings.yaml"));
+}
+
+TEST(Fields, AnAbsentKeyTakesTheStructsDefault) {
+  const Settings s = load_text("must: 1\n");
+  const Settings d;
+  EXPECT_EQ(s.name, d.name);
+  EXPECT_EQ(s.rate_hz, d.rate_hz);
+  EXPECT_EQ(s.retries, d.retries);
+  EXPECT_EQ(s.verbose, d.verbose);
+  EXPECT_EQ(s.mode, d.mode);
+  EXPECT_EQ(s.pid.p, d.pid.p);
+  EXPECT_EQ(s.offset, d.offset);
+  // ... and the schema documents the same defaults.
+  const std::string doc = fields().schema().describe();
+  EXPECT_NE(doc.find("250"), std::string::npos) << doc;
+  EXPECT_NE(doc.find("fast"), std::string::npos) << doc;
+  EXPECT_NE(doc.find("1.5"), std::string::npos) << doc;
+}
+
+TEST(Fields, AGivenKeyLoadsIntoItsField) {
+  const Settings s =
+      load_text("name: x\nrate: 50\nretries: 0\nverbose: true\nmode: slow\npid: {i: 2}\noffset: [0, -1, 9]\nmust: 2\n"
+                "extra: {anything: [1, 2]}\n");
+  EXPECT_EQ(s.name, "x");
+  EXPECT_EQ(s.rate_hz, 50.0);
+  EXPECT_EQ(s.retries, 0);
+  EXPECT_TRUE(s.verbose);
+  EXPECT_EQ(s.mode, Mode::kSlow);
+  EXPECT_EQ(s.pid.p, 1.5) << "a section's absent key keeps its default";
+  EXPECT_EQ(s.pid.i, 2.0);
+  EXPECT_EQ(s.offset, (std::array<double, 3>{0, -1, 9}));
+}
+
+TEST(Fields, TheOneDeclarationAlsoValidates) {
+  const auto error = [](const std::string& text) {
+    try {
+      load_text(text);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("rate: 5000\nmust: 1\n").find("settings.yaml:1: rate"), std::string::npos) << error("rate: 5000\nmust: 1\n");
+  EXPECT_NE(error("mode: medium\nmust: 1\n").find("mode"), std::string::npos);
+  EXPECT_NE(error("pid: {d: 1}\nmust: 1\n").find("pid.d"), std::string::npos) << "an unknown key";
+  EXPECT_NE(error("name: x\n").find("must"), std::string::npos) << "a required key missing";
+}
+
+}  // namespace
+}  // namespace rotorguard::config

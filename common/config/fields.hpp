@@ -71,27 +71,25 @@ class Fields {
     return *this;
   }
 
-  // The key at `path`, loaded into the field ref(t) of a T.
+  // The key at `path`, loaded into the field ref(t) of a T; absent, it takes
+  // that field's default.
   template <class V, class Ref>
   Fields& bind(const std::string& path, Schema schema, Ref ref) {
-    static_assert(std::is_invocable_r_v<V&, Ref, T&>, "ref(T&) must name a field of type V");
-    const auto [parent, key] = split(path);
-    Node& p = find(parent, true);
-    auto field = std::make_shared<Node>();
-    field->key = key;
-    field->schema = std::make_shared<Schema>(std::move(schema));
-    field->default_value = [ref] {
-      T defaults{};
-      return detail::to_yaml<V>(ref(defaults));
-    };
-    field->load = [ref](const YAML::Node& n, T& t) { detail::from_yaml<V>(n, ref(t)); };
-    p.children.push_back(std::move(field));
-    return *this;
+    return add<V>(path, std::move(schema), std::move(ref), false);
   }
   // The common case: a member of T.
   template <class V>
   Fields& bind(const std::string& path, Schema schema, V T::*member) {
-    return bind<V>(path, std::move(schema), [member](T& t) -> V& { return t.*member; });
+    return add<V>(path, std::move(schema), [member](T& t) -> V& { return t.*member; }, false);
+  }
+  // The same for a key every file must give (no default).
+  template <class V, class Ref>
+  Fields& bind_required(const std::string& path, Schema schema, Ref ref) {
+    return add<V>(path, std::move(schema), std::move(ref), true);
+  }
+  template <class V>
+  Fields& bind_required(const std::string& path, Schema schema, V T::*member) {
+    return add<V>(path, std::move(schema), [member](T& t) -> V& { return t.*member; }, true);
   }
 
   // A choice among names (Schema::Enum), loaded as the value paired with the
@@ -151,6 +149,25 @@ class Fields {
     bool required = false;
     std::vector<std::shared_ptr<Node>> children;  // a section's
   };
+
+  template <class V, class Ref>
+  Fields& add(const std::string& path, Schema schema, Ref ref, bool required) {
+    static_assert(std::is_invocable_r_v<V&, Ref, T&>, "ref(T&) must name a field of type V");
+    const auto [parent, key] = split(path);
+    auto field = std::make_shared<Node>();
+    field->key = key;
+    field->schema = std::make_shared<Schema>(std::move(schema));
+    field->required = required;
+    if (!required) {
+      field->default_value = [ref] {
+        T defaults{};
+        return detail::to_yaml<V>(ref(defaults));
+      };
+    }
+    field->load = [ref](const YAML::Node& n, T& t) { detail::from_yaml<V>(n, ref(t)); };
+    find(parent, true).children.push_back(std::move(field));
+    return *this;
+  }
 
   Fields& declared(const std::string& path, Schema schema, std::function<YAML::Node()> default_value, bool required) {
     const auto [parent, key] = split(path);

@@ -1,5 +1,7 @@
 #include "dynamics/imu_pipeline.hpp"
 
+#include "config/fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -27,49 +29,48 @@ std::uint8_t clip(Eigen::Vector3d& v, double range) noexcept {
 
 }  // namespace
 
-Schema imu_pipeline_schema() {
-  const ImuPipelineParams d;
-  return Schema::Map("an autopilot's IMU pipeline (dynamics/imu_pipeline.hpp)")
-      .required("name", Schema::String("profile name, recorded with each flight"))
-      .required("raw_rate", Schema::Number("Hz", 10, 100000, "sensor output data rate"))
-      .optional("gyro_range", Schema::Number("rad/s", 0.1, 1000, "gyro full scale: each axis clips here"),
-                YAML::Node(d.gyro_range))
-      .optional("accel_range", Schema::Number("m/s^2", 1, 10000, "accelerometer full scale: each axis clips here"),
-                YAML::Node(d.accel_range))
-      .optional("gyro_cutoff", Schema::Number("Hz", 0, 50000, "second-order low-pass on the gyro; 0: none"),
-                YAML::Node(0.0))
-      .optional("accel_cutoff", Schema::Number("Hz", 0, 50000, "second-order low-pass on the accelerometer; 0: none"),
-                YAML::Node(0.0))
-      .optional("integration", Schema::Enum({"average", "latest"},
-                                            "average: mean of the raw samples since the last tick (PX4); latest: "
-                                            "the newest filtered raw sample (ArduPilot)"),
-                YAML::Node("average"))
-      .required("integration_rate", Schema::Number("Hz", 1, 100000, "PX4 IMU_INTEG_RATE, ArduPilot's loop rate"))
-      .required("output_rate", Schema::Number("Hz", 1, 100000, "the stream's rate: uXRCE-DDS rate limit, AP_DDS gate"))
-      .optional("stamp", Schema::Enum({"sample", "publish"},
-                                      "sample: the integrated sample's own time (PX4); publish: when forwarded "
-                                      "(AP_DDS)"),
-                YAML::Node("sample"))
-      .optional("jitter", Schema::Number("s", 0, 0.01, "each stamp up to this much early, uniform"), YAML::Node(0.0));
+namespace {
+
+using P = ImuPipelineParams;
+
+// The profile's keys, bound to ImuPipelineParams' fields (their defaults).
+const config::Fields<P>& imu_pipeline_fields() {
+  static const config::Fields<P> fields = [] {
+    config::Fields<P> f("an autopilot's IMU pipeline (dynamics/imu_pipeline.hpp)");
+    f.bind_required("name", Schema::String("profile name, recorded with each flight"), &P::name);
+    f.bind_required("raw_rate", Schema::Number("Hz", 10, 100000, "sensor output data rate"), &P::raw_rate_hz);
+    f.bind("gyro_range", Schema::Number("rad/s", 0.1, 1000, "gyro full scale: each axis clips here"), &P::gyro_range);
+    f.bind("accel_range", Schema::Number("m/s^2", 1, 10000, "accelerometer full scale: each axis clips here"),
+           &P::accel_range);
+    f.bind("gyro_cutoff", Schema::Number("Hz", 0, 50000, "second-order low-pass on the gyro; 0: none"),
+           &P::gyro_cutoff_hz);
+    f.bind("accel_cutoff", Schema::Number("Hz", 0, 50000, "second-order low-pass on the accelerometer; 0: none"),
+           &P::accel_cutoff_hz);
+    f.choice<P::Integration>("integration", {{"average", P::Integration::kAverage}, {"latest", P::Integration::kLatest}},
+                             "average: mean of the raw samples since the last tick (PX4); latest: the newest "
+                             "filtered raw sample (ArduPilot)",
+                             &P::integration);
+    f.bind_required("integration_rate", Schema::Number("Hz", 1, 100000, "PX4 IMU_INTEG_RATE, ArduPilot's loop rate"),
+                    &P::integration_rate_hz);
+    f.bind_required("output_rate",
+                    Schema::Number("Hz", 1, 100000, "the stream's rate: uXRCE-DDS rate limit, AP_DDS gate"),
+                    &P::output_rate_hz);
+    f.choice<P::Stamp>("stamp", {{"sample", P::Stamp::kSample}, {"publish", P::Stamp::kPublish}},
+                       "sample: the integrated sample's own time (PX4); publish: when forwarded (AP_DDS)", &P::stamp);
+    f.bind("jitter", Schema::Number("s", 0, 0.01, "each stamp up to this much early, uniform"), &P::jitter_s);
+    return f;
+  }();
+  return fields;
 }
+
+}  // namespace
+
+Schema imu_pipeline_schema() { return imu_pipeline_fields().schema(); }
 
 ImuPipelineParams load_imu_pipeline(const std::string& path) {
   const config::Document doc = config::load(path, imu_pipeline_schema());
   const YAML::Node& r = doc.root;
-  ImuPipelineParams p;
-  p.name = r["name"].as<std::string>();
-  p.raw_rate_hz = r["raw_rate"].as<double>();
-  p.gyro_range = r["gyro_range"].as<double>();
-  p.accel_range = r["accel_range"].as<double>();
-  p.gyro_cutoff_hz = r["gyro_cutoff"].as<double>();
-  p.accel_cutoff_hz = r["accel_cutoff"].as<double>();
-  p.integration = r["integration"].as<std::string>() == "latest" ? ImuPipelineParams::Integration::kLatest
-                                                                 : ImuPipelineParams::Integration::kAverage;
-  p.integration_rate_hz = r["integration_rate"].as<double>();
-  p.output_rate_hz = r["output_rate"].as<double>();
-  p.stamp = r["stamp"].as<std::string>() == "publish" ? ImuPipelineParams::Stamp::kPublish
-                                                      : ImuPipelineParams::Stamp::kSample;
-  p.jitter_s = r["jitter"].as<double>();
+  const ImuPipelineParams p = imu_pipeline_fields().load(r);
   for (const char* key : {"gyro_cutoff", "accel_cutoff"}) {
     if (r[key].as<double>() >= 0.5 * p.raw_rate_hz) {
       throw doc.error_at(r[key], key, "at or above the raw rate's Nyquist frequency (" +

@@ -1,5 +1,7 @@
 #include "dynamics/wind.hpp"
 
+#include "config/fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -27,30 +29,38 @@ Eigen::Vector3d gust_velocity(const std::vector<WindParams::Gust>& gusts, double
   return sum;
 }
 
-config::Schema wind_schema() {
-  using config::Schema;
-  const Schema gust =
-      Schema::Map("one discrete gust, MIL-F-8785C 1-cosine in time")
-          .required("onset", Schema::Number("s", 0.0, 1e7, "simulation time the gust starts"))
-          .required("duration", Schema::Number("s", 0.05, 600.0, "from onset back to zero; peak at half of it"))
-          .required("amplitude", Schema::Number("m/s", 0.0, 40.0, "horizontal peak"))
-          .optional("direction",
-                    Schema::Number("rad", -7.0, 7.0, "blowing from, clockwise from north; default: the wind's"))
-          .optional("down", Schema::Number("m/s", -20.0, 20.0, "vertical peak, positive down (NED)"), YAML::Node(0.0));
-  return Schema::Map("steady wind, discrete gusts and Dryden turbulence (MIL-F-8785C)")
-      .optional("speed", Schema::Number("m/s", 0.0, 40.0, "mean wind"), YAML::Node(0.0))
-      .optional("direction", Schema::Number("rad", -7.0, 7.0, "blowing from, clockwise from north"), YAML::Node(0.0))
-      .optional("turbulence_w20",
-                Schema::Number("m/s", 0.0, 40.0, "wind at 20 ft for the turbulence intensity; 0 = none"),
-                YAML::Node(0.0))
-      .optional("gusts", Schema::List(gust, 0, 256, "discrete gusts"));
+namespace {
+
+// A wind's keys, bound to WindParams' fields (their defaults); the gusts are
+// read by wind_from().
+const config::Fields<WindParams>& wind_fields() {
+  static const config::Fields<WindParams> fields = [] {
+    using config::Schema;
+    const Schema gust =
+        Schema::Map("one discrete gust, MIL-F-8785C 1-cosine in time")
+            .required("onset", Schema::Number("s", 0.0, 1e7, "simulation time the gust starts"))
+            .required("duration", Schema::Number("s", 0.05, 600.0, "from onset back to zero; peak at half of it"))
+            .required("amplitude", Schema::Number("m/s", 0.0, 40.0, "horizontal peak"))
+            .optional("direction",
+                      Schema::Number("rad", -7.0, 7.0, "blowing from, clockwise from north; default: the wind's"))
+            .optional("down", Schema::Number("m/s", -20.0, 20.0, "vertical peak, positive down (NED)"), YAML::Node(0.0));
+    config::Fields<WindParams> f("steady wind, discrete gusts and Dryden turbulence (MIL-F-8785C)");
+    f.bind("speed", Schema::Number("m/s", 0.0, 40.0, "mean wind"), &WindParams::speed);
+    f.bind("direction", Schema::Number("rad", -7.0, 7.0, "blowing from, clockwise from north"), &WindParams::direction);
+    f.bind("turbulence_w20", Schema::Number("m/s", 0.0, 40.0, "wind at 20 ft for the turbulence intensity; 0 = none"),
+           &WindParams::turbulence_w20);
+    f.declare("gusts", Schema::List(gust, 0, 256, "discrete gusts"));
+    return f;
+  }();
+  return fields;
 }
 
+}  // namespace
+
+config::Schema wind_schema() { return wind_fields().schema(); }
+
 WindParams wind_from(const YAML::Node& n) {
-  WindParams p;
-  p.speed = n["speed"].as<double>();
-  p.direction = n["direction"].as<double>();
-  p.turbulence_w20 = n["turbulence_w20"].as<double>();
+  WindParams p = wind_fields().load(n);
   if (const YAML::Node gusts = n["gusts"]) {
     for (const YAML::Node& g : gusts) {
       WindParams::Gust gust;

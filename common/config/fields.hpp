@@ -17,6 +17,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -38,7 +39,12 @@ constexpr bool kScalar = std::is_arithmetic_v<V> || std::is_same_v<V, std::strin
 // vectors (Eigen::Vector3d, std::array) as sequences.
 template <class V>
 YAML::Node to_yaml(const V& v) {
-  if constexpr (kScalar<V>) {
+  if constexpr (std::is_same_v<V, float>) {
+    // The shortest decimal that reads back as this float ("0.001", not 0.00100000005).
+    char text[32];
+    const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+    return YAML::Node(std::string(text, end));
+  } else if constexpr (kScalar<V>) {
     return YAML::Node(v);
   } else {
     YAML::Node n(YAML::NodeType::Sequence);

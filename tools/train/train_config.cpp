@@ -1,10 +1,19 @@
 #include "train/train_config.hpp"
 
+#include <type_traits>
+#include <utility>
+
+#include "config/fields.hpp"
+
 namespace rotorguard::train {
 
 using config::Schema;
 
-Schema train_schema() {
+namespace {
+
+// The preset's keys, bound to TrainConfig's fields (their defaults: its
+// initialisers); the network and the seeds are read by the loader.
+config::Fields<TrainConfig> train_fields() {
   Schema layer = Schema::Map("one layer (common/cnn/layer_spec.hpp)")
                      .required("kind", Schema::Enum({"conv1d", "max_pool1d", "avg_pool1d", "global_avg_pool",
                                                      "last_step", "flatten", "dense", "tanh", "relu", "multiply"},
@@ -16,124 +25,119 @@ Schema train_schema() {
                      .optional("size", Schema::Integer(1, 4096, "pooling window"))
                      .optional("stride", Schema::Integer(0, 4096, "pooling step (0: size)"))
                      .optional("units", Schema::Integer(0, 65536, "dense outputs (0: the class count)"));
-  Schema input = Schema::Map("the IMU windows")
-                     .optional("window", Schema::Integer(1, 100000, "samples per window"), YAML::Node(64))
-                     .optional("stride", Schema::Integer(1, 100000, "samples between windows"), YAML::Node(8))
-                     .optional("hover_stride", Schema::Integer(1, 100000, "samples between nominal windows"),
-                               YAML::Node(8))
-                     .optional("onset_stride", Schema::Integer(0, 100000, "samples between windows just after a "
-                                                                       "fault's onset (0: no denser windows there)"),
-                               YAML::Node(0))
-                     .optional("onset_span", Schema::Integer(0, 1000000, "samples from the onset that onset_stride covers"),
-                               YAML::Node(0))
-                     .optional("vibration_products",
-                               Schema::Bool("add d(gyro_z)*d(accel_x), d(gyro_z)*d(accel_y), d(gyro_x)*d(accel_z), "
-                                            "d(gyro_y)*d(accel_z) as channels (common/dataset/dataset.hpp)"),
-                               YAML::Node(false))
-                     .optional("motor_commands", Schema::Bool("add u1..u4 as channels"), YAML::Node(false))
-                     .optional("rows", Schema::Bool("row-level mode: one row of the paper's export columns per item, "
-                                                    "its features along the convolution axis (window unused)"),
-                               YAML::Node(false));
-  Schema split = Schema::Map("flights into train, validation and test")
-                     .optional("train", Schema::Number("", 0.05, 1, "share of each label's flights"), YAML::Node(0.7))
-                     .optional("validation", Schema::Number("", 0, 0.95, "share for validation"), YAML::Node(0.15))
-                     .optional("seed", Schema::Integer(0, 9007199254740991LL, "split seed"), YAML::Node(1));
-  Schema training =
-      Schema::Map("optimisation")
-          .optional("optimizer", Schema::Enum({"sgd", "adam"}, "update rule"), YAML::Node("adam"))
-          .optional("learning_rate", Schema::Number("", 1e-7, 10, "step size"), YAML::Node(0.001))
-          .optional("momentum", Schema::Number("", 0, 0.9999, "sgd momentum"), YAML::Node(0.9))
-          .optional("weight_decay", Schema::Number("", 0, 1, "L2 coefficient"), YAML::Node(0.0))
-          .optional("lr_decay", Schema::Number("", 0.01, 1, "learning rate factor after each epoch (1: constant)"),
-                    YAML::Node(1.0))
-          .optional("batch", Schema::Integer(1, 100000, "windows per batch"), YAML::Node(128))
-          .optional("epochs", Schema::Integer(1, 100000, "most epochs"), YAML::Node(30))
-          .optional("patience", Schema::Integer(0, 100000, "early stopping: epochs without a better validation accuracy (0: off)"),
-                    YAML::Node(5))
-          .optional("seed", Schema::Integer(0, 9007199254740991LL, "weights and shuffling"), YAML::Node(1))
-          .optional("seeds", Schema::List(Schema::Integer(0, 9007199254740991LL), 1, 16,
-                                          "one network per seed (replaces seed and members): an ensemble when more "
-                                          "than one"))
-          .optional("members", Schema::Integer(1, 16, "networks trained (seeds seed, seed+1, ..): an ensemble "
-                                                      "when more than one"), YAML::Node(1))
-          .optional("threads", Schema::Integer(1, 256, "worker threads"), YAML::Node(2))
-          .optional("class_weights", Schema::Enum({"none", "balanced"}, "loss weight per class"),
-                    YAML::Node("balanced"));
-  return Schema::Map("training preset")
-      .optional("name", Schema::String("model name"), YAML::Node("model"))
-      .optional("description", Schema::String("free text"), YAML::Node(""))
-      .optional("classes", Schema::Enum({"21", "6"}, "the 21 labels or the 6 conditions"), YAML::Node("21"))
-      .optional("input", input, YAML::Node(YAML::NodeType::Map))
-      .optional("split", split, YAML::Node(YAML::NodeType::Map))
-      .optional("network", Schema::List(layer, 1, 1000,
-                                        "layers, input to logits; absent in a fine-tuning preset, whose network "
-                                        "is the --init model's"))
-      .optional("training", training, YAML::Node(YAML::NodeType::Map))
-      .optional("heads",
-                Schema::Map("per-rotor heads after the classes (common/cnn/heads.hpp): each rotor's condition "
-                            "and remaining effectiveness, learnt from the recording's per-rotor ground truth")
-                    .optional("rotors", Schema::Bool("add them (the last dense layer, units 0, gets 28 more outputs)"),
-                              YAML::Node(false))
-                    .optional("condition_weight", Schema::Number("", 0, 100, "loss weight of the rotors' condition term"),
-                              YAML::Node(1.0))
-                    .optional("effectiveness_weight",
-                              Schema::Number("", 0, 1000, "loss weight of the rotors' effectiveness term"), YAML::Node(1.0)),
-                YAML::Node(YAML::NodeType::Map))
-      .optional("decision",
-                Schema::Map("the rule from probabilities to a label, written into the model file")
-                    .optional("min_fault_probability",
-                              Schema::Number("", 0, 0.99,
-                                             "a fault label below this probability counts as hover (0: argmax)"),
-                              YAML::Node(0.0))
-                    .optional("min_fault_probability_for",
-                              [] {
-                                Schema m = Schema::Map("a fault condition's own threshold, over min_fault_probability");
-                                for (const char* c : labels::kFaultConditionKeys) {
-                                  m.optional(c, Schema::Number("", 0, 0.99,
-                                                               std::string("a ") + c + " label below this probability counts as hover"));
-                                }
-                                return m;
-                              }())
-                    .optional("weight_for",
-                              [] {
-                                Schema m = Schema::Map("a weight on a fault condition's labels' probabilities before the "
-                                                       "argmax and the thresholds, a prior shift (1: none)");
-                                for (const char* c : labels::kFaultConditionKeys) {
-                                  m.optional(c, Schema::Number("", 0.001, 1000,
-                                                               std::string("the weight on each ") + c + " label's probability"));
-                                }
-                                return m;
-                              }()),
-                YAML::Node(YAML::NodeType::Map));
+  using C = TrainConfig;
+  config::Fields<C> f("training preset");
+  f.bind("name", Schema::String("model name"), &C::name);
+  f.bind("description", Schema::String("free text"), &C::description);
+  f.choice<std::string>("classes", {{"21", "21"}, {"6", "6"}}, "the 21 labels or the 6 conditions", &C::classes);
+  f.section("input", "the IMU windows");
+  const auto in = [&f](const std::string& key, Schema schema, auto member) {
+    using V = std::remove_reference_t<decltype(std::declval<dataset::WindowSpec&>().*member)>;
+    f.template bind<V>("input." + key, std::move(schema), [member](C& c) -> V& { return c.input.*member; });
+  };
+  in("window", Schema::Integer(1, 100000, "samples per window"), &dataset::WindowSpec::window);
+  in("stride", Schema::Integer(1, 100000, "samples between windows"), &dataset::WindowSpec::stride);
+  in("hover_stride", Schema::Integer(1, 100000, "samples between nominal windows"), &dataset::WindowSpec::hover_stride);
+  in("onset_stride",
+     Schema::Integer(0, 100000, "samples between windows just after a fault's onset (0: no denser windows there)"),
+     &dataset::WindowSpec::onset_stride);
+  in("onset_span", Schema::Integer(0, 1000000, "samples from the onset that onset_stride covers"),
+     &dataset::WindowSpec::onset_span);
+  in("vibration_products",
+     Schema::Bool("add d(gyro_z)*d(accel_x), d(gyro_z)*d(accel_y), d(gyro_x)*d(accel_z), d(gyro_y)*d(accel_z) as "
+                  "channels (common/dataset/dataset.hpp)"),
+     &dataset::WindowSpec::vibration_products);
+  in("motor_commands", Schema::Bool("add u1..u4 as channels"), &dataset::WindowSpec::motor_commands);
+  in("rows",
+     Schema::Bool("row-level mode: one row of the paper's export columns per item, its features along the "
+                  "convolution axis (window unused)"),
+     &dataset::WindowSpec::rows);
+  f.section("split", "flights into train, validation and test");
+  f.bind<double>("split.train", Schema::Number("", 0.05, 1, "share of each label's flights"),
+                 [](C& c) -> double& { return c.split.train; });
+  f.bind<double>("split.validation", Schema::Number("", 0, 0.95, "share for validation"),
+                 [](C& c) -> double& { return c.split.validation; });
+  f.bind<std::uint64_t>("split.seed", Schema::Integer(0, 9007199254740991LL, "split seed"),
+                        [](C& c) -> std::uint64_t& { return c.split.seed; });
+  f.declare("network", Schema::List(layer, 1, 1000,
+                                    "layers, input to logits; absent in a fine-tuning preset, whose network is the "
+                                    "--init model's"));
+  f.section("training", "optimisation");
+  f.choice<std::string>("training.optimizer", {{"sgd", "sgd"}, {"adam", "adam"}}, "update rule", &C::optimizer);
+  f.bind("training.learning_rate", Schema::Number("", 1e-7, 10, "step size"), &C::learning_rate);
+  f.bind("training.momentum", Schema::Number("", 0, 0.9999, "sgd momentum"), &C::momentum);
+  f.bind("training.weight_decay", Schema::Number("", 0, 1, "L2 coefficient"), &C::weight_decay);
+  f.bind("training.lr_decay", Schema::Number("", 0.01, 1, "learning rate factor after each epoch (1: constant)"),
+         &C::lr_decay);
+  f.bind<int>("training.batch", Schema::Integer(1, 100000, "windows per batch"),
+              [](C& c) -> int& { return c.trainer.batch_size; });
+  f.bind<int>("training.epochs", Schema::Integer(1, 100000, "most epochs"),
+              [](C& c) -> int& { return c.trainer.epochs; });
+  f.bind("training.patience",
+         Schema::Integer(0, 100000, "early stopping: epochs without a better validation accuracy (0: off)"),
+         &C::patience);
+  f.bind<std::uint64_t>("training.seed", Schema::Integer(0, 9007199254740991LL, "weights and shuffling"),
+                        [](C& c) -> std::uint64_t& { return c.trainer.seed; });
+  f.declare("training.seeds", Schema::List(Schema::Integer(0, 9007199254740991LL), 1, 16,
+                                           "one network per seed (replaces seed and members): an ensemble when more "
+                                           "than one"));
+  f.bind("training.members",
+         Schema::Integer(1, 16, "networks trained (seeds seed, seed+1, ..): an ensemble when more than one"),
+         &C::members);
+  f.bind<int>("training.threads", Schema::Integer(1, 256, "worker threads"),
+              [](C& c) -> int& { return c.trainer.threads; });
+  f.choice<bool>("training.class_weights", {{"none", false}, {"balanced", true}}, "loss weight per class",
+                 &C::balanced_classes);
+  f.section("heads",
+            "per-rotor heads after the classes (common/cnn/heads.hpp): each rotor's condition and remaining "
+            "effectiveness, learnt from the recording's per-rotor ground truth");
+  f.declare("heads.rotors", Schema::Bool("add them (the last dense layer, units 0, gets 28 more outputs)"),
+            YAML::Node(false));
+  f.bind<float>("heads.condition_weight", Schema::Number("", 0, 100, "loss weight of the rotors' condition term"),
+                [](C& c) -> float& { return c.trainer.rotor_condition_weight; });
+  f.bind<float>("heads.effectiveness_weight",
+                Schema::Number("", 0, 1000, "loss weight of the rotors' effectiveness term"),
+                [](C& c) -> float& { return c.trainer.effectiveness_weight; });
+  f.section("decision", "the rule from probabilities to a label, written into the model file");
+  f.bind("decision.min_fault_probability",
+         Schema::Number("", 0, 0.99, "a fault label below this probability counts as hover (0: argmax)"),
+         &C::min_fault_probability);
+  f.declare("decision.min_fault_probability_for", [] {
+    Schema m = Schema::Map("a fault condition's own threshold, over min_fault_probability");
+    for (const char* c : labels::kFaultConditionKeys) {
+      m.optional(c, Schema::Number("", 0, 0.99, std::string("a ") + c + " label below this probability counts as hover"));
+    }
+    return m;
+  }());
+  f.declare("decision.weight_for", [] {
+    Schema m = Schema::Map("a weight on a fault condition's labels' probabilities before the argmax and the "
+                           "thresholds, a prior shift (1: none)");
+    for (const char* c : labels::kFaultConditionKeys) {
+      m.optional(c, Schema::Number("", 0.001, 1000, std::string("the weight on each ") + c + " label's probability"));
+    }
+    return m;
+  }());
+  return f;
 }
 
+}  // namespace
+
+Schema train_schema() { return train_fields().schema(); }
+
 TrainConfig load_train_config(const std::string& path) {
-  const config::Document doc = config::load(path, train_schema());
+  const config::Fields<TrainConfig> fields = train_fields();
+  const config::Document doc = config::load(path, fields.schema());
   const YAML::Node& r = doc.root;
-  TrainConfig c;
-  c.name = r["name"].as<std::string>();
-  c.description = r["description"].as<std::string>();
-  c.classes = r["classes"].as<std::string>();
-  c.input.window = r["input"]["window"].as<int>();
-  c.input.stride = r["input"]["stride"].as<int>();
-  c.input.hover_stride = r["input"]["hover_stride"].as<int>();
-  c.input.onset_stride = r["input"]["onset_stride"].as<int>();
-  c.input.onset_span = r["input"]["onset_span"].as<int>();
+  TrainConfig c = fields.load(r);
   if ((c.input.onset_stride > 0) != (c.input.onset_span > 0)) {
     throw doc.error_at(r["input"], "input.onset_stride", "onset_stride and onset_span go together: set both or neither");
   }
-  c.input.motor_commands = r["input"]["motor_commands"].as<bool>();
-  c.input.vibration_products = r["input"]["vibration_products"].as<bool>();
-  c.input.rows = r["input"]["rows"].as<bool>();
   if (c.input.rows && c.input.vibration_products) {
     throw doc.error_at(r["input"], "input.rows", "row-level mode reads the paper's columns: rows and vibration_products exclude each other");
   }
   if (c.input.rows && c.input.motor_commands) {
     throw doc.error_at(r["input"], "input.rows", "the paper's rows have no motor commands: rows and motor_commands exclude each other");
   }
-  c.split.train = r["split"]["train"].as<double>();
-  c.split.validation = r["split"]["validation"].as<double>();
-  c.split.seed = r["split"]["seed"].as<std::uint64_t>();
   if (c.split.train + c.split.validation > 1.0) {
     throw doc.error_at(r["split"], "split", "train + validation > 1");
   }
@@ -169,17 +173,9 @@ TrainConfig load_train_config(const std::string& path) {
     }
   }
   const YAML::Node t = r["training"];
-  const auto lr = t["learning_rate"].as<float>();
-  c.trainer.optimizer = t["optimizer"].as<std::string>() == "sgd"
-                            ? cnn::OptimizerOptions::sgd(lr, t["momentum"].as<float>(), t["weight_decay"].as<float>())
-                            : cnn::OptimizerOptions::adam(lr);
-  c.trainer.optimizer.weight_decay = t["weight_decay"].as<float>();
-  c.lr_decay = t["lr_decay"].as<float>();
-  c.trainer.batch_size = t["batch"].as<int>();
-  c.trainer.epochs = t["epochs"].as<int>();
-  c.trainer.seed = t["seed"].as<std::uint64_t>();
-  c.trainer.threads = t["threads"].as<int>();
-  c.members = t["members"].as<int>();
+  c.trainer.optimizer = c.optimizer == "sgd" ? cnn::OptimizerOptions::sgd(c.learning_rate, c.momentum, c.weight_decay)
+                                             : cnn::OptimizerOptions::adam(c.learning_rate);
+  c.trainer.optimizer.weight_decay = c.weight_decay;
   for (int k = 0; k < c.members; ++k) c.seeds.push_back(c.trainer.seed + static_cast<std::uint64_t>(k));
   if (t["seeds"]) {
     if (t["members"].as<int>() != 1 && t["members"].as<int>() != static_cast<int>(t["seeds"].size())) {
@@ -190,16 +186,11 @@ TrainConfig load_train_config(const std::string& path) {
     c.trainer.seed = c.seeds.front();
     c.members = static_cast<int>(c.seeds.size());
   }
-  c.patience = t["patience"].as<int>();
   const YAML::Node heads = r["heads"];
   c.trainer.rotor_heads = heads["rotors"].as<bool>() ? cnn::kMaxRotorHeads : 0;
-  c.trainer.rotor_condition_weight = heads["condition_weight"].as<float>();
-  c.trainer.effectiveness_weight = heads["effectiveness_weight"].as<float>();
   if (c.trainer.rotor_heads > 0 && c.input.rows) {
     throw doc.error_at(heads, "heads.rotors", "the paper's rows carry no per-rotor truth: rows and rotor heads exclude each other");
   }
-  c.balanced_classes = t["class_weights"].as<std::string>() == "balanced";
-  c.min_fault_probability = r["decision"]["min_fault_probability"].as<double>();
   // decision.<key>: a value per fault condition, where given.
   const auto per_condition = [&](const char* key, std::array<double, 5>& out) {
     const YAML::Node map = r["decision"][key];

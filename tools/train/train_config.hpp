@@ -33,7 +33,16 @@ struct TrainConfig {
   dataset::WindowSpec input;
   dataset::SplitSpec split;
   cnn::NetworkSpec network;  // empty: a fine-tuning preset (the network is the --init model's)
-  cnn::TrainerOptions trainer;
+  // The file's defaults where they are not the trainer's own: 128 windows
+  // per batch, at most 30 epochs.
+  cnn::TrainerOptions trainer = [] {
+    cnn::TrainerOptions t;
+    t.batch_size = 128;
+    t.epochs = 30;
+    return t;
+  }();
+  std::string optimizer = "adam";  // training.optimizer: adam or sgd (trainer.optimizer is made from it)
+  float learning_rate = 0.001f, momentum = 0.9f, weight_decay = 0.0f;
   float lr_decay = 1.0f;          // learning rate x lr_decay after every epoch: epoch e runs at lr x lr_decay^(e-1)
   int patience = 5;              // epochs without a better validation accuracy before stopping; 0: never
   bool balanced_classes = true;  // class weights inversely proportional to the training windows per class

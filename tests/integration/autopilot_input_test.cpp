@@ -39,6 +39,7 @@
 #include "inference/inference_node.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
@@ -363,9 +364,9 @@ TEST(AutopilotInput, Px4SensorCombinedOverFastDds) {
   ShmCleanup clean(domain);
   TempDir dir;
   // No --model: the shipped model for the stream's measured rate.
-  Child inference({bin("rotorguard-inference"), "--source", "px4", "--domain", std::to_string(domain),
-                   "--health-period", "0.2", "--forget-after", "60"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--source", "px4", "--health-period", "0.2",
+                         "--forget-after", "60"}, "inference");
   Seen seen;
   {
     dds::Participant p(test_participant(domain, "px4-agent"));
@@ -455,10 +456,10 @@ TEST(AutopilotInput, Px4ActuatorMotorsFeedAModelThatReadsTheMotorCommands) {
   const std::string model_path = dir.path("commands-250.rgm");
   model::save(model_path, m);
   // --command-wait at its most (128 ms at 250 Hz): a loaded machine's late command still meets its sample.
-  Child inference({bin("rotorguard-inference"), "--source", "px4", "--model", model_path, "--imu-rate", "250",
-                   "--domain", std::to_string(domain), "--health-period", "0.2", "--forget-after", "60", "--arm",
-                   "always", "--command-wait", "32"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--source", "px4", "--model", model_path, "--imu-rate",
+                         "250", "--health-period", "0.2", "--forget-after", "60", "--arm", "always", "--command-wait",
+                         "32"}, "inference");
   constexpr std::uint64_t kBootUs = 987'654'321;
   constexpr std::size_t kSamples = 750;  // 3 s at 250 Hz
   std::mt19937_64 rng(5);
@@ -571,9 +572,9 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
   const int domain = 105;
   ShmCleanup clean(domain);
   TempDir dir;
-  Child inference({bin("rotorguard-inference"), "--source", "px4", "--domain", std::to_string(domain),
-                   "--health-period", "0.2", "--forget-after", "60"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--source", "px4", "--health-period", "0.2",
+                         "--forget-after", "60"}, "inference");
   Seen seen;
   std::uint64_t samples = 0, first_ns = 0;
   {
@@ -586,8 +587,7 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
     dds::Participant p(test_participant(domain, "replay-watcher"));
     Listeners l = listen(p, seen);
     ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30))) << inference.log();
-    Child replay({bin("rotorguard-replay"), f.recording, "--as", "px4", "--speed", "2", "--domain", std::to_string(domain)},
-                 dir.path("replay.log"));
+    Child& replay = fleet.start("rotorguard-replay", {f.recording, "--as", "px4", "--speed", "2"}, "replay");
     const ExitStatus st = replay.wait(std::chrono::seconds(60));
     ASSERT_EQ(st.code, 0) << replay.log();
     EXPECT_NE(replay.log().find("replayed " + std::to_string(samples) + " of " + std::to_string(samples) + " samples"),
@@ -626,17 +626,16 @@ TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRoto
     // --fill-max 8: best effort loses a few samples in a row now and then
     // (6 of 5,204 in one run here); a window restart then costs a 1.1 s
     // warm-up, and TestCase_3's vehicle hits the ground 2.5 s after the onset.
-    Child inference({bin("rotorguard-inference"), "--source", "px4", "--fill-max", "8", "--domain",
-                     std::to_string(domain), "--health-period", "0.2", "--forget-after", "60"},
-                    dir.path("inference.log"));
+    Fleet fleet(dir, domain);
+    Child& inference = fleet.start("rotorguard-inference", {"--source", "px4", "--fill-max", "8", "--health-period",
+                           "0.2", "--forget-after", "60"}, "inference");
     Seen seen;
     {
       dds::Participant p(test_participant(domain, "replay-watcher"));
       Listeners l = listen(p, seen);
       ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30)));
-      Child replay({bin("rotorguard-replay"), (data / name).string(), "--as", "px4", "--speed", "2", "--domain",
-                    std::to_string(domain)},
-                   dir.path("replay.log"));
+      Child& replay = fleet.start("rotorguard-replay", {(data / name).string(), "--as", "px4", "--speed", "2"},
+                          "replay");
       ASSERT_EQ(replay.wait(std::chrono::seconds(90)).code, 0) << replay.log();
       std::this_thread::sleep_for(std::chrono::seconds(2));
     }
@@ -682,9 +681,9 @@ TEST(AutopilotInput, ArdupilotImuInFluWithUtcStamps) {
   const int domain = 102;
   ShmCleanup clean(domain);
   TempDir dir;
-  Child inference({bin("rotorguard-inference"), "--source", "ardupilot", "--model", kPx4.model, "--vehicle-id", "5",
-                   "--domain", std::to_string(domain), "--health-period", "0.2", "--forget-after", "60"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--source", "ardupilot", "--model", kPx4.model,
+                         "--vehicle-id", "5", "--health-period", "0.2", "--forget-after", "60"}, "inference");
   Seen seen;
   const auto utc_ns = [&](std::size_t i) { return std::uint64_t(kUtcS) * 1'000'000'000ull + f.rows[i].stamp_ns; };
   {
@@ -754,10 +753,10 @@ TEST(AutopilotInput, Px4SensorCombinedFromCycloneDds) {
       "CYCLONEDDS_URI=<CycloneDDS><Domain Id=\"any\"><General><AllowMulticast>false</AllowMulticast></General>"
       "<Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
       "</Discovery></Domain></CycloneDDS>";
-  Child inference({bin("rotorguard-inference"), "--source", "px4", "--model", kPx4.model, "--domain",
-                   std::to_string(domain), "--dds-profiles", source("config/dds/one-host-udp.xml"), "--health-period", "0.2",
-                   "--forget-after", "60"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--source", "px4", "--model", kPx4.model, "--dds-profiles",
+                         source("config/dds/one-host-udp.xml"), "--health-period", "0.2", "--forget-after", "60"},
+                         "inference");
   Seen seen;
   {
     dds::Participant p(test_participant(domain, "cyclone-test-reader"));
@@ -788,9 +787,8 @@ TEST(AutopilotInput, ARateMismatchIsRefusedWithWhatToRunInstead) {
   const int domain = 104;
   ShmCleanup clean(domain);
   TempDir dir;
-  Child inference({bin("rotorguard-inference"), "--source", "px4", "--model", k500HzModel, "--domain",
-                   std::to_string(domain)},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--source", "px4", "--model", k500HzModel}, "inference");
   {
     dds::Participant p(test_participant(domain, "px4-agent-250"));
     auto w = p.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>("rt/fmu/out/sensor_combined",

@@ -13,6 +13,7 @@
 
 #include "dataset/dataset.hpp"
 #include "dynamics/vehicle_family.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "recording/streams.hpp"
 
@@ -297,8 +298,8 @@ TEST(Campaign, ShardsMergedAreTheWholeCampaign) {
 TEST(Campaign, RefusesAnExistingRecording) {
   TempDir dir;
   const std::string out = dir.file("taken.sqlite", "not empty");
-  Child c({bin("rotorguard-campaign"), "--preset", "paper", "--out", out, "--domain", "60", "--no-progress"},
-          dir.path("campaign.log"));
+  Fleet fleet(dir, 60);
+  Child& c = fleet.start("rotorguard-campaign", {"--preset", "paper", "--out", out, "--no-progress"}, "campaign");
   const ExitStatus st = c.wait(std::chrono::seconds(30));
   EXPECT_EQ(st.code, 1);
   EXPECT_NE(c.log().find(out + ": exists"), std::string::npos) << c.log();

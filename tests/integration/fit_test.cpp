@@ -11,6 +11,7 @@
 
 #include "dynamics/vehicle.hpp"
 #include "dynamics/vehicle_family.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 
 namespace rotorguard::testing {
@@ -36,9 +37,9 @@ TEST(Fit, RecoversTheParametersOfTheVehicleThatFlewANominalCampaignFlight) {
                        "payload: [0.0, 0.0]\nmission: {kinds: {hover: 0, random: 1}, speed: [2.0, 3.0], waypoints: 8}\n");
   const std::string rec = dir.path("flight.sqlite");
   {
-    Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "3", "--out", rec, "--domain", "61",
-             "--no-progress", "--work-dir", dir.path("work")},
-            dir.path("campaign.log"));
+    Fleet fleet(dir, 61);
+    Child& c = fleet.start("rotorguard-campaign", {"--preset", spec, "--seed", "3", "--out", rec, "--no-progress",
+                   "--work-dir", dir.path("work")}, "campaign");
     const ExitStatus s = c.wait(std::chrono::seconds(240));
     ASSERT_EQ(s.code, 0) << c.log();
   }

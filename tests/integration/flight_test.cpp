@@ -14,6 +14,7 @@
 #include <thread>
 #include <fstream>
 #include "jsonl.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 
@@ -67,17 +68,12 @@ std::unique_ptr<Run> fly(int domain, const std::string& plant_cfg, const std::st
   auto run = std::make_unique<Run>();
   const std::string p = run->dir.file("plant.yaml", plant_cfg);
   const std::string c = run->dir.file("controller.yaml", controller_cfg);
-  const std::string d = std::to_string(domain);
   {
-    Child state_echo({bin("rotorguard-echo"), "state", "--reliable", "--domain", d, "--out", run->dir.path("state.jsonl")},
-                     run->dir.path("echo-state.log"));
-    Child imu_echo({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", run->dir.path("imu.jsonl")},
-                   run->dir.path("echo-imu.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     run->dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
-                 "--wait-imu-readers", "1", "--wait-state-readers", "1"},
-                run->dir.path("plant.log"));
+    Fleet f(run->dir, domain);
+    Child& state_echo = f.echo("state", "state.jsonl");
+    Child& imu_echo = f.echo("imu", "imu.jsonl");
+    Child& controller = f.controller(c);
+    Child& plant = f.plant(p, {"--wait-imu-readers", "1", "--wait-state-readers", "1"});
     run->plant_exit = plant.wait(std::chrono::seconds(240));
     controller.signal(SIGTERM);
     run->controller_exit = controller.wait(std::chrono::seconds(10));
@@ -242,16 +238,13 @@ TEST(Flight, GroundTruthLabelsEveryImuSampleAndChangesOnTheOnsetSample) {
   const std::string c = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 3.0}"));
   const std::string d = "48";
   {
-    Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
-                dir.path("echo-truth.log"));
-    Child imu({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", dir.path("imu.jsonl")},
-              dir.path("echo-imu.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& truth = fleet.start("rotorguard-echo", {"ground_truth", "--reliable", "--out", dir.path("truth.jsonl")},
+                       "echo-truth");
+    Child& imu = fleet.start("rotorguard-echo", {"imu", "--reliable", "--out", dir.path("imu.jsonl")}, "echo-imu");
+    Child& controller = fleet.controller(c);
     // The echo processes read imu and ground_truth; wait for both readers.
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-imu-readers", "1",
-                 "--wait-truth-readers", "1"},
-                dir.path("plant.log"));
+    Child& plant = fleet.plant(p, {"--wait-imu-readers", "1", "--wait-truth-readers", "1"});
     ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
     controller.signal(SIGTERM);
     controller.wait(std::chrono::seconds(10));
@@ -300,16 +293,13 @@ TEST(Flight, LateJoiningPlantGetsTheInjectorsScenario) {
   const std::string c = dir.file("controller.yaml", controller_yaml("{type: hover, altitude_m: 3.0}"));
   const std::string d = "49";
   {
-    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d},
-                   dir.path("injector.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the plant joins later
-    Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
-                dir.path("echo-truth.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
-                 "--wait-truth-readers", "1", "--wait-injector"},
-                dir.path("plant.log"));
+    Child& truth = fleet.start("rotorguard-echo", {"ground_truth", "--reliable", "--out", dir.path("truth.jsonl")},
+                       "echo-truth");
+    Child& controller = fleet.controller(c);
+    Child& plant = fleet.plant(p, {"--wait-truth-readers", "1", "--wait-injector"});
     ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
     EXPECT_NE(plant.log().find("stabilize on rotor 3"), std::string::npos) << plant.log();
     EXPECT_EQ(plant.log().find("failure on rotor 2"), std::string::npos) << "vehicle 7 is not this plant's";
@@ -348,8 +338,8 @@ TEST(Flight, InjectorRefusesABadScenarioWithFileLineAndKey) {
     TempDir dir;
     const std::string scenario =
         dir.file("scenario.yaml", std::string("events:\n  - {vehicle: 1, fault: ") + c.fault + "}\n");
-    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", "50"},
-                   dir.path("injector.log"));
+    Fleet fleet(dir, 50);
+    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
     const ExitStatus st = injector.wait(std::chrono::seconds(20));
     ASSERT_FALSE(st.timed_out);
     EXPECT_EQ(st.code, 1) << c.fault;
@@ -376,13 +366,12 @@ TEST(Flight, InjectedTable2GainSwitchHappensOnTheScheduledStep) {
   const std::string d = "55";
   std::string controller_log;
   {
-    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
-    Child imu({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", dir.path("imu.jsonl")},
-              dir.path("echo-imu.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d}, dir.path("controller.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
+    Child& imu = fleet.start("rotorguard-echo", {"imu", "--reliable", "--out", dir.path("imu.jsonl")}, "echo-imu");
+    Child& controller = fleet.start("rotorguard-controller", {"--config", c}, "controller");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the switch reaches the controller first
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-imu-readers", "1"},
-                dir.path("plant.log"));
+    Child& plant = fleet.plant(p, {"--wait-imu-readers", "1"});
     ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
     controller.signal(SIGTERM);
     controller.wait(std::chrono::seconds(10));

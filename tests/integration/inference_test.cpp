@@ -24,6 +24,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 
@@ -68,12 +69,12 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
   const std::string rec = dir.path("run.sqlite");
   std::string inference_log, recorder_log;
   {
-    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
     // Rows: the offline evaluation then reads the very values the live
     // service took; this compares the arithmetic, to 1e-5 (the compact
     // encoding's rounding of the IMU moved a probability by 1.4e-4 here).
-    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--encoding", "rows"},
-                   dir.path("recorder.log"));
+    Child& recorder = fleet.recorder(rec, {"--encoding", "rows"});
     std::vector<std::string> inference_argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d,
                                             "--wait-detection-readers", "1", "--when-full", "wait"};
     if (imu_batch) inference_argv.push_back("--imu-batch");
@@ -83,9 +84,7 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     // A model that reads the commands: the controller serves the plant once it hears them.
     if (commands) controller_argv.insert(controller_argv.end(), {"--wait-command-readers", "1"});
     Child controller(controller_argv, dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
-                 "--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector"},
-                dir.path("plant.log"));
+    Child& plant = fleet.plant(plant_cfg, {"--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector"});
     ASSERT_EQ(plant.wait(std::chrono::seconds(180)).code, 0) << plant.log();
     // The last detections are still on their way to the recorder.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -293,9 +292,9 @@ INSTANTIATE_TEST_SUITE_P(Inference, LiveInference,
 TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
   TempDir dir;
   const int domain = 65;
-  Child inference({bin("rotorguard-inference"), "--model", kModel, "--domain", std::to_string(domain),
-                   "--max-vehicles", "1", "--health-period", "0.2"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--model", kModel, "--max-vehicles", "1", "--health-period",
+                         "0.2"}, "inference");
   std::mutex m;
   std::vector<rotorguard::Detection> detections;
   rotorguard::InferenceHealth last_health;
@@ -424,10 +423,10 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
 TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
   TempDir dir;
   const int domain = 67;
-  Child inference({bin("rotorguard-inference"), "--model", source("config/models/family-commands.rgm"), "--domain",
-                   std::to_string(domain), "--health-period", "0.2", "--wait-timeout", "1", "--command-wait", "8",
-                   "--forget-after", "600"},
-                  dir.path("inference.log"));
+  Fleet fleet(dir, domain);
+  Child& inference = fleet.start("rotorguard-inference", {"--model", source("config/models/family-commands.rgm"),
+                         "--health-period", "0.2", "--wait-timeout", "1", "--command-wait", "8", "--forget-after",
+                         "600"}, "inference");
   std::mutex m;
   std::size_t detections = 0;
   rotorguard::InferenceHealth last_health;
@@ -491,14 +490,13 @@ TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
 // reason (the engine test covers the other reasons: channels, classes, layers).
 TEST(Inference, RefusesAModelForAnotherRateOrAMissingOne) {
   TempDir dir;
-  Child rate({bin("rotorguard-inference"), "--model", kModel, "--imu-rate", "250", "--domain", "64"},
-             dir.path("rate.log"));
+  Fleet fleet(dir, 64);
+  Child& rate = fleet.start("rotorguard-inference", {"--model", kModel, "--imu-rate", "250"}, "rate");
   EXPECT_EQ(rate.wait(std::chrono::seconds(30)).code, 1);
   EXPECT_NE(rate.log().find(kModel + ": trained on IMU samples at 500.000000 Hz; the stream is at 250.000000 Hz"),
             std::string::npos)
       << rate.log();
-  Child missing({bin("rotorguard-inference"), "--model", dir.path("none.rgm"), "--domain", "64"},
-                dir.path("missing.log"));
+  Child& missing = fleet.start("rotorguard-inference", {"--model", dir.path("none.rgm")}, "missing");
   EXPECT_EQ(missing.wait(std::chrono::seconds(30)).code, 1);
   EXPECT_NE(missing.log().find(dir.path("none.rgm")), std::string::npos) << missing.log();
 }

@@ -18,6 +18,7 @@
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
 #include "jsonl.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "shm_clean.hpp"
 
@@ -35,8 +36,9 @@ TEST(Naming, ATopicPrefixSeparatesTwoFleetsOnOneDomain) {
   const std::string d = "72";
   const std::string scenario = dir.file(
       "scenario.yaml", "name: fleet-a\nevents:\n  - {vehicle: 3, fault: {condition: failure, rotor: 2, onset: 5.0}}\n");
-  Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d, "--topic-prefix", "fleet-a/"},
-                 dir.path("injector.log"));
+  Fleet fleet(dir, std::stoi(d));
+  Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario, "--topic-prefix", "fleet-a/"},
+                        "injector");
   // The injector's commands are transient-local: readers that join later get them.
   const auto echo = [&](const std::string& prefix, const std::string& log) {
     std::vector<std::string> argv = {bin("rotorguard-echo"), "fault_command", "--reliable", "--seconds", "4", "--domain", d};
@@ -56,8 +58,8 @@ TEST(Naming, ATopicPrefixSeparatesTwoFleetsOnOneDomain) {
   EXPECT_EQ(samples_in(plain->log()), 0) << plain->log();
 
   // A prefix that is not one is refused with its reason.
-  Child bad({bin("rotorguard-echo"), "fault_command", "--seconds", "1", "--domain", d, "--topic-prefix", "no spaces"},
-            dir.path("bad.log"));
+  Child& bad = fleet.start("rotorguard-echo", {"fault_command", "--seconds", "1", "--topic-prefix", "no spaces"},
+                   "bad");
   EXPECT_EQ(bad.wait(std::chrono::seconds(10)).code, 1);
   EXPECT_NE(bad.log().find("--topic-prefix: 'no spaces' is not a topic prefix"), std::string::npos) << bad.log();
 }
@@ -97,10 +99,9 @@ TEST(Echo, PrintsTheFaultStatusAsJsonLinesWithItsFieldsAndCountsIt) {
   ASSERT_TRUE(w.write(odd));
 
   const std::string d = std::to_string(kDomain), out = dir.path("fault_status.jsonl");
-  Child json({bin("rotorguard-echo"), "fault_status", "--seconds", "4", "--domain", d, "--out", out},
-             dir.path("echo.log"));
-  Child count({bin("rotorguard-echo"), "fault_status", "--count", "--seconds", "4", "--domain", d},
-              dir.path("count.log"));
+  Fleet fleet(dir, std::stoi(d));
+  Child& json = fleet.start("rotorguard-echo", {"fault_status", "--seconds", "4", "--out", out}, "echo");
+  Child& count = fleet.start("rotorguard-echo", {"fault_status", "--count", "--seconds", "4"}, "count");
   ASSERT_TRUE(dds::wait_until([&] { return w.matched() == 2; }, std::chrono::seconds(10))) << w.matched();
   FaultStatus later = nominal;  // vehicle 5, 100 ms on: live, after what the readers got as late joiners
   later.timestamp(6'600'000), later.stamp_ns(6'600'000'000), later.seq(3300);
@@ -160,9 +161,8 @@ TEST(Echo, EscapesTheTextASampleCarries) {
   e.vehicle_id(4), e.stamp_ns(123), e.detail("hit \"the\" wall\\\n\tat 3 m/s \xff");
   ASSERT_TRUE(w.write(e));
   const std::string out = dir.path("event.jsonl");
-  Child echo({bin("rotorguard-echo"), "vehicle_event", "--seconds", "3", "--domain", std::to_string(kDomain), "--out",
-              out},
-             dir.path("echo.log"));
+  Fleet fleet(dir, kDomain);
+  Child& echo = fleet.start("rotorguard-echo", {"vehicle_event", "--seconds", "3", "--out", out}, "echo");
   EXPECT_EQ(echo.wait(std::chrono::seconds(30)).code, 0) << echo.log();
   std::vector<nlohmann::json> lines;
   each_line(out, [&](const nlohmann::json& j) { lines.push_back(j); });

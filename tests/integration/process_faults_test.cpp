@@ -20,6 +20,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
@@ -85,8 +86,8 @@ TEST(ProcessFaults, AStalledOrDeadControllerMeetsThePlantsFailsafe) {
     return events.size();
   };
 
-  Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0"},
-              dir.path("plant.log"));
+  Fleet fleet(dir, std::stoi(d));
+  Child& plant = fleet.plant(plant_cfg);
   auto controller = std::make_unique<Child>(
       std::vector<std::string>{bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
       dir.path("controller.log"));

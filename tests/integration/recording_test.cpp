@@ -21,6 +21,7 @@
 
 #include "dds/participant.hpp"
 #include "jsonl.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "shm_clean.hpp"
 #include "recording/streams.hpp"
@@ -90,19 +91,15 @@ TEST_P(RecordingEncodings, LockstepRecorderWritesExactlyWhatThePlantPublished) {
   const std::string c = dir.file("controller.yaml", controller_yaml());
   std::string plant_log, recorder_log;
   {
-    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d}, dir.path("injector.log"));
-    Child imu({bin("rotorguard-echo"), "imu", "--reliable", "--domain", d, "--out", dir.path("imu.jsonl")},
-              dir.path("echo-imu.log"));
-    Child truth({bin("rotorguard-echo"), "ground_truth", "--reliable", "--domain", d, "--out", dir.path("truth.jsonl")},
-                dir.path("echo-truth.log"));
-    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.1", "--encoding",
-                    GetParam()},
-                   dir.path("recorder.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-imu-readers",
-                 "1", "--wait-truth-readers", "1", "--wait-recorders", "1", "--wait-injector"},
-                dir.path("plant.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
+    Child& imu = fleet.start("rotorguard-echo", {"imu", "--reliable", "--out", dir.path("imu.jsonl")}, "echo-imu");
+    Child& truth = fleet.start("rotorguard-echo", {"ground_truth", "--reliable", "--out", dir.path("truth.jsonl")},
+                       "echo-truth");
+    Child& recorder = fleet.recorder(rec, {"--commit-interval", "0.1", "--encoding", GetParam()});
+    Child& controller = fleet.controller(c);
+    Child& plant = fleet.plant(p, {"--wait-imu-readers", "1", "--wait-truth-readers", "1", "--wait-recorders", "1",
+                       "--wait-injector"});
     const ExitStatus ps = plant.wait(std::chrono::seconds(180));
     plant_log = plant.log();
     ASSERT_EQ(ps.code, 0) << plant_log;
@@ -215,12 +212,10 @@ TEST(Recording, SigkilledRecorderLeavesAValidFileWithEveryCommittedBatch) {
   const std::string c = dir.file("controller.yaml", controller_yaml());
   std::int64_t seen_commits = 0;
   {
-    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.05"},
-                   dir.path("recorder.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders", "1"},
-                dir.path("plant.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& recorder = fleet.recorder(rec, {"--commit-interval", "0.05"});
+    Child& controller = fleet.controller(c);
+    Child& plant = fleet.plant(p, {"--wait-recorders", "1"});
     // Kill it mid-run, once it has committed a few batches with data.
     seen_commits = wait_for_commits(rec, 5);
     ASSERT_GE(seen_commits, 5) << recorder.log();
@@ -269,12 +264,10 @@ TEST(Recording, ALockstepControllerThatDiesEndsTheRunCleanlyAndThePlantSaysWhy) 
   ExitStatus plant_status, recorder_status;
   std::string plant_log;
   {
-    Child recorder({bin("rotorguard-recorder"), "--out", rec, "--domain", d, "--commit-interval", "0.1"},
-                   dir.path("recorder.log"));
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders", "1"},
-                dir.path("plant.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& recorder = fleet.recorder(rec, {"--commit-interval", "0.1"});
+    Child& controller = fleet.controller(c);
+    Child& plant = fleet.plant(p, {"--wait-recorders", "1"});
     ASSERT_GE(wait_for_commits(rec, 3), 3) << recorder.log();
     controller.signal(SIGKILL);
     controller.wait(std::chrono::seconds(10));

@@ -20,6 +20,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
@@ -127,23 +128,21 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
   }
   // And so does a real fault injector started with it, with a clear error.
   {
-    Child wrong({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d, "--security", pki,
-                 "--identity", "controller"},
-                dir.path("wrong-injector.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& wrong = fleet.start("rotorguard-fault-injector", {"--scenario", scenario, "--security", pki, "--identity",
+                       "controller"}, "wrong-injector");
     const auto r = wrong.wait(std::chrono::seconds(20));
     EXPECT_TRUE(r.exited && r.code != 0) << wrong.log();
     EXPECT_NE(wrong.log().find("fault_command"), std::string::npos) << wrong.log();
   }
 
   {
-    Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--security", pki,
-                      "--log-level", "warn"},
-                     dir.path("controller.log"));
-    Child injector({bin("rotorguard-fault-injector"), "--scenario", scenario, "--domain", d, "--security", pki},
-                   dir.path("injector.log"));
-    Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--security", pki, "--status-period",
-                 "0", "--wait-injector", "--wait-imu-readers", "1"},
-                dir.path("plant.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& controller = fleet.start("rotorguard-controller", {"--config", ctl_cfg, "--security", pki, "--log-level",
+                            "warn"}, "controller");
+    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario, "--security", pki}, "injector");
+    Child& plant = fleet.start("rotorguard-plant", {"--config", plant_cfg, "--security", pki, "--status-period", "0",
+                       "--wait-injector", "--wait-imu-readers", "1"}, "plant");
     const auto r = plant.wait(std::chrono::seconds(60));
     EXPECT_TRUE(r.exited && r.code == 0) << plant.log();
     injector.signal(SIGINT);

@@ -21,6 +21,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
 #include "shm_clean.hpp"
@@ -131,17 +132,15 @@ TEST(SharedWork, TwoInferenceAndTwoRecordersSplitTheVehiclesAndARestartDisturbsO
   std::string logs;
   std::uint64_t stopped_at = 0;
   {
-    Child r0({bin("rotorguard-recorder"), "--out", dir.path("r0.sqlite"), "--domain", d, "--vehicles", recorder_sets[0]},
-             dir.path("r0.log"));
-    Child r1({bin("rotorguard-recorder"), "--out", dir.path("r1.sqlite"), "--domain", d, "--vehicles", recorder_sets[1]},
-             dir.path("r1.log"));
+    Fleet fleet(dir, std::stoi(d));
+    Child& r0 = fleet.start("rotorguard-recorder", {"--out", dir.path("r0.sqlite"), "--vehicles", recorder_sets[0]},
+                    "r0");
+    Child& r1 = fleet.start("rotorguard-recorder", {"--out", dir.path("r1.sqlite"), "--vehicles", recorder_sets[1]},
+                    "r1");
     auto i0 = inference(0, "i0.log");
     auto i1 = inference(1, "i1.log");
-    Child controller({bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"));
-    Child plant({bin("rotorguard-plant"), "--config", plant_cfg, "--domain", d, "--status-period", "0",
-                 "--wait-imu-readers", "2", "--wait-recorders", "2"},
-                dir.path("plant.log"));
+    Child& controller = fleet.controller(ctl_cfg);
+    Child& plant = fleet.plant(plant_cfg, {"--wait-imu-readers", "2", "--wait-recorders", "2"});
     // Stop inference share 0 (vehicles 1-16) 4 s into the flight, start it
     // again once it is gone.
     ASSERT_TRUE(dds::wait_until([&] { return newest_ns.load() >= 4'000'000'000ull; }, std::chrono::seconds(120)))

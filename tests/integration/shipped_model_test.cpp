@@ -16,6 +16,7 @@
 #include "labels/labels.hpp"
 #include "model/model_file.hpp"
 #include "model/network_json.hpp"
+#include "fleet.hpp"
 #include "process.hpp"
 #include "train/train_config.hpp"
 
@@ -107,9 +108,9 @@ TEST(ShippedModel, DetectsFreshFaultsFlownByTheRealServices) {
   TempDir dir;
   const std::string rec = dir.path("fresh.sqlite");
   {
-    Child c({bin("rotorguard-campaign"), "--preset", dir.file("spec.yaml", spec_yaml()), "--seed", "3", "--out", rec,
-             "--domain", "61", "--no-progress", "--work-dir", dir.path("work")},
-            dir.path("campaign.log"));
+    Fleet fleet(dir, 61);
+    Child& c = fleet.start("rotorguard-campaign", {"--preset", dir.file("spec.yaml", spec_yaml()), "--seed", "3",
+                   "--out", rec, "--no-progress", "--work-dir", dir.path("work")}, "campaign");
     const ExitStatus st = c.wait(std::chrono::seconds(240));
     ASSERT_EQ(st.code, 0) << c.log();
   }
@@ -236,9 +237,9 @@ TEST(ShippedModel, TheFamilyModelNamesBothRotorsOfFreshDoubleFaults) {
   TempDir dir;
   const std::string rec = dir.path("double.sqlite");
   {
-    Child c({bin("rotorguard-campaign"), "--preset", dir.file("spec.yaml", double_fault_spec()), "--seed", "3", "--out",
-             rec, "--domain", "62", "--no-progress", "--work-dir", dir.path("work")},
-            dir.path("campaign.log"));
+    Fleet fleet(dir, 62);
+    Child& c = fleet.start("rotorguard-campaign", {"--preset", dir.file("spec.yaml", double_fault_spec()), "--seed",
+                   "3", "--out", rec, "--no-progress", "--work-dir", dir.path("work")}, "campaign");
     ASSERT_EQ(c.wait(std::chrono::seconds(240)).code, 0) << c.log();
   }
   for (const std::string& model : {kFamilyModel, kFamilyCommandsModel}) {

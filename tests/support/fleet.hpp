@@ -1,0 +1,114 @@
+// The process fleet of an integration test: the real services on one DDS
+// domain, each with its log in the test's directory, started in the order
+// asked (the plant, which waits for its peers, usually last) and never left
+// running. A test names what it starts and what it expects of each:
+//
+//   Fleet f(dir, 41);
+//   f.echo("state", "state.jsonl");
+//   Child& controller = f.controller(c);
+//   Child& plant = f.plant(p, {"--wait-state-readers", "1"});
+//   const ExitStatus run = f.wait(plant, 240s);
+//   EXPECT_TRUE(f.stop_all()) << f.logs();  // the others: SIGINT, each exits 0
+#pragma once
+
+#include <signal.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "process.hpp"
+
+namespace rotorguard::testing {
+
+class Fleet {
+ public:
+  // `env`: "KEY=value" for every process of the fleet (a UDP-only profile, a
+  // topic prefix).
+  Fleet(const TempDir& dir, int domain, std::vector<std::string> env = {})
+      : dir_(dir), domain_(std::to_string(domain)), env_(std::move(env)) {}
+  Fleet(const Fleet&) = delete;
+  Fleet& operator=(const Fleet&) = delete;
+  ~Fleet() {
+    // The last started goes first (the plant before its peers).
+    while (!members_.empty()) members_.pop_back();
+  }
+
+  // bin/NAME ARGS... --domain D, its output in DIR/LABEL.log (LABEL: NAME
+  // without "rotorguard-", then -2, -3 for another of the same).
+  Child& start(const std::string& name, std::vector<std::string> args, std::string label = {}) {
+    if (label.empty()) label = unique(name.rfind("rotorguard-", 0) == 0 ? name.substr(11) : name);
+    std::vector<std::string> argv{bin(name)};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--domain", domain_});
+    members_.push_back({label, std::make_unique<Child>(argv, dir_.path(label + ".log"), env_)});
+    return *members_.back().child;
+  }
+
+  Child& controller(const std::string& config, std::vector<std::string> extra = {}) {
+    return start("rotorguard-controller", with({"--config", config, "--log-level", "warn"}, extra));
+  }
+  Child& plant(const std::string& config, std::vector<std::string> extra = {}) {
+    return start("rotorguard-plant", with({"--config", config, "--status-period", "0"}, extra));
+  }
+  Child& recorder(const std::string& out, std::vector<std::string> extra = {}) {
+    return start("rotorguard-recorder", with({"--out", out}, extra));
+  }
+  Child& injector(const std::string& scenario, std::vector<std::string> extra = {}) {
+    return start("rotorguard-fault-injector", with({"--scenario", scenario}, extra));
+  }
+  // rotorguard-echo STREAM --reliable --out DIR/FILE.
+  Child& echo(const std::string& stream, const std::string& file, std::vector<std::string> extra = {}) {
+    return start("rotorguard-echo", with({stream, "--reliable", "--out", dir_.path(file)}, extra),
+                 unique("echo-" + stream));
+  }
+
+  // A member's exit, or timed_out.
+  static ExitStatus wait(Child& c, std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
+    return c.wait(timeout);
+  }
+  // Every member still running gets SIGINT (the last started first) and 10 s
+  // to exit; true when each exited 0.
+  bool stop_all() {
+    bool clean = true;
+    for (auto it = members_.rbegin(); it != members_.rend(); ++it) {
+      it->child->signal(SIGINT);
+      const ExitStatus s = it->child->wait(std::chrono::seconds(10));
+      clean = clean && s.exited && s.code == 0;
+    }
+    return clean;
+  }
+  // Every member's log under its label, for an assertion's message.
+  std::string logs() const {
+    std::string out;
+    for (const auto& m : members_) out += "--- " + m.label + ".log\n" + m.child->log();
+    return out;
+  }
+  const std::string& domain() const noexcept { return domain_; }
+
+ private:
+  struct Member {
+    std::string label;
+    std::unique_ptr<Child> child;
+  };
+  static std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& extra) {
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+  std::string unique(const std::string& label) const {
+    int same = 0;
+    for (const auto& m : members_) {
+      if (m.label == label || m.label.rfind(label + "-", 0) == 0) ++same;
+    }
+    return same == 0 ? label : label + "-" + std::to_string(same + 1);
+  }
+
+  const TempDir& dir_;
+  std::string domain_;
+  std::vector<std::string> env_;
+  std::vector<Member> members_;
+};
+
+}  // namespace rotorguard::testing

@@ -35,8 +35,13 @@ namespace detail {
 template <class V>
 constexpr bool kScalar = std::is_arithmetic_v<V> || std::is_same_v<V, std::string>;
 
-// A field's value as YAML and back: scalars as themselves, fixed-size
-// vectors (Eigen::Vector3d, std::array) as sequences.
+template <class V, class = void>
+constexpr bool kResizable = false;
+template <class V>
+constexpr bool kResizable<V, std::void_t<decltype(std::declval<V&>().resize(std::size_t{}))>> = true;
+
+// A field's value as YAML and back: scalars as themselves, vectors (fixed
+// size: Eigen::Vector3d, std::array; or std::vector) as sequences.
 template <class V>
 YAML::Node to_yaml(const V& v) {
   if constexpr (std::is_same_v<V, float>) {
@@ -59,6 +64,7 @@ void from_yaml(const YAML::Node& n, V& v) {
     v = n.as<V>();
   } else {
     using E = std::decay_t<decltype(v[0])>;
+    if constexpr (kResizable<V>) v.resize(n.size());  // a list of any length (std::vector)
     for (int i = 0; i < static_cast<int>(v.size()); ++i) v[i] = n[i].template as<E>();
   }
 }

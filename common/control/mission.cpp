@@ -2,11 +2,15 @@
 // (see mission.hpp).
 #include "control/mission.hpp"
 
+#include "config/fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include "control/attitude_control.hpp"
 
@@ -24,7 +28,6 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * u;
 }
 
-YAML::Node empty_map() { return YAML::Node(YAML::NodeType::Map); }
 
 int line_of(const YAML::Node& node) {
   return node && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
@@ -54,90 +57,68 @@ std::vector<Waypoint> draw_random_waypoints(const RandomMissionConfig& c, const 
   return out;
 }
 
-config::Schema mission_schema() {
-  const MissionConfig d;
-  const RandomMissionConfig r;
-  Schema waypoint = Schema::Map("one target, NED");
-  waypoint.required("position", Schema::Vector(3, "m", -1e5, 1e5, "target position, NED"));
-  waypoint.optional("yaw", Schema::Number("rad", -2 * kPi, 2 * kPi, "heading on arrival"), YAML::Node(0.0));
-  waypoint.optional("hold_s", Schema::Number("s", 0.0, 86400.0, "hold time on arrival"), YAML::Node(0.0));
-  waypoint.optional("speed", Schema::Number("m/s", 0.0, 30.0, "segment cruise speed; 0: cruise_speed"),
-                    YAML::Node(0.0));
+namespace {
 
-  Schema random = Schema::Map("random mission (type random)");
-  random.optional("seed", Schema::Integer(0, std::numeric_limits<long long>::max(), "std::mt19937_64 seed"),
-                  YAML::Node(static_cast<long long>(r.seed)));
-  random.optional("count", Schema::Integer(1, 10000, "waypoints to draw"), YAML::Node(r.count));
-  random.optional("box_m", Schema::Number("m", 0.0, 1e4, "north/east half-width around the start"),
-                  YAML::Node(r.box_m));
-  random.optional("min_alt", Schema::Number("m", 0.0, 1e4, "lowest altitude above the start"),
-                  YAML::Node(r.min_alt));
-  random.optional("max_alt", Schema::Number("m", 0.0, 1e4, "highest altitude above the start"),
-                  YAML::Node(r.max_alt));
-  random.optional("min_speed", Schema::Number("m/s", 0.05, 30.0, "lowest segment speed"),
-                  YAML::Node(r.min_speed));
-  random.optional("max_speed", Schema::Number("m/s", 0.05, 30.0, "highest segment speed"),
-                  YAML::Node(r.max_speed));
-  random.optional("max_hold_s", Schema::Number("s", 0.0, 3600.0, "longest hold per waypoint"),
-                  YAML::Node(r.max_hold_s));
+using M = MissionConfig;
 
-  Schema m = Schema::Map("mission (control/mission.hpp)");
-  m.optional("type", Schema::Enum({"hover", "waypoints", "random"}, "mission kind"), YAML::Node(std::string("hover")));
-  m.optional("altitude_m", Schema::Number("m", 0.0, 1e4, "take-off altitude above the start"),
-             YAML::Node(d.altitude_m));
-  m.optional("takeoff_speed", Schema::Number("m/s", 0.05, 10.0, "vertical speed of the take-off"),
-             YAML::Node(d.takeoff_speed));
-  m.optional("land_speed", Schema::Number("m/s", 0.05, 3.0, "descent speed to a waypoint on the ground"),
-             YAML::Node(d.land_speed));
-  m.optional("waypoints", Schema::List(waypoint, 0, 100000, "targets of a waypoints mission"));
-  m.optional("cruise_speed", Schema::Number("m/s", 0.05, 30.0, "default segment speed"),
-             YAML::Node(d.cruise_speed));
-  m.optional("max_accel", Schema::Number("m/s^2", 0.05, 20.0, "trapezoid acceleration"),
-             YAML::Node(d.max_accel));
-  m.optional("loop", Schema::Bool("repeat the waypoints forever"), YAML::Node(d.loop));
-  m.optional("random", random, empty_map());
-  return m;
+// A mission's keys, bound to MissionConfig's fields (their defaults); the
+// waypoints are read by parse_mission().
+const config::Fields<M>& mission_fields() {
+  static const config::Fields<M> fields = [] {
+    Schema waypoint = Schema::Map("one target, NED");
+    waypoint.required("position", Schema::Vector(3, "m", -1e5, 1e5, "target position, NED"));
+    waypoint.optional("yaw", Schema::Number("rad", -2 * kPi, 2 * kPi, "heading on arrival"), YAML::Node(0.0));
+    waypoint.optional("hold_s", Schema::Number("s", 0.0, 86400.0, "hold time on arrival"), YAML::Node(0.0));
+    waypoint.optional("speed", Schema::Number("m/s", 0.0, 30.0, "segment cruise speed; 0: cruise_speed"),
+                      YAML::Node(0.0));
+    config::Fields<M> f("mission (control/mission.hpp)");
+    f.choice<MissionType>("type",
+                          {{"hover", MissionType::kHover}, {"waypoints", MissionType::kWaypoints},
+                           {"random", MissionType::kRandom}},
+                          "mission kind", &M::type);
+    f.bind("altitude_m", Schema::Number("m", 0.0, 1e4, "take-off altitude above the start"), &M::altitude_m);
+    f.bind("takeoff_speed", Schema::Number("m/s", 0.05, 10.0, "vertical speed of the take-off"), &M::takeoff_speed);
+    f.bind("land_speed", Schema::Number("m/s", 0.05, 3.0, "descent speed to a waypoint on the ground"), &M::land_speed);
+    f.declare("waypoints", Schema::List(waypoint, 0, 100000, "targets of a waypoints mission"));
+    f.bind("cruise_speed", Schema::Number("m/s", 0.05, 30.0, "default segment speed"), &M::cruise_speed);
+    f.bind("max_accel", Schema::Number("m/s^2", 0.05, 20.0, "trapezoid acceleration"), &M::max_accel);
+    f.bind("loop", Schema::Bool("repeat the waypoints forever"), &M::loop);
+    f.section("random", "random mission (type random)");
+    const auto random = [&f](const std::string& key, Schema schema, auto member) {
+      using V = std::remove_reference_t<decltype(std::declval<RandomMissionConfig&>().*member)>;
+      f.template bind<V>("random." + key, std::move(schema), [member](M& m) -> V& { return m.random.*member; });
+    };
+    random("seed", Schema::Integer(0, std::numeric_limits<long long>::max(), "std::mt19937_64 seed"),
+           &RandomMissionConfig::seed);
+    random("count", Schema::Integer(1, 10000, "waypoints to draw"), &RandomMissionConfig::count);
+    random("box_m", Schema::Number("m", 0.0, 1e4, "north/east half-width around the start"), &RandomMissionConfig::box_m);
+    random("min_alt", Schema::Number("m", 0.0, 1e4, "lowest altitude above the start"), &RandomMissionConfig::min_alt);
+    random("max_alt", Schema::Number("m", 0.0, 1e4, "highest altitude above the start"), &RandomMissionConfig::max_alt);
+    random("min_speed", Schema::Number("m/s", 0.05, 30.0, "lowest segment speed"), &RandomMissionConfig::min_speed);
+    random("max_speed", Schema::Number("m/s", 0.05, 30.0, "highest segment speed"), &RandomMissionConfig::max_speed);
+    random("max_hold_s", Schema::Number("s", 0.0, 3600.0, "longest hold per waypoint"), &RandomMissionConfig::max_hold_s);
+    return f;
+  }();
+  return fields;
 }
+
+}  // namespace
+
+config::Schema mission_schema() { return mission_fields().schema(); }
 
 MissionConfig parse_mission(const YAML::Node& node, const std::string& file, const std::string& prefix) {
   const YAML::Node v = config::validate(node, mission_schema(), file, prefix);
-  const MissionConfig d;
-  MissionConfig c;
-  auto num = [](const YAML::Node& map, const char* key, double fallback) {
-    return map && map.IsMap() && map[key] ? map[key].as<double>() : fallback;
-  };
-  const std::string type = v["type"] ? v["type"].as<std::string>() : "hover";
-  c.type = type == "waypoints" ? MissionType::kWaypoints
-         : type == "random"    ? MissionType::kRandom
-                               : MissionType::kHover;
-  c.altitude_m = num(v, "altitude_m", d.altitude_m);
-  c.takeoff_speed = num(v, "takeoff_speed", d.takeoff_speed);
-  c.land_speed = num(v, "land_speed", d.land_speed);
-  c.cruise_speed = num(v, "cruise_speed", d.cruise_speed);
-  c.max_accel = num(v, "max_accel", d.max_accel);
-  c.loop = v["loop"] ? v["loop"].as<bool>() : d.loop;
+  MissionConfig c = mission_fields().load(v);
   if (const YAML::Node list = v["waypoints"]) {
     for (const YAML::Node& w : list) {
       Waypoint wp;
       for (int i = 0; i < 3; ++i) wp.position[i] = w["position"][i].as<double>();
-      wp.yaw = num(w, "yaw", 0.0);
-      wp.hold_s = num(w, "hold_s", 0.0);
-      wp.speed = num(w, "speed", 0.0);
+      wp.yaw = w["yaw"] ? w["yaw"].as<double>() : 0.0;
+      wp.hold_s = w["hold_s"] ? w["hold_s"].as<double>() : 0.0;
+      wp.speed = w["speed"] ? w["speed"].as<double>() : 0.0;
       c.waypoints.push_back(wp);
     }
   }
-  const YAML::Node r = v["random"];
-  const RandomMissionConfig rd;
-  if (r && r.IsMap()) {
-    c.random.seed = r["seed"] ? r["seed"].as<std::uint64_t>() : rd.seed;
-    c.random.count = r["count"] ? r["count"].as<int>() : rd.count;
-  }
-  c.random.box_m = num(r, "box_m", rd.box_m);
-  c.random.min_alt = num(r, "min_alt", rd.min_alt);
-  c.random.max_alt = num(r, "max_alt", rd.max_alt);
-  c.random.min_speed = num(r, "min_speed", rd.min_speed);
-  c.random.max_speed = num(r, "max_speed", rd.max_speed);
-  c.random.max_hold_s = num(r, "max_hold_s", rd.max_hold_s);
 
   // Checks across keys, located at the original node's line.
   if (c.type == MissionType::kWaypoints && c.waypoints.empty()) {

@@ -22,8 +22,8 @@ add_dependencies(rotorguard-bench-live rotorguard-inference)
 # against the plain DDS delivery of the same samples, in one run.
 add_executable(rotorguard-bench-px4-latency px4_latency_bench.cpp)
 rotorguard_target(rotorguard-bench-px4-latency)
-target_include_directories(rotorguard-bench-px4-latency PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/services)
-target_link_libraries(rotorguard-bench-px4-latency PRIVATE rotorguard_process rotorguard_dds rotorguard_foreign_idl rotorguard_model
+target_include_directories(rotorguard-bench-px4-latency PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rotorguard-bench-px4-latency PRIVATE rotorguard_process rotorguard_dds_foreign rotorguard_model
                       rotorguard_util CLI11::CLI11)
 add_dependencies(rotorguard-bench-px4-latency rotorguard-inference)
 

@@ -40,7 +40,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
-#include "inference/foreign_dds.hpp"
+#include "dds/foreign_types.hpp"
 #include "model/model_file.hpp"
 #include "process/process.hpp"
 #include "util/app.hpp"

@@ -18,7 +18,7 @@
 
 #include "dds/types.hpp"
 #include "dds/vehicle_filter.hpp"
-#include "inference/foreign_dds.hpp"
+#include "dds/foreign_types.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "dds/types.hpp"
-#include "inference/foreign_dds.hpp"
+#include "dds/foreign_types.hpp"
 
 namespace {
 

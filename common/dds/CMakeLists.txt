@@ -14,3 +14,9 @@ add_library(rotorguard_dds_convert STATIC convert.cpp)
 rotorguard_target(rotorguard_dds_convert)
 target_link_libraries(rotorguard_dds_convert PUBLIC rotorguard_dds rotorguard_dynamics)
 rotorguard_gtest(dds_convert_test SOURCES tests/convert_test.cpp LIBS rotorguard_dds_convert)
+
+# The foreign sample types (PX4's, AP_DDS's) bound to the participant
+# templates (foreign_types.hpp): the inference service, the replay tool, the
+# benches and the fuzzers read and write them.
+add_library(rotorguard_dds_foreign INTERFACE)
+target_link_libraries(rotorguard_dds_foreign INTERFACE rotorguard_dds rotorguard_foreign_idl)

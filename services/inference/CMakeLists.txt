@@ -2,7 +2,7 @@ add_library(rotorguard_inference_core STATIC engine.cpp foreign.cpp inference_no
 rotorguard_target(rotorguard_inference_core)
 target_include_directories(rotorguard_inference_core PUBLIC ${CMAKE_SOURCE_DIR}/services)
 target_link_libraries(rotorguard_inference_core PUBLIC rotorguard_cnn rotorguard_model rotorguard_dataset rotorguard_dds
-                      rotorguard_util rotorguard_foreign_idl Boost::headers Threads::Threads)
+                      rotorguard_util rotorguard_dds_foreign Boost::headers Threads::Threads)
 
 add_executable(rotorguard-inference main.cpp cli.cpp)
 rotorguard_target(rotorguard-inference)

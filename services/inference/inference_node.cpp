@@ -18,7 +18,7 @@
 
 #include "dataset/dataset.hpp"
 #include "dds/types.hpp"
-#include "inference/foreign_dds.hpp"
+#include "dds/foreign_types.hpp"
 #include "inference/mpsc_ring.hpp"
 #include "model/model_file.hpp"
 #include "util/app.hpp"

@@ -31,7 +31,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
-#include "inference/foreign_dds.hpp"
+#include "dds/foreign_types.hpp"
 #include "cnn/network.hpp"
 #include "dataset/dataset.hpp"
 #include "labels/labels.hpp"

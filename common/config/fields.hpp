@@ -43,7 +43,7 @@ constexpr bool kResizable<V, std::void_t<decltype(std::declval<V&>().resize(std:
 // A field's value as YAML and back: scalars as themselves, vectors (fixed
 // size: Eigen::Vector3d, std::array; or std::vector) as sequences.
 template <class V>
-YAML::Node to_yaml(const V& v) {
+YAML::Node generic_to_yaml(const V& v) {
   if constexpr (std::is_same_v<V, float>) {
     // The shortest decimal that reads back as this float ("0.001", not 0.00100000005).
     char text[32];
@@ -59,7 +59,7 @@ YAML::Node to_yaml(const V& v) {
 }
 
 template <class V>
-void from_yaml(const YAML::Node& n, V& v) {
+void generic_from_yaml(const YAML::Node& n, V& v) {
   if constexpr (kScalar<V>) {
     v = n.as<V>();
   } else {
@@ -69,6 +69,22 @@ void from_yaml(const YAML::Node& n, V& v) {
   }
 }
 
+}  // namespace detail
+
+// How a field's type is written in YAML: scalars as themselves, vectors as
+// sequences; specialise it for another type (a range, a struct of two):
+//   template <> struct Codec<Range> { static YAML::Node to(const Range&); static void from(const YAML::Node&, Range&); };
+template <class V>
+struct Codec {
+  static YAML::Node to(const V& v) { return detail::generic_to_yaml(v); }
+  static void from(const YAML::Node& n, V& v) { detail::generic_from_yaml(n, v); }
+};
+
+namespace detail {
+template <class V>
+YAML::Node to_yaml(const V& v) { return Codec<V>::to(v); }
+template <class V>
+void from_yaml(const YAML::Node& n, V& v) { Codec<V>::from(n, v); }
 }  // namespace detail
 
 template <class T>
@@ -93,6 +109,16 @@ class Fields {
   template <class V>
   Fields& bind(const std::string& path, Schema schema, V T::*member) {
     return add<V>(path, std::move(schema), [member](T& t) -> V& { return t.*member; }, false);
+  }
+  // ... with a check of the loaded value beyond its schema's (an empty
+  // string: fine; else what is wrong, reported at the key's line by
+  // load(Document)).
+  template <class V>
+  Fields& bind(const std::string& path, Schema schema, V T::*member, std::function<std::string(const V&)> check) {
+    add<V>(path, std::move(schema), [member](T& t) -> V& { return t.*member; }, false);
+    Node& field = *find(split(path).first, false).children.back();
+    field.check = [member, check](const T& t) { return check(t.*member); };
+    return *this;
   }
   // The same for a key every file must give (no default).
   template <class V, class Ref>
@@ -151,6 +177,13 @@ class Fields {
     load(validated_root, t);
     return t;
   }
+  // The same from a validated document, then every bound check: a value it
+  // refuses is a ConfigError "file:line: key: what".
+  T load(const Document& doc) const {
+    T t = load(doc.root);
+    check(*root_, doc, doc.root, "", t);
+    return t;
+  }
 
  private:
   struct Node {
@@ -158,6 +191,7 @@ class Fields {
     std::shared_ptr<Schema> schema;              // a field's; null for a section
     std::function<YAML::Node()> default_value;   // a field's; null: none
     std::function<void(const YAML::Node&, T&)> load;  // null: read by the caller
+    std::function<std::string(const T&)> check;       // null: none beyond the schema
     bool required = false;
     std::vector<std::shared_ptr<Node>> children;  // a section's
   };
@@ -245,6 +279,19 @@ class Fields {
         if (n && c->load) c->load(n, out);  // validated: present, or its default filled in
       } else {
         load(*c, n, out);
+      }
+    }
+  }
+
+  static void check(const Node& section, const Document& doc, const YAML::Node& map, const std::string& prefix,
+                    const T& t) {
+    for (const auto& c : section.children) {
+      const YAML::Node n = map && map.IsMap() ? map[c->key] : YAML::Node();
+      const std::string key = prefix.empty() ? c->key : prefix + "." + c->key;
+      if (!c->schema) {
+        check(*c, doc, n, key, t);
+      } else if (c->check) {
+        if (const std::string what = c->check(t); !what.empty()) throw doc.error_at(n ? n : map, key, what);
       }
     }
   }

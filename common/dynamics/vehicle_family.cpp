@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "config/fields.hpp"
 #include "util/draw.hpp"
 
 namespace rotorguard::dynamics {
@@ -13,10 +14,6 @@ using config::Schema;
 
 namespace {
 
-YAML::Node pair(double lo, double hi) { return Schema::range_default(lo, hi); }
-Schema range(const std::string& unit, double min, double max, const std::string& doc) {
-  return Schema::Range(unit, min, max, doc);
-}
 double unit(std::mt19937_64& rng) { return util::uniform01(rng); }
 double draw(std::mt19937_64& rng, const FamilyRange& r) { return util::uniform(rng, r.lo, r.hi); }
 double draw_log(std::mt19937_64& rng, const FamilyRange& r) {
@@ -25,68 +22,75 @@ double draw_log(std::mt19937_64& rng, const FamilyRange& r) {
 
 }  // namespace
 
-Schema vehicle_family_schema() {
-  const VehicleFamily d;
-  return Schema::Map("a family of quad-X vehicles around a base vehicle (vehicle_family.hpp)")
-      .required("name", Schema::String("family name"))
-      .optional("description", Schema::String("what it spans"), YAML::Node(""))
-      .required("base", Schema::Path(true, "the vehicle file the family is drawn around (config/vehicles/)"))
-      .optional("mass", range("kg", 0.05, 100, "total mass"), pair(d.mass.lo, d.mass.hi))
-      .optional("size_exponent", Schema::Number("", 0, 2, "arm length scales as (mass / base mass)^this"),
-                YAML::Node(d.size_exponent))
-      .optional("size_jitter", range("", 0.1, 10, "arm length factor"), pair(d.size_jitter.lo, d.size_jitter.hi))
-      .optional("inertia_jitter", range("", 0.1, 10, "factor per inertia axis"),
-                pair(d.inertia_jitter.lo, d.inertia_jitter.hi))
-      .optional("speed_exponent", Schema::Number("", -3, 3, "max rotor speed scales as size^this"),
-                YAML::Node(d.speed_exponent))
-      .optional("speed_jitter", range("", 0.1, 10, "max rotor speed factor"), pair(d.speed_jitter.lo, d.speed_jitter.hi))
-      .optional("thrust_to_weight", range("", 1.05, 20, "all rotors at max speed over the weight"),
-                pair(d.thrust_to_weight.lo, d.thrust_to_weight.hi))
-      .optional("moment_constant", range("m", 0, 1, "drag torque = km thrust"),
-                pair(d.moment_constant.lo, d.moment_constant.hi))
-      .optional("motor_tau_up", range("s", 1e-4, 1, "motor time constant speeding up, at the base's size"),
-                pair(d.motor_tau_up.lo, d.motor_tau_up.hi))
-      .optional("tau_down_ratio", range("", 0.1, 10, "slowing down over speeding up"),
-                pair(d.tau_down_ratio.lo, d.tau_down_ratio.hi))
-      .optional("imbalance_fraction", range("", 0, 1, "each rotor's residual imbalance over its hover thrust"),
-                pair(d.imbalance_fraction.lo, d.imbalance_fraction.hi))
-      .optional("drag_jitter", range("", 0, 100, "linear drag factor"), pair(d.drag_jitter.lo, d.drag_jitter.hi))
-      .optional("gyro_noise_scale", range("", 0.01, 100, "gyro noise density and random walk factor, log-uniform"),
-                pair(d.gyro_noise_scale.lo, d.gyro_noise_scale.hi))
-      .optional("accel_noise_scale", range("", 0.01, 100, "accelerometer noise factor, log-uniform"),
-                pair(d.accel_noise_scale.lo, d.accel_noise_scale.hi))
-      .optional("imu_pipelines", Schema::List(Schema::Path(true, "an IMU pipeline profile (config/imu/)"), 0, 64,
-                                              "drawn from, one per vehicle; empty: the base vehicle's"));
+}  // namespace rotorguard::dynamics
+
+namespace rotorguard::config {
+// A range in a family file: [lo, hi].
+template <>
+struct Codec<dynamics::FamilyRange> {
+  static YAML::Node to(const dynamics::FamilyRange& r) { return Schema::range_default(r.lo, r.hi); }
+  static void from(const YAML::Node& n, dynamics::FamilyRange& r) { r = {n[0].as<double>(), n[1].as<double>()}; }
+};
+}  // namespace rotorguard::config
+
+namespace rotorguard::dynamics {
+namespace {
+
+std::string ordered(const FamilyRange& r) { return r.lo > r.hi ? "range [lo, hi] has lo > hi" : ""; }
+std::string positive(const FamilyRange& r) {
+  if (r.lo > r.hi) return ordered(r);
+  return r.lo > 0 ? "" : "must be > 0";
 }
+
+// The family file's keys, bound to VehicleFamily's fields (their defaults:
+// its initialisers), each range checked; the base vehicle and the IMU
+// pipelines are read by the loader.
+const config::Fields<VehicleFamily>& family_fields() {
+  static const config::Fields<VehicleFamily> fields = [] {
+    using F = VehicleFamily;
+    config::Fields<F> f("a family of quad-X vehicles around a base vehicle (vehicle_family.hpp)");
+    const auto range = [&f](const std::string& key, const std::string& unit, double min, double max,
+                            const std::string& doc, FamilyRange F::*member, bool must_be_positive) {
+      f.bind<FamilyRange>(key, Schema::Range(unit, min, max, doc), member,
+                          must_be_positive ? std::function<std::string(const FamilyRange&)>(positive)
+                                           : std::function<std::string(const FamilyRange&)>(ordered));
+    };
+    f.bind_required("name", Schema::String("family name"), &F::name);
+    f.bind("description", Schema::String("what it spans"), &F::description);
+    f.bind_required("base", Schema::Path(true, "the vehicle file the family is drawn around (config/vehicles/)"),
+                    &F::base_path);
+    range("mass", "kg", 0.05, 100, "total mass", &F::mass, true);
+    f.bind("size_exponent", Schema::Number("", 0, 2, "arm length scales as (mass / base mass)^this"), &F::size_exponent);
+    range("size_jitter", "", 0.1, 10, "arm length factor", &F::size_jitter, true);
+    range("inertia_jitter", "", 0.1, 10, "factor per inertia axis", &F::inertia_jitter, true);
+    f.bind("speed_exponent", Schema::Number("", -3, 3, "max rotor speed scales as size^this"), &F::speed_exponent);
+    range("speed_jitter", "", 0.1, 10, "max rotor speed factor", &F::speed_jitter, true);
+    range("thrust_to_weight", "", 1.05, 20, "all rotors at max speed over the weight", &F::thrust_to_weight, true);
+    range("moment_constant", "m", 0, 1, "drag torque = km thrust", &F::moment_constant, false);
+    range("motor_tau_up", "s", 1e-4, 1, "motor time constant speeding up, at the base's size", &F::motor_tau_up, true);
+    range("tau_down_ratio", "", 0.1, 10, "slowing down over speeding up", &F::tau_down_ratio, true);
+    range("imbalance_fraction", "", 0, 1, "each rotor's residual imbalance over its hover thrust",
+          &F::imbalance_fraction, false);
+    range("drag_jitter", "", 0, 100, "linear drag factor", &F::drag_jitter, false);
+    range("gyro_noise_scale", "", 0.01, 100, "gyro noise density and random walk factor, log-uniform",
+          &F::gyro_noise_scale, true);
+    range("accel_noise_scale", "", 0.01, 100, "accelerometer noise factor, log-uniform", &F::accel_noise_scale, true);
+    f.declare("imu_pipelines", Schema::List(Schema::Path(true, "an IMU pipeline profile (config/imu/)"), 0, 64,
+                                            "drawn from, one per vehicle; empty: the base vehicle's"));
+    return f;
+  }();
+  return fields;
+}
+
+}  // namespace
+
+Schema vehicle_family_schema() { return family_fields().schema(); }
 
 VehicleFamily load_vehicle_family(const std::string& path) {
   const config::Document doc = config::load(path, vehicle_family_schema());
   const YAML::Node& r = doc.root;
-  VehicleFamily f;
-  f.name = r["name"].as<std::string>();
-  f.description = r["description"].as<std::string>();
-  f.base_path = r["base"].as<std::string>();
+  VehicleFamily f = family_fields().load(doc);
   f.base = load_vehicle(f.base_path);
-  const auto get = [&](const char* key, FamilyRange& out, bool positive) {
-    const YAML::Node n = r[key];
-    out = {n[0].as<double>(), n[1].as<double>()};
-    if (out.lo > out.hi) throw doc.error_at(n, key, "range [lo, hi] has lo > hi");
-    if (positive && !(out.lo > 0)) throw doc.error_at(n, key, "must be > 0");
-  };
-  get("mass", f.mass, true);
-  get("size_jitter", f.size_jitter, true);
-  get("inertia_jitter", f.inertia_jitter, true);
-  get("speed_jitter", f.speed_jitter, true);
-  get("thrust_to_weight", f.thrust_to_weight, true);
-  get("moment_constant", f.moment_constant, false);
-  get("motor_tau_up", f.motor_tau_up, true);
-  get("tau_down_ratio", f.tau_down_ratio, true);
-  get("imbalance_fraction", f.imbalance_fraction, false);
-  get("drag_jitter", f.drag_jitter, false);
-  get("gyro_noise_scale", f.gyro_noise_scale, true);
-  get("accel_noise_scale", f.accel_noise_scale, true);
-  f.size_exponent = r["size_exponent"].as<double>();
-  f.speed_exponent = r["speed_exponent"].as<double>();
   if (r["imu_pipelines"]) {
     for (const YAML::Node& p : r["imu_pipelines"]) f.imu_pipelines.push_back(p.as<std::string>());
   }

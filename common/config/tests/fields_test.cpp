@@ -92,5 +92,41 @@ TEST(Fields, TheOneDeclarationAlsoValidates) {
   EXPECT_NE(error("name: x\n").find("must"), std::string::npos) << "a required key missing";
 }
 
+struct Band {
+  double lo = 1, hi = 2;
+};
+struct WithBand {
+  Band band;
+};
+
+}  // namespace
+
+template <>
+struct Codec<Band> {
+  static YAML::Node to(const Band& b) { return Schema::range_default(b.lo, b.hi); }
+  static void from(const YAML::Node& n, Band& b) { b = {n[0].as<double>(), n[1].as<double>()}; }
+};
+
+namespace {
+
+TEST(Fields, ATypeWithItsOwnCodecAndACheckReportTheirKeyAndLine) {
+  Fields<WithBand> f("with a band");
+  f.bind<Band>("band", Schema::Range("m", 0, 10, "a band"), &WithBand::band,
+               [](const Band& b) { return b.lo > b.hi ? std::string("lo > hi") : std::string(); });
+  EXPECT_NE(f.schema().describe().find("[1, 2]"), std::string::npos) << f.schema().describe();
+  const auto load = [&](const std::string& text) {
+    const YAML::Node root = YAML::Load(text);
+    return f.load(Document{validate(root, f.schema(), "band.yaml"), "band.yaml"});
+  };
+  EXPECT_EQ(load("{}").band.hi, 2.0);
+  EXPECT_EQ(load("band: [3, 4]\n").band.lo, 3.0);
+  try {
+    load("# a comment\nband: [5, 4]\n");
+    ADD_FAILURE() << "lo > hi accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "band.yaml:2: band: lo > hi");
+  }
+}
+
 }  // namespace
 }  // namespace rotorguard::config

@@ -120,6 +120,13 @@ class Fields {
     field.check = [member, check](const T& t) { return check(t.*member); };
     return *this;
   }
+  template <class V, class Ref>
+  Fields& bind(const std::string& path, Schema schema, Ref ref, std::function<std::string(const V&)> check) {
+    add<V>(path, std::move(schema), ref, false);
+    Node& field = *find(split(path).first, false).children.back();
+    field.check = [ref, check](const T& t) { return check(ref(const_cast<T&>(t))); };
+    return *this;
+  }
   // The same for a key every file must give (no default).
   template <class V, class Ref>
   Fields& bind_required(const std::string& path, Schema schema, Ref ref) {

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <random>
 #include <stdexcept>
 
+#include "config/fields.hpp"
 #include "dynamics/imu_pipeline_params.hpp"
 #include "util/app.hpp"
 #include "util/draw.hpp"
@@ -21,10 +23,6 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 const char* const kConditionKeys[6] = {"hover", "stabilize", "abrupt", "destabilize", "loss_signal", "failure"};
 
-YAML::Node pair(double lo, double hi) { return Schema::range_default(lo, hi); }
-Schema range(const std::string& unit, double min, double max, const std::string& doc) {
-  return Schema::Range(unit, min, max, doc);
-}
 double unit(std::mt19937_64& rng) { return util::uniform01(rng); }
 double draw(std::mt19937_64& rng, const Range& r) { return util::uniform(rng, r.lo, r.hi); }
 bool chance(std::mt19937_64& rng, double p) { return p > 0 && unit(rng) < p; }
@@ -73,110 +71,131 @@ std::optional<dynamics::RotorFault> draw_second_fault(const CampaignSpec& spec, 
 
 }  // namespace
 
-Schema campaign_schema() {
-  Schema labels = Schema::Map("weights of the conditions; a fault condition's weight is spread over `rotors`");
-  for (const char* k : kConditionKeys) labels.optional(k, Schema::Number("", 0, 1e6, "weight"), YAML::Node(1.0));
-  Schema severity = Schema::Map("severity range per condition (rotor_fault.hpp)");
-  const double sev[6][2] = {{0, 0}, {0.1, 0.4}, {0.15, 0.6}, {0.3, 1.0}, {0.1, 0.4}, {1, 1}};
-  for (int c = 1; c < 6; ++c) {
-    severity.optional(kConditionKeys[c], range("", 0, 1, "severity"), pair(sev[c][0], sev[c][1]));
-  }
-  Schema second_conditions = Schema::Map("weights of the second fault's conditions (default: 1 each)");
-  for (int c = 1; c < 6; ++c) second_conditions.optional(kConditionKeys[c], Schema::Number("", 0, 1e6, "weight"), YAML::Node(1.0));
-  Schema second = Schema::Map("two faults in one flight: a second fault on another rotor")
-                      .optional("probability", Schema::Number("", 0, 1, "share of the fault flights with a second fault"),
-                                YAML::Node(0.0))
-                      .optional("together", Schema::Number("", 0, 1, "share of those whose second fault starts with the first"),
-                                YAML::Node(0.5))
-                      .optional("gap", range("s", 0, 1e6, "the others: the second's onset after the first's"), pair(2, 10))
-                      .optional("conditions", second_conditions, YAML::Node(YAML::NodeType::Map));
-  Schema fault = Schema::Map("how faults are drawn")
-                     .optional("onset", range("s", 0, 1e6, "onset"), pair(10, 40))
-                     .optional("duration", range("s", 0, 1e6, "duration, 0 = to the end"), pair(0, 0))
-                     .optional("severity", severity, YAML::Node(YAML::NodeType::Map))
-                     .optional("ramp", range("s", 0.01, 1e4, "stabilize ramp time"), pair(3, 10))
-                     .optional("vibration_force", range("N", 0, 100, "destabilize imbalance force per unit severity"), pair(1, 3))
-                     .optional("blade_imbalance", range("N", 0, 1000, "abrupt: the struck blade's imbalance force per unit severity"),
-                               pair(5, 20))
-                     .optional("dropout_mean", range("s", 0.001, 10, "loss_signal mean drop-out"), pair(0.02, 0.1))
-                     .optional("second", second, YAML::Node(YAML::NodeType::Map));
-  Schema gain_switch = Schema::Map("the paper's controller fault: switch to another gain set")
-                           .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
-                           .optional("share_of_hover", Schema::Number("", 0, 1, "share of the hover flights (default: probability)"))
-                           .optional("file", Schema::Path(true, "gains YAML switched to"))
-                           .optional("at", range("s", 0, 1e6, "switch time; absent: at the fault's onset"));
-  Schema gusts = Schema::Map("1-cosine gusts")
-                     .optional("probability", Schema::Number("", 0, 1, "share of the flights with one gust"), YAML::Node(0.0))
-                     .optional("at", range("s", 0, 1e6, "onset"), pair(5, 50))
-                     .optional("amplitude", range("m/s", 0, 40, "peak"), pair(1, 5))
-                     .optional("duration", range("s", 0.05, 600, "length"), pair(0.5, 3));
-  Schema change = Schema::Map("a mid-flight wind change, redrawn from the same ranges")
-                      .optional("probability", Schema::Number("", 0, 1, "share of the flights"), YAML::Node(0.0))
-                      .optional("at", range("s", 0, 1e6, "time of the change"), pair(10, 50));
-  Schema strong = Schema::Map("nominal flights in strong turbulence")
-                      .optional("share_of_hover", Schema::Number("", 0, 1, "share of the hover flights"), YAML::Node(0.0))
-                      .optional("turbulence_w20", range("m/s", 0, 40, "W20"), pair(10, 15));
-  Schema wind = Schema::Map("steady wind, Dryden turbulence and gusts")
-                    .optional("speed", range("m/s", 0, 40, "mean wind"), pair(0, 0))
-                    .optional("direction", range("rad", -7, 7, "blowing from"), pair(0, kTwoPi))
-                    .optional("turbulence_w20", range("m/s", 0, 40, "wind at 20 ft"), pair(0, 0))
-                    .optional("strong_turbulence", strong, YAML::Node(YAML::NodeType::Map))
-                    .optional("gusts", gusts, YAML::Node(YAML::NodeType::Map))
-                    .optional("change", change, YAML::Node(YAML::NodeType::Map));
-  Schema kinds = Schema::Map("weights of the mission kinds")
-                     .optional("hover", Schema::Number("", 0, 1e6, "hold the take-off point"), YAML::Node(1.0))
-                     .optional("random", Schema::Number("", 0, 1e6, "random waypoints"), YAML::Node(1.0));
-  Schema mission = Schema::Map("how missions are drawn")
-                       .optional("kinds", kinds, YAML::Node(YAML::NodeType::Map))
-                       .optional("altitude", range("m", 0, 1e4, "take-off altitude above the start"), pair(5, 10))
-                       .optional("box", Schema::Number("m", 0, 1e4, "random missions: half-width around the start"), YAML::Node(10.0))
-                       .optional("speed", range("m/s", 0.05, 30, "segment speed"), pair(0.5, 3))
-                       .optional("waypoints", Schema::Integer(1, 1000, "random missions: waypoints"), YAML::Node(5));
-  YAML::Node rotors(YAML::NodeType::Sequence);
-  for (int r = 1; r <= 4; ++r) rotors.push_back(r);
-  return Schema::Map("campaign spec")
-      .optional("name", Schema::String("campaign name"), YAML::Node("campaign"))
-      .optional("description", Schema::String("free text"), YAML::Node(""))
-      .required("flights", Schema::Integer(1, 1000000, "flights to fly"))
-      .optional("duration", Schema::Number("s", 1, 1e5, "simulated time per flight"), YAML::Node(60.0))
-      .optional("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), YAML::Node(250.0))
-      .optional("imu_rate", Schema::Number("Hz", 10, 10000, "IMU rate (with an IMU pipeline: its output_rate)"),
-                YAML::Node(500.0))
-      .optional("vehicle", Schema::Path(true, "vehicle YAML"))
-      .optional("vehicle_family", Schema::Path(true, "draw each flight's vehicle from this family YAML "
-                                                     "(config/vehicles/*-family.yaml) instead of `vehicle`"))
-      .optional("imu_pipeline", Schema::Path(true, "every flight's autopilot IMU pipeline (config/imu/*.yaml), "
-                                                   "instead of the vehicle file's"))
-      .optional("gains", Schema::Path(true, "gain set before any switch"))
-      .optional("vehicles_per_plant", Schema::Integer(0, 4096, "0: flights spread over `jobs` plants"), YAML::Node(0))
-      .optional("jobs", Schema::Integer(0, 256, "plant+controller pairs at once; 0: one per core"), YAML::Node(0))
-      .optional("start_altitude", Schema::Number("m", 0, 1e4, "> 0: spawn airborne this high"), YAML::Node(0.0))
-      .optional("spacing", Schema::Number("m", 0.5, 1e4, "grid spacing of a plant's vehicles"), YAML::Node(20.0))
-      .optional("first_vehicle_id", Schema::Integer(1, 4000000000LL, "id of the first flight"), YAML::Node(1))
-      .optional("labels", labels, YAML::Node(YAML::NodeType::Map))
-      .optional("rotors", Schema::List(Schema::Integer(1, 4, "rotor 1-4"), 1, 4, "rotors faults may hit"), rotors)
-      .optional("fault", fault, YAML::Node(YAML::NodeType::Map))
-      .optional("gain_switch", gain_switch, YAML::Node(YAML::NodeType::Map))
-      .optional("wind", wind, YAML::Node(YAML::NodeType::Map))
-      .optional("payload", range("kg", 0, 100, "payload at the centre of gravity"), pair(0, 0))
-      .optional("mission", mission, YAML::Node(YAML::NodeType::Map));
+}  // namespace rotorguard::scenario
+
+namespace rotorguard::config {
+// A range in a campaign spec: [lo, hi].
+template <>
+struct Codec<scenario::Range> {
+  static YAML::Node to(const scenario::Range& r) { return Schema::range_default(r.lo, r.hi); }
+  static void from(const YAML::Node& n, scenario::Range& r) { r = {n[0].as<double>(), n[1].as<double>()}; }
+};
+}  // namespace rotorguard::config
+
+namespace rotorguard::scenario {
+namespace {
+
+using S = CampaignSpec;
+
+// The spec's keys, bound to CampaignSpec's fields (their defaults: its
+// initialisers), each range checked; the vehicle, family, pipeline and gains
+// files, the rotors and the gain switch's own keys are read by the loader.
+const config::Fields<S>& campaign_fields() {
+  static const config::Fields<S> fields = [] {
+    config::Fields<S> f("campaign spec");
+    const std::function<std::string(const Range&)> ordered = [](const Range& r) {
+      return r.lo > r.hi ? std::string("range [lo, hi] has lo > hi") : std::string();
+    };
+    const auto range_at = [&](const std::string& key, const std::string& unit, double min, double max,
+                              const std::string& doc, auto ref) {
+      f.bind<Range>(key, Schema::Range(unit, min, max, doc), ref, ordered);
+    };
+    const auto range_of = [&](const std::string& key, const std::string& unit, double min, double max,
+                              const std::string& doc, Range S::*member) {
+      range_at(key, unit, min, max, doc, [member](S& s) -> Range& { return s.*member; });
+    };
+    f.bind("name", Schema::String("campaign name"), &S::name);
+    f.bind("description", Schema::String("free text"), &S::description);
+    f.bind_required("flights", Schema::Integer(1, 1000000, "flights to fly"), &S::flights);
+    f.bind("duration", Schema::Number("s", 1, 1e5, "simulated time per flight"), &S::duration_s);
+    f.bind("control_rate", Schema::Number("Hz", 10, 10000, "controller rate"), &S::control_rate_hz);
+    f.bind("imu_rate", Schema::Number("Hz", 10, 10000, "IMU rate (with an IMU pipeline: its output_rate)"),
+           &S::imu_rate_hz);
+    f.declare("vehicle", Schema::Path(true, "vehicle YAML"));
+    f.declare("vehicle_family", Schema::Path(true, "draw each flight's vehicle from this family YAML "
+                                                   "(config/vehicles/*-family.yaml) instead of `vehicle`"));
+    f.declare("imu_pipeline", Schema::Path(true, "every flight's autopilot IMU pipeline (config/imu/*.yaml), "
+                                                 "instead of the vehicle file's"));
+    f.declare("gains", Schema::Path(true, "gain set before any switch"));
+    f.bind("vehicles_per_plant", Schema::Integer(0, 4096, "0: flights spread over `jobs` plants"),
+           &S::vehicles_per_plant);
+    f.bind("jobs", Schema::Integer(0, 256, "plant+controller pairs at once; 0: one per core"), &S::jobs);
+    f.bind("start_altitude", Schema::Number("m", 0, 1e4, "> 0: spawn airborne this high"), &S::start_altitude);
+    f.bind("spacing", Schema::Number("m", 0.5, 1e4, "grid spacing of a plant's vehicles"), &S::spacing);
+    f.bind("first_vehicle_id", Schema::Integer(1, 4000000000LL, "id of the first flight"), &S::first_vehicle_id);
+    f.section("labels", "weights of the conditions; a fault condition's weight is spread over `rotors`");
+    for (std::size_t c = 0; c < 6; ++c) {
+      f.bind<double>(std::string("labels.") + kConditionKeys[c], Schema::Number("", 0, 1e6, "weight"),
+                     [c](S& s) -> double& { return s.weights[c]; });
+    }
+    f.bind("rotors", Schema::List(Schema::Integer(1, 4, "rotor 1-4"), 1, 4, "rotors faults may hit"), &S::rotors);
+    f.section("fault", "how faults are drawn");
+    range_of("fault.onset", "s", 0, 1e6, "onset", &S::onset);
+    range_of("fault.duration", "s", 0, 1e6, "duration, 0 = to the end", &S::fault_duration);
+    f.section("fault.severity", "severity range per condition (rotor_fault.hpp)");
+    for (std::size_t c = 1; c < 6; ++c) {
+      range_at(std::string("fault.severity.") + kConditionKeys[c], "", 0, 1, "severity",
+               [c](S& s) -> Range& { return s.severity[c]; });
+    }
+    range_of("fault.ramp", "s", 0.01, 1e4, "stabilize ramp time", &S::ramp);
+    range_of("fault.vibration_force", "N", 0, 100, "destabilize imbalance force per unit severity", &S::vibration_force);
+    range_of("fault.blade_imbalance", "N", 0, 1000, "abrupt: the struck blade's imbalance force per unit severity",
+             &S::blade_imbalance);
+    range_of("fault.dropout_mean", "s", 0.001, 10, "loss_signal mean drop-out", &S::dropout_mean);
+    f.section("fault.second", "two faults in one flight: a second fault on another rotor");
+    f.bind("fault.second.probability", Schema::Number("", 0, 1, "share of the fault flights with a second fault"),
+           &S::second_probability);
+    f.bind("fault.second.together", Schema::Number("", 0, 1, "share of those whose second fault starts with the first"),
+           &S::second_together);
+    range_of("fault.second.gap", "s", 0, 1e6, "the others: the second's onset after the first's", &S::second_gap);
+    f.section("fault.second.conditions", "weights of the second fault's conditions (default: 1 each)");
+    for (std::size_t c = 1; c < 6; ++c) {
+      f.bind<double>(std::string("fault.second.conditions.") + kConditionKeys[c], Schema::Number("", 0, 1e6, "weight"),
+                     [c](S& s) -> double& { return s.second_weights[c]; });
+    }
+    f.section("gain_switch", "the paper's controller fault: switch to another gain set");
+    f.bind("gain_switch.probability", Schema::Number("", 0, 1, "share of the flights"), &S::gain_switch_probability);
+    f.declare("gain_switch.share_of_hover", Schema::Number("", 0, 1, "share of the hover flights (default: probability)"));
+    f.declare("gain_switch.file", Schema::Path(true, "gains YAML switched to"));
+    f.declare("gain_switch.at", Schema::Range("s", 0, 1e6, "switch time; absent: at the fault's onset"));
+    f.section("wind", "steady wind, Dryden turbulence and gusts");
+    range_of("wind.speed", "m/s", 0, 40, "mean wind", &S::wind_speed);
+    range_of("wind.direction", "rad", -7, 7, "blowing from", &S::wind_direction);
+    range_of("wind.turbulence_w20", "m/s", 0, 40, "wind at 20 ft", &S::turbulence_w20);
+    f.section("wind.strong_turbulence", "nominal flights in strong turbulence");
+    f.bind("wind.strong_turbulence.share_of_hover", Schema::Number("", 0, 1, "share of the hover flights"),
+           &S::strong_turbulence_share);
+    range_of("wind.strong_turbulence.turbulence_w20", "m/s", 0, 40, "W20", &S::strong_turbulence_w20);
+    f.section("wind.gusts", "1-cosine gusts");
+    f.bind("wind.gusts.probability", Schema::Number("", 0, 1, "share of the flights with one gust"), &S::gust_probability);
+    range_of("wind.gusts.at", "s", 0, 1e6, "onset", &S::gust_at);
+    range_of("wind.gusts.amplitude", "m/s", 0, 40, "peak", &S::gust_amplitude);
+    range_of("wind.gusts.duration", "s", 0.05, 600, "length", &S::gust_duration);
+    f.section("wind.change", "a mid-flight wind change, redrawn from the same ranges");
+    f.bind("wind.change.probability", Schema::Number("", 0, 1, "share of the flights"), &S::wind_change_probability);
+    range_of("wind.change.at", "s", 0, 1e6, "time of the change", &S::wind_change_at);
+    range_of("payload", "kg", 0, 100, "payload at the centre of gravity", &S::payload);
+    f.section("mission", "how missions are drawn");
+    f.section("mission.kinds", "weights of the mission kinds");
+    f.bind("mission.kinds.hover", Schema::Number("", 0, 1e6, "hold the take-off point"), &S::mission_hover_weight);
+    f.bind("mission.kinds.random", Schema::Number("", 0, 1e6, "random waypoints"), &S::mission_random_weight);
+    range_of("mission.altitude", "m", 0, 1e4, "take-off altitude above the start", &S::altitude);
+    f.bind("mission.box", Schema::Number("m", 0, 1e4, "random missions: half-width around the start"), &S::mission_box);
+    range_of("mission.speed", "m/s", 0.05, 30, "segment speed", &S::mission_speed);
+    f.bind("mission.waypoints", Schema::Integer(1, 1000, "random missions: waypoints"), &S::mission_waypoints);
+    return f;
+  }();
+  return fields;
 }
+
+}  // namespace
+
+Schema campaign_schema() { return campaign_fields().schema(); }
 
 CampaignSpec load_campaign(const std::string& path) {
   const config::Document doc = config::load(path, campaign_schema());
   const YAML::Node& r = doc.root;
-  auto rng_of = [&](const YAML::Node& n, const std::string& key) {
-    Range x{n[0].as<double>(), n[1].as<double>()};
-    if (x.lo > x.hi) throw doc.error_at(n, key, "range [lo, hi] has lo > hi");
-    return x;
-  };
-  CampaignSpec s;
-  s.name = r["name"].as<std::string>();
-  s.description = r["description"].as<std::string>();
-  s.flights = r["flights"].as<int>();
-  s.duration_s = r["duration"].as<double>();
-  s.control_rate_hz = r["control_rate"].as<double>();
-  s.imu_rate_hz = r["imu_rate"].as<double>();
+  CampaignSpec s = campaign_fields().load(doc);
   s.vehicle_path = r["vehicle"] ? r["vehicle"].as<std::string>() : util::resolve_shipped("config/vehicles/iris.yaml");
   if (r["vehicle_family"]) {
     s.vehicle_family_path = r["vehicle_family"].as<std::string>();
@@ -192,38 +211,19 @@ CampaignSpec load_campaign(const std::string& path) {
     }
   }
   s.gains_path = r["gains"] ? r["gains"].as<std::string>() : util::resolve_shipped("config/gains/paper_table1.yaml");
-  s.vehicles_per_plant = r["vehicles_per_plant"].as<int>();
-  s.jobs = r["jobs"].as<int>();
-  s.start_altitude = r["start_altitude"].as<double>();
-  s.spacing = r["spacing"].as<double>();
-  s.first_vehicle_id = r["first_vehicle_id"].as<std::uint32_t>();
-  double total = 0;
-  for (int c = 0; c < 6; ++c) total += s.weights[c] = r["labels"][kConditionKeys[c]].as<double>();
-  if (total <= 0) throw doc.error_at(r["labels"], "labels", "every weight is 0: no flight to draw");
-  s.rotors.clear();
-  for (const YAML::Node& n : r["rotors"]) {
-    const int k = n.as<int>();
-    if (std::find(s.rotors.begin(), s.rotors.end(), k) != s.rotors.end()) {
-      throw doc.error_at(n, "rotors", "rotor " + std::to_string(k) + " listed twice");
+  if (std::accumulate(s.weights.begin(), s.weights.end(), 0.0) <= 0) {
+    throw doc.error_at(r["labels"], "labels", "every weight is 0: no flight to draw");
+  }
+  const YAML::Node rotors = r["rotors"];
+  for (std::size_t i = 0; i < s.rotors.size(); ++i) {
+    if (std::find(s.rotors.begin(), s.rotors.begin() + static_cast<std::ptrdiff_t>(i), s.rotors[i]) !=
+        s.rotors.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw doc.error_at(rotors[i], "rotors", "rotor " + std::to_string(s.rotors[i]) + " listed twice");
     }
-    s.rotors.push_back(k);
   }
-  const YAML::Node f = r["fault"];
-  s.onset = rng_of(f["onset"], "fault.onset");
-  s.fault_duration = rng_of(f["duration"], "fault.duration");
-  for (int c = 1; c < 6; ++c) {
-    s.severity[c] = rng_of(f["severity"][kConditionKeys[c]], std::string("fault.severity.") + kConditionKeys[c]);
-  }
-  s.ramp = rng_of(f["ramp"], "fault.ramp");
-  s.vibration_force = rng_of(f["vibration_force"], "fault.vibration_force");
-  s.blade_imbalance = rng_of(f["blade_imbalance"], "fault.blade_imbalance");
-  s.dropout_mean = rng_of(f["dropout_mean"], "fault.dropout_mean");
-  const YAML::Node second = f["second"];
-  s.second_probability = second["probability"].as<double>();
-  s.second_together = second["together"].as<double>();
-  s.second_gap = rng_of(second["gap"], "fault.second.gap");
+  const YAML::Node second = r["fault"]["second"];
   double second_total = 0;
-  for (int c = 1; c < 6; ++c) second_total += s.second_weights[c] = second["conditions"][kConditionKeys[c]].as<double>();
+  for (int c = 1; c < 6; ++c) second_total += s.second_weights[std::size_t(c)];
   if (s.second_probability > 0 && second_total <= 0) {
     throw doc.error_at(second["conditions"], "fault.second.conditions", "every weight is 0: no second fault to draw");
   }
@@ -231,36 +231,18 @@ CampaignSpec load_campaign(const std::string& path) {
     throw doc.error_at(second, "fault.second.probability", "a second fault needs another rotor: `rotors` lists one");
   }
   const YAML::Node g = r["gain_switch"];
-  s.gain_switch_probability = g["probability"].as<double>();
   s.gain_switch_hover_probability = g["share_of_hover"] ? g["share_of_hover"].as<double>() : s.gain_switch_probability;
   if (g["file"]) s.gain_switch_path = g["file"].as<std::string>();
   if ((s.gain_switch_probability > 0 || s.gain_switch_hover_probability > 0) && s.gain_switch_path.empty()) {
     throw doc.error_at(g, "gain_switch.file", "a gain switch probability > 0 needs a gains file");
   }
-  if (g["at"]) s.gain_switch_at = rng_of(g["at"], "gain_switch.at");
-  const YAML::Node w = r["wind"];
-  s.wind_speed = rng_of(w["speed"], "wind.speed");
-  s.wind_direction = rng_of(w["direction"], "wind.direction");
-  s.turbulence_w20 = rng_of(w["turbulence_w20"], "wind.turbulence_w20");
-  s.strong_turbulence_share = w["strong_turbulence"]["share_of_hover"].as<double>();
-  s.strong_turbulence_w20 = rng_of(w["strong_turbulence"]["turbulence_w20"], "wind.strong_turbulence.turbulence_w20");
-  s.gust_probability = w["gusts"]["probability"].as<double>();
-  s.gust_at = rng_of(w["gusts"]["at"], "wind.gusts.at");
-  s.gust_amplitude = rng_of(w["gusts"]["amplitude"], "wind.gusts.amplitude");
-  s.gust_duration = rng_of(w["gusts"]["duration"], "wind.gusts.duration");
-  s.wind_change_probability = w["change"]["probability"].as<double>();
-  s.wind_change_at = rng_of(w["change"]["at"], "wind.change.at");
-  s.payload = rng_of(r["payload"], "payload");
-  const YAML::Node m = r["mission"];
-  s.mission_hover_weight = m["kinds"]["hover"].as<double>();
-  s.mission_random_weight = m["kinds"]["random"].as<double>();
-  if (s.mission_hover_weight + s.mission_random_weight <= 0) {
-    throw doc.error_at(m["kinds"], "mission.kinds", "every mission weight is 0");
+  if (const YAML::Node at = g["at"]) {
+    s.gain_switch_at = Range{at[0].as<double>(), at[1].as<double>()};
+    if (s.gain_switch_at->lo > s.gain_switch_at->hi) throw doc.error_at(at, "gain_switch.at", "range [lo, hi] has lo > hi");
   }
-  s.altitude = rng_of(m["altitude"], "mission.altitude");
-  s.mission_box = m["box"].as<double>();
-  s.mission_speed = rng_of(m["speed"], "mission.speed");
-  s.mission_waypoints = m["waypoints"].as<int>();
+  if (s.mission_hover_weight + s.mission_random_weight <= 0) {
+    throw doc.error_at(r["mission"]["kinds"], "mission.kinds", "every mission weight is 0");
+  }
   return s;
 }
 

@@ -64,7 +64,8 @@ struct CampaignSpec {
 
   Range onset{10, 40};
   Range fault_duration{0, 0};     // 0: to the end of the flight
-  std::array<Range, 6> severity{};  // by condition (hover unused)
+  // by condition (hover unused): stabilize 0.1-0.4, abrupt 0.15-0.6, destabilize 0.3-1, loss_signal 0.1-0.4, failure 1
+  std::array<Range, 6> severity{Range{0, 0}, Range{0.1, 0.4}, Range{0.15, 0.6}, Range{0.3, 1.0}, Range{0.1, 0.4}, Range{1, 1}};
   Range ramp{3, 10};
   Range vibration_force{1, 3};   // destabilize [N per unit severity]
   Range blade_imbalance{5, 20};  // abrupt [N per unit severity]

@@ -210,16 +210,6 @@ ExitStatus Child::wait(std::chrono::milliseconds timeout) {
   return status_;
 }
 
-int Child::stop(std::chrono::milliseconds grace) {
-  signal(SIGINT);
-  ExitStatus s = wait(grace);
-  if (s.timed_out) {
-    signal(SIGKILL);
-    s = wait(std::chrono::seconds(5));
-  }
-  return s.exited ? s.code : -1;
-}
-
 void Child::signal(int sig) {
   if (!reaped_) ::kill(pid_, sig);
 }

@@ -75,8 +75,6 @@ class Child {
 
   // Its exit, or timed_out once `timeout` passes (it then still runs).
   ExitStatus wait(std::chrono::milliseconds timeout);
-  // SIGINT, then SIGKILL after `grace`: the exit code, -1 when killed.
-  int stop(std::chrono::milliseconds grace = std::chrono::seconds(10));
   void signal(int sig);
   pid_t pid() const { return pid_; }
   std::string log() const;  // what it wrote so far

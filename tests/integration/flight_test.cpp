@@ -367,7 +367,7 @@ TEST(Flight, InjectedTable2GainSwitchHappensOnTheScheduledStep) {
   std::string controller_log;
   {
     Fleet fleet(dir, std::stoi(d));
-    Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
+    fleet.start("rotorguard-fault-injector", {"--scenario", scenario}, "injector");
     Child& imu = fleet.start("rotorguard-echo", {"imu", "--reliable", "--out", dir.path("imu.jsonl")}, "echo-imu");
     Child& controller = fleet.start("rotorguard-controller", {"--config", c}, "controller");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the switch reaches the controller first

@@ -4,14 +4,13 @@
 // running. A test names what it starts and what it expects of each:
 //
 //   Fleet f(dir, 41);
-//   f.echo("state", "state.jsonl");
+//   Child& echo = f.echo("state", "state.jsonl");
 //   Child& controller = f.controller(c);
 //   Child& plant = f.plant(p, {"--wait-state-readers", "1"});
-//   const ExitStatus run = f.wait(plant, 240s);
-//   EXPECT_TRUE(f.stop_all()) << f.logs();  // the others: SIGINT, each exits 0
+//   ASSERT_EQ(plant.wait(240s).code, 0) << plant.log();
+// and whatever is still running when the fleet goes is stopped, the last
+// started first.
 #pragma once
-
-#include <signal.h>
 
 #include <chrono>
 #include <memory>
@@ -56,37 +55,11 @@ class Fleet {
   Child& recorder(const std::string& out, std::vector<std::string> extra = {}) {
     return start("rotorguard-recorder", with({"--out", out}, extra));
   }
-  Child& injector(const std::string& scenario, std::vector<std::string> extra = {}) {
-    return start("rotorguard-fault-injector", with({"--scenario", scenario}, extra));
-  }
   // rotorguard-echo STREAM --reliable --out DIR/FILE.
   Child& echo(const std::string& stream, const std::string& file, std::vector<std::string> extra = {}) {
     return start("rotorguard-echo", with({stream, "--reliable", "--out", dir_.path(file)}, extra),
                  unique("echo-" + stream));
   }
-
-  // A member's exit, or timed_out.
-  static ExitStatus wait(Child& c, std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
-    return c.wait(timeout);
-  }
-  // Every member still running gets SIGINT (the last started first) and 10 s
-  // to exit; true when each exited 0.
-  bool stop_all() {
-    bool clean = true;
-    for (auto it = members_.rbegin(); it != members_.rend(); ++it) {
-      it->child->signal(SIGINT);
-      const ExitStatus s = it->child->wait(std::chrono::seconds(10));
-      clean = clean && s.exited && s.code == 0;
-    }
-    return clean;
-  }
-  // Every member's log under its label, for an assertion's message.
-  std::string logs() const {
-    std::string out;
-    for (const auto& m : members_) out += "--- " + m.label + ".log\n" + m.child->log();
-    return out;
-  }
-  const std::string& domain() const noexcept { return domain_; }
 
  private:
   struct Member {

@@ -80,6 +80,22 @@ struct Codec {
   static void from(const YAML::Node& n, V& v) { detail::generic_from_yaml(n, v); }
 };
 
+// A range [lo, hi] of a struct with members lo and hi, as Schema::Range
+// reads it: a Codec<R> can be this one (struct Codec<R> : LoHiCodec<R> {}).
+template <class R>
+struct LoHiCodec {
+  static YAML::Node to(const R& r) { return Schema::range_default(r.lo, r.hi); }
+  static void from(const YAML::Node& n, R& r) {
+    r.lo = n[0].as<double>();
+    r.hi = n[1].as<double>();
+  }
+};
+// The check of such a range (a bound key's check): empty, or what is wrong.
+template <class R>
+std::string ordered_range(const R& r) {
+  return r.lo > r.hi ? "range [lo, hi] has lo > hi" : "";
+}
+
 namespace detail {
 template <class V>
 YAML::Node to_yaml(const V& v) { return Codec<V>::to(v); }

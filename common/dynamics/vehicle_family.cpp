@@ -27,16 +27,13 @@ double draw_log(std::mt19937_64& rng, const FamilyRange& r) {
 namespace rotorguard::config {
 // A range in a family file: [lo, hi].
 template <>
-struct Codec<dynamics::FamilyRange> {
-  static YAML::Node to(const dynamics::FamilyRange& r) { return Schema::range_default(r.lo, r.hi); }
-  static void from(const YAML::Node& n, dynamics::FamilyRange& r) { r = {n[0].as<double>(), n[1].as<double>()}; }
-};
+struct Codec<dynamics::FamilyRange> : LoHiCodec<dynamics::FamilyRange> {};
 }  // namespace rotorguard::config
 
 namespace rotorguard::dynamics {
 namespace {
 
-std::string ordered(const FamilyRange& r) { return r.lo > r.hi ? "range [lo, hi] has lo > hi" : ""; }
+std::string ordered(const FamilyRange& r) { return config::ordered_range(r); }
 std::string positive(const FamilyRange& r) {
   if (r.lo > r.hi) return ordered(r);
   return r.lo > 0 ? "" : "must be > 0";

@@ -76,10 +76,7 @@ std::optional<dynamics::RotorFault> draw_second_fault(const CampaignSpec& spec, 
 namespace rotorguard::config {
 // A range in a campaign spec: [lo, hi].
 template <>
-struct Codec<scenario::Range> {
-  static YAML::Node to(const scenario::Range& r) { return Schema::range_default(r.lo, r.hi); }
-  static void from(const YAML::Node& n, scenario::Range& r) { r = {n[0].as<double>(), n[1].as<double>()}; }
-};
+struct Codec<scenario::Range> : LoHiCodec<scenario::Range> {};
 }  // namespace rotorguard::config
 
 namespace rotorguard::scenario {
@@ -93,9 +90,7 @@ using S = CampaignSpec;
 const config::Fields<S>& campaign_fields() {
   static const config::Fields<S> fields = [] {
     config::Fields<S> f("campaign spec");
-    const std::function<std::string(const Range&)> ordered = [](const Range& r) {
-      return r.lo > r.hi ? std::string("range [lo, hi] has lo > hi") : std::string();
-    };
+    const std::function<std::string(const Range&)> ordered = config::ordered_range<Range>;
     const auto range_at = [&](const std::string& key, const std::string& unit, double min, double max,
                               const std::string& doc, auto ref) {
       f.bind<Range>(key, Schema::Range(unit, min, max, doc), ref, ordered);
@@ -238,7 +233,9 @@ CampaignSpec load_campaign(const std::string& path) {
   }
   if (const YAML::Node at = g["at"]) {
     s.gain_switch_at = Range{at[0].as<double>(), at[1].as<double>()};
-    if (s.gain_switch_at->lo > s.gain_switch_at->hi) throw doc.error_at(at, "gain_switch.at", "range [lo, hi] has lo > hi");
+    if (const std::string what = config::ordered_range(*s.gain_switch_at); !what.empty()) {
+      throw doc.error_at(at, "gain_switch.at", what);
+    }
   }
   if (s.mission_hover_weight + s.mission_random_weight <= 0) {
     throw doc.error_at(r["mission"]["kinds"], "mission.kinds", "every mission weight is 0");

@@ -140,7 +140,7 @@ add_dependencies(network_faults_integration_test rotorguard-plant rotorguard-con
 # DDS that case is skipped.
 rotorguard_gtest(autopilot_input_test
   SOURCES integration/autopilot_input_test.cpp
-  LIBS rotorguard_test_support rotorguard_inference_core rotorguard_foreign_idl rotorguard_recording SQLiteCpp
+  LIBS rotorguard_test_support rotorguard_inference_node rotorguard_foreign_idl rotorguard_recording SQLiteCpp
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(autopilot_input_test rotorguard-plant rotorguard-controller rotorguard-fault-injector
   rotorguard-recorder rotorguard-inference rotorguard-replay)

@@ -241,7 +241,7 @@ void Engine::note_status(Slot& v, const ImuIn& s, DetectionState state, int held
   int rotor_key = 0;
   for (std::size_t r = 0; r < 4; ++r) {
     const Debouncer& d = v.rotor_debounce[r];
-    const bool on = state != DETECTION_GROUNDED && state != DETECTION_WARMING_UP && d.alarm();
+    const bool on = state != DetectionState::kGrounded && state != DetectionState::kWarmingUp && d.alarm();
     rotor_alarm[r] = on ? labels::condition_of(d.alarm_label()) : 0;
     rotor_key = rotor_key * 6 + rotor_alarm[r];
   }
@@ -251,31 +251,31 @@ void Engine::note_status(Slot& v, const ImuIn& s, DetectionState state, int held
   if (!changed && s.stamp_ns >= v.status_stamp && s.stamp_ns - v.status_stamp < status_period_ns_) return;
   v.status_key = key;
   v.status_stamp = s.stamp_ns;
-  FaultStatus& f = status_;
-  f.vehicle_id(s.vehicle_id);
-  f.timestamp(s.stamp_ns / 1000);
-  f.stamp_ns(s.stamp_ns);
-  f.seq(s.seq);
-  f.state(state);
-  f.changed(changed);
+  StatusRecord& f = status_;
+  f.vehicle_id = s.vehicle_id;
+  f.timestamp = s.stamp_ns / 1000;
+  f.stamp_ns = s.stamp_ns;
+  f.seq = s.seq;
+  f.state = state;
+  f.changed = changed;
   const int rotor = held >= 0 ? rotor_of_[std::size_t(held)] : 0;
   const int condition = held >= 0 ? condition_of_[std::size_t(held)] : 0;
-  f.alarm_condition(static_cast<FaultCondition>(condition));
-  f.alarm_rotor(static_cast<std::uint8_t>(rotor));
+  f.alarm_condition = static_cast<FaultCondition>(condition);
+  f.alarm_rotor = static_cast<std::uint8_t>(rotor);
   unsigned mask = rotor >= 1 && rotor <= 4 ? 1u << (rotor - 1) : 0u;
-  f.rotor_condition().fill(CONDITION_HOVER);
-  if (rotor >= 1 && rotor <= 4) f.rotor_condition()[std::size_t(rotor - 1)] = static_cast<FaultCondition>(condition);
+  f.rotor_condition.fill(FaultCondition::kHover);
+  if (rotor >= 1 && rotor <= 4) f.rotor_condition[std::size_t(rotor - 1)] = static_cast<FaultCondition>(condition);
   for (std::size_t r = 0; r < 4; ++r) {
     if (rotor_alarm[r] == 0) continue;
     mask |= 1u << r;
-    f.rotor_condition()[r] = static_cast<FaultCondition>(rotor_alarm[r]);  // its own, where it has one
+    f.rotor_condition[r] = static_cast<FaultCondition>(rotor_alarm[r]);  // its own, where it has one
   }
-  f.motor_failure_mask(static_cast<std::uint16_t>(mask));
-  f.rotor_confidence().fill(0.0f);
+  f.motor_failure_mask = static_cast<std::uint16_t>(mask);
+  f.rotor_confidence.fill(0.0f);
   if (p) {
     for (int k = 0; k < stream_.classes(); ++k) {
       const int r = rotor_of_[std::size_t(k)];
-      if (r >= 1 && r <= 4) f.rotor_confidence()[std::size_t(r - 1)] += p[k];
+      if (r >= 1 && r <= 4) f.rotor_confidence[std::size_t(r - 1)] += p[k];
     }
   }
   status_pending_ = true;
@@ -293,14 +293,14 @@ bool Engine::flight_phase(std::uint32_t vehicle_id, std::uint64_t stamp_ns, bool
   return true;
 }
 
-bool Engine::fault_status(FaultStatus& out) noexcept {
+bool Engine::fault_status(StatusRecord& out) noexcept {
   if (!status_pending_) return false;
   out = status_;
   status_pending_ = false;
   return true;
 }
 
-bool Engine::process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept {
+bool Engine::process(const ImuIn& s, std::int64_t now_ns, DetectionRecord& out) noexcept {
   if (!commands_) return classify(s, nullptr, now_ns, out);
   status_pending_ = false;
   release_slot_ = -1;
@@ -388,11 +388,11 @@ void Engine::command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const n
   std::fill(u, u + 4, 0.0f);
 }
 
-bool Engine::release(std::int64_t now_ns, Detection& out, bool& published) noexcept {
+bool Engine::release(std::int64_t now_ns, DetectionRecord& out, bool& published) noexcept {
   return release_waiting(now_ns, out, published, false);
 }
 
-bool Engine::flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, bool& published) noexcept {
+bool Engine::flush(std::int64_t now_ns, std::int64_t silent_ns, DetectionRecord& out, bool& published) noexcept {
   published = false;
   if (!commands_) return false;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
@@ -409,7 +409,7 @@ bool Engine::flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, 
   return false;
 }
 
-bool Engine::release_waiting(std::int64_t now_ns, Detection& out, bool& published, bool no_more_commands) noexcept {
+bool Engine::release_waiting(std::int64_t now_ns, DetectionRecord& out, bool& published, bool no_more_commands) noexcept {
   published = false;
   if (release_slot_ < 0) return false;
   Slot& v = slots_[std::size_t(release_slot_)];
@@ -430,7 +430,7 @@ bool Engine::release_waiting(std::int64_t now_ns, Detection& out, bool& publishe
   return true;
 }
 
-bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detection& out) noexcept {
+bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, DetectionRecord& out) noexcept {
   status_pending_ = false;
   ++counters_.samples;
   bool finite = true, plausible = true;
@@ -512,25 +512,25 @@ bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detec
 
   float* p = probabilities_.data();
   const bool ready = stream_.push(v.state, col, p);
-  out.vehicle_id(s.vehicle_id);
-  out.stamp_ns(s.stamp_ns);
-  out.seq(s.seq);
+  out.vehicle_id = s.vehicle_id;
+  out.stamp_ns = s.stamp_ns;
+  out.seq = s.seq;
   // Every stride-th sample since the window (re)started, warming up or not
   // (so that a monitor sees the vehicle from its first sample).
   const bool publish = (v.state.samples() - 1) % options_.stride == 0;
   if (!ready) {
-    note_status(v, s, DETECTION_WARMING_UP, -1, nullptr);
+    note_status(v, s, DetectionState::kWarmingUp, -1, nullptr);
     if (!publish) return false;
-    out.condition(CONDITION_HOVER);
-    out.rotor(0);
-    out.classes(static_cast<std::uint8_t>(stream_.classes()));
-    out.probabilities().fill(0.0f);
-    out.margin(0.0f);
-    out.state(DETECTION_WARMING_UP);
-    out.alarm_condition(CONDITION_HOVER);
-    out.alarm_rotor(0);
-    out.rotor_conditions().fill(CONDITION_HOVER);
-    out.rotor_effectiveness().fill(std::numeric_limits<float>::quiet_NaN());
+    out.condition = FaultCondition::kHover;
+    out.rotor = 0;
+    out.classes = static_cast<std::uint8_t>(stream_.classes());
+    out.probabilities.fill(0.0f);
+    out.margin = 0.0f;
+    out.state = DetectionState::kWarmingUp;
+    out.alarm_condition = FaultCondition::kHover;
+    out.alarm_rotor = 0;
+    out.rotor_conditions.fill(FaultCondition::kHover);
+    out.rotor_effectiveness.fill(std::numeric_limits<float>::quiet_NaN());
     ++counters_.detections;
     return true;
   }
@@ -562,24 +562,24 @@ bool Engine::classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detec
   }
   const bool alarm = armed && v.debounce.alarm();
   const auto held = std::size_t(v.debounce.alarm_label());
-  const DetectionState state = !armed ? DETECTION_GROUNDED : alarm ? DETECTION_ALARM : DETECTION_NOMINAL;
+  const DetectionState state = !armed ? DetectionState::kGrounded : alarm ? DetectionState::kAlarm : DetectionState::kNominal;
   note_status(v, s, state, alarm ? int(held) : -1, p);
   if (!publish) return false;
-  out.condition(static_cast<FaultCondition>(condition_of_[std::size_t(top)]));
-  out.rotor(static_cast<std::uint8_t>(rotor_of_[std::size_t(top)]));
-  out.classes(static_cast<std::uint8_t>(stream_.classes()));
-  std::copy(p, p + stream_.classes(), out.probabilities().begin());
-  std::fill(out.probabilities().begin() + stream_.classes(), out.probabilities().end(), 0.0f);
-  out.margin(margin);
-  out.state(state);
-  out.alarm_condition(static_cast<FaultCondition>(alarm ? condition_of_[held] : 0));
-  out.alarm_rotor(static_cast<std::uint8_t>(alarm ? rotor_of_[held] : 0));
+  out.condition = static_cast<FaultCondition>(condition_of_[std::size_t(top)]);
+  out.rotor = static_cast<std::uint8_t>(rotor_of_[std::size_t(top)]);
+  out.classes = static_cast<std::uint8_t>(stream_.classes());
+  std::copy(p, p + stream_.classes(), out.probabilities.begin());
+  std::fill(out.probabilities.begin() + stream_.classes(), out.probabilities.end(), 0.0f);
+  out.margin = margin;
+  out.state = state;
+  out.alarm_condition = static_cast<FaultCondition>(alarm ? condition_of_[held] : 0);
+  out.alarm_rotor = static_cast<std::uint8_t>(alarm ? rotor_of_[held] : 0);
   rotor_states(p, top, out);
   ++counters_.detections;
   return true;
 }
 
-void Engine::rotor_states(const float* p, int top, Detection& out) const noexcept {
+void Engine::rotor_states(const float* p, int top, DetectionRecord& out) const noexcept {
   const cnn::Heads& h = stream_.heads();
   constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
   for (int r = 0; r < 4; ++r) {
@@ -593,11 +593,11 @@ void Engine::rotor_states(const float* p, int top, Detection& out) const noexcep
       // 6-condition model's fault names no rotor, so no rotor's state is known.
       const bool unnamed = condition_of_[std::size_t(top)] != 0 && rotor_of_[std::size_t(top)] == 0;
       if (rotor_of_[std::size_t(top)] == r + 1) condition = condition_of_[std::size_t(top)];
-      if (condition == CONDITION_HOVER && !unnamed) effectiveness = 1.0f;
-      if (condition == CONDITION_FAILURE) effectiveness = 0.0f;
+      if (condition == int(FaultCondition::kHover) && !unnamed) effectiveness = 1.0f;
+      if (condition == int(FaultCondition::kFailure)) effectiveness = 0.0f;
     }
-    out.rotor_conditions()[std::size_t(r)] = static_cast<FaultCondition>(condition);
-    out.rotor_effectiveness()[std::size_t(r)] = effectiveness;
+    out.rotor_conditions[std::size_t(r)] = static_cast<FaultCondition>(condition);
+    out.rotor_effectiveness[std::size_t(r)] = effectiveness;
   }
 }
 

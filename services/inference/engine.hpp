@@ -80,8 +80,7 @@
 #include <string>
 #include <vector>
 
-#include "Detection.h"
-#include "FaultStatus.h"
+#include "inference/records.hpp"
 #include "cnn/streaming.hpp"
 #include "dataset/dataset.hpp"
 #include "labels/holds.hpp"
@@ -187,7 +186,7 @@ class Engine {
   // One IMU sample; true when `out` holds a detection to publish (latency_ns
   // is left for the publisher to set). A commands model keeps the sample
   // waiting for its command and returns false: call release() after it.
-  bool process(const ImuIn& s, std::int64_t now_ns, Detection& out) noexcept;
+  bool process(const ImuIn& s, std::int64_t now_ns, DetectionRecord& out) noexcept;
   // Commands models: a motor command of a vehicle (a vehicle not yet known
   // gets its slot: false, counted no_slot, when every slot is taken). Call
   // release() after it.
@@ -197,7 +196,7 @@ class Engine {
   // wait); `published` then says whether `out` holds a detection, and
   // fault_status() may hold a FaultStatus either way. Call it until false.
   // Without commands: always false.
-  bool release(std::int64_t now_ns, Detection& out, bool& published) noexcept;
+  bool release(std::int64_t now_ns, DetectionRecord& out, bool& published) noexcept;
   // Commands models: classifies one sample still waiting for a command that
   // will not come, with the newest command held (counted commands_late): a
   // sample of a vehicle whose IMU has been silent for silent_ns or more (its
@@ -205,7 +204,7 @@ class Engine {
   // it), or of any vehicle for silent_ns 0 (the service stops); counted
   // commands_flushed too. `published` as release(). Call it until false;
   // without commands always false.
-  bool flush(std::int64_t now_ns, std::int64_t silent_ns, Detection& out, bool& published) noexcept;
+  bool flush(std::int64_t now_ns, std::int64_t silent_ns, DetectionRecord& out, bool& published) noexcept;
   // Commands models: true when command(c) now could push out of its
   // vehicle's history a command that a sample still to come needs: the
   // vehicle holds kCommandHistory - 1 commands stamped after its newest IMU
@@ -229,7 +228,7 @@ class Engine {
   // After process(): true when that sample's vehicle owes a FaultStatus (its
   // state changed, or status_period_ms passed), which `out` then holds; false
   // once it was handed out, and after a dropped sample.
-  bool fault_status(FaultStatus& out) noexcept;
+  bool fault_status(StatusRecord& out) noexcept;
   // The sample after this one is of `vehicle_id`: start loading its window
   // into cache (StreamingNetwork::prefetch) while this one runs.
   void prefetch(std::uint32_t vehicle_id) const noexcept;
@@ -295,10 +294,10 @@ class Engine {
   const float* column(const float* x, const float* prev, const float* u) noexcept;
   // One IMU sample into its vehicle's window (process() without commands;
   // release() with, u its command).
-  bool classify(const ImuIn& s, const float* u, std::int64_t now_ns, Detection& out) noexcept;
+  bool classify(const ImuIn& s, const float* u, std::int64_t now_ns, DetectionRecord& out) noexcept;
   // release() and flush(): the oldest waiting sample of release_slot_, its
   // command or (no_more_commands, or command_wait exceeded) the newest held.
-  bool release_waiting(std::int64_t now_ns, Detection& out, bool& published, bool no_more_commands) noexcept;
+  bool release_waiting(std::int64_t now_ns, DetectionRecord& out, bool& published, bool no_more_commands) noexcept;
   // The newest command of v stamped at or before stamp_ns (0s before the first).
   void command_at(const Slot& v, std::uint64_t stamp_ns, float* u) const noexcept;
 
@@ -329,12 +328,12 @@ class Engine {
   std::vector<int> condition_of_, rotor_of_;  // per class
   // Detection::rotor_conditions and rotor_effectiveness from the outputs p
   // (the heads', or without heads the label `top`'s).
-  void rotor_states(const float* p, int top, Detection& out) const noexcept;
+  void rotor_states(const float* p, int top, DetectionRecord& out) const noexcept;
   std::uint64_t gap_ns_ = 0, period_ns_ = 0, status_period_ns_ = 0;
   double min_fault_probability_ = 0.0;
   labels::ConditionThresholds min_fault_probability_for_ = labels::kNoConditionThresholds;
   labels::ConditionWeights condition_weight_ = labels::kNoConditionWeights;
-  FaultStatus status_;
+  StatusRecord status_;
   bool status_pending_ = false;
   std::vector<Slot> slots_;
   std::vector<int> free_;               // free slot indices (a stack)

@@ -123,6 +123,43 @@ ForeignStream foreign_stream(const InferenceOptions& o) {
   return {"fmu/out/sensor_combined", "px4_msgs::msg::dds_::SensorCombined_"};
 }
 
+// The core's records as the wire's samples (copies of fixed-size fields).
+template <class E, class D, std::size_t N>
+void copy_enums(const std::array<E, N>& from, std::array<D, N>& to) noexcept {
+  for (std::size_t i = 0; i < N; ++i) to[i] = static_cast<D>(from[i]);
+}
+
+void copy_to_idl(const DetectionRecord& r, rotorguard::Detection& d) noexcept {
+  d.vehicle_id(r.vehicle_id);
+  d.stamp_ns(r.stamp_ns);
+  d.seq(r.seq);
+  d.condition(static_cast<rotorguard::FaultCondition>(r.condition));
+  d.rotor(r.rotor);
+  d.classes(r.classes);
+  d.probabilities() = r.probabilities;
+  d.margin(r.margin);
+  d.state(static_cast<rotorguard::DetectionState>(r.state));
+  d.alarm_condition(static_cast<rotorguard::FaultCondition>(r.alarm_condition));
+  d.alarm_rotor(r.alarm_rotor);
+  d.latency_ns(r.latency_ns);
+  copy_enums(r.rotor_conditions, d.rotor_conditions());
+  d.rotor_effectiveness() = r.rotor_effectiveness;
+}
+
+void copy_to_idl(const StatusRecord& r, rotorguard::FaultStatus& f) noexcept {
+  f.vehicle_id(r.vehicle_id);
+  f.timestamp(r.timestamp);
+  f.stamp_ns(r.stamp_ns);
+  f.seq(r.seq);
+  f.motor_failure_mask(r.motor_failure_mask);
+  copy_enums(r.rotor_condition, f.rotor_condition());
+  f.rotor_confidence() = r.rotor_confidence;
+  f.state(static_cast<rotorguard::DetectionState>(r.state));
+  f.alarm_condition(static_cast<rotorguard::FaultCondition>(r.alarm_condition));
+  f.alarm_rotor(r.alarm_rotor);
+  f.changed(r.changed);
+}
+
 }  // namespace
 
 struct InferenceNode::Impl {
@@ -726,8 +763,9 @@ struct InferenceNode::Impl {
   void publish(bool out, std::int64_t source_wall_ns, bool measured = true) {
     if (out) {
       const std::int64_t latency_ns = std::max<std::int64_t>(0, wall_ns() - source_wall_ns);
-      det.latency_ns(static_cast<std::uint64_t>(latency_ns));
-      if (detections.write(det)) {
+      det.latency_ns = static_cast<std::uint64_t>(latency_ns);
+      copy_to_idl(det, det_sample);
+      if (detections.write(det_sample)) {
         ++published;
         if (measured) latency.add(1e-3 * double(latency_ns));
       } else {
@@ -735,7 +773,8 @@ struct InferenceNode::Impl {
       }
     }
     if (statuses && engine->fault_status(status)) {
-      if (statuses.write(status)) ++fault_statuses;
+      copy_to_idl(status, status_sample);
+      if (statuses.write(status_sample)) ++fault_statuses;
       else ++write_failures;
     }
   }
@@ -850,8 +889,10 @@ struct InferenceNode::Impl {
   std::set<std::string> subscribed;  // the follower thread's: topics with a reader
   std::thread follower;
   // The inference thread's own.
-  rotorguard::Detection det;
-  rotorguard::FaultStatus status;
+  DetectionRecord det;
+  StatusRecord status;
+  rotorguard::Detection det_sample;  // det and status as written
+  rotorguard::FaultStatus status_sample;
   std::uint64_t fault_statuses = 0;
   LatencyHistogram latency;
   std::uint64_t published = 0, write_failures = 0, last_dropped = 0, last_commands_late = 0;

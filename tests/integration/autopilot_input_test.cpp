@@ -540,13 +540,13 @@ TEST(AutopilotInput, Px4ActuatorMotorsFeedAModelThatReadsTheMotorCommands) {
   eo.arm_in_air_only = false;
   Engine engine(m, model_path, eo);
   std::map<std::uint64_t, std::vector<float>> expected;
-  rotorguard::Detection d;
+  inference::DetectionRecord d;
   bool out = false;
   for (std::size_t k = 0; k < kSamples; ++k) {
     engine.process(samples[k], 0, d);
     engine.command(commands[k], 0);
     while (engine.release(0, d, out)) {
-      if (out) expected[d.stamp_ns()] = std::vector<float>(d.probabilities().begin(), d.probabilities().begin() + 21);
+      if (out) expected[d.stamp_ns] = std::vector<float>(d.probabilities.begin(), d.probabilities.begin() + 21);
     }
   }
   ASSERT_EQ(expected.size(), kSamples);

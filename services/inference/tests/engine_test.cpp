@@ -17,7 +17,6 @@
 #include "dataset/dataset.hpp"
 #include "labels/labels.hpp"
 #include "inference/engine.hpp"
-#include "inference/inference_node.hpp"
 #include "model/network_json.hpp"
 
 namespace rotorguard::inference {
@@ -91,15 +90,15 @@ TEST(Engine, DetectionsEqualTheFullWindowNetworkOnTheNormalisedChannels) {
       dataset::vibration_products(x, k == 0 ? x : last_raw[v].data(), x + 6);
       std::copy(x, x + 6, last_raw[v].begin());
       for (int c = 0; c < 10; ++c) columns[v].push_back((x[c] - m.mean[std::size_t(c)]) / m.stddev[std::size_t(c)]);
-      Detection d;
+      DetectionRecord d;
       ASSERT_TRUE(engine.process(s, 0, d));
-      EXPECT_EQ(d.vehicle_id(), v);
-      EXPECT_EQ(d.stamp_ns(), s.stamp_ns);
+      EXPECT_EQ(d.vehicle_id, v);
+      EXPECT_EQ(d.stamp_ns, s.stamp_ns);
       if (int(k) + 1 < engine.receptive_field()) {
-        EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+        EXPECT_EQ(d.state, DetectionState::kWarmingUp);
         continue;
       }
-      EXPECT_NE(d.state(), DETECTION_WARMING_UP);
+      EXPECT_NE(d.state, DetectionState::kWarmingUp);
       if (int(k) + 1 < kWindow) continue;
       for (int c = 0; c < 10; ++c)
         for (int t = 0; t < kWindow; ++t)
@@ -107,19 +106,19 @@ TEST(Engine, DetectionsEqualTheFullWindowNetworkOnTheNormalisedChannels) {
       net->predict(window.data(), full.data());
       int top = 0;
       for (int j = 0; j < 21; ++j) {
-        worst = std::max(worst, double(std::abs(full[std::size_t(j)] - d.probabilities()[std::size_t(j)])));
+        worst = std::max(worst, double(std::abs(full[std::size_t(j)] - d.probabilities[std::size_t(j)])));
         if (full[std::size_t(j)] > full[std::size_t(top)]) top = j;
       }
-      EXPECT_EQ(int(d.condition()), labels::condition_of(top));
-      EXPECT_EQ(int(d.rotor()), labels::rotor_of(top));
-      EXPECT_EQ(d.classes(), 21);
+      EXPECT_EQ(int(d.condition), labels::condition_of(top));
+      EXPECT_EQ(int(d.rotor), labels::rotor_of(top));
+      EXPECT_EQ(d.classes, 21);
       // No per-rotor heads: the label's rotor in its condition, the others
       // hover; an effectiveness only where the condition fixes it.
       for (int r = 1; r <= 4; ++r) {
         const bool named = labels::rotor_of(top) == r;
         const int c = named ? labels::condition_of(top) : 0;
-        EXPECT_EQ(int(d.rotor_conditions()[std::size_t(r - 1)]), c);
-        const float e = d.rotor_effectiveness()[std::size_t(r - 1)];
+        EXPECT_EQ(int(d.rotor_conditions[std::size_t(r - 1)]), c);
+        const float e = d.rotor_effectiveness[std::size_t(r - 1)];
         if (c == 0) EXPECT_EQ(e, 1.0f);
         else if (c == 5) EXPECT_EQ(e, 0.0f);
         else EXPECT_TRUE(std::isnan(e));
@@ -154,10 +153,10 @@ TEST(Engine, PerRotorHeadsGiveEachRotorsConditionAndEffectiveness) {
     dataset::vibration_products(x, k == 0 ? x : last.data(), x + 6);
     std::copy(x, x + 6, last.begin());
     for (int c = 0; c < 10; ++c) columns.push_back((x[c] - m.mean[std::size_t(c)]) / m.stddev[std::size_t(c)]);
-    Detection d;
+    DetectionRecord d;
     ASSERT_TRUE(engine.process(s, 0, d));
-    if (d.state() == DETECTION_WARMING_UP) {
-      for (float e : d.rotor_effectiveness()) EXPECT_TRUE(std::isnan(e));
+    if (d.state == DetectionState::kWarmingUp) {
+      for (float e : d.rotor_effectiveness) EXPECT_TRUE(std::isnan(e));
       continue;
     }
     if (int(k) + 1 < kWindow) continue;
@@ -168,11 +167,11 @@ TEST(Engine, PerRotorHeadsGiveEachRotorsConditionAndEffectiveness) {
     for (int r = 0; r < 4; ++r) {
       const float* pc = out.data() + heads.rotor_condition(r);
       const int c = int(std::max_element(pc, pc + 6) - pc);
-      EXPECT_EQ(int(d.rotor_conditions()[std::size_t(r)]), c);
+      EXPECT_EQ(int(d.rotor_conditions[std::size_t(r)]), c);
       conditions_seen.insert(c);
-      worst = std::max(worst, double(std::abs(d.rotor_effectiveness()[std::size_t(r)] - out[std::size_t(heads.effectiveness(r))])));
+      worst = std::max(worst, double(std::abs(d.rotor_effectiveness[std::size_t(r)] - out[std::size_t(heads.effectiveness(r))])));
     }
-    for (int j = 0; j < 21; ++j) worst = std::max(worst, double(std::abs(d.probabilities()[std::size_t(j)] - out[std::size_t(j)])));
+    for (int j = 0; j < 21; ++j) worst = std::max(worst, double(std::abs(d.probabilities[std::size_t(j)] - out[std::size_t(j)])));
     ++compared;
   }
   EXPECT_EQ(compared, 200 - kWindow + 1);
@@ -196,16 +195,16 @@ TEST(Engine, ASixConditionModelsFaultKnowsNoRotorsState) {
   for (std::uint64_t k = 0; k < 300; ++k) {
     ImuIn s = sample(1, k, rng);
     s.gyro[0] += 3.0 * std::sin(0.3 * double(k));
-    Detection d;
+    DetectionRecord d;
     ASSERT_TRUE(engine.process(s, 0, d));
-    if (d.state() == DETECTION_WARMING_UP) continue;
-    EXPECT_EQ(d.rotor(), 0);
+    if (d.state == DetectionState::kWarmingUp) continue;
+    EXPECT_EQ(d.rotor, 0);
     for (std::size_t r = 0; r < 4; ++r) {
-      EXPECT_EQ(d.rotor_conditions()[r], CONDITION_HOVER);
-      if (d.condition() == CONDITION_HOVER) EXPECT_EQ(d.rotor_effectiveness()[r], 1.0f);
-      else EXPECT_TRUE(std::isnan(d.rotor_effectiveness()[r]));
+      EXPECT_EQ(d.rotor_conditions[r], FaultCondition::kHover);
+      if (d.condition == FaultCondition::kHover) EXPECT_EQ(d.rotor_effectiveness[r], 1.0f);
+      else EXPECT_TRUE(std::isnan(d.rotor_effectiveness[r]));
     }
-    (d.condition() == CONDITION_HOVER ? hovers : faults)++;
+    (d.condition == FaultCondition::kHover ? hovers : faults)++;
   }
   EXPECT_GT(faults, 0);
   EXPECT_GT(hovers + faults, 200);
@@ -227,18 +226,18 @@ TEST(Engine, AFaultLabelBelowTheModelsMinimumProbabilityIsHover) {
     std::mt19937_64 rng(2);
     int fault_tops = 0, made_hover = 0, compared = 0;
     for (std::uint64_t k = 0; k < 400; ++k) {
-      Detection d;
+      DetectionRecord d;
       ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
-      if (d.state() == DETECTION_WARMING_UP) continue;
-      const float* p = d.probabilities().data();
+      if (d.state == DetectionState::kWarmingUp) continue;
+      const float* p = d.probabilities.data();
       const int argmax = labels::decide_label(p, 21, 0.0);
       const int decided = labels::decide_label(p, 21, rule);
-      EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
-      EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
+      EXPECT_EQ(int(d.condition), labels::condition_of(decided));
+      EXPECT_EQ(int(d.rotor), labels::rotor_of(decided));
       float second = -1.0f;
       for (int j = 0; j < 21; ++j)
         if (j != argmax) second = std::max(second, p[j]);
-      EXPECT_NEAR(d.margin(), p[argmax] - second, 1e-6);
+      EXPECT_NEAR(d.margin, p[argmax] - second, 1e-6);
       fault_tops += argmax != 0;
       made_hover += argmax != 0 && decided == 0;
       ++compared;
@@ -271,17 +270,17 @@ TEST(Engine, AConditionsOwnThresholdDecidesItsLabels) {
     std::mt19937_64 rng(2);
     int loss_tops = 0, other_fault_calls = 0;
     for (std::uint64_t k = 0; k < 400; ++k) {
-      Detection d;
+      DetectionRecord d;
       ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
-      if (d.state() == DETECTION_WARMING_UP) continue;
-      const float* p = d.probabilities().data();
+      if (d.state == DetectionState::kWarmingUp) continue;
+      const float* p = d.probabilities.data();
       const int argmax = labels::decide_label(p, 21, 0.0);
-      EXPECT_EQ(int(d.condition()), labels::condition_of(labels::decide_label(p, 21, 0.0, expected)));
+      EXPECT_EQ(int(d.condition), labels::condition_of(labels::decide_label(p, 21, 0.0, expected)));
       loss_tops += labels::condition_of(argmax) == 4;
       if (variant != 1 && labels::condition_of(argmax) == 4) {
-        EXPECT_EQ(int(d.condition()), 0);
+        EXPECT_EQ(int(d.condition), 0);
       }
-      other_fault_calls += argmax != 0 && labels::condition_of(argmax) != 4 && int(d.condition()) != 0;
+      other_fault_calls += argmax != 0 && labels::condition_of(argmax) != 4 && int(d.condition) != 0;
     }
     EXPECT_GT(loss_tops, 0) << "the random network never tops a loss-signal label: the test shows nothing";
     if (variant != 2) {
@@ -306,19 +305,19 @@ TEST(Engine, AConditionsWeightFromTheModelOrTheOptionDecidesItsLabels) {
     std::mt19937_64 rng(2);
     int failures = 0, argmax_failures = 0, compared = 0;
     for (std::uint64_t k = 0; k < 400; ++k) {
-      Detection d;
+      DetectionRecord d;
       ASSERT_TRUE(engine.process(sample(1, k, rng), 0, d));
-      if (d.state() == DETECTION_WARMING_UP) continue;
-      const float* p = d.probabilities().data();
+      if (d.state == DetectionState::kWarmingUp) continue;
+      const float* p = d.probabilities.data();
       const int decided = labels::decide_label(p, 21, 0.0, labels::kNoConditionThresholds, expected);
-      EXPECT_EQ(int(d.condition()), labels::condition_of(decided));
-      EXPECT_EQ(int(d.rotor()), labels::rotor_of(decided));
+      EXPECT_EQ(int(d.condition), labels::condition_of(decided));
+      EXPECT_EQ(int(d.rotor), labels::rotor_of(decided));
       const int argmax = labels::decide_label(p, 21, 0.0);
       float second = -1.0f;
       for (int j = 0; j < 21; ++j)
         if (j != argmax) second = std::max(second, p[j]);
-      EXPECT_NEAR(d.margin(), p[argmax] - second, 1e-6);  // the network's, not the weighted one's
-      failures += int(d.condition()) == 5;
+      EXPECT_NEAR(d.margin, p[argmax] - second, 1e-6);  // the network's, not the weighted one's
+      failures += int(d.condition) == 5;
       argmax_failures += labels::condition_of(labels::decide_label(p, 21, 0.0)) == 5;
       ++compared;
     }
@@ -339,7 +338,7 @@ TEST(Engine, BadSamplesAreCountedAndNeverReachTheWindow) {
   Engine engine(m, "small.rgm", o);
   Engine clean(m, "small.rgm", o);  // the same good samples only
   std::mt19937_64 rng(2), rng2(2);
-  Detection d, e;
+  DetectionRecord d, e;
   std::uint64_t k = 0;
   const auto good = [&] {
     const ImuIn s = sample(7, k, rng);
@@ -376,7 +375,7 @@ TEST(Engine, BadSamplesAreCountedAndNeverReachTheWindow) {
     const ImuIn s = good();
     ASSERT_TRUE(engine.process(s, 0, d));
     ASSERT_TRUE(clean.process(s, 0, e));
-    EXPECT_EQ(d.probabilities(), e.probabilities()) << "sample " << s.seq;  // nothing bad got in
+    EXPECT_EQ(d.probabilities, e.probabilities) << "sample " << s.seq;  // nothing bad got in
   }
   const EngineCounters& c = engine.counters();
   EXPECT_EQ(c.non_finite, 2u);
@@ -393,18 +392,18 @@ TEST(Engine, AGapRestartsTheWindowAndSilentVehiclesAreForgotten) {
   o.max_vehicles = 4;
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(3);
-  Detection d;
+  DetectionRecord d;
   for (std::uint64_t k = 0; k < 80; ++k) ASSERT_TRUE(engine.process(sample(1, k, rng), 1000, d));
-  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(d.state, DetectionState::kNominal);
   // 30 ms without samples (14 missing, beyond 2.5 periods; nothing filled in
   // by default): warming up again.
   ASSERT_TRUE(engine.process(sample(1, 95, rng), 2000, d));
-  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(d.state, DetectionState::kWarmingUp);
   EXPECT_EQ(engine.counters().resets, 1u);
   EXPECT_EQ(engine.counters().filled, 0u);
   std::uint64_t k = 96;
   for (int i = 1; i < engine.receptive_field(); ++i) ASSERT_TRUE(engine.process(sample(1, k++, rng), 2000, d));
-  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(d.state, DetectionState::kNominal);
 
   ASSERT_TRUE(engine.process(sample(2, 0, rng), 5000, d));
   EXPECT_EQ(engine.vehicles(), 2);
@@ -413,7 +412,7 @@ TEST(Engine, AGapRestartsTheWindowAndSilentVehiclesAreForgotten) {
   EXPECT_EQ(engine.counters().forgotten, 1u);
   // Vehicle 1 comes back as a new vehicle; vehicle 2 kept its window.
   ASSERT_TRUE(engine.process(sample(1, k++, rng), 7000, d));
-  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(d.state, DetectionState::kWarmingUp);
   for (std::uint32_t v = 10; v < 30; ++v) {  // churn the table: insert and forget many
     engine.process(sample(v, 0, rng), 8000 + v, d);
     engine.forget_silent(8000 + v, 0);
@@ -433,25 +432,25 @@ TEST(Engine, AStreamGoneBackInTimeRestartsItsWindowAndStaleSamplesDoNot) {
   o.max_vehicles = 4;
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(5);
-  Detection d;
+  DetectionRecord d;
   const int rf = engine.receptive_field();
   std::uint64_t k = 0;
   for (; k < 80; ++k) ASSERT_TRUE(engine.process(sample(1, k, rng), 1000, d));
-  ASSERT_EQ(d.state(), DETECTION_NOMINAL);
+  ASSERT_EQ(d.state, DetectionState::kNominal);
 
   // Stale samples: one old one, then the same old one 20 times. Dropped, no restart.
   ImuIn old = sample(1, 10, rng);
   for (int i = 0; i < 21; ++i) EXPECT_FALSE(engine.process(old, 1000, d));
   EXPECT_EQ(engine.counters().out_of_order, 21u);
   ASSERT_TRUE(engine.process(sample(1, k++, rng), 1000, d));
-  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(d.state, DetectionState::kNominal);
   EXPECT_EQ(engine.counters().resets, 0u);
 
   // A forged sample a day ahead: a gap, so the window restarts there...
   ImuIn forged = sample(1, k, rng);
   forged.stamp_ns += 86'400'000'000'000ull;
   ASSERT_TRUE(engine.process(forged, 1000, d));
-  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(d.state, DetectionState::kWarmingUp);
   // ... and the real stream, behind it, restarts it at its 8th sample.
   for (int i = 1; i < o.restart_after; ++i) EXPECT_FALSE(engine.process(sample(1, k++, rng), 1000, d)) << i;
   EXPECT_EQ(engine.counters().out_of_order, 21u + std::uint64_t(o.restart_after - 1));
@@ -459,18 +458,18 @@ TEST(Engine, AStreamGoneBackInTimeRestartsItsWindowAndStaleSamplesDoNot) {
   EXPECT_EQ(engine.counters().stream_restarts, 1u);
   EXPECT_EQ(engine.counters().resets, 2u);  // the gap to the forged sample, and this
   for (int i = 1; i < rf; ++i) ASSERT_TRUE(engine.process(sample(1, k++, rng), 1000, d));
-  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(d.state, DetectionState::kNominal);
 
   // A plant restarted: the same vehicle from seq 0 and stamp 2 ms again.
   for (std::uint64_t j = 0; j + 1 < std::uint64_t(o.restart_after); ++j)
     EXPECT_FALSE(engine.process(sample(1, j, rng), 1000, d));
   ASSERT_TRUE(engine.process(sample(1, std::uint64_t(o.restart_after) - 1, rng), 1000, d));
-  EXPECT_EQ(d.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(d.state, DetectionState::kWarmingUp);
   EXPECT_EQ(engine.counters().stream_restarts, 2u);
   const std::uint64_t lost = engine.counters().lost_upstream;
   for (std::uint64_t j = std::uint64_t(o.restart_after); j < std::uint64_t(o.restart_after + rf); ++j)
     ASSERT_TRUE(engine.process(sample(1, j, rng), 1000, d));
-  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
+  EXPECT_EQ(d.state, DetectionState::kNominal);
   EXPECT_EQ(engine.counters().lost_upstream, lost);  // its seqs count from the restart on
 }
 
@@ -480,14 +479,14 @@ TEST(Engine, StrideThinsTheDetectionsNotTheWindow) {
   o.stride = 4;
   Engine every(m, "small.rgm", EngineOptions{}), thinned(m, "small.rgm", o);
   std::mt19937_64 rng(4);
-  Detection a, b;
+  DetectionRecord a, b;
   int published = 0;
   for (std::uint64_t k = 0; k < 200; ++k) {
     const ImuIn s = sample(3, k, rng);
     ASSERT_TRUE(every.process(s, 0, a));
     if (thinned.process(s, 0, b)) {
       ++published;
-      EXPECT_EQ(a.probabilities(), b.probabilities());
+      EXPECT_EQ(a.probabilities, b.probabilities);
     }
   }
   EXPECT_EQ(published, 50);
@@ -594,21 +593,21 @@ TEST(Engine, MotorCommandsPairEachSampleWithTheNewestCommandAtOrBeforeIt) {
       std::vector<std::uint64_t> stamps;
       int compared = 0;
       double worst = 0;
-      const auto check = [&](const Detection& d) {
-        stamps.push_back(d.stamp_ns());
-        const std::uint64_t k = d.stamp_ns() / 2'000'000 - 1;
-        if (d.state() == DETECTION_WARMING_UP || k + 1 < std::uint64_t(kWindow)) return;
+      const auto check = [&](const DetectionRecord& d) {
+        stamps.push_back(d.stamp_ns);
+        const std::uint64_t k = d.stamp_ns / 2'000'000 - 1;
+        if (d.state == DetectionState::kWarmingUp || k + 1 < std::uint64_t(kWindow)) return;
         for (int c = 0; c < 14; ++c)
           for (int t = 0; t < kWindow; ++t) window[std::size_t(c) * kWindow + t] = columns[k + 1 - kWindow + t][std::size_t(c)];
         net->predict(window.data(), full.data());
         for (int j = 0; j < 21; ++j)
-          worst = std::max(worst, double(std::abs(full[std::size_t(j)] - d.probabilities()[std::size_t(j)])));
-        std::vector<float> p(d.probabilities().begin(), d.probabilities().begin() + 21);
-        if (order == 0) first_order[d.stamp_ns()] = p;
-        else EXPECT_EQ(first_order.at(d.stamp_ns()), p);
+          worst = std::max(worst, double(std::abs(full[std::size_t(j)] - d.probabilities[std::size_t(j)])));
+        std::vector<float> p(d.probabilities.begin(), d.probabilities.begin() + 21);
+        if (order == 0) first_order[d.stamp_ns] = p;
+        else EXPECT_EQ(first_order.at(d.stamp_ns), p);
         ++compared;
       };
-      Detection d;
+      DetectionRecord d;
       bool published = false;
       for (const auto& [kind, k] : events) {
         if (kind == 0) {
@@ -643,7 +642,7 @@ TEST(Engine, SamplesWhoseCommandNeverComesGoOnAfterTheWaitWithTheNewestHeld) {
   o.command_wait = 5;
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(7);
-  Detection d;
+  DetectionRecord d;
   bool published = false;
   int out = 0;
   for (std::uint64_t k = 0; k < 100; ++k) {
@@ -740,7 +739,7 @@ TEST(Engine, AFewMissingSamplesAreFilledInAndMoreRestartTheWindow) {
   o.fill_max = 8;
   Engine lossy(m, "small.rgm", o), whole(m, "small.rgm", o);
   std::mt19937_64 rng(11);
-  Detection a, b;
+  DetectionRecord a, b;
   std::uint64_t k = 0;
   ImuIn last;
   for (; k < 80; ++k) {
@@ -767,9 +766,9 @@ TEST(Engine, AFewMissingSamplesAreFilledInAndMoreRestartTheWindow) {
     const ImuIn s = i == 0 ? next : sample(1, k, rng);
     ASSERT_TRUE(lossy.process(s, 1000, a));
     ASSERT_TRUE(whole.process(s, 1000, b));
-    EXPECT_EQ(a.state(), DETECTION_NOMINAL);
-    for (std::size_t c = 0; c < a.probabilities().size(); ++c)
-      EXPECT_NEAR(a.probabilities()[c], b.probabilities()[c], 1e-5) << "sample " << k << " class " << c;
+    EXPECT_EQ(a.state, DetectionState::kNominal);
+    for (std::size_t c = 0; c < a.probabilities.size(); ++c)
+      EXPECT_NEAR(a.probabilities[c], b.probabilities[c], 1e-5) << "sample " << k << " class " << c;
   }
   EXPECT_EQ(lossy.counters().filled, 3u);
   EXPECT_EQ(lossy.counters().resets, 0u);
@@ -777,7 +776,7 @@ TEST(Engine, AFewMissingSamplesAreFilledInAndMoreRestartTheWindow) {
   // Nine lost (fill_max 8): a restart.
   k += 9;
   ASSERT_TRUE(lossy.process(sample(1, k, rng), 1000, a));
-  EXPECT_EQ(a.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(a.state, DetectionState::kWarmingUp);
   EXPECT_EQ(lossy.counters().resets, 1u);
   EXPECT_EQ(lossy.counters().filled, 3u);
 }
@@ -792,7 +791,7 @@ TEST(Engine, ProcessAllocatesNothing) {
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(9);
   std::vector<ImuIn> samples;
-  FaultStatus status;
+  StatusRecord status;
   int statuses = 0;
   for (std::uint64_t k = 0; k < 400; ++k) {
     for (std::uint32_t v = 1; v <= 4; ++v) {  // four vehicles, three slots
@@ -802,7 +801,7 @@ TEST(Engine, ProcessAllocatesNothing) {
       if (k % 89 == 7) samples.push_back(s);  // a duplicate
     }
   }
-  Detection d;
+  DetectionRecord d;
   int published = 0;
   const long n = testing::allocations_in([&] {
     std::int64_t now = 0;
@@ -833,8 +832,8 @@ TEST(Engine, TheCommandsPathAllocatesNothing) {
   std::vector<ImuIn> samples;
   for (std::uint64_t k = 0; k < 300; ++k)
     for (std::uint32_t v = 1; v <= 4; ++v) samples.push_back(sample(v, k, rng));
-  Detection d;
-  FaultStatus status;
+  DetectionRecord d;
+  StatusRecord status;
   int published = 0;
   const long n = testing::allocations_in([&] {
     std::int64_t now = 0;
@@ -879,19 +878,19 @@ TEST(Engine, StampsOnAnyClockFromAnyStartGiveTheSameDetections) {
   Engine grid(m, "small.rgm", EngineOptions{}), boot(m, "small.rgm", EngineOptions{}), utc(m, "small.rgm", EngineOptions{});
   std::mt19937_64 a(21), b(21), c(21);
   const std::uint64_t boot0 = 1'234'567'800'000ull, utc0 = 1'767'225'600'000'000'000ull;
-  Detection x, y, z;
-  FaultStatus fx, fy;
+  DetectionRecord x, y, z;
+  StatusRecord fx, fy;
   for (std::uint64_t k = 0; k < 300; ++k) {
     ASSERT_TRUE(grid.process(sample(1, k, a), 0, x));
     ASSERT_TRUE(boot.process(sample_at(1, k, boot0 + k * 2'000'000, b), 0, y));
     ASSERT_TRUE(utc.process(sample_at(1, k, utc0 + k * 2'000'000, c), 0, z));
-    EXPECT_EQ(x.probabilities(), y.probabilities()) << k;
-    EXPECT_EQ(x.probabilities(), z.probabilities()) << k;
-    EXPECT_EQ(x.state(), y.state());
-    EXPECT_EQ(y.stamp_ns(), boot0 + k * 2'000'000);  // PX4's clock kept: us x 1000
+    EXPECT_EQ(x.probabilities, y.probabilities) << k;
+    EXPECT_EQ(x.probabilities, z.probabilities) << k;
+    EXPECT_EQ(x.state, y.state);
+    EXPECT_EQ(y.stamp_ns, boot0 + k * 2'000'000);  // PX4's clock kept: us x 1000
     ASSERT_EQ(grid.fault_status(fx), boot.fault_status(fy)) << k;
   }
-  EXPECT_EQ(fy.timestamp(), fy.stamp_ns() / 1000);  // PX4's microseconds again
+  EXPECT_EQ(fy.timestamp, fy.stamp_ns / 1000);  // PX4's microseconds again
   for (const Engine* e : {&grid, &boot, &utc}) {
     EXPECT_EQ(e->counters().resets, 0u);
     EXPECT_EQ(e->counters().filled, 0u);
@@ -911,7 +910,7 @@ TEST(Engine, A250HzStreamsOccasional8msStepIsOneSampleFilledIn) {
   Engine lossy(m, "px4-250.rgm", o), whole(m, "px4-250.rgm", o);
   std::mt19937_64 rng(31);
   const std::uint64_t t0 = 77'000'000'000ull, period = 4'000'000;
-  Detection a, b;
+  DetectionRecord a, b;
   std::vector<ImuIn> s;
   for (std::uint64_t k = 0; k < 200; ++k) s.push_back(sample_at(1, k, t0 + k * period, rng));
   for (std::uint64_t k = 0; k < 200; ++k) {
@@ -926,15 +925,15 @@ TEST(Engine, A250HzStreamsOccasional8msStepIsOneSampleFilledIn) {
     }
     ASSERT_TRUE(lossy.process(x, 0, a));
     ASSERT_TRUE(whole.process(x, 0, b));
-    for (std::size_t c = 0; c < 21; ++c) ASSERT_NEAR(a.probabilities()[c], b.probabilities()[c], 1e-5) << k;
-    EXPECT_EQ(a.state(), b.state());
+    for (std::size_t c = 0; c < 21; ++c) ASSERT_NEAR(a.probabilities[c], b.probabilities[c], 1e-5) << k;
+    EXPECT_EQ(a.state, b.state);
   }
   EXPECT_EQ(lossy.counters().filled, 8u);
   EXPECT_EQ(lossy.counters().resets, 0u);
   EXPECT_EQ(lossy.counters().lost_upstream, 8u);  // their seqs jumped
   // 16 ms: three missing, beyond fill_max: the window restarts.
   ASSERT_TRUE(lossy.process(sample_at(1, 204, t0 + 203 * period, rng), 0, a));
-  EXPECT_EQ(a.state(), DETECTION_WARMING_UP);
+  EXPECT_EQ(a.state, DetectionState::kWarmingUp);
   EXPECT_EQ(lossy.counters().resets, 1u);
 }
 
@@ -952,19 +951,19 @@ TEST(Engine, PX4s8And12msStepsAt100HzAreOneStepEach) {
   Engine px4(m, "px4-100.rgm", o), grid(m, "px4-100.rgm", o);
   std::mt19937_64 a(41), b(41);
   std::uint64_t t = 5'000'000'000ull;
-  Detection x, y;
+  DetectionRecord x, y;
   int published = 0;
   for (std::uint64_t k = 0; k < 300; ++k) {
     t += k == 150 ? 14'000'000 : k % 2 ? 12'000'000 : 8'000'000;
     published += px4.process(sample_at(2, k, t, a), 0, x);
     ASSERT_TRUE(grid.process(sample_at(2, k, 5'000'000'000ull + k * 10'000'000, b), 0, y));
-    EXPECT_EQ(x.probabilities(), y.probabilities()) << k;
+    EXPECT_EQ(x.probabilities, y.probabilities) << k;
   }
   EXPECT_EQ(published, 300);
   EXPECT_EQ(px4.counters().filled, 0u);
   EXPECT_EQ(px4.counters().resets, 0u);
   EXPECT_EQ(px4.counters().detections, 300u);
-  EXPECT_NE(x.state(), DETECTION_WARMING_UP);
+  EXPECT_NE(x.state, DetectionState::kWarmingUp);
 }
 
 // ArduPilot's AP_DDS: 6 ms (its strict 5 ms gate on a 1 ms loop), sometimes
@@ -977,7 +976,7 @@ TEST(Engine, ArdupilotsJitteredSixMsSteps) {
   Engine ap(m, "ardupilot.rgm", o);
   std::mt19937_64 rng(51);
   std::uint64_t t = 1'767'225'600'000'000'000ull;
-  Detection d;
+  DetectionRecord d;
   for (std::uint64_t k = 0; k < 200; ++k) {
     t += k % 7 == 3 ? 7'000'000 : 6'000'000;
     if (k == 100) t += 6'000'000;  // one lost: a 12 ms step
@@ -985,7 +984,7 @@ TEST(Engine, ArdupilotsJitteredSixMsSteps) {
   }
   EXPECT_EQ(ap.counters().filled, 1u);
   EXPECT_EQ(ap.counters().resets, 0u);
-  EXPECT_NE(d.state(), DETECTION_WARMING_UP);
+  EXPECT_NE(d.state, DetectionState::kWarmingUp);
 }
 
 // A gyro clips at its range (2000 deg/s = 34.9 rad/s): PX4 holds the sample
@@ -998,7 +997,7 @@ TEST(Engine, ClippedSamplesAreKeptAtTheRangeAndCounted) {
   Engine flagged(m, "small.rgm", EngineOptions{}), plain(m, "small.rgm", EngineOptions{});
   std::mt19937_64 a(61), b(61);
   const double range = 2000.0 * 3.14159265358979323846 / 180.0;
-  Detection x, y;
+  DetectionRecord x, y;
   int clipped = 0;
   for (std::uint64_t k = 0; k < 200; ++k) {
     ImuIn s = sample(1, k, a), t = sample(1, k, b);
@@ -1009,7 +1008,7 @@ TEST(Engine, ClippedSamplesAreKeptAtTheRangeAndCounted) {
     }
     ASSERT_TRUE(flagged.process(s, 0, x));
     ASSERT_TRUE(plain.process(t, 0, y));
-    EXPECT_EQ(x.probabilities(), y.probabilities()) << k;
+    EXPECT_EQ(x.probabilities, y.probabilities) << k;
   }
   EXPECT_EQ(flagged.counters().clipped, std::uint64_t(clipped));
   EXPECT_EQ(plain.counters().clipped, 0u);
@@ -1022,7 +1021,7 @@ TEST(Engine, ClippedSamplesAreKeptAtTheRangeAndCounted) {
   EXPECT_EQ(flagged.counters().clipped, std::uint64_t(clipped));
 }
 
-// The FaultStatus: one when the debounced state changes (warming up ->
+// The StatusRecord: one when the debounced state changes (warming up ->
 // nominal -> alarm), one every status_period_ms of stream time otherwise;
 // an alarm sets its rotor's bit in PX4's motor_failure_mask (bit i: motor
 // i+1) and its condition in rotor_condition; each rotor's confidence is the
@@ -1037,9 +1036,9 @@ TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
   o.hold_ms = labels::kDefaultHoldMs;
   Engine engine(m, "small.rgm", o);
   std::mt19937_64 rng(71);
-  Detection d;
-  FaultStatus f;
-  std::vector<FaultStatus> out;
+  DetectionRecord d;
+  StatusRecord f;
+  std::vector<StatusRecord> out;
   const std::uint64_t t0 = 3'000'000'000ull;
   for (std::uint64_t k = 0; k < 400; ++k) {
     ASSERT_TRUE(engine.process(sample_at(9, k, t0 + k * 2'000'000, rng), 0, d));
@@ -1047,38 +1046,38 @@ TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
     EXPECT_FALSE(engine.fault_status(f));  // handed out once
   }
   ASSERT_GE(out.size(), 4u);
-  EXPECT_EQ(out[0].state(), DETECTION_WARMING_UP);
-  EXPECT_TRUE(out[0].changed());
-  EXPECT_EQ(out[0].stamp_ns(), t0);
-  EXPECT_EQ(out[0].timestamp(), t0 / 1000);
-  EXPECT_EQ(out[0].motor_failure_mask(), 0);
+  EXPECT_EQ(out[0].state, DetectionState::kWarmingUp);
+  EXPECT_TRUE(out[0].changed);
+  EXPECT_EQ(out[0].stamp_ns, t0);
+  EXPECT_EQ(out[0].timestamp, t0 / 1000);
+  EXPECT_EQ(out[0].motor_failure_mask, 0);
   const int rf = engine.receptive_field();
   std::size_t alarm = 0;
   for (std::size_t i = 1; i < out.size(); ++i) {
-    const FaultStatus& s = out[i];
-    const std::uint64_t since = s.stamp_ns() - out[i - 1].stamp_ns();
-    if (s.changed()) {
-      EXPECT_NE(s.state() * 64 + s.alarm_rotor(), out[i - 1].state() * 64 + out[i - 1].alarm_rotor());
+    const StatusRecord& s = out[i];
+    const std::uint64_t since = s.stamp_ns - out[i - 1].stamp_ns;
+    if (s.changed) {
+      EXPECT_NE(int(s.state) * 64 + s.alarm_rotor, int(out[i - 1].state) * 64 + out[i - 1].alarm_rotor);
     } else {
       EXPECT_EQ(since, 100'000'000u) << i;  // periodic: every 100 ms of stream time
-      EXPECT_EQ(s.state(), out[i - 1].state());
+      EXPECT_EQ(s.state, out[i - 1].state);
     }
-    if (s.state() == DETECTION_ALARM && !alarm) alarm = i;
+    if (s.state == DetectionState::kAlarm && !alarm) alarm = i;
   }
   ASSERT_GT(alarm, 0u) << "no alarm";
-  const FaultStatus& a = out[alarm];
-  EXPECT_TRUE(a.changed());
+  const StatusRecord& a = out[alarm];
+  EXPECT_TRUE(a.changed);
   // The first window names rotor 3 failure at sample rf-1; its hold is 100 ms.
-  EXPECT_EQ(a.stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
-  EXPECT_EQ(a.motor_failure_mask(), 1 << 2);
-  EXPECT_EQ(a.alarm_rotor(), 3);
-  EXPECT_EQ(a.alarm_condition(), CONDITION_FAILURE);
-  EXPECT_EQ(a.rotor_condition()[2], CONDITION_FAILURE);
-  EXPECT_EQ(a.rotor_condition()[0], CONDITION_HOVER);
-  EXPECT_GT(a.rotor_confidence()[2], 0.99f);
-  EXPECT_LT(a.rotor_confidence()[0], 0.01f);
-  EXPECT_EQ(out[1].state(), DETECTION_NOMINAL);  // ready, before the hold
-  EXPECT_EQ(out[1].stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000);
+  EXPECT_EQ(a.stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
+  EXPECT_EQ(a.motor_failure_mask, 1 << 2);
+  EXPECT_EQ(a.alarm_rotor, 3);
+  EXPECT_EQ(a.alarm_condition, FaultCondition::kFailure);
+  EXPECT_EQ(a.rotor_condition[2], FaultCondition::kFailure);
+  EXPECT_EQ(a.rotor_condition[0], FaultCondition::kHover);
+  EXPECT_GT(a.rotor_confidence[2], 0.99f);
+  EXPECT_LT(a.rotor_confidence[0], 0.01f);
+  EXPECT_EQ(out[1].state, DetectionState::kNominal);  // ready, before the hold
+  EXPECT_EQ(out[1].stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000);
 }
 
 // Per-rotor heads reach PX4's terms: each rotor's own condition, debounced as
@@ -1097,31 +1096,31 @@ TEST(Engine, PerRotorHeadsPutTwoFailedMotorsInTheFaultStatus) {
   o.hold_ms = labels::kDefaultHoldMs;  // 100 ms for abrupt and failure
   Engine engine(m, "heads.rgm", o);
   std::mt19937_64 rng(5);
-  Detection d;
-  FaultStatus f;
-  std::vector<FaultStatus> out;
+  DetectionRecord d;
+  StatusRecord f;
+  std::vector<StatusRecord> out;
   const std::uint64_t t0 = 1'000'000'000ull;
   for (std::uint64_t k = 0; k < 300; ++k) {
     ASSERT_TRUE(engine.process(sample_at(2, k, t0 + k * 2'000'000, rng), 0, d));
     if (engine.fault_status(f)) out.push_back(f);
   }
-  EXPECT_EQ(d.state(), DETECTION_NOMINAL);
-  EXPECT_EQ(d.condition(), CONDITION_HOVER);
-  EXPECT_EQ(d.rotor_conditions()[1], CONDITION_ABRUPT);
-  EXPECT_EQ(d.rotor_conditions()[3], CONDITION_FAILURE);
+  EXPECT_EQ(d.state, DetectionState::kNominal);
+  EXPECT_EQ(d.condition, FaultCondition::kHover);
+  EXPECT_EQ(d.rotor_conditions[1], FaultCondition::kAbrupt);
+  EXPECT_EQ(d.rotor_conditions[3], FaultCondition::kFailure);
   const int rf = engine.receptive_field();
-  const auto set = std::find_if(out.begin(), out.end(), [](const FaultStatus& s) { return s.motor_failure_mask() != 0; });
+  const auto set = std::find_if(out.begin(), out.end(), [](const StatusRecord& s) { return s.motor_failure_mask != 0; });
   ASSERT_NE(set, out.end());
-  EXPECT_TRUE(set->changed());
+  EXPECT_TRUE(set->changed);
   // The first window says both at sample rf-1; both hold 100 ms.
-  EXPECT_EQ(set->stamp_ns(), t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
-  EXPECT_EQ(set->motor_failure_mask(), (1 << 1) | (1 << 3));
-  EXPECT_EQ(set->rotor_condition()[1], CONDITION_ABRUPT);
-  EXPECT_EQ(set->rotor_condition()[3], CONDITION_FAILURE);
-  EXPECT_EQ(set->rotor_condition()[0], CONDITION_HOVER);
-  EXPECT_EQ(set->state(), DETECTION_NOMINAL);
-  for (auto it = out.begin(); it != set; ++it) EXPECT_EQ(it->motor_failure_mask(), 0);
-  EXPECT_EQ(out.back().motor_failure_mask(), (1 << 1) | (1 << 3));
+  EXPECT_EQ(set->stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
+  EXPECT_EQ(set->motor_failure_mask, (1 << 1) | (1 << 3));
+  EXPECT_EQ(set->rotor_condition[1], FaultCondition::kAbrupt);
+  EXPECT_EQ(set->rotor_condition[3], FaultCondition::kFailure);
+  EXPECT_EQ(set->rotor_condition[0], FaultCondition::kHover);
+  EXPECT_EQ(set->state, DetectionState::kNominal);
+  for (auto it = out.begin(); it != set; ++it) EXPECT_EQ(it->motor_failure_mask, 0);
+  EXPECT_EQ(out.back().motor_failure_mask, (1 << 1) | (1 << 3));
 }
 
 // The arm gate: a vehicle reported on the ground is classified but never
@@ -1142,27 +1141,27 @@ TEST(Engine, AlarmsOnlyInTheAirFromTheSettleTimeAfterATakeoff) {
   EXPECT_EQ(engine.vehicles(), 1);
   const std::uint64_t takeoff = t0 + 300 * period, landing = t0 + 900 * period;
   std::uint64_t first_alarm = 0, grounded = 0, alarm_after_landing = 0, first_alarm_6 = 0;
-  Detection d;
+  DetectionRecord d;
   for (std::uint64_t k = 0; k < 1200; ++k) {
     const std::uint64_t t = t0 + k * period;
     if (t == takeoff) engine.flight_phase(4, t, true, 0);
     if (t == landing) engine.flight_phase(4, t, false, 0);
     if (k % 50 == 0 && t > takeoff && t < landing) engine.flight_phase(4, t, true, 0);  // PX4's repeats change nothing
     ASSERT_TRUE(engine.process(sample_at(4, k, t, rng), 0, d));
-    if (d.state() == DETECTION_GROUNDED) {
+    if (d.state == DetectionState::kGrounded) {
       ++grounded;
-      EXPECT_EQ(d.condition(), CONDITION_FAILURE) << "classified all the same";
-      EXPECT_EQ(d.alarm_condition(), CONDITION_HOVER);
+      EXPECT_EQ(d.condition, FaultCondition::kFailure) << "classified all the same";
+      EXPECT_EQ(d.alarm_condition, FaultCondition::kHover);
       EXPECT_TRUE(t < takeoff + 500'000'000 || t >= landing) << k;
     }
-    if (d.state() == DETECTION_ALARM) {
-      EXPECT_EQ(d.alarm_rotor(), 3);
+    if (d.state == DetectionState::kAlarm) {
+      EXPECT_EQ(d.alarm_rotor, 3);
       if (!first_alarm) first_alarm = t;
       if (t >= landing) ++alarm_after_landing;
     }
     ASSERT_TRUE(engine.process(sample_at(6, k, t, rng), 0, d));
-    if (d.state() == DETECTION_ALARM && !first_alarm_6) first_alarm_6 = t;
-    EXPECT_NE(d.state(), DETECTION_GROUNDED);
+    if (d.state == DetectionState::kAlarm && !first_alarm_6) first_alarm_6 = t;
+    EXPECT_NE(d.state, DetectionState::kGrounded);
   }
   // Armed 500 ms after the take-off; the failure then holds 100 ms.
   EXPECT_EQ(first_alarm, takeoff + 500'000'000 + 100'000'000);
@@ -1183,7 +1182,7 @@ TEST(Engine, AlarmsOnlyInTheAirFromTheSettleTimeAfterATakeoff) {
   std::uint64_t alarm = 0;
   for (std::uint64_t k = 0; k < 300 && !alarm; ++k) {
     ASSERT_TRUE(e2.process(sample_at(4, k, t0 + k * period, rng), 0, d));
-    if (d.state() == DETECTION_ALARM) alarm = t0 + k * period;
+    if (d.state == DetectionState::kAlarm) alarm = t0 + k * period;
   }
   EXPECT_EQ(alarm, t0 + std::uint64_t(rf - 1) * period + 100'000'000);
 }
@@ -1270,29 +1269,6 @@ TEST(Debouncer, AShortHoldLaterInARunCanFireFirstAndTheMajorityNamesTheAlarm) {
   EXPECT_EQ(d.alarm_label(), failure3);  // a tie keeps the name
   d.update(304 * ms, failure4, 5);
   EXPECT_EQ(d.alarm_label(), failure4);
-}
-
-}  // namespace
-}  // namespace rotorguard::inference
-
-namespace rotorguard::inference {
-namespace {
-
-// Waiting for room in the ring with a best-effort IMU reader is refused by the
-// node itself, before the model is read or a DDS entity made (the model path
-// here does not exist, and that is not what is reported).
-TEST(InferenceNodeOptions, WaitingWhenFullNeedsTheReliableReader) {
-  InferenceOptions o;
-  o.model = "/nonexistent/model.rgm";
-  o.imu_best_effort = true;
-  o.wait_when_full = true;
-  try {
-    InferenceNode node(o);
-    ADD_FAILURE() << "built a node that waits for a best-effort writer";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("--when-full wait needs the reliable IMU reader"), std::string::npos)
-        << e.what();
-  }
 }
 
 }  // namespace

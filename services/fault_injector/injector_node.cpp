@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <stdexcept>
-#include <string>
 #include <utility>
 
 #include "dds/convert.hpp"
@@ -13,6 +12,7 @@ namespace rotorguard::fault_injector {
 FaultInjectorNode::FaultInjectorNode(const dds::ParticipantOptions& options, scenario::Scenario scenario,
                                      std::uint32_t injector_id)
     : scenario_(std::move(scenario)), injector_id_(injector_id) {
+  check_publishable(scenario_);
   participant_ = std::make_unique<dds::Participant>(options);
   faults_ = participant_->writer<rotorguard::FaultCommand>(dds::stream::kFaultCommand, dds::profile::kLatchedWriter);
   gains_ = participant_->writer<rotorguard::GainCommand>(dds::stream::kGainCommand, dds::profile::kLatchedWriter);
@@ -20,46 +20,50 @@ FaultInjectorNode::FaultInjectorNode(const dds::ParticipantOptions& options, sce
   manifest_ = participant_->writer<rotorguard::ScenarioManifest>(dds::stream::kScenario, dds::profile::kLatchedWriter);
 }
 
-void FaultInjectorNode::publish() {
+bool FaultInjectorNode::write(const Item& item) {
   const scenario::Scenario& s = scenario_;
-  for (std::uint32_t i = 0; i < s.events.size(); ++i) {
-    const auto& e = s.events[i];
-    if (!faults_.write(dds::to_idl(e.fault, e.vehicle_id, i))) {
-      throw std::runtime_error("cannot publish fault event " + std::to_string(i));
+  switch (item.kind) {
+    case Item::Kind::kFault: {
+      const auto& e = s.events[item.event_id];
+      return faults_.write(dds::to_idl(e.fault, e.vehicle_id, item.event_id));
     }
-    spdlog::debug("vehicle {}: {} on rotor {} (severity {:.2f}) at t={:.3f}s{}", e.vehicle_id,
-                  dynamics::condition_name(e.fault.condition), e.fault.rotor, e.fault.severity, e.fault.onset_s,
-                  e.fault.duration_s > 0 ? fmt::format(" for {:.3f}s", e.fault.duration_s) : "");
-  }
-  for (std::uint32_t i = 0; i < s.gains.size(); ++i) {
-    const auto& g = s.gains[i];
-    rotorguard::GainCommand c;
-    c.vehicle_id(g.vehicle_id);
-    c.event_id(i);
-    c.at_ns(dds::to_ns(g.at_s));
-    c.name(g.name);
-    c.gains_yaml(g.gains_yaml);
-    if (!gains_.write(c)) throw std::runtime_error("cannot publish gain switch " + std::to_string(i));
-    spdlog::debug("vehicle {}: gains '{}' at t={:.3f}s", g.vehicle_id, g.name, g.at_s);
-  }
-  for (std::uint32_t i = 0; i < s.winds.size(); ++i) {
-    const auto& w = s.winds[i];
-    if (!winds_.write(dds::to_idl(w.wind, w.vehicle_id, i, w.at_s))) {
-      throw std::runtime_error("cannot publish wind change " + std::to_string(i));
+    case Item::Kind::kGain: {
+      const auto& g = s.gains[item.event_id];
+      rotorguard::GainCommand c;
+      c.vehicle_id(g.vehicle_id);
+      c.event_id(item.event_id);
+      c.at_ns(dds::to_ns(g.at_s));
+      c.name(g.name);
+      c.gains_yaml(g.gains_yaml);
+      return gains_.write(c);
     }
-    spdlog::debug("vehicle {}: wind {:.1f} m/s at t={:.3f}s", w.vehicle_id, w.wind.speed, w.at_s);
+    case Item::Kind::kWind: {
+      const auto& w = s.winds[item.event_id];
+      return winds_.write(dds::to_idl(w.wind, w.vehicle_id, item.event_id, w.at_s));
+    }
+    case Item::Kind::kManifest: {
+      const Manifest m = manifest_of(s, injector_id_);
+      rotorguard::ScenarioManifest sample;
+      sample.injector_id(m.injector_id);
+      sample.name(m.name);
+      sample.seed(m.seed);
+      sample.fault_events(m.fault_events);
+      sample.gain_events(m.gain_events);
+      sample.wind_events(m.wind_events);
+      return manifest_.write(sample);
+    }
   }
-  rotorguard::ScenarioManifest m;
-  m.injector_id(injector_id_);
-  m.name(s.name);
-  m.seed(s.seed);
-  m.fault_events(static_cast<std::uint32_t>(s.events.size()));
-  m.gain_events(static_cast<std::uint32_t>(s.gains.size()));
-  m.wind_events(static_cast<std::uint32_t>(s.winds.size()));
-  if (!manifest_.write(m)) throw std::runtime_error("cannot publish the scenario manifest");
+  return false;
+}
+
+void FaultInjectorNode::publish() {
+  for (const Item& item : publication_order(scenario_)) {
+    if (!write(item)) throw std::runtime_error("cannot publish " + describe(scenario_, item));
+    if (item.kind != Item::Kind::kManifest) spdlog::debug("published {}", describe(scenario_, item));
+  }
   spdlog::info("scenario '{}': {} fault(s), {} gain switch(es) and {} wind change(s) published; serving late "
                "joiners until stopped",
-               s.name, s.events.size(), s.gains.size(), s.winds.size());
+               scenario_.name, scenario_.events.size(), scenario_.gains.size(), scenario_.winds.size());
 }
 
 }  // namespace rotorguard::fault_injector

@@ -1,10 +1,9 @@
 // rotorguard-fault-injector's DDS side: publishes a scenario (common/scenario)
-// as it is, on latched topics (reliable, transient-local), so that a plant or
-// controller that joins later still gets all of it: each rotor fault on
-// rotorguard/fault_command, each gain switch on rotorguard/gain_command, each
-// wind change on rotorguard/wind_command, and last the manifest on
-// rotorguard/scenario, which says how many of each there are: whoever has the
-// manifest and as many events as it lists has the whole scenario.
+// in the order publication.hpp says, on latched topics (reliable,
+// transient-local), so that a plant or controller that joins later still gets
+// all of it: each rotor fault on rotorguard/fault_command, each gain switch on
+// rotorguard/gain_command, each wind change on rotorguard/wind_command, and
+// last the manifest on rotorguard/scenario.
 #pragma once
 
 #include <cstdint>
@@ -12,13 +11,16 @@
 
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "fault_injector/publication.hpp"
 #include "scenario/scenario.hpp"
 
 namespace rotorguard::fault_injector {
 
 class FaultInjectorNode {
  public:
-  // `injector_id`: the manifest's, this process's id by default.
+  // `injector_id`: the manifest's, this process's id by default. Throws
+  // std::invalid_argument for a scenario that cannot be published
+  // (check_publishable), before any DDS entity is made.
   FaultInjectorNode(const dds::ParticipantOptions& options, scenario::Scenario scenario, std::uint32_t injector_id);
 
   // Writes the whole scenario, the manifest last; throws naming the event a
@@ -29,6 +31,8 @@ class FaultInjectorNode {
   const scenario::Scenario& scenario() const noexcept { return scenario_; }
 
  private:
+  bool write(const Item& item);  // false: the writer refused it
+
   scenario::Scenario scenario_;
   std::uint32_t injector_id_;
   std::unique_ptr<dds::Participant> participant_;

@@ -3,7 +3,9 @@
 // declaration validates (schema()), documents (--print-schema, describe()),
 // loads (load()) and defaults: a key's default is its field's value in a
 // default-made T, so the struct's initialiser is the only place a default
-// is written.
+// is written. A file whose defaults are not the struct's (a fault in a
+// scenario file is 30% severe unless it says; a RotorFault made in code is
+// not) gives the file's defaults as a T of its own: Fields<T>(doc, defaults).
 //
 //   config::Fields<Gains> f("controller gains");
 //   f.section("attitude", "outer P loops");
@@ -106,7 +108,12 @@ void from_yaml(const YAML::Node& n, V& v) { Codec<V>::from(n, v); }
 template <class T>
 class Fields {
  public:
-  explicit Fields(std::string doc) : root_(std::make_shared<Node>()) { root_->doc = std::move(doc); }
+  explicit Fields(std::string doc) : Fields(std::move(doc), T{}) {}
+  // Every key's default: its field's value in `defaults`.
+  Fields(std::string doc, T defaults)
+      : root_(std::make_shared<Node>()), defaults_(std::make_shared<const T>(std::move(defaults))) {
+    root_->doc = std::move(doc);
+  }
 
   // The sub-map at `path` and what it holds, in the order declared.
   Fields& section(const std::string& path, std::string doc) {
@@ -154,31 +161,17 @@ class Fields {
   }
 
   // A choice among names (Schema::Enum), loaded as the value paired with the
-  // name; its default: the name of the field's value in a default-made T.
+  // name; its default: the name of the field's value in the defaults.
   template <class E>
   Fields& choice(const std::string& path, std::vector<std::pair<std::string, E>> names, std::string doc,
                  E T::*member) {
-    std::vector<std::string> choices;
-    for (const auto& [name, value] : names) choices.push_back(name);
-    const auto [parent, key] = split(path);
-    auto field = std::make_shared<Node>();
-    field->key = key;
-    field->schema = std::make_shared<Schema>(Schema::Enum(choices, std::move(doc)));
-    field->default_value = [names, member] {
-      const T defaults{};
-      for (const auto& [name, value] : names) {
-        if (value == defaults.*member) return YAML::Node(name);
-      }
-      throw std::logic_error("config::Fields: the default of a choice has no name");
-    };
-    field->load = [names, member](const YAML::Node& n, T& t) {
-      const std::string given = n.as<std::string>();
-      for (const auto& [name, value] : names) {
-        if (name == given) t.*member = value;
-      }
-    };
-    find(parent, true).children.push_back(std::move(field));
-    return *this;
+    return add_choice(path, std::move(names), std::move(doc), member, false);
+  }
+  // The same for a choice every file must make.
+  template <class E>
+  Fields& choice_required(const std::string& path, std::vector<std::pair<std::string, E>> names, std::string doc,
+                          E T::*member) {
+    return add_choice(path, std::move(names), std::move(doc), member, true);
   }
 
   // A key validated and documented here but read by the caller (a list of
@@ -196,7 +189,7 @@ class Fields {
   // Every bound key of a validated document (defaults filled in) into `out`.
   void load(const YAML::Node& validated_root, T& out) const { load(*root_, validated_root, out); }
   T load(const YAML::Node& validated_root) const {
-    T t{};
+    T t = *defaults_;
     load(validated_root, t);
     return t;
   }
@@ -228,12 +221,40 @@ class Fields {
     field->schema = std::make_shared<Schema>(std::move(schema));
     field->required = required;
     if (!required) {
-      field->default_value = [ref] {
-        T defaults{};
-        return detail::to_yaml<V>(ref(defaults));
+      field->default_value = [ref, defaults = defaults_] {
+        T copy = *defaults;  // ref takes a T&
+        return detail::to_yaml<V>(ref(copy));
       };
     }
     field->load = [ref](const YAML::Node& n, T& t) { detail::from_yaml<V>(n, ref(t)); };
+    find(parent, true).children.push_back(std::move(field));
+    return *this;
+  }
+
+  template <class E>
+  Fields& add_choice(const std::string& path, std::vector<std::pair<std::string, E>> names, std::string doc,
+                     E T::*member, bool required) {
+    std::vector<std::string> choices;
+    for (const auto& [name, value] : names) choices.push_back(name);
+    const auto [parent, key] = split(path);
+    auto field = std::make_shared<Node>();
+    field->key = key;
+    field->schema = std::make_shared<Schema>(Schema::Enum(choices, std::move(doc)));
+    field->required = required;
+    if (!required) {
+      field->default_value = [names, member, defaults = defaults_] {
+        for (const auto& [name, value] : names) {
+          if (value == (*defaults).*member) return YAML::Node(name);
+        }
+        throw std::logic_error("config::Fields: the default of a choice has no name");
+      };
+    }
+    field->load = [names, member](const YAML::Node& n, T& t) {
+      const std::string given = n.as<std::string>();
+      for (const auto& [name, value] : names) {
+        if (name == given) t.*member = value;
+      }
+    };
     find(parent, true).children.push_back(std::move(field));
     return *this;
   }
@@ -320,6 +341,7 @@ class Fields {
   }
 
   std::shared_ptr<Node> root_;
+  std::shared_ptr<const T> defaults_;
 };
 
 }  // namespace rotorguard::config

@@ -1,5 +1,6 @@
 #include "dynamics/rotor_fault.hpp"
 
+#include "config/fields.hpp"
 #include "labels/labels.hpp"
 
 #include <algorithm>
@@ -27,38 +28,47 @@ std::optional<FaultCondition> parse_condition(const std::string& name) noexcept 
   return std::nullopt;
 }
 
-config::Schema rotor_fault_schema() {
-  using config::Schema;
-  const RotorFault d;
-  return Schema::Map("one rotor fault (docs/architecture.md taxonomy)")
-      .required("condition", Schema::Enum({"stabilize", "abrupt", "destabilize", "loss_signal", "failure"},
-                                          "fault condition"))
-      .required("rotor", Schema::Integer(1, 4, "rotor, PX4 quad-X numbering"))
-      .optional("severity", Schema::Number("1", 0.0, 1.0, "lost effectiveness / ripple / drop-out fraction"),
-                YAML::Node(0.3))
-      .required("onset", Schema::Number("s", 0.0, 1e7, "simulation time the fault starts"))
-      .optional("duration", Schema::Number("s", 0.0, 1e7, "how long it lasts; 0 = to the end"), YAML::Node(0.0))
-      .optional("ramp", Schema::Number("s", 0.0, 1e4, "stabilize: time to reach the severity"), YAML::Node(d.ramp_s))
-      .optional("vibration_force", Schema::Number("N", 0.0, 100.0, "destabilize, abrupt: imbalance force at hover speed per unit severity"),
-                YAML::Node(d.vibration_force))
-      .optional("dropout_mean", Schema::Number("s", 0.001, 10.0, "loss_signal: mean drop-out length"),
-                YAML::Node(d.dropout_mean_s))
-      .optional("seed", Schema::Integer(0, 9007199254740991LL, "loss_signal: drop-out draws"), YAML::Node(1));
+namespace {
+// A fault as a file gives it: 30% severe unless it says (a RotorFault made
+// in code is nominal until given a severity).
+RotorFault file_defaults() {
+  RotorFault d;
+  d.severity = 0.3;
+  return d;
 }
 
-RotorFault rotor_fault_from(const YAML::Node& n) {
-  RotorFault f;
-  f.condition = *parse_condition(n["condition"].as<std::string>());
-  f.rotor = n["rotor"].as<int>();
-  f.severity = n["severity"].as<double>();
-  f.onset_s = n["onset"].as<double>();
-  f.duration_s = n["duration"].as<double>();
-  f.ramp_s = n["ramp"].as<double>();
-  f.vibration_force = n["vibration_force"].as<double>();
-  f.dropout_mean_s = n["dropout_mean"].as<double>();
-  f.seed = n["seed"].as<std::uint64_t>();
+const config::Fields<RotorFault>& rotor_fault_fields() {
+  using config::Schema;
+  static const config::Fields<RotorFault> f = [] {
+    config::Fields<RotorFault> b("one rotor fault (docs/architecture.md taxonomy)", file_defaults());
+    b.choice_required("condition",
+                      {{"stabilize", FaultCondition::kStabilize},
+                       {"abrupt", FaultCondition::kAbrupt},
+                       {"destabilize", FaultCondition::kDestabilize},
+                       {"loss_signal", FaultCondition::kLossSignal},
+                       {"failure", FaultCondition::kFailure}},
+                      "fault condition", &RotorFault::condition);
+    b.bind_required("rotor", Schema::Integer(1, 4, "rotor, PX4 quad-X numbering"), &RotorFault::rotor);
+    b.bind("severity", Schema::Number("1", 0.0, 1.0, "lost effectiveness / ripple / drop-out fraction"),
+           &RotorFault::severity);
+    b.bind_required("onset", Schema::Number("s", 0.0, 1e7, "simulation time the fault starts"), &RotorFault::onset_s);
+    b.bind("duration", Schema::Number("s", 0.0, 1e7, "how long it lasts; 0 = to the end"), &RotorFault::duration_s);
+    b.bind("ramp", Schema::Number("s", 0.0, 1e4, "stabilize: time to reach the severity"), &RotorFault::ramp_s);
+    b.bind("vibration_force",
+           Schema::Number("N", 0.0, 100.0, "destabilize, abrupt: imbalance force at hover speed per unit severity"),
+           &RotorFault::vibration_force);
+    b.bind("dropout_mean", Schema::Number("s", 0.001, 10.0, "loss_signal: mean drop-out length"),
+           &RotorFault::dropout_mean_s);
+    b.bind("seed", Schema::Integer(0, 9007199254740991LL, "loss_signal: drop-out draws"), &RotorFault::seed);
+    return b;
+  }();
   return f;
 }
+}  // namespace
+
+config::Schema rotor_fault_schema() { return rotor_fault_fields().schema(); }
+
+RotorFault rotor_fault_from(const YAML::Node& n) { return rotor_fault_fields().load(n); }
 
 FaultSchedule::FaultSchedule(std::vector<RotorFault> faults) : faults_(std::move(faults)) {
   for (int i = 0; i < 4; ++i) {

@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "FaultCommand.h"
+#include "config/fields.hpp"
 #include "Record.h"
 #include "VehicleEvent.h"
 #include "config/schema.hpp"
@@ -575,15 +576,37 @@ ImportedLog from_csv(const std::string& path, const CsvMap& map) {
   return log;
 }
 
-config::Schema label_schema() {
-  using config::Schema;
-  return Schema::Map("one log's label: under the log's file name, this map (or the word nominal)")
-      .required("condition", Schema::Enum({"stabilize", "abrupt", "destabilize", "loss_signal", "failure"}, "the fault"))
-      .required("rotor", Schema::Integer(1, 4, "the faulty rotor (quad-X: 1 front right, 2 rear left, 3 front left, "
-                                               "4 rear right)"))
-      .optional("severity", Schema::Number("1", 0, 1, "the condition's severity"), YAML::Node(1.0))
-      .required("onset", Schema::Number("s", 0, 1e7, "in the log's clock"));
+namespace {
+// A label as the labels file gives it: a fault (the word nominal is read
+// apart), at full severity unless it says.
+Label label_file_defaults() {
+  Label d;
+  d.nominal = false;
+  d.severity = 1.0;
+  return d;
 }
+
+const config::Fields<Label>& label_fields() {
+  using config::Schema;
+  static const config::Fields<Label> f = [] {
+    config::Fields<Label> b("one log's label: under the log's file name, this map (or the word nominal)",
+                            label_file_defaults());
+    b.choice_required("condition",
+                      {{"stabilize", 1}, {"abrupt", 2}, {"destabilize", 3}, {"loss_signal", 4}, {"failure", 5}},
+                      "the fault", &Label::condition);
+    b.bind_required("rotor",
+                    Schema::Integer(1, 4, "the faulty rotor (quad-X: 1 front right, 2 rear left, 3 front left, "
+                                          "4 rear right)"),
+                    &Label::rotor);
+    b.bind("severity", Schema::Number("1", 0, 1, "the condition's severity"), &Label::severity);
+    b.bind_required("onset", Schema::Number("s", 0, 1e7, "in the log's clock"), &Label::onset_s);
+    return b;
+  }();
+  return f;
+}
+}  // namespace
+
+config::Schema label_schema() { return label_fields().schema(); }
 
 config::FileSchema labels_file_schema() { return {"labels file, one entry per log file name", "--labels FILE", label_schema}; }
 
@@ -595,23 +618,14 @@ std::map<std::string, Label> load_labels(const std::string& path) {
   std::map<std::string, Label> out;
   for (const auto& kv : doc.root) {
     const std::string file = kv.first.as<std::string>();
-    Label l;
     if (kv.second.IsScalar() && kv.second.as<std::string>() == "nominal") {
-      out[file] = l;
+      out[file] = Label{};
       continue;
     }
     if (kv.second.IsScalar()) {
       throw config::ConfigError(path, kv.second.Mark().line + 1, file, "expected 'nominal' or a map of the fault");
     }
-    const YAML::Node n = config::validate(kv.second, entry, path, file);
-    static const std::map<std::string, int> kCond = {
-        {"stabilize", 1}, {"abrupt", 2}, {"destabilize", 3}, {"loss_signal", 4}, {"failure", 5}};
-    l.nominal = false;
-    l.condition = kCond.at(n["condition"].as<std::string>());
-    l.rotor = n["rotor"].as<int>();
-    l.severity = n["severity"].as<double>();
-    l.onset_s = n["onset"].as<double>();
-    out[file] = l;
+    out[file] = label_fields().load(config::validate(kv.second, entry, path, file));
   }
   return out;
 }

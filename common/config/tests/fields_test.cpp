@@ -128,5 +128,26 @@ TEST(Fields, ATypeWithItsOwnCodecAndACheckReportTheirKeyAndLine) {
   }
 }
 
+TEST(Fields, AFileWithDefaultsOfItsOwnTakesThemNotTheStructs) {
+  Settings file;  // the file's defaults, unlike a Settings made in code
+  file.rate_hz = 500.0;
+  file.mode = Mode::kSlow;
+  Fields<Settings> f("settings of another file", file);
+  f.bind("rate", Schema::Number("Hz", 1, 1000, "the rate"), &Settings::rate_hz);
+  f.choice<Mode>("mode", {{"slow", Mode::kSlow}, {"fast", Mode::kFast}}, "how fast", &Settings::mode);
+  f.choice_required<Mode>("must_mode", {{"slow", Mode::kSlow}, {"fast", Mode::kFast}}, "always given",
+                          &Settings::mode);
+  const std::string doc = f.schema().describe();
+  EXPECT_NE(doc.find("500"), std::string::npos) << doc;
+  const auto load = [&](const std::string& text) { return f.load(validate(YAML::Load(text), f.schema(), "x.yaml")); };
+  // An absent key: the file's default; the required choice must be there.
+  const Settings s = load("must_mode: slow\n");
+  EXPECT_EQ(s.rate_hz, 500.0);
+  EXPECT_EQ(s.mode, Mode::kSlow);
+  EXPECT_EQ(s.retries, Settings{}.retries);  // an unbound field: as the file's defaults have it
+  EXPECT_EQ(load("rate: 20\nmust_mode: fast\n").rate_hz, 20.0);
+  EXPECT_THROW(load("rate: 20\n"), ConfigError);
+}
+
 }  // namespace
 }  // namespace rotorguard::config

@@ -75,15 +75,12 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
     // service took; this compares the arithmetic, to 1e-5 (the compact
     // encoding's rounding of the IMU moved a probability by 1.4e-4 here).
     Child& recorder = fleet.recorder(rec, {"--encoding", "rows"});
-    std::vector<std::string> inference_argv{bin("rotorguard-inference"), "--model", kModel, "--domain", d,
-                                            "--wait-detection-readers", "1", "--when-full", "wait"};
-    if (imu_batch) inference_argv.push_back("--imu-batch");
-    Child inference(inference_argv, dir.path("inference.log"));
-    std::vector<std::string> controller_argv{bin("rotorguard-controller"), "--config", ctl_cfg, "--domain", d,
-                                             "--log-level", "warn"};
+    std::vector<std::string> inference_args{"--model", kModel, "--wait-detection-readers", "1", "--when-full", "wait"};
+    if (imu_batch) inference_args.push_back("--imu-batch");
+    Child& inference = fleet.start("rotorguard-inference", inference_args);
     // A model that reads the commands: the controller serves the plant once it hears them.
-    if (commands) controller_argv.insert(controller_argv.end(), {"--wait-command-readers", "1"});
-    Child controller(controller_argv, dir.path("controller.log"));
+    Child& controller =
+        fleet.controller(ctl_cfg, commands ? std::vector<std::string>{"--wait-command-readers", "1"} : std::vector<std::string>{});
     Child& plant = fleet.plant(plant_cfg, {"--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector"});
     ASSERT_EQ(plant.wait(std::chrono::seconds(180)).code, 0) << plant.log();
     // The last detections are still on their way to the recorder.

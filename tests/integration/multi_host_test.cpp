@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "fleet.hpp"
 #include "hosts.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
@@ -51,15 +52,14 @@ HostsRun run_over_hosts(const Hosts& hosts, const TempDir& dir, const std::strin
         dir.path("server.log"));
   }
   {
-    Child recorder(hosts.on(4, {bin("rotorguard-recorder"), "--out", rec}), dir.path("recorder.log"), env);
-    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/default.rgm"),
-                                 "--wait-detection-readers", "1", "--when-full", "wait"}),
-                    dir.path("inference.log"), env);
-    Child controller(hosts.on(2, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
-                     dir.path("controller.log"), env);
-    Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0",
-                             "--wait-imu-readers", "1", "--wait-recorders", "1"}),
-                dir.path("plant.log"), env);
+    Fleet fleet(dir, -1, env);  // the domain: the profile's environment
+    const auto host = [&](int i) { return [&hosts, i](std::vector<std::string> argv) { return hosts.on(i, argv); }; };
+    Child& recorder = fleet.via(host(4)).recorder(rec);
+    Child& inference = fleet.via(host(3)).start(
+        "rotorguard-inference",
+        {"--model", source("config/models/default.rgm"), "--wait-detection-readers", "1", "--when-full", "wait"});
+    Child& controller = fleet.via(host(2)).controller(ctl_cfg);
+    Child& plant = fleet.via(host(1)).plant(plant_cfg, {"--wait-imu-readers", "1", "--wait-recorders", "1"});
     r.plant = plant.wait(std::chrono::seconds(120)).code;
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     inference.signal(SIGINT);
@@ -118,10 +118,9 @@ TEST(MultiHost, DiscoveryServerClientsFindNobodyWithoutTheServer) {
   const std::vector<std::string> env = profile_env("discovery-server.xml");
   const std::string plant_cfg = dir.file("plant.yaml", plant_yaml(1.0, 1, 1, 3));
   const std::string ctl_cfg = dir.file("controller.yaml", controller_yaml());
-  Child controller(hosts.on(2, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
-                   dir.path("controller.log"), env);
-  Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0"}),
-              dir.path("plant.log"), env);
+  Fleet fleet(dir, -1, env);
+  Child& controller = fleet.via([&](std::vector<std::string> argv) { return hosts.on(2, argv); }).controller(ctl_cfg);
+  Child& plant = fleet.via([&](std::vector<std::string> argv) { return hosts.on(1, argv); }).plant(plant_cfg);
   const ExitStatus st = plant.wait(std::chrono::seconds(60));
   EXPECT_NE(st.code, 0) << plant.log();
   EXPECT_NE(plant.log().find("controller"), std::string::npos) << plant.log();

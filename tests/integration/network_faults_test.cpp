@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "fleet.hpp"
 #include "hosts.hpp"
 #include "process.hpp"
 #include "run_configs.hpp"
@@ -63,27 +64,30 @@ LinkRun run_over(const Hosts& hosts, const TempDir& dir, const std::string& name
   const std::string rec = dir.path(name + ".sqlite");
   LinkRun r;
   {
-    Child recorder(hosts.on(3, {bin("rotorguard-recorder"), "--out", rec}), dir.path(name + "-recorder.log"), env);
-    Child inference(hosts.on(3, {bin("rotorguard-inference"), "--model", source("config/models/default.rgm"),
-                                 "--best-effort", "--fill-max", "8", "--wait-detection-readers", "1",
-                                 // In lockstep the stream stops while the recorder's reliable reader
-                                 // catches up over its lossy link (seconds, now and then): that is the
-                                 // clock waiting, not a vehicle gone, so it is not forgotten.
-                                 "--forget-after", "60"}),
-                    dir.path(name + "-inference.log"), env);
-    Child injector(hosts.on(2, {bin("rotorguard-fault-injector"), "--scenario", scenario}),
-                   dir.path(name + "-injector.log"), env);
-    Child controller(hosts.on(1, {bin("rotorguard-controller"), "--config", ctl_cfg, "--log-level", "warn"}),
-                     dir.path(name + "-controller.log"), env);
+    Fleet fleet(dir, -1, env);  // the domain: the environment's
+    const auto host = [&](int i) { return [&hosts, i](std::vector<std::string> argv) { return hosts.on(i, argv); }; };
+    Child& recorder = fleet.via(host(3)).start("rotorguard-recorder", {"--out", rec}, name + "-recorder");
+    Child& inference = fleet.start("rotorguard-inference",
+                                   {"--model", source("config/models/default.rgm"), "--best-effort", "--fill-max", "8",
+                                    "--wait-detection-readers", "1",
+                                    // In lockstep the stream stops while the recorder's reliable reader
+                                    // catches up over its lossy link (seconds, now and then): that is the
+                                    // clock waiting, not a vehicle gone, so it is not forgotten.
+                                    "--forget-after", "60"},
+                                   name + "-inference");
+    Child& injector =
+        fleet.via(host(2)).start("rotorguard-fault-injector", {"--scenario", scenario}, name + "-injector");
+    Child& controller = fleet.via(host(1)).start("rotorguard-controller",
+                                                 {"--config", ctl_cfg, "--log-level", "warn"}, name + "-controller");
     // --start-delay: the plant sees the inference's reader before the
     // inference sees the plant's writer; over the lossy link that can be
     // seconds (its discovery data lost and resent), and the 8 s flight takes
     // 2 s of wall time in lockstep: without the wait the best-effort reader
     // got none of it in some runs.
-    Child plant(hosts.on(1, {bin("rotorguard-plant"), "--config", plant_cfg, "--status-period", "0",
-                             "--wait-imu-readers", "1", "--wait-recorders", "1", "--wait-injector", "--start-delay",
-                             "8"}),
-                dir.path(name + "-plant.log"), env);
+    Child& plant = fleet.start("rotorguard-plant",
+                               {"--config", plant_cfg, "--status-period", "0", "--wait-imu-readers", "1",
+                                "--wait-recorders", "1", "--wait-injector", "--start-delay", "8"},
+                               name + "-plant");
     r.plant = plant.wait(std::chrono::seconds(240)).code;
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the last retransmissions
     // Reliable means delivered, not delivered in time: over two lossy links the

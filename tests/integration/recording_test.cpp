@@ -323,11 +323,9 @@ TEST(Recording, ARestartedRecorderResumesTheFileAndMarksTheGap) {
   std::string logs;
   {
     auto recorder = std::make_unique<Child>(recorder_argv, dir.path("recorder.log"), udp);
-    Child controller({bin("rotorguard-controller"), "--config", c, "--domain", d, "--log-level", "warn"},
-                     dir.path("controller.log"), udp);
-    Child plant({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0", "--wait-recorders",
-                 "1"},
-                dir.path("plant.log"), udp);
+    Fleet fleet(dir, domain, udp);
+    Child& controller = fleet.controller(c);
+    Child& plant = fleet.plant(p, {"--wait-recorders", "1"});
     ASSERT_TRUE(dds::wait_until([&] { return committed_imu() > 2000; }, std::chrono::seconds(30))) << recorder->log();
     recorder->signal(SIGKILL);
     EXPECT_EQ(recorder->wait(std::chrono::seconds(10)).signal, SIGKILL);
@@ -416,12 +414,11 @@ TEST(Recording, ServicesWithoutRoomInDevShmTalkUdpAndLoseNothing) {
   const std::string c = dir.file("controller.yaml", controller_yaml());
   std::string logs;
   {
-    Child recorder(small_shm({bin("rotorguard-recorder"), "--out", rec, "--domain", d}), dir.path("recorder.log"));
-    Child controller(small_shm({bin("rotorguard-controller"), "--config", c, "--domain", d}),
-                     dir.path("controller.log"));
-    Child plant(small_shm({bin("rotorguard-plant"), "--config", p, "--domain", d, "--status-period", "0",
-                           "--wait-recorders", "1"}),
-                dir.path("plant.log"));
+    Fleet fleet(dir, std::stoi(d));
+    fleet.via(small_shm);
+    Child& recorder = fleet.recorder(rec);
+    Child& controller = fleet.start("rotorguard-controller", {"--config", c});
+    Child& plant = fleet.plant(p, {"--wait-recorders", "1"});
     ASSERT_EQ(plant.wait(std::chrono::seconds(120)).code, 0) << plant.log();
     for (Child* ch : {&recorder, &controller}) {
       ch->signal(SIGINT);

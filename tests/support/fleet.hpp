@@ -9,10 +9,14 @@
 //   Child& plant = f.plant(p, {"--wait-state-readers", "1"});
 //   ASSERT_EQ(plant.wait(240s).code, 0) << plant.log();
 // and whatever is still running when the fleet goes is stopped, the last
-// started first.
+// started first. Members can run through a wrapper (a host's network
+// namespace, a small /dev/shm of their own):
+//
+//   f.via([&](auto argv) { return hosts.on(2, argv); }).controller(c);
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -25,14 +29,23 @@ namespace rotorguard::testing {
 class Fleet {
  public:
   // `env`: "KEY=value" for every process of the fleet (a UDP-only profile, a
-  // topic prefix).
+  // topic prefix). `domain` < 0: no --domain (the environment's
+  // ROTORGUARD_DOMAIN_ID, or the default).
   Fleet(const TempDir& dir, int domain, std::vector<std::string> env = {})
-      : dir_(dir), domain_(std::to_string(domain)), env_(std::move(env)) {}
+      : dir_(dir), domain_(domain < 0 ? "" : std::to_string(domain)), env_(std::move(env)) {}
   Fleet(const Fleet&) = delete;
   Fleet& operator=(const Fleet&) = delete;
   ~Fleet() {
     // The last started goes first (the plant before its peers).
     while (!members_.empty()) members_.pop_back();
+  }
+
+  // The members started from now on run as wrap(argv); an empty wrap: as
+  // they are.
+  using Wrap = std::function<std::vector<std::string>(std::vector<std::string>)>;
+  Fleet& via(Wrap wrap) {
+    wrap_ = std::move(wrap);
+    return *this;
   }
 
   // bin/NAME ARGS... --domain D, its output in DIR/LABEL.log (LABEL: NAME
@@ -41,7 +54,8 @@ class Fleet {
     if (label.empty()) label = unique(name.rfind("rotorguard-", 0) == 0 ? name.substr(11) : name);
     std::vector<std::string> argv{bin(name)};
     argv.insert(argv.end(), args.begin(), args.end());
-    argv.insert(argv.end(), {"--domain", domain_});
+    if (!domain_.empty()) argv.insert(argv.end(), {"--domain", domain_});
+    if (wrap_) argv = wrap_(std::move(argv));
     members_.push_back({label, std::make_unique<Child>(argv, dir_.path(label + ".log"), env_)});
     return *members_.back().child;
   }
@@ -81,6 +95,7 @@ class Fleet {
   const TempDir& dir_;
   std::string domain_;
   std::vector<std::string> env_;
+  Wrap wrap_;
   std::vector<Member> members_;
 };
 

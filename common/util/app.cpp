@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
@@ -66,12 +67,25 @@ std::string resolve_shipped(const std::string& rel) {
   return rel;
 }
 
-std::string resolve_preset(const std::string& dir, const std::string& preset,
-                           std::initializer_list<const char*> names) {
-  for (const char* n : names) {
-    if (preset == n) return resolve_shipped(dir + "/" + preset + ".yaml");
+std::string resolve_preset(const std::string& dir, const std::string& preset) {
+  namespace fs = std::filesystem;
+  const bool bare = preset.find('/') == std::string::npos && fs::path(preset).extension() != ".yaml";
+  if (bare) {
+    const std::string shipped = resolve_shipped(dir + "/" + preset + ".yaml");
+    if (fs::exists(shipped)) return shipped;
   }
-  return std::filesystem::absolute(preset).string();
+  if (fs::exists(preset) || !bare) return fs::absolute(preset).string();
+  std::vector<std::string> names;
+  const std::string found_dir = fs::path(resolve_shipped(dir + "/")).string();
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(found_dir, ec)) {
+    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("no preset '" + preset + "' in " + dir + " (" + (list.empty() ? "none found" : list) +
+                              ") and no file of that name");
 }
 
 int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {

@@ -39,10 +39,11 @@ std::string executable_dir();
 // build/bin), then <exe>/../share/rotorguard/<rel> (installed). Returns the path
 // as given when none exists, so that the caller's error names it.
 std::string resolve_shipped(const std::string& rel);
-// A --preset argument: one of `names` is the shipped <dir>/<name>.yaml
-// (resolve_shipped), anything else a file, made absolute.
-std::string resolve_preset(const std::string& dir, const std::string& preset,
-                           std::initializer_list<const char*> names);
+// A --preset argument: a bare name (no '/', no .yaml) is the shipped
+// <dir>/<name>.yaml (resolve_shipped) when there is one; anything else a
+// file, made absolute. A bare name that is neither throws
+// std::invalid_argument listing the shipped presets.
+std::string resolve_preset(const std::string& dir, const std::string& preset);
 
 // Runs body() inside the one try/catch of a main(): exceptions become one clear
 // message and exit code 1; CLI11 parse errors follow CLI11's conventions.

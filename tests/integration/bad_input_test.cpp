@@ -2,6 +2,8 @@
 // file, line and key (or the missing peer).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <fstream>
 #include <iterator>
 
@@ -111,6 +113,28 @@ TEST(BadInput, WaitingWhenFullOnABestEffortReaderIsRefused) {
   ASSERT_FALSE(st.timed_out);
   EXPECT_EQ(st.code, 1);
   EXPECT_NE(log.find("--when-full wait needs the reliable IMU reader"), std::string::npos) << log;
+}
+
+// A preset is any spec shipped in config/campaigns (or config/models for the
+// trainer); a name that is none of them is refused with the list of those
+// that are, and nothing is flown or written.
+TEST(BadInput, AnUnknownPresetIsRefusedWithTheShippedOnes) {
+  TempDir dir;
+  std::string log;
+  const std::string out = dir.path("never.sqlite");
+  ExitStatus st = run_cmd({bin("rotorguard-campaign"), "--preset", "no-such-preset", "--out", out, "--domain", "53"},
+                          dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(log.find("no preset 'no-such-preset' in config/campaigns ("), std::string::npos) << log;
+  EXPECT_NE(log.find("ardupilot-25"), std::string::npos) << log;  // every shipped spec is a preset
+  EXPECT_FALSE(std::filesystem::exists(out));
+  log.clear();
+  st = run_cmd({bin("rotorguard-train"), "--data", dir.file("data.sqlite", ""), "--preset", "no-such-preset", "--out", dir.path("m.rgm")}, dir,
+               &log);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(log.find("no preset 'no-such-preset' in config/models ("), std::string::npos) << log;
+  EXPECT_NE(log.find("family-commands"), std::string::npos) << log;
 }
 
 TEST(BadInput, BadHoldOfAConditionIsRefusedBeforeAnyWork) {

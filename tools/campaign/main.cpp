@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
                      "recording made compact, about a thirteenth of its size; or compact made rows for SQL of one's own)")
           ->check(CLI::ExistingFile)
           ->excludes(merge_opt);
-  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), family-double (family with a second fault on another rotor in half the fault flights), nominal (no faults: false alarms per flight-hour), family-nominal (nominal on the family's vehicles), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), or a campaign spec YAML file")->excludes(merge_opt)->excludes(convert_opt);
+  app.add_option("--preset", preset, "paper, default, family (the default campaign, each flight on its own vehicle drawn from config/vehicles/quadx-family.yaml), family-double (family with a second fault on another rotor in half the fault flights), nominal (no faults: false alarms per flight-hour), family-nominal (nominal on the family's vehicles), px4, px4-100, ardupilot (the default campaign through an autopilot's IMU pipeline), px4-nominal (nominal through the px4 pipeline), ardupilot-25 (ArduPilot's logged 25 Hz IMU): any name in config/campaigns; or a campaign spec YAML file")->excludes(merge_opt)->excludes(convert_opt);
   app.add_option("--seed", options.seed, "Seed of the draw: the same spec and seed fly the same flights")
       ->capture_default_str();
   app.add_option("-o,--out", options.out, "Recording to create (.sqlite); an existing file is refused")->required();
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
     if (preset.empty()) throw CLI::RequiredError("--preset (or --merge, --convert)");
     (void)scenario::parse_shard(options.shard);  // a bad one refused before anything starts
     auto& stop = util::install_stop_signals();
-    options.spec_path = util::resolve_preset("config/campaigns", preset, {"paper", "default", "family", "family-double", "family-nominal", "nominal", "px4", "px4-100", "ardupilot", "px4-nominal"});
+    options.spec_path = util::resolve_preset("config/campaigns", preset);
     rotorguard::dds::resolve_domain(options.dds);
     const campaign::CampaignResult r = campaign::run_campaign(options, stop);
     std::fputs(r.report.c_str(), r.exit_code == 0 ? stdout : stderr);

@@ -15,7 +15,7 @@ const char* train_about() {
 
 void add_train_options(CLI::App& app, TrainRequest& r) {
   app.add_option("--data", r.data, "Recording (.sqlite); required unless --combine")->check(CLI::ExistingFile);
-  app.add_option("--preset", r.preset, "paper, paper_rows, default, pooled, family (the default network with per-rotor condition and effectiveness heads, for the family-double campaign), px4-250, px4-100, ardupilot (for autopilot IMU streams), finetune (with --init), or a training YAML; required unless --combine");
+  app.add_option("--preset", r.preset, "paper, paper_rows, default, pooled, family (the default network with per-rotor condition and effectiveness heads, for the family-double campaign), px4-250, px4-100, ardupilot, ardupilot-25 (for autopilot IMU streams), family-commands, finetune (with --init): any name in config/models; or a training YAML; required unless --combine");
   app.add_option("-o,--out", r.out, "Model file to write")->required();
   app.add_option("--epochs", r.epochs, "Override the preset's epochs")->check(CLI::Range(1, 100000));
   app.add_option("--threads", r.threads, "Override the preset's worker threads")->check(CLI::Range(1, 256));

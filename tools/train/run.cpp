@@ -56,8 +56,7 @@ int run_train(const TrainRequest& r) {
   }
   if (r.data.empty() || r.preset.empty()) throw std::runtime_error("--data and --preset are required (or --combine)");
   const std::atomic<bool>& stop = *r.stop;
-  const std::string preset_path = util::resolve_preset(
-      "config/models", r.preset, {"paper", "paper_rows", "default", "pooled", "family", "px4-250", "px4-100", "ardupilot", "finetune"});
+  const std::string preset_path = util::resolve_preset("config/models", r.preset);
   TrainConfig cfg = load_train_config(preset_path);
   if (r.epochs > 0) cfg.trainer.epochs = r.epochs;
   if (r.threads > 0) cfg.trainer.threads = r.threads;

@@ -97,6 +97,7 @@ void QuadrotorModel::derivatives(double t, const double* y, const QuadrotorInput
   const Eigen::Vector3d accel =
       Eigen::Vector3d(0, 0, kGravity) + (R * f_body + in.external_force) / p_.mass;
 
+  torque -= p_.angular_drag.cwiseProduct(omega.cwiseProduct(omega.cwiseAbs()));
   const Eigen::Vector3d i_omega = p_.inertia.cwiseProduct(omega);
   const Eigen::Vector3d omega_dot = inertia_inv_.cwiseProduct(torque - omega.cross(i_omega));
 

@@ -16,6 +16,7 @@ VehicleParams VehicleParams::iris() {
   p.rotors[1] = {{-0.13, -0.20, 0.0}, +1, 0.38};
   p.rotors[2] = {{0.13, -0.22, 0.0}, -1, 0.26};
   p.rotors[3] = {{-0.13, 0.20, 0.0}, -1, 0.34};
+  p.angular_drag = {0.0, 0.0, 6.4e-4};  // as config/vehicles/iris.yaml explains
   return p;
 }
 
@@ -45,6 +46,8 @@ const config::Fields<P>& vehicle_fields() {
                     &P::motor_tau_down);
     f.bind_required("max_rotor_speed", Schema::Number("rad/s", 1, 1e5, "rotor speed at command 1"), &P::max_rotor_speed);
     f.bind("linear_drag", Schema::Vector(3, "N s/m", 0, 100, "body drag F = -c v_body"), &P::linear_drag);
+    f.bind("angular_drag", Schema::Vector(3, "N m s^2", 0, 1, "rotational drag torque = -c w|w| per body axis"),
+           &P::angular_drag);
     f.bind("crash_speed", Schema::Number("m/s", 0.01, 100, "touchdown speed that is a crash"), &P::crash_speed);
     f.bind("crash_tilt", Schema::Number("rad", 0.01, 3.2, "touchdown tilt that is a crash"), &P::crash_tilt);
     f.section("imu", "IMU noise (PX4 Gazebo IMU plugin parameters)");

@@ -50,6 +50,10 @@ struct VehicleParams {
   double motor_tau_down = 0.025;      // ... when slowing down [s]
   double max_rotor_speed = 1100.0;    // [rad/s]
   Eigen::Vector3d linear_drag{0.1, 0.1, 0.15};  // body-frame drag, F = -c v_body [N s/m]
+  // Rotational drag of the body and the propellers' in-plane drag, quadratic:
+  // torque = -c w|w| per body axis [N m s^2]. It is what bounds the spin of a
+  // vehicle that gave up yaw (a lost rotor); none by default.
+  Eigen::Vector3d angular_drag{0.0, 0.0, 0.0};
   double crash_speed = 2.0;           // touchdown vertical speed above this is a crash [m/s]
   double crash_tilt = 1.0;            // touchdown tilt above this is a crash [rad]
   ImuParams imu{};

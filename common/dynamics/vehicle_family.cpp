@@ -122,7 +122,10 @@ DrawnVehicle draw_vehicle(const VehicleFamily& f, std::uint64_t seed, std::uint3
   p.motor_tau_up = draw(rng, f.motor_tau_up) * s;
   p.motor_tau_down = p.motor_tau_up * draw(rng, f.tau_down_ratio);
   for (int i = 0; i < kRotors; ++i) p.rotors[std::size_t(i)].imbalance = draw(rng, f.imbalance_fraction) * p.hover_thrust_per_rotor();
-  p.linear_drag = b.linear_drag * s * s * draw(rng, f.drag_jitter);
+  const double drag_jitter = draw(rng, f.drag_jitter);
+  p.linear_drag = b.linear_drag * s * s * drag_jitter;
+  // Rotational drag: area times arm times the in-plane speed squared, s^5.
+  p.angular_drag = b.angular_drag * std::pow(s, 5) * drag_jitter;
   const double g = draw_log(rng, f.gyro_noise_scale), a = draw_log(rng, f.accel_noise_scale);
   p.imu.gyro_noise_density = b.imu.gyro_noise_density * g;
   p.imu.gyro_random_walk = b.imu.gyro_random_walk * g;
@@ -166,6 +169,8 @@ std::string vehicle_yaml(const VehicleParams& p, const std::string& pipeline_pat
   e << YAML::Key << "max_rotor_speed" << YAML::Value << p.max_rotor_speed;
   e << YAML::Key << "linear_drag" << YAML::Value;
   vec(p.linear_drag);
+  e << YAML::Key << "angular_drag" << YAML::Value;
+  vec(p.angular_drag);
   e << YAML::Key << "crash_speed" << YAML::Value << p.crash_speed;
   e << YAML::Key << "crash_tilt" << YAML::Value << p.crash_tilt;
   e << YAML::Key << "imu" << YAML::Value << YAML::BeginMap;

@@ -18,6 +18,11 @@ motor_tau_up: 0.0125              # [s]
 motor_tau_down: 0.025             # [s]
 max_rotor_speed: 1100.0           # [rad/s]
 linear_drag: [0.1, 0.1, 0.15]     # [N s/m], body frame
+# Yaw damping (the frame's and the propellers' in-plane drag), sized so that
+# a vehicle that lost a rotor, its yaw given up, spins at about 25 rad/s, the
+# order of the spin rates reported for quadrotors flown on three rotors;
+# below 1 rad/s (every nominal flight) it is under 1e-3 N m.
+angular_drag: [0.0, 0.0, 6.4e-4]  # [N m s^2], torque = -c w|w|
 crash_speed: 2.0                  # [m/s] touchdown faster than this is a crash
 crash_tilt: 1.0                   # [rad] touchdown tilted more than this is a crash
 imu:

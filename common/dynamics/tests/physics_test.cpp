@@ -12,6 +12,7 @@ namespace {
 VehicleParams no_drag_iris() {
   VehicleParams p = VehicleParams::iris();
   p.linear_drag.setZero();
+  p.angular_drag.setZero();
   for (auto& r : p.rotors) r.imbalance = 0.0;  // exact equilibria below
   return p;
 }
@@ -106,6 +107,23 @@ TEST(Physics, QuaternionStaysNormalisedOverLongRun) {
   const Eigen::Vector3d L0 = p.inertia.cwiseProduct(Eigen::Vector3d(1.0, -2.0, 3.0));
   const Eigen::Vector3d L = p.inertia.cwiseProduct(sim.state().angular_velocity);
   EXPECT_NEAR(L.norm(), L0.norm(), 1e-4 * L0.norm());
+}
+
+// The rotational drag torque -c w|w| slows a free spin about z as
+// r(t) = r0 / (1 + c r0 t / Izz): the Iris's 6.4e-4 N m s^2 halves 25 rad/s
+// in about 3.4 s.
+TEST(Physics, AngularDragSlowsASpinByItsQuadraticLaw) {
+  VehicleParams p = no_drag_iris();
+  p.angular_drag = {0.0, 0.0, 6.4e-4};
+  RigidBodyState s = airborne_at(-1e6, 0.0);
+  const double r0 = 25.0;
+  s.angular_velocity = {0.0, 0.0, r0};
+  VehicleSimulator sim(p, s, 0.0);
+  for (double t : {1.0, 2.0, 4.0}) {
+    sim.advance_to(t);
+    const double expected = r0 / (1.0 + p.angular_drag.z() * r0 * t / p.inertia.z());
+    EXPECT_NEAR(sim.state().angular_velocity.z(), expected, 1e-4 * r0) << t;
+  }
 }
 
 TEST(Physics, MotorLagMatchesTimeConstants) {

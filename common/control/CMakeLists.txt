@@ -7,7 +7,8 @@ add_library(rotorguard_control STATIC
   mission.cpp
   mixer.cpp
   position_control.cpp
-  rate_control.cpp)
+  rate_control.cpp
+  reaction.cpp)
 rotorguard_target(rotorguard_control)
 target_include_directories(rotorguard_control PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(rotorguard_control PUBLIC rotorguard_config Eigen3::Eigen)
@@ -20,6 +21,7 @@ rotorguard_gtest(control_test
     tests/mission_test.cpp
     tests/mixer_test.cpp
     tests/rate_control_test.cpp
+    tests/reaction_test.cpp
   LIBS rotorguard_control)
 if(TARGET control_test)
   # The shipped gain files, found from any working directory.

@@ -24,13 +24,49 @@ CascadedController::CascadedController(const dynamics::VehicleParams& vehicle, c
       inertia_(vehicle.inertia),
       max_total_thrust_(dynamics::kRotors * mixer_.max_rotor_thrust()),
       gains_(gains),
+      base_gains_(gains),
       position_(vehicle.mass, max_total_thrust_) {
+  for (std::size_t i = 0; i < 4; ++i) rotor_positions_[i] = vehicle.rotors[i].position;
+  motor_lag_ = vehicle.motor_tau_up + vehicle.motor_tau_down;
   position_.set_gains(gains_);
   attitude_.set_gains(gains_);
   rate_.set_gains(gains_.roll_rate, gains_.pitch_rate);
 }
 
 void CascadedController::set_gains(const ControllerGains& gains) {
+  base_gains_ = gains;
+  apply_gains(reaction_.mode == ReactionMode::kGentle ? gentle(gains) : gains);
+}
+
+ControllerGains CascadedController::gentle(const ControllerGains& g) {
+  ControllerGains out = g;
+  out.roll_p *= 0.6;
+  out.pitch_p *= 0.6;
+  for (PidGains* pid : {&out.roll_rate, &out.pitch_rate}) {
+    pid->p *= 0.7;
+    pid->i *= 0.7;
+    pid->d *= 0.7;
+  }
+  out.max_tilt = std::min(out.max_tilt, 0.3);
+  out.max_horizontal_speed = std::min(out.max_horizontal_speed, 2.0);
+  return out;
+}
+
+void CascadedController::set_reaction(const Reaction& r) {
+  if (r == reaction_) return;
+  const bool was_gentle = reaction_.mode == ReactionMode::kGentle;
+  reaction_ = r;
+  std::array<double, 4> e{1.0, 1.0, 1.0, 1.0};
+  if (r.rotor >= 1 && r.rotor <= 4) {
+    if (r.mode == ReactionMode::kReallocate) e[std::size_t(r.rotor - 1)] = r.effectiveness;
+    if (r.mode == ReactionMode::kRotorLost) e[std::size_t(r.rotor - 1)] = 0.0;
+  }
+  mixer_.set_effectiveness(e);
+  const bool gentle_now = r.mode == ReactionMode::kGentle;
+  if (gentle_now != was_gentle) apply_gains(gentle_now ? gentle(base_gains_) : base_gains_);
+}
+
+void CascadedController::apply_gains(const ControllerGains& gains) {
   // Integrals are in normalised torque: keep their N m value across a new mapping.
   const Eigen::Vector3d ratio = gains_.torque_unit_angular_accel.cwiseQuotient(gains.torque_unit_angular_accel);
   const Eigen::Vector2d rate_integral = rate_.integral().cwiseProduct(ratio.head<2>());
@@ -111,16 +147,69 @@ dynamics::MotorCommands CascadedController::update_attitude(const dynamics::Rigi
   return inner(state, sp.attitude.normalized(), sp.collective_thrust, dt, on_ground);
 }
 
+Eigen::Vector2d CascadedController::relaxed_hover_rates(const Eigen::Vector3d& w, double collective) const noexcept {
+  // Spinning on three rotors, the rotor opposite the lost one can carry load
+  // only if its torque is balanced, and the spin balances it: a body rate
+  // (p, q) beside the spin r makes the gyroscopic torque w x Iw =
+  // (q r dI, -p r dI), dI = Izz - Ixx, which balances the thrusts' torque
+  // tau at p = -tau_y / (r dI), q = tau_x / (r dI): the thrust axis cones by
+  // atan(|p, q| / r), a degree or two (Mueller and D'Andrea's relaxed
+  // hover). T_o: what the collective asks beyond the two other rotors at
+  // 95%, at most half a rotor's thrust; nothing below 8 rad/s of spin.
+  const int lost = mixer_.lost_rotor();
+  const double r = w.z();
+  const double d_inertia = inertia_.z() - 0.5 * (inertia_.x() + inertia_.y());
+  if (lost < 0 || std::abs(r) < 8.0 || !(d_inertia > 0.0)) return Eigen::Vector2d::Zero();
+  const Eigen::Vector3d& lost_at = rotor_positions_[std::size_t(lost)];
+  int opposite = -1;
+  double most = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double along = -rotor_positions_[std::size_t(i)].dot(lost_at);
+    if (i != lost && along > most) most = along, opposite = i;
+  }
+  if (opposite < 0) return Eigen::Vector2d::Zero();
+  const double t_max = mixer_.max_rotor_thrust();
+  const double t_o = std::clamp(collective - 2.0 * 0.95 * t_max, 0.0, 0.5 * t_max);
+  // The torque of the thrusts planned: T_o on the opposite rotor, the rest
+  // shared by the other two (a real airframe's arms differ: their torques
+  // do not cancel either, and the spin balances them too).
+  const double t_pair = std::clamp(0.5 * (collective - t_o), 0.0, t_max);
+  double tau_x = 0.0, tau_y = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    if (i == lost) continue;
+    const double t = i == opposite ? t_o : t_pair;
+    tau_x += -rotor_positions_[std::size_t(i)].y() * t;
+    tau_y += rotor_positions_[std::size_t(i)].x() * t;
+  }
+  return {-tau_y / (r * d_inertia), tau_x / (r * d_inertia)};
+}
+
 dynamics::MotorCommands CascadedController::inner(const dynamics::RigidBodyState& state,
                                                   const Eigen::Quaterniond& attitude_sp, double collective,
                                                   double dt, bool on_ground) noexcept {
   const Eigen::Vector3d& w = state.angular_velocity;
   const AttitudeOutput att = attitude_.update(state.attitude, attitude_sp, w.z(), dt, saturation_, on_ground);
-  const Eigen::Vector2d rp = rate_.update(w.head<2>(), att.rate_setpoint, dt, saturation_, on_ground);
+  Eigen::Vector2d rate_sp = att.rate_setpoint;
+  if (reaction_.mode == ReactionMode::kRotorLost) rate_sp += relaxed_hover_rates(w, collective);
+  const Eigen::Vector2d rp = rate_.update(w.head<2>(), rate_sp, dt, saturation_, on_ground);
   const Eigen::Vector3d torque_n(rp.x(), rp.y(), att.yaw_torque);
-  const Eigen::Vector3d torque =
-      torque_n.cwiseProduct(inertia_).cwiseProduct(gains_.torque_unit_angular_accel);
-
+  Eigen::Vector3d torque = torque_n.cwiseProduct(inertia_).cwiseProduct(gains_.torque_unit_angular_accel);
+  if (reaction_.mode != ReactionMode::kNone) {
+    // A weak or lost rotor gives up yaw and the vehicle spins. The gyroscopic
+    // torque w x Iw couples roll and pitch at the spin rate: fed forward, the
+    // loops see a plain body. And a torque asked now acts a lag later, when
+    // the body has turned on by r * lag: asked that much earlier in the turn,
+    // it acts where it was meant to. The lag: the motors' up and down time
+    // constants together (37.5 ms on the Iris; flights from 5 and 10 m with
+    // detections 15-60 ms late land for lags of 30-40 ms, and tip over
+    // without the correction).
+    torque.head<2>() += w.cross(inertia_.cwiseProduct(w)).head<2>();
+    const double turn = -w.z() * motor_lag_;
+    const double c = std::cos(turn), sn = std::sin(turn);
+    const double x = torque.x(), y = torque.y();
+    torque.x() = c * x - sn * y;
+    torque.y() = sn * x + c * y;
+  }
   status_.mixer = mixer_.mix(collective, torque);
   saturation_ = status_.mixer.saturation;
 

@@ -11,16 +11,23 @@
 // motors are stopped while it is on the ground and not asked to climb, or crashed.
 // set_gains() switches gain sets in flight without a jump: every integral is
 // kept in output units and rescaled if the torque unit mapping changes.
+// set_reaction() puts the controller in a fault-tolerant mode
+// (control/reaction.hpp): the mixer's effectiveness, yaw given up for a lost
+// rotor with the spin's gyroscopic torque w x Iw fed forward to the roll and
+// pitch loops, or a gentler gain set; kNone returns to normal.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include <array>
 
 #include "control/attitude_control.hpp"
 #include "control/gains.hpp"
 #include "control/mixer.hpp"
 #include "control/position_control.hpp"
 #include "control/rate_control.hpp"
+#include "control/reaction.hpp"
 #include "control/setpoint.hpp"
 #include "dynamics/state.hpp"
 #include "dynamics/vehicle.hpp"
@@ -65,7 +72,15 @@ class CascadedController {
   // Switches the gain set at run time, keeping every integral's output continuous
   // (in N m and m/s^2), clamped to the new set's limits. Copies the set's name.
   void set_gains(const ControllerGains& gains);
+  // The gains in force: those set, or their gentler version under kGentle.
   const ControllerGains& gains() const noexcept { return gains_; }
+
+  // The fault-tolerant mode; a change takes effect at the next update().
+  void set_reaction(const Reaction& reaction);
+  const Reaction& reaction() const noexcept { return reaction_; }
+  // The gains kGentle flies with: attitude and rate loops at 60% and 70% of
+  // `gains`, tilt at most 0.3 rad, 2 m/s horizontally.
+  static ControllerGains gentle(const ControllerGains& gains);
 
   // Full cascade from a trajectory setpoint. dt: time since the last update [s].
   [[nodiscard]] dynamics::MotorCommands update(const dynamics::RigidBodyState& state,
@@ -82,14 +97,20 @@ class CascadedController {
 
  private:
   double guard_dt(double dt) noexcept;
+  void apply_gains(const ControllerGains& gains);
+  Eigen::Vector2d relaxed_hover_rates(const Eigen::Vector3d& w, double collective) const noexcept;
   dynamics::MotorCommands idle() noexcept;
   dynamics::MotorCommands inner(const dynamics::RigidBodyState& state, const Eigen::Quaterniond& attitude_sp,
                                 double collective, double dt, bool on_ground) noexcept;
 
   QuadMixer mixer_;
   Eigen::Vector3d inertia_;   // diagonal [kg m^2]
+  std::array<Eigen::Vector3d, 4> rotor_positions_;  // body FRD [m]
+  double motor_lag_ = 0.0;    // motor_tau_up + motor_tau_down [s]
   double max_total_thrust_;   // [N]
   ControllerGains gains_;
+  ControllerGains base_gains_;  // as set_gains() gave them
+  Reaction reaction_{};
   PositionControl position_;
   AttitudeControl attitude_;
   RateControl rate_;

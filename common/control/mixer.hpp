@@ -10,6 +10,17 @@
 // Saturation priority follows PX4's airmode-off allocator: roll/pitch first, with
 // collective thrust only ever reduced to make room (never raised); roll/pitch are
 // scaled down together only when that cannot fit; then as much yaw as fits.
+//
+// Fault tolerance: set_effectiveness() tells the mixer each rotor's remaining
+// share of its thrust (and drag torque), and the allocation becomes B diag(e):
+// a weak rotor is commanded harder and the others make up what it cannot give.
+// Then the allocation is a box-constrained weighted least-squares problem,
+// solved exactly (every rotor free, at zero or at full: 3^4 active sets):
+// roll and pitch first, thrust next, yaw last, so that a weak rotor costs
+// heading before height (the nominal allocator would cut the collective to
+// keep yaw). A rotor below kLostBelow is lost: its command is 0 and yaw is
+// given up (every yaw torque asked is reported unallocated, saturated both
+// ways). With every rotor nominal the allocator above is used, unchanged.
 #pragma once
 
 #include <Eigen/Core>
@@ -39,7 +50,7 @@ struct MixerSaturation {
 };
 
 struct MixerOutput {
-  std::array<double, 4> rotor_thrust{};  // allocated thrust per rotor [N]
+  std::array<double, 4> rotor_thrust{};  // thrust asked of each motor [N] (what a healthy rotor would give)
   dynamics::MotorCommands command{};     // sqrt(T_i / T_max), 0..1 (rotor speed / max speed)
   Eigen::Vector4d wrench_achieved{0, 0, 0, 0};  // B * rotor_thrust [N m, N m, N m, N]
   MixerSaturation saturation{};
@@ -54,6 +65,17 @@ class QuadMixer {
   // thrust: collective along -z body [N]; torque: body FRD [N m].
   [[nodiscard]] MixerOutput mix(double thrust, const Eigen::Vector3d& torque) const noexcept;
 
+  // A rotor whose effectiveness is below this is lost.
+  static constexpr double kLostBelow = 0.1;
+  // Each rotor's remaining effectiveness, 0..1 (1: nominal; values outside
+  // are clamped, NaN is 1). At most one rotor can be lost: with two below
+  // kLostBelow the one of the lower effectiveness is lost and the other is
+  // taken at kLostBelow. Allocates nothing.
+  void set_effectiveness(const std::array<double, 4>& effectiveness) noexcept;
+  const std::array<double, 4>& effectiveness() const noexcept { return effectiveness_; }
+  // 0-based index of the lost rotor, or -1.
+  int lost_rotor() const noexcept { return lost_; }
+
   // Wrench [roll, pitch, yaw torque, collective] produced by given rotor thrusts.
   [[nodiscard]] Eigen::Vector4d wrench(const std::array<double, 4>& rotor_thrust) const noexcept;
 
@@ -65,10 +87,19 @@ class QuadMixer {
   // Largest collective shift s <= 0 along the thrust column keeping t + s*c in
   // [0, T_max]; false if none exists.
   bool fit_with_thrust_reduction(const Eigen::Vector4d& t, double& shift) const noexcept;
+  // The fault-tolerant allocation (weighted least squares in the box).
+  std::array<double, 4> allocate_tolerant(const Eigen::Vector4d& demanded) const noexcept;
 
-  Eigen::Matrix4d allocation_;  // B: rotor thrusts -> wrench
-  Eigen::Matrix4d inverse_;     // B^-1: wrench -> rotor thrusts
+  void rebuild() noexcept;
+
+  Eigen::Matrix4d nominal_;     // B of healthy rotors: rotor thrusts -> wrench
+  Eigen::Matrix4d nominal_inverse_;
+  Eigen::Matrix4d allocation_;  // B diag(e): motor thrusts -> wrench
+  Eigen::Matrix4d inverse_;     // its inverse (a lost rotor: its row and the yaw column zero)
   double max_thrust_;
+  std::array<double, 4> effectiveness_{1.0, 1.0, 1.0, 1.0};
+  int lost_ = -1;
+  bool tolerant_ = false;  // an effectiveness below 1: allocate_tolerant()
 };
 
 }  // namespace rotorguard::control

@@ -14,3 +14,7 @@ rotorguard_target(rotorguard-controller)
 target_link_libraries(rotorguard-controller PRIVATE rotorguard_controller_node rotorguard_util)
 
 rotorguard_gtest(controller_core_test SOURCES tests/controller_core_test.cpp LIBS rotorguard_controller_core rotorguard_test_support)
+
+# The reaction flown on the real plant core, in process (no DDS).
+rotorguard_gtest(controller_reaction_flight_test SOURCES tests/fault_reaction_flight_test.cpp
+  LIBS rotorguard_controller_core rotorguard_plant_core)

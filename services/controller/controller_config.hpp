@@ -25,6 +25,10 @@ struct ControllerConfig {
   bool waypoints_relative_to_start = true;  // shift waypoint missions by each vehicle's start
   control::MissionConfig default_mission{};
   std::map<std::uint32_t, control::MissionConfig> missions;  // per-vehicle overrides
+  // Fault-tolerant control (control/reaction.hpp), switched by the live
+  // detection's debounced alarm: off, the detections are only watched.
+  bool fault_reaction = false;
+  double reaction_land_speed = 0.7;  // descent of a reaction that lands [m/s]
 };
 
 config::Schema controller_schema();

@@ -1,6 +1,7 @@
 #include "controller/controller_core.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace rotorguard::controller {
 
@@ -71,16 +72,57 @@ std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, st
   const double dt = stamp_ns > v.last_stamp_ns ? static_cast<double>(stamp_ns - v.last_stamp_ns) * 1e-9
                                                : 1.0 / config_.control_rate_hz;
   v.last_stamp_ns = stamp_ns;
+  if (v.pending) {
+    const control::Reaction r = *v.pending;
+    v.pending.reset();
+    if (r != v.controller.reaction()) {
+      v.controller.set_reaction(r);
+      events.reaction = r;
+      ++(r.mode == control::ReactionMode::kNone ? stats_.releases : stats_.reactions);
+      // A reaction that lands starts a descent where the vehicle is; once
+      // begun it goes on to touchdown, whatever comes later.
+      if (r.lands() && !v.landing) {
+        v.landing = true;
+        v.land_from = s.position;
+        v.land_t0_ns = stamp_ns;
+      }
+    }
+  }
   const double t = static_cast<double>(stamp_ns - v.t0_ns) * 1e-9;
-  const control::Setpoint sp = v.planner.setpoint(t);
-  const std::size_t index = v.planner.waypoint_index(t);
-  if (index != v.waypoint) {
-    v.waypoint = index;
-    events.waypoint = index;
-    events.setpoint = sp;
+  control::Setpoint sp;
+  if (v.landing) {
+    // Straight down from where the reaction began, at the land speed, and on
+    // below the ground: the plant's touchdown stops it.
+    const double since = static_cast<double>(stamp_ns - v.land_t0_ns) * 1e-9;
+    sp.position = v.land_from + Eigen::Vector3d(0.0, 0.0, config_.reaction_land_speed * since);
+    sp.velocity = Eigen::Vector3d(0.0, 0.0, config_.reaction_land_speed);
+    sp.yaw = dynamics::yaw_of(s.attitude);
+  } else {
+    sp = v.planner.setpoint(t);
+    const std::size_t index = v.planner.waypoint_index(t);
+    if (index != v.waypoint) {
+      v.waypoint = index;
+      events.waypoint = index;
+      events.setpoint = sp;
+    }
   }
   ++stats_.states;
   return v.controller.update(s, sp, dt);
+}
+
+void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& a) {
+  if (!config_.fault_reaction) return;
+  auto it = vehicles_.find(id);
+  if (it == vehicles_.end() || it->second->done) return;
+  Vehicle& v = *it->second;
+  const control::Reaction& current = v.pending ? *v.pending : v.controller.reaction();
+  v.pending = control::reaction_for(a, current, std::numeric_limits<double>::quiet_NaN());
+}
+
+std::optional<control::Reaction> ControllerCore::reaction_of(std::uint32_t id) const {
+  auto it = vehicles_.find(id);
+  if (it == vehicles_.end()) return std::nullopt;
+  return it->second->controller.reaction();
 }
 
 void ControllerCore::insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains) {

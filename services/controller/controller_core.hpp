@@ -19,6 +19,7 @@
 
 #include "control/cascade.hpp"
 #include "control/mission.hpp"
+#include "control/reaction.hpp"
 #include "controller/controller_config.hpp"
 #include "dynamics/state.hpp"
 
@@ -27,6 +28,8 @@ namespace rotorguard::controller {
 struct ControllerStats {
   std::uint64_t states = 0;     // states answered
   std::uint64_t commands_failed = 0;
+  std::uint64_t reactions = 0;  // reactions entered (a change to a mode other than none)
+  std::uint64_t releases = 0;   // returns to normal
   std::size_t vehicles = 0;
   std::size_t finished = 0;
 };
@@ -37,6 +40,8 @@ struct StepEvents {
   const control::ControllerGains* switched = nullptr;  // the gains it switched to at this step (the last, if several)
   std::optional<std::size_t> waypoint;      // the target changed to this index
   control::Setpoint setpoint;               // the setpoint of this step (when waypoint is set)
+  // The reaction changed at this step: to this one (kNone: released).
+  std::optional<control::Reaction> reaction;
 };
 
 class ControllerCore {
@@ -48,6 +53,13 @@ class ControllerCore {
   // `events` is reset first.
   std::optional<dynamics::MotorCommands> step(std::uint32_t vehicle_id, std::uint64_t stamp_ns,
                                               const dynamics::RigidBodyState& state, StepEvents& events);
+
+  // A vehicle's latest debounced alarm (rotorguard/detection): with
+  // fault_reaction on, the reaction it asks for (control::reaction_for) from
+  // the vehicle's next step on. An unknown vehicle's alarm is dropped.
+  void alarm(std::uint32_t vehicle_id, const control::AlarmSummary& alarm);
+  // The reaction in force for a known vehicle.
+  std::optional<control::Reaction> reaction_of(std::uint32_t vehicle_id) const;
 
   // Gains for a vehicle from time at_ns on (the first state stamped at or
   // after it); a vehicle not seen yet gets them when it first is.
@@ -76,6 +88,11 @@ class ControllerCore {
     bool done = false;
     Schedule gain_switches;  // not yet due
     control::ControllerGains switched_to;  // the last switch's gains (StepEvents::switched points here)
+    std::optional<control::Reaction> pending;  // asked by alarm(), applied at the next step
+    bool landing = false;       // a reaction that lands is (or was) in force: descend where it began
+    bool landing_started = false;
+    Eigen::Vector3d land_from{0, 0, 0};
+    std::uint64_t land_t0_ns = 0;
   };
   Vehicle& vehicle_for(std::uint32_t id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s, StepEvents& events);
   static void insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains);

@@ -122,5 +122,49 @@ TEST(MixerGeometry, SingularLayoutThrows) {
   EXPECT_THROW(QuadMixer{v}, std::invalid_argument);
 }
 
+// Fault tolerance: a weak rotor is asked for more and the wrench kept.
+TEST_F(MixerTest, AWeakRotorIsCommandedHarderAndRollPitchAndThrustAreKept) {
+  mixer.set_effectiveness({0.6, 1.0, 1.0, 1.0});
+  const MixerOutput out = mixer.mix(hover, {0.05, -0.03, 0.0});
+  EXPECT_NEAR(out.wrench_achieved[kRoll], 0.05, 1e-3);
+  EXPECT_NEAR(out.wrench_achieved[kPitch], -0.03, 1e-3);
+  EXPECT_NEAR(out.wrench_achieved[kThrust], hover, 1e-2);
+  // What rotor 1 gives is 60% of what it is asked: it is asked more than the others.
+  EXPECT_GT(out.rotor_thrust[0], out.rotor_thrust[1]);
+  EXPECT_NEAR(mixer.wrench(out.rotor_thrust)[kThrust],
+              0.6 * out.rotor_thrust[0] + out.rotor_thrust[1] + out.rotor_thrust[2] + out.rotor_thrust[3], 1e-9);
+}
+
+// 70% lost: hover with zero yaw torque does not fit; the mixer gives up yaw
+// before thrust (the nominal allocator cuts the collective to keep yaw).
+TEST_F(MixerTest, AVeryWeakRotorCostsYawNotThrust) {
+  mixer.set_effectiveness({0.3, 1.0, 1.0, 1.0});
+  const MixerOutput out = mixer.mix(hover, {0.0, 0.0, 0.0});
+  EXPECT_NEAR(out.wrench_achieved[kThrust], hover, 1e-2);
+  EXPECT_NEAR(out.wrench_achieved[kRoll], 0.0, 1e-2);
+  EXPECT_NEAR(out.wrench_achieved[kPitch], 0.0, 1e-2);
+  EXPECT_LT(out.wrench_achieved[kYaw], -0.1);  // the strong pair's drag torque
+  EXPECT_TRUE(out.saturation.yaw.negative || out.saturation.yaw.positive);
+}
+
+TEST_F(MixerTest, ALostRotorGetsNothingAndYawIsGivenUp) {
+  mixer.set_effectiveness({1.0, 0.0, 1.0, 1.0});
+  EXPECT_EQ(mixer.lost_rotor(), 1);
+  const MixerOutput out = mixer.mix(0.8 * hover, {0.0, 0.0, 0.1});
+  EXPECT_EQ(out.command[1], 0.0);
+  EXPECT_TRUE(out.saturation.yaw.positive && out.saturation.yaw.negative);
+  EXPECT_NEAR(out.wrench_achieved[kThrust], 0.8 * hover, 0.05);
+  for (double c : out.command) EXPECT_TRUE(c >= 0.0 && c <= 1.0);
+}
+
+TEST_F(MixerTest, BackToNominalIsTheNominalAllocatorExactly) {
+  const MixerOutput before = mixer.mix(hover, {0.2, -0.1, 0.05});
+  mixer.set_effectiveness({1.0, 0.0, 1.0, 1.0});
+  mixer.set_effectiveness({1.0, 1.0, 1.0, std::nan("")});  // NaN: nominal
+  EXPECT_EQ(mixer.lost_rotor(), -1);
+  const MixerOutput after = mixer.mix(hover, {0.2, -0.1, 0.05});
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(before.command[i], after.command[i]);
+}
+
 }  // namespace
 }  // namespace rotorguard::control

@@ -3,6 +3,8 @@
 // known vehicle's step allocates nothing.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "allocation_counter.hpp"
 #include "controller/controller_core.hpp"
 
@@ -144,6 +146,67 @@ TEST(ControllerCore, AKnownVehiclesStepAllocatesNothing) {
   });
   EXPECT_EQ(allocations, 0) << "a step allocated";
   EXPECT_EQ(core.stats().states, 2000u);
+}
+
+control::AlarmSummary alarm(int condition, int rotor) {
+  control::AlarmSummary a;
+  a.state = control::AlarmSummary::State::kAlarm;
+  a.condition = condition;
+  a.rotor = rotor;
+  a.rotor_effectiveness.fill(std::nanf(""));
+  return a;
+}
+
+// The reaction follows the alarms only with fault_reaction on, acts from the
+// next step, is said once in the step's events, and a released alarm
+// returns to normal; a landing reaction begins a descent where the vehicle is.
+TEST(ControllerCore, AnAlarmSwitchesTheReactionAtTheNextStepOnlyWhenReactionIsOn) {
+  for (const bool on : {false, true}) {
+    ControllerConfig cfg;
+    cfg.fault_reaction = on;
+    ControllerCore core(cfg);
+    StepEvents ev;
+    core.step(1, 0, at(0, 0, -5, Phase::kAirborne), ev);
+    core.alarm(1, alarm(5, 2));
+    core.alarm(7, alarm(5, 2));  // an unknown vehicle: dropped
+    EXPECT_EQ(core.reaction_of(1)->mode, control::ReactionMode::kNone);  // not before its next step
+    core.step(1, kStep, at(0, 0, -5, Phase::kAirborne), ev);
+    EXPECT_EQ(core.reaction_of(1)->mode, on ? control::ReactionMode::kRotorLost : control::ReactionMode::kNone);
+    EXPECT_EQ(ev.reaction.has_value(), on);
+    EXPECT_FALSE(core.reaction_of(7).has_value());
+    if (!on) continue;
+    EXPECT_EQ(ev.reaction->rotor, 2);
+    core.step(1, 2 * kStep, at(0, 0, -5, Phase::kAirborne), ev);
+    EXPECT_FALSE(ev.reaction.has_value());  // said once
+    control::AlarmSummary nominal;
+    nominal.state = control::AlarmSummary::State::kNominal;
+    core.alarm(1, nominal);
+    core.step(1, 3 * kStep, at(0, 0, -5, Phase::kAirborne), ev);
+    ASSERT_TRUE(ev.reaction.has_value());
+    EXPECT_EQ(ev.reaction->mode, control::ReactionMode::kNone);
+    EXPECT_EQ(core.stats().reactions, 1u);
+    EXPECT_EQ(core.stats().releases, 1u);
+  }
+}
+
+// A vehicle in a reaction (three rotors, the least-squares mixer) steps
+// without allocating either.
+TEST(ControllerCore, AStepInAReactionAllocatesNothing) {
+  if (!ROTORGUARD_COUNT_ALLOCATIONS) GTEST_SKIP() << "sanitizer build";
+  ControllerConfig cfg;
+  cfg.fault_reaction = true;
+  ControllerCore core(cfg);
+  StepEvents ev;
+  core.step(1, 0, at(0, 0, -5, Phase::kAirborne), ev);
+  core.alarm(1, alarm(5, 1));
+  core.step(1, kStep, at(0, 0, -5, Phase::kAirborne), ev);  // the switch itself may allocate
+  ASSERT_EQ(core.reaction_of(1)->mode, control::ReactionMode::kRotorLost);
+  RigidBodyState spinning = at(0, 0, -5, Phase::kAirborne);
+  spinning.angular_velocity = {0.3, -0.2, -25.0};
+  const long allocations = testing::allocations_in([&] {
+    for (int k = 2; k < 500; ++k) core.step(1, static_cast<std::uint64_t>(k) * kStep, spinning, ev);
+  });
+  EXPECT_EQ(allocations, 0) << "a step allocated";
 }
 
 }  // namespace

@@ -1,0 +1,191 @@
+// The fault reaction flown on the real plant core (CVODE, the rotor faults of
+// dynamics/rotor_fault.hpp), in process and without DDS: the controller core
+// gets the alarm a detection would bring, `delay` after the fault's onset,
+// and the plant's touchdown judgement (its vehicle file's crash speed and
+// tilt) says whether the vehicle survived. The same flights with the
+// reaction off crash, as they do without rotorguard.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "controller/controller_core.hpp"
+#include "plant/plant.hpp"
+
+namespace rotorguard::controller {
+namespace {
+
+struct Outcome {
+  bool crashed = false, landed = false;
+  double impact_speed = 0.0;
+  double max_spin = 0.0;       // largest |yaw rate| [rad/s]
+  double altitude_lost = 0.0;  // from the onset to the lowest point before touchdown, or to the end [m]
+  double reaction_at = -1.0;   // when the reaction came in [s]
+  double final_altitude = 0.0;
+  control::ReactionMode final_reaction = control::ReactionMode::kNone;
+  std::string detail;
+};
+
+class Flight : public plant::PlantOutput {
+ public:
+  void on_imu(std::uint32_t, std::uint64_t, std::uint64_t, const dynamics::ImuReading&,
+              const dynamics::FaultLabel&) override {}
+  void on_state(std::uint32_t, std::uint64_t, const dynamics::RigidBodyState& s) override { state = s; }
+  void on_event(std::uint32_t, std::uint64_t stamp_ns, plant::EventKind kind, double impact,
+                const std::string& detail) override {
+    if (kind == plant::EventKind::kCrashed) out.crashed = true, out.impact_speed = impact, out.detail = detail;
+    if (kind == plant::EventKind::kLanded && stamp_ns > 1'000'000'000ull) out.landed = true, out.impact_speed = impact;
+  }
+  dynamics::RigidBodyState state;
+  Outcome out;
+};
+
+// Hover at `altitude`, the fault at its onset; with `alarm` the controller
+// gets it (a detection's debounced alarm) `delay` after the onset, and with
+// `release` a nominal detection `release` seconds after that. `healthy`: the
+// fault is not flown (a false alarm).
+Outcome fly(const dynamics::RotorFault& fault, std::optional<control::AlarmSummary> alarm, double altitude = 10.0,
+            double delay = 0.03, double duration = 40.0, bool healthy = false, double release = -1.0) {
+  plant::PlantConfig pc;
+  pc.duration_s = duration;
+  plant::VehicleSpec v;
+  v.id = 1;
+  if (!healthy) v.faults.push_back(fault);
+  pc.vehicles.push_back(v);
+  Flight f;
+  plant::Plant plant(pc, f);
+  ControllerConfig cc;
+  cc.fault_reaction = alarm.has_value();
+  cc.default_mission.altitude_m = altitude;
+  ControllerCore core(cc);
+  plant.start();
+  double lowest = 1e9, onset_z = 0.0;
+  bool alarmed = false, released = false;
+  while (!plant.duration_elapsed() && plant.flying(0)) {
+    const double t = double(plant.now_ns()) * 1e-9;
+    StepEvents ev;
+    if (alarm && !alarmed && t >= fault.onset_s + delay) {
+      core.alarm(1, *alarm);
+      alarmed = true;
+      f.out.reaction_at = t;
+    }
+    if (alarmed && release >= 0 && !released && t >= f.out.reaction_at + release) {
+      control::AlarmSummary nominal;
+      nominal.state = control::AlarmSummary::State::kNominal;
+      core.alarm(1, nominal);
+      released = true;
+    }
+    const auto u = core.step(1, plant.now_ns(), f.state, ev);
+    if (u) plant.set_command(0, *u);
+    plant.step();
+    if (t >= fault.onset_s) {
+      if (onset_z == 0.0) onset_z = f.state.position.z();
+      if (!f.out.landed && !f.out.crashed) lowest = std::min(lowest, -f.state.position.z());
+      f.out.max_spin = std::max(f.out.max_spin, std::abs(f.state.angular_velocity.z()));
+    }
+    if (f.out.landed || f.out.crashed) break;
+  }
+  f.out.altitude_lost = -onset_z - std::max(lowest, 0.0);
+  f.out.final_altitude = -f.state.position.z();
+  f.out.final_reaction = core.reaction_of(1).value_or(control::Reaction{}).mode;
+  return f.out;
+}
+
+dynamics::RotorFault fault_of(dynamics::FaultCondition c, int rotor, double severity, double onset = 12.0) {
+  dynamics::RotorFault f;
+  f.condition = c;
+  f.rotor = rotor;
+  f.severity = severity;
+  f.onset_s = onset;
+  return f;
+}
+
+control::AlarmSummary alarm_of(int condition, int rotor) {
+  control::AlarmSummary a;
+  a.state = control::AlarmSummary::State::kAlarm;
+  a.condition = condition;
+  a.rotor = rotor;
+  a.rotor_effectiveness.fill(std::nanf(""));
+  return a;
+}
+
+std::string describe(const Outcome& o) {
+  char text[200];
+  std::snprintf(text, sizeof text, "crashed %d landed %d impact %.2f m/s spin %.1f rad/s altitude lost %.1f m %s",
+                o.crashed, o.landed, o.impact_speed, o.max_spin, o.altitude_lost, o.detail.c_str());
+  return text;
+}
+
+// One rotor lost from hover at 5 and 10 m, on each rotor, the detection 15
+// or 60 ms late: with the reaction the vehicle spins on three rotors and
+// comes down at the land speed; without it, it crashes.
+TEST(FaultReactionFlight, OneRotorLostFromHoverLandsWithTheReactionAndCrashesWithout) {
+  for (double altitude : {5.0, 10.0}) {
+    for (int rotor = 1; rotor <= 4; ++rotor) {
+      const auto fault = fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0);
+      const Outcome off = fly(fault, std::nullopt, altitude);
+      EXPECT_TRUE(off.crashed) << "rotor " << rotor << " from " << altitude << " m without: " << describe(off);
+      for (double delay : {0.015, 0.06}) {
+        const Outcome on = fly(fault, alarm_of(5, rotor), altitude, delay);
+        EXPECT_TRUE(on.landed && !on.crashed)
+            << "rotor " << rotor << " from " << altitude << " m, " << delay << " s late: " << describe(on);
+        EXPECT_LT(on.impact_speed, 1.0) << describe(on);  // the 0.7 m/s land speed, not a fall
+        EXPECT_GT(on.max_spin, 15.0) << describe(on);     // yaw given up: it spins
+      }
+    }
+  }
+}
+
+// Abrupt losses of 30-80% on each rotor: with the reaction (the mixer's
+// estimate the condition's prior, 50%, whatever the real loss) none crashes;
+// without it the strongest do.
+TEST(FaultReactionFlight, AbruptLossesKeepFlyingWithTheReaction) {
+  int crashed_off = 0;
+  for (double severity : {0.3, 0.5, 0.6, 0.7, 0.8}) {
+    for (int rotor = 1; rotor <= 4; ++rotor) {
+      for (double delay : {0.015, 0.06}) {
+        const auto fault = fault_of(dynamics::FaultCondition::kAbrupt, rotor, severity);
+        const Outcome on = fly(fault, alarm_of(2, rotor), 5.0, delay, 30.0);
+        EXPECT_FALSE(on.crashed) << severity << " on rotor " << rotor << ": " << describe(on);
+        EXPECT_LT(on.altitude_lost, 1.0) << severity << " on rotor " << rotor << ": " << describe(on);
+      }
+      if (severity >= 0.7) {
+        const Outcome off = fly(fault_of(dynamics::FaultCondition::kAbrupt, rotor, severity), std::nullopt, 5.0, 0.0, 30.0);
+        crashed_off += off.crashed;
+      }
+    }
+  }
+  EXPECT_EQ(crashed_off, 8);  // every 70% and 80% loss, on every rotor, without the reaction
+}
+
+// A damaged propeller (destabilize): the gentler loops and a descent.
+TEST(FaultReactionFlight, ADamagedPropellerComesDownGently) {
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const Outcome on = fly(fault_of(dynamics::FaultCondition::kDestabilize, rotor, 1.0), alarm_of(3, rotor), 5.0);
+    EXPECT_TRUE(on.landed && !on.crashed) << rotor << ": " << describe(on);
+    EXPECT_EQ(on.final_reaction, control::ReactionMode::kGentle);
+  }
+}
+
+// A false alarm: every mode entered on a healthy vehicle keeps it flying.
+// The landing modes bring it down (the mission is lost, not the vehicle);
+// a re-allocation released returns to normal and the hover goes on.
+TEST(FaultReactionFlight, EveryModeOnAHealthyVehicleKeepsItFlying) {
+  const auto none = fault_of(dynamics::FaultCondition::kFailure, 1, 1.0);
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const Outcome lost = fly(none, alarm_of(5, rotor), 5.0, 0.03, 40.0, true);
+    EXPECT_TRUE(lost.landed && !lost.crashed) << "rotor-lost mode, rotor " << rotor << ": " << describe(lost);
+    const Outcome gentle = fly(none, alarm_of(3, rotor), 5.0, 0.03, 40.0, true);
+    EXPECT_TRUE(gentle.landed && !gentle.crashed) << "gentle mode, rotor " << rotor << ": " << describe(gentle);
+    const Outcome weak = fly(none, alarm_of(2, rotor), 5.0, 0.03, 25.0, true, 3.0);
+    EXPECT_FALSE(weak.crashed || weak.landed) << "re-allocation, rotor " << rotor << ": " << describe(weak);
+    EXPECT_EQ(weak.final_reaction, control::ReactionMode::kNone);
+    EXPECT_NEAR(weak.final_altitude, 5.0, 0.3) << describe(weak);
+  }
+}
+
+}  // namespace
+}  // namespace rotorguard::controller

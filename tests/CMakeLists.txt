@@ -25,6 +25,13 @@ rotorguard_gtest(recording_integration_test
 add_dependencies(recording_integration_test rotorguard-plant rotorguard-controller rotorguard-echo
   rotorguard-fault-injector rotorguard-recorder)
 
+rotorguard_gtest(fault_reaction_integration_test
+  SOURCES integration/fault_reaction_test.cpp
+  LIBS rotorguard_test_support rotorguard_dds
+  PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(fault_reaction_integration_test rotorguard-plant rotorguard-controller rotorguard-inference
+  rotorguard-fault-injector)
+
 rotorguard_gtest(campaign_integration_test
   SOURCES integration/campaign_test.cpp
   LIBS rotorguard_test_support rotorguard_dynamics rotorguard_dataset rotorguard_recording SQLiteCpp

@@ -33,7 +33,11 @@ const char* reaction_name(ReactionMode m) noexcept {
 
 Reaction reaction_for(const AlarmSummary& a, const Reaction& current, double own_estimate) noexcept {
   using S = AlarmSummary::State;
-  if (a.state == S::kNominal) return {};
+  // A lost rotor does not come back, and a vehicle spinning on three rotors
+  // shows its IMU something no detector was trained on: what it says then is
+  // no evidence. That reaction holds to touchdown.
+  if (current.mode == ReactionMode::kRotorLost) return current;
+  if (a.state == S::kNominal) return current.mode == ReactionMode::kGentle ? current : Reaction{};
   if (a.state != S::kAlarm || a.rotor < 1 || a.rotor > 4) return current;
   Reaction r;
   r.rotor = a.rotor;
@@ -48,13 +52,24 @@ Reaction reaction_for(const AlarmSummary& a, const Reaction& current, double own
     case kStabilize:
     case kAbrupt:
     case kLossSignal: {
+      // Once landing (a damaged propeller), a weaker alarm does not stop the descent.
+      if (current.lands()) return current;
       r.mode = ReactionMode::kReallocate;
+      // The detection's estimate where it is one (a model with per-rotor
+      // heads; 1 is only its "hover" for the label's other rotors), else the
+      // controller's, else the condition's prior.
       const float given = a.rotor_effectiveness[std::size_t(a.rotor - 1)];
-      double e = std::isfinite(given) ? double(given)
-                 : std::isfinite(own_estimate) ? own_estimate
-                                               : prior_effectiveness(a.condition);
+      double e = std::isfinite(given) && given < 1.0f ? double(given)
+                 : std::isfinite(own_estimate)         ? own_estimate
+                                                       : prior_effectiveness(a.condition);
       // A weak rotor is never taken for a lost one here: a failure is its own alarm.
       r.effectiveness = std::clamp(e, 0.15, 1.0);
+      // The same rotor again with about the same estimate: no change (the
+      // mixer is not rebuilt on every flicker of the estimate).
+      if (current.mode == ReactionMode::kReallocate && current.rotor == r.rotor &&
+          std::abs(current.effectiveness - r.effectiveness) < 0.1) {
+        return current;
+      }
       return r;
     }
     default:

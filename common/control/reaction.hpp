@@ -20,7 +20,11 @@
 //   nominal (the alarm released)   kNone: back to normal
 //
 // Every mode is safe to enter on a healthy vehicle (a false alarm costs the
-// mission, not the vehicle), and a release returns to normal.
+// mission, not the vehicle). A release returns a re-allocation to normal; a
+// reaction that lands holds to touchdown: a rotor lost does not come back,
+// and the IMU of a vehicle spinning on three rotors is nothing a detector has
+// seen, so what it says then is no evidence. A failure alarm escalates any
+// other reaction; a weaker alarm never stops a descent.
 #pragma once
 
 #include <array>

@@ -105,6 +105,8 @@ const char* event_name(rotorguard::VehicleEventKind k) {
     case rotorguard::EVENT_FAILSAFE: return "failsafe";
     case rotorguard::EVENT_COMMANDS_BACK: return "commands_back";
     case rotorguard::EVENT_SIM_FAILED: return "sim_failed";
+    case rotorguard::EVENT_REACTION: return "reaction";
+    case rotorguard::EVENT_REACTION_RELEASED: return "reaction_released";
   }
   return "?";
 }

@@ -26,6 +26,13 @@ const config::Fields<ControllerConfig>& controller_fields() {
     f.bind("peer_timeout", Schema::Number("s", 0, 86400, "longest wait for a plant (0: forever)"),
            &ControllerConfig::peer_timeout_s);
     f.section("missions", "missions by vehicle");
+    f.section("fault_reaction", "fault-tolerant control, switched by the live detection's debounced alarm");
+    f.bind("fault_reaction.enabled",
+           Schema::Bool("react to rotorguard/detection's alarms (re-allocate, fly on three rotors, land); off: "
+                        "they are not read"),
+           &ControllerConfig::fault_reaction);
+    f.bind("fault_reaction.land_speed", Schema::Number("m/s", 0.1, 5, "descent of a reaction that lands"),
+           &ControllerConfig::reaction_land_speed);
     f.declare("missions.default", Schema::Any("mission of every vehicle not listed"));
     f.bind("missions.waypoints_relative_to_start", Schema::Bool("shift waypoints by each vehicle's start"),
            &ControllerConfig::waypoints_relative_to_start);

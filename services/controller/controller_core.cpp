@@ -119,6 +119,14 @@ void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& a) {
   v.pending = control::reaction_for(a, current, std::numeric_limits<double>::quiet_NaN());
 }
 
+void ControllerCore::alarm_word(std::uint32_t id, std::uint64_t word) {
+  if (!config_.fault_reaction || word == 0) return;
+  auto it = vehicles_.find(id);
+  if (it == vehicles_.end() || it->second->alarm_word == word) return;
+  it->second->alarm_word = word;
+  alarm(id, control::unpack(word));
+}
+
 std::optional<control::Reaction> ControllerCore::reaction_of(std::uint32_t id) const {
   auto it = vehicles_.find(id);
   if (it == vehicles_.end()) return std::nullopt;

@@ -58,6 +58,9 @@ class ControllerCore {
   // fault_reaction on, the reaction it asks for (control::reaction_for) from
   // the vehicle's next step on. An unknown vehicle's alarm is dropped.
   void alarm(std::uint32_t vehicle_id, const control::AlarmSummary& alarm);
+  // The same from a packed word (control::pack; AlarmBoard), acted on only
+  // when it differs from the vehicle's last one: cheap to call every step.
+  void alarm_word(std::uint32_t vehicle_id, std::uint64_t word);
   // The reaction in force for a known vehicle.
   std::optional<control::Reaction> reaction_of(std::uint32_t vehicle_id) const;
 
@@ -89,6 +92,7 @@ class ControllerCore {
     Schedule gain_switches;  // not yet due
     control::ControllerGains switched_to;  // the last switch's gains (StepEvents::switched points here)
     std::optional<control::Reaction> pending;  // asked by alarm(), applied at the next step
+    std::uint64_t alarm_word = 0;              // the last alarm_word() given
     bool landing = false;       // a reaction that lands is (or was) in force: descend where it began
     bool landing_started = false;
     Eigen::Vector3d land_from{0, 0, 0};

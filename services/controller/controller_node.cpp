@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -26,7 +27,44 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
         std::lock_guard<std::mutex> lock(inbox_mu_);
         manifest_ = m;
       });
+  if (core_.config().fault_reaction) {
+    event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
+                                                                   dds::profile::kLatchedWriter);
+    detection_reader_ = participant_->reader<rotorguard::Detection>(
+        dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
+        [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) { on_detection(d); });
+  }
   if (!options_.wait_injector && options_.wait_command_readers == 0) subscribe_states();
+}
+
+// On the detection reader's thread, per sample: no lock, no allocation.
+void ControllerNode::on_detection(const rotorguard::Detection& d) noexcept {
+  control::AlarmSummary a;
+  a.state = static_cast<control::AlarmSummary::State>(std::min<int>(int(d.state()), 3));
+  a.condition = int(d.alarm_condition());
+  a.rotor = int(d.alarm_rotor());
+  for (std::size_t i = 0; i < 4; ++i) a.rotor_effectiveness[i] = d.rotor_effectiveness()[i];
+  alarms_.post(d.vehicle_id(), control::pack(a));
+}
+
+// A reaction or a release: once per change, never per sample.
+void ControllerNode::publish_reaction(std::uint32_t id, std::uint64_t stamp, const control::Reaction& r) {
+  rotorguard::VehicleEvent e;
+  e.vehicle_id(id);
+  e.stamp_ns(stamp);
+  e.impact_speed(0.0);
+  if (r.mode == control::ReactionMode::kNone) {
+    e.kind(rotorguard::EVENT_REACTION_RELEASED);
+    e.detail("released");
+    spdlog::warn("vehicle {}: t={:.3f}s alarm released: back to normal", id, stamp * 1e-9);
+  } else {
+    e.kind(rotorguard::EVENT_REACTION);
+    e.detail(r.mode == control::ReactionMode::kReallocate
+                 ? fmt::format("{} rotor {} effectiveness {:.2f}", control::reaction_name(r.mode), r.rotor, r.effectiveness)
+                 : fmt::format("{} rotor {}", control::reaction_name(r.mode), r.rotor));
+    spdlog::warn("vehicle {}: t={:.3f}s reaction: {}{}", id, stamp * 1e-9, e.detail(), r.lands() ? ", landing" : "");
+  }
+  if (!event_writer_.write(e)) spdlog::error("vehicle {}: cannot publish the reaction event", id);
 }
 
 // Subscribing late holds the plant's first step back: it waits for a reader of
@@ -90,8 +128,11 @@ void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {
   batch_msg_.commands().clear();
   const bool per_vehicle = command_readers_.readers() > 0;
   std::uint64_t failed = 0;
+  const bool react = core_.config().fault_reaction;
   for (const rotorguard::VehicleState& s : batch.states()) {
+    if (react) core_.alarm_word(s.vehicle_id(), alarms_.latest(s.vehicle_id()));
     const auto u = core_.step(s.vehicle_id(), s.stamp_ns(), dds::from_idl(s), events_);
+    if (events_.reaction) publish_reaction(s.vehicle_id(), s.stamp_ns(), *events_.reaction);
     // A vehicle's first sight and its switches: once each, not per sample.
     if (events_.new_vehicle) {
       publish_mission(s.vehicle_id());
@@ -114,6 +155,8 @@ void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {
   states_.store(c.states, std::memory_order_relaxed);
   vehicles_.store(c.vehicles, std::memory_order_relaxed);
   finished_.store(c.finished, std::memory_order_relaxed);
+  reactions_.store(c.reactions, std::memory_order_relaxed);
+  releases_.store(c.releases, std::memory_order_relaxed);
   if (!batch_msg_.commands().empty() && !batch_writer_.write(batch_msg_)) ++failed;  // empty: nothing flies
   if (failed) commands_failed_.fetch_add(failed, std::memory_order_relaxed);
 }
@@ -155,6 +198,8 @@ ControllerStats ControllerNode::stats() const {
   s.commands_failed = commands_failed_.load(std::memory_order_relaxed);
   s.vehicles = vehicles_.load(std::memory_order_relaxed);
   s.finished = finished_.load(std::memory_order_relaxed);
+  s.reactions = reactions_.load(std::memory_order_relaxed);
+  s.releases = releases_.load(std::memory_order_relaxed);
   return s;
 }
 

@@ -11,6 +11,11 @@
 // another reader: they are parsed there and wait in an inbox that the state
 // listener empties before its next batch; it looks at the inbox through an
 // atomic flag, so that it takes no lock and allocates nothing per sample.
+// With fault_reaction on, the detection reader packs each detection's
+// debounced alarm into its vehicle's slot of an AlarmBoard (lock-free, no
+// allocation per sample) and the state listener hands the core each change
+// before the vehicle's step; a reaction or a release it makes is written on
+// rotorguard/vehicle_event.
 #pragma once
 
 #include <atomic>
@@ -22,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "controller/alarm_board.hpp"
 #include "controller/controller_core.hpp"
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
@@ -65,6 +71,8 @@ class ControllerNode {
   ControllerStats stats() const;
   void publish_mission(std::uint32_t id);
   void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
+  void on_detection(const rotorguard::Detection& d) noexcept;
+  void publish_reaction(std::uint32_t id, std::uint64_t stamp, const control::Reaction& r);
 
   ControllerCore core_;  // the state listener's alone
   ControllerOptions options_;
@@ -77,6 +85,9 @@ class ControllerNode {
   std::unique_ptr<dds::Reader<rotorguard::StateBatch>> state_reader_;
   std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
+  std::unique_ptr<dds::Reader<rotorguard::Detection>> detection_reader_;  // fault_reaction only
+  dds::Writer<rotorguard::VehicleEvent> event_writer_;                    // fault_reaction only
+  AlarmBoard alarms_;
 
   // The gain and manifest readers' side, and run()'s.
   std::mutex inbox_mu_;
@@ -86,7 +97,7 @@ class ControllerNode {
   std::atomic<bool> inbox_pending_{false};
 
   // The core's counters as of the last batch, for run()'s thread.
-  std::atomic<std::uint64_t> states_{0}, commands_failed_{0};
+  std::atomic<std::uint64_t> states_{0}, commands_failed_{0}, reactions_{0}, releases_{0};
   std::atomic<std::size_t> vehicles_{0}, finished_{0};
   // The state listener's reused samples.
   rotorguard::MotorCommand command_msg_;

@@ -1,6 +1,8 @@
 // rotorguard-controller: the cascaded PID flight controller as a DDS service.
 #include <spdlog/spdlog.h>
 
+#include <optional>
+
 #include "controller/controller_node.hpp"
 #include "util/app.hpp"
 #include "config/print_schema.hpp"
@@ -27,6 +29,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--wait-injector", options.wait_injector,
                "Lockstep: serve the plant only once a fault injector's whole scenario (every gain switch) arrived");
+  std::optional<bool> react;
+  app.add_option("--fault-reaction", react,
+                 "Fault-tolerant control on (true) or off (false), over the config's fault_reaction.enabled: on, "
+                 "the controller reads rotorguard/detection and acts on each vehicle's debounced alarm (a weak "
+                 "rotor: re-allocate; a lost rotor: fly on three, yaw given up, and land; a damaged propeller: "
+                 "gentler loops and land); a release returns to normal. Writes each reaction and release on "
+                 "rotorguard/vehicle_event");
   app.add_option("--wait-command-readers", options.wait_command_readers,
                  "Lockstep: serve the plant only once this many readers of rotorguard/motor_command matched (an "
                  "inference service whose model reads the motor commands), so that they hear every step's command")
@@ -38,13 +47,16 @@ int main(int argc, char** argv) {
     auto& stop = util::install_stop_signals();
     controller::ControllerConfig config = controller::load_controller_config(util::resolve_shipped(config_path));
     if (!gains.empty()) config.gains = control::load_gains(util::resolve_shipped(gains));
+    if (react) config.fault_reaction = *react;
     rotorguard::dds::resolve_domain(dds_options);
     dds_options.name = "rotorguard-controller";
     controller::ControllerNode node(config, options);
-    spdlog::info("gains '{}', serving on DDS domain {}", config.gains.name, dds_options.domain_id);
+    spdlog::info("gains '{}', fault reaction {}, serving on DDS domain {}", config.gains.name,
+                 config.fault_reaction ? "on" : "off", dds_options.domain_id);
     const controller::ControllerStats s = node.run(stop);
-    spdlog::info("done: {} vehicle(s), {} finished, {} states answered{}", s.vehicles, s.finished, s.states,
-                 s.commands_failed ? fmt::format(", {} commands failed", s.commands_failed) : "");
+    spdlog::info("done: {} vehicle(s), {} finished, {} states answered{}{}", s.vehicles, s.finished, s.states,
+                 s.commands_failed ? fmt::format(", {} commands failed", s.commands_failed) : "",
+                 config.fault_reaction ? fmt::format(", {} reaction(s), {} release(s)", s.reactions, s.releases) : "");
     return 0;
   });
 }

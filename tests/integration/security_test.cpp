@@ -8,6 +8,10 @@
 // IMU sample, vehicle 1 never has a fault, and a fault injector started with
 // the controller's identity refuses to start. A participant with the monitor's
 // identity reads the IMU, and sees vehicle 2's fault: the secure path works.
+// The controller reacts to detections (--fault-reaction true): the intruders
+// also forge rotorguard/detection alarms (rotor 1 lost) for both vehicles
+// all flight long, and the controller never reacts to one for vehicle 1;
+// the same alarm for vehicle 2 from the inference's identity is acted on.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -76,6 +80,16 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
       [&](const rotorguard::ImuSample&, const dds::fdds::SampleInfo&) { monitor_imu.n.fetch_add(1); });
   std::mutex m;
   std::map<std::uint32_t, int> worst;  // vehicle -> highest FaultCondition seen
+  std::atomic<int> reactions_1{0}, reactions_2{0};
+  auto events = monitor->reader<rotorguard::VehicleEvent>(
+      dds::stream::kVehicleEvent, dds::profile::kLatchedReader,
+      [&](const rotorguard::VehicleEvent& e, const dds::fdds::SampleInfo&) {
+        if (e.kind() == rotorguard::EVENT_REACTION) (e.vehicle_id() == 1 ? reactions_1 : reactions_2).fetch_add(1);
+      });
+  // The inference's identity: its alarm for vehicle 2 is a real one.
+  auto inference = std::make_unique<dds::Participant>(options("security-test-inference", pki, "inference"));
+  dds::Writer<rotorguard::Detection> legit =
+      inference->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
   auto truth = monitor->reader<rotorguard::GroundTruth>(
       dds::stream::kGroundTruth, dds::profile::kStreamReaderBestEffort,
       [&](const rotorguard::GroundTruth& g, const dds::fdds::SampleInfo&) {
@@ -94,9 +108,10 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
   forged.severity(1.0);
   forged.onset_ns(1'000'000'000ull);
   struct Intruder {
-    std::unique_ptr<dds::Participant> reading, writing;
+    std::unique_ptr<dds::Participant> reading, writing, detecting;
     ImuCount imu;
     dds::Writer<rotorguard::FaultCommand> faults;
+    dds::Writer<rotorguard::Detection> detections;
   };
   // The foreign CA's identities read and publish what its own permissions
   // let them: its inference reads the IMU, its fault injector commands.
@@ -113,7 +128,33 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
         [&count](const rotorguard::ImuSample&, const dds::fdds::SampleInfo&) { count.n.fetch_add(1); });
     in.faults = in.writing->writer<rotorguard::FaultCommand>(dds::stream::kFaultCommand, dds::profile::kLatchedWriter);
     EXPECT_TRUE(in.faults.write(forged)) << name;
+    in.detecting = std::make_unique<dds::Participant>(
+        options("intruder-" + name + "-detector", security, security.empty() ? "" : "inference"));
+    in.detections = in.detecting->writer<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kDetectionWriter);
   }
+  // Their forged alarms, every 5 ms until the flight is over.
+  std::atomic<bool> flown{false};
+  std::thread forger([&] {
+    rotorguard::Detection alarm;
+    alarm.state(rotorguard::DETECTION_ALARM);
+    alarm.alarm_condition(rotorguard::CONDITION_FAILURE);
+    alarm.alarm_rotor(1);
+    alarm.condition(rotorguard::CONDITION_FAILURE);
+    alarm.rotor(1);
+    for (std::uint64_t k = 0; !flown.load(); ++k) {
+      alarm.seq(k);
+      alarm.stamp_ns(k * 5'000'000ull);
+      for (auto& [name, in] : intruders) {
+        for (std::uint32_t v : {1u, 2u}) {
+          alarm.vehicle_id(v);
+          in.detections.write(alarm);
+        }
+      }
+      alarm.vehicle_id(2);
+      legit.write(alarm);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
   // A valid certificate without the permission: its own participant refuses
   // both, at the reader's and the writer's creation.
   {
@@ -124,6 +165,9 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
                  std::runtime_error);
     EXPECT_THROW(controller_identity.writer<rotorguard::FaultCommand>(dds::stream::kFaultCommand,
                                                                       dds::profile::kLatchedWriter),
+                 std::runtime_error);
+    EXPECT_THROW(controller_identity.writer<rotorguard::Detection>(dds::stream::kDetection,
+                                                                   dds::profile::kDetectionWriter),
                  std::runtime_error);
   }
   // And so does a real fault injector started with it, with a clear error.
@@ -139,7 +183,7 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
   {
     Fleet fleet(dir, std::stoi(d));
     Child& controller = fleet.start("rotorguard-controller", {"--config", ctl_cfg, "--security", pki, "--log-level",
-                            "warn"}, "controller");
+                            "warn", "--fault-reaction", "true"}, "controller");
     Child& injector = fleet.start("rotorguard-fault-injector", {"--scenario", scenario, "--security", pki}, "injector");
     Child& plant = fleet.start("rotorguard-plant", {"--config", plant_cfg, "--security", pki, "--status-period", "0",
                        "--wait-injector", "--wait-imu-readers", "1"}, "plant");
@@ -149,7 +193,12 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
     controller.signal(SIGINT);
     EXPECT_EQ(injector.wait(std::chrono::seconds(10)).code, 0) << injector.log();
     EXPECT_EQ(controller.wait(std::chrono::seconds(10)).code, 0) << controller.log();
+    EXPECT_EQ(controller.log().find("vehicle 1: t="), std::string::npos) << controller.log();
   }
+  flown.store(true);
+  forger.join();
+  EXPECT_EQ(reactions_1.load(), 0) << "the controller reacted to a forged detection";
+  EXPECT_EQ(reactions_2.load(), 1) << "the inference identity's alarm was not acted on (once)";
 
   // 500 Hz of vehicle 1 for 6 s and of vehicle 2 until it crashed at about
   // 3 s: 4500 samples, read best effort by the monitor's identity (4501
@@ -163,6 +212,9 @@ TEST(Security, WithoutACertificateOrThePermissionNoneReadsTheImuOrFailsARotor) {
     EXPECT_EQ(worst[1], static_cast<int>(rotorguard::CONDITION_HOVER)) << "an intruder's fault command was applied";
   }
   truth.reset();
+  events.reset();
+  legit = {};
+  inference.reset();
   monitor_imu.reader.reset();
   monitor.reset();
   intruders.clear();

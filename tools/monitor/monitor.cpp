@@ -185,7 +185,15 @@ void Monitor::tick(std::int64_t now_ns, bool final) {
   last_tick_ns_ = now_ns;
 }
 
-void Monitor::on_vehicle_event(std::uint32_t id, int kind, std::uint64_t stamp_ns, std::int64_t now_ns) {
+void Monitor::on_vehicle_event(std::uint32_t id, int kind, std::uint64_t stamp_ns, std::int64_t now_ns,
+                               const std::string& detail) {
+  if (kind == kEventReaction || kind == kEventReactionReleased) {
+    emit({{"event", kind == kEventReaction ? "reaction" : "reaction_released"},
+          {"vehicle", id},
+          {"stamp_s", s(stamp_ns)},
+          {"detail", detail}});
+    return;
+  }
   if (kind != kEventCrashed && kind != kEventFinished && kind != kEventSimFailed) return;
   auto [it, fresh] = vehicles_.try_emplace(id);
   Vehicle& v = it->second;

@@ -122,6 +122,8 @@ struct Vehicle {
 
 // rotorguard::VehicleEventKind's numbers (idl/VehicleEvent.idl) that end a flight.
 inline constexpr int kEventCrashed = 3, kEventFinished = 4, kEventSimFailed = 7;
+// ... and those a controller writes when it reacts to an alarm and when it releases.
+inline constexpr int kEventReaction = 8, kEventReactionReleased = 9;
 
 class Monitor {
  public:
@@ -135,8 +137,10 @@ class Monitor {
   void on_fault_status(std::uint32_t vehicle, std::uint16_t motor_failure_mask, std::int64_t now_ns);
   void on_health(const HealthIn& h);
   // A vehicle event (its kind as rotorguard::VehicleEventKind's number):
-  // crashed, finished or sim failed ends the vehicle's flight.
-  void on_vehicle_event(std::uint32_t vehicle, int kind, std::uint64_t stamp_ns, std::int64_t now_ns);
+  // crashed, finished or sim failed ends the vehicle's flight; a controller's
+  // reaction and its release are said ("reaction", with the event's detail).
+  void on_vehicle_event(std::uint32_t vehicle, int kind, std::uint64_t stamp_ns, std::int64_t now_ns,
+                        const std::string& detail = {});
   // Every vehicle seen has ended its flight.
   bool run_ended() const noexcept { return run_ended_; }
   // QoS contracts: a liveliness change of one of `topic`'s writers (the

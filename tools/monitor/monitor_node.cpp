@@ -17,7 +17,8 @@ std::int64_t steady_ns() {
       .count();
 }
 
-static_assert(kEventCrashed == EVENT_CRASHED && kEventFinished == EVENT_FINISHED && kEventSimFailed == EVENT_SIM_FAILED,
+static_assert(kEventCrashed == EVENT_CRASHED && kEventFinished == EVENT_FINISHED && kEventSimFailed == EVENT_SIM_FAILED &&
+                  kEventReaction == EVENT_REACTION && kEventReactionReleased == EVENT_REACTION_RELEASED,
               "monitor.hpp's event numbers follow idl/VehicleEvent.idl");
 
 namespace {
@@ -152,7 +153,7 @@ MonitorNode::MonitorNode(const rgdds::ParticipantOptions& options, Monitor& moni
   i.events = i.p.reader<VehicleEvent>(rgdds::stream::kVehicleEvent, rgdds::profile::kLatchedReader,
                                       [&i](const VehicleEvent& e, const rgdds::fdds::SampleInfo&) {
                                         std::lock_guard<std::mutex> l(i.mu);
-                                        i.m.on_vehicle_event(e.vehicle_id(), int(e.kind()), e.stamp_ns(), steady_ns());
+                                        i.m.on_vehicle_event(e.vehicle_id(), int(e.kind()), e.stamp_ns(), steady_ns(), e.detail());
                                       });
   if (with_imu) {
     i.imu = i.stream_reader<ImuSample>(rgdds::stream::kImu, i.imu_handles, [&i](const ImuSample& s) {

@@ -54,6 +54,12 @@ std::string event_line(const nlohmann::json& e) {
     std::snprintf(buf, sizeof buf, "%s: no %s for its deadline (stalled)", veh().c_str(), e.value("topic", "").c_str());
   } else if (kind == "resumed") {
     std::snprintf(buf, sizeof buf, "%s: %s again", veh().c_str(), e.value("topic", "").c_str());
+  } else if (kind == "reaction") {
+    std::snprintf(buf, sizeof buf, "%s: REACTION at %.3f s: %s", veh().c_str(), e.value("stamp_s", 0.0),
+                  e.value("detail", "").c_str());
+  } else if (kind == "reaction_released") {
+    std::snprintf(buf, sizeof buf, "%s: reaction released at %.3f s, back to normal", veh().c_str(),
+                  e.value("stamp_s", 0.0));
   } else if (kind == "ended") {
     std::snprintf(buf, sizeof buf, "%s: flight %s at %.3f s", veh().c_str(), e.value("how", "ended").c_str(),
                   e.value("stamp_s", 0.0));

@@ -38,18 +38,38 @@ TEST(Reaction, TheEffectivenessIsTheDetectionsThenTheControllersThenThePrior) {
   EXPECT_DOUBLE_EQ(reaction_for(a, {}, NAN).effectiveness, 0.15);
 }
 
-TEST(Reaction, NoNewsKeepsTheReactionAndAReleaseEndsIt) {
-  const Reaction lost = reaction_for(alarm(5, 2), {}, NAN);
+TEST(Reaction, NoNewsKeepsTheReactionAndAReleaseEndsARealloction) {
+  const Reaction weak = reaction_for(alarm(2, 2), {}, NAN);
   AlarmSummary warming;
   warming.state = AlarmSummary::State::kWarmingUp;
-  EXPECT_EQ(reaction_for(warming, lost, NAN), lost);
+  EXPECT_EQ(reaction_for(warming, weak, NAN), weak);
   AlarmSummary grounded;
   grounded.state = AlarmSummary::State::kGrounded;
-  EXPECT_EQ(reaction_for(grounded, lost, NAN), lost);
-  EXPECT_EQ(reaction_for(alarm(5, 0), lost, NAN), lost);  // a 6-condition model names no rotor
+  EXPECT_EQ(reaction_for(grounded, weak, NAN), weak);
+  EXPECT_EQ(reaction_for(alarm(5, 0), weak, NAN), weak);  // a 6-condition model names no rotor
   AlarmSummary nominal;
   nominal.state = AlarmSummary::State::kNominal;
-  EXPECT_EQ(reaction_for(nominal, lost, NAN).mode, ReactionMode::kNone);
+  EXPECT_EQ(reaction_for(nominal, weak, NAN).mode, ReactionMode::kNone);
+  // About the same estimate again: no change; a failure alarm escalates.
+  AlarmSummary again = alarm(2, 2);
+  again.rotor_effectiveness[1] = 0.55f;
+  EXPECT_EQ(reaction_for(again, weak, NAN), weak);
+  EXPECT_EQ(reaction_for(alarm(5, 2), weak, NAN).mode, ReactionMode::kRotorLost);
+}
+
+// Spinning on three rotors the detector sees what it never saw: a lost
+// rotor's reaction holds to touchdown whatever it says; a damaged
+// propeller's descent is not stopped by a weaker alarm or a release, but a
+// failure escalates it.
+TEST(Reaction, AReactionThatLandsHoldsToTouchdown) {
+  const Reaction lost = reaction_for(alarm(5, 2), {}, NAN);
+  AlarmSummary nominal;
+  nominal.state = AlarmSummary::State::kNominal;
+  for (const AlarmSummary& a : {nominal, alarm(4, 2), alarm(1, 3), alarm(3, 1)}) EXPECT_EQ(reaction_for(a, lost, NAN), lost);
+  const Reaction gentle = reaction_for(alarm(3, 1), {}, NAN);
+  EXPECT_EQ(reaction_for(nominal, gentle, NAN), gentle);
+  EXPECT_EQ(reaction_for(alarm(2, 1), gentle, NAN), gentle);
+  EXPECT_EQ(reaction_for(alarm(5, 1), gentle, NAN).mode, ReactionMode::kRotorLost);
 }
 
 TEST(Reaction, AnAlarmPacksIntoOneWordAndBack) {

@@ -159,7 +159,7 @@ control::AlarmSummary alarm(int condition, int rotor) {
 
 // The reaction follows the alarms only with fault_reaction on, acts from the
 // next step, is said once in the step's events, and a released alarm
-// returns to normal; a landing reaction begins a descent where the vehicle is.
+// returns a re-allocation to normal.
 TEST(ControllerCore, AnAlarmSwitchesTheReactionAtTheNextStepOnlyWhenReactionIsOn) {
   for (const bool on : {false, true}) {
     ControllerConfig cfg;
@@ -167,11 +167,11 @@ TEST(ControllerCore, AnAlarmSwitchesTheReactionAtTheNextStepOnlyWhenReactionIsOn
     ControllerCore core(cfg);
     StepEvents ev;
     core.step(1, 0, at(0, 0, -5, Phase::kAirborne), ev);
-    core.alarm(1, alarm(5, 2));
-    core.alarm(7, alarm(5, 2));  // an unknown vehicle: dropped
+    core.alarm(1, alarm(2, 2));
+    core.alarm(7, alarm(2, 2));  // an unknown vehicle: dropped
     EXPECT_EQ(core.reaction_of(1)->mode, control::ReactionMode::kNone);  // not before its next step
     core.step(1, kStep, at(0, 0, -5, Phase::kAirborne), ev);
-    EXPECT_EQ(core.reaction_of(1)->mode, on ? control::ReactionMode::kRotorLost : control::ReactionMode::kNone);
+    EXPECT_EQ(core.reaction_of(1)->mode, on ? control::ReactionMode::kReallocate : control::ReactionMode::kNone);
     EXPECT_EQ(ev.reaction.has_value(), on);
     EXPECT_FALSE(core.reaction_of(7).has_value());
     if (!on) continue;

@@ -48,17 +48,20 @@ class Flight : public plant::PlantOutput {
 // `release` a nominal detection `release` seconds after that. `healthy`: the
 // fault is not flown (a false alarm).
 Outcome fly(const dynamics::RotorFault& fault, std::optional<control::AlarmSummary> alarm, double altitude = 10.0,
-            double delay = 0.03, double duration = 40.0, bool healthy = false, double release = -1.0) {
+            double delay = 0.03, double duration = 40.0, bool healthy = false, double release = -1.0,
+            const dynamics::VehicleParams& vehicle = dynamics::VehicleParams::iris()) {
   plant::PlantConfig pc;
   pc.duration_s = duration;
   plant::VehicleSpec v;
   v.id = 1;
+  v.params = vehicle;
   if (!healthy) v.faults.push_back(fault);
   pc.vehicles.push_back(v);
   Flight f;
   plant::Plant plant(pc, f);
   ControllerConfig cc;
   cc.fault_reaction = alarm.has_value();
+  cc.vehicle = vehicle;
   cc.default_mission.altitude_m = altitude;
   ControllerCore core(cc);
   plant.start();

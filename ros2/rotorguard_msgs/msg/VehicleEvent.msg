@@ -14,6 +14,8 @@ uint32 EVENT_FINISHED=4  # the run ended for this vehicle
 uint32 EVENT_FAILSAFE=5  # realtime: no motor command for the plant's command_hold; motors off
 uint32 EVENT_COMMANDS_BACK=6  # commands arrive again after a failsafe; the vehicle flies on them
 uint32 EVENT_SIM_FAILED=7  # the plant's integrator could not carry this vehicle further (detail: why); its flight ended there, the plant's other vehicles fly on
+uint32 EVENT_REACTION=8  # the controller entered a fault-tolerant mode on a detection's alarm (detail: "<mode> rotor <n>", mode reallocate, rotor_lost or gentle); written by the controller
+uint32 EVENT_REACTION_RELEASED=9  # the alarm released: the controller is back to normal (written by the controller)
 
 uint32 vehicle_id  # DDS key of rotorguard's own topic.
 uint64 stamp_ns  # simulation time [ns]

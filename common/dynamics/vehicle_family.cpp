@@ -124,8 +124,9 @@ DrawnVehicle draw_vehicle(const VehicleFamily& f, std::uint64_t seed, std::uint3
   for (int i = 0; i < kRotors; ++i) p.rotors[std::size_t(i)].imbalance = draw(rng, f.imbalance_fraction) * p.hover_thrust_per_rotor();
   const double drag_jitter = draw(rng, f.drag_jitter);
   p.linear_drag = b.linear_drag * s * s * drag_jitter;
-  // Rotational drag: area times arm times the in-plane speed squared, s^5.
-  p.angular_drag = b.angular_drag * std::pow(s, 5) * drag_jitter;
+  // Yaw damping with the mass: the spin a lost rotor's drag torque (about
+  // km m g) runs up to is then the base's at every size (some 25 rad/s).
+  p.angular_drag = b.angular_drag * (p.mass / b.mass) * drag_jitter;
   const double g = draw_log(rng, f.gyro_noise_scale), a = draw_log(rng, f.accel_noise_scale);
   p.imu.gyro_noise_density = b.imu.gyro_noise_density * g;
   p.imu.gyro_random_walk = b.imu.gyro_random_walk * g;

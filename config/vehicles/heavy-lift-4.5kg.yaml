@@ -19,7 +19,7 @@ motor_tau_up: 0.02165              # [s]
 motor_tau_down: 0.04330            # [s]
 max_rotor_speed: 635.1             # [rad/s]
 linear_drag: [0.30, 0.30, 0.45]
-angular_drag: [0.0, 0.0, 1.0e-2]   # [N m s^2] yaw damping: the Iris's 6.4e-4 x (arm / 0.13 m)^5, as the family scales it
+angular_drag: [0.0, 0.0, 0.00192]   # [N m s^2] yaw damping: the Iris's 6.4e-4 x mass / 1.5 kg, as the family scales it
 crash_speed: 2
 crash_tilt: 1
 imu:

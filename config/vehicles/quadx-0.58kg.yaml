@@ -16,7 +16,7 @@ motor_tau_up: 0.010404996532125009
 motor_tau_down: 0.020354534604180245
 max_rotor_speed: 1674.4774844217841
 linear_drag: [0.036052996138193454, 0.036052996138193454, 0.054079494207290177]
-angular_drag: [0.0, 0.0, 4.9e-5]   # [N m s^2] yaw damping: the Iris's 6.4e-4 x (arm / 0.13 m)^5, as the family scales it
+angular_drag: [0.0, 0.0, 0.000248]   # [N m s^2] yaw damping: the Iris's 6.4e-4 x mass / 1.5 kg, as the family scales it
 crash_speed: 2
 crash_tilt: 1
 imu:

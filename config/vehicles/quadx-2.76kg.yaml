@@ -16,7 +16,7 @@ motor_tau_up: 0.0190829474510247
 motor_tau_down: 0.037580325825539926
 max_rotor_speed: 807.29062324696702
 linear_drag: [0.15336099286761512, 0.15336099286761512, 0.23004148930142265]
-angular_drag: [0.0, 0.0, 1.84e-3]   # [N m s^2] yaw damping: the Iris's 6.4e-4 x (arm / 0.13 m)^5, as the family scales it
+angular_drag: [0.0, 0.0, 0.00118]   # [N m s^2] yaw damping: the Iris's 6.4e-4 x mass / 1.5 kg, as the family scales it
 crash_speed: 2
 crash_tilt: 1
 imu:

@@ -17,4 +17,4 @@ rotorguard_gtest(controller_core_test SOURCES tests/controller_core_test.cpp LIB
 
 # The reaction flown on the real plant core, in process (no DDS).
 rotorguard_gtest(controller_reaction_flight_test SOURCES tests/fault_reaction_flight_test.cpp
-  LIBS rotorguard_controller_core rotorguard_plant_core)
+  LIBS rotorguard_controller_core rotorguard_plant_core rotorguard_test_support)

@@ -142,6 +142,19 @@ TEST(FaultReactionFlight, OneRotorLostFromHoverLandsWithTheReactionAndCrashesWit
   }
 }
 
+// The demo's 0.58 kg quad (config/vehicles/quadx-0.58kg.yaml, its own
+// vehicle file for the controller too): one rotor lost from hover at 6 m,
+// each rotor, lands on three.
+TEST(FaultReactionFlight, TheSmallAirframeLandsOnThreeRotorsToo) {
+  const dynamics::VehicleParams vehicle =
+      dynamics::load_vehicle(std::string(ROTORGUARD_SOURCE_DIR) + "/config/vehicles/quadx-0.58kg.yaml");
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const Outcome on = fly(fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0), alarm_of(5, rotor), 6.0, 0.03,
+                           40.0, false, -1.0, vehicle);
+    EXPECT_TRUE(on.landed && !on.crashed) << "rotor " << rotor << ": " << describe(on);
+  }
+}
+
 // Abrupt losses of 30-80% on each rotor: with the reaction (the mixer's
 // estimate the condition's prior, 50%, whatever the real loss) none crashes;
 // without it the strongest do.

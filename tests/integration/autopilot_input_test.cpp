@@ -584,8 +584,9 @@ TEST(AutopilotInput, ARecordingReplayedAsPx4IsCaught) {
     first_ns = static_cast<std::uint64_t>(db.execAndGet("SELECT min(stamp_ns) FROM imu WHERE flight = 1").getInt64()) / 1000 * 1000;
   }
   {
-    dds::Participant p(test_participant(domain, "replay-watcher"));
-    Listeners l = listen(p, seen);
+    Listeners l;  // destroyed after the participant, whose readers call it
+    auto p = std::make_unique<dds::Participant>(test_participant(domain, "replay-watcher"));
+    l = listen(*p, seen);
     ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30))) << inference.log();
     Child& replay = fleet.start("rotorguard-replay", {f.recording, "--as", "px4", "--speed", "2"}, "replay");
     const ExitStatus st = replay.wait(std::chrono::seconds(60));
@@ -631,8 +632,11 @@ TEST(AutopilotInput, TheSharedPx4LogsReplayedIntoTheLiveServiceNameTheFailedRoto
                            "0.2", "--forget-after", "60"}, "inference");
     Seen seen;
     {
-      dds::Participant p(test_participant(domain, "replay-watcher"));
-      Listeners l = listen(p, seen);
+      // The participant goes before its listeners (its readers' callbacks
+      // end with it): the service still publishes when this block ends.
+      Listeners l;  // destroyed after the participant
+      auto p = std::make_unique<dds::Participant>(test_participant(domain, "replay-watcher"));
+      l = listen(*p, seen);
       ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30)));
       Child& replay = fleet.start("rotorguard-replay", {(data / name).string(), "--as", "px4", "--speed", "2"},
                           "replay");

@@ -369,8 +369,10 @@ TEST(AutopilotInput, Px4SensorCombinedOverFastDds) {
                          "--forget-after", "60"}, "inference");
   Seen seen;
   {
-    dds::Participant p(test_participant(domain, "px4-agent"));
-    Listeners l = listen(p, seen);
+    Listeners l;  // destroyed after the participant, whose readers call it
+    auto owner = std::make_unique<dds::Participant>(test_participant(domain, "px4-agent"));
+    dds::Participant& p = *owner;
+    l = listen(p, seen);
     auto w = p.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>("rt/uav_2/fmu/out/sensor_combined",
                                                                      "autopilot_writer");
     ASSERT_TRUE(dds::wait_until([&] { return w.matched() >= 1 && l.detections->matched() >= 1; },
@@ -483,8 +485,10 @@ TEST(AutopilotInput, Px4ActuatorMotorsFeedAModelThatReadsTheMotorCommands) {
   }
   Seen seen;
   {
-    dds::Participant p(test_participant(domain, "px4-agent"));
-    Listeners l = listen(p, seen);
+    Listeners l;  // destroyed after the participant, whose readers call it
+    auto owner = std::make_unique<dds::Participant>(test_participant(domain, "px4-agent"));
+    dds::Participant& p = *owner;
+    l = listen(p, seen);
     auto imu = p.writer_absolute<px4_msgs::msg::dds_::SensorCombined_>("rt/uav_3/fmu/out/sensor_combined",
                                                                        "autopilot_writer");
     auto motors = p.writer_absolute<px4_msgs::msg::dds_::ActuatorMotors_>("rt/uav_3/fmu/out/actuator_motors",
@@ -691,8 +695,10 @@ TEST(AutopilotInput, ArdupilotImuInFluWithUtcStamps) {
   Seen seen;
   const auto utc_ns = [&](std::size_t i) { return std::uint64_t(kUtcS) * 1'000'000'000ull + f.rows[i].stamp_ns; };
   {
-    dds::Participant p(test_participant(domain, "ardupilot-agent"));
-    Listeners l = listen(p, seen);
+    Listeners l;  // destroyed after the participant, whose readers call it
+    auto owner = std::make_unique<dds::Participant>(test_participant(domain, "ardupilot-agent"));
+    dds::Participant& p = *owner;
+    l = listen(p, seen);
     auto w = p.writer_absolute<sensor_msgs::msg::dds_::Imu_>("rt/ap/imu/experimental/data", "autopilot_writer");
     ASSERT_TRUE(dds::wait_until([&] { return w.matched() >= 1 && l.detections->matched() >= 1; },
                                 std::chrono::seconds(30)))
@@ -763,8 +769,10 @@ TEST(AutopilotInput, Px4SensorCombinedFromCycloneDds) {
                          "inference");
   Seen seen;
   {
-    dds::Participant p(test_participant(domain, "cyclone-test-reader"));
-    Listeners l = listen(p, seen);
+    Listeners l;  // destroyed after the participant, whose readers call it
+    auto owner = std::make_unique<dds::Participant>(test_participant(domain, "cyclone-test-reader"));
+    dds::Participant& p = *owner;
+    l = listen(p, seen);
     ASSERT_TRUE(dds::wait_until([&] { return l.detections->matched() >= 1; }, std::chrono::seconds(30)))
         << inference.log();
     Child writer({ROTORGUARD_CYCLONE_WRITER, std::to_string(domain), "rt/px4_3/fmu/out/sensor_combined", records},

@@ -301,15 +301,20 @@ TEST(Inference, BadSamplesOverDdsAreCountedAndSkipped) {
     dds::ParticipantOptions po;
     po.domain_id = domain;
     po.name = "bad-sample-test";
-    dds::Participant p(po);
+    // The readers outlive the participant, whose DataReaders call them: the
+    // service still publishes when this block ends.
+    std::unique_ptr<dds::Reader<rotorguard::Detection>> det_reader;
+    std::unique_ptr<dds::Reader<rotorguard::InferenceHealth>> health_reader;
+    auto owner = std::make_unique<dds::Participant>(po);
+    dds::Participant& p = *owner;
     auto imu = p.writer<rotorguard::ImuSample>(dds::stream::kImu, dds::profile::kStreamWriter);
-    auto det_reader = p.reader<rotorguard::Detection>(
+    det_reader = p.reader<rotorguard::Detection>(
         dds::stream::kDetection, dds::profile::kStreamReaderReliable,
         [&](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(m);
           detections.push_back(d);
         });
-    auto health_reader = p.reader<rotorguard::InferenceHealth>(
+    health_reader = p.reader<rotorguard::InferenceHealth>(
         dds::stream::kInferenceHealth, dds::profile::kLatchedReader,
         [&](const rotorguard::InferenceHealth& h, const dds::fdds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(m);
@@ -432,14 +437,19 @@ TEST(Inference, AModelThatReadsTheCommandsSaysWhenNoneCome) {
     dds::ParticipantOptions po;
     po.domain_id = domain;
     po.name = "no-command-test";
-    dds::Participant p(po);
+    // The readers outlive the participant, whose DataReaders call them: the
+    // service still publishes when this block ends.
+    std::unique_ptr<dds::Reader<rotorguard::Detection>> det_reader;
+    std::unique_ptr<dds::Reader<rotorguard::InferenceHealth>> health_reader;
+    auto owner = std::make_unique<dds::Participant>(po);
+    dds::Participant& p = *owner;
     auto imu = p.writer<rotorguard::ImuSample>(dds::stream::kImu, dds::profile::kStreamWriter);
-    auto det_reader = p.reader<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kStreamReaderReliable,
+    det_reader = p.reader<rotorguard::Detection>(dds::stream::kDetection, dds::profile::kStreamReaderReliable,
                                                       [&](const rotorguard::Detection&, const dds::fdds::SampleInfo&) {
                                                         std::lock_guard<std::mutex> lock(m);
                                                         ++detections;
                                                       });
-    auto health_reader = p.reader<rotorguard::InferenceHealth>(
+    health_reader = p.reader<rotorguard::InferenceHealth>(
         dds::stream::kInferenceHealth, dds::profile::kLatchedReader,
         [&](const rotorguard::InferenceHealth& h, const dds::fdds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(m);

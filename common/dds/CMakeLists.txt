@@ -1,7 +1,13 @@
-add_library(rotorguard_dds STATIC participant.cpp vehicle_filter.cpp vehicle_set.cpp)
+# Vehicle sets (vehicle_set.hpp) on their own, without Fast DDS: the
+# controller's core reads one from its file.
+add_library(rotorguard_vehicle_set STATIC vehicle_set.cpp)
+rotorguard_target(rotorguard_vehicle_set)
+target_include_directories(rotorguard_vehicle_set PUBLIC ${CMAKE_SOURCE_DIR}/common)
+
+add_library(rotorguard_dds STATIC participant.cpp vehicle_filter.cpp)
 rotorguard_target(rotorguard_dds)
 target_include_directories(rotorguard_dds PUBLIC ${CMAKE_SOURCE_DIR}/common)
-target_link_libraries(rotorguard_dds PUBLIC rotorguard_idl rotorguard_util fastrtps fastcdr)
+target_link_libraries(rotorguard_dds PUBLIC rotorguard_vehicle_set rotorguard_idl rotorguard_util fastrtps fastcdr)
 
 rotorguard_gtest(dds_vehicle_set_test SOURCES tests/vehicle_set_test.cpp LIBS rotorguard_dds)
 

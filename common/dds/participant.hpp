@@ -48,6 +48,7 @@ inline constexpr const char* kStreamWriterRealtime = "stream_writer_realtime";  
 inline constexpr const char* kStreamReaderReliable = "stream_reader_reliable";
 inline constexpr const char* kDetectionWriter = "detection_writer";  // reliable keep-last 4000 per vehicle, never blocks
 inline constexpr const char* kStreamReaderBestEffort = "stream_reader_best_effort";
+inline constexpr const char* kDetectionReaderLockstep = "detection_reader_lockstep";  // reliable, transient-local
 inline constexpr const char* kCommandWriter = "command_writer";      // reliable
 inline constexpr const char* kCommandReader = "command_reader";
 inline constexpr const char* kLatchedWriter = "latched_writer";      // reliable, transient-local

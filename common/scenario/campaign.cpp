@@ -178,6 +178,13 @@ const config::Fields<S>& campaign_fields() {
     f.bind("mission.box", Schema::Number("m", 0, 1e4, "random missions: half-width around the start"), &S::mission_box);
     range_of("mission.speed", "m/s", 0.05, 30, "segment speed", &S::mission_speed);
     f.bind("mission.waypoints", Schema::Integer(1, 1000, "random missions: waypoints"), &S::mission_waypoints);
+    f.section("fault_reaction", "the controller's fault reaction, switched by a live detector in the campaign");
+    f.choice<S::Reaction>("fault_reaction.flights",
+                          {{"off", S::Reaction::kOff}, {"on", S::Reaction::kOn}, {"paired", S::Reaction::kPaired}},
+                          "off: no detector flies; on: every flight's controller reacts to the detector's alarms; "
+                          "paired: every flight twice, with the reaction and (vehicle id + flights) without",
+                          &S::fault_reaction);
+    f.declare("fault_reaction.model", Schema::Path(true, "the detector's model (default: config/models/default.rgm)"));
     return f;
   }();
   return fields;
@@ -206,6 +213,7 @@ CampaignSpec load_campaign(const std::string& path) {
     }
   }
   s.gains_path = r["gains"] ? r["gains"].as<std::string>() : util::resolve_shipped("config/gains/paper_table1.yaml");
+  if (r["fault_reaction"]["model"]) s.detector_model_path = r["fault_reaction"]["model"].as<std::string>();
   if (std::accumulate(s.weights.begin(), s.weights.end(), 0.0) <= 0) {
     throw doc.error_at(r["labels"], "labels", "every weight is 0: no flight to draw");
   }
@@ -362,9 +370,38 @@ std::vector<FlightPlan> draw_campaign(const CampaignSpec& spec, std::uint64_t se
       p.scale_forces(thrust);
       p.payload_kg *= v.mass / spec.family->base.mass;
     }
+    p.reacts = spec.fault_reaction != CampaignSpec::Reaction::kOff;
     flights.push_back(std::move(p));
   }
+  if (spec.fault_reaction == CampaignSpec::Reaction::kPaired) {
+    // The twins after every drawn flight: their draws are the drawn ones'.
+    const std::size_t n = flights.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      FlightPlan t = flights[i];
+      t.vehicle_id = flights[i].vehicle_id + static_cast<std::uint32_t>(n);
+      t.reacts = false;
+      t.twin_of = flights[i].vehicle_id;
+      if (t.gains) t.gains->vehicle_id = t.vehicle_id;
+      if (t.wind_change) t.wind_change->vehicle_id = t.vehicle_id;
+      flights.push_back(std::move(t));
+    }
+  }
   return flights;
+}
+
+const char* reaction_name(CampaignSpec::Reaction r) noexcept {
+  switch (r) {
+    case CampaignSpec::Reaction::kOn: return "on";
+    case CampaignSpec::Reaction::kPaired: return "paired";
+    default: return "off";
+  }
+}
+
+CampaignSpec::Reaction parse_reaction(const std::string& text, const std::string& origin) {
+  for (auto r : {CampaignSpec::Reaction::kOff, CampaignSpec::Reaction::kOn, CampaignSpec::Reaction::kPaired}) {
+    if (text == reaction_name(r)) return r;
+  }
+  throw std::invalid_argument(origin + " '" + text + "': expected off, on or paired");
 }
 
 void fly_vehicle(CampaignSpec& s, const std::string& vehicle_path) {
@@ -422,6 +459,7 @@ Scenario load_or_draw(const ScenarioSource& source) {
   CampaignSpec spec = load_campaign(util::resolve_shipped(source.campaign_path));
   if (source.flights > 0) spec.flights = source.flights;
   if (!source.vehicle.empty()) fly_vehicle(spec, source.vehicle);
+  if (!source.fault_reaction.empty()) spec.fault_reaction = parse_reaction(source.fault_reaction, "--fault-reaction");
   return scenario_of(shard_of(draw_campaign(spec, source.seed), parse_shard(source.shard)), spec.name, source.seed);
 }
 

@@ -107,7 +107,22 @@ struct CampaignSpec {
   double mission_box = 10.0;      // random missions: half-width around the start [m]
   Range mission_speed{0.5, 3.0};
   int mission_waypoints = 5;
+
+  // The controller's fault reaction, switched by a live detector (an
+  // inference service in the campaign, lockstep on its detections): off, on
+  // for every flight, or paired — every flight flown twice, the first with
+  // the reaction and its twin (vehicle id + flights) without, the same
+  // faults, winds and missions, so that survival with and without is
+  // compared on equal terms.
+  enum class Reaction { kOff, kOn, kPaired };
+  Reaction fault_reaction = Reaction::kOff;
+  std::string detector_model_path;  // the detector's model (resolved); empty: config/models/default.rgm
+  // Flights the campaign flies: `flights`, twice over when paired.
+  int total_flights() const noexcept { return fault_reaction == Reaction::kPaired ? 2 * flights : flights; }
 };
+// "off", "on", "paired"; parse throws std::invalid_argument naming `origin`.
+const char* reaction_name(CampaignSpec::Reaction r) noexcept;
+CampaignSpec::Reaction parse_reaction(const std::string& text, const std::string& origin);
 
 config::Schema campaign_schema();
 config::FileSchema campaign_file_schema();
@@ -134,6 +149,10 @@ struct FlightPlan {
   std::string mission_kind;            // "hover" or "random"
   Eigen::Vector3d start{0, 0, 0};      // NED, before the plant's grid offset
   std::optional<dynamics::DrawnVehicle> vehicle;  // the family's draw (CampaignSpec::family); none: the spec's vehicle
+  // The controller reacts to the detector's alarms (CampaignSpec::fault_reaction);
+  // a paired campaign's twin of a reacting flight has the reacting one's id in twin_of.
+  bool reacts = false;
+  std::uint32_t twin_of = 0;
   // The label docs/architecture.md writes: "hover", "rotor 2 failure", ...
   std::string label() const;
   // Both faults' vibration forces times `factor` (a vehicle's hover thrust against the spec's).
@@ -170,6 +189,7 @@ struct ScenarioSource {
   std::string shard = "1/1";
   std::string vehicle;  // every flight on this vehicle file ("": the spec's)
   int flights = 0;      // 0: the spec's
+  std::string fault_reaction;  // "": the spec's; else off, on or paired (the twins of a paired campaign fly too)
 };
 Scenario load_or_draw(const ScenarioSource& source);
 

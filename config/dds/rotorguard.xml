@@ -57,11 +57,16 @@
          per vehicle (8 s at 500 Hz; 0.9 s of a lockstep run at 9x real time)
          so that a recorder that falls behind for a moment loses nothing: with
          1000, a recorder across the multi-host test's network namespaces
-         sometimes lost up to 222 of a 2000-sample flight's detections. -->
+         sometimes lost up to 222 of a 2000-sample flight's detections.
+         Transient-local, so that a reader that asks for it (a lockstep
+         controller that acts on each step's detection: detection_reader_lockstep)
+         gets what was written before discovery matched it the other way too;
+         volatile readers (recorder, monitor) get nothing old. The history is
+         the same either way. -->
     <data_writer profile_name="detection_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -101,6 +106,19 @@
     <data_reader profile_name="stream_reader_reliable">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+        <resourceLimitsQos><max_samples>0</max_samples><max_instances>0</max_instances><max_samples_per_instance>1000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+    </data_reader>
+    <!-- A lockstep controller's detections (fault_reaction.wait_for_detection):
+         it waits for each step's one, so none may be lost, not even those
+         written while discovery was still one-sided. -->
+    <data_reader profile_name="detection_reader_lockstep">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>

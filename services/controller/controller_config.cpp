@@ -1,6 +1,7 @@
 #include "controller/controller_config.hpp"
 
 #include "config/fields.hpp"
+#include "dds/vehicle_set.hpp"
 
 #include "util/app.hpp"
 
@@ -33,6 +34,26 @@ const config::Fields<ControllerConfig>& controller_fields() {
            &ControllerConfig::fault_reaction);
     f.bind("fault_reaction.land_speed", Schema::Number("m/s", 0.1, 5, "descent of a reaction that lands"),
            &ControllerConfig::reaction_land_speed);
+    f.bind("fault_reaction.vehicles",
+           Schema::String("the vehicles that react: \"all\", or ids and ranges (\"1-40,45\"); the others fly on as "
+                          "with the reaction off"),
+           &ControllerConfig::reaction_vehicles, std::function<std::string(const std::string&)>([](const std::string& v) {
+             try {
+               (void)dds::VehicleSet::parse(v, "vehicle set");
+               return std::string();
+             } catch (const std::invalid_argument& e) {
+               return std::string(e.what());
+             }
+           }));
+    f.bind("fault_reaction.wait_for_detection",
+           Schema::Bool("lockstep: before each step of a reacting vehicle wait for its detection stamped `lag` "
+                        "before the state and act on that one (a deterministic run; needs the inference service "
+                        "publishing every sample reliably)"),
+           &ControllerConfig::reaction_wait);
+    f.bind("fault_reaction.lag", Schema::Number("s", 0, 0.1, "wait_for_detection: how far behind the state the "
+                                                              "detection acted on is (one control period lets a "
+                                                              "commands model's sample have its command)"),
+           &ControllerConfig::reaction_lag_s);
     f.declare("missions.default", Schema::Any("mission of every vehicle not listed"));
     f.bind("missions.waypoints_relative_to_start", Schema::Bool("shift waypoints by each vehicle's start"),
            &ControllerConfig::waypoints_relative_to_start);
@@ -53,7 +74,7 @@ config::FileSchema controller_file_schema() {
 ControllerConfig load_controller_config(const std::string& path) {
   config::Document doc = config::load(path, controller_schema());
   const YAML::Node& r = doc.root;
-  ControllerConfig c = controller_fields().load(r);
+  ControllerConfig c = controller_fields().load(doc);
   // Absent files default to the shipped ones, wherever this YAML lives.
   c.vehicle = dynamics::load_vehicle(r["vehicle"] ? r["vehicle"].as<std::string>()
                                                   : util::resolve_shipped("config/vehicles/iris.yaml"));

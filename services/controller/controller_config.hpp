@@ -29,6 +29,17 @@ struct ControllerConfig {
   // detection's debounced alarm: off, the detections are only watched.
   bool fault_reaction = false;
   double reaction_land_speed = 0.7;  // descent of a reaction that lands [m/s]
+  // The vehicles that react ("all", or ids and ranges: dds::VehicleSet); the
+  // others fly on as if the reaction were off (a campaign flying the same
+  // faults with and without it).
+  std::string reaction_vehicles = "all";
+  // Lockstep: before each step of a reacting vehicle, wait until its
+  // detections reach the state's stamp less reaction_lag_s and act on the one
+  // stamped there (deterministic: the same run whatever the machine's load).
+  // The inference service must publish every sample (stride 1) reliably; a
+  // lag of one control period lets a commands model's sample have its command.
+  bool reaction_wait = false;
+  double reaction_lag_s = 0.004;
 };
 
 config::Schema controller_schema();

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "dds/convert.hpp"
@@ -11,7 +12,11 @@
 namespace rotorguard::controller {
 
 ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerOptions& options)
-    : core_(config), options_(options) {
+    : core_(config),
+      options_(options),
+      reacting_(dds::VehicleSet::parse(config.reaction_vehicles, "fault_reaction.vehicles")),
+      lag_ns_(static_cast<std::uint64_t>(std::llround(config.reaction_lag_s * 1e9))) {
+  if (config.peer_timeout_s > 0) wait_timeout_ = std::chrono::milliseconds(std::llround(config.peer_timeout_s * 1000));
   participant_ = std::make_unique<dds::Participant>(options.dds);
   command_writer_ = participant_->writer<rotorguard::MotorCommand>(dds::stream::kMotorCommand,
                                                                    dds::profile::kCommandWriter, &command_readers_);
@@ -30,10 +35,15 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
   if (core_.config().fault_reaction) {
     event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
                                                                    dds::profile::kLatchedWriter);
+    // Only the reacting vehicles' detections (a content filter: the others'
+    // are dropped on arrival). Waiting for each step's one needs every one of
+    // them: reliable and transient-local.
     detection_reader_ = participant_->reader<rotorguard::Detection>(
-        dds::stream::kDetection, dds::profile::kStreamReaderBestEffort,
-        [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) { on_detection(d); });
+        dds::stream::kDetection,
+        config.reaction_wait ? dds::profile::kDetectionReaderLockstep : dds::profile::kStreamReaderBestEffort,
+        [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) { on_detection(d); }, reacting_);
   }
+  if (core_.config().fault_reaction && core_.config().reaction_wait) stepper_ = std::thread([this] { stepper_loop(); });
   if (!options_.wait_injector && options_.wait_command_readers == 0) subscribe_states();
 }
 
@@ -44,7 +54,40 @@ void ControllerNode::on_detection(const rotorguard::Detection& d) noexcept {
   a.condition = int(d.alarm_condition());
   a.rotor = int(d.alarm_rotor());
   for (std::size_t i = 0; i < 4; ++i) a.rotor_effectiveness[i] = d.rotor_effectiveness()[i];
-  alarms_.post(d.vehicle_id(), control::pack(a));
+  alarms_.post(d.vehicle_id(), d.stamp_ns(), control::pack(a));
+}
+
+// Lockstep (fault_reaction.wait_for_detection): the alarm word of the
+// vehicle's detection stamped `lag` before this state, once the detections
+// got there. The inference service cannot run past this state's IMU before
+// the plant steps, and the plant waits for this answer: the word is the same
+// in every run. No allocation while it waits; a timeout is told once and the
+// run fails (run() throws it).
+std::uint64_t ControllerNode::detection_word(std::uint32_t id, std::uint64_t stamp_ns) {
+  if (stamp_ns <= lag_ns_) return alarms_.latest(id);
+  const std::uint64_t target = stamp_ns - lag_ns_;
+  if (!wait_failed_.load(std::memory_order_relaxed)) {
+    const auto deadline = std::chrono::steady_clock::now() + wait_timeout_;
+    std::uint64_t newest = 0;
+    for (int spin = 0; !alarms_.newest_stamp(id, newest) || newest < target; ++spin) {
+      if (spin < 64) {
+        std::this_thread::yield();
+        continue;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+      if (stopping_.load(std::memory_order_relaxed)) break;
+      if ((spin & 255) == 0 && std::chrono::steady_clock::now() > deadline) {
+        std::lock_guard<std::mutex> lock(inbox_mu_);
+        wait_failure_ = fmt::format(
+            "vehicle {}: no detection stamped t={:.3f}s within {:.1f} s (fault_reaction.wait_for_detection: is an "
+            "inference service publishing every sample of it, reliably, on DDS domain {}?)",
+            id, target * 1e-9, std::chrono::duration<double>(wait_timeout_).count(), participant_->domain_id());
+        wait_failed_.store(true, std::memory_order_release);
+        break;
+      }
+    }
+  }
+  return alarms_.word_at(id, target);
 }
 
 // A reaction or a release: once per change, never per sample.
@@ -87,7 +130,45 @@ bool ControllerNode::scenario_complete() {
   return manifest_ && seen_gains_.size() >= manifest_->gain_events();
 }
 
-ControllerNode::~ControllerNode() { participant_.reset(); }
+ControllerNode::~ControllerNode() {
+  if (stepper_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(pending_mu_);
+      stepper_stop_ = true;
+    }
+    stopping_.store(true, std::memory_order_relaxed);
+    pending_cv_.notify_all();
+    stepper_.join();
+  }
+  participant_.reset();
+}
+
+// fault_reaction.wait_for_detection: Fast DDS calls every reader's listener
+// of a transport on that transport's receive thread, so the state listener
+// must not wait for a detection there (the detection would wait behind it).
+// It queues the batch for the stepper thread, which waits and answers.
+// Lockstep only; a real-time controller steps on the listener, allocating
+// nothing.
+void ControllerNode::queue_batch(const rotorguard::StateBatch& batch) {
+  {
+    std::lock_guard<std::mutex> lock(pending_mu_);
+    pending_.push_back(batch);
+  }
+  pending_cv_.notify_one();
+}
+
+void ControllerNode::stepper_loop() {
+  std::unique_lock<std::mutex> lock(pending_mu_);
+  for (;;) {
+    pending_cv_.wait(lock, [&] { return stepper_stop_ || !pending_.empty(); });
+    if (stepper_stop_) return;
+    rotorguard::StateBatch batch = std::move(pending_.front());
+    pending_.pop_front();
+    lock.unlock();
+    step_batch(batch);
+    lock.lock();
+  }
+}
 
 void ControllerNode::on_gains(const rotorguard::GainCommand& cmd) {
   {
@@ -122,6 +203,11 @@ void ControllerNode::take_gains() {
 
 void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {
   if (options_.plant_id != 0 && batch.plant_id() != options_.plant_id) return;  // another controller's plant
+  if (stepper_.joinable()) return queue_batch(batch);
+  step_batch(batch);
+}
+
+void ControllerNode::step_batch(const rotorguard::StateBatch& batch) {
   if (inbox_pending_.load(std::memory_order_acquire)) take_gains();
   batch_msg_.plant_id(batch.plant_id());
   batch_msg_.stamp_ns(batch.stamp_ns());
@@ -130,7 +216,10 @@ void ControllerNode::on_batch(const rotorguard::StateBatch& batch) {
   std::uint64_t failed = 0;
   const bool react = core_.config().fault_reaction;
   for (const rotorguard::VehicleState& s : batch.states()) {
-    if (react) core_.alarm_word(s.vehicle_id(), alarms_.latest(s.vehicle_id()));
+    if (react && reacting_.contains(s.vehicle_id())) {
+      core_.alarm_word(s.vehicle_id(), core_.config().reaction_wait ? detection_word(s.vehicle_id(), s.stamp_ns())
+                                                                     : alarms_.latest(s.vehicle_id()));
+    }
     const auto u = core_.step(s.vehicle_id(), s.stamp_ns(), dds::from_idl(s), events_);
     if (events_.reaction) publish_reaction(s.vehicle_id(), s.stamp_ns(), *events_.reaction);
     // A vehicle's first sight and its switches: once each, not per sample.
@@ -239,7 +328,13 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
                                            participant_->topic_name(dds::stream::kStateBatch)));
     }
   }
-  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!stop.load()) {
+    if (wait_failed_.load(std::memory_order_acquire)) {
+      std::lock_guard<std::mutex> lock(inbox_mu_);
+      throw std::runtime_error(wait_failure_);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   return stats();
 }
 

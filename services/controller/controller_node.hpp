@@ -15,10 +15,19 @@
 // debounced alarm into its vehicle's slot of an AlarmBoard (lock-free, no
 // allocation per sample) and the state listener hands the core each change
 // before the vehicle's step; a reaction or a release it makes is written on
-// rotorguard/vehicle_event.
+// rotorguard/vehicle_event. In lockstep (fault_reaction.wait_for_detection)
+// a thread of the node's own (not the state listener: Fast DDS delivers the
+// detections on the same receive thread) waits, before each reacting
+// vehicle's step, for the detection stamped fault_reaction.lag before the state (AlarmBoard keeps the
+// recent ones by stamp), so that a run acts on the same detection at the same
+// step however loaded the machine is.
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <thread>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -31,6 +40,7 @@
 #include "controller/controller_core.hpp"
 #include "dds/participant.hpp"
 #include "dds/types.hpp"
+#include "dds/vehicle_set.hpp"
 
 namespace rotorguard::controller {
 
@@ -64,6 +74,9 @@ class ControllerNode {
     control::ControllerGains gains;
   };
   void on_batch(const rotorguard::StateBatch& batch);
+  void step_batch(const rotorguard::StateBatch& batch);
+  void queue_batch(const rotorguard::StateBatch& batch);
+  void stepper_loop();
   void on_gains(const rotorguard::GainCommand& cmd);
   void take_gains();
   bool scenario_complete();
@@ -73,6 +86,7 @@ class ControllerNode {
   void publish_setpoint(std::uint32_t id, std::uint64_t stamp, const control::Setpoint& sp, std::size_t index);
   void on_detection(const rotorguard::Detection& d) noexcept;
   void publish_reaction(std::uint32_t id, std::uint64_t stamp, const control::Reaction& r);
+  std::uint64_t detection_word(std::uint32_t id, std::uint64_t stamp_ns);
 
   ControllerCore core_;  // the state listener's alone
   ControllerOptions options_;
@@ -88,6 +102,18 @@ class ControllerNode {
   std::unique_ptr<dds::Reader<rotorguard::Detection>> detection_reader_;  // fault_reaction only
   dds::Writer<rotorguard::VehicleEvent> event_writer_;                    // fault_reaction only
   AlarmBoard alarms_;
+  dds::VehicleSet reacting_;  // fault_reaction.vehicles
+  std::uint64_t lag_ns_;      // fault_reaction.lag
+  std::chrono::milliseconds wait_timeout_{120000};
+  std::atomic<bool> wait_failed_{false};
+  std::string wait_failure_;  // under inbox_mu_
+  // wait_for_detection: the batches the stepper thread answers, in order.
+  std::mutex pending_mu_;
+  std::condition_variable pending_cv_;
+  std::deque<rotorguard::StateBatch> pending_;
+  bool stepper_stop_ = false;
+  std::atomic<bool> stopping_{false};  // the destructor's word to a stepper that waits for a detection
+  std::thread stepper_;
 
   // The gain and manifest readers' side, and run()'s.
   std::mutex inbox_mu_;

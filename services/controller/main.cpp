@@ -52,7 +52,13 @@ int main(int argc, char** argv) {
     dds_options.name = "rotorguard-controller";
     controller::ControllerNode node(config, options);
     spdlog::info("gains '{}', fault reaction {}, serving on DDS domain {}", config.gains.name,
-                 config.fault_reaction ? "on" : "off", dds_options.domain_id);
+                 config.fault_reaction
+                     ? fmt::format("on (vehicles {}{})", config.reaction_vehicles,
+                                   config.reaction_wait
+                                       ? fmt::format(", lockstep on the detection {:.0f} ms behind", config.reaction_lag_s * 1e3)
+                                       : "")
+                     : std::string("off"),
+                 dds_options.domain_id);
     const controller::ControllerStats s = node.run(stop);
     spdlog::info("done: {} vehicle(s), {} finished, {} states answered{}{}", s.vehicles, s.finished, s.states,
                  s.commands_failed ? fmt::format(", {} commands failed", s.commands_failed) : "",

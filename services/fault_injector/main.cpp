@@ -43,6 +43,11 @@ int main(int argc, char** argv) {
                  "With --campaign: this many flights instead of the spec's (as rotorguard-campaign --flights draws them)")
       ->check(CLI::Range(1, 1000000))
       ->needs(campaign_opt);
+  app.add_option("--fault-reaction", source.fault_reaction,
+                 "With --campaign: the spec's fault_reaction.flights overridden (off, on, paired: a paired campaign's "
+                 "twins get the same faults), as rotorguard-campaign --fault-reaction flies them")
+      ->check(CLI::IsMember({"off", "on", "paired"}))
+      ->needs(campaign_opt);
   scenario_opt->excludes(campaign_opt);
   rotorguard::dds::add_dds_options(app, options);
   rotorguard::config::add_print_schema(app, "rotorguard-fault-injector", {rotorguard::scenario::scenario_file_schema(), rotorguard::scenario::campaign_file_schema(), rotorguard::control::gains_file_schema(), rotorguard::dynamics::vehicle_file_schema(), rotorguard::dynamics::vehicle_family_file_schema()});

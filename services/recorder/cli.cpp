@@ -35,6 +35,12 @@ void add_recorder_options(CLI::App& app, RecorderCommandLine& cl) {
       ->capture_default_str();
   app.add_option("--commit-interval", cl.options.commit_interval_s, "Wall time between commits [s]")
       ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+  app.add_option("--detections", cl.detections,
+                 "rotorguard/detection: all (every sample), changes (a vehicle's sample only when its debounced "
+                 "state or alarm changes: a campaign's detections of hundreds of flights at 500 Hz would outweigh its "
+                 "IMU) or none")
+      ->check(CLI::IsMember({"all", "changes", "none"}))
+      ->capture_default_str();
   app.add_option("--max-queue", cl.options.max_queue, "Samples queued for the writer before DDS is held back")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
   dds::add_vehicle_options(app, cl.share, "it records");
@@ -45,6 +51,9 @@ RecorderOptions resolve(RecorderCommandLine& cl) {
   dds::resolve_domain(cl.options.dds);
   cl.options.dds.name = "rotorguard-recorder";
   cl.options.encoding = recording::parse_encoding(cl.encoding);
+  cl.options.detections = cl.detections == "none"      ? RecorderOptions::Detections::kNone
+                          : cl.detections == "changes" ? RecorderOptions::Detections::kChanges
+                                                       : RecorderOptions::Detections::kAll;
   cl.options.vehicles = dds::resolve_vehicles(cl.share);
   return cl.options;
 }

@@ -14,6 +14,7 @@ namespace rotorguard::recorder {
 struct RecorderCommandLine {
   RecorderOptions options;
   std::string encoding = "compact";
+  std::string detections = "all";
   dds::VehicleShareOptions share;
 };
 

@@ -79,8 +79,22 @@ void RecorderNode::subscribe() {
                                                                on(rotorguard::WindCommand{}), v);
   manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
       dds::stream::kScenario, dds::profile::kLatchedReader, on(rotorguard::ScenarioManifest{}));
-  detection_reader_ = participant_->reader<rotorguard::Detection>(
-      dds::stream::kDetection, dds::profile::kStreamReaderReliable, on(rotorguard::Detection{}), v);
+  if (options_.detections == RecorderOptions::Detections::kAll) {
+    detection_reader_ = participant_->reader<rotorguard::Detection>(
+        dds::stream::kDetection, dds::profile::kStreamReaderReliable, on(rotorguard::Detection{}), v);
+  } else if (options_.detections == RecorderOptions::Detections::kChanges) {
+    detection_reader_ = participant_->reader<rotorguard::Detection>(
+        dds::stream::kDetection, dds::profile::kStreamReaderReliable,
+        [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) {
+          const std::uint64_t key = (std::uint64_t(d.state()) << 16) | (std::uint64_t(d.alarm_condition()) << 8) |
+                                    std::uint64_t(d.alarm_rotor());
+          auto [it, fresh] = detection_state_.try_emplace(d.vehicle_id(), key);
+          if (!fresh && it->second == key) return;
+          it->second = key;
+          enqueue(d);
+        },
+        v);
+  }
 }
 
 RecorderNode::~RecorderNode() {

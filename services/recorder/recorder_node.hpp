@@ -34,6 +34,11 @@ struct RecorderOptions {
   double commit_interval_s = 0.5;   // wall time between commits
   std::size_t max_queue = 1024;     // samples waiting for the writer before DDS is held back
   double drain_quiet_s = 0.3;       // at stop: how long no sample must arrive before closing
+  // rotorguard/detection: every sample, only those whose debounced state or
+  // alarm differs from the vehicle's previous one (a campaign's 500 Hz
+  // detections of hundreds of flights would outweigh its IMU), or none.
+  enum class Detections { kAll, kChanges, kNone };
+  Detections detections = Detections::kAll;
   dds::VehicleSet vehicles;         // the vehicles it records (content-filtered topics; the plants'
                                     // step batches, one per plant, are filtered on arrival)
 };
@@ -93,6 +98,7 @@ class RecorderNode {
   std::unique_ptr<dds::Reader<rotorguard::WindCommand>> wind_reader_;
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
   std::unique_ptr<dds::Reader<rotorguard::Detection>> detection_reader_;
+  std::map<std::uint32_t, std::uint64_t> detection_state_;  // Detections::kChanges: the detection reader's alone
 };
 
 }  // namespace rotorguard::recorder

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -34,6 +35,21 @@ std::string emit(const YAML::Node& root, const std::string& comment) {
 }
 }  // namespace
 
+std::string reacting_vehicles(const std::vector<scenario::FlightPlan>& flights) {
+  std::vector<std::uint32_t> ids;
+  for (const auto& f : flights)
+    if (f.reacts) ids.push_back(f.vehicle_id);
+  std::sort(ids.begin(), ids.end());
+  std::string text;
+  for (std::size_t i = 0; i < ids.size();) {
+    std::size_t j = i;
+    while (j + 1 < ids.size() && ids[j + 1] == ids[j] + 1) ++j;
+    text += (text.empty() ? "" : ",") + std::to_string(ids[i]) + (j > i ? "-" + std::to_string(ids[j]) : "");
+    i = j + 1;
+  }
+  return text;
+}
+
 std::string vehicle_file(const std::string& vehicle_dir, std::uint32_t vehicle_id) {
   return vehicle_dir + "/vehicle-" + std::to_string(vehicle_id) + ".yaml";
 }
@@ -61,7 +77,7 @@ std::string plant_yaml(const scenario::CampaignSpec& spec, const PlantGroup& gro
   root["peer_timeout"] = 120.0;
   // One grid for the whole campaign, so that a flight starts at the same place
   // whichever plant flies it.
-  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(spec.flights))));
+  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(spec.total_flights()))));
   for (const auto& f : group.flights) {
     const std::size_t i = f.vehicle_id - spec.first_vehicle_id;
     YAML::Node v;
@@ -72,7 +88,11 @@ std::string plant_yaml(const scenario::CampaignSpec& spec, const PlantGroup& gro
     v["position"] = vec3(f.start + grid);
     v["payload"] = f.payload_kg;
     v["seed"] = f.seed;
-    v["tag"] = "mission=" + f.mission_kind + "; label=" + f.label();
+    v["tag"] = "mission=" + f.mission_kind + "; label=" + f.label() +
+               (spec.fault_reaction == scenario::CampaignSpec::Reaction::kOff
+                    ? std::string()
+                    : std::string("; reaction=") + (f.reacts ? "on" : "off") +
+                          (f.twin_of ? "; twin_of=" + std::to_string(f.twin_of) : std::string()));
     YAML::Node w;
     w["speed"] = f.wind.speed;
     w["direction"] = f.wind.direction;
@@ -123,6 +143,14 @@ std::string controller_yaml(const scenario::CampaignSpec& spec, const PlantGroup
     v["mission"] = mission;
     if (f.vehicle) v["vehicle"] = vehicle_file(vehicle_dir, f.vehicle_id);
     root["missions"]["vehicles"].push_back(v);
+  }
+  // The reacting flights act on the campaign's detector, each step on its
+  // detection one control period back (lockstep: the same run on any machine).
+  if (const std::string reacting = reacting_vehicles(group.flights); !reacting.empty()) {
+    root["fault_reaction"]["enabled"] = true;
+    root["fault_reaction"]["vehicles"] = reacting;
+    root["fault_reaction"]["wait_for_detection"] = true;
+    root["fault_reaction"]["lag"] = 1.0 / spec.control_rate_hz;
   }
   return emit(root, "rotorguard-campaign '" + spec.name + "', controller of plant " + std::to_string(group.plant_id) +
                         " (generated)");

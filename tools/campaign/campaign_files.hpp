@@ -26,6 +26,9 @@ std::string plant_yaml(const scenario::CampaignSpec& spec, const PlantGroup& gro
                        const std::string& vehicle_dir = {});
 std::string controller_yaml(const scenario::CampaignSpec& spec, const PlantGroup& group,
                             const std::string& vehicle_dir = {});
+// The ids of the flights whose controller reacts (FlightPlan::reacts) as a
+// vehicle set's text ("1-40,45"; dds::VehicleSet::parse); empty when none does.
+std::string reacting_vehicles(const std::vector<scenario::FlightPlan>& flights);
 // The drawn vehicle's file of a flight, in vehicle_dir.
 std::string vehicle_file(const std::string& vehicle_dir, std::uint32_t vehicle_id);
 // Writes the group's drawn vehicles' files (none without a family).

@@ -64,6 +64,20 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000))
       ->excludes(merge_opt)
       ->excludes(convert_opt);
+  app.add_option("--fault-reaction", options.fault_reaction,
+                 "The controllers' fault reaction, switched by a live detector (rotorguard-inference, lockstep on "
+                 "its detections): off, on for every flight, or paired: every flight twice, with the reaction and "
+                 "(vehicle id + flights) without, the same faults, winds and missions; rotorguard-eval then reports "
+                 "survival with and without. Default: the spec's fault_reaction.flights")
+      ->check(CLI::IsMember({"off", "on", "paired"}))
+      ->excludes(merge_opt)
+      ->excludes(convert_opt);
+  app.add_option("--detector-model", options.detector_model,
+                 "The detector's model with the reaction on (default: the spec's fault_reaction.model, else "
+                 "config/models/default.rgm)")
+      ->check(CLI::ExistingFile)
+      ->excludes(merge_opt)
+      ->excludes(convert_opt);
   app.add_option("--shard", options.shard,
                  "Fly shard I/N only: every N-th flight from the I-th, each as the whole campaign flies it (its id, "
                  "seed, vehicle, start), so that N hosts fly one campaign and --merge joins their recordings")

@@ -185,6 +185,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   scenario::CampaignSpec spec = scenario::load_campaign(o.spec_path);
   if (o.flights > 0) spec.flights = o.flights;
   if (!o.vehicle.empty()) scenario::fly_vehicle(spec, fs::absolute(o.vehicle).string());
+  if (!o.fault_reaction.empty()) spec.fault_reaction = scenario::parse_reaction(o.fault_reaction, "--fault-reaction");
+  if (!o.detector_model.empty()) spec.detector_model_path = fs::absolute(o.detector_model).string();
+  if (spec.detector_model_path.empty()) spec.detector_model_path = util::resolve_shipped("config/models/default.rgm");
   const scenario::ShardSpec shard = scenario::parse_shard(o.shard);
   const auto flights = scenario::shard_of(scenario::draw_campaign(spec, o.seed), shard);
   if (flights.empty()) throw std::runtime_error("--shard " + o.shard + ": no flight of the campaign's " +
@@ -196,6 +199,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
                             ? spec.vehicles_per_plant
                             : static_cast<int>((flights.size() + static_cast<std::size_t>(jobs) - 1) / static_cast<std::size_t>(jobs));
   const auto groups = group_flights(flights, static_cast<std::size_t>(per_plant));
+  const std::string reacting = reacting_vehicles(flights);
+  std::size_t reacting_count = 0;
+  for (const auto& f : flights) reacting_count += f.reacts ? 1 : 0;
 
   // The work directory: every generated file and every service's log.
   std::string work = o.work_dir;
@@ -227,6 +233,10 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
                spec.name, o.seed, shard.count > 1 ? ", shard " + o.shard : std::string(),
                o.vehicle.empty() ? std::string() : ", on " + o.vehicle, flights.size(),
                spec.duration_s, groups.size(), per_plant, jobs, domain);
+  if (!reacting.empty()) {
+    spdlog::info("fault reaction {}: {} flight(s) react to the detector ({})", scenario::reaction_name(spec.fault_reaction),
+                 reacting_count, spec.detector_model_path);
+  }
   spdlog::info("work directory {}", work);
 
   CampaignResult result;
@@ -236,8 +246,22 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   std::vector<std::string> injector_args{"--campaign", o.spec_path, "--seed", std::to_string(o.seed), "--shard", o.shard};
   if (!o.vehicle.empty()) injector_args.insert(injector_args.end(), {"--vehicle", fs::absolute(o.vehicle).string()});
   if (o.flights > 0) injector_args.insert(injector_args.end(), {"--flights", std::to_string(o.flights)});
+  if (!o.fault_reaction.empty()) injector_args.insert(injector_args.end(), {"--fault-reaction", o.fault_reaction});
   Service& injector = sup.start("injector", "rotorguard-fault-injector", with(injector_args));
-  Service& recorder = sup.start("recorder", "rotorguard-recorder", with({"--out", fs::absolute(o.out).string(), "--encoding", o.encoding, "--chunk-hold", "60"}));
+  // The detector's changes only: every detection of every flight would
+  // outweigh the IMU.
+  Service& recorder = sup.start("recorder", "rotorguard-recorder",
+                                with({"--out", fs::absolute(o.out).string(), "--encoding", o.encoding, "--chunk-hold",
+                                      "60", "--detections", "changes"}));
+  // The detector of the reacting flights: their IMU batches, reliable and
+  // lossless (a full ring holds the plant back), a detection per sample.
+  Service* inference = nullptr;
+  if (!reacting.empty()) {
+    inference = &sup.start("inference", "rotorguard-inference",
+                           with({"--model", spec.detector_model_path, "--imu-batch", "--when-full", "wait", "--vehicles",
+                                 reacting, "--max-vehicles", std::to_string(reacting_count), "--stride", "1",
+                                 "--forget-after", "3600"}));
+  }
   const double rows_per_vehicle_s = spec.imu_rate_hz;
   Progress progress(o.progress, static_cast<double>(flights.size()) * spec.duration_s * spec.imu_rate_hz,
                     rows_per_vehicle_s);
@@ -259,9 +283,11 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
       const auto id = std::to_string(groups[next].plant_id);
       Service& c = sup.start("controller-" + id, "rotorguard-controller",
                              with({"--config", work + "/controller-" + id + ".yaml", "--plant-id", id, "--wait-injector"}));
+      // A plant of reacting flights steps once the detector reads its IMU.
+      const bool detected = !reacting_vehicles(groups[next].flights).empty();
       Service& p = sup.start("plant-" + id, "rotorguard-plant",
                              with({"--config", work + "/plant-" + id + ".yaml", "--plant-id", id, "--wait-recorders", "1",
-                                   "--wait-injector", "--status-period", "0"}));
+                                   "--wait-imu-readers", detected ? "1" : "0", "--wait-injector", "--status-period", "0"}));
       running.push_back({&p, &c});
       ++next;
     }
@@ -280,8 +306,8 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
       sup.stop(*it->controller, SIGTERM, std::chrono::seconds(10));
       it = running.erase(it);
     }
-    for (Service* s : {&injector, &recorder}) {
-      if (failure.empty() && !s->running) {
+    for (Service* s : {&injector, &recorder, inference}) {
+      if (s && failure.empty() && !s->running) {
         failure = fmt::format("{} ended ({}) during the campaign:\n{}", s->name, s->outcome(), tail(sup.log_path(*s), 15));
       }
     }
@@ -297,6 +323,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   // The recorder drains what DDS still holds, commits and closes the file.
   sup.stop(recorder, SIGINT, std::chrono::seconds(120));
   sup.stop(injector, SIGTERM, std::chrono::seconds(10));
+  if (inference) sup.stop(*inference, SIGTERM, std::chrono::seconds(10));
   if (failure.empty() && !recorder.exited_ok()) {
     failure = fmt::format("the recorder ended with {}:\n{}", recorder.outcome(), tail(sup.log_path(recorder), 15));
   }

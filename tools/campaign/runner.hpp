@@ -1,7 +1,11 @@
 // Flies a campaign with the real services: one fault injector that draws the
 // scenario from the spec and seed, one recorder, and plant+controller pairs
 // (--plant-id) of many vehicles each, at most `jobs` pairs at once, all in
-// lockstep on one DDS domain. Progress is read from the recording itself (the
+// lockstep on one DDS domain. With the fault reaction on, one inference
+// service classifies the reacting flights' IMU (reliable, lossless) and their
+// controllers act on its detections, each step on the one stamped a control
+// period before it (fault_reaction.wait_for_detection): the same run on any
+// machine. Progress is read from the recording itself (the
 // IMU rows committed against the rows expected), so the bar shows what is safely
 // on disk.
 #pragma once
@@ -28,6 +32,8 @@ struct RunnerOptions {
   std::string shard = "1/1";    // fly shard I/N of the campaign's flights (scenario::shard_of)
   std::string vehicle;          // every flight on this vehicle file (scenario::fly_vehicle); empty: the spec's
   int flights = 0;              // > 0: this many flights instead of the spec's `flights`
+  std::string fault_reaction;   // off, on, paired; empty: the spec's (CampaignSpec::fault_reaction)
+  std::string detector_model;   // empty: the spec's, else config/models/default.rgm
 };
 
 struct CampaignResult {

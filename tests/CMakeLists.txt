@@ -27,10 +27,10 @@ add_dependencies(recording_integration_test rotorguard-plant rotorguard-controll
 
 rotorguard_gtest(fault_reaction_integration_test
   SOURCES integration/fault_reaction_test.cpp
-  LIBS rotorguard_test_support rotorguard_dds
+  LIBS rotorguard_test_support rotorguard_dds SQLiteCpp nlohmann_json::nlohmann_json
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(fault_reaction_integration_test rotorguard-plant rotorguard-controller rotorguard-inference
-  rotorguard-fault-injector)
+  rotorguard-fault-injector rotorguard-recorder rotorguard-campaign rotorguard-eval)
 
 rotorguard_gtest(campaign_integration_test
   SOURCES integration/campaign_test.cpp

@@ -9,9 +9,18 @@
 // the onset, and none for the healthy vehicle. Real time, not lockstep: the
 // plant does not wait for the detector (nothing does), and in lockstep the
 // simulation would run ahead of it by as much as the machine is loaded.
+//
+// Then a campaign, lockstep: rotorguard-campaign --fault-reaction paired
+// flies a lost rotor and a strong abrupt loss twice, with the reaction (the
+// controllers waiting for each step's detection) and without; twice over,
+// the same reactions at the same stamps; rotorguard-eval counts survival.
+#include <SQLiteCpp/SQLiteCpp.h>
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <string>
@@ -99,6 +108,92 @@ TEST(FaultReaction, ALostRotorLandsWithTheReactionAndCrashesWithout) {
   EXPECT_EQ(on.first(3, rotorguard::EVENT_REACTION), 0u) << on_logs;
   EXPECT_FALSE(on.has(3, rotorguard::EVENT_CRASHED));
   EXPECT_TRUE(on.has(3, rotorguard::EVENT_FINISHED));
+}
+
+// A campaign's flights as the recording says them: outcome, and the stamps of
+// every reaction and landing.
+struct Flown {
+  std::map<std::uint32_t, std::string> outcome;
+  std::map<std::uint32_t, std::vector<std::pair<std::string, long long>>> events;
+  std::map<std::uint32_t, double> onset;
+};
+
+Flown read_flown(const std::string& path) {
+  SQLite::Database db(path, SQLite::OPEN_READONLY);
+  Flown f;
+  SQLite::Statement q(db, "SELECT flight, outcome FROM flights");
+  while (q.executeStep()) f.outcome[std::uint32_t(q.getColumn(0).getInt())] = q.getColumn(1).getString();
+  SQLite::Statement e(db, "SELECT flight, kind, stamp_ns FROM events WHERE kind IN ('reaction', 'landed', 'crashed') "
+                          "ORDER BY flight, stamp_ns");
+  while (e.executeStep()) {
+    f.events[std::uint32_t(e.getColumn(0).getInt())].emplace_back(e.getColumn(1).getString(), e.getColumn(2).getInt64());
+  }
+  SQLite::Statement o(db, "SELECT flight, onset FROM faults");
+  while (o.executeStep()) f.onset[std::uint32_t(o.getColumn(0).getInt())] = o.getColumn(1).getDouble();
+  return f;
+}
+
+TEST(FaultReaction, APairedCampaignSurvivesWithTheReactionCrashesWithoutAndRepeats) {
+  TempDir dir;
+  const std::string spec = dir.file(
+      "lost.yaml", "name: lost\nflights: 2\nduration: 25.0\n"
+                   "labels: {hover: 0, stabilize: 0, abrupt: 1, destabilize: 0, loss_signal: 0, failure: 1}\n"
+                   "fault: {onset: [8.0, 9.0], severity: {abrupt: [0.7, 0.8]}}\n"
+                   "mission: {kinds: {hover: 1, random: 0}, altitude: [6.0, 7.0]}\n");
+  std::vector<Flown> runs;
+  for (int run = 0; run < 2; ++run) {
+    const std::string out = dir.path("paired-" + std::to_string(run) + ".sqlite");
+    const int domain = 97 + run;
+    Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "3", "--fault-reaction", "paired", "--out", out,
+             "--domain", std::to_string(domain), "--no-progress", "--work-dir", dir.path("work-" + std::to_string(run))},
+            dir.path("campaign-" + std::to_string(run) + ".log"));
+    const ExitStatus st = c.wait(std::chrono::seconds(300));
+    ASSERT_EQ(st.code, 0) << c.log();
+    runs.push_back(read_flown(out));
+  }
+  const Flown& f = runs[0];
+  ASSERT_EQ(f.outcome.size(), 4u) << "two flights and their twins";
+  for (std::uint32_t v : {1u, 2u}) {
+    // With the reaction: no crash; the reaction after the onset, from the
+    // detection within 0.4 s; the lost rotor's vehicle lands.
+    EXPECT_NE(f.outcome.at(v), "crashed") << "flight " << v;
+    ASSERT_FALSE(f.events.count(v) == 0) << "flight " << v << " had no reaction";
+    const auto& [kind, at] = f.events.at(v).front();
+    EXPECT_EQ(kind, "reaction");
+    EXPECT_GT(double(at) * 1e-9, f.onset.at(v));
+    EXPECT_LT(double(at) * 1e-9, f.onset.at(v) + 0.4);
+    // Its twin (v + 2): the same fault, no reaction, a crash.
+    EXPECT_EQ(f.outcome.at(v + 2), "crashed") << "flight " << v + 2;
+    for (const auto& [k, t] : f.events.count(v + 2) ? f.events.at(v + 2) : decltype(f.events.at(v)){}) {
+      EXPECT_NE(k, "reaction") << "the twin without the reaction reacted";
+    }
+  }
+  int landed = 0;
+  for (std::uint32_t v : {1u, 2u}) {
+    for (const auto& [k, t] : f.events.at(v)) landed += k == "landed" && double(t) * 1e-9 > f.onset.at(v);
+  }
+  EXPECT_GE(landed, 1) << "the lost rotor's vehicle came down under control";
+  EXPECT_EQ(runs[0].events, runs[1].events) << "lockstep on the detections: the same reactions at the same stamps";
+  EXPECT_EQ(runs[0].outcome, runs[1].outcome);
+
+  // rotorguard-eval: survival with and without, the twins the reaction saved.
+  std::string log;
+  const ExitStatus ev = run_tool(dir, "rotorguard-eval", {"--model", source("config/models/default.rgm"), "--data",
+                                                          dir.path("paired-0.sqlite"), "--report", dir.path("report")},
+                                 &log);
+  ASSERT_EQ(ev.code, 0) << log;
+  EXPECT_NE(log.find("paired twins: 2 saved by the reaction, 0 lost by it"), std::string::npos) << log;
+  std::ifstream in(dir.path("report/metrics.json"));
+  const nlohmann::json m = nlohmann::json::parse(in);
+  const nlohmann::json& s = m.at("survival");
+  EXPECT_TRUE(s.at("paired").get<bool>());
+  for (const char* c : {"failure", "abrupt"}) {
+    EXPECT_EQ(s.at("with_reaction").at("by_condition").at(c).at("survival").get<double>(), 1.0) << c;
+    EXPECT_EQ(s.at("without_reaction").at("by_condition").at(c).at("survival").get<double>(), 0.0) << c;
+    const double to_reaction = s.at("times").at(c).at("onset_to_reaction").at("median_s").get<double>();
+    EXPECT_GT(to_reaction, 0.0);
+    EXPECT_LT(to_reaction, 0.4);
+  }
 }
 
 }  // namespace

@@ -647,6 +647,7 @@ void write_report(const Metrics& m, const std::vector<Timeline>& timelines, cons
   html += alarm_row("all nominal flights", m.false_alarms.overall) +
           alarm_row("pre-onset part of fault flights", m.false_alarms.pre_onset) + "</table>\n";
   html += info.rotors_html;
+  html += info.survival_html;
 
   if (!timelines.empty()) {
     html += "<h2>Flight timelines</h2>\n";

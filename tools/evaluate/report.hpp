@@ -41,6 +41,7 @@ struct ReportInfo {
   std::string date;                        // empty: now (UTC, ISO 8601)
   std::string command_line;
   std::string rotors_html;                 // the per-rotor section (rotor_metrics_html()); empty: none
+  std::string survival_html;               // the fault reaction's survival (survival_html()); empty: none
 };
 
 // Creates dir (and parents) and writes index.html and the SVGs into it

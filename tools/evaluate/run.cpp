@@ -14,6 +14,7 @@
 #include "evaluate/classify.hpp"
 #include "evaluate/report.hpp"
 #include "evaluate/scores.hpp"
+#include "evaluate/survival_read.hpp"
 #include "export/rows.hpp"
 #include "labels/holds.hpp"
 #include "model/model_file.hpp"
@@ -164,6 +165,19 @@ int run_eval(const EvalRequest& r) {
     rotor_html = rotor_metrics_html(rm);
   }
 
+  // A campaign flown with the fault reaction: its survival, every flight's
+  // (what the controller did, not what this evaluation classifies).
+  std::string survival_text_out, survival_html_out;
+  if (!spec.rows) {
+    const std::vector<SurvivalFlight> sf = read_survival_flights(r.data);
+    if (std::any_of(sf.begin(), sf.end(), [](const SurvivalFlight& f) { return f.reaction >= 0; })) {
+      const SurvivalMetrics sm = compute_survival(sf);
+      add_survival_json(sm, r.report + "/metrics.json");
+      survival_text_out = survival_text(sm);
+      survival_html_out = survival_html(sm);
+    }
+  }
+
   // Timelines: the first evaluated flight of each condition, then more in order.
   // Their IMU: the first six channels of a window model, the paper columns p,
   // q, r and linear_acceleration_x/y/z of a row model.
@@ -218,6 +232,7 @@ int run_eval(const EvalRequest& r) {
                            : "every flight (" + std::to_string(flights.size()) + ")";
   info.command_line = r.command_line;
   info.rotors_html = rotor_html;
+  info.survival_html = survival_html_out;
   write_report(metrics, lines, info, r.report);
   spdlog::info("{} windows of {} flights {}", preds.size(), flights.size(), how);
   if (metrics.unlabelled.flights > 0) {
@@ -231,6 +246,7 @@ int run_eval(const EvalRequest& r) {
     std::printf("accuracy_6 %.4f  accuracy_21 %.4f\n", metrics.conditions.accuracy, metrics.labels.accuracy);
   }
   std::fputs(rotor_text.c_str(), stdout);
+  std::fputs(survival_text_out.c_str(), stdout);
   std::printf("report: %s/index.html, metrics: %s/metrics.json\n", r.report.c_str(), r.report.c_str());
   return 0;
 }

@@ -1,0 +1,97 @@
+#include "evaluate/survival_read.hpp"
+
+#include <SQLiteCpp/SQLiteCpp.h>
+
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "dynamics/rotor_fault.hpp"
+
+namespace rotorguard::evaluate {
+namespace {
+
+// "key=value" out of a tag "mission=hover; label=...; reaction=on".
+std::string tag_value(const std::string& tag, const std::string& key) {
+  const std::string k = key + "=";
+  for (std::size_t at = 0; at < tag.size();) {
+    const std::size_t end = std::min(tag.find(';', at), tag.size());
+    std::size_t b = at;
+    while (b < end && tag[b] == ' ') ++b;
+    if (tag.compare(b, k.size(), k) == 0) return tag.substr(b + k.size(), end - b - k.size());
+    at = end + 1;
+  }
+  return {};
+}
+
+}  // namespace
+
+std::vector<SurvivalFlight> read_survival_flights(const std::string& path) {
+  try {
+    SQLite::Database db(path, SQLite::OPEN_READONLY);
+    std::map<std::uint32_t, SurvivalFlight> flights;
+    SQLite::Statement f(db, "SELECT flight, outcome, end_time, impact_speed, COALESCE(tag, '') FROM flights ORDER BY flight");
+    while (f.executeStep()) {
+      SurvivalFlight s;
+      s.flight = static_cast<std::uint32_t>(f.getColumn(0).getInt64());
+      s.crashed = f.getColumn(1).getString() == "crashed";
+      s.end_s = f.getColumn(2).isNull() ? kUndefined : f.getColumn(2).getDouble();
+      s.impact_speed = f.getColumn(3).isNull() ? 0.0 : f.getColumn(3).getDouble();
+      const std::string tag = f.getColumn(4).getString();
+      const std::string reaction = tag_value(tag, "reaction");
+      s.reaction = reaction == "on" ? 1 : reaction == "off" ? 0 : -1;
+      s.hover_mission = tag_value(tag, "mission") == "hover";
+      if (const std::string twin = tag_value(tag, "twin_of"); !twin.empty()) s.twin_of = std::uint32_t(std::stoul(twin));
+      flights[s.flight] = s;
+    }
+    // The first fault of each flight.
+    SQLite::Statement q(db, "SELECT flight, condition, rotor, severity, onset FROM faults ORDER BY flight, event_id");
+    while (q.executeStep()) {
+      const auto it = flights.find(static_cast<std::uint32_t>(q.getColumn(0).getInt64()));
+      if (it == flights.end() || std::isfinite(it->second.onset_s)) continue;
+      const auto c = dynamics::parse_condition(q.getColumn(1).getString());
+      if (!c) continue;
+      it->second.condition = static_cast<int>(*c);
+      it->second.rotor = q.getColumn(2).getInt();
+      it->second.severity = q.getColumn(3).getDouble();
+      it->second.onset_s = q.getColumn(4).getDouble();
+    }
+    const auto after_onset = [](const SurvivalFlight& s, double t) { return !std::isfinite(s.onset_s) || t >= s.onset_s; };
+    SQLite::Statement e(db, "SELECT flight, stamp_ns, kind FROM events WHERE kind IN ('reaction', 'landed') "
+                            "ORDER BY flight, stamp_ns");
+    while (e.executeStep()) {
+      const auto it = flights.find(static_cast<std::uint32_t>(e.getColumn(0).getInt64()));
+      if (it == flights.end()) continue;
+      SurvivalFlight& s = it->second;
+      const double t = static_cast<double>(e.getColumn(1).getInt64()) * 1e-9;
+      const std::string kind = e.getColumn(2).getString();
+      if (kind == "reaction") {
+        if (!after_onset(s, t)) s.reaction_before_onset = true;
+        else if (!std::isfinite(s.reaction_s)) s.reaction_s = t;
+      } else if (kind == "landed" && !std::isfinite(s.touchdown_s)) {
+        // A touchdown that ends the fault's flight (a nominal one's: after its reaction).
+        const double from = std::isfinite(s.onset_s) ? s.onset_s : s.reaction_s;
+        if (std::isfinite(from) && t >= from) {
+          s.touchdown_s = t;
+          s.landed = !s.crashed;
+        }
+      }
+    }
+    SQLite::Statement d(db, "SELECT flight, stamp_ns FROM detections WHERE state = 'alarm' ORDER BY flight, stamp_ns");
+    while (d.executeStep()) {
+      const auto it = flights.find(static_cast<std::uint32_t>(d.getColumn(0).getInt64()));
+      if (it == flights.end()) continue;
+      SurvivalFlight& s = it->second;
+      const double t = static_cast<double>(d.getColumn(1).getInt64()) * 1e-9;
+      if (!after_onset(s, t)) s.alarm_before_onset = true;
+      else if (!std::isfinite(s.alarm_s)) s.alarm_s = t;
+    }
+    std::vector<SurvivalFlight> out;
+    for (auto& [id, s] : flights) out.push_back(s);
+    return out;
+  } catch (const SQLite::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+}  // namespace rotorguard::evaluate

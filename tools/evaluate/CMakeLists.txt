@@ -16,7 +16,8 @@ rotorguard_gtest(evaluate_test
 add_library(rotorguard_evaluate_run STATIC cli.cpp classify.cpp run.cpp scores.cpp survival_read.cpp)
 rotorguard_target(rotorguard_evaluate_run)
 target_link_libraries(rotorguard_evaluate_run PUBLIC rotorguard_evaluate_core rotorguard_dataset rotorguard_model
-                      rotorguard_cnn rotorguard_util rotorguard_export_core SQLiteCpp CLI11::CLI11 spdlog::spdlog)
+                      rotorguard_cnn rotorguard_util rotorguard_export_core rotorguard_recording SQLiteCpp CLI11::CLI11
+                      spdlog::spdlog)
 
 add_executable(rotorguard-eval main.cpp)
 rotorguard_target(rotorguard-eval)

@@ -38,6 +38,7 @@ std::string pct(const SurvivalCell& c) {
   return c.flights ? fmt::format("{:.1f}% ({}/{})", 100 * c.survival(), c.flights - c.crashed, c.flights) : "-";
 }
 std::string seconds(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : "-"; }
+std::string metres(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : "-"; }
 Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 Json cell_json(const SurvivalCell& c) {
   return Json{{"flights", c.flights}, {"crashed", c.crashed}, {"landed", c.landed}, {"survival", number(c.survival())}};
@@ -52,7 +53,7 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
   SurvivalMetrics m;
   bool on = false, off = false;
   std::map<std::uint32_t, const SurvivalFlight*> by_id;
-  std::array<std::vector<double>, 6> alarm, reaction, touchdown;
+  std::array<std::vector<double>, 6> alarm, reaction, touchdown, lost_m;
   for (const SurvivalFlight& f : flights) {
     if (f.reaction < 0) continue;
     by_id[f.flight] = &f;
@@ -74,6 +75,7 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
     if (std::isfinite(f.alarm_s)) alarm[c].push_back(f.alarm_s - f.onset_s);
     if (std::isfinite(f.reaction_s)) reaction[c].push_back(f.reaction_s - f.onset_s);
     if (std::isfinite(f.touchdown_s)) touchdown[c].push_back(f.touchdown_s - f.onset_s);
+    if (std::isfinite(f.altitude_lost)) lost_m[c].push_back(f.altitude_lost);
   }
   if (!on && !off) {
     throw std::invalid_argument("no flight says whether its controller reacted (not a campaign flown with "
@@ -84,6 +86,7 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
     m.to_alarm[c] = stats_of(alarm[c]);
     m.to_reaction[c] = stats_of(reaction[c]);
     m.to_touchdown[c] = stats_of(touchdown[c]);
+    m.altitude_lost[c] = stats_of(lost_m[c]);
   }
   for (const auto& [id, f] : by_id) {
     if (f->reaction != 0 || !f->twin_of) continue;
@@ -108,10 +111,12 @@ std::string survival_text(const SurvivalMetrics& m) {
   for (int c = 1; c < 6; ++c) {
     const auto k = std::size_t(c);
     if (!m.to_reaction[k].n && !m.to_alarm[k].n) continue;
-    s += fmt::format("  {:12s} onset to alarm median {} p95 {} s, to reaction {} / {} s, to touchdown {} / {} s ({} landed)\n",
+    s += fmt::format("  {:12s} onset to alarm median {} p95 {} s, to reaction {} / {} s, to touchdown {} / {} s ({} "
+                     "landed); altitude lost median {} p95 {} max {} m\n",
                      condition_name(c), seconds(m.to_alarm[k].median), seconds(m.to_alarm[k].p95),
                      seconds(m.to_reaction[k].median), seconds(m.to_reaction[k].p95), seconds(m.to_touchdown[k].median),
-                     seconds(m.to_touchdown[k].p95), m.to_touchdown[k].n);
+                     seconds(m.to_touchdown[k].p95), m.to_touchdown[k].n, metres(m.altitude_lost[k].median),
+                     metres(m.altitude_lost[k].p95), metres(m.altitude_lost[k].max));
   }
   s += fmt::format("  nominal flights with the reaction: {}, reacted to (false alarms acted on) {}, lost {}; fault "
                    "flights reacted to before their onset {}\n",
@@ -128,7 +133,8 @@ std::string survival_html(const SurvivalMetrics& m) {
       "control after the onset; the others still flew at the end." +
       std::string(m.paired ? " Each flight was flown twice, the same faults, winds and missions: with the reaction "
                              "and without." : "") +
-      " Times from the fault's onset, over the flights with the reaction.</p>\n"
+      " Times from the fault's onset, over the flights with the reaction; altitude lost: from the onset to its "
+      "lowest within 1 s after the reaction (a landing reaction's 0.7 m/s descent included).</p>\n"
       "<table class=\"num\">\n<tr><th>condition</th><th>severity</th><th>with: flights</th><th>crashed</th>"
       "<th>landed</th><th>survival</th>" +
       std::string(m.paired ? "<th>without: flights</th><th>crashed</th><th>survival</th>" : "") + "</tr>\n";
@@ -158,14 +164,17 @@ std::string survival_html(const SurvivalMetrics& m) {
   s += row("failure, hover mission", "1.00", m.failure_in_hover[1], m.failure_in_hover[0]);
   s += row("abrupt", "&ge; 0.30", m.abrupt_from_30[1], m.abrupt_from_30[0]);
   s += "</table>\n<table class=\"num\">\n<tr><th>condition</th><th>onset to alarm: median</th><th>p95</th>"
-       "<th>to reaction: median</th><th>p95</th><th>to touchdown: median</th><th>p95</th><th>landed</th></tr>\n";
+       "<th>to reaction: median</th><th>p95</th><th>to touchdown: median</th><th>p95</th><th>landed</th>"
+       "<th>altitude lost: median</th><th>p95</th><th>max</th></tr>\n";
   for (int c = 1; c < 6; ++c) {
     const auto k = std::size_t(c);
     if (!m.to_reaction[k].n && !m.to_alarm[k].n) continue;
     s += "<tr><td>" + std::string(condition_name(c)) + "</td><td>" + seconds(m.to_alarm[k].median) + " s</td><td>" +
          seconds(m.to_alarm[k].p95) + " s</td><td>" + seconds(m.to_reaction[k].median) + " s</td><td>" +
          seconds(m.to_reaction[k].p95) + " s</td><td>" + seconds(m.to_touchdown[k].median) + " s</td><td>" +
-         seconds(m.to_touchdown[k].p95) + " s</td><td>" + std::to_string(m.to_touchdown[k].n) + "</td></tr>\n";
+         seconds(m.to_touchdown[k].p95) + " s</td><td>" + std::to_string(m.to_touchdown[k].n) + "</td><td>" +
+         metres(m.altitude_lost[k].median) + " m</td><td>" + metres(m.altitude_lost[k].p95) + " m</td><td>" +
+         metres(m.altitude_lost[k].max) + " m</td></tr>\n";
   }
   s += "</table>\n<p>Nominal flights with the reaction: " + std::to_string(m.nominal) + "; a false alarm acted on in " +
        std::to_string(m.nominal_reacted) + ", lost " + std::to_string(m.nominal_crashed) +
@@ -208,7 +217,11 @@ void add_survival_json(const SurvivalMetrics& m, const std::string& path) {
     if (!m.to_reaction[k].n && !m.to_alarm[k].n) continue;
     s["times"][condition_name(c)] = Json{{"onset_to_alarm", time_json(m.to_alarm[k])},
                                          {"onset_to_reaction", time_json(m.to_reaction[k])},
-                                         {"onset_to_touchdown", time_json(m.to_touchdown[k])}};
+                                         {"onset_to_touchdown", time_json(m.to_touchdown[k])},
+                                         {"altitude_lost_m", Json{{"n", m.altitude_lost[k].n},
+                                                                  {"median", number(m.altitude_lost[k].median)},
+                                                                  {"p95", number(m.altitude_lost[k].p95)},
+                                                                  {"max", number(m.altitude_lost[k].max)}}}};
   }
   s["nominal"] = Json{{"flights", m.nominal}, {"reacted", m.nominal_reacted}, {"crashed", m.nominal_crashed}};
   s["reacted_before_onset"] = m.reacted_before_onset;

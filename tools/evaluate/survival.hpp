@@ -35,6 +35,10 @@ struct SurvivalFlight {
   double alarm_s = kUndefined;     // the first live alarm at or after the onset (nominal: any)
   double reaction_s = kUndefined;  // the first reaction at or after the onset (nominal: any)
   double touchdown_s = kUndefined; // the landing after the onset (nominal: after the first reaction)
+  // The altitude given up from the onset to 1 s after the reaction (its
+  // lowest point then; a landing reaction's commanded descent, 0.7 m/s,
+  // included) [m]; NaN without a reaction or states.
+  double altitude_lost = kUndefined;
   bool alarm_before_onset = false;     // a live alarm before the fault began
   bool reaction_before_onset = false;  // a reaction before the fault began (a false alarm acted on)
 };
@@ -60,6 +64,7 @@ struct SurvivalMetrics {
   std::array<SurvivalCell, 2> failure_in_hover{}, abrupt_from_30{};
   // With the reaction, by condition: onset -> live alarm, -> reaction, -> touchdown [s].
   std::array<TimeStats, 6> to_alarm{}, to_reaction{}, to_touchdown{};
+  std::array<TimeStats, 6> altitude_lost{};  // [m], not s
   // Nominal flights with the reaction: how many, how many a reaction acted
   // on (a false alarm), how many crashed; fault flights reacted to before
   // their onset.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "dynamics/rotor_fault.hpp"
+#include "recording/streams.hpp"
 
 namespace rotorguard::evaluate {
 namespace {
@@ -85,6 +86,22 @@ std::vector<SurvivalFlight> read_survival_flights(const std::string& path) {
       const double t = static_cast<double>(d.getColumn(1).getInt64()) * 1e-9;
       if (!after_onset(s, t)) s.alarm_before_onset = true;
       else if (!std::isfinite(s.alarm_s)) s.alarm_s = t;
+    }
+    // The altitude given up after the onset, where a reaction came.
+    for (auto& [id, s] : flights) {
+      if (!std::isfinite(s.onset_s) || !std::isfinite(s.reaction_s)) continue;
+      const std::vector<recording::StateRow> states = recording::read_states(db, id);
+      double at_onset = kUndefined, lowest = kUndefined;
+      for (const recording::StateRow& r : states) {
+        const double t = static_cast<double>(r.stamp_ns) * 1e-9, alt = -r.v[2];
+        if (t < s.onset_s) {
+          at_onset = alt;
+          continue;
+        }
+        if (t > s.reaction_s + 1.0) break;
+        lowest = std::isfinite(lowest) ? std::min(lowest, alt) : alt;
+      }
+      if (std::isfinite(at_onset) && std::isfinite(lowest)) s.altitude_lost = std::max(0.0, at_onset - lowest);
     }
     std::vector<SurvivalFlight> out;
     for (auto& [id, s] : flights) out.push_back(s);

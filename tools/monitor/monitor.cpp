@@ -81,6 +81,10 @@ void Monitor::on_truth(const TruthIn& t, std::int64_t now_ns) {
 }
 
 void Monitor::judge(Vehicle& v, const DetectionIn& raise) {
+  if (v.landing_reaction_ns && raise.stamp_ns > v.landing_reaction_ns) {
+    ++v.alarms_after_reaction;
+    return;
+  }
   const TruthIn* t = truth_at(v, raise.stamp_ns);
   const std::string named = label_text(raise.alarm_condition, raise.alarm_rotor);
   if (!t || t->condition == 0) {
@@ -188,10 +192,25 @@ void Monitor::tick(std::int64_t now_ns, bool final) {
 void Monitor::on_vehicle_event(std::uint32_t id, int kind, std::uint64_t stamp_ns, std::int64_t now_ns,
                                const std::string& detail) {
   if (kind == kEventReaction || kind == kEventReactionReleased) {
+    Vehicle& v = vehicle(id, now_ns);
+    // The controller's words (controller_node.cpp): "rotor_lost rotor 2", "gentle rotor 2" land.
+    const bool lands = kind == kEventReaction && (detail.rfind("rotor_lost", 0) == 0 || detail.rfind("gentle", 0) == 0);
+    if (lands && !v.landing_reaction_ns) v.landing_reaction_ns = stamp_ns;
+    reactions_.push_back({{"vehicle", id}, {"stamp_s", s(stamp_ns)}, {"detail", detail},
+                          {"released", kind == kEventReactionReleased}});
     emit({{"event", kind == kEventReaction ? "reaction" : "reaction_released"},
           {"vehicle", id},
           {"stamp_s", s(stamp_ns)},
           {"detail", detail}});
+    return;
+  }
+  if (kind == kEventLanded) {
+    auto it = vehicles_.find(id);
+    if (it != vehicles_.end() && it->second.landing_reaction_ns && stamp_ns > it->second.landing_reaction_ns &&
+        !it->second.landed_after_reaction) {
+      it->second.landed_after_reaction = true;
+      emit({{"event", "landed_after_reaction"}, {"vehicle", id}, {"stamp_s", s(stamp_ns)}});
+    }
     return;
   }
   if (kind != kEventCrashed && kind != kEventFinished && kind != kEventSimFailed) return;
@@ -274,9 +293,11 @@ nlohmann::json Monitor::summary() const {
                       {"latency_p50_us", h.latency_p50_us}, {"latency_p99_us", h.latency_p99_us}});
   }
   const std::size_t caught = latencies.size();
-  std::size_t finished = 0, crashed = 0, failed = 0;
+  std::size_t finished = 0, crashed = 0, failed = 0, landed = 0, after_reaction = 0;
   for (const auto& [id, v] : vehicles_) {
     if (v.ended) (v.how_ended == "crashed" ? crashed : v.how_ended == "sim failed" ? failed : finished) += 1;
+    landed += v.landed_after_reaction ? 1 : 0;
+    after_reaction += v.alarms_after_reaction;
   }
   nlohmann::json j{{"vehicles", vehicles_.size()},
                    {"ended", {{"finished", finished}, {"crashed", crashed}, {"sim_failed", failed}, {"run_ended", run_ended_}}},
@@ -291,6 +312,9 @@ nlohmann::json Monitor::summary() const {
                       return !e["same_rotor"].get<bool>();
                     })},
                    {"misnamed", misnamed_},
+                   {"reactions", reactions_},
+                   {"landed_after_reaction", landed},
+                   {"alarms_after_landing_reaction", after_reaction},
                    {"imu_samples", imu},
                    {"imu_lost", lost},
                    {"publish_latency_ms", {{"mean", detections ? lat_sum / double(detections) : 0.0}, {"max", lat_max}}},

@@ -118,10 +118,18 @@ struct Vehicle {
   bool ended = false;
   std::string how_ended;
   std::uint64_t ended_ns = 0;
+  // The controller's fault reaction (rotorguard/vehicle_event): the first
+  // that lands the vehicle (a lost rotor, a damaged propeller) and when; from
+  // then on the vehicle flies what no detector was trained on (spinning on
+  // three rotors, descending) and the controller holds that mode to
+  // touchdown: its later alarms are counted, not judged.
+  std::uint64_t landing_reaction_ns = 0;
+  std::uint64_t alarms_after_reaction = 0;
+  bool landed_after_reaction = false;
 };
 
 // rotorguard::VehicleEventKind's numbers (idl/VehicleEvent.idl) that end a flight.
-inline constexpr int kEventCrashed = 3, kEventFinished = 4, kEventSimFailed = 7;
+inline constexpr int kEventLanded = 2, kEventCrashed = 3, kEventFinished = 4, kEventSimFailed = 7;
 // ... and those a controller writes when it reacts to an alarm and when it releases.
 inline constexpr int kEventReaction = 8, kEventReactionReleased = 9;
 
@@ -175,6 +183,7 @@ class Monitor {
   std::map<std::uint32_t, Vehicle> vehicles_;
   std::map<std::uint32_t, HealthIn> health_;
   nlohmann::json misnamed_ = nlohmann::json::array();  // every misnamed alarm, for the summary
+  nlohmann::json reactions_ = nlohmann::json::array();  // every reaction and release, for the summary
   std::set<std::pair<std::string, std::uint32_t>> stalled_;  // (topic, vehicle) past its deadline
   std::uint64_t not_alive_ = 0, alive_again_ = 0, deadlines_ = 0;
   // After the flights' end: writers gone, deadlines missed, vehicles gone silent.

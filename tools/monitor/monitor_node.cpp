@@ -17,7 +17,7 @@ std::int64_t steady_ns() {
       .count();
 }
 
-static_assert(kEventCrashed == EVENT_CRASHED && kEventFinished == EVENT_FINISHED && kEventSimFailed == EVENT_SIM_FAILED &&
+static_assert(kEventLanded == EVENT_LANDED && kEventCrashed == EVENT_CRASHED && kEventFinished == EVENT_FINISHED && kEventSimFailed == EVENT_SIM_FAILED &&
                   kEventReaction == EVENT_REACTION && kEventReactionReleased == EVENT_REACTION_RELEASED,
               "monitor.hpp's event numbers follow idl/VehicleEvent.idl");
 

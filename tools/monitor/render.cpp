@@ -57,6 +57,8 @@ std::string event_line(const nlohmann::json& e) {
   } else if (kind == "reaction") {
     std::snprintf(buf, sizeof buf, "%s: REACTION at %.3f s: %s", veh().c_str(), e.value("stamp_s", 0.0),
                   e.value("detail", "").c_str());
+  } else if (kind == "landed_after_reaction") {
+    std::snprintf(buf, sizeof buf, "%s: landed under control at %.3f s", veh().c_str(), e.value("stamp_s", 0.0));
   } else if (kind == "reaction_released") {
     std::snprintf(buf, sizeof buf, "%s: reaction released at %.3f s, back to normal", veh().c_str(),
                   e.value("stamp_s", 0.0));
@@ -194,6 +196,15 @@ std::string summary_text(const nlohmann::json& s) {
                   ended["run_ended"].get<bool>() ? " (the run ended)" : "",
                   after["writers_gone"].get<unsigned long long>(), after["deadlines"].get<unsigned long long>(),
                   after["silent"].get<unsigned long long>());
+    out += buf;
+  }
+  if (s.contains("reactions") && !s["reactions"].empty()) {
+    std::size_t entered = 0;
+    for (const auto& r : s["reactions"]) entered += r.value("released", false) ? 0 : 1;
+    std::snprintf(buf, sizeof buf, "  fault reactions: %zu entered, %zu released; %zu vehicle(s) landed after one; "
+                  "%llu alarm(s) after a landing reaction (not judged: the vehicle flies on three rotors or damaged)\n",
+                  entered, s["reactions"].size() - entered, s.value("landed_after_reaction", std::size_t(0)),
+                  s.value("alarms_after_landing_reaction", 0ull));
     out += buf;
   }
   return out;

@@ -29,6 +29,7 @@ TEST(Survival, CountsEachSideAndTimesFromTheOnset) {
     SurvivalFlight f = flight(i, 5, 1.0, 1, i == 3);
     f.alarm_s = 20.0 + 0.01 * i;   // 0.01, 0.02, 0.03 s after the onset
     f.reaction_s = 20.1 + 0.01 * i;  // 0.11, 0.12, 0.13 s
+    f.altitude_lost = 0.3 + 0.2 * i;  // 0.5, 0.7, 0.9 m
     if (i < 3) {
       f.touchdown_s = 30.0 + i;  // 11 and 12 s
       f.landed = true;
@@ -76,6 +77,10 @@ TEST(Survival, CountsEachSideAndTimesFromTheOnset) {
   EXPECT_NEAR(m.to_touchdown[5].median, 11.0, 1e-9);
   EXPECT_NEAR(m.to_touchdown[5].p95, 12.0, 1e-9);
   EXPECT_NEAR(m.to_reaction[2].median, 0.2, 1e-9);
+  EXPECT_EQ(m.altitude_lost[5].n, 3u);
+  EXPECT_NEAR(m.altitude_lost[5].median, 0.7, 1e-9);
+  EXPECT_NEAR(m.altitude_lost[5].max, 0.9, 1e-9);
+  EXPECT_EQ(m.altitude_lost[2].n, 0u);
   EXPECT_EQ(m.nominal, 1u);
   EXPECT_EQ(m.nominal_reacted, 1u);
   EXPECT_EQ(m.nominal_crashed, 0u);

@@ -226,3 +226,46 @@ TEST(Monitor, TheEndOfARunIsAnEventNotAStallOrADeadWriter) {
             std::string::npos)
       << text;
 }
+
+TEST(Monitor, AlarmsAfterALandingReactionAreCountedNotJudgedAndTheLandingIsSaid) {
+  Harness h;
+  for (std::uint64_t t = 0; t < 1000; t += 2) h.truth(5, t, 0, 0), h.detection(5, t, 1);
+  for (std::uint64_t t = 1000; t < 3000; t += 2) {
+    h.truth(5, t, 5, 2, 1.0);  // rotor 2 lost from 1000 ms
+    if (t < 1100) h.detection(5, t, 1);
+    else if (t < 2000) h.detection(5, t, 2, 5, 2);  // caught at 1100 ms
+    else h.detection(5, t, 2, 2, 3);              // spinning: an alarm naming rotor 3
+  }
+  // Without a reaction the rotor 3 alarm is misnamed (another rotor).
+  EXPECT_EQ(h.kinds("misnamed").size(), 1u);
+
+  Harness r;
+  for (std::uint64_t t = 0; t < 1000; t += 2) r.truth(5, t, 0, 0), r.detection(5, t, 1);
+  for (std::uint64_t t = 1000; t < 3000; t += 2) {
+    r.truth(5, t, 5, 2, 1.0);
+    if (t == 1104) r.m.on_vehicle_event(5, kEventReaction, t * kMs, r.now, "rotor_lost rotor 2");
+    if (t < 1100) r.detection(5, t, 1);
+    else if (t < 2000) r.detection(5, t, 2, 5, 2);
+    else r.detection(5, t, 2, 2, 3);
+  }
+  r.m.on_vehicle_event(5, 2 /* landed */, 3000 * kMs, r.now, "");
+  EXPECT_EQ(r.kinds("misnamed").size(), 0u) << "judged after the vehicle began to land on three rotors";
+  EXPECT_EQ(r.kinds("caught").size(), 1u);
+  EXPECT_EQ(r.kinds("reaction").size(), 1u);
+  EXPECT_EQ(r.kinds("landed_after_reaction").size(), 1u);
+  const nlohmann::json s = r.m.summary();
+  EXPECT_EQ(s["alarms_after_landing_reaction"], 1);
+  EXPECT_EQ(s["landed_after_reaction"], 1);
+  ASSERT_EQ(s["reactions"].size(), 1u);
+  EXPECT_EQ(s["reactions"][0]["detail"], "rotor_lost rotor 2");
+  EXPECT_NE(summary_text(s).find("1 vehicle(s) landed after one"), std::string::npos) << summary_text(s);
+
+  // A re-allocation does not land: later alarms are judged as before.
+  Harness a;
+  for (std::uint64_t t = 1000; t < 3000; t += 2) {
+    a.truth(6, t, 2, 2, 0.5);
+    if (t == 1104) a.m.on_vehicle_event(6, kEventReaction, t * kMs, a.now, "reallocate rotor 2 effectiveness 0.50");
+    a.detection(6, t, 2, 2, t < 2000 ? 2 : 3);
+  }
+  EXPECT_EQ(a.kinds("misnamed").size(), 1u);
+}

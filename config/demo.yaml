@@ -5,9 +5,11 @@
 # another rotor (config/scenarios/demo.yaml); rotorguard-inference runs the
 # default model (config/models/family-commands-3.rgm: three networks trained on a
 # family of quad-X vehicles of 0.5-3 kg, on the IMU and the motor commands) on
-# every IMU sample with its command; the recorder keeps
-# everything, detections included; rotorguard-monitor shows each vehicle live
-# and each fault being caught, then a summary. The run ends with the plant's
+# every IMU sample with its command; the controller acts on each alarm (re-
+# allocates around a weak rotor, lands the vehicle whose propeller is damaged,
+# flies the one that lost rotor 2 on three rotors down to the ground); the
+# recorder keeps everything, detections included; rotorguard-monitor shows each
+# vehicle live, each fault being caught and each reaction, then a summary. The run ends with the plant's
 # 34 s; Ctrl-C stops every process cleanly. Logs and the recording go to the
 # run directory.
 #   build/bin/rotorguard-launch config/demo.yaml

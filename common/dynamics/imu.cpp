@@ -4,7 +4,8 @@
 
 namespace rotorguard::dynamics {
 
-ImuModel::ImuModel(const ImuParams& params, double rate_hz, std::uint64_t seed) : rng_(seed) {
+ImuModel::ImuModel(const ImuParams& params, double rate_hz, std::uint64_t seed)
+    : gyro_range_(params.gyro_range), accel_range_(params.accel_range), rng_(seed) {
   const double dt = 1.0 / rate_hz;
   // White noise of density N sampled at dt has sigma N / sqrt(dt); a random walk of
   // density B advances by B sqrt(dt) per sample.
@@ -28,6 +29,8 @@ ImuReading ImuModel::sample(const Eigen::Vector3d& true_gyro,
   ImuReading r;
   r.gyro = true_gyro + gyro_bias_ + gyro_sigma_ * gaussian3();
   r.specific_force = true_specific_force + accel_bias_ + accel_sigma_ * gaussian3();
+  r.gyro = r.gyro.cwiseMax(-gyro_range_).cwiseMin(gyro_range_);
+  r.specific_force = r.specific_force.cwiseMax(-accel_range_).cwiseMin(accel_range_);
   return r;
 }
 

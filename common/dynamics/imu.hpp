@@ -1,6 +1,7 @@
 // Discrete IMU model: white noise plus bias random walk per axis, as the PX4
 // Gazebo IMU plugin parameterises them (noise densities in continuous time,
-// discretised for the sample period). Deterministic for a seed.
+// discretised for the sample period), each axis saturating at the part's
+// range. Deterministic for a seed.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,6 +31,7 @@ class ImuModel {
   Eigen::Vector3d gaussian3() noexcept;
 
   double gyro_sigma_, accel_sigma_;          // white noise per sample
+  double gyro_range_, accel_range_;          // saturation per axis
   double gyro_bias_step_, accel_bias_step_;  // bias random-walk increment per sample
   Eigen::Vector3d gyro_bias_{0, 0, 0}, accel_bias_{0, 0, 0};
   std::mt19937_64 rng_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace rotorguard::dynamics {
 
@@ -111,9 +112,18 @@ Eigen::Vector3d LowPass3::apply(const Eigen::Vector3d& x) noexcept {
   return y;
 }
 
+namespace {
+// The pipeline's own clipping models the part (its range, its flags): the
+// raw samples under it do not saturate first.
+ImuParams unbounded(ImuParams p) {
+  p.gyro_range = p.accel_range = std::numeric_limits<double>::infinity();
+  return p;
+}
+}  // namespace
+
 ImuPipeline::ImuPipeline(const ImuPipelineParams& params, const ImuParams& noise, std::uint64_t seed)
     : p_(params),
-      sensor_(noise, params.raw_rate_hz, seed),
+      sensor_(unbounded(noise), params.raw_rate_hz, seed),
       gyro_lp_(params.gyro_cutoff_hz, params.raw_rate_hz),
       accel_lp_(params.accel_cutoff_hz, params.raw_rate_hz),
       raw_period_ns_(period_ns(params.raw_rate_hz)),

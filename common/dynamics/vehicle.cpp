@@ -59,6 +59,10 @@ const config::Fields<P>& vehicle_fields() {
                    [](P& p) -> double& { return p.imu.accel_noise_density; });
     f.bind<double>("imu.accel_random_walk", Schema::Number("m/s^3/sqrt(Hz)", 0, 10),
                    [](P& p) -> double& { return p.imu.accel_random_walk; });
+    f.bind<double>("imu.gyro_range", Schema::Number("rad/s", 1, 1000, "each gyro axis saturates here (2000 deg/s)"),
+                   [](P& p) -> double& { return p.imu.gyro_range; });
+    f.bind<double>("imu.accel_range", Schema::Number("m/s^2", 1, 10000, "each accelerometer axis saturates here (16 g)"),
+                   [](P& p) -> double& { return p.imu.accel_range; });
     f.declare("imu.pipeline", Schema::Path(true, "the autopilot's IMU pipeline profile (config/imu/*.yaml); "
                                                  "none: the truth point-sampled at the plant's imu_rate"));
     return f;

@@ -37,6 +37,10 @@ struct ImuParams {
   double gyro_random_walk = 3.8785e-5;     // bias random walk [rad/s^2/sqrt(Hz)]
   double accel_noise_density = 0.00186;    // [m/s^2/sqrt(Hz)]
   double accel_random_walk = 0.006;        // bias random walk [m/s^3/sqrt(Hz)]
+  // Each axis saturates here, as a MEMS part does (a vehicle spinning on
+  // three rotors can turn faster than 2000 deg/s).
+  double gyro_range = 34.9066;             // [rad/s] (2000 deg/s)
+  double accel_range = 156.9064;           // [m/s^2] (16 g)
 };
 
 struct VehicleParams {

@@ -179,6 +179,8 @@ std::string vehicle_yaml(const VehicleParams& p, const std::string& pipeline_pat
   e << YAML::Key << "gyro_random_walk" << YAML::Value << p.imu.gyro_random_walk;
   e << YAML::Key << "accel_noise_density" << YAML::Value << p.imu.accel_noise_density;
   e << YAML::Key << "accel_random_walk" << YAML::Value << p.imu.accel_random_walk;
+  e << YAML::Key << "gyro_range" << YAML::Value << p.imu.gyro_range;
+  e << YAML::Key << "accel_range" << YAML::Value << p.imu.accel_range;
   if (!pipeline_path.empty()) e << YAML::Key << "pipeline" << YAML::Value << pipeline_path;
   e << YAML::EndMap << YAML::EndMap;
   return std::string(e.c_str()) + "\n";

@@ -35,13 +35,15 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
   if (core_.config().fault_reaction) {
     event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
                                                                    dds::profile::kLatchedWriter);
-    // Only the reacting vehicles' detections (a content filter: the others'
-    // are dropped on arrival). Waiting for each step's one needs every one of
-    // them: reliable and transient-local.
+    // Waiting for each step's detection needs every one of them: reliable and
+    // transient-local. Not content-filtered: Fast DDS 2.9's writer tells a
+    // filtered reader of every sample it filters out with a GAP, and
+    // processing those took a lockstep campaign's controllers most of their
+    // time; the other vehicles' detections are dropped in on_detection.
     detection_reader_ = participant_->reader<rotorguard::Detection>(
         dds::stream::kDetection,
         config.reaction_wait ? dds::profile::kDetectionReaderLockstep : dds::profile::kStreamReaderBestEffort,
-        [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) { on_detection(d); }, reacting_);
+        [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) { on_detection(d); });
   }
   if (core_.config().fault_reaction && core_.config().reaction_wait) stepper_ = std::thread([this] { stepper_loop(); });
   if (!options_.wait_injector && options_.wait_command_readers == 0) subscribe_states();
@@ -49,6 +51,7 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
 
 // On the detection reader's thread, per sample: no lock, no allocation.
 void ControllerNode::on_detection(const rotorguard::Detection& d) noexcept {
+  if (!reacting_.contains(d.vehicle_id())) return;
   control::AlarmSummary a;
   a.state = static_cast<control::AlarmSummary::State>(std::min<int>(int(d.state()), 3));
   a.condition = int(d.alarm_condition());
@@ -69,11 +72,8 @@ std::uint64_t ControllerNode::detection_word(std::uint32_t id, std::uint64_t sta
   if (!wait_failed_.load(std::memory_order_relaxed)) {
     const auto deadline = std::chrono::steady_clock::now() + wait_timeout_;
     std::uint64_t newest = 0;
+    // Sleeps, not a spin: the inference service needs the core.
     for (int spin = 0; !alarms_.newest_stamp(id, newest) || newest < target; ++spin) {
-      if (spin < 64) {
-        std::this_thread::yield();
-        continue;
-      }
       std::this_thread::sleep_for(std::chrono::microseconds(50));
       if (stopping_.load(std::memory_order_relaxed)) break;
       if ((spin & 255) == 0 && std::chrono::steady_clock::now() > deadline) {

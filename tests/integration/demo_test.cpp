@@ -4,6 +4,8 @@
 // rotor that is not faulted, the nominal vehicle raises none, and the recorder
 // keeps a detection for every IMU sample it recorded that the service did not
 // drop as implausible. The six are of three sizes (1.5, 2.76 and 0.58 kg).
+// The controller reacts to the alarms: the vehicle that loses rotor 2 lands on
+// three rotors instead of crashing, and the monitor says when it reacted.
 #include <gtest/gtest.h>
 
 #include <SQLiteCpp/SQLiteCpp.h>
@@ -61,16 +63,26 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
     }
   }
   EXPECT_EQ(got, want);
-  // The run ends as planned: an event per flight (vehicle 5 crashes after its
-  // failure, the others finish), then the end of the run; the crashed
-  // vehicle's lapsed deadlines are counted as its streams' end, not said as
-  // stalls.
-  EXPECT_EQ(s["ended"]["finished"], 5) << s.dump(2);
-  EXPECT_EQ(s["ended"]["crashed"], 1) << s.dump(2);
+  // The controller acts on the alarms: vehicle 5, its rotor 2 lost at 22 s,
+  // flies on three rotors and lands after the detector's failure alarm; the
+  // monitor says when. No flight crashes: each ends with the run.
+  bool lost_rotor_reaction = false;
+  for (const auto& r : s["reactions"]) {
+    if (r["vehicle"] == 5 && r["detail"] == "rotor_lost rotor 2") {
+      lost_rotor_reaction = true;
+      EXPECT_GT(r["stamp_s"].get<double>(), 22.0) << r.dump();
+      EXPECT_LT(r["stamp_s"].get<double>(), 22.5) << r.dump();
+    }
+    EXPECT_NE(r["vehicle"], 6) << "the healthy vehicle reacted: " << r.dump();
+  }
+  EXPECT_TRUE(lost_rotor_reaction) << s.dump(2);
+  EXPECT_GE(s["landed_after_reaction"].get<int>(), 1) << s.dump(2);
+  EXPECT_NE(log.find("vehicle 5: REACTION at 22."), std::string::npos) << log;
+  EXPECT_NE(log.find("vehicle 5: landed under control at"), std::string::npos) << log;
+  EXPECT_EQ(s["ended"]["finished"], 6) << s.dump(2);
+  EXPECT_EQ(s["ended"]["crashed"], 0) << s.dump(2);
   EXPECT_EQ(s["ended"]["run_ended"], true) << s.dump(2);
   EXPECT_EQ(s["qos"]["stalled_now"], 0) << s.dump(2);
-  EXPECT_GT(s["qos"]["after_end"]["deadlines"].get<int>(), 0) << s.dump(2);
-  EXPECT_NE(log.find("vehicle 5: flight crashed at"), std::string::npos) << log;
   EXPECT_NE(log.find("run ended: all 6 vehicle(s) finished or crashed"), std::string::npos) << log;
   EXPECT_EQ(log.find("(stalled)"), std::string::npos) << log;
 
@@ -80,11 +92,12 @@ TEST(Demo, EveryScriptedFaultIsCaughtLiveAndNothingElseAlarms) {
   const std::int64_t imu = count("SELECT count(*) FROM imu");
   EXPECT_GT(imu, 6 * 30 * 500);  // six vehicles, most of 34 s at 500 Hz (one crashes)
   // A detection for every IMU sample but those the service drops as
-  // implausible: a rate beyond 35 rad/s (a real gyro's 2000 deg/s range),
-  // reached only by the 0.58 kg vehicle spinning up after its rotor failed.
+  // implausible (a rate beyond 35 rad/s): none, for the simulated gyro
+  // saturates at its 2000 deg/s, as a real one does, and the 0.58 kg vehicle
+  // spinning on three rotors reaches it.
   const std::string beyond = "(abs(i.gyro_x) > 35 OR abs(i.gyro_y) > 35 OR abs(i.gyro_z) > 35)";
   const std::int64_t implausible = count("SELECT count(*) FROM imu i WHERE " + beyond);
-  EXPECT_EQ(count("SELECT count(*) FROM imu i WHERE " + beyond + " AND (i.flight != 5 OR i.stamp_ns < 22000000000)"), 0);
+  EXPECT_EQ(implausible, 0);
   // rotorguard-launch stops every service at once: a vehicle's last samples
   // still waiting for their commands when the plant ends are classified as
   // the service stops, and may reach the recorder after it stopped. So a

@@ -58,15 +58,13 @@
          so that a recorder that falls behind for a moment loses nothing: with
          1000, a recorder across the multi-host test's network namespaces
          sometimes lost up to 222 of a 2000-sample flight's detections.
-         Transient-local, so that a reader that asks for it (a lockstep
-         controller that acts on each step's detection: detection_reader_lockstep)
-         gets what was written before discovery matched it the other way too;
-         volatile readers (recorder, monitor) get nothing old. The history is
-         the same either way. -->
+         Volatile: transient-local would hand a late reader (a lockstep
+         campaign's second wave of controllers) every vehicle's 4000 before
+         the one it waits for, which took minutes. -->
     <data_writer profile_name="detection_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
@@ -113,12 +111,12 @@
       </topic>
     </data_reader>
     <!-- A lockstep controller's detections (fault_reaction.wait_for_detection):
-         it waits for each step's one, so none may be lost, not even those
-         written while discovery was still one-sided. -->
+         it waits for each step's one, so none may be lost (its plant starts
+         only once this reader has matched the detector's writer). -->
     <data_reader profile_name="detection_reader_lockstep">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <durability><kind>VOLATILE</kind></durability>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>

@@ -35,8 +35,9 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
   if (core_.config().fault_reaction) {
     event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
                                                                    dds::profile::kLatchedWriter);
-    // Waiting for each step's detection needs every one of them: reliable and
-    // transient-local. Not content-filtered: Fast DDS 2.9's writer tells a
+    // Waiting for each step's detection needs every one of them: reliable (and
+    // the states subscribed only once this reader matched: run()). Not
+    // content-filtered: Fast DDS 2.9's writer tells a
     // filtered reader of every sample it filters out with a GAP, and
     // processing those took a lockstep campaign's controllers most of their
     // time; the other vehicles' detections are dropped in on_detection.
@@ -46,7 +47,11 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
         [this](const rotorguard::Detection& d, const dds::fdds::SampleInfo&) { on_detection(d); });
   }
   if (core_.config().fault_reaction && core_.config().reaction_wait) stepper_ = std::thread([this] { stepper_loop(); });
-  if (!options_.wait_injector && options_.wait_command_readers == 0) subscribe_states();
+  if (!options_.wait_injector && options_.wait_command_readers == 0 && !waits_for_detections()) subscribe_states();
+}
+
+bool ControllerNode::waits_for_detections() const noexcept {
+  return core_.config().fault_reaction && core_.config().reaction_wait;
 }
 
 // On the detection reader's thread, per sample: no lock, no allocation.
@@ -319,7 +324,22 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
                                            participant_->domain_id(), command_readers_.readers(), peer_timeout_s));
     }
   }
-  if (options_.wait_injector || options_.wait_command_readers > 0) subscribe_states();
+  if (waits_for_detections()) {
+    // The detections are volatile: a detection written before the inference's
+    // writer matched this reader would never come, and the lockstep would
+    // wait for it. The plant's first step waits for this controller's states
+    // reader, so subscribe to them only once the detection reader has matched
+    // and discovery has had a second to match it the other way too.
+    if (!dds::wait_until([&] { return detection_reader_->matched() > 0; }, timeout, &stop)) {
+      if (stop.load()) return stats();
+      throw std::runtime_error(fmt::format(
+          "fault_reaction.wait_for_detection: no inference service publishes {} on DDS domain {} within {:.1f} s",
+          participant_->topic_name(dds::stream::kDetection), participant_->domain_id(), peer_timeout_s));
+    }
+    const auto settle = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (!stop.load() && std::chrono::steady_clock::now() < settle) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (options_.wait_injector || options_.wait_command_readers > 0 || waits_for_detections()) subscribe_states();
   if (peer_timeout_s > 0) {
     if (!dds::wait_until([&] { return state_reader_->matched() > 0; }, timeout, &stop) && !stop.load()) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "

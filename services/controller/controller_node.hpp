@@ -87,6 +87,7 @@ class ControllerNode {
   void on_detection(const rotorguard::Detection& d) noexcept;
   void publish_reaction(std::uint32_t id, std::uint64_t stamp, const control::Reaction& r);
   std::uint64_t detection_word(std::uint32_t id, std::uint64_t stamp_ns);
+  bool waits_for_detections() const noexcept;
 
   ControllerCore core_;  // the state listener's alone
   ControllerOptions options_;

@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
   app.add_option("-j,--jobs", options.jobs, "Plant+controller pairs flying at once (0: the spec's, else one per core)")
       ->check(CLI::Range(0, 256))->capture_default_str();
   app.add_option("--vehicles-per-plant", options.vehicles_per_plant,
-                 "Vehicles per plant process (0: the spec's, else the flights spread over the jobs)")
+                 "Vehicles per plant process (0: the spec's, else the flights spread over the jobs; with the fault reaction "
+                 "at most 10, in waves: each reacting vehicle's step waits for its detection)")
       ->check(CLI::Range(0, 4096))->capture_default_str();
   app.add_option("--work-dir", options.work_dir,
                  "Keep the generated plant/controller files and every service's log here (default: a temporary "

@@ -194,10 +194,15 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
                                                 std::to_string(spec.flights) + " is in it");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int jobs = o.jobs > 0 ? o.jobs : spec.jobs > 0 ? spec.jobs : cores;
+  // With the reaction, every reacting vehicle's step waits for its detection:
+  // a plant of 440 of them went at one simulated second per wall minute, ten
+  // per plant in waves at some 17 vehicle-s per wall second (2 cores).
+  const bool reacts = spec.fault_reaction != scenario::CampaignSpec::Reaction::kOff;
+  const int spread = static_cast<int>((flights.size() + static_cast<std::size_t>(jobs) - 1) / static_cast<std::size_t>(jobs));
   const int per_plant = o.vehicles_per_plant > 0 ? o.vehicles_per_plant
-                        : spec.vehicles_per_plant > 0
-                            ? spec.vehicles_per_plant
-                            : static_cast<int>((flights.size() + static_cast<std::size_t>(jobs) - 1) / static_cast<std::size_t>(jobs));
+                        : spec.vehicles_per_plant > 0 ? spec.vehicles_per_plant
+                        : reacts                      ? std::min(spread, 10)
+                                                      : spread;
   const auto groups = group_flights(flights, static_cast<std::size_t>(per_plant));
   const std::string reacting = reacting_vehicles(flights);
   std::size_t reacting_count = 0;

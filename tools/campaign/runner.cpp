@@ -328,7 +328,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   // The recorder drains what DDS still holds, commits and closes the file.
   sup.stop(recorder, SIGINT, std::chrono::seconds(120));
   sup.stop(injector, SIGTERM, std::chrono::seconds(10));
-  if (inference) sup.stop(*inference, SIGTERM, std::chrono::seconds(10));
+  // A detector of hundreds of vehicles took longer than 10 s to stop once;
+  // killed, it leaves its shared memory behind for the next run to trip on.
+  if (inference) sup.stop(*inference, SIGTERM, std::chrono::seconds(60));
   if (failure.empty() && !recorder.exited_ok()) {
     failure = fmt::format("the recorder ended with {}:\n{}", recorder.outcome(), tail(sup.log_path(recorder), 15));
   }

@@ -60,6 +60,10 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
     (f.reaction ? on : off) = true;
     const int r = f.reaction;
     const auto c = static_cast<std::size_t>(std::clamp(f.condition, 0, 5));
+    if (c != 0 && std::isfinite(f.onset_s) && std::isfinite(f.end_s) && f.end_s < f.onset_s) {
+      ++m.ended_before_onset[std::size_t(r)];  // its fault never flew: nothing to survive
+      continue;
+    }
     count(m.by_condition[r][c], f);
     if (c != 0) count(m.by_severity[r][c][std::size_t(severity_bin(f.severity))], f);
     if (c == 5 && f.hover_mission) count(m.failure_in_hover[r], f);
@@ -92,6 +96,8 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
     if (f->reaction != 0 || !f->twin_of) continue;
     const auto it = by_id.find(f->twin_of);
     if (it == by_id.end()) continue;
+    const bool before = std::isfinite(f->onset_s) && std::isfinite(f->end_s) && f->end_s < f->onset_s;
+    if (before) continue;
     m.saved += f->crashed && !it->second->crashed ? 1 : 0;
     m.lost += !f->crashed && it->second->crashed ? 1 : 0;
   }
@@ -121,6 +127,10 @@ std::string survival_text(const SurvivalMetrics& m) {
   s += fmt::format("  nominal flights with the reaction: {}, reacted to (false alarms acted on) {}, lost {}; fault "
                    "flights reacted to before their onset {}\n",
                    m.nominal, m.nominal_reacted, m.nominal_crashed, m.reacted_before_onset);
+  if (m.ended_before_onset[0] + m.ended_before_onset[1]) {
+    s += fmt::format("  fault flights that ended before their fault began (not counted): {} with the reaction, {} without\n",
+                     m.ended_before_onset[1], m.ended_before_onset[0]);
+  }
   if (m.paired) s += fmt::format("  paired twins: {} saved by the reaction, {} lost by it\n", m.saved, m.lost);
   return s;
 }
@@ -178,7 +188,10 @@ std::string survival_html(const SurvivalMetrics& m) {
   }
   s += "</table>\n<p>Nominal flights with the reaction: " + std::to_string(m.nominal) + "; a false alarm acted on in " +
        std::to_string(m.nominal_reacted) + ", lost " + std::to_string(m.nominal_crashed) +
-       ". Fault flights reacted to before their onset: " + std::to_string(m.reacted_before_onset) + "." +
+       ". Fault flights reacted to before their onset: " + std::to_string(m.reacted_before_onset) +
+       ". Fault flights that ended before their fault began (not counted): " +
+       std::to_string(m.ended_before_onset[1]) + " with the reaction, " + std::to_string(m.ended_before_onset[0]) +
+       " without." +
        (m.paired ? " Twins: " + std::to_string(m.saved) + " flights saved by the reaction, " + std::to_string(m.lost) +
                        " lost by it."
                  : std::string()) +
@@ -225,6 +238,7 @@ void add_survival_json(const SurvivalMetrics& m, const std::string& path) {
   }
   s["nominal"] = Json{{"flights", m.nominal}, {"reacted", m.nominal_reacted}, {"crashed", m.nominal_crashed}};
   s["reacted_before_onset"] = m.reacted_before_onset;
+  s["ended_before_onset"] = Json{{"with_reaction", m.ended_before_onset[1]}, {"without_reaction", m.ended_before_onset[0]}};
   if (m.paired) s["twins"] = Json{{"saved", m.saved}, {"lost", m.lost}};
   j["survival"] = s;
   const std::string tmp = path + ".tmp";

@@ -70,6 +70,9 @@ struct SurvivalMetrics {
   // their onset.
   std::size_t nominal = 0, nominal_reacted = 0, nominal_crashed = 0;
   std::size_t reacted_before_onset = 0;
+  // Fault flights that crashed before their fault began (a gain switch's
+  // oscillation, turbulence): not counted in survival; [0] without, [1] with.
+  std::array<std::size_t, 2> ended_before_onset{};
   // Paired twins whose outcome differs: saved by the reaction (the twin
   // crashed, it did not), lost by it (it crashed, the twin did not).
   std::size_t saved = 0, lost = 0;

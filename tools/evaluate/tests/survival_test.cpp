@@ -53,12 +53,18 @@ TEST(Survival, CountsEachSideAndTimesFromTheOnset) {
     t.alarm_s = t.reaction_s = t.touchdown_s = kUndefined;
     v.push_back(t);
   }
-  // A flight that says nothing about a reaction is not counted.
+  // A flight that says nothing about a reaction is not counted; nor one that
+  // crashed before its fault began.
   v.push_back(flight(99, 5, 1.0, -1, true));
+  SurvivalFlight early = flight(98, 5, 1.0, 1, true);
+  early.end_s = 12.0;  // onset 20 s
+  v.push_back(early);
 
   const SurvivalMetrics m = compute_survival(v);
   EXPECT_TRUE(m.paired);
   EXPECT_EQ(m.by_condition[1][5].flights, 3u);
+  EXPECT_EQ(m.ended_before_onset[1], 1u);
+  EXPECT_EQ(m.ended_before_onset[0], 0u);
   EXPECT_EQ(m.by_condition[1][5].crashed, 1u);
   EXPECT_EQ(m.by_condition[1][5].landed, 2u);
   EXPECT_NEAR(m.by_condition[1][5].survival(), 2.0 / 3.0, 1e-12);

@@ -41,7 +41,6 @@ class AlarmBoard {
     s->posts.store(n + 1, std::memory_order_release);
     return true;
   }
-  bool post(std::uint32_t vehicle_id, std::uint64_t word) noexcept { return post(vehicle_id, 0, word); }
 
   // The vehicle's latest word, 0 when none came.
   std::uint64_t latest(std::uint32_t vehicle_id) const noexcept {

@@ -5,6 +5,7 @@
 #include <boost/math/special_functions/gamma.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -333,6 +334,23 @@ void finish(LatencyStats& s) {
 }
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+void add_to_metrics_json(const std::string& path, const std::string& key, const nlohmann::json& value) {
+  nlohmann::json j;
+  {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot read");
+    j = nlohmann::json::parse(in);
+  }
+  j[key] = value;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) throw std::runtime_error(tmp + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
 
 nlohmann::json latency_json(const LatencyStats& s) {
   return nlohmann::json{{"median", number(s.median_ms)}, {"p95", number(s.p95_ms)}, {"missed", s.missed},

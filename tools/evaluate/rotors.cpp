@@ -187,20 +187,7 @@ Json rotor_json(const RotorMetrics& m) {
 std::string rotor_metrics_json(const RotorMetrics& m) { return rotor_json(m).dump(2); }
 
 void add_rotor_metrics_json(const RotorMetrics& m, const std::string& path) {
-  Json j;
-  {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error(path + ": cannot read");
-    j = Json::parse(in);
-  }
-  j["rotors"] = rotor_json(m);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
+  detail::add_to_metrics_json(path, "rotors", rotor_json(m));
 }
 
 std::string rotor_metrics_html(const RotorMetrics& m) {

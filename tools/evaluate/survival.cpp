@@ -5,12 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <map>
-#include <fstream>
 #include <stdexcept>
 
 #include "evaluate/labels.hpp"
+#include "evaluate/metrics_json.hpp"
 
 namespace rotorguard::evaluate {
 namespace {
@@ -39,7 +38,7 @@ std::string pct(const SurvivalCell& c) {
 }
 std::string seconds(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : "-"; }
 std::string metres(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : "-"; }
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+using detail::number;
 Json cell_json(const SurvivalCell& c) {
   return Json{{"flights", c.flights}, {"crashed", c.crashed}, {"landed", c.landed}, {"survival", number(c.survival())}};
 }
@@ -200,12 +199,6 @@ std::string survival_html(const SurvivalMetrics& m) {
 }
 
 void add_survival_json(const SurvivalMetrics& m, const std::string& path) {
-  Json j;
-  {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error(path + ": cannot read");
-    j = Json::parse(in);
-  }
   Json s;
   s["paired"] = m.paired;
   for (int r = 0; r < 2; ++r) {
@@ -240,14 +233,7 @@ void add_survival_json(const SurvivalMetrics& m, const std::string& path) {
   s["reacted_before_onset"] = m.reacted_before_onset;
   s["ended_before_onset"] = Json{{"with_reaction", m.ended_before_onset[1]}, {"without_reaction", m.ended_before_onset[0]}};
   if (m.paired) s["twins"] = Json{{"saved", m.saved}, {"lost", m.lost}};
-  j["survival"] = s;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
+  detail::add_to_metrics_json(path, "survival", s);
 }
 
 }  // namespace rotorguard::evaluate

@@ -44,26 +44,14 @@ class AlarmBoard {
 
   // The vehicle's latest word, 0 when none came.
   std::uint64_t latest(std::uint32_t vehicle_id) const noexcept {
-    const Slot* s = find(vehicle_id);
-    if (!s) return 0;
-    for (;;) {
-      const std::uint64_t n = s->posts.load(std::memory_order_acquire);
-      if (n == 0) return 0;
-      const std::uint64_t w = s->history[(n - 1) % kHistory].word.load(std::memory_order_acquire);
-      if (s->posts.load(std::memory_order_seq_cst) < n - 1 + kHistory) return w;
-    }
+    std::uint64_t stamp = 0, word = 0;
+    return newest(vehicle_id, stamp, word) ? word : 0;
   }
 
   // The stamp of the vehicle's newest detection; nothing posted: false.
   bool newest_stamp(std::uint32_t vehicle_id, std::uint64_t& stamp_ns) const noexcept {
-    const Slot* s = find(vehicle_id);
-    if (!s) return false;
-    for (;;) {
-      const std::uint64_t n = s->posts.load(std::memory_order_acquire);
-      if (n == 0) return false;
-      stamp_ns = s->history[(n - 1) % kHistory].stamp.load(std::memory_order_acquire);
-      if (s->posts.load(std::memory_order_seq_cst) < n - 1 + kHistory) return true;
-    }
+    std::uint64_t word = 0;
+    return newest(vehicle_id, stamp_ns, word);
   }
 
   // The word of the vehicle's newest detection stamped at or before stamp_ns
@@ -101,6 +89,20 @@ class AlarmBoard {
     Entry history[kHistory];
   };
   std::size_t index(std::uint32_t id) const noexcept { return (std::size_t(id) * 2654435761u) % capacity_; }
+
+  // The newest entry, read again if a post overwrote it meanwhile.
+  bool newest(std::uint32_t vehicle_id, std::uint64_t& stamp, std::uint64_t& word) const noexcept {
+    const Slot* s = find(vehicle_id);
+    if (!s) return false;
+    for (;;) {
+      const std::uint64_t n = s->posts.load(std::memory_order_acquire);
+      if (n == 0) return false;
+      const Entry& e = s->history[(n - 1) % kHistory];
+      stamp = e.stamp.load(std::memory_order_acquire);
+      word = e.word.load(std::memory_order_acquire);
+      if (s->posts.load(std::memory_order_seq_cst) < n - 1 + kHistory) return true;
+    }
+  }
 
   Slot* claim(std::uint32_t vehicle_id) noexcept {
     const std::uint64_t key = std::uint64_t(vehicle_id) + 1;  // 0: free

@@ -15,8 +15,9 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
     : core_(config),
       options_(options),
       reacting_(dds::VehicleSet::parse(config.reaction_vehicles, "fault_reaction.vehicles")),
+      peer_timeout_(config.peer_timeout_s > 0 ? std::chrono::milliseconds(std::llround(config.peer_timeout_s * 1000))
+                                              : std::chrono::milliseconds(86400000L)),
       lag_ns_(static_cast<std::uint64_t>(std::llround(config.reaction_lag_s * 1e9))) {
-  if (config.peer_timeout_s > 0) wait_timeout_ = std::chrono::milliseconds(std::llround(config.peer_timeout_s * 1000));
   participant_ = std::make_unique<dds::Participant>(options.dds);
   command_writer_ = participant_->writer<rotorguard::MotorCommand>(dds::stream::kMotorCommand,
                                                                    dds::profile::kCommandWriter, &command_readers_);
@@ -75,7 +76,7 @@ std::uint64_t ControllerNode::detection_word(std::uint32_t id, std::uint64_t sta
   if (stamp_ns <= lag_ns_) return alarms_.latest(id);
   const std::uint64_t target = stamp_ns - lag_ns_;
   if (!wait_failed_.load(std::memory_order_relaxed)) {
-    const auto deadline = std::chrono::steady_clock::now() + wait_timeout_;
+    const auto deadline = std::chrono::steady_clock::now() + peer_timeout_;
     std::uint64_t newest = 0;
     // Sleeps, not a spin: the inference service needs the core.
     for (int spin = 0; !alarms_.newest_stamp(id, newest) || newest < target; ++spin) {
@@ -86,7 +87,7 @@ std::uint64_t ControllerNode::detection_word(std::uint32_t id, std::uint64_t sta
         wait_failure_ = fmt::format(
             "vehicle {}: no detection stamped t={:.3f}s within {:.1f} s (fault_reaction.wait_for_detection: is an "
             "inference service publishing every sample of it, reliably, on DDS domain {}?)",
-            id, target * 1e-9, std::chrono::duration<double>(wait_timeout_).count(), participant_->domain_id());
+            id, target * 1e-9, std::chrono::duration<double>(peer_timeout_).count(), participant_->domain_id());
         wait_failed_.store(true, std::memory_order_release);
         break;
       }
@@ -299,8 +300,7 @@ ControllerStats ControllerNode::stats() const {
 
 ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
   const double peer_timeout_s = core_.config().peer_timeout_s;
-  const auto timeout =
-      std::chrono::milliseconds(peer_timeout_s > 0 ? static_cast<long>(peer_timeout_s * 1000) : 86400000L);
+  const auto timeout = peer_timeout_;
   if (options_.wait_injector) {
     if (!dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
       if (stop.load()) return stats();

@@ -104,8 +104,8 @@ class ControllerNode {
   dds::Writer<rotorguard::VehicleEvent> event_writer_;                    // fault_reaction only
   AlarmBoard alarms_;
   dds::VehicleSet reacting_;  // fault_reaction.vehicles
+  std::chrono::milliseconds peer_timeout_;  // peer_timeout (0: a day): for a plant, and for a detection
   std::uint64_t lag_ns_;      // fault_reaction.lag
-  std::chrono::milliseconds wait_timeout_{120000};
   std::atomic<bool> wait_failed_{false};
   std::string wait_failure_;  // under inbox_mu_
   // wait_for_detection: the batches the stepper thread answers, in order.

@@ -228,26 +228,26 @@ TEST(Monitor, TheEndOfARunIsAnEventNotAStallOrADeadWriter) {
 }
 
 TEST(Monitor, AlarmsAfterALandingReactionAreCountedNotJudgedAndTheLandingIsSaid) {
+  // Rotor 2 lost at 1000 ms, caught at 1100 ms; from 2000 ms the spinning
+  // vehicle's alarm names rotor 3. With `reaction`, the controller says at
+  // 1104 ms that it flies on three rotors and lands.
+  const auto fly = [](Harness& x, const char* reaction) {
+    for (std::uint64_t t = 0; t < 1000; t += 2) x.truth(5, t, 0, 0), x.detection(5, t, 1);
+    for (std::uint64_t t = 1000; t < 3000; t += 2) {
+      x.truth(5, t, 5, 2, 1.0);
+      if (reaction && t == 1104) x.m.on_vehicle_event(5, kEventReaction, t * kMs, x.now, reaction);
+      if (t < 1100) x.detection(5, t, 1);
+      else if (t < 2000) x.detection(5, t, 2, 5, 2);
+      else x.detection(5, t, 2, 2, 3);
+    }
+  };
   Harness h;
-  for (std::uint64_t t = 0; t < 1000; t += 2) h.truth(5, t, 0, 0), h.detection(5, t, 1);
-  for (std::uint64_t t = 1000; t < 3000; t += 2) {
-    h.truth(5, t, 5, 2, 1.0);  // rotor 2 lost from 1000 ms
-    if (t < 1100) h.detection(5, t, 1);
-    else if (t < 2000) h.detection(5, t, 2, 5, 2);  // caught at 1100 ms
-    else h.detection(5, t, 2, 2, 3);              // spinning: an alarm naming rotor 3
-  }
+  fly(h, nullptr);
   // Without a reaction the rotor 3 alarm is misnamed (another rotor).
   EXPECT_EQ(h.kinds("misnamed").size(), 1u);
 
   Harness r;
-  for (std::uint64_t t = 0; t < 1000; t += 2) r.truth(5, t, 0, 0), r.detection(5, t, 1);
-  for (std::uint64_t t = 1000; t < 3000; t += 2) {
-    r.truth(5, t, 5, 2, 1.0);
-    if (t == 1104) r.m.on_vehicle_event(5, kEventReaction, t * kMs, r.now, "rotor_lost rotor 2");
-    if (t < 1100) r.detection(5, t, 1);
-    else if (t < 2000) r.detection(5, t, 2, 5, 2);
-    else r.detection(5, t, 2, 2, 3);
-  }
+  fly(r, "rotor_lost rotor 2");
   r.m.on_vehicle_event(5, 2 /* landed */, 3000 * kMs, r.now, "");
   EXPECT_EQ(r.kinds("misnamed").size(), 0u) << "judged after the vehicle began to land on three rotors";
   EXPECT_EQ(r.kinds("caught").size(), 1u);
@@ -262,10 +262,7 @@ TEST(Monitor, AlarmsAfterALandingReactionAreCountedNotJudgedAndTheLandingIsSaid)
 
   // A re-allocation does not land: later alarms are judged as before.
   Harness a;
-  for (std::uint64_t t = 1000; t < 3000; t += 2) {
-    a.truth(6, t, 2, 2, 0.5);
-    if (t == 1104) a.m.on_vehicle_event(6, kEventReaction, t * kMs, a.now, "reallocate rotor 2 effectiveness 0.50");
-    a.detection(6, t, 2, 2, t < 2000 ? 2 : 3);
-  }
+  fly(a, "reallocate rotor 2 effectiveness 0.50");
   EXPECT_EQ(a.kinds("misnamed").size(), 1u);
+  EXPECT_EQ(a.m.summary()["alarms_after_landing_reaction"], 0);
 }

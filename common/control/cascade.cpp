@@ -155,7 +155,11 @@ Eigen::Vector2d CascadedController::relaxed_hover_rates(const Eigen::Vector3d& w
   // tau at p = -tau_y / (r dI), q = tau_x / (r dI): the thrust axis cones by
   // atan(|p, q| / r), a degree or two (Mueller and D'Andrea's relaxed
   // hover). T_o: what the collective asks beyond the two other rotors at
-  // 95%, at most half a rotor's thrust; nothing below 8 rad/s of spin.
+  // 95%, at most what the spin can balance with the thrust axis coned by
+  // kMaxCone (|p, q| / r = T_o l / (r^2 dI), l its arm): while the spin
+  // builds up the opposite rotor is held back (the pair's drag spins the
+  // body up fastest), once spinning it carries its share, up to 95% of a
+  // rotor; nothing below 8 rad/s of spin.
   const int lost = mixer_.lost_rotor();
   const double r = w.z();
   const double d_inertia = inertia_.z() - 0.5 * (inertia_.x() + inertia_.y());
@@ -169,7 +173,10 @@ Eigen::Vector2d CascadedController::relaxed_hover_rates(const Eigen::Vector3d& w
   }
   if (opposite < 0) return Eigen::Vector2d::Zero();
   const double t_max = mixer_.max_rotor_thrust();
-  const double t_o = std::clamp(collective - 2.0 * 0.95 * t_max, 0.0, 0.5 * t_max);
+  constexpr double kMaxCone = 0.15;  // tan of 8.5 deg
+  const double arm = rotor_positions_[std::size_t(opposite)].head<2>().norm();
+  const double t_cap = std::min(0.95 * t_max, kMaxCone * r * r * d_inertia / arm);
+  const double t_o = std::clamp(collective - 2.0 * 0.95 * t_max, 0.0, t_cap);
   // The torque of the thrusts planned: T_o on the opposite rotor, the rest
   // shared by the other two (a real airframe's arms differ: their torques
   // do not cancel either, and the spin balances them too).

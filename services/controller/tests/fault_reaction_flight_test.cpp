@@ -49,12 +49,13 @@ class Flight : public plant::PlantOutput {
 // fault is not flown (a false alarm).
 Outcome fly(const dynamics::RotorFault& fault, std::optional<control::AlarmSummary> alarm, double altitude = 10.0,
             double delay = 0.03, double duration = 40.0, bool healthy = false, double release = -1.0,
-            const dynamics::VehicleParams& vehicle = dynamics::VehicleParams::iris()) {
+            const dynamics::VehicleParams& vehicle = dynamics::VehicleParams::iris(), double payload_kg = 0.0) {
   plant::PlantConfig pc;
   pc.duration_s = duration;
   plant::VehicleSpec v;
   v.id = 1;
   v.params = vehicle;
+  v.params.mass += payload_kg;  // the plant carries it; the controller knows the bare vehicle
   if (!healthy) v.faults.push_back(fault);
   pc.vehicles.push_back(v);
   Flight f;
@@ -152,6 +153,25 @@ TEST(FaultReactionFlight, TheSmallAirframeLandsOnThreeRotorsToo) {
     const Outcome on = fly(fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0), alarm_of(5, rotor), 6.0, 0.03,
                            40.0, false, -1.0, vehicle);
     EXPECT_TRUE(on.landed && !on.crashed) << "rotor " << rotor << ": " << describe(on);
+  }
+}
+
+// With a payload the controller does not know of (its integrators find it),
+// from hover at 10 m, the detection 0.1 s late (the campaigns' median): with
+// 0.25 kg three Iris rotors give 1.24 times the weight, and once the spin
+// has built up the opposite rotor carries its share (up to 95%, as far as
+// the spin balances it): every rotor lands. With 0.5 kg (1.08 times the
+// weight) the pair spins the body up while it falls, and no controller on
+// three rotors stops it in 10 m: it crashes, as it does without the reaction.
+TEST(FaultReactionFlight, APayloadLandsOnThreeRotorsWhileTheirThrustAllows) {
+  const auto iris = dynamics::VehicleParams::iris();
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const auto fault = fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0);
+    const Outcome light = fly(fault, alarm_of(5, rotor), 10.0, 0.1, 40.0, false, -1.0, iris, 0.25);
+    EXPECT_TRUE(light.landed && !light.crashed) << "rotor " << rotor << ", 0.25 kg: " << describe(light);
+    EXPECT_LT(light.impact_speed, 1.0) << describe(light);
+    const Outcome heavy = fly(fault, alarm_of(5, rotor), 10.0, 0.1, 40.0, false, -1.0, iris, 0.5);
+    EXPECT_TRUE(heavy.crashed) << "rotor " << rotor << ", 0.5 kg: " << describe(heavy);
   }
 }
 

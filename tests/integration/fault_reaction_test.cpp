@@ -187,6 +187,12 @@ TEST(FaultReaction, APairedCampaignSurvivesWithTheReactionCrashesWithoutAndRepea
   const nlohmann::json m = nlohmann::json::parse(in);
   const nlohmann::json& s = m.at("survival");
   EXPECT_TRUE(s.at("paired").get<bool>());
+  // The failure flight's margin, from the vehicle file the recording keeps.
+  std::size_t by_margin = 0;
+  for (const auto& [bin, cell] : s.at("with_reaction").at("failure_by_three_rotor_margin").items()) {
+    by_margin += cell.at("flights").get<std::size_t>();
+  }
+  EXPECT_EQ(by_margin, 1u);
   for (const char* c : {"failure", "abrupt"}) {
     EXPECT_EQ(s.at("with_reaction").at("by_condition").at(c).at("survival").get<double>(), 1.0) << c;
     EXPECT_EQ(s.at("without_reaction").at("by_condition").at(c).at("survival").get<double>(), 0.0) << c;

@@ -17,7 +17,7 @@ add_library(rotorguard_evaluate_run STATIC cli.cpp classify.cpp run.cpp scores.c
 rotorguard_target(rotorguard_evaluate_run)
 target_link_libraries(rotorguard_evaluate_run PUBLIC rotorguard_evaluate_core rotorguard_dataset rotorguard_model
                       rotorguard_cnn rotorguard_util rotorguard_export_core rotorguard_recording SQLiteCpp CLI11::CLI11
-                      spdlog::spdlog)
+                      spdlog::spdlog yaml-cpp)
 
 add_executable(rotorguard-eval main.cpp)
 rotorguard_target(rotorguard-eval)

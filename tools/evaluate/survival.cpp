@@ -36,6 +36,11 @@ void count(SurvivalCell& c, const SurvivalFlight& f) {
 std::string pct(const SurvivalCell& c) {
   return c.flights ? fmt::format("{:.1f}% ({}/{})", 100 * c.survival(), c.flights - c.crashed, c.flights) : "-";
 }
+std::string html_escape(const std::string& t) {
+  std::string out;
+  for (const char ch : t) out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : std::string(1, ch);
+  return out;
+}
 std::string seconds(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : "-"; }
 std::string metres(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : "-"; }
 using detail::number;
@@ -47,6 +52,16 @@ Json time_json(const TimeStats& t) {
 }
 
 }  // namespace
+
+int margin_bin(double m) {
+  if (!std::isfinite(m)) return -1;
+  return m < 1.1 ? 0 : m < 1.2 ? 1 : m < 1.3 ? 2 : 3;
+}
+
+const char* margin_bin_name(int bin) {
+  static const char* const names[kMarginBins] = {"< 1.10", "1.10-1.20", "1.20-1.30", ">= 1.30"};
+  return bin >= 0 && bin < kMarginBins ? names[bin] : "unknown";
+}
 
 SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
   SurvivalMetrics m;
@@ -66,6 +81,10 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
     count(m.by_condition[r][c], f);
     if (c != 0) count(m.by_severity[r][c][std::size_t(severity_bin(f.severity))], f);
     if (c == 5 && f.hover_mission) count(m.failure_in_hover[r], f);
+    if (const int b = margin_bin(f.three_rotor_margin); c == 5 && b >= 0) {
+      count(m.failure_by_margin[r][std::size_t(b)], f);
+      if (f.hover_mission) count(m.failure_in_hover_by_margin[r][std::size_t(b)], f);
+    }
     if (c == 2 && f.severity >= 0.3) count(m.abrupt_from_30[r], f);
     if (!r) continue;
     if (c == 0) {
@@ -113,6 +132,14 @@ std::string survival_text(const SurvivalMetrics& m) {
   s += fmt::format("  failure in a hover mission {}{}; abrupt >= 0.3 {}{}\n", pct(m.failure_in_hover[1]),
                    m.paired ? " | " + pct(m.failure_in_hover[0]) : "", pct(m.abrupt_from_30[1]),
                    m.paired ? " | " + pct(m.abrupt_from_30[0]) : "");
+  for (int b = 0; b < kMarginBins; ++b) {
+    const auto j = std::size_t(b);
+    if (!m.failure_by_margin[1][j].flights && !m.failure_by_margin[0][j].flights) continue;
+    s += fmt::format("  failure, three rotors' thrust / weight {:9s}: {}{}; in a hover mission {}{}\n",
+                     margin_bin_name(b), pct(m.failure_by_margin[1][j]),
+                     m.paired ? " | " + pct(m.failure_by_margin[0][j]) : "", pct(m.failure_in_hover_by_margin[1][j]),
+                     m.paired ? " | " + pct(m.failure_in_hover_by_margin[0][j]) : "");
+  }
   for (int c = 1; c < 6; ++c) {
     const auto k = std::size_t(c);
     if (!m.to_reaction[k].n && !m.to_alarm[k].n) continue;
@@ -172,6 +199,20 @@ std::string survival_html(const SurvivalMetrics& m) {
   }
   s += row("failure, hover mission", "1.00", m.failure_in_hover[1], m.failure_in_hover[0]);
   s += row("abrupt", "&ge; 0.30", m.abrupt_from_30[1], m.abrupt_from_30[0]);
+  for (int b = 0; b < kMarginBins; ++b) {
+    const auto j = std::size_t(b);
+    if (m.failure_by_margin[1][j].flights || m.failure_by_margin[0][j].flights) {
+      s += row(b == 0 ? "failure, by three rotors' thrust / weight" : "", html_escape(margin_bin_name(b)),
+               m.failure_by_margin[1][j], m.failure_by_margin[0][j]);
+    }
+  }
+  for (int b = 0; b < kMarginBins; ++b) {
+    const auto j = std::size_t(b);
+    if (m.failure_in_hover_by_margin[1][j].flights || m.failure_in_hover_by_margin[0][j].flights) {
+      s += row(b == 0 ? "failure, hover mission, by thrust / weight" : "", html_escape(margin_bin_name(b)),
+               m.failure_in_hover_by_margin[1][j], m.failure_in_hover_by_margin[0][j]);
+    }
+  }
   s += "</table>\n<table class=\"num\">\n<tr><th>condition</th><th>onset to alarm: median</th><th>p95</th>"
        "<th>to reaction: median</th><th>p95</th><th>to touchdown: median</th><th>p95</th><th>landed</th>"
        "<th>altitude lost: median</th><th>p95</th><th>max</th></tr>\n";
@@ -217,6 +258,15 @@ void add_survival_json(const SurvivalMetrics& m, const std::string& path) {
     }
     out["failure_in_hover"] = cell_json(m.failure_in_hover[r]);
     out["abrupt_from_30"] = cell_json(m.abrupt_from_30[r]);
+    for (int b = 0; b < kMarginBins; ++b) {
+      const auto j = std::size_t(b);
+      if (m.failure_by_margin[r][j].flights) {
+        out["failure_by_three_rotor_margin"][margin_bin_name(b)] = cell_json(m.failure_by_margin[r][j]);
+      }
+      if (m.failure_in_hover_by_margin[r][j].flights) {
+        out["failure_in_hover_by_three_rotor_margin"][margin_bin_name(b)] = cell_json(m.failure_in_hover_by_margin[r][j]);
+      }
+    }
   }
   for (int c = 1; c < 6; ++c) {
     const auto k = std::size_t(c);

@@ -39,6 +39,11 @@ struct SurvivalFlight {
   // lowest point then; a landing reaction's commanded descent, 0.7 m/s,
   // included) [m]; NaN without a reaction or states.
   double altitude_lost = kUndefined;
+  // Three rotors at full speed over the weight (payload included), from the
+  // flight's recorded vehicle file: below about 1.2 a quad that lost a
+  // rotor falls while the spin builds up whatever its controller does. NaN:
+  // not recorded.
+  double three_rotor_margin = kUndefined;
   bool alarm_before_onset = false;     // a live alarm before the fault began
   bool reaction_before_onset = false;  // a reaction before the fault began (a false alarm acted on)
 };
@@ -53,6 +58,11 @@ struct TimeStats {
   double median = kUndefined, p95 = kUndefined, max = kUndefined;
 };
 
+// Bins of SurvivalFlight::three_rotor_margin: < 1.1, 1.1-1.2, 1.2-1.3, >= 1.3.
+inline constexpr int kMarginBins = 4;
+int margin_bin(double three_rotor_margin);  // -1 for NaN
+const char* margin_bin_name(int bin);
+
 struct SurvivalMetrics {
   bool paired = false;  // both reaction on and off flights
   // [0] without the reaction, [1] with it; by condition and severity bin
@@ -62,6 +72,9 @@ struct SurvivalMetrics {
   // The floors' groups: a complete failure in a hover mission, abrupt of
   // severity >= 0.3; [0] without, [1] with.
   std::array<SurvivalCell, 2> failure_in_hover{}, abrupt_from_30{};
+  // A complete failure by the three other rotors' thrust over the weight
+  // (margin_bin), all missions and hover missions; [0] without, [1] with.
+  std::array<std::array<SurvivalCell, kMarginBins>, 2> failure_by_margin{}, failure_in_hover_by_margin{};
   // With the reaction, by condition: onset -> live alarm, -> reaction, -> touchdown [s].
   std::array<TimeStats, 6> to_alarm{}, to_reaction{}, to_touchdown{};
   std::array<TimeStats, 6> altitude_lost{};  // [m], not s

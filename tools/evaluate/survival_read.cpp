@@ -1,12 +1,14 @@
 #include "evaluate/survival_read.hpp"
 
 #include <SQLiteCpp/SQLiteCpp.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <map>
 #include <stdexcept>
 
 #include "dynamics/rotor_fault.hpp"
+#include "dynamics/vehicle.hpp"
 #include "recording/streams.hpp"
 
 namespace rotorguard::evaluate {
@@ -25,13 +27,48 @@ std::string tag_value(const std::string& tag, const std::string& key) {
   return {};
 }
 
+// Three rotors at full speed over the weight: the recorded vehicle file's
+// thrust constant and top rotor speed (an Iris's where a recording predates
+// the recorded files and says "iris"), the flight's mass with its payload.
+double three_rotor_margin(const std::string& vehicle_yaml, const std::string& model, double mass) {
+  double k = kUndefined, w = kUndefined;
+  if (!vehicle_yaml.empty()) {
+    try {
+      const YAML::Node v = YAML::Load(vehicle_yaml);
+      if (v["thrust_constant"] && v["max_rotor_speed"]) {
+        k = v["thrust_constant"].as<double>();
+        w = v["max_rotor_speed"].as<double>();
+      }
+    } catch (const YAML::Exception&) {
+      // Not a vehicle file: the margin stays unknown.
+    }
+  } else if (model == "iris") {
+    const auto iris = dynamics::VehicleParams::iris();
+    k = iris.thrust_constant;
+    w = iris.max_rotor_speed;
+  }
+  if (!(mass > 0.0) || !std::isfinite(k) || !std::isfinite(w)) return kUndefined;
+  return 3.0 * k * w * w / (mass * dynamics::kGravity);
+}
+
 }  // namespace
 
 std::vector<SurvivalFlight> read_survival_flights(const std::string& path) {
   try {
     SQLite::Database db(path, SQLite::OPEN_READONLY);
     std::map<std::uint32_t, SurvivalFlight> flights;
-    SQLite::Statement f(db, "SELECT flight, outcome, end_time, impact_speed, COALESCE(tag, '') FROM flights ORDER BY flight");
+    std::map<std::uint32_t, std::string> vehicle_files;  // meta "flight N vehicle"
+    SQLite::Statement vf(db, "SELECT key, value FROM meta WHERE key LIKE 'flight % vehicle'");
+    while (vf.executeStep()) {
+      const std::string key = vf.getColumn(0).getString();
+      try {
+        vehicle_files[std::uint32_t(std::stoul(key.substr(7)))] = vf.getColumn(1).getString();
+      } catch (const std::exception&) {
+        // Some other key of that shape: not a flight's vehicle.
+      }
+    }
+    SQLite::Statement f(db, "SELECT flight, outcome, end_time, impact_speed, COALESCE(tag, ''), COALESCE(model, ''), "
+                            "mass FROM flights ORDER BY flight");
     while (f.executeStep()) {
       SurvivalFlight s;
       s.flight = static_cast<std::uint32_t>(f.getColumn(0).getInt64());
@@ -43,6 +80,10 @@ std::vector<SurvivalFlight> read_survival_flights(const std::string& path) {
       s.reaction = reaction == "on" ? 1 : reaction == "off" ? 0 : -1;
       s.hover_mission = tag_value(tag, "mission") == "hover";
       if (const std::string twin = tag_value(tag, "twin_of"); !twin.empty()) s.twin_of = std::uint32_t(std::stoul(twin));
+      const auto file = vehicle_files.find(s.flight);
+      s.three_rotor_margin = three_rotor_margin(file == vehicle_files.end() ? std::string() : file->second,
+                                                f.getColumn(5).getString(),
+                                                f.getColumn(6).isNull() ? kUndefined : f.getColumn(6).getDouble());
       flights[s.flight] = s;
     }
     // The first fault of each flight.

@@ -98,6 +98,47 @@ TEST(Survival, CountsEachSideAndTimesFromTheOnset) {
   EXPECT_NE(survival_html(m).find("Survival with the fault reaction"), std::string::npos);
 }
 
+// Complete failures by the three other rotors' thrust over the weight: the
+// bins' edges, a hover mission apart, a flight without a recorded vehicle
+// left out of the bins (not of the survival).
+TEST(Survival, FailuresByThreeRotorThrustOverWeight) {
+  std::vector<SurvivalFlight> v;
+  const double margins[] = {1.05, 1.1, 1.19, 1.2, 1.25, 1.3, 1.4, kUndefined};
+  const bool crashed[] = {true, true, true, false, true, false, false, true};
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    SurvivalFlight f = flight(i + 1, 5, 1.0, 1, crashed[i]);
+    f.three_rotor_margin = margins[i];
+    f.hover_mission = i % 2 == 0;  // 1.05, 1.19, 1.25, 1.4 (and the unknown)
+    v.push_back(f);
+  }
+  const SurvivalMetrics m = compute_survival(v);
+  EXPECT_EQ(margin_bin(1.0999), 0);
+  EXPECT_EQ(margin_bin(1.1), 1);
+  EXPECT_EQ(margin_bin(1.3), 3);
+  EXPECT_EQ(margin_bin(kUndefined), -1);
+  const auto& with = m.failure_by_margin[1];
+  EXPECT_EQ(with[0].flights, 1u);  // 1.05
+  EXPECT_EQ(with[0].crashed, 1u);
+  EXPECT_EQ(with[1].flights, 2u);  // 1.1, 1.19
+  EXPECT_EQ(with[1].crashed, 2u);
+  EXPECT_EQ(with[2].flights, 2u);  // 1.2 survives, 1.25 crashes
+  EXPECT_EQ(with[2].crashed, 1u);
+  EXPECT_EQ(with[3].flights, 2u);  // 1.3, 1.4
+  EXPECT_EQ(with[3].crashed, 0u);
+  EXPECT_EQ(m.failure_in_hover_by_margin[1][1].flights, 1u);  // 1.19
+  EXPECT_EQ(m.failure_in_hover_by_margin[1][2].flights, 1u);  // 1.25
+  EXPECT_EQ(m.failure_in_hover_by_margin[1][2].crashed, 1u);
+  EXPECT_EQ(m.failure_in_hover_by_margin[1][3].flights, 1u);  // 1.4
+  EXPECT_EQ(m.by_condition[1][5].flights, 8u);  // the unknown margin counts in survival
+  EXPECT_EQ(m.failure_by_margin[0][3].flights, 0u);  // nothing without the reaction
+  const std::string text = survival_text(m);
+  EXPECT_NE(text.find("thrust / weight 1.20-1.30: 50.0% (1/2); in a hover mission 0.0% (0/1)"), std::string::npos)
+      << text;
+  const std::string html = survival_html(m);
+  EXPECT_NE(html.find("<td>&lt; 1.10</td>"), std::string::npos);
+  EXPECT_EQ(html.find("<td>< 1.10"), std::string::npos);
+}
+
 TEST(Survival, ARecordingWithoutReactionsIsRefused) {
   EXPECT_THROW(compute_survival({flight(1, 5, 1.0, -1, true)}), std::invalid_argument);
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "dds/convert.hpp"
@@ -298,11 +299,29 @@ ControllerStats ControllerNode::stats() const {
   return s;
 }
 
+namespace {
+
+// dds::wait_until, saying every 10 s what it still waits for: a plant that
+// gives up on this controller names what the controller was waiting for.
+bool wait_saying(const char* what, const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                 const std::atomic<bool>& stop) {
+  constexpr std::chrono::milliseconds kSlice{10'000};
+  for (std::chrono::milliseconds waited{0}; waited < timeout && !stop.load(); waited += kSlice) {
+    if (dds::wait_until(pred, std::min(kSlice, timeout - waited), &stop)) return true;
+    if (waited + kSlice < timeout && !stop.load()) {
+      spdlog::warn("still waiting for {} after {} s", what, (waited + kSlice).count() / 1000);
+    }
+  }
+  return pred();
+}
+
+}  // namespace
+
 ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
   const double peer_timeout_s = core_.config().peer_timeout_s;
   const auto timeout = peer_timeout_;
   if (options_.wait_injector) {
-    if (!dds::wait_until([&] { return scenario_complete(); }, timeout, &stop)) {
+    if (!wait_saying("the fault injector's scenario", [&] { return scenario_complete(); }, timeout, stop)) {
       if (stop.load()) return stats();
       std::lock_guard<std::mutex> lock(inbox_mu_);
       throw std::runtime_error(
@@ -316,7 +335,8 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
     // The plant's states only once the readers of the per-vehicle commands
     // matched: the plant waits for this reader, so no step's command is
     // written before they hear it.
-    if (!dds::wait_until([&] { return command_readers_.readers() >= options_.wait_command_readers; }, timeout, &stop)) {
+    if (!wait_saying("the readers of the motor commands",
+                     [&] { return command_readers_.readers() >= options_.wait_command_readers; }, timeout, stop)) {
       if (stop.load()) return stats();
       throw std::runtime_error(fmt::format("expected {} reader(s) of {} on DDS domain {}, found {} within {:.1f} s",
                                            options_.wait_command_readers,
@@ -330,7 +350,8 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
     // wait for it. The plant's first step waits for this controller's states
     // reader, so subscribe to them only once the detection reader has matched
     // and discovery has had a second to match it the other way too.
-    if (!dds::wait_until([&] { return detection_reader_->matched() > 0; }, timeout, &stop)) {
+    if (!wait_saying("an inference service's detections", [&] { return detection_reader_->matched() > 0; }, timeout,
+                     stop)) {
       if (stop.load()) return stats();
       throw std::runtime_error(fmt::format(
           "fault_reaction.wait_for_detection: no inference service publishes {} on DDS domain {} within {:.1f} s",
@@ -341,7 +362,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
   }
   if (options_.wait_injector || options_.wait_command_readers > 0 || waits_for_detections()) subscribe_states();
   if (peer_timeout_s > 0) {
-    if (!dds::wait_until([&] { return state_reader_->matched() > 0; }, timeout, &stop) && !stop.load()) {
+    if (!wait_saying("a plant's states", [&] { return state_reader_->matched() > 0; }, timeout, stop) && !stop.load()) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "
                                            "start rotorguard-plant or raise peer_timeout",
                                            participant_->domain_id(), peer_timeout_s,

@@ -6,7 +6,8 @@
 #    the libFuzzer targets (fuzz/), each run for FUZZ_SECONDS (default 60)
 #    from the corpus in fuzz/corpus (deploy/fuzz.sh);
 #  - build-tsan/ (gcc): the threaded code with ThreadSanitizer: the inference
-#    ring's two-thread stress test, and the CNN trainer's worker threads.
+#    ring's two-thread stress test, the controller's alarm board (a reader
+#    beside a writer), and the CNN trainer's worker threads.
 # Extra arguments go to the first ctest run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,9 +30,10 @@ ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
 echo "== libFuzzer: the YAML, scenario, model and sample decoders, the flight-log readers, the recording chunk decoder (build-san/fuzz/)"
 ./deploy/fuzz.sh build-san
 
-echo "== ThreadSanitizer: the ring and the trainer's threads (build-tsan/)"
+echo "== ThreadSanitizer: the ring, the alarm board and the trainer's threads (build-tsan/)"
 configure build-tsan -DROTORGUARD_SANITIZE=thread
-cmake --build build-tsan --parallel "$(nproc)" --target inference_ring_test cnn_test
+cmake --build build-tsan --parallel "$(nproc)" --target inference_ring_test controller_alarm_board_test cnn_test
 export TSAN_OPTIONS="halt_on_error=1 exitcode=66"
 ./build-tsan/tests/inference_ring_test
+./build-tsan/tests/controller_alarm_board_test
 ./build-tsan/tests/cnn_test --gtest_filter='Reproducibility.*:Trainer.*:Learning.*'

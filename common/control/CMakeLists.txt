@@ -3,6 +3,7 @@
 add_library(rotorguard_control STATIC
   attitude_control.cpp
   cascade.cpp
+  effectiveness.cpp
   gains.cpp
   mission.cpp
   mixer.cpp
@@ -17,6 +18,7 @@ rotorguard_gtest(control_test
   SOURCES
     tests/attitude_control_test.cpp
     tests/closed_loop_test.cpp
+    tests/effectiveness_test.cpp
     tests/gains_test.cpp
     tests/mission_test.cpp
     tests/mixer_test.cpp

@@ -77,6 +77,11 @@ Reaction reaction_for(const AlarmSummary& a, const Reaction& current, double own
   }
 }
 
+bool names_weak_rotor(const AlarmSummary& a) noexcept {
+  return a.state == AlarmSummary::State::kAlarm && a.rotor >= 1 && a.rotor <= 4 &&
+         (a.condition == kStabilize || a.condition == kAbrupt || a.condition == kLossSignal);
+}
+
 std::uint64_t pack(const AlarmSummary& a) noexcept {
   std::uint64_t w = 1;  // bit 0: present
   w |= std::uint64_t(static_cast<std::uint8_t>(a.state) & 0x3) << 1;

@@ -64,6 +64,9 @@ struct AlarmSummary {
 // `own_estimate`: the controller's estimate of the alarm rotor's
 // effectiveness (NaN: none yet), used where the detection gives none.
 Reaction reaction_for(const AlarmSummary& alarm, const Reaction& current, double own_estimate) noexcept;
+// Whether an alarm names a rotor that is weak, not lost or damaged
+// (stabilize, abrupt, loss of signal: a re-allocation).
+bool names_weak_rotor(const AlarmSummary& alarm) noexcept;
 
 // An alarm packed into one 64-bit word, so that a DDS listener can hand it
 // to the control thread through a std::atomic without a lock; 0 is "none".

@@ -8,7 +8,11 @@ namespace rotorguard::controller {
 ControllerCore::Vehicle::Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model,
                                  const control::MissionConfig& mission, const Eigen::Vector3d& start, double yaw,
                                  double ground_z, std::uint64_t t0)
-    : controller(model, cfg.gains), planner(mission, start, yaw, ground_z), t0_ns(t0), last_stamp_ns(t0) {}
+    : controller(model, cfg.gains),
+      estimator(model),
+      planner(mission, start, yaw, ground_z),
+      t0_ns(t0),
+      last_stamp_ns(t0) {}
 
 ControllerCore::ControllerCore(ControllerConfig config) : config_(std::move(config)) {}
 
@@ -72,6 +76,18 @@ std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, st
   const double dt = stamp_ns > v.last_stamp_ns ? static_cast<double>(stamp_ns - v.last_stamp_ns) * 1e-9
                                                : 1.0 / config_.control_rate_hz;
   v.last_stamp_ns = stamp_ns;
+  // The rates of this state answer the thrusts asked at the last step.
+  if (s.phase == dynamics::Phase::kAirborne) {
+    v.estimator.update(s.angular_velocity, v.controller.status().mixer.rotor_thrust, dt);
+  } else {
+    v.estimator.reset();
+  }
+  if (!v.pending && v.alarm && v.controller.reaction().mode == control::ReactionMode::kReallocate) {
+    // A re-allocation follows the estimate while its alarm stands.
+    const control::Reaction& current = v.controller.reaction();
+    const control::Reaction r = control::reaction_for(*v.alarm, current, v.estimator.estimate(current.rotor));
+    if (r != current) v.pending = r;
+  }
   if (v.pending) {
     const control::Reaction r = *v.pending;
     v.pending.reset();
@@ -116,7 +132,11 @@ void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& a) {
   if (it == vehicles_.end() || it->second->done) return;
   Vehicle& v = *it->second;
   const control::Reaction& current = v.pending ? *v.pending : v.controller.reaction();
-  v.pending = control::reaction_for(a, current, std::numeric_limits<double>::quiet_NaN());
+  if (control::names_weak_rotor(a) && (current.mode != control::ReactionMode::kReallocate || current.rotor != a.rotor)) {
+    v.estimator.restart();  // what the rotor gives since this alarm
+  }
+  v.alarm = a;
+  v.pending = control::reaction_for(a, current, v.estimator.estimate(a.rotor));
 }
 
 void ControllerCore::alarm_word(std::uint32_t id, std::uint64_t word) {
@@ -125,6 +145,12 @@ void ControllerCore::alarm_word(std::uint32_t id, std::uint64_t word) {
   if (it == vehicles_.end() || it->second->alarm_word == word) return;
   it->second->alarm_word = word;
   alarm(id, control::unpack(word));
+}
+
+std::optional<double> ControllerCore::own_estimate(std::uint32_t id, int rotor) const {
+  auto it = vehicles_.find(id);
+  if (it == vehicles_.end()) return std::nullopt;
+  return it->second->estimator.estimate(rotor);
 }
 
 std::optional<control::Reaction> ControllerCore::reaction_of(std::uint32_t id) const {

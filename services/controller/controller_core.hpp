@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "control/cascade.hpp"
+#include "control/effectiveness.hpp"
 #include "control/mission.hpp"
 #include "control/reaction.hpp"
 #include "controller/controller_config.hpp"
@@ -63,6 +64,13 @@ class ControllerCore {
   void alarm_word(std::uint32_t vehicle_id, std::uint64_t word);
   // The reaction in force for a known vehicle.
   std::optional<control::Reaction> reaction_of(std::uint32_t vehicle_id) const;
+  // The controller's own estimate of a rotor's (1..4) remaining
+  // effectiveness (control::EffectivenessEstimator; since the last alarm
+  // that named that rotor for a re-allocation, else since take-off): NaN
+  // while it has too little data, nullopt for an unknown vehicle. A
+  // re-allocation takes it where the detection gives no estimate of its own,
+  // and follows it (steps of 0.1 or more) while the alarm stands.
+  std::optional<double> own_estimate(std::uint32_t vehicle_id, int rotor) const;
 
   // Gains for a vehicle from time at_ns on (the first state stamped at or
   // after it); a vehicle not seen yet gets them when it first is.
@@ -84,6 +92,7 @@ class ControllerCore {
     Vehicle(const ControllerConfig& cfg, const dynamics::VehicleParams& model, const control::MissionConfig& mission,
             const Eigen::Vector3d& start, double yaw, double ground_z, std::uint64_t t0_ns);
     control::CascadedController controller;
+    control::EffectivenessEstimator estimator;  // the controller's own, for a re-allocation
     control::MissionPlanner planner;
     std::uint64_t t0_ns;
     std::uint64_t last_stamp_ns;
@@ -93,6 +102,7 @@ class ControllerCore {
     control::ControllerGains switched_to;  // the last switch's gains (StepEvents::switched points here)
     std::optional<control::Reaction> pending;  // asked by alarm(), applied at the next step
     std::uint64_t alarm_word = 0;              // the last alarm_word() given
+    std::optional<control::AlarmSummary> alarm;  // the last alarm() given
     bool landing = false;       // a reaction that lands is (or was) in force: descend where it began
     bool landing_started = false;
     Eigen::Vector3d land_from{0, 0, 0};

@@ -26,6 +26,8 @@ struct Outcome {
   double reaction_at = -1.0;   // when the reaction came in [s]
   double final_altitude = 0.0;
   control::ReactionMode final_reaction = control::ReactionMode::kNone;
+  double final_effectiveness = 1.0;  // the reaction's rotor effectiveness at the end
+  double own_estimate = 0.0;         // the controller's own, of the faulty rotor, at the end (NaN: none)
   std::string detail;
 };
 
@@ -49,13 +51,15 @@ class Flight : public plant::PlantOutput {
 // fault is not flown (a false alarm).
 Outcome fly(const dynamics::RotorFault& fault, std::optional<control::AlarmSummary> alarm, double altitude = 10.0,
             double delay = 0.03, double duration = 40.0, bool healthy = false, double release = -1.0,
-            const dynamics::VehicleParams& vehicle = dynamics::VehicleParams::iris(), double payload_kg = 0.0) {
+            const dynamics::VehicleParams& vehicle = dynamics::VehicleParams::iris(), double payload_kg = 0.0,
+            const dynamics::WindParams& wind = {}) {
   plant::PlantConfig pc;
   pc.duration_s = duration;
   plant::VehicleSpec v;
   v.id = 1;
   v.params = vehicle;
   v.params.mass += payload_kg;  // the plant carries it; the controller knows the bare vehicle
+  v.wind = wind;
   if (!healthy) v.faults.push_back(fault);
   pc.vehicles.push_back(v);
   Flight f;
@@ -95,6 +99,8 @@ Outcome fly(const dynamics::RotorFault& fault, std::optional<control::AlarmSumma
   f.out.altitude_lost = -onset_z - std::max(lowest, 0.0);
   f.out.final_altitude = -f.state.position.z();
   f.out.final_reaction = core.reaction_of(1).value_or(control::Reaction{}).mode;
+  f.out.final_effectiveness = core.reaction_of(1).value_or(control::Reaction{}).effectiveness;
+  f.out.own_estimate = core.own_estimate(1, fault.rotor).value_or(std::nan(""));
   return f.out;
 }
 
@@ -195,6 +201,41 @@ TEST(FaultReactionFlight, AbruptLossesKeepFlyingWithTheReaction) {
     }
   }
   EXPECT_EQ(crashed_off, 8);  // every 70% and 80% loss, on every rotor, without the reaction
+}
+
+// The controller's own estimate of the weak rotor: the detection gives none
+// (a model without per-rotor heads), so the re-allocation starts at the
+// condition's prior (50% for abrupt) and follows the estimate, made from the
+// rates and the thrusts asked since the alarm, to the real loss.
+TEST(FaultReactionFlight, AReallocationFollowsTheControllersOwnEstimate) {
+  for (double severity : {0.3, 0.5, 0.7}) {
+    for (int rotor = 1; rotor <= 4; ++rotor) {
+      const Outcome on = fly(fault_of(dynamics::FaultCondition::kAbrupt, rotor, severity), alarm_of(2, rotor), 5.0, 0.03,
+                             17.0);
+      ASSERT_FALSE(on.crashed) << describe(on);
+      EXPECT_EQ(on.final_reaction, control::ReactionMode::kReallocate);
+      EXPECT_NEAR(on.own_estimate, 1.0 - severity, 0.05) << severity << " on rotor " << rotor;
+      EXPECT_NEAR(on.final_effectiveness, 1.0 - severity, 0.1) << severity << " on rotor " << rotor;
+      std::printf("abrupt %.1f on rotor %d: own estimate %.3f, re-allocated at %.2f\n", severity, rotor,
+                  on.own_estimate, on.final_effectiveness);
+    }
+  }
+  // In wind and turbulence (6 m/s, W20 5 m/s), with 0.2 kg of payload the
+  // controller does not know of: the gusts' torques are noise to it.
+  dynamics::WindParams wind;
+  wind.speed = 6.0;
+  wind.direction = 1.0;
+  wind.turbulence_w20 = 5.0;
+  for (double severity : {0.3, 0.6}) {
+    for (int rotor = 1; rotor <= 4; ++rotor) {
+      const Outcome on = fly(fault_of(dynamics::FaultCondition::kAbrupt, rotor, severity), alarm_of(2, rotor), 5.0, 0.03,
+                             17.0, false, -1.0, dynamics::VehicleParams::iris(), 0.2, wind);
+      ASSERT_FALSE(on.crashed) << describe(on);
+      EXPECT_NEAR(on.own_estimate, 1.0 - severity, 0.1) << severity << " on rotor " << rotor << " in turbulence";
+      std::printf("abrupt %.1f on rotor %d in turbulence: own estimate %.3f, re-allocated at %.2f\n", severity, rotor,
+                  on.own_estimate, on.final_effectiveness);
+    }
+  }
 }
 
 // A damaged propeller (destabilize): the gentler loops and a descent.

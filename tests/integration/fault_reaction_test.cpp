@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -144,12 +145,18 @@ TEST(FaultReaction, APairedCampaignSurvivesWithTheReactionCrashesWithoutAndRepea
   for (int run = 0; run < 2; ++run) {
     const std::string out = dir.path("paired-" + std::to_string(run) + ".sqlite");
     const int domain = 97 + run;
+    // A plant per flight: the two reacting ones one after the other, each
+    // with a detector of its own, their twins beside them.
     Child c({bin("rotorguard-campaign"), "--preset", spec, "--seed", "3", "--fault-reaction", "paired", "--out", out,
-             "--domain", std::to_string(domain), "--no-progress", "--work-dir", dir.path("work-" + std::to_string(run))},
+             "--domain", std::to_string(domain), "--no-progress", "--vehicles-per-plant", "1", "--work-dir",
+             dir.path("work-" + std::to_string(run))},
             dir.path("campaign-" + std::to_string(run) + ".log"));
     const ExitStatus st = c.wait(std::chrono::seconds(300));
     ASSERT_EQ(st.code, 0) << c.log();
     runs.push_back(read_flown(out));
+    for (const char* detector : {"inference-1.log", "inference-2.log"}) {
+      EXPECT_TRUE(std::filesystem::exists(dir.path("work-" + std::to_string(run) + "/" + detector))) << detector;
+    }
   }
   const Flown& f = runs[0];
   ASSERT_EQ(f.outcome.size(), 4u) << "two flights and their twins";

@@ -239,8 +239,9 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
                o.vehicle.empty() ? std::string() : ", on " + o.vehicle, flights.size(),
                spec.duration_s, groups.size(), per_plant, jobs, domain);
   if (!reacting.empty()) {
-    spdlog::info("fault reaction {}: {} flight(s) react to the detector ({})", scenario::reaction_name(spec.fault_reaction),
-                 reacting_count, spec.detector_model_path);
+    spdlog::info("fault reaction {}: {} flight(s) react to the detector ({}), a detector for each plant of them, one "
+                 "such plant at a time",
+                 scenario::reaction_name(spec.fault_reaction), reacting_count, spec.detector_model_path);
   }
   spdlog::info("work directory {}", work);
 
@@ -258,61 +259,81 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   Service& recorder = sup.start("recorder", "rotorguard-recorder",
                                 with({"--out", fs::absolute(o.out).string(), "--encoding", o.encoding, "--chunk-hold",
                                       "60", "--detections", "changes"}));
-  // The detector of the reacting flights: their IMU batches, reliable and
-  // lossless (a full ring holds the plant back), a detection per sample.
-  Service* inference = nullptr;
-  if (!reacting.empty()) {
-    inference = &sup.start("inference", "rotorguard-inference",
-                           with({"--model", spec.detector_model_path, "--imu-batch", "--when-full", "wait", "--vehicles",
-                                 reacting, "--max-vehicles", std::to_string(reacting_count), "--stride", "1",
-                                 "--forget-after", "3600"}));
-  }
   const double rows_per_vehicle_s = spec.imu_rate_hz;
   Progress progress(o.progress, static_cast<double>(flights.size()) * spec.duration_s * spec.imu_rate_hz,
                     rows_per_vehicle_s);
 
+  // A plant of reacting flights gets a detector of its own: their IMU
+  // batches, reliable and lossless (a full ring holds the plant back), a
+  // detection per sample; started before its controller and stopped with its
+  // plant, one such plant at a time (the plants without reacting flights fly
+  // beside it). One detector for the whole campaign made each later
+  // controller a late joiner of a writer with millions of detections behind
+  // it: Fast DDS 2.9 answered its volatile reader with GAPs over all of them,
+  // again and again, and the second wave's plants stood still at their first
+  // second. A new writer has nothing behind it.
   struct Pair {
     Service* plant;
     Service* controller;
+    Service* inference;  // nullptr: no reacting flight
   };
   std::vector<Pair> running;
-  std::size_t next = 0;
+  std::vector<bool> started(groups.size(), false);
+  std::size_t next = 0;  // the first group not started
   std::string failure;
   auto next_progress = Clock::now();
+  const auto detected = [&](std::size_t g) { return !reacting_vehicles(groups[g].flights).empty(); };
   while (failure.empty() && (next < groups.size() || !running.empty())) {
     if (stop.load()) {
       failure = "stopped on request";
       break;
     }
-    while (next < groups.size() && running.size() < static_cast<std::size_t>(jobs)) {
-      const auto id = std::to_string(groups[next].plant_id);
+    while (running.size() < static_cast<std::size_t>(jobs)) {
+      bool detecting = false;
+      for (const Pair& r : running) detecting = detecting || r.inference != nullptr;
+      std::size_t g = next;
+      while (g < groups.size() && (started[g] || (detecting && detected(g)))) ++g;
+      if (g >= groups.size()) break;
+      started[g] = true;
+      while (next < groups.size() && started[next]) ++next;
+      const auto id = std::to_string(groups[g].plant_id);
+      Service* inference = nullptr;
+      const std::string vehicles = reacting_vehicles(groups[g].flights);
+      if (!vehicles.empty()) {
+        std::size_t count = 0;
+        for (const auto& f : groups[g].flights) count += f.reacts ? 1 : 0;
+        inference = &sup.start("inference-" + id, "rotorguard-inference",
+                               with({"--model", spec.detector_model_path, "--imu-batch", "--when-full", "wait",
+                                     "--vehicles", vehicles, "--max-vehicles", std::to_string(count), "--stride", "1",
+                                     "--forget-after", "3600"}));
+      }
       Service& c = sup.start("controller-" + id, "rotorguard-controller",
                              with({"--config", work + "/controller-" + id + ".yaml", "--plant-id", id, "--wait-injector"}));
-      // A plant of reacting flights steps once the detector reads its IMU.
-      const bool detected = !reacting_vehicles(groups[next].flights).empty();
+      // A plant of reacting flights steps once its detector reads its IMU.
       Service& p = sup.start("plant-" + id, "rotorguard-plant",
                              with({"--config", work + "/plant-" + id + ".yaml", "--plant-id", id, "--wait-recorders", "1",
-                                   "--wait-imu-readers", detected ? "1" : "0", "--wait-injector", "--status-period", "0"}));
-      running.push_back({&p, &c});
-      ++next;
+                                   "--wait-imu-readers", inference ? "1" : "0", "--wait-injector", "--status-period", "0"}));
+      running.push_back({&p, &c, inference});
     }
     sup.poll_once(std::chrono::milliseconds(100));
     for (auto it = running.begin(); it != running.end();) {
-      if (it->plant->running && it->controller->running) {
+      if (it->plant->running && it->controller->running && (!it->inference || it->inference->running)) {
         ++it;
         continue;
       }
-      Service& gone = it->plant->running ? *it->controller : *it->plant;
-      if (!gone.exited_ok() || &gone == it->controller) {
+      Service& gone = !it->plant->running ? *it->plant : !it->controller->running ? *it->controller : *it->inference;
+      if (!gone.exited_ok() || &gone != it->plant) {
         failure = fmt::format("{} ended ({}) before its plant finished:\n{}", gone.name, gone.outcome(),
                               tail(sup.log_path(gone), 15));
         break;
       }
       sup.stop(*it->controller, SIGTERM, std::chrono::seconds(10));
+      // Killed, a detector leaves its shared memory behind for the next run to trip on.
+      if (it->inference) sup.stop(*it->inference, SIGTERM, std::chrono::seconds(60));
       it = running.erase(it);
     }
-    for (Service* s : {&injector, &recorder, inference}) {
-      if (s && failure.empty() && !s->running) {
+    for (Service* s : {&injector, &recorder}) {
+      if (failure.empty() && !s->running) {
         failure = fmt::format("{} ended ({}) during the campaign:\n{}", s->name, s->outcome(), tail(sup.log_path(*s), 15));
       }
     }
@@ -324,13 +345,11 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   for (const Pair& p : running) {
     sup.stop(*p.plant, SIGTERM, std::chrono::seconds(10));
     sup.stop(*p.controller, SIGTERM, std::chrono::seconds(10));
+    if (p.inference) sup.stop(*p.inference, SIGTERM, std::chrono::seconds(60));
   }
   // The recorder drains what DDS still holds, commits and closes the file.
   sup.stop(recorder, SIGINT, std::chrono::seconds(120));
   sup.stop(injector, SIGTERM, std::chrono::seconds(10));
-  // A detector of hundreds of vehicles took longer than 10 s to stop once;
-  // killed, it leaves its shared memory behind for the next run to trip on.
-  if (inference) sup.stop(*inference, SIGTERM, std::chrono::seconds(60));
   if (failure.empty() && !recorder.exited_ok()) {
     failure = fmt::format("the recorder ended with {}:\n{}", recorder.outcome(), tail(sup.log_path(recorder), 15));
   }

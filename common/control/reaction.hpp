@@ -64,6 +64,8 @@ struct AlarmSummary {
 // `own_estimate`: the controller's estimate of the alarm rotor's
 // effectiveness (NaN: none yet), used where the detection gives none.
 Reaction reaction_for(const AlarmSummary& alarm, const Reaction& current, double own_estimate) noexcept;
+// The taxonomy's loss-of-signal condition, as AlarmSummary::condition says it.
+inline constexpr int kLossSignalCondition = 4;
 // Whether an alarm names a rotor that is weak, not lost or damaged
 // (stabilize, abrupt, loss of signal: a re-allocation).
 bool names_weak_rotor(const AlarmSummary& alarm) noexcept;

@@ -85,7 +85,7 @@ std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, st
   if (!v.pending && v.alarm && v.controller.reaction().mode == control::ReactionMode::kReallocate) {
     // A re-allocation follows the estimate while its alarm stands.
     const control::Reaction& current = v.controller.reaction();
-    const control::Reaction r = control::reaction_for(*v.alarm, current, v.estimator.estimate(current.rotor));
+    const control::Reaction r = control::reaction_for(*v.alarm, current, own_estimate_for(v, *v.alarm));
     if (r != current) v.pending = r;
   }
   if (v.pending) {
@@ -136,7 +136,7 @@ void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& a) {
     v.estimator.restart();  // what the rotor gives since this alarm
   }
   v.alarm = a;
-  v.pending = control::reaction_for(a, current, v.estimator.estimate(a.rotor));
+  v.pending = control::reaction_for(a, current, own_estimate_for(v, a));
 }
 
 void ControllerCore::alarm_word(std::uint32_t id, std::uint64_t word) {
@@ -145,6 +145,17 @@ void ControllerCore::alarm_word(std::uint32_t id, std::uint64_t word) {
   if (it == vehicles_.end() || it->second->alarm_word == word) return;
   it->second->alarm_word = word;
   alarm(id, control::unpack(word));
+}
+
+double ControllerCore::own_estimate_for(const Vehicle& v, const control::AlarmSummary& a) {
+  // A rotor that drops out now and then (loss of signal) has no steady share
+  // to re-allocate to: followed, the estimate of its mean swung between 0.5
+  // and 0.8 in a campaign flight, and the mixer was rebuilt with it about
+  // every second. It keeps the detection's estimate or the condition's prior
+  // (the same flights survived either way: the campaign of 880 gave the same
+  // outcomes both ways).
+  if (a.condition == control::kLossSignalCondition) return std::numeric_limits<double>::quiet_NaN();
+  return v.estimator.estimate(a.rotor);
 }
 
 std::optional<double> ControllerCore::own_estimate(std::uint32_t id, int rotor) const {

@@ -69,7 +69,8 @@ class ControllerCore {
   // that named that rotor for a re-allocation, else since take-off): NaN
   // while it has too little data, nullopt for an unknown vehicle. A
   // re-allocation takes it where the detection gives no estimate of its own,
-  // and follows it (steps of 0.1 or more) while the alarm stands.
+  // and follows it (steps of 0.1 or more) while the alarm stands; not for a
+  // loss of signal (a rotor that drops out now and then has no steady share).
   std::optional<double> own_estimate(std::uint32_t vehicle_id, int rotor) const;
 
   // Gains for a vehicle from time at_ns on (the first state stamped at or
@@ -108,6 +109,8 @@ class ControllerCore {
     Eigen::Vector3d land_from{0, 0, 0};
     std::uint64_t land_t0_ns = 0;
   };
+  // The controller's own estimate for the alarm's rotor, NaN where it is not used.
+  static double own_estimate_for(const Vehicle& v, const control::AlarmSummary& a);
   Vehicle& vehicle_for(std::uint32_t id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s, StepEvents& events);
   static void insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains);
 

@@ -238,6 +238,20 @@ TEST(FaultReactionFlight, AReallocationFollowsTheControllersOwnEstimate) {
   }
 }
 
+// A rotor that drops out now and then (loss of signal) has no steady share:
+// its re-allocation keeps the condition's prior (80%) whatever the
+// controller's estimate of its mean says, and the vehicle flies on.
+TEST(FaultReactionFlight, ALossOfSignalKeepsThePrior) {
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const Outcome on =
+        fly(fault_of(dynamics::FaultCondition::kLossSignal, rotor, 0.6), alarm_of(4, rotor), 5.0, 0.03, 17.0);
+    EXPECT_FALSE(on.crashed) << describe(on);
+    EXPECT_EQ(on.final_reaction, control::ReactionMode::kReallocate);
+    EXPECT_DOUBLE_EQ(on.final_effectiveness, 0.8) << "rotor " << rotor;
+    EXPECT_TRUE(std::isfinite(on.own_estimate)) << "the estimate is made, not used";
+  }
+}
+
 // A damaged propeller (destabilize): the gentler loops and a descent.
 TEST(FaultReactionFlight, ADamagedPropellerComesDownGently) {
   for (int rotor = 1; rotor <= 4; ++rotor) {

@@ -36,9 +36,17 @@ void count(SurvivalCell& c, const SurvivalFlight& f) {
 std::string pct(const SurvivalCell& c) {
   return c.flights ? fmt::format("{:.1f}% ({}/{})", 100 * c.survival(), c.flights - c.crashed, c.flights) : "-";
 }
+// A bin's name for the report: ">= 1.30" as "&ge; 1.30", as the severity's is.
 std::string html_escape(const std::string& t) {
   std::string out;
-  for (const char ch : t) out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : std::string(1, ch);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t.compare(i, 2, ">=") == 0) {
+      out += "&ge;";
+      ++i;
+    } else {
+      out += t[i] == '<' ? "&lt;" : t[i] == '>' ? "&gt;" : std::string(1, t[i]);
+    }
+  }
   return out;
 }
 std::string seconds(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : "-"; }

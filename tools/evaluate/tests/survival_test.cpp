@@ -137,6 +137,7 @@ TEST(Survival, FailuresByThreeRotorThrustOverWeight) {
   const std::string html = survival_html(m);
   EXPECT_NE(html.find("<td>&lt; 1.10</td>"), std::string::npos);
   EXPECT_EQ(html.find("<td>< 1.10"), std::string::npos);
+  EXPECT_NE(html.find("<td>&ge; 1.30</td>"), std::string::npos);
 }
 
 TEST(Survival, ARecordingWithoutReactionsIsRefused) {

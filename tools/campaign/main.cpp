@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
                  "The controllers' fault reaction, switched by a live detector (rotorguard-inference, lockstep on "
                  "its detections): off, on for every flight, or paired: every flight twice, with the reaction and "
                  "(vehicle id + flights) without, the same faults, winds and missions; rotorguard-eval then reports "
-                 "survival with and without. Default: the spec's fault_reaction.flights")
+                 "survival with and without. Each plant of reacting flights gets a detector of its own, one such "
+                 "plant at a time (the others fly beside it). Default: the spec's fault_reaction.flights")
       ->check(CLI::IsMember({"off", "on", "paired"}))
       ->excludes(merge_opt)
       ->excludes(convert_opt);

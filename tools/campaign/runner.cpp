@@ -282,7 +282,15 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   std::size_t next = 0;  // the first group not started
   std::string failure;
   auto next_progress = Clock::now();
-  const auto detected = [&](std::size_t g) { return !reacting_vehicles(groups[g].flights).empty(); };
+  // Each group's reacting vehicles (a vehicle set; empty: none) and how many.
+  std::vector<std::string> group_reacting;
+  std::vector<std::size_t> group_reacting_count;
+  for (const auto& g : groups) {
+    group_reacting.push_back(reacting_vehicles(g.flights));
+    std::size_t count = 0;
+    for (const auto& f : g.flights) count += f.reacts ? 1 : 0;
+    group_reacting_count.push_back(count);
+  }
   while (failure.empty() && (next < groups.size() || !running.empty())) {
     if (stop.load()) {
       failure = "stopped on request";
@@ -292,20 +300,17 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
       bool detecting = false;
       for (const Pair& r : running) detecting = detecting || r.inference != nullptr;
       std::size_t g = next;
-      while (g < groups.size() && (started[g] || (detecting && detected(g)))) ++g;
+      while (g < groups.size() && (started[g] || (detecting && !group_reacting[g].empty()))) ++g;
       if (g >= groups.size()) break;
       started[g] = true;
       while (next < groups.size() && started[next]) ++next;
       const auto id = std::to_string(groups[g].plant_id);
       Service* inference = nullptr;
-      const std::string vehicles = reacting_vehicles(groups[g].flights);
-      if (!vehicles.empty()) {
-        std::size_t count = 0;
-        for (const auto& f : groups[g].flights) count += f.reacts ? 1 : 0;
+      if (!group_reacting[g].empty()) {
         inference = &sup.start("inference-" + id, "rotorguard-inference",
                                with({"--model", spec.detector_model_path, "--imu-batch", "--when-full", "wait",
-                                     "--vehicles", vehicles, "--max-vehicles", std::to_string(count), "--stride", "1",
-                                     "--forget-after", "3600"}));
+                                     "--vehicles", group_reacting[g], "--max-vehicles",
+                                     std::to_string(group_reacting_count[g]), "--stride", "1", "--forget-after", "3600"}));
       }
       Service& c = sup.start("controller-" + id, "rotorguard-controller",
                              with({"--config", work + "/controller-" + id + ".yaml", "--plant-id", id, "--wait-injector"}));

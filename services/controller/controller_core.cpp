@@ -76,10 +76,11 @@ std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, st
   const double dt = stamp_ns > v.last_stamp_ns ? static_cast<double>(stamp_ns - v.last_stamp_ns) * 1e-9
                                                : 1.0 / config_.control_rate_hz;
   v.last_stamp_ns = stamp_ns;
-  // The rates of this state answer the thrusts asked at the last step.
-  if (s.phase == dynamics::Phase::kAirborne) {
+  // The rates of this state answer the thrusts asked at the last step; only
+  // a controller that reacts reads the estimate.
+  if (config_.fault_reaction && s.phase == dynamics::Phase::kAirborne) {
     v.estimator.update(s.angular_velocity, v.controller.status().mixer.rotor_thrust, dt);
-  } else {
+  } else if (config_.fault_reaction) {
     v.estimator.reset();
   }
   if (!v.pending && v.alarm && v.controller.reaction().mode == control::ReactionMode::kReallocate) {

@@ -67,7 +67,8 @@ class ControllerCore {
   // The controller's own estimate of a rotor's (1..4) remaining
   // effectiveness (control::EffectivenessEstimator; since the last alarm
   // that named that rotor for a re-allocation, else since take-off): NaN
-  // while it has too little data, nullopt for an unknown vehicle. A
+  // while it has too little data or with fault_reaction off (not made then),
+  // nullopt for an unknown vehicle. A
   // re-allocation takes it where the detection gives no estimate of its own,
   // and follows it (steps of 0.1 or more) while the alarm stands; not for a
   // loss of signal (a rotor that drops out now and then has no steady share).

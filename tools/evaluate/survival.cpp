@@ -207,20 +207,18 @@ std::string survival_html(const SurvivalMetrics& m) {
   }
   s += row("failure, hover mission", "1.00", m.failure_in_hover[1], m.failure_in_hover[0]);
   s += row("abrupt", "&ge; 0.30", m.abrupt_from_30[1], m.abrupt_from_30[0]);
-  for (int b = 0; b < kMarginBins; ++b) {
-    const auto j = std::size_t(b);
-    if (m.failure_by_margin[1][j].flights || m.failure_by_margin[0][j].flights) {
-      s += row(b == 0 ? "failure, by three rotors' thrust / weight" : "", html_escape(margin_bin_name(b)),
-               m.failure_by_margin[1][j], m.failure_by_margin[0][j]);
+  // The bins with flights, the group's name on the first of them.
+  using MarginCells = std::array<std::array<SurvivalCell, kMarginBins>, 2>;
+  const auto margin_rows = [&](const std::string& name, const MarginCells& cells) {
+    bool named = false;
+    for (std::size_t j = 0; j < std::size_t(kMarginBins); ++j) {
+      if (!cells[1][j].flights && !cells[0][j].flights) continue;
+      s += row(named ? "" : name, html_escape(margin_bin_name(int(j))), cells[1][j], cells[0][j]);
+      named = true;
     }
-  }
-  for (int b = 0; b < kMarginBins; ++b) {
-    const auto j = std::size_t(b);
-    if (m.failure_in_hover_by_margin[1][j].flights || m.failure_in_hover_by_margin[0][j].flights) {
-      s += row(b == 0 ? "failure, hover mission, by thrust / weight" : "", html_escape(margin_bin_name(b)),
-               m.failure_in_hover_by_margin[1][j], m.failure_in_hover_by_margin[0][j]);
-    }
-  }
+  };
+  margin_rows("failure, by three rotors' thrust / weight", m.failure_by_margin);
+  margin_rows("failure, hover mission, by thrust / weight", m.failure_in_hover_by_margin);
   s += "</table>\n<table class=\"num\">\n<tr><th>condition</th><th>onset to alarm: median</th><th>p95</th>"
        "<th>to reaction: median</th><th>p95</th><th>to touchdown: median</th><th>p95</th><th>landed</th>"
        "<th>altitude lost: median</th><th>p95</th><th>max</th></tr>\n";

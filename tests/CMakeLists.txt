@@ -113,6 +113,13 @@ rotorguard_gtest(naming_integration_test
   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(naming_integration_test rotorguard-fault-injector rotorguard-echo)
 
+# A late joiner of a latched stream whose first reader lost the history
+# renews its reader and gets it.
+rotorguard_gtest(latched_integration_test
+  SOURCES integration/latched_test.cpp
+  LIBS rotorguard_test_support rotorguard_dds
+  PROPERTIES RUN_SERIAL TRUE)
+
 # A stalled and a dead controller against the plant's failsafe, in real time.
 rotorguard_gtest(process_faults_integration_test
   SOURCES integration/process_faults_test.cpp

@@ -393,4 +393,19 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds tim
   return true;
 }
 
+bool wait_saying(const char* what, const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                 const std::atomic<bool>& stop, const std::function<void()>& on_slice,
+                 std::chrono::milliseconds slice) {
+  slice = std::max(slice, std::chrono::milliseconds(1));
+  for (std::chrono::milliseconds waited{0}; waited < timeout && !stop.load(); waited += slice) {
+    if (wait_until(pred, std::min(slice, timeout - waited), &stop)) return true;
+    if (waited + slice < timeout && !stop.load()) {
+      spdlog::warn("still waiting for {} after {:.3g} s", what,
+                   std::chrono::duration<double>(waited + slice).count());
+      if (on_slice) on_slice();
+    }
+  }
+  return pred();
+}
+
 }  // namespace rotorguard::dds

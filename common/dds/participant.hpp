@@ -277,6 +277,23 @@ class Participant {
     return r;
   }
 
+  // A new reader of `stream_name` in place of `r`, with the same callback
+  // kind: a new late joiner of every latched writer. Fast DDS 2.9 now and
+  // then never delivers a reliable transient-local writer's history to a
+  // late-joining reader (about one start in a hundred in a campaign; an open
+  // upstream report, eProsima/Fast-DDS#3822), and waits for it forever; a
+  // second reader has been matched afresh. The old reader is kept in
+  // `retired` (its DataReader still holds it as listener and may still call
+  // it), so the callback must take a repeat (all latched streams are keyed
+  // and their receivers drop repeats).
+  template <class T>
+  void renew(std::unique_ptr<Reader<T>>& r, std::vector<std::unique_ptr<Reader<T>>>& retired, const char* stream_name,
+             const char* qos_profile, typename Reader<T>::Callback cb, const VehicleSet& vehicles = {}) {
+    auto fresh = reader<T>(stream_name, qos_profile, std::move(cb), vehicles);
+    retired.push_back(std::move(r));
+    r = std::move(fresh);
+  }
+
   // Which names this participant's topics go by.
   Ros2Names ros2_names() const noexcept { return ros2_names_; }
 
@@ -374,5 +391,14 @@ class Participant {
 // Waits until pred() or timeout; polls every 5 ms. True if pred() held.
 bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
                 const std::atomic<bool>* abort = nullptr);
+
+// wait_until in slices: after each slice that passes without pred() it says
+// what it still waits for ("still waiting for <what> after 10 s", a warning)
+// and calls on_slice() if given. A service that gives up names what it waited
+// for, and on_slice can subscribe again (Participant::renew). True if pred()
+// held; false on timeout or stop.
+bool wait_saying(const char* what, const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                 const std::atomic<bool>& stop, const std::function<void()>& on_slice = {},
+                 std::chrono::milliseconds slice = std::chrono::seconds(10));
 
 }  // namespace rotorguard::dds

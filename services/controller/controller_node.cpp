@@ -25,15 +25,7 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
   batch_writer_ = participant_->writer<rotorguard::CommandBatch>(dds::stream::kCommandBatch, dds::profile::kCommandWriter);
   setpoint_writer_ = participant_->writer<rotorguard::Setpoint>(dds::stream::kSetpoint, dds::profile::kLatchedWriter);
   mission_writer_ = participant_->writer<rotorguard::Mission>(dds::stream::kMission, dds::profile::kLatchedWriter);
-  gain_reader_ = participant_->reader<rotorguard::GainCommand>(
-      dds::stream::kGainCommand, dds::profile::kLatchedReader,
-      [this](const rotorguard::GainCommand& c, const dds::fdds::SampleInfo&) { on_gains(c); });
-  manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
-      dds::stream::kScenario, dds::profile::kLatchedReader,
-      [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(inbox_mu_);
-        manifest_ = m;
-      });
+  subscribe_scenario();
   if (core_.config().fault_reaction) {
     event_writer_ = participant_->writer<rotorguard::VehicleEvent>(dds::stream::kVehicleEvent,
                                                                    dds::profile::kLatchedWriter);
@@ -50,6 +42,27 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const ControllerO
   }
   if (core_.config().fault_reaction && core_.config().reaction_wait) stepper_ = std::thread([this] { stepper_loop(); });
   if (!options_.wait_injector && options_.wait_command_readers == 0 && !waits_for_detections()) subscribe_states();
+}
+
+void ControllerNode::subscribe_scenario() {
+  auto on_gain = [this](const rotorguard::GainCommand& c, const dds::fdds::SampleInfo&) { on_gains(c); };
+  auto on_manifest = [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) {
+    std::lock_guard<std::mutex> lock(inbox_mu_);
+    manifest_ = m;
+  };
+  if (!gain_reader_) {
+    gain_reader_ = participant_->reader<rotorguard::GainCommand>(dds::stream::kGainCommand,
+                                                                 dds::profile::kLatchedReader, on_gain);
+    manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(dds::stream::kScenario,
+                                                                          dds::profile::kLatchedReader, on_manifest);
+    return;
+  }
+  // Both again (seen_gains_ drops the repeats): what one did not deliver the
+  // other may not have either.
+  participant_->renew(gain_reader_, retired_gain_readers_, dds::stream::kGainCommand, dds::profile::kLatchedReader,
+                      on_gain);
+  participant_->renew(manifest_reader_, retired_manifest_readers_, dds::stream::kScenario,
+                      dds::profile::kLatchedReader, on_manifest);
 }
 
 bool ControllerNode::waits_for_detections() const noexcept {
@@ -299,29 +312,17 @@ ControllerStats ControllerNode::stats() const {
   return s;
 }
 
-namespace {
-
-// dds::wait_until, saying every 10 s what it still waits for: a plant that
-// gives up on this controller names what the controller was waiting for.
-bool wait_saying(const char* what, const std::function<bool()>& pred, std::chrono::milliseconds timeout,
-                 const std::atomic<bool>& stop) {
-  constexpr std::chrono::milliseconds kSlice{10'000};
-  for (std::chrono::milliseconds waited{0}; waited < timeout && !stop.load(); waited += kSlice) {
-    if (dds::wait_until(pred, std::min(kSlice, timeout - waited), &stop)) return true;
-    if (waited + kSlice < timeout && !stop.load()) {
-      spdlog::warn("still waiting for {} after {} s", what, (waited + kSlice).count() / 1000);
-    }
-  }
-  return pred();
-}
-
-}  // namespace
-
 ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
   const double peer_timeout_s = core_.config().peer_timeout_s;
   const auto timeout = peer_timeout_;
   if (options_.wait_injector) {
-    if (!wait_saying("the fault injector's scenario", [&] { return scenario_complete(); }, timeout, stop)) {
+    // Each 10 s without the whole scenario, subscribed again (Participant::renew).
+    const auto renew = [this] {
+      spdlog::warn("subscribing again to {} and {}", participant_->topic_name(dds::stream::kScenario),
+                   participant_->topic_name(dds::stream::kGainCommand));
+      subscribe_scenario();
+    };
+    if (!dds::wait_saying("the fault injector's scenario", [&] { return scenario_complete(); }, timeout, stop, renew)) {
       if (stop.load()) return stats();
       std::lock_guard<std::mutex> lock(inbox_mu_);
       throw std::runtime_error(
@@ -335,7 +336,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
     // The plant's states only once the readers of the per-vehicle commands
     // matched: the plant waits for this reader, so no step's command is
     // written before they hear it.
-    if (!wait_saying("the readers of the motor commands",
+    if (!dds::wait_saying("the readers of the motor commands",
                      [&] { return command_readers_.readers() >= options_.wait_command_readers; }, timeout, stop)) {
       if (stop.load()) return stats();
       throw std::runtime_error(fmt::format("expected {} reader(s) of {} on DDS domain {}, found {} within {:.1f} s",
@@ -350,7 +351,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
     // wait for it. The plant's first step waits for this controller's states
     // reader, so subscribe to them only once the detection reader has matched
     // and discovery has had a second to match it the other way too.
-    if (!wait_saying("an inference service's detections", [&] { return detection_reader_->matched() > 0; }, timeout,
+    if (!dds::wait_saying("an inference service's detections", [&] { return detection_reader_->matched() > 0; }, timeout,
                      stop)) {
       if (stop.load()) return stats();
       throw std::runtime_error(fmt::format(
@@ -362,7 +363,7 @@ ControllerStats ControllerNode::run(const std::atomic<bool>& stop) {
   }
   if (options_.wait_injector || options_.wait_command_readers > 0 || waits_for_detections()) subscribe_states();
   if (peer_timeout_s > 0) {
-    if (!wait_saying("a plant's states", [&] { return state_reader_->matched() > 0; }, timeout, stop) && !stop.load()) {
+    if (!dds::wait_saying("a plant's states", [&] { return state_reader_->matched() > 0; }, timeout, stop) && !stop.load()) {
       throw std::runtime_error(fmt::format("no plant found on DDS domain {} within {:.1f} s (nothing publishes {}); "
                                            "start rotorguard-plant or raise peer_timeout",
                                            participant_->domain_id(), peer_timeout_s,

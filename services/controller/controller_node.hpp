@@ -88,6 +88,9 @@ class ControllerNode {
   void publish_reaction(std::uint32_t id, std::uint64_t stamp, const control::Reaction& r);
   std::uint64_t detection_word(std::uint32_t id, std::uint64_t stamp_ns);
   bool waits_for_detections() const noexcept;
+  // The gain switch and manifest readers; called again, a new one of each
+  // (a late joiner anew: Participant::renew).
+  void subscribe_scenario();
 
   ControllerCore core_;  // the state listener's alone
   ControllerOptions options_;
@@ -100,6 +103,9 @@ class ControllerNode {
   std::unique_ptr<dds::Reader<rotorguard::StateBatch>> state_reader_;
   std::unique_ptr<dds::Reader<rotorguard::GainCommand>> gain_reader_;
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
+  // Readers replaced by subscribe_scenario() (still their DataReaders' listeners).
+  std::vector<std::unique_ptr<dds::Reader<rotorguard::GainCommand>>> retired_gain_readers_;
+  std::vector<std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>>> retired_manifest_readers_;
   std::unique_ptr<dds::Reader<rotorguard::Detection>> detection_reader_;  // fault_reaction only
   dds::Writer<rotorguard::VehicleEvent> event_writer_;                    // fault_reaction only
   AlarmBoard alarms_;

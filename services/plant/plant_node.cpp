@@ -65,21 +65,32 @@ PlantNode::PlantNode(const PlantConfig& config, const PlantNodeOptions& options)
   record_msg_.truth().reserve(plant_->size() * imu_per_step);
   record_msg_.states().reserve(plant_->size());
   record_msg_.commands().reserve(plant_->size());
-  wind_reader_ = participant_->reader<rotorguard::WindCommand>(
-      dds::stream::kWindCommand, dds::profile::kLatchedReader,
-      [this](const rotorguard::WindCommand& c, const dds::fdds::SampleInfo&) { on_wind(c); });
-  manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(
-      dds::stream::kScenario, dds::profile::kLatchedReader,
-      [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) { on_manifest(m); });
-  fault_reader_ = participant_->reader<rotorguard::FaultCommand>(
-      dds::stream::kFaultCommand, dds::profile::kLatchedReader,
-      [this](const rotorguard::FaultCommand& c, const dds::fdds::SampleInfo&) { on_fault(c); });
+  subscribe_scenario();
   // A content filter on plant_id drops the other plants' commands on arrival
   // (from the key's bytes): the other pairs of a campaign are not decoded.
   command_reader_ = participant_->reader<rotorguard::CommandBatch>(
       dds::stream::kCommandBatch, dds::profile::kCommandReader,
       [this](const rotorguard::CommandBatch& b, const dds::fdds::SampleInfo&) { on_command_batch(b); },
       dds::VehicleSet::parse(std::to_string(plant_id_), "--plant-id"));
+}
+
+void PlantNode::subscribe_scenario() {
+  auto wind = [this](const rotorguard::WindCommand& c, const dds::fdds::SampleInfo&) { on_wind(c); };
+  auto manifest = [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) { on_manifest(m); };
+  auto fault = [this](const rotorguard::FaultCommand& c, const dds::fdds::SampleInfo&) { on_fault(c); };
+  if (!manifest_reader_) {
+    wind_reader_ = participant_->reader<rotorguard::WindCommand>(dds::stream::kWindCommand, dds::profile::kLatchedReader, wind);
+    manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(dds::stream::kScenario,
+                                                                          dds::profile::kLatchedReader, manifest);
+    fault_reader_ = participant_->reader<rotorguard::FaultCommand>(dds::stream::kFaultCommand,
+                                                                   dds::profile::kLatchedReader, fault);
+    return;
+  }
+  // All three again (the inbox drops repeats).
+  participant_->renew(wind_reader_, retired_.wind, dds::stream::kWindCommand, dds::profile::kLatchedReader, wind);
+  participant_->renew(manifest_reader_, retired_.manifest, dds::stream::kScenario, dds::profile::kLatchedReader,
+                      manifest);
+  participant_->renew(fault_reader_, retired_.fault, dds::stream::kFaultCommand, dds::profile::kLatchedReader, fault);
 }
 
 PlantNode::~PlantNode() {
@@ -393,7 +404,14 @@ bool PlantNode::wait_for_peers(const std::atomic<bool>& stop) {
         participant_->domain_id(), imu_writer_.matched() + imu_batch_writer_.matched(), state_writer_.matched(), truth_writer_.matched(),
         record_writer_.matched(), config_.peer_timeout_s));
   }
-  if (options_.wait_injector && !dds::wait_until([&] { return scenario_.complete(); }, timeout, &stop)) {
+  // Each 10 s without the whole scenario, subscribed again (Participant::renew).
+  const auto renew = [this] {
+    spdlog::warn("subscribing again to {}, {} and {}", participant_->topic_name(dds::stream::kScenario),
+                 participant_->topic_name(dds::stream::kFaultCommand), participant_->topic_name(dds::stream::kWindCommand));
+    subscribe_scenario();
+  };
+  if (options_.wait_injector &&
+      !dds::wait_saying("the fault injector's scenario", [&] { return scenario_.complete(); }, timeout, stop, renew)) {
     if (stop.load()) return false;
     throw std::runtime_error(fmt::format("{}: {} on {} within {:.1f} s", mode, scenario_.progress(),
                                          participant_->topic_name(dds::stream::kScenario), config_.peer_timeout_s));

@@ -83,6 +83,9 @@ class PlantNode : public PlantOutput {
   void on_fault(const rotorguard::FaultCommand& cmd);
   void on_wind(const rotorguard::WindCommand& cmd);
   void on_manifest(const rotorguard::ScenarioManifest& m);
+  // The fault, wind and manifest readers; called again, a new one of each
+  // (a late joiner anew: Participant::renew).
+  void subscribe_scenario();
   void apply_faults();
   void apply_winds();
   void publish_flights();
@@ -116,6 +119,11 @@ class PlantNode : public PlantOutput {
   std::unique_ptr<dds::Reader<rotorguard::FaultCommand>> fault_reader_;
   std::unique_ptr<dds::Reader<rotorguard::WindCommand>> wind_reader_;
   std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>> manifest_reader_;
+  struct {  // readers replaced by subscribe_scenario() (still their DataReaders' listeners)
+    std::vector<std::unique_ptr<dds::Reader<rotorguard::WindCommand>>> wind;
+    std::vector<std::unique_ptr<dds::Reader<rotorguard::ScenarioManifest>>> manifest;
+    std::vector<std::unique_ptr<dds::Reader<rotorguard::FaultCommand>>> fault;
+  } retired_;
   std::unique_ptr<Plant> plant_;
 
   // The rules of what comes in (inputs.hpp): commands, faults, winds, the manifest.

@@ -205,13 +205,19 @@ dynamics::MotorCommands CascadedController::inner(const dynamics::RigidBodyState
     // A weak or lost rotor gives up yaw and the vehicle spins. The gyroscopic
     // torque w x Iw couples roll and pitch at the spin rate: fed forward, the
     // loops see a plain body. And a torque asked now acts a lag later, when
-    // the body has turned on by r * lag: asked that much earlier in the turn,
-    // it acts where it was meant to. The lag: the motors' up and down time
-    // constants together (37.5 ms on the Iris; flights from 5 and 10 m with
-    // detections 15-60 ms late land for lags of 30-40 ms, and tip over
-    // without the correction).
+    // the body has turned on: asked that much earlier in the turn, it acts
+    // where it was meant to. In the spinning body a torque fixed in the
+    // world turns at the spin rate r, and the motors, a first-order lag,
+    // shift it by atan(r tau) (never a quarter turn or more, where r tau
+    // grows without bound), tau the motors' up and down time constants
+    // together, three quarters of them (a large swing, up and down); and the
+    // loop's own delay, two control periods, by r 2 dt. Tuned on three
+    // airframes from 5 and 10 m, the detection 30 and 110 ms late: r tau
+    // with all of the two constants (the earlier form) tipped the 2.76 kg
+    // quad over (its 57 ms at 20 rad/s: 65 deg, where this gives 49),
+    // and no lead at all tips every vehicle over.
     torque.head<2>() += w.cross(inertia_.cwiseProduct(w)).head<2>();
-    const double turn = -w.z() * motor_lag_;
+    const double turn = -(std::atan(w.z() * kLagShare * motor_lag_) + w.z() * 2.0 * dt);
     const double c = std::cos(turn), sn = std::sin(turn);
     const double x = torque.x(), y = torque.y();
     torque.x() = c * x - sn * y;

@@ -107,6 +107,9 @@ class CascadedController {
   Eigen::Vector3d inertia_;   // diagonal [kg m^2]
   std::array<Eigen::Vector3d, 4> rotor_positions_;  // body FRD [m]
   double motor_lag_ = 0.0;    // motor_tau_up + motor_tau_down [s]
+  // The share of motor_lag_ that is the motors' time constant when a
+  // reaction leads its torques through the spin (inner()).
+  static constexpr double kLagShare = 0.75;
   double max_total_thrust_;   // [N]
   ControllerGains gains_;
   ControllerGains base_gains_;  // as set_gains() gave them

@@ -32,6 +32,9 @@ QuadMixer::QuadMixer(const dynamics::VehicleParams& v)
     nominal_(kYaw, i) = r.direction * v.moment_constant;
     nominal_(kThrust, i) = 1.0;
   }
+  double arm = 0.0;
+  for (const auto& r : v.rotors) arm += 0.25 * r.position.head<2>().norm();
+  torque_weight_ = kTorqueWeight / (arm * arm);
   allocation_ = nominal_;
   const Eigen::FullPivLU<Eigen::Matrix4d> lu(allocation_);
   if (lu.rank() < 4) {
@@ -147,12 +150,15 @@ bool solve_small(double h[4][4], double g[4], int n) noexcept {
 }  // namespace
 
 std::array<double, 4> QuadMixer::allocate_tolerant(const Eigen::Vector4d& d) const noexcept {
-  // Priorities as weights on the wrench error: 0.08 N m of roll or pitch
-  // torque weighs as 1 N of thrust (squared: 150), yaw a ten-thousandth of
+  // Priorities as weights on the wrench error: a roll or pitch torque error
+  // weighs as three times the thrust it would take at the rotors' mean arm
+  // (torque_weight_; the Iris: 0.08 N m as 1 N), yaw a ten-thousandth of
   // thrust, none when a rotor is lost. Much more weight on the torques and a
   // vehicle that lost a rotor drops its thrust to fight a tilt it cannot
-  // hold before it spins (it falls); much less and it tips over.
-  const Eigen::Vector4d w(150.0, 150.0, lost_ >= 0 ? 0.0 : 1e-4, 1.0);
+  // hold before it spins (it falls); much less and it tips over. In N m the
+  // weight was the Iris's on every airframe: the 4.5 kg quad, its arms 1.7
+  // times as long, cut its collective to nothing and fell.
+  const Eigen::Vector4d w(torque_weight_, torque_weight_, lost_ >= 0 ? 0.0 : 1e-4, 1.0);
   std::array<double, 4> best{};
   double best_cost = std::numeric_limits<double>::infinity();
   int active[4], n_active = 0;

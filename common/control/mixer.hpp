@@ -97,6 +97,10 @@ class QuadMixer {
   Eigen::Matrix4d allocation_;  // B diag(e): motor thrusts -> wrench
   Eigen::Matrix4d inverse_;     // its inverse (a lost rotor: its row and the yaw column zero)
   double max_thrust_;
+  // The fault-tolerant allocation's weight of a roll or pitch torque error
+  // [1/m^2] against a thrust error: kTorqueWeight / (mean rotor arm)^2.
+  static constexpr double kTorqueWeight = 9.0;
+  double torque_weight_ = 0.0;
   std::array<double, 4> effectiveness_{1.0, 1.0, 1.0, 1.0};
   int lost_ = -1;
   bool tolerant_ = false;  // an effectiveness below 1: allocate_tolerant()

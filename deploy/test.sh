@@ -3,8 +3,9 @@
 # ctest, then the sanitizer and fuzzing runs, each in its own tree:
 #  - build-san/ (clang): every unit test (ctest label `unit`) with
 #    AddressSanitizer and UndefinedBehaviorSanitizer (any report fails), and
-#    the libFuzzer targets (fuzz/), each run for FUZZ_SECONDS (default 60)
-#    from the corpus in fuzz/corpus (deploy/fuzz.sh);
+#    the libFuzzer targets (fuzz/), each run for FUZZ_SECONDS (default 30
+#    here, a regression run from the corpus; deploy/fuzz.sh alone: 60) from
+#    the corpus in fuzz/corpus (deploy/fuzz.sh);
 #  - build-tsan/ (gcc): the threaded code with ThreadSanitizer: the inference
 #    ring's two-thread stress test, the controller's alarm board (a reader
 #    beside a writer), and the CNN trainer's worker threads.
@@ -17,7 +18,9 @@ ctest --test-dir build --output-on-failure --parallel "$(nproc)" --timeout 600 "
 configure() {  # DIR CMAKE_ARGS...
   local dir=$1
   shift
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" \
+  # Line tables only (-g1): the sanitizers' reports still name file and
+  # line, and both trees build faster than with full debug information.
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
     -DROTORGUARD_BUILD_BENCH=OFF "$@" >/dev/null
 }
 
@@ -28,7 +31,7 @@ ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
   ctest --test-dir build-san -L unit --output-on-failure --parallel "$(nproc)" --timeout 900
 
 echo "== libFuzzer: the YAML, scenario, model and sample decoders, the flight-log readers, the recording chunk decoder (build-san/fuzz/)"
-./deploy/fuzz.sh build-san
+FUZZ_SECONDS=${FUZZ_SECONDS:-30} ./deploy/fuzz.sh build-san
 
 echo "== ThreadSanitizer: the ring, the alarm board and the trainer's threads (build-tsan/)"
 configure build-tsan -DROTORGUARD_SANITIZE=thread

@@ -25,6 +25,7 @@ CascadedController::CascadedController(const dynamics::VehicleParams& vehicle, c
       max_total_thrust_(dynamics::kRotors * mixer_.max_rotor_thrust()),
       gains_(gains),
       base_gains_(gains),
+      own_gains_(gains),
       position_(vehicle.mass, max_total_thrust_) {
   for (std::size_t i = 0; i < 4; ++i) rotor_positions_[i] = vehicle.rotors[i].position;
   motor_lag_ = vehicle.motor_tau_up + vehicle.motor_tau_down;
@@ -35,7 +36,12 @@ CascadedController::CascadedController(const dynamics::VehicleParams& vehicle, c
 
 void CascadedController::set_gains(const ControllerGains& gains) {
   base_gains_ = gains;
-  apply_gains(reaction_.mode == ReactionMode::kGentle ? gentle(gains) : gains);
+  if (reaction_.mode == ReactionMode::kNone) apply_gains(gains);  // else on the release
+}
+
+ControllerGains CascadedController::gains_for(ReactionMode mode) const {
+  if (mode == ReactionMode::kNone) return base_gains_;
+  return mode == ReactionMode::kGentle ? gentle(own_gains_) : own_gains_;
 }
 
 ControllerGains CascadedController::gentle(const ControllerGains& g) {
@@ -54,7 +60,7 @@ ControllerGains CascadedController::gentle(const ControllerGains& g) {
 
 void CascadedController::set_reaction(const Reaction& r) {
   if (r == reaction_) return;
-  const bool was_gentle = reaction_.mode == ReactionMode::kGentle;
+  const ReactionMode before = reaction_.mode;
   reaction_ = r;
   std::array<double, 4> e{1.0, 1.0, 1.0, 1.0};
   if (r.rotor >= 1 && r.rotor <= 4) {
@@ -62,8 +68,7 @@ void CascadedController::set_reaction(const Reaction& r) {
     if (r.mode == ReactionMode::kRotorLost) e[std::size_t(r.rotor - 1)] = 0.0;
   }
   mixer_.set_effectiveness(e);
-  const bool gentle_now = r.mode == ReactionMode::kGentle;
-  if (gentle_now != was_gentle) apply_gains(gentle_now ? gentle(base_gains_) : base_gains_);
+  if (r.mode != before) apply_gains(gains_for(r.mode));
 }
 
 void CascadedController::apply_gains(const ControllerGains& gains) {

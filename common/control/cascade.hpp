@@ -71,8 +71,12 @@ class CascadedController {
 
   // Switches the gain set at run time, keeping every integral's output continuous
   // (in N m and m/s^2), clamped to the new set's limits. Copies the set's name.
+  // During a reaction the switch waits for its release.
   void set_gains(const ControllerGains& gains);
-  // The gains in force: those set, or their gentler version under kGentle.
+  // The gains in force: those set (set_gains) while no reaction stands; under
+  // a reaction the gains this controller was made with (its own tuning, not
+  // a switch that came later: a switched-in set that oscillates on a healthy
+  // vehicle crashes a weak one), their gentler version under kGentle.
   const ControllerGains& gains() const noexcept { return gains_; }
 
   // The fault-tolerant mode; a change takes effect at the next update().
@@ -113,6 +117,8 @@ class CascadedController {
   double max_total_thrust_;   // [N]
   ControllerGains gains_;
   ControllerGains base_gains_;  // as set_gains() gave them
+  ControllerGains own_gains_;   // as constructed: the reactions fly these
+  ControllerGains gains_for(ReactionMode mode) const;
   Reaction reaction_{};
   PositionControl position_;
   AttitudeControl attitude_;

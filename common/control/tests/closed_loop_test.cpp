@@ -295,6 +295,41 @@ TEST_F(ClosedLoop, GainSwitchToTable2IsBumpless) {
   EXPECT_LT(max_position, 0.5);
 }
 
+// A reaction flies the gains the controller was made with, whatever gain
+// switch came before or comes during it; its release returns to the set
+// switched in last. Each change keeps the vehicle in hover (bumpless).
+TEST_F(ClosedLoop, AReactionFliesTheControllersOwnGainsAndItsReleaseTheSwitchedOnes) {
+  const ControllerGains t1 = load_gains(std::string(ROTORGUARD_CONFIG_DIR) + "/gains/paper_table1.yaml");
+  const ControllerGains t2 = load_gains(std::string(ROTORGUARD_CONFIG_DIR) + "/gains/paper_table2.yaml");
+  CascadedController c(vehicle, t1);
+  plant.start_hover({0.0, 0.0, -5.0});
+  Setpoint sp;
+  sp.position = {0.0, 0.0, -5.0};
+  const auto hold_c = [&] { return c.update(plant.state, sp, kControlDt); };
+  fly(2.0, hold_c);
+  c.set_gains(t2);
+  EXPECT_EQ(c.gains().name, "paper_table2");
+  fly(2.0, hold_c);
+  Reaction weak;
+  weak.mode = ReactionMode::kReallocate, weak.rotor = 2, weak.effectiveness = 0.8;
+  c.set_reaction(weak);
+  EXPECT_EQ(c.gains().name, "paper_table1");
+  EXPECT_EQ(c.gains().roll_rate.p, t1.roll_rate.p);
+  c.set_gains(t2);  // a switch during the reaction waits for its release
+  EXPECT_EQ(c.gains().name, "paper_table1");
+  Reaction damaged;
+  damaged.mode = ReactionMode::kGentle, damaged.rotor = 2;
+  c.set_reaction(damaged);
+  EXPECT_DOUBLE_EQ(c.gains().roll_rate.p, CascadedController::gentle(t1).roll_rate.p);
+  fly(2.0, hold_c);
+  c.set_reaction(Reaction{});
+  EXPECT_EQ(c.gains().name, "paper_table2");
+  EXPECT_EQ(c.gains().roll_rate.p, t2.roll_rate.p);
+  fly(2.0, hold_c);
+  EXPECT_LT((plant.state.position - sp.position).norm(), 0.5);
+  EXPECT_LT(std::abs(roll_of(plant.state.attitude)), 0.05);
+}
+
 TEST_F(ClosedLoop, OnGroundIdleAndTakeOff) {
   // Standing on the ground with the setpoint at the ground: motors stopped,
   // nothing winds up. Then a hover mission setpoint above: it takes off.

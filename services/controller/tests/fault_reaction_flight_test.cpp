@@ -290,7 +290,8 @@ TEST(FaultReactionFlight, EveryModeOnAHealthyVehicleKeepsItFlying) {
 // still crashes, at 3.3-4.3 m/s: its front arms are longer than its rear
 // ones, so the two rotors left of the pair that spins it up pitch it toward
 // the lost rotor, and its yaw inertia takes two seconds to spin it up while
-// it tips.) Without the reaction every one crashes.
+// it tips.) Without the reaction every one crashes. And an abrupt 60% loss
+// on each rotor keeps both flying.
 TEST(FaultReactionFlight, OtherAirframesLandOnThreeRotors) {
   const auto quad = shipped_vehicle("quadx-2.76kg"), heavy = shipped_vehicle("heavy-lift-4.5kg");
   for (double altitude : {5.0, 10.0}) {
@@ -305,6 +306,15 @@ TEST(FaultReactionFlight, OtherAirframesLandOnThreeRotors) {
         EXPECT_TRUE(q.landed && !q.crashed)
             << "2.76 kg, rotor " << rotor << " from " << altitude << " m, " << delay << " s late: " << describe(q);
         EXPECT_LT(q.impact_speed, 1.5) << describe(q);
+        if (altitude == 10.0 && delay == 0.11) {
+          // An abrupt 60% loss: re-allocated, both go on flying.
+          const auto abrupt = fault_of(dynamics::FaultCondition::kAbrupt, rotor, 0.6);
+          for (const auto* v : {&quad, &heavy}) {
+            const Outcome a = fly(abrupt, alarm_of(2, rotor), altitude, delay, 40.0, false, -1.0, *v);
+            EXPECT_FALSE(a.crashed || a.landed) << v->name << " abrupt 60% on rotor " << rotor << ": " << describe(a);
+            EXPECT_LT(a.altitude_lost, 2.0) << v->name << " abrupt 60% on rotor " << rotor << ": " << describe(a);
+          }
+        }
         if (rotor == 2 || rotor == 4) {
           const Outcome h = fly(fault, alarm_of(5, rotor), altitude, delay, 40.0, false, -1.0, heavy);
           EXPECT_TRUE(h.landed && !h.crashed)

@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
                  "Serve only the plant started with this --plant-id (0: every plant on the domain)")
       ->capture_default_str();
   app.add_flag("--wait-injector", options.wait_injector,
-               "Lockstep: serve the plant only once a fault injector's whole scenario (every gain switch) arrived");
+               "Lockstep: serve the plant only once a fault injector's whole scenario (every gain switch) arrived "
+               "(subscribed to again after each 10 s without it)");
   std::optional<bool> react;
   app.add_option("--fault-reaction", react,
                  "Fault-tolerant control on (true) or off (false), over the config's fault_reaction.enabled: on, "

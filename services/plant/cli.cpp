@@ -42,7 +42,7 @@ void add_plant_options(CLI::App& app, PlantCommandLine& cl) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--wait-injector", cl.options.wait_injector,
          "Before the first step, wait for a fault injector's complete scenario (its manifest, "
-         "fault and wind events)");
+         "fault and wind events; subscribed to again after each 10 s without it)");
   app.add_option("--status-period", cl.options.status_period_s, "Log each vehicle's state every this many simulated seconds (0: off)")
       ->capture_default_str();
 }

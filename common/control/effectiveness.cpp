@@ -28,6 +28,8 @@ void EffectivenessEstimator::reset() noexcept {
 void EffectivenessEstimator::restart() noexcept {
   p_.fill(0.0);
   q_.fill(0.0);
+  p_recent_.fill(0.0);
+  q_recent_.fill(0.0);
   seen_ = 0.0;
 }
 
@@ -59,12 +61,14 @@ void EffectivenessEstimator::update(const Eigen::Vector3d& w, const std::array<d
   const Eigen::Vector2d felt = (inertia_.cwiseProduct(w_dot) + rate_filtered_.cross(iw)).head<2>();
   Eigen::Vector2d all = Eigen::Vector2d::Zero();
   for (const auto& t : torque_filtered_) all += t;
-  const double lambda = std::exp(-dt / kMemory);
+  const double lambda = std::exp(-dt / kMemory), lambda_recent = std::exp(-dt / kRecent);
   for (std::size_t n = 0; n < 4; ++n) {
     const Eigen::Vector2d& phi = torque_filtered_[n];
     const Eigen::Vector2d residual = felt - (all - phi);
     p_[n] = lambda * p_[n] + phi.squaredNorm() * dt;
     q_[n] = lambda * q_[n] + phi.dot(residual) * dt;
+    p_recent_[n] = lambda_recent * p_recent_[n] + phi.squaredNorm() * dt;
+    q_recent_[n] = lambda_recent * q_recent_[n] + phi.dot(residual) * dt;
   }
   seen_ += dt;
 }
@@ -76,6 +80,15 @@ double EffectivenessEstimator::estimate(int rotor) const noexcept {
   const double enough = 1e-2 * arm_[n].squaredNorm() * max_thrust_ * max_thrust_ * kWarmUp;
   if (!(p_[n] > enough)) return std::numeric_limits<double>::quiet_NaN();
   return std::clamp(q_[n] / p_[n], 0.0, 1.0);
+}
+
+double EffectivenessEstimator::recent(int rotor) const noexcept {
+  if (rotor < 1 || rotor > 4 || seen_ < 2.0 * kRecent) return std::numeric_limits<double>::quiet_NaN();
+  const auto n = std::size_t(rotor - 1);
+  // Excitation: as estimate()'s, over kRecent.
+  const double enough = 1e-2 * arm_[n].squaredNorm() * max_thrust_ * max_thrust_ * kRecent;
+  if (!(p_recent_[n] > enough)) return std::numeric_limits<double>::quiet_NaN();
+  return std::clamp(q_recent_[n] / p_recent_[n], 0.0, 1.0);
 }
 
 }  // namespace rotorguard::control

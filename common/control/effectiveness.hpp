@@ -32,6 +32,7 @@ class EffectivenessEstimator {
   static constexpr double kMemory = 1.0;    // forgetting time constant [s]
   static constexpr double kFilter = 0.02;   // low-pass on the rates and the torques [s]
   static constexpr double kWarmUp = 0.5;    // data needed before an estimate [s]
+  static constexpr double kRecent = 0.05;   // recent(): its forgetting time constant [s]
 
   explicit EffectivenessEstimator(const dynamics::VehicleParams& vehicle);
 
@@ -42,6 +43,11 @@ class EffectivenessEstimator {
   // Rotor `rotor` (1..4), the others taken as nominal: 0..1, NaN before
   // kWarmUp of data or without the excitation to tell.
   double estimate(int rotor) const noexcept;
+  // The same fit over about the last kRecent alone: what the rotor gave of
+  // its thrust since a fault that a detection names ~0.1 s after its onset
+  // (a lost rotor: about 0, every other about 1 or more, clamped). NaN
+  // before 2 kRecent of data or without the excitation to tell.
+  double recent(int rotor) const noexcept;
   // Forgets everything (on the ground, after a stop).
   void reset() noexcept;
   // Forgets the estimates but keeps following the motors and the rates: the
@@ -58,6 +64,7 @@ class EffectivenessEstimator {
   Eigen::Vector3d rate_filtered_last_{0, 0, 0};
   std::array<Eigen::Vector2d, 4> torque_filtered_{};  // b_i T_i, low-passed
   std::array<double, 4> p_{}, q_{};     // sum phi.phi and phi.r per rotor hypothesis
+  std::array<double, 4> p_recent_{}, q_recent_{};  // the same over kRecent
   double seen_ = 0.0;                   // time of data since reset [s]
   bool primed_ = false;
 };

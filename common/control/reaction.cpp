@@ -6,7 +6,7 @@
 namespace rotorguard::control {
 
 namespace {
-constexpr int kStabilize = 1, kAbrupt = 2, kDestabilize = 3, kLossSignal = kLossSignalCondition, kFailure = 5;
+constexpr int kStabilize = 1, kAbrupt = 2, kDestabilize = 3, kLossSignal = kLossSignalCondition, kFailure = kFailureCondition;
 
 // Before any estimate: the loss the condition's severities centre on in the
 // campaigns (an abrupt loss 30-70%, a ramping one reaching 20-60%, a signal

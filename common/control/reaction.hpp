@@ -66,6 +66,7 @@ struct AlarmSummary {
 Reaction reaction_for(const AlarmSummary& alarm, const Reaction& current, double own_estimate) noexcept;
 // The taxonomy's loss-of-signal condition, as AlarmSummary::condition says it.
 inline constexpr int kLossSignalCondition = 4;
+inline constexpr int kFailureCondition = 5;
 // Whether an alarm names a rotor that is weak, not lost or damaged
 // (stabilize, abrupt, loss of signal: a re-allocation).
 bool names_weak_rotor(const AlarmSummary& alarm) noexcept;

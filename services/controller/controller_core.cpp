@@ -127,11 +127,40 @@ std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, st
   return v.controller.update(s, sp, dt);
 }
 
-void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& a) {
+int ControllerCore::isolate_lost_rotor(const Vehicle& v, int named) {
+  // A complete failure's detection that names the wrong rotor loses the
+  // vehicle: the mixer gives up a good rotor and goes on asking the lost one
+  // (in the 880-flight campaign, 5 of 75 failures, all crashed, the detector
+  // calling the rotor beside the lost one, left for right). The controller
+  // sees the lost rotor too: over the last 50 ms it gave nothing of the
+  // thrust asked of it. Where that clearly names another rotor (its recent
+  // share under 0.3, the named one's over 0.7), that one is taken.
+  constexpr double kLost = 0.3, kHealthy = 0.7;
+  const double named_share = v.estimator.recent(named);
+  if (!(named_share > kHealthy)) return named;
+  int best = named;
+  double lowest = kLost;
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const double share = v.estimator.recent(rotor);
+    if (rotor != named && share < lowest) lowest = share, best = rotor;
+  }
+  return best;
+}
+
+void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& alarm_in) {
   if (!config_.fault_reaction) return;
   auto it = vehicles_.find(id);
   if (it == vehicles_.end() || it->second->done) return;
   Vehicle& v = *it->second;
+  control::AlarmSummary a = alarm_in;
+  if (a.state == control::AlarmSummary::State::kAlarm && a.condition == control::kFailureCondition &&
+      a.rotor >= 1 && a.rotor <= 4) {
+    const int lost = isolate_lost_rotor(v, a.rotor);
+    if (lost != a.rotor) {
+      a.rotor = lost;
+      ++stats_.rotor_corrections;
+    }
+  }
   const control::Reaction& current = v.pending ? *v.pending : v.controller.reaction();
   if (control::names_weak_rotor(a) && (current.mode != control::ReactionMode::kReallocate || current.rotor != a.rotor)) {
     v.estimator.restart();  // what the rotor gives since this alarm

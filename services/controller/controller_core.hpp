@@ -31,6 +31,7 @@ struct ControllerStats {
   std::uint64_t commands_failed = 0;
   std::uint64_t reactions = 0;  // reactions entered (a change to a mode other than none)
   std::uint64_t releases = 0;   // returns to normal
+  std::uint64_t rotor_corrections = 0;  // failure alarms taken for another rotor (isolate_lost_rotor)
   std::size_t vehicles = 0;
   std::size_t finished = 0;
 };
@@ -112,6 +113,9 @@ class ControllerCore {
   };
   // The controller's own estimate for the alarm's rotor, NaN where it is not used.
   static double own_estimate_for(const Vehicle& v, const control::AlarmSummary& a);
+  // The rotor a complete failure's alarm is taken for: `named`, or the one
+  // the controller's own recent fit clearly finds lost instead.
+  static int isolate_lost_rotor(const Vehicle& v, int named);
   Vehicle& vehicle_for(std::uint32_t id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s, StepEvents& events);
   static void insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains);
 

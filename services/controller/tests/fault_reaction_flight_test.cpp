@@ -26,6 +26,7 @@ struct Outcome {
   double reaction_at = -1.0;   // when the reaction came in [s]
   double final_altitude = 0.0;
   control::ReactionMode final_reaction = control::ReactionMode::kNone;
+  int final_rotor = 0;               // the reaction's rotor at the end
   double final_effectiveness = 1.0;  // the reaction's rotor effectiveness at the end
   double own_estimate = 0.0;         // the controller's own, of the faulty rotor, at the end (NaN: none)
   std::string detail;
@@ -100,6 +101,7 @@ Outcome fly(const dynamics::RotorFault& fault, std::optional<control::AlarmSumma
   f.out.final_altitude = -f.state.position.z();
   f.out.final_reaction = core.reaction_of(1).value_or(control::Reaction{}).mode;
   f.out.final_effectiveness = core.reaction_of(1).value_or(control::Reaction{}).effectiveness;
+  f.out.final_rotor = core.reaction_of(1).value_or(control::Reaction{}).rotor;
   f.out.own_estimate = core.own_estimate(1, fault.rotor).value_or(std::nan(""));
   return f.out;
 }
@@ -323,6 +325,23 @@ TEST(FaultReactionFlight, OtherAirframesLandOnThreeRotors) {
         }
       }
     }
+  }
+}
+
+// A failure alarm that names the wrong rotor (the detector calling the rotor
+// beside the lost one) is taken for the one the controller itself finds
+// lost: it lands. On a healthy vehicle a failure alarm keeps its rotor.
+TEST(FaultReactionFlight, AFailureAlarmNamingTheWrongRotorIsTakenForTheLostOne) {
+  const int beside[] = {0, 3, 4, 1, 2};  // left for right: 1 <-> 3, 2 <-> 4
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    const auto fault = fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0);
+    const Outcome o = fly(fault, alarm_of(5, beside[rotor]), 10.0, 0.11);
+    EXPECT_EQ(o.final_rotor, rotor) << "rotor " << rotor << " lost, rotor " << beside[rotor] << " named";
+    EXPECT_TRUE(o.landed && !o.crashed) << "rotor " << rotor << " lost, rotor " << beside[rotor]
+                                        << " named: " << describe(o);
+    const Outcome healthy = fly(fault, alarm_of(5, beside[rotor]), 10.0, 0.11, 40.0, true);
+    EXPECT_EQ(healthy.final_rotor, beside[rotor]) << "a false alarm on rotor " << beside[rotor];
+    EXPECT_TRUE(healthy.landed && !healthy.crashed) << describe(healthy);
   }
 }
 

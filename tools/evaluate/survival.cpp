@@ -124,8 +124,13 @@ SurvivalMetrics compute_survival(const std::vector<SurvivalFlight>& flights) {
     if (it == by_id.end()) continue;
     const bool before = std::isfinite(f->onset_s) && std::isfinite(f->end_s) && f->end_s < f->onset_s;
     if (before) continue;
-    m.saved += f->crashed && !it->second->crashed ? 1 : 0;
-    m.lost += !f->crashed && it->second->crashed ? 1 : 0;
+    const SurvivalFlight& with = *it->second;
+    if (!std::isfinite(with.reaction_s) && !with.reaction_before_onset) {
+      m.differ_unreacted += f->crashed != with.crashed ? 1 : 0;
+      continue;
+    }
+    m.saved += f->crashed && !with.crashed ? 1 : 0;
+    m.lost += !f->crashed && with.crashed ? 1 : 0;
   }
   return m;
 }
@@ -165,7 +170,10 @@ std::string survival_text(const SurvivalMetrics& m) {
     s += fmt::format("  fault flights that ended before their fault began (not counted): {} with the reaction, {} without\n",
                      m.ended_before_onset[1], m.ended_before_onset[0]);
   }
-  if (m.paired) s += fmt::format("  paired twins: {} saved by the reaction, {} lost by it\n", m.saved, m.lost);
+  if (m.paired) {
+    s += fmt::format("  paired twins: {} saved by the reaction, {} lost by it; {} differ with no reaction (the plants' integrators)\n",
+                     m.saved, m.lost, m.differ_unreacted);
+  }
   return s;
 }
 
@@ -239,7 +247,8 @@ std::string survival_html(const SurvivalMetrics& m) {
        std::to_string(m.ended_before_onset[1]) + " with the reaction, " + std::to_string(m.ended_before_onset[0]) +
        " without." +
        (m.paired ? " Twins: " + std::to_string(m.saved) + " flights saved by the reaction, " + std::to_string(m.lost) +
-                       " lost by it."
+                       " lost by it; " + std::to_string(m.differ_unreacted) +
+                       " differ with no reaction (the plants' integrators)."
                  : std::string()) +
        "</p>\n";
   return s;
@@ -288,7 +297,7 @@ void add_survival_json(const SurvivalMetrics& m, const std::string& path) {
   s["nominal"] = Json{{"flights", m.nominal}, {"reacted", m.nominal_reacted}, {"crashed", m.nominal_crashed}};
   s["reacted_before_onset"] = m.reacted_before_onset;
   s["ended_before_onset"] = Json{{"with_reaction", m.ended_before_onset[1]}, {"without_reaction", m.ended_before_onset[0]}};
-  if (m.paired) s["twins"] = Json{{"saved", m.saved}, {"lost", m.lost}};
+  if (m.paired) s["twins"] = Json{{"saved", m.saved}, {"lost", m.lost}, {"differ_unreacted", m.differ_unreacted}};
   detail::add_to_metrics_json(path, "survival", s);
 }
 

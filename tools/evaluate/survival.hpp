@@ -87,8 +87,12 @@ struct SurvivalMetrics {
   // oscillation, turbulence): not counted in survival; [0] without, [1] with.
   std::array<std::size_t, 2> ended_before_onset{};
   // Paired twins whose outcome differs: saved by the reaction (the twin
-  // crashed, it did not), lost by it (it crashed, the twin did not).
-  std::size_t saved = 0, lost = 0;
+  // crashed, it did not), lost by it (it crashed, the twin did not); only
+  // where the reacting flight reacted. Twins that differ although it never
+  // reacted (the two fly in different plants, whose integrators step
+  // differently: a flight on the edge of a crash can go either way) are
+  // counted apart.
+  std::size_t saved = 0, lost = 0, differ_unreacted = 0;
 };
 
 // Throws std::invalid_argument when no flight says its reaction (not a

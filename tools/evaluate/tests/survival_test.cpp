@@ -53,6 +53,12 @@ TEST(Survival, CountsEachSideAndTimesFromTheOnset) {
     t.alarm_s = t.reaction_s = t.touchdown_s = kUndefined;
     v.push_back(t);
   }
+  // A pair that differs although the reacting one never reacted: apart.
+  SurvivalFlight quiet = flight(20, 0, 0, 1, true);
+  v.push_back(quiet);
+  SurvivalFlight quiet_twin = quiet;
+  quiet_twin.flight = 21, quiet_twin.twin_of = 20, quiet_twin.reaction = 0, quiet_twin.crashed = false;
+  v.push_back(quiet_twin);
   // A flight that says nothing about a reaction is not counted; nor one that
   // crashed before its fault began.
   v.push_back(flight(99, 5, 1.0, -1, true));
@@ -87,12 +93,15 @@ TEST(Survival, CountsEachSideAndTimesFromTheOnset) {
   EXPECT_NEAR(m.altitude_lost[5].median, 0.7, 1e-9);
   EXPECT_NEAR(m.altitude_lost[5].max, 0.9, 1e-9);
   EXPECT_EQ(m.altitude_lost[2].n, 0u);
-  EXPECT_EQ(m.nominal, 1u);
+  EXPECT_EQ(m.nominal, 2u);
   EXPECT_EQ(m.nominal_reacted, 1u);
-  EXPECT_EQ(m.nominal_crashed, 0u);
-  // Twins: flights 1, 2 and 4 survived where theirs crashed; none the other way.
+  EXPECT_EQ(m.nominal_crashed, 1u);
+  // Twins: flights 1, 2 and 4 survived where theirs crashed; none the other
+  // way; flight 20 crashed and its twin did not, with no reaction.
   EXPECT_EQ(m.saved, 3u);
   EXPECT_EQ(m.lost, 0u);
+  EXPECT_EQ(m.differ_unreacted, 1u);
+  EXPECT_NE(survival_text(m).find("0 lost by it; 1 differ with no reaction"), std::string::npos) << survival_text(m);
   const std::string text = survival_text(m);
   EXPECT_NE(text.find("66.7% (2/3) | 0.0% (0/3)"), std::string::npos) << text;
   EXPECT_NE(survival_html(m).find("Survival with the fault reaction"), std::string::npos);

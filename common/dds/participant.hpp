@@ -285,12 +285,13 @@ class Participant {
   // second reader has been matched afresh. The old reader is kept in
   // `retired` (its DataReader still holds it as listener and may still call
   // it), so the callback must take a repeat (all latched streams are keyed
-  // and their receivers drop repeats).
+  // and their receivers drop repeats). An empty `r`: the first reader, none
+  // retired.
   template <class T>
   void renew(std::unique_ptr<Reader<T>>& r, std::vector<std::unique_ptr<Reader<T>>>& retired, const char* stream_name,
              const char* qos_profile, typename Reader<T>::Callback cb, const VehicleSet& vehicles = {}) {
     auto fresh = reader<T>(stream_name, qos_profile, std::move(cb), vehicles);
-    retired.push_back(std::move(r));
+    if (r) retired.push_back(std::move(r));
     r = std::move(fresh);
   }
 

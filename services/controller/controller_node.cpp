@@ -50,15 +50,9 @@ void ControllerNode::subscribe_scenario() {
     std::lock_guard<std::mutex> lock(inbox_mu_);
     manifest_ = m;
   };
-  if (!gain_reader_) {
-    gain_reader_ = participant_->reader<rotorguard::GainCommand>(dds::stream::kGainCommand,
-                                                                 dds::profile::kLatchedReader, on_gain);
-    manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(dds::stream::kScenario,
-                                                                          dds::profile::kLatchedReader, on_manifest);
-    return;
-  }
-  // Both again (seen_gains_ drops the repeats): what one did not deliver the
-  // other may not have either.
+  // Made at construction, made anew (both: what one did not deliver the
+  // other may not have either) after each slice without the scenario;
+  // seen_gains_ drops the repeats.
   participant_->renew(gain_reader_, retired_gain_readers_, dds::stream::kGainCommand, dds::profile::kLatchedReader,
                       on_gain);
   participant_->renew(manifest_reader_, retired_manifest_readers_, dds::stream::kScenario,

@@ -78,15 +78,8 @@ void PlantNode::subscribe_scenario() {
   auto wind = [this](const rotorguard::WindCommand& c, const dds::fdds::SampleInfo&) { on_wind(c); };
   auto manifest = [this](const rotorguard::ScenarioManifest& m, const dds::fdds::SampleInfo&) { on_manifest(m); };
   auto fault = [this](const rotorguard::FaultCommand& c, const dds::fdds::SampleInfo&) { on_fault(c); };
-  if (!manifest_reader_) {
-    wind_reader_ = participant_->reader<rotorguard::WindCommand>(dds::stream::kWindCommand, dds::profile::kLatchedReader, wind);
-    manifest_reader_ = participant_->reader<rotorguard::ScenarioManifest>(dds::stream::kScenario,
-                                                                          dds::profile::kLatchedReader, manifest);
-    fault_reader_ = participant_->reader<rotorguard::FaultCommand>(dds::stream::kFaultCommand,
-                                                                   dds::profile::kLatchedReader, fault);
-    return;
-  }
-  // All three again (the inbox drops repeats).
+  // Made at construction, made anew after each slice without the scenario
+  // (the inbox drops repeats).
   participant_->renew(wind_reader_, retired_.wind, dds::stream::kWindCommand, dds::profile::kLatchedReader, wind);
   participant_->renew(manifest_reader_, retired_.manifest, dds::stream::kScenario, dds::profile::kLatchedReader,
                       manifest);

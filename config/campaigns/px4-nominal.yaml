@@ -35,3 +35,7 @@ mission:
   box: 15.0
   speed: [0.5, 3.0]
   waypoints: 5
+# The detector the fault reaction flies on (--fault-reaction): the model for
+# this stream.
+fault_reaction:
+  model: ../models/px4-250.rgm

@@ -137,6 +137,36 @@ TEST(BadInput, AnUnknownPresetIsRefusedWithTheShippedOnes) {
   EXPECT_NE(log.find("family-commands"), std::string::npos) << log;
 }
 
+// A detector trained at another IMU rate than the campaign's: refused before
+// anything flies, naming the model, both rates and what to do. The shipped
+// default (500 Hz, IMU and motor commands) on ArduPilot's logged 25 Hz
+// stream; the PX4 model (250 Hz) on the default campaign (500 Hz).
+TEST(BadInput, ACampaignsDetectorOfAnotherIMURateIsRefusedBeforeAnyFlight) {
+  TempDir dir;
+  const std::string out = dir.path("never.sqlite");
+  std::string log;
+  ExitStatus st = run_cmd({bin("rotorguard-campaign"), "--preset", "ardupilot-25", "--flights", "2", "--fault-reaction",
+                           "on", "--out", out, "--domain", "53"},
+                          dir, &log);
+  ASSERT_FALSE(st.timed_out);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(log.find("config/models/family-commands-3.rgm: the detector's model was trained on a 500 Hz IMU and the "
+                     "campaign's IMU streams at 25 Hz: name a model for this stream"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  log.clear();
+  st = run_cmd({bin("rotorguard-campaign"), "--preset", "default", "--flights", "2", "--fault-reaction", "paired",
+                "--detector-model", source("config/models/px4-250.rgm"), "--out", out, "--domain", "53"},
+               dir, &log);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(log.find("px4-250.rgm: the detector's model was trained on a 250 Hz IMU and the campaign's IMU streams at "
+                     "500 Hz"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(BadInput, BadHoldOfAConditionIsRefusedBeforeAnyWork) {
   TempDir dir;
   const std::string model = source("config/models/default.rgm");

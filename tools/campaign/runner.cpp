@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "campaign/campaign_files.hpp"
+#include "model/model_file.hpp"
 #include "recording/streams.hpp"
 #include "process/process.hpp"
 #include "util/app.hpp"
@@ -187,7 +188,18 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   if (!o.vehicle.empty()) scenario::fly_vehicle(spec, fs::absolute(o.vehicle).string());
   if (!o.fault_reaction.empty()) spec.fault_reaction = scenario::parse_reaction(o.fault_reaction, "--fault-reaction");
   if (!o.detector_model.empty()) spec.detector_model_path = fs::absolute(o.detector_model).string();
-  if (spec.detector_model_path.empty()) spec.detector_model_path = util::resolve_shipped("config/models/default.rgm");
+  if (spec.detector_model_path.empty())
+    spec.detector_model_path = util::resolve_shipped("config/models/family-commands-3.rgm");
+  if (spec.fault_reaction != scenario::CampaignSpec::Reaction::kOff) {
+    // A detector trained at another rate would see every flight's IMU
+    // stretched in time: refused before anything flies.
+    const double model_hz = model::load(spec.detector_model_path).imu_rate_hz;
+    if (std::abs(model_hz - spec.imu_rate_hz) > 1e-6 * spec.imu_rate_hz)
+      throw std::runtime_error(fmt::format(
+          "{}: the detector's model was trained on a {:g} Hz IMU and the campaign's IMU streams at {:g} Hz: name "
+          "a model for this stream (--detector-model, or fault_reaction.model in the spec)",
+          spec.detector_model_path, model_hz, spec.imu_rate_hz));
+  }
   const scenario::ShardSpec shard = scenario::parse_shard(o.shard);
   const auto flights = scenario::shard_of(scenario::draw_campaign(spec, o.seed), shard);
   if (flights.empty()) throw std::runtime_error("--shard " + o.shard + ": no flight of the campaign's " +
@@ -308,7 +320,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
       Service* inference = nullptr;
       if (!group_reacting[g].empty()) {
         inference = &sup.start("inference-" + id, "rotorguard-inference",
-                               with({"--model", spec.detector_model_path, "--imu-batch", "--when-full", "wait",
+                               with({"--model", spec.detector_model_path, "--imu-rate", fmt::format("{}", spec.imu_rate_hz), "--imu-batch", "--when-full", "wait",
                                      "--vehicles", group_reacting[g], "--max-vehicles",
                                      std::to_string(group_reacting_count[g]), "--stride", "1", "--forget-after", "3600"}));
       }

@@ -48,6 +48,7 @@ class EffectivenessEstimator {
   // (a lost rotor: about 0, every other about 1 or more, clamped). NaN
   // before 2 kRecent of data or without the excitation to tell.
   double recent(int rotor) const noexcept;
+  double max_thrust() const noexcept { return max_thrust_; }  // a rotor's top thrust [N]
   // Forgets everything (on the ground, after a stop).
   void reset() noexcept;
   // Forgets the estimates but keeps following the motors and the rates: the

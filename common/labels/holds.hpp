@@ -1,12 +1,20 @@
 // How long a fault label must hold before it counts, per fault condition: the
 // one table behind rotorguard-eval's detection latency and false alarms
 // (tools/evaluate/metrics.hpp, "Holds") and rotorguard-inference's debounced
-// state. 100 ms for abrupt, destabilize and failure; 1000 ms for loss_signal,
-// whose single drop-out of 20-100 ms looks like a manoeuvre's dip of one
-// motor; 2000 ms for stabilize, which ramps in over seconds: its first 2 s
-// after onset are under 2% loss of effectiveness, and short stabilize calls
-// on nominal flights were most of the false alarms a 1 s hold let through
-// (the single-network TCN: 9.2 -> 3.1 per hour on the 2 h nominal set, no latency changed).
+// state. 30 ms for failure, 100 ms for abrupt and destabilize; 1000 ms for
+// loss_signal, whose single drop-out of 20-100 ms looks like a manoeuvre's
+// dip of one motor; 2000 ms for stabilize, which ramps in over seconds: its
+// first 2 s after onset are under 2% loss of effectiveness, and short
+// stabilize calls on nominal flights were most of the false alarms a 1 s hold
+// let through (the single-network TCN: 9.2 -> 3.1 per hour on the 2 h
+// nominal set, no latency changed). A vehicle that lost a rotor falls and
+// spins up while its alarm waits, and a fault-tolerant controller can save
+// it only once alarmed: failure held 100 ms until 2026-12-25, when 30 ms
+// (alarms 70 ms sooner) raised no false alarm either on 19.3 nominal hours
+// (the Iris's nominal set seed 4247, 9.5 h, and the family's seed 4262,
+// 9.8 h, family-commands-3.rgm; 10 ms none on the Iris's either), and in
+// process an Iris with 0.3 kg on board that lost a front rotor at 10 m
+// landed (1.4 m/s) where the alarm 110 ms late crashed it (2.3 m/s).
 #pragma once
 
 #include <array>
@@ -35,7 +43,7 @@ inline int fault_condition_index(std::string_view name) noexcept {
 
 // Index 0 = stabilize (condition 1) .. 4 = failure (condition 5) [ms].
 using HoldTable = std::array<double, 5>;
-inline constexpr HoldTable kDefaultHoldMs{2000, 100, 100, 1000, 100};
+inline constexpr HoldTable kDefaultHoldMs{2000, 100, 100, 1000, 30};
 
 // The label a window's probabilities name (p[0] hover, then the fault
 // labels): their argmax (the lowest index on ties), except that a fault label

@@ -89,6 +89,27 @@ std::optional<dynamics::MotorCommands> ControllerCore::step(std::uint32_t id, st
     const control::Reaction r = control::reaction_for(*v.alarm, current, own_estimate_for(v, *v.alarm));
     if (r != current) v.pending = r;
   }
+  // Within kLostCheckS of the reaction: the estimator's model (a rigid body
+  // under the asked thrusts) is not what a body spinning at 20 rad/s on
+  // three rotors in wind does, and the check is for the first moments.
+  constexpr double kLostCheckS = 0.5;
+  if (!v.pending && v.alarm && !v.lost_rotor_checked &&
+      v.controller.reaction().mode == control::ReactionMode::kRotorLost && v.landing &&
+      static_cast<double>(stamp_ns - v.land_t0_ns) * 1e-9 < kLostCheckS) {
+    const control::Reaction& current = v.controller.reaction();
+    const int lost = lost_after_the_alarm(v, current.rotor);
+    if (lost != current.rotor) {
+      control::AlarmSummary a = *v.alarm;
+      a.rotor = lost;
+      v.alarm = a;
+      v.lost_rotor_checked = true;
+      v.estimator.restart();
+      control::Reaction r = current;  // a lost rotor's reaction holds to touchdown: only its rotor changes
+      r.rotor = lost;
+      v.pending = r;
+      ++stats_.rotor_corrections;
+    }
+  }
   if (v.pending) {
     const control::Reaction r = *v.pending;
     v.pending.reset();
@@ -147,6 +168,33 @@ int ControllerCore::isolate_lost_rotor(const Vehicle& v, int named) {
   return best;
 }
 
+int ControllerCore::lost_after_the_alarm(const Vehicle& v, int given_up) {
+  // At a failure alarm held only 30 ms the recent fit is half from before
+  // the onset and cannot tell (isolate_lost_rotor rarely acts then); the
+  // estimator restarts at the alarm, and from 2 kRecent after it (100 ms)
+  // its fit is the rotors' since: a wrongly given-up rotor leaves the lost
+  // one asked for thrust it does not give.
+  // Only rotors asked for much thrust now are judged (half their top or
+  // more): the rotor opposite the given-up one is held back while the body
+  // spins up, and a rotor asked little has too little in the fit to tell
+  // (a healthy one then read 0 as the body tumbled). A healthy vehicle
+  // tumbling on two rotors asks the lost one for all and the others for
+  // nothing: then the lost one alone is judged.
+  constexpr double kLost = 0.3, kHealthy = 0.7, kAsked = 0.5;
+  const auto& asked = v.controller.status().mixer.rotor_thrust;
+  const auto judged = [&](int rotor) { return asked[std::size_t(rotor - 1)] >= kAsked * v.estimator.max_thrust(); };
+  for (int rotor = 1; rotor <= 4; ++rotor) {
+    if (rotor == given_up || !judged(rotor) || !(v.estimator.recent(rotor) < kLost)) continue;
+    int healthy = 0, unhealthy = 0;
+    for (int other = 1; other <= 4; ++other) {
+      if (other == given_up || other == rotor || !judged(other)) continue;
+      ++(v.estimator.recent(other) > kHealthy ? healthy : unhealthy);
+    }
+    if (unhealthy == 0) return rotor;
+  }
+  return given_up;
+}
+
 void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& alarm_in) {
   if (!config_.fault_reaction) return;
   auto it = vehicles_.find(id);
@@ -160,6 +208,9 @@ void ControllerCore::alarm(std::uint32_t id, const control::AlarmSummary& alarm_
       a.rotor = lost;
       ++stats_.rotor_corrections;
     }
+    // What the rotors give from now on, for the check after the alarm.
+    v.estimator.restart();
+    v.lost_rotor_checked = false;
   }
   const control::Reaction& current = v.pending ? *v.pending : v.controller.reaction();
   if (control::names_weak_rotor(a) && (current.mode != control::ReactionMode::kReallocate || current.rotor != a.rotor)) {

@@ -31,7 +31,7 @@ struct ControllerStats {
   std::uint64_t commands_failed = 0;
   std::uint64_t reactions = 0;  // reactions entered (a change to a mode other than none)
   std::uint64_t releases = 0;   // returns to normal
-  std::uint64_t rotor_corrections = 0;  // failure alarms taken for another rotor (isolate_lost_rotor)
+  std::uint64_t rotor_corrections = 0;  // failure alarms taken for another rotor (at the alarm, or once after it)
   std::size_t vehicles = 0;
   std::size_t finished = 0;
 };
@@ -106,6 +106,7 @@ class ControllerCore {
     std::optional<control::Reaction> pending;  // asked by alarm(), applied at the next step
     std::uint64_t alarm_word = 0;              // the last alarm_word() given
     std::optional<control::AlarmSummary> alarm;  // the last alarm() given
+    bool lost_rotor_checked = false;  // the lost rotor's after-check was made (once per failure alarm)
     bool landing = false;       // a reaction that lands is (or was) in force: descend where it began
     bool landing_started = false;
     Eigen::Vector3d land_from{0, 0, 0};
@@ -116,6 +117,10 @@ class ControllerCore {
   // The rotor a complete failure's alarm is taken for: `named`, or the one
   // the controller's own recent fit clearly finds lost instead.
   static int isolate_lost_rotor(const Vehicle& v, int named);
+  // With a lost rotor given up: the rotor still asked for thrust that gives
+  // none of it (the other two healthy), once the estimator's recent fit has
+  // data from after the alarm; `given_up` where there is none.
+  static int lost_after_the_alarm(const Vehicle& v, int given_up);
   Vehicle& vehicle_for(std::uint32_t id, std::uint64_t stamp_ns, const dynamics::RigidBodyState& s, StepEvents& events);
   static void insert(Schedule& list, std::uint64_t at_ns, control::ControllerGains gains);
 

@@ -125,7 +125,7 @@ void add_inference_options(CLI::App& app, InferenceCommandLine& cl) {
       ->check(CLI::Range(0.01, 1e6))->capture_default_str();
   app.add_option("--hold-ms-for", cl.hold_for,
                  "COND=MS: how long a fault label must hold before the debounced state is ALARM (defaults: "
-                 "stabilize=2000 abrupt=100 destabilize=100 loss_signal=1000 failure=100, as rotorguard-eval); "
+                 "stabilize=2000 abrupt=100 destabilize=100 loss_signal=1000 failure=30, as rotorguard-eval); "
                  "repeatable")
       ->take_all();
   app.add_option("--arm", cl.arm,

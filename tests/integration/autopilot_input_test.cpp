@@ -69,7 +69,7 @@ const std::string k500HzModel = source("config/models/default.rgm");
 constexpr int kRotor = 2;
 constexpr double kOnsetS = 7.0;
 constexpr double kReplayFromS = kOnsetS - 3.0;  // a receptive field (1.14 s) and nominal flight before the onset
-constexpr double kCatchMs = 400;  // failure's hold is 100 ms; the shipped model names it within ~110 ms here
+constexpr double kCatchMs = 400;  // failure's hold is 30 ms (100 ms until 2026-12-25); the shipped model named it within ~110 ms here then
 
 constexpr std::uint64_t kPx4BootUs = 987'654'321;  // PX4 started this long before the flight's t = 0
 constexpr std::int32_t kUtcS = 1'767'225'600;       // ArduPilot's clock at the flight's t = 0: 2026-01-01 UTC

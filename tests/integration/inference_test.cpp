@@ -137,13 +137,16 @@ TEST_P(LiveInference, CatchesAScriptedFaultAndAgreesWithTheOfflineEvaluation) {
   ASSERT_TRUE(first.executeStep());
   ASSERT_FALSE(first.getColumn(0).isNull()) << "never labelled rotor 3 abrupt";
   EXPECT_LE(double(first.getColumn(0).getInt64() - onset) * 1e-6, eval_ms + 1e-6);
-  // Its alarm came one hold (100 ms) after a run of fault labels began: not
-  // before that, and not later than one hold after the evaluation's detection.
+  // Its alarm came one hold after a run of fault labels began: not before the
+  // shortest (failure's 30 ms: the commands models call the step's first
+  // windows a failure, and a run's shortest hold due fires it, named by the
+  // run's majority), and not later than abrupt's 100 ms after the
+  // evaluation's detection.
   SQLite::Statement alarm(db, "SELECT min(stamp_ns) FROM detections WHERE state = 'alarm'");
   ASSERT_TRUE(alarm.executeStep());
   ASSERT_FALSE(alarm.getColumn(0).isNull()) << "no alarm";
   const double alarm_ms = double(alarm.getColumn(0).getInt64() - onset) * 1e-6;
-  EXPECT_GE(alarm_ms, 100.0);
+  EXPECT_GE(alarm_ms, 30.0);
   EXPECT_LE(alarm_ms, eval_ms + 100.0 + 1e-6);
   EXPECT_EQ(db.execAndGet("SELECT count(*) FROM detections WHERE state = 'alarm' AND stamp_ns < 8000000000").getInt(), 0);
   // The alarm names what most of its windows said: rotor 3 abrupt, from a

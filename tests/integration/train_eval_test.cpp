@@ -489,9 +489,10 @@ TEST_F(TrainEval, EarlyStoppingKeepsTheBestEpoch) {
 // stamps 100, 200, .., 4000 ms: 40 per flight, 120 in all. Each window gives its
 // predicted label 0.8 and the other twenty 0.01.
 //  - flight 1: hover, but rotor 2 failure at 1000 and 1100 ms: one false alarm
-//    (the run holds 100 ms) in its 4 s;
+//    (the run holds failure's 30 ms) in its 4 s;
 //  - flight 2: hover to 2000 ms; then right at 2100, hover at 2200, right from
-//    2300: the first right window that holds 100 ms is 2300 (latency 298 ms);
+//    2300: the window at 2100 holds failure's 30 ms (no other window within
+//    it): latency 98 ms; with a 100 ms hold the first that holds is 2300 (298);
 //  - flight 3: hover to 2000 ms; then rotor 4 abrupt (the right condition, the
 //    wrong rotor) to 2900, right (rotor 3 abrupt) from 3000: latency 998 ms,
 //    by condition 98 ms.
@@ -566,7 +567,7 @@ TEST_F(TrainEval, ScoresACraftedPredictionSetAsComputedByHand) {
   // Latency from the onset at 2002 ms.
   const auto& lat = j["latency_ms"];
   EXPECT_EQ(lat["failure"]["n"], 1);
-  EXPECT_NEAR(lat["failure"]["median"].get<double>(), 298.0, 1e-9);
+  EXPECT_NEAR(lat["failure"]["median"].get<double>(), 98.0, 1e-9);
   EXPECT_NEAR(lat["abrupt"]["median"].get<double>(), 998.0, 1e-9);
   EXPECT_NEAR(lat["abrupt"]["by_severity"]["0.25-0.50"]["median"].get<double>(), 998.0, 1e-9);
   EXPECT_NEAR(lat["abrupt"]["severity_at_least_0.30"]["median"].get<double>(), 998.0, 1e-9);

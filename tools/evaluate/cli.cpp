@@ -45,7 +45,7 @@ void add_eval_options(CLI::App& app, EvalRequest& r) {
       ->take_all();
   app.add_option("--hold-ms", r.hold_ms,
                  "A detection counts when it holds this long (and an alarm likewise), for every condition "
-                 "(default: 100 ms, 1000 ms for loss_signal, 2000 ms for stabilize)")
+                 "(default: 100 ms, 30 ms for failure, 1000 ms for loss_signal, 2000 ms for stabilize)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--hold-ms-for", r.hold_for, "COND=MS: the hold of one condition (stabilize, abrupt, destabilize, "
                                             "loss_signal, failure), after --hold-ms; repeatable")

@@ -30,9 +30,9 @@
 //    holds if P is true for every window j of the flight with
 //        stamp_i <= stamp_j <= stamp_i + hold_ms      (closed interval)
 //    hold_ms is per fault condition (EvalOptions; the table is
-//    labels::kDefaultHoldMs in common/labels/holds.hpp): by default 100 ms
-//    for abrupt, destabilize and failure, 1000 ms for loss_signal and 2000 ms
-//    for stabilize. Stabilize ramps in over seconds, and a single 20-100 ms
+//    labels::kDefaultHoldMs in common/labels/holds.hpp): by default 30 ms
+//    for failure, 100 ms for abrupt and destabilize, 1000 ms for loss_signal
+//    and 2000 ms for stabilize. Stabilize ramps in over seconds, and a single 20-100 ms
 //    drop-out of loss_signal looks like a manoeuvre's dip of one motor; a
 //    second of them does not. A live detector confirms a condition
 //    that much later than the window at which it is counted here.

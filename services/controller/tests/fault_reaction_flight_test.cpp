@@ -330,18 +330,27 @@ TEST(FaultReactionFlight, OtherAirframesLandOnThreeRotors) {
 
 // A failure alarm that names the wrong rotor (the detector calling the rotor
 // beside the lost one) is taken for the one the controller itself finds
-// lost: it lands. On a healthy vehicle a failure alarm keeps its rotor.
+// lost: it lands. 110 ms after the onset (a 100 ms hold) the controller's
+// recent fit tells at the alarm; 35 ms after it (failure's 30 ms hold) the
+// fit is half from before the onset, and the lost rotor is found once the
+// fit has 100 ms from after the alarm. The right rotor named keeps its
+// rotor, and on a healthy vehicle a failure alarm keeps its rotor.
 TEST(FaultReactionFlight, AFailureAlarmNamingTheWrongRotorIsTakenForTheLostOne) {
   const int beside[] = {0, 3, 4, 1, 2};  // left for right: 1 <-> 3, 2 <-> 4
-  for (int rotor = 1; rotor <= 4; ++rotor) {
-    const auto fault = fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0);
-    const Outcome o = fly(fault, alarm_of(5, beside[rotor]), 10.0, 0.11);
-    EXPECT_EQ(o.final_rotor, rotor) << "rotor " << rotor << " lost, rotor " << beside[rotor] << " named";
-    EXPECT_TRUE(o.landed && !o.crashed) << "rotor " << rotor << " lost, rotor " << beside[rotor]
-                                        << " named: " << describe(o);
-    const Outcome healthy = fly(fault, alarm_of(5, beside[rotor]), 10.0, 0.11, 40.0, true);
-    EXPECT_EQ(healthy.final_rotor, beside[rotor]) << "a false alarm on rotor " << beside[rotor];
-    EXPECT_TRUE(healthy.landed && !healthy.crashed) << describe(healthy);
+  for (const double delay : {0.035, 0.11}) {
+    for (int rotor = 1; rotor <= 4; ++rotor) {
+      const auto fault = fault_of(dynamics::FaultCondition::kFailure, rotor, 1.0);
+      const Outcome o = fly(fault, alarm_of(5, beside[rotor]), 10.0, delay);
+      EXPECT_EQ(o.final_rotor, rotor) << "rotor " << rotor << " lost, rotor " << beside[rotor] << " named, " << delay;
+      EXPECT_TRUE(o.landed && !o.crashed) << "rotor " << rotor << " lost, rotor " << beside[rotor] << " named, "
+                                          << delay << " s: " << describe(o);
+      const Outcome right = fly(fault, alarm_of(5, rotor), 10.0, delay);
+      EXPECT_EQ(right.final_rotor, rotor) << "rotor " << rotor << " lost and named, " << delay;
+      EXPECT_TRUE(right.landed && !right.crashed) << describe(right);
+      const Outcome healthy = fly(fault, alarm_of(5, beside[rotor]), 10.0, delay, 40.0, true);
+      EXPECT_EQ(healthy.final_rotor, beside[rotor]) << "a false alarm on rotor " << beside[rotor] << ", " << delay;
+      EXPECT_TRUE(healthy.landed && !healthy.crashed) << describe(healthy);
+    }
   }
 }
 

@@ -22,6 +22,9 @@
 namespace rotorguard::inference {
 namespace {
 
+// The default table's failure hold (labels::kDefaultHoldMs) [ns].
+constexpr std::uint64_t kFailureHoldNs = std::uint64_t(labels::kDefaultHoldMs[4]) * 1'000'000;
+
 constexpr int kWindow = 64;
 
 // A small streamable network on gyro, specific force and the vibration
@@ -1067,8 +1070,8 @@ TEST(Engine, FaultStatusOnEveryChangeAndEvery100msOfStreamTime) {
   ASSERT_GT(alarm, 0u) << "no alarm";
   const StatusRecord& a = out[alarm];
   EXPECT_TRUE(a.changed);
-  // The first window names rotor 3 failure at sample rf-1; its hold is 100 ms.
-  EXPECT_EQ(a.stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
+  // The first window names rotor 3 failure at sample rf-1; its hold is failure's (30 ms).
+  EXPECT_EQ(a.stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + kFailureHoldNs);
   EXPECT_EQ(a.motor_failure_mask, 1 << 2);
   EXPECT_EQ(a.alarm_rotor, 3);
   EXPECT_EQ(a.alarm_condition, FaultCondition::kFailure);
@@ -1093,7 +1096,7 @@ TEST(Engine, PerRotorHeadsPutTwoFailedMotorsInTheFaultStatus) {
   bias[h.rotor_condition(3) + 5] += 50.0f;         // rotor 4 failure
   for (int r : {0, 2}) bias[h.rotor_condition(r)] += 50.0f;  // rotors 1 and 3 nominal
   EngineOptions o;
-  o.hold_ms = labels::kDefaultHoldMs;  // 100 ms for abrupt and failure
+  o.hold_ms = labels::kDefaultHoldMs;  // 100 ms for abrupt, 30 for failure
   Engine engine(m, "heads.rgm", o);
   std::mt19937_64 rng(5);
   DetectionRecord d;
@@ -1112,14 +1115,21 @@ TEST(Engine, PerRotorHeadsPutTwoFailedMotorsInTheFaultStatus) {
   const auto set = std::find_if(out.begin(), out.end(), [](const StatusRecord& s) { return s.motor_failure_mask != 0; });
   ASSERT_NE(set, out.end());
   EXPECT_TRUE(set->changed);
-  // The first window says both at sample rf-1; both hold 100 ms.
-  EXPECT_EQ(set->stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
-  EXPECT_EQ(set->motor_failure_mask, (1 << 1) | (1 << 3));
-  EXPECT_EQ(set->rotor_condition[1], FaultCondition::kAbrupt);
+  // The first window says both at sample rf-1; rotor 4's failure holds 30 ms,
+  // rotor 2's abrupt 100 ms.
+  EXPECT_EQ(set->stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + kFailureHoldNs);
+  EXPECT_EQ(set->motor_failure_mask, 1 << 3);
   EXPECT_EQ(set->rotor_condition[3], FaultCondition::kFailure);
-  EXPECT_EQ(set->rotor_condition[0], FaultCondition::kHover);
   EXPECT_EQ(set->state, DetectionState::kNominal);
   for (auto it = out.begin(); it != set; ++it) EXPECT_EQ(it->motor_failure_mask, 0);
+  const auto both = std::find_if(set, out.end(), [](const StatusRecord& s) { return s.motor_failure_mask != (1 << 3); });
+  ASSERT_NE(both, out.end());
+  EXPECT_TRUE(both->changed);
+  EXPECT_EQ(both->stamp_ns, t0 + std::uint64_t(rf - 1) * 2'000'000 + 100'000'000);
+  EXPECT_EQ(both->motor_failure_mask, (1 << 1) | (1 << 3));
+  EXPECT_EQ(both->rotor_condition[1], FaultCondition::kAbrupt);
+  EXPECT_EQ(both->rotor_condition[3], FaultCondition::kFailure);
+  EXPECT_EQ(both->rotor_condition[0], FaultCondition::kHover);
   EXPECT_EQ(out.back().motor_failure_mask, (1 << 1) | (1 << 3));
 }
 
@@ -1163,10 +1173,10 @@ TEST(Engine, AlarmsOnlyInTheAirFromTheSettleTimeAfterATakeoff) {
     if (d.state == DetectionState::kAlarm && !first_alarm_6) first_alarm_6 = t;
     EXPECT_NE(d.state, DetectionState::kGrounded);
   }
-  // Armed 500 ms after the take-off; the failure then holds 100 ms.
-  EXPECT_EQ(first_alarm, takeoff + 500'000'000 + 100'000'000);
+  // Armed 500 ms after the take-off; the failure then holds its 30 ms.
+  EXPECT_EQ(first_alarm, takeoff + 500'000'000 + kFailureHoldNs);
   EXPECT_EQ(alarm_after_landing, 0u);
-  EXPECT_EQ(first_alarm_6, t0 + std::uint64_t(engine.receptive_field() - 1) * period + 100'000'000);
+  EXPECT_EQ(first_alarm_6, t0 + std::uint64_t(engine.receptive_field() - 1) * period + kFailureHoldNs);
   const int rf = engine.receptive_field();
   // Samples 0..rf-2 warm up; then grounded until 250 samples after take-off, and from the landing on.
   EXPECT_EQ(grounded, std::uint64_t(300 + 250 - (rf - 1) + 300));
@@ -1184,7 +1194,7 @@ TEST(Engine, AlarmsOnlyInTheAirFromTheSettleTimeAfterATakeoff) {
     ASSERT_TRUE(e2.process(sample_at(4, k, t0 + k * period, rng), 0, d));
     if (d.state == DetectionState::kAlarm) alarm = t0 + k * period;
   }
-  EXPECT_EQ(alarm, t0 + std::uint64_t(rf - 1) * period + 100'000'000);
+  EXPECT_EQ(alarm, t0 + std::uint64_t(rf - 1) * period + kFailureHoldNs);
 }
 
 // The gate alone.
@@ -1255,7 +1265,7 @@ TEST(Debouncer, AlarmsOnceALabelHeldForItsConditionAndReleasesAfterHover) {
 
 TEST(Debouncer, AShortHoldLaterInARunCanFireFirstAndTheMajorityNamesTheAlarm) {
   Debouncer d;
-  d.configure(labels::kDefaultHoldMs, 500);
+  d.configure({2000, 100, 100, 1000, 100}, 500);  // failure held 100 ms (the default: 30)
   const std::uint64_t ms = 1'000'000;
   const int stabilize = labels::label_of(1, 1), failure3 = labels::label_of(3, 5), failure4 = labels::label_of(4, 5);
   d.update(0, stabilize, 1);         // due at its hold (2000 ms)

@@ -1,6 +1,8 @@
 // Detection latency and false alarms on hand-made flights: windows every 10 ms,
-// hold 100 ms (a run holds at window i if every window in [t_i, t_i + 100 ms],
-// 11 windows, is correct, or the data ends first).
+// hold 100 ms on every condition (hold100(): a run holds at window i if every
+// window in [t_i, t_i + 100 ms], 11 windows, is correct, or the data ends
+// first). The default table holds failure 30 ms
+// (Holds.TheDefaultTableHoldsAFailureThirtyMsAndTheOthersLonger).
 #include <gtest/gtest.h>
 
 #include "evaluate/metrics.hpp"
@@ -15,6 +17,8 @@ constexpr int kR1Destabilize = label_of(1, 3);  // 3
 constexpr int kR3Failure = label_of(3, 5);      // 15
 
 const ConditionLatency& failure(const LatencyTable& t) { return t[5 - 1]; }
+
+EvalOptions hold100() { return EvalOptions::uniform(100); }
 const ConditionLatency& destabilize(const LatencyTable& t) { return t[3 - 1]; }
 
 TEST(Holds, ClosedIntervalAndDataEnd) {
@@ -109,7 +113,7 @@ std::vector<FlightSummary> latency_flights() {
 }
 
 TEST(Latency, CorrectLabelHolds) {
-  const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
+  const Metrics m = compute_metrics(latency_windows(), latency_flights(), hold100());
   EXPECT_EQ(m.fault_flights, 3u);
   const ConditionLatency& f = failure(m.latency);
   EXPECT_EQ(f.all.n, 2u);
@@ -138,7 +142,7 @@ TEST(Latency, CorrectLabelHolds) {
 }
 
 TEST(Latency, ShortBlipIsMissed) {
-  const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
+  const Metrics m = compute_metrics(latency_windows(), latency_flights(), hold100());
   for (const LatencyTable* t : {&m.latency, &m.detection_latency}) {
     const ConditionLatency& d = destabilize(*t);
     EXPECT_EQ(d.all.n, 1u);
@@ -154,7 +158,7 @@ TEST(Latency, ShortBlipIsMissed) {
 }
 
 TEST(Latency, DetectionIgnoresRotor) {
-  const Metrics m = compute_metrics(latency_windows(), latency_flights(), {});
+  const Metrics m = compute_metrics(latency_windows(), latency_flights(), hold100());
   const ConditionLatency& f = failure(m.detection_latency);
   ASSERT_EQ(f.all.latencies_ms.size(), 1u);
   EXPECT_DOUBLE_EQ(f.all.latencies_ms[0], 50.0);
@@ -165,7 +169,7 @@ TEST(Latency, FlightWithoutWindowsOrCorrectWindowIsMissed) {
   std::vector<WindowPrediction> w;
   add_windows(w, 5, 0, 3000, 10, [](double t) { return t >= 1000 ? kR2Failure : 0; }, [](double) { return 0; });
   const Metrics m =
-      compute_metrics(w, {fault_flight(5, kR2Failure, 1.0, 0.5, 3.0), fault_flight(6, kR2Failure, 1.0, 0.5, 2.0)}, {});
+      compute_metrics(w, {fault_flight(5, kR2Failure, 1.0, 0.5, 3.0), fault_flight(6, kR2Failure, 1.0, 0.5, 2.0)}, hold100());
   EXPECT_EQ(failure(m.latency).all.n, 2u);
   EXPECT_EQ(failure(m.latency).all.missed, 2u);
   EXPECT_EQ(failure(m.latency).by_severity[2].missed, 2u);
@@ -174,7 +178,7 @@ TEST(Latency, FlightWithoutWindowsOrCorrectWindowIsMissed) {
 TEST(Latency, UnsortedWindowsAreOrderedPerFlight) {
   std::vector<WindowPrediction> w = latency_windows();
   std::reverse(w.begin(), w.end());
-  const Metrics m = compute_metrics(w, latency_flights(), {});
+  const Metrics m = compute_metrics(w, latency_flights(), hold100());
   EXPECT_DOUBLE_EQ(failure(m.latency).all.latencies_ms[0], 310.0);
 }
 
@@ -210,7 +214,7 @@ std::vector<FlightSummary> nominal_flights() {
 }
 
 TEST(FalseAlarms, DebouncedRunsPerHour) {
-  EvalOptions at_first_hover;
+  EvalOptions at_first_hover = hold100();
   at_first_hover.release_ms = 0;  // each run its own alarm
   const Metrics m = compute_metrics(nominal_windows(), nominal_flights(), at_first_hover);
   const FalseAlarms& fa = m.false_alarms;
@@ -231,7 +235,7 @@ TEST(FalseAlarms, DebouncedRunsPerHour) {
   // The default release (500 ms, the service's): flight 10's run from 2850
   // comes 340 ms after the alarm of 2000-2500 ended in hover, so it is that
   // alarm still; 1000-1100 and 2000 are 900 ms apart: two alarms.
-  const Metrics released = compute_metrics(nominal_windows(), nominal_flights(), {});
+  const Metrics released = compute_metrics(nominal_windows(), nominal_flights(), hold100());
   EXPECT_EQ(released.false_alarms.overall.alarms, 3u);
   EXPECT_EQ(released.false_alarms.by_turbulence[kTurbulenceNone].alarms, 2u);
 }
@@ -241,14 +245,14 @@ TEST(FalseAlarms, BlipShorterThanHoldIsNone) {
   // 1000-1090: 10 windows; the hover window at 1100 is within 100 ms of 1000.
   add_windows(w, 20, 0, 2000, 10, [](double) { return 0; },
               [](double t) { return t > 995 && t < 1095 ? kR2Failure : 0; });
-  Metrics m = compute_metrics(w, {nominal_flight(20, 7200, 10)}, {});
+  Metrics m = compute_metrics(w, {nominal_flight(20, 7200, 10)}, hold100());
   EXPECT_EQ(m.false_alarms.overall.alarms, 0u);
   EXPECT_DOUBLE_EQ(m.false_alarms.by_turbulence[kTurbulenceModerate].per_hour(), 0.0);
   // One window longer (1000-1100): it holds.
   w.clear();
   add_windows(w, 20, 0, 2000, 10, [](double) { return 0; },
               [](double t) { return t > 995 && t < 1105 ? kR2Failure : 0; });
-  m = compute_metrics(w, {nominal_flight(20, 7200, 10)}, {});
+  m = compute_metrics(w, {nominal_flight(20, 7200, 10)}, hold100());
   EXPECT_EQ(m.false_alarms.overall.alarms, 1u);
   EXPECT_DOUBLE_EQ(m.false_alarms.by_turbulence[kTurbulenceModerate].per_hour(), 0.5);
 }
@@ -259,7 +263,7 @@ TEST(FalseAlarms, PreOnsetPartOfFaultFlights) {
   std::vector<WindowPrediction> w;
   add_windows(w, 30, 0, 3000, 10, [](double t) { return t >= 2000 ? kR2Failure : 0; },
               [](double t) { return (t > 995 && t < 1155) || t > 1945 ? kR2Failure : 0; });
-  const Metrics m = compute_metrics(w, {fault_flight(30, kR2Failure, 2.0, 0.5, 10.0)}, {});
+  const Metrics m = compute_metrics(w, {fault_flight(30, kR2Failure, 2.0, 0.5, 10.0)}, hold100());
   EXPECT_EQ(m.false_alarms.pre_onset.alarms, 1u);
   EXPECT_EQ(m.false_alarms.pre_onset.flights, 1u);
   EXPECT_DOUBLE_EQ(m.false_alarms.pre_onset.hours, 2.0 / 3600);
@@ -291,8 +295,8 @@ TEST(Latency, AFlightThatEndedBeforeItsOnsetIsNotAMissedFault) {
   add_windows(w, 4, 0, 800, 10, [](double) { return 0; }, [](double t) { return t >= 300 ? kR3Failure : 0; });
   std::vector<FlightSummary> f = latency_flights();
   f.push_back(fault_flight(4, kR3Failure, 1.0, 1.0, 0.8));
-  const Metrics with = compute_metrics(w, f, {});
-  const Metrics without = compute_metrics(latency_windows(), latency_flights(), {});
+  const Metrics with = compute_metrics(w, f, hold100());
+  const Metrics without = compute_metrics(latency_windows(), latency_flights(), hold100());
   EXPECT_EQ(with.fault_flights, 4u);
   EXPECT_EQ(with.ended_before_onset, 1u);
   EXPECT_EQ(failure(with.latency).all.n, failure(without.latency).all.n);
@@ -334,6 +338,24 @@ TEST(ArmGate, OnTheGroundAndInTheTakeoffNoWindowCounts) {
   // No phase reports: armed throughout, as --arm always.
   nominal.phases.clear();
   EXPECT_EQ(compute_metrics(w, {nominal}, EvalOptions{}).false_alarms.overall.alarms, 4u);
+}
+
+// The default table: a 40 ms run of failure (5 windows, 1000-1040) holds its
+// 30 ms and is an alarm, the same run of abrupt (100 ms) is none; failure
+// from 1000 on is detected at 1000 whatever the hold.
+TEST(Holds, TheDefaultTableHoldsAFailureThirtyMsAndTheOthersLonger) {
+  EXPECT_DOUBLE_EQ(labels::kDefaultHoldMs[4], 30.0);
+  EXPECT_DOUBLE_EQ(labels::kDefaultHoldMs[1], 100.0);
+  const auto run_of = [](int label) {
+    std::vector<WindowPrediction> w;
+    add_windows(w, 50, 0, 3000, 10, [](double) { return 0; },
+                [label](double t) { return t > 995 && t < 1045 ? label : 0; });
+    return w;
+  };
+  const std::vector<FlightSummary> nominal = {nominal_flight(50, 3600, 0)};
+  EXPECT_EQ(compute_metrics(run_of(kR2Failure), nominal, {}).false_alarms.overall.alarms, 1u);
+  EXPECT_EQ(compute_metrics(run_of(label_of(2, 2)), nominal, {}).false_alarms.overall.alarms, 0u);
+  EXPECT_EQ(compute_metrics(run_of(kR2Failure), nominal, hold100()).false_alarms.overall.alarms, 0u);
 }
 
 // The false-alarm rate's exact 95% Poisson interval: the chi-square table's

@@ -375,7 +375,8 @@ TEST(MetricsJson, ParsesWithEveryKey) {
   }
   EXPECT_EQ(j["windows"], w.size());
   EXPECT_EQ(j["flights"], 2);
-  EXPECT_EQ(j["options"]["hold_ms"]["failure"], 100.0);
+  EXPECT_EQ(j["options"]["hold_ms"]["failure"], 30.0);
+  EXPECT_EQ(j["options"]["hold_ms"]["abrupt"], 100.0);
   EXPECT_EQ(j["options"]["hold_ms"]["stabilize"], 2000.0);
   EXPECT_EQ(j["options"]["hold_ms"]["loss signal"], 1000.0);
   EXPECT_GE(j["accuracy_6"].get<double>(), 0.0);

@@ -184,7 +184,7 @@ const config::Fields<S>& campaign_fields() {
                           "off: no detector flies; on: every flight's controller reacts to the detector's alarms; "
                           "paired: every flight twice, with the reaction and (vehicle id + flights) without",
                           &S::fault_reaction);
-    f.declare("fault_reaction.model", Schema::Path(true, "the detector's model (default: config/models/family-commands-3.rgm), trained at the campaign's imu_rate"));
+    f.declare("fault_reaction.model", Schema::Path(true, "the detector's model (default: config/models/default.rgm), trained at the campaign's imu_rate"));
     return f;
   }();
   return fields;

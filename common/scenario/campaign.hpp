@@ -116,7 +116,7 @@ struct CampaignSpec {
   // compared on equal terms.
   enum class Reaction { kOff, kOn, kPaired };
   Reaction fault_reaction = Reaction::kOff;
-  std::string detector_model_path;  // the detector's model (resolved); empty: config/models/family-commands-3.rgm
+  std::string detector_model_path;  // the detector's model (resolved); empty: config/models/default.rgm
   // Flights the campaign flies: `flights`, twice over when paired.
   int total_flights() const noexcept { return fault_reaction == Reaction::kPaired ? 2 * flights : flights; }
 };

@@ -35,3 +35,8 @@ mission:
   box: 15.0
   speed: [0.5, 3.0]
   waypoints: 5
+# The detector the fault reaction flies on (--fault-reaction): the family
+# model, on the IMU and the motor commands (the Iris's default.rgm had 11 of 40
+# nominal family flights reacted to in a paired campaign; this one none).
+fault_reaction:
+  model: ../models/family-commands-3.rgm

@@ -139,7 +139,7 @@ TEST(BadInput, AnUnknownPresetIsRefusedWithTheShippedOnes) {
 
 // A detector trained at another IMU rate than the campaign's: refused before
 // anything flies, naming the model, both rates and what to do. The shipped
-// default (500 Hz, IMU and motor commands) on ArduPilot's logged 25 Hz
+// default (the Iris's 500 Hz IMU model) on ArduPilot's logged 25 Hz
 // stream; the PX4 model (250 Hz) on the default campaign (500 Hz).
 TEST(BadInput, ACampaignsDetectorOfAnotherIMURateIsRefusedBeforeAnyFlight) {
   TempDir dir;
@@ -150,7 +150,7 @@ TEST(BadInput, ACampaignsDetectorOfAnotherIMURateIsRefusedBeforeAnyFlight) {
                           dir, &log);
   ASSERT_FALSE(st.timed_out);
   EXPECT_EQ(st.code, 1);
-  EXPECT_NE(log.find("config/models/family-commands-3.rgm: the detector's model was trained on a 500 Hz IMU and the "
+  EXPECT_NE(log.find("config/models/default.rgm: the detector's model was trained on a 500 Hz IMU and the "
                      "campaign's IMU streams at 25 Hz: name a model for this stream"),
             std::string::npos)
       << log;

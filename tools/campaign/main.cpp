@@ -75,8 +75,8 @@ int main(int argc, char** argv) {
       ->excludes(convert_opt);
   app.add_option("--detector-model", options.detector_model,
                  "The detector's model with the reaction on (default: the spec's fault_reaction.model, else "
-                 "config/models/family-commands-3.rgm, rotorguard-inference's own default: IMU and motor commands at "
-                 "500 Hz); its IMU rate must be the campaign's")
+                 "config/models/default.rgm, the Iris's IMU-only model; the family presets name family-commands-3.rgm); "
+                 "its IMU rate must be the campaign's")
       ->check(CLI::ExistingFile)
       ->excludes(merge_opt)
       ->excludes(convert_opt);

@@ -33,7 +33,7 @@ struct RunnerOptions {
   std::string vehicle;          // every flight on this vehicle file (scenario::fly_vehicle); empty: the spec's
   int flights = 0;              // > 0: this many flights instead of the spec's `flights`
   std::string fault_reaction;   // off, on, paired; empty: the spec's (CampaignSpec::fault_reaction)
-  std::string detector_model;   // empty: the spec's, else config/models/family-commands-3.rgm
+  std::string detector_model;   // empty: the spec's, else config/models/default.rgm
 };
 
 struct CampaignResult {

@@ -185,12 +185,11 @@ int ControllerCore::lost_after_the_alarm(const Vehicle& v, int given_up) {
   const auto judged = [&](int rotor) { return asked[std::size_t(rotor - 1)] >= kAsked * v.estimator.max_thrust(); };
   for (int rotor = 1; rotor <= 4; ++rotor) {
     if (rotor == given_up || !judged(rotor) || !(v.estimator.recent(rotor) < kLost)) continue;
-    int healthy = 0, unhealthy = 0;
+    bool others_healthy = true;
     for (int other = 1; other <= 4; ++other) {
-      if (other == given_up || other == rotor || !judged(other)) continue;
-      ++(v.estimator.recent(other) > kHealthy ? healthy : unhealthy);
+      if (other != given_up && other != rotor && judged(other)) others_healthy &= v.estimator.recent(other) > kHealthy;
     }
-    if (unhealthy == 0) return rotor;
+    if (others_healthy) return rotor;
   }
   return given_up;
 }

@@ -188,8 +188,7 @@ CampaignResult run_campaign(const RunnerOptions& o, const std::atomic<bool>& sto
   if (!o.vehicle.empty()) scenario::fly_vehicle(spec, fs::absolute(o.vehicle).string());
   if (!o.fault_reaction.empty()) spec.fault_reaction = scenario::parse_reaction(o.fault_reaction, "--fault-reaction");
   if (!o.detector_model.empty()) spec.detector_model_path = fs::absolute(o.detector_model).string();
-  if (spec.detector_model_path.empty())
-    spec.detector_model_path = util::resolve_shipped("config/models/default.rgm");
+  if (spec.detector_model_path.empty()) spec.detector_model_path = util::resolve_shipped("config/models/default.rgm");
   if (spec.fault_reaction != scenario::CampaignSpec::Reaction::kOff) {
     // A detector trained at another rate would see every flight's IMU
     // stretched in time: refused before anything flies.
